@@ -1,0 +1,32 @@
+# The two commands a new user needs:  make run   and   make test
+# Both set the project up first when needed (system packages, .venv, the package).
+VENV   := .venv
+STAMP  := $(VENV)/.bt-robot-installed
+PYTHON := $(VENV)/bin/python
+PYTEST_ARGS ?=
+
+.PHONY: run test setup bench clean-venv help
+help:
+	@echo "make run    set up if needed, then run the robot's long run on embedded defaults"
+	@echo "make test   set up if needed, then run the whole test suite (slow and browser tests included)"
+	@echo "make bench  run the benchmarks (prints measured figures)"
+
+$(STAMP): pyproject.toml scripts/setup.sh scripts/setup-system.sh
+	bash scripts/setup.sh
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+run: $(STAMP)
+	$(VENV)/bin/bt-robot run
+
+test: $(STAMP)
+	bash scripts/setup-system.sh
+	$(PYTHON) -m pytest $(PYTEST_ARGS)
+
+bench: $(STAMP)
+	$(PYTHON) -m pip install --quiet -e ".[bench]"
+	for b in bench/bench_*.py; do $(PYTHON) $$b || exit 1; done
+
+clean-venv:
+	rm -rf $(VENV)
