@@ -1,0 +1,280 @@
+"""The robot's vocabulary, loaded from the Turtle files in ``ontology/``.
+
+Kinds of entity (Object, Location, Room, Material, State, Action), the 15 household relations
+with their domain and range kinds and the sentences the robot says for each, and the
+household-graph entities with human-readable labels and aliases.
+
+Entities are named by their household-graph key, ``<stem>.<suffix>`` (``mug.o``,
+``countertop.l``, ``kitchen.r``); the suffix gives the kind. A class the robot meets for the
+first time gets a key of the same form (``toothbrush.o``) through :meth:`Ontology.add_entity`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+from bt_robot.errors import DataFileError, UnknownNameError, UserError
+from bt_robot.paths import ONTOLOGY_DIR
+
+BT_NS = "https://w3id.org/bt-robot/ns#"
+ENTITY_NS = "https://w3id.org/bt-robot/entity/"
+INSTANCE_NS = "https://w3id.org/bt-robot/instance/"
+RDFS_LABEL = "http://www.w3.org/2000/01/rdf-schema#label"
+ONTOLOGY_FILES = ("vocabulary.ttl", "entities.ttl")
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A kind of household entity; ``suffix`` is the letter that ends its entities' keys."""
+
+    name: str
+    suffix: str
+    label: str
+
+    @property
+    def iri(self) -> str:
+        return BT_NS + self.name
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A household relation with its domain and range kinds and its sentences."""
+
+    name: str
+    label: str
+    domain: Kind
+    range: Kind
+    yes_no_template: str
+    open_template: str
+    statement_template: str
+    general_template: str
+
+    @property
+    def iri(self) -> str:
+        return BT_NS + self.name
+
+    def yes_no_question(self, head: str, tail: str) -> str:
+        """'Is the mug in the kitchen?' (labels, not keys)."""
+        return _fill(self.yes_no_template, head, tail)
+
+    def open_question(self, head: str) -> str:
+        """'Where is the mug, then? Which room?'"""
+        return _fill(self.open_template, head, "")
+
+    def statement(self, head: str, tail: str) -> str:
+        """'OK: the mug is in the kitchen.'"""
+        return _fill(self.statement_template, head, tail)
+
+    def general_phrase(self, head: str, tail: str) -> str:
+        """'mug is usually in the kitchen' (for the reasoner's answers)."""
+        return _fill(self.general_template, head, tail)
+
+
+@dataclass(frozen=True)
+class Entity:
+    """A household-graph entity (a class of thing, not an instance)."""
+
+    key: str
+    label: str
+    kind: Kind
+    aliases: tuple[str, ...] = ()
+
+    @property
+    def iri(self) -> str:
+        return ENTITY_NS + self.key
+
+
+def _fill(template: str, head: str, tail: str) -> str:
+    return template.replace("{head}", head).replace("{tail}", tail)
+
+
+def normalise(text: str) -> str:
+    """Lower case, words separated by one space, no punctuation: the form names are matched in."""
+    text = text.lower().replace("_", " ").replace("-", " ")
+    text = re.sub(r"[^a-z0-9 ]+", " ", text)
+    return " ".join(text.split())
+
+
+@dataclass
+class Ontology:
+    """Kinds, relations and entities; grows when the robot meets a new class."""
+
+    kinds: dict[str, Kind]  # by suffix
+    relations: dict[str, Relation]
+    entities: dict[str, Entity]
+    source: tuple[Path, ...] = field(default=())
+
+    # ---- loading -------------------------------------------------------------------------
+    @classmethod
+    def load(cls, directory: Path | str = ONTOLOGY_DIR) -> "Ontology":
+        """Parses ``vocabulary.ttl`` and ``entities.ttl`` in ``directory``."""
+        import rdflib
+
+        directory = Path(directory)
+        graph = rdflib.Graph()
+        files = []
+        for name in ONTOLOGY_FILES:
+            path = directory / name
+            if not path.exists():
+                raise UserError(f"{path}: ontology file missing (expected {', '.join(ONTOLOGY_FILES)} in {directory})")
+            _parse_turtle(graph, path)
+            files.append(path)
+        return cls._from_graph(graph, tuple(files))
+
+    @classmethod
+    def _from_graph(cls, g, files: tuple[Path, ...]) -> "Ontology":
+        from rdflib import RDF, RDFS, Literal, URIRef
+
+        bt = lambda local: URIRef(BT_NS + local)  # noqa: E731
+        where = files[0] if files else "ontology"
+        kinds: dict[str, Kind] = {}
+        by_iri: dict[str, Kind] = {}
+        for s in g.subjects(RDF.type, bt("Kind")):
+            name = str(s).removeprefix(BT_NS)
+            suffix = g.value(s, bt("suffix"))
+            if suffix is None:
+                raise DataFileError(where, None, f"kind bt:{name} has no bt:suffix")
+            kind = Kind(name, str(suffix), str(g.value(s, RDFS.label) or name.lower()))
+            kinds[kind.suffix] = kind
+            by_iri[str(s)] = kind
+        relations: dict[str, Relation] = {}
+        for s in g.subjects(RDF.type, bt("HouseholdRelation")):
+            name = str(s).removeprefix(BT_NS)
+
+            def need(prop, s=s, name=name):
+                v = g.value(s, prop)
+                if v is None:
+                    local = str(prop).rsplit("#", 1)[-1]
+                    raise DataFileError(where, None, f"relation bt:{name} lacks {local} (expected a literal or kind)")
+                return v
+
+            dom, rng = str(need(RDFS.domain)), str(need(RDFS.range))
+            if dom not in by_iri or rng not in by_iri:
+                raise DataFileError(where, None, f"relation bt:{name}: domain/range must be a bt:Kind, got {dom}, {rng}")
+            relations[name] = Relation(
+                name=name,
+                label=str(need(RDFS.label)),
+                domain=by_iri[dom],
+                range=by_iri[rng],
+                yes_no_template=str(need(bt("yesNoQuestion"))),
+                open_template=str(need(bt("openQuestion"))),
+                statement_template=str(need(bt("statement"))),
+                general_template=str(need(bt("generalPhrase"))),
+            )
+        entities: dict[str, Entity] = {}
+        for s, key in g.subject_objects(bt("key")):
+            key = str(key)
+            kind = kinds.get(key.rsplit(".", 1)[-1]) if "." in key else None
+            if kind is None:
+                raise DataFileError(where, None, f"entity {key!r}: key must end in .<kind suffix> ({', '.join(kinds)})")
+            label = g.value(s, RDFS.label)
+            aliases = tuple(sorted(str(a) for a in g.objects(s, bt("alias")) if isinstance(a, Literal)))
+            entities[key] = Entity(key, str(label) if label else default_label(key), kind, aliases)
+        return cls(kinds, relations, entities, files)
+
+    # ---- look-ups --------------------------------------------------------------------------
+    def kind(self, name_or_suffix: str) -> Kind:
+        """A kind by suffix ('o') or name ('Object', 'object')."""
+        if name_or_suffix in self.kinds:
+            return self.kinds[name_or_suffix]
+        for k in self.kinds.values():
+            if k.name.lower() == name_or_suffix.lower():
+                return k
+        raise UnknownNameError("kind", name_or_suffix, [k.name for k in self.kinds.values()])
+
+    def kind_of(self, key: str) -> Kind:
+        """The kind of an entity key, read from its suffix (``mug.o`` -> Object)."""
+        suffix = key.rsplit(".", 1)[-1] if "." in key else ""
+        if suffix not in self.kinds:
+            raise UserError(
+                f"entity key {key!r} has no kind suffix: expected <name>.<{'|'.join(self.kinds)}> such as 'mug.o'"
+            )
+        return self.kinds[suffix]
+
+    def relation(self, name: str) -> Relation:
+        if name in self.relations:
+            return self.relations[name]
+        lowered = {r.lower(): r for r in self.relations}
+        if name.lower() in lowered:
+            return self.relations[lowered[name.lower()]]
+        raise UnknownNameError("relation", name, self.relations)
+
+    def entity(self, key: str) -> Entity:
+        if key in self.entities:
+            return self.entities[key]
+        raise UnknownNameError("entity", key, self.entities)
+
+    def label(self, key: str) -> str:
+        """Human-readable name of an entity key, known or not (``mug.o`` -> 'mug')."""
+        e = self.entities.get(key)
+        return e.label if e else default_label(key)
+
+    def relations_with_domain(self, kind: Kind | str) -> list[Relation]:
+        k = kind if isinstance(kind, Kind) else self.kind(kind)
+        return [r for r in self.relations.values() if r.domain == k]
+
+    def entities_of_kind(self, kind: Kind | str) -> list[Entity]:
+        k = kind if isinstance(kind, Kind) else self.kind(kind)
+        return [e for e in self.entities.values() if e.kind == k]
+
+    def add_entity(self, label_or_key: str, kind: Kind | str) -> Entity:
+        """Adds (or returns) the entity for a new class, e.g. ('toothbrush', Object) -> toothbrush.o."""
+        k = kind if isinstance(kind, Kind) else self.kind(kind)
+        key = entity_key(label_or_key, k)
+        if key not in self.entities:
+            self.entities[key] = Entity(key, default_label(key), k)
+        return self.entities[key]
+
+    def names(self, kind: Kind | None = None) -> dict[str, list[str]]:
+        """Every way to name an entity (label, alias, stem, key), normalised -> entity keys."""
+        out: dict[str, list[str]] = {}
+        for e in self.entities.values():
+            if kind is not None and e.kind != kind:
+                continue
+            stem = e.key.rsplit(".", 1)[0]
+            for n in {e.label, stem, e.key, *e.aliases}:
+                keys = out.setdefault(normalise(n), [])
+                if e.key not in keys:
+                    keys.append(e.key)
+        return out
+
+
+def default_label(key: str) -> str:
+    """'toothbrush.o' -> 'toothbrush', 'living_room.r' -> 'living room'."""
+    stem = key.rsplit(".", 1)[0] if "." in key else key
+    return stem.replace("_", " ")
+
+
+def entity_key(label_or_key: str, kind: Kind) -> str:
+    """A household-graph key for a label of the given kind: ('Tooth brush', Object) -> 'toothbrush.o'."""
+    if "." in label_or_key and label_or_key.rsplit(".", 1)[-1] == kind.suffix:
+        return label_or_key
+    stem = normalise(label_or_key).replace(" ", "")
+    if not stem:
+        raise UserError(f"cannot make an entity name from {label_or_key!r}: it has no letters or digits")
+    return f"{stem}.{kind.suffix}"
+
+
+def _parse_turtle(graph, path: Path) -> None:
+    try:
+        graph.parse(path, format="turtle")
+    except Exception as exc:  # rdflib raises BadSyntax and others, with the line in the text
+        text = str(exc)
+        m = re.search(r"line (\d+)", text)
+        line = int(m.group(1)) if m else None
+        first = " ".join(text.split())[:300]
+        raise DataFileError(path, line, f"malformed Turtle: {first}") from None
+
+
+@lru_cache(maxsize=1)
+def _default() -> Ontology:
+    return Ontology.load(ONTOLOGY_DIR)
+
+
+def default_ontology() -> Ontology:
+    """A fresh copy of the project's ontology (callers may grow it)."""
+    base = _default()
+    return Ontology(dict(base.kinds), dict(base.relations), dict(base.entities), base.source)

@@ -1,0 +1,56 @@
+import pytest
+
+from bt_robot.errors import DataFileError, UnknownNameError
+from bt_robot.ontology import Ontology, default_ontology, entity_key
+from bt_robot.paths import THOR_U_DIR
+
+
+@pytest.fixture(scope="module")
+def onto():
+    return default_ontology()
+
+
+def test_six_kinds_and_fifteen_relations(onto):
+    assert sorted(k.name for k in onto.kinds.values()) == ["Action", "Location", "Material", "Object", "Room", "State"]
+    assert len(onto.relations) == 15
+
+
+def test_every_thor_u_triple_fits_its_relation_domain_and_range(onto):
+    for line in (THOR_U_DIR / "all.tsv").read_text().splitlines():
+        h, r, t = line.split("\t")
+        rel = onto.relation(r)
+        assert onto.kind_of(h) == rel.domain, line
+        assert onto.kind_of(t) == rel.range, line
+        assert h in onto.entities and t in onto.entities
+
+
+def test_sentences(onto):
+    r = onto.relation("ObjInRoom")
+    assert r.yes_no_question(onto.label("mug.o"), onto.label("kitchen.r")) == "Is the mug in the kitchen?"
+    assert r.open_question("mug").startswith("Where is the mug, then?")
+    assert r.statement("mug", "kitchen") == "OK: the mug is in the kitchen."
+    assert onto.label("living_room.r") == "living room"
+    assert onto.label("toothbrush.o") == "toothbrush"
+
+
+def test_unknown_relation_offers_closest(onto):
+    with pytest.raises(UnknownNameError, match="ObjInRoom"):
+        onto.relation("ObjInRom")
+
+
+def test_new_entity_gets_kind_suffix(onto):
+    e = onto.add_entity("Tooth brush", "Object")
+    assert e.key == "toothbrush.o" and onto.kind_of(e.key).name == "Object"
+    assert entity_key("mug.o", onto.kind("o")) == "mug.o"
+
+
+def test_aliases_are_names(onto):
+    assert "keychain.o" in onto.names()["keys"]
+
+
+def test_malformed_turtle_names_file_and_line(tmp_path):
+    (tmp_path / "vocabulary.ttl").write_text("@prefix bt: <https://w3id.org/bt-robot/ns#> .\n\nbt:X a bt:Kind ;\n  bt:suffix .\n")
+    (tmp_path / "entities.ttl").write_text("")
+    with pytest.raises(DataFileError) as err:
+        Ontology.load(tmp_path)
+    assert "vocabulary.ttl" in str(err.value)
