@@ -1,0 +1,139 @@
+"""The world's data types and the protocol the behaviour tree drives (pure Python, no sapien).
+
+The tree ticks, never blocking; each tick calls :meth:`World.step` with a little simulated time.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+if TYPE_CHECKING:  # pragma: no cover
+    import numpy as np
+
+    from bt_robot.world.battery import Battery
+    from bt_robot.world.clock import SimClock
+    from bt_robot.world.scene import SceneSpec
+
+
+@dataclass(frozen=True)
+class Pose2D:
+    """A planar pose in the world frame: metres and radians (yaw 0 = +x)."""
+
+    x: float
+    y: float
+    yaw: float
+
+
+@dataclass(frozen=True)
+class Detection:
+    """One detected object in one camera frame."""
+
+    label: str  # class as in the household graph, e.g. "mug.o" (may be wrong under label noise)
+    instance: str | None  # scene instance name, e.g. "mug_2"
+    bbox: tuple[int, int, int, int]  # x, y, w, h in pixels
+    pixel_area: int
+    position: tuple[float, float, float]  # world frame, metres
+    confidence: float
+    location: str | None  # furniture instance it rests on/in, inferred from geometry
+    room: str | None  # room instance containing `position`
+    relation: str | None  # "on" or "in" with respect to `location`, inferred from geometry
+
+
+@dataclass
+class NoiseConfig:
+    """The seeded noise model of the default detector (stands in for a learned detector)."""
+
+    miss_rate: float = 0.05  # probability that a visible object is not reported
+    confusion_rate: float = 0.05  # probability that the label is swapped for a similar class
+    bbox_jitter_px: float = 1.5  # std-dev of box corner jitter, pixels
+    position_jitter_m: float = 0.01  # std-dev of the 3D position jitter, metres
+    confidence_mean: float = 0.85  # mean confidence of a correct detection
+    confidence_std: float = 0.08
+    min_pixel_area: int = 30  # blobs smaller than this are dropped
+    max_range_m: float = 6.0  # objects farther than this are not reported
+
+    @staticmethod
+    def none() -> "NoiseConfig":
+        """A perfect detector: no misses, no confusions, no jitter, confidence 1."""
+        return NoiseConfig(0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
+
+
+@dataclass
+class BatteryConfig:
+    capacity_wh: float = 100.0
+    drain_per_metre: float = 0.004  # fraction of full charge per metre driven
+    drain_per_hour: float = 0.05  # fraction of full charge per simulated hour (idle load)
+    charge_per_hour: float = 0.5  # fraction of full charge gained per simulated hour at the dock
+    initial_level: float = 1.0
+
+
+@dataclass
+class ClockConfig:
+    start: _dt.datetime = field(
+        default_factory=lambda: _dt.datetime(2026, 1, 5, 8, 0, tzinfo=_dt.timezone.utc)
+    )
+    night_start_hour: float = 22.0  # night from this hour ...
+    night_end_hour: float = 7.0  # ... to this hour (wraps midnight)
+    time_acceleration: float = 1.0  # simulated seconds per wall-clock second, for live runs
+
+
+@dataclass
+class WorldConfig:
+    """Everything that chooses how a world is simulated (the scene is separate)."""
+
+    render: bool = True  # False: physics-only, detector from camera frustum + ray casts
+    robot: str = "tiago_pro"  # "tiago_pro" | "tiago" | "none"
+    camera_width: int = 320
+    camera_height: int = 240
+    camera_fovy_deg: float = 58.0
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    battery: BatteryConfig = field(default_factory=BatteryConfig)
+    clock: ClockConfig = field(default_factory=ClockConfig)
+    max_speed: float = 0.5  # m/s, base linear speed
+    max_turn_rate: float = 1.2  # rad/s, base turning speed
+    seed: int = 0
+
+
+@runtime_checkable
+class World(Protocol):
+    spec: "SceneSpec"  # the parsed scene (ground truth included)
+    clock: "SimClock"  # .now -> tz-aware datetime, .is_night() -> bool, .advance(sim_seconds)
+    battery: "Battery"  # .level in [0, 1], .charging: bool
+
+    def places(self) -> list[str]:
+        """Named places: room centres (room names), furniture fronts (location names), "dock"."""
+        ...
+
+    def start_navigation(self, place: str) -> None:
+        """Plan a collision-free path to ``place``; UnknownNameError if there is no such place."""
+        ...
+
+    @property
+    def navigating(self) -> bool: ...
+
+    def step(self, sim_seconds: float) -> None:
+        """Advance: drive along the path at bounded speed, battery, clock."""
+        ...
+
+    def robot_pose(self) -> Pose2D: ...
+
+    def look(self) -> list[Detection]:
+        """Render the head camera (or frustum/raycast in physics-only mode) and detect."""
+        ...
+
+    def last_frame(self) -> "np.ndarray | None":
+        """The last RGB frame, HxWx3 uint8 (None before the first look or without rendering)."""
+        ...
+
+    def at_dock(self) -> bool: ...
+
+    def close(self) -> None: ...
+
+
+def make_world(spec: "SceneSpec", config: WorldConfig | None = None) -> World:
+    """Build a simulated world for ``spec`` (imports sapien lazily)."""
+    from bt_robot.world.sim import SapienWorld
+
+    return SapienWorld(spec, config or WorldConfig())

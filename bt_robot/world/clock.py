@@ -1,0 +1,38 @@
+"""A simulated clock with day and night periods."""
+
+from __future__ import annotations
+
+import datetime as dt
+
+from bt_robot.world.api import ClockConfig
+
+
+class SimClock:
+    def __init__(self, config: ClockConfig | None = None) -> None:
+        self.config = config or ClockConfig()
+        start = self.config.start
+        if start.tzinfo is None:
+            start = start.replace(tzinfo=dt.timezone.utc)
+        self._start = start
+        self.elapsed = 0.0  # simulated seconds since start
+
+    @property
+    def now(self) -> dt.datetime:
+        return self._start + dt.timedelta(seconds=self.elapsed)
+
+    def advance(self, sim_seconds: float) -> None:
+        if sim_seconds < 0:
+            raise ValueError("the clock does not run backwards")
+        self.elapsed += sim_seconds
+
+    def hour(self) -> float:
+        n = self.now
+        return n.hour + n.minute / 60 + n.second / 3600
+
+    def is_night(self) -> bool:
+        h, a, b = self.hour(), self.config.night_start_hour, self.config.night_end_hour
+        return (a <= h or h < b) if a > b else (a <= h < b)
+
+    def sim_seconds_for_wall(self, wall_seconds: float) -> float:
+        """Simulated seconds that pass in ``wall_seconds`` under the time acceleration."""
+        return wall_seconds * self.config.time_acceleration
