@@ -1,0 +1,252 @@
+"""The state the robot publishes while it runs, read by the live view and the logs.
+
+One :class:`LiveState` per run: the tick thread *writes* (cheap: it stores references under a
+lock and bumps a version counter), readers (the viser page, a recorder) *poll* the versions and
+copy what changed. Nothing here imports the simulator, torch or viser.
+
+The web human goes the other way: the page calls :meth:`LiveState.submit_answer`, and the
+``WebHuman`` in :mod:`bt_robot.hri` takes it with :meth:`LiveState.take_answer` from the tick
+thread. The chat box calls the handlers the run registers (``ask_handler``: the reasoner;
+``sparql_handler``: a read-only SPARQL query), on the page's thread.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class TreeNode:
+    """One behaviour in the tree: ``status`` is py_trees' INVALID / RUNNING / SUCCESS / FAILURE."""
+
+    id: str
+    name: str
+    kind: str  # "Sequence", "Selector", "Parallel", a decorator or behaviour class name
+    status: str
+    parent: str | None
+    depth: int
+
+
+@dataclass(frozen=True)
+class TreeSnapshot:
+    tick: int
+    tick_hz: float
+    tip: str | None
+    nodes: tuple[TreeNode, ...]
+    blackboard: dict[str, str]
+    tick_ms: float = 0.0  # cost of the last tick itself
+
+
+@dataclass(frozen=True)
+class RobotState:
+    x: float
+    y: float
+    yaw: float
+    battery: float  # 0..1
+    charging: bool
+    sim_time: str  # ISO 8601, tz-aware
+    night: bool
+    session: int
+    activity: str  # "exploring", "asking", "training", "docking", "answering", "idle"
+    camera_height: float = 1.1
+    camera_pitch: float = 0.35  # radians, positive looks down
+    camera_fov: float = 1.0  # vertical field of view, radians
+    camera_aspect: float = 4 / 3
+
+
+@dataclass(frozen=True)
+class SceneBox:
+    """A box of the apartment for drawing: walls, furniture (locations), objects, the dock."""
+
+    name: str
+    kind: str  # "wall" | "floor" | "location" | "object" | "dock"
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
+    color: tuple[int, int, int]
+    room: str | None = None
+    cls: str | None = None
+
+
+@dataclass(frozen=True)
+class GraphFact:
+    """A class-level fact for the knowledge-graph panel."""
+
+    head: str
+    relation: str
+    tail: str
+    source: str  # "prior" | "human-confirmed" | "human-corrected" | "predicted"
+    session: int
+    new: bool = False  # learnt since the last training session
+
+
+@dataclass(frozen=True)
+class PendingQuestion:
+    id: str
+    text: str
+    kind: str  # "yes_no" | "open" | "check_back"
+    asked_at: float = field(default_factory=time.time)
+
+
+@dataclass(frozen=True)
+class ChatLine:
+    speaker: str  # "robot" | "human" | "system"
+    text: str
+    time: float = field(default_factory=time.time)
+
+
+PARTS = ("tree", "robot", "frame", "scene", "graph", "chat", "question", "learning")
+
+
+class LiveState:
+    """Thread-safe hub between the running robot and its readers."""
+
+    def __init__(self, chat_history: int = 500) -> None:
+        self._lock = threading.Lock()
+        self._versions = {p: 0 for p in PARTS}
+        self._tree: TreeSnapshot | None = None
+        self._robot: RobotState | None = None
+        self._frame: Any = None  # HxWx3 uint8 numpy array
+        self._detections: tuple[dict, ...] = ()
+        self._scene: tuple[SceneBox, ...] = ()
+        self._facts: dict[tuple[str, str, str], GraphFact] = {}
+        self._chat: deque[ChatLine] = deque(maxlen=chat_history)
+        self._question: PendingQuestion | None = None
+        self._learning: tuple[dict, ...] = ()
+        self._answers: dict[str, str] = {}
+        self._changed = threading.Condition(self._lock)
+        self.ask_handler: Callable[[str], str] | None = None
+        self.sparql_handler: Callable[[str], str] | None = None
+        self.predict_handler: Callable[[str], list[tuple[str, str, float, bool]]] | None = None
+
+    # ---- writers (the robot) -----------------------------------------------------------------
+    def _bump(self, part: str) -> None:
+        self._versions[part] += 1
+        self._changed.notify_all()
+
+    def publish_tree(self, snapshot: TreeSnapshot) -> None:
+        with self._lock:
+            self._tree = snapshot
+            self._bump("tree")
+
+    def publish_robot(self, state: RobotState) -> None:
+        with self._lock:
+            self._robot = state
+            self._bump("robot")
+
+    def publish_frame(self, rgb: Any, detections: list[dict] | tuple[dict, ...] = ()) -> None:
+        """``detections``: dicts with ``label``, ``instance``, ``bbox`` (x, y, w, h), ``confidence``."""
+        with self._lock:
+            self._frame = rgb
+            self._detections = tuple(detections)
+            self._bump("frame")
+
+    def publish_scene(self, boxes: list[SceneBox] | tuple[SceneBox, ...]) -> None:
+        with self._lock:
+            self._scene = tuple(boxes)
+            self._bump("scene")
+
+    def set_facts(self, facts: list[GraphFact]) -> None:
+        """Replaces the whole graph (after loading a KB or after a training session)."""
+        with self._lock:
+            self._facts = {(f.head, f.relation, f.tail): f for f in facts}
+            self._bump("graph")
+
+    def add_facts(self, facts: list[GraphFact]) -> None:
+        with self._lock:
+            for f in facts:
+                self._facts[(f.head, f.relation, f.tail)] = f
+            self._bump("graph")
+
+    def mark_session_done(self) -> None:
+        """Facts learnt so far are no longer 'new'."""
+        with self._lock:
+            self._facts = {k: GraphFact(f.head, f.relation, f.tail, f.source, f.session, False) for k, f in self._facts.items()}
+            self._bump("graph")
+
+    def say(self, speaker: str, text: str) -> None:
+        with self._lock:
+            self._chat.append(ChatLine(speaker, text))
+            self._bump("chat")
+
+    def set_question(self, question: PendingQuestion | None) -> None:
+        with self._lock:
+            self._question = question
+            self._bump("question")
+
+    def publish_learning(self, sessions: list[dict]) -> None:
+        """One dict a session: ``session``, ``loss`` (list per epoch), ``valid_mrr``,
+        ``valid_hits10`` (lists), ``mrr``, ``hits10``, ``confirmed_share``, ``questions``."""
+        with self._lock:
+            self._learning = tuple(sessions)
+            self._bump("learning")
+
+    # ---- the web human -------------------------------------------------------------------------
+    def submit_answer(self, question_id: str, text: str) -> bool:
+        """Called by the page. False when that question is no longer pending."""
+        with self._lock:
+            if self._question is None or self._question.id != question_id:
+                return False
+            self._answers[question_id] = text
+            self._bump("question")
+            return True
+
+    def take_answer(self, question_id: str) -> str | None:
+        """Called by the tick thread; never blocks."""
+        with self._lock:
+            return self._answers.pop(question_id, None)
+
+    # ---- readers ---------------------------------------------------------------------------------
+    def versions(self) -> dict[str, int]:
+        with self._lock:
+            return dict(self._versions)
+
+    def wait_for_change(self, since: dict[str, int], timeout: float) -> dict[str, int]:
+        """Blocks a *reader* thread until some part's version moved past ``since`` (or timeout)."""
+        with self._changed:
+            self._changed.wait_for(lambda: any(self._versions[p] != since.get(p, -1) for p in PARTS), timeout)
+            return dict(self._versions)
+
+    @property
+    def tree(self) -> TreeSnapshot | None:
+        with self._lock:
+            return self._tree
+
+    @property
+    def robot(self) -> RobotState | None:
+        with self._lock:
+            return self._robot
+
+    @property
+    def frame(self) -> tuple[Any, tuple[dict, ...]]:
+        with self._lock:
+            return self._frame, self._detections
+
+    @property
+    def scene(self) -> tuple[SceneBox, ...]:
+        with self._lock:
+            return self._scene
+
+    @property
+    def facts(self) -> list[GraphFact]:
+        with self._lock:
+            return list(self._facts.values())
+
+    @property
+    def chat(self) -> list[ChatLine]:
+        with self._lock:
+            return list(self._chat)
+
+    @property
+    def question(self) -> PendingQuestion | None:
+        with self._lock:
+            return self._question
+
+    @property
+    def learning(self) -> tuple[dict, ...]:
+        with self._lock:
+            return self._learning
