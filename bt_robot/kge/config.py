@@ -1,0 +1,86 @@
+"""The settings of a :class:`~bt_robot.kge.learner.ContinualLearner`, in one dataclass."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields
+
+from bt_robot.errors import UserError
+
+OPTIMISERS = ("adagrad", "adam")
+TRAININGS = ("1n", "kvsall", "negative")
+LOSSES = ("ce", "bce")
+REGULARISERS = ("n3", "l2", "none")
+
+
+@dataclass
+class KGEConfig:
+    """Model, training and continual-learning settings (defaults: see docs/kge.md).
+
+    ``training``: ``"1n"`` (each triple scored against every entity, one target),
+    ``"kvsall"`` (each (head, relation) query against every entity, all known tails as
+    targets) or ``"negative"`` (``neg_samples`` corrupted tails per triple).
+    ``strategy``: ``finetune``, ``offline``, ``l2``, ``ewc``, ``replay`` or a ``+``-joined
+    combination of one data strategy (finetune / offline / replay) and regularisers
+    (l2 / ewc), e.g. ``"replay+ewc"``; ``cl_weight`` weighs the l2 / ewc penalty.
+    ``threads``: torch intra-op threads; 0 picks by graph size (1 thread on small graphs,
+    where two threads are slower).
+    """
+
+    dim: int = 200
+    reciprocal: bool = True
+    init_scale: float = 0.1
+    optimiser: str = "adagrad"
+    lr: float = 0.1
+    training: str = "1n"
+    loss: str = "ce"
+    label_smoothing: float = 0.0
+    neg_samples: int = 32
+    regulariser: str = "n3"
+    reg_weight: float = 0.01
+    dropout: float = 0.0
+    batch_size: int = 128
+    epochs: int = 200
+    patience: int = 10
+    eval_every: int = 1
+    seed: int = 0
+    strategy: str = "replay"
+    replay_size: int = 1000
+    cl_weight: float = 0.1
+    threads: int = 0
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        def bad(name: str, value: object, right: str) -> UserError:
+            return UserError(f"KGE config: {name}={value!r} is not valid; expected {right}")
+
+        if self.optimiser not in OPTIMISERS:
+            raise bad("optimiser", self.optimiser, " or ".join(OPTIMISERS))
+        if self.training not in TRAININGS:
+            raise bad("training", self.training, " or ".join(TRAININGS))
+        if self.loss not in LOSSES:
+            raise bad("loss", self.loss, " or ".join(LOSSES))
+        if self.regulariser not in REGULARISERS:
+            raise bad("regulariser", self.regulariser, " or ".join(REGULARISERS))
+        for name in ("dim", "batch_size", "epochs", "patience", "eval_every"):
+            if getattr(self, name) < 1:
+                raise bad(name, getattr(self, name), "an integer >= 1")
+        if not 0.0 <= self.dropout < 1.0:
+            raise bad("dropout", self.dropout, "a number in [0, 1)")
+        if not 0.0 <= self.label_smoothing < 1.0:
+            raise bad("label_smoothing", self.label_smoothing, "a number in [0, 1)")
+        from bt_robot.kge.strategies import parse_strategy
+
+        parse_strategy(self.strategy)
+
+    def as_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, object]) -> KGEConfig:
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - names)
+        if unknown:
+            raise UserError(f"KGE config: unknown setting(s) {unknown}; known: {sorted(names)}")
+        return cls(**d)  # type: ignore[arg-type]

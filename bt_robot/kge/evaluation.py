@@ -1,0 +1,144 @@
+"""Filtered rank-based evaluation (head and tail), with fair ties.
+
+For a test triple (h, r, t) the tail side ranks t among all entities scored as (h, r, ?),
+after removing every other entity e for which (h, r, e) is a known true triple (the
+"filtered" setting of Bordes et al. 2013); the head side does the same for (?, r, t).
+Ties count half (the "realistic" rank: the mean of the optimistic and pessimistic ranks),
+so a model that scores everything equal gets the rank of a random guess, not rank 1.
+Optionally candidates are limited per relation (type-constrained evaluation).
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from bt_robot.kge.model import Analogy
+
+
+@dataclass
+class RankSummary:
+    """MRR, MR and Hits@k over a set of ranks."""
+
+    mrr: float
+    mr: float
+    hits1: float
+    hits3: float
+    hits10: float
+    n: int
+
+    @classmethod
+    def of(cls, ranks: np.ndarray) -> RankSummary:
+        if ranks.size == 0:
+            nan = float("nan")
+            return cls(nan, nan, nan, nan, nan, 0)
+        return cls(float(np.mean(1.0 / ranks)), float(np.mean(ranks)), float(np.mean(ranks <= 1)),
+                   float(np.mean(ranks <= 3)), float(np.mean(ranks <= 10)), int(ranks.size))
+
+
+@dataclass
+class Metrics(RankSummary):
+    """Both sides together, plus each side and each relation."""
+
+    head: RankSummary | None = None
+    tail: RankSummary | None = None
+    per_relation: dict[str, RankSummary] = field(default_factory=dict)
+    ranks_head: np.ndarray | None = field(default=None, repr=False)
+    ranks_tail: np.ndarray | None = field(default=None, repr=False)
+
+    def line(self) -> str:
+        return (f"MRR {self.mrr:.4f}  MR {self.mr:.2f}  Hits@1 {self.hits1:.4f}  Hits@3 {self.hits3:.4f}  "
+                f"Hits@10 {self.hits10:.4f}  ({self.n} ranks)")
+
+    def as_dict(self) -> dict[str, float]:
+        return {"mrr": self.mrr, "mr": self.mr, "hits1": self.hits1, "hits3": self.hits3,
+                "hits10": self.hits10, "n": self.n}
+
+
+def fair_ranks(scores: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Ranks (1 = best) of ``target`` per row of ``scores``; ties count half."""
+    s = scores.gather(1, target.view(-1, 1))
+    greater = (scores > s).sum(1).to(torch.float64)
+    equal = (scores == s).sum(1).to(torch.float64) - 1.0
+    return 1.0 + greater + equal / 2.0
+
+
+class FilterIndex:
+    """Known true triples indexed by (h, r) -> tails and (r, t) -> heads."""
+
+    def __init__(self, triples: np.ndarray) -> None:
+        self.tails: dict[tuple[int, int], list[int]] = defaultdict(list)
+        self.heads: dict[tuple[int, int], list[int]] = defaultdict(list)
+        for h, r, t in np.unique(triples.reshape(-1, 3), axis=0).tolist():
+            self.tails[(h, r)].append(t)
+            self.heads[(r, t)].append(h)
+
+
+def _mask(scores: torch.Tensor, keys: Sequence[tuple[int, int]], index: Mapping[tuple[int, int], list[int]],
+          target: torch.Tensor) -> None:
+    rows: list[int] = []
+    cols: list[int] = []
+    for i, k in enumerate(keys):
+        known = index.get(k)
+        if known:
+            rows.extend([i] * len(known))
+            cols.extend(known)
+    if rows:
+        tgt = scores.gather(1, target.view(-1, 1)).clone()
+        scores[torch.tensor(rows), torch.tensor(cols)] = float("-inf")
+        scores.scatter_(1, target.view(-1, 1), tgt)
+
+
+@torch.no_grad()
+def rank_triples(model: Analogy, triples: np.ndarray, filt: FilterIndex | None,
+                 candidates: Mapping[int, torch.Tensor] | None = None,
+                 batch_size: int = 512) -> tuple[np.ndarray, np.ndarray]:
+    """Filtered fair (head ranks, tail ranks) of id triples."""
+    n = triples.shape[0]
+    out_h = np.empty(n)
+    out_t = np.empty(n)
+    trip = torch.as_tensor(triples, dtype=torch.long)
+    for lo in range(0, n, batch_size):
+        b = trip[lo:lo + batch_size]
+        h, r, t = b[:, 0], b[:, 1], b[:, 2]
+        for side in ("tail", "head"):
+            if side == "tail":
+                sc = model.score_tails(h, r).clone()
+                target = t
+                keys = list(zip(h.tolist(), r.tolist()))
+                index = filt.tails if filt else {}
+            else:
+                sc = model.score_heads(t, r).clone()
+                target = h
+                keys = list(zip(r.tolist(), t.tolist()))
+                index = filt.heads if filt else {}
+            _mask(sc, keys, index, target)
+            if candidates:
+                for i, rel in enumerate(r.tolist()):
+                    allowed = candidates.get(rel)
+                    if allowed is not None:
+                        keep = allowed.clone()
+                        keep[target[i]] = True
+                        sc[i, ~keep] = float("-inf")
+            ranks = fair_ranks(sc, target).numpy()
+            (out_t if side == "tail" else out_h)[lo:lo + b.shape[0]] = ranks
+    return out_h, out_t
+
+
+def evaluate(model: Analogy, triples: np.ndarray, filt: FilterIndex | None, relation_names: Sequence[str],
+             candidates: Mapping[int, torch.Tensor] | None = None) -> Metrics:
+    """Metrics over both sides, each side and each relation."""
+    rh, rt = rank_triples(model, triples, filt, candidates)
+    both = np.concatenate([rh, rt])
+    m = Metrics(**vars(RankSummary.of(both)))
+    m.head, m.tail = RankSummary.of(rh), RankSummary.of(rt)
+    m.ranks_head, m.ranks_tail = rh, rt
+    rel = triples[:, 1] if triples.size else np.zeros(0, dtype=np.int64)
+    for rid in sorted(set(rel.tolist())):
+        sel = rel == rid
+        m.per_relation[relation_names[rid]] = RankSummary.of(np.concatenate([rh[sel], rt[sel]]))
+    return m

@@ -1,0 +1,349 @@
+"""ContinualLearner: the model, its vocabularies, optimiser and continual strategy in one object.
+
+Typical use (the robot runs ``learn_session`` in a worker thread)::
+
+    learner = ContinualLearner(KGEConfig())
+    result = learner.learn_session(train, valid, filter_triples=all_known, progress=print)
+    learner.predict_tails("mug.o", "ObjInRoom", k=3)
+    learner.save("models/kge"); learner = ContinualLearner.load("models/kge")
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from collections import defaultdict
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from bt_robot.errors import UserError
+from bt_robot.kge.config import KGEConfig
+from bt_robot.kge.evaluation import FilterIndex, Metrics, evaluate
+from bt_robot.kge.model import Analogy
+from bt_robot.kge.strategies import Strategy
+from bt_robot.kge.training import batch_loss, make_examples, train
+from bt_robot.kge.triples import Triple, TriplesFactory, Vocabulary, check_known, kind_of
+
+_THREAD_LOCK = threading.Lock()
+SMALL_GRAPH = 2_000_000  # entities x dim below which one thread beats two (bench/bench_kge.py)
+
+
+@dataclass
+class SessionResult:
+    """What one :meth:`ContinualLearner.learn_session` call did."""
+
+    session: int
+    epochs_run: int
+    best_epoch: int
+    loss: list[float]
+    valid_mrr: list[float]
+    valid_hits10: list[float]
+    seconds: float
+    n_new_entities: int
+    n_new_relations: int = 0
+    n_train_triples: int = 0
+    stopped: str = ""
+    skipped_valid: int = 0
+
+
+@dataclass
+class Prediction:
+    """A candidate answer: its name, sigmoid(score) in [0, 1], and whether it is a known fact."""
+
+    entity: str
+    score: float
+    known: bool
+
+
+@dataclass
+class _Known:
+    triples: set[tuple[int, int, int]] = field(default_factory=set)
+    tail_kinds: dict[int, set[str | None]] = field(default_factory=lambda: defaultdict(set))
+    head_kinds: dict[int, set[str | None]] = field(default_factory=lambda: defaultdict(set))
+    tails: dict[int, set[int]] = field(default_factory=lambda: defaultdict(set))
+    heads: dict[int, set[int]] = field(default_factory=lambda: defaultdict(set))
+
+
+def _make_optimiser(cfg: KGEConfig, params: Iterable[torch.nn.Parameter]) -> torch.optim.Optimizer:
+    if cfg.optimiser == "adagrad":
+        return torch.optim.Adagrad(params, lr=cfg.lr)
+    return torch.optim.Adam(params, lr=cfg.lr)
+
+
+def choose_threads(cfg: KGEConfig, n_entities: int) -> int:
+    if cfg.threads > 0:
+        return cfg.threads
+    return 1 if n_entities * cfg.dim < SMALL_GRAPH else max(1, min(2, torch.get_num_interop_threads() or 2))
+
+
+class ContinualLearner:
+    """ANALOGY embeddings learnt in sessions, with growing vocabularies and a continual strategy.
+
+    Attributes: ``config``, ``model`` (:class:`Analogy`), ``entities`` / ``relations`` (name
+    lists), ``session`` (number of sessions learnt), ``strategy``.
+    """
+
+    def __init__(self, config: KGEConfig | None = None) -> None:
+        self.config = config or KGEConfig()
+        self.gen = torch.Generator().manual_seed(self.config.seed)
+        self.ent_vocab = Vocabulary("entity")
+        self.rel_vocab = Vocabulary("relation")
+        self.model = Analogy(0, 0, self.config.dim, self.config.reciprocal, self.config.init_scale, self.gen)
+        self.optimiser = _make_optimiser(self.config, self.model.parameters())
+        self.strategy = Strategy(self.config.strategy, self.config.replay_size, self.config.cl_weight)
+        self.session = 0
+        self._known = _Known()
+        self.history: list[SessionResult] = []
+        self._lock = threading.RLock()
+
+    # -- names -----------------------------------------------------------------------
+    @property
+    def entities(self) -> list[str]:
+        return list(self.ent_vocab.names)
+
+    @property
+    def relations(self) -> list[str]:
+        return list(self.rel_vocab.names)
+
+    def _ids(self, triples: Sequence[Triple]) -> np.ndarray:
+        e, r = self.ent_vocab.index, self.rel_vocab.index
+        return np.array([[e[h], r[rr], e[t]] for h, rr, t in triples], dtype=np.int64).reshape(-1, 3)
+
+    def _filter_ids(self, triples: Sequence[Triple] | None) -> np.ndarray:
+        if not triples:
+            return np.zeros((0, 3), dtype=np.int64)
+        e, r = self.ent_vocab.index, self.rel_vocab.index
+        keep = [(h, rr, t) for h, rr, t in triples if h in e and t in e and rr in r]
+        return self._ids(keep)
+
+    # -- growth ------------------------------------------------------------------------
+    def add_entities(self, names: Iterable[str]) -> list[str]:
+        """Give each new name an embedding row; earlier rows and optimiser state are kept."""
+        with self._lock:
+            new = self.ent_vocab.add(names)
+            self._grow()
+            return new
+
+    def add_relations(self, names: Iterable[str]) -> list[str]:
+        with self._lock:
+            new = self.rel_vocab.add(names)
+            self._grow()
+            return new
+
+    def _grow(self) -> None:
+        n_e, n_r = len(self.ent_vocab), len(self.rel_vocab)
+        if n_e == self.model.n_entities and n_r == self.model.n_relations:
+            return
+        state = self.optimiser.state_dict()
+        old = self.model.grow(n_e, n_r, self.gen)
+        self.optimiser = _make_optimiser(self.config, self.model.parameters())
+        sizes = [self.model.n_entities, self.model.n_relations, self.model.rel_inv.shape[0]]
+        olds = [old["ent"], old["rel"], old["rel_inv"]]
+        for i, st in state["state"].items():
+            for k, v in list(st.items()):
+                if torch.is_tensor(v) and v.dim() >= 1 and v.shape[0] == olds[i] and sizes[i] > olds[i]:
+                    pad = v.new_zeros((sizes[i] - olds[i],) + tuple(v.shape[1:]))
+                    st[k] = torch.cat([v, pad], 0)
+        self.optimiser.load_state_dict(state)
+
+    def _reinitialise(self) -> None:
+        self.model = Analogy(len(self.ent_vocab), len(self.rel_vocab), self.config.dim, self.config.reciprocal,
+                             self.config.init_scale, self.gen)
+        self.optimiser = _make_optimiser(self.config, self.model.parameters())
+
+    # -- learning ----------------------------------------------------------------------
+    def learn_session(self, train_triples: Sequence[Triple], valid: Sequence[Triple] | None = None,
+                      filter_triples: Sequence[Triple] | None = None,
+                      progress: Callable[[str], None] | None = None,
+                      should_stop: Callable[[], bool] | None = None) -> SessionResult:
+        """Grow the vocabularies with ``train_triples``' names, then train one session.
+
+        ``valid`` (early stopping on its filtered MRR; triples with names not in the vocabulary
+        are skipped and counted) and ``filter_triples`` (all known true triples, for filtered
+        ranking; train + valid when None) are optional. Safe to run in a worker thread;
+        ``should_stop`` is polled every epoch to cancel.
+        """
+        train_triples = [tuple(x) for x in train_triples]  # type: ignore[misc]
+        if not train_triples:
+            raise UserError("learn_session: the training split is empty")
+        with self._lock:
+            t0 = time.perf_counter()
+            n_e0, n_r0 = len(self.ent_vocab), len(self.rel_vocab)
+            for h, r, t in train_triples:
+                self.ent_vocab.add((h, t))
+                self.rel_vocab.add((r,))
+            if self.strategy.reinitialise:
+                self._reinitialise()
+            else:
+                self._grow()
+            new = np.unique(self._ids(train_triples), axis=0)
+            data = self.strategy.session_triples(new)
+            v_ids = self._filter_ids(valid)
+            skipped = (len(valid) if valid else 0) - v_ids.shape[0]
+            filt_src = filter_triples if filter_triples is not None else list(train_triples) + list(valid or [])
+            filt = FilterIndex(np.concatenate([self._filter_ids(filt_src), new]))
+            nthreads = choose_threads(self.config, len(self.ent_vocab))
+            if torch.get_num_threads() != nthreads:
+                with _THREAD_LOCK:
+                    torch.set_num_threads(nthreads)
+            label = f"session {self.session + 1} "
+            res = train(self.model, self.optimiser, data, self.config, self.gen, v_ids, filt,
+                        self.strategy.penalty_fn(), progress, should_stop, label, self.rel_vocab.names)
+            self.strategy.after_session(self.model, new, self.gen, lambda: self._squared_grads(data))
+            self._remember(new)
+            self.session += 1
+            out = SessionResult(self.session, res.epochs_run, res.best_epoch, res.loss, res.valid_mrr,
+                                res.valid_hits10, time.perf_counter() - t0, len(self.ent_vocab) - n_e0,
+                                len(self.rel_vocab) - n_r0, int(data.shape[0]), res.stopped, skipped)
+            self.history.append(out)
+            if progress:
+                progress(f"session {self.session}: {res.stopped} after {res.epochs_run} epochs, best epoch "
+                         f"{res.best_epoch}, {out.seconds:.2f} s, {out.n_new_entities} new entities, "
+                         f"{out.n_train_triples} training triples")
+            return out
+
+    def _squared_grads(self, triples: np.ndarray) -> dict[str, torch.Tensor]:
+        """Diagonal empirical Fisher: mean squared gradient of the loss over batches of ``triples``."""
+        ex = make_examples(triples, self.model.n_relations, self.config.training == "kvsall")
+        acc = {n: torch.zeros_like(p) for n, p in self.model.named_parameters()}
+        n_b = 0
+        for lo in range(0, len(ex), self.config.batch_size):
+            idx = torch.arange(lo, min(lo + self.config.batch_size, len(ex)))
+            self.model.zero_grad(set_to_none=True)
+            batch_loss(self.model, ex, idx, self.config, self.gen).backward()
+            for n, p in self.model.named_parameters():
+                if p.grad is not None:
+                    acc[n] += p.grad ** 2
+            n_b += 1
+        self.model.zero_grad(set_to_none=True)
+        return {n: a / max(n_b, 1) for n, a in acc.items()}
+
+    def _remember(self, ids: np.ndarray) -> None:
+        names = self.ent_vocab.names
+        for h, r, t in ids.tolist():
+            self._known.triples.add((h, r, t))
+            self._known.tails[r].add(t)
+            self._known.heads[r].add(h)
+            self._known.tail_kinds[r].add(kind_of(names[t]))
+            self._known.head_kinds[r].add(kind_of(names[h]))
+
+    # -- evaluation --------------------------------------------------------------------
+    def evaluate(self, triples: Sequence[Triple], filter_triples: Sequence[Triple] | None = None,
+                 candidates_by_relation: dict[str, Iterable[str]] | None = None) -> Metrics:
+        """Filtered MRR, MR, Hits@1/3/10 (both sides, fair ties), per relation too.
+
+        A triple with a name never seen in training raises :class:`UserError` with the count
+        and examples. ``candidates_by_relation`` limits the ranked entities per relation.
+        """
+        triples = [tuple(x) for x in triples]  # type: ignore[misc]
+        if not triples:
+            raise UserError("evaluate: the split to evaluate is empty")
+        with self._lock:
+            check_known(triples, self.ent_vocab, self.rel_vocab, "evaluation split")
+            ids = self._ids(triples)
+            filt = FilterIndex(np.concatenate([self._filter_ids(filter_triples), ids]))
+            cand = None
+            if candidates_by_relation:
+                cand = {}
+                for rname, ents in candidates_by_relation.items():
+                    if rname in self.rel_vocab:
+                        mask = torch.zeros(len(self.ent_vocab), dtype=torch.bool)
+                        mask[[self.ent_vocab.index[e] for e in ents if e in self.ent_vocab]] = True
+                        cand[self.rel_vocab.index[rname]] = mask
+            return evaluate(self.model, ids, filt, self.rel_vocab.names, cand)
+
+    def range_candidates(self, relation: str, side: str = "tail") -> list[str]:
+        """Entities of the kinds seen on that side of ``relation`` (by name suffix), else those seen there."""
+        rid = self.rel_vocab.id(relation)
+        kinds = (self._known.tail_kinds if side == "tail" else self._known.head_kinds).get(rid, set())
+        if kinds and None not in kinds:
+            return [e for e in self.ent_vocab.names if kind_of(e) in kinds]
+        seen = (self._known.tails if side == "tail" else self._known.heads).get(rid, set())
+        return [self.ent_vocab.names[i] for i in sorted(seen)] or list(self.ent_vocab.names)
+
+    # -- prediction --------------------------------------------------------------------
+    def predict_tails(self, head: str, relation: str, k: int = 5, candidates: Iterable[str] | None = None,
+                      known: set[tuple[str, str, str]] | None = None) -> list[Prediction]:
+        """Best ``k`` tails for (head, relation, ?), among ``candidates`` (default: the relation's range kind)."""
+        return self._predict(head, relation, "tail", k, candidates, known)
+
+    def predict_heads(self, tail: str, relation: str, k: int = 5, candidates: Iterable[str] | None = None,
+                      known: set[tuple[str, str, str]] | None = None) -> list[Prediction]:
+        """Best ``k`` heads for (?, relation, tail), among ``candidates`` (default: the relation's domain kind)."""
+        return self._predict(tail, relation, "head", k, candidates, known)
+
+    def _predict(self, anchor: str, relation: str, side: str, k: int, candidates: Iterable[str] | None,
+                 known: set[tuple[str, str, str]] | None) -> list[Prediction]:
+        with self._lock:
+            a = self.ent_vocab.id(anchor)
+            r = self.rel_vocab.id(relation)
+            cands = list(candidates) if candidates is not None else self.range_candidates(relation, side)
+            cid = [self.ent_vocab.id(c) for c in cands]
+            with torch.no_grad():
+                ta, tr = torch.tensor([a]), torch.tensor([r])
+                row = (self.model.score_tails(ta, tr) if side == "tail" else self.model.score_heads(ta, tr))[0]
+                sc = torch.sigmoid(row[torch.tensor(cid, dtype=torch.long)]) if cid else torch.zeros(0)
+            order = torch.argsort(sc, descending=True, stable=True)[:k].tolist()
+            out = []
+            names = self.ent_vocab.names
+            for j in order:
+                e = cid[j]
+                trip_ids = (a, r, e) if side == "tail" else (e, r, a)
+                trip = (names[trip_ids[0]], relation, names[trip_ids[2]])
+                is_known = trip in known if known is not None else trip_ids in self._known.triples
+                out.append(Prediction(names[e], float(sc[j]), is_known))
+            return out
+
+    # -- checkpoints -------------------------------------------------------------------
+    def save(self, directory: str | Path) -> Path:
+        """Write ``state.pt`` and ``config.json`` into ``directory`` (created)."""
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        with self._lock:
+            state = {
+                "model": {n: p.detach().clone() for n, p in self.model.named_parameters()},
+                "optimiser": self.optimiser.state_dict(),
+                "entities": list(self.ent_vocab.names), "relations": list(self.rel_vocab.names),
+                "strategy": self.strategy.state_dict(), "session": self.session,
+                "rng": self.gen.get_state(), "known": sorted(self._known.triples),
+                "history": [vars(h) for h in self.history],
+            }
+            torch.save(state, d / "state.pt")
+            (d / "config.json").write_text(json.dumps(self.config.as_dict(), indent=2) + "\n")
+        return d
+
+    @classmethod
+    def load(cls, directory: str | Path) -> ContinualLearner:
+        d = Path(directory)
+        if not (d / "state.pt").is_file() or not (d / "config.json").is_file():
+            raise UserError(f"{d}: not a saved KGE model (expected state.pt and config.json)")
+        try:
+            cfg = KGEConfig.from_dict(json.loads((d / "config.json").read_text()))
+        except json.JSONDecodeError as exc:
+            raise UserError(f"{d / 'config.json'}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+        state = torch.load(d / "state.pt", weights_only=False)
+        self = cls(cfg)
+        self.ent_vocab = Vocabulary("entity", list(state["entities"]))
+        self.rel_vocab = Vocabulary("relation", list(state["relations"]))
+        m = state["model"]
+        self.model = Analogy(0, 0, cfg.dim, cfg.reciprocal, cfg.init_scale)
+        for n, t in m.items():
+            setattr(self.model, n, torch.nn.Parameter(t.clone()))
+        self.optimiser = _make_optimiser(cfg, self.model.parameters())
+        self.optimiser.load_state_dict(state["optimiser"])
+        self.strategy.load_state_dict(state["strategy"])
+        self.session = int(state["session"])
+        self.gen.set_state(state["rng"])
+        self._remember(np.array(state["known"], dtype=np.int64).reshape(-1, 3))
+        self.history = [SessionResult(**h) for h in state["history"]]
+        return self
+
+
+def factory(triples: Iterable[Triple]) -> TriplesFactory:
+    """A :class:`TriplesFactory` from ``(head, relation, tail)`` strings."""
+    return TriplesFactory.from_labeled(triples)

@@ -1,0 +1,145 @@
+"""Continual-learning strategies behind one interface, combinable with ``+``.
+
+A strategy is one *data* part, which chooses the triples a session trains on:
+
+- ``finetune``: the new session's triples alone (the classical setting; it forgets);
+- ``offline``: every triple seen so far, from a fresh initialisation (joint retraining, the
+  upper bound);
+- ``replay``: the new triples plus a bounded reservoir sample of earlier ones;
+
+and any number of *regulariser* parts, which add a penalty pulling the rows that existed
+before the session towards their values at the end of the previous session:
+
+- ``l2``: ``w * sum (theta - theta*)^2``;
+- ``ewc``: ``w * sum F (theta - theta*)^2`` with F the diagonal empirical Fisher
+  information (squared gradients, accumulated over sessions, normalised to mean 1).
+
+State (buffers, anchors, importances) is plain tensors, saved and restored exactly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import torch
+
+from bt_robot.errors import UserError
+from bt_robot.kge.model import Analogy
+
+DATA_PARTS = ("finetune", "offline", "replay")
+REG_PARTS = ("l2", "ewc")
+ALL_STRATEGIES = ("finetune", "offline", "l2", "ewc", "replay", "replay+l2", "replay+ewc")
+
+
+def parse_strategy(spec: str) -> tuple[str, list[str]]:
+    """``"replay+ewc"`` -> ("replay", ["ewc"]); a lone regulariser implies finetune."""
+    parts = [p.strip().lower() for p in spec.split("+") if p.strip()]
+    data = [p for p in parts if p in DATA_PARTS]
+    regs = [p for p in parts if p in REG_PARTS]
+    unknown = [p for p in parts if p not in DATA_PARTS + REG_PARTS]
+    if unknown or len(data) > 1 or not parts:
+        raise UserError(f"strategy {spec!r}: expected one of {', '.join(DATA_PARTS)} optionally joined with "
+                        f"{', '.join(REG_PARTS)} by '+' (e.g. replay+ewc), or 'all' on the command line")
+    if data == ["offline"] and regs:
+        raise UserError(f"strategy {spec!r}: offline retrains from scratch, a regulariser has nothing to hold")
+    return (data[0] if data else "finetune"), regs
+
+
+def _pad_rows(x: torch.Tensor, n: int) -> torch.Tensor:
+    if x.shape[0] >= n:
+        return x
+    return torch.cat([x, x.new_zeros((n - x.shape[0],) + tuple(x.shape[1:]))], 0)
+
+
+class Strategy:
+    """The combined strategy: call :meth:`session_triples`, train with :meth:`penalty`, then :meth:`after_session`."""
+
+    def __init__(self, spec: str, replay_size: int, weight: float) -> None:
+        self.spec = spec
+        self.data, self.regs = parse_strategy(spec)
+        self.replay_size = replay_size
+        self.weight = weight
+        self.seen = np.zeros((0, 3), dtype=np.int64)       # offline: everything so far
+        self.buffer = np.zeros((0, 3), dtype=np.int64)     # replay: reservoir sample
+        self.n_offered = 0                                 # replay: triples offered to the reservoir
+        self.anchor: dict[str, torch.Tensor] = {}
+        self.fisher: dict[str, torch.Tensor] = {}
+
+    @property
+    def reinitialise(self) -> bool:
+        return self.data == "offline"
+
+    def session_triples(self, new: np.ndarray) -> np.ndarray:
+        """The triples to train on this session."""
+        if self.data == "offline":
+            return np.unique(np.concatenate([self.seen, new]), axis=0)
+        if self.data == "replay" and self.buffer.shape[0]:
+            return np.unique(np.concatenate([self.buffer, new]), axis=0)
+        return new
+
+    def penalty_fn(self) -> Callable[[Analogy], torch.Tensor | None] | None:
+        if not self.regs or not self.anchor:
+            return None
+
+        def penalty(model: Analogy) -> torch.Tensor:
+            total = model.ent.new_zeros(())
+            for name, a in self.anchor.items():
+                p = getattr(model, name)[: a.shape[0]]
+                d2 = (p - a) ** 2
+                if "l2" in self.regs:
+                    total = total + d2.sum()
+                if "ewc" in self.regs:
+                    total = total + (self.fisher[name] * d2).sum()
+            return self.weight * total
+
+        return penalty
+
+    def after_session(self, model: Analogy, new: np.ndarray, g: torch.Generator,
+                      grad_fn: Callable[[], dict[str, torch.Tensor]] | None = None) -> None:
+        """Update the buffer / seen set, the anchors and (ewc) the importances."""
+        if self.data == "offline":
+            self.seen = np.unique(np.concatenate([self.seen, new]), axis=0)
+        if self.data == "replay":
+            self._reservoir(new, g)
+        if self.regs:
+            self.anchor = {n: getattr(model, n).detach().clone() for n in ("ent", "rel", "rel_inv")}
+            if "ewc" in self.regs and grad_fn is not None:
+                sq = grad_fn()
+                for n, f in sq.items():
+                    f = f / f.mean().clamp_min(1e-12)
+                    old = self.fisher.get(n)
+                    self.fisher[n] = f if old is None else _pad_rows(old, f.shape[0]) + f
+
+    def _reservoir(self, new: np.ndarray, g: torch.Generator) -> None:
+        """Reservoir sampling (Vitter's algorithm R): each triple offered so far is kept with equal chance."""
+        buf = [tuple(x) for x in self.buffer.tolist()]
+        known = set(buf)
+        for trip in new.tolist():
+            tr = tuple(trip)
+            if tr in known:
+                continue
+            self.n_offered += 1
+            if len(buf) < self.replay_size:
+                buf.append(tr)
+                known.add(tr)
+            else:
+                j = int(torch.randint(0, self.n_offered, (1,), generator=g))
+                if j < self.replay_size:
+                    known.discard(buf[j])
+                    buf[j] = tr
+                    known.add(tr)
+        self.buffer = np.array(buf, dtype=np.int64).reshape(-1, 3)
+
+    # -- checkpointing -----------------------------------------------------------------
+    def state_dict(self) -> dict[str, object]:
+        return {"spec": self.spec, "replay_size": self.replay_size, "weight": self.weight,
+                "seen": torch.as_tensor(self.seen), "buffer": torch.as_tensor(self.buffer),
+                "n_offered": self.n_offered, "anchor": self.anchor, "fisher": self.fisher}
+
+    def load_state_dict(self, d: dict[str, object]) -> None:
+        self.seen = d["seen"].numpy().reshape(-1, 3)  # type: ignore[union-attr]
+        self.buffer = d["buffer"].numpy().reshape(-1, 3)  # type: ignore[union-attr]
+        self.n_offered = int(d["n_offered"])  # type: ignore[arg-type]
+        self.anchor = dict(d["anchor"])  # type: ignore[arg-type]
+        self.fisher = dict(d["fisher"])  # type: ignore[arg-type]
