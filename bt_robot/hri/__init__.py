@@ -1,0 +1,1 @@
+"""Asking the human: questions, understanding answers, and the three kinds of human."""

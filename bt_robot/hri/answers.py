@@ -1,0 +1,423 @@
+"""Understanding a person's answer to a :class:`~bt_robot.hri.questions.Question`.
+
+:func:`parse_answer` turns free text into a :class:`ParsedAnswer`:
+
+* ``yes`` — the guess (yes_no) or the candidate (check_back) is right; ``entity`` is that tail.
+* ``no`` — it is not; ``entity`` is set when the answer carries the right one
+  ("no, it's in the bathroom"), with ``new`` when that is a name the ontology lacks.
+* ``unknown`` — the person does not know ("no idea", "dunno"): store nothing.
+* ``entity`` — (open questions) a known entity of the relation's range kind; ``sure`` is False
+  when it was matched loosely (a typo, two candidates), and the caller should check back.
+* ``new_entity`` — (open questions) a thing of the right kind the ontology lacks; ``entity`` is
+  the key it would get (``garage.r``), NOT yet added (``Ontology.add_entity`` does that).
+* ``unparsed`` — nothing usable; ``note`` says why, in words the robot can say.
+
+For yes_no and check_back questions a bare name decides by itself: the guessed tail means yes,
+another name means no with that correction. Deterministic and fast (dictionary look-ups).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from bt_robot.hri.matching import (
+    FILLER, Mention, content_words, find_mentions, fuzzy_is_sure, fuzzy_mention, name_index, words,
+)
+from bt_robot.hri.questions import Question
+from bt_robot.ontology import Ontology, entity_key
+
+ANSWER_KINDS = ("yes", "no", "unknown", "entity", "new_entity", "unparsed")
+
+
+@dataclass(frozen=True)
+class ParsedAnswer:
+    kind: str  # one of ANSWER_KINDS
+    entity: str | None = None  # entity key (for yes: the confirmed tail)
+    sure: bool = True  # False: matched loosely, check back before storing
+    new: bool = False  # entity is not in the ontology yet (kind new_entity, or a no's correction)
+    hedged: bool = False  # "I think", "maybe": the person was not certain
+    candidates: tuple[str, ...] = field(default=())  # other keys the text may have meant
+    note: str = ""  # why, for unparsed and loose matches
+    text: str = ""  # the answer as given
+
+
+# ---- phrase tables -------------------------------------------------------------------------------
+def _phrases(block: str) -> tuple[tuple[str, ...], ...]:
+    out = [tuple(p.split()) for p in block.strip().split("\n") if p.strip()]
+    return tuple(sorted(out, key=len, reverse=True))
+
+
+UNKNOWN = _phrases("""
+i do not know
+do not know
+i dont know
+dont know
+not know
+no idea
+no clue
+not a clue
+have not a clue
+have not got a clue
+dunno
+do not remember
+can not remember
+not remember
+can not say
+could not say
+can not tell
+could not tell
+no notion
+not sure
+unsure
+not certain
+beats me
+who knows
+search me
+pass
+skip
+forgot
+i forget
+no i do not know
+ask someone else
+have no idea
+not a clue
+i have no idea
+no one knows
+nobody knows
+god knows
+heaven knows
+haven t a clue
+hard to say
+""")
+
+NO = _phrases("""
+no
+nope
+nah
+naw
+nay
+noo
+nowhere
+nothing
+none
+neither
+nooo
+nop
+n
+not really
+not at all
+no way
+wrong
+incorrect
+negative
+false
+never
+of course not
+definitely not
+absolutely not
+certainly not
+not quite
+not there
+it is not
+it does not
+that is not
+i do not think so
+do not think so
+that is wrong
+thats wrong
+you are wrong
+it can not
+it is not used
+not exactly
+it isn
+""")
+
+YES = _phrases("""
+yes
+yeah
+yep
+yup
+yea
+ya
+yah
+yess
+yeap
+yas
+aye
+y
+sure
+sure is
+sure does
+sure can
+certainly
+definitely
+absolutely
+correct
+correctamundo
+right
+exactly
+indeed
+affirmative
+ok
+okay
+true
+of course
+uh huh
+mhm
+mm hmm
+that is right
+that is correct
+that is it
+that is true
+it is
+it does
+it can
+you are right
+i think so
+i believe so
+i guess so
+probably
+you bet
+totally
+bingo
+spot on
+precisely
+right on
+that is the one
+thats right
+thats it
+good guess
+well done
+""")
+
+HEDGES = frozenset("think guess believe suppose reckon maybe perhaps probably possibly likely might".split())
+LEADING_FILLER = frozenset("um uh er erm hmm well oh ah so hey mm like ok okay".split())
+POLARITY_WORDS = frozenset(w for p in NO + YES for w in p) | frozenset({"meant", "mean", "actually", "instead", "rather"})
+
+
+def _starts_with(tokens: list[str], table: tuple[tuple[str, ...], ...]) -> tuple[str, ...] | None:
+    for p in table:
+        if tuple(tokens[:len(p)]) == p:
+            return p
+    return None
+
+
+def _contains(tokens: list[str], table: tuple[tuple[str, ...], ...]) -> tuple[int, tuple[str, ...]] | None:
+    for p in table:
+        n = len(p)
+        for i in range(len(tokens) - n + 1):
+            if tuple(tokens[i:i + n]) == p:
+                return i, p
+    return None
+
+
+WEAK_YES = frozenset({("it", "is"), ("it", "does"), ("it", "can"), ("ok",), ("okay",), ("right",), ("sure",),
+                      ("probably",), ("true",), ("that", "is", "it")})
+
+
+def _weak_yes(tokens: list[str]) -> bool:
+    """The answer opens with a yes that a following name may overrule ("it's in the bedroom")."""
+    t = list(tokens)
+    while t and t[0] in LEADING_FILLER and len(t) > 1:
+        t = t[1:]
+    yes = _starts_with(t, YES)
+    return yes is not None and yes in WEAK_YES
+
+
+def _polarity(tokens: list[str]) -> str | None:
+    """'yes', 'no' or None, from the first words (after fillers) or a clear word anywhere."""
+    t = list(tokens)
+    while t and t[0] in LEADING_FILLER and len(t) > 1 and not _starts_with(t, YES + NO):
+        t = t[1:]
+    no = _starts_with(t, NO)
+    yes = _starts_with(t, YES)
+    if no and (not yes or len(no) >= len(yes)):
+        return "no"
+    if yes:
+        # "yes it is not" / "sure, not there" are rare; a following negator flips "it is"/"it does".
+        rest = t[len(yes):]
+        if yes[0] in ("it", "that") and rest[:1] == ["not"]:
+            return "no"
+        return "yes"
+    for w in t:
+        if w in ("no", "nope", "nah", "not", "never", "wrong", "incorrect", "isn"):
+            return "no"
+    for w in t:
+        if w in ("yes", "yeah", "yep", "yup", "correct", "right", "exactly", "indeed"):
+            return "yes"
+    return None
+
+
+# ---- the parser ----------------------------------------------------------------------------------
+def parse_answer(text: str, question: Question, ontology: Ontology) -> ParsedAnswer:
+    """What the person meant by ``text`` in answer to ``question`` (see the module doc)."""
+    rel = ontology.relation(question.relation)
+    kind = rel.range
+    tokens = words(text)
+    raw = text
+    if not tokens:
+        return ParsedAnswer("unparsed", note="I did not hear an answer.", text=raw)
+    index = name_index(ontology, kind)
+    exclude = frozenset({question.head}) if rel.domain == rel.range else frozenset()
+    # "no idea" and "dunno" are tested first: they start like a no.
+    unknown_at = _contains(tokens, UNKNOWN)
+    hedged = bool(HEDGES & set(tokens)) or unknown_at is not None
+    mentions = [m for m in find_mentions(tokens, index, exclude)]
+    if unknown_at is not None:
+        # "not sure" must not name the state "not ..." nor hide behind "no"; names after it count.
+        i, p = unknown_at
+        mentions = [m for m in mentions if m.end <= i or m.start >= i + len(p)]
+    positive = [m for m in mentions if not m.negated]
+    polarity = None if unknown_at is not None and not _starts_with(tokens, NO + YES) else _polarity(tokens)
+    if unknown_at is not None and polarity == "no" and _starts_with(tokens, UNKNOWN):
+        polarity = None  # "no idea" is not a no
+
+    if question.kind == "open":
+        return _open(raw, tokens, question, ontology, index, positive, mentions, polarity, unknown_at, hedged, exclude)
+    return _closed(raw, tokens, question, ontology, index, positive, mentions, polarity, unknown_at, hedged, exclude)
+
+
+def _pick(positive: list[Mention], avoid: str | None) -> tuple[str | None, tuple[str, ...]]:
+    keys: list[str] = []
+    for m in positive:
+        if m.key != avoid and m.key not in keys:
+            keys.append(m.key)
+    if not keys:
+        return None, ()
+    return keys[0], tuple(keys[1:])
+
+
+def _closed(raw, tokens, q, ontology, index, positive, mentions, polarity, unknown_at, hedged, exclude) -> ParsedAnswer:
+    """yes_no and check_back: a polarity, maybe with a correction."""
+    guess = q.tail
+    named_guess = any(m.key == guess for m in positive)
+    correction, others = _pick(positive, guess)
+    if polarity is None and unknown_at is not None and correction is None:
+        return ParsedAnswer("unknown", hedged=True, text=raw)
+    if polarity == "yes" and not named_guess and _weak_yes(tokens):
+        head_words = frozenset(ontology.label(q.head).split())
+        if correction is not None or content_words(tokens, index, head_words | POLARITY_WORDS):
+            polarity = None  # "it's in the bedroom", "it's on the table": what follows decides
+    if polarity == "yes":
+        if correction is not None and not named_guess:
+            # "yes, the bathroom" to "is it in the kitchen?": the name contradicts the yes; check back.
+            return ParsedAnswer("no", correction, sure=False, hedged=hedged, candidates=others,
+                                note=f"you said yes but named the {ontology.label(correction)}", text=raw)
+        return ParsedAnswer("yes", guess, hedged=hedged, text=raw)
+    if polarity == "no":
+        if correction is not None:
+            return ParsedAnswer("no", correction, sure=not others, hedged=hedged, candidates=others, text=raw)
+        loose = _loose(tokens, q, ontology, index, exclude | ({guess} if guess else set()))
+        if loose is not None:
+            return ParsedAnswer("no", loose.entity, sure=loose.sure and not loose.new, new=loose.new, hedged=hedged,
+                                candidates=loose.candidates, note=loose.note, text=raw)
+        return ParsedAnswer("no", hedged=hedged, text=raw)
+    # No yes or no: a bare name decides.
+    if named_guess and correction is None:
+        return ParsedAnswer("yes", guess, hedged=hedged, text=raw)
+    if correction is not None:
+        return ParsedAnswer("no", correction, sure=not others, hedged=hedged, candidates=others, text=raw)
+    if unknown_at is not None:
+        return ParsedAnswer("unknown", hedged=True, text=raw)
+    loose = _loose(tokens, q, ontology, index, exclude)
+    if loose is not None and loose.entity == guess:
+        return ParsedAnswer("yes", guess, sure=loose.sure, hedged=hedged, note=loose.note, text=raw)
+    if loose is not None:
+        return ParsedAnswer("no", loose.entity, sure=False, new=loose.new, hedged=hedged,
+                            candidates=loose.candidates, note=loose.note, text=raw)
+    return _unparsed(raw, tokens, q, ontology, "yes or no")
+
+
+def _open(raw, tokens, q, ontology, index, positive, mentions, polarity, unknown_at, hedged, exclude) -> ParsedAnswer:
+    """open: a name of the range kind, known or new."""
+    key, others = _pick(positive, None)
+    if key is not None:
+        return ParsedAnswer("entity", key, sure=not others, hedged=hedged, candidates=others, text=raw)
+    if unknown_at is not None:
+        return ParsedAnswer("unknown", hedged=True, text=raw)
+    loose = _loose(tokens, q, ontology, index, exclude)
+    if loose is not None:
+        return ParsedAnswer("new_entity" if loose.new else "entity", loose.entity, sure=loose.sure,
+                            new=loose.new, hedged=hedged, candidates=loose.candidates, note=loose.note, text=raw)
+    if polarity == "no" and len(content_words(tokens, index)) == 0:
+        # "no" / "nowhere" to an open question: the person declines; store nothing.
+        return ParsedAnswer("unknown", note="you did not name one", text=raw)
+    return _unparsed(raw, tokens, q, ontology, _a(ontology.relation(q.relation).range.label))
+
+
+def _loose(tokens, q, ontology, index, exclude) -> ParsedAnswer | None:
+    """A fuzzy match, or else a new name of the right kind; None when the text names neither."""
+    extra = frozenset(w for w in ontology.label(q.head).split()) | POLARITY_WORDS
+    extra = extra - index.name_words
+    m, rivals = fuzzy_mention(tokens, index, frozenset(exclude), extra)
+    if m is not None:
+        sure = fuzzy_is_sure(m, rivals)
+        note = "" if sure else f"I am not sure I understood \"{' '.join(content_words(tokens, None, extra))}\""
+        return ParsedAnswer("entity", m.key, sure=sure, candidates=tuple(rivals), note=note)
+    content = content_words(tokens, None, extra)
+    if not content or len(content) > 3 or not all(w.isalpha() for w in content):
+        return None
+    if _names_other_kind(content, q, ontology):
+        return None
+    # "the toothbrush holder in the bathroom": drop the names of other kinds, keep the rest.
+    others = find_mentions(content, name_index(ontology, None))
+    covered = {i for m in others if ontology.kind_of(m.key) != ontology.relation(q.relation).range
+               for i in range(m.start, m.end)}
+    content = [w for i, w in enumerate(content) if i not in covered]
+    if not content or _mentions_other_kind(content, q, ontology):
+        return None
+    kind = ontology.relation(q.relation).range
+    key = entity_key(" ".join(content), kind)
+    if key in exclude:
+        return None
+    return ParsedAnswer("new_entity", key, sure=True, new=True,
+                        note=f"\"{' '.join(content)}\" is new to me")
+
+
+def _names_other_kind(content: list[str], q, ontology) -> str | None:
+    """The key of a known entity of another kind that ``content`` names exactly (e.g. keys -> keychain.o)."""
+    idx = name_index(ontology, None)
+    keys = idx.lookup(content)
+    want = ontology.relation(q.relation).range
+    keys = [k for k in keys if ontology.kind_of(k) != want]
+    return keys[0] if keys else None
+
+
+def _mentions_other_kind(content: list[str], q, ontology) -> str | None:
+    """A known entity of another kind named (exactly or nearly) by some of ``content``."""
+    want = ontology.relation(q.relation).range
+    idx = name_index(ontology, None)
+    for m in find_mentions(content, idx):
+        if ontology.kind_of(m.key) != want:
+            return m.key
+    m, _ = fuzzy_mention(content, idx)
+    if m is not None and m.score >= 0.85 and ontology.kind_of(m.key) != want:
+        return m.key
+    return None
+
+
+def _a(label: str) -> str:
+    return ("an " if label[:1] in "aeiou" else "a ") + label
+
+
+def _unparsed(raw, tokens, q, ontology, wanted: str) -> ParsedAnswer:
+    rel = ontology.relation(q.relation)
+    content = content_words(tokens, None, frozenset(w for w in ontology.label(q.head).split()))
+    other = _names_other_kind(content, q, ontology) if 0 < len(content) <= 4 else None
+    if other is None:
+        all_idx = name_index(ontology, None)
+        for m in find_mentions(tokens, all_idx):
+            if ontology.kind_of(m.key) != rel.range and m.key != q.head:
+                other = m.key
+                break
+    if other is None and 0 < len(content) <= 4:
+        other = _mentions_other_kind(content, q, ontology)
+    if other is not None:
+        note = (f"the {ontology.label(other)} is {_a(ontology.kind_of(other).label)}, "
+                f"but I need {_a(rel.range.label)}; please answer {wanted}")
+    else:
+        note = f"I did not understand \"{raw.strip()}\"; please answer {wanted}, or say \"I don't know\""
+    return ParsedAnswer("unparsed", note=note, text=raw)
+
+
+__all__ = ["ANSWER_KINDS", "ParsedAnswer", "parse_answer", "FILLER"]

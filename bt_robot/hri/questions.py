@@ -1,0 +1,81 @@
+"""The questions the robot asks a person, built from the relations' sentence templates.
+
+Three kinds (the method's phase B and C):
+
+* ``yes_no``: confirm a guess, "Is the mug in the kitchen?"
+* ``open``: ask for the right tail after a no, "Where is the mug, then? Which room?"
+* ``check_back``: make sure a loosely matched name was meant, "Did you mean the countertop?"
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+from bt_robot.ontology import Ontology
+
+QUESTION_KINDS = ("yes_no", "open", "check_back")
+_ids = itertools.count(1)
+
+
+@dataclass(frozen=True)
+class Question:
+    """One question; ``tail`` is the guessed tail (yes_no), the candidate (check_back) or None (open)."""
+
+    id: str
+    kind: str  # "yes_no" | "open" | "check_back"
+    text: str
+    head: str
+    relation: str
+    tail: str | None
+    session: int = 0
+    detection_id: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in QUESTION_KINDS:
+            raise ValueError(f"question kind {self.kind!r}: expected one of {', '.join(QUESTION_KINDS)}")
+
+
+def _new_id(session: int) -> str:
+    return f"q{session}-{next(_ids)}"
+
+
+def _article(label: str) -> str:
+    return "an" if label[:1].lower() in "aeiou" else "a"
+
+
+def make_yes_no(head: str, relation: str, tail: str, ontology: Ontology, *, session: int = 0,
+                detection_id: str | None = None, id: str | None = None) -> Question:
+    """'Is the mug in the kitchen?' for (mug.o, ObjInRoom, kitchen.r)."""
+    rel = ontology.relation(relation)
+    text = rel.yes_no_question(ontology.label(head), ontology.label(tail))
+    return Question(id or _new_id(session), "yes_no", text, head, rel.name, tail, session, detection_id)
+
+
+def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
+              detection_id: str | None = None, id: str | None = None) -> Question:
+    """'Where is the mug, then? Which room?' for (mug.o, ObjInRoom)."""
+    rel = ontology.relation(relation)
+    text = rel.open_question(ontology.label(head))
+    return Question(id or _new_id(session), "open", text, head, rel.name, None, session, detection_id)
+
+
+def make_check_back(candidate_key: str, question: Question, ontology: Ontology, *, new: bool = False,
+                    id: str | None = None) -> Question:
+    """'Did you mean the countertop?' about the answer to ``question``; ``new``: a name the robot lacks."""
+    rel = ontology.relation(question.relation)
+    label = ontology.label(candidate_key)
+    if new:
+        text = f"I don't know \"{label}\" yet. Is it a {rel.range.label}, as in: {rel.statement(ontology.label(question.head), label).removeprefix('OK: ')}"
+    elif rel.range.name in ("Object", "Location", "Room"):
+        text = f"Did you mean the {label}?"
+    else:
+        text = f"Did you mean \"{label}\"?"
+    return Question(id or _new_id(question.session), "check_back", text, question.head, rel.name,
+                    candidate_key, question.session, question.detection_id)
+
+
+def say_back(head: str, relation: str, tail: str, ontology: Ontology) -> str:
+    """What the robot says after storing a fact: 'OK: the mug is in the kitchen.'"""
+    rel = ontology.relation(relation)
+    return rel.statement(ontology.label(head), ontology.label(tail))
