@@ -96,8 +96,9 @@ def _mask(scores: torch.Tensor, keys: Sequence[tuple[int, int]], index: Mapping[
 @torch.no_grad()
 def rank_triples(model: Analogy, triples: np.ndarray, filt: FilterIndex | None,
                  candidates: Mapping[int, torch.Tensor] | None = None,
+                 head_candidates: Mapping[int, torch.Tensor] | None = None,
                  batch_size: int = 512) -> tuple[np.ndarray, np.ndarray]:
-    """Filtered fair (head ranks, tail ranks) of id triples."""
+    """Filtered fair (head ranks, tail ranks) of id triples; candidates are boolean entity masks per relation."""
     n = triples.shape[0]
     out_h = np.empty(n)
     out_t = np.empty(n)
@@ -117,9 +118,10 @@ def rank_triples(model: Analogy, triples: np.ndarray, filt: FilterIndex | None,
                 keys = list(zip(r.tolist(), t.tolist()))
                 index = filt.heads if filt else {}
             _mask(sc, keys, index, target)
-            if candidates:
+            allowed_by_rel = candidates if side == "tail" else head_candidates
+            if allowed_by_rel:
                 for i, rel in enumerate(r.tolist()):
-                    allowed = candidates.get(rel)
+                    allowed = allowed_by_rel.get(rel)
                     if allowed is not None:
                         keep = allowed.clone()
                         keep[target[i]] = True
@@ -130,9 +132,10 @@ def rank_triples(model: Analogy, triples: np.ndarray, filt: FilterIndex | None,
 
 
 def evaluate(model: Analogy, triples: np.ndarray, filt: FilterIndex | None, relation_names: Sequence[str],
-             candidates: Mapping[int, torch.Tensor] | None = None) -> Metrics:
+             candidates: Mapping[int, torch.Tensor] | None = None,
+             head_candidates: Mapping[int, torch.Tensor] | None = None) -> Metrics:
     """Metrics over both sides, each side and each relation."""
-    rh, rt = rank_triples(model, triples, filt, candidates)
+    rh, rt = rank_triples(model, triples, filt, candidates, head_candidates)
     both = np.concatenate([rh, rt])
     m = Metrics(**vars(RankSummary.of(both)))
     m.head, m.tail = RankSummary.of(rh), RankSummary.of(rt)

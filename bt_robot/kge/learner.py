@@ -234,11 +234,13 @@ class ContinualLearner:
 
     # -- evaluation --------------------------------------------------------------------
     def evaluate(self, triples: Sequence[Triple], filter_triples: Sequence[Triple] | None = None,
-                 candidates_by_relation: dict[str, Iterable[str]] | None = None) -> Metrics:
+                 candidates_by_relation: dict[str, Iterable[str]] | None = None,
+                 head_candidates_by_relation: dict[str, Iterable[str]] | None = None) -> Metrics:
         """Filtered MRR, MR, Hits@1/3/10 (both sides, fair ties), per relation too.
 
         A triple with a name never seen in training raises :class:`UserError` with the count
-        and examples. ``candidates_by_relation`` limits the ranked entities per relation.
+        and examples. ``candidates_by_relation`` limits the ranked tails per relation
+        (``head_candidates_by_relation`` the heads); the true answer always stays a candidate.
         """
         triples = [tuple(x) for x in triples]  # type: ignore[misc]
         if not triples:
@@ -247,15 +249,19 @@ class ContinualLearner:
             check_known(triples, self.ent_vocab, self.rel_vocab, "evaluation split")
             ids = self._ids(triples)
             filt = FilterIndex(np.concatenate([self._filter_ids(filter_triples), ids]))
-            cand = None
-            if candidates_by_relation:
-                cand = {}
-                for rname, ents in candidates_by_relation.items():
-                    if rname in self.rel_vocab:
-                        mask = torch.zeros(len(self.ent_vocab), dtype=torch.bool)
-                        mask[[self.ent_vocab.index[e] for e in ents if e in self.ent_vocab]] = True
-                        cand[self.rel_vocab.index[rname]] = mask
-            return evaluate(self.model, ids, filt, self.rel_vocab.names, cand)
+            return evaluate(self.model, ids, filt, self.rel_vocab.names, self._masks(candidates_by_relation),
+                            self._masks(head_candidates_by_relation))
+
+    def _masks(self, by_rel: dict[str, Iterable[str]] | None) -> dict[int, torch.Tensor] | None:
+        if not by_rel:
+            return None
+        out = {}
+        for rname, ents in by_rel.items():
+            if rname in self.rel_vocab:
+                mask = torch.zeros(len(self.ent_vocab), dtype=torch.bool)
+                mask[[self.ent_vocab.index[e] for e in ents if e in self.ent_vocab]] = True
+                out[self.rel_vocab.index[rname]] = mask
+        return out
 
     def range_candidates(self, relation: str, side: str = "tail") -> list[str]:
         """Entities of the kinds seen on that side of ``relation`` (by name suffix), else those seen there."""

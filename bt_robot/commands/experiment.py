@@ -1,0 +1,102 @@
+"""``bt-robot experiment``: measured experiments, one sub-command each.
+
+Add a sub-command by writing ``_add_X(parser)`` and ``_run_X(args) -> int`` and one entry in
+:data:`SUBCOMMANDS`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+
+NAME = "experiment"
+HELP = "run a measured experiment (sessions: continual KGE protocol)"
+
+
+def _add_sessions(p: argparse.ArgumentParser) -> None:
+    from bt_robot.commands.train import add_config_arguments
+
+    p.add_argument("--dataset", default="thor_u",
+                   help="thor_u (the bundled graph) or a folder with train.tsv, valid.tsv, test.tsv [all.tsv]")
+    p.add_argument("--split", default="entities", help="cut sessions by triples, entities or relations (default entities)")
+    p.add_argument("--sessions", type=int, default=6, help="number of sessions (default 6)")
+    p.add_argument("--strategy", default=None,
+                   help="finetune, offline, l2, ewc, replay, a '+' combination (replay+ewc), or all (default: KGEConfig's)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the split and of training (default 0)")
+    p.add_argument("--replay-size", type=int, default=None, help="replay buffer size (triples)")
+    p.add_argument("--cl-weight", type=float, default=None, help="weight of the l2 / ewc penalty")
+    p.add_argument("--out", type=Path, default=Path("runs/kge_sessions"), help="output folder (default runs/kge_sessions)")
+    p.add_argument("--quiet", action="store_true", help="no line per epoch")
+    add_config_arguments(p)
+
+
+def _dataset(name: str) -> tuple[Path, list, list, list, list]:
+    from bt_robot.errors import UserError
+    from bt_robot.kge import load_tsv
+    from bt_robot.paths import THOR_U_DIR
+
+    d = THOR_U_DIR if name.lower() in ("thor_u", "thor-u") else Path(name)
+    if not d.is_dir():
+        raise UserError(f"--dataset {name!r}: not 'thor_u' nor a folder with train.tsv, valid.tsv, test.tsv")
+    tr, va, te = (load_tsv(d / f"{s}.tsv") for s in ("train", "valid", "test"))
+    al = load_tsv(d / "all.tsv") if (d / "all.tsv").is_file() else tr + va + te
+    return d, tr, va, te, al
+
+
+def _run_sessions(args: argparse.Namespace) -> int:
+    from bt_robot.commands.train import config_from_args
+    from bt_robot.experiments.sessions import (run_protocol, scratch_baseline, split_sessions, stats_table,
+                                               write_comparison, write_outputs)
+    from bt_robot.kge import ALL_STRATEGIES, KGEConfig
+
+    d, tr, va, te, al = _dataset(args.dataset)
+    sessions, stats, dropped = split_sessions(tr, va, te, args.sessions, args.split, args.seed)
+    print(f"{d}: {len(sessions)} sessions split by {args.split} (seed {args.seed})")
+    print(stats_table(stats, dropped))
+    default = KGEConfig().strategy
+    names = list(ALL_STRATEGIES) if args.strategy == "all" else [args.strategy or default]
+    extra: dict[str, object] = {"seed": args.seed}
+    if args.replay_size is not None:
+        extra["replay_size"] = args.replay_size
+    if args.cl_weight is not None:
+        extra["cl_weight"] = args.cl_weight
+    summary: dict[str, dict[str, float]] = {}
+    base = config_from_args(args, **extra)
+    print("training one fresh model per session (the reference of forward transfer)...")
+    scratch = scratch_baseline(sessions, base, al)  # type: ignore[arg-type]
+    print("scratch test MRR per session: " + "  ".join(f"{v:.3f}" for v in scratch))
+    for name in names:
+        cfg = config_from_args(args, strategy=name, **extra)
+        print(f"\n=== strategy {name} ===")
+        res = run_protocol(sessions, cfg, al, None if args.quiet else print, scratch)  # type: ignore[arg-type]
+        out = args.out / name.replace("+", "_") if len(names) > 1 else args.out
+        met = write_outputs(res, out, stats, dropped)
+        summary[name] = met
+        print(f"[{name}] " + "  ".join(f"{k} {v:.4f}" for k, v in met.items()) + f"  -> {out}")
+    if len(names) > 1:
+        md = write_comparison(summary, args.out)
+        print("\n" + md + f"\n\nwritten to {args.out}")
+    return 0
+
+
+SUBCOMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {
+    "sessions": ("continual KGE: learn sessions, evaluate every seen session's test split, compare strategies",
+                 _add_sessions, _run_sessions),
+}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", title="experiments")
+    for name, (help_, add, run_) in SUBCOMMANDS.items():
+        p = sub.add_parser(name, help=help_, description=help_)
+        add(p)
+        p.set_defaults(_experiment=run_)
+
+
+def run(args: argparse.Namespace) -> int:
+    fn = getattr(args, "_experiment", None)
+    if fn is None:
+        print("bt-robot experiment: choose one of: " + ", ".join(SUBCOMMANDS))
+        return 2
+    return int(fn(args) or 0)

@@ -1,0 +1,126 @@
+"""``bt-robot train``: train ANALOGY on any knowledge graph in TSV and print filtered test metrics."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+from pathlib import Path
+
+NAME = "train"
+HELP = "train ANALOGY embeddings on TSV triples and print filtered MRR / Hits@k on the test split"
+DESCRIPTION = (
+    "Train ANALOGY embeddings on head<TAB>relation<TAB>tail files (the layout PyKEEN reads), early-stopping "
+    "on the validation split's filtered MRR, and print filtered MRR, MR and Hits@1/3/10 on the test split, "
+    "head and tail, overall and per relation. See docs/kge.md."
+)
+
+_CONFIG_OPTIONS = ("dim", "lr", "optimiser", "training", "loss", "label_smoothing", "neg_samples", "regulariser",
+                   "reg_weight", "dropout", "batch_size", "epochs", "patience", "init_scale", "threads")
+
+
+def add_config_arguments(parser: argparse.ArgumentParser) -> None:
+    """The KGEConfig settings as --options (defaults from KGEConfig)."""
+    from bt_robot.kge.config import KGEConfig
+
+    g = parser.add_argument_group("model and training (defaults: KGEConfig)")
+    defaults = KGEConfig()
+    for name in _CONFIG_OPTIONS:
+        value = getattr(defaults, name)
+        g.add_argument("--" + name.replace("_", "-"), dest=name, type=type(value), default=None,
+                       help=f"default {value}")
+    g.add_argument("--no-reciprocal", action="store_true", help="no inverse relations (score heads directly)")
+
+
+def config_from_args(args: argparse.Namespace, **extra: object) -> object:
+    from bt_robot.kge.config import KGEConfig
+
+    kw = {n: getattr(args, n) for n in _CONFIG_OPTIONS if getattr(args, n, None) is not None}
+    if getattr(args, "no_reciprocal", False):
+        kw["reciprocal"] = False
+    kw.update(extra)
+    return dataclasses.replace(KGEConfig(), **kw)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--train", type=Path, required=True, help="training triples (TSV)")
+    parser.add_argument("--valid", type=Path, help="validation triples for early stopping (TSV)")
+    parser.add_argument("--test", type=Path, help="test triples (TSV)")
+    parser.add_argument("--filter", type=Path, action="append", default=[],
+                        help="extra known true triples to filter (TSV); train/valid/test always are")
+    parser.add_argument("--model-dir", type=Path, help="save the trained model here")
+    parser.add_argument("--unseen", choices=("error", "skip", "embed"), default="error",
+                        help="test/valid triples naming entities absent from --train: error (default), skip "
+                             "them, or give those entities (untrained) rows, like a vocabulary built on all splits")
+    parser.add_argument("--type-constrained", action="store_true",
+                        help="also report metrics with candidates limited to each relation's range/domain kind")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--seeds", type=int, default=1, help="repeat with seeds seed..seed+N-1, report mean and std")
+    parser.add_argument("--per-relation", action="store_true", help="print the per-relation table")
+    parser.add_argument("--quiet", action="store_true", help="no line per epoch")
+    add_config_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    from bt_robot.errors import UserError
+    from bt_robot.kge import ContinualLearner, load_tsv
+
+    train = load_tsv(args.train)
+    valid = load_tsv(args.valid) if args.valid else []
+    test = load_tsv(args.test) if args.test else []
+    known_e = {x for h, _, t in train for x in (h, t)}
+    known_r = {r for _, r, _ in train}
+    extra_e: list[str] = []
+    for path, split in ((args.valid, valid), (args.test, test)):
+        bad = [(i, x) for i, x in enumerate(split) if x[0] not in known_e or x[2] not in known_e or x[1] not in known_r]
+        if not bad:
+            continue
+        names = sorted({n for _, x in bad for n in (x[0], x[2]) if n not in known_e})
+        rels = sorted({x[1] for _, x in bad if x[1] not in known_r})
+        if rels or args.unseen == "error":
+            what = f"{len(names)} entit{'y' if len(names) == 1 else 'ies'} (e.g. {', '.join(map(repr, names[:5]))})"
+            if rels:
+                what += f" and relation(s) {', '.join(map(repr, rels[:5]))}"
+            raise UserError(f"{path}: {len(bad)} triple(s) name {what} never seen in {args.train}; "
+                            "use --unseen skip or --unseen embed" + ("" if not rels else " (relations cannot be embedded untrained)"))
+        if args.unseen == "skip":
+            drop = {i for i, _ in bad}
+            split[:] = [x for i, x in enumerate(split) if i not in drop]
+            print(f"{path}: skipped {len(drop)} triple(s) with unseen entities")
+        else:
+            extra_e += names
+    filt = list(train) + valid + test
+    for p in args.filter:
+        filt += load_tsv(p)
+    results = []
+    for k in range(args.seeds):
+        cfg = config_from_args(args, seed=args.seed + k, strategy="finetune")
+        learner = ContinualLearner(cfg)  # type: ignore[arg-type]
+        learner.add_entities(sorted({x for h, _, t in train for x in (h, t)}) + sorted(set(extra_e)))
+        progress = None if args.quiet else print
+        sr = learner.learn_session(train, valid or None, filt, progress=progress)
+        print(f"seed {cfg.seed}: trained {sr.epochs_run} epochs (best {sr.best_epoch}) in {sr.seconds:.2f} s")  # type: ignore[attr-defined]
+        if test:
+            m = learner.evaluate(test, filt)
+            print(f"seed {cfg.seed}: test (filtered, both sides): {m.line()}")  # type: ignore[attr-defined]
+            print(f"    tail: MRR {m.tail.mrr:.4f} Hits@10 {m.tail.hits10:.4f}   head: MRR {m.head.mrr:.4f} Hits@10 {m.head.hits10:.4f}")
+            if args.per_relation:
+                print("    | relation | n | MRR | Hits@1 | Hits@10 |")
+                for name, s in m.per_relation.items():
+                    print(f"    | {name} | {s.n} | {s.mrr:.4f} | {s.hits1:.4f} | {s.hits10:.4f} |")
+            if args.type_constrained:
+                cand = {r: learner.range_candidates(r, "tail") for r in learner.relations}
+                hcand = {r: learner.range_candidates(r, "head") for r in learner.relations}
+                mt = learner.evaluate(test, filt, candidates_by_relation=cand, head_candidates_by_relation=hcand)
+                print(f"seed {cfg.seed}: test type-constrained (range/domain kinds): {mt.line()}")  # type: ignore[attr-defined]
+            results.append(m)
+        if args.model_dir:
+            d = args.model_dir if args.seeds == 1 else args.model_dir / f"seed{cfg.seed}"  # type: ignore[attr-defined]
+            learner.save(d)
+            print(f"saved model to {d}")
+    if len(results) > 1:
+        def ms(v: list[float]) -> str:
+            return f"{statistics.mean(v):.4f} ± {statistics.stdev(v):.4f}"
+        print(f"over {len(results)} seeds: MRR {ms([m.mrr for m in results])}  Hits@1 {ms([m.hits1 for m in results])}"
+              f"  Hits@3 {ms([m.hits3 for m in results])}  Hits@10 {ms([m.hits10 for m in results])}")
+    return 0

@@ -1,0 +1,1 @@
+"""Experiments that measure the robot's learning components (session protocol of the KGE, ...)."""
