@@ -133,7 +133,13 @@ class World(Protocol):
 
 
 def make_world(spec: "SceneSpec", config: WorldConfig | None = None) -> World:
-    """Build a simulated world for ``spec`` (imports sapien lazily)."""
+    """Build a simulated world for ``spec``: SAPIEN rendering by default (imported lazily),
+    or, with ``config.render=False``, the physics-only world with ray-cast visibility."""
+    config = config or WorldConfig()
+    if not config.render:
+        from bt_robot.world.base import GeometricWorld
+
+        return GeometricWorld(spec, config)
     from bt_robot.world.sim import SapienWorld
 
-    return SapienWorld(spec, config or WorldConfig())
+    return SapienWorld(spec, config)

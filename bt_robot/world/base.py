@@ -1,0 +1,210 @@
+"""What every world shares: places, kinematic driving along planned paths, battery, clock.
+
+:class:`BaseWorld` implements :class:`~bt_robot.world.api.World` except seeing;
+:class:`GeometricWorld` sees through camera-frustum + ray-cast visibility (no renderer) and
+:class:`~bt_robot.world.sim.SapienWorld` renders the head camera with SAPIEN.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from bt_robot.errors import UserError
+from bt_robot.world.api import Detection, Pose2D, WorldConfig
+from bt_robot.world.battery import Battery
+from bt_robot.world.camera import CameraPose, Intrinsics, Occluders, visible_blobs
+from bt_robot.world.clock import SimClock
+from bt_robot.world.detector import Detector, Frame, NoisyDetector
+from bt_robot.world.layout import location_boxes, object_boxes, wall_boxes
+from bt_robot.world.nav import NavGrid
+from bt_robot.world.robot import robot_model
+from bt_robot.world.scene import SceneSpec
+
+HEAD_TILT = 0.5  # radians down: sees table tops near and far furniture
+PAN_LIMIT = 1.3
+
+
+class NavigationError(UserError):
+    """No collision-free path to the requested place."""
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+class BaseWorld:
+    def __init__(self, spec: SceneSpec, config: WorldConfig, detector: Detector | None = None) -> None:
+        self.spec, self.config = spec, config
+        self.model = robot_model(config.robot)
+        self.grid = NavGrid(spec, self.model.radius)
+        self.clock = SimClock(config.clock)
+        self.battery = Battery(config.battery)
+        self.intrinsics = Intrinsics(config.camera_width, config.camera_height, math.radians(config.camera_fovy_deg))
+        self.walls = wall_boxes(spec)
+        self.furniture = [b for loc in spec.locations for b in location_boxes(loc)]
+        self.object_boxes = object_boxes(spec)
+        self.detector: Detector = detector or NoisyDetector(spec, config.noise, config.seed)
+        dock = self.grid.places["dock"].pose
+        self._pose = Pose2D(dock.x, dock.y, dock.yaw)
+        self._path: list[tuple[float, float]] = []
+        self._final_yaw: float | None = None
+        self.goal: str | None = None
+        self.head_pan = 0.0
+        self.head_tilt = HEAD_TILT
+        self.odometer = 0.0
+        self.trajectory: list[tuple[float, float]] = [(dock.x, dock.y)]
+        self._frame: np.ndarray | None = None
+        self.last_detections: list[Detection] = []
+        self.closed = False
+
+    # -- places and navigation --------------------------------------------------------
+    def places(self) -> list[str]:
+        return list(self.grid.places)
+
+    def place_pose(self, place: str) -> Pose2D:
+        return self.grid.place(place).pose
+
+    def start_navigation(self, place: str) -> None:
+        target = self.grid.place(place).pose  # UnknownNameError for a bad name
+        path = self.grid.plan((self._pose.x, self._pose.y), (target.x, target.y))
+        if path is None:
+            raise NavigationError(f"no collision-free path from ({self._pose.x:.2f}, {self._pose.y:.2f}) to {place!r}")
+        self._path = path[1:]
+        self._final_yaw = target.yaw
+        self.goal = place
+
+    def turn_by(self, angle: float) -> None:
+        """Start turning the base in place by ``angle`` radians (``navigating`` until done)."""
+        self._path = []
+        self._final_yaw = _wrap(self._pose.yaw + angle)
+        self.goal = None
+
+    def set_head_pan(self, angle: float) -> None:
+        """Pan the head (radians, left positive), clamped to the joint's range."""
+        self.head_pan = max(-PAN_LIMIT, min(PAN_LIMIT, angle))
+        self._sync_robot()
+
+    def cancel_navigation(self) -> None:
+        self._path, self._final_yaw, self.goal = [], None, None
+
+    @property
+    def navigating(self) -> bool:
+        return bool(self._path) or self._final_yaw is not None
+
+    @property
+    def path(self) -> list[tuple[float, float]]:
+        return list(self._path)
+
+    def step(self, sim_seconds: float) -> None:
+        if sim_seconds < 0:
+            raise ValueError("sim_seconds must be >= 0")
+        dt_max = 0.1
+        remaining = sim_seconds
+        moved = 0.0
+        cfg = self.config
+        while remaining > 1e-9 and self.navigating and not self.battery.empty:
+            dt = min(dt_max, remaining)
+            remaining -= dt
+            moved += self._drive(dt, cfg.max_speed, cfg.max_turn_rate)
+        self.odometer += moved
+        self.clock.advance(sim_seconds)
+        self.battery.update(sim_seconds, moved, self.at_dock())
+        self._sync_robot()
+
+    def _drive(self, dt: float, v: float, w: float) -> float:
+        p = self._pose
+        if self._path:
+            tx, ty = self._path[0]
+            dx, dy = tx - p.x, ty - p.y
+            dist = math.hypot(dx, dy)
+            if dist < 1e-4:
+                self._path.pop(0)
+                return 0.0
+            err = _wrap(math.atan2(dy, dx) - p.yaw)
+            turn = max(-w * dt, min(w * dt, err))
+            yaw = _wrap(p.yaw + turn)
+            if abs(err) > 0.35:  # turn in place first
+                self._pose = Pose2D(p.x, p.y, yaw)
+                return 0.0
+            step = min(dist, v * dt)
+            # move straight towards the waypoint (the segment is collision-free)
+            nx, ny = p.x + dx / dist * step, p.y + dy / dist * step
+            self._pose = Pose2D(nx, ny, yaw)
+            self.trajectory.append((nx, ny))
+            if step >= dist - 1e-9:
+                self._path.pop(0)
+            return step
+        if self._final_yaw is not None:
+            err = _wrap(self._final_yaw - p.yaw)
+            turn = max(-w * dt, min(w * dt, err))
+            self._pose = Pose2D(p.x, p.y, _wrap(p.yaw + turn))
+            if abs(err - turn) < 1e-3:
+                self._final_yaw = None
+                self.goal = None
+        return 0.0
+
+    def robot_pose(self) -> Pose2D:
+        return self._pose
+
+    def teleport(self, pose: Pose2D) -> None:
+        """Put the base somewhere directly (tests, set-up); cancels navigation."""
+        self.cancel_navigation()
+        self._pose = pose
+        self.trajectory.append((pose.x, pose.y))
+        self._sync_robot()
+
+    def at_dock(self) -> bool:
+        d = self.grid.places["dock"].pose
+        return math.hypot(self._pose.x - d.x, self._pose.y - d.y) < 0.15
+
+    def current_room(self) -> str | None:
+        r = self.spec.room_at(self._pose.x, self._pose.y)
+        return r.name if r else None
+
+    # -- camera -----------------------------------------------------------------------
+    def camera_pose(self) -> CameraPose:
+        p = self._pose
+        fwd = 0.12  # the camera sits in front of the head
+        yaw = p.yaw + self.head_pan
+        return CameraPose((p.x + fwd * math.cos(yaw), p.y + fwd * math.sin(yaw), self.model.camera_height),
+                          yaw, self.head_tilt)
+
+    def look(self) -> list[Detection]:
+        dets = self.detector.detect(self._capture())
+        self.last_detections = dets
+        return dets
+
+    def last_frame(self) -> np.ndarray | None:
+        return self._frame
+
+    def _capture(self) -> Frame:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _sync_robot(self) -> None:
+        pass
+
+    def close(self) -> None:
+        self.closed = True
+
+    def __enter__(self) -> "BaseWorld":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class GeometricWorld(BaseWorld):
+    """Physics-only mode without rendering: visibility from the camera frustum and ray casts."""
+
+    def __init__(self, spec: SceneSpec, config: WorldConfig, detector: Detector | None = None) -> None:
+        super().__init__(spec, config, detector)
+        self.occluders = Occluders(self.walls + self.furniture + self.object_boxes)
+        self.classes = {o.name: o.cls for o in spec.objects}
+
+    def _capture(self) -> Frame:
+        k = self.intrinsics
+        blobs = visible_blobs(self.camera_pose(), k, self.object_boxes, self.classes, self.occluders,
+                              self.config.noise.max_range_m)
+        return Frame(k.width, k.height, blobs=blobs)

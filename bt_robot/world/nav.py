@@ -1,0 +1,194 @@
+"""Navigation: an occupancy grid of walls and furniture, named places, A* paths.
+
+The grid marks every cell whose centre is closer than the robot's radius to a wall or a
+piece of furniture; a path is a list of waypoints between free cells, shortened where the
+straight line stays free, so the base never crosses a wall and goes through doorways.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bt_robot.errors import UnknownNameError, UserError
+from bt_robot.world.api import Pose2D
+from bt_robot.world.layout import Box, footprint, location_boxes, wall_boxes
+from bt_robot.world.scene import SceneSpec
+
+
+@dataclass(frozen=True)
+class Place:
+    name: str
+    pose: Pose2D  # where the base stops and which way it faces
+    kind: str  # "room" | "location" | "dock"
+
+
+class NavGrid:
+    def __init__(self, spec: SceneSpec, radius: float, resolution: float = 0.05) -> None:
+        self.spec, self.radius, self.res = spec, radius, resolution
+        xs = [r.rect[0] for r in spec.rooms] + [r.rect[2] for r in spec.rooms]
+        ys = [r.rect[1] for r in spec.rooms] + [r.rect[3] for r in spec.rooms]
+        self.x0, self.y0 = min(xs) - 0.2, min(ys) - 0.2
+        self.nx = int(math.ceil((max(xs) + 0.2 - self.x0) / resolution))
+        self.ny = int(math.ceil((max(ys) + 0.2 - self.y0) / resolution))
+        cx = self.x0 + (np.arange(self.nx) + 0.5) * resolution
+        cy = self.y0 + (np.arange(self.ny) + 0.5) * resolution
+        self.cx, self.cy = np.meshgrid(cx, cy, indexing="ij")  # shape (nx, ny)
+        inside = np.zeros((self.nx, self.ny), bool)
+        for r in spec.rooms:
+            inside |= (self.cx >= r.rect[0]) & (self.cx <= r.rect[2]) & (self.cy >= r.rect[1]) & (self.cy <= r.rect[3])
+        self.obstacles: list[Box] = wall_boxes(spec)
+        for loc in spec.locations:
+            self.obstacles.extend(location_boxes(loc))
+        blocked = ~inside
+        for b in self.obstacles:
+            blocked |= self._near_box(b, radius)
+        self.blocked = blocked
+        self.places = self._make_places()
+
+    # -- geometry ---------------------------------------------------------------------
+    def _near_box(self, b: Box, margin: float) -> np.ndarray:
+        c, s = math.cos(b.yaw), math.sin(b.yaw)
+        dx, dy = self.cx - b.center[0], self.cy - b.center[1]
+        lx, ly = c * dx + s * dy, -s * dx + c * dy
+        ex = np.maximum(np.abs(lx) - b.half[0], 0)
+        ey = np.maximum(np.abs(ly) - b.half[1], 0)
+        return ex * ex + ey * ey < margin * margin
+
+    def cell(self, x: float, y: float) -> tuple[int, int]:
+        return (int((x - self.x0) / self.res), int((y - self.y0) / self.res))
+
+    def centre(self, i: int, j: int) -> tuple[float, float]:
+        return (self.x0 + (i + 0.5) * self.res, self.y0 + (j + 0.5) * self.res)
+
+    def free(self, x: float, y: float) -> bool:
+        i, j = self.cell(x, y)
+        return 0 <= i < self.nx and 0 <= j < self.ny and not self.blocked[i, j]
+
+    def nearest_free(self, x: float, y: float, max_dist: float = 2.0) -> tuple[float, float] | None:
+        d2 = (self.cx - x) ** 2 + (self.cy - y) ** 2
+        d2 = np.where(self.blocked, np.inf, d2)
+        k = int(np.argmin(d2))
+        if not np.isfinite(d2.flat[k]) or d2.flat[k] > max_dist ** 2:
+            return None
+        i, j = np.unravel_index(k, d2.shape)
+        return self.centre(int(i), int(j))
+
+    def line_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
+        n = max(2, int(math.hypot(b[0] - a[0], b[1] - a[1]) / (self.res * 0.5)) + 1)
+        for t in np.linspace(0.0, 1.0, n):
+            if not self.free(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t):
+                return False
+        return True
+
+    # -- places -----------------------------------------------------------------------
+    def _make_places(self) -> dict[str, Place]:
+        spec = self.spec
+        places: dict[str, Place] = {}
+        for r in spec.rooms:
+            cx, cy = r.center
+            p = self.nearest_free(cx, cy, max_dist=3.0)
+            if p is None:
+                raise UserError(f"{spec.source or spec.name}: room {r.name!r} has no free floor for the robot")
+            places[r.name] = Place(r.name, Pose2D(p[0], p[1], 0.0), "room")
+        for loc in spec.locations:
+            places[loc.name] = Place(loc.name, self._front_of(loc), "location")
+        dx, dy, dyaw = spec.dock.pose
+        if not self.free(dx, dy):
+            p = self.nearest_free(dx, dy, max_dist=1.0)
+            if p is None:
+                raise UserError(f"{spec.source or spec.name}: dock.pose ({dx}, {dy}) is blocked by a wall or furniture")
+            dx, dy = p
+        places["dock"] = Place("dock", Pose2D(dx, dy, dyaw), "dock")
+        return places
+
+    def _front_of(self, loc) -> Pose2D:  # type: ignore[no-untyped-def]
+        x, y, yaw = loc.pose
+        room = self.spec.room(loc.room)
+        # candidate sides: front first, then left/right, then back (local frame directions)
+        best = None
+        for k, (ux, uy) in enumerate(((0, -1), (1, 0), (-1, 0), (0, 1))):
+            half = loc.size[1] / 2 if uy else loc.size[0] / 2
+            for extra in (0.3, 0.45, 0.2, 0.12, 0.6):
+                d = half + self.radius + extra
+                c, s = math.cos(yaw), math.sin(yaw)
+                wx, wy = x + (c * ux - s * uy) * d, y + (s * ux + c * uy) * d
+                if room.contains(wx, wy) and self.free(wx, wy):
+                    best = (wx, wy)
+                    break
+            if best:
+                break
+        if best is None:
+            p = self.nearest_free(x, y, max_dist=2.5)
+            if p is None:
+                raise UserError(f"{self.spec.source or self.spec.name}: the robot cannot stand near {loc.name!r}")
+            best = p
+        face = math.atan2(y - best[1], x - best[0])
+        return Pose2D(best[0], best[1], face)
+
+    def place(self, name: str) -> Place:
+        if name not in self.places:
+            raise UnknownNameError("place", name, self.places)
+        return self.places[name]
+
+    # -- planning ---------------------------------------------------------------------
+    def plan(self, start: tuple[float, float], goal: tuple[float, float]) -> list[tuple[float, float]] | None:
+        """Waypoints from start to goal (both included) or None if unreachable."""
+        if not self.free(*start):
+            s = self.nearest_free(*start, max_dist=0.5)
+            if s is None:
+                return None
+            start = s
+        gi = self.cell(*goal)
+        si = self.cell(*start)
+        if not self.free(*goal):
+            return None
+        blocked = self.blocked
+        nx, ny = self.nx, self.ny
+        g = {si: 0.0}
+        came: dict[tuple[int, int], tuple[int, int]] = {}
+        h = lambda c: math.hypot(c[0] - gi[0], c[1] - gi[1])  # noqa: E731
+        heap = [(h(si), 0.0, si)]
+        steps = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
+                 (1, 1, 1.4142), (1, -1, 1.4142), (-1, 1, 1.4142), (-1, -1, 1.4142)]
+        done = set()
+        while heap:
+            _, gc, c = heapq.heappop(heap)
+            if c == gi:
+                break
+            if c in done:
+                continue
+            done.add(c)
+            for di, dj, w in steps:
+                n = (c[0] + di, c[1] + dj)
+                if not (0 <= n[0] < nx and 0 <= n[1] < ny) or blocked[n]:
+                    continue
+                if di and dj and (blocked[c[0] + di, c[1]] or blocked[c[0], c[1] + dj]):
+                    continue
+                ng = gc + w
+                if ng < g.get(n, math.inf):
+                    g[n] = ng
+                    came[n] = c
+                    heapq.heappush(heap, (ng + h(n), ng, n))
+        if gi not in g:
+            return None
+        cells = [gi]
+        while cells[-1] != si:
+            cells.append(came[cells[-1]])
+        cells.reverse()
+        pts = [start] + [self.centre(*c) for c in cells[1:-1]] + [goal]
+        return self._shortcut(pts)
+
+    def _shortcut(self, pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        out = [pts[0]]
+        i = 0
+        while i < len(pts) - 1:
+            j = len(pts) - 1
+            while j > i + 1 and not self.line_free(pts[i], pts[j]):
+                j -= 1
+            out.append(pts[j])
+            i = j
+        return out

@@ -1,0 +1,391 @@
+"""Reading, validating and writing scene files (YAML).
+
+Errors name the file, the line and the key path, e.g.
+``scenes/x.yaml:41: objects[3].on: 'cuonter' is not a location in this scene; did you mean 'counter'?``
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from bt_robot.world.scene import (RELATIONS, ROOM_CLASSES, Door, Dock, Location, Room,
+                                  SceneError, SceneObject, SceneSpec, container_kind, did_you_mean)
+
+_NAMED_COLORS = {
+    "white": (0.95, 0.95, 0.95), "black": (0.08, 0.08, 0.08), "grey": (0.5, 0.5, 0.5),
+    "gray": (0.5, 0.5, 0.5), "red": (0.85, 0.15, 0.12), "green": (0.2, 0.7, 0.25),
+    "blue": (0.15, 0.3, 0.85), "yellow": (0.95, 0.85, 0.2), "orange": (0.95, 0.55, 0.1),
+    "brown": (0.5, 0.32, 0.18), "wood": (0.6, 0.45, 0.3), "beige": (0.85, 0.8, 0.65),
+    "pink": (0.95, 0.6, 0.7), "purple": (0.55, 0.25, 0.7), "cyan": (0.2, 0.8, 0.85),
+    "silver": (0.75, 0.75, 0.78),
+}
+
+
+class _Doc:
+    """Plain data of a YAML file plus the line of every key path."""
+
+    def __init__(self, path: Path, text: str) -> None:
+        self.path = path
+        self.lines: dict[str, int] = {}
+        try:
+            node = yaml.compose(text, Loader=yaml.SafeLoader)
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            line = mark.line + 1 if mark is not None else None
+            raise SceneError(path, line, f"not valid YAML: {getattr(exc, 'problem', exc)}") from None
+        self.data = self._walk(node, "") if node is not None else {}
+
+    def _walk(self, node: yaml.Node, key: str) -> Any:
+        self.lines[key] = node.start_mark.line + 1
+        if isinstance(node, yaml.MappingNode):
+            out = {}
+            for k, v in node.value:
+                name = str(k.value)
+                sub = f"{key}.{name}" if key else name
+                self.lines[sub] = k.start_mark.line + 1
+                out[name] = self._walk(v, sub)
+                self.lines[sub] = k.start_mark.line + 1
+            return out
+        if isinstance(node, yaml.SequenceNode):
+            return [self._walk(v, f"{key}[{i}]") for i, v in enumerate(node.value)]
+        return yaml.SafeLoader(""). construct_object(node)  # scalar
+
+    def err(self, key: str, msg: str) -> SceneError:
+        k = key
+        while k and k not in self.lines:
+            k = k.rsplit(".", 1)[0] if "." in k else ""
+        return SceneError(self.path, self.lines.get(k), f"{key}: {msg}" if key else msg)
+
+
+def _num(doc: _Doc, key: str, v: Any, *, positive: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise doc.err(key, f"expected a number, got {v!r}")
+    if positive and v <= 0:
+        raise doc.err(key, f"must be positive, got {v!r}")
+    return float(v)
+
+
+def _vec(doc: _Doc, key: str, v: Any, n: int, *, positive: bool = False) -> tuple[float, ...]:
+    if not isinstance(v, list) or len(v) != n:
+        raise doc.err(key, f"expected a list of {n} numbers, got {v!r}")
+    return tuple(_num(doc, f"{key}[{i}]", x, positive=positive) for i, x in enumerate(v))
+
+
+def _color(doc: _Doc, key: str, v: Any) -> tuple[float, float, float]:
+    if isinstance(v, str):
+        s = v.strip().lower()
+        if s in _NAMED_COLORS:
+            return _NAMED_COLORS[s]
+        if s.startswith("#") and len(s) == 7:
+            try:
+                return tuple(int(s[i:i + 2], 16) / 255 for i in (1, 3, 5))  # type: ignore[return-value]
+            except ValueError:
+                pass
+        raise doc.err(key, f"{v!r} is not a colour: use '#rrggbb', [r, g, b] in 0..1, or one of "
+                           f"{', '.join(sorted(_NAMED_COLORS))}")
+    c = _vec(doc, key, v, 3)
+    if not all(0 <= x <= 1 for x in c):
+        raise doc.err(key, f"colour components must be in 0..1, got {v!r}")
+    return c  # type: ignore[return-value]
+
+
+def _str(doc: _Doc, key: str, v: Any) -> str:
+    if not isinstance(v, str) or not v.strip():
+        raise doc.err(key, f"expected a name, got {v!r}")
+    return v.strip()
+
+
+def _cls(doc: _Doc, key: str, v: Any, kind: str) -> str:
+    s = _str(doc, key, v)
+    if "." not in s:
+        s = f"{s}.{kind}"
+    elif not s.endswith(f".{kind}"):
+        raise doc.err(key, f"{s!r} should end in '.{kind}' (the kind suffix of a "
+                           f"{ {'r': 'room', 'l': 'location', 'o': 'object'}[kind]} class)")
+    return s
+
+
+def _check_keys(doc: _Doc, key: str, d: Any, allowed: set[str], required: set[str]) -> dict:
+    if not isinstance(d, dict):
+        raise doc.err(key, f"expected a mapping with keys {', '.join(sorted(required))}, got {d!r}")
+    for k in d:
+        if k not in allowed:
+            raise doc.err(f"{key}.{k}", f"unknown key{did_you_mean(k, sorted(allowed))} "
+                                        f"(allowed: {', '.join(sorted(allowed))})")
+    for k in sorted(required):
+        if k not in d:
+            raise doc.err(key, f"missing key {k!r}")
+    return d
+
+
+def _list(doc: _Doc, key: str, d: dict, *, required: bool = True) -> list:
+    v = d.get(key)
+    if v is None:
+        if required:
+            raise doc.err(key, "missing (a list is needed)")
+        return []
+    if not isinstance(v, list):
+        raise doc.err(key, f"expected a list, got {type(v).__name__}")
+    return v
+
+
+def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
+    doc = _Doc(Path(path), text)
+    top = _check_keys(doc, "", doc.data, {"name", "rooms", "doors", "locations", "objects", "dock",
+                                          "wall_height", "wall_thickness", "seed"},
+                      {"rooms", "locations", "objects", "dock"})
+    name = str(top.get("name", Path(path).stem))
+    wall_h = _num(doc, "wall_height", top.get("wall_height", 2.4), positive=True)
+    wall_t = _num(doc, "wall_thickness", top.get("wall_thickness", 0.1), positive=True)
+
+    names: dict[str, str] = {}
+
+    def unique(key: str, n: str) -> str:
+        if n in names:
+            raise doc.err(key, f"name {n!r} is already used by {names[n]}")
+        names[n] = key
+        return n
+
+    rooms: list[Room] = []
+    for i, r in enumerate(_list(doc, "rooms", top)):
+        k = f"rooms[{i}]"
+        _check_keys(doc, k, r, {"name", "class", "rect", "color"}, {"name", "class", "rect"})
+        cls = _cls(doc, f"{k}.class", r["class"], "r")
+        if cls not in ROOM_CLASSES:
+            raise doc.err(f"{k}.class", f"{cls!r} is not a room class{did_you_mean(cls, list(ROOM_CLASSES))} "
+                                        f"(rooms: {', '.join(ROOM_CLASSES)})")
+        rect = _vec(doc, f"{k}.rect", r["rect"], 4)
+        if rect[2] - rect[0] < 1.5 or rect[3] - rect[1] < 1.5:
+            raise doc.err(f"{k}.rect", f"[x0, y0, x1, y1] must have x1-x0 and y1-y0 at least 1.5 m, got {list(rect)}")
+        color = _color(doc, f"{k}.color", r["color"]) if "color" in r else (0.85, 0.85, 0.8)
+        rooms.append(Room(unique(f"{k}.name", _str(doc, f"{k}.name", r["name"])), cls, rect, color))  # type: ignore[arg-type]
+    if not rooms:
+        raise doc.err("rooms", "a scene needs at least one room")
+    for i, a in enumerate(rooms):
+        for j in range(i):
+            b = rooms[j]
+            if _overlap(a.rect, b.rect):
+                raise doc.err(f"rooms[{i}].rect", f"room {a.name!r} overlaps room {b.name!r}")
+    room_names = [r.name for r in rooms]
+    by_room = {r.name: r for r in rooms}
+
+    doors: list[Door] = []
+    for i, d in enumerate(_list(doc, "doors", top, required=len(rooms) > 1)):
+        k = f"doors[{i}]"
+        _check_keys(doc, k, d, {"between", "offset", "width"}, {"between"})
+        btw = d["between"]
+        if not isinstance(btw, list) or len(btw) != 2:
+            raise doc.err(f"{k}.between", f"expected [room, room], got {btw!r}")
+        for j, rn in enumerate(btw):
+            if rn not in by_room:
+                raise doc.err(f"{k}.between[{j}]", f"{rn!r} is not a room in this scene{did_you_mean(str(rn), room_names)}")
+        width = _num(doc, f"{k}.width", d.get("width", 1.0), positive=True)
+        seg = shared_wall(by_room[btw[0]].rect, by_room[btw[1]].rect)
+        if seg is None:
+            raise doc.err(f"{k}.between", f"rooms {btw[0]!r} and {btw[1]!r} share no wall")
+        length = seg[2]
+        off = d.get("offset")
+        offv = None if off is None else _num(doc, f"{k}.offset", off)
+        c = length / 2 if offv is None else offv
+        if c - width / 2 < 0.05 or c + width / 2 > length - 0.05:
+            raise doc.err(k, f"the doorway (centre {c:.2f} m, width {width:.2f} m) does not fit in the "
+                             f"{length:.2f} m wall shared by {btw[0]!r} and {btw[1]!r}")
+        doors.append(Door((btw[0], btw[1]), offv, width))
+    if len(rooms) > 1:
+        _check_connected(doc, rooms, doors)
+
+    locations: list[Location] = []
+    for i, l in enumerate(_list(doc, "locations", top)):
+        k = f"locations[{i}]"
+        _check_keys(doc, k, l, {"name", "class", "room", "pose", "size", "color"}, {"name", "class", "pose", "size"})
+        lname = unique(f"{k}.name", _str(doc, f"{k}.name", l["name"]))
+        cls = _cls(doc, f"{k}.class", l["class"], "l")
+        x, y, yaw = _vec(doc, f"{k}.pose", l["pose"], 3)
+        size = _vec(doc, f"{k}.size", l["size"], 3, positive=True)
+        if "room" in l:
+            rn = _str(doc, f"{k}.room", l["room"])
+            if rn not in by_room:
+                raise doc.err(f"{k}.room", f"{rn!r} is not a room in this scene{did_you_mean(rn, room_names)}")
+        else:
+            found = [r.name for r in rooms if r.contains(x, y)]
+            if not found:
+                raise doc.err(f"{k}.pose", f"({x}, {y}) is in no room")
+            rn = found[0]
+        if not by_room[rn].contains(x, y):
+            raise doc.err(f"{k}.pose", f"({x}, {y}) is not inside room {rn!r} (rect {list(by_room[rn].rect)})")
+        color = _color(doc, f"{k}.color", l["color"]) if "color" in l else default_location_color(cls)
+        locations.append(Location(lname, cls, rn, (x, y, math.radians(yaw)), size, color))  # type: ignore[arg-type]
+    loc_names = [l.name for l in locations]
+    by_loc = {l.name: l for l in locations}
+
+    objects: list[SceneObject] = []
+    for i, o in enumerate(_list(doc, "objects", top)):
+        k = f"objects[{i}]"
+        _check_keys(doc, k, o, {"name", "class", "on", "in", "size", "color", "offset"}, {"name", "class"})
+        oname = unique(f"{k}.name", _str(doc, f"{k}.name", o["name"]))
+        cls = _cls(doc, f"{k}.class", o["class"], "o")
+        rels = [r for r in RELATIONS if r in o]
+        if len(rels) != 1:
+            raise doc.err(k, f"give exactly one of 'on: LOCATION' or 'in: LOCATION' (got {rels or 'neither'})")
+        rel = rels[0]
+        ln = _str(doc, f"{k}.{rel}", o[rel])
+        if ln not in by_loc:
+            raise doc.err(f"{k}.{rel}", f"{ln!r} is not a location in this scene{did_you_mean(ln, loc_names)}")
+        if rel == "in" and container_kind(by_loc[ln].cls) is None:
+            raise doc.err(f"{k}.in", f"{ln!r} ({by_loc[ln].cls}) is a surface, not a container: use 'on: {ln}'")
+        size = _vec(doc, f"{k}.size", o["size"], 3, positive=True) if "size" in o else None
+        color = _color(doc, f"{k}.color", o["color"]) if "color" in o else None
+        offset = _vec(doc, f"{k}.offset", o["offset"], 2) if "offset" in o else None
+        objects.append(SceneObject(oname, cls, ln, rel, size, color, offset))  # type: ignore[arg-type]
+
+    d = _check_keys(doc, "dock", top["dock"], {"pose", "room"}, {"pose"})
+    dx, dy, dyaw = _vec(doc, "dock.pose", d["pose"], 3)
+    drooms = [r.name for r in rooms if r.contains(dx, dy)]
+    if not drooms:
+        raise doc.err("dock.pose", f"({dx}, {dy}) is in no room")
+    dock = Dock((dx, dy, math.radians(dyaw)), drooms[0])
+    seed = top.get("seed")
+    spec = SceneSpec(name, rooms, doors, locations, objects, dock, wall_h, wall_t, Path(path),
+                     seed if isinstance(seed, int) else None)
+    _check_geometry(doc, spec)
+    return spec
+
+
+def _overlap(a: tuple, b: tuple) -> bool:
+    return min(a[2], b[2]) - max(a[0], b[0]) > 1e-6 and min(a[3], b[3]) - max(a[1], b[1]) > 1e-6
+
+
+def shared_wall(a: tuple, b: tuple) -> tuple[str, float, float, float] | None:
+    """The wall two rooms share: (axis, fixed coordinate, length, low end) or None.
+
+    axis "x" means the wall runs along x at y = fixed; "y" runs along y at x = fixed.
+    """
+    eps = 1e-6
+    for fa, fb in ((a[2], b[0]), (a[0], b[2])):
+        if abs(fa - fb) < eps:
+            lo, hi = max(a[1], b[1]), min(a[3], b[3])
+            if hi - lo > eps:
+                return ("y", fa, hi - lo, lo)  # type: ignore[return-value]
+    for fa, fb in ((a[3], b[1]), (a[1], b[3])):
+        if abs(fa - fb) < eps:
+            lo, hi = max(a[0], b[0]), min(a[2], b[2])
+            if hi - lo > eps:
+                return ("x", fa, hi - lo, lo)  # type: ignore[return-value]
+    return None
+
+
+def _check_connected(doc: _Doc, rooms: list[Room], doors: list[Door]) -> None:
+    adj: dict[str, set[str]] = {r.name: set() for r in rooms}
+    for d in doors:
+        adj[d.rooms[0]].add(d.rooms[1])
+        adj[d.rooms[1]].add(d.rooms[0])
+    seen, todo = {rooms[0].name}, [rooms[0].name]
+    while todo:
+        for n in adj[todo.pop()]:
+            if n not in seen:
+                seen.add(n)
+                todo.append(n)
+    cut = [r.name for r in rooms if r.name not in seen]
+    if cut:
+        raise doc.err("doors", f"rooms {cut} cannot be reached from {rooms[0].name!r}: add a door")
+
+
+def _check_geometry(doc: _Doc, spec: SceneSpec) -> None:
+    """Furniture inside its room and not overlapping; reachable fronts are checked at build."""
+    from bt_robot.world.layout import footprint, polygons_overlap
+
+    for i, l in enumerate(spec.locations):
+        room = spec.room(l.room)
+        x0, y0, x1, y1 = room.rect
+        t = spec.wall_thickness / 2
+        for (px, py) in footprint(l):
+            if not (x0 + t - 1e-3 <= px <= x1 - t + 1e-3 and y0 + t - 1e-3 <= py <= y1 - t + 1e-3):
+                raise doc.err(f"locations[{i}].pose", f"{l.name!r} (size {list(l.size)}) sticks out of "
+                                                      f"room {room.name!r} through a wall")
+        for j in range(i):
+            m = spec.locations[j]
+            if polygons_overlap(footprint(l), footprint(m)):
+                raise doc.err(f"locations[{i}].pose", f"{l.name!r} overlaps {m.name!r}")
+
+
+def default_location_color(cls: str) -> tuple[float, float, float]:
+    table = {"fridge.l": (0.9, 0.9, 0.92), "sink.l": (0.75, 0.75, 0.78), "sinkbasin.l": (0.9, 0.9, 0.95),
+             "bed.l": (0.55, 0.6, 0.8), "sofa.l": (0.5, 0.2, 0.2), "toilet.l": (0.95, 0.95, 0.95),
+             "bathtub.l": (0.95, 0.95, 0.97), "countertop.l": (0.45, 0.45, 0.5), "shelf.l": (0.55, 0.4, 0.25),
+             "garbagecan.l": (0.3, 0.3, 0.3), "armchair.l": (0.35, 0.5, 0.35)}
+    return table.get(cls, (0.6, 0.45, 0.3))
+
+
+def load_scene(path: str | Path) -> SceneSpec:
+    p = Path(path)
+    if not p.exists():
+        raise SceneError(p, None, "no such scene file (see scenes/ for examples)")
+    try:
+        text = p.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(p, None, f"cannot read: {exc}") from None
+    return parse_scene(text, p)
+
+
+def _fmt_color(c: tuple[float, float, float]) -> str:
+    return "#" + "".join(f"{round(max(0, min(1, x)) * 255):02x}" for x in c)
+
+
+def _r(v: float) -> float:
+    return round(float(v), 3)
+
+
+def scene_to_dict(spec: SceneSpec) -> dict:
+    d: dict[str, Any] = {"name": spec.name}
+    if spec.seed is not None:
+        d["seed"] = spec.seed
+    d["wall_height"] = spec.wall_height
+    d["wall_thickness"] = spec.wall_thickness
+    d["rooms"] = [{"name": r.name, "class": r.cls, "rect": [_r(v) for v in r.rect], "color": _fmt_color(r.color)}
+                  for r in spec.rooms]
+    d["doors"] = []
+    for dr in spec.doors:
+        e: dict[str, Any] = {"between": list(dr.rooms), "width": dr.width}
+        if dr.offset is not None:
+            e["offset"] = _r(dr.offset)
+        d["doors"].append(e)
+    d["locations"] = [{"name": l.name, "class": l.cls, "room": l.room,
+                       "pose": [_r(l.pose[0]), _r(l.pose[1]), _r(math.degrees(l.pose[2]))],
+                       "size": [_r(v) for v in l.size], "color": _fmt_color(l.color)} for l in spec.locations]
+    objs = []
+    for o in spec.objects:
+        e = {"name": o.name, "class": o.cls, o.relation: o.location}
+        if o.size is not None:
+            e["size"] = [_r(v) for v in o.size]
+        if o.color is not None:
+            e["color"] = _fmt_color(o.color)
+        if o.offset is not None:
+            e["offset"] = [_r(v) for v in o.offset]
+        objs.append(e)
+    d["objects"] = objs
+    d["dock"] = {"pose": [_r(spec.dock.pose[0]), _r(spec.dock.pose[1]), _r(math.degrees(spec.dock.pose[2]))]}
+    return d
+
+
+class _Flow(list):
+    pass
+
+
+def save_scene(spec: SceneSpec, path: str | Path) -> None:
+    d = scene_to_dict(spec)
+
+    class Dumper(yaml.SafeDumper):
+        pass
+
+    def flow_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+        flow = all(not isinstance(x, (dict, list)) for x in data)
+        return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+    Dumper.add_representer(list, flow_list)
+    header = ("# bt-robot scene file (format: docs/world.md). Poses are [x, y, yaw in degrees],\n"
+              "# sizes [width, depth, height] in metres; a location's front faces its local -y.\n")
+    Path(path).write_text(header + yaml.dump(d, Dumper=Dumper, sort_keys=False, width=120))

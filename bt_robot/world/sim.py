@@ -1,0 +1,199 @@
+"""The SAPIEN 3 world: static walls and furniture, objects, lights, TIAGo, head camera.
+
+The base is moved kinematically along the planned path (its root link is fixed and posed each
+step), objects settle once at build time, and :meth:`SapienWorld.look` renders one frame
+(RGB, per-object segmentation, positions) for the detector.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+import sys
+
+import numpy as np
+
+from bt_robot.errors import UserError
+from bt_robot.world.api import WorldConfig
+from bt_robot.world.base import BaseWorld
+from bt_robot.world.detector import Detector, Frame
+from bt_robot.world.layout import Box
+from bt_robot.world.robot import patched_urdf
+from bt_robot.world.scene import SceneSpec
+
+NO_DEVICE_HELP = (
+    "SAPIEN found no Vulkan rendering device. Install a CPU Vulkan driver (Mesa lavapipe >= 24.3: "
+    "`sudo apt-get install mesa-vulkan-drivers libvulkan1`, which scripts/setup-system.sh does), "
+    "check it with scripts/check-render.sh, or run without rendering (WorldConfig(render=False), "
+    "`--no-render` on the commands)."
+)
+
+
+def new_sapien_scene():  # type: ignore[no-untyped-def]
+    import sapien
+
+    try:
+        return sapien.Scene()
+    except RuntimeError as exc:
+        if "rendering device" in str(exc).lower() or "vulkan" in str(exc).lower():
+            raise UserError(f"{NO_DEVICE_HELP} (SAPIEN said: {exc})") from None
+        raise
+
+
+def _yaw_q(yaw: float) -> list[float]:
+    return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+
+
+class SapienWorld(BaseWorld):
+    def __init__(self, spec: SceneSpec, config: WorldConfig, detector: Detector | None = None) -> None:
+        super().__init__(spec, config, detector)
+        import sapien
+
+        self._sapien = sapien
+        self.scene = new_sapien_scene()
+        self.scene.set_timestep(1 / 100)
+        self._build_static()
+        self._obj_entities = self._build_objects()
+        self._settle()
+        self.robot = None
+        self._joint_index: dict[str, int] = {}
+        if self.model.name != "none":
+            self._load_robot()
+        k = self.intrinsics
+        self.camera = self.scene.add_camera("head_camera", k.width, k.height, k.fovy, 0.05, 25.0)
+        # entity id -> 1-based index in spec.objects
+        self._seg_lut = np.zeros(max([e.per_scene_id for e in self._obj_entities] + [0]) + 2, np.int32)
+        for i, e in enumerate(self._obj_entities):
+            self._seg_lut[e.per_scene_id] = i + 1
+        self._sync_robot()
+
+    # -- building ---------------------------------------------------------------------
+    def _box_actor(self, b: Box, static: bool = True, height_bias: float = 0.0):  # type: ignore[no-untyped-def]
+        sapien = self._sapien
+        builder = self.scene.create_actor_builder()
+        mat = sapien.render.RenderMaterial(base_color=[*b.color, 1.0], roughness=0.8)
+        builder.add_box_collision(half_size=list(b.half))
+        builder.add_box_visual(half_size=list(b.half), material=mat)
+        actor = builder.build_static(name=b.name) if static else builder.build(name=b.name)
+        actor.set_pose(sapien.Pose([b.center[0], b.center[1], b.center[2] + height_bias], _yaw_q(b.yaw)))
+        return actor
+
+    def _build_static(self) -> None:
+        sapien = self._sapien
+        sc = self.scene
+        sc.set_ambient_light([0.45, 0.45, 0.45])
+        sc.add_directional_light([0.3, 0.2, -1.0], [0.7, 0.7, 0.65])
+        sc.add_directional_light([-0.4, -0.3, -0.6], [0.25, 0.25, 0.3])
+        sc.add_ground(0.0, render=False)
+        for r in self.spec.rooms:
+            x0, y0, x1, y1 = r.rect
+            fl = Box(f"floor_{r.name}", "floor", ((x0 + x1) / 2, (y0 + y1) / 2, -0.01), ((x1 - x0) / 2, (y1 - y0) / 2, 0.01), 0.0, r.color)
+            builder = sc.create_actor_builder()
+            builder.add_box_visual(half_size=list(fl.half), material=sapien.render.RenderMaterial(base_color=[*r.color, 1.0]))
+            a = builder.build_static(name=fl.name)
+            a.set_pose(sapien.Pose(list(fl.center)))
+        self._static = [self._box_actor(b) for b in self.walls + self.furniture]
+
+    def _build_objects(self) -> list:
+        sapien = self._sapien
+        out = []
+        for b in self.object_boxes:
+            builder = self.scene.create_actor_builder()
+            mat = sapien.render.RenderMaterial(base_color=[*b.color, 1.0], roughness=0.5)
+            builder.add_box_collision(half_size=list(b.half), density=300)
+            if b.shape == "sphere":
+                builder.add_sphere_visual(radius=min(b.half), material=mat)
+            elif b.shape == "cylinder":
+                q = [math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0]  # x axis -> z axis
+                builder.add_cylinder_visual(sapien.Pose(q=q), radius=min(b.half[0], b.half[1]), half_length=b.half[2], material=mat)
+            else:
+                builder.add_box_visual(half_size=list(b.half), material=mat)
+            actor = builder.build(name=b.name)
+            actor.set_pose(sapien.Pose(list(b.center), _yaw_q(b.yaw)))
+            out.append(actor)
+        return out
+
+    def _settle(self, steps: int = 30) -> None:
+        for _ in range(steps):
+            self.scene.step()
+        self.settle_drift = {}
+        for b, e in zip(self.object_boxes, self._obj_entities):
+            p = e.get_pose().p
+            self.settle_drift[b.name] = float(np.linalg.norm(np.asarray(p) - np.asarray(b.center)))
+        bad = {n: d for n, d in self.settle_drift.items() if d > 0.05}
+        if bad:
+            print(f"[world] warning: objects moved while settling: {bad}", file=sys.stderr)
+
+    def _load_robot(self) -> None:
+        loader = self.scene.create_urdf_loader()
+        loader.fix_root_link = True
+        path = patched_urdf(self.model)
+        try:
+            self.robot = loader.load(str(path))
+        except Exception as exc:  # noqa: BLE001 - report the model and file
+            raise UserError(f"robot model {self.model.name!r}: SAPIEN could not load {path}: {exc}") from None
+        if self.robot is None:
+            raise UserError(f"robot model {self.model.name!r}: SAPIEN loaded nothing from {path}")
+        names = [j.name for j in self.robot.get_active_joints()]
+        self._joint_index = {n: i for i, n in enumerate(names)}
+        for j in self.robot.get_active_joints():
+            j.set_drive_properties(0.0, 0.0)
+
+    def _sync_robot(self) -> None:
+        if getattr(self, "robot", None) is None:
+            return
+        sapien = self._sapien
+        p = self._pose
+        self.robot.set_root_pose(sapien.Pose([p.x, p.y, 0.0], _yaw_q(p.yaw)))
+        q = self.robot.get_qpos()
+        m = self.model
+        if m.head_pan_joint in self._joint_index:
+            q[self._joint_index[m.head_pan_joint]] = self.head_pan
+        if m.head_tilt_joint in self._joint_index:
+            q[self._joint_index[m.head_tilt_joint]] = -self.head_tilt
+        self.robot.set_qpos(q)
+
+    # -- seeing -----------------------------------------------------------------------
+    def _capture(self) -> Frame:
+        sapien = self._sapien
+        cam = self.camera_pose()
+        self.camera.entity.set_pose(sapien.Pose(list(cam.position), list(cam.quaternion())))
+        self.scene.update_render()
+        self.camera.take_picture()
+        rgba = self.camera.get_picture("Color")
+        rgb = (np.clip(rgba[..., :3], 0, 1) * 255).astype(np.uint8)
+        seg = self.camera.get_picture("Segmentation")[..., 1].astype(np.int64)
+        seg = np.where(seg < len(self._seg_lut), seg, 0)
+        ids = self._seg_lut[seg]
+        pos = self.camera.get_picture("Position")
+        model = self.camera.get_model_matrix()
+        pts = pos[..., :3] @ model[:3, :3].T + model[:3, 3]
+        self._frame = rgb
+        k = self.intrinsics
+        return Frame(k.width, k.height, rgb=rgb, instance_ids=ids, points=pts.astype(np.float32))
+
+    def render_view(self, position: tuple[float, float, float], yaw: float, pitch: float,
+                    width: int = 640, height: int = 480, fovy_deg: float = 60.0) -> np.ndarray:
+        """An RGB image from an extra camera (snapshots)."""
+        from bt_robot.world.camera import CameraPose
+
+        sapien = self._sapien
+        cam = self.scene.add_camera("extra", width, height, math.radians(fovy_deg), 0.05, 50.0)
+        cp = CameraPose(position, yaw, pitch)
+        cam.entity.set_pose(sapien.Pose(list(position), list(cp.quaternion())))
+        self.scene.update_render()
+        cam.take_picture()
+        img = (np.clip(cam.get_picture("Color")[..., :3], 0, 1) * 255).astype(np.uint8)
+        self.scene.remove_camera(cam)
+        return img
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        self.camera = None
+        self.robot = None
+        self._obj_entities = []
+        self._static = []
+        self.scene = None
+        gc.collect()
