@@ -1,0 +1,143 @@
+"""A simulated person: answers from the household truth, in varied natural phrasings.
+
+Seeded and deterministic. ``error_rate``: the share of answers that are wrong (a yes for a false
+guess, a no for a true one, a wrong name); ``dont_know_rate``: the share of "I don't know";
+``silence_rate``: the share of questions never answered; ``delay``: (min, max) simulated seconds
+before an answer arrives; ``typo_rate``: the share of names typed with a letter missing (which
+makes the robot check back). Every answer is logged in :attr:`SimulatedHuman.log` with what the
+person meant, so a run can score the robot's understanding.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+
+from bt_robot.hri.questions import Question
+from bt_robot.hri.truth import HouseholdTruth
+from bt_robot.ontology import Ontology
+
+YES = ("yes", "yep", "yeah", "sure is", "correct", "that's right", "yes, {ans}", "uh huh", "of course", "Yes.")
+NO = ("no", "nope", "nah", "not really", "wrong", "No.")
+NO_WITH = ("no, {ans}", "no it's {ans}", "nope, {ans}", "{ans}", "no, {ans} I think", "wrong, it's {ans}",
+           "no - {ans}")
+OPEN = ("{ans}", "{ans} I think", "it's {ans}", "{bare}", "probably {ans}", "um, {ans}")
+DONT_KNOW = ("no idea", "dunno", "I don't know", "not sure", "no clue", "hmm, can't remember", "idk")
+
+# How a person names a tail of each relation ("{t}": the tail's name).
+ANSWER_FORM = {
+    "ObjInRoom": "in the {t}", "LocInRoom": "in the {t}", "ObjInLoc": "in the {t}", "ObjOnLoc": "on the {t}",
+    "HasMat": "made of {t}", "ObjUsedTo": "to {t}", "MatUsedTo": "to {t}", "ObjCanBe": "you can {t} it",
+    "MatCanBe": "you can {t} it", "ObjhasState": "it can be {t}", "MathasState": "it can be {t}",
+    "OperatesOn": "on a {t}", "HasEffect": "it is {t}", "InverseActionOf": "{t}", "InverseStateOf": "{t}",
+}
+BARE_FORM = {"ObjInRoom": "the {t}", "LocInRoom": "the {t}", "ObjInLoc": "the {t}", "ObjOnLoc": "the {t}",
+             "OperatesOn": "a {t}"}
+
+
+@dataclass(frozen=True)
+class SimAnswer:
+    """What the simulated person said and meant."""
+
+    question_id: str
+    text: str | None  # None: stays silent
+    meant: str  # "yes" | "no" | "unknown" | "entity" | "silent"
+    entity: str | None  # the tail named or confirmed
+    truthful: bool  # False when the error rate made this answer wrong
+
+
+class SimulatedHuman:
+    def __init__(self, truth: HouseholdTruth, ontology: Ontology, error_rate: float = 0.0,
+                 dont_know_rate: float = 0.0, delay: tuple[float, float] = (2.0, 8.0), silence_rate: float = 0.0,
+                 seed: int = 0, typo_rate: float = 0.0, correction_rate: float = 0.6, name: str = "simulated") -> None:
+        for label, v in (("error_rate", error_rate), ("dont_know_rate", dont_know_rate),
+                         ("silence_rate", silence_rate), ("typo_rate", typo_rate), ("correction_rate", correction_rate)):
+            if not 0.0 <= v <= 1.0:
+                from bt_robot.errors import UserError
+
+                raise UserError(f"simulated human: {label}={v} must be between 0 and 1")
+        if delay[0] < 0 or delay[1] < delay[0]:
+            from bt_robot.errors import UserError
+
+            raise UserError(f"simulated human: delay={delay} must be (min, max) with 0 <= min <= max seconds")
+        self.name = name
+        self.truth, self.ontology = truth, ontology
+        self.error_rate, self.dont_know_rate, self.silence_rate = error_rate, dont_know_rate, silence_rate
+        self.delay, self.typo_rate, self.correction_rate = delay, typo_rate, correction_rate
+        self.rng = random.Random(seed)
+        self.log: list[SimAnswer] = []
+        self._pending: tuple[float, SimAnswer] | None = None
+
+    # ---- the protocol ---------------------------------------------------------------------------
+    def ask(self, q: Question, now: float) -> None:
+        answer = self.answer_for(q)
+        self.log.append(answer)
+        wait = self.rng.uniform(*self.delay)
+        self._pending = (now + wait, answer) if answer.text is not None else None
+
+    def poll(self, now: float) -> str | None:
+        if self._pending is None or now < self._pending[0]:
+            return None
+        text = self._pending[1].text
+        self._pending = None
+        return text
+
+    def close(self) -> None:
+        self._pending = None
+
+    # ---- deciding what to say --------------------------------------------------------------------
+    def answer_for(self, q: Question) -> SimAnswer:
+        rng = self.rng
+        if rng.random() < self.silence_rate:
+            return SimAnswer(q.id, None, "silent", None, True)
+        true_tails = self.truth.preferred_tails(q.head, q.relation)
+        if not true_tails or rng.random() < self.dont_know_rate:
+            return SimAnswer(q.id, rng.choice(DONT_KNOW), "unknown", None, True)
+        wrong = rng.random() < self.error_rate
+        if q.kind == "open":
+            tail = self._wrong_tail(q, true_tails) if wrong else self._pick(true_tails, q)
+            if tail is None:
+                return SimAnswer(q.id, rng.choice(DONT_KNOW), "unknown", None, True)
+            form = rng.choice(OPEN)
+            return SimAnswer(q.id, self._fill(form, q, tail), "entity", tail, not wrong)
+        guess_true = q.tail in true_tails
+        says_yes = guess_true != wrong
+        if says_yes:
+            return SimAnswer(q.id, self._fill(rng.choice(YES), q, q.tail), "yes", q.tail, not wrong)
+        correction = None
+        if rng.random() < self.correction_rate:
+            correction = self._wrong_tail(q, true_tails + [q.tail]) if wrong else self._pick([t for t in true_tails if t != q.tail], q)
+        if correction is None:
+            return SimAnswer(q.id, rng.choice(NO), "no", None, not wrong)
+        return SimAnswer(q.id, self._fill(rng.choice(NO_WITH), q, correction), "no", correction, not wrong)
+
+    def _pick(self, tails: list[str], q: Question | None = None) -> str | None:
+        """A true tail; this home's (the scene's) four times out of five when it has any."""
+        if not tails:
+            return None
+        prim = [t for t in tails if q is not None and t in self.truth.primary.get((q.head, q.relation), ())]
+        if prim and self.rng.random() < 0.8:
+            return self.rng.choice(prim)
+        return self.rng.choice(tails)
+
+    def _wrong_tail(self, q: Question, avoid: list[str]) -> str | None:
+        kind = self.ontology.relation(q.relation).range
+        options = sorted(e.key for e in self.ontology.entities_of_kind(kind) if e.key not in avoid and e.key != q.head)
+        return self.rng.choice(options) if options else None
+
+    def _name(self, key: str) -> str:
+        e = self.ontology.entities.get(key)
+        names = [e.label, *e.aliases] if e else [self.ontology.label(key)]
+        name = names[0] if self.rng.random() < 0.7 else self.rng.choice(names)
+        if len(name) >= 6 and " " not in name and self.rng.random() < self.typo_rate:
+            i = self.rng.randrange(1, len(name) - 1)
+            name = name[:i] + name[i + 1:]
+        return name
+
+    def _fill(self, form: str, q: Question, tail: str | None) -> str:
+        if "{ans}" not in form and "{bare}" not in form:
+            return form
+        name = self._name(tail) if tail else ""
+        ans = ANSWER_FORM.get(q.relation, "{t}").replace("{t}", name)
+        bare = BARE_FORM.get(q.relation, "{t}").replace("{t}", name)
+        return form.replace("{ans}", ans).replace("{bare}", bare)

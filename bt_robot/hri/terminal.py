@@ -1,0 +1,68 @@
+"""A person at a terminal: the question is printed, the answer read in a background thread."""
+
+from __future__ import annotations
+
+import queue
+import sys
+import threading
+from typing import IO
+
+from bt_robot.hri.questions import Question
+
+
+class TerminalHuman:
+    """Reads one line per question; the tick thread only polls a queue, so it never blocks.
+
+    The reader thread starts at the first question and reads a line only while a question is
+    pending, so text typed earlier is not taken for an answer to a later question. At end of
+    input (Ctrl-D, a closed pipe) the human stays silent from then on.
+    """
+
+    def __init__(self, input: IO[str] = sys.stdin, output: IO[str] = sys.stdout, name: str = "terminal",
+                 prompt: str = "you> ") -> None:
+        self.name = name
+        self.input, self.output, self.prompt = input, output, prompt
+        self._wanted = threading.Event()
+        self._answers: queue.Queue[tuple[str, str]] = queue.Queue()
+        self._current: str | None = None
+        self._thread: threading.Thread | None = None
+        self._closed = threading.Event()
+        self.eof = False
+
+    def ask(self, q: Question, now: float) -> None:
+        self._current = q.id
+        self.output.write(f"robot> {q.text}\n{self.prompt}")
+        self.output.flush()
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._read, name="terminal-human", daemon=True)
+            self._thread.start()
+        self._wanted.set()
+
+    def poll(self, now: float) -> str | None:
+        while True:
+            try:
+                qid, text = self._answers.get_nowait()
+            except queue.Empty:
+                return None
+            if qid == self._current:
+                self._current = None
+                return text
+
+    def close(self) -> None:
+        self._closed.set()
+        self._wanted.set()
+        self._current = None
+
+    def _read(self) -> None:
+        while not self._closed.is_set():
+            self._wanted.wait()
+            if self._closed.is_set():
+                return
+            self._wanted.clear()
+            line = self.input.readline()
+            if not line:
+                self.eof = True
+                return
+            qid = self._current  # the line answers the question on screen when it was typed
+            if qid is not None:
+                self._answers.put((qid, line.rstrip("\n")))

@@ -1,0 +1,109 @@
+"""What a simulated person believes: the true tails of each (head, relation).
+
+The union of the scene's ground truth lifted to classes (mug_2 on countertop_1 in kitchen_1 gives
+(mug.o, ObjOnLoc, countertop.l), (mug.o, ObjInRoom, kitchen.r), (countertop.l, LocInRoom,
+kitchen.r)) and the household graph (``data/thor_u/all.tsv``). Scene facts are kept apart as
+``primary``: a person corrects the robot with what is in *this* home first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from bt_robot.errors import DataFileError, UserError
+
+SceneFactTuple = tuple[str, str, str, str, str, str, str]
+# (object_instance, object_cls, location_instance, location_cls, "on" | "in", room_instance, room_cls)
+
+
+@dataclass
+class HouseholdTruth:
+    tails_of: dict[tuple[str, str], set[str]] = field(default_factory=dict)
+    primary: dict[tuple[str, str], set[str]] = field(default_factory=dict)
+
+    # ---- building ------------------------------------------------------------------------------
+    def add(self, head: str, relation: str, tail: str, primary: bool = False) -> None:
+        self.tails_of.setdefault((head, relation), set()).add(tail)
+        if primary:
+            self.primary.setdefault((head, relation), set()).add(tail)
+
+    @classmethod
+    def from_triples(cls, triples: Iterable[tuple[str, str, str]], primary: bool = False) -> "HouseholdTruth":
+        truth = cls()
+        for h, r, t in triples:
+            truth.add(h, r, t, primary)
+        return truth
+
+    @classmethod
+    def from_scene_facts(cls, facts: Iterable[SceneFactTuple]) -> "HouseholdTruth":
+        """Instance facts (object, its class, location, its class, on/in, room, its class) lifted to classes."""
+        truth = cls()
+        for n, fact in enumerate(facts):
+            if len(fact) != 7:
+                raise UserError(f"scene fact {n}: expected 7 fields (object, object_cls, location, location_cls, "
+                                f"on|in, room, room_cls), got {fact!r}")
+            _obj, obj_cls, _loc, loc_cls, rel, _room, room_cls = fact
+            if rel not in ("on", "in"):
+                raise UserError(f"scene fact {n}: relation {rel!r} must be 'on' or 'in'")
+            truth.add(obj_cls, "ObjOnLoc" if rel == "on" else "ObjInLoc", loc_cls, primary=True)
+            truth.add(obj_cls, "ObjInRoom", room_cls, primary=True)
+            truth.add(loc_cls, "LocInRoom", room_cls, primary=True)
+        return truth
+
+    @classmethod
+    def from_scene(cls, spec) -> "HouseholdTruth":
+        """From a :class:`bt_robot.world.scene.SceneSpec` (its class-level ground truth)."""
+        return cls.from_triples(spec.class_facts(), primary=True)
+
+    @classmethod
+    def from_tsv(cls, path: Path | str) -> "HouseholdTruth":
+        """A household-graph file, ``head<TAB>relation<TAB>tail`` a line."""
+        path = Path(path)
+        if not path.exists():
+            raise UserError(f"{path}: household graph file missing")
+        truth = cls()
+        for i, line in enumerate(path.read_text().splitlines(), 1):
+            if not line.strip() or line.startswith("#"):
+                continue
+            parts = line.split("\t")
+            if len(parts) != 3:
+                raise DataFileError(path, i, f"expected head<TAB>relation<TAB>tail, got {len(parts)} fields")
+            truth.add(*parts)
+        return truth
+
+    @classmethod
+    def household(cls, spec=None, graph: Path | str | None = None) -> "HouseholdTruth":
+        """The usual truth: a scene's (if given) united with the household graph file."""
+        from bt_robot.paths import THOR_U_DIR
+
+        truth = cls.from_tsv(graph if graph is not None else THOR_U_DIR / "all.tsv")
+        if spec is not None:
+            truth = truth | cls.from_scene(spec)
+        return truth
+
+    def __or__(self, other: "HouseholdTruth") -> "HouseholdTruth":
+        out = HouseholdTruth()
+        for src in (self, other):
+            for key, tails in src.tails_of.items():
+                out.tails_of.setdefault(key, set()).update(tails)
+            for key, tails in src.primary.items():
+                out.primary.setdefault(key, set()).update(tails)
+        return out
+
+    # ---- asking --------------------------------------------------------------------------------
+    def tails(self, head: str, relation: str) -> set[str]:
+        return set(self.tails_of.get((head, relation), ()))
+
+    def holds(self, head: str, relation: str, tail: str) -> bool:
+        return tail in self.tails_of.get((head, relation), ())
+
+    def preferred_tails(self, head: str, relation: str) -> list[str]:
+        """The true tails, this home's first, each group sorted (for deterministic choices)."""
+        prim = sorted(self.primary.get((head, relation), ()))
+        rest = sorted(self.tails(head, relation) - set(prim))
+        return prim + rest
+
+    def __len__(self) -> int:
+        return sum(len(t) for t in self.tails_of.values())

@@ -1,0 +1,42 @@
+"""A person at the live view's page: questions go to the page through the shared LiveState."""
+
+from __future__ import annotations
+
+from bt_robot.hri.questions import Question
+from bt_robot.live import LiveState, PendingQuestion
+
+
+class WebHuman:
+    """``ask`` shows the question on the page and in the chat; ``poll`` takes the page's answer.
+
+    When an answer arrives it is echoed to the chat as the human's line and the page's pending
+    question is cleared.
+    """
+
+    def __init__(self, live: LiveState, name: str = "web") -> None:
+        self.name = name
+        self.live = live
+        self._current: Question | None = None
+
+    def ask(self, q: Question, now: float) -> None:
+        self._current = q
+        self.live.set_question(PendingQuestion(q.id, q.text, q.kind))
+        self.live.say("robot", q.text)
+
+    def poll(self, now: float) -> str | None:
+        if self._current is None:
+            return None
+        text = self.live.take_answer(self._current.id)
+        if text is None:
+            return None
+        self._current = None
+        self.live.say("human", text)
+        self.live.set_question(None)
+        return text
+
+    def close(self) -> None:
+        if self._current is not None:
+            pending = self.live.question
+            if pending is not None and pending.id == self._current.id:
+                self.live.set_question(None)
+        self._current = None
