@@ -1,0 +1,160 @@
+"""Every SPARQL text the knowledge base runs, in one place.
+
+Values are never pasted into query text: each query has variables that the caller binds with
+``initBindings`` (rdflib) / ``substitutions`` (Oxigraph). One query often serves several
+look-ups: binding ``?loc`` asks about a location instance, binding ``?lcls`` about a location
+class, binding nothing lists everything. No ``FILTER NOT EXISTS`` (slow on Oxigraph): "where
+is it now" is read from the current-state graph, which every observation write keeps up to date.
+
+Writes (:func:`render_update`) are SPARQL Update texts made from rdflib terms serialised with
+``Term.n3()`` (escaped by rdflib), because oxrdflib's update path takes no bindings; one
+rendered update is one Oxigraph transaction.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from bt_robot.kb.terms import PREFIXES
+
+HEADER = "".join(f"PREFIX {p}: <{ns}>\n" for p, ns in PREFIXES.items())
+HEADER += "PREFIX rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#>\n"
+HEADER += "PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>\n"
+
+SIGHTING_VARS = ("inst", "cls", "loc", "lcls", "room", "rcls", "rel", "t", "conf", "session", "x", "y", "z", "sensor")
+
+_SIGHTING_PATTERN = """
+      bt:objectClass ?cls ;
+      bt:location ?loc ;
+      bt:locationClass ?lcls ;
+      bt:room ?room ;
+      bt:roomClass ?rcls ;
+      bt:spatialRelation ?rel ;
+      sosa:resultTime ?t ;
+      bt:confidence ?conf ;
+      bt:session ?session ;
+      bt:x ?x ; bt:y ?y ; bt:z ?z ;
+      sosa:madeBySensor ?sensor .
+"""
+
+# Current state of instances (one entry per instance: its latest observation). Bind any of
+# ?inst ?cls ?loc ?lcls ?room ?rcls; none for every instance.
+CURRENT_STATE = HEADER + """
+SELECT ?inst ?cls ?loc ?lcls ?room ?rcls ?rel ?t ?conf ?session ?x ?y ?z ?sensor WHERE {
+  GRAPH g:current {
+    ?inst""" + _SIGHTING_PATTERN + """
+  }
+} ORDER BY DESC(?t) ?inst
+"""
+
+# Observations in the session graphs within [?start, ?end). Bind ?start, ?end and any of
+# ?inst ?cls ?loc ?lcls ?room ?rcls. (Oxigraph substitutes only projected variables, hence
+# ?start ?end in the projection.)
+SIGHTINGS = HEADER + """
+SELECT ?inst ?cls ?loc ?lcls ?room ?rcls ?rel ?t ?conf ?session ?x ?y ?z ?sensor ?start ?end WHERE {
+  GRAPH ?g {
+    ?obs sosa:hasFeatureOfInterest ?inst ;""" + _SIGHTING_PATTERN + """
+    FILTER(?t >= ?start && ?t < ?end)
+  }
+} ORDER BY DESC(?t) ?inst
+"""
+
+# The time of an instance's current state (to keep the newest observation as "now").
+CURRENT_TIME = HEADER + """
+SELECT ?t ?inst WHERE { GRAPH g:current { ?inst sosa:resultTime ?t } }
+"""
+
+# Names the KB knows, for "did you mean" suggestions.
+KNOWN_PLACES = HEADER + """
+SELECT DISTINCT ?x WHERE {
+  GRAPH g:current { { ?x bt:objectClass ?c } UNION { ?i bt:location ?x } UNION { ?i bt:room ?x } }
+}
+"""
+
+KNOWN_SIGHTED = HEADER + """
+SELECT DISTINCT ?x WHERE {
+  GRAPH ?g { { ?o sosa:hasFeatureOfInterest ?x } UNION { ?o bt:location ?x } UNION { ?o bt:room ?x } }
+}
+"""
+
+_FACT_PATTERN = """
+  GRAPH ?g {
+    ?f a bt:Fact ;
+       bt:head ?h ;
+       bt:relation ?r ;
+       bt:tail ?tl ;
+       bt:source ?src ;
+       bt:session ?session .
+    OPTIONAL { ?f prov:generatedAtTime ?time }
+    OPTIONAL { ?f prov:wasAttributedTo ?pn . ?pn rdfs:label ?person }
+    OPTIONAL { ?f bt:questionId ?qid }
+    OPTIONAL { ?f bt:detectionId ?det }
+    OPTIONAL { ?f bt:confidence ?conf }
+  }
+"""
+
+FACT_VARS = ("f", "h", "r", "tl", "src", "session", "time", "person", "qid", "det", "conf")
+
+# Class-level facts with provenance. Bind any of ?f ?h ?r ?tl ?src ?session.
+FACTS = HEADER + "SELECT ?f ?h ?r ?tl ?src ?session ?time ?person ?qid ?det ?conf WHERE {" + _FACT_PATTERN + "} ORDER BY ?session ?h ?r ?tl ?src"
+
+# Just the triples with source and session (export, training). Bind any of ?h ?r ?tl.
+FACT_TRIPLES = HEADER + """
+SELECT ?h ?r ?tl ?src ?session WHERE {
+  GRAPH ?g { ?f a bt:Fact ; bt:head ?h ; bt:relation ?r ; bt:tail ?tl ; bt:source ?src ; bt:session ?session . }
+}
+"""
+
+# Is this fact node stored? Bind ?f.
+FACT_EXISTS = HEADER + "ASK { GRAPH ?g { ?f a bt:Fact } }"
+
+# Fact counts per (session, source).
+FACT_COUNTS = HEADER + """
+SELECT ?session ?src (COUNT(?f) AS ?n) WHERE {
+  GRAPH ?g { ?f a bt:Fact ; bt:source ?src ; bt:session ?session . }
+} GROUP BY ?session ?src
+"""
+
+QA_VARS = ("qn", "qid", "text", "kind", "asked", "answer", "answered", "person", "outcome", "session",
+           "h", "r", "tl", "f")
+
+# Answered questions. Bind ?session (or nothing).
+ANSWERS = HEADER + """
+SELECT ?qn ?qid ?text ?kind ?asked ?answer ?answered ?person ?outcome ?session ?h ?r ?tl ?f WHERE {
+  GRAPH ?g {
+    ?qn a bt:Question ;
+        bt:questionId ?qid ;
+        bt:text ?text ;
+        bt:questionKind ?kind ;
+        bt:askedAt ?asked ;
+        bt:outcome ?outcome ;
+        bt:session ?session .
+    OPTIONAL { ?qn bt:answerText ?answer }
+    OPTIONAL { ?qn bt:answeredAt ?answered }
+    OPTIONAL { ?qn prov:wasAttributedTo ?pn . ?pn rdfs:label ?person }
+    OPTIONAL { ?qn bt:aboutHead ?h }
+    OPTIONAL { ?qn bt:aboutRelation ?r }
+    OPTIONAL { ?qn bt:aboutTail ?tl }
+    OPTIONAL { ?qn bt:produced ?f }
+  }
+} ORDER BY ?asked ?qid
+"""
+
+# The session a resumed run continues in.
+CURRENT_SESSION = HEADER + "SELECT ?n WHERE { GRAPH g:meta { bt:kb bt:currentSession ?n } }"
+
+
+def render_update(deletes: Sequence[tuple] = (), inserts: Iterable[tuple] = ()) -> str:
+    """One SPARQL Update text: ``DELETE WHERE`` per (subject, predicate-or-None, graph)
+    pattern, then one ``INSERT DATA`` of (s, p, o, graph) quads."""
+    ops: list[str] = []
+    for i, (s, p, g) in enumerate(deletes):
+        pred = p.n3() if p is not None else f"?p{i}"
+        ops.append(f"DELETE WHERE {{ GRAPH {g.n3()} {{ {s.n3()} {pred} ?o{i} }} }}")
+    by_graph: dict = {}
+    for s, p, o, g in inserts:
+        by_graph.setdefault(g, []).append(f"{s.n3()} {p.n3()} {o.n3()} .")
+    if by_graph:
+        body = "\n".join(f"GRAPH {g.n3()} {{\n" + "\n".join(lines) + "\n}" for g, lines in by_graph.items())
+        ops.append("INSERT DATA {\n" + body + "\n}")
+    return " ;\n".join(ops)

@@ -1,0 +1,116 @@
+"""The records the knowledge base stores and returns (plain dataclasses, keys not IRIs).
+
+Keys: class-level entities by household-graph key (``mug.o``, ``countertop.l``, ``kitchen.r``),
+instances by name (``mug_2``, ``countertop_1``, ``kitchen_1``), relations by name (``ObjInRoom``).
+Times are timezone-aware :class:`datetime.datetime`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from datetime import datetime
+
+SOURCES = ("prior", "human-confirmed", "human-corrected", "predicted")
+"""Where a class-level fact came from."""
+
+OUTCOMES = ("confirmed", "corrected", "rejected", "unknown", "timeout")
+"""How a question ended."""
+
+QUESTION_KINDS = ("yes_no", "open")
+
+SPATIAL_RELATIONS = ("on", "in")
+"""How an observed instance relates to its location instance."""
+
+Triple = tuple[str, str, str]
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One sighting of an object instance, as the robot's perception reports it.
+
+    ``instance`` of class ``cls`` was seen ``relation`` ("on" | "in") location instance
+    ``location`` (class ``location_cls``) in room instance ``room`` (class ``room_cls``) at
+    ``time`` (tz-aware), at ``position`` (x, y, z in the world frame, metres), by ``sensor``
+    (a sensor name such as "head_camera", or a person's name), with ``confidence`` in [0, 1],
+    during learning session ``session`` (None: the KB's current session).
+    """
+
+    instance: str
+    cls: str
+    location: str
+    location_cls: str
+    room: str
+    room_cls: str
+    relation: str
+    time: datetime
+    position: tuple[float, float, float]
+    sensor: str = "head_camera"
+    confidence: float = 1.0
+    session: int | None = None
+    detection_id: str | None = None
+
+
+@dataclass(frozen=True)
+class Fact:
+    """A class-level fact ``(head, relation, tail)`` with its provenance.
+
+    ``source`` is one of :data:`SOURCES`; ``session`` the learning session it was learnt in
+    (0 for prior knowledge; None when writing: the KB's current session); ``time`` tz-aware.
+    """
+
+    head: str
+    relation: str
+    tail: str
+    source: str
+    session: int | None = None
+    time: datetime | None = None
+    person: str | None = None
+    question_id: str | None = None
+    detection_id: str | None = None
+    confidence: float | None = None
+
+    @property
+    def triple(self) -> Triple:
+        return (self.head, self.relation, self.tail)
+
+
+@dataclass(frozen=True)
+class QA:
+    """One question the robot asked and how it was answered.
+
+    ``kind`` is "yes_no" or "open"; ``outcome`` one of :data:`OUTCOMES`. ``head``, ``relation``,
+    ``tail`` name the guess asked about (if any); ``fact`` is the fact the answer produced
+    (filled in when read back; pass the fact to :meth:`KnowledgeBase.record_answer`).
+    """
+
+    question_id: str
+    text: str
+    kind: str
+    asked: datetime
+    answer: str | None = None
+    answered: datetime | None = None
+    person: str | None = None
+    outcome: str = "unknown"
+    session: int | None = None
+    head: str | None = None
+    relation: str | None = None
+    tail: str | None = None
+    fact: Fact | None = None
+
+
+@dataclass(frozen=True)
+class Sighting:
+    """Where an instance was seen (a past observation, or its current state)."""
+
+    instance: str
+    cls: str
+    location: str
+    location_cls: str
+    room: str
+    room_cls: str
+    relation: str
+    time: datetime
+    confidence: float
+    session: int
+    position: tuple[float, float, float] | None = None
+    sensor: str | None = None

@@ -1,0 +1,175 @@
+"""The three places a KB can live, behind one small interface.
+
+* a directory: Oxigraph (RocksDB) through oxrdflib, ``Dataset(store="Oxigraph")``; each write
+  is one SPARQL Update, which Oxigraph runs as one transaction (written to RocksDB's
+  write-ahead log before the call returns, so it survives the process being killed);
+* ``":memory:"``: rdflib's in-memory store (tests), writes under the KB's lock;
+* an ``http(s)://`` SPARQL 1.1 endpoint: rdflib's ``SPARQLUpdateStore`` with
+  ``default_union=True`` (a fleet of robots sharing one KB); each write is one update request.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from rdflib import Dataset
+from rdflib.graph import DATASET_DEFAULT_GRAPH_ID
+
+from bt_robot.errors import UserError
+from bt_robot.kb.lock import DirectoryLock
+from bt_robot.kb.queries import render_update
+
+FORMAT_FILE = "FORMAT"
+FORMAT_VERSION = 1
+STORE_DIR = "oxigraph"
+MEMORY = ":memory:"
+
+
+class Backend:
+    """A dataset plus how to write to it atomically."""
+
+    kind = "?"
+
+    def __init__(self, dataset: Dataset) -> None:
+        self.dataset = dataset
+
+    def query(self, text: str, bindings: Mapping | None = None):
+        return self.dataset.query(text, initBindings=dict(bindings or {}))
+
+    def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
+        """Deletes (s, p-or-None, graph) patterns and inserts (s, p, o, graph) quads, atomically."""
+        self.update(render_update(deletes, inserts))
+
+    def bulk_insert(self, quads: Sequence[tuple]) -> None:
+        self.write((), quads)
+
+    def update(self, text: str) -> None:
+        self.dataset.update(text)
+
+    def close(self) -> None:
+        self.dataset.close()
+
+
+class OxigraphBackend(Backend):
+    kind = "oxigraph"
+
+    def __init__(self, directory: Path, create: bool) -> None:
+        self.directory = Path(directory)
+        self.lock = DirectoryLock(self.directory)
+        self.lock.acquire()
+        try:
+            _check_format(self.directory, create)
+            ds = Dataset(store="Oxigraph")
+            try:
+                ds.open(str(self.directory / STORE_DIR), create=False)
+            except OSError as exc:
+                raise UserError(f"knowledge base {self.directory}: the Oxigraph store cannot be opened: {exc}") from None
+        except BaseException:
+            self.lock.release()
+            raise
+        super().__init__(ds)
+
+    def update(self, text: str) -> None:
+        # Straight to oxrdflib (no rdflib fallback engine): one Oxigraph transaction.
+        self.dataset.store.update(text, {}, {}, DATASET_DEFAULT_GRAPH_ID)
+
+    def bulk_insert(self, quads: Sequence[tuple]) -> None:
+        # oxrdflib's addN is one pyoxigraph Store.extend: atomic.
+        self.dataset.addN([(s, p, o, self.dataset.graph(g)) for s, p, o, g in quads])
+
+    def close(self) -> None:
+        try:
+            self.dataset.close()
+        finally:
+            self.lock.release()
+
+
+class MemoryBackend(Backend):
+    kind = "memory"
+
+    def __init__(self) -> None:
+        super().__init__(Dataset())
+
+    def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
+        ds = self.dataset
+        for s, p, g in deletes:
+            ds.remove((s, p, None, ds.graph(g)))
+        if inserts:
+            ds.addN([(s, p, o, ds.graph(g)) for s, p, o, g in inserts])
+
+    def bulk_insert(self, quads: Sequence[tuple]) -> None:
+        self.write((), quads)
+
+
+class RemoteBackend(Backend):
+    kind = "remote"
+
+    def __init__(self, query_url: str, update_url: str | None) -> None:
+        from rdflib.plugins.stores.sparqlstore import SPARQLUpdateStore
+
+        if update_url is None:
+            update_url = query_url[: -len("/query")] + "/update" if query_url.endswith("/query") else query_url
+        self.query_url, self.update_url = query_url, update_url
+        store = SPARQLUpdateStore(query_endpoint=query_url, update_endpoint=update_url, autocommit=True)
+        super().__init__(Dataset(store=store, default_union=True))
+
+    def update(self, text: str) -> None:
+        try:
+            self.dataset.update(text)
+        except OSError as exc:
+            raise UserError(f"SPARQL endpoint {self.update_url}: update failed: {exc}") from None
+
+    def query(self, text: str, bindings: Mapping | None = None):
+        try:
+            return super().query(text, bindings)
+        except OSError as exc:
+            raise UserError(f"SPARQL endpoint {self.query_url}: query failed: {exc}") from None
+
+
+def open_backend(location: str | Path, create: bool, update_url: str | None = None) -> Backend:
+    text = str(location)
+    if text == MEMORY:
+        return MemoryBackend()
+    if text.startswith(("http://", "https://")):
+        return RemoteBackend(text, update_url)
+    directory = Path(location)
+    if not directory.exists():
+        if not create:
+            raise UserError(f"knowledge base {directory} does not exist (create it with create=True, or check the path)")
+        directory.mkdir(parents=True)
+    elif not directory.is_dir():
+        raise UserError(f"knowledge base {directory} is not a directory")
+    return OxigraphBackend(directory, create)
+
+
+def _check_format(directory: Path, create: bool) -> None:
+    """Reads (or, for a new KB, writes) the store-format file; refuses what it cannot read."""
+    import pyoxigraph
+
+    path = directory / FORMAT_FILE
+    if not path.exists():
+        others = [p.name for p in directory.iterdir() if p.name not in ("LOCK",)]
+        if others:
+            raise UserError(
+                f"{directory} is not a bt-robot knowledge base (no {FORMAT_FILE} file, but it holds "
+                f"{', '.join(sorted(others)[:5])}): give an empty or new directory, or the KB's own directory"
+            )
+        if not create:
+            raise UserError(f"{directory} holds no knowledge base (open it with create=True to make one)")
+        path.write_text(json.dumps({"format": "bt-robot-kb", "version": FORMAT_VERSION, "store": "oxigraph",
+                                    "pyoxigraph": pyoxigraph.__version__}) + "\n")
+        return
+    try:
+        info = json.loads(path.read_text())
+        version = int(info["version"])
+    except (ValueError, KeyError, TypeError):
+        raise UserError(f"{path}: unreadable store-format file (expected JSON with a 'version'); "
+                        "the directory is not a KB this version of bt-robot can open") from None
+    if info.get("format") != "bt-robot-kb" or version != FORMAT_VERSION:
+        raise UserError(
+            f"knowledge base {directory} has store format {info.get('format')} version {version}; this bt-robot "
+            f"reads version {FORMAT_VERSION}. Open it with the bt-robot that wrote it and export it "
+            "(KnowledgeBase.export_tsv / a TriG dump), then import that into a new KB"
+        )

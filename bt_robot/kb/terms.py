@@ -1,0 +1,106 @@
+"""IRIs of the knowledge base: namespaces, named graphs, and key <-> IRI conversions."""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from datetime import datetime
+
+from rdflib import Literal, URIRef
+from rdflib.namespace import XSD
+
+from bt_robot.errors import UserError
+from bt_robot.ontology import BT_NS, ENTITY_NS, INSTANCE_NS
+
+SOSA = "http://www.w3.org/ns/sosa/"
+PROV = "http://www.w3.org/ns/prov#"
+GRAPH_NS = "https://w3id.org/bt-robot/graph/"
+
+PRIOR_GRAPH = URIRef(GRAPH_NS + "prior")
+CURRENT_GRAPH = URIRef(GRAPH_NS + "current")
+META_GRAPH = URIRef(GRAPH_NS + "meta")
+
+PREFIXES = {"bt": BT_NS, "ent": ENTITY_NS, "inst": INSTANCE_NS, "sosa": SOSA, "prov": PROV, "g": GRAPH_NS,
+            "xsd": str(XSD)}
+
+_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
+
+
+def bt(local: str) -> URIRef:
+    return URIRef(BT_NS + local)
+
+
+def session_graph(n: int) -> URIRef:
+    """The named graph of learning session ``n`` (session 0 is the prior graph)."""
+    return PRIOR_GRAPH if n == 0 else URIRef(f"{GRAPH_NS}session/{int(n)}")
+
+
+def graph_session(iri: str) -> int | None:
+    if iri == str(PRIOR_GRAPH):
+        return 0
+    prefix = GRAPH_NS + "session/"
+    if iri.startswith(prefix) and iri[len(prefix):].isdigit():
+        return int(iri[len(prefix):])
+    return None
+
+
+def check_name(name: str, what: str) -> str:
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise UserError(f"{what} {name!r} is not a usable name: use letters, digits, '_', '.', '-' (e.g. 'mug_2')")
+    return name
+
+
+def entity_iri(key: str) -> URIRef:
+    return URIRef(ENTITY_NS + check_name(key, "entity key"))
+
+
+def instance_iri(name: str) -> URIRef:
+    return URIRef(INSTANCE_NS + check_name(name, "instance name"))
+
+
+def relation_iri(name: str) -> URIRef:
+    return URIRef(BT_NS + check_name(name, "relation"))
+
+
+def key_of(term: object) -> str:
+    """The short key of an IRI in one of our namespaces (others are returned whole)."""
+    text = str(term)
+    for ns in (ENTITY_NS, INSTANCE_NS, BT_NS):
+        if text.startswith(ns):
+            return text[len(ns):]
+    return text
+
+
+def fact_iri(head: str, relation: str, tail: str, source: str) -> URIRef:
+    """Deterministic: the same class fact from the same source is the same node."""
+    digest = hashlib.sha1(f"{head}\t{relation}\t{tail}\t{source}".encode()).hexdigest()[:20]
+    return URIRef(f"{INSTANCE_NS}fact/{digest}")
+
+
+def question_iri(question_id: str) -> URIRef:
+    return URIRef(f"{INSTANCE_NS}question/{check_name(question_id, 'question id')}")
+
+
+def person_iri(name: str) -> URIRef:
+    slug = re.sub(r"[^A-Za-z0-9_.\-]+", "_", name.strip()) or "_"
+    return URIRef(f"{INSTANCE_NS}person/{slug}")
+
+
+def sensor_iri(name: str) -> URIRef:
+    slug = re.sub(r"[^A-Za-z0-9_.\-]+", "_", name.strip()) or "_"
+    return URIRef(f"{INSTANCE_NS}sensor/{slug}")
+
+
+def time_literal(t: datetime, what: str = "time") -> Literal:
+    if not isinstance(t, datetime) or t.tzinfo is None or t.utcoffset() is None:
+        raise UserError(f"{what} must be a timezone-aware datetime, got {t!r} (use datetime.now(timezone.utc))")
+    return Literal(t.isoformat(), datatype=XSD.dateTime)
+
+
+def to_datetime(term: object) -> datetime | None:
+    if term is None:
+        return None
+    value = term.toPython() if isinstance(term, Literal) else term
+    if isinstance(value, datetime):
+        return value
+    return datetime.fromisoformat(str(value))

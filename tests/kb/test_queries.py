@@ -1,0 +1,162 @@
+"""Every experience and general query on a small KB (memory and Oxigraph)."""
+
+from __future__ import annotations
+
+from datetime import timedelta
+
+import pytest
+
+from bt_robot.errors import UnknownNameError, UserError
+from bt_robot.kb import Fact
+
+from .conftest import T0, obs
+
+
+def test_last_seen_instance_is_its_latest_place(filled):
+    (s,) = filled.last_seen("mug_2")
+    assert (s.location, s.location_cls, s.room, s.relation) == ("diningtable_1", "diningtable.l", "kitchen_1", "on")
+    assert s.time == T0 + timedelta(minutes=10) and s.time.tzinfo is not None
+    assert s.session == 1 and s.sensor == "head_camera" and s.position == (1.0, 2.0, 0.9)
+
+
+def test_last_seen_class_gives_each_instance_newest_first(filled):
+    got = filled.last_seen("mug.o")
+    assert [(s.instance, s.location) for s in got] == [("mug_3", "sofa_1"), ("mug_2", "diningtable_1")]
+
+
+def test_last_seen_known_class_never_seen_is_empty(filled):
+    assert filled.last_seen("toaster.o") == []
+
+
+def test_last_seen_unknown_instance_offers_closest(filled):
+    with pytest.raises(UnknownNameError) as err:
+        filled.last_seen("mug_4")
+    assert "mug_2" in err.value.suggestions
+
+
+def test_older_observation_does_not_replace_current_state(filled):
+    filled.record_observation(obs("mug_2", "mug.o", "sinkbasin_1", "sinkbasin.l", 5, relation="in"))
+    assert filled.last_seen("mug_2")[0].location == "diningtable_1"
+    assert len(filled.history("mug_2")) == 3
+
+
+def test_history_newest_first_and_window(filled):
+    assert [s.location for s in filled.history("mug_2")] == ["diningtable_1", "countertop_1"]
+    assert [s.location for s in filled.history("mug_2", end=T0 + timedelta(minutes=5))] == ["countertop_1"]
+
+
+def test_seen_in_room_instance_and_class_with_window(filled):
+    assert {s.instance for s in filled.seen_in_room("kitchen_1")} == {"mug_2", "apple_1"}
+    assert len(filled.seen_in_room("kitchen_1")) == 3
+    window = filled.seen_in_room("kitchen.r", T0 + timedelta(minutes=1), T0 + timedelta(minutes=11))
+    assert [(s.instance, s.location) for s in window] == [("mug_2", "diningtable_1"), ("apple_1", "countertop_1")]
+    assert filled.seen_in_room("living_room.r", T0, T0 + timedelta(minutes=25))[0].instance == "book_1"
+
+
+def test_seen_on_location_in_window(filled):
+    assert [s.instance for s in filled.seen_on("countertop_1")] == ["apple_1", "mug_2"]
+    assert [s.instance for s in filled.seen_on("countertop.l", start=T0 + timedelta(minutes=1))] == ["apple_1"]
+    assert filled.seen_on("countertop_1", start=T0 + timedelta(hours=1)) == []
+
+
+def test_on_now_reads_current_state(filled):
+    assert [s.instance for s in filled.on_now("countertop_1")] == ["apple_1"]  # mug_2 moved away
+    assert [s.instance for s in filled.on_now("sofa.l")] == ["mug_3", "book_1"]
+    assert [s.instance for s in filled.in_room_now("living_room_1")] == ["mug_3", "book_1"]
+
+
+def test_unknown_location_offers_closest(filled):
+    with pytest.raises(UnknownNameError) as err:
+        filled.on_now("countertop_2")
+    assert "countertop_1" in err.value.suggestions
+
+
+def test_instances_current_state(filled):
+    now = {s.instance: (s.cls, s.location, s.room) for s in filled.instances()}
+    assert now == {"mug_2": ("mug.o", "diningtable_1", "kitchen_1"), "apple_1": ("apple.o", "countertop_1", "kitchen_1"),
+                   "book_1": ("book.o", "sofa_1", "living_room_1"), "mug_3": ("mug.o", "sofa_1", "living_room_1")}
+
+
+def test_general_facts_by_session_and_source(filled):
+    assert filled.general_facts(sessions=[0]) == [("book.o", "ObjInRoom", "living_room.r"), ("mug.o", "ObjInRoom", "kitchen.r")]
+    assert filled.general_facts(sessions=[2], sources=["human-corrected"]) == [("book.o", "ObjOnLoc", "shelf.l")]
+    assert ("cup.o", "ObjInRoom", "kitchen.r") in filled.general_facts()
+    assert ("cup.o", "ObjInRoom", "kitchen.r") not in filled.general_facts(sources=["prior", "human-confirmed", "human-corrected"])
+    with pytest.raises(UnknownNameError):
+        filled.general_facts(sources=["human-confirmd"])
+
+
+def test_counts_per_session_and_source(filled):
+    assert filled.facts_per_session() == {0: 2, 1: 2, 2: 2}
+    assert filled.facts_per_source() == {"human-confirmed": 2, "human-corrected": 1, "predicted": 1, "prior": 2}
+    assert filled.count_facts() == 6
+    assert filled.count_facts(session=1, source="human-confirmed") == 2
+    assert filled.count_facts(session=0, source="human-confirmed") == 0
+
+
+def test_confirmed_in_session(filled):
+    got = filled.confirmed_in_session(1)
+    assert {(f.head, f.relation, f.tail, f.person) for f in got} == {
+        ("mug.o", "ObjOnLoc", "countertop.l", "Anna"), ("apple.o", "ObjInRoom", "kitchen.r", "Anna")}
+    assert [f.source for f in filled.confirmed_in_session(2)] == ["human-corrected"]  # not the predicted one
+    assert filled.confirmed_in_session(3) == []
+
+
+def test_facts_about_and_known_tails(filled):
+    about = filled.facts_about("kitchen.r")
+    assert {f.head for f in about} == {"mug.o", "apple.o", "cup.o"}
+    assert {f.source for f in filled.facts_about("mug.o")} == {"prior", "human-confirmed"}
+    assert filled.known_tails("mug.o", "ObjInRoom") == {"kitchen.r"}
+    assert filled.known_tails("cup.o", "ObjInRoom", sources=["prior"]) == set()
+    with pytest.raises(UnknownNameError) as err:
+        filled.facts_about("mgu.o")
+    assert "mug.o" in err.value.suggestions
+
+
+def test_answers_with_the_fact_they_produced(filled):
+    got = filled.answers(session=1)
+    assert [q.question_id for q in got] == ["q2", "q3"]
+    assert got[0].fact is not None and got[0].fact.triple == ("apple.o", "ObjInRoom", "kitchen.r")
+    assert got[1].outcome == "rejected" and got[1].fact is None and got[1].tail == "bathroom.r"
+    assert filled.answers(session=2) == []
+
+
+def test_add_fact_twice_is_stored_once(filled):
+    before = filled.count_facts()
+    assert filled.add_fact(Fact("mug.o", "ObjInRoom", "kitchen.r", "prior")) is False
+    assert filled.add_fact(Fact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed")) is True
+    assert filled.count_facts() == before + 1
+    assert filled.add_prior([("mug.o", "ObjInRoom", "kitchen.r")]) == 0
+
+
+def test_bad_facts_are_refused_with_the_reason(kb):
+    with pytest.raises(UnknownNameError) as err:
+        kb.add_fact(Fact("mug.o", "ObjInRom", "kitchen.r", "prior"))
+    assert err.value.suggestions[0] == "ObjInRoom"
+    with pytest.raises(UserError, match="expected a room"):
+        kb.add_fact(Fact("mug.o", "ObjInRoom", "countertop.l", "prior"))
+    with pytest.raises(UnknownNameError):
+        kb.add_fact(Fact("mug.o", "ObjInRoom", "kitchen.r", "guessed"))
+    assert kb.count_facts() == 0
+
+
+def test_naive_time_is_refused(kb):
+    from datetime import datetime
+
+    with pytest.raises(UserError, match="timezone-aware"):
+        kb.record_observation(obs("mug_2", "mug.o", "countertop_1", "countertop.l", 0).__class__(
+            "mug_2", "mug.o", "countertop_1", "countertop.l", "kitchen_1", "kitchen.r", "on", datetime(2026, 1, 1),
+            (0, 0, 0)))
+    assert kb.instances() == []
+
+
+def test_session_survives_reopen(tmp_path):
+    from bt_robot.kb import KnowledgeBase
+
+    with KnowledgeBase.open(tmp_path / "kb") as kb:
+        assert kb.current_session == 0
+        kb.begin_session(3)
+    with KnowledgeBase.open(tmp_path / "kb", create=False) as kb:
+        assert kb.current_session == 3
+        kb.add_fact(Fact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed"))
+        assert kb.facts_per_session() == {3: 1}
