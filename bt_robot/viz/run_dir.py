@@ -1,0 +1,206 @@
+"""Reading a finished (or resumed) run's directory back into a :class:`LiveState`.
+
+Layout written by the robot: ``scene.json``, ``facts.jsonl``, ``qa.jsonl``,
+``sessions.jsonl``, ``tree.jsonl``, ``robot.jsonl``. Missing files are reported, not fatal;
+a malformed line raises :class:`~bt_robot.errors.DataFileError` with its file and line.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from bt_robot.errors import DataFileError, UserError
+from bt_robot.live import ChatLine, GraphFact, LiveState, RobotState, SceneBox, TreeNode, TreeSnapshot
+
+RUN_FILES = {
+    "scene.json": "the apartment's boxes",
+    "facts.jsonl": "the knowledge graph",
+    "qa.jsonl": "the questions and answers",
+    "sessions.jsonl": "the learning sessions",
+    "tree.jsonl": "the behaviour tree",
+    "robot.jsonl": "the robot's path",
+}
+
+
+@dataclass
+class Recording:
+    """A run read from disk: the state to show plus what only a recording has."""
+
+    live: LiveState
+    run_dir: Path
+    tree_snapshots: list[TreeSnapshot] = field(default_factory=list)
+    robot_path: list[RobotState] = field(default_factory=list)
+    missing: list[str] = field(default_factory=list)
+
+    def summary(self) -> str:
+        present = [n for n in RUN_FILES if n not in self.missing]
+        text = f"run {self.run_dir}: read {', '.join(present) or 'nothing'}"
+        if self.missing:
+            text += "; missing " + ", ".join(f"{n} ({RUN_FILES[n]})" for n in self.missing)
+        return text
+
+
+def _make(cls: type, data: Any, path: Path, line: int | None) -> Any:
+    """A dataclass from a dict, with a helpful error for missing or unknown fields."""
+    if not isinstance(data, dict):
+        raise DataFileError(path, line, f"expected a JSON object for {cls.__name__}, got {type(data).__name__}")
+    names = {f.name for f in dataclasses.fields(cls)}
+    required = {
+        f.name for f in dataclasses.fields(cls)
+        if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING  # type: ignore[misc]
+    }
+    missing = sorted(required - data.keys())
+    if missing:
+        raise DataFileError(path, line, f"{cls.__name__} lacks {', '.join(missing)} (fields: {', '.join(sorted(names))})")
+    kwargs = {k: v for k, v in data.items() if k in names}
+    for k in ("center", "size", "color"):
+        if k in kwargs and isinstance(kwargs[k], list):
+            kwargs[k] = tuple(kwargs[k])
+    try:
+        return cls(**kwargs)
+    except TypeError as exc:
+        raise DataFileError(path, line, f"bad {cls.__name__}: {exc}") from None
+
+
+def _jsonl(path: Path) -> list[tuple[int, Any]]:
+    out = []
+    with path.open(encoding="utf-8") as fh:
+        for no, text in enumerate(fh, start=1):
+            if not text.strip():
+                continue
+            try:
+                out.append((no, json.loads(text)))
+            except json.JSONDecodeError as exc:
+                raise DataFileError(path, no, f"not valid JSON ({exc.msg} at column {exc.colno})") from None
+    return out
+
+
+def _tree(data: Any, path: Path, line: int) -> TreeSnapshot:
+    if not isinstance(data, dict):
+        raise DataFileError(path, line, "expected a JSON object with tick, tick_hz, tip, nodes, blackboard")
+    nodes = tuple(_make(TreeNode, n, path, line) for n in data.get("nodes", []))
+    try:
+        return TreeSnapshot(
+            tick=int(data.get("tick", 0)),
+            tick_hz=float(data.get("tick_hz", 0.0)),
+            tip=data.get("tip"),
+            nodes=nodes,
+            blackboard={str(k): str(v) for k, v in (data.get("blackboard") or {}).items()},
+            tick_ms=float(data.get("tick_ms", 0.0)),
+        )
+    except (TypeError, ValueError) as exc:
+        raise DataFileError(path, line, f"bad tree snapshot: {exc}") from None
+
+
+def _qa_chat(row: dict, path: Path, line: int) -> list[tuple[str, str]]:
+    if not isinstance(row, dict) or "question" not in row:
+        raise DataFileError(path, line, "expected a JSON object with at least 'question' (and answer, outcome, fact)")
+    session = row.get("session")
+    prefix = f"[session {session}] " if session is not None else ""
+    lines = [("robot", prefix + str(row["question"]))]
+    answer = row.get("answer")
+    lines.append(("human", str(answer)) if answer is not None else ("system", "(no answer)"))
+    outcome = row.get("outcome")
+    if outcome or row.get("statement"):
+        lines.append(("system", f"{outcome or ''}{': ' + str(row['statement']) if row.get('statement') else ''}"))
+    return lines
+
+
+def load_recording(run_dir: str | Path) -> Recording:
+    """Reads ``run_dir`` into a fresh :class:`LiveState` (and the recorded history)."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise UserError(
+            f"run directory {run_dir} does not exist or is not a directory; "
+            f"expected a directory with {', '.join(RUN_FILES)} (written by 'bt-robot run')"
+        )
+    live = LiveState()
+    rec = Recording(live=live, run_dir=run_dir)
+    for name in RUN_FILES:
+        if not (run_dir / name).is_file():
+            rec.missing.append(name)
+    if len(rec.missing) == len(RUN_FILES):
+        raise UserError(f"{run_dir} holds none of the run files ({', '.join(RUN_FILES)}); is it a run directory?")
+
+    path = run_dir / "scene.json"
+    if path.is_file():
+        try:
+            boxes = json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError as exc:
+            raise DataFileError(path, exc.lineno, f"not valid JSON ({exc.msg})") from None
+        if not isinstance(boxes, list):
+            raise DataFileError(path, None, "expected a JSON list of SceneBox objects")
+        live.publish_scene([_make(SceneBox, b, path, None) for b in boxes])
+
+    path = run_dir / "facts.jsonl"
+    if path.is_file():
+        live.set_facts([_make(GraphFact, d, path, no) for no, d in _jsonl(path)])
+
+    path = run_dir / "sessions.jsonl"
+    if path.is_file():
+        sessions = []
+        for no, d in _jsonl(path):
+            if not isinstance(d, dict):
+                raise DataFileError(path, no, "expected a JSON object per session")
+            sessions.append(d)
+        live.publish_learning(sessions)
+
+    path = run_dir / "tree.jsonl"
+    if path.is_file():
+        rec.tree_snapshots = [_tree(d, path, no) for no, d in _jsonl(path)]
+        if rec.tree_snapshots:
+            live.publish_tree(rec.tree_snapshots[-1])
+
+    path = run_dir / "robot.jsonl"
+    if path.is_file():
+        rec.robot_path = [_make(RobotState, d, path, no) for no, d in _jsonl(path)]
+        if rec.robot_path:
+            live.publish_robot(rec.robot_path[-1])
+
+    path = run_dir / "qa.jsonl"
+    chat: list[tuple[str, str]] = []
+    if path.is_file():
+        for no, d in _jsonl(path):
+            chat.extend(_qa_chat(d, path, no))
+    chat.append(("system", rec.summary()))
+    for speaker, text in chat:
+        live.say(speaker, text)
+    return rec
+
+
+def load_run(run_dir: str | Path) -> LiveState:
+    """The :class:`LiveState` of a finished run (for ``bt-robot view RUN_DIR``)."""
+    return load_recording(run_dir).live
+
+
+def write_run(run_dir: str | Path, live: LiveState, tree_history: list[TreeSnapshot] = (), robot_path: list[RobotState] = (), qa: list[dict] = ()) -> Path:  # type: ignore[assignment]
+    """Writes a run directory in the layout above (used by the demo and the tests)."""
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "scene.json").write_text(json.dumps([dataclasses.asdict(b) for b in live.scene]), encoding="utf-8")
+    with (run_dir / "facts.jsonl").open("w", encoding="utf-8") as fh:
+        for f in live.facts:
+            fh.write(json.dumps(dataclasses.asdict(f)) + "\n")
+    with (run_dir / "sessions.jsonl").open("w", encoding="utf-8") as fh:
+        for s in live.learning:
+            fh.write(json.dumps(s) + "\n")
+    trees = list(tree_history) or ([live.tree] if live.tree else [])
+    with (run_dir / "tree.jsonl").open("w", encoding="utf-8") as fh:
+        for t in trees:
+            d = dataclasses.asdict(t)
+            fh.write(json.dumps(d) + "\n")
+    robots = list(robot_path) or ([live.robot] if live.robot else [])
+    with (run_dir / "robot.jsonl").open("w", encoding="utf-8") as fh:
+        for r in robots:
+            fh.write(json.dumps(dataclasses.asdict(r)) + "\n")
+    with (run_dir / "qa.jsonl").open("w", encoding="utf-8") as fh:
+        for row in qa:
+            fh.write(json.dumps(row) + "\n")
+    return run_dir
+
+
+__all__ = ["Recording", "load_recording", "load_run", "write_run", "RUN_FILES", "ChatLine"]

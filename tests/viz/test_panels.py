@@ -1,0 +1,64 @@
+import math
+
+import numpy as np
+
+from bt_robot.live import ChatLine, GraphFact, PendingQuestion, RobotState, TreeNode, TreeSnapshot
+from bt_robot.viz import text as T
+from bt_robot.viz.camera import camera_pose, camera_rotation, draw_detections, rotation_to_wxyz
+
+
+def _snap():
+    nodes = (TreeNode("r", "Life", "Selector", "RUNNING", None, 0), TreeNode("a", "Ask *human*", "Sequence", "RUNNING", "r", 1),
+             TreeNode("w", "Wait", "WaitAnswer", "RUNNING", "a", 2), TreeNode("x", "Explore", "Sequence", "INVALID", "r", 1))
+    return TreeSnapshot(12, 9.5, "w", nodes, {"question": "Is the mug | in?", "b": "2"}, 1.25)
+
+
+def test_tree_markdown_marks_tip_status_and_rate():
+    md = T.tree_markdown(_snap())
+    assert "9.5 Hz" in md and "Tick** 12" in md
+    assert "**Wait** ◀ tip" in md
+    assert "Ask \\*human\\*" in md  # names are escaped
+    assert "· Explore" in md and "INVALID" in md
+    assert T.tree_markdown(None).startswith("_No tree")
+
+
+def test_blackboard_table_escapes_pipes():
+    md = T.blackboard_markdown(_snap())
+    assert "| question | Is the mug \\| in? |" in md
+
+
+def test_question_chat_and_predictions():
+    q = PendingQuestion("q1", "Is the mug in the kitchen?", "yes_no")
+    assert "Is the mug in the kitchen?" in T.question_markdown(q)
+    assert "No question" in T.question_markdown(None)
+    chat = T.chat_markdown([ChatLine("robot", "first"), ChatLine("human", "second")])
+    assert chat.index("second") < chat.index("first")  # newest first
+    assert "not available in this view" in T.predictions_markdown("mug.o", None)
+    md = T.predictions_markdown("mug.o", lambda k: [("ObjInRoom", "kitchen.r", 0.91, True), ("HasMat", "glass.m", 0.4, False)])
+    assert "0.910" in md and "**guess**" in md
+    assert "failed" in T.predictions_markdown("mug.o", lambda k: 1 / 0)
+    facts = [GraphFact("mug.o", "ObjInRoom", "kitchen.r", "prior", 0, True)]
+    assert "★new" in T.facts_markdown("mug.o", "mug", facts)
+
+
+def test_camera_rotation_is_opencv_convention():
+    r = camera_rotation(0.0, 0.0)
+    assert np.allclose(r[:, 2], [1, 0, 0])  # +Z forward along world +x at yaw 0
+    assert np.allclose(r[:, 1], [0, 0, -1])  # +Y down
+    assert np.allclose(r @ r.T, np.eye(3))
+    r = camera_rotation(math.pi / 2, 0.3)
+    assert np.isclose(np.linalg.det(r), 1.0) and r[2, 2] < 0  # looks down
+    w, x, y, z = rotation_to_wxyz(r)
+    assert np.isclose(w * w + x * x + y * y + z * z, 1.0)
+    robot = RobotState(1.0, 2.0, 0.5, 1.0, False, "2026-01-01T00:00:00+00:00", False, 1, "exploring")
+    _, pos = camera_pose(robot)
+    assert pos == (1.0, 2.0, 1.1)
+
+
+def test_draw_detections_draws_boxes_and_leaves_input_alone():
+    img = np.zeros((120, 160, 3), dtype=np.uint8)
+    out = draw_detections(img, [{"label": "mug", "instance": "mug_1", "bbox": (40, 50, 30, 20), "confidence": 0.8},
+                                {"label": "bad", "bbox": "nonsense"}])
+    assert img.sum() == 0 and out.shape == img.shape
+    assert out[50, 55].any() and out[70, 55].any()  # top and bottom edges
+    assert not out[60, 55].any()  # inside the box untouched

@@ -1,0 +1,86 @@
+import socket
+import time
+
+import pytest
+
+from bt_robot.cli import main
+from bt_robot.live import LiveState, PendingQuestion
+from bt_robot.viz import serve
+from bt_robot.viz.demo import ScriptedRun, record_demo_run, synthetic_graph
+
+
+def _wait(cond, timeout=10.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_serve_binds_localhost_free_port_and_draws_state():
+    live = LiveState()
+    robot = ScriptedRun(live, question_every=3, facts=synthetic_graph(40, 120))
+    for _ in range(4):
+        robot.step()
+    view = serve(live)
+    try:
+        assert view.url == f"http://127.0.0.1:{view.port}/" and view.port > 0
+        with socket.create_connection(("127.0.0.1", view.port), timeout=2):
+            pass
+        assert _wait(lambda: view.stats.graph_pushes > 0)
+        assert _wait(lambda: view._shown_question is not None)
+        assert "Is the mug" in view._question_md.content
+        assert view._graph is not None and len(view._graph.segments) == len(live.facts)
+        # the page's Yes button reaches the tree through submit_answer
+        qid = view._shown_question.id
+        view._submit("yes")
+        assert live.take_answer(qid) == "yes"
+        # a stale question is refused, and said so
+        live.set_question(PendingQuestion("other", "Is it?", "yes_no"))
+        view._shown_question = PendingQuestion("gone", "old", "yes_no")
+        view._submit("no")
+        assert "no longer pending" in view._question_md.content
+        # clicking a node shows its facts; predictions say when unavailable
+        live.predict_handler = None
+        key = view._graph.keys[0]
+        view.select(key)
+        assert key in view._node_md.content and "not available in this view" in view._pred_md.content
+        view._entity_text.value = "nonexistent_thing"
+        view._select_typed()
+        assert "Unknown entity" in view._node_md.content
+        view._sparql()
+        assert "not available" in view._sparql_md.content
+    finally:
+        view.stop()
+
+
+def test_view_never_blocks_the_publisher():
+    live = LiveState()
+    robot = ScriptedRun(live, facts=synthetic_graph(300, 2000))
+    view = serve(live)
+    try:
+        worst = 0.0
+        for _ in range(60):
+            t0 = time.perf_counter()
+            robot.step()
+            worst = max(worst, time.perf_counter() - t0)
+        # the tick thread only meets the LiveState lock: a step stays far below a 10 Hz tick
+        assert worst < 0.1
+    finally:
+        view.stop()
+
+
+def test_view_command_serves_a_run_dir_and_exits(tmp_path, capsys):
+    run_dir = record_demo_run(tmp_path / "run", steps=20)
+    assert main(["view", str(run_dir), "--port", "0", "--exit-after", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert "view: http://127.0.0.1:" in out and "read scene.json" in out
+
+
+def test_view_command_errors_are_user_errors(tmp_path, capsys):
+    assert main(["view"]) == 2
+    assert "give either a run directory or --demo" in capsys.readouterr().err
+    assert main(["view", str(tmp_path / "missing"), "--port", "0"]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["view", "--demo", "--port", "70000"]) == 2
