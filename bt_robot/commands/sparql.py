@@ -66,5 +66,6 @@ def run(args: argparse.Namespace) -> int:
     location = resolve_kb(args.kb)
     with KnowledgeBase.open(location, create=False) as kb:
         result = kb.query(text, write=args.write)
-    print(result.format(args.format))
+    text = result.format(args.format)
+    print(text, end="" if text.endswith("\n") else "\n")
     return 0
