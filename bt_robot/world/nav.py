@@ -27,7 +27,7 @@ class Place:
 
 
 class NavGrid:
-    def __init__(self, spec: SceneSpec, radius: float, resolution: float = 0.05) -> None:
+    def __init__(self, spec: SceneSpec, radius: float, resolution: float = 0.05, make_places: bool = True) -> None:
         self.spec, self.radius, self.res = spec, radius, resolution
         xs = [r.rect[0] for r in spec.rooms] + [r.rect[2] for r in spec.rooms]
         ys = [r.rect[1] for r in spec.rooms] + [r.rect[3] for r in spec.rooms]
@@ -47,7 +47,7 @@ class NavGrid:
         for b in self.obstacles:
             blocked |= self._near_box(b, radius)
         self.blocked = blocked
-        self.places = self._make_places()
+        self.places = self._make_places() if make_places else {}
 
     # -- geometry ---------------------------------------------------------------------
     def _near_box(self, b: Box, margin: float) -> np.ndarray:
@@ -95,7 +95,7 @@ class NavGrid:
                 raise UserError(f"{spec.source or spec.name}: room {r.name!r} has no free floor for the robot")
             places[r.name] = Place(r.name, Pose2D(p[0], p[1], 0.0), "room")
         for loc in spec.locations:
-            places[loc.name] = Place(loc.name, self._front_of(loc), "location")
+            places[loc.name] = Place(loc.name, self.front_of(loc), "location")
         dx, dy, dyaw = spec.dock.pose
         if not self.free(dx, dy):
             p = self.nearest_free(dx, dy, max_dist=1.0)
@@ -105,7 +105,7 @@ class NavGrid:
         places["dock"] = Place("dock", Pose2D(dx, dy, dyaw), "dock")
         return places
 
-    def _front_of(self, loc) -> Pose2D:  # type: ignore[no-untyped-def]
+    def front_of(self, loc) -> Pose2D:  # type: ignore[no-untyped-def]
         x, y, yaw = loc.pose
         room = self.spec.room(loc.room)
         # candidate sides: front first, then left/right, then back (local frame directions)

@@ -138,6 +138,13 @@ class SapienWorld(BaseWorld):
         self._joint_index = {n: i for i, n in enumerate(names)}
         for j in self.robot.get_active_joints():
             j.set_drive_properties(0.0, 0.0)
+        self._robot_bodies = [c for link in self.robot.get_links() for c in link.entity.components
+                              if isinstance(c, self._sapien.render.RenderBodyComponent)]
+
+    def _show_robot(self, show: bool) -> None:
+        """The head camera skips the robot's own (heavy) meshes: it costs ~5x per frame on the CPU."""
+        for c in getattr(self, "_robot_bodies", []):
+            c.visibility = 1.0 if show else 0.0
 
     def _sync_robot(self) -> None:
         if getattr(self, "robot", None) is None:
@@ -158,8 +165,10 @@ class SapienWorld(BaseWorld):
         sapien = self._sapien
         cam = self.camera_pose()
         self.camera.entity.set_pose(sapien.Pose(list(cam.position), list(cam.quaternion())))
+        self._show_robot(False)
         self.scene.update_render()
         self.camera.take_picture()
+        self._show_robot(True)
         rgba = self.camera.get_picture("Color")
         rgb = (np.clip(rgba[..., :3], 0, 1) * 255).astype(np.uint8)
         seg = self.camera.get_picture("Segmentation")[..., 1].astype(np.int64)

@@ -1,0 +1,85 @@
+"""``bt-robot scene``: check, generate and look at apartment scene files."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+NAME = "scene"
+HELP = "check, generate or snapshot an apartment scene file"
+DESCRIPTION = ("Scene files describe the simulated apartment (rooms, doors, furniture, objects, dock); "
+               "format in docs/world.md.")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="scene_command", metavar="ACTION", required=True)
+    p = sub.add_parser("check", help="validate a scene file and summarise it")
+    p.add_argument("file", type=Path)
+    p.add_argument("--places", action="store_true", help="also build the navigation grid and list the places")
+    p = sub.add_parser("generate", help="sample an apartment from the household graph and write it")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--objects", type=int, default=30, help="objects from the household graph (default 30)")
+    p.add_argument("--unknown", type=int, default=2, help="objects of classes the graph does not know (default 2)")
+    p.add_argument("-o", "--output", type=Path, required=True)
+    p = sub.add_parser("snapshot", help="render the robot's view and a top view with detections into a PNG")
+    p.add_argument("file", type=Path)
+    p.add_argument("-o", "--output", type=Path, required=True)
+    p.add_argument("--at", default=None, help="place to stand at (default: the first furniture front)")
+    p.add_argument("--robot", default="tiago_pro", help="tiago_pro (default), tiago or none")
+    p.add_argument("--no-render", action="store_true", help="physics-only mode: ray-cast detector, no image")
+    p.add_argument("--seed", type=int, default=0)
+
+
+def run(args: argparse.Namespace) -> int:
+    from bt_robot.errors import UserError
+    from bt_robot.world.scene import generate_scene, load_scene, save_scene
+
+    if args.scene_command == "check":
+        spec = load_scene(args.file)
+        print(spec.summary())
+        if args.places:
+            from bt_robot.world.nav import NavGrid
+            from bt_robot.world.robot import robot_model
+
+            grid = NavGrid(spec, robot_model("tiago_pro").radius)
+            dock = grid.places["dock"].pose
+            for name, pl in grid.places.items():
+                ok = grid.plan((dock.x, dock.y), (pl.pose.x, pl.pose.y)) is not None
+                print(f"  place {name:18s} ({pl.pose.x:5.2f}, {pl.pose.y:5.2f}) {'reachable' if ok else 'UNREACHABLE'}")
+        print(f"{args.file}: OK")
+        return 0
+    if args.scene_command == "generate":
+        spec = generate_scene(args.seed, n_objects=args.objects, n_unknown=args.unknown)
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        save_scene(spec, args.output)
+        load_scene(args.output)  # what we write must load
+        print(spec.summary())
+        print(f"wrote {args.output}")
+        return 0
+    if args.scene_command == "snapshot":
+        from bt_robot.world.api import WorldConfig, make_world
+        from bt_robot.world.draw import snapshot
+
+        spec = load_scene(args.file)
+        world = make_world(spec, WorldConfig(render=not args.no_render, robot=args.robot, seed=args.seed))
+        try:
+            at = args.at or (spec.locations[0].name if spec.locations else spec.rooms[0].name)
+            dock = world.robot_pose()
+            world.start_navigation(at)
+            n = 0
+            while world.navigating:
+                world.step(0.25)
+                n += 1
+                if n > 20000:
+                    raise UserError(f"the robot did not reach {at!r}")
+            dets = world.look()
+            args.output.parent.mkdir(parents=True, exist_ok=True)
+            snapshot(world, dets, args.output, f"{spec.name}: from the dock ({dock.x:.1f}, {dock.y:.1f}) to {at}")
+            for d in dets:
+                print(f"  {d.label:16s} {str(d.instance):16s} conf {d.confidence:.2f} area {d.pixel_area:5d} "
+                      f"{d.relation or '-'} {d.location or '-'} in {d.room or '-'}")
+            print(f"wrote {args.output} ({len(dets)} detections at {at})")
+        finally:
+            world.close()
+        return 0
+    raise UserError(f"unknown scene action {args.scene_command!r}")
