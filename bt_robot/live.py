@@ -70,6 +70,7 @@ class SceneBox:
     color: tuple[int, int, int]
     room: str | None = None
     cls: str | None = None
+    yaw: float = 0.0  # about z, radians
 
 
 @dataclass(frozen=True)

@@ -88,7 +88,13 @@ class Entity:
 
 
 def _fill(template: str, head: str, tail: str) -> str:
-    return template.replace("{head}", head).replace("{tail}", tail)
+    """Fills {head} / {tail}; "a {x}" becomes "an {x}" before a vowel sound."""
+    for slot, value in (("{head}", head), ("{tail}", tail)):
+        article = "an" if value[:1].lower() in "aeiou" else "a"
+        template = re.sub(r"\b([Aa]) " + re.escape(slot), lambda m: ("An" if m.group(1) == "A" else "an") + " " + slot
+                          if article == "an" else m.group(0), template)
+        template = template.replace(slot, value)
+    return template
 
 
 def normalise(text: str) -> str:

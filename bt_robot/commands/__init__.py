@@ -5,3 +5,5 @@ A command module defines ``NAME`` (the sub-command), ``HELP`` (one line for ``--
 package, so adding a command is adding a file. Modules import heavy libraries (torch, sapien,
 rdflib) inside ``run`` only, so that ``bt-robot --help`` stays fast.
 """
+
+ORDER = ["run", "ask", "sparql", "train", "experiment", "scene", "view", "bench"]

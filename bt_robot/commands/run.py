@@ -1,0 +1,69 @@
+"""bt-robot run: the robot's long run in simulation."""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+from pathlib import Path
+
+NAME = "run"
+HELP = "run the robot's long run in the simulated apartment (explore, ask, learn in sessions)"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", type=Path, help="a TOML file with [run], [world], [kge] tables")
+    p.add_argument("--run-dir", type=Path, help="where the run keeps its KB, model, logs and report (default runs/<time>)")
+    p.add_argument("--resume", type=Path, metavar="RUN_DIR", help="continue a run that stopped or was killed")
+    p.add_argument("--sessions", type=int, help="learning sessions to complete (default 6)")
+    p.add_argument("--scene", help="scene file or name in scenes/ (default: default)")
+    p.add_argument("--prior", choices=["thor_u", "none"], help="prior knowledge (default thor_u)")
+    p.add_argument("--condition", choices=["facts", "battery", "night"], help="when to train (default facts)")
+    p.add_argument("--facts-per-session", type=int, help="'facts' condition: new facts per session (default 15)")
+    p.add_argument("--human", choices=["simulated", "terminal", "web"], help="who answers (default simulated)")
+    p.add_argument("--human-error-rate", type=float, help="simulated human: share of wrong answers")
+    p.add_argument("--seed", type=int, help="seed of everything random")
+    p.add_argument("--no-render", action="store_true", help="physics-only world: no rendering, ray-cast detector")
+    p.add_argument("--view", action="store_true", help="serve the live view while the robot runs")
+    p.add_argument("--host", default="127.0.0.1", help="live view address (default 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8080, help="live view port (0: a free one)")
+    p.add_argument("--pace", type=float, default=None, help="wall seconds per tick (default: as fast as possible; 0.05 with --view)")
+    p.add_argument("--max-ticks", type=int, help="stop after this many ticks (the run can be resumed)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from bt_robot.config import load_config
+    from bt_robot.errors import UserError
+    from bt_robot.robot import run_robot
+
+    overrides = {
+        "sessions": args.sessions, "scene": args.scene, "prior": args.prior, "condition": args.condition,
+        "facts_per_session": args.facts_per_session, "human": args.human,
+        "human_error_rate": args.human_error_rate, "seed": args.seed, "max_ticks": args.max_ticks,
+    }
+    config = load_config(args.config, overrides)
+    if args.no_render:
+        config.world = {**config.world, "render": False}
+    if args.resume is not None:
+        run_dir = args.resume
+        if not (run_dir / "config.toml").exists():
+            raise UserError(f"--resume {run_dir}: not a run directory (no config.toml)")
+    else:
+        run_dir = args.run_dir or Path("runs") / dt.datetime.now().strftime("run-%Y%m%d-%H%M%S")
+    live = server = None
+    pace = args.pace
+    if args.view or config.human == "web":
+        from bt_robot.live import LiveState
+        from bt_robot.viz import serve
+
+        live = LiveState()
+        server = serve(live, host=args.host, port=args.port)
+        print(f"live view: {server.url}", flush=True)
+        pace = 0.05 if pace is None else pace
+    try:
+        stats = run_robot(config, run_dir, resume=args.resume is not None, live=live, pace=pace)
+    finally:
+        if server is not None:
+            server.stop()
+    print(f"done: {stats['ticks']} ticks, {stats['wall_seconds']:.1f} s wall, {stats['sim_hours']:.2f} simulated hours, "
+          f"tick median {stats['tick_ms_median']:.3f} ms; report: {stats['report']}")
+    return 0 if stats["done"] else 3

@@ -1,0 +1,140 @@
+"""The run's report: Markdown tables and PNG plots from the per-session records."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+
+def _f(v: Any, nd: int = 3) -> str:
+    if v is None:
+        return "–"
+    if isinstance(v, float):
+        return f"{v:.{nd}f}"
+    return str(v)
+
+
+def _get(rec: dict, part: str, key: str):
+    d = rec.get(part) or {}
+    return d.get(key)
+
+
+def main_table(records: list[dict]) -> str:
+    rows = [
+        "| session | questions | guesses confirmed | share confirmed | facts learnt (train / held out) "
+        "| own held-out MRR | own Hits@10 | THOR_U test MRR | THOR_U Hits@10 | epochs | train s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in records:
+        label = f"{r['session']} (prior)" if r.get("prior") else str(r["session"])
+        learnt = f"{r.get('train_facts', '–')} / {r.get('holdout_facts', '–')}" if not r.get("prior") else f"{r.get('train_facts')} prior"
+        confirmed = f"{r.get('confirmed', '–')} / {r.get('answered_yes_no', '–')}" if not r.get("prior") else "–"
+        rows.append(
+            f"| {label} | {r.get('questions', '–') if not r.get('prior') else '–'} | {confirmed} | {_f(r.get('confirmed_share'))} "
+            f"| {learnt} | {_f(_get(r, 'own', 'mrr'))} | {_f(_get(r, 'own', 'hits10'))} "
+            f"| {_f(_get(r, 'thor_u_test', 'mrr'))} | {_f(_get(r, 'thor_u_test', 'hits10'))} "
+            f"| {r.get('epochs', '–')} | {_f(r.get('train_seconds'), 1)} |"
+        )
+    return "\n".join(rows)
+
+
+def matrix_table(records: list[dict], key: str) -> str:
+    robot = [r for r in records if not r.get("prior")]
+    if not robot:
+        return "(no robot session yet)"
+    n = max(r["session"] for r in robot)
+    head = "| after session | " + " | ".join(f"S{j}" for j in range(1, n + 1)) + " |"
+    rows = [head, "|---|" + "---|" * n]
+    for r in robot:
+        cells = []
+        for j in range(1, n + 1):
+            v = (r.get("own_by_session") or {}).get(str(j))
+            cells.append(_f(v.get(key)) if v and j <= r["session"] else "")
+        rows.append(f"| {r['session']} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+def plot(run_dir: Path, records: list[dict]) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = []
+    plots = run_dir / "plots"
+    plots.mkdir(exist_ok=True)
+    robot = [r for r in records if not r.get("prior")]
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    s = [r["session"] for r in robot]
+    axes[0].plot(s, [r.get("confirmed_share") or 0 for r in robot], "o-", color="tab:green")
+    axes[0].set(title="share of guesses confirmed", xlabel="session", ylim=(0, 1))
+    for part, style, name in (("own", "o-", "own held-out"), ("thor_u_test", "s--", "THOR_U test")):
+        axes[1].plot(s, [_get(r, part, "mrr") or 0 for r in robot], style, label=name)
+        axes[2].plot(s, [_get(r, part, "hits10") or 0 for r in robot], style, label=name)
+    prior = [r for r in records if r.get("prior")]
+    if prior:
+        axes[1].axhline(_get(prior[0], "thor_u_test", "mrr") or 0, color="grey", lw=0.8, ls=":", label="prior, THOR_U test")
+        axes[2].axhline(_get(prior[0], "thor_u_test", "hits10") or 0, color="grey", lw=0.8, ls=":", label="prior, THOR_U test")
+    axes[1].set(title="filtered MRR", xlabel="session", ylim=(0, 1))
+    axes[2].set(title="filtered Hits@10", xlabel="session", ylim=(0, 1))
+    axes[1].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    p = plots / "sessions.png"
+    fig.savefig(p, dpi=90)
+    plt.close(fig)
+    out.append(p)
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    for r in records:
+        lbl = f"S{r['session']}" + (" (prior)" if r.get("prior") else "")
+        if r.get("loss"):
+            axes[0].plot(range(1, len(r["loss"]) + 1), r["loss"], label=lbl)
+        if r.get("valid_mrr"):
+            axes[1].plot(range(1, len(r["valid_mrr"]) + 1), r["valid_mrr"], label=lbl)
+    axes[0].set(title="training loss per epoch", xlabel="epoch")
+    axes[1].set(title="validation MRR per epoch", xlabel="epoch")
+    axes[0].legend(fontsize=7)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    p = plots / "curves.png"
+    fig.savefig(p, dpi=90)
+    plt.close(fig)
+    out.append(p)
+    return out
+
+
+def write_report(run_dir: Path, config, records: list[dict]) -> Path:
+    run_dir = Path(run_dir)
+    pngs = plot(run_dir, records) if records else []
+    c = config
+    lines = [
+        f"# bt-robot run: {run_dir.name}",
+        "",
+        f"Scene `{c.scene}`, prior knowledge `{c.prior}`, human `{c.human}` (error rate {c.human_error_rate}, "
+        f"don't-know rate {c.human_dont_know_rate}), training condition `{c.condition}`, relation rule "
+        f"`{c.relation_rule}`, seed {c.seed}. Filtered ranking against every known true triple.",
+        "",
+        "## Per learning session",
+        "",
+        "Share confirmed: the robot's yes/no guesses that the person confirmed. Own held-out: the "
+        f"{c.holdout:.0%} of each session's human-given facts never trained on, over all sessions so far.",
+        "",
+        main_table(records),
+        "",
+        "## Own held-out facts per session (MRR; rows: after session i, columns: session j's held-out facts)",
+        "",
+        matrix_table(records, "mrr"),
+        "",
+        "## Same, Hits@10",
+        "",
+        matrix_table(records, "hits10"),
+        "",
+    ]
+    for p in pngs:
+        lines += [f"![{p.stem}](plots/{p.name})", ""]
+    path = run_dir / "report.md"
+    path.write_text("\n".join(lines))
+    return path

@@ -1,0 +1,440 @@
+"""The robot's long run: world, knowledge base, embedding, human and tree, in a run directory.
+
+Run directory layout::
+
+    RUN_DIR/config.toml      the run's configuration (a resumed run reads it back)
+    RUN_DIR/kb/              the knowledge base (Oxigraph on disk)
+    RUN_DIR/model/           embedding checkpoints: session_<n>/ and LATEST
+    RUN_DIR/sessions.jsonl   per-session figures (see bt_robot.sessions)
+    RUN_DIR/qa.jsonl         every question and answer (written from the KB, its source of truth)
+    RUN_DIR/facts.jsonl      the class-level facts at the end, with source and session
+    RUN_DIR/tree.jsonl       tree snapshots (one every ``record_every`` ticks, and at each change of tip)
+    RUN_DIR/robot.jsonl      the robot's recorded states (pose, battery, clock)
+    RUN_DIR/scene.json       the apartment as boxes (for the view)
+    RUN_DIR/state.json       what a resumed run needs beyond the KB and the model (clock, battery)
+    RUN_DIR/report.md, RUN_DIR/plots/*.png
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import random
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from bt_robot.config import RunConfig, load_config
+from bt_robot.errors import UserError
+from bt_robot.live import LiveState, RobotState
+from bt_robot.ontology import default_ontology
+from bt_robot.paths import SCENES_DIR, THOR_U_DIR
+from bt_robot.sessions import HUMAN_SOURCES, SessionManager, read_tsv
+
+# Embedding settings for the robot's sessions (any [kge] key in the config overrides them).
+ROBOT_KGE_DEFAULTS: dict[str, Any] = {"epochs": 60, "patience": 5}
+
+
+def resolve_scene(name: str) -> Path:
+    p = Path(name)
+    if p.exists():
+        return p
+    for ext in (".yaml", ".yml", ".toml"):
+        cand = SCENES_DIR / f"{name}{ext}"
+        if cand.exists():
+            return cand
+    known = sorted(f.stem for f in SCENES_DIR.glob("*.y*ml"))
+    raise UserError(f"scene {name!r}: no such file, and not a scene in {SCENES_DIR} ({', '.join(known)})")
+
+
+def world_config(table: dict[str, Any], seed: int):
+    """A WorldConfig from the ``[world]`` table (nested ``noise``, ``battery``, ``clock`` tables)."""
+    import datetime as dt
+
+    from bt_robot.world import BatteryConfig, ClockConfig, NoiseConfig, WorldConfig
+
+    table = dict(table)
+    nested = {"noise": NoiseConfig, "battery": BatteryConfig, "clock": ClockConfig}
+    kwargs: dict[str, Any] = {}
+    for key, value in table.items():
+        if key in nested:
+            sub = dict(value)
+            if key == "clock" and isinstance(sub.get("start"), str):
+                sub["start"] = dt.datetime.fromisoformat(sub["start"])
+            try:
+                kwargs[key] = nested[key](**sub)
+            except TypeError as exc:
+                raise UserError(f"config [world.{key}]: {exc}") from None
+        else:
+            kwargs[key] = value
+    kwargs.setdefault("seed", seed)
+    try:
+        return WorldConfig(**kwargs)
+    except TypeError as exc:
+        names = [f.name for f in dataclasses.fields(WorldConfig)]
+        raise UserError(f"config [world]: {exc}; known settings: {', '.join(names)}") from None
+
+
+def scene_boxes(spec) -> list:
+    """The apartment as boxes for drawing (walls, floors, furniture, objects, the dock)."""
+    from bt_robot.live import SceneBox
+    from bt_robot.world.layout import location_boxes, object_boxes, wall_boxes
+
+    def rgb(c) -> tuple[int, int, int]:
+        return tuple(int(round(255 * float(v))) if float(v) <= 1.0 else int(v) for v in c[:3])  # type: ignore[return-value]
+
+    out = []
+    for room in spec.rooms:
+        x0, y0, x1, y1 = room.rect
+        out.append(SceneBox(room.name, "floor", ((x0 + x1) / 2, (y0 + y1) / 2, -0.005), (x1 - x0, y1 - y0, 0.01),
+                            rgb(room.color), room.name, room.cls))
+    for b in wall_boxes(spec):
+        out.append(SceneBox(b.name, "wall", b.center, tuple(2 * h for h in b.half), rgb(b.color), None, None, b.yaw))
+    for loc in spec.locations:
+        for b in location_boxes(loc):
+            out.append(SceneBox(b.name, "location", b.center, tuple(2 * h for h in b.half), rgb(b.color), loc.room, loc.cls, b.yaw))
+    classes = {o.name: o.cls for o in spec.objects}
+    for b in object_boxes(spec):
+        out.append(SceneBox(b.name, "object", b.center, tuple(2 * h for h in b.half), rgb(b.color), None, classes.get(b.name), b.yaw))
+    x, y, yaw = spec.dock.pose
+    out.append(SceneBox("dock", "dock", (x, y, 0.05), (0.5, 0.5, 0.1), (40, 160, 60), spec.dock.room, None, yaw))
+    return out
+
+
+def _write_json_atomic(path: Path, data: Any) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1, default=str))
+    os.replace(tmp, path)
+
+
+class RobotRun:
+    """Builds everything for a run directory and ticks the tree until the sessions are done."""
+
+    def __init__(self, config: RunConfig, run_dir: Path | str, *, resume: bool = False,
+                 live: LiveState | None = None, log: Callable[[str], None] | None = None,
+                 record_every: int = 50) -> None:
+        self.config = config
+        self.run_dir = Path(run_dir)
+        self.resume = resume
+        self.live = live
+        self.log = log or (lambda s: print(s, flush=True))
+        self.record_every = record_every
+        self.ticks = 0
+        self._opened = False
+
+    # ------------------------------------------------------------------ set-up
+    @classmethod
+    def resume_from(cls, run_dir: Path | str, **kw) -> "RobotRun":
+        run_dir = Path(run_dir)
+        cfg_path = run_dir / "config.toml"
+        if not cfg_path.exists():
+            raise UserError(f"{run_dir}: not a run directory (no config.toml); start one with `bt-robot run --run-dir {run_dir}`")
+        return cls(load_config(cfg_path), run_dir, resume=True, **kw)
+
+    def open(self) -> "RobotRun":
+        from bt_robot.hri import HouseholdTruth
+        from bt_robot.kb import KnowledgeBase
+        from bt_robot.kge import ContinualLearner, KGEConfig
+        from bt_robot.tree import RobotContext, TrainingWorker, build_tree
+        from bt_robot.world import load_scene, make_world
+
+        c = self.config
+        d = self.run_dir
+        if not self.resume and (d / "kb").exists():
+            raise UserError(f"{d}: a run is already there; continue it with `bt-robot run --resume {d}`, or choose another --run-dir")
+        d.mkdir(parents=True, exist_ok=True)
+        (d / "model").mkdir(exist_ok=True)
+        if not self.resume:
+            (d / "config.toml").write_text(c.to_toml())
+        self.ontology = default_ontology()
+        self.kb = KnowledgeBase.open(d / "kb", self.ontology)
+        self._opened = True
+        thor_train = read_tsv(THOR_U_DIR / "train.tsv")
+        thor_valid = read_tsv(THOR_U_DIR / "valid.tsv")
+        self.thor_test = read_tsv(THOR_U_DIR / "test.tsv")
+        self.thor_all = read_tsv(THOR_U_DIR / "all.tsv")
+        if c.prior == "thor_u" and self.kb.count_facts(source="prior") == 0:
+            self.log(f"prior knowledge: {len(thor_train)} THOR_U training triples into the prior graph")
+            self.kb.add_prior(thor_train)
+
+        # the embedding
+        latest = d / "model" / "LATEST"
+        if latest.exists():
+            self.learner = ContinualLearner.load(d / "model" / latest.read_text().strip())
+            self.log(f"model: resumed {latest.read_text().strip()} ({len(self.learner.entities)} entities)")
+        else:
+            kcfg = dict(ROBOT_KGE_DEFAULTS)
+            kcfg.update(c.kge)
+            kcfg.setdefault("seed", c.seed)
+            self.learner = ContinualLearner(KGEConfig.from_dict(kcfg))
+        self.learner.add_relations(sorted(self.ontology.relations))
+        self.learner.add_entities(sorted(self.ontology.entities))
+
+        # the world
+        self.scene_path = resolve_scene(c.scene)
+        self.spec = load_scene(self.scene_path)
+        wcfg = world_config(c.world, seed=c.seed)
+        self.world = make_world(self.spec, wcfg)
+        self._restore_state()
+        for cls in sorted(self.spec.classes()):
+            if "." in cls and cls not in self.ontology.entities:
+                pass  # new classes are added when first seen (phase A), not before
+
+        # the human
+        truth = HouseholdTruth.household(self.spec)
+        self.human = self._make_human(truth)
+
+        ctx = RobotContext(config=c, ontology=self.ontology, world=self.world, kb=self.kb,
+                           learner=self.learner, human=self.human, trainer=TrainingWorker(),
+                           live=self.live, log=self.log, rng=random.Random(c.seed),
+                           wall_clock_human=c.human != "simulated")
+        self.sessions = SessionManager(ctx, d, self.thor_test, self.thor_all,
+                                       thor_valid if c.prior == "thor_u" else None)
+        ctx.sessions = self.sessions
+        self.ctx = ctx
+        self._restore_dialogue_memory()
+        self._reasoner = self._make_reasoner()
+        ctx.reasoner = self._answer
+
+        # session 0: the prior knowledge, trained before the robot starts
+        if c.prior == "thor_u" and self.learner.session == 0:
+            self._train_prior(thor_train, thor_valid)
+        if self.kb.current_session < 1:
+            self.kb.begin_session(1)
+        trained_robot = self.learner.session - (1 if c.prior == "thor_u" else 0)
+        if trained_robot >= self.kb.current_session:  # crashed between checkpoint and KB update
+            self.kb.begin_session(trained_robot + 1)
+        n = self.kb.current_session
+        new_facts = sum(self.kb.count_facts(session=n, source=s) for s in HUMAN_SOURCES)
+        self.tree, self.bb = build_tree(ctx, session=n, sessions_done=n - 1, new_facts=new_facts)
+        if self.live is not None:
+            self._publish_static()
+        self._write_scene_json()
+        self.log(f"run {d}: scene {self.scene_path.name}, human {c.human}, condition {c.condition}, "
+                 f"session {n} of {c.sessions}{' (resumed)' if self.resume else ''}")
+        return self
+
+    def _make_human(self, truth):
+        from bt_robot.hri import SimulatedHuman, TerminalHuman, WebHuman
+
+        c = self.config
+        if c.human == "simulated":
+            return SimulatedHuman(truth, self.ontology, error_rate=c.human_error_rate,
+                                  dont_know_rate=c.human_dont_know_rate, delay=tuple(c.human_delay),
+                                  silence_rate=c.human_silence_rate, seed=c.seed)
+        if c.human == "terminal":
+            return TerminalHuman()
+        if self.live is None:
+            raise UserError("--human web needs the live view: add --view")
+        return WebHuman(self.live)
+
+    def _make_reasoner(self):
+        try:
+            from bt_robot.reasoner import Reasoner
+        except ImportError:
+            return None
+        return Reasoner(self.kb, self.learner, self.ontology, now=lambda: self.world.clock.now)
+
+    def _answer(self, text: str) -> str:
+        if self._reasoner is None:
+            return "I cannot answer questions yet."
+        if self.ctx.trainer.busy:
+            return "I am training right now; ask me again in a moment."
+        return self._reasoner.answer(text).text
+
+    def _train_prior(self, thor_train, thor_valid) -> None:
+        self.log(f"session 0: training the embedding on {len(thor_train)} prior facts")
+        t0 = time.perf_counter()
+        res = self.learner.learn_session(thor_train, valid=thor_valid, filter_triples=self.thor_all,
+                                         progress=None)
+        vocab = set(self.learner.entities)
+        test = [t for t in self.thor_test if t[0] in vocab and t[2] in vocab]
+        m = self.learner.evaluate(test, list(set(self.thor_all) | set(self.kb.general_facts())))
+        rec = {"session": 0, "prior": True, "train_facts": len(thor_train), "epochs": res.epochs_run,
+               "best_epoch": res.best_epoch, "loss": [round(float(x), 5) for x in res.loss],
+               "valid_mrr": [round(float(x), 4) for x in res.valid_mrr],
+               "valid_hits10": [round(float(x), 4) for x in res.valid_hits10],
+               "thor_u_test": {"mrr": round(float(m.mrr), 4), "hits10": round(float(m.hits10), 4), "n": int(m.n)},
+               "train_seconds": round(time.perf_counter() - t0, 3), "confirmed_share": None, "own": None}
+        self.sessions.checkpoint(0)
+        self.sessions.append(rec)
+        self.log(f"== session 0 (prior) trained: {res.epochs_run} epochs, {rec['train_seconds']:.1f} s | "
+                 f"THOR_U test MRR {rec['thor_u_test']['mrr']} Hits@10 {rec['thor_u_test']['hits10']}")
+
+    def _restore_state(self) -> None:
+        p = self.run_dir / "state.json"
+        if self.resume and p.exists():
+            s = json.loads(p.read_text())
+            self.world.clock.elapsed = float(s.get("clock_elapsed", 0.0))
+            self.world.battery.level = float(s.get("battery", self.world.battery.level))
+
+    def _save_state(self) -> None:
+        _write_json_atomic(self.run_dir / "state.json", {
+            "clock_elapsed": self.world.clock.elapsed, "battery": self.world.battery.level,
+            "ticks": self.ticks, "session": self.kb.current_session,
+        })
+
+    def _restore_dialogue_memory(self) -> None:
+        """Guesses a person rejected are not asked again after a resume."""
+        for qa in self.kb.answers():
+            if qa.outcome in ("rejected", "corrected") and qa.kind == "yes_no" and qa.tail:
+                self.ctx.rejected.add((qa.head, qa.relation, qa.tail))
+            if qa.kind == "yes_no" and qa.head and qa.relation:
+                self.ctx.asked[(qa.head, qa.relation)] = self.ctx.asked.get((qa.head, qa.relation), 0) + 1
+
+    # ------------------------------------------------------------------ the loop
+    @property
+    def done(self) -> bool:
+        return self.kb.current_session > self.config.sessions
+
+    def tick(self) -> float:
+        """One step of simulated time and one tick of the tree; returns the tick's own cost (s)."""
+        self.world.step(self.config.tick_seconds)
+        t0 = time.perf_counter()
+        self.tree.tick()
+        cost = time.perf_counter() - t0
+        self.ticks += 1
+        return cost
+
+    def run(self, max_ticks: int | None = None, pace: float | None = None) -> dict[str, Any]:
+        """Ticks until every session is trained. ``pace``: wall seconds per tick (live runs)."""
+        from bt_robot.tree.snapshot import snapshot, to_json
+
+        limit = max_ticks or self.config.max_ticks
+        t_start = time.perf_counter()
+        sim_start = self.world.clock.elapsed
+        tick_costs: list[float] = []
+        tree_log = (self.run_dir / "tree.jsonl").open("a")
+        robot_log = (self.run_dir / "robot.jsonl").open("a")
+        last_tip = None
+        t_prev = time.perf_counter()
+        hz = 0.0
+        try:
+            while not self.done and self.ticks < limit:
+                cost = self.tick()
+                tick_costs.append(cost)
+                now = time.perf_counter()
+                hz = 0.9 * hz + 0.1 * (1.0 / max(now - t_prev, 1e-6)) if hz else 1.0 / max(now - t_prev, 1e-6)
+                t_prev = now
+                tip = self.tree.tip().name if self.tree.tip() else None
+                record = tip != last_tip or self.ticks % self.record_every == 0
+                if record or self.live is not None:
+                    snap = snapshot(self.tree, self.bb, self.ticks, hz, cost * 1000)
+                    if self.live is not None:
+                        self.live.publish_tree(snap)
+                        self.live.publish_robot(self._robot_state())
+                    if record:
+                        tree_log.write(to_json(snap) + "\n")
+                        robot_log.write(json.dumps(dataclasses.asdict(self._robot_state())) + "\n")
+                last_tip = tip
+                if self.ticks % 200 == 0:
+                    self._save_state()
+                if self.ctx.trainer.busy:
+                    time.sleep(0.002)  # let the worker have the cores
+                if pace:
+                    time.sleep(pace)
+        finally:
+            tree_log.close()
+            robot_log.close()
+            self._save_state()
+        wall = time.perf_counter() - t_start
+        costs = sorted(tick_costs) or [0.0]
+        return {
+            "ticks": self.ticks, "wall_seconds": wall,
+            "sim_hours": (self.world.clock.elapsed - sim_start) / 3600,
+            "tick_ms_median": 1000 * costs[len(costs) // 2], "tick_ms_p99": 1000 * costs[int(len(costs) * 0.99)],
+            "questions": self.ctx.counters.get("questions", 0), "done": self.done,
+        }
+
+    def _robot_state(self) -> RobotState:
+        p = self.world.robot_pose()
+        return RobotState(p.x, p.y, p.yaw, self.world.battery.level, self.world.battery.charging,
+                          self.world.clock.now.isoformat(), self.world.clock.is_night(), self.kb.current_session,
+                          str(self.bb.get("activity")))
+
+    # ------------------------------------------------------------------ outputs
+    def _scene_boxes(self):
+        return scene_boxes(self.spec)
+
+    def _write_scene_json(self) -> None:
+        boxes = self._scene_boxes()
+        _write_json_atomic(self.run_dir / "scene.json", [dataclasses.asdict(b) for b in boxes])
+
+    def _publish_static(self) -> None:
+        from bt_robot.live import GraphFact
+
+        self.live.publish_scene(self._scene_boxes())
+        self.live.set_facts([GraphFact(*f) for f in self.fact_rows()])
+        self.live.publish_learning(self.sessions.records())
+        self.live.ask_handler = self.ask_via_tree
+        self.live.sparql_handler = lambda q: self.kb.query_table(q) if hasattr(self.kb, "query_table") else str(self.kb.query(q))
+
+    def ask_via_tree(self, text: str, timeout: float = 30.0) -> str:
+        """For the page's chat box: the question goes through the tree's answer branch."""
+        import threading
+
+        box: list[str] = []
+        ev = threading.Event()
+        self.ctx.user_questions.put((text, lambda a: (box.append(a), ev.set())))
+        if not ev.wait(timeout):
+            return "(the robot did not answer in time)"
+        return box[0]
+
+    def fact_rows(self) -> list[tuple[str, str, str, str, int]]:
+        rows = []
+        for src in ("prior", "human-confirmed", "human-corrected"):
+            for s in range(0, self.kb.current_session + 1):
+                for h, r, t in self.kb.general_facts(sessions=[s], sources=[src]):
+                    rows.append((h, r, t, src, s))
+        return rows
+
+    def write_outputs(self) -> Path:
+        """facts.jsonl, qa.jsonl (from the KB), report.md and plots/."""
+        from bt_robot.report import write_report
+
+        n_now = self.kb.current_session
+        with (self.run_dir / "facts.jsonl.tmp").open("w") as f:
+            for h, r, t, src, s in self.fact_rows():
+                f.write(json.dumps({"head": h, "relation": r, "tail": t, "source": src, "session": s,
+                                    "new": s == n_now and src != "prior"}) + "\n")
+        os.replace(self.run_dir / "facts.jsonl.tmp", self.run_dir / "facts.jsonl")
+        with (self.run_dir / "qa.jsonl.tmp").open("w") as f:
+            for qa in self.kb.answers():
+                f.write(json.dumps({
+                    "time": qa.asked.isoformat() if qa.asked else None, "session": qa.session,
+                    "question_id": qa.question_id, "kind": qa.kind, "question": qa.text, "answer": qa.answer,
+                    "outcome": qa.outcome, "fact": list(qa.fact.triple) if qa.fact else None,
+                    "statement": None, "person": qa.person,
+                }) + "\n")
+        os.replace(self.run_dir / "qa.jsonl.tmp", self.run_dir / "qa.jsonl")
+        return write_report(self.run_dir, self.config, self.sessions.records())
+
+    def close(self) -> None:
+        if getattr(self, "ctx", None) is not None:
+            self.ctx.trainer.cancel()
+        for name in ("human", "world"):
+            obj = getattr(self, name, None)
+            if obj is not None:
+                try:
+                    obj.close()
+                except Exception:  # noqa: BLE001
+                    pass
+        if self._opened:
+            self.kb.close()
+            self._opened = False
+
+
+def run_robot(config: RunConfig, run_dir: Path, *, resume: bool = False, live: LiveState | None = None,
+              pace: float | None = None, log: Callable[[str], None] | None = None) -> dict[str, Any]:
+    run = RobotRun.resume_from(run_dir, live=live, log=log) if resume else RobotRun(config, run_dir, live=live, log=log)
+    try:
+        run.open()
+        stats = run.run(pace=pace)
+        report = run.write_outputs()
+        stats["report"] = str(report)
+        return stats
+    finally:
+        run.close()

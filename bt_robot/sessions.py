@@ -1,0 +1,167 @@
+"""The robot's learning sessions: what each trains on, how it is measured, what is kept.
+
+A session collects human-given facts (confirmed or corrected); when the training condition
+holds, :meth:`SessionManager.prepare` gathers them on the tick thread and returns the job the
+worker thread runs (train, evaluate, checkpoint); :meth:`SessionManager.finish` then advances
+the KB's session counter and records the figures, on the tick thread again.
+
+Measurements after each session (the figures of the report):
+- the share of the robot's yes/no guesses the person confirmed during the session;
+- filtered MRR / Hits@10 on the robot's own held-out facts (a stable ``holdout`` share of every
+  session's human-given facts is stored but never trained on), overall and per session (the
+  lower-triangular matrix of the continual-learning literature);
+- filtered MRR / Hits@10 on THOR_U's test split (triples whose entities the model knows).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import time
+from pathlib import Path
+from typing import Any
+
+from bt_robot.tree.phases import is_holdout
+
+HUMAN_SOURCES = ("human-confirmed", "human-corrected")
+
+
+def read_tsv(path: Path) -> list[tuple[str, str, str]]:
+    return [tuple(line.split("\t")) for line in path.read_text().splitlines() if line.strip()]  # type: ignore[misc]
+
+
+class SessionManager:
+    def __init__(self, ctx, run_dir: Path, thor_test: list, thor_all: list, prior_valid: list | None) -> None:
+        self.ctx = ctx
+        self.run_dir = Path(run_dir)
+        self.thor_test = thor_test
+        self.thor_all = thor_all
+        self.prior_valid = prior_valid or None
+        self.records_path = self.run_dir / "sessions.jsonl"
+
+    # ---- the split of a session's facts -------------------------------------------------------
+    def human_facts(self, session: int) -> list[tuple[str, str, str]]:
+        return self.ctx.kb.general_facts(sessions=[session], sources=list(HUMAN_SOURCES))
+
+    def split(self, facts: list) -> tuple[list, list]:
+        c = self.ctx.config
+        train = [f for f in facts if not is_holdout(f, c.holdout, c.seed)]
+        hold = [f for f in facts if is_holdout(f, c.holdout, c.seed)]
+        if not train:  # a tiny session: train on everything rather than nothing
+            train, hold = hold, []
+        return train, hold
+
+    # ---- the job ------------------------------------------------------------------------------------
+    def prepare(self):
+        """Gathers the session's data (tick thread) and returns the worker's job."""
+        ctx = self.ctx
+        n = ctx.kb.current_session
+        train, _ = self.split(self.human_facts(n))
+        holdouts = {s: self.split(self.human_facts(s))[1] for s in range(1, n + 1)}
+        filter_triples = list(set(ctx.kb.general_facts()) | set(self.thor_all))
+        answers = ctx.kb.answers(session=n)
+        counters = dict(ctx.counters)
+        valid = self.prior_valid
+
+        def job(should_stop):
+            t0 = time.perf_counter()
+            result = ctx.learner.learn_session(train, valid=valid, filter_triples=filter_triples,
+                                               progress=None, should_stop=should_stop)
+            train_s = time.perf_counter() - t0
+            record = self.measure(n, result, train, holdouts, filter_triples, answers, counters)
+            record["train_seconds"] = round(train_s, 3)
+            self.checkpoint(n)
+            return record
+
+        return job
+
+    def measure(self, n: int, result, train, holdouts, filter_triples, answers, counters) -> dict[str, Any]:
+        learner = self.ctx.learner
+        vocab = set(learner.entities)
+        rels = set(learner.relations)
+
+        def ev(triples):
+            usable = [t for t in triples if t[0] in vocab and t[2] in vocab and t[1] in rels]
+            if not usable:
+                return None
+            m = learner.evaluate(usable, filter_triples)
+            return {"mrr": round(float(m.mrr), 4), "hits10": round(float(m.hits10), 4), "n": int(m.n)}
+
+        all_hold = [t for s in sorted(holdouts) for t in holdouts[s]]
+        yes_no = [a for a in answers if a.kind == "yes_no" and a.outcome in ("confirmed", "rejected", "corrected")]
+        confirmed = sum(1 for a in yes_no if a.outcome == "confirmed")
+        return {
+            "session": n,
+            "questions": len([a for a in answers if a.kind == "yes_no"]),
+            "answered_yes_no": len(yes_no),
+            "confirmed": confirmed,
+            "confirmed_share": round(confirmed / len(yes_no), 4) if yes_no else None,
+            "outcomes": {o: sum(1 for a in answers if a.outcome == o) for o in
+                         ("confirmed", "corrected", "rejected", "unknown", "timeout", "unparsed")},
+            "guess_sources": {k: v for k, v in counters.items() if k.startswith(("embedding_", "experience_", "untrained_"))},
+            "train_facts": len(train),
+            "holdout_facts": len(holdouts.get(n, [])),
+            "own": ev(all_hold),
+            "own_by_session": {str(s): ev(h) for s, h in holdouts.items()},
+            "thor_u_test": ev(self.thor_test),
+            "epochs": result.epochs_run,
+            "best_epoch": result.best_epoch,
+            "loss": [round(float(x), 5) for x in result.loss],
+            "valid_mrr": [round(float(x), 4) for x in result.valid_mrr],
+            "valid_hits10": [round(float(x), 4) for x in result.valid_hits10],
+            "entities": len(learner.entities),
+            "new_entities": result.n_new_entities,
+        }
+
+    def checkpoint(self, n: int) -> None:
+        """Saves the model for session ``n`` atomically: model/session_<n>, then model/latest."""
+        model_dir = self.run_dir / "model"
+        tmp = model_dir / f".session_{n}.tmp"
+        if tmp.exists():
+            shutil.rmtree(tmp)
+        self.ctx.learner.save(tmp)
+        final = model_dir / f"session_{n}"
+        if final.exists():
+            shutil.rmtree(final)
+        os.replace(tmp, final)
+        (model_dir / "LATEST.tmp").write_text(final.name)
+        os.replace(model_dir / "LATEST.tmp", model_dir / "LATEST")
+
+    # ---- after the job --------------------------------------------------------------------------
+    def finish(self, record: dict[str, Any]) -> dict[str, Any]:
+        ctx = self.ctx
+        ctx.kb.begin_session(record["session"] + 1)
+        self.append(record)
+        if ctx.live is not None:
+            ctx.live.publish_learning(self.records())
+            ctx.live.mark_session_done()
+        own, thor = record.get("own") or {}, record.get("thor_u_test") or {}
+        share = record["confirmed_share"]
+        ctx.log(
+            f"== session {record['session']} trained: {record['train_facts']} facts, {record['epochs']} epochs, "
+            f"{record['train_seconds']:.1f} s | guesses confirmed {share if share is not None else '-'} "
+            f"({record['confirmed']}/{record['answered_yes_no']}) | own held-out MRR {own.get('mrr', '-')} "
+            f"Hits@10 {own.get('hits10', '-')} | THOR_U test MRR {thor.get('mrr', '-')} Hits@10 {thor.get('hits10', '-')}"
+        )
+        return record
+
+    def append(self, record: dict[str, Any]) -> None:
+        with self.records_path.open("a") as f:
+            f.write(json.dumps(record) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+
+    def records(self) -> list[dict[str, Any]]:
+        """Per-session records, the last one of each session (a resumed session may repeat)."""
+        if not self.records_path.exists():
+            return []
+        by: dict[int, dict] = {}
+        for line in self.records_path.read_text().splitlines():
+            if line.strip():
+                try:
+                    r = json.loads(line)
+                except json.JSONDecodeError:  # a line cut by a crash
+                    continue
+                by[r["session"]] = r
+        return [by[k] for k in sorted(by)]

@@ -1,0 +1,50 @@
+"""The answer branch: a person's pending question is answered before anything else."""
+
+from __future__ import annotations
+
+import queue
+
+from py_trees.common import Status
+
+from bt_robot.tree import context as K
+from bt_robot.tree.context import RobotContext
+from bt_robot.tree.interaction import RobotBehaviour
+
+
+class UserQuestionPending(RobotBehaviour):
+    """SUCCESS (and the question on the blackboard) when a person asked something."""
+
+    def __init__(self, ctx: RobotContext, name: str = "UserQuestion?"):
+        super().__init__(name, ctx, writes=(K.USER_QUESTION,))
+
+    def update(self) -> Status:
+        try:
+            item = self.ctx.user_questions.get_nowait()
+        except queue.Empty:
+            return Status.FAILURE
+        self.bb.set(K.USER_QUESTION, item if isinstance(item, tuple) else (item, None))
+        return Status.SUCCESS
+
+
+class AnswerUserQuestion(RobotBehaviour):
+    """Answers from experience (SPARQL) or general knowledge (the embedding) via the reasoner."""
+
+    def __init__(self, ctx: RobotContext, name: str = "AnswerUserQuestion"):
+        super().__init__(name, ctx, reads=(K.USER_QUESTION,), writes=(K.LAST_ANSWER, K.ACTIVITY))
+
+    def update(self) -> Status:
+        text, reply = self.bb.get(K.USER_QUESTION)
+        self.bb.set(K.ACTIVITY, "answering")
+        reasoner = self.ctx.reasoner
+        if reasoner is None:
+            answer = "I cannot answer questions in this run."
+        else:
+            answer = reasoner(text) if callable(reasoner) else reasoner.answer(text).text
+        self.bb.set(K.LAST_ANSWER, answer)
+        if reply is not None:
+            reply(answer)
+        elif self.ctx.live is not None:
+            self.ctx.live.say("human", text)
+            self.ctx.live.say("robot", answer)
+        self.ctx.log(f"  question: {text}\n  answer: {answer}")
+        return Status.SUCCESS

@@ -1,0 +1,79 @@
+"""The one function that builds the robot's behaviour tree."""
+
+from __future__ import annotations
+
+import py_trees
+from py_trees.common import Access
+
+from bt_robot.tree import context as K
+from bt_robot.tree.answering import AnswerUserQuestion, UserQuestionPending
+from bt_robot.tree.context import RobotContext
+from bt_robot.tree.exploration import ChargeUntil, GoToDock, GoToNextPlace, LookAround, SleepUntilMorning
+from bt_robot.tree.interaction import AskHuman, NextDetection, QueryKB, UpdateKB
+from bt_robot.tree.training import TrainingCondition, TrainSession
+
+
+def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
+    """::
+
+        Life (selector)
+        |-- AnswerUser (sequence): UserQuestion? -> AnswerUserQuestion
+        |-- Learn (sequence): TrainingCondition? -> [GoToDock] -> TrainSession -> [ChargeUntil | SleepUntilMorning]
+        `-- Explore (selector)
+            |-- Interact (sequence): NextDetection -> QueryKB (A) -> AskHuman (B) -> UpdateKB (C)
+            `-- GoLook (sequence): GoToNextPlace -> LookAround
+
+    Learning and exploring are branches of one selector, so they never run together; the
+    answer branch has the highest priority. ``[...]`` parts depend on the training condition.
+    """
+    cond = ctx.config.condition
+    learn_children: list[py_trees.behaviour.Behaviour] = [TrainingCondition(ctx)]
+    if cond in ("battery", "night"):
+        learn_children.append(GoToDock(ctx))
+    learn_children.append(TrainSession(ctx))
+    if cond == "battery":
+        learn_children.append(ChargeUntil(ctx, ctx.config.resume_battery))
+    elif cond == "night":
+        learn_children.append(SleepUntilMorning(ctx))
+    return py_trees.composites.Selector("Life", memory=False, children=[
+        py_trees.composites.Sequence("AnswerUser", memory=True, children=[
+            UserQuestionPending(ctx), AnswerUserQuestion(ctx),
+        ]),
+        py_trees.composites.Sequence("Learn", memory=True, children=learn_children),
+        py_trees.composites.Selector("Explore", memory=False, children=[
+            py_trees.composites.Sequence("Interact", memory=True, children=[
+                NextDetection(ctx), QueryKB(ctx), AskHuman(ctx), UpdateKB(ctx),
+            ]),
+            py_trees.composites.Sequence("GoLook", memory=True, children=[
+                GoToNextPlace(ctx), LookAround(ctx),
+            ]),
+        ]),
+    ])
+
+
+def init_blackboard(ctx: RobotContext, session: int, sessions_done: int, new_facts: int) -> py_trees.blackboard.Client:
+    """Registers every key in the tree's namespace and sets the starting values."""
+    bb = py_trees.blackboard.Client(name="Robot", namespace=ctx.namespace)
+    for key in K.KEYS:
+        bb.register_key(key=key, access=Access.WRITE)
+    bb.set(K.DETECTIONS, [])
+    bb.set(K.DETECTION, None)
+    bb.set(K.GUESS, None)
+    bb.set(K.QUESTION, None)
+    bb.set(K.OUTCOME, None)
+    bb.set(K.NEW_FACTS, new_facts)
+    bb.set(K.SESSION, session)
+    bb.set(K.SESSIONS_DONE, sessions_done)
+    bb.set(K.PLACE, None)
+    bb.set(K.ACTIVITY, "idle")
+    bb.set(K.USER_QUESTION, None)
+    bb.set(K.LAST_ANSWER, None)
+    bb.set(K.TRAINED_THIS_NIGHT, False)
+    return bb
+
+
+def build_tree(ctx: RobotContext, session: int = 1, sessions_done: int = 0, new_facts: int = 0):
+    """The robot's tree and its blackboard client: ``(py_trees.trees.BehaviourTree, client)``."""
+    bb = init_blackboard(ctx, session, sessions_done, new_facts)
+    tree = py_trees.trees.BehaviourTree(build_root(ctx))
+    return tree, bb

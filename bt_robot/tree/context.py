@@ -1,0 +1,91 @@
+"""What the behaviours share: the robot's services, and the blackboard's keys.
+
+Behaviours get a :class:`RobotContext` in their constructor (py_trees style dependency
+injection) for side effects (drive, look, ask, store, train) and pass data to each other
+through the blackboard, each registering the keys it reads and writes with access rights.
+"""
+
+from __future__ import annotations
+
+import queue
+import random
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from bt_robot.config import RunConfig
+from bt_robot.ontology import Ontology
+
+# Blackboard keys (relative to the tree's namespace).
+DETECTIONS = "detections"  # list[Detection] still to handle from the last look
+DETECTION = "detection"  # the Detection being handled
+GUESS = "guess"  # Guess of phase A, or None when there is nothing to ask
+QUESTION = "question"  # the Question asked in phase B / C
+OUTCOME = "outcome"  # outcome of the last interaction: confirmed / corrected / rejected / unknown / timeout
+NEW_FACTS = "new_facts"  # human-given facts stored since the last training session
+SESSION = "session"  # the learning session being collected (1, 2, ...)
+SESSIONS_DONE = "sessions_done"  # training sessions completed by the robot
+PLACE = "place"  # where the robot is going or went last
+ACTIVITY = "activity"  # exploring / asking / training / docking / answering / sleeping
+USER_QUESTION = "user_question"  # (text, reply callback or None): a person's question being answered
+LAST_ANSWER = "last_answer"  # the robot's last answer to a person
+TRAINED_THIS_NIGHT = "trained_this_night"  # night condition: one session a night
+KEYS = (
+    DETECTIONS, DETECTION, GUESS, QUESTION, OUTCOME, NEW_FACTS, SESSION, SESSIONS_DONE,
+    PLACE, ACTIVITY, USER_QUESTION, LAST_ANSWER, TRAINED_THIS_NIGHT,
+)
+
+
+@dataclass(frozen=True)
+class Guess:
+    """Phase A's result: a fact to ask about, and where the guess came from."""
+
+    head: str  # class key, e.g. "mug.o"
+    relation: str
+    tail: str
+    score: float
+    source: str  # "embedding" | "experience" | "untrained"
+    detection_id: str | None
+    instance: str | None
+
+
+@dataclass
+class RobotContext:
+    """The services behaviours act through. ``world``, ``kb``, ``learner`` and ``human`` follow
+    the protocols of :mod:`bt_robot.world`, :mod:`bt_robot.kb`, :mod:`bt_robot.kge` and
+    :mod:`bt_robot.hri`; tests pass fakes."""
+
+    config: RunConfig
+    ontology: Ontology
+    world: Any
+    kb: Any
+    learner: Any
+    human: Any
+    trainer: Any  # bt_robot.tree.training.TrainingWorker
+    reasoner: Any = None
+    live: Any = None  # bt_robot.live.LiveState
+    log: Callable[[str], None] = print
+    namespace: str = "/robot"
+    rng: random.Random = field(default_factory=lambda: random.Random(0))
+    user_questions: "queue.Queue[tuple[str, Callable[[str], None] | None]]" = field(default_factory=queue.Queue)
+    sessions: Any = None  # bt_robot.robot.SessionManager: prepares and finishes training jobs
+    wall_clock_human: bool = False  # terminal / web humans wait in wall-clock seconds
+    rejected: set[tuple[str, str, str]] = field(default_factory=set)  # guesses a person said no to
+    asked: dict[tuple[str, str], int] = field(default_factory=dict)  # (class, relation) -> times asked
+    counters: dict[str, int] = field(default_factory=dict)
+    transcript: list[str] = field(default_factory=list)  # the current dialogue, for its one log line
+
+    def human_now(self) -> float:
+        """The clock a human's delays and timeouts run on."""
+        if self.wall_clock_human:
+            import time
+
+            return time.monotonic()
+        return self.world.clock.elapsed
+
+    def say(self, text: str) -> None:
+        if self.live is not None:
+            self.live.say("robot", text)
+
+    def count(self, name: str, n: int = 1) -> None:
+        self.counters[name] = self.counters.get(name, 0) + n

@@ -1,0 +1,110 @@
+"""Behaviours that move and look: go to the next place, look around, go to the dock, rest."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from bt_robot.tree import context as K
+from bt_robot.tree.context import RobotContext
+from bt_robot.tree.interaction import RobotBehaviour
+
+
+class GoToNextPlace(RobotBehaviour):
+    """Drives to the next place of a seeded tour of the apartment; RUNNING while driving."""
+
+    def __init__(self, ctx: RobotContext, name: str = "GoToNextPlace"):
+        super().__init__(name, ctx, writes=(K.PLACE, K.ACTIVITY))
+        self._tour: list[str] = []
+
+    def initialise(self) -> None:
+        if not self._tour:
+            places = [p for p in self.ctx.world.places() if p != "dock"]
+            self.ctx.rng.shuffle(places)
+            self._tour = places
+        self._target = self._tour.pop(0)
+        self.ctx.world.start_navigation(self._target)
+        self.bb.set(K.PLACE, self._target)
+        self.bb.set(K.ACTIVITY, "exploring")
+
+    def update(self) -> Status:
+        if self.ctx.world.navigating:
+            self.feedback_message = f"driving to {self._target}"
+            return Status.RUNNING
+        self.feedback_message = f"at {self._target}"
+        return Status.SUCCESS
+
+
+class LookAround(RobotBehaviour):
+    """Looks with the head camera and queues the confident detections, one per instance."""
+
+    def __init__(self, ctx: RobotContext, name: str = "LookAround"):
+        super().__init__(name, ctx, writes=(K.DETECTIONS,))
+
+    def update(self) -> Status:
+        dets = self.ctx.world.look()
+        if self.ctx.live is not None:
+            self.ctx.live.publish_frame(self.ctx.world.last_frame(), [
+                {"label": d.label, "instance": d.instance, "bbox": d.bbox, "confidence": d.confidence} for d in dets
+            ])
+        seen: set[str] = set()
+        keep = []
+        for d in sorted(dets, key=lambda d: -d.confidence):
+            ident = d.instance or d.label
+            if d.confidence < self.ctx.config.min_confidence or ident in seen:
+                continue
+            seen.add(ident)
+            keep.append(d)
+        self.ctx.count("looks")
+        self.ctx.count("detections", len(keep))
+        self.bb.set(K.DETECTIONS, keep)
+        self.feedback_message = f"{len(keep)} detections"
+        return Status.SUCCESS
+
+
+class GoToDock(RobotBehaviour):
+    """Drives to the docking station; SUCCESS once docked."""
+
+    def __init__(self, ctx: RobotContext, name: str = "GoToDock"):
+        super().__init__(name, ctx, writes=(K.PLACE, K.ACTIVITY))
+
+    def initialise(self) -> None:
+        if not self.ctx.world.at_dock():
+            self.ctx.world.start_navigation("dock")
+        self.bb.set(K.PLACE, "dock")
+        self.bb.set(K.ACTIVITY, "docking")
+
+    def update(self) -> Status:
+        if self.ctx.world.navigating or not self.ctx.world.at_dock():
+            if not self.ctx.world.navigating:  # pushed off the path: plan again
+                self.ctx.world.start_navigation("dock")
+            return Status.RUNNING
+        return Status.SUCCESS
+
+
+class ChargeUntil(RobotBehaviour):
+    """Stays at the dock until the battery is above ``level``."""
+
+    def __init__(self, ctx: RobotContext, level: float, name: str = "ChargeUntil"):
+        super().__init__(name, ctx, writes=(K.ACTIVITY,))
+        self.level = level
+
+    def update(self) -> Status:
+        if self.ctx.world.battery.level >= self.level:
+            return Status.SUCCESS
+        self.bb.set(K.ACTIVITY, "charging")
+        self.feedback_message = f"battery {self.ctx.world.battery.level:.0%}"
+        return Status.RUNNING
+
+
+class SleepUntilMorning(RobotBehaviour):
+    """Rests (at the dock) while it is night."""
+
+    def __init__(self, ctx: RobotContext, name: str = "SleepUntilMorning"):
+        super().__init__(name, ctx, writes=(K.ACTIVITY, K.TRAINED_THIS_NIGHT))
+
+    def update(self) -> Status:
+        if self.ctx.world.clock.is_night():
+            self.bb.set(K.ACTIVITY, "sleeping")
+            return Status.RUNNING
+        self.bb.set(K.TRAINED_THIS_NIGHT, False)
+        return Status.SUCCESS

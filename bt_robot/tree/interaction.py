@@ -1,0 +1,247 @@
+"""Behaviours for one detection: query the KB (A), ask the human (B), update the KB (C)."""
+
+from __future__ import annotations
+
+import py_trees
+from py_trees.common import Access, Status
+
+from bt_robot.tree import context as K
+from bt_robot.tree import phases
+from bt_robot.tree.context import RobotContext
+
+
+class RobotBehaviour(py_trees.behaviour.Behaviour):
+    """A behaviour with the robot's context and a blackboard client in the tree's namespace."""
+
+    def __init__(self, name: str, ctx: RobotContext, reads: tuple[str, ...] = (), writes: tuple[str, ...] = ()):
+        super().__init__(name)
+        self.ctx = ctx
+        self.bb = self.attach_blackboard_client(name=name, namespace=ctx.namespace)
+        for key in reads:
+            self.bb.register_key(key=key, access=Access.READ)
+        for key in writes:
+            self.bb.register_key(key=key, access=Access.WRITE)
+
+
+class NextDetection(RobotBehaviour):
+    """Takes the next detection from the last look: SUCCESS with one, FAILURE when none is left."""
+
+    def __init__(self, ctx: RobotContext, name: str = "NextDetection"):
+        super().__init__(name, ctx, writes=(K.DETECTIONS, K.DETECTION))
+
+    def update(self) -> Status:
+        pending = list(self.bb.get(K.DETECTIONS) or [])
+        if not pending:
+            self.feedback_message = "no detection left"
+            return Status.FAILURE
+        det = pending.pop(0)
+        self.bb.set(K.DETECTIONS, pending)
+        self.bb.set(K.DETECTION, det)
+        self.feedback_message = f"{det.instance or det.label}"
+        return Status.SUCCESS
+
+
+class QueryKB(RobotBehaviour):
+    """Phase A: record the sighting, look the class up, choose a relation and guess its tail."""
+
+    def __init__(self, ctx: RobotContext, name: str = "QueryKB"):
+        super().__init__(name, ctx, reads=(K.DETECTION, K.SESSION), writes=(K.GUESS, K.ACTIVITY))
+
+    def update(self) -> Status:
+        det = self.bb.get(K.DETECTION)
+        det_id = phases.detection_id(self.ctx, det)
+        phases.observe(self.ctx, det, self.bb.get(K.SESSION), det_id)
+        g = phases.guess(self.ctx, det, det_id)
+        self.bb.set(K.GUESS, g)
+        self.bb.set(K.ACTIVITY, "asking" if g else "exploring")
+        self.feedback_message = f"{g.head} {g.relation} {g.tail} ({g.source})" if g else "nothing to ask"
+        return Status.SUCCESS
+
+
+class _Dialogue(RobotBehaviour):
+    """Poses a question to the human and waits for the answer without blocking a tick."""
+
+    def _pose(self, question) -> None:
+        self._question = question
+        self._asked_at = self.ctx.world.clock.now
+        self._deadline = self.ctx.human_now() + self.ctx.config.answer_timeout
+        self.ctx.human.ask(question, self.ctx.human_now())
+        self.ctx.say(question.text)
+        self.ctx.transcript.append(question.text)
+
+    def _poll(self) -> tuple[str | None, bool]:
+        """(answer text, timed out)."""
+        text = self.ctx.human.poll(self.ctx.human_now())
+        if text is not None:
+            if self.ctx.live is not None:
+                self.ctx.live.say("human", text)
+                self.ctx.live.set_question(None)
+            self.ctx.transcript.append(repr(text))
+            return text, False
+        if self.ctx.human_now() >= self._deadline:
+            if self.ctx.live is not None:
+                self.ctx.live.set_question(None)
+            return None, True
+        return None, False
+
+
+class AskHuman(_Dialogue):
+    """Phase B: asks "Is the mug in the kitchen?"; RUNNING until answered or timed out.
+
+    Writes the parsed answer to the blackboard as OUTCOME (a tuple: text, ParsedAnswer | None).
+    A timeout is recorded as such and the robot moves on (SUCCESS).
+    """
+
+    def __init__(self, ctx: RobotContext, name: str = "AskHuman"):
+        super().__init__(name, ctx, reads=(K.GUESS, K.SESSION), writes=(K.QUESTION, K.OUTCOME))
+
+    def initialise(self) -> None:
+        from bt_robot.hri import make_yes_no
+
+        self._question = None
+        g = self.bb.get(K.GUESS)
+        self.bb.set(K.OUTCOME, None)
+        if g is None:
+            return
+        q = make_yes_no(g.head, g.relation, g.tail, self.ctx.ontology, session=self.bb.get(K.SESSION),
+                        detection_id=g.detection_id)
+        self.bb.set(K.QUESTION, q)
+        self._pose(q)
+
+    def update(self) -> Status:
+        if self._question is None:
+            return Status.SUCCESS
+        text, timed_out = self._poll()
+        if timed_out:
+            self.bb.set(K.OUTCOME, ("timeout", None, self._asked_at))
+            self.feedback_message = "no answer: moving on"
+            return Status.SUCCESS
+        if text is None:
+            self.feedback_message = "waiting for an answer"
+            return Status.RUNNING
+        from bt_robot.hri import parse_answer
+
+        self.bb.set(K.OUTCOME, (text, parse_answer(text, self._question, self.ctx.ontology), self._asked_at))
+        return Status.SUCCESS
+
+
+class UpdateKB(_Dialogue):
+    """Phase C: store the confirmed fact, or ask for the right one and store it as corrected.
+
+    yes -> (mug, ObjInRoom, kitchen) human-confirmed. no -> "Where is the mug, then?", the
+    answer fuzzy-matched to an entity of the relation's range (a check-back question when unsure;
+    a new entity of the right kind when none matches) and stored as human-corrected. "I don't
+    know", a timeout or an answer it cannot understand: nothing stored. Either way the robot
+    says back what it stored. Each stored fact is one atomic write with its answer.
+    """
+
+    def __init__(self, ctx: RobotContext, name: str = "UpdateKB"):
+        super().__init__(name, ctx, reads=(K.GUESS, K.QUESTION, K.SESSION),
+                         writes=(K.OUTCOME, K.NEW_FACTS, K.ACTIVITY))
+
+    def initialise(self) -> None:
+        self._question = None
+        self._stage = "start"
+        self._candidate: str | None = None
+
+    def _finish(self, outcome: str, fact, text, question, asked_at) -> Status:
+        g = self.bb.get(K.GUESS)
+        stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, g)
+        if outcome == "rejected" or (outcome == "corrected" and g is not None):
+            self.ctx.rejected.add((g.head, g.relation, g.tail))
+        if stored.statement:
+            self.ctx.say(stored.statement)
+        self.ctx.count("questions")
+        src = f" [{g.source} guess {g.score:.2f}]" if g is not None else ""
+        said = " ".join(self.ctx.transcript) or (question.text if question else "")
+        self.ctx.log(f"[s{self.bb.get(K.SESSION)} q{self.ctx.counters['questions']}] {said} -> {outcome}"
+                     + (f": {stored.statement}" if stored.statement else "") + src
+                     + (f" stored=({', '.join(stored.fact)})" if stored.new else ""))
+        self.ctx.transcript.clear()
+        if stored.new:
+            self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + 1)
+            if self.ctx.live is not None:
+                from bt_robot.live import GraphFact
+
+                src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
+                self.ctx.live.add_facts([GraphFact(*stored.fact, src, self.bb.get(K.SESSION), new=True)])
+        self.ctx.count(f"outcome_{outcome}")
+        if g is not None:
+            self.ctx.count(f"{g.source}_{'confirmed' if outcome == 'confirmed' else 'other'}")
+        self.bb.set(K.OUTCOME, outcome)
+        self.bb.set(K.ACTIVITY, "exploring")
+        self.feedback_message = outcome
+        return Status.SUCCESS
+
+    def update(self) -> Status:
+        from bt_robot.hri import make_check_back, make_open, parse_answer
+
+        g = self.bb.get(K.GUESS)
+        if g is None:
+            return Status.SUCCESS
+        yn_question = self.bb.get(K.QUESTION)
+        if self._stage == "start":
+            outcome = self.bb.get(K.OUTCOME)
+            text, parsed, asked_at = outcome
+            if text == "timeout" and parsed is None:
+                return self._finish("timeout", None, None, yn_question, asked_at)
+            self._yn = (text, asked_at)
+            kind = parsed.kind
+            if kind == "yes":
+                return self._finish("confirmed", (g.head, g.relation, g.tail), text, yn_question, asked_at)
+            if kind == "unknown":
+                return self._finish("unknown", None, text, yn_question, asked_at)
+            if kind == "no" and getattr(parsed, "entity", None):
+                return self._take_entity(parsed, text, yn_question, asked_at)
+            if kind in ("entity", "new_entity") and parsed.entity:  # "the bedroom": a correction
+                return self._take_entity(parsed, text, yn_question, asked_at)
+            if kind == "unparsed":
+                self.ctx.say("Sorry, I did not understand that.")
+                return self._finish("unparsed", None, text, yn_question, asked_at)
+            # a plain "no": record it, then ask for the right answer
+            phases.store_answer(self.ctx, yn_question, text, "rejected", None, asked_at, g)
+            self.ctx.rejected.add((g.head, g.relation, g.tail))
+            self._stage = "open"
+            self._pose(make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
+                                 detection_id=g.detection_id))
+            return Status.RUNNING
+        if self._stage in ("open", "check_back"):
+            text, timed_out = self._poll()
+            if timed_out:
+                return self._finish("timeout", None, None, self._question, self._asked_at)
+            if text is None:
+                return Status.RUNNING
+            parsed = parse_answer(text, self._question, self.ctx.ontology)
+            if self._stage == "check_back":
+                if parsed.kind == "yes":
+                    return self._finish("corrected", (g.head, g.relation, self._candidate), text, self._question, self._asked_at)
+                if parsed.kind in ("entity", "new_entity", "no") and getattr(parsed, "entity", None) and parsed.sure:
+                    return self._store_entity(parsed.entity, parsed.kind == "new_entity", text, self._question, self._asked_at)
+                return self._finish("unknown", None, text, self._question, self._asked_at)
+            if parsed.kind in ("entity", "new_entity", "no") and getattr(parsed, "entity", None):
+                return self._take_entity(parsed, text, self._question, self._asked_at)
+            if parsed.kind == "unparsed":
+                self.ctx.say("Sorry, I did not understand that.")
+                return self._finish("unparsed", None, text, self._question, self._asked_at)
+            return self._finish("unknown", None, text, self._question, self._asked_at)
+        return Status.FAILURE
+
+    def _take_entity(self, parsed, text, question, asked_at) -> Status:
+        from bt_robot.hri import make_check_back
+
+        if not parsed.sure:
+            self._candidate = parsed.entity
+            self._stage = "check_back"
+            self._pose(make_check_back(parsed.entity, question, self.ctx.ontology))
+            return Status.RUNNING
+        return self._store_entity(parsed.entity, parsed.kind == "new_entity", text, question, asked_at)
+
+    def _store_entity(self, key: str, new_entity: bool, text, question, asked_at) -> Status:
+        g = self.bb.get(K.GUESS)
+        phases.ensure_entity(self.ctx, key)
+        outcome = "confirmed" if key == g.tail else "corrected"
+        return self._finish(outcome, (g.head, g.relation, key), text, question, asked_at)
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and self._question is not None and self.ctx.live is not None:
+            self.ctx.live.set_question(None)

@@ -1,0 +1,161 @@
+"""Phases A, B and C of the method (Bartoli et al.), as plain functions over a RobotContext.
+
+A: a detected object is recorded as experience, its class looked up (a new class becomes a new
+entity: the embedding grows), a relation chosen, and its tail guessed by ANALOGY within the
+relation's range (or taken from experience where the sighting itself says it).
+B: the guess becomes a yes/no question. C: the answer is understood and the confirmed or
+corrected fact stored, with its provenance, in one atomic write together with the answer.
+The behaviours in :mod:`bt_robot.tree.interaction` call these; they hold no state of their own.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+
+from bt_robot.ontology import Relation
+from bt_robot.tree.context import Guess, RobotContext
+
+# Relations whose tail a sighting itself tells (the room, the furniture it is on / in).
+EXPERIENCE_RELATIONS = {"ObjInRoom": "room", "ObjOnLoc": "on", "ObjInLoc": "in"}
+
+
+def detection_id(ctx: RobotContext, det) -> str:
+    return f"{det.instance or det.label}@{ctx.world.clock.elapsed:.1f}"
+
+
+def ensure_entity(ctx: RobotContext, key: str) -> bool:
+    """Makes ``key`` known to the ontology and the embedding. True when it was new to the robot."""
+    kind = ctx.ontology.kind_of(key)
+    new = key not in ctx.ontology.entities
+    if new:
+        ctx.ontology.add_entity(key, kind)
+    if key not in set(ctx.learner.entities):
+        ctx.learner.add_entities([key])
+        return True
+    return new
+
+
+def observe(ctx: RobotContext, det, session: int, det_id: str) -> str | None:
+    """Records the sighting as experience (SOSA-style observation with provenance)."""
+    from bt_robot.kb import Observation
+
+    if det.instance is None or det.location is None or det.room is None:
+        return None
+    spec = ctx.world.spec
+    loc, room = spec.location(det.location), spec.room(det.room)
+    obs = Observation(
+        instance=det.instance, cls=det.label, location=det.location, location_cls=loc.cls,
+        room=det.room, room_cls=room.cls, relation=det.relation or "on", time=ctx.world.clock.now,
+        position=tuple(float(v) for v in det.position), sensor="head_camera",
+        confidence=float(det.confidence), session=session, detection_id=det_id,
+    )
+    return ctx.kb.record_observation(obs)
+
+
+def experience_tail(ctx: RobotContext, det, relation: str) -> str | None:
+    """The tail a sighting itself gives for a spatial relation, if it gives one."""
+    how = EXPERIENCE_RELATIONS.get(relation)
+    if how is None or det.location is None or det.room is None:
+        return None
+    spec = ctx.world.spec
+    if how == "room":
+        return spec.room(det.room).cls
+    if (det.relation or "on") == how:
+        return spec.location(det.location).cls
+    return None
+
+
+def candidates(ctx: RobotContext, relation: Relation) -> list[str]:
+    """The entities of the relation's range kind that the embedding knows."""
+    vocab = set(ctx.learner.entities)
+    return [e.key for e in ctx.ontology.entities_of_kind(relation.range) if e.key in vocab]
+
+
+def open_tails(ctx: RobotContext, head: str, relation: Relation) -> list[str]:
+    """Range candidates not already known true nor rejected by a person."""
+    known = ctx.kb.known_tails(head, relation.name)
+    return [c for c in candidates(ctx, relation) if c not in known and (head, relation.name, c) not in ctx.rejected]
+
+
+def choose_relation(ctx: RobotContext, head: str) -> Relation | None:
+    """A relation whose domain fits ``head``'s kind and that still has something to ask.
+
+    ``least_known`` (default): the relation with the fewest known facts about ``head``, counting
+    the questions already asked about it, ties broken by the seeded RNG. ``random``: as in the
+    method's paper, drawn at random among the fitting relations.
+    """
+    kind = ctx.ontology.kind_of(head)
+    rels = [r for r in ctx.ontology.relations_with_domain(kind) if open_tails(ctx, head, r)]
+    if not rels:
+        return None
+    if ctx.config.relation_rule == "random":
+        return ctx.rng.choice(rels)
+    scored = [(len(ctx.kb.known_tails(head, r.name)) + ctx.asked.get((head, r.name), 0), ctx.rng.random(), r) for r in rels]
+    return min(scored, key=lambda x: (x[0], x[1]))[2]
+
+
+def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
+    """Phase A for one detection: what to ask about it (None: nothing left to ask)."""
+    head = det.label
+    ensure_entity(ctx, head)
+    rel = choose_relation(ctx, head)
+    if rel is None:
+        return None
+    ctx.asked[(head, rel.name)] = ctx.asked.get((head, rel.name), 0) + 1
+    tails = open_tails(ctx, head, rel)
+    exp = experience_tail(ctx, det, rel.name)
+    if exp is not None and exp in tails:
+        ensure_entity(ctx, exp)
+        return Guess(head, rel.name, exp, float(det.confidence), "experience", det_id, det.instance)
+    preds = ctx.learner.predict_tails(head, rel.name, k=1, candidates=tails)
+    if not preds:
+        return None
+    source = "embedding" if ctx.learner.session > 0 else "untrained"
+    return Guess(head, rel.name, preds[0].entity, float(preds[0].score), source, det_id, det.instance)
+
+
+def is_holdout(triple: tuple[str, str, str], share: float, seed: int) -> bool:
+    """Whether a human-given fact is kept out of training to measure the model (stable across runs)."""
+    digest = hashlib.sha256(f"{seed}|{'|'.join(triple)}".encode()).digest()
+    return int.from_bytes(digest[:4], "big") / 2**32 < share
+
+
+@dataclass(frozen=True)
+class Stored:
+    """What phase C stored (``fact`` None: nothing) and the sentence said back."""
+
+    outcome: str  # confirmed / corrected / rejected / unknown / timeout / unparsed
+    fact: tuple[str, str, str] | None
+    statement: str | None
+    new: bool  # False when the fact was already known (nothing stored twice)
+
+
+def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: str,
+                 fact: tuple[str, str, str] | None, asked_at, guess_: Guess | None) -> Stored:
+    """Phase C's write: the answer and the fact it produced, in ONE atomic KB write.
+
+    Only after the write returned is the fact reported (said back, counted, published).
+    """
+    from bt_robot.kb import QA, Fact
+
+    now = ctx.world.clock.now
+    session = ctx.kb.current_session
+    fact_rec = None
+    if fact is not None:
+        src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
+        fact_rec = Fact(fact[0], fact[1], fact[2], src, session=session, time=now, person=ctx.human.name,
+                        question_id=question.id, detection_id=guess_.detection_id if guess_ else None,
+                        confidence=1.0)
+    qa = QA(question_id=question.id, text=question.text, kind=question.kind, asked=asked_at, answer=answer_text,
+            answered=now if answer_text is not None else None, person=ctx.human.name, outcome=outcome,
+            session=session, head=question.head, relation=question.relation, tail=question.tail)
+    was_new = ctx.kb.record_answer(qa, fact_rec)
+    new = bool(was_new) if fact_rec is not None else False
+    statement = None
+    if fact is not None:
+        rel = ctx.ontology.relation(fact[1])
+        statement = rel.statement(ctx.ontology.label(fact[0]), ctx.ontology.label(fact[2]))
+        if not new:
+            statement += " (I knew that already.)"
+    return Stored(outcome, fact, statement, new)

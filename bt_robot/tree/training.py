@@ -1,0 +1,131 @@
+"""Training in a worker thread, and the conditions that start it.
+
+:class:`TrainingWorker` runs one job at a time in a daemon thread and hands the result over;
+the behaviour :class:`TrainSession` starts it and returns RUNNING until the result is there,
+then writes the blackboard itself (worker threads never touch the blackboard: it has no locks).
+"""
+
+from __future__ import annotations
+
+import threading
+import traceback
+from collections.abc import Callable
+from typing import Any
+
+from py_trees.common import Status
+
+from bt_robot.tree import context as K
+from bt_robot.tree.context import RobotContext
+from bt_robot.tree.interaction import RobotBehaviour
+
+
+class TrainingWorker:
+    """One background job at a time; ``poll()`` hands its result to the tick thread."""
+
+    def __init__(self) -> None:
+        self._thread: threading.Thread | None = None
+        self._result: Any = None
+        self._error: str | None = None
+        self._done = threading.Event()
+        self._cancel = threading.Event()
+
+    @property
+    def busy(self) -> bool:
+        return self._thread is not None and not self._done.is_set()
+
+    @property
+    def started(self) -> bool:
+        return self._thread is not None
+
+    def start(self, job: Callable[[Callable[[], bool]], Any]) -> None:
+        """Runs ``job(should_stop)`` in a thread."""
+        if self.busy:
+            raise RuntimeError("a training job is already running")
+        self._result, self._error = None, None
+        self._done.clear()
+        self._cancel.clear()
+
+        def run() -> None:
+            try:
+                self._result = job(self._cancel.is_set)
+            except BaseException:  # noqa: BLE001 - handed over to the tick thread
+                self._error = traceback.format_exc()
+            finally:
+                self._done.set()
+
+        self._thread = threading.Thread(target=run, name="bt-robot-training", daemon=True)
+        self._thread.start()
+
+    def poll(self) -> tuple[bool, Any, str | None]:
+        """(finished, result, error traceback). After a finished poll the worker is free again."""
+        if self._thread is None or not self._done.is_set():
+            return False, None, None
+        self._thread = None
+        return True, self._result, self._error
+
+    def cancel(self, wait: float = 10.0) -> None:
+        self._cancel.set()
+        if self._thread is not None:
+            self._thread.join(wait)
+
+
+class TrainingCondition(RobotBehaviour):
+    """SUCCESS when the configured condition for a learning session holds.
+
+    ``facts``: at least ``facts_per_session`` new human-given facts since the last session;
+    ``battery``: battery below ``battery_threshold`` (or a session already under way at the dock);
+    ``night``: it is night and no session was trained this night. A session whose worker is
+    running keeps the condition true, so a pre-empted session is picked up again.
+    """
+
+    def __init__(self, ctx: RobotContext, name: str = "TrainingCondition?"):
+        super().__init__(name, ctx, reads=(K.NEW_FACTS, K.TRAINED_THIS_NIGHT))
+        self.kind = ctx.config.condition
+
+    def update(self) -> Status:
+        c, ctx = self.ctx.config, self.ctx
+        new = self.bb.get(K.NEW_FACTS) or 0
+        if ctx.trainer.started:
+            holds = True
+        elif self.kind == "facts":
+            holds = new >= c.facts_per_session
+        elif self.kind == "battery":
+            holds = ctx.world.battery.level < c.battery_threshold and new > 0
+        else:
+            holds = ctx.world.clock.is_night() and not self.bb.get(K.TRAINED_THIS_NIGHT) and new > 0
+        self.feedback_message = f"{self.kind}: {'holds' if holds else 'not yet'} ({new} new facts)"
+        return Status.SUCCESS if holds else Status.FAILURE
+
+
+class TrainSession(RobotBehaviour):
+    """Trains the embedding on the session's facts in the worker; RUNNING until it is done.
+
+    ``ctx.sessions`` (a :class:`bt_robot.robot.SessionManager`) prepares the job on the tick
+    thread (reads the KB) and finishes it on the tick thread (KB session counter, metrics).
+    """
+
+    def __init__(self, ctx: RobotContext, name: str = "TrainSession"):
+        super().__init__(name, ctx, writes=(K.NEW_FACTS, K.SESSION, K.SESSIONS_DONE, K.ACTIVITY, K.TRAINED_THIS_NIGHT))
+
+    def initialise(self) -> None:
+        self.bb.set(K.ACTIVITY, "training")
+        if not self.ctx.trainer.started:
+            job = self.ctx.sessions.prepare()
+            self.ctx.trainer.start(job)
+            self.ctx.log(f"session {self.ctx.kb.current_session}: training started")
+
+    def update(self) -> Status:
+        done, result, error = self.ctx.trainer.poll()
+        if not done:
+            self.feedback_message = "training"
+            return Status.RUNNING
+        if error is not None:
+            self.ctx.log(f"training failed:\n{error}")
+            raise RuntimeError(f"training session failed:\n{error}")
+        summary = self.ctx.sessions.finish(result)
+        self.bb.set(K.NEW_FACTS, 0)
+        self.bb.set(K.SESSION, self.ctx.kb.current_session)
+        self.bb.set(K.SESSIONS_DONE, summary["session"])
+        self.bb.set(K.TRAINED_THIS_NIGHT, self.ctx.world.clock.is_night())
+        self.bb.set(K.ACTIVITY, "exploring")
+        return Status.SUCCESS

@@ -1,0 +1,82 @@
+"""The robot's long run for real: SAPIEN world, Oxigraph KB, ANALOGY training, simulated human."""
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bt_robot.config import load_config
+from bt_robot.kb import KnowledgeBase
+from bt_robot.robot import run_robot
+
+pytestmark = [pytest.mark.slow, pytest.mark.sim]
+
+SMALL = {"scene": "small", "sessions": 2, "facts_per_session": 4, "seed": 3}
+STORED = re.compile(r"stored=\(([^,]+), ([^,]+), ([^)]+)\)")
+
+
+def test_two_short_sessions_store_facts_with_provenance_and_write_a_report(tmp_path):
+    run_dir = tmp_path / "run"
+    stats = run_robot(load_config(None, SMALL), run_dir, log=lambda s: None)
+    assert stats["done"]
+    with KnowledgeBase.open(run_dir / "kb") as kb:
+        human = kb.general_facts(sources=["human-confirmed", "human-corrected"])
+        assert len(human) >= 2 * 4
+        fact = kb.facts_about(human[0][0])
+        prov = [f for f in fact if f.source.startswith("human")][0]
+        assert prov.person == "simulated" and prov.session in (1, 2) and prov.time is not None
+        assert prov.question_id
+        assert kb.current_session == 3
+        assert kb.count_facts(source="prior") == 1580
+    records = [json.loads(l) for l in (run_dir / "sessions.jsonl").read_text().splitlines()]
+    assert [r["session"] for r in records] == [0, 1, 2]
+    assert all(0.0 <= r["thor_u_test"]["mrr"] <= 1.0 for r in records)
+    report = (run_dir / "report.md").read_text()
+    assert re.search(r"\| 2 \| \d+ \| \d+ / \d+ \| [0-9.]+ \|", report), report
+    assert (run_dir / "plots" / "sessions.png").stat().st_size > 5000
+    qa = [json.loads(l) for l in (run_dir / "qa.jsonl").read_text().splitlines()]
+    assert qa and all(q["question"] for q in qa)
+
+
+def _cli(*args):
+    return [sys.executable, "-m", "bt_robot.cli", *args]
+
+
+def test_killed_run_resumes_with_nothing_lost_and_nothing_twice(tmp_path):
+    run_dir = tmp_path / "run"
+    proc = subprocess.Popen(
+        _cli("run", "--run-dir", str(run_dir), "--scene", "small", "--sessions", "2", "--facts-per-session", "5", "--seed", "5"),
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    confirmed = []
+    deadline = time.time() + 240
+    for line in proc.stdout:
+        m = STORED.search(line)
+        if m:
+            confirmed.append(m.groups())
+        if len(confirmed) >= 7 or time.time() > deadline:  # mid-way through session 2
+            break
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert len(confirmed) >= 7
+    with KnowledgeBase.open(run_dir / "kb") as kb:  # the dead owner's lock is taken over
+        stored = set(kb.general_facts(sources=["human-confirmed", "human-corrected"]))
+    assert set(confirmed) <= stored
+    out = subprocess.run(_cli("run", "--resume", str(run_dir)), capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    with KnowledgeBase.open(run_dir / "kb") as kb:
+        after = kb.general_facts(sources=["human-confirmed", "human-corrected"])
+        answers = kb.answers()
+        assert kb.current_session == 3
+    assert set(confirmed) <= set(after)
+    assert len(after) == len(set(after)), "a fact stored twice"
+    ids = [a.question_id for a in answers]
+    assert len(ids) == len(set(ids)), "an answer stored twice"
+    sessions = [json.loads(l)["session"] for l in (run_dir / "sessions.jsonl").read_text().splitlines()]
+    assert sorted(set(sessions)) == [0, 1, 2]

@@ -1,0 +1,61 @@
+import itertools
+import random
+
+import py_trees
+import pytest
+
+from bt_robot.config import RunConfig
+from bt_robot.kb import KnowledgeBase
+from bt_robot.kge import ContinualLearner, KGEConfig
+from bt_robot.ontology import default_ontology
+from bt_robot.sessions import SessionManager
+from bt_robot.tree import RobotContext, TrainingWorker, build_tree
+
+_ns = itertools.count()
+
+
+@pytest.fixture
+def make_robot(tmp_path):
+    """Builds a tree over a fake world, a real in-memory KB and a tiny real embedding."""
+    made = []
+
+    def make(world, human, **cfg):
+        config = RunConfig(**{"answer_timeout": 10.0, "facts_per_session": 2, "holdout": 0.0, **cfg}).validate()
+        onto = default_ontology()
+        kb = KnowledgeBase.open(":memory:", onto)
+        kb.begin_session(1)
+        learner = ContinualLearner(KGEConfig(dim=8, epochs=2, patience=1, strategy="finetune", seed=0))
+        learner.add_relations(sorted(onto.relations))
+        learner.add_entities(sorted(onto.entities))
+        lines = []
+        ctx = RobotContext(config=config, ontology=onto, world=world, kb=kb, learner=learner, human=human,
+                           trainer=TrainingWorker(), log=lines.append, namespace=f"/robot{next(_ns)}",
+                           rng=random.Random(0))
+        ctx.sessions = SessionManager(ctx, tmp_path, thor_test=[], thor_all=[], prior_valid=None)
+        tree, bb = build_tree(ctx)
+        made.append(ctx)
+        ctx.lines = lines
+        return ctx, tree, bb
+
+    yield make
+    for ctx in made:
+        ctx.trainer.cancel()
+        ctx.kb.close()
+
+
+def tick(ctx, tree, n: int = 1, dt: float = 0.5):
+    for _ in range(n):
+        ctx.world.step(dt)
+        tree.tick()
+
+
+def tick_until(ctx, tree, predicate, limit: int = 2000, dt: float = 0.5):
+    for i in range(limit):
+        tick(ctx, tree, 1, dt)
+        if predicate():
+            return i + 1
+    raise AssertionError(f"condition not reached in {limit} ticks; tip {tree.tip().name if tree.tip() else None}")
+
+
+def statuses(tree) -> dict[str, str]:
+    return {n.name: n.status.value for n in tree.root.iterate()}

@@ -1,0 +1,115 @@
+"""Headless tick tests in py_trees' style: a fake world, scripted humans, real KB and embedding."""
+
+import time
+
+from py_trees.common import Status
+
+from bt_robot.tree import context as K
+from .conftest import statuses, tick, tick_until
+from .fakes import FakeWorld, ScriptedHuman, mug_on_counter
+
+
+def human_facts(ctx):
+    return ctx.kb.general_facts(sources=["human-confirmed", "human-corrected"])
+
+
+def test_explores_then_asks_about_what_it_sees(make_robot):
+    world = FakeWorld([mug_on_counter()])
+    ctx, tree, bb = make_robot(world, ScriptedHuman([]))
+    tick(ctx, tree)
+    assert statuses(tree)["GoToNextPlace"] == "RUNNING"
+    tick_until(ctx, tree, lambda: statuses(tree)["AskHuman"] == "RUNNING")
+    assert world.looks == 1
+    q = ctx.human.asked[0]
+    assert q.kind == "yes_no" and q.head == "mug.o" and q.text.endswith("?")
+    # the sighting was recorded as experience
+    assert ctx.kb.last_seen("mug_1")[0].location == "countertop_1"
+
+
+def test_yes_stores_exactly_one_confirmed_fact(make_robot):
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["yes"]))
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "confirmed")
+    facts = human_facts(ctx)
+    assert len(facts) == 1
+    g = bb.get(K.GUESS)
+    assert facts[0] == (g.head, g.relation, g.tail)
+    (qa,) = ctx.kb.answers()
+    assert qa.outcome == "confirmed" and qa.answer == "yes"
+    assert ctx.kb.count_facts(source="human-confirmed") == 1
+
+
+def test_corrected_no_stores_exactly_one_corrected_fact(make_robot):
+    # force the relation: ObjInRoom via experience would be right; ask about rooms with a wrong guess
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["no", "in the bedroom"]))
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) in ("corrected", "confirmed", "unknown", "unparsed"))
+    assert bb.get(K.OUTCOME) == "corrected"
+    facts = human_facts(ctx)
+    assert len(facts) == 1
+    g = bb.get(K.GUESS)
+    assert facts[0][:2] == (g.head, g.relation) and facts[0][2] != g.tail
+    kinds = [(a.kind, a.outcome) for a in ctx.kb.answers()]
+    assert ("yes_no", "rejected") in kinds
+
+
+def test_dont_know_stores_nothing(make_robot):
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["I don't know"]))
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "unknown")
+    assert human_facts(ctx) == []
+    assert [a.outcome for a in ctx.kb.answers()] == ["unknown"]
+
+
+def test_silent_human_times_out_and_robot_moves_on(make_robot):
+    world = FakeWorld([mug_on_counter()])
+    ctx, tree, bb = make_robot(world, ScriptedHuman([None]), answer_timeout=5.0)
+    tick_until(ctx, tree, lambda: statuses(tree)["AskHuman"] == "RUNNING")
+    n = tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "timeout")
+    assert 9 <= n <= 12  # 5 s at 0.5 s a tick
+    visits = len(world.visits)
+    tick_until(ctx, tree, lambda: len(world.visits) > visits)
+    assert human_facts(ctx) == []
+    assert [a.outcome for a in ctx.kb.answers()] == ["timeout"]
+
+
+def test_training_preempts_exploring_when_condition_fires(make_robot):
+    world = FakeWorld([mug_on_counter()])
+    ctx, tree, bb = make_robot(world, ScriptedHuman(["yes"] * 10), facts_per_session=2)
+    tick_until(ctx, tree, lambda: statuses(tree)["TrainSession"] == "RUNNING", limit=4000)
+    assert bb.get(K.NEW_FACTS) >= 2
+    assert statuses(tree)["Explore"] == "INVALID"
+    nav_before = world.target
+    tick_until(ctx, tree, lambda: bb.get(K.SESSIONS_DONE) == 1, limit=100000, dt=0.5)
+    assert world.target == nav_before  # no navigation started while training
+    assert ctx.kb.current_session == 2 and bb.get(K.NEW_FACTS) == 0
+    rec = ctx.sessions.records()[-1]
+    assert rec["session"] == 1 and rec["train_facts"] >= 2
+
+
+def test_low_battery_goes_to_dock_then_trains(make_robot):
+    world = FakeWorld([mug_on_counter()], battery=0.2)
+    ctx, tree, bb = make_robot(world, ScriptedHuman(["yes"] * 10), condition="battery", battery_threshold=0.3,
+                               resume_battery=0.25)
+    # one fact first (the battery condition needs something to learn)
+    tick_until(ctx, tree, lambda: bb.get(K.NEW_FACTS) == 1)
+    tick(ctx, tree)
+    assert statuses(tree)["GoToDock"] == "RUNNING" and world.target == "dock"
+    tick_until(ctx, tree, lambda: statuses(tree)["TrainSession"] == "RUNNING")
+    assert world.at_dock()
+    tick_until(ctx, tree, lambda: bb.get(K.SESSIONS_DONE) == 1, limit=100000)
+
+
+def test_user_question_is_answered_first(make_robot):
+    ctx, tree, bb = make_robot(FakeWorld([]), ScriptedHuman([]))
+    ctx.reasoner = lambda text: f"answer to {text}"
+    got = []
+    ctx.user_questions.put(("where is the mug?", got.append))
+    tick(ctx, tree)
+    assert got == ["answer to where is the mug?"]
+    assert statuses(tree)["AnswerUser"] == "SUCCESS"
+
+
+def test_a_tick_costs_well_under_a_millisecond_of_its_own(make_robot):
+    # not a timed assert on speed: a guard that a tick does no hidden heavy work (1000x margin)
+    ctx, tree, bb = make_robot(FakeWorld([]), ScriptedHuman([]))
+    t0 = time.perf_counter()
+    tick(ctx, tree, 200)
+    assert (time.perf_counter() - t0) / 200 < 0.5
