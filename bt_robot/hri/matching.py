@@ -88,6 +88,8 @@ class Mention:
     end: int
     score: float  # 1.0 exact, else the fuzzy ratio
     negated: bool = False  # preceded by "not" ("not the kitchen")
+    keys: tuple[str, ...] = ()  # every key the span names (several kinds share names: countertop.o/.l)
+    plural: bool = False  # matched through its singular ("mugs")
 
     @property
     def exact(self) -> bool:
@@ -177,7 +179,9 @@ def find_mentions(tokens: list[str], index: NameIndex, exclude: frozenset[str] =
                 continue
             for j in range(i, i + n):
                 taken[j] = True
-            found.append(Mention(keys[0], i, i + n, 1.0, _negated(tokens, i)))
+            text = " ".join(span)
+            plural = text not in index.exact and "".join(span) not in index.exact
+            found.append(Mention(keys[0], i, i + n, 1.0, _negated(tokens, i), tuple(keys), plural))
     found.sort(key=lambda m: m.start)
     return found
 

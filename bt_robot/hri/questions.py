@@ -60,17 +60,18 @@ def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
     return Question(id or _new_id(session), "open", text, head, rel.name, None, session, detection_id)
 
 
-def make_check_back(candidate_key: str, question: Question, ontology: Ontology, *, new: bool = False,
+def make_check_back(candidate_key: str, question: Question, ontology: Ontology, *, new: bool | None = None,
                     id: str | None = None) -> Question:
-    """'Did you mean the countertop?' about the answer to ``question``; ``new``: a name the robot lacks."""
+    """'Did you mean the countertop?' about the answer to ``question``.
+
+    ``new`` (default: the key is not in the ontology) adds that the name is new to the robot.
+    """
     rel = ontology.relation(question.relation)
     label = ontology.label(candidate_key)
-    if new:
-        text = f"I don't know \"{label}\" yet. Is it a {rel.range.label}, as in: {rel.statement(ontology.label(question.head), label).removeprefix('OK: ')}"
-    elif rel.range.name in ("Object", "Location", "Room"):
-        text = f"Did you mean the {label}?"
-    else:
-        text = f"Did you mean \"{label}\"?"
+    if new is None:
+        new = candidate_key not in ontology.entities
+    name = f"the {label}" if rel.range.name in ("Object", "Location", "Room") else f"\"{label}\""
+    text = f"Did you mean {name}?" + (f" I don't know that {rel.range.label} yet." if new else "")
     return Question(id or _new_id(question.session), "check_back", text, question.head, rel.name,
                     candidate_key, question.session, question.detection_id)
 

@@ -92,6 +92,10 @@ class HouseholdTruth:
                 out.primary.setdefault(key, set()).update(tails)
         return out
 
+    def merged(self, other: "HouseholdTruth") -> "HouseholdTruth":
+        """The union of two truths (same as ``self | other``)."""
+        return self | other
+
     # ---- asking --------------------------------------------------------------------------------
     def tails(self, head: str, relation: str) -> set[str]:
         return set(self.tails_of.get((head, relation), ()))

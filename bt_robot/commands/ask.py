@@ -1,0 +1,126 @@
+"""``bt-robot ask``: ask the robot of a run a question ("where is the mug?")."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from datetime import datetime, timezone
+from pathlib import Path
+
+NAME = "ask"
+HELP = "Ask a run's robot a question, e.g. bt-robot ask \"where is the mug?\" (experience or general knowledge)."
+DESCRIPTION = (
+    "Answers a question from a run's knowledge base (RUN_DIR/kb: what the robot saw, and the facts it "
+    "holds) and its embedding (RUN_DIR/model: guesses, with scores). Specific questions (\"where is the "
+    "mug?\", \"which mugs did you see in the kitchen today?\", \"what is on the counter?\") are answered "
+    "from experience when there is some; general ones (\"where are mugs usually?\", \"what is a mug made "
+    "of?\", \"what can a knife be used for?\", \"what can be done with an apple?\", \"what state can a "
+    "laptop be in?\") from knowledge. Times are told against the run's simulated clock. Without --run the "
+    "newest run under runs/ is used. A running robot holds its KB locked: ask it through the live view's "
+    "chat instead."
+)
+RUNS_DIR = Path("runs")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("question", nargs="+", help="the question, in plain English (quote it)")
+    parser.add_argument("--run", type=Path, metavar="RUN_DIR", help="the run directory (default: the newest under runs/)")
+    parser.add_argument("--now", metavar="ISO_TIME",
+                        help="the time 'ago' is counted from (default: the run's last simulated time)")
+    parser.add_argument("--json", action="store_true", help="print the answer, its route, facts and predictions as JSON")
+
+
+def latest_run(runs: Path = RUNS_DIR) -> Path | None:
+    """The newest directory under ``runs`` that holds a KB."""
+    if not runs.is_dir():
+        return None
+    cands = [d for d in runs.iterdir() if d.is_dir() and (d / "kb").is_dir()]
+    return max(cands, key=lambda d: (d / "kb").stat().st_mtime) if cands else None
+
+
+def _run_dir(args: argparse.Namespace) -> Path:
+    from bt_robot.errors import UserError
+
+    if args.run is not None:
+        d = args.run
+        if not d.is_dir():
+            raise UserError(f"{d}: no such run directory")
+        if not (d / "kb").is_dir():
+            raise UserError(f"{d} is not a run directory: it has no kb/ (start a run with `bt-robot run --run-dir {d}`)")
+        return d
+    d = latest_run()
+    if d is None:
+        raise UserError(f"no run to ask: {RUNS_DIR}/ holds no run with a kb/ directory; start one with "
+                        f"`bt-robot run`, or give --run RUN_DIR")
+    return d
+
+
+def _load_learner(d: Path):
+    """The run's newest embedding checkpoint, or None when it has none."""
+    from bt_robot.kge import ContinualLearner
+
+    model = d / "model"
+    latest = model / "LATEST"
+    if latest.is_file():
+        return ContinualLearner.load(model / latest.read_text().strip())
+    if (model / "state.pt").is_file():
+        return ContinualLearner.load(model)
+    return None
+
+
+def _parse_time(text: str) -> datetime:
+    from bt_robot.errors import UserError
+
+    try:
+        t = datetime.fromisoformat(text)
+    except ValueError:
+        raise UserError(f"--now {text!r}: expected an ISO 8601 time such as 2026-12-13T12:30:00+00:00") from None
+    return t if t.tzinfo else t.replace(tzinfo=timezone.utc)
+
+
+def run_time(d: Path, kb) -> datetime:
+    """The run's last simulated time: robot.jsonl's last state, else the newest sighting, else now."""
+    log = d / "robot.jsonl"
+    if log.is_file():
+        lines = [ln for ln in log.read_text(encoding="utf-8", errors="replace").splitlines() if ln.strip()]
+        for line in reversed(lines[-5:]):
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            for key in ("sim_time", "time", "clock"):
+                if isinstance(rec.get(key), str):
+                    try:
+                        return _parse_time(rec[key])
+                    except Exception:
+                        pass
+    try:
+        seen = kb.instances()
+        if seen:
+            return max(s.time for s in seen)
+    except Exception:
+        pass
+    return datetime.now(timezone.utc)
+
+
+def run(args: argparse.Namespace) -> int:
+    from bt_robot.kb import KnowledgeBase
+    from bt_robot.ontology import default_ontology
+    from bt_robot.reasoner import Reasoner
+
+    d = _run_dir(args)
+    ontology = default_ontology()
+    learner = _load_learner(d)
+    with KnowledgeBase.open(d / "kb", ontology, create=False) as kb:
+        now = _parse_time(args.now) if args.now else run_time(d, kb)
+        reasoner = Reasoner(kb, learner, ontology, now=lambda: now)
+        answer = reasoner.answer(" ".join(args.question))
+    if args.json:
+        print(json.dumps({
+            "run": str(d), "now": now.isoformat(), "route": answer.route, "text": answer.text,
+            "facts": [f if isinstance(f, (list, tuple)) else {**vars(f), "time": f.time.isoformat()} for f in answer.facts],
+            "predictions": [vars(p) for p in answer.predictions],
+        }, indent=2, default=str))
+    else:
+        print(answer.text)
+    return 0
