@@ -13,11 +13,11 @@ rooms:
 doors:
   - {between: [kitchen_1, living_room_1], offset: 2.0, width: 1.0}
   - {between: [living_room_1, bedroom_1], offset: 4.0, width: 1.0}
-  - {between: [kitchen_1, bathroom_1], offset: 2.2, width: 1.0}
+  - {between: [kitchen_1, bathroom_1], offset: 2.5, width: 1.0}
 locations:
   # kitchen
-  - {name: countertop_1, class: countertop.l, room: kitchen_1, pose: [1.4, 3.6, 0], size: [1.8, 0.6, 0.9], color: "#707580"}
-  - {name: sink_1, class: sink.l, room: kitchen_1, pose: [3.2, 3.6, 0], size: [0.8, 0.6, 0.9], color: silver}
+  - {name: countertop_1, class: countertop.l, room: kitchen_1, pose: [1.0, 3.6, 0], size: [1.6, 0.6, 0.9], color: "#707580"}
+  - {name: sink_1, class: sink.l, room: kitchen_1, pose: [3.6, 3.6, 0], size: [0.8, 0.6, 0.9], color: silver}
   - {name: garbagecan_1, class: garbagecan.l, room: kitchen_1, pose: [4.6, 3.6, 0], size: [0.35, 0.35, 0.5]}
   - {name: fridge_1, class: fridge.l, room: kitchen_1, pose: [0.45, 1.0, 90], size: [0.7, 0.7, 1.8]}
   - {name: diningtable_1, class: diningtable.l, room: kitchen_1, pose: [2.5, 1.6, 0], size: [1.2, 0.8, 0.75]}

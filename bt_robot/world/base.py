@@ -149,10 +149,10 @@ class BaseWorld:
         return self._pose
 
     def teleport(self, pose: Pose2D) -> None:
-        """Put the base somewhere directly (tests, set-up); cancels navigation."""
+        """Put the base somewhere directly (tests, set-up); cancels navigation, restarts the trajectory."""
         self.cancel_navigation()
         self._pose = pose
-        self.trajectory.append((pose.x, pose.y))
+        self.trajectory = [(pose.x, pose.y)]
         self._sync_robot()
 
     def at_dock(self) -> bool:

@@ -310,6 +310,10 @@ def _check_geometry(doc: _Doc, spec: SceneSpec) -> None:
             m = spec.locations[j]
             if polygons_overlap(footprint(l), footprint(m)):
                 raise doc.err(f"locations[{i}].pose", f"{l.name!r} overlaps {m.name!r}")
+    dx, dy = spec.dock.pose[0], spec.dock.pose[1]
+    for l in spec.locations:
+        if polygons_overlap(footprint(l), [(dx - 0.01, dy - 0.01), (dx + 0.01, dy - 0.01), (dx + 0.01, dy + 0.01), (dx - 0.01, dy + 0.01)]):
+            raise doc.err("dock.pose", f"({dx}, {dy}) is on {l.name!r}: the dock must stand on free floor")
 
 
 def default_location_color(cls: str) -> tuple[float, float, float]:

@@ -1,0 +1,78 @@
+"""The SAPIEN world: builds, renders, detects through segmentation; closes and rebuilds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bt_robot.errors import UserError
+from bt_robot.world import DEFAULT_SCENE, NoiseConfig, Pose2D, WorldConfig, generate_scene, load_scene, make_world
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_default_scene_with_tiago_pro_renders_and_detects_the_mug():
+    spec = load_scene(DEFAULT_SCENE)
+    w = make_world(spec, WorldConfig(noise=NoiseConfig.none()))
+    try:
+        assert w.robot is not None and "head_1_joint" in w._joint_index
+        assert max(w.settle_drift.values()) < 0.02  # objects rest where the file says
+        w.start_navigation("diningtable_1")
+        while w.navigating:
+            w.step(0.5)
+        dets = {d.instance: d for d in w.look()}
+        frame = w.last_frame()
+        assert frame is not None and frame.shape == (240, 320, 3) and frame.dtype == np.uint8
+        assert frame.std() > 5  # not a blank image
+        assert "mug_2" in dets, sorted(dets)
+        d = dets["mug_2"]
+        truth = next(b for b in w.object_boxes if b.name == "mug_2")
+        assert d.label == "mug.o" and d.location == "diningtable_1" and d.relation == "on" and d.room == "kitchen_1"
+        assert np.allclose(d.position, truth.center, atol=0.06)
+        # nothing from another room: walls hide them
+        assert all(spec.room_of_object(i) == "kitchen_1" for i in dets), sorted(dets)
+    finally:
+        w.close()
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_rendered_detector_respects_walls(walled_scene, open_scene):
+    cfg = WorldConfig(robot="none", noise=NoiseConfig.none())
+    seen = {}
+    for name, spec in (("walled", walled_scene), ("open", open_scene)):
+        w = make_world(spec, cfg)  # several SAPIEN scenes in one process, closed in turn
+        try:
+            w.teleport(Pose2D(0.8, 2.0, 0.0))
+            seen[name] = {d.instance for d in w.look()}
+        finally:
+            w.close()
+    assert "mug_1" in seen["walled"] and "mug_2" not in seen["walled"]
+    assert {"mug_1", "mug_2"} <= seen["open"]
+
+
+@pytest.mark.sim
+def test_generated_scene_builds():
+    spec = generate_scene(4)
+    w = make_world(spec, WorldConfig(robot="none"))
+    try:
+        assert len(w._obj_entities) == len(spec.objects)
+        w.start_navigation(spec.locations[0].name)
+        while w.navigating:
+            w.step(1.0)
+        assert w.robot_pose() == w.place_pose(spec.locations[0].name)
+    finally:
+        w.close()
+
+
+def test_missing_vulkan_device_tells_what_to_install(monkeypatch):
+    sapien = pytest.importorskip("sapien")
+
+    def fail(*a, **k):
+        raise RuntimeError("failed to find a rendering device")
+
+    monkeypatch.setattr(sapien, "Scene", fail)
+    spec = load_scene(DEFAULT_SCENE)
+    with pytest.raises(UserError, match="mesa-vulkan-drivers") as err:
+        make_world(spec, WorldConfig(robot="none"))
+    assert "render=False" in str(err.value)
