@@ -176,6 +176,23 @@ class BaseWorld:
         self.last_detections = dets
         return dets
 
+    def scan(self, pans: tuple[float, ...] = (-0.9, 0.0, 0.9)) -> list[Detection]:
+        """Look with the head panned to each angle in turn; one detection per instance (most confident)."""
+        best: dict[str, Detection] = {}
+        others: list[Detection] = []
+        keep = self.head_pan
+        for pan in pans:
+            self.set_head_pan(pan)
+            for d in self.look():
+                if d.instance is None:
+                    others.append(d)
+                elif d.instance not in best or d.confidence > best[d.instance].confidence:
+                    best[d.instance] = d
+        self.set_head_pan(keep)
+        out = list(best.values()) + others
+        self.last_detections = out
+        return out
+
     def last_frame(self) -> np.ndarray | None:
         return self._frame
 

@@ -30,14 +30,15 @@ class RobotModel:
     head_pan_joint: str | None
     head_tilt_joint: str | None
     torso_joint: str | None
-    camera_height: float  # used when the model is not loaded ("none")
+    camera_height: float  # head camera height above the floor with the torso at torso_lift
+    torso_lift: float = 0.0
 
 
 MODELS = {
     "tiago_pro": RobotModel("tiago_pro", "tiago_pro_description", "tiago_pro.urdf", "Apache-2.0 (PAL Robotics)",
-                            0.33, "head_front_camera_link", "head_1_joint", "head_2_joint", "torso_lift_joint", 1.25),
+                            0.33, "head_front_camera_link", "head_1_joint", "head_2_joint", "torso_lift_joint", 1.22, 0.1),
     "tiago": RobotModel("tiago", "tiago_description", "tiago.urdf", "CC BY-NC-ND 3.0 (PAL Robotics)",
-                        0.33, "xtion_rgb_frame", "head_1_joint", "head_2_joint", "torso_lift_joint", 1.15),
+                        0.33, "xtion_rgb_frame", "head_1_joint", "head_2_joint", "torso_lift_joint", 1.12, 0.1),
     "none": RobotModel("none", "", "", "-", 0.30, "", None, None, None, 1.2),
 }
 

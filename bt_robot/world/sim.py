@@ -156,6 +156,8 @@ class SapienWorld(BaseWorld):
         m = self.model
         if m.head_pan_joint in self._joint_index:
             q[self._joint_index[m.head_pan_joint]] = self.head_pan
+        if m.torso_joint in self._joint_index:
+            q[self._joint_index[m.torso_joint]] = m.torso_lift
         if m.head_tilt_joint in self._joint_index:
             q[self._joint_index[m.head_tilt_joint]] = -self.head_tilt
         self.robot.set_qpos(q)

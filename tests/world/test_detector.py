@@ -103,3 +103,14 @@ def test_segmentation_blobs_use_opencv_boxes_and_positions(walled_scene):
     b = blobs[0]
     assert b.instance == "mug_1" and b.bbox == (100, 50, 40, 10) and b.pixel_area == 400
     assert b.position == pytest.approx((2.0, 2.0, 0.8))
+
+
+def test_scan_pans_the_head_and_sees_more_than_one_look():
+    from bt_robot.world import DEFAULT_SCENE, load_scene
+
+    w = make_world(load_scene(DEFAULT_SCENE), WorldConfig(render=False, noise=NoiseConfig.none()))
+    w.teleport(w.place_pose("kitchen_1"))
+    one = {d.instance for d in w.look()}
+    many = {d.instance for d in w.scan()}
+    assert one < many
+    assert w.head_pan == 0.0
