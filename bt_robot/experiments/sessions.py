@@ -155,7 +155,8 @@ class ProtocolResult:
         return {"avg_mrr_final": acc, "avg_mrr_seen": seen_avg,
                 "avg_hits10_final": float(np.nanmean(self.hits10[n - 1])),
                 "bwt": bwt, "forgetting": forget, "fwt": fwt,
-                "seconds_per_session": float(np.mean(self.seconds)), "seconds_total": float(np.sum(self.seconds))}
+                "seconds_per_session": float(np.mean(self.seconds)), "seconds_total": float(np.sum(self.seconds)),
+                "triple_epochs_per_session": float(np.mean([s.triples_trained for s in self.sessions]))}
 
 
 def scratch_baseline(sessions: Sequence[Session], config: KGEConfig, filter_triples: Sequence[Triple]) -> list[float]:
@@ -307,12 +308,13 @@ def plot_matrices(res: ProtocolResult, path: Path) -> None:
 def write_comparison(results: dict[str, dict[str, float]], out: Path) -> str:
     """One table comparing strategies (md + csv + png); returns the Markdown."""
     keys = ["avg_mrr_final", "avg_mrr_seen", "avg_hits10_final", "bwt", "forgetting", "fwt",
-            "seconds_per_session", "seconds_total"]
+            "seconds_per_session", "seconds_total", "triple_epochs_per_session"]
     off = results.get("offline", {}).get("avg_mrr_final")
     lines = ["| strategy | " + " | ".join(keys) + (" | final MRR vs offline |" if off else " |"),
              "|---|" + "---:|" * (len(keys) + (1 if off else 0))]
     for name, met in results.items():
-        cells = [f"{met[k]:.4f}" if "seconds" not in k else f"{met[k]:.2f}" for k in keys]
+        cells = [f"{met[k]:.2f}" if "seconds" in k else f"{met[k]:.0f}" if "triple" in k else f"{met[k]:.4f}"
+                 for k in keys]
         if off:
             cells.append(f"{met['avg_mrr_final'] / off:.1%}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")

@@ -22,6 +22,11 @@ class KGEConfig:
     ``strategy``: ``finetune``, ``offline``, ``l2``, ``ewc``, ``replay`` or a ``+``-joined
     combination of one data strategy (finetune / offline / replay) and regularisers
     (l2 / ewc), e.g. ``"replay+ewc"``; ``cl_weight`` weighs the l2 / ewc penalty.
+    ``replay_size`` bounds the replay buffer (a reservoir sample of earlier triples);
+    ``replay_per_epoch`` > 0 replays only that many buffer triples per epoch (a fresh sample
+    each epoch), which bounds the cost of a session; 0 replays the whole buffer every epoch.
+    ``valid_scope``: early-stop on the validation triples of every session seen so far
+    (``"seen"``) or of the current session only (``"session"``).
     ``threads``: torch intra-op threads; 0 picks by graph size (1 thread on small graphs,
     where two threads are slower).
     """
@@ -45,7 +50,9 @@ class KGEConfig:
     seed: int = 0
     strategy: str = "replay"
     replay_size: int = 1000
+    replay_per_epoch: int = 0
     cl_weight: float = 0.1
+    valid_scope: str = "seen"
     threads: int = 0
 
     def __post_init__(self) -> None:
@@ -61,6 +68,8 @@ class KGEConfig:
             raise bad("training", self.training, " or ".join(TRAININGS))
         if self.loss not in LOSSES:
             raise bad("loss", self.loss, " or ".join(LOSSES))
+        if self.valid_scope not in ("seen", "session"):
+            raise bad("valid_scope", self.valid_scope, "seen or session")
         if self.regulariser not in REGULARISERS:
             raise bad("regulariser", self.regulariser, " or ".join(REGULARISERS))
         for name in ("dim", "batch_size", "epochs", "patience", "eval_every"):

@@ -49,6 +49,7 @@ class SessionResult:
     n_train_triples: int = 0
     stopped: str = ""
     skipped_valid: int = 0
+    triples_trained: int = 0  # training triples summed over epochs: a machine-independent cost
 
 
 @dataclass
@@ -99,6 +100,7 @@ class ContinualLearner:
         self.session = 0
         self._known = _Known()
         self.history: list[SessionResult] = []
+        self._valid_seen: list[Triple] = []
         self._lock = threading.RLock()
 
     # -- names -----------------------------------------------------------------------
@@ -182,24 +184,29 @@ class ContinualLearner:
             else:
                 self._grow()
             new = np.unique(self._ids(train_triples), axis=0)
-            data = self.strategy.session_triples(new)
-            v_ids = self._filter_ids(valid)
-            skipped = (len(valid) if valid else 0) - v_ids.shape[0]
-            filt_src = filter_triples if filter_triples is not None else list(train_triples) + list(valid or [])
-            filt = FilterIndex(np.concatenate([self._filter_ids(filt_src), new]))
+            data, replay = self.strategy.session_triples(new)
+            cur_valid = [tuple(x) for x in valid] if valid else []
+            if self.config.valid_scope == "seen":
+                self._valid_seen = list(dict.fromkeys(self._valid_seen + cur_valid))  # type: ignore[arg-type]
+                cur_valid = self._valid_seen  # type: ignore[assignment]
+            v_ids = self._filter_ids(cur_valid)  # type: ignore[arg-type]
+            skipped = len(cur_valid) - v_ids.shape[0]
+            known = np.array(sorted(self._known.triples), dtype=np.int64).reshape(-1, 3)
+            filt = FilterIndex(np.concatenate([self._filter_ids(filter_triples), new, v_ids, known]))
             nthreads = choose_threads(self.config, len(self.ent_vocab))
             if torch.get_num_threads() != nthreads:
                 with _THREAD_LOCK:
                     torch.set_num_threads(nthreads)
             label = f"session {self.session + 1} "
             res = train(self.model, self.optimiser, data, self.config, self.gen, v_ids, filt,
-                        self.strategy.penalty_fn(), progress, should_stop, label, self.rel_vocab.names)
+                        self.strategy.penalty_fn(), progress, should_stop, label, self.rel_vocab.names, replay)
             self.strategy.after_session(self.model, new, self.gen, lambda: self._squared_grads(data))
             self._remember(new)
             self.session += 1
             out = SessionResult(self.session, res.epochs_run, res.best_epoch, res.loss, res.valid_mrr,
                                 res.valid_hits10, time.perf_counter() - t0, len(self.ent_vocab) - n_e0,
-                                len(self.rel_vocab) - n_r0, int(data.shape[0]), res.stopped, skipped)
+                                len(self.rel_vocab) - n_r0, int(data.shape[0]) + (0 if replay is None else int(replay.shape[0])),
+                                res.stopped, skipped, res.n_trained)
             self.history.append(out)
             if progress:
                 progress(f"session {self.session}: {res.stopped} after {res.epochs_run} epochs, best epoch "
@@ -317,7 +324,7 @@ class ContinualLearner:
                 "entities": list(self.ent_vocab.names), "relations": list(self.rel_vocab.names),
                 "strategy": self.strategy.state_dict(), "session": self.session,
                 "rng": self.gen.get_state(), "known": sorted(self._known.triples),
-                "history": [vars(h) for h in self.history],
+                "history": [vars(h) for h in self.history], "valid_seen": list(self._valid_seen),
             }
             torch.save(state, d / "state.pt")
             (d / "config.json").write_text(json.dumps(self.config.as_dict(), indent=2) + "\n")
@@ -347,6 +354,7 @@ class ContinualLearner:
         self.gen.set_state(state["rng"])
         self._remember(np.array(state["known"], dtype=np.int64).reshape(-1, 3))
         self.history = [SessionResult(**h) for h in state["history"]]
+        self._valid_seen = [tuple(x) for x in state.get("valid_seen", [])]  # type: ignore[misc]
         return self
 
 

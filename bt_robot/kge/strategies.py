@@ -70,13 +70,15 @@ class Strategy:
     def reinitialise(self) -> bool:
         return self.data == "offline"
 
-    def session_triples(self, new: np.ndarray) -> np.ndarray:
-        """The triples to train on this session."""
+    def session_triples(self, new: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """(triples trained every epoch, replayed earlier triples or None) for this session."""
         if self.data == "offline":
-            return np.unique(np.concatenate([self.seen, new]), axis=0)
+            return np.unique(np.concatenate([self.seen, new]), axis=0), None
         if self.data == "replay" and self.buffer.shape[0]:
-            return np.unique(np.concatenate([self.buffer, new]), axis=0)
-        return new
+            fresh = {tuple(x) for x in new.tolist()}
+            old = np.array([x for x in self.buffer.tolist() if tuple(x) not in fresh], dtype=np.int64).reshape(-1, 3)
+            return new, old
+        return new, None
 
     def penalty_fn(self) -> Callable[[Analogy], torch.Tensor | None] | None:
         if not self.regs or not self.anchor:

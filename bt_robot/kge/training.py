@@ -156,6 +156,7 @@ class TrainResult:
     valid_mrr: list[float] = field(default_factory=list)
     valid_hits10: list[float] = field(default_factory=list)
     seconds: float = 0.0
+    n_trained: int = 0  # triples trained, summed over epochs (a machine-independent cost)
     stopped: str = "max epochs"
 
 
@@ -163,25 +164,36 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
           g: torch.Generator, valid: np.ndarray | None = None, filt: FilterIndex | None = None,
           penalty: Penalty | None = None, progress: Callable[[str], None] | None = None,
           should_stop: Callable[[], bool] | None = None, label: str = "",
-          relation_names: list[str] | None = None) -> TrainResult:
+          relation_names: list[str] | None = None, replay: np.ndarray | None = None) -> TrainResult:
     """Train until early stop (validation MRR not improving for ``patience`` checks) or max epochs.
 
-    The parameters of the best validation epoch are restored at the end.
+    ``replay`` (earlier triples) is trained with ``triples`` every epoch, or a fresh sample of
+    ``cfg.replay_per_epoch`` of them when that is set.  The parameters of the best
+    validation epoch are restored at the end.
     """
     res = TrainResult()
     t0 = time.perf_counter()
     if triples.shape[0] == 0:
         res.stopped = "no training triples"
         return res
-    ex = make_examples(triples, model.n_relations, cfg.training == "kvsall")
+    kvsall = cfg.training == "kvsall"
+    sample = replay is not None and 0 < cfg.replay_per_epoch < replay.shape[0]
+    if replay is not None and replay.shape[0] and not sample:
+        triples = np.concatenate([triples, replay])
+    ex = make_examples(triples, model.n_relations, kvsall)
     names = relation_names or [str(i) for i in range(model.n_relations)]
     best: list[torch.Tensor] | None = None
     bad = 0
-    n = len(ex)
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
             res.stopped = "cancelled"
             break
+        if sample:
+            assert replay is not None
+            pick = torch.randperm(replay.shape[0], generator=g)[: cfg.replay_per_epoch].numpy()
+            ex = make_examples(np.concatenate([triples, replay[pick]]), model.n_relations, kvsall)
+        n = len(ex)
+        res.n_trained += triples.shape[0] + (cfg.replay_per_epoch if sample else 0)
         model.train()
         perm = torch.randperm(n, generator=g)
         total = 0.0

@@ -1,0 +1,60 @@
+"""bt-robot train and bt-robot experiment sessions on a tiny graph."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from bt_robot.cli import main
+from bt_robot.experiments.sessions import split_sessions
+
+from kge_testdata import grid_graph
+
+
+def _dataset(tmp_path: Path) -> Path:
+    d = tmp_path / "g"
+    d.mkdir()
+    g = grid_graph("a", 12) + grid_graph("b", 12)
+    for name, part in (("train", g), ("valid", g[::5]), ("test", g[1::5])):
+        (d / f"{name}.tsv").write_text("".join("\t".join(t) + "\n" for t in part))
+    return d
+
+
+def test_train_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    d = _dataset(tmp_path)
+    rc = main(["train", "--train", str(d / "train.tsv"), "--valid", str(d / "valid.tsv"), "--test",
+               str(d / "test.tsv"), "--dim", "8", "--epochs", "3", "--model-dir", str(tmp_path / "m"),
+               "--per-relation", "--type-constrained"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "epoch   1/3" in out and "Hits@10" in out and "InRoom" in out
+    assert (tmp_path / "m" / "state.pt").is_file()
+
+
+@pytest.mark.parametrize("by", ["triples", "entities", "relations"])
+def test_split_sessions(by: str) -> None:
+    g = grid_graph("a", 12) + grid_graph("b", 12)
+    sessions, stats, dropped = split_sessions(g, g[::5], g[1::5], 3, by, seed=1)
+    assert len(sessions) == 3 and sum(len(s.train) for s in sessions) == len(g)
+    assert stats[-1].entity_coverage == 1.0
+    seen: set[str] = set()
+    for s in sessions:
+        seen |= {x for h, _, t in s.train for x in (h, t)}
+        assert all(h in seen and t in seen for h, _, t in s.test)
+    again, _, _ = split_sessions(g, g[::5], g[1::5], 3, by, seed=1)
+    assert [s.train for s in again] == [s.train for s in sessions]
+
+
+def test_experiment_sessions_all(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    d = _dataset(tmp_path)
+    out = tmp_path / "out"
+    rc = main(["experiment", "sessions", "--dataset", str(d), "--split", "entity", "--sessions", "2",
+               "--strategy", "all", "--dim", "8", "--epochs", "3", "--out", str(out), "--quiet"])
+    assert rc == 0
+    for f in ("comparison.md", "comparison.csv", "comparison.png", "finetune/matrix_mrr.csv", "replay_ewc/results.md",
+              "offline/curves.png", "offline/matrices.png", "l2/metrics.json"):
+        assert (out / f).is_file(), f
+    text = (out / "finetune" / "matrix_mrr.csv").read_text().splitlines()
+    assert text[0] == "after_session,test_S1,test_S2" and text[1].endswith(",")  # upper triangle empty
+    assert "| offline |" in capsys.readouterr().out

@@ -1,0 +1,74 @@
+"""Bad input gives a clear message (file:line, counts and examples), never a traceback."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from bt_robot.cli import main
+from bt_robot.errors import DataFileError, UnknownNameError, UserError
+from bt_robot.kge import ContinualLearner, load_tsv
+
+from kge_testdata import grid_graph, tiny_config
+
+
+def _write(path: Path, triples: list[tuple[str, str, str]]) -> Path:
+    path.write_text("".join("\t".join(t) + "\n" for t in triples))
+    return path
+
+
+def test_wrong_column_count(tmp_path: Path) -> None:
+    p = tmp_path / "bad.tsv"
+    p.write_text("a\tr\tb\n# comment\nc\tr\n")
+    with pytest.raises(DataFileError) as e:
+        load_tsv(p)
+    assert f"{p}:3" in str(e.value) and "3 tab-separated columns" in str(e.value) and "found 2" in str(e.value)
+
+
+def test_empty_split(tmp_path: Path) -> None:
+    p = tmp_path / "empty.tsv"
+    p.write_text("\n# nothing\n")
+    with pytest.raises(DataFileError, match="empty split"):
+        load_tsv(p)
+
+
+def test_unseen_entity_in_test_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tr = _write(tmp_path / "train.tsv", grid_graph("a"))
+    te = _write(tmp_path / "test.tsv", [("aobj0.o", "InRoom", "aroom1.r"), ("ghost.o", "InRoom", "aroom1.r")])
+    rc = main(["train", "--train", str(tr), "--test", str(te), "--epochs", "2", "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "test.tsv" in err and "1 triple(s)" in err and "'ghost.o'" in err and "Traceback" not in err
+    rc = main(["train", "--train", str(tr), "--test", str(te), "--epochs", "2", "--quiet", "--unseen", "skip",
+               "--dim", "8"])
+    assert rc == 0
+    assert "MRR" in capsys.readouterr().out
+
+
+def test_bad_column_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    p = tmp_path / "t.tsv"
+    p.write_text("a\tr\tb\tx\n")
+    assert main(["train", "--train", str(p)]) == 2
+    assert f"{p}:1" in capsys.readouterr().err
+
+
+def test_unknown_names_in_api() -> None:
+    learner = ContinualLearner(tiny_config(strategy="finetune", epochs=2))
+    learner.learn_session(grid_graph("a"))
+    with pytest.raises(UnknownNameError) as e:
+        learner.predict_tails("aobj0.oo", "InRoom")
+    assert "aobj0.o" in e.value.suggestions
+    with pytest.raises(UnknownNameError):
+        learner.predict_heads("aroom0.r", "InRom")
+    with pytest.raises(UserError, match="never seen in training"):
+        learner.evaluate([("ghost.o", "InRoom", "aroom0.r")])
+    with pytest.raises(UserError, match="empty"):
+        learner.learn_session([])
+
+
+def test_bad_config() -> None:
+    with pytest.raises(UserError, match="optimiser"):
+        tiny_config(optimiser="sgd")
+    with pytest.raises(UserError, match="strategy"):
+        tiny_config(strategy="forget")

@@ -1,0 +1,56 @@
+"""Filtered ranking with fair ties on a tiny graph with hand-set scores."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from bt_robot.kge.evaluation import FilterIndex, evaluate, fair_ranks
+from bt_robot.kge.model import Analogy
+
+
+def test_fair_ranks_ties_count_half() -> None:
+    scores = torch.tensor([[1.0, 1.0, 1.0, 1.0], [3.0, 2.0, 2.0, 0.0], [5.0, 1.0, 1.0, 9.0]])
+    ranks = fair_ranks(scores, torch.tensor([0, 1, 0]))
+    assert ranks.tolist() == [2.5, 2.5, 2.0]
+
+
+def _model() -> Analogy:
+    # dim 1: one real float, so score(h, r, t) = e_h * r * e_t
+    m = Analogy(5, 1, 1, reciprocal=False)
+    with torch.no_grad():
+        m.ent[:, 0] = torch.tensor([1.0, 2.0, 2.0, 3.0, 0.5])
+        m.rel[0, 0] = 1.0
+    return m
+
+
+def test_filtered_ranks_known() -> None:
+    m = _model()
+    test = np.array([[0, 0, 1]])  # scores of (0, r, t) for t=0..4: 1, 2, 2, 3, 0.5
+    # unfiltered: entity 3 beats it, entity 2 ties -> 1 + 1 + 0.5 = 2.5
+    m_raw = evaluate(m, test, None, ["r"])
+    assert m_raw.ranks_tail.tolist() == [2.5]
+    # filtering (0, r, 3) as a known fact removes the better entity -> rank 1.5
+    filt = FilterIndex(np.array([[0, 0, 1], [0, 0, 3]]))
+    m_f = evaluate(m, test, filt, ["r"])
+    assert m_f.ranks_tail.tolist() == [1.5]
+    # head side: scores of (h, r, 1) = 2 * e_h: 2, 4, 4, 6, 1; target h=0 -> 3 above -> 4
+    assert m_f.ranks_head.tolist() == [4.0]
+    assert m_f.mrr == pytest.approx((1 / 1.5 + 1 / 4) / 2)
+    assert m_f.per_relation["r"].n == 2
+
+
+def test_candidates_restrict() -> None:
+    m = _model()
+    cand = {0: torch.tensor([True, True, False, False, False])}
+    res = evaluate(m, np.array([[0, 0, 1]]), None, ["r"], candidates=cand)
+    assert res.ranks_tail.tolist() == [1.0]
+
+
+def test_all_equal_scores_rank_as_random() -> None:
+    m = Analogy(5, 1, 4, reciprocal=False)
+    with torch.no_grad():
+        m.ent.zero_()
+    res = evaluate(m, np.array([[0, 0, 1]]), None, ["r"])
+    assert res.ranks_tail.tolist() == [3.0]  # middle of 5, not 1

@@ -1,0 +1,48 @@
+"""The API the robot calls: predictions with kinds and known marks, threads, cancelling."""
+
+from __future__ import annotations
+
+import threading
+
+from bt_robot.kge import ContinualLearner, Prediction, TriplesFactory
+
+from kge_testdata import grid_graph, tiny_config
+
+
+def test_predict_range_kind_and_known() -> None:
+    g = grid_graph("a")
+    learner = ContinualLearner(tiny_config(strategy="finetune", epochs=10))
+    learner.learn_session(g, g[:6])
+    preds = learner.predict_tails("aobj0.o", "InRoom", k=10)
+    assert preds and all(isinstance(p, Prediction) for p in preds)
+    assert {p.entity for p in preds} == {"aroom0.r", "aroom1.r", "aroom2.r"}  # only rooms
+    assert all(0.0 <= p.score <= 1.0 for p in preds)
+    assert [p.score for p in preds] == sorted((p.score for p in preds), reverse=True)
+    assert {p.entity for p in preds if p.known} == {"aroom0.r"}
+    heads = learner.predict_heads("aroom0.r", "InRoom", k=3, known=set())
+    assert len(heads) == 3 and all(p.entity.endswith(".o") and not p.known for p in heads)
+    only = learner.predict_tails("aobj0.o", "InRoom", candidates=["amat0.m"])
+    assert [p.entity for p in only] == ["amat0.m"]
+
+
+def test_learn_in_thread_and_cancel() -> None:
+    learner = ContinualLearner(tiny_config(strategy="finetune", epochs=500, patience=500))
+    calls = {"n": 0}
+
+    def stop() -> bool:
+        calls["n"] += 1
+        return calls["n"] > 3
+
+    out = []
+    th = threading.Thread(target=lambda: out.append(learner.learn_session(grid_graph("a"), should_stop=stop)))
+    th.start()
+    th.join(60)
+    assert out and out[0].epochs_run == 3 and out[0].stopped == "cancelled"
+    assert learner.session == 1
+
+
+def test_triples_factory() -> None:
+    tf = TriplesFactory.from_labeled([("a", "r", "b"), ("b", "r", "c")])
+    assert tf.num_triples == 2 and tf.entities.names == ["a", "b", "c"]
+    assert tf.labeled() == [("a", "r", "b"), ("b", "r", "c")]
+    assert tf.mapped.tolist() == [[0, 0, 1], [1, 0, 2]]
