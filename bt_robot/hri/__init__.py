@@ -7,7 +7,7 @@
   the three humans; :mod:`~bt_robot.hri.truth`: what the simulated one believes.
 """
 
-from bt_robot.hri.answers import ANSWER_KINDS, ParsedAnswer, parse_answer
+from bt_robot.hri.answers import ANSWER_KINDS, ParsedAnswer, parse_answer, parse_correction
 from bt_robot.hri.human import Human
 from bt_robot.hri.questions import Question, make_check_back, make_open, make_yes_no, say_back
 from bt_robot.hri.simulated import SimAnswer, SimulatedHuman
@@ -17,5 +17,5 @@ from bt_robot.hri.web import WebHuman
 
 __all__ = [
     "ANSWER_KINDS", "HouseholdTruth", "Human", "ParsedAnswer", "Question", "SimAnswer", "SimulatedHuman",
-    "TerminalHuman", "WebHuman", "make_check_back", "make_open", "make_yes_no", "parse_answer", "say_back",
+    "TerminalHuman", "WebHuman", "make_check_back", "make_open", "make_yes_no", "parse_answer", "parse_correction", "say_back",
 ]

@@ -420,4 +420,23 @@ def _unparsed(raw, tokens, q, ontology, wanted: str) -> ParsedAnswer:
     return ParsedAnswer("unparsed", note=note, text=raw)
 
 
-__all__ = ["ANSWER_KINDS", "ParsedAnswer", "parse_answer", "FILLER"]
+
+
+def parse_correction(text: str, head: str, relation: str, stored_tail: str, ontology: Ontology) -> ParsedAnswer | None:
+    """After the robot said back what it stored ("OK: the mug is in the kitchen."), does ``text``
+    correct it ("no, I meant the bathroom")? The correction as a ``no`` (``entity`` set when the
+    right tail is named), or None when the text is not a correction of that fact."""
+    from bt_robot.hri.questions import make_yes_no
+
+    q = make_yes_no(head, relation, stored_tail, ontology, id="say-back")
+    got = parse_answer(text, q, ontology)
+    if got.kind != "no":
+        return None
+    words_ = set(words(text))
+    negated = bool(words_ & {"no", "nope", "nah", "not", "wrong", "meant", "mean", "actually", "sorry", "incorrect"})
+    if (got.entity is None or got.new) and not negated:
+        return None
+    return got
+
+
+__all__ = ["ANSWER_KINDS", "ParsedAnswer", "parse_answer", "parse_correction"]

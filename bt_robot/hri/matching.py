@@ -32,7 +32,9 @@ FILLER = frozenset(
     find sits sit lying lies left leave placed place one ones thing things stuff some any
     not no nope nah yes yeah yep yup sure definitely certainly said say meant mean mentioned
     made used use done do does did make something somewhere anywhere own usual
-    nowhere nothing none neither everywhere""".split()
+    nowhere nothing none neither everywhere
+    thanks thank cheers great good cool nice fine alright perfect hello hi bye sorry wait oops hmmm huh
+    guy man dear robot buddy""".split()
 )
 
 _CONTRACTIONS = (
@@ -133,6 +135,13 @@ class NameIndex:
                 bucket.extend(k for k in keys if k not in bucket)
         self.name_words = frozenset(w for n in self.exact for w in n.split())
         self._fuzzy_names = [n for n in self.exact if len(n) >= 3]
+        # character-bigram postings: a typo shares most bigrams with the name it spoils
+        self._grams = [_bigrams(n) for n in self._fuzzy_names]
+        self._postings: dict[str, list[int]] = {}
+        for i, grams in enumerate(self._grams):
+            for g in grams:
+                self._postings.setdefault(g, []).append(i)
+        self._fuzzy_cache: dict[str, list[tuple[str, float]]] = {}
 
     def lookup(self, span: list[str]) -> list[str]:
         for variant in (" ".join(span), "".join(span), " ".join(singular(w) for w in span)):
@@ -141,9 +150,37 @@ class NameIndex:
         return []
 
     def fuzzy(self, phrase: str) -> list[tuple[str, float]]:
-        """(name, ratio) best first, ratio >= FUZZY_CUTOFF."""
-        hits = difflib.get_close_matches(phrase, self._fuzzy_names, n=3, cutoff=FUZZY_CUTOFF)
-        return [(h, difflib.SequenceMatcher(None, phrase, h).ratio()) for h in hits]
+        """(name, difflib ratio) best first (at most 3), ratio >= FUZZY_CUTOFF.
+
+        Only names sharing enough character bigrams with ``phrase`` are compared in full, so
+        this costs microseconds, not a scan of every name.
+        """
+        hit = self._fuzzy_cache.get(phrase)
+        if hit is not None:
+            return hit
+        grams = _bigrams(phrase)
+        shared: dict[int, int] = {}
+        for g in grams:
+            for i in self._postings.get(g, ()):
+                shared[i] = shared.get(i, 0) + 1
+        out = []
+        for i, n in shared.items():
+            if 2 * n / (len(grams) + len(self._grams[i])) < 0.3:
+                continue
+            name = self._fuzzy_names[i]
+            ratio = difflib.SequenceMatcher(None, phrase, name).ratio()
+            if ratio >= FUZZY_CUTOFF:
+                out.append((name, ratio))
+        out.sort(key=lambda x: (-x[1], x[0]))
+        if len(self._fuzzy_cache) > 4096:
+            self._fuzzy_cache.clear()
+        self._fuzzy_cache[phrase] = out[:3]
+        return out[:3]
+
+
+def _bigrams(text: str) -> set[str]:
+    t = f" {text} "
+    return {t[i:i + 2] for i in range(len(t) - 1)}
 
 
 _CACHE: dict[tuple[int, int, str | None], NameIndex] = {}

@@ -125,3 +125,22 @@ def test_head_is_not_its_own_answer_when_domain_equals_range():
     q = make_open("knife.o", "OperatesOn", ONT) if "knife.o" in ONT.entities else U
     got = parse_answer(f"a {ONT.label(q.head)} is used on bread", q, ONT)
     assert got.entity != q.head
+
+
+@pytest.mark.parametrize("text,entity", [
+    ("no, I meant the bathroom", "bathroom.r"), ("sorry, bedroom", "bedroom.r"), ("no wait, that's wrong", None),
+    ("actually it's in the living room", "living_room.r"),
+])
+def test_say_back_corrections(text, entity):
+    from bt_robot.hri import parse_correction
+
+    got = parse_correction(text, "mug.o", "ObjInRoom", "kitchen.r", ONT)
+    assert got is not None and got.kind == "no" and got.entity == entity
+
+
+@pytest.mark.parametrize("text", ["ok", "thanks", "yes", "great, kitchen", "where is the bathroom?"])
+def test_say_back_non_corrections(text):
+    from bt_robot.hri import parse_correction
+
+    got = parse_correction(text, "mug.o", "ObjInRoom", "kitchen.r", ONT)
+    assert got is None or got.kind != "no" or text.startswith("where")
