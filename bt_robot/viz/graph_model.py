@@ -71,11 +71,14 @@ def build_arrays(
     spacing: float = 1.0,
     max_labels: int = 30,
     selected: str | None = None,
+    label_spacing: float = 0.0,
+    node_size: float = 0.08,
 ) -> GraphArrays:
     """Arrays for drawing ``facts`` with the layout's ``keys`` / ``positions_2d``.
 
     Facts whose ends are not (yet) in the layout are skipped; ``spacing`` scales layout
-    units to metres and ``origin`` places the graph in the scene."""
+    units to metres and ``origin`` places the graph in the scene. Labels closer than
+    ``label_spacing`` metres to a more important label are dropped, so they do not overlap."""
     index = {k: i for i, k in enumerate(keys)}
     n = len(keys)
     pos = np.zeros((n, 3), dtype=np.float32)
@@ -84,7 +87,7 @@ def build_arrays(
     pos += np.asarray(origin, dtype=np.float32)
     deg = degrees(facts)
     node_colors = np.array([kind_color(k) for k in keys], dtype=np.uint8).reshape(n, 3)
-    node_scales = (0.08 + 0.035 * np.sqrt(np.array([deg.get(k, 0) for k in keys], dtype=np.float32))) * spacing
+    node_scales = node_size * (1.0 + 0.4 * np.sqrt(np.array([deg.get(k, 0) for k in keys], dtype=np.float32)))
     drawn = [f for f in facts if f.head in index and f.tail in index]
     m = len(drawn)
     segments = np.zeros((m, 2, 3), dtype=np.float32)
@@ -102,8 +105,24 @@ def build_arrays(
             colors[i] = cache[ck]
     new_keys = {f.head for f in drawn if f.new} | {f.tail for f in drawn if f.new}
     new_nodes = np.array(sorted(index[k] for k in new_keys), dtype=np.int64)
-    labels = tuple(k for k in choose_labels(facts, max_labels, selected) if k in index)
+    labels = tuple(_spread_labels(
+        [k for k in choose_labels(facts, max_labels * 3, selected) if k in index], index, pos, max_labels, label_spacing, selected))
     return GraphArrays(tuple(keys), pos, node_colors, node_scales.astype(np.float32), new_nodes, segments, colors, labels)
+
+
+def _spread_labels(candidates: list[str], index: dict[str, int], pos: np.ndarray, max_labels: int,
+                   min_dist: float, selected: str | None) -> list[str]:
+    chosen: list[str] = []
+    for key in candidates:
+        if len(chosen) >= max_labels:
+            break
+        p = pos[index[key], :2]
+        if key != selected and min_dist > 0 and any(
+            np.linalg.norm(pos[index[c], :2] - p) < min_dist for c in chosen
+        ):
+            continue
+        chosen.append(key)
+    return chosen
 
 
 def facts_about(facts: list[GraphFact], key: str) -> list[GraphFact]:

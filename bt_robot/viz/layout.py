@@ -1,8 +1,10 @@
 """A force-directed layout of the knowledge graph, in numpy, run off the tick thread.
 
-Fruchterman-Reingold style: every pair of nodes repels (k^2 / d), every edge pulls
-(d^2 / k), a weak pull to the centre keeps separate components on screen, and a cooling
-"temperature" caps how far a node moves per step. Positions are kept per entity key, so
+ForceAtlas2 style (Jacomy et al. 2014): every pair of nodes repels with
+``(deg_i + 1)(deg_j + 1) / d``, so hubs (rooms, common states) push each other apart and the
+household graph's dense core opens up; every edge pulls linearly with its length; a gravity
+proportional to ``deg + 1`` keeps components on screen; a cooling "temperature" caps how far
+a node moves per step, relative to the layout's extent. Positions are kept per entity key, so
 when facts arrive the old nodes stay where the reader last saw them and new nodes start
 next to their neighbours.
 
@@ -31,6 +33,7 @@ class ForceLayout:
         self._pos = np.zeros((0, 2))
         self._edges = np.zeros((0, 2), dtype=np.int64)
         self._temperature = 0.0
+        self._deg = np.zeros(0)
         self.version = 0  # bumps whenever positions change
 
     # ---- structure -------------------------------------------------------------------------------
@@ -72,13 +75,14 @@ class ForceLayout:
             self._pos = pos
             self._edges = edge_idx
             # reheat: a lot for a fresh graph, a little when a few facts were added
-            self._temperature = max(self._temperature, self.k * (0.2 + 2.0 * new_share))
+            self._deg = np.bincount(edge_idx.ravel(), minlength=len(keys)).astype(float) + 1.0
+            self._temperature = max(self._temperature, 0.02 + 0.1 * new_share)
             self.version += 1
 
     # ---- simulation ------------------------------------------------------------------------------
     @property
     def settled(self) -> bool:
-        return self._temperature < 0.01 * self.k
+        return self._temperature < 0.002
 
     def step(self, iterations: int = 1) -> float:
         """Runs ``iterations`` steps; returns the mean displacement of the last one."""
@@ -87,46 +91,44 @@ class ForceLayout:
             with self._lock:
                 pos = self._pos.copy()
                 edges = self._edges
+                deg = self._deg
                 temp = self._temperature
             n = len(pos)
             if n < 2 or temp <= 0:
                 return 0.0
-            disp = self._forces(pos, edges)
+            disp = self._forces(pos, edges, deg)
             length = np.linalg.norm(disp, axis=1, keepdims=True)
-            capped = disp / np.maximum(length, 1e-9) * np.minimum(length, temp)
+            cap = temp * (float(np.ptp(pos, axis=0).max()) + self.k)
+            capped = disp / np.maximum(length, 1e-9) * np.minimum(length, cap)
             with self._lock:
                 if self._pos.shape != pos.shape:  # structure changed meanwhile: drop this step
                     continue
                 self._pos = pos + capped
-                self._temperature = temp * 0.95
+                self._temperature = temp * 0.985
                 self.version += 1
-            moved = float(np.mean(np.minimum(length, temp)))
+            moved = float(np.mean(np.minimum(length, cap)))
         return moved
 
-    def _forces(self, pos: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    def _forces(self, pos: np.ndarray, edges: np.ndarray, deg: np.ndarray) -> np.ndarray:
         n = len(pos)
-        k2 = self.k * self.k
         if n <= self.max_pairs:
-            others = pos
-            weight = 1.0
+            others, odeg, weight = pos, deg, 1.0
         else:
             sample = self._rng.choice(n, size=self.max_pairs, replace=False)
-            others = pos[sample]
-            weight = n / self.max_pairs
+            others, odeg, weight = pos[sample], deg[sample], n / self.max_pairs
         delta = pos[:, None, :] - others[None, :, :]  # n x m x 2
-        d2 = np.einsum("ijk,ijk->ij", delta, delta) + 1e-4
-        disp = weight * np.einsum("ijk,ij->ik", delta, k2 / d2)  # (k^2/d) * unit vector
+        d2 = np.einsum("ijk,ijk->ij", delta, delta) + 1e-3 * self.k
+        strength = (self.k * self.k) * deg[:, None] * odeg[None, :] / d2  # (deg_i+1)(deg_j+1)/d along the unit vector
+        disp = weight * np.einsum("ijk,ij->ik", delta, strength)
         if len(edges):
             h, t = edges[:, 0], edges[:, 1]
-            e = pos[h] - pos[t]
-            dist = np.linalg.norm(e, axis=1, keepdims=True) + 1e-9
-            pull = e * dist / self.k  # (d^2/k) * unit vector
+            pull = pos[h] - pos[t]  # linear attraction
             np.add.at(disp, h, -pull)
             np.add.at(disp, t, pull)
-        disp -= 0.05 * pos * np.linalg.norm(pos, axis=1, keepdims=True) / self.k  # gravity
+        disp -= 0.02 * deg[:, None] * pos  # gravity towards the centre
         return disp
 
-    def run(self, max_iterations: int = 300) -> int:
+    def run(self, max_iterations: int = 500) -> int:
         """Steps until settled (or ``max_iterations``); returns the number of steps."""
         for i in range(max_iterations):
             if self.settled:

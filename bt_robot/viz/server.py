@@ -29,7 +29,7 @@ THROTTLE = {
     "chat": 0.2, "question": 0.1, "learning": 1.0,
 }
 ANSWERS = {"Yes": "yes", "No": "no", "Don't know": "I don't know"}
-GRAPH_SIZE = 14.0  # metres the knowledge graph spans beside the apartment
+GRAPH_SIZE = 18.0  # metres the knowledge graph spans beside the apartment
 
 
 def _icosahedron() -> tuple[np.ndarray, np.ndarray]:
@@ -188,14 +188,15 @@ class ViewServer:
                  {"label": "Hits@10", "stroke": "#2ca02c", "width": 2},
                  {"label": "confirmed share", "stroke": "#ff7f0e", "width": 2}),
                 title="Per session", aspect=1.6, visible=False)
-        srv.scene.add_grid("/grid", width=40, height=40, cell_size=1.0, position=(10, 4, -0.02), plane="xy")
 
     def _set_initial_camera(self) -> None:
+        # both the apartment and the graph in view, shifted left of the control panel
         x0, y0, x1, y1 = self._scene_bounds
-        gx = self._graph_origin[0]
-        cx, cy = (x0 + gx + GRAPH_SIZE / 2) / 2, (y0 + y1) / 2
-        self._server.initial_camera.position = (cx, cy - 14.0, 16.0)
-        self._server.initial_camera.look_at = (cx, cy, 0.0)
+        right = self._graph_origin[0] + GRAPH_SIZE / 2
+        width = right - x0
+        cx, cy = x0 + 0.62 * width, (y0 + y1) / 2
+        self._server.initial_camera.position = (cx, cy - 0.42 * width, 0.5 * width)
+        self._server.initial_camera.look_at = (cx, cy + 0.04 * width, 0.0)
 
     def _look(self, client, what: str) -> None:
         x0, y0, x1, y1 = self._scene_bounds
@@ -305,8 +306,8 @@ class ViewServer:
         scene = self._server.scene
         if not hasattr(self, "_robot_frame"):
             self._robot_frame = scene.add_frame("/robot", show_axes=False)
-            scene.add_cylinder("/robot/body", radius=0.27, height=1.0, color=(70, 70, 80), position=(0, 0, 0.5))
-            scene.add_box("/robot/nose", dimensions=(0.2, 0.12, 0.12), color=(255, 140, 0), position=(0.3, 0, 0.8))
+            scene.add_cylinder("/robot/body", radius=0.27, height=1.0, color=(225, 85, 20), position=(0, 0, 0.5))
+            scene.add_box("/robot/nose", dimensions=(0.25, 0.15, 0.15), color=(40, 40, 40), position=(0.3, 0, 0.9))
         self._robot_frame.wxyz = yaw_wxyz(r.yaw)
         self._robot_frame.position = (r.x, r.y, 0.0)
         wxyz, pos = camera_pose(r)
@@ -371,11 +372,15 @@ class ViewServer:
         self._scene_bounds = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
         self._graph_origin = (float(hi[0]) + 2.0 + GRAPH_SIZE / 2, float((lo[1] + hi[1]) / 2), 0.05)
         self._set_initial_camera()
+        width = self._graph_origin[0] + GRAPH_SIZE / 2 - float(lo[0]) + 4.0
+        height = max(float(hi[1] - lo[1]), GRAPH_SIZE) + 4.0
+        scene.add_grid("/grid", width=width, height=height, cell_size=1.0, plane="xy",
+                       position=(float(lo[0]) - 2.0 + width / 2, float((lo[1] + hi[1]) / 2), -0.03))
         rooms: dict[str, list[SceneBox]] = {}
         for i, b in enumerate(boxes):
             opacity = {"wall": 0.55, "floor": None}.get(b.kind, None)
             scene.add_box(f"/apartment/{b.kind}/{i}_{b.name}", dimensions=b.size, color=b.color, position=b.center,
-                          opacity=opacity)
+                          wxyz=yaw_wxyz(float(getattr(b, "yaw", 0.0) or 0.0)), opacity=opacity)
             if b.kind == "floor" and b.room:
                 rooms.setdefault(b.room, []).append(b)
             if b.kind == "location":
@@ -409,7 +414,7 @@ class ViewServer:
         extent = float(np.max(np.ptp(pos, axis=0))) if len(pos) > 1 else 1.0
         spacing = GRAPH_SIZE / max(extent, 4.0)
         arrays = build_arrays(facts, keys, pos, origin=self._graph_origin, spacing=spacing,
-                              max_labels=self.max_labels, selected=selected)
+                              max_labels=self.max_labels, selected=selected, label_spacing=GRAPH_SIZE / 16)
         t1 = time.perf_counter()
         self._draw_graph(arrays)
         t2 = time.perf_counter()

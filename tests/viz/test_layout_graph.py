@@ -105,3 +105,12 @@ def test_facts_about_and_counts():
     assert {f.head for f in about} == {"mug.o", "book.o"}
     c = graph_counts(FACTS)
     assert c["facts"] == 5 and c["prior"] == 2 and c["new"] == 1 and c["entities"] == 6
+
+
+def test_labels_do_not_crowd():
+    keys = ["a.r", "b.r", "c.r"]
+    facts = [GraphFact("a.r", "LocInRoom", "b.r", "prior", 0), GraphFact("b.r", "LocInRoom", "c.r", "prior", 0)]
+    pos = np.array([[0.0, 0.0], [0.1, 0.0], [5.0, 0.0]])
+    g = build_arrays(facts, keys, pos, label_spacing=1.0)
+    assert len(g.label_keys) == 2 and "c.r" in g.label_keys
+    assert len(build_arrays(facts, keys, pos, label_spacing=0.0).label_keys) == 3
