@@ -29,15 +29,31 @@ NO_DEVICE_HELP = (
 )
 
 
+# Render systems of closed worlds, emptied and kept: the first frame of a fresh one costs
+# seconds of shader set-up on a CPU renderer, a reused one renders its first frame at once.
+_FREE_RENDER_SYSTEMS: list = []
+
+
 def new_sapien_scene():  # type: ignore[no-untyped-def]
+    """A SAPIEN scene on a reused (or new) render system; UserError without a Vulkan device."""
     import sapien
 
     try:
-        return sapien.Scene()
+        rs = _FREE_RENDER_SYSTEMS.pop() if _FREE_RENDER_SYSTEMS else sapien.render.RenderSystem()
+        return sapien.Scene([sapien.physx.PhysxCpuSystem(), rs])
     except RuntimeError as exc:
         if "rendering device" in str(exc).lower() or "vulkan" in str(exc).lower():
             raise UserError(f"{NO_DEVICE_HELP} (SAPIEN said: {exc})") from None
         raise
+
+
+def release_sapien_scene(scene) -> None:  # type: ignore[no-untyped-def]
+    """Empty the scene and keep its render system for the next world."""
+    for e in list(scene.entities):
+        scene.remove_entity(e)
+    rs = scene.render_system
+    if rs is not None and len(_FREE_RENDER_SYSTEMS) < 2:
+        _FREE_RENDER_SYSTEMS.append(rs)
 
 
 def _yaw_q(yaw: float) -> list[float]:
@@ -206,5 +222,8 @@ class SapienWorld(BaseWorld):
         self.robot = None
         self._obj_entities = []
         self._static = []
-        self.scene = None
+        self._robot_bodies = []
+        scene, self.scene = self.scene, None
+        if scene is not None:
+            release_sapien_scene(scene)
         gc.collect()

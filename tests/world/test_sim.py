@@ -76,3 +76,22 @@ def test_missing_vulkan_device_tells_what_to_install(monkeypatch):
     with pytest.raises(UserError, match="mesa-vulkan-drivers") as err:
         make_world(spec, WorldConfig(robot="none"))
     assert "render=False" in str(err.value)
+
+
+@pytest.mark.sim
+def test_closed_world_leaves_nothing_in_the_reused_renderer(walled_scene):
+    from bt_robot.world import SMALL_SCENE
+
+    w1 = make_world(load_scene(SMALL_SCENE), WorldConfig(robot="none"))
+    n1 = len(w1.scene.render_system.render_bodies)
+    w1.close()
+    w2 = make_world(walled_scene, WorldConfig(robot="none"))
+    try:
+        bodies = w2.scene.render_system.render_bodies
+        names = {b.entity.name for b in bodies}
+        assert "fridge_1" not in names and "sofa_1" not in names and "diningtable_1" in names
+        assert n1 > 0 and len(bodies) == len(w2.scene.render_system.render_bodies)
+        assert w2.look() is not None
+    finally:
+        w2.close()
+    assert w1.closed and w2.closed
