@@ -79,6 +79,13 @@ forgot
 i forget
 no i do not know
 ask someone else
+ask someone
+ask my
+ask her
+ask him
+ask them
+maybe maybe not
+who can say
 have no idea
 not a clue
 i have no idea
@@ -90,6 +97,9 @@ haven t a clue
 hard to say
 """)
 
+# An answer made only of these is a shrug: "maybe", "could be", "I guess".
+HEDGE_ONLY = frozenset("maybe perhaps possibly could be might i guess suppose so er um uh hmm well dunno".split())
+
 NO = _phrases("""
 no
 nope
@@ -97,6 +107,8 @@ nah
 naw
 nay
 noo
+nein
+non
 nowhere
 nothing
 none
@@ -142,6 +154,11 @@ ya
 yah
 yess
 yeap
+k
+kk
+si
+oui
+ja
 yas
 aye
 y
@@ -224,8 +241,21 @@ def _weak_yes(tokens: list[str]) -> bool:
     return yes is not None and yes in WEAK_YES
 
 
+SELF_CORRECTION = frozenset({"mean", "meant", "actually", "sorry", "wait", "rather", "correction"})
+
+
 def _polarity(tokens: list[str]) -> str | None:
-    """'yes', 'no' or None, from the first words (after fillers) or a clear word anywhere."""
+    """'yes', 'no' or None, from the first words (after fillers) or a clear word anywhere;
+    after "I mean" / "actually" the later words win ("yes.. I mean no")."""
+    marks = [i for i, w in enumerate(tokens) if w in SELF_CORRECTION]
+    if marks and marks[-1] + 1 < len(tokens):
+        later = _polarity_of(tokens[marks[-1] + 1:])
+        if later is not None:
+            return later
+    return _polarity_of(tokens)
+
+
+def _polarity_of(tokens: list[str]) -> str | None:
     t = list(tokens)
     while t and t[0] in LEADING_FILLER and len(t) > 1 and not _starts_with(t, YES + NO):
         t = t[1:]
@@ -236,8 +266,8 @@ def _polarity(tokens: list[str]) -> str | None:
     if yes:
         # "yes it is not" / "sure, not there" are rare; a following negator flips "it is"/"it does".
         rest = t[len(yes):]
-        if yes[0] in ("it", "that") and rest[:1] == ["not"]:
-            return "no"
+        if rest[:1] == ["not"] or (yes[0] in ("it", "that") and rest[:1] == ["not"]):
+            return "no"  # "probably not", "it is not"
         return "yes"
     for w in t:
         if w in ("no", "nope", "nah", "not", "never", "wrong", "incorrect", "isn"):
@@ -257,6 +287,8 @@ def parse_answer(text: str, question: Question, ontology: Ontology) -> ParsedAns
     raw = text
     if not tokens:
         return ParsedAnswer("unparsed", note="I did not hear an answer.", text=raw)
+    if all(w in HEDGE_ONLY for w in tokens) and not _starts_with(tokens, YES + NO):
+        return ParsedAnswer("unknown", hedged=True, note="you were not sure", text=raw)  # "maybe", "could be"
     index = name_index(ontology, kind)
     exclude = frozenset({question.head}) if rel.domain == rel.range else frozenset()
     # "no idea" and "dunno" are tested first: they start like a no.
@@ -355,7 +387,7 @@ def _loose(tokens, q, ontology, index, exclude) -> ParsedAnswer | None:
         note = "" if sure else f"I am not sure I understood \"{' '.join(content_words(tokens, None, extra))}\""
         return ParsedAnswer("entity", m.key, sure=sure, candidates=tuple(rivals), note=note)
     content = content_words(tokens, None, extra)
-    if not content or len(content) > 3 or not all(w.isalpha() for w in content):
+    if not content or len(content) > 3 or not all(w.isalpha() for w in content) or len("".join(content)) < 3:
         return None
     if _names_other_kind(content, q, ontology):
         return None

@@ -34,7 +34,8 @@ FILLER = frozenset(
     made used use done do does did make something somewhere anywhere own usual
     nowhere nothing none neither everywhere
     thanks thank cheers great good cool nice fine alright perfect hello hi bye sorry wait oops hmmm huh
-    guy man dear robot buddy""".split()
+    guy man dear robot buddy mate
+    upstairs downstairs room rooms place places location object thing area kind""".split()
 )
 
 _CONTRACTIONS = (
@@ -109,7 +110,11 @@ EXTRA_ALIASES: dict[str, tuple[str, ...]] = {
     "toilet.l": ("loo", "wc"),
     "bathroom.r": ("restroom", "loo"),
     "living_room.r": ("livingroom", "family room", "den"),
-    "bedroom.r": ("bed room",),
+    "bedroom.r": ("bed room", "my room", "master bedroom", "guest room", "spare room"),
+    "slice.a": ("cut", "chop", "cut up", "slice up"),
+    "discard.a": ("throw away", "throw out", "throw it away", "bin it"),
+    "switchon.a": ("power on",),
+    "switchoff.a": ("power off", "shut down"),
     "tvstand.l": ("tv cabinet", "television stand", "tv unit"),
     "countertop.l": ("kitchen counter", "bench"),
     "dresser.l": ("chest of drawers",),

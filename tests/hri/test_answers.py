@@ -72,6 +72,13 @@ TABLE = [
     ("keys", O, "unparsed", None), ("on the counter", O, "unparsed", None), ("the fridge", Q, "unparsed", None),
     ("", Q, "unparsed", None), ("yes", O, "unparsed", None), ("?!", O, "unparsed", None),
     ("it's on the table", Q, "unparsed", None),
+    # shrugs, self-corrections, short forms, everyday names
+    ("maybe", Q, "unknown", None), ("could be", Q, "unknown", None), ("ask my wife", O, "unknown", None),
+    ("maybe the kitchen", Q, "yes", "kitchen.r"), ("probably not", Q, "no", None),
+    ("yes.. I mean no", Q, "no", None), ("no, sorry, yes", Q, "yes", "kitchen.r"), ("k", Q, "yes", "kitchen.r"),
+    ("absolutely not, it's in the bathroom", Q, "no", "bathroom.r"), ("nah mate, living room", Q, "no", "living_room.r"),
+    ("it's in my room", O, "entity", "bedroom.r"), ("upstairs", O, "unparsed", None),
+    ("thanks", O, "unparsed", None),
     # check-backs
     ("yes", C, "yes", "kitchen.r"), ("yes, the kitchen", C, "yes", "kitchen.r"), ("no", C, "no", None),
     ("no, I meant the bathroom", C, "no", "bathroom.r"), ("no idea", C, "unknown", None),
