@@ -33,7 +33,8 @@ class RunConfig:
     condition: str = "facts"  # when to train: "facts" | "battery" | "night"
     facts_per_session: int = 15  # "facts": train after this many new human-given facts
     battery_threshold: float = 0.35  # "battery": dock and train below this level
-    resume_battery: float = 0.8  # "battery": leave the dock again above this level
+    resume_battery: float = 0.8  # leave the dock again above this level
+    critical_battery: float = 0.15  # any condition: go and recharge below this level
     relation_rule: str = "least_known"  # which relation to ask about: "least_known" | "random"
     human: str = "simulated"  # "simulated" | "terminal" | "web"
     human_error_rate: float = 0.0  # simulated human: share of wrong answers
@@ -66,7 +67,7 @@ class RunConfig:
         for name in ("sessions", "facts_per_session", "max_ticks"):
             if int(getattr(self, name)) < 1:
                 raise UserError(f"{where}: run.{name} must be at least 1, got {getattr(self, name)!r}")
-        for name in ("battery_threshold", "resume_battery", "holdout", "human_error_rate", "human_dont_know_rate", "min_confidence"):
+        for name in ("battery_threshold", "resume_battery", "critical_battery", "holdout", "human_error_rate", "human_dont_know_rate", "min_confidence"):
             v = float(getattr(self, name))
             if not 0.0 <= v <= 1.0:
                 raise UserError(f"{where}: run.{name} must be between 0 and 1, got {v!r}")

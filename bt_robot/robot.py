@@ -282,6 +282,8 @@ class RobotRun:
         for qa in self.kb.answers():
             if qa.outcome in ("rejected", "corrected") and qa.kind == "yes_no" and qa.tail:
                 self.ctx.rejected.add((qa.head, qa.relation, qa.tail))
+            if qa.outcome == "unknown" and qa.head and qa.relation:
+                self.ctx.unanswerable.add((qa.head, qa.relation))
             if qa.kind == "yes_no" and qa.head and qa.relation:
                 self.ctx.asked[(qa.head, qa.relation)] = self.ctx.asked.get((qa.head, qa.relation), 0) + 1
 

@@ -8,7 +8,7 @@ from py_trees.common import Access
 from bt_robot.tree import context as K
 from bt_robot.tree.answering import AnswerUserQuestion, UserQuestionPending
 from bt_robot.tree.context import RobotContext
-from bt_robot.tree.exploration import ChargeUntil, GoToDock, GoToNextPlace, LookAround, SleepUntilMorning
+from bt_robot.tree.exploration import BatteryLow, ChargeUntil, GoToDock, GoToNextPlace, LookAround, SleepUntilMorning
 from bt_robot.tree.interaction import AskHuman, NextDetection, QueryKB, UpdateKB
 from bt_robot.tree.training import TrainingCondition, TrainSession
 
@@ -19,6 +19,7 @@ def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
         Life (selector)
         |-- AnswerUser (sequence): UserQuestion? -> AnswerUserQuestion
         |-- Learn (sequence): TrainingCondition? -> [GoToDock] -> TrainSession -> [ChargeUntil | SleepUntilMorning]
+        |-- Recharge (sequence): BatteryLow? -> GoToDock -> ChargeUntil
         `-- Explore (selector)
             |-- Interact (sequence): NextDetection -> QueryKB (A) -> AskHuman (B) -> UpdateKB (C)
             `-- GoLook (sequence): GoToNextPlace -> LookAround
@@ -40,6 +41,10 @@ def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
             UserQuestionPending(ctx), AnswerUserQuestion(ctx),
         ]),
         py_trees.composites.Sequence("Learn", memory=True, children=learn_children),
+        py_trees.composites.Sequence("Recharge", memory=True, children=[
+            BatteryLow(ctx, ctx.config.critical_battery, ctx.config.resume_battery),
+            GoToDock(ctx, name="GoToDock (recharge)"), ChargeUntil(ctx, ctx.config.resume_battery, name="ChargeUntil (recharge)"),
+        ]),
         py_trees.composites.Selector("Explore", memory=False, children=[
             py_trees.composites.Sequence("Interact", memory=True, children=[
                 NextDetection(ctx), QueryKB(ctx), AskHuman(ctx), UpdateKB(ctx),

@@ -72,6 +72,7 @@ class RobotContext:
     wall_clock_human: bool = False  # terminal / web humans wait in wall-clock seconds
     rejected: set[tuple[str, str, str]] = field(default_factory=set)  # guesses a person said no to
     asked: dict[tuple[str, str], int] = field(default_factory=dict)  # (class, relation) -> times asked
+    unanswerable: set[tuple[str, str]] = field(default_factory=set)  # (class, relation) a person did not know
     counters: dict[str, int] = field(default_factory=dict)
     transcript: list[str] = field(default_factory=list)  # the current dialogue, for its one log line
 

@@ -15,18 +15,31 @@ class GoToNextPlace(RobotBehaviour):
     def __init__(self, ctx: RobotContext, name: str = "GoToNextPlace"):
         super().__init__(name, ctx, writes=(K.PLACE, K.ACTIVITY))
         self._tour: list[str] = []
+        self.unreachable: set[str] = set()
 
     def initialise(self) -> None:
+        from bt_robot.errors import UserError
+
         if not self._tour:
-            places = [p for p in self.ctx.world.places() if p != "dock"]
+            places = [p for p in self.ctx.world.places() if p != "dock" and p not in self.unreachable]
             self.ctx.rng.shuffle(places)
             self._tour = places
-        self._target = self._tour.pop(0)
-        self.ctx.world.start_navigation(self._target)
+        self._target = self._tour.pop(0) if self._tour else None
+        self._failed = self._target is None
+        if self._target is not None:
+            try:
+                self.ctx.world.start_navigation(self._target)
+            except UserError as exc:  # no path from here: skip that place from now on
+                self.unreachable.add(self._target)
+                self.ctx.log(f"navigation: {exc}; skipping {self._target}")
+                self._failed = True
         self.bb.set(K.PLACE, self._target)
         self.bb.set(K.ACTIVITY, "exploring")
 
     def update(self) -> Status:
+        if self._failed:
+            self.feedback_message = f"cannot reach {self._target}"
+            return Status.FAILURE
         if self.ctx.world.navigating:
             self.feedback_message = f"driving to {self._target}"
             return Status.RUNNING
@@ -108,3 +121,21 @@ class SleepUntilMorning(RobotBehaviour):
             return Status.RUNNING
         self.bb.set(K.TRAINED_THIS_NIGHT, False)
         return Status.SUCCESS
+
+
+class BatteryLow(RobotBehaviour):
+    """SUCCESS when the battery is below ``level`` (or the robot is already recharging)."""
+
+    def __init__(self, ctx: RobotContext, level: float, resume: float, name: str = "BatteryLow?"):
+        super().__init__(name, ctx)
+        self.level, self.resume = level, resume
+        self._recharging = False
+
+    def update(self) -> Status:
+        b = self.ctx.world.battery.level
+        if b < self.level:
+            self._recharging = True
+        elif b >= self.resume:
+            self._recharging = False
+        self.feedback_message = f"battery {b:.0%}"
+        return Status.SUCCESS if self._recharging else Status.FAILURE

@@ -149,6 +149,8 @@ class UpdateKB(_Dialogue):
         stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, g)
         if outcome == "rejected" or (outcome == "corrected" and g is not None):
             self.ctx.rejected.add((g.head, g.relation, g.tail))
+        if outcome == "unknown" and g is not None:
+            self.ctx.unanswerable.add((g.head, g.relation))
         if stored.statement:
             self.ctx.say(stored.statement)
         self.ctx.count("questions")

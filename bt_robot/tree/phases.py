@@ -82,11 +82,13 @@ def choose_relation(ctx: RobotContext, head: str) -> Relation | None:
     """A relation whose domain fits ``head``'s kind and that still has something to ask.
 
     ``least_known`` (default): the relation with the fewest known facts about ``head``, counting
-    the questions already asked about it, ties broken by the seeded RNG. ``random``: as in the
+    the questions already asked about it, ties broken by the seeded RNG. A (class, relation) a
+    person answered "I don't know" about is not asked again. ``random``: as in the
     method's paper, drawn at random among the fitting relations.
     """
     kind = ctx.ontology.kind_of(head)
-    rels = [r for r in ctx.ontology.relations_with_domain(kind) if open_tails(ctx, head, r)]
+    rels = [r for r in ctx.ontology.relations_with_domain(kind)
+            if (head, r.name) not in ctx.unanswerable and open_tails(ctx, head, r)]
     if not rels:
         return None
     if ctx.config.relation_rule == "random":

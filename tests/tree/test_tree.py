@@ -113,3 +113,21 @@ def test_a_tick_costs_well_under_a_millisecond_of_its_own(make_robot):
     t0 = time.perf_counter()
     tick(ctx, tree, 200)
     assert (time.perf_counter() - t0) / 200 < 0.5
+
+
+def test_critical_battery_recharges_at_the_dock_under_any_condition(make_robot):
+    world = FakeWorld([mug_on_counter()], battery=0.1)
+    world.battery.config.charge_per_hour = 36.0  # 1 % a second
+    ctx, tree, bb = make_robot(world, ScriptedHuman([]), condition="facts", critical_battery=0.15, resume_battery=0.5)
+    tick(ctx, tree)
+    assert statuses(tree)["Recharge"] == "RUNNING" and world.target == "dock"
+    tick_until(ctx, tree, lambda: statuses(tree)["ChargeUntil (recharge)"] == "RUNNING")
+    tick_until(ctx, tree, lambda: statuses(tree)["GoToNextPlace"] == "RUNNING", limit=500)
+    assert world.battery.level >= 0.5
+
+
+def test_a_class_and_relation_the_person_did_not_know_is_not_asked_again(make_robot):
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["I don't know", "I don't know"]))
+    tick_until(ctx, tree, lambda: len(ctx.human.asked) == 2)
+    first, second = ctx.human.asked
+    assert (first.head, first.relation) != (second.head, second.relation)
