@@ -132,6 +132,8 @@ def _form(tokens: list[str]) -> str | None:
         return "state"
     if "where" in t:
         return "where"
+    if tokens[-1] == "for" and t & {"what", "whats"}:
+        return "used_for"  # "what is a knife for?"
     if t & SEE_VERBS:
         return "seen_in"
     if (t & {"on", "in", "inside"}) and (t & {"what", "anything", "something", "whats", "which"}):
@@ -183,9 +185,15 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
         fixed = [_fix_question_word(w) for w in tokens]
         form = _form(fixed) if fixed != tokens else None
         tokens = fixed
+    idx = name_index(ontology, None)
+    if form is None:
+        # "is the mug in the kitchen?", "mug?": tell where it is
+        objs = [m for m in find_mentions(tokens, idx) if any(k.endswith(".o") for k in m.keys)]
+        content = [w for w in tokens if w not in FILLER and w not in QUESTION_WORDS]
+        if objs and (tokens[0] in ("is", "are", "was", "were") or len(content) == objs[0].end - objs[0].start):
+            form = "where"
     if form is None:
         return None
-    idx = name_index(ontology, None)
     mentions = [m for m in find_mentions(tokens, idx) if not (len(m.keys) == 1 and m.keys[0] in ("on.s", "off.s")
                                                                and tokens[m.start] in ("on", "in"))]
     specific_markers = {"the", "my", "your", "our", "this", "that"}
@@ -207,7 +215,10 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
             return ParsedQuestion("seen_in", "ObjInRoom" if place[1].endswith(".r") else None, place[1],
                                   filter_cls=obj[1] if obj else None, when=_when(tokens))
 
-    got = _pick_mention(mentions, SUBJECT_KINDS[form])
+    kinds = SUBJECT_KINDS[form]
+    if form == "opposite" and set(tokens) & {"undo", "undoes", "reverse", "undoing"}:
+        kinds = "as"  # undoing is done to actions
+    got = _pick_mention(mentions, kinds)
     guessed_from = None
     if got is None:
         # a typo ("whre is the mgu"), or a name the robot does not know ("where is the toothbrush")

@@ -40,6 +40,18 @@ PHRASINGS = [  # text, form, relation, subject, specific
     ("which mugs did you see in the kitchen?", "seen_in", "ObjInRoom", "kitchen.r", True),
     ("what did you see in the bedroom yesterday", "seen_in", "ObjInRoom", "bedroom.r", True),
     ("whre is the mugg", "where", "ObjInRoom", "mug.o", True),
+    ("Where did you last see my phone?", "where", "ObjInRoom", "cellphone.o", True),
+    ("do you know where the keys are?", "where", "ObjInRoom", "keychain.o", True),
+    ("where should the mug go?", "where", "ObjInRoom", "mug.o", False),
+    ("is the mug in the kitchen?", "where", "ObjInRoom", "mug.o", True),
+    ("what's a knife for?", "used_for", "ObjUsedTo", "knife.o", False),
+    ("what material is the bowl", "made_of", "HasMat", "bowl.o", False),
+    ("what can you do to an egg", "can_do", "ObjCanBe", "egg.o", False),
+    ("what is the effect of slicing?", "effect", "HasEffect", "slice.a", False),
+    ("what undoes open", "opposite", "InverseActionOf", "open.a", False),
+    ("what goes in the sink", "what_on", "ObjInLoc", "sink.l", False),
+    ("anything on the sofa?", "what_on", "ObjOnLoc", "sofa.l", True),
+    ("did you see any apples in the kitchen?", "seen_in", "ObjInRoom", "kitchen.r", True),
 ]
 
 

@@ -114,6 +114,7 @@ EXTRA_ALIASES: dict[str, tuple[str, ...]] = {
     "slice.a": ("cut", "chop", "cut up", "slice up"),
     "discard.a": ("throw away", "throw out", "throw it away", "bin it"),
     "switchon.a": ("power on",),
+    "dishsponge.o": ("sponge",),
     "switchoff.a": ("power off", "shut down"),
     "tvstand.l": ("tv cabinet", "television stand", "tv unit"),
     "countertop.l": ("kitchen counter", "bench"),
@@ -133,7 +134,9 @@ class NameIndex:
         for key, aliases in EXTRA_ALIASES.items():
             if key in ontology.entities and (kind is None or ontology.entities[key].kind == kind):
                 for alias in aliases:
-                    names.setdefault(normalise(alias), [key])
+                    bucket = names.setdefault(normalise(alias), [])
+                    if key not in bucket:
+                        bucket.append(key)
         for name, keys in names.items():
             for variant in {name, name.replace(" ", ""), " ".join(singular(w) for w in name.split())}:
                 bucket = self.exact.setdefault(variant, [])
@@ -152,6 +155,10 @@ class NameIndex:
         for variant in (" ".join(span), "".join(span), " ".join(singular(w) for w in span)):
             if variant in self.exact:
                 return self.exact[variant]
+        if len(span) == 1 and len(span[0]) > 5 and span[0].endswith("ing"):
+            for base in _base_forms(span[0]):  # "slicing" -> slice, "cutting" -> cut
+                if base in self.exact:
+                    return self.exact[base]
         return []
 
     def fuzzy(self, phrase: str) -> list[tuple[str, float]]:
@@ -181,6 +188,14 @@ class NameIndex:
             self._fuzzy_cache.clear()
         self._fuzzy_cache[phrase] = out[:3]
         return out[:3]
+
+
+def _base_forms(word: str) -> list[str]:
+    stem = word[:-3]
+    forms = [stem, stem + "e"]
+    if len(stem) > 2 and stem[-1] == stem[-2]:
+        forms.append(stem[:-1])
+    return forms
 
 
 def _bigrams(text: str) -> set[str]:
