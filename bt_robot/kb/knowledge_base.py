@@ -15,7 +15,7 @@ import re
 import threading
 import uuid
 from collections.abc import Iterable, Mapping
-from datetime import datetime, timezone
+from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
 from rdflib import RDF, RDFS, XSD, Literal, URIRef
@@ -29,7 +29,7 @@ from bt_robot.kb.terms import (
     CURRENT_GRAPH,
     INSTANCE_NS,
     META_GRAPH,
-    PREFIXES,
+    ALL_PREFIXES,
     PROV,
     SOSA,
     bt,
@@ -57,6 +57,23 @@ _PERSON = URIRef(PROV + "Person")
 _EARLIEST = datetime(1900, 1, 1, tzinfo=timezone.utc)
 _LATEST = datetime(9000, 1, 1, tzinfo=timezone.utc)
 _QUERY_FORMS = ("SELECT", "ASK", "CONSTRUCT", "DESCRIBE")
+BUCKET_WINDOW = timedelta(hours=48)
+"""Time windows up to this long on one room / location instance read hour buckets."""
+
+
+def hour_key(t: datetime) -> str:
+    """The UTC hour of a time, 'YYYY-MM-DDTHH' (the observation bucket key)."""
+    return t.astimezone(timezone.utc).strftime("%Y-%m-%dT%H")
+
+
+def hours_between(start: datetime, end: datetime) -> list[str]:
+    """The hour keys that [start, end) touches."""
+    t = start.astimezone(timezone.utc).replace(minute=0, second=0, microsecond=0)
+    out = []
+    while t < end:
+        out.append(hour_key(t))
+        t += timedelta(hours=1)
+    return out
 
 
 class KnowledgeBase:
@@ -71,7 +88,7 @@ class KnowledgeBase:
         self.location = location
         self._lock = threading.RLock()
         self._closed = False
-        for prefix, ns in {**PREFIXES, "rdf": str(RDF), "rdfs": str(RDFS)}.items():
+        for prefix, ns in ALL_PREFIXES.items():
             backend.dataset.bind(prefix, ns, override=True, replace=True)
         rows = list(self._select(Q.CURRENT_SESSION))
         self._session = int(rows[0][0].toPython()) if rows else 0
@@ -197,11 +214,19 @@ class KnowledgeBase:
             (bt("x"), x), (bt("y"), y), (bt("z"), z), (_SENSOR, sensor_iri(obs.sensor)),
         ]
         history = [(iri, RDF.type, _OBS, g), (iri, _FOI, inst, g)] + [(iri, p, o, g) for p, o in common]
+        hour = hour_key(obs.time)
+        history += [(iri, bt("roomHour"), Literal(f"{obs.room}@{hour}"), g),
+                    (iri, bt("locationHour"), Literal(f"{obs.location}@{hour}"), g)]
         if obs.detection_id is not None:
             history.append((iri, bt("detectionId"), Literal(str(obs.detection_id)), g))
         history += [(inst, RDF.type, cls, g), (loc, RDF.type, lcls, g), (room, RDF.type, rcls, g),
                     (loc, bt("inRoom"), room, g)]
-        current = [(inst, p, o, CURRENT_GRAPH) for p, o in common] + [(inst, bt("lastObservation"), iri, CURRENT_GRAPH)]
+        summary = Literal("\t".join([obs.instance, obs.cls, obs.location, obs.location_cls, obs.room, obs.room_cls,
+                                     obs.relation, str(t), repr(float(obs.confidence)), str(session),
+                                     *(repr(float(v)) for v in obs.position), obs.sensor.replace("\t", " ")]))
+        history.append((iri, bt("summary"), summary, g))
+        current = [(inst, p, o, CURRENT_GRAPH) for p, o in common] + [(inst, bt("lastObservation"), iri, CURRENT_GRAPH),
+                                                                      (inst, bt("currentSummary"), summary, CURRENT_GRAPH)]
         return iri, history, current, inst, t
 
     def record_observation(self, obs: Observation) -> str:
@@ -231,10 +256,10 @@ class KnowledgeBase:
                 latest[inst] = (obs.time, current)
         with self._lock:
             self._backend.bulk_insert(history_all)
+            now = {inst: to_datetime(t) for t, inst in self._select(Q.CURRENT_TIME)}
             deletes, inserts = [], []
             for inst, (time, current) in latest.items():
-                rows = self._select(Q.CURRENT_TIME, inst=inst)
-                if rows and to_datetime(rows[0][0]) > time:
+                if inst in now and now[inst] > time:
                     continue
                 deletes.append((inst, None, CURRENT_GRAPH))
                 inserts += current
@@ -435,20 +460,34 @@ class KnowledgeBase:
     def _sightings(rows: list) -> list[Sighting]:
         out = []
         for row in rows:
-            inst, cls, loc, lcls, room, rcls, rel, t, conf, session, x, y, z, sensor = row[:14]
-            out.append(Sighting(key_of(inst), key_of(cls), key_of(loc), key_of(lcls), key_of(room), key_of(rcls),
-                                str(rel), to_datetime(t), float(conf.toPython()), int(session.toPython()),
-                                (float(x.toPython()), float(y.toPython()), float(z.toPython())),
-                                key_of(sensor).removeprefix("sensor/")))
+            inst, cls, loc, lcls, room, rcls, rel, t, conf, session, x, y, z, sensor = str(row[0]).split("\t")
+            out.append(Sighting(inst, cls, loc, lcls, room, rcls, rel, datetime.fromisoformat(t), float(conf),
+                                int(session), (float(x), float(y), float(z)), sensor))
         return out
 
     def _is_class(self, name: str) -> bool:
         return "." in name and name.rsplit(".", 1)[-1] in self.ontology.kinds
 
-    def _place_binding(self, name: str, inst_var: str, cls_var: str, suffix: str, what: str) -> dict:
+    def _place_binding(self, name: str, inst_var: str, cls_var: str, suffix: str, what: str) -> tuple[str, dict]:
         if self._is_class(name):
-            return {cls_var: self._check_kind(name, suffix, what)}
-        return {inst_var: instance_iri(name)}
+            return cls_var, {cls_var: self._check_kind(name, suffix, what)}
+        return inst_var, {inst_var: instance_iri(name)}
+
+    def _current(self, var: str | None, binding: dict) -> list[Sighting]:
+        return self._sightings(self._select(Q.CURRENT_STATE_BY[var], **binding))
+
+    def _seen(self, var: str, binding: dict, start: datetime | None, end: datetime | None) -> list[Sighting]:
+        window = self._window(start, end)
+        if var in ("room", "loc") and start is not None and end is not None and end - start <= BUCKET_WINDOW:
+            name = key_of(binding[var])
+            out = []
+            for hour in hours_between(start, end):
+                out += self._sightings(self._select(Q.SIGHTINGS_BY[f"{var}_hour"], bucket=Literal(f"{name}@{hour}"),
+                                                    **window))
+            out.sort(key=lambda s: s.instance)
+            out.sort(key=lambda s: s.time, reverse=True)
+            return out
+        return self._sightings(self._select(Q.SIGHTINGS_BY[var], **binding, **window))
 
     def _unknown(self, name: str, what: str, suffix: str) -> None:
         """Raises UnknownNameError when ``name`` is neither a known class nor a seen instance."""
@@ -463,8 +502,7 @@ class KnowledgeBase:
     def last_seen(self, instance_or_class: str) -> list[Sighting]:
         """Where an instance was last seen (one sighting), or for a class key (``mug.o``) each
         of its instances' latest sighting; newest first. Read from the current-state graph."""
-        b = self._place_binding(instance_or_class, "inst", "cls", "o", "object class")
-        out = self._sightings(self._select(Q.CURRENT_STATE, **b))
+        out = self._current(*self._place_binding(instance_or_class, "inst", "cls", "o", "object class"))
         if not out:
             self._unknown(instance_or_class, "object instance or class", "o")
         return out
@@ -474,7 +512,7 @@ class KnowledgeBase:
 
     def history(self, instance: str, start: datetime | None = None, end: datetime | None = None) -> list[Sighting]:
         """Every sighting of one instance in [start, end), newest first."""
-        out = self._sightings(self._select(Q.SIGHTINGS, inst=instance_iri(instance), **self._window(start, end)))
+        out = self._seen("inst", {"inst": instance_iri(instance)}, start, end)
         if not out:
             self._unknown(instance, "object instance", "o")
         return out
@@ -482,8 +520,7 @@ class KnowledgeBase:
     def seen_in_room(self, room: str, start: datetime | None = None, end: datetime | None = None) -> list[Sighting]:
         """Sightings in a room instance (``kitchen_1``) or any room of a class (``kitchen.r``)
         in [start, end), newest first."""
-        b = self._place_binding(room, "room", "rcls", "r", "room class")
-        out = self._sightings(self._select(Q.SIGHTINGS, **b, **self._window(start, end)))
+        out = self._seen(*self._place_binding(room, "room", "rcls", "r", "room class"), start, end)
         if not out:
             self._unknown(room, "room", "r")
         return out
@@ -491,31 +528,28 @@ class KnowledgeBase:
     def seen_on(self, location: str, start: datetime | None = None, end: datetime | None = None) -> list[Sighting]:
         """Sightings on/in a location instance (``countertop_1``) or class (``countertop.l``)
         in [start, end), newest first."""
-        b = self._place_binding(location, "loc", "lcls", "l", "location class")
-        out = self._sightings(self._select(Q.SIGHTINGS, **b, **self._window(start, end)))
+        out = self._seen(*self._place_binding(location, "loc", "lcls", "l", "location class"), start, end)
         if not out:
             self._unknown(location, "location", "l")
         return out
 
     def on_now(self, location: str) -> list[Sighting]:
         """What is on/in a location instance (or any location of a class) now."""
-        b = self._place_binding(location, "loc", "lcls", "l", "location class")
-        out = self._sightings(self._select(Q.CURRENT_STATE, **b))
+        out = self._current(*self._place_binding(location, "loc", "lcls", "l", "location class"))
         if not out:
             self._unknown(location, "location", "l")
         return out
 
     def in_room_now(self, room: str) -> list[Sighting]:
         """What is in a room instance (or any room of a class) now."""
-        b = self._place_binding(room, "room", "rcls", "r", "room class")
-        out = self._sightings(self._select(Q.CURRENT_STATE, **b))
+        out = self._current(*self._place_binding(room, "room", "rcls", "r", "room class"))
         if not out:
             self._unknown(room, "room", "r")
         return out
 
     def instances(self) -> list[Sighting]:
         """The current state of every instance seen (class, location, room, time), newest first."""
-        return self._sightings(self._select(Q.CURRENT_STATE))
+        return self._current(None, {})
 
     # ---- any SPARQL --------------------------------------------------------------------------
     def query(self, sparql: str, bindings: Mapping[str, object] | None = None, write: bool = False) -> QueryResult:

@@ -37,27 +37,69 @@ _SIGHTING_PATTERN = """
       sosa:madeBySensor ?sensor .
 """
 
-# Current state of instances (one entry per instance: its latest observation). Bind any of
-# ?inst ?cls ?loc ?lcls ?room ?rcls; none for every instance.
-CURRENT_STATE = HEADER + """
-SELECT ?inst ?cls ?loc ?lcls ?room ?rcls ?rel ?t ?conf ?session ?x ?y ?z ?sensor WHERE {
-  GRAPH g:current {
-    ?inst""" + _SIGHTING_PATTERN + """
-  }
-} ORDER BY DESC(?t) ?inst
-"""
+# The API's look-ups read one packed literal per sighting (bt:summary, tab-separated: instance,
+# class, location, location class, room, room class, relation, time, confidence, session,
+# x, y, z, sensor) instead of joining 14 patterns: 3 index look-ups a row instead of 14. The
+# separate triples are stored too, for SPARQL users. In g:current it is bt:currentSummary, so
+# that GRAPH ?g patterns over observations never match current-state entries.
+_SELECT_SIGHTING = "SELECT ?summary ?t"
+SUMMARY_FIELDS = ("inst", "cls", "loc", "lcls", "room", "rcls", "rel", "t", "conf", "session", "x", "y", "z", "sensor")
 
-# Observations in the session graphs within [?start, ?end). Bind ?start, ?end and any of
-# ?inst ?cls ?loc ?lcls ?room ?rcls. (Oxigraph substitutes only projected variables, hence
-# ?start ?end in the projection.)
-SIGHTINGS = HEADER + """
-SELECT ?inst ?cls ?loc ?lcls ?room ?rcls ?rel ?t ?conf ?session ?x ?y ?z ?sensor ?start ?end WHERE {
-  GRAPH ?g {
-    ?obs sosa:hasFeatureOfInterest ?inst ;""" + _SIGHTING_PATTERN + """
-    FILTER(?t >= ?start && ?t < ?end)
+# Oxigraph plans substituted variables as unknowns and keeps the written order of equally
+# selective patterns, so each look-up gets its own text with the bound pattern first (a
+# measured 8 ms instead of 120 ms at 100k triples).
+_CURRENT_FIRST = {
+    None: "",
+    "inst": "?inst bt:objectClass ?cls .",
+    "cls": "?inst bt:objectClass ?cls .",
+    "loc": "?inst bt:location ?loc .",
+    "lcls": "?inst bt:locationClass ?lcls .",
+    "room": "?inst bt:room ?room .",
+    "rcls": "?inst bt:roomClass ?rcls .",
+}
+
+# Current state of instances (one entry per instance: its latest observation), by the
+# variable bound: CURRENT_STATE_BY["loc"] binds ?loc (a location instance), "lcls" a location
+# class, "inst" / "cls" / "room" / "rcls" likewise; None binds nothing (every instance).
+CURRENT_STATE_BY = {
+    key: HEADER + _SELECT_SIGHTING + (f" ?{key}" if key else "") + """ WHERE {
+  GRAPH g:current {
+    """ + first + """
+    ?inst sosa:resultTime ?t ; bt:currentSummary ?summary .
   }
-} ORDER BY DESC(?t) ?inst
+} ORDER BY DESC(?t) ?summary
 """
+    for key, first in _CURRENT_FIRST.items()
+}
+CURRENT_STATE = CURRENT_STATE_BY[None]
+
+_OBS_FIRST = {
+    "inst": "?obs sosa:hasFeatureOfInterest ?inst .",
+    "cls": "?obs bt:objectClass ?cls .",
+    "loc": "?obs bt:location ?loc .",
+    "lcls": "?obs bt:locationClass ?lcls .",
+    "room": "?obs bt:room ?room .",
+    "rcls": "?obs bt:roomClass ?rcls .",
+    "room_hour": "?obs bt:roomHour ?bucket .",
+    "loc_hour": "?obs bt:locationHour ?bucket .",
+}
+
+# Observations in the session graphs within [?start, ?end), by the variable bound (as above;
+# "room_hour" / "loc_hour" bind ?bucket, a "<room or location>@<UTC hour>" key that every
+# observation carries, so a short window on one place reads only that place's hours).
+# Oxigraph substitutes only projected variables, hence ?start ?end ?bucket in the projection.
+SIGHTINGS_BY = {
+    key: HEADER + _SELECT_SIGHTING + (" ?bucket" if key.endswith("_hour") else f" ?{key}") + """ ?start ?end WHERE {
+  GRAPH ?g {
+    """ + first + """
+    ?obs sosa:resultTime ?t .
+    FILTER(?t >= ?start && ?t < ?end)
+    ?obs bt:summary ?summary .
+  }
+} ORDER BY DESC(?t) ?summary
+"""
+    for key, first in _OBS_FIRST.items()
+}
 
 # The time of an instance's current state (to keep the newest observation as "now").
 CURRENT_TIME = HEADER + """

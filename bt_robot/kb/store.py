@@ -14,12 +14,14 @@ import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from rdflib import Dataset
+import pyoxigraph as ox
+from rdflib import BNode, Dataset, Literal, URIRef
 from rdflib.graph import DATASET_DEFAULT_GRAPH_ID
 
 from bt_robot.errors import UserError
 from bt_robot.kb.lock import DirectoryLock
 from bt_robot.kb.queries import render_update
+from bt_robot.kb.terms import ALL_PREFIXES
 
 FORMAT_FILE = "FORMAT"
 FORMAT_VERSION = 1
@@ -53,35 +55,61 @@ class Backend:
 
 
 class OxigraphBackend(Backend):
+    """Oxigraph on disk. We open the pyoxigraph ``Store`` ourselves and hand it to oxrdflib's
+    ``OxigraphStore(store=...)``, so writes can go straight to it: ``Store.update`` (one SPARQL
+    Update = one transaction) and ``Store.extend`` (one atomic batch of quads)."""
+
     kind = "oxigraph"
 
     def __init__(self, directory: Path, create: bool) -> None:
+        from oxrdflib import OxigraphStore
+
         self.directory = Path(directory)
         self.lock = DirectoryLock(self.directory)
         self.lock.acquire()
         try:
             _check_format(self.directory, create)
-            ds = Dataset(store="Oxigraph")
             try:
-                ds.open(str(self.directory / STORE_DIR), create=False)
+                self.ox = ox.Store(str(self.directory / STORE_DIR))
             except OSError as exc:
                 raise UserError(f"knowledge base {self.directory}: the Oxigraph store cannot be opened: {exc}") from None
         except BaseException:
             self.lock.release()
             raise
-        super().__init__(ds)
+        self._terms: dict = {}
+        super().__init__(Dataset(store=OxigraphStore(store=self.ox)))
 
     def update(self, text: str) -> None:
-        # Straight to oxrdflib (no rdflib fallback engine): one Oxigraph transaction.
-        self.dataset.store.update(text, {}, {}, DATASET_DEFAULT_GRAPH_ID)
+        self.ox.update(text, prefixes=ALL_PREFIXES)
 
     def bulk_insert(self, quads: Sequence[tuple]) -> None:
-        # oxrdflib's addN is one pyoxigraph Store.extend: atomic.
-        self.dataset.addN([(s, p, o, self.dataset.graph(g)) for s, p, o, g in quads])
+        t = self._term
+        self.ox.extend([ox.Quad(t(s), t(p), t(o), t(g)) for s, p, o, g in quads])
+
+    def _term(self, term):
+        """rdflib term -> pyoxigraph term (IRIs cached: few distinct, many repeats)."""
+        if isinstance(term, URIRef):
+            node = self._terms.get(term)
+            if node is None:
+                if len(self._terms) > 100_000:
+                    self._terms.clear()
+                node = self._terms[term] = ox.NamedNode(str(term))
+            return node
+        if isinstance(term, Literal):
+            if term.language:
+                return ox.Literal(str(term), language=term.language)
+            return ox.Literal(str(term), datatype=self._term(term.datatype) if term.datatype else None)
+        if isinstance(term, BNode):
+            return ox.BlankNode(str(term))
+        raise TypeError(f"not an RDF term: {term!r}")
 
     def close(self) -> None:
         try:
             self.dataset.close()
+            self.ox = None  # drops the RocksDB handle (and its LOCK) now
+            import gc
+
+            gc.collect()
         finally:
             self.lock.release()
 
@@ -146,8 +174,6 @@ def open_backend(location: str | Path, create: bool, update_url: str | None = No
 
 def _check_format(directory: Path, create: bool) -> None:
     """Reads (or, for a new KB, writes) the store-format file; refuses what it cannot read."""
-    import pyoxigraph
-
     path = directory / FORMAT_FILE
     if not path.exists():
         others = [p.name for p in directory.iterdir() if p.name not in ("LOCK",)]
@@ -159,7 +185,7 @@ def _check_format(directory: Path, create: bool) -> None:
         if not create:
             raise UserError(f"{directory} holds no knowledge base (open it with create=True to make one)")
         path.write_text(json.dumps({"format": "bt-robot-kb", "version": FORMAT_VERSION, "store": "oxigraph",
-                                    "pyoxigraph": pyoxigraph.__version__}) + "\n")
+                                    "pyoxigraph": ox.__version__}) + "\n")
         return
     try:
         info = json.loads(path.read_text())

@@ -22,6 +22,8 @@ META_GRAPH = URIRef(GRAPH_NS + "meta")
 
 PREFIXES = {"bt": BT_NS, "ent": ENTITY_NS, "inst": INSTANCE_NS, "sosa": SOSA, "prov": PROV, "g": GRAPH_NS,
             "xsd": str(XSD)}
+ALL_PREFIXES = {**PREFIXES, "rdf": "http://www.w3.org/1999/02/22-rdf-syntax-ns#",
+                "rdfs": "http://www.w3.org/2000/01/rdf-schema#"}
 
 _NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
 

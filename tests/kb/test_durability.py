@@ -1,0 +1,85 @@
+"""A writer process is SIGKILLed at random moments; every write it confirmed is there after
+reopening, and nothing is half-written."""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import pytest
+
+from bt_robot.kb import KnowledgeBase
+
+WRITER = Path(__file__).with_name("durability_writer.py")
+ROOT = Path(__file__).resolve().parents[2]
+
+FACT_PARTS = """SELECT ?f (COUNT(DISTINCT ?p) AS ?n) WHERE { GRAPH ?g { ?f a bt:Fact ; ?p ?o } } GROUP BY ?f"""
+OBS_PARTS = """SELECT ?o (COUNT(DISTINCT ?p) AS ?n) WHERE { GRAPH ?g { ?o a sosa:Observation ; ?p ?v } } GROUP BY ?o"""
+CURRENT_PARTS = """SELECT ?i (COUNT(DISTINCT ?p) AS ?n) WHERE { GRAPH g:current { ?i ?p ?v } } GROUP BY ?i"""
+QUESTIONS = """SELECT ?id ?f WHERE { GRAPH ?g { ?q a bt:Question ; bt:questionId ?id ; bt:produced ?f } }"""
+FACT_NODES = """SELECT ?f WHERE { GRAPH ?g { ?f a bt:Fact } }"""
+
+
+def run_and_kill(directory: Path, start: int, rng: random.Random) -> list[int]:
+    env = dict(os.environ, PYTHONPATH=str(ROOT), PYTHONWARNINGS="ignore")
+    errors = directory.parent / "writer.err"
+    with errors.open("w") as err:
+        proc = subprocess.Popen([sys.executable, str(WRITER), str(directory), str(start)], stdout=subprocess.PIPE,
+                                stderr=err, text=True, env=env, cwd=ROOT)
+    assert proc.stdout.readline().strip() == "ready", errors.read_text()
+    time.sleep(rng.uniform(0.05, 0.8))  # the writer's output waits in the pipe
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=10)
+    buffer = proc.stdout.read()  # through the same buffer readline used
+    proc.stdout.close()
+    confirmed = []
+    for line in buffer.splitlines():
+        if line.startswith("confirmed "):
+            confirmed.append(int(line.split()[1]))
+    assert proc.returncode == -signal.SIGKILL
+    return confirmed
+
+
+def check(directory: Path, confirmed: set[int], before: set[int]) -> set[int]:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the stale lock of the killed writer
+        kb = KnowledgeBase.open(directory, create=False)
+    with kb:
+        facts = {h.removesuffix(".o").removeprefix("thing") for h, _, _ in kb.general_facts()}
+        seen = {s.instance.removeprefix("thing_") for s in kb.instances()}
+        present = {int(x) for x in facts | seen}
+        # every confirmed write is there
+        missing = {i for i in confirmed if i not in present}
+        assert not missing, f"confirmed but lost: {sorted(missing)}"
+        # at most the one write in flight when killed is there unconfirmed
+        assert len(present - confirmed - before) <= 1, (sorted(present - confirmed - before), max(confirmed))
+        # nothing half-written: every node has all its parts
+        assert {int(n) for _, n in kb.query(FACT_PARTS).rows} <= {8, 9}  # 9 with a question id
+        for _, n in kb.query(OBS_PARTS).rows:
+            assert int(n) == 19
+        for _, n in kb.query(CURRENT_PARTS).rows:
+            assert int(n) == 15
+        facts_nodes = {str(f) for (f,) in kb.query(FACT_NODES).rows}
+        for qid, f in kb.query(QUESTIONS).rows:
+            assert str(f) in facts_nodes, f"question {qid} without its fact"
+        return present
+
+
+@pytest.mark.slow
+def test_confirmed_writes_survive_sigkill(tmp_path):
+    rng = random.Random(7)
+    directory = tmp_path / "kb"
+    confirmed: set[int] = set()
+    present: set[int] = set()
+    start = 0
+    for _ in range(6):
+        confirmed |= set(run_and_kill(directory, start, rng))
+        present = check(directory, confirmed, present)
+        start = max(present | confirmed | {start}) + 1
+    assert len(confirmed) > 20  # the writer did get to write between kills
