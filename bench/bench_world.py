@@ -96,6 +96,7 @@ def main() -> None:
     print(f"\nlook() with TIAGo Pro / without robot: {b['look_ms'] / a['look_ms']:.2f}x")
     print(f"look() rendered (no robot) / ray-cast: {a['look_ms'] / c['look_ms']:.1f}x")
     print(f"drive kitchen_1 -> bed_1: {b['step_calls']} step(0.1 s) calls")
+    print("first_frame_s: the first world pays the renderer set-up; the second reuses its emptied render system")
 
 
 if __name__ == "__main__":

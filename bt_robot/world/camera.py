@@ -107,7 +107,8 @@ class Occluders:
         return hit.any(axis=1)
 
 
-FILL = {"box": 0.8, "cylinder": 0.7, "sphere": 0.6}
+# fraction of the projected box an object covers, calibrated on the renderer (default scene, all places)
+FILL = {"box": 0.69, "cylinder": 0.56, "sphere": 0.41}
 
 
 def visible_blobs(cam: CameraPose, k: Intrinsics, objects: list[Box], classes: dict[str, str],
