@@ -155,6 +155,15 @@ class BaseWorld:
         self.trajectory = [(pose.x, pose.y)]
         self._sync_robot()
 
+    def relocate_object(self, name: str, location: str, relation: str = "on") -> None:
+        """Move an object (a person tidying up): updates ``spec`` (so its ground truth) and the world."""
+        self.spec.relocate(name, location, relation)
+        self.object_boxes = object_boxes(self.spec)
+        self._objects_moved()
+
+    def _objects_moved(self) -> None:
+        pass
+
     def at_dock(self) -> bool:
         d = self.grid.places["dock"].pose
         return math.hypot(self._pose.x - d.x, self._pose.y - d.y) < 0.15
@@ -219,6 +228,9 @@ class GeometricWorld(BaseWorld):
         super().__init__(spec, config, detector)
         self.occluders = Occluders(self.walls + self.furniture + self.object_boxes)
         self.classes = {o.name: o.cls for o in spec.objects}
+
+    def _objects_moved(self) -> None:
+        self.occluders = Occluders(self.walls + self.furniture + self.object_boxes)
 
     def _capture(self) -> Frame:
         k = self.intrinsics

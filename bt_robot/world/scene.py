@@ -119,6 +119,21 @@ class SceneSpec:
         self._by_name.update({l.name: l for l in self.locations})
         self._by_name.update({o.name: o for o in self.objects})
 
+    def relocate(self, name: str, location: str, relation: str = "on") -> SceneObject:
+        """Move an object to another location (in place); the ground truth follows."""
+        from bt_robot.errors import UserError
+
+        old = self.object(name)
+        loc = self.location(location)
+        if relation not in RELATIONS:
+            raise UserError(f"relation must be 'on' or 'in', not {relation!r}")
+        if relation == "in" and loc.container is None:
+            raise UserError(f"{location!r} ({loc.cls}) is a surface, not a container: use relation 'on'")
+        new = SceneObject(old.name, old.cls, location, relation, old.size, old.color, None)
+        self.objects[self.objects.index(old)] = new
+        self._by_name[name] = new
+        return new
+
     # -- look-ups ---------------------------------------------------------------------
     def room(self, name: str) -> Room:
         r = self._by_name.get(name)

@@ -129,6 +129,11 @@ class SapienWorld(BaseWorld):
             out.append(actor)
         return out
 
+    def _objects_moved(self) -> None:
+        sapien = self._sapien
+        for b, e in zip(self.object_boxes, self._obj_entities):
+            e.set_pose(sapien.Pose(list(b.center), _yaw_q(b.yaw)))
+
     def _settle(self, steps: int = 30) -> None:
         for _ in range(steps):
             self.scene.step()

@@ -114,3 +114,17 @@ def test_scan_pans_the_head_and_sees_more_than_one_look():
     many = {d.instance for d in w.scan()}
     assert one < many
     assert w.head_pan == 0.0
+
+
+def test_relocated_object_is_seen_at_its_new_place_and_ground_truth_follows(tmp_path):
+    from bt_robot.world import SMALL_SCENE, load_scene
+
+    spec = load_scene(SMALL_SCENE)
+    w = make_world(spec, WorldConfig(render=False, noise=NoiseConfig.none()))
+    w.relocate_object("mug_1", "sofa_1", "on")
+    assert ("mug_1", "ObjOnLoc", "sofa_1") in {(f.head, f.relation, f.tail) for f in w.spec.ground_truth()}
+    w.teleport(w.place_pose("sofa_1"))
+    dets = {d.instance: d for d in w.look()}
+    assert dets["mug_1"].location == "sofa_1" and dets["mug_1"].room == "living_room_1"
+    with pytest.raises(Exception, match="surface, not a container"):
+        w.relocate_object("mug_1", "sofa_1", "in")

@@ -95,3 +95,17 @@ def test_closed_world_leaves_nothing_in_the_reused_renderer(walled_scene):
     finally:
         w2.close()
     assert w1.closed and w2.closed
+
+
+@pytest.mark.sim
+def test_relocated_object_moves_in_the_rendered_world():
+    from bt_robot.world import SMALL_SCENE
+
+    w = make_world(load_scene(SMALL_SCENE), WorldConfig(robot="none", noise=NoiseConfig.none()))
+    try:
+        w.relocate_object("apple_1", "sofa_1", "on")
+        w.teleport(w.place_pose("sofa_1"))
+        dets = {d.instance: d for d in w.look()}
+        assert dets["apple_1"].location == "sofa_1" and dets["apple_1"].relation == "on"
+    finally:
+        w.close()
