@@ -362,14 +362,18 @@ class Reasoner:
 
     def _learn_names_from_kb(self) -> None:
         """Entities the run added (new classes people named) become askable by name."""
+        keys: set[str] = set()
         try:
-            triples = self.kb.general_facts()
+            keys |= {k for h, _, t in self.kb.general_facts() for k in (h, t)}
         except Exception:  # a fake or remote KB without facts
-            return
-        for h, _, t in triples:
-            for key in (h, t):
-                if key not in self.ontology.entities and "." in key and key.rsplit(".", 1)[-1] in self.ontology.kinds:
-                    self.ontology.add_entity(key, key.rsplit(".", 1)[-1])
+            pass
+        try:
+            keys |= {k for s in self.kb.instances() for k in (s.cls, s.location_cls, s.room_cls)}
+        except Exception:
+            pass
+        for key in sorted(keys):
+            if key not in self.ontology.entities and "." in key and key.rsplit(".", 1)[-1] in self.ontology.kinds:
+                self.ontology.add_entity(key, key.rsplit(".", 1)[-1])
 
     # ---- the entry point ---------------------------------------------------------------------------
     def answer(self, text: str) -> ReasonerAnswer:
@@ -378,6 +382,11 @@ class Reasoner:
             if q is None:
                 return self._help(text)
             if q.unknown_subject:
+                self._learn_names_from_kb()  # the robot may have met it since this reasoner started
+                if q.subject in self.ontology.entities:
+                    q2 = parse_question(text, self.ontology)
+                    if q2 is not None and not q2.unknown_subject:
+                        return self.answer(text)
                 return self._unknown_subject(q)
             if q.form == "seen_in":
                 return self._seen_in(q)

@@ -293,3 +293,13 @@ def test_real_learner_predictions_are_scored_and_not_known(kb):
     a = r.answer("where are laptops usually?")
     assert a.route == "general" and a.predictions
     assert all(0.0 <= p.score <= 1.0 and not p.known and p.entity.endswith(".r") for p in a.predictions)
+
+
+def test_a_class_met_in_the_run_is_found_by_its_sightings(kb):
+    fresh = default_ontology()
+    r = Reasoner(kb, None, fresh, now=lambda: NOW)  # made before the robot met a toothbrush
+    kb.ontology.add_entity("toothbrush", "Object")
+    kb.record_observation(Observation("toothbrush_1", "toothbrush.o", "countertop_1", "countertop.l", "kitchen_1",
+                                      "kitchen.r", "on", NOW - timedelta(minutes=30), (0.0, 0.0, 0.9)))
+    a = r.answer("where is the toothbrush?")
+    assert a.route == "experience" and "toothbrush_1 on the kitchen countertop at 12:01 (30 minutes ago)" in a.text

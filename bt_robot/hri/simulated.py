@@ -4,7 +4,9 @@ Seeded and deterministic. ``error_rate``: the share of answers that are wrong (a
 guess, a no for a true one, a wrong name); ``dont_know_rate``: the share of "I don't know";
 ``silence_rate``: the share of questions never answered; ``delay``: (min, max) simulated seconds
 before an answer arrives; ``typo_rate``: the share of names typed with a letter missing (which
-makes the robot check back). Every answer is logged in :attr:`SimulatedHuman.log` with what the
+makes the robot check back); ``correction_rate``: the share of "no"s that name the right
+answer; ``closed_world``: what the truth lacks is false (a yes/no guess about a (head, relation)
+with no true tails gets "no" instead of "I don't know"). Every answer is logged in :attr:`SimulatedHuman.log` with what the
 person meant, so a run can score the robot's understanding.
 """
 
@@ -49,7 +51,8 @@ class SimAnswer:
 class SimulatedHuman:
     def __init__(self, truth: HouseholdTruth, ontology: Ontology, error_rate: float = 0.0,
                  dont_know_rate: float = 0.0, delay: tuple[float, float] = (2.0, 8.0), silence_rate: float = 0.0,
-                 seed: int = 0, typo_rate: float = 0.0, correction_rate: float = 0.6, name: str = "simulated") -> None:
+                 seed: int = 0, typo_rate: float = 0.0, correction_rate: float = 0.6, closed_world: bool = False,
+                 name: str = "simulated") -> None:
         for label, v in (("error_rate", error_rate), ("dont_know_rate", dont_know_rate),
                          ("silence_rate", silence_rate), ("typo_rate", typo_rate), ("correction_rate", correction_rate)):
             if not 0.0 <= v <= 1.0:
@@ -64,6 +67,7 @@ class SimulatedHuman:
         self.truth, self.ontology = truth, ontology
         self.error_rate, self.dont_know_rate, self.silence_rate = error_rate, dont_know_rate, silence_rate
         self.delay, self.typo_rate, self.correction_rate = delay, typo_rate, correction_rate
+        self.closed_world = closed_world
         self.rng = random.Random(seed)
         self.log: list[SimAnswer] = []
         self._pending: tuple[float, SimAnswer] | None = None
@@ -91,7 +95,8 @@ class SimulatedHuman:
         if rng.random() < self.silence_rate:
             return SimAnswer(q.id, None, "silent", None, True)
         true_tails = self.truth.preferred_tails(q.head, q.relation)
-        if not true_tails or rng.random() < self.dont_know_rate:
+        knows = bool(true_tails) or (self.closed_world and q.kind != "open")
+        if not knows or rng.random() < self.dont_know_rate:
             return SimAnswer(q.id, rng.choice(DONT_KNOW), "unknown", None, True)
         wrong = rng.random() < self.error_rate
         if q.kind == "open":

@@ -173,3 +173,16 @@ def test_web_human_goes_through_the_live_state():
     assert h.poll(1) == "yep"
     assert live.question is None and live.chat[-1].speaker == "human"
     assert h.poll(2) is None
+
+
+def test_closed_world_says_no_where_the_open_world_does_not_know():
+    q = make_yes_no("mug.o", "OperatesOn", "apple.o", ONT)
+    truth = HouseholdTruth.from_scene_facts(SCENE)  # nothing about what a mug operates on
+    open_ = SimulatedHuman(truth, ONT, delay=(0, 0))
+    closed = SimulatedHuman(truth, ONT, delay=(0, 0), closed_world=True, correction_rate=1.0)
+    open_.ask(q, 0)
+    closed.ask(q, 0)
+    assert parse_answer(open_.poll(0), q, ONT).kind == "unknown"
+    assert parse_answer(closed.poll(0), q, ONT).kind == "no"
+    closed.ask(make_open("mug.o", "OperatesOn", ONT), 0)
+    assert closed.log[-1].meant == "unknown"
