@@ -133,29 +133,59 @@ def generate_scene(seed: int, n_objects: int = 30, n_unknown: int = 2, furniture
             pairs.append((obj, loc, rel))
     rng.shuffle(pairs)
     obj_counts: dict[str, int] = defaultdict(int)
+    used: dict[tuple[str, str], list[SceneObject]] = defaultdict(list)
     for obj, loc, rel in pairs:
         if len(objects) >= n_objects:
             break
-        cap = max(2, int(loc.size[0] * loc.size[1] / 0.12))
-        if per_loc[loc.name] >= min(cap, 5) or obj_counts[obj] >= 3:
+        if per_loc[loc.name] >= 5 or obj_counts[obj] >= 3:
             continue
-        objects.append(_new_object(obj, loc, rel, counters))
+        new = _new_object(obj, loc, rel, counters, commit=False)
+        if not _fits(loc, rel, used[(loc.name, rel)] + [new]):
+            continue
+        new = _new_object(obj, loc, rel, counters)
+        objects.append(new)
+        used[(loc.name, rel)].append(new)
         per_loc[loc.name] += 1
         obj_counts[obj] += 1
     unknown = rng.sample(sorted(UNKNOWN), min(n_unknown, len(UNKNOWN)))
     for cls in unknown:
-        cands = [l for l in locations if l.cls in UNKNOWN[cls]] or [l for l in locations if container_kind(l.cls) is None]
-        if not cands:
-            continue
-        loc = rng.choice(cands)
-        objects.append(_new_object(cls, loc, "on", counters))
+        preferred = [l for l in locations if l.cls in UNKNOWN[cls]]
+        rest = [l for l in locations if l not in preferred]
+        rng.shuffle(preferred)
+        rng.shuffle(rest)
+        for loc in preferred + rest:
+            new = _new_object(cls, loc, "on", counters, commit=False)
+            if _fits(loc, "on", used[(loc.name, "on")] + [new]):
+                new = _new_object(cls, loc, "on", counters)
+                objects.append(new)
+                used[(loc.name, "on")].append(new)
+                break
     return SceneSpec(spec.name, rooms, doors, locations, objects, dock, seed=seed)
 
 
-def _new_object(cls: str, loc: Location, rel: str, counters: dict[str, int]) -> SceneObject:
+def _new_object(cls: str, loc: Location, rel: str, counters: dict[str, int], commit: bool = True) -> SceneObject:
     p = instance_prefix(cls)
-    counters[p] += 1
-    return SceneObject(f"{p}_{counters[p]}", cls, loc.name, rel)
+    if commit:
+        counters[p] += 1
+    return SceneObject(f"{p}_{counters[p] + (0 if commit else 1)}", cls, loc.name, rel)
+
+
+def _fits(loc: Location, rel: str, objs: list[SceneObject]) -> bool:
+    """Whether the objects fit side by side in the support's placement grid, and under a container's top."""
+    from bt_robot.world.layout import inner_floor, object_size, support_area
+
+    ax, ay = support_area(loc, rel)
+    n = len(objs)
+    cols = max(1, min(n, math.ceil(math.sqrt(n * ax / max(ay, 1e-3)))))
+    rows = math.ceil(n / cols)
+    cw, ch = 2 * ax / cols, 2 * ay / rows
+    for o in objs:
+        sx, sy, sz = object_size(o)
+        if sx > cw + 1e-9 or sy > ch + 1e-9:
+            return False
+        if rel == "in" and loc.container == "front" and inner_floor(loc) + sz > loc.size[2] - 0.04:
+            return False
+    return True
 
 
 def _plan(rng: random.Random) -> list[Room]:
