@@ -9,19 +9,22 @@ from bt_robot.live import LiveState, PendingQuestion
 class WebHuman:
     """``ask`` shows the question on the page and in the chat; ``poll`` takes the page's answer.
 
-    When an answer arrives it is echoed to the chat as the human's line and the page's pending
-    question is cleared.
+    When an answer arrives the page's pending question is cleared and (``echo``) the answer is
+    said in the chat as the human's line. ``echo=False`` leaves both chat lines (the question
+    and the answer) to the caller, for a caller that already writes them.
     """
 
-    def __init__(self, live: LiveState, name: str = "web") -> None:
+    def __init__(self, live: LiveState, name: str = "web", echo: bool = True) -> None:
         self.name = name
         self.live = live
+        self.echo = echo
         self._current: Question | None = None
 
     def ask(self, q: Question, now: float) -> None:
         self._current = q
         self.live.set_question(PendingQuestion(q.id, q.text, q.kind))
-        self.live.say("robot", q.text)
+        if self.echo:
+            self.live.say("robot", q.text)
 
     def poll(self, now: float) -> str | None:
         if self._current is None:
@@ -30,7 +33,8 @@ class WebHuman:
         if text is None:
             return None
         self._current = None
-        self.live.say("human", text)
+        if self.echo:
+            self.live.say("human", text)
         self.live.set_question(None)
         return text
 

@@ -186,3 +186,12 @@ def test_closed_world_says_no_where_the_open_world_does_not_know():
     assert parse_answer(closed.poll(0), q, ONT).kind == "no"
     closed.ask(make_open("mug.o", "OperatesOn", ONT), 0)
     assert closed.log[-1].meant == "unknown"
+
+
+def test_web_human_without_echo_leaves_the_chat_to_the_caller():
+    live = LiveState()
+    h = WebHuman(live, echo=False)
+    q = make_open("mug.o", "ObjInRoom", ONT)
+    h.ask(q, 0)
+    live.submit_answer(q.id, "kitchen")
+    assert h.poll(0) == "kitchen" and live.chat == [] and live.question is None
