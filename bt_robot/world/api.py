@@ -132,14 +132,17 @@ class World(Protocol):
     def close(self) -> None: ...
 
 
-def make_world(spec: "SceneSpec", config: WorldConfig | None = None) -> World:
+def make_world(spec: "SceneSpec", config: WorldConfig | None = None, detector: object | None = None) -> World:
     """Build a simulated world for ``spec``: SAPIEN rendering by default (imported lazily),
-    or, with ``config.render=False``, the physics-only world with ray-cast visibility."""
+    or, with ``config.render=False``, the physics-only world with ray-cast visibility.
+
+    ``detector``: a :class:`bt_robot.world.detector.Detector` replacing the default noisy one.
+    """
     config = config or WorldConfig()
     if not config.render:
         from bt_robot.world.base import GeometricWorld
 
-        return GeometricWorld(spec, config)
+        return GeometricWorld(spec, config, detector)  # type: ignore[arg-type]
     from bt_robot.world.sim import SapienWorld
 
-    return SapienWorld(spec, config)
+    return SapienWorld(spec, config, detector)  # type: ignore[arg-type]

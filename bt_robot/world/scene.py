@@ -112,7 +112,7 @@ class SceneSpec:
     wall_thickness: float = 0.1
     source: Path | None = None
     seed: int | None = None  # set when generated
-    _by_name: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    _by_name: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self._by_name = {r.name: r for r in self.rooms}

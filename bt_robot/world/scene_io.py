@@ -145,6 +145,8 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
     names: dict[str, str] = {}
 
     def unique(key: str, n: str) -> str:
+        if n == "dock":
+            raise doc.err(key, "'dock' is the name of the docking station's place; choose another name")
         if n in names:
             raise doc.err(key, f"name {n!r} is already used by {names[n]}")
         names[n] = key

@@ -128,3 +128,21 @@ def test_relocated_object_is_seen_at_its_new_place_and_ground_truth_follows(tmp_
     assert dets["mug_1"].location == "sofa_1" and dets["mug_1"].room == "living_room_1"
     with pytest.raises(Exception, match="surface, not a container"):
         w.relocate_object("mug_1", "sofa_1", "in")
+
+
+def test_a_custom_detector_plugs_in_through_the_same_interface(walled_scene):
+    from bt_robot.world import Detection
+
+    class Fixed:
+        def __init__(self):
+            self.frames = []
+
+        def detect(self, frame):
+            self.frames.append(frame)
+            return [Detection("cup.o", None, (0, 0, 5, 5), 25, (2.0, 2.0, 0.8), 0.5, None, None, None)]
+
+    det = Fixed()
+    w = make_world(walled_scene, WorldConfig(render=False), detector=det)
+    w.teleport(Pose2D(0.8, 2.0, 0.0))
+    assert [d.label for d in w.look()] == ["cup.o"]
+    assert det.frames[0].width == 320 and any(b.instance == "mug_1" for b in det.frames[0].blobs)
