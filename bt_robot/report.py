@@ -21,9 +21,9 @@ def _get(rec: dict, part: str, key: str):
 
 def main_table(records: list[dict]) -> str:
     rows = [
-        "| session | questions | guesses confirmed | share confirmed | facts learnt (train / held out) "
+        "| session | questions | guesses confirmed | share confirmed | of embedding guesses | of experience guesses | facts learnt (train / held out) "
         "| own held-out MRR | own Hits@10 | THOR_U test MRR | THOR_U Hits@10 | epochs | train s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in records:
         label = f"{r['session']} (prior)" if r.get("prior") else str(r["session"])
@@ -31,6 +31,7 @@ def main_table(records: list[dict]) -> str:
         confirmed = f"{r.get('confirmed', '–')} / {r.get('answered_yes_no', '–')}" if not r.get("prior") else "–"
         rows.append(
             f"| {label} | {r.get('questions', '–') if not r.get('prior') else '–'} | {confirmed} | {_f(r.get('confirmed_share'))} "
+            f"| {_f(r.get('embedding_confirmed_share'))} | {_f(r.get('experience_confirmed_share'))} "
             f"| {learnt} | {_f(_get(r, 'own', 'mrr'))} | {_f(_get(r, 'own', 'hits10'))} "
             f"| {_f(_get(r, 'thor_u_test', 'mrr'))} | {_f(_get(r, 'thor_u_test', 'hits10'))} "
             f"| {r.get('epochs', '–')} | {_f(r.get('train_seconds'), 1)} |"
@@ -119,7 +120,8 @@ def write_report(run_dir: Path, config, records: list[dict]) -> Path:
         "",
         "## Per learning session",
         "",
-        "Share confirmed: the robot's yes/no guesses that the person confirmed. Own held-out: the "
+        "Share confirmed: the robot's yes/no guesses that the person confirmed (all; those the embedding "
+        "made; those its own sightings gave, for the spatial relations). Own held-out: the "
         f"{c.holdout:.0%} of each session's human-given facts never trained on, over all sessions so far.",
         "",
         main_table(records),

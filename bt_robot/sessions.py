@@ -31,6 +31,13 @@ def read_tsv(path: Path) -> list[tuple[str, str, str]]:
     return [tuple(line.split("\t")) for line in path.read_text().splitlines() if line.strip()]  # type: ignore[misc]
 
 
+def _share(counters: dict[str, int], sources: tuple[str, ...]) -> float | None:
+    """Confirmed share of the guesses from ``sources`` (counters ``<source>_confirmed`` / ``_other``)."""
+    yes = sum(counters.get(f"{s}_confirmed", 0) for s in sources)
+    total = yes + sum(counters.get(f"{s}_other", 0) for s in sources)
+    return round(yes / total, 4) if total else None
+
+
 class SessionManager:
     def __init__(self, ctx, run_dir: Path, thor_test: list, thor_all: list, prior_valid: list | None) -> None:
         self.ctx = ctx
@@ -39,6 +46,7 @@ class SessionManager:
         self.thor_all = thor_all
         self.prior_valid = prior_valid or None
         self.records_path = self.run_dir / "sessions.jsonl"
+        self._counters_at_start: dict[str, int] = {}
 
     # ---- the split of a session's facts -------------------------------------------------------
     def human_facts(self, session: int) -> list[tuple[str, str, str]]:
@@ -61,7 +69,8 @@ class SessionManager:
         holdouts = {s: self.split(self.human_facts(s))[1] for s in range(1, n + 1)}
         filter_triples = list(set(ctx.kb.general_facts()) | set(self.thor_all))
         answers = ctx.kb.answers(session=n)
-        counters = dict(ctx.counters)
+        counters = {k: v - self._counters_at_start.get(k, 0) for k, v in ctx.counters.items()}
+        self._counters_at_start = dict(ctx.counters)
         valid = self.prior_valid
 
         def job(should_stop):
@@ -100,6 +109,8 @@ class SessionManager:
             "outcomes": {o: sum(1 for a in answers if a.outcome == o) for o in
                          ("confirmed", "corrected", "rejected", "unknown", "timeout", "unparsed")},
             "guess_sources": {k: v for k, v in counters.items() if k.startswith(("embedding_", "experience_", "untrained_"))},
+            "embedding_confirmed_share": _share(counters, ("embedding", "untrained")),
+            "experience_confirmed_share": _share(counters, ("experience",)),
             "train_facts": len(train),
             "holdout_facts": len(holdouts.get(n, [])),
             "own": ev(all_hold),

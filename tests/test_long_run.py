@@ -27,7 +27,7 @@ def test_two_short_sessions_store_facts_with_provenance_and_write_a_report(tmp_p
     assert stats["done"]
     with KnowledgeBase.open(run_dir / "kb") as kb:
         human = kb.general_facts(sources=["human-confirmed", "human-corrected"])
-        assert len(human) >= 2 * 4
+        assert kb.count_facts(source="human-confirmed") + kb.count_facts(source="human-corrected") >= 2 * 4
         fact = kb.facts_about(human[0][0])
         prov = [f for f in fact if f.source.startswith("human")][0]
         assert prov.person == "simulated" and prov.session in (1, 2) and prov.time is not None
