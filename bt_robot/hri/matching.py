@@ -115,6 +115,18 @@ EXTRA_ALIASES: dict[str, tuple[str, ...]] = {
     "discard.a": ("throw away", "throw out", "throw it away", "bin it"),
     "switchon.a": ("power on",),
     "dishsponge.o": ("sponge",),
+    "closed.s": ("shut",),
+    "opened.s": ("opened up",),
+    "sliced.s": ("in pieces", "in slices", "cut up"),
+    "broken.s": ("smashed", "shattered", "cracked"),
+    "dirty.s": ("filthy", "grubby"),
+    "clean.s": ("washed", "spotless"),
+    "ceramic.m": ("porcelain", "china", "pottery", "earthenware"),
+    "metal.m": ("steel", "stainless steel", "iron", "aluminium", "aluminum", "metallic"),
+    "wood.m": ("wooden", "timber"),
+    "fabric.m": ("cotton", "textile", "cloth", "wool", "linen"),
+    "plastic.m": ("plastics",),
+    "wash.a": ("clean", "wash up"),
     "switchoff.a": ("power off", "shut down"),
     "tvstand.l": ("tv cabinet", "television stand", "tv unit"),
     "countertop.l": ("kitchen counter", "bench"),
@@ -152,7 +164,8 @@ class NameIndex:
         self._fuzzy_cache: dict[str, list[tuple[str, float]]] = {}
 
     def lookup(self, span: list[str]) -> list[str]:
-        for variant in (" ".join(span), "".join(span), " ".join(singular(w) for w in span)):
+        for variant in (" ".join(span), "".join(span), " ".join(singular(w) for w in span),
+                        " ".join(w[:-2] if len(w) > 4 and w.endswith("oes") else w for w in span)):
             if variant in self.exact:
                 return self.exact[variant]
         if len(span) == 1 and len(span[0]) > 5 and span[0].endswith("ing"):

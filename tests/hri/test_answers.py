@@ -79,6 +79,17 @@ TABLE = [
     ("absolutely not, it's in the bathroom", Q, "no", "bathroom.r"), ("nah mate, living room", Q, "no", "living_room.r"),
     ("it's in my room", O, "entity", "bedroom.r"), ("upstairs", O, "unparsed", None),
     ("thanks", O, "unparsed", None),
+    # actions, states, materials, objects as answers
+    ("for pouring", make_open("mug.o", "ObjUsedTo", ONT), "entity", "pour.a"),
+    ("you can wash it", make_open("apple.o", "ObjCanBe", ONT), "entity", "wash.a"),
+    ("cut it", make_open("apple.o", "ObjCanBe", ONT), "entity", "slice.a"),
+    ("switched off", make_open("laptop.o", "ObjhasState", ONT), "entity", "off.s"),
+    ("porcelain", M, "entity", "ceramic.m"), ("it's wooden", M, "entity", "wood.m"),
+    ("tomatoes", make_open("knife.o", "OperatesOn", ONT), "entity", "tomato.o"),
+    ("shut", make_open("opened.s", "InverseStateOf", ONT), "entity", "closed.s"),
+    ("no it can't", make_yes_no("laptop.o", "ObjhasState", "broken.s", ONT), "no", None),
+    ("of course you can", make_yes_no("apple.o", "ObjCanBe", "slice.a", ONT), "yes", "slice.a"),
+    ("no, apples", make_yes_no("knife.o", "OperatesOn", "bread.o", ONT), "no", "apple.o"),
     # check-backs
     ("yes", C, "yes", "kitchen.r"), ("yes, the kitchen", C, "yes", "kitchen.r"), ("no", C, "no", None),
     ("no, I meant the bathroom", C, "no", "bathroom.r"), ("no idea", C, "unknown", None),
