@@ -88,7 +88,7 @@ def legend_markdown() -> str:
         f'<span style="color:{hex_color(c)}">━</span>&nbsp;{s}' for s, c in SOURCE_COLORS.items()
     )
     return (
-        f"**Nodes** {kinds}<br/>**Edge tail** {sources} "
+        f"<b>Nodes</b> {kinds}<br/><b>Edge tail</b> {sources} "
         f'<span style="color:{hex_color(NEW_COLOR)}">━</span>&nbsp;new since last session<br/>'
-        "**Edge head**: the relation's colour (dim for prior and predicted facts)"
+        "<b>Edge head</b>: the relation's colour (dim for prior and predicted facts)"
     )

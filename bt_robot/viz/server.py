@@ -29,7 +29,8 @@ THROTTLE = {
     "chat": 0.2, "question": 0.1, "learning": 1.0,
 }
 ANSWERS = {"Yes": "yes", "No": "no", "Don't know": "I don't know"}
-GRAPH_SIZE = 18.0  # metres the knowledge graph spans beside the apartment
+GRAPH_SIZE = 18.0
+NUMERIC_X = {"x": {"time": False}}  # uPlot's x axis is a date by default  # metres the knowledge graph spans beside the apartment
 
 
 def _icosahedron() -> tuple[np.ndarray, np.ndarray]:
@@ -179,15 +180,21 @@ class ViewServer:
         with tabs.add_tab("Learning"):
             self._learn_md = gui.add_markdown("_No learning session yet._")
             zero = np.zeros(2)
+            xs = np.array([0.0, 1.0])
             self._loss_plot = gui.add_uplot(
-                (np.array([0.0, 1.0]), zero), ({"label": "epoch"}, {"label": "loss", "stroke": "#d62728", "width": 2}),
-                title="Training loss (all sessions)", aspect=1.6, visible=False)
+                (xs, zero), ({"label": "epoch"}, {"label": "loss", "stroke": "#d62728", "width": 2}),
+                title="Training loss (epochs of all sessions)", aspect=1.6, visible=False, scales=NUMERIC_X)
+            self._valid_plot = gui.add_uplot(
+                (xs, zero, zero), ({"label": "epoch"}, {"label": "valid MRR", "stroke": "#1f77b4", "width": 2},
+                                   {"label": "valid Hits@10", "stroke": "#2ca02c", "width": 2}),
+                title="Validation per epoch", aspect=1.6, visible=False, scales=NUMERIC_X)
             self._metric_plot = gui.add_uplot(
-                (np.array([0.0, 1.0]), zero, zero, zero),
+                (xs, zero, zero, zero, zero),
                 ({"label": "session"}, {"label": "MRR", "stroke": "#1f77b4", "width": 2},
                  {"label": "Hits@10", "stroke": "#2ca02c", "width": 2},
+                 {"label": "THOR_U MRR", "stroke": "#9467bd", "width": 2},
                  {"label": "confirmed share", "stroke": "#ff7f0e", "width": 2}),
-                title="Per session", aspect=1.6, visible=False)
+                title="Per session", aspect=1.6, visible=False, scales=NUMERIC_X)
 
     def _set_initial_camera(self) -> None:
         # both the apartment and the graph in view, shifted left of the control panel
@@ -508,26 +515,30 @@ class ViewServer:
         self._question_md.content = T.question_markdown(q, self._sent_note)
 
     def _push_learning(self) -> None:
+        from bt_robot.viz.learning import learning_series
+
         sessions = list(self.live.learning)
         if not sessions:
             self._learn_md.content = "_No learning session yet._"
             return
-        loss = [float(x) for s in sessions for x in s.get("loss", [])]
-        if len(loss) >= 2:
-            self._loss_plot.data = (np.arange(1, len(loss) + 1, dtype=np.float64), np.array(loss, dtype=np.float64))
+        ls = learning_series(sessions)
+        if len(ls.epoch) >= 2:
+            self._loss_plot.data = (ls.epoch, ls.loss)
             self._loss_plot.visible = True
-        x = np.array([float(s.get("session", i + 1)) for i, s in enumerate(sessions)])
-        if len(x) == 1:
-            x = np.array([x[0] - 1e-3, x[0]])
-            sessions = sessions * 2
-
-        def col(name: str) -> np.ndarray:
-            return np.array([float(s.get(name) if s.get(name) is not None else np.nan) for s in sessions])
-
-        self._metric_plot.data = (x, col("mrr"), col("hits10"), col("confirmed_share"))
+            if not np.all(np.isnan(ls.valid_mrr)):
+                self._valid_plot.data = (ls.epoch, ls.valid_mrr, ls.valid_hits10)
+                self._valid_plot.visible = True
+        x, cols = ls.session, (ls.mrr, ls.hits10, ls.thor_mrr, ls.confirmed_share)
+        if len(x) == 1:  # a line needs two points: repeat the only session
+            x = np.array([x[0] - 0.5, x[0] + 0.5])
+            cols = tuple(np.repeat(c, 2) for c in cols)
+        self._metric_plot.data = (x, *cols)
         self._metric_plot.visible = True
-        last = self.live.learning[-1]
+
+        def fmt(v: float, spec: str = ".3f") -> str:
+            return "–" if np.isnan(v) else format(v, spec)
+
         self._learn_md.content = (
-            f"{len(self.live.learning)} sessions · last: MRR {float(last.get('mrr') or 0):.3f}, "
-            f"Hits@10 {float(last.get('hits10') or 0):.3f}, confirmed share {float(last.get('confirmed_share') or 0):.2f}"
+            f"{len(ls.session)} sessions · last: MRR {fmt(ls.mrr[-1])}, Hits@10 {fmt(ls.hits10[-1])}, "
+            f"THOR_U MRR {fmt(ls.thor_mrr[-1])}, confirmed share {fmt(ls.confirmed_share[-1], '.2f')}"
         )

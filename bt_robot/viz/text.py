@@ -21,7 +21,7 @@ def tree_markdown(snap: TreeSnapshot | None) -> str:
     if snap is None:
         return "_No tree published yet._"
     lines = [
-        f"**Tick** {snap.tick} · **{snap.tick_hz:.1f} Hz** · last tick {snap.tick_ms:.1f} ms",
+        f"**Tick** {snap.tick} · **{snap.tick_hz:.1f} Hz** · last tick {snap.tick_ms:.1f} ms<br/>",
         f"**Tip**: `{snap.tip}`" if snap.tip else "**Tip**: none",
         "",
     ]
@@ -78,7 +78,7 @@ def chat_markdown(lines: list[ChatLine], max_lines: int = 30) -> str:
     out = []
     for line in lines[-max_lines:]:
         stamp = time.strftime("%H:%M:%S", time.localtime(line.time))
-        who = {"robot": "🤖 robot", "human": "🧑 human", "system": "⚙ system"}.get(line.speaker, line.speaker)
+        who = line.speaker
         out.append(f"<small>{stamp}</small> **{who}**: {_esc(line.text)}<br/>")
     return "\n".join(reversed(out))  # newest first
 

@@ -62,3 +62,19 @@ def test_draw_detections_draws_boxes_and_leaves_input_alone():
     assert img.sum() == 0 and out.shape == img.shape
     assert out[50, 55].any() and out[70, 55].any()  # top and bottom edges
     assert not out[60, 55].any()  # inside the box untouched
+
+
+def test_learning_series_reads_both_session_formats():
+    from bt_robot.viz.learning import learning_series
+
+    flat = {"session": 1, "loss": [1.0, 0.5], "valid_mrr": [0.1, 0.2], "valid_hits10": [0.3, 0.4], "mrr": 0.25,
+            "hits10": 0.5, "confirmed_share": 0.6}
+    nested = {"session": 2, "loss": [0.4, 0.3, 0.2], "valid_mrr": [0.3], "own": {"mrr": 0.35, "hits10": 0.7},
+              "thor_u_test": {"mrr": 0.4, "hits10": 0.8}, "confirmed_share": None}
+    s = learning_series([flat, nested])
+    assert s.epoch.tolist() == [1, 2, 3, 4, 5] and s.loss.tolist() == [1.0, 0.5, 0.4, 0.3, 0.2]
+    assert s.valid_mrr[2] == 0.3 and np.isnan(s.valid_mrr[3])  # missing epochs are gaps
+    assert s.mrr.tolist() == [0.25, 0.35] and s.hits10.tolist() == [0.5, 0.7]
+    assert np.isnan(s.thor_mrr[0]) and s.thor_mrr[1] == 0.4
+    assert s.confirmed_share[0] == 0.6 and np.isnan(s.confirmed_share[1])
+    assert learning_series([]).loss.shape == (0,)
