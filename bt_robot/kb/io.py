@@ -6,10 +6,11 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from rdflib import BNode, Literal, URIRef
+from rdflib import URIRef
 
 from bt_robot.errors import DataFileError, UnknownNameError, UserError
 from bt_robot.kb.records import SOURCES, Triple
+from bt_robot.kb.store import from_ox
 from bt_robot.kb.terms import session_graph
 
 if TYPE_CHECKING:
@@ -101,30 +102,14 @@ def _import_tsv(kb: "KnowledgeBase", path: Path, graph: str | int, source: str |
     return sum(kb.add_fact(Fact(h, r, t, source, session=session)) for _, (h, r, t) in rows)
 
 
-def _from_ox(term):
-    import pyoxigraph as ox
-
-    if isinstance(term, ox.NamedNode):
-        return URIRef(term.value)
-    if isinstance(term, ox.BlankNode):
-        return BNode(term.value)
-    if isinstance(term, ox.Literal):
-        if term.language:
-            return Literal(term.value, lang=term.language)
-        return Literal(term.value, datatype=URIRef(term.datatype.value))
-    if isinstance(term, ox.DefaultGraph) or term is None:
-        return None
-    raise UserError(f"unsupported RDF term {term!r} (RDF-star triple terms are not stored)")
-
-
 def _import_rdf(kb: "KnowledgeBase", path: Path, target: URIRef, fmt: str) -> int:
     import pyoxigraph as ox
 
     quads = []
     try:
         for q in ox.parse(path=str(path), format=getattr(ox.RdfFormat, fmt)):
-            g = _from_ox(getattr(q, "graph_name", None))
-            quads.append((_from_ox(q.subject), _from_ox(q.predicate), _from_ox(q.object), g or target))
+            g = from_ox(getattr(q, "graph_name", None))
+            quads.append((from_ox(q.subject), from_ox(q.predicate), from_ox(q.object), g or target))
     except SyntaxError as exc:
         line = getattr(exc, "lineno", None)
         raise DataFileError(path, line, f"malformed {fmt.replace('_', '-').title()}: {exc}") from None

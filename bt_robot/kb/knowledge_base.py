@@ -141,7 +141,7 @@ class KnowledgeBase:
         with self._lock:
             if self._closed:
                 raise UserError(f"knowledge base {self.location} is closed")
-            return list(self._backend.query(text, {k: v for k, v in bindings.items() if v is not None}))
+            return self._backend.select(text, {k: v for k, v in bindings.items() if v is not None})
 
     def _write(self, deletes: list, inserts: list) -> None:
         with self._lock:
@@ -293,7 +293,7 @@ class KnowledgeBase:
 
     def _exists(self, f: URIRef) -> bool:
         with self._lock:
-            return bool(self._backend.query(Q.FACT_EXISTS, {"f": f}).askAnswer)
+            return self._backend.ask(Q.FACT_EXISTS, {"f": f})
 
     def add_fact(self, fact: Fact) -> bool:
         """Stores one class-level fact in one atomic write (returns after it is durable).
@@ -481,6 +481,7 @@ class KnowledgeBase:
         if var in ("room", "loc") and start is not None and end is not None and end - start <= BUCKET_WINDOW:
             name = key_of(binding[var])
             out = []
+            # one query per hour: Oxigraph evaluates a UNION of substituted buckets as scans
             for hour in hours_between(start, end):
                 out += self._sightings(self._select(Q.SIGHTINGS_BY[f"{var}_hour"], bucket=Literal(f"{name}@{hour}"),
                                                     **window))
@@ -493,9 +494,11 @@ class KnowledgeBase:
         """Raises UnknownNameError when ``name`` is neither a known class nor a seen instance."""
         if self._is_class(name) and name in self.ontology.entities:
             return
+        if not self._is_class(name):
+            with self._lock:
+                if self._backend.ask(Q.EVER_SEEN[suffix], {"x": instance_iri(name)}):
+                    return
         seen = {key_of(r[0]) for r in self._select(Q.KNOWN_SIGHTED)}
-        if not self._is_class(name) and name in seen:
-            return
         classes = [e.key for e in self.ontology.entities.values() if e.kind.suffix == suffix]
         raise UnknownNameError(what, name, sorted(seen) + sorted(classes))
 

@@ -113,6 +113,13 @@ SELECT DISTINCT ?x WHERE {
 }
 """
 
+# Was this instance / location / room ever observed? Bind ?x.
+EVER_SEEN = {
+    "o": HEADER + "ASK { GRAPH ?g { ?o sosa:hasFeatureOfInterest ?x } }",
+    "l": HEADER + "ASK { GRAPH ?g { ?o bt:location ?x } }",
+    "r": HEADER + "ASK { GRAPH ?g { ?o bt:room ?x } }",
+}
+
 KNOWN_SIGHTED = HEADER + """
 SELECT DISTINCT ?x WHERE {
   GRAPH ?g { { ?o sosa:hasFeatureOfInterest ?x } UNION { ?o bt:location ?x } UNION { ?o bt:room ?x } }
@@ -200,3 +207,4 @@ def render_update(deletes: Sequence[tuple] = (), inserts: Iterable[tuple] = ()) 
         body = "\n".join(f"GRAPH {g.n3()} {{\n" + "\n".join(lines) + "\n}" for g, lines in by_graph.items())
         ops.append("INSERT DATA {\n" + body + "\n}")
     return " ;\n".join(ops)
+

@@ -38,7 +38,15 @@ class Backend:
         self.dataset = dataset
 
     def query(self, text: str, bindings: Mapping | None = None):
+        """Through the rdflib Dataset (any SPARQL the user writes goes this way)."""
         return self.dataset.query(text, initBindings=dict(bindings or {}))
+
+    def select(self, text: str, bindings: Mapping) -> list[tuple]:
+        """Rows of a SELECT the KB itself runs, as tuples of rdflib terms (None: unbound)."""
+        return [tuple(row) for row in self.query(text, bindings)]
+
+    def ask(self, text: str, bindings: Mapping) -> bool:
+        return bool(self.query(text, bindings).askAnswer)
 
     def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
         """Deletes (s, p-or-None, graph) patterns and inserts (s, p, o, graph) quads, atomically."""
@@ -81,6 +89,15 @@ class OxigraphBackend(Backend):
 
     def update(self, text: str) -> None:
         self.ox.update(text, prefixes=ALL_PREFIXES)
+
+    # The KB's own look-ups go straight to pyoxigraph (the same store the Dataset wraps):
+    # a third of the time of the rdflib wrapper for these small queries (0.16 vs 0.46 ms).
+    def select(self, text: str, bindings: Mapping) -> list[tuple]:
+        subs = {ox.Variable(k): self._term(v) for k, v in bindings.items()}
+        return [tuple(from_ox(v) for v in solution) for solution in self.ox.query(text, substitutions=subs)]
+
+    def ask(self, text: str, bindings: Mapping) -> bool:
+        return bool(self.ox.query(text, substitutions={ox.Variable(k): self._term(v) for k, v in bindings.items()}))
 
     def bulk_insert(self, quads: Sequence[tuple]) -> None:
         t = self._term
@@ -154,6 +171,25 @@ class RemoteBackend(Backend):
             return super().query(text, bindings)
         except OSError as exc:
             raise UserError(f"SPARQL endpoint {self.query_url}: query failed: {exc}") from None
+
+
+def from_ox(term):
+    """pyoxigraph term -> rdflib term (None for the default graph / unbound)."""
+    if term is None or isinstance(term, ox.DefaultGraph):
+        return None
+    if isinstance(term, ox.NamedNode):
+        return URIRef(term.value)
+    if isinstance(term, ox.Literal):
+        if term.language:
+            return Literal(term.value, lang=term.language)
+        dt = term.datatype.value
+        return Literal(term.value) if dt == _XSD_STRING else Literal(term.value, datatype=URIRef(dt))
+    if isinstance(term, ox.BlankNode):
+        return BNode(term.value)
+    raise UserError(f"unsupported RDF term {term!r} (RDF-star triple terms are not stored)")
+
+
+_XSD_STRING = "http://www.w3.org/2001/XMLSchema#string"
 
 
 def open_backend(location: str | Path, create: bool, update_url: str | None = None) -> Backend:
