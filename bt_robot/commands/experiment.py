@@ -83,6 +83,9 @@ def _run_sessions(args: argparse.Namespace) -> int:
 SUBCOMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {
     "sessions": ("continual KGE: learn sessions, evaluate every seen session's test split, compare strategies",
                  _add_sessions, _run_sessions),
+    "seed": ("the method's protocol: a session the robot gathered, then five THOR_U sessions; finetune vs continual",
+             lambda p: __import__("bt_robot.experiments.seed", fromlist=["x"]).add_arguments(p),
+             lambda a: __import__("bt_robot.experiments.seed", fromlist=["x"]).run(a)),
 }
 
 

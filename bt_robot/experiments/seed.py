@@ -112,3 +112,44 @@ def _plot_side_by_side(results, strategies, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+# -- the command: bt-robot experiment seed ---------------------------------------------------------
+def add_arguments(p) -> None:
+    from pathlib import Path as _P
+
+    p.add_argument("--from-run", type=_P, default=None,
+                   help="take the robot's session from this run directory (default: run the robot for one session now)")
+    p.add_argument("--facts", type=int, default=40, help="facts the robot gathers for its session when it runs now (default 40)")
+    p.add_argument("--scene", default="default", help="scene for the robot's session (default: default)")
+    p.add_argument("--strategy", default=None, help="the continual strategy to compare with finetune (default: KGEConfig's)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=_P, default=_P("runs/experiment_seed"), help="output folder")
+    p.add_argument("--quiet", action="store_true", help="no line per epoch")
+
+
+def run(args) -> int:
+    from bt_robot.config import load_config
+    from bt_robot.paths import THOR_U_DIR
+    from bt_robot.robot import run_robot
+    from bt_robot.sessions import read_tsv
+
+    out = args.out
+    if args.from_run is None:
+        run_dir = out / "robot_run"
+        if not (run_dir / "kb").exists():
+            cfg = load_config(None, {"scene": args.scene, "sessions": 1, "prior": "none", "facts_per_session": args.facts,
+                                     "seed": args.seed, "holdout": 0.0})
+            print(f"gathering the robot's session ({args.facts} facts, no prior knowledge) in {run_dir}")
+            run_robot(cfg, run_dir)
+        args.from_run = run_dir
+    facts = robot_facts(args.from_run)
+    thor = tuple(read_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test"))
+    best = args.strategy or KGEConfig().strategy
+    metrics = run_seed_experiment(facts, out, ["finetune", best], KGEConfig(), thor,  # type: ignore[arg-type]
+                                  read_tsv(THOR_U_DIR / "all.tsv"), args.seed, None if args.quiet else print)
+    for name, m in metrics.items():
+        print(f"[{name}] avg MRR (seen) {m['avg_mrr_seen']:.3f}  final {m['avg_mrr_final']:.3f}  "
+              f"Hits@10 final {m['avg_hits10_final']:.3f}  forgetting {m['forgetting']:.3f}")
+    print(f"tables: {out / 'tables.md'}")
+    return 0
