@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from bt_robot.hri.matching import (
-    FILLER, Mention, content_words, find_mentions, fuzzy_is_sure, fuzzy_mention, name_index, words,
+    Mention, content_words, find_mentions, fuzzy_is_sure, fuzzy_mention, name_index, words,
 )
 from bt_robot.hri.questions import Question
 from bt_robot.ontology import Ontology, entity_key

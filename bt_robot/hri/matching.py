@@ -216,17 +216,28 @@ def _bigrams(text: str) -> set[str]:
     return {t[i:i + 2] for i in range(len(t) - 1)}
 
 
-_CACHE: dict[tuple[int, int, str | None], NameIndex] = {}
+_CACHE: dict[tuple[int, int, str | None], tuple[Ontology, NameIndex]] = {}
 
 
 def name_index(ontology: Ontology, kind: Kind | None) -> NameIndex:
-    """The (cached) index of an ontology's names of one kind; rebuilt when the ontology grows."""
+    """The (cached) index of an ontology's names of one kind; rebuilt when the ontology grows.
+
+    The cache holds the ontology itself, so an id is never reused for another one while cached.
+    """
     key = (id(ontology), len(ontology.entities), kind.suffix if kind else None)
-    idx = _CACHE.get(key)
-    if idx is None:
-        if len(_CACHE) > 256:
-            _CACHE.clear()
-        idx = _CACHE[key] = NameIndex(ontology, kind)
+    hit = _CACHE.get(key)
+    if hit is not None and hit[0] is ontology:
+        return hit[1]
+    if len(_CACHE) > 256:
+        _CACHE.clear()
+    for attempt in range(5):
+        try:
+            idx = NameIndex(ontology, kind)
+            break
+        except RuntimeError:  # another thread grew the ontology while we read it; read again
+            if attempt == 4:
+                raise
+    _CACHE[key] = (ontology, idx)  # under the size read before building: a growth since forces a rebuild
     return idx
 
 
