@@ -26,7 +26,7 @@ locations:
   - {name: sofa_1, class: sofa.l, room: living_room_1, pose: [7.5, 0.5, 180], size: [2.0, 0.8, 0.45], color: "#803333"}
   - {name: coffeetable_1, class: coffeetable.l, room: living_room_1, pose: [7.5, 2.1, 180], size: [1.0, 0.6, 0.45]}
   - {name: tvstand_1, class: tvstand.l, room: living_room_1, pose: [6.8, 3.7, 0], size: [1.4, 0.4, 0.5], color: "#333333"}
-  - {name: shelf_1, class: shelf.l, room: living_room_1, pose: [9.7, 1.5, -90], size: [1.0, 0.4, 1.6]}
+  - {name: shelf_1, class: shelf.l, room: living_room_1, pose: [9.7, 1.5, -90], size: [1.0, 0.4, 1.2]}
   - {name: sidetable_1, class: sidetable.l, room: living_room_1, pose: [5.5, 0.4, 180], size: [0.5, 0.5, 0.55]}
   # bedroom
   - {name: bed_1, class: bed.l, room: bedroom_1, pose: [8.5, 6.8, 0], size: [1.6, 2.0, 0.5]}

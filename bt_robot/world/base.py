@@ -22,7 +22,7 @@ from bt_robot.world.nav import NavGrid
 from bt_robot.world.robot import robot_model
 from bt_robot.world.scene import SceneSpec
 
-HEAD_TILT = 0.5  # radians down: sees table tops near and far furniture
+HEAD_TILT = 0.35  # radians down: sees table tops near, basins, and up to about 9 degrees above the horizon
 PAN_LIMIT = 1.3
 
 
@@ -84,6 +84,11 @@ class BaseWorld:
     def set_head_pan(self, angle: float) -> None:
         """Pan the head (radians, left positive), clamped to the joint's range."""
         self.head_pan = max(-PAN_LIMIT, min(PAN_LIMIT, angle))
+        self._sync_robot()
+
+    def set_head_tilt(self, angle: float) -> None:
+        """Tilt the head (radians, down positive), clamped to [-0.3, 1.0]."""
+        self.head_tilt = max(-0.3, min(1.0, angle))
         self._sync_robot()
 
     def cancel_navigation(self) -> None:

@@ -140,7 +140,7 @@ def inner_floor(loc: Location) -> float:
     """Height of the surface that objects "in" the location rest on."""
     sz = loc.size[2]
     if loc.container == "front":
-        return round(min(max(sz * 0.45, PANEL), 0.9), 3) if sz > 1.0 else PANEL
+        return round(min(sz * 0.45, 0.9), 3) if sz > 1.0 else round(max(sz * 0.4, PANEL), 3)
     return max(sz - min(0.15, sz * 0.5), PANEL)
 
 

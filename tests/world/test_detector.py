@@ -146,3 +146,14 @@ def test_a_custom_detector_plugs_in_through_the_same_interface(walled_scene):
     w.teleport(Pose2D(0.8, 2.0, 0.0))
     assert [d.label for d in w.look()] == ["cup.o"]
     assert det.frames[0].width == 320 and any(b.instance == "mug_1" for b in det.frames[0].blobs)
+
+
+def test_every_object_of_the_default_scene_can_be_seen_from_some_place():
+    from bt_robot.world import DEFAULT_SCENE, load_scene
+
+    w = make_world(load_scene(DEFAULT_SCENE), WorldConfig(render=False, noise=NoiseConfig.none()))
+    seen = set()
+    for p in w.places():
+        w.teleport(w.place_pose(p))
+        seen |= {d.instance for d in w.scan()}
+    assert seen == {o.name for o in w.spec.objects}
