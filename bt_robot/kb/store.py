@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -171,6 +172,24 @@ class RemoteBackend(Backend):
             return super().query(text, bindings)
         except OSError as exc:
             raise UserError(f"SPARQL endpoint {self.query_url}: query failed: {exc}") from None
+
+    def select(self, text: str, bindings: Mapping) -> list[tuple]:
+        # rdflib's SPARQLStore sends initBindings as a VALUES block after the query, which is
+        # joined after the WHERE clause's FILTERs; a VALUES block opening the first GRAPH group
+        # (the same rdflib-serialised terms) gives them to the FILTERs inside it too.
+        return [tuple(row) for row in self.query(_values_first(text, bindings), {})]
+
+    def ask(self, text: str, bindings: Mapping) -> bool:
+        return bool(self.query(_values_first(text, bindings), {}).askAnswer)
+
+
+def _values_first(text: str, bindings: Mapping) -> str:
+    if not bindings:
+        return text
+    names = " ".join(f"?{k}" for k in bindings)
+    values = " ".join(v.n3() for v in bindings.values())
+    m = re.search(r"GRAPH\s+\S+\s*\{", text) or re.search(r"\{", text)
+    return f"{text[:m.end()]} VALUES ({names}) {{ ({values}) }}{text[m.end():]}"
 
 
 def from_ox(term):
