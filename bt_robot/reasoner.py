@@ -27,7 +27,7 @@ from bt_robot.ontology import Ontology, entity_key
 
 ROUTES = ("experience", "general", "help")
 FORMS = ("where", "made_of", "used_for", "can_do", "state", "used_on", "effect", "opposite",
-         "what_on", "seen_in")
+         "what_on", "seen_in", "seen")
 
 # The relation each form asks about, by the kind of its subject.
 RELATION_OF = {
@@ -207,13 +207,20 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
                 if got:
                     place = got
                     break
+        obj = _pick_mention([m for m in mentions if place is None or m is not place[0]], "o")
         if place is None:
+            listing = _has(tokens, "how many") or tokens[0] in ("which", "what", "list", "tell", "name") \
+                or bool(set(tokens) & {"everything", "anything", "things", "objects", "all"})
+            if listing:  # "how many apples did you see?", "what did you see today?"
+                return ParsedQuestion("seen", None, obj[1] if obj else "", filter_cls=obj[1] if obj else None,
+                                      when=_when(tokens))
             # "have you seen my keys?", "did you see the mug": a where-question about experience
             form = "where"
         else:
-            obj = _pick_mention([m for m in mentions if m is not place[0]], "o")
-            return ParsedQuestion("seen_in", "ObjInRoom" if place[1].endswith(".r") else None, place[1],
-                                  filter_cls=obj[1] if obj else None, when=_when(tokens))
+            m = place[0]
+            prep = tokens[m.start - 1] if tokens[m.start - 1] in ("in", "on", "inside") else tokens[m.start - 2]
+            rel = "ObjInRoom" if place[1].endswith(".r") else ("ObjOnLoc" if prep == "on" else "ObjInLoc")
+            return ParsedQuestion("seen_in", rel, place[1], filter_cls=obj[1] if obj else None, when=_when(tokens))
 
     kinds = SUBJECT_KINDS[form]
     if form == "opposite" and set(tokens) & {"undo", "undoes", "reverse", "undoing"}:
@@ -390,6 +397,8 @@ class Reasoner:
                 return self._unknown_subject(q)
             if q.form == "seen_in":
                 return self._seen_in(q)
+            if q.form == "seen":
+                return self._seen_all(q)
             if q.form == "what_on":
                 ans = self._what_on_now(q) if q.specific else None
                 return ans or self._what_on_usually(q)
@@ -472,19 +481,54 @@ class Reasoner:
         for s in sightings:  # newest first: keep each instance's latest
             latest.setdefault(s.instance, s)
         place = f"the {self.ontology.label(q.subject)}"
+        prep = "on" if q.relation == "ObjOnLoc" else "in"
         when = f" {q.when}" if q.when else ""
         what = _plural(self.ontology.label(q.filter_cls)) if q.filter_cls else "anything"
         if not latest:
             thing = f"any {self.ontology.label(q.filter_cls)}" if q.filter_cls else "anything"
-            return ReasonerAnswer(f"I have not seen {thing} in {place}{when}.", "experience", facts=[], question=q)
+            return ReasonerAnswer(f"I have not seen {thing} {prep} {place}{when}.", "experience", facts=[], question=q)
         items = [f"{s.instance} ({_when_short(s.time, now)})" for s in list(latest.values())[:6]]
         more = f" and {len(latest) - 6} more" if len(latest) > 6 else ""
         n = len(latest)
         count = f"{n} {what if q.filter_cls else ('thing' if n == 1 else 'things')}" if q.filter_cls or n > 1 else ""
         if q.filter_cls and n == 1:
             count = f"1 {self.ontology.label(q.filter_cls)}"
-        head = f"In {place}{when} I saw " + (f"{count}: " if count else "")
+        head = f"{prep.capitalize()} {place}{when} I saw " + (f"{count}: " if count else "")
         return ReasonerAnswer(head + _and(items) + more + ".", "experience", facts=list(latest.values()), question=q)
+
+    def _seen_all(self, q: ParsedQuestion) -> ReasonerAnswer:
+        """Every instance seen (of a class, in a time window), each at its latest sighting."""
+        now = self.now()
+        start, end = _window(q.when, now)
+        try:
+            current = list(self.kb.instances())
+            if q.when is None:
+                seen = current
+            else:  # every sighting in the window, room by room (an instance seen since counts too)
+                seen = []
+                for room in sorted({s.room_cls for s in current}):
+                    seen += self.kb.seen_in_room(room, start, end)
+                seen.sort(key=lambda s: s.time, reverse=True)
+        except UserError:
+            seen = []
+        by_instance: dict[str, Any] = {}
+        for s in seen:
+            if (q.filter_cls is None or s.cls == q.filter_cls) and (start is None or s.time >= start) \
+                    and (end is None or s.time < end):
+                by_instance.setdefault(s.instance, s)
+        latest = list(by_instance.values())
+        when = f" {q.when}" if q.when else ""
+        label = self.ontology.label(q.filter_cls) if q.filter_cls else None
+        if not latest:
+            thing = f"any {_plural(label)}" if label else "anything"
+            said = f"I did not see {thing}{when}." if q.when else f"I have not seen {thing}."
+            return ReasonerAnswer(said, "experience", facts=[], question=q)
+        n = len(latest)
+        what = (label if n == 1 else _plural(label)) if label else ("thing" if n == 1 else "things")
+        items = [f"{s.instance} ({self._place(s)}, {_when_short(s.time, now)})" for s in latest[:6]]
+        more = f" and {n - 6} more" if n > 6 else ""
+        lead = f"{q.when.capitalize()} I saw" if q.when else "I have seen"
+        return ReasonerAnswer(f"{lead} {n} {what}: {_and(items)}{more}.", "experience", facts=latest, question=q)
 
     # ---- general knowledge ---------------------------------------------------------------------------
     def _known_tails(self, head: str, relation: str) -> set[str]:

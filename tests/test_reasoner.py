@@ -104,6 +104,9 @@ class FakeKB:
     def in_room_now(self, room):
         return [s for s in self.last_seen_all() if room in (s.room, s.room_cls)]
 
+    def instances(self):
+        return self.last_seen_all()
+
     def last_seen_all(self):
         out, seen = [], set()
         for s in self.sightings:
@@ -254,6 +257,10 @@ def test_real_kb_experience(kb):
     assert [s.instance for s in c.facts] == ["mug_2"]
     d = r.answer("what is on the counter?")
     assert {s.instance for s in d.facts} == {"mug_2", "apple_1"}
+    e = r.answer("what did you see yesterday?")
+    assert [s.instance for s in e.facts] == ["mug_1"]
+    f = r.answer("how many mugs did you see?")
+    assert f.text.startswith("I have seen 2 mugs:")
 
 
 def test_real_kb_general_and_unseen(kb):
@@ -303,3 +310,18 @@ def test_a_class_met_in_the_run_is_found_by_its_sightings(kb):
                                       "kitchen.r", "on", NOW - timedelta(minutes=30), (0.0, 0.0, 0.9)))
     a = r.answer("where is the toothbrush?")
     assert a.route == "experience" and "toothbrush_1 on the kitchen countertop at 12:01 (30 minutes ago)" in a.text
+
+
+def test_seen_without_a_place_counts_instances():
+    r = _reasoner()
+    a = r.answer("how many mugs did you see?")
+    assert a.route == "experience" and a.text.startswith("I have seen 2 mugs:")
+    b = r.answer("what did you see yesterday?")
+    assert [s.instance for s in b.facts] == ["mug_1"]
+    c = r.answer("which cups did you see today?")
+    assert c.facts == [] and c.text == "I did not see any cups today."
+
+
+def test_seen_on_a_location_says_on():
+    a = _reasoner().answer("what did you see on the countertop today?")
+    assert a.text.startswith("On the countertop today I saw 2 things:")
