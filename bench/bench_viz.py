@@ -8,7 +8,9 @@ graph messages shows up in the page's DOM; websocket messages arrive in order). 
 - a full refresh (new node and edge buffers, new labels: what a new entity causes),
 - a position update (same buffers, new positions: what each layout step causes),
 
-against a peer measured in the same run: the marker alone (the page's round-trip floor).
+against peers measured in the same run: the marker alone (the page's round-trip floor), and
+moving one box with the graph shown (the cost of one redraw of the scene, which on this
+machine is done in software by SwiftShader).
 Also the server-side costs: building the arrays, and a force-layout step.
 
     .venv/bin/python bench/bench_viz.py [--repeats 5]
@@ -136,27 +138,58 @@ def main() -> None:
                 view._graph_shape = (-1, -1, -1)
                 view._draw_graph(arrays)
 
-            rng = np.random.default_rng(0)
-
             def move():
                 jitter = arrays.positions + rng.normal(scale=0.01, size=arrays.positions.shape).astype(np.float32)
                 moved = build_arrays(facts, keys, (jitter[:, :2] - np.array(origin[:2])) / 1.0, origin=origin,
                                      spacing=1.0, label_spacing=18.0 / 16)
                 view._draw_graph(moved)
 
+            rng = np.random.default_rng(0)
             fulls = [marker.timed(full) for _ in range(args.repeats)]
             moves = [marker.timed(move) for _ in range(args.repeats)]
             shown = statistics.median(marker.timed(lambda: None)[0] for _ in range(args.repeats)) * 1000
+            box = view.viser_server.scene.add_box("/bench/box", dimensions=(0.3, 0.3, 0.3), color=(255, 0, 0))
+            redraw = statistics.median(
+                marker.timed(lambda: setattr(box, "position", tuple(rng.normal(size=3))))[0] for _ in range(args.repeats)) * 1000
+            box.remove()
             fps = drv.execute_async_script(FPS_JS)
             fm, mm = (statistics.median(t for t, _ in r) * 1000 for r in (fulls, moves))
             fs, ms = (statistics.median(p for _, p in r) * 1000 for r in (fulls, moves))
             print(f"graph {n_ent} entities / {n_facts} facts: layout step {step_ms:.1f} ms, build arrays {build_ms:.1f} ms")
             print(f"  peer: marker alone with this graph shown       median {shown:7.1f} ms; page draws {fps:.1f} frames/s")
+            print(f"  peer: move one box (one redraw of the scene)   median {redraw:7.1f} ms")
             print(f"  full refresh, until applied in the page        median {fm:7.1f} ms  ({fm / f_med:.1f}x the floor); server side {fs:.1f} ms")
             print(f"  position update, until applied in the page     median {mm:7.1f} ms  ({mm / f_med:.1f}x the floor); server side {ms:.1f} ms")
+        _publisher_cost(drv, args.repeats)
     finally:
         drv.quit()
         view.stop()
+
+
+def _publisher_cost(drv, repeats: int) -> None:
+    """The tick thread's publishing cost without a view, and with a view serving a page."""
+    from bt_robot.viz.demo import ScriptedRun
+
+    live = LiveState()
+    robot = ScriptedRun(live, question_every=10, facts=synthetic_graph(300, 2000))
+
+    def steps(n: int = 200) -> float:
+        times = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            robot.step()
+            times.append(time.perf_counter() - t0)
+            time.sleep(0.01)
+        return statistics.median(times) * 1000, max(times) * 1000
+
+    alone = steps()
+    view = serve(live)
+    drv.get(view.url)
+    time.sleep(5)
+    served = steps()
+    view.stop()
+    print(f"publisher (scripted robot step, 300/2000 graph): alone median {alone[0]:.2f} ms (max {alone[1]:.1f}); "
+          f"with the view serving a page median {served[0]:.2f} ms (max {served[1]:.1f}); ratio {served[0] / alone[0]:.2f}")
 
 
 if __name__ == "__main__":

@@ -42,10 +42,11 @@ def degrees(facts: list[GraphFact]) -> Counter[str]:
     return deg
 
 
-def choose_labels(facts: list[GraphFact], max_labels: int = 30, selected: str | None = None) -> list[str]:
+def choose_labels(facts: list[GraphFact], max_labels: int = 30, selected: str | None = None,
+                  deg: Counter[str] | None = None) -> list[str]:
     """The nodes that matter: rooms, nodes touched by new facts, the selected node, then the
     best connected ones, up to ``max_labels``."""
-    deg = degrees(facts)
+    deg = degrees(facts) if deg is None else deg
     chosen: dict[str, None] = {}
     if selected and selected in deg:
         chosen[selected] = None
@@ -97,30 +98,32 @@ def build_arrays(
         tails = np.fromiter((index[f.tail] for f in drawn), dtype=np.int64, count=m)
         segments[:, 0] = pos[heads]
         segments[:, 1] = pos[tails]
-        cache: dict[tuple[str, str, bool], tuple] = {}
-        for i, f in enumerate(drawn):
-            ck = (f.relation, f.source, f.new)
-            if ck not in cache:
-                cache[ck] = edge_colors(*ck)
-            colors[i] = cache[ck]
+        styles: dict[tuple[str, str, bool], int] = {}
+        codes = np.fromiter((styles.setdefault((f.relation, f.source, f.new), len(styles)) for f in drawn),
+                            dtype=np.int64, count=m)
+        table = np.array([edge_colors(*style) for style in styles], dtype=np.uint8).reshape(-1, 2, 3)
+        colors = table[codes]
     new_keys = {f.head for f in drawn if f.new} | {f.tail for f in drawn if f.new}
     new_nodes = np.array(sorted(index[k] for k in new_keys), dtype=np.int64)
     labels = tuple(_spread_labels(
-        [k for k in choose_labels(facts, max_labels * 3, selected) if k in index], index, pos, max_labels, label_spacing, selected))
+        [k for k in choose_labels(facts, max_labels * 3, selected, deg) if k in index], index, pos, max_labels,
+        label_spacing, selected))
     return GraphArrays(tuple(keys), pos, node_colors, node_scales.astype(np.float32), new_nodes, segments, colors, labels)
 
 
 def _spread_labels(candidates: list[str], index: dict[str, int], pos: np.ndarray, max_labels: int,
                    min_dist: float, selected: str | None) -> list[str]:
     chosen: list[str] = []
+    at = np.zeros((max(1, max_labels), 2))
     for key in candidates:
         if len(chosen) >= max_labels:
             break
         p = pos[index[key], :2]
-        if key != selected and min_dist > 0 and any(
-            np.linalg.norm(pos[index[c], :2] - p) < min_dist for c in chosen
-        ):
-            continue
+        if key != selected and min_dist > 0 and chosen:
+            d2 = np.sum((at[: len(chosen)] - p) ** 2, axis=1)
+            if float(d2.min()) < min_dist * min_dist:
+                continue
+        at[len(chosen)] = p
         chosen.append(key)
     return chosen
 

@@ -25,7 +25,7 @@ from bt_robot.viz.run_dir import Recording
 
 # Minimum seconds between two pushes of a part: the page never sees more than this rate.
 THROTTLE = {
-    "robot": 0.1, "frame": 0.25, "tree": 0.25, "scene": 1.0, "graph": 0.5, "layout": 0.2,
+    "robot": 0.1, "frame": 0.25, "tree": 0.25, "scene": 1.0, "graph": 0.5, "layout": 0.4,
     "chat": 0.2, "question": 0.1, "learning": 1.0,
 }
 ANSWERS = {"Yes": "yes", "No": "no", "Don't know": "I don't know"}

@@ -51,22 +51,36 @@ def test_serve_binds_localhost_free_port_and_draws_state():
         assert "Unknown entity" in view._node_md.content
         view._sparql()
         assert "not available" in view._sparql_md.content
+        # a click on a node of the batched mesh: its instance index names the entity
+        from types import SimpleNamespace
+
+        view._on_node_click(SimpleNamespace(instance_index=3))
+        assert view._selected == view._graph.keys[3] and view._entity_text.value == view._graph.keys[3]
+        assert view._graph.keys[3] in view._labels  # the selected node gets a label
+        live.sparql_handler = lambda q: "| s | p | o |\n| a | b | c |"
+        view._sparql()
+        assert "| a | b | c |" in view._sparql_md.content
+        live.ask_handler = lambda q: "The mug is usually in the kitchen."
+        view._ask_text.value = "Where is the mug?"
+        view._ask()
+        assert "usually in the kitchen" in view._ask_md.content
     finally:
         view.stop()
 
 
-def test_view_never_blocks_the_publisher():
+def test_view_follows_a_publisher_at_full_speed():
+    # the publisher never waits for the view (timing is in bench/bench_viz.py); the view
+    # catches up with the latest state of every part
     live = LiveState()
-    robot = ScriptedRun(live, facts=synthetic_graph(300, 2000))
+    robot = ScriptedRun(live, question_every=7, facts=synthetic_graph(300, 2000))
     view = serve(live)
     try:
-        worst = 0.0
         for _ in range(60):
-            t0 = time.perf_counter()
             robot.step()
-            worst = max(worst, time.perf_counter() - t0)
-        # the tick thread only meets the LiveState lock: a step stays far below a 10 Hz tick
-        assert worst < 0.1
+        assert _wait(lambda: view._shown_question == live.question)
+        assert _wait(lambda: f"Tick** {live.tree.tick}" in view._tree_md.content)
+        assert _wait(lambda: view._graph is not None and len(view._graph.segments) == len(live.facts))
+        assert _wait(lambda: f"x={live.robot.x:.2f}" in view._robot_md.content)
     finally:
         view.stop()
 
