@@ -86,6 +86,35 @@ class BaseWorld:
         self.head_pan = max(-PAN_LIMIT, min(PAN_LIMIT, angle))
         self._sync_robot()
 
+    # -- aiming the head at furniture -------------------------------------------------
+    def _levels(self, location: str) -> list[float]:
+        """Heights where things rest on/in a piece of furniture (its top, its inner floor)."""
+        from bt_robot.world.layout import inner_floor
+
+        loc = self.spec.location(location)
+        levels = [loc.size[2] + 0.05]
+        if loc.container is not None:
+            levels.append(inner_floor(loc) + 0.05)
+        return levels
+
+    def tilts_for(self, location: str) -> list[float]:
+        """Head tilts that together see every level of ``location`` from where the robot stands."""
+        loc = self.spec.location(location)
+        cam = self.camera_pose()
+        d = max(0.2, math.hypot(loc.pose[0] - cam.position[0], loc.pose[1] - cam.position[1]))
+        tilts = sorted(math.atan2(cam.position[2] - h, d) for h in self._levels(location))
+        half = self.intrinsics.fovy / 2 - 0.12
+        if tilts[-1] - tilts[0] <= 2 * half:
+            return [max(-0.3, min(1.0, (tilts[0] + tilts[-1]) / 2))]
+        return [max(-0.3, min(1.0, t)) for t in tilts]
+
+    def _arrived(self, place: str) -> None:
+        """At a furniture front the head looks at the furniture; elsewhere straight ahead and down."""
+        if place in {l.name for l in self.spec.locations}:
+            self.set_head_tilt(min(self.tilts_for(place), key=lambda t: abs(t - HEAD_TILT)))
+        else:
+            self.set_head_tilt(HEAD_TILT)
+
     def set_head_tilt(self, angle: float) -> None:
         """Tilt the head (radians, down positive), clamped to [-0.3, 1.0]."""
         self.head_tilt = max(-0.3, min(1.0, angle))
@@ -147,6 +176,8 @@ class BaseWorld:
             self._pose = Pose2D(p.x, p.y, _wrap(p.yaw + turn))
             if abs(err - turn) < 1e-3:
                 self._final_yaw = None
+                if self.goal is not None:
+                    self._arrived(self.goal)
                 self.goal = None
         return 0.0
 
@@ -158,6 +189,9 @@ class BaseWorld:
         self.cancel_navigation()
         self._pose = pose
         self.trajectory = [(pose.x, pose.y)]
+        here = self.at_place(1e-6)
+        if here is not None:
+            self._arrived(here)
         self._sync_robot()
 
     def relocate_object(self, name: str, location: str, relation: str = "on") -> None:
@@ -172,6 +206,14 @@ class BaseWorld:
     def at_dock(self) -> bool:
         d = self.grid.places["dock"].pose
         return math.hypot(self._pose.x - d.x, self._pose.y - d.y) < 0.15
+
+    def at_place(self, tolerance: float = 0.05) -> str | None:
+        """The place the base stands at (within ``tolerance`` metres), if any."""
+        p = self._pose
+        for name, pl in self.grid.places.items():
+            if math.hypot(p.x - pl.pose.x, p.y - pl.pose.y) <= tolerance:
+                return name
+        return None
 
     def current_room(self) -> str | None:
         r = self.spec.room_at(self._pose.x, self._pose.y)
@@ -190,19 +232,29 @@ class BaseWorld:
         self.last_detections = dets
         return dets
 
-    def scan(self, pans: tuple[float, ...] = (-0.9, 0.0, 0.9)) -> list[Detection]:
-        """Look with the head panned to each angle in turn; one detection per instance (most confident)."""
+    def scan(self, pans: tuple[float, ...] = (-0.9, 0.0, 0.9), tilts: tuple[float, ...] | None = None) -> list[Detection]:
+        """Look with the head at each pan (and tilt) in turn; one detection per instance (most confident).
+
+        ``tilts`` default: at a furniture front, the tilts that cover its top and its inside
+        (:meth:`tilts_for`); elsewhere the current tilt.
+        """
         best: dict[str, Detection] = {}
         others: list[Detection] = []
-        keep = self.head_pan
-        for pan in pans:
-            self.set_head_pan(pan)
-            for d in self.look():
-                if d.instance is None:
-                    others.append(d)
-                elif d.instance not in best or d.confidence > best[d.instance].confidence:
-                    best[d.instance] = d
-        self.set_head_pan(keep)
+        keep_pan, keep_tilt = self.head_pan, self.head_tilt
+        if tilts is None:
+            here = self.at_place()
+            tilts = tuple(self.tilts_for(here)) if here in {l.name for l in self.spec.locations} else (self.head_tilt,)
+        for tilt in tilts:
+            self.set_head_tilt(tilt)
+            for pan in pans:
+                self.set_head_pan(pan)
+                for d in self.look():
+                    if d.instance is None:
+                        others.append(d)
+                    elif d.instance not in best or d.confidence > best[d.instance].confidence:
+                        best[d.instance] = d
+        self.head_tilt = keep_tilt
+        self.set_head_pan(keep_pan)
         out = list(best.values()) + others
         self.last_detections = out
         return out

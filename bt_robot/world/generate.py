@@ -24,7 +24,7 @@ LOC_SIZES = {
     "fridge.l": (0.7, 0.7, 1.8), "diningtable.l": (1.2, 0.8, 0.75), "cabinet.l": (0.8, 0.5, 0.9),
     "drawer.l": (0.6, 0.5, 0.8), "microwave.l": (0.5, 0.4, 0.35), "stoveburner.l": (0.6, 0.6, 0.9),
     "coffeemachine.l": (0.35, 0.35, 0.4), "toaster.l": (0.3, 0.2, 0.25), "garbagecan.l": (0.35, 0.35, 0.5),
-    "shelf.l": (1.0, 0.4, 1.4), "sidetable.l": (0.5, 0.5, 0.55), "safe.l": (0.5, 0.5, 0.5),
+    "shelf.l": (1.0, 0.4, 1.1), "sidetable.l": (0.5, 0.5, 0.55), "safe.l": (0.5, 0.5, 0.5),
     "sofa.l": (2.0, 0.8, 0.45), "armchair.l": (0.8, 0.8, 0.45), "coffeetable.l": (1.0, 0.6, 0.45),
     "tvstand.l": (1.4, 0.4, 0.5), "desk.l": (1.2, 0.6, 0.75), "chair.l": (0.5, 0.5, 0.45),
     "ottoman.l": (0.6, 0.6, 0.4), "dresser.l": (1.0, 0.5, 0.9), "bed.l": (1.6, 2.0, 0.5),
