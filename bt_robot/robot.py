@@ -229,7 +229,7 @@ class RobotRun:
             return TerminalHuman()
         if self.live is None:
             raise UserError("--human web needs the live view: add --view")
-        return WebHuman(self.live)
+        return WebHuman(self.live, echo=False)
 
     def _make_reasoner(self):
         try:
