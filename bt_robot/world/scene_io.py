@@ -46,6 +46,8 @@ class _Doc:
             for k, v in node.value:
                 name = str(k.value)
                 sub = f"{key}.{name}" if key else name
+                if name in out:
+                    raise SceneError(self.path, k.start_mark.line + 1, f"{sub}: duplicate key (also on line {self.lines[sub]})")
                 self.lines[sub] = k.start_mark.line + 1
                 out[name] = self._walk(v, sub)
                 self.lines[sub] = k.start_mark.line + 1

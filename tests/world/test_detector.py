@@ -155,5 +155,9 @@ def test_every_object_of_the_default_scene_can_be_seen_from_some_place():
     seen = set()
     for p in w.places():
         w.teleport(w.place_pose(p))
-        seen |= {d.instance for d in w.scan()}
+        for d in w.scan():
+            seen.add(d.instance)
+            truth = w.spec.object(d.instance)
+            # where it rests and how, inferred from geometry, is the ground truth
+            assert (d.location, d.relation, d.room) == (truth.location, truth.relation, w.spec.room_of_object(d.instance))
     assert seen == {o.name for o in w.spec.objects}

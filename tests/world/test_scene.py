@@ -81,6 +81,7 @@ SMALL = SMALL_SCENE.read_text()
         ("  - {between: [kitchen_1, living_room_1], width: 1.0}", "  - {between: [kitchen_1, bedroom_1]}", ":7: doors[0].between[1]: 'bedroom_1' is not a room"),
         ("  - {between: [kitchen_1, living_room_1], width: 1.0}", "  - {between: [kitchen_1, living_room_1], width: 5.0}", ":7: doors[0]: the doorway"),
         ("{name: keychain_1,", "{name: keychain_1 , on: [", ": not valid YAML"),
+        ("name: small\n", "name: small\nname: again\n", ":3: name: duplicate key (also on line 2)"),
         ("{name: sofa_1,", "{name: dock,", ":11: locations[2].name: 'dock' is the name of the docking station"),
     ],
 )
