@@ -117,3 +117,14 @@ def test_cli_check_and_generate(tmp_path: Path, capsys):
     bad.write_text(SMALL.replace("in: fridge_1", "on: cuonter"))
     assert main(["scene", "check", str(bad)]) == 2
     assert "did you mean 'countertop_1'" in capsys.readouterr().err
+
+
+def test_cli_snapshot_without_rendering(tmp_path: Path, capsys):
+    from bt_robot.cli import main
+
+    out = tmp_path / "snap.png"
+    assert main(["scene", "snapshot", str(SMALL_SCENE), "-o", str(out), "--no-render", "--at", "sofa_1"]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "keychain_1" in capsys.readouterr().out
+    assert main(["scene", "snapshot", str(SMALL_SCENE), "-o", str(out), "--no-render", "--at", "sofa"]) == 2
+    assert "did you mean 'sofa_1'" in capsys.readouterr().err
