@@ -15,6 +15,7 @@ For large graphs the all-pairs repulsion is computed against a random sample of 
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Iterable
 
 import numpy as np
@@ -23,7 +24,7 @@ import numpy as np
 class ForceLayout:
     """Incremental 2D layout; ``positions()`` is safe to call from another thread."""
 
-    def __init__(self, k: float = 1.0, seed: int = 0, max_pairs: int = 1500) -> None:
+    def __init__(self, k: float = 1.0, seed: int = 0, max_pairs: int = 600) -> None:
         self.k = k
         self.max_pairs = max_pairs
         self._rng = np.random.default_rng(seed)
@@ -169,8 +170,10 @@ class LayoutThread:
                 self._wake.wait(0.5)
                 self._wake.clear()
                 continue
+            t0 = time.perf_counter()
             self.layout.step(self.steps_per_wake)
-            self._stop.wait(0.01)  # leave the GIL to the others
+            # rest as long as the steps took: at most half a core, and the GIL is left to the others
+            self._stop.wait(max(0.01, time.perf_counter() - t0))
 
     def stop(self) -> None:
         self._stop.set()

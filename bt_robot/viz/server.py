@@ -364,9 +364,10 @@ class ViewServer:
         self._bb_md.content = T.blackboard_markdown(snap)
 
     def _push_tree(self) -> None:
-        if self.recording is not None and hasattr(self, "_replay"):
-            return  # the slider shows the recorded snapshots
-        self._show_tree(self.live.tree)
+        if self.recording is not None and hasattr(self, "_replay"):  # the slider picks the snapshot
+            self._show_tree(self.recording.tree_snapshots[int(self._replay.value)])
+        else:
+            self._show_tree(self.live.tree)
         self._push_status()
 
     def _push_scene(self) -> None:

@@ -98,3 +98,19 @@ def test_view_command_errors_are_user_errors(tmp_path, capsys):
     assert main(["view", str(tmp_path / "missing"), "--port", "0"]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert main(["view", "--demo", "--port", "70000"]) == 2
+
+
+def test_recorded_run_has_replay_slider_and_path(tmp_path):
+    from bt_robot.viz import load_recording
+
+    rec = load_recording(record_demo_run(tmp_path / "run", steps=30))
+    view = serve(rec.live, recording=rec)
+    try:
+        assert view._replay.max == 29 and view._replay.value == 29
+        assert _wait(lambda: f"Tick** {rec.tree_snapshots[-1].tick}" in view._tree_md.content)
+        view._show_tree(rec.tree_snapshots[3])  # what moving the slider does
+        assert f"Tick** {rec.tree_snapshots[3].tick}" in view._tree_md.content
+        assert len(view._path) >= 2  # the recorded path is drawn
+        assert _wait(lambda: "recorded run" in view._status_md.content)
+    finally:
+        view.stop()
