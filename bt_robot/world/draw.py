@@ -81,7 +81,19 @@ def snapshot(world, dets: list[Detection], out: Path, title: str = "") -> None: 
     import matplotlib.pyplot as plt
 
     frame = world.last_frame()
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), gridspec_kw={"width_ratios": [1, 1.3]})
+    outside = None
+    if hasattr(world, "render_view") and getattr(world, "robot", None) is not None:
+        p = world.robot_pose()
+        back = 1.6
+        outside = world.render_view((p.x - back * math.cos(p.yaw), p.y - back * math.sin(p.yaw), 2.0), p.yaw, 0.45,
+                                    width=480, height=360)
+    n = 3 if outside is not None else 2
+    ratios = [1, 1, 1.3] if outside is not None else [1, 1.3]
+    fig, axes = plt.subplots(1, n, figsize=(6.5 * n - 0.5, 5.2), gridspec_kw={"width_ratios": ratios})
+    if outside is not None:
+        axes[-2].imshow(outside)
+        axes[-2].set_title(f"the robot ({world.model.name}) from behind", fontsize=9)
+        axes[-2].axis("off")
     if frame is not None:
         axes[0].imshow(draw_detections(frame, dets))
         axes[0].set_title(f"head camera: {len(dets)} detections (green right, red wrong label)", fontsize=9)
@@ -89,8 +101,8 @@ def snapshot(world, dets: list[Detection], out: Path, title: str = "") -> None: 
         axes[0].text(0.5, 0.5, "no rendering (physics-only mode)", ha="center", va="center")
         axes[0].set_title(f"{len(dets)} detections", fontsize=9)
     axes[0].axis("off")
-    top_view(axes[1], world, dets)
-    axes[1].set_title(title or f"top view of {world.spec.name!r}", fontsize=9)
+    top_view(axes[-1], world, dets)
+    axes[-1].set_title(title or f"top view of {world.spec.name!r}", fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=130)
     plt.close(fig)
