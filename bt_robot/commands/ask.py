@@ -104,6 +104,7 @@ def run_time(d: Path, kb) -> datetime:
 
 
 def run(args: argparse.Namespace) -> int:
+    from bt_robot.errors import UserError
     from bt_robot.kb import KnowledgeBase
     from bt_robot.ontology import default_ontology
     from bt_robot.reasoner import Reasoner
@@ -111,7 +112,14 @@ def run(args: argparse.Namespace) -> int:
     d = _run_dir(args)
     ontology = default_ontology()
     learner = _load_learner(d)
-    with KnowledgeBase.open(d / "kb", ontology, create=False) as kb:
+    try:
+        kb = KnowledgeBase.open(d / "kb", ontology, create=False)
+    except UserError as exc:
+        if "in use" in str(exc):
+            raise UserError(f"{exc}. While the robot runs, ask it in the live view's chat "
+                            f"(bt-robot run --view).") from None
+        raise
+    with kb:
         now = _parse_time(args.now) if args.now else run_time(d, kb)
         reasoner = Reasoner(kb, learner, ontology, now=lambda: now)
         answer = reasoner.answer(" ".join(args.question))

@@ -68,3 +68,21 @@ def test_ask_without_runs_says_how_to_start_one(tmp_path, monkeypatch, capsys):
 def test_ask_bad_now(run_dir, capsys):
     assert main(["ask", "--run", str(run_dir), "--now", "noon", "where is the mug?"]) == 2
     assert "ISO 8601" in capsys.readouterr().err
+
+
+def test_ask_while_the_kb_is_in_use_points_to_the_live_view(run_dir, capsys):
+    from bt_robot.errors import UserError
+    from bt_robot.kb import KnowledgeBase
+
+    held = KnowledgeBase.open(run_dir / "kb", create=False)
+    try:
+        try:
+            KnowledgeBase.open(run_dir / "kb", create=False).close()
+        except UserError:
+            pass
+        else:
+            pytest.skip("this KB backend lets one process open a directory twice")
+        assert main(["ask", "--run", str(run_dir), "where is the mug?"]) == 2
+        assert "live view" in capsys.readouterr().err
+    finally:
+        held.close()
