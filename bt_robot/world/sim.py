@@ -38,10 +38,13 @@ def new_sapien_scene():  # type: ignore[no-untyped-def]
     """A SAPIEN scene on a reused (or new) render system; UserError without a Vulkan device."""
     import sapien
 
+    rs = None
     try:
         rs = _FREE_RENDER_SYSTEMS.pop() if _FREE_RENDER_SYSTEMS else sapien.render.RenderSystem()
         return sapien.Scene([sapien.physx.PhysxCpuSystem(), rs])
     except RuntimeError as exc:
+        if rs is not None:
+            _FREE_RENDER_SYSTEMS.append(rs)
         if "rendering device" in str(exc).lower() or "vulkan" in str(exc).lower():
             raise UserError(f"{NO_DEVICE_HELP} (SAPIEN said: {exc})") from None
         raise
