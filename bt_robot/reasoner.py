@@ -176,8 +176,8 @@ def _fix_question_word(word: str) -> str:
 
 def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
     """What ``text`` asks, or None when it is not a question the reasoner understands."""
-    lowered, inst_of_label = _instances(text, ontology)
-    tokens = words(lowered)
+    lowered, inst_of_label = _instances(text[:600], ontology)
+    tokens = words(lowered)[:60]
     if not tokens:
         return None
     form = _form(tokens)

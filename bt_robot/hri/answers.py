@@ -27,6 +27,7 @@ from bt_robot.hri.questions import Question
 from bt_robot.ontology import Ontology, entity_key
 
 ANSWER_KINDS = ("yes", "no", "unknown", "entity", "new_entity", "unparsed")
+MAX_WORDS = 40  # an answer is short; a pasted essay is read only this far
 
 
 @dataclass(frozen=True)
@@ -283,7 +284,7 @@ def parse_answer(text: str, question: Question, ontology: Ontology) -> ParsedAns
     """What the person meant by ``text`` in answer to ``question`` (see the module doc)."""
     rel = ontology.relation(question.relation)
     kind = rel.range
-    tokens = words(text)
+    tokens = words(text[:MAX_WORDS * 12])[:MAX_WORDS]
     raw = text
     if not tokens:
         return ParsedAnswer("unparsed", note="I did not hear an answer.", text=raw)
