@@ -30,6 +30,24 @@ class NavigationError(UserError):
     """No collision-free path to the requested place."""
 
 
+def _check_config(c: WorldConfig) -> None:
+    n = c.noise
+    for name, v in (("noise.miss_rate", n.miss_rate), ("noise.confusion_rate", n.confusion_rate)):
+        if not 0.0 <= v <= 1.0:
+            raise UserError(f"WorldConfig {name} must be in [0, 1], got {v}")
+    if c.camera_width < 16 or c.camera_height < 16:
+        raise UserError(f"WorldConfig camera size must be at least 16x16, got {c.camera_width}x{c.camera_height}")
+    if not 10.0 <= c.camera_fovy_deg <= 150.0:
+        raise UserError(f"WorldConfig camera_fovy_deg must be in [10, 150], got {c.camera_fovy_deg}")
+    if c.max_speed <= 0 or c.max_turn_rate <= 0:
+        raise UserError("WorldConfig max_speed and max_turn_rate must be positive")
+    b = c.battery
+    if b.capacity_wh <= 0 or min(b.drain_per_metre, b.drain_per_hour, b.charge_per_hour) < 0:
+        raise UserError("WorldConfig battery: capacity must be positive, drain and charge rates >= 0")
+    if c.clock.time_acceleration <= 0:
+        raise UserError("WorldConfig clock.time_acceleration must be positive")
+
+
 def _wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
@@ -37,6 +55,7 @@ def _wrap(a: float) -> float:
 class BaseWorld:
     def __init__(self, spec: SceneSpec, config: WorldConfig, detector: Detector | None = None) -> None:
         self.spec, self.config = spec, config
+        _check_config(config)
         self.model = robot_model(config.robot)
         self.grid = NavGrid(spec, self.model.radius)
         self.clock = SimClock(config.clock)

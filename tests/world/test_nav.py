@@ -133,3 +133,13 @@ def test_clock_day_night_and_acceleration():
     assert c.sim_seconds_for_wall(2.0) == 120.0
     with pytest.raises(ValueError):
         c.advance(-1)
+
+
+def test_bad_world_config_is_a_user_error(spec):
+    from bt_robot.errors import UserError
+    from bt_robot.world import NoiseConfig
+
+    with pytest.raises(UserError, match="miss_rate must be in"):
+        make_world(spec, WorldConfig(render=False, noise=NoiseConfig(miss_rate=1.5)))
+    with pytest.raises(UnknownNameError, match="robot model"):
+        make_world(spec, WorldConfig(render=False, robot="stretch"))
