@@ -27,6 +27,10 @@ class KGEConfig:
     each epoch), which bounds the cost of a session; 0 replays the whole buffer every epoch.
     ``valid_scope``: early-stop on the validation triples of every session seen so far
     (``"seen"``) or of the current session only (``"session"``).
+    ``session_lr_reset``: at the start of a session after the first, multiply the
+    optimiser's accumulated state (Adagrad's squared-gradient sums, Adam's moments) by
+    ``1 - session_lr_reset``: 1 restarts the adaptive step sizes, so a warm-started model
+    learns a new session as fast as a fresh one; 0 keeps the state as it is.
     ``threads``: torch intra-op threads; 0 picks by graph size (1 thread on small graphs,
     where two threads are slower).
     """
@@ -45,14 +49,15 @@ class KGEConfig:
     dropout: float = 0.0
     batch_size: int = 128
     epochs: int = 200
-    patience: int = 10
+    patience: int = 5
     eval_every: int = 1
     seed: int = 0
     strategy: str = "replay"
-    replay_size: int = 1000
+    replay_size: int = 2000
     replay_per_epoch: int = 0
     cl_weight: float = 0.1
     valid_scope: str = "seen"
+    session_lr_reset: float = 1.0
     threads: int = 0
 
     def __post_init__(self) -> None:
@@ -70,6 +75,8 @@ class KGEConfig:
             raise bad("loss", self.loss, " or ".join(LOSSES))
         if self.valid_scope not in ("seen", "session"):
             raise bad("valid_scope", self.valid_scope, "seen or session")
+        if not 0.0 <= self.session_lr_reset <= 1.0:
+            raise bad("session_lr_reset", self.session_lr_reset, "a number in [0, 1]")
         if self.regulariser not in REGULARISERS:
             raise bad("regulariser", self.regulariser, " or ".join(REGULARISERS))
         for name in ("dim", "batch_size", "epochs", "patience", "eval_every"):

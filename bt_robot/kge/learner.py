@@ -72,8 +72,8 @@ class _Known:
 
 def _make_optimiser(cfg: KGEConfig, params: Iterable[torch.nn.Parameter]) -> torch.optim.Optimizer:
     if cfg.optimiser == "adagrad":
-        return torch.optim.Adagrad(params, lr=cfg.lr)
-    return torch.optim.Adam(params, lr=cfg.lr)
+        return torch.optim.Adagrad(params, lr=cfg.lr, foreach=True)
+    return torch.optim.Adam(params, lr=cfg.lr, foreach=True)
 
 
 def choose_threads(cfg: KGEConfig, n_entities: int) -> int:
@@ -183,6 +183,12 @@ class ContinualLearner:
                 self._reinitialise()
             else:
                 self._grow()
+                if self.session > 0 and self.config.session_lr_reset > 0:
+                    keep = 1.0 - self.config.session_lr_reset
+                    for st in self.optimiser.state.values():
+                        for k, v in st.items():
+                            if k != "step" and torch.is_tensor(v) and v.dim() >= 1:
+                                v.mul_(keep)
             new = np.unique(self._ids(train_triples), axis=0)
             data, replay = self.strategy.session_triples(new)
             cur_valid = [tuple(x) for x in valid] if valid else []

@@ -12,7 +12,11 @@ before the session towards their values at the end of the previous session:
 
 - ``l2``: ``w * sum (theta - theta*)^2``;
 - ``ewc``: ``w * sum F (theta - theta*)^2`` with F the diagonal empirical Fisher
-  information (squared gradients, accumulated over sessions, normalised to mean 1).
+  information (squared gradients, accumulated over sessions, normalised to mean 1);
+- ``distill``: knowledge distillation (as in "learning without forgetting"): on a fresh
+  random batch of earlier (entity, relation) queries, ``w * KL(p* || p)`` between the previous
+  session's and the current model's softmax over the earlier entities.  It holds what the
+  model *answered*, not its weights, so rows stay free to move.
 
 State (buffers, anchors, importances) is plain tensors, saved and restored exactly.
 """
@@ -28,8 +32,8 @@ from bt_robot.errors import UserError
 from bt_robot.kge.model import Analogy
 
 DATA_PARTS = ("finetune", "offline", "replay")
-REG_PARTS = ("l2", "ewc")
-ALL_STRATEGIES = ("finetune", "offline", "l2", "ewc", "replay", "replay+l2", "replay+ewc")
+REG_PARTS = ("l2", "ewc", "distill")
+ALL_STRATEGIES = ("finetune", "offline", "l2", "ewc", "distill", "replay", "replay+l2", "replay+ewc", "replay+distill")
 
 
 def parse_strategy(spec: str) -> tuple[str, list[str]]:
@@ -84,18 +88,41 @@ class Strategy:
         if not self.regs or not self.anchor:
             return None
 
+        teacher = None
+        if "distill" in self.regs:
+            a = self.anchor
+            teacher = Analogy(0, 0, a["ent"].shape[1], a["rel_inv"].shape[0] > 0 or a["rel"].shape[0] == 0)
+            for name, t in a.items():
+                setattr(teacher, name, torch.nn.Parameter(t, requires_grad=False))
+        gen = torch.Generator().manual_seed(int(self.n_offered) + 7919 * int(self.anchor["ent"].shape[0]))
+
         def penalty(model: Analogy) -> torch.Tensor:
             total = model.ent.new_zeros(())
             for name, a in self.anchor.items():
+                if "l2" not in self.regs and "ewc" not in self.regs:
+                    break
                 p = getattr(model, name)[: a.shape[0]]
                 d2 = (p - a) ** 2
                 if "l2" in self.regs:
                     total = total + d2.sum()
                 if "ewc" in self.regs:
                     total = total + (self.fisher[name] * d2).sum()
+            if teacher is not None:
+                total = total + self._distill(model, teacher, gen)
             return self.weight * total
 
         return penalty
+
+    def _distill(self, model: Analogy, teacher: Analogy, g: torch.Generator, n: int = 128) -> torch.Tensor:
+        n_e, n_r = teacher.n_entities, teacher.n_relations
+        e = torch.randint(0, n_e, (n,), generator=g)
+        r = torch.randint(0, n_r, (n,), generator=g)
+        heads = torch.rand(n, generator=g) < 0.5
+        with torch.no_grad():
+            pt = torch.where(heads.unsqueeze(1), teacher.score_heads(e, r), teacher.score_tails(e, r)).softmax(1)
+        ent = model.ent[:n_e]
+        st = torch.where(heads.unsqueeze(1), model.score_heads(e, r, ent), model.score_tails(e, r, ent))
+        return -(pt * torch.log_softmax(st, 1)).sum(1).mean() + (pt * pt.clamp_min(1e-12).log()).sum(1).mean()
 
     def after_session(self, model: Analogy, new: np.ndarray, g: torch.Generator,
                       grad_fn: Callable[[], dict[str, torch.Tensor]] | None = None) -> None:

@@ -67,13 +67,13 @@ def query_vectors(model: Analogy, e: torch.Tensor, rq: torch.Tensor, p_drop: flo
                   g: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """(q, e_emb, r_emb) with ``scores = q @ ent.T`` for queries (e, rq)."""
     R = model.n_relations
-    ee = model.ent[e]
+    ee = F.embedding(e, model.ent)
     if model.reciprocal:
-        rr = model.all_relations()[rq]
+        rr = F.embedding(rq, model.all_relations())
         ed = _dropout(ee, p_drop, g) if p_drop > 0 and g is not None else ee
         return model.tail_query(ed, rr), ee, rr
     fwd = rq < R
-    rr = model.rel[torch.where(fwd, rq, rq - R)]
+    rr = F.embedding(torch.where(fwd, rq, rq - R), model.rel)
     ed = _dropout(ee, p_drop, g) if p_drop > 0 and g is not None else ee
     q = torch.where(fwd.unsqueeze(1), model.tail_query(ed, rr), model.head_query(ed, rr))
     return q, ee, rr
@@ -84,9 +84,11 @@ def n3(model: Analogy, *xs: torch.Tensor) -> torch.Tensor:
     total = xs[0].new_zeros(())
     a, c = model.n_real, model.n_c
     for x in xs:
-        total = total + x[:, :a].abs().pow(3).sum()
+        sq = x * x
+        total = total + (sq[:, :a] * x[:, :a].abs()).sum()
         if c:
-            total = total + (x[:, a:a + c] ** 2 + x[:, a + c:] ** 2 + 1e-12).pow(1.5).sum()
+            m2 = sq[:, a:a + c] + sq[:, a + c:] + 1e-12
+            total = total + (m2 * m2.sqrt()).sum()
     return total
 
 
@@ -101,9 +103,9 @@ def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor, cfg: KGEConfig, 
         k = cfg.neg_samples
         neg = torch.randint(0, N, (B, k), generator=g)
         cand = torch.cat([tgt.view(-1, 1), neg], 1)
-        ce = model.ent[cand]
+        ce = F.embedding(cand, model.ent)
         scores = (q.unsqueeze(1) * ce).sum(-1)
-        tail_emb = model.ent[tgt]
+        tail_emb = F.embedding(tgt, model.ent)
         if cfg.loss == "ce":
             loss = F.cross_entropy(scores, torch.zeros(B, dtype=torch.long))
         else:
@@ -114,7 +116,7 @@ def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor, cfg: KGEConfig, 
         scores = q @ model.ent.T
         if cfg.training == "1n":
             tgt = ex.target[idx]
-            tail_emb = model.ent[tgt]
+            tail_emb = F.embedding(tgt, model.ent)
             if cfg.loss == "ce":
                 loss = F.cross_entropy(scores, tgt, label_smoothing=cfg.label_smoothing)
             else:

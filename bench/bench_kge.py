@@ -1,0 +1,202 @@
+"""Benchmark: bt_robot.kge ANALOGY vs PyKEEN ComplEx (LCWA) on THOR_U, in one run.
+
+Prints, for both and with their ratios: seconds per epoch (PyKEEN as shipped, and with its
+per-epoch ``gc.collect()`` switched off), time to early stop, evaluation time and final
+filtered test MRR / Hits@10; the thread count per graph size (1 vs 2 threads); and the
+cost of (part of) an epoch on a synthetic FB15k-237-sized graph.  Same floats per entity
+(ANALOGY dim D = ComplEx dim D/2 complex numbers).  PyKEEN is the ``bench`` extra; without it
+only our figures print.
+
+    .venv/bin/python bench/bench_kge.py [--dim 200] [--large-batches 20] [--skip-pykeen]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import random
+import sys
+import time
+import types
+from pathlib import Path
+
+import numpy as np
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from bt_robot.kge import ContinualLearner, KGEConfig, load_tsv  # noqa: E402
+from bt_robot.kge.training import batch_loss, make_examples  # noqa: E402
+from bt_robot.paths import THOR_U_DIR  # noqa: E402
+
+
+def ours_epoch_seconds(cfg: KGEConfig, train: list, names: list[str], epochs: int = 10) -> float:
+    learner = ContinualLearner(dataclasses.replace(cfg, epochs=epochs, strategy="finetune"))
+    learner.add_entities(names)
+    t0 = time.perf_counter()
+    learner.learn_session(train)
+    return (time.perf_counter() - t0) / epochs
+
+
+def ours_full(cfg: KGEConfig, train: list, valid: list, test: list, allt: list, names: list[str]) -> dict:
+    learner = ContinualLearner(dataclasses.replace(cfg, strategy="finetune"))
+    learner.add_entities(names)
+    t0 = time.perf_counter()
+    r = learner.learn_session(train, valid, allt)
+    t_train = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    m = learner.evaluate(test, allt)
+    t_eval = time.perf_counter() - t0
+    return {"to_stop": t_train, "epochs": r.epochs_run, "eval": t_eval, "mrr": m.mrr, "hits10": m.hits10}
+
+
+def pykeen_run(dim: int, seed: int, threads: int, epochs_timing: int = 10, full: bool = True) -> dict:
+    from pykeen.evaluation import RankBasedEvaluator
+    from pykeen.models import ComplEx
+    from pykeen.stoppers import EarlyStopper
+    from pykeen.training import LCWATrainingLoop
+    from pykeen.triples import TriplesFactory
+    import pykeen.training.training_loop as tl
+
+    torch.set_num_threads(threads)
+    all_tf = TriplesFactory.from_path(THOR_U_DIR / "all.tsv")
+    kw = dict(entity_to_id=all_tf.entity_to_id, relation_to_id=all_tf.relation_to_id)
+    # inverse triples: LCWA then trains head and tail prediction, as our reciprocal relations do
+    tr = TriplesFactory.from_path(THOR_U_DIR / "train.tsv", create_inverse_triples=True, **kw)
+    va = TriplesFactory.from_path(THOR_U_DIR / "valid.tsv", **kw)
+    te = TriplesFactory.from_path(THOR_U_DIR / "test.tsv", **kw)
+
+    def new_loop() -> tuple[object, object]:
+        model = ComplEx(triples_factory=tr, embedding_dim=dim // 2, loss="bcewithlogits", random_seed=seed)
+        loop = LCWATrainingLoop(model=model, triples_factory=tr, optimizer="adam", optimizer_kwargs={"lr": 0.01})
+        return model, loop
+
+    out: dict[str, float] = {}
+    real_gc = tl.gc
+    for label, gc_mod in (("as_shipped", real_gc), ("no_gc", types.SimpleNamespace(collect=lambda *a: 0))):
+        tl.gc = gc_mod
+        model, loop = new_loop()
+        loop.train(triples_factory=tr, num_epochs=1, batch_size=128, use_tqdm=False)  # warm-up
+        t0 = time.perf_counter()
+        loop.train(triples_factory=tr, num_epochs=1 + epochs_timing, batch_size=128, use_tqdm=False,
+                   continue_training=True)
+        out[f"epoch_{label}"] = (time.perf_counter() - t0) / epochs_timing
+    tl.gc = real_gc
+    if not full:
+        return out
+    # time to early stop (PyKEEN as shipped), validation MRR every 5 epochs, patience 2
+    model, loop = new_loop()
+    evaluator = RankBasedEvaluator()
+    stopper = EarlyStopper(model=model, evaluator=evaluator, training_triples_factory=tr,
+                           evaluation_triples_factory=va, frequency=5, patience=2, relative_delta=0.002,
+                           evaluation_batch_size=256)
+    t0 = time.perf_counter()
+    loop.train(triples_factory=tr, num_epochs=200, batch_size=128, use_tqdm=False, stopper=stopper)
+    out["to_stop"] = time.perf_counter() - t0
+    out["epochs"] = stopper.best_epoch if stopper.best_epoch is not None else float("nan")
+    t0 = time.perf_counter()
+    res = evaluator.evaluate(model, te.mapped_triples, additional_filter_triples=[tr.mapped_triples, va.mapped_triples],
+                             batch_size=256, use_tqdm=False)
+    out["eval"] = time.perf_counter() - t0
+    out["mrr"] = float(res.get_metric("both.realistic.inverse_harmonic_mean_rank"))
+    out["hits10"] = float(res.get_metric("both.realistic.hits_at_10"))
+    return out
+
+
+def synthetic_graph(n_ent: int, n_rel: int, n_triples: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    # skewed degrees, like a real graph
+    h = np.minimum((rng.pareto(1.2, n_triples) * 50).astype(np.int64), n_ent - 1)
+    t = rng.integers(0, n_ent, n_triples)
+    r = rng.integers(0, n_rel, n_triples)
+    return np.unique(np.stack([h, r, t], 1), axis=0)
+
+
+def large_epoch(cfg: KGEConfig, batches: int, threads: int) -> tuple[float, int, int]:
+    """(seconds per batch, batches per epoch, n triples) on an FB15k-237-sized random graph."""
+    from bt_robot.kge.model import Analogy
+
+    torch.set_num_threads(threads)
+    trip = synthetic_graph(14541, 237, 272115)
+    g = torch.Generator().manual_seed(0)
+    model = Analogy(14541, 237, cfg.dim, True, cfg.init_scale, g)
+    opt = torch.optim.Adagrad(model.parameters(), lr=cfg.lr)
+    ex = make_examples(trip, 237, cfg.training == "kvsall")
+    bs = 1000
+    perm = torch.randperm(len(ex), generator=g)
+    lcfg = dataclasses.replace(cfg, batch_size=bs)
+    t0 = time.perf_counter()
+    for b in range(batches):
+        idx = perm[b * bs:(b + 1) * bs]
+        loss = batch_loss(model, ex, idx, lcfg, g)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    return (time.perf_counter() - t0) / batches, (len(ex) + bs - 1) // bs, trip.shape[0]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dim", type=int, default=200)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--large-batches", type=int, default=20, help="batches of 1000 timed on the large graph")
+    ap.add_argument("--skip-pykeen", action="store_true")
+    args = ap.parse_args()
+    tr, va, te, al = (load_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test", "all"))
+    names = sorted({x for h, _, t in al for x in (h, t)})
+    base = KGEConfig(dim=args.dim, seed=args.seed)
+    print(f"THOR_U: {len(names)} entities, {len(tr)} train triples; ANALOGY dim {args.dim} "
+          f"(= ComplEx {args.dim // 2} complex), torch {torch.__version__}, {torch.get_num_threads()} threads available")
+    per_thread = {}
+    for th in (1, 2):
+        per_thread[th] = ours_epoch_seconds(dataclasses.replace(base, threads=th), tr, names)
+        print(f"  ours, {th} thread(s): {per_thread[th] * 1000:.1f} ms/epoch")
+    best_th = min(per_thread, key=per_thread.get)
+    print(f"  -> {best_th} thread(s) on THOR_U (KGEConfig(threads=0) picks 1 below {2_000_000:,} entity-floats)")
+    cfg = dataclasses.replace(base, threads=best_th)
+    ours = ours_full(cfg, tr, va, te, al, names)
+    ours["epoch"] = per_thread[best_th]
+    ours["epoch_kvsall"] = ours_epoch_seconds(dataclasses.replace(cfg, training="kvsall"), tr, names)
+    kv = ours_full(dataclasses.replace(cfg, training="kvsall"), tr, va, te, al, names)
+    print(f"  ours KvsAll: {ours['epoch_kvsall'] * 1000:.1f} ms/epoch, early stop after {kv['epochs']} epochs in "
+          f"{kv['to_stop']:.2f} s, test MRR {kv['mrr']:.4f} Hits@10 {kv['hits10']:.4f}")
+    print(f"  ours: {ours['epoch'] * 1000:.1f} ms/epoch, early stop after {ours['epochs']} epochs in "
+          f"{ours['to_stop']:.2f} s, eval {ours['eval'] * 1000:.1f} ms, test MRR {ours['mrr']:.4f} Hits@10 {ours['hits10']:.4f}")
+    if not args.skip_pykeen:
+        try:
+            import pykeen  # noqa: F401
+        except ImportError:
+            print("  PyKEEN not installed (pip install -e '.[bench]'): no comparison")
+        else:
+            pk = {th: pykeen_run(args.dim, args.seed, th, full=False) for th in (1, 2)}
+            for th, v in pk.items():
+                print(f"  PyKEEN ComplEx LCWA, {th} thread(s): {v['epoch_as_shipped'] * 1000:.1f} ms/epoch as shipped, "
+                      f"{v['epoch_no_gc'] * 1000:.1f} ms/epoch without gc.collect()")
+            pth = 2 if pk[2]["epoch_no_gc"] < pk[1]["epoch_no_gc"] else 1
+            p = pykeen_run(args.dim, args.seed, pth)
+            print(f"  PyKEEN ComplEx LCWA ({pth} thread(s)): early stop (best epoch {p['epochs']}) in {p['to_stop']:.2f} s, "
+                  f"eval {p['eval'] * 1000:.1f} ms, test MRR {p['mrr']:.4f} Hits@10 {p['hits10']:.4f}")
+            print("\n| measure | ours | PyKEEN | PyKEEN / ours |\n|---|---:|---:|---:|")
+            rows = [("s/epoch, ours 1-N (default) vs PyKEEN as shipped", ours["epoch"], p["epoch_as_shipped"]),
+                    ("s/epoch, ours 1-N (default) vs PyKEEN without gc.collect", ours["epoch"], p["epoch_no_gc"]),
+                    ("s/epoch, ours KvsAll (= LCWA work) vs PyKEEN as shipped", ours["epoch_kvsall"], p["epoch_as_shipped"]),
+                    ("s/epoch, ours KvsAll (= LCWA work) vs PyKEEN without gc.collect", ours["epoch_kvsall"],
+                     p["epoch_no_gc"]),
+                    ("s to early stop", ours["to_stop"], p["to_stop"]),
+                    ("s evaluation (test, filtered)", ours["eval"], p["eval"])]
+            for name, a, b in rows:
+                print(f"| {name} | {a:.4f} | {b:.4f} | {b / a:.1f}x |")
+            print(f"| test MRR | {ours['mrr']:.4f} | {p['mrr']:.4f} | |")
+            print(f"| test Hits@10 | {ours['hits10']:.4f} | {p['hits10']:.4f} | |")
+    if args.large_batches > 0:
+        print(f"\nsynthetic FB15k-237-sized graph (14,541 entities, 237 relations), dim {args.dim}, batches of 1000:")
+        for th in (1, 2):
+            spb, nb, nt = large_epoch(base, args.large_batches, th)
+            print(f"  {th} thread(s): {spb:.3f} s/batch x {nb} batches ({nt:,} triples, both directions) "
+                  f"= {spb * nb:.0f} s per epoch (timed {args.large_batches} batches)")
+    return 0
+
+
+if __name__ == "__main__":
+    random.seed(0)
+    sys.exit(main())
