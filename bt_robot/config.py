@@ -43,6 +43,8 @@ class RunConfig:
     human_silence_rate: float = 0.0  # simulated human: share of questions never answered
     answer_timeout: float = 30.0  # seconds to wait for an answer before moving on
     tick_seconds: float = 0.5  # simulated seconds per tick
+    session_validation: str = "prior"  # early stopping of robot sessions: "prior" (THOR_U valid, measured best) | "none" (fixed epochs)
+    session_epochs: int = 40  # epochs of a robot session (the most, with "prior" validation)
     holdout: float = 0.2  # share of each session's human-given facts kept to measure the model
     min_confidence: float = 0.5  # detections below this are ignored
     max_ticks: int = 400_000  # safety stop
@@ -64,7 +66,8 @@ class RunConfig:
         choice("human", HUMANS)
         choice("relation_rule", RELATION_RULES)
         choice("prior", PRIORS)
-        for name in ("sessions", "facts_per_session", "max_ticks"):
+        choice("session_validation", ("none", "prior"))
+        for name in ("sessions", "facts_per_session", "max_ticks", "session_epochs"):
             if int(getattr(self, name)) < 1:
                 raise UserError(f"{where}: run.{name} must be at least 1, got {getattr(self, name)!r}")
         for name in ("battery_threshold", "resume_battery", "critical_battery", "holdout", "human_error_rate", "human_dont_know_rate", "min_confidence"):

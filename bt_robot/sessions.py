@@ -71,7 +71,10 @@ class SessionManager:
         answers = ctx.kb.answers(session=n)
         counters = {k: v - self._counters_at_start.get(k, 0) for k, v in ctx.counters.items()}
         self._counters_at_start = dict(ctx.counters)
-        valid = self.prior_valid
+        valid = self.prior_valid if ctx.config.session_validation == "prior" else None
+        ctx.learner.config.epochs = ctx.config.session_epochs  # without validation: a fixed number
+        if valid is None:
+            ctx.learner.config.valid_scope = "session"  # no early stopping on earlier sessions' validation either
 
         def job(should_stop):
             t0 = time.perf_counter()

@@ -1,0 +1,86 @@
+"""Benchmark of the robot's long run: the tree's own tick cost, the run's pace, peak memory.
+
+Prints measured figures only (no asserts):
+- the tree's own cost per tick (world stepping and rendering excluded), next to a peer measured
+  in the same run: a py_trees tree of the same shape whose behaviours do nothing;
+- a real run of the default apartment (SAPIEN rendering, Oxigraph KB, ANALOGY training,
+  simulated human) for N sessions: questions per wall minute, simulated hours per wall minute,
+  wall seconds per session, and the process's peak resident memory; then the same without
+  rendering (the ray-cast world), with the ratio.
+
+    .venv/bin/python bench/bench_robot.py [--sessions 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import py_trees
+
+
+def peer_tick_ms(shape: py_trees.behaviour.Behaviour, ticks: int = 20000) -> float:
+    """A tree of the same shape (composites kept, leaves replaced by Success) ticked alone."""
+
+    def copy(node):
+        if isinstance(node, py_trees.composites.Composite):
+            kind = type(node)
+            return kind(node.name, memory=getattr(node, "memory", False), children=[copy(c) for c in node.children])
+        return py_trees.behaviours.Success(node.name)
+
+    tree = py_trees.trees.BehaviourTree(copy(shape))
+    t0 = time.perf_counter()
+    for _ in range(ticks):
+        tree.tick()
+    return 1000 * (time.perf_counter() - t0) / ticks
+
+
+def run_once(sessions: int, render: bool) -> dict:
+    from bt_robot.config import load_config
+    from bt_robot.robot import RobotRun
+
+    cfg = load_config(None, {"sessions": sessions})
+    cfg.world = {"render": render}
+    with tempfile.TemporaryDirectory() as d:
+        run = RobotRun(cfg, Path(d) / "run", log=lambda s: None).open()
+        try:
+            t0 = time.perf_counter()
+            stats = run.run()
+            wall = time.perf_counter() - t0
+            stats["peer_tick_ms"] = peer_tick_ms(run.tree.root)
+            stats["questions"] = run.ctx.counters.get("questions", 0)
+            stats["wall"] = wall
+            stats["nodes"] = sum(1 for _ in run.tree.root.iterate())
+        finally:
+            run.close()
+    return stats
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sessions", type=int, default=2)
+    args = ap.parse_args()
+    rows = []
+    for render in (True, False):
+        s = run_once(args.sessions, render)
+        rows.append((render, s))
+        label = "SAPIEN rendering" if render else "ray-cast, no rendering"
+        print(f"[{label}] {args.sessions} sessions, {s['ticks']} ticks, {s['questions']} questions in {s['wall']:.1f} s wall "
+              f"({60 * s['questions'] / s['wall']:.1f} questions/min, {60 * s['sim_hours'] / s['wall']:.2f} simulated h per wall min, "
+              f"{s['wall'] / args.sessions:.1f} s per session)")
+        print(f"    tree tick, its own cost: median {s['tick_ms_median']:.3f} ms, p99 {s['tick_ms_p99']:.3f} ms "
+              f"({s['nodes']} nodes); peer (same shape, no-op leaves) {s['peer_tick_ms']:.3f} ms: "
+              f"ratio {s['tick_ms_median'] / s['peer_tick_ms']:.1f}x")
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"peak resident memory of this process (both runs): {peak_mb:.0f} MB")
+    (r1, a), (r2, b) = rows
+    print(f"rendering costs {a['wall'] / max(b['wall'], 1e-9):.2f}x the wall time of the ray-cast world "
+          f"(questions/min {60 * a['questions'] / a['wall']:.1f} vs {60 * b['questions'] / b['wall']:.1f})")
+
+
+if __name__ == "__main__":
+    main()
