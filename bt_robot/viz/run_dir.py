@@ -100,7 +100,10 @@ def _qa_chat(row: dict, path: Path, line: int) -> list[tuple[str, str]]:
     if not isinstance(row, dict) or "question" not in row:
         raise DataFileError(path, line, "expected a JSON object with at least 'question' (and answer, outcome, fact)")
     session = row.get("session")
-    prefix = f"[session {session}] " if session is not None else ""
+    when = str(row.get("time") or "")
+    clock = when[11:16] if len(when) >= 16 and when[10] == "T" else ""
+    tags = ", ".join(t for t in (f"session {session}" if session is not None else "", clock) if t)
+    prefix = f"[{tags}] " if tags else ""
     lines = [("robot", prefix + str(row["question"]))]
     answer = row.get("answer")
     lines.append(("human", str(answer)) if answer is not None else ("system", "(no answer)"))

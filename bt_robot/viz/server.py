@@ -145,7 +145,8 @@ class ViewServer:
         self._tabs = tabs
         with tabs.add_tab("Robot"):
             self._robot_md = gui.add_markdown(T.robot_markdown(None))
-            self._image = gui.add_image(np.full((120, 160, 3), 40, dtype=np.uint8), label="camera", format="jpeg")
+            self._image = gui.add_image(np.full((120, 160, 3), 40, dtype=np.uint8), label="camera", format="jpeg",
+                                        visible=False)  # shown with the first frame
             b1 = gui.add_button("Look at the apartment")
             b1.on_click(lambda e: self._look(e.client, "apartment"))
             b2 = gui.add_button("Look at the knowledge graph")
@@ -355,6 +356,7 @@ class ViewServer:
             return
         img = draw_detections(rgb, dets)
         self._image.image = img
+        self._image.visible = True
         if hasattr(self, "_frustum"):
             small = img[:: max(1, img.shape[0] // 60), :: max(1, img.shape[0] // 60)]
             self._frustum.image = np.ascontiguousarray(small)
@@ -384,6 +386,8 @@ class ViewServer:
         height = max(float(hi[1] - lo[1]), GRAPH_SIZE) + 4.0
         scene.add_grid("/grid", width=width, height=height, cell_size=1.0, plane="xy",
                        position=(float(lo[0]) - 2.0 + width / 2, float((lo[1] + hi[1]) / 2), -0.03))
+        from bt_robot.ontology import default_label
+
         rooms: dict[str, list[SceneBox]] = {}
         for i, b in enumerate(boxes):
             opacity = {"wall": 0.55, "floor": None}.get(b.kind, None)
@@ -392,7 +396,7 @@ class ViewServer:
             if b.kind == "floor" and b.room:
                 rooms.setdefault(b.room, []).append(b)
             if b.kind == "location":
-                scene.add_label(f"/apartment/labels/{b.name}", (b.cls or b.name).replace("_", " "),
+                scene.add_label(f"/apartment/labels/{b.name}", default_label(b.cls) if b.cls else b.name.replace("_", " "),
                                 position=(b.center[0], b.center[1], b.center[2] + b.size[2] / 2 + 0.1),
                                 font_screen_scale=0.7, anchor="bottom-center")
         for room, floor in rooms.items():
@@ -502,7 +506,8 @@ class ViewServer:
         self._entity_text.value = g.keys[i]
 
     def _push_chat(self) -> None:
-        self._chat_md.content = T.chat_markdown(self.live.chat)
+        # a recording's lines all carry the time it was loaded: leave the stamps out
+        self._chat_md.content = T.chat_markdown(self.live.chat, show_time=self.recording is None)
 
     def _push_question(self) -> None:
         q = self.live.question

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
-from bt_robot.live import ChatLine, GraphFact, PendingQuestion, RobotState, TreeSnapshot
+from bt_robot.live import ChatLine, GraphFact, PendingQuestion, RobotState, TreeNode, TreeSnapshot
 
 STATUS_MARK = {"RUNNING": "▶", "SUCCESS": "✔", "FAILURE": "✘", "INVALID": "·"}
 
@@ -17,6 +17,27 @@ def _esc(text: str) -> str:
     return text
 
 
+def tree_order(nodes: tuple[TreeNode, ...] | list[TreeNode]) -> list[tuple[TreeNode, int]]:
+    """(node, depth from the root) in depth-first pre-order, rebuilt from the parent links
+    (whatever order and ``depth`` the snapshot carries); children keep their listed order."""
+    ids = {n.id for n in nodes}
+    children: dict[str | None, list[TreeNode]] = {}
+    for n in nodes:
+        children.setdefault(n.parent if n.parent in ids else None, []).append(n)
+    out: list[tuple[TreeNode, int]] = []
+    seen: set[str] = set()
+    stack = [(n, 0) for n in reversed(children.get(None, []))]
+    while stack:
+        node, depth = stack.pop()
+        if node.id in seen:  # a cycle in bad data: show each node once
+            continue
+        seen.add(node.id)
+        out.append((node, depth))
+        stack.extend((c, depth + 1) for c in reversed(children.get(node.id, [])))
+    out.extend((n, 0) for n in nodes if n.id not in seen)
+    return out
+
+
 def tree_markdown(snap: TreeSnapshot | None) -> str:
     if snap is None:
         return "_No tree published yet._"
@@ -25,14 +46,14 @@ def tree_markdown(snap: TreeSnapshot | None) -> str:
         f"**Tip**: `{snap.tip}`" if snap.tip else "**Tip**: none",
         "",
     ]
-    for node in snap.nodes:
+    for node, depth in tree_order(snap.nodes):
         mark = STATUS_MARK.get(node.status, "?")
         name = _esc(node.name)
-        if snap.tip is not None and node.id == snap.tip:
+        if snap.tip is not None and snap.tip in (node.id, node.name):
             name = f"**{name}** ◀ tip"
         elif node.status == "RUNNING":
             name = f"**{name}**"
-        lines.append(f"{'&nbsp;' * 4 * node.depth}{mark} {name} <small>{_esc(node.kind)} · {node.status}</small><br/>")
+        lines.append(f"{'&nbsp;' * 4 * depth}{mark} {name} <small>{_esc(node.kind)} · {node.status}</small><br/>")
     return "\n".join(lines)
 
 
@@ -72,12 +93,12 @@ def question_markdown(q: PendingQuestion | None, sent: str | None = None) -> str
     return text
 
 
-def chat_markdown(lines: list[ChatLine], max_lines: int = 30) -> str:
+def chat_markdown(lines: list[ChatLine], max_lines: int = 30, show_time: bool = True) -> str:
     if not lines:
         return "_No conversation yet._"
     out = []
     for line in lines[-max_lines:]:
-        stamp = time.strftime("%H:%M:%S", time.localtime(line.time))
+        stamp = time.strftime("%H:%M:%S", time.localtime(line.time)) if show_time else ""
         who = line.speaker
         out.append(f"<small>{stamp}</small> **{who}**: {_esc(line.text)}<br/>")
     return "\n".join(reversed(out))  # newest first

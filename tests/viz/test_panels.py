@@ -78,3 +78,17 @@ def test_learning_series_reads_both_session_formats():
     assert np.isnan(s.thor_mrr[0]) and s.thor_mrr[1] == 0.4
     assert s.confirmed_share[0] == 0.6 and np.isnan(s.confirmed_share[1])
     assert learning_series([]).loss.shape == (0,)
+
+
+def test_tree_order_rebuilt_from_parents_whatever_the_listed_order():
+    # post-order listing with leaf-relative depths, tip given by name (as a recorder may write)
+    nodes = (TreeNode("c1", "Check", "Cond", "FAILURE", "s", 0), TreeNode("s", "Seq", "Sequence", "FAILURE", "root", 1),
+             TreeNode("g", "GoTo", "GoTo", "RUNNING", "root", 0), TreeNode("root", "Life", "Selector", "RUNNING", None, 2))
+    order = [(n.id, d) for n, d in T.tree_order(nodes)]
+    assert order == [("root", 0), ("s", 1), ("c1", 2), ("g", 1)]
+    md = T.tree_markdown(TreeSnapshot(1, 10.0, "GoTo", nodes, {}))
+    assert "**GoTo** ◀ tip" in md
+    assert md.index("Life") < md.index("Seq") < md.index("Check") < md.index("**GoTo** ◀")
+    # a dangling parent or a cycle does not lose nodes
+    bad = (TreeNode("a", "A", "x", "INVALID", "b", 0), TreeNode("b", "B", "x", "INVALID", "a", 0))
+    assert {n.id for n, _ in T.tree_order(bad)} == {"a", "b"}

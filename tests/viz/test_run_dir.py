@@ -41,7 +41,7 @@ def test_load_run_round_trips_every_part(tmp_path):
     assert got.robot == live.robot and len(rec.robot_path) == 30
     assert len(got.learning) == len(live.learning) >= 1
     texts = [c.text for c in got.chat]
-    assert "[session 1] Is the mug in the kitchen?" in texts and "yes" in texts
+    assert "[session 1, 10:00] Is the mug in the kitchen?" in texts and "yes" in texts
     assert any("confirmed: OK: the mug is in the kitchen." in t for t in texts)
 
 
