@@ -87,6 +87,10 @@ def queries(kb: KnowledgeBase, rng: random.Random, instances, locations, reps: i
     cls = [(rng.choice(CLASSES),) for _ in range(reps)]
     loc = [(rng.choice(locations)[0],) for _ in range(reps)]
     room_w = [(rng.choice(ROOMS)[0], *window()) for _ in range(reps)]
+    room_week = []
+    for _ in range(reps):
+        start = T0 + SPAN * rng.random() * 0.7
+        room_week.append((rng.choice(ROOMS)[0], start, start + timedelta(days=7)))
     loc_w = [(rng.choice(locations)[0], *window()) for _ in range(reps)]
     return {
         "last_seen(instance)": median_ms(kb.last_seen, inst),
@@ -94,6 +98,7 @@ def queries(kb: KnowledgeBase, rng: random.Random, instances, locations, reps: i
         "on_now(location)": median_ms(kb.on_now, loc),
         "seen_in_room(room, 6 h)": median_ms(kb.seen_in_room, room_w),
         "seen_on(location, 6 h)": median_ms(kb.seen_on, loc_w),
+        "seen_in_room(room, 7 days)": median_ms(kb.seen_in_room, room_week),
         "history(instance)": median_ms(kb.history, inst),
         "confirmed_in_session(1)": median_ms(kb.confirmed_in_session, [(1,)] * reps),
         "facts_per_session()": median_ms(lambda: kb.facts_per_session(), [()] * reps),
@@ -135,7 +140,7 @@ def main() -> None:
                     reps = args.reps if (store == "oxigraph" or size <= 100_000) else max(5, args.reps // 10)
                     lat = queries(kb, random.Random(1), instances, locations, reps)
                     for name, ms in lat.items():
-                        print(f"[{size:>9,} triples] {store:8s} {name:26s} median {ms:9.3f} ms  ({reps} runs)", flush=True)
+                        print(f"[{size:>9,} triples] {store:8s} {name:28s} median {ms:9.3f} ms  ({reps} runs)", flush=True)
                     results[(store, size)] = {"rate": rate, "lat": lat, "reps": reps}
     report(results, args.sizes)
     plot(results, args.sizes, args.png)

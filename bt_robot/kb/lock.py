@@ -10,6 +10,7 @@ import fcntl
 import json
 import os
 import socket
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -21,16 +22,6 @@ LOCK_FILE = "LOCK"
 
 class StaleLockWarning(UserWarning):
     """A KB directory's lock file named a process that is gone; the lock was taken over."""
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def _describe(owner: dict) -> str:
@@ -58,9 +49,8 @@ class DirectoryLock:
             ) from None
         previous = _read(fd)
         if previous.get("pid") and previous.get("pid") != os.getpid():
-            if previous.get("host") == socket.gethostname() and _alive(int(previous["pid"])):
-                # Alive but not holding the lock (e.g. lock file copied): say so, take over.
-                pass
+            # The kernel gave us the lock, so the named owner no longer holds it (it died, or
+            # the directory was copied from a live run): take over, and say so.
             warnings.warn(
                 f"knowledge base {self.directory}: taking over the lock left by {_describe(previous)}, "
                 "which no longer holds it",
@@ -70,7 +60,7 @@ class DirectoryLock:
         owner = {
             "pid": os.getpid(),
             "host": socket.gethostname(),
-            "command": " ".join(os.sys.argv)[:200] or "python",
+            "command": " ".join(sys.argv)[:200] or "python",
             "since": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         }
         os.ftruncate(fd, 0)

@@ -1,7 +1,9 @@
 """Every SPARQL text the knowledge base runs, in one place.
 
 Values are never pasted into query text: each query has variables that the caller binds with
-``initBindings`` (rdflib) / ``substitutions`` (Oxigraph). One query often serves several
+``initBindings`` (rdflib) / ``substitutions`` (Oxigraph). (Over a remote endpoint rdflib itself
+sends bindings as a ``VALUES`` block; the KB places that block inside the first ``GRAPH`` group,
+see ``store.RemoteBackend``.) One query often serves several
 look-ups: binding ``?loc`` asks about a location instance, binding ``?lcls`` about a location
 class, binding nothing lists everything. No ``FILTER NOT EXISTS`` (slow on Oxigraph): "where
 is it now" is read from the current-state graph, which every observation write keeps up to date.

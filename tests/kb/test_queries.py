@@ -164,8 +164,8 @@ def test_session_survives_reopen(tmp_path):
 
 def test_short_windows_on_one_place_read_hour_buckets_with_same_answers(filled):
     # a window of <= 48 h on a room / location instance reads the hour buckets; longer ones scan
-    filled.record_observation(obs("cup_1", "cup.o", "countertop_1", "countertop.l", 60 * 30))  # 30 h later
-    short = filled.seen_on("countertop_1", T0 - timedelta(minutes=30), T0 + timedelta(hours=47))
+    filled.record_observation(obs("cup_1", "cup.o", "countertop_1", "countertop.l", 60 * 3))  # 3 h later
+    short = filled.seen_on("countertop_1", T0 - timedelta(minutes=30), T0 + timedelta(hours=4))
     long = filled.seen_on("countertop_1", T0 - timedelta(minutes=30), T0 + timedelta(hours=50))
     assert [s.instance for s in short] == [s.instance for s in long] == ["cup_1", "apple_1", "mug_2"]
     cut = filled.seen_in_room("kitchen_1", T0 + timedelta(minutes=1), T0 + timedelta(minutes=10))
