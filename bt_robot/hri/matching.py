@@ -268,12 +268,17 @@ def find_mentions(tokens: list[str], index: NameIndex, exclude: frozenset[str] =
 
 
 def _negated(tokens: list[str], start: int) -> bool:
-    """True when a negator precedes the span with only filler words between (<= 3 words back)."""
+    """True when a negator precedes the span with only filler words between (<= 4 words back).
+
+    A new clause ("it is ...") in between ends the negation: "it's not, it's bathroom".
+    """
     j = start - 1
     while j >= 0 and start - j <= 4:
         if tokens[j] in NEGATORS:
             return True
         if tokens[j] not in FILLER:
+            return False
+        if tokens[j] in ("is", "are") and j > 0 and tokens[j - 1] in ("it", "that", "they", "this"):
             return False
         j -= 1
     return False

@@ -19,11 +19,13 @@ from bt_robot.hri.questions import Question
 from bt_robot.hri.truth import HouseholdTruth
 from bt_robot.ontology import Ontology
 
-YES = ("yes", "yep", "yeah", "sure is", "correct", "that's right", "yes, {ans}", "uh huh", "of course", "Yes.")
-NO = ("no", "nope", "nah", "not really", "wrong", "No.")
+YES = ("yes", "yep", "yeah", "sure is", "correct", "that's right", "yes, {ans}", "uh huh", "of course", "Yes.",
+       "absolutely", "yes indeed", "yeah, {ans}", "right", "I think so")
+NO = ("no", "nope", "nah", "not really", "wrong", "No.", "I don't think so", "definitely not", "no way")
 NO_WITH = ("no, {ans}", "no it's {ans}", "nope, {ans}", "{ans}", "no, {ans} I think", "wrong, it's {ans}",
-           "no - {ans}")
-OPEN = ("{ans}", "{ans} I think", "it's {ans}", "{bare}", "probably {ans}", "um, {ans}")
+           "no - {ans}", "nah, {ans}", "it's not, it's {ans}", "no, actually {ans}")
+OPEN = ("{ans}", "{ans} I think", "it's {ans}", "{bare}", "probably {ans}", "um, {ans}", "I'd say {ans}",
+        "definitely {ans}", "{ans}, obviously", "hmm, {bare} maybe")
 DONT_KNOW = ("no idea", "dunno", "I don't know", "not sure", "no clue", "hmm, can't remember", "idk")
 
 # How a person names a tail of each relation ("{t}": the tail's name).
