@@ -73,6 +73,8 @@ class ParsedQuestion:
     unknown_subject: bool = False  # the subject is a name the ontology lacks (subject is its would-be key)
     guessed_from: str | None = None  # the words a loosely matched subject was read from
     alternatives: tuple[str, ...] = ()  # other keys the subject's name has (fridge.o / fridge.l)
+    asked_tail: str | None = None  # "is the mug in the kitchen?": the place asked about (kitchen.r)
+    asked_relation: str | None = None  # ... and its relation (ObjInRoom, ObjOnLoc, ObjInLoc)
 
 
 @dataclass(frozen=True)
@@ -263,8 +265,20 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
     if form != "where":
         specific = False  # what things are made of, used for... is general knowledge
     alternatives = tuple(k for k in mention.keys if k != key and (form, k.rsplit(".", 1)[-1]) in RELATION_OF)
+    asked_tail = asked_rel = None
+    if form == "where" and tokens[0] in ("is", "are", "was", "were", "does", "do") and suffix == "o":
+        for m in mentions:  # "is the mug in the kitchen?", "is the mug on the counter?"
+            if m.start <= mention.start:
+                continue
+            prep = next((w for w in reversed(tokens[max(0, m.start - 2):m.start]) if w in ("in", "on", "inside")), None)
+            place = _pick_mention([m], "rl")
+            if prep and place:
+                asked_tail = place[1]
+                asked_rel = "ObjInRoom" if asked_tail.endswith(".r") else ("ObjOnLoc" if prep == "on" else "ObjInLoc")
+                break
     return ParsedQuestion(form, rel, key, instance, specific=specific and form == "where",
-                          guessed_from=guessed_from, alternatives=alternatives)
+                          guessed_from=guessed_from, alternatives=alternatives,
+                          asked_tail=asked_tail, asked_relation=asked_rel)
 
 
 # ---- answering --------------------------------------------------------------------------------------
@@ -439,6 +453,9 @@ class Reasoner:
             return None
         shown = sightings[:3]
         text = "I saw " + _and([self._seen(s, now) for s in shown])
+        if q.asked_tail:
+            there = any(q.asked_tail in (s.room_cls, s.location_cls) for s in sightings)
+            text = ("Yes: " if there else "Not when I last saw it: ") + text
         if q.guessed_from:
             text = f"(I took \"{q.guessed_from}\" to mean the {self.ontology.label(q.subject)}.) " + text
         if len(sightings) > len(shown):
@@ -556,7 +573,32 @@ class Reasoner:
             return "; ".join(rel.general_phrase(h, t) for t in tails)
         return rel.general_phrase(h, _join(tails))
 
+    def _yes_no_general(self, q: ParsedQuestion) -> ReasonerAnswer:
+        """'is the mug in the kitchen?' with no sighting: what is known, else the embedding's score."""
+        head, rel, tail = q.subject, q.asked_relation or "ObjInRoom", q.asked_tail or ""
+        label = self.ontology.label
+        seen = f"I have not seen {q.instance or _a(label(head))}, but " if q.specific else ""
+        statement = self._phrase(rel, head, [label(tail)])
+        if tail in self._known_tails(head, rel):
+            return ReasonerAnswer(f"{seen}I know that {statement}.", "general", facts=[(head, rel, tail)], question=q)
+        preds = []
+        lr = self.learner
+        if lr is not None and head in set(lr.entities) and tail in set(lr.entities) and rel in set(lr.relations):
+            try:
+                preds = [p for p in lr.predict_tails(head, rel, k=1, candidates=[tail], known=set()) if p.entity == tail]
+            except UserError:
+                preds = []
+        if not preds:
+            return ReasonerAnswer(f"{seen}I do not know whether {statement}.".replace("but I do not", "and I do not"),
+                                  "general", question=q)
+        p = preds[0]
+        verdict = "probably yes" if p.score >= 0.5 else "probably not"
+        return ReasonerAnswer(f"{seen}nobody has told me whether {statement}; my guess (from the embedding, not "
+                              f"confirmed): {verdict} (score {p.score:.2f}).", "general", predictions=preds, question=q)
+
     def _general(self, q: ParsedQuestion) -> ReasonerAnswer:
+        if q.asked_tail:
+            return self._yes_no_general(q)
         if q.relation is None:
             return self._help_about(q)
         head, rel = q.subject, q.relation

@@ -130,6 +130,8 @@ class FakeLearner:
 
     def predict_tails(self, head, relation, k=5, candidates=None, known=None):
         d = self.scores.get((head, relation), {})
+        if candidates is not None:
+            d = {e: d.get(e, 0.1) for e in candidates}
         best = sorted(d, key=lambda e: -d[e])[:k]
         return [Prediction(e, d[e], (head, relation, e) in (known or set())) for e in best]
 
@@ -325,3 +327,17 @@ def test_seen_without_a_place_counts_instances():
 def test_seen_on_a_location_says_on():
     a = _reasoner().answer("what did you see on the countertop today?")
     assert a.text.startswith("On the countertop today I saw 2 things:")
+
+
+def test_yes_no_where_questions_answer_yes_or_no():
+    r = _reasoner()
+    assert r.answer("is the mug in the kitchen?").text.startswith("Yes: I saw mug_2")
+    assert r.answer("is mug_2 in the bathroom?").text.startswith("Not when I last saw it: I saw mug_2")
+    q = parse_question("is the mug on the counter?", default_ontology())
+    assert (q.asked_tail, q.asked_relation) == ("countertop.l", "ObjOnLoc")
+    a = r.answer("is the laptop in the living room?")
+    assert a.route == "general" and "probably yes (score 0.80)" in a.text
+    b = r.answer("is the laptop in the bathroom?")
+    assert "probably not (score 0.10)" in b.text
+    c = _reasoner(sightings=()).answer("is the mug in the kitchen?")
+    assert c.facts == [("mug.o", "ObjInRoom", "kitchen.r")] and "I know that a mug is usually in the kitchen" in c.text
