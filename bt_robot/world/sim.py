@@ -160,8 +160,14 @@ class SapienWorld(BaseWorld):
             raise UserError(f"robot model {self.model.name!r}: SAPIEN loaded nothing from {path}")
         names = [j.name for j in self.robot.get_active_joints()]
         self._joint_index = {n: i for i, n in enumerate(names)}
+        # The base is posed kinematically; physics must not move or break the robot if someone
+        # steps the scene: no gravity, no collisions, stiff joint drives holding the set pose.
+        for link in self.robot.get_links():
+            link.set_disable_gravity(True)
+            for shape in link.get_collision_shapes():
+                shape.set_collision_groups([0, 0, 0, 0])
         for j in self.robot.get_active_joints():
-            j.set_drive_properties(0.0, 0.0)
+            j.set_drive_properties(1e4, 1e2)
         self._robot_bodies = [c for link in self.robot.get_links() for c in link.entity.components
                               if isinstance(c, self._sapien.render.RenderBodyComponent)]
 
@@ -176,6 +182,10 @@ class SapienWorld(BaseWorld):
         sapien = self._sapien
         p = self._pose
         self.robot.set_root_pose(sapien.Pose([p.x, p.y, 0.0], _yaw_q(p.yaw)))
+        head = (self.head_pan, self.head_tilt)
+        if head == getattr(self, "_last_head", None):
+            return
+        self._last_head = head
         q = self.robot.get_qpos()
         m = self.model
         if m.head_pan_joint in self._joint_index:
@@ -185,6 +195,9 @@ class SapienWorld(BaseWorld):
         if m.head_tilt_joint in self._joint_index:
             q[self._joint_index[m.head_tilt_joint]] = -self.head_tilt
         self.robot.set_qpos(q)
+        self.robot.set_qvel(np.zeros_like(q))
+        for j, v in zip(self.robot.get_active_joints(), q):
+            j.set_drive_target(float(v))
 
     # -- seeing -----------------------------------------------------------------------
     def _capture(self) -> Frame:

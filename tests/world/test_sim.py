@@ -31,6 +31,12 @@ def test_default_scene_with_tiago_pro_renders_and_detects_the_mug():
         assert np.allclose(d.position, truth.center, atol=0.06)
         # nothing from another room: walls hide them
         assert all(spec.room_of_object(i) == "kitchen_1" for i in dets), sorted(dets)
+        # stepping physics (not needed by the world, but allowed) leaves the robot as posed
+        q0 = w.robot.get_qpos().copy()
+        for _ in range(300):
+            w.scene.step()
+        assert np.allclose(w.robot.get_qpos(), q0, atol=1e-3)
+        assert np.allclose(w.robot.get_root_pose().p[:2], [w.robot_pose().x, w.robot_pose().y], atol=1e-4)
     finally:
         w.close()
 
