@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 from bt_robot.kb import Fact, KnowledgeBase, Observation  # noqa: E402
 
 T0 = datetime(2026, 1, 1, tzinfo=timezone.utc)
-TRIPLES_PER_OBS = 19  # history triples of one observation (plus 4 class/room triples shared by all)
+TRIPLES_PER_OBS = 21  # history triples of one observation (plus 4 class/room triples shared by all)
 CLASSES = ["mug.o", "apple.o", "book.o", "cup.o", "bowl.o", "remotecontrol.o", "cellphone.o", "pen.o", "plate.o",
            "pillow.o"]
 LOCATIONS = [("countertop", "countertop.l"), ("diningtable", "diningtable.l"), ("sofa", "sofa.l"),

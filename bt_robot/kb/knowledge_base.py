@@ -59,11 +59,24 @@ _LATEST = datetime(9000, 1, 1, tzinfo=timezone.utc)
 _QUERY_FORMS = ("SELECT", "ASK", "CONSTRUCT", "DESCRIBE")
 BUCKET_WINDOW = timedelta(hours=48)
 """Time windows up to this long on one room / location instance read hour buckets."""
+DAY_BUCKET_WINDOW = timedelta(days=400)
+"""Longer windows up to this long read day buckets; longer ones scan the place's observations."""
 
 
 def hour_key(t: datetime) -> str:
     """The UTC hour of a time, 'YYYY-MM-DDTHH' (the observation bucket key)."""
     return t.astimezone(timezone.utc).strftime("%Y-%m-%dT%H")
+
+
+def days_between(start: datetime, end: datetime) -> list[str]:
+    """The UTC dates ('YYYY-MM-DD') that [start, end) touches."""
+    d = start.astimezone(timezone.utc).date()
+    last = end.astimezone(timezone.utc).date()
+    out = []
+    while d <= last:
+        out.append(d.isoformat())
+        d += timedelta(days=1)
+    return out
 
 
 def hours_between(start: datetime, end: datetime) -> list[str]:
@@ -215,8 +228,11 @@ class KnowledgeBase:
         ]
         history = [(iri, RDF.type, _OBS, g), (iri, _FOI, inst, g)] + [(iri, p, o, g) for p, o in common]
         hour = hour_key(obs.time)
+        day = hour[:10]
         history += [(iri, bt("roomHour"), Literal(f"{obs.room}@{hour}"), g),
-                    (iri, bt("locationHour"), Literal(f"{obs.location}@{hour}"), g)]
+                    (iri, bt("locationHour"), Literal(f"{obs.location}@{hour}"), g),
+                    (iri, bt("roomDay"), Literal(f"{obs.room}@{day}"), g),
+                    (iri, bt("locationDay"), Literal(f"{obs.location}@{day}"), g)]
         if obs.detection_id is not None:
             history.append((iri, bt("detectionId"), Literal(str(obs.detection_id)), g))
         history += [(inst, RDF.type, cls, g), (loc, RDF.type, lcls, g), (room, RDF.type, rcls, g),
@@ -478,12 +494,16 @@ class KnowledgeBase:
 
     def _seen(self, var: str, binding: dict, start: datetime | None, end: datetime | None) -> list[Sighting]:
         window = self._window(start, end)
-        if var in ("room", "loc") and start is not None and end is not None and end - start <= BUCKET_WINDOW:
+        if var in ("room", "loc") and start is not None and end is not None and end - start <= DAY_BUCKET_WINDOW:
             name = key_of(binding[var])
+            if end - start <= BUCKET_WINDOW:
+                level, keys = "hour", hours_between(start, end)
+            else:
+                level, keys = "day", days_between(start, end)
             out = []
-            # one query per hour: Oxigraph evaluates a UNION of substituted buckets as scans
-            for hour in hours_between(start, end):
-                out += self._sightings(self._select(Q.SIGHTINGS_BY[f"{var}_hour"], bucket=Literal(f"{name}@{hour}"),
+            # one query per bucket: Oxigraph evaluates a UNION of substituted buckets as scans
+            for key in keys:
+                out += self._sightings(self._select(Q.SIGHTINGS_BY[f"{var}_{level}"], bucket=Literal(f"{name}@{key}"),
                                                     **window))
             out.sort(key=lambda s: s.instance)
             out.sort(key=lambda s: s.time, reverse=True)

@@ -84,15 +84,18 @@ _OBS_FIRST = {
     "rcls": "?obs bt:roomClass ?rcls .",
     "room_hour": "?obs bt:roomHour ?bucket .",
     "loc_hour": "?obs bt:locationHour ?bucket .",
+    "room_day": "?obs bt:roomDay ?bucket .",
+    "loc_day": "?obs bt:locationDay ?bucket .",
 }
 
 # Observations in the session graphs within [?start, ?end), by the variable bound (as above;
 # "room_hour" / "loc_hour" bind ?bucket, a "<room or location>@<UTC hour>" key that every
-# observation carries, so a short window on one place reads only that place's hours).
+# observation carries, so a short window on one place reads only that place's hours;
+# "room_day" / "loc_day" the same with "<place>@<UTC date>" for longer windows).
 # Oxigraph substitutes only projected variables, hence ?start ?end ?bucket in the projection.
 # (The FILTER inside GRAPH is measured 7x faster on Oxigraph than outside.)
 SIGHTINGS_BY = {
-    key: HEADER + _SELECT_SIGHTING + (" ?bucket" if key.endswith("_hour") else f" ?{key}") + """ ?start ?end WHERE {
+    key: HEADER + _SELECT_SIGHTING + (" ?bucket" if key.endswith(("_hour", "_day")) else f" ?{key}") + """ ?start ?end WHERE {
   GRAPH ?g {
     """ + first + """
     ?obs sosa:resultTime ?t .

@@ -125,9 +125,6 @@ class OxigraphBackend(Backend):
         try:
             self.dataset.close()
             self.ox = None  # drops the RocksDB handle (and its LOCK) now
-            import gc
-
-            gc.collect()
         finally:
             self.lock.release()
 

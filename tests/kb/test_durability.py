@@ -62,7 +62,7 @@ def check(directory: Path, confirmed: set[int], before: set[int]) -> set[int]:
         # nothing half-written: every node has all its parts
         assert {int(n) for _, n in kb.query(FACT_PARTS).rows} <= {8, 9}  # 9 with a question id
         for _, n in kb.query(OBS_PARTS).rows:
-            assert int(n) == 19
+            assert int(n) == 21
         for _, n in kb.query(CURRENT_PARTS).rows:
             assert int(n) == 15
         facts_nodes = {str(f) for (f,) in kb.query(FACT_NODES).rows}

@@ -163,10 +163,16 @@ def test_session_survives_reopen(tmp_path):
 
 
 def test_short_windows_on_one_place_read_hour_buckets_with_same_answers(filled):
-    # a window of <= 48 h on a room / location instance reads the hour buckets; longer ones scan
+    # a window of <= 48 h on a room / location instance reads hour buckets, <= 400 days day
+    # buckets; longer ones, and open-ended ones, scan
     filled.record_observation(obs("cup_1", "cup.o", "countertop_1", "countertop.l", 60 * 3))  # 3 h later
-    short = filled.seen_on("countertop_1", T0 - timedelta(minutes=30), T0 + timedelta(hours=4))
-    long = filled.seen_on("countertop_1", T0 - timedelta(minutes=30), T0 + timedelta(hours=50))
-    assert [s.instance for s in short] == [s.instance for s in long] == ["cup_1", "apple_1", "mug_2"]
+    start = T0 - timedelta(minutes=30)
+    short = filled.seen_on("countertop_1", start, T0 + timedelta(hours=4))
+    days = filled.seen_on("countertop_1", start, T0 + timedelta(hours=50))
+    scan = filled.seen_on("countertop_1", start, T0 + timedelta(days=500))
+    assert [s.instance for s in short] == [s.instance for s in days] == [s.instance for s in scan] == [
+        "cup_1", "apple_1", "mug_2"]
+    assert [s.instance for s in filled.seen_on("countertop_1", T0 + timedelta(minutes=1), T0 + timedelta(days=3))] == [
+        "cup_1", "apple_1"]
     cut = filled.seen_in_room("kitchen_1", T0 + timedelta(minutes=1), T0 + timedelta(minutes=10))
     assert [s.instance for s in cut] == ["apple_1"]  # the end is exclusive: mug_2 at +10 min is out
