@@ -328,7 +328,7 @@ class ViewServer:
         self._frustum.aspect = r.camera_aspect
         if not self._path or math.hypot(self._path[-1][0] - r.x, self._path[-1][1] - r.y) > 0.1:
             self._path.append((r.x, r.y))
-        if len(self._path) >= 2 and len(self._path) != self._path_drawn and len(self._path) % 5 in (0, 1):
+        if len(self._path) >= 2 and (self._path_drawn < 0 or len(self._path) - self._path_drawn >= 5):
             p = np.array(self._path[-2000:], dtype=np.float32)
             seg = np.zeros((len(p) - 1, 2, 3), dtype=np.float32)
             seg[:, 0, :2], seg[:, 1, :2] = p[:-1], p[1:]

@@ -110,7 +110,7 @@ def test_recorded_run_has_replay_slider_and_path(tmp_path):
         assert _wait(lambda: f"Tick** {rec.tree_snapshots[-1].tick}" in view._tree_md.content)
         view._show_tree(rec.tree_snapshots[3])  # what moving the slider does
         assert f"Tick** {rec.tree_snapshots[3].tick}" in view._tree_md.content
-        assert len(view._path) >= 2  # the recorded path is drawn
+        assert _wait(lambda: view._path_drawn >= 30)  # the recorded path is drawn
         assert _wait(lambda: "recorded run" in view._status_md.content)
     finally:
         view.stop()
