@@ -201,6 +201,8 @@ class SapienWorld(BaseWorld):
 
     # -- seeing -----------------------------------------------------------------------
     def _capture(self) -> Frame:
+        if self.scene is None:
+            raise UserError("this world is closed: build a new one with make_world()")
         sapien = self._sapien
         cam = self.camera_pose()
         self.camera.entity.set_pose(sapien.Pose(list(cam.position), list(cam.quaternion())))
