@@ -63,10 +63,22 @@ def robots_dir() -> Path:
 
 
 def cache_dir() -> Path:
+    """``$BT_ROBOT_CACHE`` or ``$XDG_CACHE_HOME/bt-robot/urdf`` (~/.cache), else a temp folder."""
+    import tempfile
+
+    env = os.environ.get("BT_ROBOT_CACHE")
     base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    d = Path(base) / "bt-robot" / "urdf"
-    d.mkdir(parents=True, exist_ok=True)
-    return d
+    for d in ([Path(env)] if env else []) + [Path(base) / "bt-robot" / "urdf",
+                                              Path(tempfile.gettempdir()) / f"bt-robot-urdf-{os.getuid()}"]:
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+            probe = d / ".write-test"
+            probe.write_text("")
+            probe.unlink()
+            return d
+        except OSError:
+            continue
+    raise UserError("no writable cache folder for the patched robot URDF: set BT_ROBOT_CACHE to one")
 
 
 _PKG = re.compile(r"package://example-robot-data/robots/")
