@@ -314,8 +314,10 @@ class ViewServer:
         scene = self._server.scene
         if not hasattr(self, "_robot_frame"):
             self._robot_frame = scene.add_frame("/robot", show_axes=False)
-            scene.add_cylinder("/robot/body", radius=0.27, height=1.0, color=(225, 85, 20), position=(0, 0, 0.5))
-            scene.add_box("/robot/nose", dimensions=(0.25, 0.15, 0.15), color=(40, 40, 40), position=(0.3, 0, 0.9))
+            scene.add_cylinder("/robot/body", radius=0.27, height=1.0, color=(225, 85, 20), position=(0, 0, 0.5),
+                               cast_shadow=False, receive_shadow=False)
+            scene.add_box("/robot/nose", dimensions=(0.25, 0.15, 0.15), color=(40, 40, 40), position=(0.3, 0, 0.9),
+                          cast_shadow=False, receive_shadow=False)
         self._robot_frame.wxyz = yaw_wxyz(r.yaw)
         self._robot_frame.position = (r.x, r.y, 0.0)
         wxyz, pos = camera_pose(r)
@@ -392,7 +394,8 @@ class ViewServer:
         for i, b in enumerate(boxes):
             opacity = {"wall": 0.55, "floor": None}.get(b.kind, None)
             scene.add_box(f"/apartment/{b.kind}/{i}_{b.name}", dimensions=b.size, color=b.color, position=b.center,
-                          wxyz=yaw_wxyz(float(getattr(b, "yaw", 0.0) or 0.0)), opacity=opacity)
+                          wxyz=yaw_wxyz(float(getattr(b, "yaw", 0.0) or 0.0)), opacity=opacity,
+                          cast_shadow=False, receive_shadow=False)  # shadows would double a software redraw
             if b.kind == "floor" and b.room:
                 rooms.setdefault(b.room, []).append(b)
             if b.kind == "location":
