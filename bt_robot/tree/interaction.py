@@ -215,8 +215,8 @@ class UpdateKB(_Dialogue):
                 return Status.RUNNING
             parsed = parse_answer(text, self._question, self.ctx.ontology)
             if self._stage == "check_back":
-                if parsed.kind == "yes":
-                    return self._finish("corrected", (g.head, g.relation, self._candidate), text, self._question, self._asked_at)
+                if parsed.kind == "yes":  # the candidate may be a new entity ("Did you mean the garage?")
+                    return self._store_entity(self._candidate, True, text, self._question, self._asked_at)
                 if parsed.kind in ("entity", "new_entity", "no") and getattr(parsed, "entity", None) and parsed.sure:
                     return self._store_entity(parsed.entity, parsed.kind == "new_entity", text, self._question, self._asked_at)
                 return self._finish("unknown", None, text, self._question, self._asked_at)

@@ -149,7 +149,8 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         fact_rec = Fact(fact[0], fact[1], fact[2], src, session=session, time=now, person=ctx.human.name,
                         question_id=question.id, detection_id=guess_.detection_id if guess_ else None,
                         confidence=1.0)
-    qa = QA(question_id=question.id, text=question.text, kind=question.kind, asked=asked_at, answer=answer_text,
+    kind = "open" if question.kind == "check_back" else question.kind  # a check-back belongs to the open question
+    qa = QA(question_id=question.id, text=question.text, kind=kind, asked=asked_at, answer=answer_text,
             answered=now if answer_text is not None else None, person=ctx.human.name, outcome=outcome,
             session=session, head=question.head, relation=question.relation, tail=question.tail)
     was_new = ctx.kb.record_answer(qa, fact_rec)

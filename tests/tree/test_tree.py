@@ -131,3 +131,14 @@ def test_a_class_and_relation_the_person_did_not_know_is_not_asked_again(make_ro
     tick_until(ctx, tree, lambda: len(ctx.human.asked) == 2)
     first, second = ctx.human.asked
     assert (first.head, first.relation) != (second.head, second.relation)
+
+
+def test_a_new_entity_confirmed_on_a_check_back_is_added_and_stored(make_robot):
+    # a bare unknown name to the yes/no question is an unsure correction: the robot checks back
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["zorblax", "yes"]))
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) in ("corrected", "unknown", "unparsed", "confirmed"))
+    assert [q.kind for q in ctx.human.asked] == ["yes_no", "check_back"]
+    assert bb.get(K.OUTCOME) == "corrected"
+    (stored,) = human_facts(ctx)
+    assert stored[2].startswith("zorblax.")
+    assert stored[2] in ctx.ontology.entities and stored[2] in ctx.learner.entities
