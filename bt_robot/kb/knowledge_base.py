@@ -18,7 +18,7 @@ from collections.abc import Iterable, Mapping
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
-from rdflib import RDF, RDFS, XSD, Literal, URIRef
+from rdflib import RDF, RDFS, Literal, URIRef
 
 from bt_robot.errors import UnknownNameError, UserError
 from bt_robot.kb import queries as Q
@@ -26,10 +26,10 @@ from bt_robot.kb.records import OUTCOMES, QA, QUESTION_KINDS, SOURCES, SPATIAL_R
 from bt_robot.kb.results import QueryResult, from_rdflib
 from bt_robot.kb.store import Backend, open_backend
 from bt_robot.kb.terms import (
+    ALL_PREFIXES,
     CURRENT_GRAPH,
     INSTANCE_NS,
     META_GRAPH,
-    ALL_PREFIXES,
     PROV,
     SOSA,
     bt,

@@ -17,27 +17,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-from bt_robot.kb.terms import PREFIXES
+from bt_robot.kb.terms import ALL_PREFIXES
 
-HEADER = "".join(f"PREFIX {p}: <{ns}>\n" for p, ns in PREFIXES.items())
-HEADER += "PREFIX rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#>\n"
-HEADER += "PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>\n"
-
-SIGHTING_VARS = ("inst", "cls", "loc", "lcls", "room", "rcls", "rel", "t", "conf", "session", "x", "y", "z", "sensor")
-
-_SIGHTING_PATTERN = """
-      bt:objectClass ?cls ;
-      bt:location ?loc ;
-      bt:locationClass ?lcls ;
-      bt:room ?room ;
-      bt:roomClass ?rcls ;
-      bt:spatialRelation ?rel ;
-      sosa:resultTime ?t ;
-      bt:confidence ?conf ;
-      bt:session ?session ;
-      bt:x ?x ; bt:y ?y ; bt:z ?z ;
-      sosa:madeBySensor ?sensor .
-"""
+HEADER = "".join(f"PREFIX {p}: <{ns}>\n" for p, ns in ALL_PREFIXES.items())
 
 # The API's look-ups read one packed literal per sighting (bt:summary, tab-separated: instance,
 # class, location, location class, room, room class, relation, time, confidence, session,
@@ -112,13 +94,6 @@ CURRENT_TIME = HEADER + """
 SELECT ?t ?inst WHERE { GRAPH g:current { ?inst sosa:resultTime ?t } }
 """
 
-# Names the KB knows, for "did you mean" suggestions.
-KNOWN_PLACES = HEADER + """
-SELECT DISTINCT ?x WHERE {
-  GRAPH g:current { { ?x bt:objectClass ?c } UNION { ?i bt:location ?x } UNION { ?i bt:room ?x } }
-}
-"""
-
 # Was this instance / location / room ever observed? Bind ?x.
 EVER_SEEN = {
     "o": HEADER + "ASK { GRAPH ?g { ?o sosa:hasFeatureOfInterest ?x } }",
@@ -126,6 +101,7 @@ EVER_SEEN = {
     "r": HEADER + "ASK { GRAPH ?g { ?o bt:room ?x } }",
 }
 
+# Names the KB knows, for "did you mean" suggestions.
 KNOWN_SIGHTED = HEADER + """
 SELECT DISTINCT ?x WHERE {
   GRAPH ?g { { ?o sosa:hasFeatureOfInterest ?x } UNION { ?o bt:location ?x } UNION { ?o bt:room ?x } }
@@ -148,8 +124,6 @@ _FACT_PATTERN = """
   }
 """
 
-FACT_VARS = ("f", "h", "r", "tl", "src", "session", "time", "person", "qid", "det", "conf")
-
 # Class-level facts with provenance. Bind any of ?f ?h ?r ?tl ?src ?session.
 FACTS = HEADER + "SELECT ?f ?h ?r ?tl ?src ?session ?time ?person ?qid ?det ?conf WHERE {" + _FACT_PATTERN + "} ORDER BY ?session ?h ?r ?tl ?src"
 
@@ -169,9 +143,6 @@ SELECT ?session ?src (COUNT(?f) AS ?n) WHERE {
   GRAPH ?g { ?f a bt:Fact ; bt:source ?src ; bt:session ?session . }
 } GROUP BY ?session ?src
 """
-
-QA_VARS = ("qn", "qid", "text", "kind", "asked", "answer", "answered", "person", "outcome", "session",
-           "h", "r", "tl", "f")
 
 # Answered questions. Bind ?session (or nothing).
 ANSWERS = HEADER + """
