@@ -52,7 +52,7 @@ class KGEConfig:
     patience: int = 5
     eval_every: int = 1
     seed: int = 0
-    strategy: str = "replay"
+    strategy: str = "replay+distill"
     replay_size: int = 2000
     replay_per_epoch: int = 0
     cl_weight: float = 0.1
