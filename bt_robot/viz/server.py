@@ -70,6 +70,7 @@ class ViewServer:
         self.port = int(self._server.get_port())
         self._stop = threading.Event()
         self._lock = threading.RLock()  # guards the view's own copies below
+        self._draw_lock = threading.Lock()  # one graph push at a time (update thread, checkboxes)
         self._facts: list[GraphFact] = []
         self._graph: GraphArrays | None = None
         self._graph_shape: tuple[int, int, int] = (-1, -1, -1)
@@ -162,6 +163,10 @@ class ViewServer:
         with tabs.add_tab("Graph"):
             self._counts_md = gui.add_markdown("_No facts yet._")
             gui.add_html(f'<div style="font-size:0.8em;padding:0 0.5em">{legend_markdown()}</div>')
+            self._show_prior = gui.add_checkbox("Prior facts", True, hint="draw the prior facts' edges")
+            self._show_predicted = gui.add_checkbox("Predicted facts", True, hint="draw the robot's guesses")
+            for box in (self._show_prior, self._show_predicted):
+                box.on_update(lambda _e: self._redraw_graph())
             self._entity_text = gui.add_text("Entity", "", hint="e.g. mug.o or mug")
             show = gui.add_button("Show facts")
             show.on_click(lambda _e: self._select_typed())
@@ -418,11 +423,28 @@ class ViewServer:
         if self._selected is not None:
             self.select(self._selected)
 
+    def _redraw_graph(self) -> None:
+        with self._lock:
+            self._graph_shape = (-1, -1, -1)
+        self._push_layout()
+
+    def _drawn_facts(self, facts: list[GraphFact]) -> list[GraphFact]:
+        hidden = set()
+        if not self._show_prior.value:
+            hidden.add("prior")
+        if not self._show_predicted.value:
+            hidden.add("predicted")
+        return [f for f in facts if f.source not in hidden] if hidden else facts
+
     def _push_layout(self) -> None:
+        with self._draw_lock:
+            self._push_layout_locked()
+
+    def _push_layout_locked(self) -> None:
         t0 = time.perf_counter()
         keys, pos = self._layout.layout.positions()
         with self._lock:
-            facts = list(self._facts)
+            facts = self._drawn_facts(list(self._facts))
             selected = self._selected
         if not keys:
             return

@@ -57,6 +57,13 @@ def test_serve_binds_localhost_free_port_and_draws_state():
         view._on_node_click(SimpleNamespace(instance_index=3))
         assert view._selected == view._graph.keys[3] and view._entity_text.value == view._graph.keys[3]
         assert view._graph.keys[3] in view._labels  # the selected node gets a label
+        # hiding the prior facts leaves only the others' edges (still one segment array)
+        view._show_prior.value = False
+        view._redraw_graph()
+        assert len(view._graph.segments) == sum(1 for f in live.facts if f.source != "prior")
+        view._show_prior.value = True
+        view._redraw_graph()
+        assert len(view._graph.segments) == len(live.facts)
         live.sparql_handler = lambda q: "| s | p | o |\n| a | b | c |"
         view._sparql()
         assert "| a | b | c |" in view._sparql_md.content
