@@ -46,11 +46,26 @@ def camera_pose(robot: RobotState) -> tuple[tuple[float, float, float, float], t
     return wxyz, (robot.x, robot.y, robot.camera_height)
 
 
+def as_rgb8(image: np.ndarray) -> np.ndarray:
+    """A contiguous H x W x 3 uint8 copy of a grey, RGB or RGBA image (floats in 0..1 scaled)."""
+    a = np.asarray(image)
+    if a.dtype.kind == "f":
+        a = np.clip(a * (255.0 if a.size and float(np.nanmax(a)) <= 1.0 else 1.0), 0, 255)
+    a = a.astype(np.uint8, copy=False)
+    if a.ndim == 2:
+        a = np.repeat(a[:, :, None], 3, axis=2)
+    elif a.ndim == 3 and a.shape[2] == 1:
+        a = np.repeat(a, 3, axis=2)
+    elif a.ndim != 3 or a.shape[2] < 3:
+        raise ValueError(f"camera image of shape {a.shape}: expected H x W, H x W x 3 or H x W x 4")
+    return np.ascontiguousarray(a[:, :, :3]).copy()
+
+
 def draw_detections(rgb: np.ndarray, detections: tuple[dict, ...] | list[dict]) -> np.ndarray:
     """A copy of ``rgb`` (H x W x 3 uint8) with each detection's box and label drawn."""
     import cv2
 
-    img = np.ascontiguousarray(np.asarray(rgb, dtype=np.uint8)[..., :3]).copy()
+    img = as_rgb8(rgb)
     h, w = img.shape[:2]
     thick = max(1, round(min(h, w) / 240))
     for det in detections:

@@ -92,3 +92,18 @@ def test_tree_order_rebuilt_from_parents_whatever_the_listed_order():
     # a dangling parent or a cycle does not lose nodes
     bad = (TreeNode("a", "A", "x", "INVALID", "b", 0), TreeNode("b", "B", "x", "INVALID", "a", 0))
     assert {n.id for n, _ in T.tree_order(bad)} == {"a", "b"}
+
+
+def test_camera_images_of_any_common_format_become_rgb8():
+    from bt_robot.viz.camera import as_rgb8
+
+    assert as_rgb8(np.zeros((4, 5))).shape == (4, 5, 3)
+    rgba = np.zeros((4, 5, 4), dtype=np.uint8)
+    rgba[..., 0] = 200
+    out = as_rgb8(rgba)
+    assert out.shape == (4, 5, 3) and out[0, 0, 0] == 200
+    assert as_rgb8(np.full((2, 2, 3), 0.5))[0, 0, 0] == 127
+    import pytest
+
+    with pytest.raises(ValueError, match="expected H x W"):
+        as_rgb8(np.zeros(5))
