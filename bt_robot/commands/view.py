@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
         from bt_robot.viz.demo import ScriptedRun
 
         live = LiveState()
-        robot = ScriptedRun(live).start()
+        robot = ScriptedRun(live)
     else:
         recording = load_recording(args.run_dir)
         live = recording.live
@@ -52,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
         view = serve(live, host=args.host, port=args.port, recording=recording)
     except OSError as exc:
         raise UserError(f"cannot listen on {args.host}:{args.port}: {exc}") from None
+    if robot is not None:
+        robot.start()
     print(f"view: {view.url}  (Ctrl-C to stop)", flush=True)
     try:
         deadline = None if args.exit_after is None else time.monotonic() + args.exit_after

@@ -26,7 +26,29 @@ def serve(live: "LiveState", host: str = "127.0.0.1", port: int = 0, *, recordin
     and only reads ``live`` (answers go back through ``live.submit_answer``)."""
     from bt_robot.viz.server import ViewServer
 
+    check_bindable(host, port)
     return ViewServer(live, host=host, port=port, recording=recording)
+
+
+def check_bindable(host: str, port: int) -> None:
+    """Raises :class:`~bt_robot.errors.UserError` when ``host`` is not an address of this machine
+    or ``port`` is out of range (viser would otherwise fail inside its own thread)."""
+    import socket
+
+    from bt_robot.errors import UserError
+
+    if not isinstance(port, int) or not 0 <= port <= 65535:
+        raise UserError(f"port {port!r} is not a port number; use 0..65535 (0 = a free port)")
+    try:
+        infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError) as exc:
+        raise UserError(f"cannot listen on {host!r}: not a known address ({exc}); use 127.0.0.1 (this machine) or 0.0.0.0 (all interfaces)") from None
+    family, _, _, _, addr = infos[0]
+    with socket.socket(family, socket.SOCK_STREAM) as sock:
+        try:
+            sock.bind((addr[0], 0))
+        except OSError as exc:
+            raise UserError(f"cannot listen on {host!r}: {exc.strerror or exc}; use 127.0.0.1 (this machine) or 0.0.0.0 (all interfaces)") from None
 
 
 __all__ = ["serve", "load_run", "load_recording", "Recording"]

@@ -121,3 +121,12 @@ def test_recorded_run_has_replay_slider_and_path(tmp_path):
         assert _wait(lambda: "recorded run" in view._status_md.content)
     finally:
         view.stop()
+
+
+def test_unbindable_host_is_a_user_error(capsys):
+    from bt_robot.errors import UserError
+
+    with pytest.raises(UserError, match="not a known address"):
+        serve(LiveState(), host="no-such-host.invalid")
+    assert main(["view", "--demo", "--host", "999.1.1.1", "--port", "0", "--exit-after", "0"]) == 2
+    assert "use 127.0.0.1" in capsys.readouterr().err
