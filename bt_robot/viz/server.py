@@ -303,7 +303,10 @@ class ViewServer:
             if lv != layout_seen and now - last_push["layout"] >= THROTTLE["layout"]:
                 layout_seen = lv
                 last_push["layout"] = now
-                self._push_layout()
+                try:
+                    self._push_layout()
+                except Exception as exc:
+                    self._status_md.content = f"**view error** while drawing the graph: {T._esc(repr(exc))}"
             if self._shown_question is not None:  # keep "asked N s ago" fresh at a calm rate
                 if now - last_push.get("question_age", 0.0) > 2.0:
                     last_push["question_age"] = now
