@@ -152,7 +152,7 @@ def main() -> int:
         per_thread[th] = ours_epoch_seconds(dataclasses.replace(base, threads=th), tr, names)
         print(f"  ours, {th} thread(s): {per_thread[th] * 1000:.1f} ms/epoch")
     best_th = min(per_thread, key=per_thread.get)
-    print(f"  -> {best_th} thread(s) on THOR_U (KGEConfig(threads=0) picks 1 below {2_000_000:,} entity-floats)")
+    print(f"  -> {best_th} thread(s) faster on THOR_U (KGEConfig(threads=0) picks 1 thread here)")
     cfg = dataclasses.replace(base, threads=best_th)
     ours = ours_full(cfg, tr, va, te, al, names)
     ours["epoch"] = per_thread[best_th]

@@ -268,7 +268,7 @@ def plot_curves(res: ProtocolResult, path: Path) -> None:
         offset += len(s.loss)
         for a in axes:
             a.axvline(offset + 0.5, color="0.85", lw=0.8)
-    for a, t in zip(axes, ("training loss", "valid MRR (session's split)", "valid Hits@10")):
+    for a, t in zip(axes, ("training loss", "valid MRR (validation of seen sessions)", "valid Hits@10")):
         a.set_title(t)
         a.set_xlabel("epoch (sessions back to back)")
     axes[0].legend(fontsize=7)

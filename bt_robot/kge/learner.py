@@ -30,7 +30,8 @@ from bt_robot.kge.training import batch_loss, make_examples, train
 from bt_robot.kge.triples import Triple, TriplesFactory, Vocabulary, check_known, kind_of
 
 _THREAD_LOCK = threading.Lock()
-SMALL_GRAPH = 2_000_000  # entities x dim below which one thread beats two (bench/bench_kge.py)
+SMALL_GRAPH = 2_000_000  # entities x dim below which one thread always beat two (bench/bench_kge.py)
+LARGE_THREADS = 1  # above it: measured on the shared 2-core machine, 1 thread beat 2 there too (docs/kge.md)
 
 
 @dataclass
@@ -79,7 +80,7 @@ def _make_optimiser(cfg: KGEConfig, params: Iterable[torch.nn.Parameter]) -> tor
 def choose_threads(cfg: KGEConfig, n_entities: int) -> int:
     if cfg.threads > 0:
         return cfg.threads
-    return 1 if n_entities * cfg.dim < SMALL_GRAPH else max(1, min(2, torch.get_num_interop_threads() or 2))
+    return 1 if n_entities * cfg.dim < SMALL_GRAPH else LARGE_THREADS
 
 
 class ContinualLearner:
