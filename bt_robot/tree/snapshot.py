@@ -14,16 +14,25 @@ def _value(v: object, limit: int = 120) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def _preorder(node, parent=None, depth=0):
+    yield node, parent, depth
+    for child in getattr(node, "children", []):
+        yield from _preorder(child, node, depth + 1)
+
+
 def snapshot(tree: py_trees.trees.BehaviourTree, bb, tick: int, tick_hz: float, tick_ms: float) -> TreeSnapshot:
-    nodes = []
-    depth = {tree.root.id: 0}
-    for node in tree.root.iterate():
-        parent = node.parent.id if node.parent is not None else None
-        d = depth.get(parent, -1) + 1 if parent is not None else 0
-        depth[node.id] = d
-        nodes.append(TreeNode(str(node.id), node.name, type(node).__name__, node.status.value, str(parent) if parent else None, d))
+    """Nodes in pre-order (a parent before its children), ``depth`` from the root (0), ``tip`` the
+    tip's name (its id is the node whose name it is, listed in ``nodes``)."""
+    nodes = [
+        TreeNode(str(n.id), n.name, type(n).__name__, n.status.value, str(p.id) if p is not None else None, d)
+        for n, p, d in _preorder(tree.root)
+    ]
     tip = tree.tip()
-    board = {k.lstrip("/").split("/")[-1]: _value(getattr(bb, k.lstrip("/").split("/")[-1], None)) for k in bb.remappings} if bb else {}
+    board = {}
+    if bb is not None:
+        for k in bb.remappings:
+            short = k.lstrip("/").split("/")[-1]
+            board[short] = _value(getattr(bb, short, None))
     return TreeSnapshot(tick, tick_hz, tip.name if tip else None, tuple(nodes), board, tick_ms)
 
 

@@ -142,3 +142,16 @@ def test_a_new_entity_confirmed_on_a_check_back_is_added_and_stored(make_robot):
     (stored,) = human_facts(ctx)
     assert stored[2].startswith("zorblax.")
     assert stored[2] in ctx.ontology.entities and stored[2] in ctx.learner.entities
+
+
+def test_snapshot_lists_nodes_root_first_with_depth_from_the_root(make_robot):
+    from bt_robot.tree.snapshot import snapshot
+
+    ctx, tree, bb = make_robot(FakeWorld([]), ScriptedHuman([]))
+    tick(ctx, tree)
+    snap = snapshot(tree, bb, 1, 10.0, 0.01)
+    assert snap.nodes[0].name == "Life" and snap.nodes[0].depth == 0 and snap.nodes[0].parent is None
+    by_id = {n.id: n for n in snap.nodes}
+    for n in snap.nodes[1:]:
+        assert by_id[n.parent].depth == n.depth - 1
+    assert snap.tip == "GoToNextPlace" and snap.blackboard["activity"] == "'exploring'"
