@@ -90,7 +90,8 @@ def patched_urdf(model: RobotModel) -> Path:
     if not src.exists():
         raise UserError(f"robot model {model.name!r}: {src} is missing; reinstall example-robot-data")
     text = src.read_text()
-    key = hashlib.sha1((text + "v3").encode()).hexdigest()[:12]
+    # the copy points at this install's meshes: key it by the install too (several venvs share a cache)
+    key = hashlib.sha1((text + "v3" + str(robots_dir())).encode()).hexdigest()[:12]
     out = cache_dir() / f"{model.name}-{key}.urdf"
     if out.exists():
         return out
