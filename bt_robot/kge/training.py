@@ -167,7 +167,8 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
           penalty: Penalty | None = None, progress: Callable[[str], None] | None = None,
           should_stop: Callable[[], bool] | None = None, label: str = "",
           relation_names: list[str] | None = None, replay: np.ndarray | None = None) -> TrainResult:
-    """Train until early stop (validation MRR not improving for ``patience`` checks) or max epochs.
+    """Train until early stop (validation MRR not improving for ``patience`` checks; without
+    validation triples, the training loss not improving by 1 %) or max epochs.
 
     ``replay`` (earlier triples) is trained with ``triples`` every epoch, or a fresh sample of
     ``cfg.replay_per_epoch`` of them when that is set.  The parameters of the best
@@ -186,6 +187,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
     names = relation_names or [str(i) for i in range(model.n_relations)]
     best: list[torch.Tensor] | None = None
     bad = 0
+    best_loss = float("inf")
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
             res.stopped = "cancelled"
@@ -230,10 +232,18 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
             else:
                 bad += 1
             msg += f"  (best {res.best_valid_mrr:.4f} @ {res.best_epoch})"
+        has_valid = valid is not None and valid.shape[0] > 0
+        if not has_valid:
+            # no validation triples: stop when the training loss stops improving by 1 %
+            if res.loss[-1] < best_loss * 0.99:
+                best_loss, bad = res.loss[-1], 0
+            else:
+                bad += 1
         if progress:
             progress(msg)
         if bad >= cfg.patience:
-            res.stopped = f"early stop (no better valid MRR for {cfg.patience} checks)"
+            what = "valid MRR" if has_valid else "training loss (by 1 %)"
+            res.stopped = f"early stop (no better {what} for {cfg.patience} checks)"
             break
     if best is not None:
         with torch.no_grad():

@@ -46,3 +46,9 @@ def test_triples_factory() -> None:
     assert tf.num_triples == 2 and tf.entities.names == ["a", "b", "c"]
     assert tf.labeled() == [("a", "r", "b"), ("b", "r", "c")]
     assert tf.mapped.tolist() == [[0, 0, 1], [1, 0, 2]]
+
+
+def test_no_validation_stops_on_loss_plateau() -> None:
+    learner = ContinualLearner(tiny_config(strategy="finetune", epochs=400, patience=3))
+    res = learner.learn_session(grid_graph("a"))
+    assert res.epochs_run < 400 and "training loss" in res.stopped
