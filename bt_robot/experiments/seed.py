@@ -11,8 +11,11 @@ import random
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from bt_robot.experiments.sessions import Session, matrix_markdown, run_protocol, split_sessions, write_outputs
-from bt_robot.kge import KGEConfig
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # torch is imported by the functions only, so `bt-robot --help` stays fast
+    from bt_robot.experiments.sessions import Session
+    from bt_robot.kge import KGEConfig
 
 Triple = tuple[str, str, str]
 
@@ -29,8 +32,10 @@ def robot_facts(run_dir: Path) -> list[Triple]:
         return sorted(set(kb.general_facts(sources=["human-confirmed", "human-corrected"])))
 
 
-def robot_session(facts: Sequence[Triple], seed: int, valid_share: float = 0.1, test_share: float = 0.15) -> Session:
+def robot_session(facts: Sequence[Triple], seed: int, valid_share: float = 0.1, test_share: float = 0.15) -> "Session":
     """The robot's facts as one session: train / valid / test, valid and test limited to entities in train."""
+    from bt_robot.experiments.sessions import Session
+
     facts = list(facts)
     random.Random(seed).shuffle(facts)
     n_te = max(1, int(len(facts) * test_share))
@@ -42,16 +47,20 @@ def robot_session(facts: Sequence[Triple], seed: int, valid_share: float = 0.1, 
     return Session(train, keep(valid), keep(test))
 
 
-def seed_sessions(facts: Sequence[Triple], thor: tuple[list, list, list], seed: int, n_thor: int = 5) -> list[Session]:
+def seed_sessions(facts: Sequence[Triple], thor: tuple[list, list, list], seed: int, n_thor: int = 5) -> list["Session"]:
+    from bt_robot.experiments.sessions import split_sessions
+
     first = robot_session(facts, seed)
     rest, _, _ = split_sessions(*thor, n_thor, "entities", seed)
     return [first, *rest]
 
 
-def run_seed_experiment(facts: Sequence[Triple], out: Path, strategies: Sequence[str], config: KGEConfig,
+def run_seed_experiment(facts: Sequence[Triple], out: Path, strategies: Sequence[str], config: "KGEConfig",
                         thor: tuple[list, list, list], thor_all: list, seed: int = 0,
                         progress: Callable[[str], None] | None = print) -> dict[str, dict[str, float]]:
     import dataclasses
+
+    from bt_robot.experiments.sessions import matrix_markdown, run_protocol, write_outputs
 
     out.mkdir(parents=True, exist_ok=True)
     sessions = seed_sessions(facts, thor, seed)
@@ -130,6 +139,7 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from bt_robot.config import load_config
+    from bt_robot.kge import KGEConfig
     from bt_robot.paths import THOR_U_DIR
     from bt_robot.robot import run_robot
     from bt_robot.sessions import read_tsv
