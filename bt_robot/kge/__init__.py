@@ -21,8 +21,8 @@ _WHERE = {
     "ContinualLearner": "bt_robot.kge.learner", "Prediction": "bt_robot.kge.learner",
     "SessionResult": "bt_robot.kge.learner",
     "Analogy": "bt_robot.kge.model",
-    "ALL_STRATEGIES": "bt_robot.kge.strategies", "Strategy": "bt_robot.kge.strategies",
-    "parse_strategy": "bt_robot.kge.strategies",
+    "ALL_STRATEGIES": "bt_robot.kge.strategy_names", "Strategy": "bt_robot.kge.strategies",
+    "parse_strategy": "bt_robot.kge.strategy_names",
     "Triple": "bt_robot.kge.triples", "TriplesFactory": "bt_robot.kge.triples", "Vocabulary": "bt_robot.kge.triples",
     "kind_of": "bt_robot.kge.triples", "load_tsv": "bt_robot.kge.triples",
 }
@@ -34,7 +34,8 @@ if TYPE_CHECKING:
     from bt_robot.kge.evaluation import Metrics, RankSummary, fair_ranks
     from bt_robot.kge.learner import ContinualLearner, Prediction, SessionResult
     from bt_robot.kge.model import Analogy
-    from bt_robot.kge.strategies import ALL_STRATEGIES, Strategy, parse_strategy
+    from bt_robot.kge.strategies import Strategy
+    from bt_robot.kge.strategy_names import ALL_STRATEGIES, parse_strategy
     from bt_robot.kge.triples import Triple, TriplesFactory, Vocabulary, kind_of, load_tsv
 
 

@@ -87,7 +87,7 @@ class KGEConfig:
             raise bad("dropout", self.dropout, "a number in [0, 1)")
         if not 0.0 <= self.label_smoothing < 1.0:
             raise bad("label_smoothing", self.label_smoothing, "a number in [0, 1)")
-        from bt_robot.kge.strategies import parse_strategy
+        from bt_robot.kge.strategy_names import parse_strategy
 
         parse_strategy(self.strategy)
 

@@ -58,3 +58,16 @@ def test_experiment_sessions_all(tmp_path: Path, capsys: pytest.CaptureFixture[s
     text = (out / "finetune" / "matrix_mrr.csv").read_text().splitlines()
     assert text[0] == "after_session,test_S1,test_S2" and text[1].endswith(",")  # upper triangle empty
     assert "| offline |" in capsys.readouterr().out
+
+
+def test_command_parsers_do_not_import_torch() -> None:
+    import subprocess
+    import sys
+
+    code = ("import argparse, sys\n"
+            "from bt_robot.commands import train, experiment\n"
+            "for m in (train, experiment):\n"
+            "    m.add_arguments(argparse.ArgumentParser())\n"
+            "print('torch' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
