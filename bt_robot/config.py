@@ -43,6 +43,7 @@ class RunConfig:
     human_silence_rate: float = 0.0  # simulated human: share of questions never answered
     answer_timeout: float = 30.0  # seconds to wait for an answer before moving on
     tick_seconds: float = 0.5  # simulated seconds per tick
+    training_sim_seconds: float = 1800.0  # simulated time a training session takes (the clock waits for it)
     session_validation: str = "prior"  # early stopping of robot sessions: "prior" (THOR_U valid, measured best) | "none" (fixed epochs)
     session_epochs: int = 40  # epochs of a robot session (the most, with "prior" validation)
     holdout: float = 0.2  # share of each session's human-given facts kept to measure the model

@@ -293,8 +293,13 @@ class RobotRun:
         return self.kb.current_session > self.config.sessions
 
     def tick(self) -> float:
-        """One step of simulated time and one tick of the tree; returns the tick's own cost (s)."""
-        self.world.step(self.config.tick_seconds)
+        """One step of simulated time and one tick of the tree; returns the tick's own cost (s).
+
+        While a training session runs in the worker, simulated time stands still (the session is
+        charged a fixed ``training_sim_seconds`` when it ends), so a run does not depend on how
+        fast the machine trains."""
+        if not self.ctx.trainer.busy:
+            self.world.step(self.config.tick_seconds)
         t0 = time.perf_counter()
         self.tree.tick()
         cost = time.perf_counter() - t0

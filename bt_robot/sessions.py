@@ -145,6 +145,7 @@ class SessionManager:
     # ---- after the job --------------------------------------------------------------------------
     def finish(self, record: dict[str, Any]) -> dict[str, Any]:
         ctx = self.ctx
+        ctx.world.step(ctx.config.training_sim_seconds)  # the session's simulated duration
         ctx.kb.begin_session(record["session"] + 1)
         self.append(record)
         if ctx.live is not None:
