@@ -155,3 +155,21 @@ def test_snapshot_lists_nodes_root_first_with_depth_from_the_root(make_robot):
     for n in snap.nodes[1:]:
         assert by_id[n.parent].depth == n.depth - 1
     assert snap.tip == "GoToNextPlace" and snap.blackboard["activity"] == "'exploring'"
+
+
+def test_night_docks_trains_once_and_sleeps_until_morning(make_robot):
+    import datetime as dt
+
+    from bt_robot.world import ClockConfig
+
+    start = dt.datetime(2026, 1, 5, 21, 59, 50, tzinfo=dt.timezone.utc)  # night from 22:00
+    world = FakeWorld([mug_on_counter()], clock=ClockConfig(start=start))
+    ctx, tree, bb = make_robot(world, ScriptedHuman(["yes"] * 10), condition="night", training_sim_seconds=60.0)
+    tick_until(ctx, tree, lambda: bb.get(K.NEW_FACTS) >= 1 and world.clock.is_night())
+    tick_until(ctx, tree, lambda: statuses(tree)["TrainSession"] == "RUNNING")
+    assert world.at_dock()
+    tick_until(ctx, tree, lambda: statuses(tree)["SleepUntilMorning"] == "RUNNING", limit=100000)
+    assert bb.get(K.SESSIONS_DONE) == 1
+    n = tick_until(ctx, tree, lambda: statuses(tree)["GoToNextPlace"] == "RUNNING", limit=200000, dt=60.0)
+    assert not world.clock.is_night() and world.clock.now.hour == 7
+    assert bb.get(K.SESSIONS_DONE) == 1  # one session a night
