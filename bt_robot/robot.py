@@ -377,7 +377,29 @@ class RobotRun:
         self.live.set_facts([GraphFact(*f) for f in self.fact_rows()])
         self.live.publish_learning(self.sessions.records())
         self.live.ask_handler = self.ask_via_tree
-        self.live.sparql_handler = lambda q: self.kb.query_table(q) if hasattr(self.kb, "query_table") else str(self.kb.query(q))
+        self.live.sparql_handler = self._sparql_for_page
+        self.live.predict_handler = self._predictions_for_page
+
+    def _sparql_for_page(self, query: str) -> str:
+        """A read-only query from the page; errors come back as text."""
+        from bt_robot.errors import UserError
+
+        try:
+            return self.kb.query(query, write=False).to_table()
+        except UserError as exc:
+            return f"error: {exc}"
+
+    def _predictions_for_page(self, key: str) -> list[tuple[str, str, float, bool]]:
+        """The embedding's best tails for each relation whose domain fits ``key``'s kind."""
+        if self.ctx.trainer.busy or key not in set(self.learner.entities):
+            return []
+        out = []
+        for rel in self.ontology.relations_with_domain(self.ontology.kind_of(key)):
+            known = self.kb.known_tails(key, rel.name)
+            cands = [e.key for e in self.ontology.entities_of_kind(rel.range) if e.key in set(self.learner.entities)]
+            for p in self.learner.predict_tails(key, rel.name, k=3, candidates=cands):
+                out.append((rel.name, p.entity, float(p.score), p.entity in known))
+        return out
 
     def ask_via_tree(self, text: str, timeout: float = 30.0) -> str:
         """For the page's chat box: the question goes through the tree's answer branch."""
