@@ -174,6 +174,9 @@ def main() -> int:
                       f"{v['epoch_no_gc'] * 1000:.1f} ms/epoch without gc.collect()")
             pth = 2 if pk[2]["epoch_no_gc"] < pk[1]["epoch_no_gc"] else 1
             p = pykeen_run(args.dim, args.seed, pth)
+            # the fastest PyKEEN epoch timings measured in this run (favours PyKEEN)
+            for k in ("epoch_as_shipped", "epoch_no_gc"):
+                p[k] = min(p[k], pk[pth][k])
             print(f"  PyKEEN ComplEx LCWA ({pth} thread(s)): early stop (best epoch {p['epochs']}) in {p['to_stop']:.2f} s, "
                   f"eval {p['eval'] * 1000:.1f} ms, test MRR {p['mrr']:.4f} Hits@10 {p['hits10']:.4f}")
             print("\n| measure | ours | PyKEEN | PyKEEN / ours |\n|---|---:|---:|---:|")

@@ -73,8 +73,8 @@ class _Known:
 
 def _make_optimiser(cfg: KGEConfig, params: Iterable[torch.nn.Parameter]) -> torch.optim.Optimizer:
     if cfg.optimiser == "adagrad":
-        return torch.optim.Adagrad(params, lr=cfg.lr, foreach=True)
-    return torch.optim.Adam(params, lr=cfg.lr, foreach=True)
+        return torch.optim.Adagrad(params, lr=cfg.lr, fused=True)
+    return torch.optim.Adam(params, lr=cfg.lr, fused=True)
 
 
 def choose_threads(cfg: KGEConfig, n_entities: int) -> int:

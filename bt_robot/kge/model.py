@@ -39,6 +39,13 @@ class Analogy(nn.Module):
         self.reciprocal = reciprocal
         self.init_scale = init_scale
         self.n_real, self.n_c = split_dim(dim)
+        a, c = self.n_real, self.n_c
+        # q = h * r[:, keep] + h[:, swap] * (r[:, cross] * sign): the block product in 5 tensor ops
+        real, re, im = list(range(a)), list(range(a, a + c)), list(range(a + c, dim))
+        self.register_buffer("_keep", torch.tensor(real + re + re), persistent=False)
+        self.register_buffer("_swap", torch.tensor(real + im + re), persistent=False)
+        self.register_buffer("_cross", torch.tensor(real + im + im), persistent=False)
+        self.register_buffer("_sign", torch.tensor([0.0] * a + [-1.0] * c + [1.0] * c), persistent=False)
         self.ent = nn.Parameter(self._init(n_entities, generator))
         self.rel = nn.Parameter(self._init(n_relations, generator))
         self.rel_inv = nn.Parameter(self._init(n_relations if reciprocal else 0, generator))
@@ -60,10 +67,10 @@ class Analogy(nn.Module):
         return x[..., :a], x[..., a:a + c], x[..., a + c:]
 
     def tail_query(self, h: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
-        """q with ``score(h, r, t) = q . t`` for every t."""
-        hr, ha, hb = self._parts(h)
-        rr, ra, rb = self._parts(r)
-        return torch.cat([hr * rr, ha * ra - hb * rb, ha * rb + hb * ra], dim=-1)
+        """q with ``score(h, r, t) = q . t`` for every t:
+        ``[h_re * r_re, ha * ra - hb * rb, ha * rb + hb * ra]`` for real / complex re / im parts."""
+        return h * r.index_select(-1, self._keep) + h.index_select(-1, self._swap) * (
+            r.index_select(-1, self._cross) * self._sign)
 
     def head_query(self, t: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
         """p with ``score(h, r, t) = h . p`` for every h."""

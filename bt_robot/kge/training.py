@@ -38,6 +38,16 @@ class Examples:
     target: torch.Tensor
     offsets: torch.Tensor | None = None
     counts: torch.Tensor | None = None
+    dense: torch.Tensor | None = None  # kvsall on small graphs: the (queries, entities) 0/1 targets
+
+    def densify(self, n_entities: int, limit: int = 20_000_000) -> None:
+        """Precompute the multi-hot targets when they fit in ``limit`` floats."""
+        if self.offsets is None or self.counts is None or len(self) * n_entities > limit:
+            return
+        y = torch.zeros(len(self), n_entities)
+        rows = torch.repeat_interleave(torch.arange(len(self)), self.counts)
+        y[rows, self.target] = 1.0
+        self.dense = y
 
     def __len__(self) -> int:
         return int(self.ent.shape[0])
@@ -126,22 +136,22 @@ def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor, cfg: KGEConfig, 
                 loss = F.binary_cross_entropy_with_logits(scores, y, reduction="sum") / B
         else:
             assert ex.offsets is not None and ex.counts is not None
-            cnt = ex.counts[idx]
-            rows = torch.repeat_interleave(torch.arange(B), cnt)
-            first = torch.repeat_interleave(ex.offsets[idx], cnt)
-            within = torch.arange(rows.shape[0]) - torch.repeat_interleave(torch.cumsum(cnt, 0) - cnt, cnt)
-            y = torch.zeros_like(scores)
-            y[rows, ex.target[first + within]] = 1.0
+            if ex.dense is not None and ex.dense.shape[1] == N:
+                y = ex.dense[idx]
+            else:
+                cnt = ex.counts[idx]
+                rows = torch.repeat_interleave(torch.arange(B), cnt)
+                first = torch.repeat_interleave(ex.offsets[idx], cnt)
+                within = torch.arange(rows.shape[0]) - torch.repeat_interleave(torch.cumsum(cnt, 0) - cnt, cnt)
+                y = torch.zeros_like(scores)
+                y[rows, ex.target[first + within]] = 1.0
             if cfg.loss == "ce":
-                y = y / y.sum(1, keepdim=True)
-                if cfg.label_smoothing:
-                    y = y * (1 - cfg.label_smoothing) + cfg.label_smoothing / N
-                loss = -(y * F.log_softmax(scores, 1)).sum(1).mean()
+                loss = F.cross_entropy(scores, y / y.sum(1, keepdim=True), label_smoothing=cfg.label_smoothing)
             else:
                 y = y * (1 - cfg.label_smoothing) + cfg.label_smoothing / N
                 loss = F.binary_cross_entropy_with_logits(scores, y, reduction="sum") / B
     if cfg.regulariser != "none" and cfg.reg_weight > 0:
-        xs = [ee, rr] + ([tail_emb] if tail_emb is not None else [])
+        xs = [torch.cat([ee, rr] + ([tail_emb] if tail_emb is not None else []), 0)]
         if cfg.regulariser == "n3":
             loss = loss + cfg.reg_weight * n3(model, *xs) / B
         else:
@@ -184,6 +194,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
     if replay is not None and replay.shape[0] and not sample:
         triples = np.concatenate([triples, replay])
     ex = make_examples(triples, model.n_relations, kvsall)
+    ex.densify(model.n_entities)
     names = relation_names or [str(i) for i in range(model.n_relations)]
     best: list[torch.Tensor] | None = None
     bad = 0
@@ -196,6 +207,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
             assert replay is not None
             pick = torch.randperm(replay.shape[0], generator=g)[: cfg.replay_per_epoch].numpy()
             ex = make_examples(np.concatenate([triples, replay[pick]]), model.n_relations, kvsall)
+            ex.densify(model.n_entities)
         n = len(ex)
         res.n_trained += triples.shape[0] + (cfg.replay_per_epoch if sample else 0)
         model.train()
