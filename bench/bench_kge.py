@@ -31,11 +31,16 @@ from bt_robot.paths import THOR_U_DIR  # noqa: E402
 
 
 def ours_epoch_seconds(cfg: KGEConfig, train: list, names: list[str], epochs: int = 10) -> float:
-    learner = ContinualLearner(dataclasses.replace(cfg, epochs=epochs, strategy="finetune"))
-    learner.add_entities(names)
-    t0 = time.perf_counter()
-    learner.learn_session(train)
-    return (time.perf_counter() - t0) / epochs
+    """Seconds per epoch: (time of 1 + epochs epochs - time of 1 epoch) / epochs, so the
+    session's set-up and the first (warm-up) epoch are not counted."""
+    times = []
+    for n in (1, 1 + epochs):
+        learner = ContinualLearner(dataclasses.replace(cfg, epochs=n, patience=n + 1, strategy="finetune"))
+        learner.add_entities(names)
+        t0 = time.perf_counter()
+        learner.learn_session(train)
+        times.append(time.perf_counter() - t0)
+    return (times[1] - times[0]) / epochs
 
 
 def ours_full(cfg: KGEConfig, train: list, valid: list, test: list, allt: list, names: list[str]) -> dict:

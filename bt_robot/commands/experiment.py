@@ -24,6 +24,8 @@ def _add_sessions(p: argparse.ArgumentParser) -> None:
     p.add_argument("--strategy", default=None,
                    help="finetune, offline, l2, ewc, replay, a '+' combination (replay+ewc), or all (default: KGEConfig's)")
     p.add_argument("--seed", type=int, default=0, help="seed of the split and of training (default 0)")
+    p.add_argument("--seeds", type=int, default=1,
+                   help="repeat with seeds seed..seed+N-1 (each in OUT/seedK) and write the mean table (default 1)")
     p.add_argument("--replay-size", type=int, default=None, help="replay buffer size (triples)")
     p.add_argument("--cl-weight", type=float, default=None, help="weight of the l2 / ewc penalty")
     p.add_argument("--out", type=Path, default=Path("runs/kge_sessions"), help="output folder (default runs/kge_sessions)")
@@ -45,18 +47,36 @@ def _dataset(name: str) -> tuple[Path, list, list, list, list]:
 
 
 def _run_sessions(args: argparse.Namespace) -> int:
+    from bt_robot.experiments.sessions import write_mean_comparison
+
+    if args.seeds < 1:
+        from bt_robot.errors import UserError
+
+        raise UserError(f"--seeds {args.seeds}: expected at least 1")
+    if args.seeds == 1:
+        _run_sessions_once(args, args.seed, args.out)
+        return 0
+    per_seed = []
+    for k in range(args.seeds):
+        per_seed.append(_run_sessions_once(args, args.seed + k, args.out / f"seed{args.seed + k}"))
+    md = write_mean_comparison(per_seed, args.out)
+    print(f"\nover {args.seeds} seeds (mean ± std):\n" + md + f"\n\nwritten to {args.out}")
+    return 0
+
+
+def _run_sessions_once(args: argparse.Namespace, seed: int, out_dir: Path) -> dict[str, dict[str, float]]:
     from bt_robot.commands.train import config_from_args
     from bt_robot.experiments.sessions import (run_protocol, scratch_baseline, split_sessions, stats_table,
                                                write_comparison, write_outputs)
     from bt_robot.kge import ALL_STRATEGIES, KGEConfig
 
     d, tr, va, te, al = _dataset(args.dataset)
-    sessions, stats, dropped = split_sessions(tr, va, te, args.sessions, args.split, args.seed)
-    print(f"{d}: {len(sessions)} sessions split by {args.split} (seed {args.seed})")
+    sessions, stats, dropped = split_sessions(tr, va, te, args.sessions, args.split, seed)
+    print(f"{d}: {len(sessions)} sessions split by {args.split} (seed {seed})")
     print(stats_table(stats, dropped))
     default = KGEConfig().strategy
     names = list(ALL_STRATEGIES) if args.strategy == "all" else [args.strategy or default]
-    extra: dict[str, object] = {"seed": args.seed}
+    extra: dict[str, object] = {"seed": seed}
     if args.replay_size is not None:
         extra["replay_size"] = args.replay_size
     if args.cl_weight is not None:
@@ -70,14 +90,14 @@ def _run_sessions(args: argparse.Namespace) -> int:
         cfg = config_from_args(args, strategy=name, **extra)
         print(f"\n=== strategy {name} ===")
         res = run_protocol(sessions, cfg, al, None if args.quiet else print, scratch)  # type: ignore[arg-type]
-        out = args.out / name.replace("+", "_") if len(names) > 1 else args.out
+        out = out_dir / name.replace("+", "_") if len(names) > 1 else out_dir
         met = write_outputs(res, out, stats, dropped)
         summary[name] = met
         print(f"[{name}] " + "  ".join(f"{k} {v:.4f}" for k, v in met.items()) + f"  -> {out}")
     if len(names) > 1:
-        md = write_comparison(summary, args.out)
-        print("\n" + md + f"\n\nwritten to {args.out}")
-    return 0
+        md = write_comparison(summary, out_dir)
+        print("\n" + md + f"\n\nwritten to {out_dir}")
+    return summary
 
 
 SUBCOMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {

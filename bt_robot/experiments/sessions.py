@@ -341,3 +341,34 @@ def write_comparison(results: dict[str, dict[str, float]], out: Path) -> str:
     fig.savefig(out / "comparison.png", dpi=80)
     plt.close(fig)
     return md
+
+
+def write_mean_comparison(per_seed: Sequence[dict[str, dict[str, float]]], out: Path) -> str:
+    """Mean ± std over seeds of each strategy's metrics (md + csv); returns the Markdown."""
+    keys = ["avg_mrr_final", "avg_mrr_seen", "avg_hits10_final", "bwt", "forgetting", "fwt",
+            "seconds_per_session", "triple_epochs_per_session"]
+    names = list(per_seed[0])
+    off = [r["offline"]["avg_mrr_seen"] for r in per_seed if "offline" in r]
+    lines = ["| strategy | " + " | ".join(keys) + (" | avg MRR seen vs offline |" if off else " |"),
+             "|---|" + "---:|" * (len(keys) + (1 if off else 0))]
+    rows = []
+    for name in names:
+        cells = []
+        row = [name]
+        for k in keys:
+            v = np.array([r[name][k] for r in per_seed], dtype=float)
+            fmt = ".2f" if "seconds" in k else ".0f" if "triple" in k else ".4f"
+            cells.append(f"{np.nanmean(v):{fmt}} ± {np.nanstd(v):{fmt}}")
+            row += [f"{np.nanmean(v):.4f}", f"{np.nanstd(v):.4f}"]
+        if off:
+            cells.append(f"{np.mean([r[name]['avg_mrr_seen'] for r in per_seed]) / np.mean(off):.1%}")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        rows.append(row)
+    md = "\n".join(lines)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "comparison_seeds.md").write_text(f"# Strategy comparison, mean ± std over {len(per_seed)} seeds\n\n{md}\n")
+    with (out / "comparison_seeds.csv").open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["strategy"] + [f"{k}_{s}" for k in keys for s in ("mean", "std")])
+        w.writerows(rows)
+    return md

@@ -32,8 +32,8 @@ class KGEConfig:
     ``1 - session_lr_reset``: 1 restarts the adaptive step sizes, so a warm-started model
     learns a new session as fast as a fresh one; 0 keeps the state as it is.
     ``threads``: torch intra-op threads; 0 picks by graph size (``learner.choose_threads``):
-    1 on small graphs, where two threads are slower; on an FB15k-237-sized graph one thread
-    was also faster on the shared 2-core machine (bench/bench_kge.py), so 1 there too.
+    1 on small graphs (below 2,000,000 entity-floats), where two threads are slower; 2 on
+    large ones, where two were faster (bench/bench_kge.py).
     """
 
     dim: int = 200

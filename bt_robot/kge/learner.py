@@ -31,7 +31,7 @@ from bt_robot.kge.triples import Triple, TriplesFactory, Vocabulary, check_known
 
 _THREAD_LOCK = threading.Lock()
 SMALL_GRAPH = 2_000_000  # entities x dim below which one thread always beat two (bench/bench_kge.py)
-LARGE_THREADS = 1  # above it: measured on the shared 2-core machine, 1 thread beat 2 there too (docs/kge.md)
+LARGE_THREADS = 2  # above it: 2 threads were faster on an FB15k-237-sized graph (bench/bench_kge.py)
 
 
 @dataclass

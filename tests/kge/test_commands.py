@@ -71,3 +71,14 @@ def test_command_parsers_do_not_import_torch() -> None:
             "print('torch' in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_experiment_sessions_seeds(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    d = _dataset(tmp_path)
+    out = tmp_path / "out"
+    rc = main(["experiment", "sessions", "--dataset", str(d), "--sessions", "2", "--strategy", "replay",
+               "--seeds", "2", "--dim", "8", "--epochs", "2", "--out", str(out), "--quiet"])
+    assert rc == 0
+    assert (out / "seed0" / "matrix_mrr.csv").is_file() and (out / "seed1" / "matrix_mrr.csv").is_file()
+    table = (out / "comparison_seeds.md").read_text()
+    assert "| replay |" in table and "±" in table
