@@ -143,6 +143,7 @@ class UpdateKB(_Dialogue):
         self._question = None
         self._stage = "start"
         self._candidate: str | None = None
+        self._verdict: str | None = None  # "confirmed" / "other" once the person judged the guess
 
     def _finish(self, outcome: str, fact, text, question, asked_at) -> Status:
         g = self.bb.get(K.GUESS)
@@ -168,8 +169,8 @@ class UpdateKB(_Dialogue):
                 src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
                 self.ctx.live.add_facts([GraphFact(*stored.fact, src, self.bb.get(K.SESSION), new=True)])
         self.ctx.count(f"outcome_{outcome}")
-        if g is not None:
-            self.ctx.count(f"{g.source}_{'confirmed' if outcome == 'confirmed' else 'other'}")
+        if g is not None:  # the person's verdict on the guess, by the guess's source
+            self.ctx.count(f"{g.source}_{self._verdict or 'unanswered'}")
         self.bb.set(K.OUTCOME, outcome)
         self.bb.set(K.ACTIVITY, "exploring")
         self.feedback_message = outcome
@@ -189,6 +190,7 @@ class UpdateKB(_Dialogue):
                 return self._finish("timeout", None, None, yn_question, asked_at)
             self._yn = (text, asked_at)
             kind = parsed.kind
+            self._verdict = "confirmed" if kind == "yes" else "other" if kind in ("no", "entity", "new_entity") else None
             if kind == "yes":
                 return self._finish("confirmed", (g.head, g.relation, g.tail), text, yn_question, asked_at)
             if kind == "unknown":
