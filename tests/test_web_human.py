@@ -3,9 +3,6 @@ on viser, a real headless Chromium clicks "Yes", and the confirmed fact lands in
 
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
 import threading
 import time
 
@@ -17,9 +14,6 @@ from bt_robot.robot import RobotRun
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
-CHROMIUM, CHROMEDRIVER = "/usr/bin/chromium", "/usr/bin/chromedriver"
-FLAGS = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--window-size=1400,900")
 
 
 def _wait(cond, timeout=60.0, what="condition"):
@@ -35,11 +29,7 @@ def _wait(cond, timeout=60.0, what="condition"):
     raise AssertionError(f"timed out waiting for {what}")
 
 
-def test_yes_clicked_in_the_page_is_stored_by_the_tree(tmp_path):
-    if not (os.path.exists(CHROMIUM) and os.path.exists(CHROMEDRIVER)):
-        pytest.skip("needs Debian's chromium and chromium-driver (scripts/setup-system.sh installs them)")
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
+def test_yes_clicked_in_the_page_is_stored_by_the_tree(tmp_path, chromium):
     from selenium.webdriver.common.by import By
 
     from bt_robot.viz import serve
@@ -59,13 +49,7 @@ def test_yes_clicked_in_the_page_is_stored_by_the_tree(tmp_path):
 
     ticker = threading.Thread(target=loop, daemon=True)
     ticker.start()
-    profile = tempfile.mkdtemp(prefix="bt-robot-chromium-")
-    opts = webdriver.ChromeOptions()
-    opts.binary_location = CHROMIUM
-    for f in FLAGS:
-        opts.add_argument(f)
-    opts.add_argument(f"--user-data-dir={profile}")
-    drv = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    drv = chromium
     try:
         pending = _wait(lambda: live.question if live.question and live.question.kind == "yes_no" else None,
                         what="the robot's first yes/no question")
@@ -88,7 +72,5 @@ def test_yes_clicked_in_the_page_is_stored_by_the_tree(tmp_path):
     finally:
         stop.set()
         ticker.join(10)
-        drv.quit()
         view.stop()
         run.close()
-        shutil.rmtree(profile, ignore_errors=True)
