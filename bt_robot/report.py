@@ -140,3 +140,46 @@ def write_report(run_dir: Path, config, records: list[dict]) -> Path:
     path = run_dir / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def read_records(run_dir: Path) -> list[dict]:
+    """A run's per-session records (the last of each session)."""
+    import json
+
+    by: dict[int, dict] = {}
+    path = Path(run_dir) / "sessions.jsonl"
+    if not path.exists():
+        return []
+    for line in path.read_text().splitlines():
+        try:
+            r = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        by[r["session"]] = r
+    return [by[k] for k in sorted(by)]
+
+
+def compare_runs(run_dirs: list[Path]) -> str:
+    """One row a run: first and last robot session's share confirmed and own held-out MRR, THOR_U test MRR."""
+    import tomllib
+
+    rows = ["| run | prior | rule | seed | share confirmed, first -> last | embedding guesses confirmed, first -> last "
+            "| own held-out MRR, first -> last | own Hits@10 last | THOR_U test MRR, prior -> last | questions |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for d in run_dirs:
+        d = Path(d)
+        recs = [r for r in read_records(d) if not r.get("prior")]
+        if not recs:
+            continue
+        prior_rec = [r for r in read_records(d) if r.get("prior")]
+        cfg = tomllib.loads((d / "config.toml").read_text()).get("run", {}) if (d / "config.toml").exists() else {}
+        first, last = recs[0], recs[-1]
+        thor0 = _get(prior_rec[0], "thor_u_test", "mrr") if prior_rec else _get(first, "thor_u_test", "mrr")
+        rows.append(
+            f"| {d.name} | {cfg.get('prior', '?')} | {cfg.get('relation_rule', '?')} | {cfg.get('seed', '?')} "
+            f"| {_f(first.get('confirmed_share'))} -> {_f(last.get('confirmed_share'))} "
+            f"| {_f(first.get('embedding_confirmed_share'))} -> {_f(last.get('embedding_confirmed_share'))} "
+            f"| {_f(_get(first, 'own', 'mrr'))} -> {_f(_get(last, 'own', 'mrr'))} | {_f(_get(last, 'own', 'hits10'))} "
+            f"| {_f(thor0)} -> {_f(_get(last, 'thor_u_test', 'mrr'))} | {sum(r.get('questions', 0) for r in recs)} |"
+        )
+    return "\n".join(rows)

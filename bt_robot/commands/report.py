@@ -1,0 +1,34 @@
+"""bt-robot report: rewrite a run's report, or compare several runs in one table."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+NAME = "report"
+HELP = "rewrite a run's report.md and plots, or compare several runs in one table"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("runs", nargs="+", type=Path, help="run directories")
+    p.add_argument("-o", "--out", type=Path, help="with several runs: write the comparison table here too")
+
+
+def run(args: argparse.Namespace) -> int:
+    from bt_robot.config import load_config
+    from bt_robot.errors import UserError
+    from bt_robot.report import compare_runs, read_records, write_report
+
+    for d in args.runs:
+        if not (d / "sessions.jsonl").exists():
+            raise UserError(f"{d}: no sessions.jsonl; not a run directory made by `bt-robot run`")
+    if len(args.runs) == 1:
+        d = args.runs[0]
+        path = write_report(d, load_config(d / "config.toml"), read_records(d))
+        print(f"report: {path}")
+        return 0
+    table = compare_runs(args.runs)
+    print(table)
+    if args.out:
+        args.out.write_text(table + "\n")
+    return 0

@@ -1,0 +1,36 @@
+import json
+
+from bt_robot.cli import main
+from bt_robot.config import RunConfig
+from bt_robot.report import compare_runs, main_table, write_report
+
+
+def _run_dir(tmp_path, name, shares, prior="thor_u"):
+    d = tmp_path / name
+    d.mkdir()
+    (d / "config.toml").write_text(RunConfig(prior=prior).to_toml())
+    recs = [{"session": 0, "prior": True, "thor_u_test": {"mrr": 0.7, "hits10": 0.9}, "loss": [1.0, 0.5]}]
+    for i, s in enumerate(shares, 1):
+        recs.append({"session": i, "questions": 20, "confirmed": int(s * 10), "answered_yes_no": 10, "confirmed_share": s,
+                     "own": {"mrr": 0.1 * i, "hits10": 0.2 * i}, "own_by_session": {str(j): {"mrr": 0.1, "hits10": 0.2} for j in range(1, i + 1)},
+                     "thor_u_test": {"mrr": 0.7, "hits10": 0.9}, "train_facts": 12, "holdout_facts": 3, "epochs": 5,
+                     "train_seconds": 1.0, "loss": [1.0, 0.8], "valid_mrr": [0.5, 0.6]})
+    (d / "sessions.jsonl").write_text("\n".join(json.dumps(r) for r in recs) + "\n")
+    return d
+
+
+def test_report_tables_and_plots(tmp_path):
+    d = _run_dir(tmp_path, "a", [0.2, 0.5])
+    path = write_report(d, RunConfig(), [json.loads(x) for x in (d / "sessions.jsonl").read_text().splitlines()])
+    text = path.read_text()
+    assert "| 2 | 20 | 5 / 10 | 0.500 |" in text
+    assert (d / "plots" / "sessions.png").stat().st_size > 5000 and (d / "plots" / "curves.png").exists()
+    assert "0 (prior)" in main_table([json.loads(x) for x in (d / "sessions.jsonl").read_text().splitlines()])
+
+
+def test_compare_runs_one_row_a_run(tmp_path, capsys):
+    a, b = _run_dir(tmp_path, "a", [0.2, 0.5]), _run_dir(tmp_path, "b", [0.4, 0.3], prior="none")
+    table = compare_runs([a, b])
+    assert "| a | thor_u |" in table and "0.200 -> 0.500" in table and "| b | none |" in table
+    assert main(["report", str(a), str(b)]) == 0 and "0.400 -> 0.300" in capsys.readouterr().out
+    assert main(["report", str(tmp_path / "missing")]) == 2
