@@ -214,7 +214,7 @@ class RobotRun:
             self._publish_static()
         self._write_scene_json()
         self.log(f"run {d}: scene {self.scene_path.name}, human {c.human}, condition {c.condition}, "
-                 f"session {n} of {c.sessions}{' (resumed)' if self.resume else ''}")
+                 f"relation rule {c.relation_rule}, session {n} of {c.sessions}{' (resumed)' if self.resume else ''}")
         return self
 
     def _make_human(self, truth):
