@@ -24,13 +24,16 @@ import py_trees
 
 
 def peer_tick_ms(shape: py_trees.behaviour.Behaviour, ticks: int = 20000) -> float:
-    """A tree of the same shape (composites kept, leaves replaced by Success) ticked alone."""
+    """A tree of the same shape ticked alone: composites kept, every leaf replaced by a no-op
+    that fails, but the last one, which keeps RUNNING, so each tick walks the whole tree."""
+    leaves = [n for n in shape.iterate() if not isinstance(n, py_trees.composites.Composite)]
+    last = leaves[-1].name
 
     def copy(node):
         if isinstance(node, py_trees.composites.Composite):
             kind = type(node)
             return kind(node.name, memory=getattr(node, "memory", False), children=[copy(c) for c in node.children])
-        return py_trees.behaviours.Success(node.name)
+        return py_trees.behaviours.Running(node.name) if node.name == last else py_trees.behaviours.Failure(node.name)
 
     tree = py_trees.trees.BehaviourTree(copy(shape))
     t0 = time.perf_counter()
@@ -73,7 +76,7 @@ def main() -> None:
               f"({60 * s['questions'] / s['wall']:.1f} questions/min, {60 * s['sim_hours'] / s['wall']:.2f} simulated h per wall min, "
               f"{s['wall'] / args.sessions:.1f} s per session)")
         print(f"    tree tick, its own cost: median {s['tick_ms_median']:.3f} ms, p99 {s['tick_ms_p99']:.3f} ms "
-              f"({s['nodes']} nodes); peer (same shape, no-op leaves) {s['peer_tick_ms']:.3f} ms: "
+              f"({s['nodes']} nodes); peer (same shape, no-op leaves, whole tree walked) {s['peer_tick_ms']:.3f} ms: "
               f"ratio {s['tick_ms_median'] / s['peer_tick_ms']:.1f}x")
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak resident memory of this process (both runs): {peak_mb:.0f} MB")
