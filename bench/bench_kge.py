@@ -5,7 +5,9 @@ per-epoch ``gc.collect()`` switched off), time to early stop, evaluation time an
 filtered test MRR / Hits@10; the thread count per graph size (1 vs 2 threads); and the
 cost of (part of) an epoch on a synthetic FB15k-237-sized graph.  Same floats per entity
 (ANALOGY dim D = ComplEx dim D/2 complex numbers).  PyKEEN is the ``bench`` extra; without it
-only our figures print.
+only our figures print.  PyKEEN's ComplEx is trained like ours: init std ~0.1 (``xavier_normal_``;
+its default std-1 ``normal_`` init does not learn THOR_U), softmax cross-entropy, Adagrad lr 0.1,
+batch 128, inverse triples, early stop on validation MRR checked every epoch with patience 5.
 
     .venv/bin/python bench/bench_kge.py [--dim 200] [--large-batches 20] [--skip-pykeen]
 """
@@ -72,8 +74,16 @@ def pykeen_run(dim: int, seed: int, threads: int, epochs_timing: int = 10, full:
     te = TriplesFactory.from_path(THOR_U_DIR / "test.tsv", **kw)
 
     def new_loop() -> tuple[object, object]:
-        model = ComplEx(triples_factory=tr, embedding_dim=dim // 2, loss="bcewithlogits", random_seed=seed)
-        loop = LCWATrainingLoop(model=model, triples_factory=tr, optimizer="adam", optimizer_kwargs={"lr": 0.01})
+        # PyKEEN's ComplEx default initialiser is torch's normal_ (std 1 for each real and imaginary
+        # part, as in Trouillon et al.): at 100 complex dimensions initial scores have std ~19, the
+        # loss saturates and LCWA training stays near chance (test MRR 0.03).  PyKEEN's xavier_normal_
+        # gives std ~0.1 per part here, i.e. the same scale as ours (init_scale 0.1).  Loss and
+        # optimiser as ours: softmax cross-entropy over all entities ("crossentropy"; with LCWA the
+        # targets are all known tails of the query), Adagrad lr 0.1.  Regulariser: ComplEx's
+        # default (L2, weight 0.01); an N3-like p=3 one gave about the same MRR.
+        model = ComplEx(triples_factory=tr, embedding_dim=dim // 2, loss="crossentropy", random_seed=seed,
+                        entity_initializer="xavier_normal_", relation_initializer="xavier_normal_")
+        loop = LCWATrainingLoop(model=model, triples_factory=tr, optimizer="adagrad", optimizer_kwargs={"lr": 0.1})
         return model, loop
 
     out: dict[str, float] = {}
@@ -89,12 +99,16 @@ def pykeen_run(dim: int, seed: int, threads: int, epochs_timing: int = 10, full:
     tl.gc = real_gc
     if not full:
         return out
-    # time to early stop (PyKEEN as shipped), validation MRR every 5 epochs, patience 2
+    # time to early stop (PyKEEN as shipped) with our stopping rule: validation MRR after every
+    # epoch, stop after 5 checks without improvement; the stopper reloads the best epoch's weights
+    # when it stops.  (EarlyStopper's default metric is Hits@10, its default frequency 10 epochs.)
+    # The batch size goes to the evaluator too: after its first check the stopper takes the
+    # evaluator's batch_size (None unless set here), and PyKEEN then falls back to 32 on CPU.
     model, loop = new_loop()
-    evaluator = RankBasedEvaluator()
+    evaluator = RankBasedEvaluator(batch_size=256)
     stopper = EarlyStopper(model=model, evaluator=evaluator, training_triples_factory=tr,
-                           evaluation_triples_factory=va, frequency=5, patience=2, relative_delta=0.002,
-                           evaluation_batch_size=256)
+                           evaluation_triples_factory=va, frequency=1, patience=5, relative_delta=0.0,
+                           metric="inverse_harmonic_mean_rank", evaluation_batch_size=256)
     t0 = time.perf_counter()
     loop.train(triples_factory=tr, num_epochs=200, batch_size=128, use_tqdm=False, stopper=stopper)
     out["to_stop"] = time.perf_counter() - t0
