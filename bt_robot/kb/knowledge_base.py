@@ -24,6 +24,7 @@ from bt_robot.errors import UnknownNameError, UserError
 from bt_robot.kb import queries as Q
 from bt_robot.kb.records import OUTCOMES, QA, QUESTION_KINDS, SOURCES, SPATIAL_RELATIONS, Fact, Observation, Sighting, Triple
 from bt_robot.kb.results import QueryResult, from_rdflib
+from bt_robot.kb.queries import render_update
 from bt_robot.kb.store import Backend, open_backend
 from bt_robot.kb.terms import (
     ALL_PREFIXES,
@@ -321,9 +322,7 @@ class KnowledgeBase:
             self._write([], quads)
         return True
 
-    def record_answer(self, qa: QA, fact: Fact | None = None) -> bool:
-        """Stores an answered question and the fact it produced (if any) in one atomic write.
-        Returns True when the fact was new."""
+    def _qa_quads(self, qa: QA) -> tuple[URIRef, URIRef, list]:
         if qa.kind not in QUESTION_KINDS:
             raise UnknownNameError("question kind", qa.kind, QUESTION_KINDS)
         if qa.outcome not in OUTCOMES:
@@ -349,6 +348,12 @@ class KnowledgeBase:
             value = getattr(qa, attr)
             if value is not None:
                 quads.append((q, bt(prop), make(value), g))
+        return q, g, quads
+
+    def record_answer(self, qa: QA, fact: Fact | None = None) -> bool:
+        """Stores an answered question and the fact it produced (if any) in one atomic write.
+        Returns True when the fact was new."""
+        q, g, quads = self._qa_quads(qa)
         new = False
         with self._lock:
             if fact is not None:
@@ -359,6 +364,41 @@ class KnowledgeBase:
                     new = True
             self._write([], quads)
         return new
+
+    def correct_fact(self, qa: QA, wrong: Triple, fact: Fact | None = None) -> tuple[int, bool]:
+        """A person said a stored fact was wrong ("no, I meant the bathroom"): in ONE atomic write,
+        the wrong fact's human-given records are retracted (each record is kept, re-typed
+        ``bt:RetractedFact`` with ``bt:retractedBy`` the question, and its plain triple removed, so
+        no query, export or training sees it again), and the answer and the right fact (if any)
+        are stored. Prior knowledge is never retracted. Returns (records retracted, right fact new)."""
+        q, g, quads = self._qa_quads(qa)
+        h, r, t = wrong
+        rel = self.ontology.relation(r).name
+        deletes: list[str] = []
+        with self._lock:
+            retracted = 0
+            for src in ("human-confirmed", "human-corrected", "predicted"):
+                f = fact_iri(h, rel, t, src)
+                for graph, _ in self._select(Q.FACT_GRAPH, f=f):
+                    deletes.append(f"GRAPH {graph.n3()} {{ {f.n3()} {RDF.type.n3()} {bt('Fact').n3()} . "
+                                   f"{entity_iri(h).n3()} {relation_iri(rel).n3()} {entity_iri(t).n3()} . }}")
+                    quads += [(f, RDF.type, bt("RetractedFact"), graph), (f, bt("retractedBy"), q, graph)]
+                    retracted += 1
+            new = False
+            if fact is not None:
+                f, fquads = self._fact_quads(fact)
+                quads.append((q, bt("produced"), f, g))
+                if not self._exists(f):
+                    quads += fquads
+                    new = True
+            text = render_update((), quads)
+            if deletes:
+                text = "DELETE DATA {\n" + "\n".join(deletes) + "\n} ;\n" + text
+            with self._lock:
+                if self._closed:
+                    raise UserError(f"knowledge base {self.location} is closed")
+                self._backend.update(text)
+        return retracted, new
 
     def add_prior(self, triples: Iterable[Triple], source: str = "prior") -> int:
         """Bulk-adds class-level triples (the household graph) to the prior graph (session 0)

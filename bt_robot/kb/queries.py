@@ -134,6 +134,9 @@ SELECT ?h ?r ?tl ?src ?session WHERE {
 }
 """
 
+# The graph a fact node is stored in (for a retraction). Bind ?f.
+FACT_GRAPH = HEADER + "SELECT ?g ?f WHERE { GRAPH ?g { ?f a bt:Fact } }"
+
 # Is this fact node stored? Bind ?f.
 FACT_EXISTS = HEADER + "ASK { GRAPH ?g { ?f a bt:Fact } }"
 

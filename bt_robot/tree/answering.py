@@ -27,7 +27,9 @@ class UserQuestionPending(RobotBehaviour):
 
 
 class AnswerUserQuestion(RobotBehaviour):
-    """Answers from experience (SPARQL) or general knowledge (the embedding) via the reasoner."""
+    """Answers from experience (SPARQL) or general knowledge (the embedding) via the reasoner;
+    a message that corrects the fact the robot just said back ("no, I meant the bathroom")
+    retracts it and stores the right one instead."""
 
     def __init__(self, ctx: RobotContext, name: str = "AnswerUserQuestion"):
         super().__init__(name, ctx, reads=(K.USER_QUESTION,), writes=(K.LAST_ANSWER, K.ACTIVITY))
@@ -35,8 +37,13 @@ class AnswerUserQuestion(RobotBehaviour):
     def update(self) -> Status:
         text, reply = self.bb.get(K.USER_QUESTION)
         self.bb.set(K.ACTIVITY, "answering")
+        from bt_robot.tree.phases import apply_correction
+
         reasoner = self.ctx.reasoner
-        if reasoner is None:
+        corrected = apply_correction(self.ctx, text)  # "no, I meant ..." about the fact just said back
+        if corrected is not None:
+            answer = corrected
+        elif reasoner is None:
             answer = "I cannot answer questions in this run."
         else:
             answer = reasoner(text) if callable(reasoner) else reasoner.answer(text).text

@@ -75,6 +75,7 @@ class RobotContext:
     unanswerable: set[tuple[str, str]] = field(default_factory=set)  # (class, relation) a person did not know
     counters: dict[str, int] = field(default_factory=dict)
     transcript: list[str] = field(default_factory=list)  # the current dialogue, for its one log line
+    last_stored: tuple[str, str, str] | None = None  # the fact said back last: a person may correct it
 
     def human_now(self) -> float:
         """The clock a human's delays and timeouts run on."""

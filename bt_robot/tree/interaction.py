@@ -161,6 +161,8 @@ class UpdateKB(_Dialogue):
                      + (f": {stored.statement}" if stored.statement else "") + src
                      + (f" stored=({', '.join(stored.fact)})" if stored.new else ""))
         self.ctx.transcript.clear()
+        if stored.fact is not None:
+            self.ctx.last_stored = stored.fact
         if stored.new:
             self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + 1)
             if self.ctx.live is not None:

@@ -162,3 +162,40 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         if not new:
             statement += " (I knew that already.)"
     return Stored(outcome, fact, statement, new)
+
+
+def apply_correction(ctx: RobotContext, text: str) -> str | None:
+    """"No, I meant the bathroom" after the robot said back a stored fact: retract that fact and
+    store the right one (one atomic write). None when ``text`` is not a correction of it."""
+    import uuid
+
+    from bt_robot.hri import parse_correction
+    from bt_robot.kb import QA, Fact
+
+    if ctx.last_stored is None:
+        return None
+    h, r, t = ctx.last_stored
+    got = parse_correction(text, h, r, t, ctx.ontology)
+    if got is None:
+        return None
+    right = got.entity if got.entity and got.entity != t else None
+    if right is not None:
+        ensure_entity(ctx, right)
+    now = ctx.world.clock.now
+    session = ctx.kb.current_session
+    rel = ctx.ontology.relation(r)
+    said = rel.statement(ctx.ontology.label(h), ctx.ontology.label(t))
+    qid = f"c{session}-{uuid.uuid4().hex[:8]}"
+    qa = QA(question_id=qid, text=said, kind="open", asked=now, answer=text, answered=now, person=ctx.human.name,
+            outcome="corrected" if right else "rejected", session=session, head=h, relation=r, tail=right or t)
+    fact = Fact(h, r, right, "human-corrected", session=session, time=now, person=ctx.human.name, question_id=qid,
+                confidence=1.0) if right else None
+    ctx.kb.correct_fact(qa, (h, r, t), fact)
+    ctx.rejected.add((h, r, t))
+    ctx.last_stored = (h, r, right) if right else None
+    ctx.count("corrections")
+    reply = f"Sorry, I removed that ({said.removeprefix('OK: ')})"
+    if right:
+        reply += " " + rel.statement(ctx.ontology.label(h), ctx.ontology.label(right))
+    ctx.log(f"[s{session}] correction {text!r}: retracted ({h}, {r}, {t})" + (f", stored=({h}, {r}, {right})" if right else ""))
+    return reply

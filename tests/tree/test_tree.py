@@ -173,3 +173,23 @@ def test_night_docks_trains_once_and_sleeps_until_morning(make_robot):
     n = tick_until(ctx, tree, lambda: statuses(tree)["GoToNextPlace"] == "RUNNING", limit=200000, dt=60.0)
     assert not world.clock.is_night() and world.clock.now.hour == 7
     assert bb.get(K.SESSIONS_DONE) == 1  # one session a night
+
+
+def test_no_i_meant_after_the_say_back_replaces_the_stored_fact(make_robot):
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["yes"]))
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "confirmed")
+    (wrong,) = human_facts(ctx)
+    rel = ctx.ontology.relation(wrong[1])
+    other = next(e.key for e in ctx.ontology.entities_of_kind(rel.range) if e.key != wrong[2])
+    got = []
+    ctx.user_questions.put((f"no, I meant the {ctx.ontology.label(other)}", got.append))
+    tick(ctx, tree)
+    assert got and got[0].startswith("Sorry, I removed that")
+    assert human_facts(ctx) == [(wrong[0], wrong[1], other)]
+    assert wrong not in ctx.kb.general_facts()
+    assert [a.outcome for a in ctx.kb.answers()] == ["confirmed", "corrected"]
+    # an ordinary question afterwards still goes to the reasoner
+    ctx.reasoner = lambda text: "reasoned"
+    ctx.user_questions.put(("where is the mug?", got.append))
+    tick(ctx, tree)
+    assert got[-1] == "reasoned"

@@ -1,0 +1,37 @@
+"""A person corrects a fact the robot said back ("no, I meant the bathroom")."""
+
+from __future__ import annotations
+
+from bt_robot.kb import QA, Fact
+
+from .conftest import T0
+
+
+def test_correction_retracts_the_wrong_fact_and_stores_the_right_one_in_one_write(kb):
+    kb.begin_session(1)
+    kb.record_answer(QA("q1", "Is the mug in the kitchen?", "yes_no", T0, "yes", T0, "Anna", "confirmed", head="mug.o",
+                        relation="ObjInRoom", tail="kitchen.r"),
+                     Fact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed", time=T0, person="Anna", question_id="q1"))
+    assert kb.known_tails("mug.o", "ObjInRoom") == {"kitchen.r"}
+    qa = QA("q2", "OK: the mug is in the kitchen.", "open", T0, "no, I meant the bathroom", T0, "Anna", "corrected",
+            head="mug.o", relation="ObjInRoom", tail="bathroom.r")
+    right = Fact("mug.o", "ObjInRoom", "bathroom.r", "human-corrected", time=T0, person="Anna", question_id="q2")
+    retracted, new = kb.correct_fact(qa, ("mug.o", "ObjInRoom", "kitchen.r"), right)
+    assert (retracted, new) == (1, True)
+    assert kb.known_tails("mug.o", "ObjInRoom") == {"bathroom.r"}
+    assert ("mug.o", "ObjInRoom", "kitchen.r") not in kb.general_facts()
+    # the plain triple is gone too, and the retracted record keeps its provenance
+    assert not kb.query("ASK { GRAPH ?g { <https://w3id.org/bt-robot/entity/mug.o> "
+                        "<https://w3id.org/bt-robot/ns#ObjInRoom> <https://w3id.org/bt-robot/entity/kitchen.r> } }").boolean
+    rows = kb.query("SELECT ?q WHERE { GRAPH ?g { ?f a bt:RetractedFact ; bt:retractedBy ?q ; prov:wasAttributedTo ?p } }").rows
+    assert len(rows) == 1
+    assert [a.question_id for a in kb.answers()] == ["q1", "q2"]
+
+
+def test_prior_knowledge_is_never_retracted(kb):
+    kb.add_prior([("mug.o", "ObjInRoom", "kitchen.r")])
+    kb.begin_session(1)
+    qa = QA("q3", "OK.", "open", T0, "no, that's wrong", T0, "Anna", "rejected", head="mug.o", relation="ObjInRoom",
+            tail="kitchen.r")
+    assert kb.correct_fact(qa, ("mug.o", "ObjInRoom", "kitchen.r")) == (0, False)
+    assert "kitchen.r" in kb.known_tails("mug.o", "ObjInRoom")
