@@ -65,7 +65,9 @@ def test_killed_run_resumes_with_nothing_lost_and_nothing_twice(tmp_path):
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert len(confirmed) >= 7
-    with KnowledgeBase.open(run_dir / "kb") as kb:  # the dead owner's lock is taken over
+    from bt_robot.kb.lock import StaleLockWarning
+
+    with pytest.warns(StaleLockWarning), KnowledgeBase.open(run_dir / "kb") as kb:  # the dead owner's lock is taken over
         stored = set(kb.general_facts(sources=["human-confirmed", "human-corrected"]))
     assert set(confirmed) <= stored
     out = subprocess.run(_cli("run", "--resume", str(run_dir)), capture_output=True, text=True, timeout=600)
