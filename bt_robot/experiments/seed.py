@@ -129,7 +129,7 @@ def add_arguments(p) -> None:
 
     p.add_argument("--from-run", type=_P, default=None,
                    help="take the robot's session from this run directory (default: run the robot for one session now)")
-    p.add_argument("--facts", type=int, default=40, help="facts the robot gathers for its session when it runs now (default 40)")
+    p.add_argument("--facts", type=int, default=80, help="facts the robot gathers for its session when it runs now (default 80)")
     p.add_argument("--scene", default="default", help="scene for the robot's session (default: default)")
     p.add_argument("--strategy", default=None, help="the continual strategy to compare with finetune (default: KGEConfig's)")
     p.add_argument("--seed", type=int, default=0)
