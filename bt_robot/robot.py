@@ -21,7 +21,6 @@ import dataclasses
 import json
 import os
 import random
-import sys
 import time
 from collections.abc import Callable
 from pathlib import Path

@@ -17,7 +17,6 @@ from pathlib import Path
 
 import pyoxigraph as ox
 from rdflib import BNode, Dataset, Literal, URIRef
-from rdflib.graph import DATASET_DEFAULT_GRAPH_ID
 
 from bt_robot.errors import UserError
 from bt_robot.kb.lock import DirectoryLock

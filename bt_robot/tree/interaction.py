@@ -179,7 +179,7 @@ class UpdateKB(_Dialogue):
         return Status.SUCCESS
 
     def update(self) -> Status:
-        from bt_robot.hri import make_check_back, make_open, parse_answer
+        from bt_robot.hri import make_open, parse_answer
 
         g = self.bb.get(K.GUESS)
         if g is None:

@@ -15,7 +15,7 @@ import numpy as np
 
 from bt_robot.errors import UnknownNameError, UserError
 from bt_robot.world.api import Pose2D
-from bt_robot.world.layout import Box, footprint, location_boxes, wall_boxes
+from bt_robot.world.layout import Box, location_boxes, wall_boxes
 from bt_robot.world.scene import SceneSpec
 
 

@@ -1,7 +1,6 @@
 import itertools
 import random
 
-import py_trees
 import pytest
 
 from bt_robot.config import RunConfig

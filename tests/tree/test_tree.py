@@ -2,7 +2,6 @@
 
 import time
 
-from py_trees.common import Status
 
 from bt_robot.tree import context as K
 from .conftest import statuses, tick, tick_until
@@ -170,7 +169,7 @@ def test_night_docks_trains_once_and_sleeps_until_morning(make_robot):
     assert world.at_dock()
     tick_until(ctx, tree, lambda: statuses(tree)["SleepUntilMorning"] == "RUNNING", limit=100000)
     assert bb.get(K.SESSIONS_DONE) == 1
-    n = tick_until(ctx, tree, lambda: statuses(tree)["GoToNextPlace"] == "RUNNING", limit=200000, dt=60.0)
+    tick_until(ctx, tree, lambda: statuses(tree)["GoToNextPlace"] == "RUNNING", limit=200000, dt=60.0)
     assert not world.clock.is_night() and world.clock.now.hour == 7
     assert bb.get(K.SESSIONS_DONE) == 1  # one session a night
 

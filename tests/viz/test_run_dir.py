@@ -1,11 +1,9 @@
-import dataclasses
 import json
 
-import numpy as np
 import pytest
 
 from bt_robot.errors import DataFileError, UserError
-from bt_robot.live import GraphFact, LiveState, RobotState
+from bt_robot.live import GraphFact, LiveState
 from bt_robot.viz import load_recording, load_run
 from bt_robot.viz.demo import ScriptedRun
 from bt_robot.viz.run_dir import write_run
