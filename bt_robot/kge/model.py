@@ -72,11 +72,35 @@ class Analogy(nn.Module):
         return h * r.index_select(-1, self._keep) + h.index_select(-1, self._swap) * (
             r.index_select(-1, self._cross) * self._sign)
 
+    def tail_query_nograd(self, h: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
+        """:meth:`tail_query` without autograd, written into one output (5 kernels, no gathers)."""
+        hr, ha, hb = self._parts(h)
+        rr, ra, rb = self._parts(r)
+        q = torch.empty(torch.broadcast_shapes(h.shape, r.shape), dtype=h.dtype, device=h.device)
+        qr, qa, qb = self._parts(q)
+        torch.mul(hr, rr, out=qr)
+        torch.mul(ha, ra, out=qa).addcmul_(hb, rb, value=-1.0)
+        torch.mul(ha, rb, out=qb).addcmul_(hb, ra)
+        return q
+
     def head_query(self, t: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
         """p with ``score(h, r, t) = h . p`` for every h."""
         tr, ta, tb = self._parts(t)
         rr, ra, rb = self._parts(r)
         return torch.cat([rr * tr, ra * ta + rb * tb, ra * tb - rb * ta], dim=-1)
+
+    def add_head_query_(self, out: torch.Tensor, t: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
+        """``out += head_query(t, r)`` in place, without autograd (5 fused multiply-adds).
+
+        ``tail_query(h, r)`` is linear in h and in r; its transposes are ``head_query(dq, r)``
+        and ``head_query(dq, h)``, so this also accumulates the gradients of a query vector."""
+        tr, ta, tb = self._parts(t)
+        rr, ra, rb = self._parts(r)
+        o_r, o_a, o_b = self._parts(out)
+        o_r.addcmul_(rr, tr)
+        o_a.addcmul_(ra, ta).addcmul_(rb, tb)
+        o_b.addcmul_(ra, tb).addcmul_(rb, ta, value=-1.0)
+        return out
 
     def score_hrt(self, h: torch.Tensor, r: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
         """Scores of id triples (forward relations): ``h^T B_r t``."""

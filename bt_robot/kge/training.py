@@ -38,16 +38,29 @@ class Examples:
     target: torch.Tensor
     offsets: torch.Tensor | None = None
     counts: torch.Tensor | None = None
-    dense: torch.Tensor | None = None  # kvsall on small graphs: the (queries, entities) 0/1 targets
+    dense: torch.Tensor | None = None  # kvsall on small graphs: the (queries, entities) targets
+    normalised: bool = False  # ``dense`` rows divided by their sums (cross-entropy targets), not 0/1
 
-    def densify(self, n_entities: int, limit: int = 20_000_000) -> None:
-        """Precompute the multi-hot targets when they fit in ``limit`` floats."""
+    def densify(self, n_entities: int, limit: int = 20_000_000, normalise: bool = False) -> None:
+        """Precompute the multi-hot targets when they fit in ``limit`` floats; ``normalise``:
+        each row divided by its number of answers, as the cross-entropy loss uses them."""
         if self.offsets is None or self.counts is None or len(self) * n_entities > limit:
             return
         y = torch.zeros(len(self), n_entities)
         rows = torch.repeat_interleave(torch.arange(len(self)), self.counts)
         y[rows, self.target] = 1.0
-        self.dense = y
+        if normalise:
+            y = y / y.sum(1, keepdim=True)
+        self.dense, self.normalised = y, normalise
+
+    def permuted(self, perm: torch.Tensor) -> Examples:
+        """The queries in ``perm``'s order (one gather per epoch; batches are then slices).
+        KvsAll without dense targets keeps ``target`` and permutes ``offsets`` / ``counts``."""
+        take = (lambda x: None if x is None else x[perm])
+        if self.offsets is None:
+            return Examples(self.ent[perm], self.rq[perm], self.target[perm])
+        return Examples(self.ent[perm], self.rq[perm], self.target, take(self.offsets), take(self.counts),
+                        take(self.dense), self.normalised)
 
     def __len__(self) -> int:
         return int(self.ent.shape[0])
@@ -102,11 +115,172 @@ def n3(model: Analogy, *xs: torch.Tensor) -> torch.Tensor:
     return total
 
 
-def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor, cfg: KGEConfig, g: torch.Generator) -> torch.Tensor:
+def _all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
+                     rq: torch.Tensor, target: torch.Tensor, model: Analogy, ls: float,
+                     w: float) -> tuple[torch.Tensor, tuple]:
+    """Cross-entropy (label smoothing ``ls``) of queries ``(e, rq)`` scored against every entity,
+    plus ``w / B`` times the N3 of the rows used (query entity, query relation and, for a single
+    target, the target's row): the value and what :func:`_all_entities_ce_grads` needs.
+
+    ``target``: (B,) entity ids (1-N) or (B, N) rows summing to one (KvsAll).  Reciprocal model,
+    no dropout.  The same value as ``batch_loss``'s autograd path, whose gradient
+    :func:`_all_entities_ce_grads` computes in about a fifth of its operator calls (most of a
+    small batch's time is per-operator overhead).  No autograd graph is built.
+    """
+    with torch.no_grad():
+        B, N = e.shape[0], ent.shape[0]
+        rel_all = torch.cat([rel, rel_inv], 0)
+        ee, rr = ent.index_select(0, e), rel_all.index_select(0, rq)
+        q = model.tail_query_nograd(ee, rr)
+        logp = torch.log_softmax(torch.mm(q, ent.t()), 1)
+        hard = target.dim() == 1
+        if hard:
+            picked = logp.gather(1, target.view(-1, 1)).sum()
+            ce = -picked / B if ls == 0 else -((1 - ls) * picked + ls / N * logp.sum()) / B
+        else:
+            if ls:
+                target = target * (1 - ls) + ls / N
+            ce = -(target * logp).sum() / B
+        x = coef = None
+        if w > 0:
+            a, c = model.n_real, model.n_c
+            x = torch.cat([ee, ent.index_select(0, target), rr] if hard else [ee, rr], 0)
+            sq = x * x
+            coef = x[:, :a].abs()
+            n3v = (sq[:, :a] * coef).sum()
+            if c:
+                m2 = sq[:, a:a + c] + sq[:, a + c:] + 1e-12
+                sm = m2.sqrt()
+                n3v = n3v + (m2 * sm).sum()
+                coef = torch.cat([coef, sm, sm], 1)
+            # d|x|^3/dx = 3 x |x| (real), d(|z|^2 + 1e-12)^1.5/dx = 3 x sqrt(|z|^2 + 1e-12) (complex)
+            ce = ce + w * n3v / B
+    return ce, (ent, e, rq, target, q, ee, rr, logp, x, coef, model, ls, w, rel.shape[0], rel_inv.shape[0])
+
+
+def _all_entities_ce_grads(saved: tuple, grad: float | torch.Tensor = 1.0) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(d ent, d rel, d rel_inv) of ``grad`` times :func:`_all_entities_ce`'s value."""
+    ent, e, rq, target, q, ee, rr, logp, x, coef, model, ls, w, R, R_inv = saved
+    with torch.no_grad():
+        B, N = e.shape[0], ent.shape[0]
+        gb = grad / B
+        ds = logp.exp()  # (softmax - targets) * grad / B: d value / d scores
+        hard = target.dim() == 1
+        if hard:
+            if ls:
+                ds.sub_(ls / N)
+            ds.scatter_add_(1, target.view(-1, 1), ds.new_full((B, 1), ls - 1.0))
+        else:
+            ds.sub_(target)
+        ds.mul_(gb)
+        dq = torch.mm(ds, ent)
+        d_ent = torch.mm(ds.t(), q)
+        idx = e
+        if x is not None:
+            rows = torch.mul(x, coef).mul_(gb * (3.0 * w))  # the N3 gradient of each row of x
+            if hard:
+                idx = torch.cat([e, target])
+        else:
+            rows = ent.new_zeros(2 * B, ent.shape[1])
+        n_e = rows.shape[0] - B
+        model.add_head_query_(rows[:B], dq, rr)  # + d/d(query entity rows)
+        model.add_head_query_(rows[n_e:], dq, ee)  # + d/d(query relation rows)
+        d_ent.index_add_(0, idx, rows[:n_e])
+        d_rel = ent.new_zeros(R + R_inv, ent.shape[1])
+        d_rel.index_add_(0, rq, rows[n_e:])
+    return d_ent, d_rel[:R], d_rel[R:]
+
+
+class _AllEntitiesCE(torch.autograd.Function):
+    """:func:`_all_entities_ce` as an autograd node (when a penalty needs the graph too)."""
+
+    @staticmethod
+    def forward(ctx, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,  # type: ignore[override]
+                rq: torch.Tensor, target: torch.Tensor, model: Analogy, ls: float, w: float) -> torch.Tensor:
+        ce, saved = _all_entities_ce(ent, rel, rel_inv, e, rq, target, model, ls, w)
+        ctx.save_for_backward(*saved[:10])
+        ctx.rest = saved[10:]
+        return ce
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor):  # type: ignore[override]
+        return (*_all_entities_ce_grads(tuple(ctx.saved_tensors) + ctx.rest, grad),) + (None,) * 6
+
+
+def _direct_adagrad(opt: torch.optim.Optimizer, params: list[torch.Tensor]) -> Callable[[list[torch.Tensor]], None] | None:
+    """``opt.step()`` for the given gradients of ``params``: the same fused kernel on the same
+    state, without the per-call Python bookkeeping (about a tenth of a small batch).  None
+    unless ``opt`` is a plain fused Adagrad over exactly ``params`` without hooks."""
+    from torch.optim import optimizer as optim_mod
+
+    kernel = getattr(torch, "_fused_adagrad_", None)
+    if kernel is None or type(opt) is not torch.optim.Adagrad or len(opt.param_groups) != 1:
+        return None
+    gr = opt.param_groups[0]
+    if (not gr.get("fused") or gr.get("differentiable") or gr["lr_decay"] or gr["weight_decay"] or gr["maximize"]
+            or [id(p) for p in gr["params"]] != [id(p) for p in params]
+            or opt._optimizer_step_pre_hooks or opt._optimizer_step_post_hooks
+            or getattr(optim_mod, "_global_optimizer_pre_hooks", None)
+            or getattr(optim_mod, "_global_optimizer_post_hooks", None)
+            or getattr(opt, "grad_scale", None) is not None or getattr(opt, "found_inf", None) is not None):
+        return None
+    state = [opt.state.get(p, {}) for p in params]
+    if not all(torch.is_tensor(st.get("sum")) and torch.is_tensor(st.get("step")) for st in state):
+        return None
+    sums, steps = [st["sum"] for st in state], [st["step"] for st in state]
+    lr, eps = gr["lr"], gr["eps"]
+
+    def step(grads: list[torch.Tensor]) -> None:
+        torch._foreach_add_(steps, 1)
+        kernel(params, grads, sums, steps, lr=lr, lr_decay=0.0, weight_decay=0.0, eps=eps, maximize=False,
+               grad_scale=None, found_inf=None)
+
+    return step
+
+
+def _fast_path(model: Analogy, cfg: KGEConfig) -> bool:
+    return (model.reciprocal and cfg.dropout <= 0 and cfg.training in ("1n", "kvsall") and cfg.loss == "ce"
+            and (cfg.regulariser in ("n3", "none") or cfg.reg_weight <= 0))
+
+
+def _multi_hot(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dtype: torch.dtype) -> torch.Tensor:
+    """(B, N) 0/1 targets of KvsAll queries ``idx`` from ``target`` / ``offsets`` / ``counts``."""
+    assert ex.offsets is not None and ex.counts is not None
+    cnt = ex.counts[idx]
+    rows = torch.repeat_interleave(torch.arange(B), cnt)
+    first = torch.repeat_interleave(ex.offsets[idx], cnt)
+    within = torch.arange(rows.shape[0]) - torch.repeat_interleave(torch.cumsum(cnt, 0) - cnt, cnt)
+    y = torch.zeros(B, N, dtype=dtype)
+    y[rows, ex.target[first + within]] = 1.0
+    return y
+
+
+def _fast_inputs(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig) -> tuple:
+    """The arguments of :func:`_all_entities_ce` for the queries ``idx``."""
     e, rq = ex.ent[idx], ex.rq[idx]
-    q, ee, rr = query_vectors(model, e, rq, cfg.dropout, g)
-    B = idx.shape[0]
     N = model.n_entities
+    w = cfg.reg_weight if cfg.regulariser == "n3" and cfg.reg_weight > 0 else 0.0
+    if cfg.training == "1n":
+        y = ex.target[idx]
+    elif ex.dense is not None and ex.dense.shape[1] == N:
+        y = ex.dense[idx]
+        if not ex.normalised:
+            y = y / y.sum(1, keepdim=True)
+    else:
+        y = _multi_hot(ex, idx, e.shape[0], N, model.ent.dtype)
+        y = y / y.sum(1, keepdim=True)
+    return model.ent, model.rel, model.rel_inv, e, rq, y, model, cfg.label_smoothing, w
+
+
+def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig,
+               g: torch.Generator) -> torch.Tensor:
+    """The loss of the queries ``idx`` (ids, or a slice of ``ex``), with its autograd graph."""
+    if _fast_path(model, cfg):
+        return _AllEntitiesCE.apply(*_fast_inputs(model, ex, idx, cfg))
+    e, rq = ex.ent[idx], ex.rq[idx]
+    B = e.shape[0]
+    N = model.n_entities
+    q, ee, rr = query_vectors(model, e, rq, cfg.dropout, g)
     tail_emb: torch.Tensor | None = None
     if cfg.training == "negative":
         tgt = ex.target[idx]
@@ -135,16 +309,12 @@ def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor, cfg: KGEConfig, 
                 y = y * (1 - cfg.label_smoothing) + cfg.label_smoothing / N
                 loss = F.binary_cross_entropy_with_logits(scores, y, reduction="sum") / B
         else:
-            assert ex.offsets is not None and ex.counts is not None
             if ex.dense is not None and ex.dense.shape[1] == N:
                 y = ex.dense[idx]
+                if ex.normalised:
+                    y = (y > 0).to(y.dtype)
             else:
-                cnt = ex.counts[idx]
-                rows = torch.repeat_interleave(torch.arange(B), cnt)
-                first = torch.repeat_interleave(ex.offsets[idx], cnt)
-                within = torch.arange(rows.shape[0]) - torch.repeat_interleave(torch.cumsum(cnt, 0) - cnt, cnt)
-                y = torch.zeros_like(scores)
-                y[rows, ex.target[first + within]] = 1.0
+                y = _multi_hot(ex, idx, B, N, model.ent.dtype)
             if cfg.loss == "ce":
                 loss = F.cross_entropy(scores, y / y.sum(1, keepdim=True), label_smoothing=cfg.label_smoothing)
             else:
@@ -194,7 +364,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
     if replay is not None and replay.shape[0] and not sample:
         triples = np.concatenate([triples, replay])
     ex = make_examples(triples, model.n_relations, kvsall)
-    ex.densify(model.n_entities)
+    ex.densify(model.n_entities, normalise=cfg.loss == "ce")
     names = relation_names or [str(i) for i in range(model.n_relations)]
     best: list[torch.Tensor] | None = None
     bad = 0
@@ -207,15 +377,24 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
             assert replay is not None
             pick = torch.randperm(replay.shape[0], generator=g)[: cfg.replay_per_epoch].numpy()
             ex = make_examples(np.concatenate([triples, replay[pick]]), model.n_relations, kvsall)
-            ex.densify(model.n_entities)
+            ex.densify(model.n_entities, normalise=cfg.loss == "ce")
         n = len(ex)
         res.n_trained += triples.shape[0] + (cfg.replay_per_epoch if sample else 0)
         model.train()
-        perm = torch.randperm(n, generator=g)
+        ep = ex.permuted(torch.randperm(n, generator=g))  # batches are then slices (views) of ep
         total = 0.0
+        params = [model.ent, model.rel, model.rel_inv]
+        # without a penalty the fast path needs no autograd graph: its gradients go straight
+        # to the optimiser's kernel (bit for bit what backward() + step() compute)
+        direct = _direct_adagrad(optimiser, params) if penalty is None and _fast_path(model, cfg) else None
         for lo in range(0, n, cfg.batch_size):
-            idx = perm[lo:lo + cfg.batch_size]
-            loss = batch_loss(model, ex, idx, cfg, g)
+            hi = min(lo + cfg.batch_size, n)
+            if direct is not None:
+                loss, saved = _all_entities_ce(*_fast_inputs(model, ep, slice(lo, hi), cfg))
+                direct(list(_all_entities_ce_grads(saved)))
+                total += loss.item() * (hi - lo)
+                continue
+            loss = batch_loss(model, ep, slice(lo, hi), cfg, g)
             if penalty is not None:
                 p = penalty(model)
                 if p is not None:
@@ -223,7 +402,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
             optimiser.zero_grad(set_to_none=True)
             loss.backward()
             optimiser.step()
-            total += float(loss.detach()) * idx.shape[0]
+            total += loss.item() * (hi - lo)
         res.loss.append(total / n)
         res.epochs_run = epoch
         msg = f"{label}epoch {epoch:3d}/{cfg.epochs}: loss {res.loss[-1]:.4f}"
