@@ -70,10 +70,17 @@ def world_config(table: dict[str, Any], seed: int):
         else:
             kwargs[key] = value
     kwargs.setdefault("seed", seed)
+    names = [f.name for f in dataclasses.fields(WorldConfig)]
+    for key in kwargs:
+        if key not in names:
+            from bt_robot.errors import closest
+
+            hint = closest(key, names)
+            raise UserError(f"config [world]: unknown setting {key!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
+                            + f" (known: {', '.join(names)})")
     try:
         return WorldConfig(**kwargs)
     except TypeError as exc:
-        names = [f.name for f in dataclasses.fields(WorldConfig)]
         raise UserError(f"config [world]: {exc}; known settings: {', '.join(names)}") from None
 
 
@@ -142,6 +149,14 @@ class RobotRun:
 
         c = self.config
         d = self.run_dir
+        # everything a user can get wrong is checked before the run directory is touched
+        self.scene_path = resolve_scene(c.scene)
+        self.spec = load_scene(self.scene_path)
+        wcfg = world_config(c.world, seed=c.seed)
+        kcfg = dict(ROBOT_KGE_DEFAULTS)
+        kcfg.update(c.kge)
+        kcfg.setdefault("seed", c.seed)
+        kge_config = KGEConfig.from_dict(kcfg)
         if not self.resume and (d / "kb").exists():
             raise UserError(f"{d}: a run is already there; continue it with `bt-robot run --resume {d}`, or choose another --run-dir")
         d.mkdir(parents=True, exist_ok=True)
@@ -165,17 +180,11 @@ class RobotRun:
             self.learner = ContinualLearner.load(d / "model" / latest.read_text().strip())
             self.log(f"model: resumed {latest.read_text().strip()} ({len(self.learner.entities)} entities)")
         else:
-            kcfg = dict(ROBOT_KGE_DEFAULTS)
-            kcfg.update(c.kge)
-            kcfg.setdefault("seed", c.seed)
-            self.learner = ContinualLearner(KGEConfig.from_dict(kcfg))
+            self.learner = ContinualLearner(kge_config)
         self.learner.add_relations(sorted(self.ontology.relations))
         self.learner.add_entities(sorted(self.ontology.entities))
 
         # the world
-        self.scene_path = resolve_scene(c.scene)
-        self.spec = load_scene(self.scene_path)
-        wcfg = world_config(c.world, seed=c.seed)
         self.world = make_world(self.spec, wcfg)
         self._restore_state()
         for cls in sorted(self.spec.classes()):

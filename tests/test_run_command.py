@@ -1,0 +1,29 @@
+"""bt-robot run's bad input: a clear message, exit status 2, and no run directory left behind."""
+
+import pytest
+
+from bt_robot.cli import main
+
+
+@pytest.mark.parametrize("toml, expected", [
+    ('[run]\nsesions = 3\n', "did you mean 'sessions'"),
+    ('[run]\ncondition = "nigth"\n', "did you mean 'night'"),
+    ('[run\n', "malformed TOML"),
+    ('[world]\nrobto = "tiago"\n', "did you mean 'robot'"),
+    ('[kge]\ndimm = 3\n', "unknown setting(s) ['dimm']"),
+    ('[run]\nscene = "kitchn"\n', "not a scene in"),
+    ('[robot]\nx = 1\n', "unknown table"),
+])
+def test_bad_config_is_refused_before_anything_is_written(tmp_path, capsys, toml, expected):
+    cfg = tmp_path / "run.toml"
+    cfg.write_text(toml)
+    run_dir = tmp_path / "run"
+    assert main(["run", "--config", str(cfg), "--run-dir", str(run_dir)]) == 2
+    err = capsys.readouterr().err
+    assert expected in err and "Traceback" not in err
+    assert not run_dir.exists()
+
+
+def test_resume_of_something_that_is_not_a_run(tmp_path, capsys):
+    assert main(["run", "--resume", str(tmp_path)]) == 2
+    assert "not a run directory" in capsys.readouterr().err
