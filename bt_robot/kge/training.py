@@ -123,9 +123,10 @@ def _all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor
     target, the target's row): the value and what :func:`_all_entities_ce_grads` needs.
 
     ``target``: (B,) entity ids (1-N) or (B, N) rows summing to one (KvsAll).  Reciprocal model,
-    no dropout.  The same value as ``batch_loss``'s autograd path, whose gradient
-    :func:`_all_entities_ce_grads` computes in about a fifth of its operator calls (most of a
-    small batch's time is per-operator overhead).  No autograd graph is built.
+    no dropout.  The same value as ``batch_loss``'s autograd path; :func:`_all_entities_ce_grads`
+    computes its gradient by hand, with no autograd nodes (the graph had 36 per KvsAll batch)
+    and 57 instead of 81 operator calls per batch, since most of a small batch's time is
+    per-operator overhead.  No autograd graph is built.
     """
     with torch.no_grad():
         B, N = e.shape[0], ent.shape[0]
