@@ -84,7 +84,8 @@ def choose_relation(ctx: RobotContext, head: str) -> Relation | None:
     ``least_known`` (default): the relation with the fewest known facts about ``head``, counting
     the questions already asked about it, ties broken by the seeded RNG. A (class, relation) a
     person answered "I don't know" about is not asked again. ``random``: as in the
-    method's paper, drawn at random among the fitting relations.
+    method's paper, drawn at random among the fitting relations. ``confident``: the relation whose
+    best open guess the embedding scores highest.
     """
     kind = ctx.ontology.kind_of(head)
     rels = [r for r in ctx.ontology.relations_with_domain(kind)
@@ -93,6 +94,12 @@ def choose_relation(ctx: RobotContext, head: str) -> Relation | None:
         return None
     if ctx.config.relation_rule == "random":
         return ctx.rng.choice(rels)
+    if ctx.config.relation_rule == "confident":  # the relation whose best open guess scores highest
+        def best(r: Relation) -> float:
+            preds = ctx.learner.predict_tails(head, r.name, k=1, candidates=open_tails(ctx, head, r))
+            return preds[0].score if preds else -1.0
+
+        return max(rels, key=lambda r: (best(r), -ctx.asked.get((head, r.name), 0), ctx.rng.random()))
     scored = [(len(ctx.kb.known_tails(head, r.name)) + ctx.asked.get((head, r.name), 0), ctx.rng.random(), r) for r in rels]
     return min(scored, key=lambda x: (x[0], x[1]))[2]
 

@@ -192,3 +192,16 @@ def test_no_i_meant_after_the_say_back_replaces_the_stored_fact(make_robot):
     ctx.user_questions.put(("where is the mug?", got.append))
     tick(ctx, tree)
     assert got[-1] == "reasoned"
+
+
+def test_confident_rule_asks_the_relation_with_the_best_scored_open_guess(make_robot):
+    from bt_robot.tree import phases
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman([]), relation_rule="confident")
+    rel = phases.choose_relation(ctx, "mug.o")
+    scores = {}
+    for r in ctx.ontology.relations_with_domain(ctx.ontology.kind_of("mug.o")):
+        tails = phases.open_tails(ctx, "mug.o", r)
+        if tails:
+            scores[r.name] = ctx.learner.predict_tails("mug.o", r.name, k=1, candidates=tails)[0].score
+    assert scores[rel.name] == max(scores.values())
