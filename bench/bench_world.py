@@ -23,6 +23,16 @@ def _drive_rate(world, place: str) -> tuple[float, int]:
     return n / (time.perf_counter() - t), n
 
 
+def _look_rate(w, frames: int) -> tuple[float, int]:
+    """Seconds per look and detections in all, teleporting round four places."""
+    places = ["diningtable_1", "countertop_1", "kitchen_1", "fridge_1"]
+    ndet, t = 0, time.perf_counter()
+    for i in range(frames):
+        w.teleport(w.place_pose(places[i % len(places)]))
+        ndet += len(w.look())
+    return (time.perf_counter() - t) / frames, ndet
+
+
 def bench_rendered(robot: str, frames: int, physics_steps: int) -> dict[str, float]:
     spec = load_scene(DEFAULT_SCENE)
     t = time.perf_counter()
@@ -45,12 +55,7 @@ def bench_rendered(robot: str, frames: int, physics_steps: int) -> dict[str, flo
         cam.get_picture("Segmentation")
         cam.get_picture("Position")
     render_ms = (time.perf_counter() - t) / frames * 1000
-    places = ["diningtable_1", "countertop_1", "kitchen_1", "fridge_1"]
-    ndet, t = 0, time.perf_counter()
-    for i in range(frames):
-        w.teleport(w.place_pose(places[i % len(places)]))
-        ndet += len(w.look())
-    look_s = (time.perf_counter() - t) / frames
+    look_s, ndet = _look_rate(w, frames)
     w.teleport(w.place_pose("kitchen_1"))
     steps_per_s, n = _drive_rate(w, "bed_1")
     w.close()
@@ -64,12 +69,7 @@ def bench_geometric(frames: int) -> dict[str, float]:
     t = time.perf_counter()
     w = make_world(spec, WorldConfig(render=False))
     build = time.perf_counter() - t
-    places = ["diningtable_1", "countertop_1", "kitchen_1", "fridge_1"]
-    ndet, t = 0, time.perf_counter()
-    for i in range(frames):
-        w.teleport(w.place_pose(places[i % len(places)]))
-        ndet += len(w.look())
-    look_s = (time.perf_counter() - t) / frames
+    look_s, ndet = _look_rate(w, frames)
     w.teleport(w.place_pose("kitchen_1"))
     steps_per_s, n = _drive_rate(w, "bed_1")
     return {"build_s": build, "look_ms": look_s * 1000, "detections_per_look": ndet / frames,

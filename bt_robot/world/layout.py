@@ -10,7 +10,7 @@ import math
 import zlib
 from dataclasses import dataclass
 
-from bt_robot.world.scene import Location, SceneObject, SceneSpec
+from bt_robot.world.scene import Location, SceneObject, SceneSpec, instance_prefix
 from bt_robot.world.scene_io import shared_wall
 
 
@@ -223,14 +223,10 @@ _COLORS = {
 }
 
 
-def _cls_key(cls: str) -> str:
-    return cls.rsplit(".", 1)[0]
-
-
 def object_size(obj: SceneObject) -> tuple[float, float, float]:
     if obj.size is not None:
         return obj.size
-    k = _cls_key(obj.cls)
+    k = instance_prefix(obj.cls)
     if k in _SIZES:
         return _SIZES[k]
     h = zlib.crc32(k.encode())
@@ -238,14 +234,14 @@ def object_size(obj: SceneObject) -> tuple[float, float, float]:
 
 
 def object_shape(obj: SceneObject) -> str:
-    k = _cls_key(obj.cls)
+    k = instance_prefix(obj.cls)
     return "sphere" if k in _SPHERES else "cylinder" if k in _CYLINDERS else "box"
 
 
 def object_color(obj: SceneObject) -> tuple[float, float, float]:
     if obj.color is not None:
         return obj.color
-    k = _cls_key(obj.cls)
+    k = instance_prefix(obj.cls)
     if k in _COLORS:
         return _COLORS[k]
     h = zlib.crc32(k.encode())

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from bt_robot.errors import DataFileError, UserError, closest
+from bt_robot.errors import DataFileError, UnknownNameError, UserError, closest
 
 ROOM_CLASSES = ("kitchen.r", "living_room.r", "bedroom.r", "bathroom.r")
 RELATIONS = ("on", "in")
@@ -121,8 +121,6 @@ class SceneSpec:
 
     def relocate(self, name: str, location: str, relation: str = "on") -> SceneObject:
         """Move an object to another location (in place); the ground truth follows."""
-        from bt_robot.errors import UserError
-
         old = self.object(name)
         loc = self.location(location)
         if relation not in RELATIONS:
@@ -136,28 +134,20 @@ class SceneSpec:
 
     # -- look-ups ---------------------------------------------------------------------
     def room(self, name: str) -> Room:
-        r = self._by_name.get(name)
-        if not isinstance(r, Room):
-            from bt_robot.errors import UnknownNameError
-
-            raise UnknownNameError("room", name, [x.name for x in self.rooms])
-        return r
+        return self._named(name, Room, "room", self.rooms)
 
     def location(self, name: str) -> Location:
-        l = self._by_name.get(name)
-        if not isinstance(l, Location):
-            from bt_robot.errors import UnknownNameError
-
-            raise UnknownNameError("location", name, [x.name for x in self.locations])
-        return l
+        return self._named(name, Location, "location", self.locations)
 
     def object(self, name: str) -> SceneObject:
-        o = self._by_name.get(name)
-        if not isinstance(o, SceneObject):
-            from bt_robot.errors import UnknownNameError
+        return self._named(name, SceneObject, "object", self.objects)
 
-            raise UnknownNameError("object", name, [x.name for x in self.objects])
-        return o
+    def _named(self, name: str, typ: type, kind: str, items: list) -> Any:
+        """The item called ``name`` if it is a ``typ``; else an error offering the closest names."""
+        x = self._by_name.get(name)
+        if not isinstance(x, typ):
+            raise UnknownNameError(kind, name, [i.name for i in items])
+        return x
 
     def room_at(self, x: float, y: float) -> Room | None:
         for r in self.rooms:
