@@ -157,9 +157,11 @@ def test_say_back_corrections(text, entity):
     assert got is not None and got.kind == "no" and got.entity == entity
 
 
-@pytest.mark.parametrize("text", ["ok", "thanks", "yes", "great, kitchen", "where is the bathroom?"])
+@pytest.mark.parametrize("text", ["ok", "thanks", "yes", "great, kitchen", pytest.param(
+    "where is the bathroom?", marks=pytest.mark.xfail(strict=True, reason="a question after the say-back is "
+                                                      "taken as the correction 'bathroom'"))])
 def test_say_back_non_corrections(text):
     from bt_robot.hri import parse_correction
 
     got = parse_correction(text, "mug.o", "ObjInRoom", "kitchen.r", ONT)
-    assert got is None or got.kind != "no" or text.startswith("where")
+    assert got is None or got.kind != "no"
