@@ -151,16 +151,18 @@ class KnowledgeBase:
         self.close()
 
     # ---- low level ---------------------------------------------------------------------------
+    def _check_open(self) -> None:
+        if self._closed:
+            raise UserError(f"knowledge base {self.location} is closed")
+
     def _select(self, text: str, **bindings: object) -> list:
         with self._lock:
-            if self._closed:
-                raise UserError(f"knowledge base {self.location} is closed")
+            self._check_open()
             return self._backend.select(text, {k: v for k, v in bindings.items() if v is not None})
 
     def _write(self, deletes: list, inserts: list) -> None:
         with self._lock:
-            if self._closed:
-                raise UserError(f"knowledge base {self.location} is closed")
+            self._check_open()
             self._backend.write(deletes, inserts)
 
     # ---- sessions ----------------------------------------------------------------------------
@@ -298,8 +300,7 @@ class KnowledgeBase:
         if fact.time is not None:
             quads.append((f, _GEN_TIME, time_literal(fact.time, "fact time"), g))
         if fact.person:
-            p = person_iri(fact.person)
-            quads += [(f, _ATTRIB, p, g), (p, RDF.type, _PERSON, g), (p, RDFS.label, Literal(fact.person), g)]
+            quads += _attributed(f, fact.person, g)
         if fact.question_id is not None:
             quads.append((f, bt("questionId"), Literal(str(fact.question_id)), g))
         if fact.detection_id is not None:
@@ -341,8 +342,7 @@ class KnowledgeBase:
         if qa.answered is not None:
             quads.append((q, bt("answeredAt"), time_literal(qa.answered, "answer time"), g))
         if qa.person:
-            p = person_iri(qa.person)
-            quads += [(q, _ATTRIB, p, g), (p, RDF.type, _PERSON, g), (p, RDFS.label, Literal(qa.person), g)]
+            quads += _attributed(q, qa.person, g)
         for attr, prop, make in (("head", "aboutHead", entity_iri), ("relation", "aboutRelation", relation_iri),
                                  ("tail", "aboutTail", entity_iri)):
             value = getattr(qa, attr)
@@ -350,18 +350,24 @@ class KnowledgeBase:
                 quads.append((q, bt(prop), make(value), g))
         return q, g, quads
 
+    def _produced(self, q: URIRef, g: URIRef, fact: Fact | None, quads: list) -> bool:
+        """Appends to ``quads`` the link from question ``q`` to the fact it produced (if any) and,
+        when that fact is not stored yet, the fact's own quads. True when the fact is new."""
+        if fact is None:
+            return False
+        f, fquads = self._fact_quads(fact)
+        quads.append((q, bt("produced"), f, g))
+        if self._exists(f):
+            return False
+        quads += fquads
+        return True
+
     def record_answer(self, qa: QA, fact: Fact | None = None) -> bool:
         """Stores an answered question and the fact it produced (if any) in one atomic write.
         Returns True when the fact was new."""
         q, g, quads = self._qa_quads(qa)
-        new = False
         with self._lock:
-            if fact is not None:
-                f, fquads = self._fact_quads(fact)
-                quads.append((q, bt("produced"), f, g))
-                if not self._exists(f):
-                    quads += fquads
-                    new = True
+            new = self._produced(q, g, fact, quads)
             self._write([], quads)
         return new
 
@@ -384,20 +390,12 @@ class KnowledgeBase:
                                    f"{entity_iri(h).n3()} {relation_iri(rel).n3()} {entity_iri(t).n3()} . }}")
                     quads += [(f, RDF.type, bt("RetractedFact"), graph), (f, bt("retractedBy"), q, graph)]
                     retracted += 1
-            new = False
-            if fact is not None:
-                f, fquads = self._fact_quads(fact)
-                quads.append((q, bt("produced"), f, g))
-                if not self._exists(f):
-                    quads += fquads
-                    new = True
+            new = self._produced(q, g, fact, quads)
             text = render_update((), quads)
             if deletes:
                 text = "DELETE DATA {\n" + "\n".join(deletes) + "\n} ;\n" + text
-            with self._lock:
-                if self._closed:
-                    raise UserError(f"knowledge base {self.location} is closed")
-                self._backend.update(text)
+            self._check_open()
+            self._backend.update(text)
         return retracted, new
 
     def add_prior(self, triples: Iterable[Triple], source: str = "prior") -> int:
@@ -550,14 +548,15 @@ class KnowledgeBase:
             return out
         return self._sightings(self._select(Q.SIGHTINGS_BY[var], **binding, **window))
 
-    def _unknown(self, name: str, what: str, suffix: str) -> None:
-        """Raises UnknownNameError when ``name`` is neither a known class nor a seen instance."""
-        if self._is_class(name) and name in self.ontology.entities:
-            return
+    def _known(self, out: list[Sighting], name: str, what: str, suffix: str) -> list[Sighting]:
+        """``out``; when it is empty, raises UnknownNameError if ``name`` is neither a known class
+        nor a seen instance."""
+        if out or (self._is_class(name) and name in self.ontology.entities):
+            return out
         if not self._is_class(name):
             with self._lock:
                 if self._backend.ask(Q.EVER_SEEN[suffix], {"x": instance_iri(name)}):
-                    return
+                    return out
         seen = {key_of(r[0]) for r in self._select(Q.KNOWN_SIGHTED)}
         classes = [e.key for e in self.ontology.entities.values() if e.kind.suffix == suffix]
         raise UnknownNameError(what, name, sorted(seen) + sorted(classes))
@@ -566,9 +565,7 @@ class KnowledgeBase:
         """Where an instance was last seen (one sighting), or for a class key (``mug.o``) each
         of its instances' latest sighting; newest first. Read from the current-state graph."""
         out = self._current(*self._place_binding(instance_or_class, "inst", "cls", "o", "object class"))
-        if not out:
-            self._unknown(instance_or_class, "object instance or class", "o")
-        return out
+        return self._known(out, instance_or_class, "object instance or class", "o")
 
     def _window(self, start: datetime | None, end: datetime | None) -> dict:
         return {"start": time_literal(start or _EARLIEST, "start"), "end": time_literal(end or _LATEST, "end")}
@@ -576,39 +573,29 @@ class KnowledgeBase:
     def history(self, instance: str, start: datetime | None = None, end: datetime | None = None) -> list[Sighting]:
         """Every sighting of one instance in [start, end), newest first."""
         out = self._seen("inst", {"inst": instance_iri(instance)}, start, end)
-        if not out:
-            self._unknown(instance, "object instance", "o")
-        return out
+        return self._known(out, instance, "object instance", "o")
 
     def seen_in_room(self, room: str, start: datetime | None = None, end: datetime | None = None) -> list[Sighting]:
         """Sightings in a room instance (``kitchen_1``) or any room of a class (``kitchen.r``)
         in [start, end), newest first."""
         out = self._seen(*self._place_binding(room, "room", "rcls", "r", "room class"), start, end)
-        if not out:
-            self._unknown(room, "room", "r")
-        return out
+        return self._known(out, room, "room", "r")
 
     def seen_on(self, location: str, start: datetime | None = None, end: datetime | None = None) -> list[Sighting]:
         """Sightings on/in a location instance (``countertop_1``) or class (``countertop.l``)
         in [start, end), newest first."""
         out = self._seen(*self._place_binding(location, "loc", "lcls", "l", "location class"), start, end)
-        if not out:
-            self._unknown(location, "location", "l")
-        return out
+        return self._known(out, location, "location", "l")
 
     def on_now(self, location: str) -> list[Sighting]:
         """What is on/in a location instance (or any location of a class) now."""
         out = self._current(*self._place_binding(location, "loc", "lcls", "l", "location class"))
-        if not out:
-            self._unknown(location, "location", "l")
-        return out
+        return self._known(out, location, "location", "l")
 
     def in_room_now(self, room: str) -> list[Sighting]:
         """What is in a room instance (or any room of a class) now."""
         out = self._current(*self._place_binding(room, "room", "rcls", "r", "room class"))
-        if not out:
-            self._unknown(room, "room", "r")
-        return out
+        return self._known(out, room, "room", "r")
 
     def instances(self) -> list[Sighting]:
         """The current state of every instance seen (class, location, room, time), newest first."""
@@ -674,6 +661,12 @@ class KnowledgeBase:
         from bt_robot.kb.io import import_into
 
         return import_into(self, Path(path), graph, source)
+
+
+def _attributed(subject: URIRef, person: str, g: URIRef) -> list:
+    """``subject`` attributed to ``person`` (a prov:Person labelled with the name), in graph ``g``."""
+    p = person_iri(person)
+    return [(subject, _ATTRIB, p, g), (p, RDF.type, _PERSON, g), (p, RDFS.label, Literal(person), g)]
 
 
 def sparql_form(text: str) -> str:
