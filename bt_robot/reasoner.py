@@ -467,8 +467,7 @@ class Reasoner:
         target = q.instance or q.subject
         try:
             if q.subject.endswith(".r"):
-                sightings = list(self.kb.in_room_now(target)) if hasattr(self.kb, "in_room_now") \
-                    else list(self.kb.seen_in_room(target))
+                sightings = list(self.kb.in_room_now(target))
             else:
                 sightings = list(self.kb.on_now(target))
         except UserError:
