@@ -13,6 +13,7 @@ import math
 import random
 from collections import defaultdict
 
+from bt_robot.kge.triples import load_tsv
 from bt_robot.paths import THOR_U_DIR
 from bt_robot.world.layout import footprint, polygons_overlap
 from bt_robot.world.scene import (ROOM_CLASSES, Dock, Door, Location, Room, SceneObject, SceneSpec,
@@ -49,21 +50,11 @@ UNKNOWN = {
 }
 
 
-def _read_graph() -> list[tuple[str, str, str]]:
-    path = THOR_U_DIR / "all.tsv"
-    out = []
-    for line in path.read_text().splitlines():
-        p = line.split("\t")
-        if len(p) == 3:
-            out.append((p[0], p[1], p[2]))
-    return out
-
-
 def generate_scene(seed: int, n_objects: int = 30, n_unknown: int = 2, furniture_per_room: tuple[int, int] = (3, 5),
                    name: str | None = None, robot_radius: float = 0.33) -> SceneSpec:
     """A sampled apartment; the same seed gives the same apartment."""
     rng = random.Random(seed)
-    triples = _read_graph()
+    triples = load_tsv(THOR_U_DIR / "all.tsv")
     loc_in_room: dict[str, list[str]] = defaultdict(list)
     obj_room: dict[str, set[str]] = defaultdict(set)
     holds: dict[str, list[tuple[str, str]]] = defaultdict(list)  # location class -> (object, relation)
