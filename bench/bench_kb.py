@@ -111,11 +111,28 @@ def facts(kb: KnowledgeBase) -> None:
         kb.add_fact(Fact(c, "ObjInRoom", ROOMS[i % len(ROOMS)][1], "human-confirmed", time=T0, person="Anna"))
 
 
+def single_writes(n: int) -> dict[str, float]:
+    """Median latency (ms) of ``n`` single ``add_fact`` and ``n`` single ``record_observation``
+    calls into a fresh KB on disk (each one atomic write)."""
+    rng = random.Random(2)
+    instances, locations = world(rng)
+    obs = observations(n, rng, instances, locations)
+    heads = [f"thing{i}.o" for i in range(n)]
+    with tempfile.TemporaryDirectory() as tmp, KnowledgeBase.open(Path(tmp) / "kb") as kb:
+        kb.begin_session(1)
+        return {
+            "add_fact": median_ms(kb.add_fact, [(Fact(h, "ObjInRoom", "kitchen.r", "human-confirmed", time=T0),)
+                                                for h in heads]),
+            "record_observation": median_ms(kb.record_observation, [(o,) for o in obs]),
+        }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000], help="observation triples")
     ap.add_argument("--reps", type=int, default=50, help="query repetitions (median)")
     ap.add_argument("--memory-max", type=int, default=1_000_000, help="largest size also run on rdflib's memory store")
+    ap.add_argument("--single-writes", type=int, default=300, help="single writes of each kind timed (0: none)")
     ap.add_argument("--png", type=Path, default=ROOT / "docs" / "results" / "kb" / "bench_kb.png")
     args = ap.parse_args()
 
@@ -144,10 +161,13 @@ def main() -> None:
                     results[(store, size)] = {"rate": rate, "lat": lat, "reps": reps}
     report(results, args.sizes)
     plot(results, args.sizes, args.png)
+    if args.single_writes:
+        for name, ms in single_writes(args.single_writes).items():
+            print(f"single {name}: median {ms:.2f} ms ({args.single_writes} writes into a fresh KB)")
 
 
 def report(results: dict, sizes: list[int]) -> None:
-    print("\n## Summary (median latency in ms; ratio = rdflib memory / Oxigraph)\n")
+    print("\n## Summary (median latency in ms; ratio = memory / Oxigraph latency, Oxigraph / memory rate)\n")
     names = list(next(iter(results.values()))["lat"])
     head = "| query | " + " | ".join(f"{s // 1000}k Oxigraph | {s // 1000}k memory | ratio" for s in sizes) + " |"
     print(head)
@@ -164,7 +184,8 @@ def report(results: dict, sizes: list[int]) -> None:
                 a = ox["lat"][name] if ox else None
                 b = mem["lat"][name] if mem else None
                 fmt = lambda v: f"{v:.2f}" if v is not None else "-"  # noqa: E731
-            ratio = f"{b / a:.1f}x" if a and b else "-"
+            # above 1: ours is faster (a rate is higher, a latency lower)
+            ratio = ("-" if not (a and b) else f"{a / b:.1f}x" if name.startswith("bulk") else f"{b / a:.1f}x")
             cells.append(f"{fmt(a)} | {fmt(b)} | {ratio}")
         print(f"| {name} | " + " | ".join(cells) + " |")
 
