@@ -26,7 +26,12 @@ _WHERE = {
     "Triple": "bt_robot.kge.triples", "TriplesFactory": "bt_robot.kge.triples", "Vocabulary": "bt_robot.kge.triples",
     "kind_of": "bt_robot.kge.triples", "load_tsv": "bt_robot.kge.triples",
 }
-__all__ = sorted(_WHERE)
+# a literal list (not ``sorted(_WHERE)``) so linters see the lazy names as re-exports
+__all__ = [
+    "ALL_STRATEGIES", "Analogy", "ContinualLearner", "DataFileError", "KGEConfig", "Metrics", "Prediction",
+    "RankSummary", "SessionResult", "Strategy", "Triple", "TriplesFactory", "UnknownNameError", "UserError",
+    "Vocabulary", "fair_ranks", "kind_of", "load_tsv", "parse_strategy",
+]
 
 if TYPE_CHECKING:
     from bt_robot.errors import DataFileError, UnknownNameError, UserError

@@ -10,6 +10,7 @@ OPTIMISERS = ("adagrad", "adam")
 TRAININGS = ("1n", "kvsall", "negative")
 LOSSES = ("ce", "bce")
 REGULARISERS = ("n3", "l2", "none")
+VALID_SCOPES = ("seen", "session")
 
 
 @dataclass
@@ -19,9 +20,10 @@ class KGEConfig:
     ``training``: ``"1n"`` (each triple scored against every entity, one target),
     ``"kvsall"`` (each (head, relation) query against every entity, all known tails as
     targets) or ``"negative"`` (``neg_samples`` corrupted tails per triple).
-    ``strategy``: ``finetune``, ``offline``, ``l2``, ``ewc``, ``replay`` or a ``+``-joined
-    combination of one data strategy (finetune / offline / replay) and regularisers
-    (l2 / ewc), e.g. ``"replay+ewc"``; ``cl_weight`` weighs the l2 / ewc penalty.
+    ``strategy``: ``finetune``, ``offline``, ``l2``, ``ewc``, ``distill``, ``replay`` or a
+    ``+``-joined combination of one data strategy (finetune / offline / replay) and
+    regularisers (l2 / ewc / distill), e.g. ``"replay+ewc"``; ``cl_weight`` weighs the
+    regularisers' penalty.
     ``replay_size`` bounds the replay buffer (a reservoir sample of earlier triples);
     ``replay_per_epoch`` > 0 replays only that many buffer triples per epoch (a fresh sample
     each epoch), which bounds the cost of a session; 0 replays the whole buffer every epoch.
@@ -68,18 +70,12 @@ class KGEConfig:
         def bad(name: str, value: object, right: str) -> UserError:
             return UserError(f"KGE config: {name}={value!r} is not valid; expected {right}")
 
-        if self.optimiser not in OPTIMISERS:
-            raise bad("optimiser", self.optimiser, " or ".join(OPTIMISERS))
-        if self.training not in TRAININGS:
-            raise bad("training", self.training, " or ".join(TRAININGS))
-        if self.loss not in LOSSES:
-            raise bad("loss", self.loss, " or ".join(LOSSES))
-        if self.valid_scope not in ("seen", "session"):
-            raise bad("valid_scope", self.valid_scope, "seen or session")
+        for name, allowed in (("optimiser", OPTIMISERS), ("training", TRAININGS), ("loss", LOSSES),
+                              ("valid_scope", VALID_SCOPES), ("regulariser", REGULARISERS)):
+            if getattr(self, name) not in allowed:
+                raise bad(name, getattr(self, name), " or ".join(allowed))
         if not 0.0 <= self.session_lr_reset <= 1.0:
             raise bad("session_lr_reset", self.session_lr_reset, "a number in [0, 1]")
-        if self.regulariser not in REGULARISERS:
-            raise bad("regulariser", self.regulariser, " or ".join(REGULARISERS))
         for name in ("dim", "batch_size", "epochs", "patience", "eval_every"):
             if getattr(self, name) < 1:
                 raise bad(name, getattr(self, name), "an integer >= 1")

@@ -91,13 +91,12 @@ def query_vectors(model: Analogy, e: torch.Tensor, rq: torch.Tensor, p_drop: flo
     """(q, e_emb, r_emb) with ``scores = q @ ent.T`` for queries (e, rq)."""
     R = model.n_relations
     ee = F.embedding(e, model.ent)
+    ed = _dropout(ee, p_drop, g) if g is not None else ee
     if model.reciprocal:
         rr = F.embedding(rq, model.all_relations())
-        ed = _dropout(ee, p_drop, g) if p_drop > 0 and g is not None else ee
         return model.tail_query(ed, rr), ee, rr
     fwd = rq < R
     rr = F.embedding(torch.where(fwd, rq, rq - R), model.rel)
-    ed = _dropout(ee, p_drop, g) if p_drop > 0 and g is not None else ee
     q = torch.where(fwd.unsqueeze(1), model.tail_query(ed, rr), model.head_query(ed, rr))
     return q, ee, rr
 
@@ -256,20 +255,25 @@ def _multi_hot(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dtype: t
     return y
 
 
+def _kvsall_targets(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dtype: torch.dtype,
+                    normalise: bool) -> torch.Tensor:
+    """(B, N) targets of KvsAll queries ``idx``: 0/1, or (``normalise``) each row divided by its
+    number of answers; from ``ex.dense`` when it was precomputed, else built for the batch."""
+    if ex.dense is not None and ex.dense.shape[1] == N:
+        y = ex.dense[idx]
+        if ex.normalised == normalise:
+            return y
+        return y / y.sum(1, keepdim=True) if normalise else (y > 0).to(y.dtype)
+    y = _multi_hot(ex, idx, B, N, dtype)
+    return y / y.sum(1, keepdim=True) if normalise else y
+
+
 def _fast_inputs(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig) -> tuple:
     """The arguments of :func:`_all_entities_ce` for the queries ``idx``."""
     e, rq = ex.ent[idx], ex.rq[idx]
     N = model.n_entities
     w = cfg.reg_weight if cfg.regulariser == "n3" and cfg.reg_weight > 0 else 0.0
-    if cfg.training == "1n":
-        y = ex.target[idx]
-    elif ex.dense is not None and ex.dense.shape[1] == N:
-        y = ex.dense[idx]
-        if not ex.normalised:
-            y = y / y.sum(1, keepdim=True)
-    else:
-        y = _multi_hot(ex, idx, e.shape[0], N, model.ent.dtype)
-        y = y / y.sum(1, keepdim=True)
+    y = ex.target[idx] if cfg.training == "1n" else _kvsall_targets(ex, idx, e.shape[0], N, model.ent.dtype, True)
     return model.ent, model.rel, model.rel_inv, e, rq, y, model, cfg.label_smoothing, w
 
 
@@ -310,14 +314,9 @@ def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGE
                 y = y * (1 - cfg.label_smoothing) + cfg.label_smoothing / N
                 loss = F.binary_cross_entropy_with_logits(scores, y, reduction="sum") / B
         else:
-            if ex.dense is not None and ex.dense.shape[1] == N:
-                y = ex.dense[idx]
-                if ex.normalised:
-                    y = (y > 0).to(y.dtype)
-            else:
-                y = _multi_hot(ex, idx, B, N, model.ent.dtype)
+            y = _kvsall_targets(ex, idx, B, N, model.ent.dtype, cfg.loss == "ce")
             if cfg.loss == "ce":
-                loss = F.cross_entropy(scores, y / y.sum(1, keepdim=True), label_smoothing=cfg.label_smoothing)
+                loss = F.cross_entropy(scores, y, label_smoothing=cfg.label_smoothing)
             else:
                 y = y * (1 - cfg.label_smoothing) + cfg.label_smoothing / N
                 loss = F.binary_cross_entropy_with_logits(scores, y, reduction="sum") / B
@@ -370,6 +369,11 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
     best: list[torch.Tensor] | None = None
     bad = 0
     best_loss = float("inf")
+    has_valid = valid is not None and valid.shape[0] > 0
+    # without a penalty the fast path needs no autograd graph: its gradients go straight
+    # to the optimiser's kernel (bit for bit what backward() + step() compute)
+    direct = (_direct_adagrad(optimiser, [model.ent, model.rel, model.rel_inv])
+              if penalty is None and _fast_path(model, cfg) else None)
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
             res.stopped = "cancelled"
@@ -384,10 +388,6 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
         model.train()
         ep = ex.permuted(torch.randperm(n, generator=g))  # batches are then slices (views) of ep
         total = 0.0
-        params = [model.ent, model.rel, model.rel_inv]
-        # without a penalty the fast path needs no autograd graph: its gradients go straight
-        # to the optimiser's kernel (bit for bit what backward() + step() compute)
-        direct = _direct_adagrad(optimiser, params) if penalty is None and _fast_path(model, cfg) else None
         for lo in range(0, n, cfg.batch_size):
             hi = min(lo + cfg.batch_size, n)
             if direct is not None:
@@ -412,7 +412,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
             if progress:
                 progress(msg + " — stopping: " + res.stopped)
             break
-        if valid is not None and valid.shape[0] and epoch % cfg.eval_every == 0:
+        if has_valid and epoch % cfg.eval_every == 0:
             model.eval()
             m = evaluate(model, valid, filt, names)
             res.valid_mrr.append(m.mrr)
@@ -424,7 +424,6 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
             else:
                 bad += 1
             msg += f"  (best {res.best_valid_mrr:.4f} @ {res.best_epoch})"
-        has_valid = valid is not None and valid.shape[0] > 0
         if not has_valid:
             # no validation triples: stop when the training loss stops improving by 1 %
             if res.loss[-1] < best_loss * 0.99:

@@ -52,3 +52,10 @@ def test_no_validation_stops_on_loss_plateau() -> None:
     learner = ContinualLearner(tiny_config(strategy="finetune", epochs=400, patience=3))
     res = learner.learn_session(grid_graph("a"))
     assert res.epochs_run < 400 and "training loss" in res.stopped
+
+
+def test_package_exports_match_lazy_table() -> None:
+    import bt_robot.kge as kge
+
+    assert kge.__all__ == sorted(kge._WHERE)
+    assert all(getattr(kge, name) is not None for name in kge.__all__)
