@@ -141,9 +141,6 @@ class MemoryBackend(Backend):
         if inserts:
             ds.addN([(s, p, o, ds.graph(g)) for s, p, o, g in inserts])
 
-    def bulk_insert(self, quads: Sequence[tuple]) -> None:
-        self.write((), quads)
-
 
 class RemoteBackend(Backend):
     kind = "remote"

@@ -162,14 +162,28 @@ def test_session_survives_reopen(tmp_path):
         assert kb.facts_per_session() == {3: 1}
 
 
-def test_short_windows_on_one_place_read_hour_buckets_with_same_answers(filled):
+def test_short_windows_on_one_place_read_hour_buckets_with_same_answers(filled, monkeypatch):
     # a window of <= 48 h on a room / location instance reads hour buckets, <= 400 days day
     # buckets; longer ones, and open-ended ones, scan
+    from bt_robot.kb.queries import SIGHTINGS_BY
+
     filled.record_observation(obs("cup_1", "cup.o", "countertop_1", "countertop.l", 60 * 3))  # 3 h later
+    texts: list[str] = []
+    select = filled._select
+    monkeypatch.setattr(filled, "_select", lambda text, **b: texts.append(text) or select(text, **b))
+
+    def read(start, end):
+        texts.clear()
+        got = filled.seen_on("countertop_1", start, end)
+        return got, set(texts)
+
     start = T0 - timedelta(minutes=30)
-    short = filled.seen_on("countertop_1", start, T0 + timedelta(hours=4))
-    days = filled.seen_on("countertop_1", start, T0 + timedelta(hours=50))
-    scan = filled.seen_on("countertop_1", start, T0 + timedelta(days=500))
+    short, used = read(start, T0 + timedelta(hours=4))
+    assert used == {SIGHTINGS_BY["loc_hour"]}
+    days, used = read(start, T0 + timedelta(hours=50))
+    assert used == {SIGHTINGS_BY["loc_day"]}
+    scan, used = read(start, T0 + timedelta(days=500))
+    assert used == {SIGHTINGS_BY["loc"]}
     assert [s.instance for s in short] == [s.instance for s in days] == [s.instance for s in scan] == [
         "cup_1", "apple_1", "mug_2"]
     assert [s.instance for s in filled.seen_on("countertop_1", T0 + timedelta(minutes=1), T0 + timedelta(days=3))] == [
