@@ -22,12 +22,13 @@ def _add_sessions(p: argparse.ArgumentParser) -> None:
     p.add_argument("--split", default="entities", help="cut sessions by triples, entities or relations (default entities)")
     p.add_argument("--sessions", type=int, default=6, help="number of sessions (default 6)")
     p.add_argument("--strategy", default=None,
-                   help="finetune, offline, l2, ewc, replay, a '+' combination (replay+ewc), or all (default: KGEConfig's)")
+                   help="finetune, offline, l2, ewc, distill, replay, a '+' combination (replay+ewc), or all "
+                        "(default: KGEConfig's)")
     p.add_argument("--seed", type=int, default=0, help="seed of the split and of training (default 0)")
     p.add_argument("--seeds", type=int, default=1,
                    help="repeat with seeds seed..seed+N-1 (each in OUT/seedK) and write the mean table (default 1)")
     p.add_argument("--replay-size", type=int, default=None, help="replay buffer size (triples)")
-    p.add_argument("--cl-weight", type=float, default=None, help="weight of the l2 / ewc penalty")
+    p.add_argument("--cl-weight", type=float, default=None, help="weight of the l2 / ewc / distill penalty")
     p.add_argument("--out", type=Path, default=Path("runs/kge_sessions"), help="output folder (default runs/kge_sessions)")
     p.add_argument("--quiet", action="store_true", help="no line per epoch")
     add_config_arguments(p)
@@ -53,24 +54,26 @@ def _run_sessions(args: argparse.Namespace) -> int:
         from bt_robot.errors import UserError
 
         raise UserError(f"--seeds {args.seeds}: expected at least 1")
+    data = _dataset(args.dataset)  # read once: every seed splits the same files
     if args.seeds == 1:
-        _run_sessions_once(args, args.seed, args.out)
+        _run_sessions_once(args, data, args.seed, args.out)
         return 0
     per_seed = []
     for k in range(args.seeds):
-        per_seed.append(_run_sessions_once(args, args.seed + k, args.out / f"seed{args.seed + k}"))
+        per_seed.append(_run_sessions_once(args, data, args.seed + k, args.out / f"seed{args.seed + k}"))
     md = write_mean_comparison(per_seed, args.out)
     print(f"\nover {args.seeds} seeds (mean ± std):\n" + md + f"\n\nwritten to {args.out}")
     return 0
 
 
-def _run_sessions_once(args: argparse.Namespace, seed: int, out_dir: Path) -> dict[str, dict[str, float]]:
+def _run_sessions_once(args: argparse.Namespace, data: tuple[Path, list, list, list, list], seed: int,
+                       out_dir: Path) -> dict[str, dict[str, float]]:
     from bt_robot.commands.train import config_from_args
     from bt_robot.experiments.sessions import (run_protocol, scratch_baseline, split_sessions, stats_table,
                                                write_comparison, write_outputs)
     from bt_robot.kge import ALL_STRATEGIES, KGEConfig
 
-    d, tr, va, te, al = _dataset(args.dataset)
+    d, tr, va, te, al = data
     sessions, stats, dropped = split_sessions(tr, va, te, args.sessions, args.split, seed)
     print(f"{d}: {len(sessions)} sessions split by {args.split} (seed {seed})")
     print(stats_table(stats, dropped))
@@ -84,12 +87,12 @@ def _run_sessions_once(args: argparse.Namespace, seed: int, out_dir: Path) -> di
     summary: dict[str, dict[str, float]] = {}
     base = config_from_args(args, **extra)
     print("training one fresh model per session (the reference of forward transfer)...")
-    scratch = scratch_baseline(sessions, base, al)  # type: ignore[arg-type]
+    scratch = scratch_baseline(sessions, base, al)
     print("scratch test MRR per session: " + "  ".join(f"{v:.3f}" for v in scratch))
     for name in names:
         cfg = config_from_args(args, strategy=name, **extra)
         print(f"\n=== strategy {name} ===")
-        res = run_protocol(sessions, cfg, al, None if args.quiet else print, scratch)  # type: ignore[arg-type]
+        res = run_protocol(sessions, cfg, al, None if args.quiet else print, scratch)
         out = out_dir / name.replace("+", "_") if len(names) > 1 else out_dir
         met = write_outputs(res, out, stats, dropped)
         summary[name] = met

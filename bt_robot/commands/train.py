@@ -6,6 +6,10 @@ import argparse
 import dataclasses
 import statistics
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from bt_robot.kge.config import KGEConfig
 
 NAME = "train"
 HELP = "train ANALOGY embeddings on TSV triples and print filtered MRR / Hits@k on the test split"
@@ -32,7 +36,7 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--no-reciprocal", action="store_true", help="no inverse relations (score heads directly)")
 
 
-def config_from_args(args: argparse.Namespace, **extra: object) -> object:
+def config_from_args(args: argparse.Namespace, **extra: object) -> KGEConfig:
     from bt_robot.kge.config import KGEConfig
 
     kw = {n: getattr(args, n) for n in _CONFIG_OPTIONS if getattr(args, n, None) is not None}
@@ -95,14 +99,14 @@ def run(args: argparse.Namespace) -> int:
     results = []
     for k in range(args.seeds):
         cfg = config_from_args(args, seed=args.seed + k, strategy="finetune")
-        learner = ContinualLearner(cfg)  # type: ignore[arg-type]
-        learner.add_entities(sorted({x for h, _, t in train for x in (h, t)}) + sorted(set(extra_e)))
+        learner = ContinualLearner(cfg)
+        learner.add_entities(sorted(known_e) + sorted(set(extra_e)))
         progress = None if args.quiet else print
         sr = learner.learn_session(train, valid or None, filt, progress=progress)
-        print(f"seed {cfg.seed}: trained {sr.epochs_run} epochs (best {sr.best_epoch}) in {sr.seconds:.2f} s")  # type: ignore[attr-defined]
+        print(f"seed {cfg.seed}: trained {sr.epochs_run} epochs (best {sr.best_epoch}) in {sr.seconds:.2f} s")
         if test:
             m = learner.evaluate(test, filt)
-            print(f"seed {cfg.seed}: test (filtered, both sides): {m.line()}")  # type: ignore[attr-defined]
+            print(f"seed {cfg.seed}: test (filtered, both sides): {m.line()}")
             print(f"    tail: MRR {m.tail.mrr:.4f} Hits@10 {m.tail.hits10:.4f}   head: MRR {m.head.mrr:.4f} Hits@10 {m.head.hits10:.4f}")
             if args.per_relation:
                 print("    | relation | n | MRR | Hits@1 | Hits@10 |")
@@ -112,10 +116,10 @@ def run(args: argparse.Namespace) -> int:
                 cand = {r: learner.range_candidates(r, "tail") for r in learner.relations}
                 hcand = {r: learner.range_candidates(r, "head") for r in learner.relations}
                 mt = learner.evaluate(test, filt, candidates_by_relation=cand, head_candidates_by_relation=hcand)
-                print(f"seed {cfg.seed}: test type-constrained (range/domain kinds): {mt.line()}")  # type: ignore[attr-defined]
+                print(f"seed {cfg.seed}: test type-constrained (range/domain kinds): {mt.line()}")
             results.append(m)
         if args.model_dir:
-            d = args.model_dir if args.seeds == 1 else args.model_dir / f"seed{cfg.seed}"  # type: ignore[attr-defined]
+            d = args.model_dir if args.seeds == 1 else args.model_dir / f"seed{cfg.seed}"
             learner.save(d)
             print(f"saved model to {d}")
     if len(results) > 1:

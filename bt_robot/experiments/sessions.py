@@ -16,9 +16,11 @@ import json
 import math
 import random
 import time
+from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -64,25 +66,26 @@ def split_sessions(train: Sequence[Triple], valid: Sequence[Triple], test: Seque
         raise UserError(f"cannot cut {len(train)} training triples into {n} sessions")
     rng = random.Random(seed)
     tr = list(train)
+
+    def cut(seq: list[Triple]) -> list[list[Triple]]:
+        ends = [round(i * len(seq) / n) for i in range(n + 1)]
+        return [seq[ends[i]:ends[i + 1]] for i in range(n)]
+
     if by == "triples":
         rng.shuffle(tr)
-        order = tr
-        cuts = [round(i * len(tr) / n) for i in range(n + 1)]
-        chunks = [order[cuts[i]:cuts[i + 1]] for i in range(n)]
+        chunks = cut(tr)
     elif by == "entities":
         ents = sorted({x for h, _, t in tr for x in (h, t)})
         rng.shuffle(ents)
         pos = {e: i for i, e in enumerate(ents)}
-        keyed = sorted(tr, key=lambda x: (max(pos[x[0]], pos[x[2]]), rng.random()))
-        cuts = [round(i * len(keyed) / n) for i in range(n + 1)]
-        chunks = [keyed[cuts[i]:cuts[i + 1]] for i in range(n)]
+        chunks = cut(sorted(tr, key=lambda x: (max(pos[x[0]], pos[x[2]]), rng.random())))
     else:
         rels = sorted({r for _, r, _ in tr})
         if len(rels) < n:
             raise UserError(f"cannot cut {len(rels)} relations into {n} sessions")
         rng.shuffle(rels)
         # greedy: give the next-largest relation to the session with the fewest triples
-        sizes = {r: sum(1 for x in tr if x[1] == r) for r in rels}
+        sizes = Counter(r for _, r, _ in tr)
         group: dict[str, int] = {}
         load = [0] * n
         for r in sorted(rels, key=lambda r: -sizes[r]):
@@ -164,6 +167,7 @@ def scratch_baseline(sessions: Sequence[Session], config: KGEConfig, filter_trip
     reference of forward transfer); entities of earlier sessions get untrained rows."""
     out = []
     names: list[str] = []
+    relations = list(dict.fromkeys(r for x in sessions for _, r, _ in x.train))
     for s in sessions:
         names += [x for h, _, t in s.train for x in (h, t)]
         if not s.test:
@@ -171,7 +175,7 @@ def scratch_baseline(sessions: Sequence[Session], config: KGEConfig, filter_trip
             continue
         learner = ContinualLearner(dataclasses.replace(config, strategy="finetune"))
         learner.add_entities(dict.fromkeys(names))
-        learner.add_relations(dict.fromkeys(r for x in sessions for _, r, _ in x.train))
+        learner.add_relations(relations)
         learner.learn_session(s.train, s.valid, filter_triples)
         out.append(learner.evaluate(s.test, filter_triples).mrr)
     return out
@@ -250,12 +254,18 @@ def write_outputs(res: ProtocolResult, out: Path, stats: Sequence[SessionStats] 
     return met
 
 
-def plot_curves(res: ProtocolResult, path: Path) -> None:
+def _pyplot() -> Any:
+    """matplotlib.pyplot on the file-only Agg backend (imported only when a plot is written)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def plot_curves(res: ProtocolResult, path: Path) -> None:
+    plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
     offset = 0
     for s in res.sessions:
@@ -279,11 +289,7 @@ def plot_curves(res: ProtocolResult, path: Path) -> None:
 
 
 def plot_matrices(res: ProtocolResult, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     n = res.mrr.shape[0]
     for a, m, t in zip(axes, (res.mrr, res.hits10), ("test MRR", "test Hits@10")):
@@ -305,6 +311,11 @@ def plot_matrices(res: ProtocolResult, path: Path) -> None:
     plt.close(fig)
 
 
+def _fmt(metric: str) -> str:
+    """The table format of a metric: seconds to 0.01, triple counts whole, the rest to 4 places."""
+    return ".2f" if "seconds" in metric else ".0f" if "triple" in metric else ".4f"
+
+
 def write_comparison(results: dict[str, dict[str, float]], out: Path) -> str:
     """One table comparing strategies (md + csv + png); returns the Markdown."""
     keys = ["avg_mrr_final", "avg_mrr_seen", "avg_hits10_final", "bwt", "forgetting", "fwt",
@@ -313,8 +324,7 @@ def write_comparison(results: dict[str, dict[str, float]], out: Path) -> str:
     lines = ["| strategy | " + " | ".join(keys) + (" | final MRR vs offline |" if off else " |"),
              "|---|" + "---:|" * (len(keys) + (1 if off else 0))]
     for name, met in results.items():
-        cells = [f"{met[k]:.2f}" if "seconds" in k else f"{met[k]:.0f}" if "triple" in k else f"{met[k]:.4f}"
-                 for k in keys]
+        cells = [f"{met[k]:{_fmt(k)}}" for k in keys]
         if off:
             cells.append(f"{met['avg_mrr_final'] / off:.1%}")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
@@ -326,11 +336,7 @@ def write_comparison(results: dict[str, dict[str, float]], out: Path) -> str:
         w.writerow(["strategy"] + keys)
         for name, met in results.items():
             w.writerow([name] + [f"{met[k]:.4f}" for k in keys])
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     names = list(results)
     for a, k in zip(axes, ("avg_mrr_final", "forgetting", "seconds_per_session")):
@@ -357,7 +363,7 @@ def write_mean_comparison(per_seed: Sequence[dict[str, dict[str, float]]], out: 
         row = [name]
         for k in keys:
             v = np.array([r[name][k] for r in per_seed], dtype=float)
-            fmt = ".2f" if "seconds" in k else ".0f" if "triple" in k else ".4f"
+            fmt = _fmt(k)
             cells.append(f"{np.nanmean(v):{fmt}} ± {np.nanstd(v):{fmt}}")
             row += [f"{np.nanmean(v):.4f}", f"{np.nanstd(v):.4f}"]
         if off:
