@@ -72,3 +72,7 @@ def test_bad_config() -> None:
         tiny_config(optimiser="sgd")
     with pytest.raises(UserError, match="strategy"):
         tiny_config(strategy="forget")
+    with pytest.raises(UserError, match="valid_scope='all' is not valid; expected seen or session"):
+        tiny_config(valid_scope="all")
+    with pytest.raises(UserError, match="regulariser='l1' is not valid; expected n3 or l2 or none"):
+        tiny_config(regulariser="l1")

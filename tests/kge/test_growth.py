@@ -16,7 +16,8 @@ def test_growth_keeps_rows_and_optimiser_state() -> None:
     rel = learner.model.rel.detach().clone()
     st = learner.optimiser.state_dict()["state"]
     sums = [st[i]["sum"].clone() for i in range(3)]
-    n_e, n_r = len(learner.entities), len(learner.relations)
+    names = learner.entities
+    n_e, n_r = len(names), len(learner.relations)
     assert learner.add_entities(["new.o", learner.entities[0]]) == ["new.o"]
     assert learner.add_relations(["NewRel"]) == ["NewRel"]
     assert learner.model.ent.shape[0] == n_e + 1 and learner.model.rel.shape[0] == n_r + 1
@@ -25,7 +26,7 @@ def test_growth_keeps_rows_and_optimiser_state() -> None:
     st2 = learner.optimiser.state_dict()["state"]
     assert torch.equal(st2[0]["sum"][:n_e], sums[0]) and torch.equal(st2[1]["sum"][:n_r], sums[1])
     assert float(st2[0]["sum"][n_e:].abs().sum()) == 0.0
-    assert learner.entities[:n_e] == learner.entities[:n_e] and learner.entities[-1] == "new.o"
+    assert learner.entities[:n_e] == names and learner.entities[-1] == "new.o"
     # a second session with new entities trains without rebuilding: ids of old names do not change
     old_ids = dict(learner.ent_vocab.index)
     learner.learn_session(grid_graph("b"))

@@ -1,0 +1,41 @@
+"""The hand-written gradient of the fast path equals autograd on the plain formula."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+import torch.nn.functional as F
+
+from bt_robot.kge.model import Analogy
+from bt_robot.kge.training import _all_entities_ce, _all_entities_ce_grads, _kvsall_targets, make_examples, n3
+
+
+def _reference(model: Analogy, e: torch.Tensor, rq: torch.Tensor, y: torch.Tensor, ls: float, w: float) -> torch.Tensor:
+    """The loss written with ordinary autograd operators (what ``batch_loss``'s slow path computes)."""
+    ee, rr = F.embedding(e, model.ent), F.embedding(rq, model.all_relations())
+    scores = model.tail_query(ee, rr) @ model.ent.T
+    loss = F.cross_entropy(scores, y, label_smoothing=ls)
+    rows = [ee, rr] + ([F.embedding(y, model.ent)] if y.dim() == 1 else [])
+    return loss + w * n3(model, torch.cat(rows, 0)) / e.shape[0]
+
+
+@pytest.mark.parametrize("kvsall", [False, True])
+@pytest.mark.parametrize("ls, w", [(0.0, 0.0), (0.1, 0.0), (0.0, 0.05), (0.2, 0.05)])
+def test_hand_gradient_matches_autograd(kvsall: bool, ls: float, w: float) -> None:
+    g = torch.Generator().manual_seed(0)
+    model = Analogy(9, 3, 10, reciprocal=True, generator=g)
+    rng = np.random.default_rng(0)
+    triples = np.unique(np.stack([rng.integers(0, 9, 40), rng.integers(0, 3, 40), rng.integers(0, 9, 40)], 1), axis=0)
+    ex = make_examples(triples, 3, kvsall)
+    idx = slice(0, len(ex))
+    y = _kvsall_targets(ex, idx, len(ex), 9, model.ent.dtype, True) if kvsall else ex.target
+    value, saved = _all_entities_ce(model.ent, model.rel, model.rel_inv, ex.ent, ex.rq, y, model, ls, w)
+    grads = _all_entities_ce_grads(saved)
+    model.zero_grad(set_to_none=True)
+    ref = _reference(model, ex.ent, ex.rq, y, ls, w)
+    ref.backward()
+    assert value.item() == pytest.approx(ref.item(), rel=1e-5)
+    for mine, p in zip(grads, (model.ent, model.rel, model.rel_inv)):
+        assert p.grad is not None and float(p.grad.abs().max()) > 0
+        assert torch.allclose(mine, p.grad, rtol=1e-4, atol=1e-6)
