@@ -39,3 +39,26 @@ def test_hand_gradient_matches_autograd(kvsall: bool, ls: float, w: float) -> No
     for mine, p in zip(grads, (model.ent, model.rel, model.rel_inv)):
         assert p.grad is not None and float(p.grad.abs().max()) > 0
         assert torch.allclose(mine, p.grad, rtol=1e-4, atol=1e-6)
+
+
+@pytest.mark.parametrize("training", ["1n", "kvsall"])
+def test_direct_adagrad_is_bit_identical_to_step(training: str) -> None:
+    """Without a penalty the gradients go straight to the fused Adagrad kernel; a penalty that
+    adds nothing takes the autograd ``backward()`` + ``step()`` route: the same parameters."""
+    from bt_robot.kge.config import KGEConfig
+    from bt_robot.kge.learner import _make_optimiser
+    from bt_robot.kge.training import _direct_adagrad, train
+
+    cfg = KGEConfig(dim=10, epochs=3, batch_size=16, training=training, label_smoothing=0.1)
+    rng = np.random.default_rng(1)
+    triples = np.unique(np.stack([rng.integers(0, 12, 60), rng.integers(0, 3, 60), rng.integers(0, 12, 60)], 1), axis=0)
+    out = []
+    for penalty in (None, lambda m: None):
+        model = Analogy(12, 3, cfg.dim, reciprocal=True, generator=torch.Generator().manual_seed(0))
+        opt = _make_optimiser(cfg, model.parameters())
+        if penalty is None:
+            assert _direct_adagrad(opt, [model.ent, model.rel, model.rel_inv]) is not None
+        train(model, opt, triples, cfg, torch.Generator().manual_seed(2), penalty=penalty)
+        out.append([p.detach().clone() for p in model.parameters()])
+    assert all(torch.equal(a, b) for a, b in zip(*out))
+    assert not torch.equal(out[0][0], Analogy(12, 3, cfg.dim, generator=torch.Generator().manual_seed(0)).ent)
