@@ -80,12 +80,11 @@ class Strategy:
             for name, t in a.items():
                 setattr(teacher, name, torch.nn.Parameter(t, requires_grad=False))
         gen = torch.Generator().manual_seed(int(self.n_offered) + 7919 * int(self.anchor["ent"].shape[0]))
+        anchored = self.anchor if "l2" in self.regs or "ewc" in self.regs else {}
 
         def penalty(model: Analogy) -> torch.Tensor:
             total = model.ent.new_zeros(())
-            for name, a in self.anchor.items():
-                if "l2" not in self.regs and "ewc" not in self.regs:
-                    break
+            for name, a in anchored.items():
                 p = getattr(model, name)[: a.shape[0]]
                 d2 = (p - a) ** 2
                 if "l2" in self.regs:
