@@ -21,7 +21,6 @@ run: $(STAMP)
 	$(VENV)/bin/bt-robot run
 
 test: $(STAMP)
-	bash scripts/setup-system.sh
 	$(PYTHON) -m pytest $(PYTEST_ARGS)
 
 bench: $(STAMP)

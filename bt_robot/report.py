@@ -79,13 +79,7 @@ def plot(run_dir: Path, records: list[dict]) -> list[Path]:
     axes[1].set(title="filtered MRR", xlabel="session", ylim=(0, 1))
     axes[2].set(title="filtered Hits@10", xlabel="session", ylim=(0, 1))
     axes[1].legend(fontsize=8)
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    p = plots / "sessions.png"
-    fig.savefig(p, dpi=90)
-    plt.close(fig)
-    out.append(p)
+    out.append(_save(plt, fig, axes, plots / "sessions.png"))
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
     for r in records:
@@ -97,14 +91,17 @@ def plot(run_dir: Path, records: list[dict]) -> list[Path]:
     axes[0].set(title="training loss per epoch", xlabel="epoch")
     axes[1].set(title="validation MRR per epoch", xlabel="epoch")
     axes[0].legend(fontsize=7)
+    out.append(_save(plt, fig, axes, plots / "curves.png"))
+    return out
+
+
+def _save(plt, fig, axes, path: Path) -> Path:
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    p = plots / "curves.png"
-    fig.savefig(p, dpi=90)
+    fig.savefig(path, dpi=90)
     plt.close(fig)
-    out.append(p)
-    return out
+    return path
 
 
 def write_report(run_dir: Path, config, records: list[dict]) -> Path:
@@ -143,7 +140,8 @@ def write_report(run_dir: Path, config, records: list[dict]) -> Path:
 
 
 def read_records(run_dir: Path) -> list[dict]:
-    """A run's per-session records (the last of each session)."""
+    """A run's per-session records, the last one of each session (a resumed session may repeat;
+    a line cut by a crash is skipped)."""
     import json
 
     by: dict[int, dict] = {}
@@ -168,10 +166,11 @@ def compare_runs(run_dirs: list[Path]) -> str:
             "|---|---|---|---|---|---|---|---|---|---|"]
     for d in run_dirs:
         d = Path(d)
-        recs = [r for r in read_records(d) if not r.get("prior")]
+        records = read_records(d)
+        recs = [r for r in records if not r.get("prior")]
         if not recs:
             continue
-        prior_rec = [r for r in read_records(d) if r.get("prior")]
+        prior_rec = [r for r in records if r.get("prior")]
         cfg = tomllib.loads((d / "config.toml").read_text()).get("run", {}) if (d / "config.toml").exists() else {}
         first, last = recs[0], recs[-1]
         thor0 = _get(prior_rec[0], "thor_u_test", "mrr") if prior_rec else _get(first, "thor_u_test", "mrr")

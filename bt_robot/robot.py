@@ -31,7 +31,8 @@ from bt_robot.errors import UserError
 from bt_robot.live import LiveState, RobotState
 from bt_robot.ontology import default_ontology
 from bt_robot.paths import SCENES_DIR, THOR_U_DIR
-from bt_robot.sessions import HUMAN_SOURCES, SessionManager, read_tsv
+from bt_robot.kge.triples import load_tsv
+from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known
 
 # Embedding settings for the robot's sessions (any [kge] key in the config overrides them).
 ROBOT_KGE_DEFAULTS: dict[str, Any] = {"epochs": 60, "patience": 5}
@@ -166,10 +167,10 @@ class RobotRun:
         self.ontology = default_ontology()
         self.kb = KnowledgeBase.open(d / "kb", self.ontology)
         self._opened = True
-        thor_train = read_tsv(THOR_U_DIR / "train.tsv")
-        thor_valid = read_tsv(THOR_U_DIR / "valid.tsv")
-        self.thor_test = read_tsv(THOR_U_DIR / "test.tsv")
-        self.thor_all = read_tsv(THOR_U_DIR / "all.tsv")
+        thor_train = load_tsv(THOR_U_DIR / "train.tsv")
+        thor_valid = load_tsv(THOR_U_DIR / "valid.tsv")
+        self.thor_test = load_tsv(THOR_U_DIR / "test.tsv")
+        self.thor_all = load_tsv(THOR_U_DIR / "all.tsv")
         if c.prior == "thor_u" and self.kb.count_facts(source="prior") == 0:
             self.log(f"prior knowledge: {len(thor_train)} THOR_U training triples into the prior graph")
             self.kb.add_prior(thor_train)
@@ -186,10 +187,7 @@ class RobotRun:
 
         # the world
         self.world = make_world(self.spec, wcfg)
-        self._restore_state()
-        for cls in sorted(self.spec.classes()):
-            if "." in cls and cls not in self.ontology.entities:
-                pass  # new classes are added when first seen (phase A), not before
+        self._restore_state()  # new classes are added when first seen (phase A), not before
 
         # the human
         truth = HouseholdTruth.household(self.spec)
@@ -240,16 +238,12 @@ class RobotRun:
         return WebHuman(self.live, echo=False)
 
     def _make_reasoner(self):
-        try:
-            from bt_robot.reasoner import Reasoner
-        except ImportError:
-            return None
+        from bt_robot.reasoner import Reasoner
+
         return Reasoner(self.kb, self.learner, self.ontology, now=lambda: self.world.clock.now)
 
     def _answer(self, text: str) -> str:
-        if self._reasoner is None:
-            return "I cannot answer questions yet."
-        if self.ctx.trainer.busy:
+        if self.ctx.trainer.busy:  # the learner is locked by its session; the KB alone would answer half
             return "I am training right now; ask me again in a moment."
         return self._reasoner.answer(text).text
 
@@ -258,14 +252,8 @@ class RobotRun:
         t0 = time.perf_counter()
         res = self.learner.learn_session(thor_train, valid=thor_valid, filter_triples=self.thor_all,
                                          progress=None)
-        vocab = set(self.learner.entities)
-        test = [t for t in self.thor_test if t[0] in vocab and t[2] in vocab]
-        m = self.learner.evaluate(test, list(set(self.thor_all) | set(self.kb.general_facts())))
-        rec = {"session": 0, "prior": True, "train_facts": len(thor_train), "epochs": res.epochs_run,
-               "best_epoch": res.best_epoch, "loss": [round(float(x), 5) for x in res.loss],
-               "valid_mrr": [round(float(x), 4) for x in res.valid_mrr],
-               "valid_hits10": [round(float(x), 4) for x in res.valid_hits10],
-               "thor_u_test": {"mrr": round(float(m.mrr), 4), "hits10": round(float(m.hits10), 4), "n": int(m.n)},
+        thor = evaluate_known(self.learner, self.thor_test, list(set(self.thor_all) | set(self.kb.general_facts())))
+        rec = {"session": 0, "prior": True, "train_facts": len(thor_train), **curves(res), "thor_u_test": thor,
                "train_seconds": round(time.perf_counter() - t0, 3), "confirmed_share": None, "own": None}
         self.sessions.checkpoint(0)
         self.sessions.append(rec)
@@ -401,11 +389,12 @@ class RobotRun:
         """The embedding's best tails for each relation whose domain fits ``key``'s kind."""
         if self.ctx.trainer.busy or key not in set(self.learner.entities):
             return []
+        from bt_robot.tree.phases import candidates
+
         out = []
         for rel in self.ontology.relations_with_domain(self.ontology.kind_of(key)):
             known = self.kb.known_tails(key, rel.name)
-            cands = [e.key for e in self.ontology.entities_of_kind(rel.range) if e.key in set(self.learner.entities)]
-            for p in self.learner.predict_tails(key, rel.name, k=3, candidates=cands):
+            for p in self.learner.predict_tails(key, rel.name, k=3, candidates=candidates(self.ctx, rel)):
                 out.append((rel.name, p.entity, float(p.score), p.entity in known))
         return out
 

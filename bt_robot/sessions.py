@@ -27,15 +27,32 @@ from bt_robot.tree.phases import is_holdout
 HUMAN_SOURCES = ("human-confirmed", "human-corrected")
 
 
-def read_tsv(path: Path) -> list[tuple[str, str, str]]:
-    return [tuple(line.split("\t")) for line in path.read_text().splitlines() if line.strip()]  # type: ignore[misc]
-
-
 def _share(counters: dict[str, int], sources: tuple[str, ...]) -> float | None:
     """Confirmed share of the guesses from ``sources`` (counters ``<source>_confirmed`` / ``_other``)."""
     yes = sum(counters.get(f"{s}_confirmed", 0) for s in sources)
     total = yes + sum(counters.get(f"{s}_other", 0) for s in sources)
     return round(yes / total, 4) if total else None
+
+
+def evaluate_known(learner, triples, filter_triples) -> dict[str, float] | None:
+    """Filtered MRR / Hits@10 on the triples whose names the model knows (None: none does)."""
+    vocab, rels = set(learner.entities), set(learner.relations)
+    usable = [t for t in triples if t[0] in vocab and t[2] in vocab and t[1] in rels]
+    if not usable:
+        return None
+    m = learner.evaluate(usable, filter_triples)
+    return {"mrr": round(float(m.mrr), 4), "hits10": round(float(m.hits10), 4), "n": int(m.n)}
+
+
+def curves(result) -> dict[str, Any]:
+    """A session's learning curves and stopping point, rounded for the records."""
+    return {
+        "epochs": result.epochs_run,
+        "best_epoch": result.best_epoch,
+        "loss": [round(float(x), 5) for x in result.loss],
+        "valid_mrr": [round(float(x), 4) for x in result.valid_mrr],
+        "valid_hits10": [round(float(x), 4) for x in result.valid_hits10],
+    }
 
 
 class SessionManager:
@@ -90,15 +107,9 @@ class SessionManager:
 
     def measure(self, n: int, result, train, holdouts, filter_triples, answers, counters) -> dict[str, Any]:
         learner = self.ctx.learner
-        vocab = set(learner.entities)
-        rels = set(learner.relations)
 
         def ev(triples):
-            usable = [t for t in triples if t[0] in vocab and t[2] in vocab and t[1] in rels]
-            if not usable:
-                return None
-            m = learner.evaluate(usable, filter_triples)
-            return {"mrr": round(float(m.mrr), 4), "hits10": round(float(m.hits10), 4), "n": int(m.n)}
+            return evaluate_known(learner, triples, filter_triples)
 
         all_hold = [t for s in sorted(holdouts) for t in holdouts[s]]
         yes_no = [a for a in answers if a.kind == "yes_no" and a.outcome in ("confirmed", "rejected", "corrected")]
@@ -119,11 +130,7 @@ class SessionManager:
             "own": ev(all_hold),
             "own_by_session": {str(s): ev(h) for s, h in holdouts.items()},
             "thor_u_test": ev(self.thor_test),
-            "epochs": result.epochs_run,
-            "best_epoch": result.best_epoch,
-            "loss": [round(float(x), 5) for x in result.loss],
-            "valid_mrr": [round(float(x), 4) for x in result.valid_mrr],
-            "valid_hits10": [round(float(x), 4) for x in result.valid_hits10],
+            **curves(result),
             "entities": len(learner.entities),
             "new_entities": result.n_new_entities,
         }
@@ -169,14 +176,6 @@ class SessionManager:
 
     def records(self) -> list[dict[str, Any]]:
         """Per-session records, the last one of each session (a resumed session may repeat)."""
-        if not self.records_path.exists():
-            return []
-        by: dict[int, dict] = {}
-        for line in self.records_path.read_text().splitlines():
-            if line.strip():
-                try:
-                    r = json.loads(line)
-                except json.JSONDecodeError:  # a line cut by a crash
-                    continue
-                by[r["session"]] = r
-        return [by[k] for k in sorted(by)]
+        from bt_robot.report import read_records
+
+        return read_records(self.run_dir)

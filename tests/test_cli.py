@@ -4,12 +4,17 @@ import sys
 from bt_robot import cli, commands
 
 
+EXPECTED = {"run", "ask", "sparql", "report", "train", "experiment", "scene", "view"}
+
+
 def test_help_lists_every_subcommand_with_one_line():
     parser = cli.build_parser()
     text = parser.format_help()
-    names = [m.NAME for m in cli._command_modules()]
-    for name in names:
-        assert name in text
+    mods = cli._command_modules()
+    assert {m.NAME for m in mods} == EXPECTED
+    for m in mods:
+        assert "\n" not in m.HELP.strip()
+        assert m.HELP.split()[0] in text  # its one line is in the help
 
 
 def test_console_script_help_runs():
@@ -18,5 +23,7 @@ def test_console_script_help_runs():
     assert "commands" in out.stdout
 
 
-def test_commands_package_documents_the_contract():
-    assert "run(args)" in (commands.__doc__ or "")
+def test_every_command_module_keeps_the_contract():
+    for m in cli._command_modules():
+        assert callable(m.add_arguments) and callable(m.run), m.NAME
+    assert commands.ORDER[0] == "run"

@@ -5,7 +5,7 @@ import json
 from bt_robot.experiments.seed import robot_session, run_seed_experiment
 from bt_robot.kge import KGEConfig
 from bt_robot.paths import THOR_U_DIR
-from bt_robot.sessions import read_tsv
+from bt_robot.kge.triples import load_tsv as read_tsv
 
 
 def test_seed_protocol_writes_both_tables_and_figures(tmp_path):

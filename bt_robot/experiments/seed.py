@@ -142,7 +142,7 @@ def run(args) -> int:
     from bt_robot.kge import KGEConfig
     from bt_robot.paths import THOR_U_DIR
     from bt_robot.robot import run_robot
-    from bt_robot.sessions import read_tsv
+    from bt_robot.kge.triples import load_tsv
 
     out = args.out
     if args.from_run is None:
@@ -154,10 +154,10 @@ def run(args) -> int:
             run_robot(cfg, run_dir)
         args.from_run = run_dir
     facts = robot_facts(args.from_run)
-    thor = tuple(read_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test"))
+    thor = tuple(load_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test"))
     best = args.strategy or KGEConfig().strategy
     metrics = run_seed_experiment(facts, out, ["finetune", best], KGEConfig(), thor,  # type: ignore[arg-type]
-                                  read_tsv(THOR_U_DIR / "all.tsv"), args.seed, None if args.quiet else print)
+                                  load_tsv(THOR_U_DIR / "all.tsv"), args.seed, None if args.quiet else print)
     for name, m in metrics.items():
         print(f"[{name}] avg MRR (seen) {m['avg_mrr_seen']:.3f}  final {m['avg_mrr_final']:.3f}  "
               f"Hits@10 final {m['avg_hits10_final']:.3f}  forgetting {m['forgetting']:.3f}")

@@ -46,7 +46,7 @@ class AnswerUserQuestion(RobotBehaviour):
         elif reasoner is None:
             answer = "I cannot answer questions in this run."
         else:
-            answer = reasoner(text) if callable(reasoner) else reasoner.answer(text).text
+            answer = reasoner(text)
         self.bb.set(K.LAST_ANSWER, answer)
         if reply is not None:
             reply(answer)

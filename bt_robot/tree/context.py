@@ -62,7 +62,7 @@ class RobotContext:
     learner: Any
     human: Any
     trainer: Any  # bt_robot.tree.training.TrainingWorker
-    reasoner: Any = None
+    reasoner: Callable[[str], str] | None = None  # a person's question -> the robot's answer
     live: Any = None  # bt_robot.live.LiveState
     log: Callable[[str], None] = print
     namespace: str = "/robot"

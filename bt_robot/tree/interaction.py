@@ -197,9 +197,7 @@ class UpdateKB(_Dialogue):
                 return self._finish("confirmed", (g.head, g.relation, g.tail), text, yn_question, asked_at)
             if kind == "unknown":
                 return self._finish("unknown", None, text, yn_question, asked_at)
-            if kind == "no" and getattr(parsed, "entity", None):
-                return self._take_entity(parsed, text, yn_question, asked_at)
-            if kind in ("entity", "new_entity") and parsed.entity:  # "the bedroom": a correction
+            if kind in ("no", "entity", "new_entity") and parsed.entity:  # "no, the bedroom" / "the bedroom"
                 return self._take_entity(parsed, text, yn_question, asked_at)
             if kind == "unparsed":
                 self.ctx.say("Sorry, I did not understand that.")
@@ -221,10 +219,10 @@ class UpdateKB(_Dialogue):
             if self._stage == "check_back":
                 if parsed.kind == "yes":  # the candidate may be a new entity ("Did you mean the garage?")
                     return self._store_entity(self._candidate, True, text, self._question, self._asked_at)
-                if parsed.kind in ("entity", "new_entity", "no") and getattr(parsed, "entity", None) and parsed.sure:
+                if parsed.kind in ("entity", "new_entity", "no") and parsed.entity and parsed.sure:
                     return self._store_entity(parsed.entity, parsed.kind == "new_entity", text, self._question, self._asked_at)
                 return self._finish("unknown", None, text, self._question, self._asked_at)
-            if parsed.kind in ("entity", "new_entity", "no") and getattr(parsed, "entity", None):
+            if parsed.kind in ("entity", "new_entity", "no") and parsed.entity:
                 return self._take_entity(parsed, text, self._question, self._asked_at)
             if parsed.kind == "unparsed":
                 self.ctx.say("Sorry, I did not understand that.")

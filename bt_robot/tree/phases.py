@@ -72,10 +72,40 @@ def candidates(ctx: RobotContext, relation: Relation) -> list[str]:
     return [e.key for e in ctx.ontology.entities_of_kind(relation.range) if e.key in vocab]
 
 
-def open_tails(ctx: RobotContext, head: str, relation: Relation) -> list[str]:
-    """Range candidates not already known true nor rejected by a person."""
-    known = ctx.kb.known_tails(head, relation.name)
+def open_tails(ctx: RobotContext, head: str, relation: Relation, known: set[str] | None = None) -> list[str]:
+    """Range candidates not already known true nor rejected by a person (``known``: the KB's
+    known tails of (head, relation), when the caller has them already)."""
+    if known is None:
+        known = ctx.kb.known_tails(head, relation.name)
     return [c for c in candidates(ctx, relation) if c not in known and (head, relation.name, c) not in ctx.rejected]
+
+
+def _choose(ctx: RobotContext, head: str) -> tuple[Relation, list[str]] | None:
+    """The relation to ask about and its open tails (each relation's known tails read once)."""
+    kind = ctx.ontology.kind_of(head)
+    options: list[tuple[Relation, int, list[str]]] = []
+    for r in ctx.ontology.relations_with_domain(kind):
+        if (head, r.name) in ctx.unanswerable:
+            continue
+        known = ctx.kb.known_tails(head, r.name)
+        tails = open_tails(ctx, head, r, known)
+        if tails:
+            options.append((r, len(known), tails))
+    if not options:
+        return None
+    if ctx.config.relation_rule == "random":
+        r, _, tails = ctx.rng.choice(options)
+        return r, tails
+    if ctx.config.relation_rule == "confident":  # the relation whose best open guess scores highest
+        def best(tails: list[str], r: Relation) -> float:
+            preds = ctx.learner.predict_tails(head, r.name, k=1, candidates=tails)
+            return preds[0].score if preds else -1.0
+
+        r, _, tails = max(options, key=lambda o: (best(o[2], o[0]), -ctx.asked.get((head, o[0].name), 0), ctx.rng.random()))
+        return r, tails
+    scored = [(n_known + ctx.asked.get((head, r.name), 0), ctx.rng.random(), r, tails) for r, n_known, tails in options]
+    _, _, r, tails = min(scored, key=lambda x: (x[0], x[1]))
+    return r, tails
 
 
 def choose_relation(ctx: RobotContext, head: str) -> Relation | None:
@@ -87,32 +117,19 @@ def choose_relation(ctx: RobotContext, head: str) -> Relation | None:
     method's paper, drawn at random among the fitting relations. ``confident``: the relation whose
     best open guess the embedding scores highest.
     """
-    kind = ctx.ontology.kind_of(head)
-    rels = [r for r in ctx.ontology.relations_with_domain(kind)
-            if (head, r.name) not in ctx.unanswerable and open_tails(ctx, head, r)]
-    if not rels:
-        return None
-    if ctx.config.relation_rule == "random":
-        return ctx.rng.choice(rels)
-    if ctx.config.relation_rule == "confident":  # the relation whose best open guess scores highest
-        def best(r: Relation) -> float:
-            preds = ctx.learner.predict_tails(head, r.name, k=1, candidates=open_tails(ctx, head, r))
-            return preds[0].score if preds else -1.0
-
-        return max(rels, key=lambda r: (best(r), -ctx.asked.get((head, r.name), 0), ctx.rng.random()))
-    scored = [(len(ctx.kb.known_tails(head, r.name)) + ctx.asked.get((head, r.name), 0), ctx.rng.random(), r) for r in rels]
-    return min(scored, key=lambda x: (x[0], x[1]))[2]
+    chosen = _choose(ctx, head)
+    return chosen[0] if chosen else None
 
 
 def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
     """Phase A for one detection: what to ask about it (None: nothing left to ask)."""
     head = det.label
     ensure_entity(ctx, head)
-    rel = choose_relation(ctx, head)
-    if rel is None:
+    chosen = _choose(ctx, head)
+    if chosen is None:
         return None
+    rel, tails = chosen
     ctx.asked[(head, rel.name)] = ctx.asked.get((head, rel.name), 0) + 1
-    tails = open_tails(ctx, head, rel)
     exp = experience_tail(ctx, det, rel.name)
     if exp is not None and exp in tails:
         ensure_entity(ctx, exp)

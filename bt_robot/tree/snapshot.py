@@ -41,8 +41,3 @@ def to_json(s: TreeSnapshot) -> str:
         "tick": s.tick, "tick_hz": round(s.tick_hz, 2), "tip": s.tip, "tick_ms": round(s.tick_ms, 4),
         "nodes": [n.__dict__ for n in s.nodes], "blackboard": s.blackboard,
     })
-
-
-def ascii_tree(tree: py_trees.trees.BehaviourTree) -> str:
-    """py_trees' own rendering, with statuses."""
-    return py_trees.display.unicode_tree(tree.root, show_status=True)

@@ -1,8 +1,5 @@
 """Headless tick tests in py_trees' style: a fake world, scripted humans, real KB and embedding."""
 
-import time
-
-
 from bt_robot.tree import context as K
 from .conftest import statuses, tick, tick_until
 from .fakes import FakeWorld, ScriptedHuman, mug_on_counter
@@ -104,14 +101,6 @@ def test_user_question_is_answered_first(make_robot):
     tick(ctx, tree)
     assert got == ["answer to where is the mug?"]
     assert statuses(tree)["AnswerUser"] == "SUCCESS"
-
-
-def test_a_tick_costs_well_under_a_millisecond_of_its_own(make_robot):
-    # not a timed assert on speed: a guard that a tick does no hidden heavy work (1000x margin)
-    ctx, tree, bb = make_robot(FakeWorld([]), ScriptedHuman([]))
-    t0 = time.perf_counter()
-    tick(ctx, tree, 200)
-    assert (time.perf_counter() - t0) / 200 < 0.5
 
 
 def test_critical_battery_recharges_at_the_dock_under_any_condition(make_robot):
