@@ -410,12 +410,8 @@ class RobotRun:
         return box[0]
 
     def fact_rows(self) -> list[tuple[str, str, str, str, int]]:
-        rows = []
-        for src in ("prior", "human-confirmed", "human-corrected"):
-            for s in range(0, self.kb.current_session + 1):
-                for h, r, t in self.kb.general_facts(sessions=[s], sources=[src]):
-                    rows.append((h, r, t, src, s))
-        return rows
+        """(head, relation, tail, source, session) of the prior and human-given facts."""
+        return self.kb.fact_rows(sources=["prior", "human-confirmed", "human-corrected"])
 
     def write_outputs(self) -> Path:
         """facts.jsonl, qa.jsonl (from the KB), report.md and plots/."""

@@ -429,6 +429,12 @@ class KnowledgeBase:
                             str(det) if det is not None else None, float(conf.toPython()) if conf is not None else None))
         return out
 
+    def fact_rows(self, sources: Iterable[str] | None = None) -> list[tuple[str, str, str, str, int]]:
+        """Every stored fact record as ``(head, relation, tail, source, session)``, in one query,
+        sorted (a triple appears once per source and session that holds it)."""
+        srcs = self._check_sources(sources)
+        return sorted(row for row in self._fact_rows() if srcs is None or row[3] in srcs)
+
     def general_facts(self, sessions: Iterable[int] | None = None,
                       sources: Iterable[str] | None = None) -> list[Triple]:
         """Distinct class-level triples, e.g. ``("mug.o", "ObjInRoom", "kitchen.r")``, of the

@@ -190,3 +190,12 @@ def test_short_windows_on_one_place_read_hour_buckets_with_same_answers(filled, 
         "cup_1", "apple_1"]
     cut = filled.seen_in_room("kitchen_1", T0 + timedelta(minutes=1), T0 + timedelta(minutes=10))
     assert [s.instance for s in cut] == ["apple_1"]  # the end is exclusive: mug_2 at +10 min is out
+
+
+def test_fact_rows_one_row_per_source_and_session(filled):
+    rows = filled.fact_rows()
+    assert ("mug.o", "ObjInRoom", "kitchen.r", "prior", 0) in rows
+    assert all(r[3] in ("prior", "human-confirmed", "human-corrected", "predicted") for r in rows)
+    assert rows == sorted(rows)
+    assert {r[:3] for r in rows} == set(filled.general_facts())
+    assert all(r[3] == "prior" for r in filled.fact_rows(sources=["prior"]))
