@@ -139,6 +139,10 @@ SELECT ?h ?r ?tl ?src ?session WHERE {
 }
 """
 
+# The tails of (?h, ?r): the plain triples every fact record keeps (a retraction removes its
+# triple). Bind ?h and ?r.
+TAILS = HEADER + "SELECT DISTINCT ?h ?r ?tl WHERE { GRAPH ?g { ?h ?r ?tl } }"
+
 # The graph a fact node is stored in (for a retraction). Bind ?f.
 FACT_GRAPH = HEADER + "SELECT ?g ?f WHERE { GRAPH ?g { ?f a bt:Fact } }"
 
@@ -169,7 +173,7 @@ SELECT ?qn ?qid ?text ?kind ?asked ?answer ?answered ?person ?outcome ?session ?
     OPTIONAL { ?qn bt:aboutHead ?h }
     OPTIONAL { ?qn bt:aboutRelation ?r }
     OPTIONAL { ?qn bt:aboutTail ?tl }
-    OPTIONAL { ?qn bt:produced ?f }
+    OPTIONAL { ?qn bt:produced|bt:affirmed ?f }
   }
 } ORDER BY ?asked ?qid
 """

@@ -47,6 +47,7 @@ class NavGrid:
         for b in self.obstacles:
             blocked |= self._near_box(b, radius)
         self.blocked = blocked
+        self._paths: dict[tuple[tuple[int, int], tuple[int, int]], list[tuple[int, int]] | None] = {}
         self.places = self._make_places() if make_places else {}
 
     # -- geometry ---------------------------------------------------------------------
@@ -146,6 +147,16 @@ class NavGrid:
         si = self.cell(*start)
         if not self.free(*goal):
             return None
+        if (si, gi) not in self._paths:  # the grid never changes: a path between two cells is searched once
+            self._paths[(si, gi)] = self._search(si, gi)
+        cells = self._paths[(si, gi)]
+        if cells is None:
+            return None
+        pts = [start] + [self.centre(*c) for c in cells[1:-1]] + [goal]
+        return self._shortcut(pts)
+
+    def _search(self, si: tuple[int, int], gi: tuple[int, int]) -> list[tuple[int, int]] | None:
+        """A* over the grid's cells from ``si`` to ``gi``: the cells of a shortest path, or None."""
         blocked = self.blocked
         nx, ny = self.nx, self.ny
         g = {si: 0.0}
@@ -179,8 +190,7 @@ class NavGrid:
         while cells[-1] != si:
             cells.append(came[cells[-1]])
         cells.reverse()
-        pts = [start] + [self.centre(*c) for c in cells[1:-1]] + [goal]
-        return self._shortcut(pts)
+        return cells
 
     def _shortcut(self, pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
         out = [pts[0]]
