@@ -21,6 +21,7 @@ CONDITIONS = ("facts", "battery", "night")
 HUMANS = ("simulated", "terminal", "web")
 RELATION_RULES = ("least_known", "random", "confident", "expected")
 PRIORS = ("thor_u", "none")
+TAIL_RULES = ("experience_first", "embedding")
 
 
 @dataclass
@@ -30,15 +31,22 @@ class RunConfig:
     scene: str = "default"  # a scene file, or a name in scenes/ ("default", "small")
     sessions: int = 6  # learning sessions to complete
     prior: str = "thor_u"  # "thor_u": the household graph's train split as prior knowledge; "none"
-    # "thor_u": the share of the train split the robot knows (a stable, seed-independent subset):
-    # below 1 the person knows more than the prior does
-    prior_share: float = 1.0
+    # "thor_u": the share of the train split the robot knows (a stable, seed-independent subset).
+    # Half: the rest is the household's to teach (with all of it, nothing general is left to
+    # learn and a learning curve is flat by construction; docs/robot.md)
+    prior_share: float = 0.5
+    # the home exam: this share of the home's facts the prior lacks is held out (never told by
+    # the simulated person, never trained on); see bt_robot.exam
+    exam_share: float = 0.42
     condition: str = "facts"  # when to train: "facts" | "battery" | "night"
     facts_per_session: int = 15  # "facts": train after this many new human-given facts
     battery_threshold: float = 0.35  # "battery": dock and train below this level
     resume_battery: float = 0.8  # leave the dock again above this level
     critical_battery: float = 0.15  # any condition: go and recharge below this level
     relation_rule: str = "least_known"  # which relation to ask about: "least_known" | "random" | "confident" | "expected"
+    # which tail to guess: "experience_first" (what the sighting shows, for the spatial relations,
+    # else the embedding's best open tail) | "embedding" (always the embedding's, as in the method's paper)
+    tail_rule: str = "experience_first"
     human: str = "simulated"  # "simulated" | "terminal" | "web"
     human_error_rate: float = 0.0  # simulated human: share of wrong answers
     human_dont_know_rate: float = 0.05  # simulated human: share of "I don't know"
@@ -52,7 +60,6 @@ class RunConfig:
     training_sim_seconds: float = 1800.0  # simulated time a training session takes (the clock waits for it)
     session_validation: str = "prior"  # early stopping of robot sessions: "prior" (THOR_U valid, measured best) | "none" (fixed epochs)
     session_epochs: int = 40  # epochs of a robot session (the most, with "prior" validation)
-    holdout: float = 0.2  # share of each session's human-given facts kept to measure the model
     min_confidence: float = 0.5  # detections below this are ignored
     max_ticks: int = 400_000  # safety stop
     seed: int = 0
@@ -72,6 +79,7 @@ class RunConfig:
         choice("condition", CONDITIONS)
         choice("human", HUMANS)
         choice("relation_rule", RELATION_RULES)
+        choice("tail_rule", TAIL_RULES)
         choice("prior", PRIORS)
         choice("session_validation", ("none", "prior"))
         for name in ("sessions", "facts_per_session", "max_ticks", "session_epochs"):
@@ -79,7 +87,7 @@ class RunConfig:
                 raise UserError(f"{where}: run.{name} must be at least 1, got {getattr(self, name)!r}")
         if not 0.0 < float(self.prior_share) <= 1.0:
             raise UserError(f"{where}: run.prior_share must be above 0 and at most 1, got {self.prior_share!r}")
-        for name in ("battery_threshold", "resume_battery", "critical_battery", "holdout", "human_error_rate", "human_dont_know_rate", "min_confidence"):
+        for name in ("battery_threshold", "resume_battery", "critical_battery", "exam_share", "human_error_rate", "human_dont_know_rate", "min_confidence"):
             v = float(getattr(self, name))
             if not 0.0 <= v <= 1.0:
                 raise UserError(f"{where}: run.{name} must be between 0 and 1, got {v!r}")

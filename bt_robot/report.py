@@ -38,37 +38,21 @@ def _findable(r: dict) -> str:
 def main_table(records: list[dict]) -> str:
     rows = [
         "| session | questions | guesses confirmed | share confirmed | of all questions | of embedding guesses | of experience guesses "
-        "| nothing left to find | of questions with something to find | facts learnt (train / held out) | own held-out MRR | own Hits@10 | THOR_U test MRR | THOR_U Hits@10 "
+        "| nothing left to find | of questions with something to find | facts learnt (new / known already) | home exam MRR | home Hits@10 | THOR_U test MRR | THOR_U Hits@10 "
         "| epochs | train s |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in records:
         label = f"{r['session']} (prior)" if r.get("prior") else str(r["session"])
-        learnt = f"{r.get('train_facts', '–')} / {r.get('holdout_facts', '–')}" if not r.get("prior") else f"{r.get('train_facts')} prior"
+        learnt = f"{r.get('train_facts', '–')} / {r.get('affirmed', '–')}" if not r.get("prior") else f"{r.get('train_facts')} prior"
         confirmed = f"{r.get('confirmed', '–')} / {r.get('answered_yes_no', '–')}" if not r.get("prior") else "–"
         rows.append(
             f"| {label} | {r.get('questions', '–') if not r.get('prior') else '–'} | {confirmed} | {_f(r.get('confirmed_share'))} "
             f"| {_f(r.get('confirmed_of_asked'))} | {_f(r.get('embedding_confirmed_share'))} | {_f(r.get('experience_confirmed_share'))} "
-            f"| {_left(r)} | {_findable(r)} | {learnt} | {_f(_get(r, 'own', 'mrr'))} | {_f(_get(r, 'own', 'hits10'))} "
+            f"| {_left(r)} | {_findable(r)} | {learnt} | {_f(_get(r, 'home_exam', 'mrr'))} | {_f(_get(r, 'home_exam', 'hits10'))} "
             f"| {_f(_get(r, 'thor_u_test', 'mrr'))} | {_f(_get(r, 'thor_u_test', 'hits10'))} "
             f"| {r.get('epochs', '–')} | {_f(r.get('train_seconds'), 1)} |"
         )
-    return "\n".join(rows)
-
-
-def matrix_table(records: list[dict], key: str) -> str:
-    robot = [r for r in records if not r.get("prior")]
-    if not robot:
-        return "(no robot session yet)"
-    n = max(r["session"] for r in robot)
-    head = "| after session | " + " | ".join(f"S{j}" for j in range(1, n + 1)) + " |"
-    rows = [head, "|---|" + "---|" * n]
-    for r in robot:
-        cells = []
-        for j in range(1, n + 1):
-            v = (r.get("own_by_session") or {}).get(str(j))
-            cells.append(_f(v.get(key)) if v and j <= r["session"] else "")
-        rows.append(f"| {r['session']} | " + " | ".join(cells) + " |")
     return "\n".join(rows)
 
 
@@ -90,15 +74,12 @@ def plot(run_dir: Path, records: list[dict]) -> list[Path]:
         axes[0].plot(*zip(*findable), "^:", color="tab:purple", label="of findable")
     axes[0].set(title="share of guesses confirmed", xlabel="session", ylim=(0, 1))
     axes[0].legend(fontsize=7)
-    for part, style, name in (("own", "o-", "own held-out"), ("thor_u_test", "s--", "THOR_U test")):
-        axes[1].plot(s, [_get(r, part, "mrr") or 0 for r in robot], style, label=name)
-        axes[2].plot(s, [_get(r, part, "hits10") or 0 for r in robot], style, label=name)
-    prior = [r for r in records if r.get("prior")]
-    if prior:
-        axes[1].axhline(_get(prior[0], "thor_u_test", "mrr") or 0, color="grey", lw=0.8, ls=":", label="prior, THOR_U test")
-        axes[2].axhline(_get(prior[0], "thor_u_test", "hits10") or 0, color="grey", lw=0.8, ls=":", label="prior, THOR_U test")
-    axes[1].set(title="filtered MRR", xlabel="session", ylim=(0, 1))
-    axes[2].set(title="filtered Hits@10", xlabel="session", ylim=(0, 1))
+    every = [r["session"] for r in records]  # the prior's session 0 included: where learning starts
+    for part, style, name in (("home_exam", "o-", "home exam"), ("thor_u_test", "s--", "THOR_U test")):
+        axes[1].plot(every, [_get(r, part, "mrr") or 0 for r in records], style, label=name)
+        axes[2].plot(every, [_get(r, part, "hits10") or 0 for r in records], style, label=name)
+    axes[1].set(title="filtered MRR on the exams", xlabel="after session (0: prior)", ylim=(0, 1))
+    axes[2].set(title="filtered Hits@10 on the exams", xlabel="after session (0: prior)", ylim=(0, 1))
     axes[1].legend(fontsize=8)
     out.append(_save(fig, axes, plots / "sessions.png"))
 
@@ -144,18 +125,13 @@ def write_report(run_dir: Path, config, records: list[dict]) -> Path:
         "of the questions about one the person knows any tail of: they can only be answered no. Of questions "
         "with something to find (simulated person only; \"findable\" in the plot): the share confirmed of the questions about a class and "
         "relation of which the person knew a tail the robot did not (how many in brackets): how often it guessed "
-        "right where guessing right was possible. Own held-out: the "
-        f"{c.holdout:.0%} of each session's human-given facts never trained on, over all sessions so far.",
+        "right where guessing right was possible. Facts learnt: new facts people gave (all trained on), and "
+        "answers that named a fact the robot already held (kept as answers, not stored or trained again). "
+        f"Home exam: {c.exam_share:.0%} of this home's facts the prior lacks, held out (never told, never "
+        "trained on); THOR_U test: the general exam, THOR_U's test split less what this home's scene shows "
+        "(no person knows it). See docs/robot.md, \"The exams\".",
         "",
         main_table(records),
-        "",
-        "## Own held-out facts per session (MRR; rows: after session i, columns: session j's held-out facts)",
-        "",
-        matrix_table(records, "mrr"),
-        "",
-        "## Same, Hits@10",
-        "",
-        matrix_table(records, "hits10"),
         "",
     ]
     for p in pngs:
@@ -210,10 +186,10 @@ def load_runs(run_dirs: list[Path]) -> list[LoadedRun]:
 
 
 def compare_runs(runs: list[LoadedRun]) -> str:
-    """One row a run: first and last robot session's share confirmed and own held-out MRR, THOR_U test MRR."""
+    """One row a run: first and last robot session's share confirmed, home exam MRR, THOR_U test MRR."""
     rows = ["| run | prior | rule | seed | share confirmed, first -> last | confirmed of all questions, first -> last "
             "| embedding guesses confirmed, first -> last | of questions with something to find, first -> last "
-            "| own held-out MRR, first -> last | own Hits@10 last | THOR_U test MRR, prior -> last | questions |",
+            "| home exam MRR, first -> last | home Hits@10 last | THOR_U test MRR, prior -> last | questions |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for run in runs:
         recs, cfg = run.robot, run.settings
@@ -228,7 +204,7 @@ def compare_runs(runs: list[LoadedRun]) -> str:
             f"| {_f(first.get('confirmed_of_asked'))} -> {_f(last.get('confirmed_of_asked'))} "
             f"| {_f(first.get('embedding_confirmed_share'))} -> {_f(last.get('embedding_confirmed_share'))} "
             f"| {_f(first.get('confirmed_of_findable'))} -> {_f(last.get('confirmed_of_findable'))} "
-            f"| {_f(_get(first, 'own', 'mrr'))} -> {_f(_get(last, 'own', 'mrr'))} | {_f(_get(last, 'own', 'hits10'))} "
+            f"| {_f(_get(first, 'home_exam', 'mrr'))} -> {_f(_get(last, 'home_exam', 'mrr'))} | {_f(_get(last, 'home_exam', 'hits10'))} "
             f"| {_f(thor0)} -> {_f(_get(last, 'thor_u_test', 'mrr'))} | {sum(r.get('questions', 0) for r in recs)} |"
         )
     return "\n".join(rows)
@@ -238,11 +214,13 @@ def compare_runs(runs: list[LoadedRun]) -> str:
 GROUP_METRICS = (("confirmed_share", "share confirmed (yes / no answers)"),
                  ("confirmed_of_asked", "share confirmed (all questions)"),
                  ("confirmed_of_findable", "share confirmed (questions with something to find)"),
-                 ("own_mrr", "own held-out MRR"))
+                 ("home_mrr", "home exam MRR"),
+                 ("thor_mrr", "THOR_U test MRR"))
+_NESTED = {"home_mrr": ("home_exam", "mrr"), "thor_mrr": ("thor_u_test", "mrr")}
 
 
 def _metric(rec: dict, key: str) -> float | None:
-    return _get(rec, "own", "mrr") if key == "own_mrr" else rec.get(key)
+    return _get(rec, *_NESTED[key]) if key in _NESTED else rec.get(key)
 
 
 def _prior_label(settings: dict) -> str:

@@ -3,6 +3,7 @@
 Run directory layout::
 
     RUN_DIR/config.toml      the run's configuration (a resumed run reads it back)
+    RUN_DIR/exam/            the exams: home.tsv, general.tsv, valid.tsv (bt_robot.exam; never told, never trained on)
     RUN_DIR/kb/              the knowledge base (Oxigraph on disk)
     RUN_DIR/model/           embedding checkpoints: session_<n>/ and LATEST
     RUN_DIR/sessions.jsonl   per-session figures (see bt_robot.sessions)
@@ -29,6 +30,7 @@ from typing import Any
 
 from bt_robot.config import RunConfig, load_config
 from bt_robot.errors import UserError
+from bt_robot.exam import build_exam
 from bt_robot.live import LiveState, RobotState
 from bt_robot.ontology import default_ontology
 from bt_robot.paths import THOR_U_DIR
@@ -170,10 +172,14 @@ class RobotRun:
         self.ontology = default_ontology()
         self.kb = KnowledgeBase.open(d / "kb", self.ontology)
         self._opened = True
-        thor_train = prior_subset(load_tsv(THOR_U_DIR / "train.tsv"), c.prior_share)
-        thor_valid = load_tsv(THOR_U_DIR / "valid.tsv")
-        self.thor_test = load_tsv(THOR_U_DIR / "test.tsv")
-        self.thor_all = load_tsv(THOR_U_DIR / "all.tsv")
+        thor = {split: load_tsv(THOR_U_DIR / f"{split}.tsv") for split in ("train", "valid", "test")}
+        thor_train = prior_subset(thor["train"], c.prior_share)
+        self.exam = build_exam({o.cls for o in self.spec.objects}, self.spec.class_facts(), thor["train"],
+                               thor["valid"], thor["test"], thor_train if c.prior == "thor_u" else [],
+                               c.exam_share, c.seed)
+        self.exam.write(d / "exam")  # what the run is examined on, for anyone to check
+        self.log(self.exam.summary())
+        known_true = sorted(set(thor["train"]) | self.spec.class_facts())  # beside the exams: filtered ranking
         if c.prior == "thor_u" and self.kb.count_facts(source="prior") == 0:
             share = f" ({c.prior_share:.0%} of the split)" if c.prior_share < 1 else ""
             self.log(f"prior knowledge: {len(thor_train)} THOR_U training triples{share} into the prior graph")
@@ -194,15 +200,14 @@ class RobotRun:
         state = self._restore_state()  # new classes are added when first seen (phase A), not before
 
         # the human
-        truth = HouseholdTruth.household(self.spec)
+        truth = HouseholdTruth.household(self.spec, withheld=self.exam.withheld)  # the exams: never told
         self.human = self._make_human(truth)
 
         ctx = RobotContext(config=c, ontology=self.ontology, world=self.world, kb=self.kb,
                            learner=self.learner, human=self.human, trainer=TrainingWorker(),
                            live=self.live, log=self.log, rng=random.Random(c.seed),
                            wall_clock_human=c.human != "simulated")
-        self.sessions = SessionManager(ctx, d, self.thor_test, self.thor_all,
-                                       thor_valid if c.prior == "thor_u" else None)
+        self.sessions = SessionManager(ctx, d, self.exam, known_true, use_valid=c.prior == "thor_u")
         ctx.sessions = self.sessions
         self.ctx = ctx
         self._restore_dialogue_memory()
@@ -213,7 +218,9 @@ class RobotRun:
 
         # session 0: the prior knowledge, trained before the robot starts
         if c.prior == "thor_u" and self.learner.session == 0:
-            self._train_prior(thor_train, thor_valid)
+            self._train_prior(thor_train)
+        elif c.prior == "none" and not self.sessions.records():
+            self._train_prior(None)
         if self.kb.current_session < 1:
             self.kb.begin_session(1)
         trained_robot = self.learner.session - (1 if c.prior == "thor_u" else 0)
@@ -258,18 +265,28 @@ class RobotRun:
             return "I am training right now; ask me again in a moment."
         return self._reasoner.answer(text).text
 
-    def _train_prior(self, thor_train, thor_valid) -> None:
-        self.log(f"session 0: training the embedding on {len(thor_train)} prior facts")
+    def _train_prior(self, thor_train: list | None) -> None:
+        """Session 0: the embedding trained on the prior knowledge (``None``: no prior; the
+        untrained model is measured, so every run's learning curve starts at 0 questions)."""
+        filter_triples = self.sessions.filter_triples()
         t0 = time.perf_counter()
-        res = self.learner.learn_session(thor_train, valid=thor_valid, filter_triples=self.thor_all,
-                                         progress=None)
-        thor = evaluate_known(self.learner, self.thor_test, list(set(self.thor_all) | set(self.kb.general_facts())))
-        rec = {"session": 0, "prior": True, "train_facts": len(thor_train), **curves(res), "thor_u_test": thor,
-               "train_seconds": round(time.perf_counter() - t0, 3), "confirmed_share": None, "own": None}
-        self.sessions.checkpoint(0)
+        res = None
+        if thor_train is not None:
+            self.log(f"session 0: training the embedding on {len(thor_train)} prior facts")
+            res = self.learner.learn_session(thor_train, valid=list(self.exam.valid), filter_triples=filter_triples,
+                                             progress=None)
+        home, general, taught = self.sessions.exam_now()
+        rec = {"session": 0, "prior": True, "train_facts": len(thor_train or []), **(curves(res) if res else {}),
+               "home_exam": evaluate_known(self.learner, home, filter_triples),
+               "thor_u_test": evaluate_known(self.learner, general, filter_triples), "exam_taught": taught,
+               "train_seconds": round(time.perf_counter() - t0, 3), "confirmed_share": None}
+        if res is not None:
+            self.sessions.checkpoint(0)
         self.sessions.append(rec)
-        self.log(f"== session 0 (prior) trained: {res.epochs_run} epochs, {rec['train_seconds']:.1f} s | "
-                 f"THOR_U test MRR {rec['thor_u_test']['mrr']} Hits@10 {rec['thor_u_test']['hits10']}")
+        what = f"trained: {res.epochs_run} epochs, {rec['train_seconds']:.1f} s" if res else "no prior, untrained"
+        self.log(f"== session 0 (prior) {what} | home exam MRR {(rec['home_exam'] or {}).get('mrr', '-')} | "
+                 f"THOR_U test MRR {(rec['thor_u_test'] or {}).get('mrr', '-')} "
+                 f"Hits@10 {(rec['thor_u_test'] or {}).get('hits10', '-')}")
 
     def _restore_state(self) -> dict:
         """A resumed run's clock and battery from state.json; returns the file's contents ({}
@@ -301,7 +318,9 @@ class RobotRun:
                 given.add(trip)
             if qa.outcome in ("rejected", "corrected") and qa.kind == "yes_no" and qa.tail:
                 self.ctx.rejected.add((qa.head, qa.relation, qa.tail))
-            if qa.outcome == "unknown" and qa.head and qa.relation:
+            if qa.outcome == "unknown" and qa.kind == "yes_no" and qa.head and qa.relation and qa.tail:
+                self.ctx.undecided.add((qa.head, qa.relation, qa.tail))
+            elif qa.outcome == "unknown" and qa.head and qa.relation:
                 self.ctx.unanswerable.add((qa.head, qa.relation))
             if qa.kind == "yes_no" and qa.head and qa.relation:
                 self.ctx.asked[(qa.head, qa.relation)] = self.ctx.asked.get((qa.head, qa.relation), 0) + 1
@@ -453,11 +472,10 @@ class RobotRun:
         """facts.jsonl, qa.jsonl (from the KB), report.md and plots/."""
         from bt_robot.report import write_report
 
-        n_now = self.kb.current_session
         with (self.run_dir / "facts.jsonl.tmp").open("w") as f:
             for h, r, t, src, s in self.fact_rows():
                 f.write(json.dumps({"head": h, "relation": r, "tail": t, "source": src, "session": s,
-                                    "new": s == n_now and src != "prior"}) + "\n")
+                                    "new": src != "prior"}) + "\n")
         os.replace(self.run_dir / "facts.jsonl.tmp", self.run_dir / "facts.jsonl")
         with (self.run_dir / "qa.jsonl.tmp").open("w") as f:
             for qa in self.kb.answers():

@@ -5,12 +5,16 @@ holds, :meth:`SessionManager.prepare` gathers them on the tick thread and return
 worker thread runs (train, evaluate, checkpoint); :meth:`SessionManager.finish` then advances
 the KB's session counter and records the figures, on the tick thread again.
 
-Measurements after each session (the figures of the report):
+Every human-given fact the robot did not already hold is trained on; nothing a person says is
+examined. Measurements after each session (the figures of the report), on the run's exams
+(:mod:`bt_robot.exam`), which no person teaches and no training set or replay buffer contains:
 - the share of the robot's yes/no guesses the person confirmed during the session;
-- filtered MRR / Hits@10 on the robot's own held-out facts (a stable ``holdout`` share of every
-  session's human-given facts is stored but never trained on), overall and per session (the
-  lower-triangular matrix of the continual-learning literature);
-- filtered MRR / Hits@10 on THOR_U's test split (triples whose entities the model knows).
+- filtered MRR / Hits@10 on the home exam (``home_exam``): a held-out share of this home's facts
+  that the prior lacks;
+- filtered MRR / Hits@10 on the general exam (``thor_u_test``): THOR_U's test split less what
+  this home's scene shows;
+- ``exam_taught``: exam triples a person taught all the same (0 with the simulated person, who
+  does not know them; a terminal or web person might): they are dropped from the exam and counted.
 """
 
 from __future__ import annotations
@@ -22,7 +26,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-from bt_robot.tree.phases import is_holdout
 
 HUMAN_SOURCES = ("human-confirmed", "human-corrected")
 
@@ -63,37 +66,42 @@ def curves(result) -> dict[str, Any]:
 
 
 class SessionManager:
-    def __init__(self, ctx, run_dir: Path, thor_test: list, thor_all: list, prior_valid: list | None) -> None:
+    def __init__(self, ctx, run_dir: Path, exam, known_true: list, use_valid: bool) -> None:
         self.ctx = ctx
         self.run_dir = Path(run_dir)
-        self.thor_test = thor_test
-        self.thor_all = thor_all
-        self.prior_valid = prior_valid or None
+        self.exam = exam  # bt_robot.exam.Exam
+        self.known_true = known_true  # every true triple known beforehand (filtered ranking)
+        self.prior_valid = list(exam.valid) if use_valid else None
         self.records_path = self.run_dir / "sessions.jsonl"
         self._counters_at_start: dict[str, int] = {}  # ctx.counters when the session being gathered began
         self._counters_at_end: dict[str, int] | None = None
         self.on_arrivals = None  # called with (session, object names) when objects come into the home
 
-    # ---- the split of a session's facts -------------------------------------------------------
+    # ---- a session's facts ----------------------------------------------------------------------
     def human_facts(self, session: int) -> list[tuple[str, str, str]]:
+        """The facts people gave in ``session`` that the robot did not hold before (a known fact
+        is kept as an answer affirming it, and is not stored again)."""
         return self.ctx.kb.general_facts(sessions=[session], sources=list(HUMAN_SOURCES))
 
-    def split(self, facts: list) -> tuple[list, list]:
-        c = self.ctx.config
-        train = [f for f in facts if not is_holdout(f, c.holdout, c.seed)]
-        hold = [f for f in facts if is_holdout(f, c.holdout, c.seed)]
-        if not train:  # a tiny session: train on everything rather than nothing
-            train, hold = hold, []
-        return train, hold
+    def exam_now(self) -> tuple[list, list, int]:
+        """(home exam, general exam, exam triples taught): the exams less anything a person
+        taught all the same."""
+        taught = set(self.ctx.kb.general_facts(sources=list(HUMAN_SOURCES)))
+        home = [t for t in self.exam.home if t not in taught]
+        general = [t for t in self.exam.general if t not in taught]
+        return home, general, len(taught & self.exam.withheld)
+
+    def filter_triples(self) -> list:
+        return list(set(self.ctx.kb.general_facts()) | set(self.known_true) | set(self.exam.withheld))
 
     # ---- the job ------------------------------------------------------------------------------------
     def prepare(self):
         """Gathers the session's data (tick thread) and returns the worker's job."""
         ctx = self.ctx
         n = ctx.kb.current_session
-        train, _ = self.split(self.human_facts(n))
-        holdouts = {s: self.split(self.human_facts(s))[1] for s in range(1, n + 1)}
-        filter_triples = list(set(ctx.kb.general_facts()) | set(self.thor_all))
+        train = self.human_facts(n)
+        exams = self.exam_now()
+        filter_triples = self.filter_triples()
         answers = ctx.kb.answers(session=n)
         counters = {k: v - self._counters_at_start.get(k, 0) for k, v in ctx.counters.items()}
         self._counters_at_end = dict(ctx.counters)  # the next session's start, once this one is recorded
@@ -107,20 +115,20 @@ class SessionManager:
             result = ctx.learner.learn_session(train, valid=valid, filter_triples=filter_triples,
                                                progress=None, should_stop=should_stop)
             train_s = time.perf_counter() - t0
-            record = self.measure(n, result, train, holdouts, filter_triples, answers, counters)
+            record = self.measure(n, result, train, exams, filter_triples, answers, counters)
             record["train_seconds"] = round(train_s, 3)
             self.checkpoint(n)
             return record
 
         return job
 
-    def measure(self, n: int, result, train, holdouts, filter_triples, answers, counters) -> dict[str, Any]:
+    def measure(self, n: int, result, train, exams, filter_triples, answers, counters) -> dict[str, Any]:
         learner = self.ctx.learner
+        home, general, taught = exams
 
         def ev(triples):
             return evaluate_known(learner, triples, filter_triples)
 
-        all_hold = [t for s in sorted(holdouts) for t in holdouts[s]]
         asked = sum(1 for a in answers if a.kind == "yes_no")
         yes_no = [a for a in answers if a.kind == "yes_no" and a.outcome in ("confirmed", "rejected", "corrected")]
         confirmed = sum(1 for a in yes_no if a.outcome == "confirmed")
@@ -146,10 +154,11 @@ class SessionManager:
                                       if counters.get("findable_questions") else None),
             "experience_confirmed_share": _share(counters, ("experience",)),
             "train_facts": len(train),
-            "holdout_facts": len(holdouts.get(n, [])),
-            "own": ev(all_hold),
-            "own_by_session": {str(s): ev(h) for s, h in holdouts.items()},
-            "thor_u_test": ev(self.thor_test),
+            # answers that named a fact the robot already held (kept as answers, not trained again)
+            "affirmed": sum(1 for a in answers if a.fact is not None and a.fact.question_id != a.question_id),
+            "home_exam": ev(home),
+            "thor_u_test": ev(general),
+            "exam_taught": taught,
             **curves(result),
             "entities": len(learner.entities),
             "new_entities": result.n_new_entities,
@@ -180,13 +189,13 @@ class SessionManager:
         if ctx.live is not None:
             ctx.live.publish_learning(self.records())
             ctx.live.mark_session_done()
-        own, thor = record.get("own") or {}, record.get("thor_u_test") or {}
+        home, thor = record.get("home_exam") or {}, record.get("thor_u_test") or {}
         share = record["confirmed_share"]
         ctx.log(
             f"== session {record['session']} trained: {record['train_facts']} facts, {record['epochs']} epochs, "
             f"{record['train_seconds']:.1f} s | guesses confirmed {share if share is not None else '-'} "
-            f"({record['confirmed']}/{record['answered_yes_no']}) | own held-out MRR {own.get('mrr', '-')} "
-            f"Hits@10 {own.get('hits10', '-')} | THOR_U test MRR {thor.get('mrr', '-')} Hits@10 {thor.get('hits10', '-')}"
+            f"({record['confirmed']}/{record['answered_yes_no']}) | home exam MRR {home.get('mrr', '-')} "
+            f"Hits@10 {home.get('hits10', '-')} | THOR_U test MRR {thor.get('mrr', '-')} Hits@10 {thor.get('hits10', '-')}"
         )
         came = ctx.world.set_session(record["session"] + 1)  # a household that changes between sessions
         if came and self.on_arrivals is not None:

@@ -3,6 +3,8 @@ and the knowledge base alike."""
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
 from pathlib import Path
 
 from bt_robot.errors import DataFileError
@@ -37,3 +39,18 @@ def read_tsv(path: str | Path) -> list[tuple[int, Triple]]:
             raise DataFileError(p, lineno, f"empty head, relation or tail: {line[:80]!r}")
         out.append((lineno, (h, r, t)))
     return out
+
+
+def write_tsv(path: str | Path, triples: Iterable[Triple]) -> int:
+    """Writes ``triples`` one a line, atomically (a temporary file renamed over ``path``);
+    returns how many."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    n = 0
+    with tmp.open("w", encoding="utf-8") as fh:
+        for h, r, t in triples:
+            fh.write(f"{h}\t{r}\t{t}\n")
+            n += 1
+    os.replace(tmp, path)
+    return n

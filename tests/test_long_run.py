@@ -36,11 +36,11 @@ def test_two_short_sessions_store_facts_with_provenance_and_write_a_report(tmp_p
         assert prov.person == "simulated" and prov.session in (1, 2) and prov.time is not None
         assert prov.question_id
         assert kb.current_session == 3
-        assert kb.count_facts(source="prior") == 1580
+        assert kb.count_facts(source="prior") == 786  # the default prior: half of THOR_U's training split
     records = [json.loads(l) for l in (run_dir / "sessions.jsonl").read_text().splitlines()]
     assert [r["session"] for r in records] == [0, 1, 2]
     assert all(0.0 <= r["thor_u_test"]["mrr"] <= 1.0 for r in records)
-    assert records[0]["thor_u_test"]["mrr"] > 0.5  # the prior was learnt (0.73 on THOR_U's test split)
+    assert records[0]["thor_u_test"]["mrr"] > 0.4  # the prior was learnt (about 0.53 on the general exam)
     report = (run_dir / "report.md").read_text()
     assert re.search(r"\| 2 \| \d+ \| \d+ / \d+ \| [0-9.]+ \|", report), report
     assert (run_dir / "plots" / "sessions.png").stat().st_size > 5000

@@ -8,12 +8,12 @@ from bt_robot.report import compare_runs, load_runs, main_table, write_report
 def _run_dir(tmp_path, name, shares, prior="thor_u"):
     d = tmp_path / name
     d.mkdir()
-    (d / "config.toml").write_text(RunConfig(prior=prior).to_toml())
+    (d / "config.toml").write_text(RunConfig(prior=prior, prior_share=1.0).to_toml())
     recs = [{"session": 0, "prior": True, "thor_u_test": {"mrr": 0.7, "hits10": 0.9}, "loss": [1.0, 0.5]}]
     for i, s in enumerate(shares, 1):
         recs.append({"session": i, "questions": 20, "confirmed": int(s * 10), "answered_yes_no": 10, "confirmed_share": s,
-                     "own": {"mrr": 0.1 * i, "hits10": 0.2 * i}, "own_by_session": {str(j): {"mrr": 0.1, "hits10": 0.2} for j in range(1, i + 1)},
-                     "thor_u_test": {"mrr": 0.7, "hits10": 0.9}, "train_facts": 12, "holdout_facts": 3, "epochs": 5,
+                     "home_exam": {"mrr": 0.1 * i, "hits10": 0.2 * i},
+                     "thor_u_test": {"mrr": 0.7, "hits10": 0.9}, "train_facts": 12, "affirmed": 3, "epochs": 5,
                      "train_seconds": 1.0, "loss": [1.0, 0.8], "valid_mrr": [0.5, 0.6],
                      "findable_questions": 8, "confirmed_of_findable": round(s * 10 / 8, 4)})
     (d / "sessions.jsonl").write_text("\n".join(json.dumps(r) for r in recs) + "\n")
@@ -22,7 +22,7 @@ def _run_dir(tmp_path, name, shares, prior="thor_u"):
 
 def test_report_tables_and_plots(tmp_path):
     d = _run_dir(tmp_path, "a", [0.2, 0.5])
-    path = write_report(d, RunConfig(), [json.loads(x) for x in (d / "sessions.jsonl").read_text().splitlines()])
+    path = write_report(d, RunConfig(prior_share=1.0), [json.loads(x) for x in (d / "sessions.jsonl").read_text().splitlines()])
     text = path.read_text()
     assert "| 2 | 20 | 5 / 10 | 0.500 |" in text
     assert (d / "plots" / "sessions.png").stat().st_size > 5000 and (d / "plots" / "curves.png").exists()

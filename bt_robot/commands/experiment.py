@@ -11,7 +11,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 NAME = "experiment"
-HELP = "run a measured experiment (sessions: continual KGE protocol; seed: the method's protocol; supply: what a household leaves to learn)"
+HELP = ("run a measured experiment (sessions: continual KGE protocol; seed: the method's protocol; curve: learning "
+        "curves of the relation rules; supply: what a household leaves to learn)")
 
 
 def _add_sessions(p: argparse.ArgumentParser) -> None:
@@ -129,6 +130,9 @@ SUBCOMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Cal
     "seed": ("the method's protocol: a session the robot gathered, then five THOR_U sessions; finetune vs continual",
              lambda p: __import__("bt_robot.experiments.seed", fromlist=["x"]).add_arguments(p),
              lambda a: __import__("bt_robot.experiments.seed", fromlist=["x"]).run(a)),
+    "curve": ("learning curves on the honest exams: each relation rule over seeds, exam MRR against questions asked",
+              lambda p: __import__("bt_robot.experiments.curve", fromlist=["x"]).add_arguments(p),
+              lambda a: __import__("bt_robot.experiments.curve", fromlist=["x"]).run(a)),
     "supply": ("what a household leaves to learn: per relation, the questions with something to find, with and "
                "without the prior",
                lambda p: __import__("bt_robot.experiments.supply", fromlist=["x"]).add_arguments(p),

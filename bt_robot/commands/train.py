@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import statistics
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -96,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     filt = list(train) + valid + test
     for p in args.filter:
         filt += load_tsv(p)
-    results = []
+    results, valid_results = [], []
     for k in range(args.seeds):
         cfg = config_from_args(args, seed=args.seed + k, strategy="finetune")
         learner = ContinualLearner(cfg)
@@ -104,6 +103,10 @@ def run(args: argparse.Namespace) -> int:
         progress = None if args.quiet else print
         sr = learner.learn_session(train, valid or None, filt, progress=progress)
         print(f"seed {cfg.seed}: trained {sr.epochs_run} epochs (best {sr.best_epoch}) in {sr.seconds:.2f} s")
+        if valid:  # the split model selection sees: reported beside test, never instead of it
+            mv = learner.evaluate(valid, filt)
+            print(f"seed {cfg.seed}: valid (filtered, both sides): {mv.line()}")
+            valid_results.append(mv)
         if test:
             m = learner.evaluate(test, filt)
             print(f"seed {cfg.seed}: test (filtered, both sides): {m.line()}")
@@ -122,9 +125,11 @@ def run(args: argparse.Namespace) -> int:
             d = args.model_dir if args.seeds == 1 else args.model_dir / f"seed{cfg.seed}"
             learner.save(d)
             print(f"saved model to {d}")
-    if len(results) > 1:
-        def ms(v: list[float]) -> str:
-            return f"{statistics.mean(v):.4f} ± {statistics.stdev(v):.4f}"
-        print(f"over {len(results)} seeds: MRR {ms([m.mrr for m in results])}  Hits@1 {ms([m.hits1 for m in results])}"
-              f"  Hits@3 {ms([m.hits3 for m in results])}  Hits@10 {ms([m.hits10 for m in results])}")
+    from bt_robot.stats import mean_ci
+
+    for split, found in (("valid", valid_results), ("test", results)):
+        if len(found) > 1:
+            ci = lambda key: mean_ci([getattr(m, key) for m in found]).fmt(4)  # noqa: E731
+            print(f"{split}, over {len(found)} seeds (mean ± 95 % interval): MRR {ci('mrr')}  Hits@1 {ci('hits1')}  "
+                  f"Hits@3 {ci('hits3')}  Hits@10 {ci('hits10')}")
     return 0

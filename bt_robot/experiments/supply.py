@@ -89,12 +89,18 @@ def supply_plot(rows: list[SupplyRow], path: Path, title: str = "") -> Path:
 
 def add_arguments(p) -> None:
     p.add_argument("--scene", default="default", help="scene file or name in scenes/ (default: default)")
+    from bt_robot.config import RunConfig
+
     p.add_argument("--household", type=Path, default=None,
-                   help="the person's household graph, head<TAB>relation<TAB>tail (default: THOR_U all.tsv)")
+                   help="the person's household graph, head<TAB>relation<TAB>tail (default: THOR_U train.tsv)")
     p.add_argument("--prior", type=Path, default=None,
                    help="the prior knowledge's triples (default: THOR_U train.tsv, what --prior thor_u loads)")
-    p.add_argument("--prior-share", type=float, default=1.0,
-                   help="the share of the prior the robot knows, as run.prior_share (default 1)")
+    p.add_argument("--prior-share", type=float, default=RunConfig.prior_share,
+                   help=f"the share of the prior the robot knows, as run.prior_share (default {RunConfig.prior_share})")
+    p.add_argument("--seed", type=int, default=0, help="the run's seed, which draws its home exam (default 0)")
+    p.add_argument("--exam-share", type=float, default=RunConfig.exam_share,
+                   help=f"as run.exam_share: the share of the home's facts held out (default {RunConfig.exam_share}; "
+                        "0: no home exam)")
     p.add_argument("-o", "--out", type=Path, default=None, help="also write the table to this Markdown file")
     p.add_argument("--plot", type=Path, default=None, help="also draw the table into this PNG")
 
@@ -108,12 +114,19 @@ def run(args) -> int:
     from bt_robot.robot import prior_subset
     from bt_robot.world.scene import load_scene, resolve_scene
 
+    from bt_robot.exam import build_exam
+
     spec = load_scene(resolve_scene(args.scene))
-    truth = HouseholdTruth.household(spec, args.household)
     prior_path = args.prior if args.prior is not None else THOR_U_DIR / "train.tsv"
     if not 0.0 < args.prior_share <= 1.0:
         raise UserError(f"--prior-share must be above 0 and at most 1, got {args.prior_share}")
+    if not 0.0 <= args.exam_share < 1.0:
+        raise UserError(f"--exam-share must be at least 0 and below 1, got {args.exam_share}")
     prior = prior_subset(load_tsv(prior_path), args.prior_share)
+    thor = {s: load_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test")}
+    exam = build_exam({o.cls for o in spec.objects}, spec.class_facts(), thor["train"], thor["valid"], thor["test"],
+                      prior, args.exam_share, args.seed)
+    truth = HouseholdTruth.household(spec, args.household, withheld=exam.withheld)  # as a run's person knows it
     onto = default_ontology()
     rels = [r.name for r in onto.relations_with_domain("o")]
     classes = {o.cls for o in spec.objects}
@@ -122,7 +135,8 @@ def run(args) -> int:
     total = sum(r.pairs for r in rows)
     text = (f"Scene {spec.name!r}: {len(classes)} object classes, {total} (class, relation) "
             f"pairs; prior {prior_path.name} ({len(prior)} triples"
-            + (f", {args.prior_share:.0%} of it" if args.prior_share < 1 else "") + f").\n\n{table}")
+            + (f", {args.prior_share:.0%} of it" if args.prior_share < 1 else "") + f"); the person knows "
+            f"neither exam (seed {args.seed}: {exam.summary()}).\n\n{table}")
     print(text)
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)

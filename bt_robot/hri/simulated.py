@@ -6,7 +6,9 @@ guess, a no for a true one, a wrong name); ``dont_know_rate``: the share of "I d
 before an answer arrives; ``typo_rate``: the share of names typed with a letter missing (which
 makes the robot check back); ``correction_rate``: the share of "no"s that name the right
 answer; ``closed_world``: what the truth lacks is false (a yes/no guess about a (head, relation)
-with no true tails gets "no" instead of "I don't know"). Every answer is logged in :attr:`SimulatedHuman.log` with what the
+with no true tails gets "no" instead of "I don't know"). The truth's withheld tails (the run's
+exams) are never told: a guess of one, or a question whose only true tails are withheld, gets
+"I don't know", and no wrong answer names one. Every answer is logged in :attr:`SimulatedHuman.log` with what the
 person meant, so a run can score the robot's understanding.
 """
 
@@ -97,12 +99,13 @@ class SimulatedHuman:
         if rng.random() < self.silence_rate:
             return SimAnswer(q.id, None, "silent", None, True)
         true_tails = self.truth.preferred_tails(q.head, q.relation)
-        knows = bool(true_tails) or (self.closed_world and q.kind != "open")
-        if not knows or rng.random() < self.dont_know_rate:
+        withheld = sorted(self.truth.withheld_tails(q.head, q.relation))  # the exams: never told
+        knows = bool(true_tails) or (self.closed_world and q.kind != "open" and not withheld)
+        if not knows or (q.kind != "open" and q.tail in withheld) or rng.random() < self.dont_know_rate:
             return SimAnswer(q.id, rng.choice(DONT_KNOW), "unknown", None, True)
         wrong = rng.random() < self.error_rate
         if q.kind == "open":
-            tail = self._wrong_tail(q, true_tails) if wrong else self._pick(true_tails, q)
+            tail = self._wrong_tail(q, true_tails + withheld) if wrong else self._pick(true_tails, q)
             if tail is None:
                 return SimAnswer(q.id, rng.choice(DONT_KNOW), "unknown", None, True)
             form = rng.choice(OPEN)
@@ -113,7 +116,7 @@ class SimulatedHuman:
             return SimAnswer(q.id, self._fill(rng.choice(YES), q, q.tail), "yes", q.tail, not wrong)
         correction = None
         if rng.random() < self.correction_rate:
-            correction = self._wrong_tail(q, true_tails + [q.tail]) if wrong else self._pick([t for t in true_tails if t != q.tail], q)
+            correction = self._wrong_tail(q, true_tails + withheld + [q.tail]) if wrong else self._pick([t for t in true_tails if t != q.tail], q)
         if correction is None:
             return SimAnswer(q.id, rng.choice(NO), "no", None, not wrong)
         return SimAnswer(q.id, self._fill(rng.choice(NO_WITH), q, correction), "no", correction, not wrong)

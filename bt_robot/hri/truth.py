@@ -2,8 +2,12 @@
 
 The union of the scene's ground truth lifted to classes (mug_2 on countertop_1 in kitchen_1 gives
 (mug.o, ObjOnLoc, countertop.l), (mug.o, ObjInRoom, kitchen.r), (countertop.l, LocInRoom,
-kitchen.r)) and the household graph (``data/thor_u/all.tsv``). Scene facts are kept apart as
-``primary``: a person corrects the robot with what is in *this* home first.
+kitchen.r)) and the household graph's training split (``data/thor_u/train.tsv``). Scene facts are
+kept apart as ``primary``: a person corrects the robot with what is in *this* home first.
+
+``withheld`` holds the true tails a person never tells: the run's exams (:mod:`bt_robot.exam`).
+A question whose only true answers are withheld gets "I don't know"; a withheld tail is never
+named, confirmed or denied.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ SceneFactTuple = tuple[str, str, str, str, str, str, str]
 class HouseholdTruth:
     tails_of: dict[tuple[str, str], set[str]] = field(default_factory=dict)
     primary: dict[tuple[str, str], set[str]] = field(default_factory=dict)
+    withheld: dict[tuple[str, str], set[str]] = field(default_factory=dict)
 
     # ---- building ------------------------------------------------------------------------------
     def add(self, head: str, relation: str, tail: str, primary: bool = False) -> None:
@@ -69,22 +74,38 @@ class HouseholdTruth:
         return cls.from_triples(triple for _, triple in read_tsv(path))
 
     @classmethod
-    def household(cls, spec=None, graph: Path | str | None = None) -> "HouseholdTruth":
-        """The usual truth: a scene's (if given) united with the household graph file."""
+    def household(cls, spec=None, graph: Path | str | None = None,
+                  withheld: Iterable[tuple[str, str, str]] = ()) -> "HouseholdTruth":
+        """The usual truth: a scene's (if given) united with the household graph file (default:
+        THOR_U's training split; its valid and test splits are exams no person knows), less
+        ``withheld`` (the run's exams: true, never told)."""
         from bt_robot.paths import THOR_U_DIR
 
-        truth = cls.from_tsv(graph if graph is not None else THOR_U_DIR / "all.tsv")
+        truth = cls.from_tsv(graph if graph is not None else THOR_U_DIR / "train.tsv")
         if spec is not None:
             truth = truth | cls.from_scene(spec)
-        return truth
+        return truth.withhold(withheld)
+
+    def withhold(self, triples: Iterable[tuple[str, str, str]]) -> "HouseholdTruth":
+        """A copy in which ``triples`` are withheld: true, but never told."""
+        out = self | HouseholdTruth()
+        for h, r, t in triples:
+            for table in (out.tails_of, out.primary):
+                tails = table.get((h, r))
+                if tails is not None:
+                    tails.discard(t)
+                    if not tails:
+                        del table[(h, r)]
+            out.withheld.setdefault((h, r), set()).add(t)
+        return out
 
     def __or__(self, other: "HouseholdTruth") -> "HouseholdTruth":
         out = HouseholdTruth()
         for src in (self, other):
-            for key, tails in src.tails_of.items():
-                out.tails_of.setdefault(key, set()).update(tails)
-            for key, tails in src.primary.items():
-                out.primary.setdefault(key, set()).update(tails)
+            for mine, theirs in ((out.tails_of, src.tails_of), (out.primary, src.primary),
+                                 (out.withheld, src.withheld)):
+                for key, tails in theirs.items():
+                    mine.setdefault(key, set()).update(tails)
         return out
 
     def merged(self, other: "HouseholdTruth") -> "HouseholdTruth":
@@ -94,6 +115,10 @@ class HouseholdTruth:
     # ---- asking --------------------------------------------------------------------------------
     def tails(self, head: str, relation: str) -> set[str]:
         return set(self.tails_of.get((head, relation), ()))
+
+    def withheld_tails(self, head: str, relation: str) -> set[str]:
+        """True tails of (head, relation) the person never tells (the exams)."""
+        return set(self.withheld.get((head, relation), ()))
 
     def holds(self, head: str, relation: str, tail: str) -> bool:
         return tail in self.tails_of.get((head, relation), ())

@@ -12,7 +12,7 @@ from bt_robot.errors import DataFileError, UnknownNameError, UserError
 from bt_robot.kb.records import SOURCES, Triple
 from bt_robot.kb.store import from_ox
 from bt_robot.kb.terms import session_graph
-from bt_robot.tsv import read_tsv  # the one TSV reader (re-exported: kb.io.read_tsv)
+from bt_robot.tsv import read_tsv, write_tsv  # the one TSV reader and writer (re-exported here)
 
 if TYPE_CHECKING:
     from bt_robot.kb.knowledge_base import KnowledgeBase
@@ -22,15 +22,6 @@ TSV_SUFFIXES = (".tsv", ".txt")
 
 
 __all__ = ["RDF_FORMATS", "TSV_SUFFIXES", "id_tensor", "read_tsv", "write_tsv"]
-
-
-def write_tsv(path: str | Path, triples: Sequence[Triple]) -> int:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", encoding="utf-8") as fh:
-        for h, r, t in triples:
-            fh.write(f"{h}\t{r}\t{t}\n")
-    return len(triples)
 
 
 def id_tensor(triples: Sequence[Triple], entity_to_id: Mapping[str, int], relation_to_id: Mapping[str, int]):

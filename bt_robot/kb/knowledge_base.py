@@ -22,7 +22,7 @@ from rdflib import RDF, RDFS, Literal, URIRef
 
 from bt_robot.errors import UnknownNameError, UserError
 from bt_robot.kb import queries as Q
-from bt_robot.kb.records import OUTCOMES, QA, QUESTION_KINDS, SOURCES, SPATIAL_RELATIONS, Fact, Observation, Sighting, Triple
+from bt_robot.kb.records import HELD_SOURCES, OUTCOMES, QA, QUESTION_KINDS, SOURCES, SPATIAL_RELATIONS, Fact, Observation, Sighting, Triple
 from bt_robot.kb.results import QueryResult, from_rdflib
 from bt_robot.kb.queries import render_update
 from bt_robot.kb.store import Backend, open_backend
@@ -350,15 +350,30 @@ class KnowledgeBase:
                 quads.append((q, bt(prop), make(value), g))
         return q, g, quads
 
+    def _held(self, fact: Fact) -> URIRef | None:
+        """The stored fact node that already holds ``fact``'s triple (prior knowledge or a person's
+        earlier answer, whatever its source), or None."""
+        rel = self.ontology.relation(fact.relation).name
+        for src in HELD_SOURCES:
+            f = fact_iri(fact.head, rel, fact.tail, src)
+            if self._exists(f):
+                return f
+        return None
+
     def _produced(self, q: URIRef, g: URIRef, fact: Fact | None, quads: list) -> bool:
-        """Appends to ``quads`` the link from question ``q`` to the fact it produced (if any) and,
-        when that fact is not stored yet, the fact's own quads. True when the fact is new."""
+        """Appends to ``quads`` the link from question ``q`` to the fact it gave: ``bt:produced``
+        and the new fact's own quads, or, when the triple is already held (prior or told before),
+        ``bt:affirmed`` to the fact node that holds it (a known fact is an answer, not a new
+        fact). True when the fact is new."""
         if fact is None:
+            return False
+        self._check_fact(fact)
+        held = self._held(fact)
+        if held is not None:
+            quads.append((q, bt("affirmed"), held, g))
             return False
         f, fquads = self._fact_quads(fact)
         quads.append((q, bt("produced"), f, g))
-        if self._exists(f):
-            return False
         quads += fquads
         return True
 
@@ -471,8 +486,10 @@ class KnowledgeBase:
         """Tails stored for ``(head, relation, ?)`` (sources: None = all)."""
         rel = self.ontology.relation(relation)
         srcs = self._check_sources(sources)
+        if srcs is None:  # every stored fact keeps its plain triple beside its record: one index look-up
+            return {key_of(t) for _, _, t in self._select(Q.TAILS, h=entity_iri(head), r=relation_iri(rel.name))}
         return {t for _, _, t, src, _ in self._fact_rows(h=entity_iri(head), r=relation_iri(rel.name))
-                if srcs is None or src in srcs}
+                if src in srcs}
 
     def _counts(self) -> list[tuple[int, str, int]]:
         return [(int(s.toPython()), str(src), int(n.toPython())) for s, src, n in self._select(Q.FACT_COUNTS)]

@@ -12,6 +12,8 @@ from datetime import datetime
 
 SOURCES = ("prior", "human-confirmed", "human-corrected", "predicted")
 """Where a class-level fact came from."""
+HELD_SOURCES = ("prior", "human-confirmed", "human-corrected")
+"""The sources of what the robot holds true (a prediction is not held)."""
 
 OUTCOMES = ("confirmed", "corrected", "rejected", "unknown", "timeout")
 """How a question ended."""

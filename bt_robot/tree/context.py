@@ -74,6 +74,7 @@ class RobotContext:
     sessions: Any = None  # bt_robot.robot.SessionManager: prepares and finishes training jobs
     wall_clock_human: bool = False  # terminal / web humans wait in wall-clock seconds
     rejected: set[tuple[str, str, str]] = field(default_factory=set)  # guesses a person said no to
+    undecided: set[tuple[str, str, str]] = field(default_factory=set)  # guesses a person did not know
     asked: dict[tuple[str, str], int] = field(default_factory=dict)  # (class, relation) -> times asked
     unanswerable: set[tuple[str, str]] = field(default_factory=set)  # (class, relation) a person did not know
     complete: set[tuple[str, str]] = field(default_factory=set)  # (class, relation) a person answered with a tail already known

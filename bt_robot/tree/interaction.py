@@ -128,10 +128,12 @@ class AskHuman(_Dialogue):
 class UpdateKB(_Dialogue):
     """Phase C: store the confirmed fact, or ask for the right one and store it as corrected.
 
-    yes -> (mug, ObjInRoom, kitchen) human-confirmed. no -> "Where is the mug, then?", the
-    answer fuzzy-matched to an entity of the relation's range (a check-back question when unsure;
-    a new entity of the right kind when none matches) and stored as human-corrected. "I don't
-    know", a timeout or an answer it cannot understand: nothing stored. Either way the robot
+    yes -> (mug, ObjInRoom, kitchen) human-confirmed. no, or "I don't know" -> "Where is the
+    mug, then?", the answer fuzzy-matched to an entity of the relation's range (a check-back
+    question when unsure; a new entity of the right kind when none matches) and stored as
+    human-corrected. "I don't know" to that, a timeout or an answer it cannot understand:
+    nothing stored. A fact the robot already holds (prior or told before) is kept as an
+    answer that affirms it, not stored again and not counted as new. Either way the robot
     says back what it stored. Each stored fact is one atomic write with its answer.
     """
 
@@ -154,7 +156,9 @@ class UpdateKB(_Dialogue):
         stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, g)
         if complete:
             self.ctx.complete.add((fact[0], fact[1]))
-        if outcome == "rejected" or (outcome == "corrected" and g is not None):
+        # a correction rejects the guess, unless the person had said "I don't know" to it
+        if outcome == "rejected" or (outcome == "corrected" and g is not None
+                                     and (g.head, g.relation, g.tail) not in self.ctx.undecided):
             self.ctx.rejected.add((g.head, g.relation, g.tail))
         if outcome == "unknown" and g is not None:
             self.ctx.unanswerable.add((g.head, g.relation))
@@ -205,16 +209,19 @@ class UpdateKB(_Dialogue):
             self._verdict = "confirmed" if kind == "yes" else "other" if kind in ("no", "entity", "new_entity") else None
             if kind == "yes":
                 return self._finish("confirmed", (g.head, g.relation, g.tail), text, yn_question, asked_at)
-            if kind == "unknown":
-                return self._finish("unknown", None, text, yn_question, asked_at)
             if kind in ("no", "entity", "new_entity") and parsed.entity:  # "no, the bedroom" / "the bedroom"
                 return self._take_entity(parsed, text, yn_question, asked_at)
             if kind == "unparsed":
                 self.ctx.say("Sorry, I did not understand that.")
                 return self._finish("unparsed", None, text, yn_question, asked_at)
-            # a plain "no": record it, then ask for the right answer
-            phases.store_answer(self.ctx, yn_question, text, "rejected", None, asked_at, g)
-            self.ctx.rejected.add((g.head, g.relation, g.tail))
+            if kind == "unknown":
+                # "I don't know" is not "no": that guess is not asked again, but the person may
+                # still know another answer, so ask for it (an open "I don't know" closes the pair)
+                phases.store_answer(self.ctx, yn_question, text, "unknown", None, asked_at, g)
+                self.ctx.undecided.add((g.head, g.relation, g.tail))
+            else:  # a plain "no": record it, then ask for the right answer
+                phases.store_answer(self.ctx, yn_question, text, "rejected", None, asked_at, g)
+                self.ctx.rejected.add((g.head, g.relation, g.tail))
             self._stage = "open"
             self._pose(make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
                                  detection_id=g.detection_id))

@@ -73,11 +73,13 @@ def candidates(ctx: RobotContext, relation: Relation) -> list[str]:
 
 
 def open_tails(ctx: RobotContext, head: str, relation: Relation, known: set[str] | None = None) -> list[str]:
-    """Range candidates not already known true nor rejected by a person (``known``: the KB's
+    """Range candidates not already known true nor rejected by a person nor left undecided by
+    one ("I don't know" to that guess) (``known``: the KB's
     known tails of (head, relation), when the caller has them already)."""
     if known is None:
         known = ctx.kb.known_tails(head, relation.name)
-    return [c for c in candidates(ctx, relation) if c not in known and (head, relation.name, c) not in ctx.rejected]
+    return [c for c in candidates(ctx, relation) if c not in known and (head, relation.name, c) not in ctx.rejected
+            and (head, relation.name, c) not in ctx.undecided]
 
 
 def choose_relation(ctx: RobotContext, head: str, det=None) -> tuple[Relation, list[str], set[str]] | None:
@@ -179,7 +181,7 @@ def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
     rel, tails, known = chosen
     ctx.asked[(head, rel.name)] = ctx.asked.get((head, rel.name), 0) + 1
     findable = _count_supply(ctx, head, rel.name, known)
-    exp = experience_tail(ctx, det, rel.name)
+    exp = experience_tail(ctx, det, rel.name) if ctx.config.tail_rule == "experience_first" else None
     if exp is not None and exp in tails:
         ensure_entity(ctx, exp)
         return Guess(head, rel.name, exp, float(det.confidence), "experience", det_id, det.instance, findable)
@@ -197,11 +199,6 @@ def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
 def stable_fraction(key: str) -> float:
     """A number in [0, 1) that a hash of ``key`` decides: the same in every run and process."""
     return int.from_bytes(hashlib.sha256(key.encode()).digest()[:4], "big") / 2**32
-
-
-def is_holdout(triple: tuple[str, str, str], share: float, seed: int) -> bool:
-    """Whether a human-given fact is kept out of training to measure the model (stable across runs)."""
-    return stable_fraction(f"{seed}|{'|'.join(triple)}") < share
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
 A session dict carries ``loss``, ``valid_mrr``, ``valid_hits10`` (lists per epoch) and its
 figures either at the top level (``mrr``, ``hits10``) or, as :mod:`bt_robot.sessions` writes
-them, under ``own`` (the household's held-out facts) and ``thor_u_test``; ``confirmed_share``
+them, under ``home_exam`` (the home exam) and ``thor_u_test``; ``confirmed_share``
 is the share of yes/no guesses the human confirmed. Missing values are NaN (a gap).
 """
 
@@ -36,7 +36,7 @@ def _num(value: object) -> float:
 def _metric(s: dict, name: str) -> float:
     if s.get(name) is not None:
         return _num(s[name])
-    own = s.get("own")
+    own = s.get("home_exam")
     if isinstance(own, dict) and own.get(name) is not None:
         return _num(own[name])
     per_epoch = s.get("valid_" + name)

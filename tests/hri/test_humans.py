@@ -34,9 +34,14 @@ def test_bad_scene_fact_is_a_user_error():
 
 
 def test_household_truth_unites_scene_and_graph_and_prefers_the_scene():
+    from bt_robot.kge.triples import load_tsv
+    from bt_robot.paths import THOR_U_DIR
+
     t = HouseholdTruth.household() | HouseholdTruth.from_scene_facts(SCENE)
-    assert len(t) > 1900
-    assert t.holds("mirror.o", "ObjInRoom", "living_room.r")  # from all.tsv
+    assert len(t) > 1580  # the training split and the scene
+    assert t.holds("mirror.o", "ObjInRoom", "living_room.r")  # from train.tsv
+    exams = load_tsv(THOR_U_DIR / "valid.tsv") + load_tsv(THOR_U_DIR / "test.tsv")
+    assert not any(HouseholdTruth.household().holds(*x) for x in exams)  # no person knows the exams
     assert t.preferred_tails("apple.o", "ObjInLoc")[0] == "fridge.l"
 
 

@@ -35,3 +35,27 @@ def test_prior_knowledge_is_never_retracted(kb):
             tail="kitchen.r")
     assert kb.correct_fact(qa, ("mug.o", "ObjInRoom", "kitchen.r")) == (0, False)
     assert "kitchen.r" in kb.known_tails("mug.o", "ObjInRoom")
+
+
+def test_a_fact_already_held_is_an_answer_that_affirms_it_not_a_new_fact(kb):
+    kb.add_prior([("mug.o", "ObjInRoom", "kitchen.r")])
+    kb.begin_session(1)
+    qa = QA("q1", "Where is the mug, then?", "open", T0, "the kitchen", T0, "Anna", "corrected", head="mug.o",
+            relation="ObjInRoom")
+    new = kb.record_answer(qa, Fact("mug.o", "ObjInRoom", "kitchen.r", "human-corrected", time=T0, person="Anna",
+                                    question_id="q1"))
+    assert new is False
+    assert kb.count_facts(source="human-corrected") == 0 and kb.count_facts(session=1) == 0
+    (answer,) = kb.answers()
+    assert answer.fact is not None and answer.fact.triple == ("mug.o", "ObjInRoom", "kitchen.r")
+    assert answer.fact.source == "prior"  # the answer points to the record that holds the fact
+    assert kb.query("ASK { GRAPH ?g { ?q bt:affirmed ?f } }").boolean
+    # a second person-given fact of a triple told before is not stored twice either
+    kb.record_answer(QA("q2", "Is the mug on the table?", "yes_no", T0, "yes", T0, "Anna", "confirmed",
+                        head="mug.o", relation="ObjOnLoc", tail="diningtable.l"),
+                     Fact("mug.o", "ObjOnLoc", "diningtable.l", "human-confirmed", session=1, question_id="q2"))
+    again = kb.record_answer(QA("q3", "Where does the mug go, then?", "open", T0, "the dining table", T0, "Ben",
+                                "corrected", head="mug.o", relation="ObjOnLoc"),
+                             Fact("mug.o", "ObjOnLoc", "diningtable.l", "human-corrected", session=1, question_id="q3"))
+    assert again is False and kb.general_facts(sessions=[1]) == [("mug.o", "ObjOnLoc", "diningtable.l")]
+    assert kb.count_facts(session=1) == 1

@@ -5,6 +5,7 @@ import random
 import pytest
 
 from bt_robot.config import RunConfig
+from bt_robot.exam import Exam
 from bt_robot.kb import KnowledgeBase
 from bt_robot.kge import ContinualLearner, KGEConfig
 from bt_robot.ontology import default_ontology
@@ -20,7 +21,7 @@ def make_robot(tmp_path):
     made = []
 
     def make(world, human, **cfg):
-        config = RunConfig(**{"answer_timeout": 10.0, "facts_per_session": 2, "holdout": 0.0, **cfg}).validate()
+        config = RunConfig(**{"answer_timeout": 10.0, "facts_per_session": 2, **cfg}).validate()
         onto = default_ontology()
         kb = KnowledgeBase.open(":memory:", onto)
         kb.begin_session(1)
@@ -31,7 +32,7 @@ def make_robot(tmp_path):
         ctx = RobotContext(config=config, ontology=onto, world=world, kb=kb, learner=learner, human=human,
                            trainer=TrainingWorker(), log=lines.append, namespace=f"/robot{next(_ns)}",
                            rng=random.Random(0))
-        ctx.sessions = SessionManager(ctx, tmp_path, thor_test=[], thor_all=[], prior_valid=None)
+        ctx.sessions = SessionManager(ctx, tmp_path, Exam((), (), (), 0, 0), known_true=[], use_valid=False)
         tree, bb = build_tree(ctx)
         made.append(ctx)
         ctx.lines = lines

@@ -48,10 +48,22 @@ def test_corrected_no_stores_exactly_one_corrected_fact(make_robot):
 
 
 def test_dont_know_stores_nothing(make_robot):
-    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["I don't know"]))
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["I don't know", "no idea"]))
     tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "unknown")
     assert human_facts(ctx) == []
-    assert [a.outcome for a in ctx.kb.answers()] == ["unknown"]
+    assert [(a.kind, a.outcome) for a in ctx.kb.answers()] == [("yes_no", "unknown"), ("open", "unknown")]
+
+
+def test_dont_know_to_a_guess_is_not_no_the_robot_asks_for_the_answer(make_robot):
+    # "I don't know" to "Is the mug in the kitchen?" says nothing of the guess: it is not
+    # rejected, only not asked again, and the person may still name the answer
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["I don't know", "the bedroom"]))
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "corrected")
+    yes_no, open_ = ctx.human.asked
+    assert (yes_no.kind, open_.kind) == ("yes_no", "open") and open_.relation == yes_no.relation
+    assert (yes_no.head, yes_no.relation, yes_no.tail) in ctx.undecided
+    assert (yes_no.head, yes_no.relation, yes_no.tail) not in ctx.rejected
+    assert human_facts(ctx)[0][2] == "bedroom.r"
 
 
 def test_silent_human_times_out_and_robot_moves_on(make_robot):
@@ -115,9 +127,10 @@ def test_critical_battery_recharges_at_the_dock_under_any_condition(make_robot):
 
 
 def test_a_class_and_relation_the_person_did_not_know_is_not_asked_again(make_robot):
-    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["I don't know", "I don't know"]))
-    tick_until(ctx, tree, lambda: len(ctx.human.asked) == 2)
-    first, second = ctx.human.asked
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["I don't know"] * 3))
+    tick_until(ctx, tree, lambda: len(ctx.human.asked) == 3)
+    first, follow_up, second = ctx.human.asked  # the guess, "what is it then?", the next question
+    assert follow_up.kind == "open" and (first.head, first.relation) == (follow_up.head, follow_up.relation)
     assert (first.head, first.relation) != (second.head, second.relation)
 
 
@@ -264,13 +277,18 @@ def test_resume_restores_what_not_to_ask_again(make_robot):
     answer("q1", "yes_no", "rejected", "HasMat", "metal.m")
     answer("q1o", "open", "corrected", "HasMat", "glass.m", fact="glass.m")  # the prior already knew it
     answer("q2", "yes_no", "unknown", "ObjUsedTo", "pour.a")
+    answer("q2o", "open", "unknown", "ObjUsedTo", None)
     answer("q3", "yes_no", "corrected", "ObjhasState", "broken.s", fact="dirty.s")  # new: not complete
-    fresh = SimpleNamespace(kb=kb, ctx=SimpleNamespace(rejected=set(), unanswerable=set(), asked={}, complete=set()))
+    answer("q4", "yes_no", "unknown", "ObjCanBe", "wash.a")  # killed before the open question's answer
+    fresh = SimpleNamespace(kb=kb, ctx=SimpleNamespace(rejected=set(), unanswerable=set(), asked={}, complete=set(),
+                                                       undecided=set()))
     RobotRun._restore_dialogue_memory(fresh)
     assert fresh.ctx.complete == {("mug.o", "HasMat")}
     assert fresh.ctx.unanswerable == {("mug.o", "ObjUsedTo")}
+    assert fresh.ctx.undecided == {("mug.o", "ObjUsedTo", "pour.a"), ("mug.o", "ObjCanBe", "wash.a")}
     assert fresh.ctx.rejected == {("mug.o", "HasMat", "metal.m"), ("mug.o", "ObjhasState", "broken.s")}
-    assert fresh.ctx.asked == {("mug.o", "HasMat"): 1, ("mug.o", "ObjUsedTo"): 1, ("mug.o", "ObjhasState"): 1}
+    assert fresh.ctx.asked == {("mug.o", "HasMat"): 1, ("mug.o", "ObjUsedTo"): 1, ("mug.o", "ObjhasState"): 1,
+                               ("mug.o", "ObjCanBe"): 1}
 
 
 def test_questions_with_nothing_left_to_find_are_counted_for_a_simulated_person(make_robot):

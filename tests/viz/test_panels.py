@@ -69,7 +69,7 @@ def test_learning_series_reads_both_session_formats():
 
     flat = {"session": 1, "loss": [1.0, 0.5], "valid_mrr": [0.1, 0.2], "valid_hits10": [0.3, 0.4], "mrr": 0.25,
             "hits10": 0.5, "confirmed_share": 0.6}
-    nested = {"session": 2, "loss": [0.4, 0.3, 0.2], "valid_mrr": [0.3], "own": {"mrr": 0.35, "hits10": 0.7},
+    nested = {"session": 2, "loss": [0.4, 0.3, 0.2], "valid_mrr": [0.3], "home_exam": {"mrr": 0.35, "hits10": 0.7},
               "thor_u_test": {"mrr": 0.4, "hits10": 0.8}, "confirmed_share": None}
     s = learning_series([flat, nested])
     assert s.epoch.tolist() == [1, 2, 3, 4, 5] and s.loss.tolist() == [1.0, 0.5, 0.4, 0.3, 0.2]

@@ -1,0 +1,120 @@
+"""The exams: no person teaches them, nothing of the prior is held out, a real run never trains on them."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from bt_robot.exam import build_exam
+from bt_robot.hri import SimulatedHuman, make_open, make_yes_no
+from bt_robot.hri.truth import HouseholdTruth
+from bt_robot.kge.triples import load_tsv
+from bt_robot.ontology import default_ontology
+from bt_robot.paths import SCENES_DIR, THOR_U_DIR
+from bt_robot.robot import prior_subset
+from bt_robot.world.scene_io import load_scene
+
+SPLITS = {s: load_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test")}
+
+
+def _exam(scene="default", share=0.42, seed=0, prior_share=0.5):
+    spec = load_scene(SCENES_DIR / f"{scene}.yaml")
+    prior = prior_subset(SPLITS["train"], prior_share)
+    exam = build_exam({o.cls for o in spec.objects}, spec.class_facts(), SPLITS["train"], SPLITS["valid"],
+                      SPLITS["test"], prior, share, seed)
+    return spec, prior, exam
+
+
+def test_the_home_exam_holds_nothing_of_the_prior_and_has_a_fixed_size():
+    spec, prior, exam = _exam()
+    assert not set(exam.home) & set(prior)
+    assert len(exam.home) == -(-42 * exam.home_pool // 100) >= 100  # ceil(0.42 * pool), and at least 100
+    classes = {o.cls for o in spec.objects}
+    assert all(h in classes for h, _, _ in exam.home)  # about the things of this home
+    assert not set(exam.home) & (set(exam.general) | set(exam.valid))
+
+
+def test_an_exam_triple_the_scene_shows_belongs_to_the_home():
+    spec, _, exam = _exam()
+    shown = spec.class_facts()
+    assert exam.scene_shown == len((set(SPLITS["valid"]) | set(SPLITS["test"])) & shown) > 0
+    assert not set(exam.general) & shown and not set(exam.valid) & shown
+    assert len(exam.general) == len(set(SPLITS["test"]) - shown)
+
+
+def test_the_home_exam_depends_on_the_seed_only():
+    assert _exam(seed=3)[2] == _exam(seed=3)[2]
+    assert _exam(seed=3)[2].home != _exam(seed=4)[2].home
+
+
+@pytest.mark.parametrize("kind,error_rate", [("yes_no", 0.0), ("open", 0.0), ("yes_no", 0.3), ("open", 0.3)])
+def test_the_simulated_person_never_tells_an_exam_triple(kind, error_rate):
+    """Every question the robot could ask about the home's classes, every candidate tail: she never
+    confirms or names a withheld triple (this fails when the person knows the exams again)."""
+    onto = default_ontology()
+    spec, _, exam = _exam()
+    truth = HouseholdTruth.household(spec, withheld=exam.withheld)
+    person = SimulatedHuman(truth, onto, seed=1, closed_world=True, dont_know_rate=0.0, correction_rate=1.0,
+                            error_rate=error_rate)  # a wrong answer must not name an exam tail either
+    withheld = exam.withheld
+    told = set()
+    n_withheld_asked = 0
+    for cls in sorted({o.cls for o in spec.objects} & set(onto.entities)):
+        for rel in onto.relations_with_domain(onto.kind_of(cls)):
+            if kind == "open":
+                questions = [make_open(cls, rel.name, onto)]
+            else:
+                questions = [make_yes_no(cls, rel.name, e.key, onto) for e in onto.entities_of_kind(rel.range)]
+            for q in questions:
+                a = person.answer_for(q)
+                if q.kind == "yes_no" and (q.head, q.relation, q.tail) in withheld:
+                    n_withheld_asked += 1
+                    assert a.meant == "unknown", (q.text, a.text)
+                if a.entity is not None:  # confirmed, named, or given as the right answer after a no
+                    told.add((q.head, q.relation, a.entity))
+    assert not told & withheld
+    if kind == "yes_no":
+        assert n_withheld_asked > 50  # the check did meet exam triples
+
+
+@pytest.mark.slow
+def test_a_real_run_never_teaches_nor_trains_on_an_exam(tmp_path):
+    run_dir = tmp_path / "run"
+    cmd = [sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "small", "--sessions", "2",
+           "--facts-per-session", "6", "--seed", "5", "--run-dir", str(run_dir)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    facts = [json.loads(line) for line in (run_dir / "facts.jsonl").read_text().splitlines()]
+    taught = {(f["head"], f["relation"], f["tail"]) for f in facts if f["source"] != "prior"}
+    assert len(taught) >= 12
+    exam = {t for name in ("home", "general", "valid") for t in load_tsv(run_dir / "exam" / f"{name}.tsv")}
+    assert exam and not taught & exam
+    assert not taught & (set(SPLITS["valid"]) | set(SPLITS["test"]))
+    triples = [(f["head"], f["relation"], f["tail"]) for f in facts]
+    assert len(triples) == len(set(triples))  # each fact once: a known fact is an answer, not a new fact
+    prior = {t for t, f in zip(triples, facts) if f["source"] == "prior"}
+    assert not prior & set(load_tsv(run_dir / "exam" / "home.tsv"))
+    records = [json.loads(line) for line in (run_dir / "sessions.jsonl").read_text().splitlines()]
+    assert [r["session"] for r in records] == [0, 1, 2] and all(r["exam_taught"] == 0 for r in records)
+    assert all(r["home_exam"]["n"] > 0 for r in records)
+    qa = [json.loads(line) for line in (run_dir / "qa.jsonl").read_text().splitlines()]
+    affirmed = [q for q in qa if q["fact"] and tuple(q["fact"]) in prior]
+    assert sum(r.get("affirmed", 0) for r in records[1:]) >= len(affirmed)  # counted, not trained again
+
+
+@pytest.mark.slow
+def test_the_seed_protocol_trains_no_session_on_another_sessions_exam(tmp_path):
+    out = tmp_path / "seed"
+    cmd = [sys.executable, "-m", "bt_robot.cli", "experiment", "seed", "--scene", "small", "--facts", "8",
+           "--seed", "2", "--out", str(out), "--quiet"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    split = {(i, name): set(load_tsv(out / "splits" / f"S{i}_{name}.tsv"))
+             for i in range(1, 7) for name in ("train", "valid", "test")}
+    for i in range(1, 7):
+        for j in range(1, 7):
+            assert not split[(i, "train")] & (split[(j, "valid")] | split[(j, "test")]), (i, j)
+    home = set(load_tsv(out / "robot_run" / "exam" / "home.tsv"))
+    assert split[(1, "test")] and split[(1, "test")] <= home  # S1 is examined on the run's home exam
+    assert "## Table 2: MRR" in (out / "tables.md").read_text()
