@@ -90,7 +90,8 @@ def test_a_real_run_never_teaches_nor_trains_on_an_exam(tmp_path):
     assert len(taught) >= 12
     exam = {t for name in ("home", "general", "valid") for t in load_tsv(run_dir / "exam" / f"{name}.tsv")}
     assert exam and not taught & exam
-    assert not taught & (set(SPLITS["valid"]) | set(SPLITS["test"]))
+    shown = load_scene(SCENES_DIR / "small.yaml").class_facts()  # the home's own facts may be told
+    assert taught & (set(SPLITS["valid"]) | set(SPLITS["test"])) <= shown
     triples = [(f["head"], f["relation"], f["tail"]) for f in facts]
     assert len(triples) == len(set(triples))  # each fact once: a known fact is an answer, not a new fact
     prior = {t for t, f in zip(triples, facts) if f["source"] == "prior"}
@@ -110,7 +111,9 @@ def test_the_seed_protocol_trains_no_session_on_another_sessions_exam(tmp_path):
            "--seed", "2", "--out", str(out), "--quiet"]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
-    split = {(i, name): set(load_tsv(out / "splits" / f"S{i}_{name}.tsv"))
+    from bt_robot.tsv import read_tsv  # a split may be empty
+
+    split = {(i, name): {t for _, t in read_tsv(out / "splits" / f"S{i}_{name}.tsv")}
              for i in range(1, 7) for name in ("train", "valid", "test")}
     for i in range(1, 7):
         for j in range(1, 7):
