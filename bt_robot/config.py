@@ -19,9 +19,16 @@ from bt_robot.errors import UserError, closest
 
 CONDITIONS = ("facts", "battery", "night")
 HUMANS = ("simulated", "terminal", "web")
-RELATION_RULES = ("least_known", "random", "confident", "expected")
 PRIORS = ("thor_u", "none")
 TAIL_RULES = ("experience_first", "embedding")
+
+
+def __getattr__(name: str) -> Any:
+    if name == "RELATION_RULES":  # the registry's names (bt_robot.tree.rules), read when asked for
+        from bt_robot.tree.rules import RELATION_RULES
+
+        return tuple(RELATION_RULES)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass
@@ -43,7 +50,7 @@ class RunConfig:
     battery_threshold: float = 0.35  # "battery": dock and train below this level
     resume_battery: float = 0.8  # leave the dock again above this level
     critical_battery: float = 0.15  # any condition: go and recharge below this level
-    relation_rule: str = "least_known"  # which relation to ask about: "least_known" | "random" | "confident" | "expected"
+    relation_rule: str = "least_known"  # which relation to ask about: a name in bt_robot.tree.rules.RELATION_RULES
     # which tail to guess: "experience_first" (what the sighting shows, for the spatial relations,
     # else the embedding's best open tail) | "embedding" (always the embedding's, as in the method's paper)
     tail_rule: str = "experience_first"
@@ -78,7 +85,9 @@ class RunConfig:
 
         choice("condition", CONDITIONS)
         choice("human", HUMANS)
-        choice("relation_rule", RELATION_RULES)
+        from bt_robot.tree.rules import RELATION_RULES
+
+        choice("relation_rule", tuple(RELATION_RULES))
         choice("tail_rule", TAIL_RULES)
         choice("prior", PRIORS)
         choice("session_validation", ("none", "prior"))

@@ -85,48 +85,28 @@ def open_tails(ctx: RobotContext, head: str, relation: Relation, known: set[str]
 def choose_relation(ctx: RobotContext, head: str, det=None) -> tuple[Relation, list[str], set[str]] | None:
     """A relation whose domain fits ``head``'s kind and that still has something to ask, with its
     open tails and its known tails (each relation's known tails read once); None when nothing is
-    left. ``det``: the sighting, whose own evidence the ``expected`` rule weighs.
+    left. ``det``: the sighting, whose own evidence a rule may weigh.
 
-    ``least_known`` (default): the relation with the fewest known facts about ``head``, counting
-    the questions already asked about it, ties broken by the seeded RNG. A (class, relation) a
-    person answered "I don't know" about is not asked again. ``random``: as in the
-    method's paper, drawn at random among the fitting relations. ``confident``: the relation whose
-    best open guess the embedding scores highest. ``expected``: the relation whose best open guess
-    has the highest :func:`expected_confirmation`. With every rule, a (class, relation) whose
-    correction named a tail the robot already knew is taken as complete and not asked again.
+    The relation rule (``[run] relation_rule``, one of :data:`bt_robot.tree.rules.RELATION_RULES`)
+    chooses among the options. With every rule, a (class, relation) a person answered "I don't
+    know" about, or whose correction named a tail the robot already knew (complete), is not asked
+    again.
     """
+    from bt_robot.tree.rules import RELATION_RULES, Option
+
     kind = ctx.ontology.kind_of(head)
-    options: list[tuple[Relation, set[str], list[str]]] = []
+    options: list[Option] = []
     for r in ctx.ontology.relations_with_domain(kind):
         if (head, r.name) in ctx.unanswerable or (head, r.name) in ctx.complete:
             continue
         known = ctx.kb.known_tails(head, r.name)
         tails = open_tails(ctx, head, r, known)
         if tails:
-            options.append((r, known, tails))
+            options.append(Option(r, known, tails))
     if not options:
         return None
-    if ctx.config.relation_rule == "random":
-        r, known, tails = ctx.rng.choice(options)
-        return r, tails, known
-    if ctx.config.relation_rule == "confident":  # the relation whose best open guess scores highest
-        def best(tails: list[str], r: Relation) -> float:
-            preds = ctx.learner.predict_tails(head, r.name, k=1, candidates=tails)
-            return preds[0].score if preds else -1.0
-
-        r, known, tails = max(options, key=lambda o: (best(o[2], o[0]), -ctx.asked.get((head, o[0].name), 0),
-                                                      ctx.rng.random()))
-        return r, tails, known
-    if ctx.config.relation_rule == "expected":
-        def value(r: Relation, known: set[str], tails: list[str]) -> float:
-            p = expected_confirmation(ctx, head, r, len(known), tails)[1]
-            seen = experience_tail(ctx, det, r.name) if det is not None else None
-            return max(p, float(det.confidence)) if seen is not None and seen in tails else p
-
-        r, known, tails = max(options, key=lambda o: (value(*o), ctx.rng.random()))
-        return r, tails, known
-    r, known, tails = min(options, key=lambda o: (len(o[1]) + ctx.asked.get((head, o[0].name), 0), ctx.rng.random()))
-    return r, tails, known
+    o = RELATION_RULES[ctx.config.relation_rule](ctx, head, det, options)
+    return o.relation, o.tails, o.known
 
 
 def answered_rate(ctx: RobotContext, relation: str) -> float:

@@ -1,0 +1,100 @@
+"""Relation rules: which relation phase A asks about, one registered function each.
+
+A rule gets the robot's context, the class asked about, the sighting (or None) and the options
+(each relation whose domain fits the class and that still has something to ask, with its known
+and open tails) and returns the option to ask. Add one with::
+
+    @relation_rule("my_rule")
+    def my_rule(ctx, head, det, options):
+        \"\"\"One line that says what it prefers (shown in --help and the docs).\"\"\"
+        return options[0]
+
+and a test of it; ``[run] relation_rule = "my_rule"``, the CLI's choices and the config check all
+read :data:`RELATION_RULES`. ``tests/tree/test_rules.py`` runs every registered rule.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from bt_robot.ontology import Relation
+    from bt_robot.tree.context import RobotContext
+
+
+@dataclass(frozen=True)
+class Option:
+    """A relation phase A could ask about: its known tails and its open ones."""
+
+    relation: "Relation"
+    known: set[str]
+    tails: list[str]
+
+
+Rule = Callable[["RobotContext", str, Any, list[Option]], Option]
+RELATION_RULES: dict[str, Rule] = {}
+
+
+def relation_rule(name: str) -> Callable[[Rule], Rule]:
+    """Registers a relation rule under ``name``."""
+    def register(fn: Rule) -> Rule:
+        if name in RELATION_RULES:
+            raise ValueError(f"relation rule {name!r} is registered twice")
+        RELATION_RULES[name] = fn
+        return fn
+    return register
+
+
+def describe(name: str) -> str:
+    """The first line of a rule's docstring."""
+    return (RELATION_RULES[name].__doc__ or "").strip().splitlines()[0]
+
+
+def _asked(ctx: "RobotContext", head: str, option: Option) -> int:
+    return ctx.asked.get((head, option.relation.name), 0)
+
+
+@relation_rule("least_known")
+def least_known(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
+    """The relation with the fewest known facts about the class, questions already asked counted."""
+    return min(options, key=lambda o: (len(o.known) + _asked(ctx, head, o), ctx.rng.random()))
+
+
+@relation_rule("random")
+def random_rule(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
+    """A relation drawn at random, as in the method's paper."""
+    return ctx.rng.choice(options)
+
+
+@relation_rule("confident")
+def confident(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
+    """The relation whose best open guess the embedding scores highest."""
+    def best(o: Option) -> float:
+        preds = ctx.learner.predict_tails(head, o.relation.name, k=1, candidates=o.tails)
+        return preds[0].score if preds else -1.0
+
+    return max(options, key=lambda o: (best(o), -_asked(ctx, head, o), ctx.rng.random()))
+
+
+@relation_rule("expected")
+def expected(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
+    """The relation whose best open guess the robot expects most to be confirmed."""
+    from bt_robot.tree.phases import expected_confirmation, experience_tail
+
+    def value(o: Option) -> float:
+        p = expected_confirmation(ctx, head, o.relation, len(o.known), o.tails)[1]
+        seen = experience_tail(ctx, det, o.relation.name) if det is not None else None
+        return max(p, float(det.confidence)) if seen is not None and seen in o.tails else p
+
+    return max(options, key=lambda o: (value(o), ctx.rng.random()))
+
+
+@relation_rule("least_asked")
+def least_asked(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
+    """The relation asked least often so far (over every class), ties at random."""
+    per_relation: dict[str, int] = {}
+    for (_, r), n in ctx.asked.items():
+        per_relation[r] = per_relation.get(r, 0) + n
+    return min(options, key=lambda o: (per_relation.get(o.relation.name, 0), ctx.rng.random()))

@@ -1,0 +1,41 @@
+"""Every registered relation rule runs in a real tree, and each chooses as its docstring says."""
+
+import pytest
+
+from bt_robot.tree.rules import RELATION_RULES, Option, describe
+
+from .conftest import tick_until
+from .fakes import FakeWorld, ScriptedHuman, mug_on_counter
+
+
+@pytest.mark.parametrize("name", sorted(RELATION_RULES))
+def test_every_registered_rule_asks_a_relation_the_class_can_have(make_robot, name):
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["no", "I don't know"] * 3),
+                               relation_rule=name)
+    tick_until(ctx, tree, lambda: len(ctx.human.asked) >= 3, limit=4000)
+    fitting = {r.name for r in ctx.ontology.relations_with_domain(ctx.ontology.kind_of("mug.o"))}
+    assert all(q.head == "mug.o" and q.relation in fitting for q in ctx.human.asked)
+    assert describe(name)  # its one line for --help and the docs
+
+
+def _options(ctx, names):
+    return [Option(ctx.ontology.relation(n), set(), ["x.o"]) for n in names]
+
+
+def test_least_asked_prefers_the_relation_asked_least_over_every_class(make_robot):
+    ctx, _, _ = make_robot(FakeWorld([]), ScriptedHuman([]))
+    ctx.asked.update({("cup.o", "HasMat"): 3, ("plate.o", "HasMat"): 1, ("cup.o", "ObjUsedTo"): 2})
+    pick = RELATION_RULES["least_asked"](ctx, "mug.o", None, _options(ctx, ["HasMat", "ObjUsedTo", "ObjCanBe"]))
+    assert pick.relation.name == "ObjCanBe"
+    ctx.asked[("cup.o", "ObjCanBe")] = 5
+    pick = RELATION_RULES["least_asked"](ctx, "mug.o", None, _options(ctx, ["HasMat", "ObjUsedTo", "ObjCanBe"]))
+    assert pick.relation.name == "ObjUsedTo"  # 2 < 4 (HasMat) < 5
+
+
+def test_least_known_counts_known_tails_and_questions_asked_about_the_class(make_robot):
+    ctx, _, _ = make_robot(FakeWorld([]), ScriptedHuman([]))
+    opts = [Option(ctx.ontology.relation("HasMat"), {"glass.m"}, ["metal.m"]),
+            Option(ctx.ontology.relation("ObjUsedTo"), set(), ["pour.a"])]
+    assert RELATION_RULES["least_known"](ctx, "mug.o", None, opts).relation.name == "ObjUsedTo"
+    ctx.asked[("mug.o", "ObjUsedTo")] = 2
+    assert RELATION_RULES["least_known"](ctx, "mug.o", None, opts).relation.name == "HasMat"
