@@ -18,7 +18,6 @@ from typing import Any
 from bt_robot.errors import UserError, closest
 
 CONDITIONS = ("facts", "battery", "night")
-HUMANS = ("simulated", "terminal", "web")
 PRIORS = ("thor_u", "none")
 TAIL_RULES = ("experience_first", "embedding")
 
@@ -28,6 +27,10 @@ def __getattr__(name: str) -> Any:
         from bt_robot.tree.rules import RELATION_RULES
 
         return tuple(RELATION_RULES)
+    if name == "HUMANS":  # the kinds of human (bt_robot.hri.kinds)
+        from bt_robot.hri.kinds import HUMANS
+
+        return tuple(HUMANS)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
@@ -54,7 +57,7 @@ class RunConfig:
     # which tail to guess: "experience_first" (what the sighting shows, for the spatial relations,
     # else the embedding's best open tail) | "embedding" (always the embedding's, as in the method's paper)
     tail_rule: str = "experience_first"
-    human: str = "simulated"  # "simulated" | "terminal" | "web"
+    human: str = "simulated"  # who answers: a name in bt_robot.hri.kinds.HUMANS (simulated, terminal, web, ...)
     human_error_rate: float = 0.0  # simulated human: share of wrong answers
     human_dont_know_rate: float = 0.05  # simulated human: share of "I don't know"
     human_delay: tuple[float, float] = (1.0, 4.0)  # simulated human: answer delay, simulated seconds
@@ -84,7 +87,9 @@ class RunConfig:
                 )
 
         choice("condition", CONDITIONS)
-        choice("human", HUMANS)
+        from bt_robot.hri.kinds import HUMANS
+
+        choice("human", tuple(HUMANS))
         from bt_robot.tree.rules import RELATION_RULES
 
         choice("relation_rule", tuple(RELATION_RULES))

@@ -148,6 +148,7 @@ class RobotRun:
 
     def open(self) -> "RobotRun":
         from bt_robot.hri import HouseholdTruth
+        from bt_robot.hri.kinds import HUMANS
         from bt_robot.kb import KnowledgeBase
         from bt_robot.kge import ContinualLearner, KGEConfig
         from bt_robot.tree import RobotContext, TrainingWorker, build_tree
@@ -206,7 +207,7 @@ class RobotRun:
         ctx = RobotContext(config=c, ontology=self.ontology, world=self.world, kb=self.kb,
                            learner=self.learner, human=self.human, trainer=TrainingWorker(),
                            live=self.live, log=self.log, rng=random.Random(c.seed),
-                           wall_clock_human=c.human != "simulated")
+                           wall_clock_human=HUMANS[c.human].wall_clock)
         self.sessions = SessionManager(ctx, d, self.exam, known_true, use_valid=c.prior == "thor_u")
         ctx.sessions = self.sessions
         self.ctx = ctx
@@ -241,19 +242,9 @@ class RobotRun:
         return self
 
     def _make_human(self, truth):
-        from bt_robot.hri import SimulatedHuman, TerminalHuman, WebHuman
+        from bt_robot.hri.kinds import HUMANS, HumanSetup
 
-        c = self.config
-        if c.human == "simulated":
-            return SimulatedHuman(truth, self.ontology, error_rate=c.human_error_rate,
-                                  dont_know_rate=c.human_dont_know_rate, delay=tuple(c.human_delay),
-                                  silence_rate=c.human_silence_rate, seed=c.seed,
-                                  closed_world=bool(c.human_closed_world))
-        if c.human == "terminal":
-            return TerminalHuman()
-        if self.live is None:
-            raise UserError("--human web needs the live view: add --view")
-        return WebHuman(self.live, echo=False)
+        return HUMANS[self.config.human].make(HumanSetup(truth, self.ontology, self.config, self.live))
 
     def _make_reasoner(self):
         from bt_robot.reasoner import Reasoner

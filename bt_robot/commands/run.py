@@ -19,7 +19,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--prior", choices=["thor_u", "none"], help="prior knowledge (default thor_u)")
     p.add_argument("--condition", choices=["facts", "battery", "night"], help="when to train (default facts)")
     p.add_argument("--facts-per-session", type=int, help="'facts' condition: new facts per session (default 15)")
-    p.add_argument("--human", choices=["simulated", "terminal", "web"], help="who answers (default simulated)")
+    from bt_robot.hri.kinds import HUMANS
+
+    p.add_argument("--human", choices=list(HUMANS), help="who answers (default simulated): "
+                   + "; ".join(f"{k.name}: {k.help}" for k in HUMANS.values()))
     p.add_argument("--human-error-rate", type=float, help="simulated human: share of wrong answers")
     p.add_argument("--seed", type=int, help="seed of everything random")
     p.add_argument("--no-render", action="store_true", help="physics-only world: no rendering, ray-cast detector")
@@ -33,6 +36,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from bt_robot.config import load_config
     from bt_robot.errors import UserError
+    from bt_robot.hri.kinds import HUMANS
     from bt_robot.robot import run_robot
 
     overrides = {
@@ -51,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         run_dir = args.run_dir or Path("runs") / dt.datetime.now().strftime("run-%Y%m%d-%H%M%S")
     live = server = None
     pace = args.pace
-    if args.view or config.human == "web":
+    if args.view or HUMANS[config.human].needs_view:
         from bt_robot.live import LiveState
         from bt_robot.viz import serve
 

@@ -365,3 +365,13 @@ def test_expected_rule_takes_what_the_sighting_itself_says_when_it_is_surer_than
     sure = mug_on_counter(confidence=0.999)  # ... but the sighting says where the mug is
     rel, tails, _ = phases.choose_relation(ctx, "mug.o", sure)
     assert rel.name in phases.EXPERIENCE_RELATIONS and phases.experience_tail(ctx, sure, rel.name) in tails
+
+
+def test_a_person_who_knows_nothing_leaves_nothing_stored_and_closes_each_pair(make_robot):
+    from bt_robot.hri.kinds import DontKnowHuman
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), DontKnowHuman())
+    tick_until(ctx, tree, lambda: len(ctx.human.asked) >= 6, limit=4000)
+    assert human_facts(ctx) == []
+    pairs = [(q.head, q.relation) for q in ctx.human.asked if q.kind == "open"]
+    assert len(pairs) == len(set(pairs)) >= 2  # each open "I don't know" closes its pair
