@@ -61,6 +61,9 @@ class KGEConfig:
     ``threads``: torch intra-op threads; 0 picks by graph size (``learner.choose_threads``):
     1 on small graphs (below 2,000,000 entity-floats), where two threads are slower; 2 on
     large ones, where two were faster (bench/bench_kge.py).
+    ``fast``: train the configurations :mod:`bt_robot.kge.fast` covers with its hand-written
+    gradient and direct optimiser step; False: the plain autograd path everywhere (the
+    reference; the same results to float rounding, tests/kge/test_fast.py).
     """
 
     dim: int = 200
@@ -94,6 +97,7 @@ class KGEConfig:
     warm_eval_every: int = 0
     warm_batch_size: int = 256
     threads: int = 0
+    fast: bool = True
 
     def __post_init__(self) -> None:
         self.validate()
@@ -124,6 +128,8 @@ class KGEConfig:
         for name in ("replay_size", "replay_per_epoch", "threads"):
             if getattr(self, name) < 0:
                 raise bad(name, getattr(self, name), "an integer >= 0" + zero_means.get(name, ""))
+        if not isinstance(self.fast, bool):
+            raise bad("fast", self.fast, "true or false")
         for name in ("lr", "init_scale"):
             if not getattr(self, name) > 0:
                 raise bad(name, getattr(self, name), "a number > 0")

@@ -136,3 +136,26 @@ class Analogy(nn.Module):
                 extra = self._init(n - p.shape[0], generator)
                 setattr(self, name, nn.Parameter(torch.cat([p.data, extra], 0)))
         return old
+
+
+def n3_parts(model: Analogy, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(N3 of the rows ``x``, ``coef``) with d N3 / dx = 3 x * coef: d|x|^3/dx = 3 x |x| (real
+    blocks), d(|z|^2 + 1e-12)^1.5/dx = 3 x sqrt(|z|^2 + 1e-12) (both parts of a complex one)."""
+    a, c = model.n_real, model.n_c
+    sq = x * x
+    coef = x[:, :a].abs()
+    value = (sq[:, :a] * coef).sum()
+    if c:
+        m2 = sq[:, a:a + c] + sq[:, a + c:] + 1e-12
+        sm = m2.sqrt()
+        value = value + (m2 * sm).sum()
+        coef = torch.cat([coef, sm, sm], 1)
+    return value, coef
+
+
+def n3(model: Analogy, *xs: torch.Tensor) -> torch.Tensor:
+    """Nuclear 3-norm (Lacroix et al. 2018): |x|^3 on real blocks, modulus^3 on complex ones."""
+    total = xs[0].new_zeros(())
+    for x in xs:
+        total = total + n3_parts(model, x)[0]
+    return total

@@ -7,8 +7,8 @@ A strategy is one *data* part, which chooses the triples a session trains on:
   upper bound);
 - ``replay``: the new triples plus a bounded reservoir sample of earlier ones;
 
-and any number of *regulariser* parts, which add a penalty pulling the rows that existed
-before the session towards their values at the end of the previous session:
+and any number of *regulariser* parts (the registry :data:`bt_robot.kge.regularisers.REGISTRY`,
+one class each), which add a penalty holding what the previous session learnt:
 
 - ``l2``: ``w * sum (theta - theta*)^2``;
 - ``ewc``: ``w * sum F (theta - theta*)^2`` with F the diagonal empirical Fisher
@@ -30,17 +30,13 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
+from bt_robot.kge import fast
 from bt_robot.kge.model import Analogy
+from bt_robot.kge.regularisers import REGISTRY, Regulariser, Settings
 from bt_robot.kge.strategy_names import ALL_STRATEGIES, DATA_PARTS, REG_PARTS, parse_strategy
 from bt_robot.kge.training import PRECOMPUTE_LIMIT  # teacher probabilities (queries x entities) too
 
 __all__ = ["ALL_STRATEGIES", "DATA_PARTS", "REG_PARTS", "Distiller", "Strategy", "StrategyPenalty", "parse_strategy"]
-
-
-def _pad_rows(x: torch.Tensor, n: int) -> torch.Tensor:
-    if x.shape[0] >= n:
-        return x
-    return torch.cat([x, x.new_zeros((n - x.shape[0],) + tuple(x.shape[1:]))], 0)
 
 
 class Strategy:
@@ -57,8 +53,17 @@ class Strategy:
         self.seen = np.zeros((0, 3), dtype=np.int64)       # offline: everything so far
         self.buffer = np.zeros((0, 3), dtype=np.int64)     # replay: reservoir sample
         self.n_offered = 0                                 # replay: triples offered to the reservoir
-        self.anchor: dict[str, torch.Tensor] = {}
-        self.fisher: dict[str, torch.Tensor] = {}
+        self.anchor: dict[str, torch.Tensor] = {}          # the previous session's tables (any regulariser)
+        settings = Settings(weight, distill_queries, distill_over, distill_every, distill_mode)
+        # in the registry's order, whatever the spec's (so a penalty's terms always add in one order)
+        self.regularisers: list[Regulariser] = [cls(settings) for name, cls in REGISTRY.items() if name in self.regs]
+
+    def regulariser(self, name: str) -> Regulariser:
+        """The strategy's regulariser of that name (KeyError when it has none)."""
+        for r in self.regularisers:
+            if r.name == name:
+                return r
+        raise KeyError(f"strategy {self.spec!r} has no regulariser {name!r}")
 
     @classmethod
     def from_config(cls, c) -> "Strategy":
@@ -82,32 +87,25 @@ class Strategy:
         return new, None
 
     def penalty_fn(self) -> StrategyPenalty | None:
-        if not self.regs or not self.anchor:
+        """The session's penalty (None: no regulariser, or no previous session to hold)."""
+        if not self.regularisers or not self.anchor:
             return None
         gen = torch.Generator().manual_seed(int(self.n_offered) + 7919 * int(self.anchor["ent"].shape[0]))
-        distill = None
-        if "distill" in self.regs:
-            pool = self.buffer if self.distill_queries == "buffer" and self.buffer.shape[0] else None
-            distill = Distiller(self.anchor, self.weight, gen, pool=pool, over_all=self.distill_over == "all",
-                                every=self.distill_every, merged=self.distill_mode == "merged")
-        anchored = self.anchor if "l2" in self.regs or "ewc" in self.regs else {}
-        return StrategyPenalty(self, anchored, distill)
+        for r in self.regularisers:
+            r.start_session(self.anchor, self.buffer, gen)
+        return StrategyPenalty(self.regularisers)
 
     def after_session(self, model: Analogy, new: np.ndarray, g: torch.Generator,
                       grad_fn: Callable[[], dict[str, torch.Tensor]] | None = None) -> None:
-        """Update the buffer / seen set, the anchors and (ewc) the importances."""
+        """Update the buffer / seen set, the anchors, then each regulariser (ewc: the importances)."""
         if self.data == "offline":
             self.seen = np.unique(np.concatenate([self.seen, new]), axis=0)
         if self.data == "replay":
             self._reservoir(new, g)
-        if self.regs:
+        if self.regularisers:
             self.anchor = {n: getattr(model, n).detach().clone() for n in ("ent", "rel", "rel_inv")}
-            if "ewc" in self.regs and grad_fn is not None:
-                sq = grad_fn()
-                for n, f in sq.items():
-                    f = f / f.mean().clamp_min(1e-12)
-                    old = self.fisher.get(n)
-                    self.fisher[n] = f if old is None else _pad_rows(old, f.shape[0]) + f
+            for r in self.regularisers:
+                r.after_session(model, grad_fn)
 
     def _reservoir(self, new: np.ndarray, g: torch.Generator) -> None:
         """Reservoir sampling (Vitter's algorithm R): each triple offered so far is kept with equal chance."""
@@ -131,16 +129,22 @@ class Strategy:
 
     # -- checkpointing -----------------------------------------------------------------
     def state_dict(self) -> dict[str, object]:
+        """Buffer, seen set, anchors and each regulariser's state (``regularisers``: name -> state)."""
         return {"spec": self.spec, "replay_size": self.replay_size, "weight": self.weight,
                 "seen": torch.as_tensor(self.seen), "buffer": torch.as_tensor(self.buffer),
-                "n_offered": self.n_offered, "anchor": self.anchor, "fisher": self.fisher}
+                "n_offered": self.n_offered, "anchor": self.anchor,
+                "regularisers": {r.name: r.state_dict() for r in self.regularisers}}
 
     def load_state_dict(self, d: dict[str, object]) -> None:
-        self.seen = d["seen"].numpy().reshape(-1, 3)  # type: ignore[union-attr]
-        self.buffer = d["buffer"].numpy().reshape(-1, 3)  # type: ignore[union-attr]
-        self.n_offered = int(d["n_offered"])  # type: ignore[arg-type]
-        self.anchor = dict(d["anchor"])  # type: ignore[arg-type]
-        self.fisher = dict(d["fisher"])  # type: ignore[arg-type]
+        """Restore :meth:`state_dict`'s output (or that of a checkpoint from before the registry,
+        which kept EWC's ``fisher`` at the top level)."""
+        self.seen = d["seen"].numpy().reshape(-1, 3)  # type: ignore[attr-defined]
+        self.buffer = d["buffer"].numpy().reshape(-1, 3)  # type: ignore[attr-defined]
+        self.n_offered = int(d["n_offered"])  # type: ignore[call-overload]
+        self.anchor = dict(d["anchor"])  # type: ignore[call-overload]
+        states: dict[str, dict[str, object]] = d.get("regularisers") or {r.name: d for r in self.regularisers}  # type: ignore[assignment]
+        for r in self.regularisers:
+            r.load_state_dict(states.get(r.name, {}))
 
 
 class Distiller:
@@ -165,7 +169,7 @@ class Distiller:
     the training loop calls :meth:`merge` with the session's training triples (new and
     replayed), which computes the teacher's rows of every earlier query among them once, and
     adds ``weight * KL`` on each training row that has one to the batch's loss
-    (:meth:`soft`, consumed by ``training._all_entities_ce``).  Once merged, :meth:`loss` and
+    (:meth:`soft`, consumed by ``fast.all_entities_ce``).  Once merged, :meth:`loss` and
     :meth:`value_and_grads` distil nothing.  Needs ``over_all`` (the batch's softmax is over
     every entity).
     """
@@ -236,7 +240,7 @@ class Distiller:
 
     def soft(self, rows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """``(weight * p_teacher, weight or 0, sum of weight * p log p)`` of table ``rows``: the
-        ``soft`` argument of ``training._all_entities_ce``."""
+        ``soft`` argument of ``fast.all_entities_ce``."""
         assert self.table is not None and self.table_sum is not None and self.table_const is not None
         return self.table.index_select(0, rows), self.table_sum[rows], self.table_const[rows].sum()
 
@@ -308,37 +312,50 @@ class Distiller:
         """``weight * KL`` on a fresh draw and its gradient w.r.t. the first rows of ``ent``
         (``n_e``, or all with ``over_all``), ``rel``, ``rel_inv`` (``n_r``), by hand (reciprocal
         student only); ``(None, None)`` on a skipped call."""
-        from bt_robot.kge.training import _all_entities_ce, _all_entities_ce_grads
-
         if self.active or self._skip():
             return None, None
         e, rq, pt, n_e = self._draw_for(model)
         n_r = self.n_r
-        ce, saved = _all_entities_ce(model.ent[:n_e], model.rel[:n_r], model.rel_inv[:n_r], e, rq, pt, model, 0.0, 0.0)
-        return self.weight * (ce + self._entropy_term(pt)), _all_entities_ce_grads(saved, self.weight)
+        ce, saved = fast.all_entities_ce(model.ent[:n_e], model.rel[:n_r], model.rel_inv[:n_r], e, rq, pt, model,
+                                         0.0, 0.0)
+        return self.weight * (ce + self._entropy_term(pt)), fast.all_entities_ce_grads(saved, self.weight)
 
 
 class StrategyPenalty:
-    """A strategy's penalty for one session: ``penalty(model)`` is its value with an autograd graph.
+    """A strategy's penalty for one session: the sum of its regularisers' penalties.
 
-    ``distill_only``: it is distillation alone, whose gradient :class:`Distiller` also gives by
-    hand (the training loop's direct path then uses ``distill.value_and_grads``)."""
+    ``penalty(model)`` is the value with an autograd graph.  ``hand_gradient``: every
+    regulariser also gives its gradient by hand (:meth:`value_and_grads`; the training loop's
+    fast path then needs no graph).  ``in_batch``: the soft targets a regulariser trains inside
+    the training batch (merged distillation), or None."""
 
-    def __init__(self, strategy: Strategy, anchored: dict[str, torch.Tensor], distill: Distiller | None) -> None:
-        self.strategy, self.anchored, self.distill = strategy, anchored, distill
-        self.distill_only = distill is not None and not anchored
+    def __init__(self, regularisers: list[Regulariser]) -> None:
+        self.regularisers = list(regularisers)
+        self.hand_gradient = all(r.hand_gradient for r in self.regularisers)
+        self.in_batch = next((r.in_batch for r in self.regularisers if r.in_batch is not None), None)
 
     def __call__(self, model: Analogy) -> torch.Tensor:
-        s = self.strategy
+        """The sum of the penalties, with its autograd graph."""
         total = model.ent.new_zeros(())
-        for name, a in self.anchored.items():
-            p = getattr(model, name)[: a.shape[0]]
-            d2 = (p - a) ** 2
-            if "l2" in s.regs:
-                total = total + d2.sum()
-            if "ewc" in s.regs:
-                total = total + (s.fisher[name] * d2).sum()
-        total = s.weight * total
-        if self.distill is not None:
-            total = total + self.distill.loss(model)
+        for r in self.regularisers:
+            total = total + r.penalty(model)
         return total
+
+    def value_and_grads(self, model: Analogy) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
+        """The sum's value and its gradient by hand (each term's rows padded to the longest); (None, None): nothing."""
+        value: torch.Tensor | None = None
+        grads: list[torch.Tensor] | None = None
+        for r in self.regularisers:
+            v, g = r.value_and_grads(model)
+            if v is None or g is None:
+                continue
+            if value is None or grads is None:
+                value, grads = v, list(g)
+                continue
+            value = value + v
+            for i, part in enumerate(g):
+                big, small = (grads[i], part) if grads[i].shape[0] >= part.shape[0] else (part, grads[i])
+                big = big.clone()
+                big[: small.shape[0]] += small
+                grads[i] = big
+        return value, (None if grads is None else tuple(grads))

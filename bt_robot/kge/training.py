@@ -11,17 +11,44 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 
+from bt_robot.kge import fast
 from bt_robot.kge.config import KGEConfig
 from bt_robot.kge.evaluation import FilterIndex, evaluate
-from bt_robot.kge.model import Analogy
+from bt_robot.kge.fast import SoftTargets
+from bt_robot.kge.model import Analogy, n3
+
+__all__ = ["PRECOMPUTE_LIMIT", "Examples", "Penalty", "TrainResult", "batch_loss", "make_examples", "n3",
+           "query_vectors", "train"]
 
 Penalty = Callable[[Analogy], torch.Tensor | None]
-SoftTargets = tuple[torch.Tensor, torch.Tensor, torch.Tensor]  # merged distillation: see _all_entities_ce
+
+
+class InBatch(Protocol):
+    """A penalty trained inside the training batch (merged distillation): soft targets per query."""
+
+    def merge(self, model: Analogy, triples: np.ndarray) -> bool:
+        """Take over for the session's ``triples``; False: nothing to merge (the penalty stays separate)."""
+
+    def rows(self, e: torch.Tensor, rq: torch.Tensor, n_relations: int) -> torch.Tensor:
+        """Each query's row of the soft-target table."""
+
+    def soft(self, rows: torch.Tensor) -> SoftTargets:
+        """The ``soft`` argument of the loss for table ``rows``."""
+
+
+class HandPenalty(Protocol):
+    """A penalty whose gradient is written by hand (so the fast path needs no autograd graph)."""
+
+    hand_gradient: bool
+
+    def value_and_grads(self, model: Analogy) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
+        """The value and its gradient w.r.t. the first rows of ``ent``, ``rel``, ``rel_inv``; (None, None): nothing."""
 # precomputed tables (KvsAll's dense targets, the teacher's rows in strategies.Distiller): up to this many floats
 PRECOMPUTE_LIMIT = 20_000_000
 
@@ -101,160 +128,10 @@ def query_vectors(model: Analogy, e: torch.Tensor, rq: torch.Tensor, p_drop: flo
     return q, ee, rr
 
 
-def _n3_parts(model: Analogy, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """(N3 of the rows ``x``, ``coef``) with d N3 / dx = 3 x * coef: d|x|^3/dx = 3 x |x| (real
-    blocks), d(|z|^2 + 1e-12)^1.5/dx = 3 x sqrt(|z|^2 + 1e-12) (both parts of a complex one)."""
-    a, c = model.n_real, model.n_c
-    sq = x * x
-    coef = x[:, :a].abs()
-    value = (sq[:, :a] * coef).sum()
-    if c:
-        m2 = sq[:, a:a + c] + sq[:, a + c:] + 1e-12
-        sm = m2.sqrt()
-        value = value + (m2 * sm).sum()
-        coef = torch.cat([coef, sm, sm], 1)
-    return value, coef
-
-
-def n3(model: Analogy, *xs: torch.Tensor) -> torch.Tensor:
-    """Nuclear 3-norm (Lacroix et al. 2018): |x|^3 on real blocks, modulus^3 on complex ones."""
-    total = xs[0].new_zeros(())
-    for x in xs:
-        total = total + _n3_parts(model, x)[0]
-    return total
-
-
-def _all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
-                     rq: torch.Tensor, target: torch.Tensor, model: Analogy, ls: float,
-                     w: float, soft: SoftTargets | None = None) -> tuple[torch.Tensor, tuple]:
-    """Cross-entropy (label smoothing ``ls``) of queries ``(e, rq)`` scored against every entity,
-    plus ``w / B`` times the N3 of the rows used (query entity, query relation and, for a single
-    target, the target's row): the value and what :func:`_all_entities_ce_grads` needs.
-
-    ``target``: (B,) entity ids (1-N) or (B, N) rows summing to one (KvsAll).  Reciprocal model,
-    no dropout.  The same value as ``batch_loss``'s autograd path; :func:`_all_entities_ce_grads`
-    computes its gradient by hand, with no autograd nodes (the graph had 36 per KvsAll batch)
-    and 57 instead of 81 operator calls per batch, since most of a small batch's time is
-    per-operator overhead.  No autograd graph is built.
-
-    ``soft`` (merged distillation): ``(extra, extra_sum, const)`` adds, per row, ``sum_k
-    extra_k * (log extra_k / w_row - logp_k)`` / B, i.e. ``w_row * KL(p_teacher || softmax)``
-    with ``extra = w_row * p_teacher`` (rows of zeros for queries without a teacher row),
-    ``extra_sum`` its row sums and ``const`` the batch's sum of ``w_row * sum p log p``.
-    Its gradient w.r.t. the scores is ``w_row (softmax - p_teacher)``, so the row is trained on
-    the soft target ``(y + w p_teacher) / (1 + w)`` scaled by ``1 + w`` (learning without
-    forgetting's form): no extra forward or backward pass.
-    """
-    with torch.no_grad():
-        B, N = e.shape[0], ent.shape[0]
-        rel_all = torch.cat([rel, rel_inv], 0)
-        ee, rr = ent.index_select(0, e), rel_all.index_select(0, rq)
-        q = model.tail_query_nograd(ee, rr)
-        logp = torch.log_softmax(torch.mm(q, ent.t()), 1)
-        hard = target.dim() == 1
-        if hard:
-            picked = logp.gather(1, target.view(-1, 1)).sum()
-            ce = -picked / B if ls == 0 else -((1 - ls) * picked + ls / N * logp.sum()) / B
-        else:
-            if ls:
-                target = target * (1 - ls) + ls / N
-            ce = -(target * logp).sum() / B
-        if soft is not None:
-            ce = ce + (soft[2] - (soft[0] * logp).sum()) / B
-        x = coef = None
-        if w > 0:
-            x = torch.cat([ee, ent.index_select(0, target), rr] if hard else [ee, rr], 0)
-            n3v, coef = _n3_parts(model, x)
-            ce = ce + w * n3v / B
-    return ce, (ent, e, rq, target, q, ee, rr, logp, x, coef, model, ls, w, rel.shape[0], rel_inv.shape[0], soft)
-
-
-def _all_entities_ce_grads(saved: tuple, grad: float | torch.Tensor = 1.0) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-    """(d ent, d rel, d rel_inv) of ``grad`` times :func:`_all_entities_ce`'s value."""
-    ent, e, rq, target, q, ee, rr, logp, x, coef, model, ls, w, R, R_inv, soft = saved
-    with torch.no_grad():
-        B, N = e.shape[0], ent.shape[0]
-        gb = grad / B
-        ds = logp.exp()  # (softmax - targets) * grad / B: d value / d scores
-        if soft is not None:  # + w_row (softmax - p_teacher)
-            ds.mul_(soft[1].unsqueeze(1) + 1.0).sub_(soft[0])
-        hard = target.dim() == 1
-        if hard:
-            if ls:
-                ds.sub_(ls / N)
-            ds.scatter_add_(1, target.view(-1, 1), ds.new_full((B, 1), ls - 1.0))
-        else:
-            ds.sub_(target)
-        ds.mul_(gb)
-        dq = torch.mm(ds, ent)
-        d_ent = torch.mm(ds.t(), q)
-        idx = e
-        if x is not None:
-            rows = torch.mul(x, coef).mul_(gb * (3.0 * w))  # the N3 gradient of each row of x
-            if hard:
-                idx = torch.cat([e, target])
-        else:
-            rows = ent.new_zeros(2 * B, ent.shape[1])
-        n_e = rows.shape[0] - B
-        model.add_head_query_(rows[:B], dq, rr)  # + d/d(query entity rows)
-        model.add_head_query_(rows[n_e:], dq, ee)  # + d/d(query relation rows)
-        d_ent.index_add_(0, idx, rows[:n_e])
-        d_rel = ent.new_zeros(R + R_inv, ent.shape[1])
-        d_rel.index_add_(0, rq, rows[n_e:])
-    return d_ent, d_rel[:R], d_rel[R:]
-
-
-class _AllEntitiesCE(torch.autograd.Function):
-    """:func:`_all_entities_ce` as an autograd node (when a penalty needs the graph too)."""
-
-    @staticmethod
-    def forward(ctx, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,  # type: ignore[override]
-                rq: torch.Tensor, target: torch.Tensor, model: Analogy, ls: float, w: float,
-                soft: SoftTargets | None = None) -> torch.Tensor:
-        ce, saved = _all_entities_ce(ent, rel, rel_inv, e, rq, target, model, ls, w, soft)
-        ctx.save_for_backward(*saved[:10])
-        ctx.rest = saved[10:]
-        return ce
-
-    @staticmethod
-    def backward(ctx, grad: torch.Tensor):  # type: ignore[override]
-        return (*_all_entities_ce_grads(tuple(ctx.saved_tensors) + ctx.rest, grad),) + (None,) * 7
-
-
-def _direct_adagrad(opt: torch.optim.Optimizer, params: list[torch.Tensor]) -> Callable[[list[torch.Tensor]], None] | None:
-    """``opt.step()`` for the given gradients of ``params``: the same fused kernel on the same
-    state, without the per-call Python bookkeeping (about a tenth of a small batch).  None
-    unless ``opt`` is a plain fused Adagrad over exactly ``params`` without hooks."""
-    from torch.optim import optimizer as optim_mod
-
-    kernel = getattr(torch, "_fused_adagrad_", None)
-    if kernel is None or type(opt) is not torch.optim.Adagrad or len(opt.param_groups) != 1:
-        return None
-    gr = opt.param_groups[0]
-    if (not gr.get("fused") or gr.get("differentiable") or gr["lr_decay"] or gr["weight_decay"] or gr["maximize"]
-            or [id(p) for p in gr["params"]] != [id(p) for p in params]
-            or opt._optimizer_step_pre_hooks or opt._optimizer_step_post_hooks
-            or getattr(optim_mod, "_global_optimizer_pre_hooks", None)
-            or getattr(optim_mod, "_global_optimizer_post_hooks", None)
-            or getattr(opt, "grad_scale", None) is not None or getattr(opt, "found_inf", None) is not None):
-        return None
-    state = [opt.state.get(p, {}) for p in params]
-    if not all(torch.is_tensor(st.get("sum")) and torch.is_tensor(st.get("step")) for st in state):
-        return None
-    sums, steps = [st["sum"] for st in state], [st["step"] for st in state]
-    lr, eps = gr["lr"], gr["eps"]
-
-    def step(grads: list[torch.Tensor]) -> None:
-        torch._foreach_add_(steps, 1)
-        kernel(params, grads, sums, steps, lr=lr, lr_decay=0.0, weight_decay=0.0, eps=eps, maximize=False,
-               grad_scale=None, found_inf=None)
-
-    return step
-
-
 def _fast_path(model: Analogy, cfg: KGEConfig) -> bool:
-    return (model.reciprocal and cfg.dropout <= 0 and cfg.training in ("1n", "kvsall") and cfg.loss == "ce"
-            and (cfg.regulariser in ("n3", "none") or cfg.reg_weight <= 0))
+    """Whether the hand-written loss of :mod:`bt_robot.kge.fast` computes this configuration's
+    loss (what merged distillation needs too, on either path); it is used iff ``cfg.fast``."""
+    return fast.covers(model.reciprocal, cfg.dropout, cfg.training, cfg.loss, cfg.regulariser, cfg.reg_weight)
 
 
 def _multi_hot(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dtype: torch.dtype) -> torch.Tensor:
@@ -281,7 +158,7 @@ def _kvsall_targets(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dty
 
 
 def _fast_inputs(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig) -> tuple:
-    """The arguments of :func:`_all_entities_ce` for the queries ``idx``."""
+    """The arguments of :func:`bt_robot.kge.fast.all_entities_ce` for the queries ``idx``."""
     e, rq = ex.ent[idx], ex.rq[idx]
     N = model.n_entities
     w = cfg.reg_weight if cfg.regulariser == "n3" and cfg.reg_weight > 0 else 0.0
@@ -291,10 +168,15 @@ def _fast_inputs(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: K
 
 def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig,
                g: torch.Generator, soft: SoftTargets | None = None) -> torch.Tensor:
-    """The loss of the queries ``idx`` (ids, or a slice of ``ex``), with its autograd graph
-    (``soft``: merged distillation, fast path only, see :func:`_all_entities_ce`)."""
-    if _fast_path(model, cfg):
-        return _AllEntitiesCE.apply(*_fast_inputs(model, ex, idx, cfg), soft)
+    """The loss of the queries ``idx`` (ids, or a slice of ``ex``), with its autograd graph.
+
+    This is the reference: ordinary torch operators, for every configuration.  With
+    ``cfg.fast`` and a configuration :mod:`bt_robot.kge.fast` covers, the same loss comes from
+    its hand-written gradient (an autograd node whose backward is written by hand).  ``soft``:
+    merged distillation (covered configurations only), see
+    :func:`bt_robot.kge.fast.all_entities_ce`."""
+    if cfg.fast and _fast_path(model, cfg):
+        return fast.AllEntitiesCE.apply(*_fast_inputs(model, ex, idx, cfg), soft)
     e, rq = ex.ent[idx], ex.rq[idx]
     B = e.shape[0]
     N = model.n_entities
@@ -333,6 +215,8 @@ def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGE
             else:
                 y = y * (1 - cfg.label_smoothing) + cfg.label_smoothing / N
                 loss = F.binary_cross_entropy_with_logits(scores, y, reduction="sum") / B
+        if soft is not None:  # merged distillation: + w_row * KL(p_teacher || softmax), see fast.all_entities_ce
+            loss = loss + (soft[2] - (soft[0] * torch.log_softmax(scores, 1)).sum()) / B
     if cfg.regulariser != "none" and cfg.reg_weight > 0:
         xs = [torch.cat([ee, rr] + ([tail_emb] if tail_emb is not None else []), 0)]
         if cfg.regulariser == "n3":
@@ -373,22 +257,23 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
         res.stopped = "no training triples"
         return res
     kvsall = cfg.training == "kvsall"
-    fast = _fast_path(model, cfg)
+    covered = _fast_path(model, cfg)  # the loss fast.all_entities_ce computes (either path)
     sample = replay is not None and 0 < cfg.replay_per_epoch < replay.shape[0]
     if replay is not None and replay.shape[0] and not sample:
         triples = np.concatenate([triples, replay])
     # every triple the session can train on: the new ones and, when sampled, the whole buffer
     session = np.concatenate([triples, replay]) if sample else triples  # type: ignore[list-item]
-    # merged distillation (the fast path's loss only): the teacher's rows of every earlier
-    # query of the session, once; each example carries its row of that table
-    distiller = getattr(penalty, "distill", None)
-    merged = distiller is not None and fast and distiller.merge(model, session)
+    # a penalty trained inside the batch (merged distillation; covered configurations only):
+    # the teacher's rows of every earlier query of the session, once; each example carries its
+    # row of that table
+    in_batch: InBatch | None = getattr(penalty, "in_batch", None)
+    merged = in_batch is not None and covered and in_batch.merge(model, session)
 
     def examples(trip: np.ndarray) -> Examples:
         ex = make_examples(trip, model.n_relations, kvsall)
         ex.densify(model.n_entities, normalise=cfg.loss == "ce")
         if merged:
-            ex.teach = distiller.rows(ex.ent, ex.rq, model.n_relations)  # type: ignore[union-attr]
+            ex.teach = in_batch.rows(ex.ent, ex.rq, model.n_relations)  # type: ignore[union-attr]
         return ex
 
     # 1-N with a sampled buffer: the examples of the new and of every buffer triple, built once;
@@ -406,12 +291,12 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
     bad = 0
     best_loss = float("inf")
     has_valid = valid is not None and valid.shape[0] > 0
-    # without a penalty, or with distillation alone (whose gradient is written by hand too),
-    # the fast path needs no autograd graph: its gradients go straight to the optimiser's
-    # kernel (bit for bit what backward() + step() compute)
-    distill = distiller if getattr(penalty, "distill_only", False) else None
-    direct = (_direct_adagrad(optimiser, [model.ent, model.rel, model.rel_inv])
-              if (penalty is None or distill is not None) and fast else None)
+    # the fast path (cfg.fast, a covered loss) without a penalty, or with a penalty whose
+    # gradient is written by hand too, needs no autograd graph: its gradients go straight to
+    # the optimiser's kernel (bit for bit what backward() + step() compute)
+    hand: HandPenalty | None = penalty if getattr(penalty, "hand_gradient", False) else None  # type: ignore[assignment]
+    direct = (fast.direct_adagrad(optimiser, [model.ent, model.rel, model.rel_inv])
+              if (penalty is None or hand is not None) and covered and cfg.fast else None)
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
             res.stopped = "cancelled"
@@ -433,13 +318,13 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
         total = 0.0
         for lo in range(0, n, cfg.batch_size):
             hi = min(lo + cfg.batch_size, n)
-            soft = distiller.soft(ep.teach[lo:hi]) if ep.teach is not None else None  # type: ignore[union-attr]
+            soft = in_batch.soft(ep.teach[lo:hi]) if ep.teach is not None else None  # type: ignore[union-attr]
             if direct is not None:
-                loss, saved = _all_entities_ce(*_fast_inputs(model, ep, slice(lo, hi), cfg), soft)
-                grads = list(_all_entities_ce_grads(saved))
-                if distill is not None:
-                    kl, d_grads = distill.value_and_grads(model)
-                    if kl is not None:
+                loss, saved = fast.all_entities_ce(*_fast_inputs(model, ep, slice(lo, hi), cfg), soft)
+                grads = list(fast.all_entities_ce_grads(saved))
+                if hand is not None:
+                    kl, d_grads = hand.value_and_grads(model)
+                    if kl is not None and d_grads is not None:
                         for full, part in zip(grads, d_grads):
                             full[: part.shape[0]].add_(part)
                         loss = loss + kl

@@ -18,7 +18,7 @@ def test_round_trip(tmp_path: Path) -> None:
     back = ContinualLearner.load(tmp_path / "m")
     assert back.entities == learner.entities and back.relations == learner.relations and back.session == 1
     assert learner.predict_tails("aobj1.o", "InRoom", k=3) == back.predict_tails("aobj1.o", "InRoom", k=3)
-    assert torch.equal(back.strategy.fisher["ent"], learner.strategy.fisher["ent"])
+    assert torch.equal(back.strategy.regulariser("ewc").fisher["ent"], learner.strategy.regulariser("ewc").fisher["ent"])
     # continuing both gives bit-identical models (optimiser, buffer, RNG restored)
     r1 = learner.learn_session(grid_graph("b"))
     r2 = back.learn_session(grid_graph("b"))

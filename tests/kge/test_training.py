@@ -8,7 +8,9 @@ import torch
 import torch.nn.functional as F
 
 from bt_robot.kge.model import Analogy
-from bt_robot.kge.training import _all_entities_ce, _all_entities_ce_grads, _kvsall_targets, make_examples, n3
+from bt_robot.kge.fast import all_entities_ce as _all_entities_ce
+from bt_robot.kge.fast import all_entities_ce_grads as _all_entities_ce_grads
+from bt_robot.kge.training import _kvsall_targets, make_examples, n3
 
 
 def _reference(model: Analogy, e: torch.Tensor, rq: torch.Tensor, y: torch.Tensor, ls: float, w: float) -> torch.Tensor:
@@ -51,7 +53,7 @@ def test_direct_adagrad_is_bit_identical_to_step(training: str, monkeypatch: pyt
     from bt_robot.kge.training import train
 
     steps = {"direct": 0, "step": 0}
-    real_direct = training_mod._direct_adagrad
+    real_direct = training_mod.fast.direct_adagrad
 
     def counted_direct(opt, params):  # type: ignore[no-untyped-def]
         step = real_direct(opt, params)
@@ -60,7 +62,7 @@ def test_direct_adagrad_is_bit_identical_to_step(training: str, monkeypatch: pyt
         return lambda grads: steps.__setitem__("direct", steps["direct"] + 1) or step(grads)
 
     real_step = torch.optim.Adagrad.step
-    monkeypatch.setattr(training_mod, "_direct_adagrad", counted_direct)
+    monkeypatch.setattr(training_mod.fast, "direct_adagrad", counted_direct)
     monkeypatch.setattr(torch.optim.Adagrad, "step",
                         lambda self, *a, **k: steps.__setitem__("step", steps["step"] + 1) or real_step(self, *a, **k))
     cfg = KGEConfig(dim=10, epochs=3, batch_size=16, training=training, label_smoothing=0.1)

@@ -1,0 +1,192 @@
+"""The fast path of training: a hand-written loss gradient and a direct optimiser step.
+
+The reference is the plain autograd path (``training.batch_loss`` with ``KGEConfig.fast=False``,
+then ``backward()`` and ``optimiser.step()``): the loss written with ordinary torch operators.
+This module computes the same loss of the same batch, for the configurations it covers
+(:func:`covers`: reciprocal relations, no dropout, cross-entropy over every entity with 1-N or
+KvsAll targets, N3 or no regulariser), with its gradient written by hand: one embedding
+gather, the block product, three matrix products, softmax, N3 and two ``index_add_``, and no
+autograd node (most of a small batch's time is per-operator overhead). Without a penalty, or
+with penalties that give their gradient by hand too, those gradients go straight to the fused
+Adagrad kernel that ``Adagrad(fused=True).step()`` calls (:func:`direct_adagrad`), without
+``step()``'s per-call Python bookkeeping.
+
+``KGEConfig.fast`` is the one switch; ``tests/kge/test_fast.py`` trains both ways and compares
+losses, parameters and filtered MRR. The private torch kernels are looked up once, at import
+(:data:`KERNELS`); without them :func:`direct_adagrad` returns None, so training takes
+``optimiser.step()``, and says so once through this module's logger.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from typing import Any
+
+import torch
+
+from bt_robot.kge.model import Analogy, n3_parts
+
+log = logging.getLogger(__name__)
+
+SoftTargets = tuple[torch.Tensor, torch.Tensor, torch.Tensor]  # merged distillation: see all_entities_ce
+Saved = tuple[Any, ...]  # what all_entities_ce hands to all_entities_ce_grads
+Step = Callable[[list[torch.Tensor]], None]
+
+
+def _private_kernels() -> tuple[Callable[..., None], Callable[..., None]] | None:
+    """torch's private ``_fused_adagrad_`` and ``_foreach_add_`` (torch 2.13), or None."""
+    fused, add = getattr(torch, "_fused_adagrad_", None), getattr(torch, "_foreach_add_", None)
+    return (fused, add) if callable(fused) and callable(add) else None
+
+
+KERNELS = _private_kernels()  # looked up once; None: direct_adagrad falls back to optimiser.step()
+_said_fallback = False
+
+
+def covers(reciprocal: bool, dropout: float, training: str, loss: str, regulariser: str, reg_weight: float) -> bool:
+    """Whether the hand-written loss computes this configuration's loss (else: autograd only)."""
+    return (reciprocal and dropout <= 0 and training in ("1n", "kvsall") and loss == "ce"
+            and (regulariser in ("n3", "none") or reg_weight <= 0))
+
+
+def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
+                    rq: torch.Tensor, target: torch.Tensor, model: Analogy, ls: float,
+                    w: float, soft: SoftTargets | None = None) -> tuple[torch.Tensor, Saved]:
+    """Cross-entropy (label smoothing ``ls``) of queries ``(e, rq)`` scored against every entity,
+    plus ``w / B`` times the N3 of the rows used (query entity, query relation and, for a single
+    target, the target's row): the value and what :func:`all_entities_ce_grads` needs.
+
+    ``target``: (B,) entity ids (1-N) or (B, N) rows summing to one (KvsAll).  Reciprocal model,
+    no dropout.  The same value as the reference (``training.batch_loss`` with ``fast=False``);
+    no autograd graph is built.
+
+    ``soft`` (merged distillation): ``(extra, extra_sum, const)`` adds, per row, ``sum_k
+    extra_k * (log extra_k / w_row - logp_k)`` / B, i.e. ``w_row * KL(p_teacher || softmax)``
+    with ``extra = w_row * p_teacher`` (rows of zeros for queries without a teacher row),
+    ``extra_sum`` its row sums and ``const`` the batch's sum of ``w_row * sum p log p``.
+    Its gradient w.r.t. the scores is ``w_row (softmax - p_teacher)``, so the row is trained on
+    the soft target ``(y + w p_teacher) / (1 + w)`` scaled by ``1 + w`` (learning without
+    forgetting's form): no extra forward or backward pass.
+    """
+    with torch.no_grad():
+        B, N = e.shape[0], ent.shape[0]
+        rel_all = torch.cat([rel, rel_inv], 0)
+        ee, rr = ent.index_select(0, e), rel_all.index_select(0, rq)
+        q = model.tail_query_nograd(ee, rr)
+        logp = torch.log_softmax(torch.mm(q, ent.t()), 1)
+        hard = target.dim() == 1
+        if hard:
+            picked = logp.gather(1, target.view(-1, 1)).sum()
+            ce = -picked / B if ls == 0 else -((1 - ls) * picked + ls / N * logp.sum()) / B
+        else:
+            if ls:
+                target = target * (1 - ls) + ls / N
+            ce = -(target * logp).sum() / B
+        if soft is not None:
+            ce = ce + (soft[2] - (soft[0] * logp).sum()) / B
+        x = coef = None
+        if w > 0:
+            x = torch.cat([ee, ent.index_select(0, target), rr] if hard else [ee, rr], 0)
+            n3v, coef = n3_parts(model, x)
+            ce = ce + w * n3v / B
+    return ce, (ent, e, rq, target, q, ee, rr, logp, x, coef, model, ls, w, rel.shape[0], rel_inv.shape[0], soft)
+
+
+def all_entities_ce_grads(saved: Saved, grad: float | torch.Tensor = 1.0) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(d ent, d rel, d rel_inv) of ``grad`` times :func:`all_entities_ce`'s value."""
+    ent, e, rq, target, q, ee, rr, logp, x, coef, model, ls, w, R, R_inv, soft = saved
+    with torch.no_grad():
+        B, N = e.shape[0], ent.shape[0]
+        gb = grad / B
+        ds = logp.exp()  # (softmax - targets) * grad / B: d value / d scores
+        if soft is not None:  # + w_row (softmax - p_teacher)
+            ds.mul_(soft[1].unsqueeze(1) + 1.0).sub_(soft[0])
+        hard = target.dim() == 1
+        if hard:
+            if ls:
+                ds.sub_(ls / N)
+            ds.scatter_add_(1, target.view(-1, 1), ds.new_full((B, 1), ls - 1.0))
+        else:
+            ds.sub_(target)
+        ds.mul_(gb)
+        dq = torch.mm(ds, ent)
+        d_ent = torch.mm(ds.t(), q)
+        idx = e
+        if x is not None:
+            rows = torch.mul(x, coef).mul_(gb * (3.0 * w))  # the N3 gradient of each row of x
+            if hard:
+                idx = torch.cat([e, target])
+        else:
+            rows = ent.new_zeros(2 * B, ent.shape[1])
+        n_e = rows.shape[0] - B
+        model.add_head_query_(rows[:B], dq, rr)  # + d/d(query entity rows)
+        model.add_head_query_(rows[n_e:], dq, ee)  # + d/d(query relation rows)
+        d_ent.index_add_(0, idx, rows[:n_e])
+        d_rel = ent.new_zeros(R + R_inv, ent.shape[1])
+        d_rel.index_add_(0, rq, rows[n_e:])
+    return d_ent, d_rel[:R], d_rel[R:]
+
+
+class AllEntitiesCE(torch.autograd.Function):
+    """:func:`all_entities_ce` as an autograd node (when a penalty needs the graph too)."""
+
+    @staticmethod
+    def forward(ctx: Any, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,  # type: ignore[override]
+                e: torch.Tensor, rq: torch.Tensor, target: torch.Tensor, model: Analogy, ls: float, w: float,
+                soft: SoftTargets | None = None) -> torch.Tensor:
+        """The value; the tensors the gradient needs are kept on ``ctx``."""
+        ce, saved = all_entities_ce(ent, rel, rel_inv, e, rq, target, model, ls, w, soft)
+        ctx.save_for_backward(*saved[:10])
+        ctx.rest = saved[10:]
+        return ce
+
+    @staticmethod
+    def backward(ctx: Any, grad: torch.Tensor) -> tuple[torch.Tensor | None, ...]:  # type: ignore[override]
+        """The hand-written gradient w.r.t. ``ent``, ``rel``, ``rel_inv`` (None for the rest)."""
+        return (*all_entities_ce_grads(tuple(ctx.saved_tensors) + ctx.rest, grad),) + (None,) * 7
+
+
+def _has_hooks(opt: torch.optim.Optimizer) -> bool:
+    """True when ``opt`` or torch has step hooks, or when torch's hook tables cannot be read
+    (``step()`` would run hooks the direct step skips)."""
+    from torch.optim import optimizer as optim_mod
+
+    tables = (getattr(opt, "_optimizer_step_pre_hooks", None), getattr(opt, "_optimizer_step_post_hooks", None),
+              getattr(optim_mod, "_global_optimizer_pre_hooks", None),
+              getattr(optim_mod, "_global_optimizer_post_hooks", None))
+    return any(t is None or len(t) > 0 for t in tables)
+
+
+def direct_adagrad(opt: torch.optim.Optimizer, params: list[torch.Tensor]) -> Step | None:
+    """``opt.step()`` for the given gradients of ``params``: the same fused kernel on the same
+    state, without the per-call Python bookkeeping (about a tenth of a small batch).  None
+    unless ``opt`` is a plain fused Adagrad over exactly ``params`` without hooks, and torch has
+    the private kernels (without them: logged once, and the caller uses ``opt.step()``)."""
+    global _said_fallback
+    if type(opt) is not torch.optim.Adagrad or len(opt.param_groups) != 1:
+        return None
+    if KERNELS is None:
+        if not _said_fallback:
+            _said_fallback = True
+            log.warning("torch %s has no torch._fused_adagrad_ / torch._foreach_add_: training steps go "
+                     "through optimiser.step() (same results, somewhat slower on small graphs)", torch.__version__)
+        return None
+    kernel, foreach_add = KERNELS
+    gr = opt.param_groups[0]
+    if (not gr.get("fused") or gr.get("differentiable") or gr["lr_decay"] or gr["weight_decay"] or gr["maximize"]
+            or [id(p) for p in gr["params"]] != [id(p) for p in params] or _has_hooks(opt)
+            or getattr(opt, "grad_scale", None) is not None or getattr(opt, "found_inf", None) is not None):
+        return None
+    state = [opt.state.get(p, {}) for p in params]
+    if not all(torch.is_tensor(st.get("sum")) and torch.is_tensor(st.get("step")) for st in state):
+        return None
+    sums, steps = [st["sum"] for st in state], [st["step"] for st in state]
+    lr, eps = gr["lr"], gr["eps"]
+
+    def step(grads: list[torch.Tensor]) -> None:
+        foreach_add(steps, 1)
+        kernel(params, grads, sums, steps, lr=lr, lr_decay=0.0, weight_decay=0.0, eps=eps, maximize=False,
+               grad_scale=None, found_inf=None)
+
+    return step
