@@ -146,30 +146,32 @@ def large_epoch(cfg: KGEConfig, batches: int, threads: int, data: tuple[np.ndarr
     """(seconds per batch, batches per epoch, n triples) on ``data`` (:func:`large_data`), each
     call from the same fresh model and optimiser.
 
-    ``direct``: the path ``train()`` takes without a penalty (hand-written gradient straight into
-    the fused Adagrad kernel, no autograd graph); else the autograd path (``backward()`` + ``step()``
-    of the same fused optimiser), which ``train()`` takes when a penalty needs a graph."""
+    ``direct``: the path ``train()`` takes without a penalty (kge/fast.py: hand-written gradient
+    straight into the fused Adagrad kernel, no autograd graph); else the reference, the plain
+    autograd path (``KGEConfig.fast=False``: ``batch_loss`` + ``backward()`` + ``step()`` of the
+    same fused optimiser)."""
+    from bt_robot.kge import fast
     from bt_robot.kge.learner import _make_optimiser
     from bt_robot.kge.model import Analogy
-    from bt_robot.kge.training import _all_entities_ce, _all_entities_ce_grads, _direct_adagrad, _fast_inputs
+    from bt_robot.kge.training import _fast_inputs
 
     torch.set_num_threads(threads)
     trip, ex = data
     g = torch.Generator().manual_seed(0)
     model = Analogy(LARGE[0], LARGE[1], cfg.dim, True, cfg.init_scale, g)
     opt = _make_optimiser(cfg, model.parameters())
-    step = _direct_adagrad(opt, [model.ent, model.rel, model.rel_inv]) if direct else None
+    step = fast.direct_adagrad(opt, [model.ent, model.rel, model.rel_inv]) if direct else None
     if direct and step is None:
         raise SystemExit("the direct path is not available with this torch / optimiser")
     bs = 1000
     perm = torch.randperm(len(ex), generator=g)
-    lcfg = dataclasses.replace(cfg, batch_size=bs)
+    lcfg = dataclasses.replace(cfg, batch_size=bs, fast=direct)
     t0 = time.perf_counter()
     for b in range(batches):
         idx = perm[b * bs:(b + 1) * bs]
         if step is not None:
-            _, saved = _all_entities_ce(*_fast_inputs(model, ex, idx, lcfg))
-            step(list(_all_entities_ce_grads(saved)))
+            _, saved = fast.all_entities_ce(*_fast_inputs(model, ex, idx, lcfg))
+            step(list(fast.all_entities_ce_grads(saved)))
             continue
         loss = batch_loss(model, ex, idx, lcfg, g)
         opt.zero_grad()
@@ -194,6 +196,11 @@ def main() -> int:
     for th in (1, 2):
         per_thread[th] = ours_epoch_seconds(dataclasses.replace(base, threads=th), tr, names)
         print(f"  ours, {th} thread(s): {per_thread[th] * 1000:.1f} ms/epoch")
+    for training in ("1n", "kvsall"):  # the fast path against its reference, the plain autograd path
+        c = dataclasses.replace(base, threads=1, training=training)
+        f, r = ours_epoch_seconds(c, tr, names), ours_epoch_seconds(dataclasses.replace(c, fast=False), tr, names)
+        print(f"  ours {training}, 1 thread: fast path {f * 1000:.1f} ms/epoch, autograd reference (KGEConfig.fast=False) "
+              f"{r * 1000:.1f} ms/epoch: fast / reference {f / r:.2f}x")
     best_th = min(per_thread, key=per_thread.get)
     print(f"  -> {best_th} thread(s) faster on THOR_U (KGEConfig(threads=0) picks "
           f"{choose_threads(base, len(names))} thread(s) here)")
@@ -243,7 +250,7 @@ def main() -> int:
             ag, _, _ = large_epoch(base, args.large_batches, th, data, direct=False)
             print(f"  {th} thread(s): {spb:.3f} s/batch x {nb} batches ({nt:,} triples, both directions) "
                   f"= {spb * nb:.0f} s per epoch (timed {args.large_batches} batches; the path training takes); "
-                  f"autograd + step(): {ag:.3f} s/batch, {ag / spb:.2f}x")
+                  f"autograd reference (fast=False): {ag:.3f} s/batch; fast / reference {spb / ag:.2f}x")
     return 0
 
 
