@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bt_robot.hri import HouseholdTruth, SimulatedHuman, make_open, make_yes_no, parse_answer  # noqa: E402
-from bt_robot.hri import matching  # noqa: E402
+from bt_robot.language import matching  # noqa: E402
 from bt_robot.ontology import default_ontology, normalise  # noqa: E402
 
 

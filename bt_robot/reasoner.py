@@ -17,67 +17,28 @@ answer, never an exception.
 
 from __future__ import annotations
 
-import difflib
-import re
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from datetime import datetime, timedelta
+from datetime import datetime
 from typing import Any
 
-from bt_robot.errors import UserError, closest
-from bt_robot.hri.matching import FILLER, Mention, find_mentions, fuzzy_mention, name_index, singular, words
-from bt_robot.ontology import Ontology, entity_key, indefinite
+from bt_robot.errors import UserError
+from bt_robot.language.english import join_and as _and
+from bt_robot.language.english import join_or as _join
+from bt_robot.language.english import plural as _plural
+from bt_robot.language.questions import (
+    EXAMPLES, FORMS, GENERAL_MARKERS, QUESTION_WORDS, RELATION_OF, SEE_VERBS, SUBJECT_KINDS, ParsedQuestion,
+    parse_question,
+)
+from bt_robot.language.times import when_said as _when_said
+from bt_robot.language.times import when_short as _when_short
+from bt_robot.language.times import window as _window
+from bt_robot.language.wording import examples as _examples
+from bt_robot.language.wording import suggestions
+from bt_robot.language.wording import topic as _topic
+from bt_robot.ontology import Ontology, indefinite
 
 ROUTES = ("experience", "general", "help")
-FORMS = ("where", "made_of", "used_for", "can_do", "state", "used_on", "effect", "opposite",
-         "what_on", "seen_in", "seen")
-
-# The relation each form asks about, by the kind of its subject.
-RELATION_OF = {
-    ("where", "o"): "ObjInRoom", ("where", "l"): "LocInRoom",
-    ("made_of", "o"): "HasMat",
-    ("used_for", "o"): "ObjUsedTo", ("used_for", "m"): "MatUsedTo",
-    ("can_do", "o"): "ObjCanBe", ("can_do", "m"): "MatCanBe",
-    ("state", "o"): "ObjhasState", ("state", "m"): "MathasState",
-    ("used_on", "o"): "OperatesOn",
-    ("effect", "a"): "HasEffect",
-    ("opposite", "s"): "InverseStateOf", ("opposite", "a"): "InverseActionOf",
-}
-SUBJECT_KINDS = {
-    "where": "ol", "made_of": "o", "used_for": "om", "can_do": "om", "state": "om", "used_on": "o",
-    "effect": "a", "opposite": "sa", "what_on": "lr", "seen_in": "rl",
-}
-GENERAL_MARKERS = frozenset("usually normally typically generally commonly tend tends often belong belongs "
-                            "go goes kept keep stored store supposed should ought general mostly".split())
-SEE_VERBS = frozenset("see seen saw spot spotted notice noticed observe observed".split())
-QUESTION_WORDS = frozenset("where what which who how when why whats wheres did do does have has can could would "
-                           "will tell know please show list any anything everything every all last recently "
-                           "lately ever see seen saw spot spotted notice noticed find found look looking happens happen "
-                           "happened effect opposite inverse undo undoes undoing material materials state states "
-                           "condition conditions purpose useful good operate operates work works kind type sort "
-                           "today yesterday morning afternoon evening night tonight hour hours minute minutes "
-                           "day days week ago past since time".split())
-EXAMPLES = ("where is the mug?", "where are mugs usually?", "what is a mug made of?",
-            "what can a knife be used for?", "what can be done with an apple?", "what state can a laptop be in?",
-            "what is on the countertop?", "what is in the fridge?", "which mugs did you see in the kitchen today?")
-
-
-@dataclass(frozen=True)
-class ParsedQuestion:
-    """What a question asks: its form, relation, subject (entity key) and how specific it is."""
-
-    form: str  # one of FORMS
-    relation: str | None  # household relation asked about (what_on/seen_in: of the answers)
-    subject: str  # entity key: the head asked about, or the location/room for what_on/seen_in
-    instance: str | None = None  # "mug_2" when the question names an instance
-    specific: bool = True  # False: asks what is usual ("where are mugs usually?")
-    filter_cls: str | None = None  # seen_in: only this object class ("which mugs ...")
-    when: str | None = None  # seen_in: "today", "yesterday", "this morning", "last 3 hours" ...
-    unknown_subject: bool = False  # the subject is a name the ontology lacks (subject is its would-be key)
-    guessed_from: str | None = None  # the words a loosely matched subject was read from
-    alternatives: tuple[str, ...] = ()  # other keys the subject's name has (fridge.o / fridge.l)
-    asked_tail: str | None = None  # "is the mug in the kitchen?": the place asked about (kitchen.r)
-    asked_relation: str | None = None  # ... and its relation (ObjInRoom, ObjOnLoc, ObjInLoc)
 
 
 @dataclass(frozen=True)
@@ -87,288 +48,6 @@ class ReasonerAnswer:
     facts: list = field(default_factory=list)  # Sightings (experience) or known (h, r, t) triples (general)
     predictions: list = field(default_factory=list)  # the embedding's Predictions not known as facts
     question: ParsedQuestion | None = None
-
-
-# ---- parsing ----------------------------------------------------------------------------------------
-_INSTANCE = re.compile(r"\b([a-z][a-z]*(?:_[a-z]+)*_\d+)\b")
-
-
-def _instances(text: str, ontology: Ontology) -> tuple[str, dict[str, str]]:
-    """Replaces instance names (mug_2) by their class label; returns the text and label -> instance."""
-    found: dict[str, str] = {}
-
-    def repl(m: re.Match) -> str:
-        inst = m.group(1)
-        stem = inst.rsplit("_", 1)[0]
-        for suffix in "olr":
-            key = f"{stem}.{suffix}"
-            if key in ontology.entities:
-                label = ontology.label(key)
-                found[label] = inst
-                return f" the {label} "
-        return m.group(0)
-
-    return _INSTANCE.sub(repl, text.lower()), found
-
-
-def _has(tokens: list[str], *phrases: str) -> bool:
-    joined = " " + " ".join(tokens) + " "
-    return any(f" {p} " in joined for p in phrases)
-
-
-def _form(tokens: list[str]) -> str | None:
-    t = set(tokens)
-    if t & {"opposite", "inverse", "undo", "undoes", "reverse"}:
-        return "opposite"
-    if _has(tokens, "what happens", "what happened", "effect of", "effects of", "result of") or \
-            (t & {"happens", "happen"} and t & {"if", "when", "after"}):
-        return "effect"
-    if _has(tokens, "made of", "made from", "made out of", "what material", "which material", "materials"):
-        return "made_of"
-    if _has(tokens, "used on", "use on", "operate on", "operates on", "work on", "works on", "be used with"):
-        return "used_on"
-    if _has(tokens, "used for", "use for", "useful for", "good for", "purpose", "used to", "for what", "is for",
-            "are for", "use it for", "use them for", "use a", "use an", "use the"):
-        return "used_for"
-    if _has(tokens, "done with", "do with", "done to", "do to", "happen to", "can you do", "can i do",
-            "can be done", "things can you", "actions"):
-        return "can_do"
-    if t & {"state", "states", "condition", "conditions"}:
-        return "state"
-    if "where" in t:
-        return "where"
-    if tokens[-1] == "for" and t & {"what", "whats"}:
-        return "used_for"  # "what is a knife for?"
-    if t & SEE_VERBS:
-        return "seen_in"
-    if (t & {"on", "in", "inside"}) and (t & {"what", "anything", "something", "whats", "which"}):
-        return "what_on"
-    return None
-
-
-def _when(tokens: list[str]) -> str | None:
-    joined = " ".join(tokens)
-    for phrase in ("this morning", "this afternoon", "this evening", "today", "yesterday", "tonight"):
-        if phrase in joined:
-            return phrase
-    m = re.search(r"\b(?:last|past|previous)\s+(\d+|an|a|one|two|three)?\s*(minute|minutes|hour|hours|day|days)\b", joined)
-    if m:
-        n = {"an": 1, "a": 1, "one": 1, "two": 2, "three": 3, None: 1}.get(m.group(1), None)
-        n = n if n is not None else int(m.group(1))
-        unit = m.group(2).rstrip("s")
-        return f"last {n} {unit}{'s' if n != 1 else ''}"
-    return None
-
-
-def _pick_mention(mentions: list[Mention], kinds: str, avoid: set[int] = frozenset()) -> tuple[Mention, str] | None:
-    """The first mention with a key of the preferred kinds (in the order given)."""
-    for suffix in kinds:
-        for m in mentions:
-            if m.start in avoid:
-                continue
-            for k in m.keys or (m.key,):
-                if k.endswith("." + suffix):
-                    return m, k
-    return None
-
-
-def _fix_question_word(word: str) -> str:
-    if word in FILLER or len(word) < 3:
-        return word
-    hit = difflib.get_close_matches(word, ("where", "what", "which"), n=1, cutoff=0.75)
-    return hit[0] if hit else word
-
-
-def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
-    """What ``text`` asks, or None when it is not a question the reasoner understands."""
-    lowered, inst_of_label = _instances(text[:600], ontology)
-    tokens = words(lowered)[:60]
-    if not tokens:
-        return None
-    form = _form(tokens)
-    if form is None:  # "whre is ...", "wat is ... made of"
-        fixed = [_fix_question_word(w) for w in tokens]
-        form = _form(fixed) if fixed != tokens else None
-        tokens = fixed
-    idx = name_index(ontology, None)
-    if form is None:
-        # "is the mug in the kitchen?", "mug?": tell where it is
-        objs = [m for m in find_mentions(tokens, idx) if any(k.endswith(".o") for k in m.keys)]
-        content = [w for w in tokens if w not in FILLER and w not in QUESTION_WORDS]
-        if objs and (tokens[0] in ("is", "are", "was", "were") or len(content) == objs[0].end - objs[0].start):
-            form = "where"
-    if form is None:
-        return None
-    mentions = [m for m in find_mentions(tokens, idx) if not (len(m.keys) == 1 and m.keys[0] in ("on.s", "off.s")
-                                                               and tokens[m.start] in ("on", "in"))]
-    specific_markers = {"the", "my", "your", "our", "this", "that"}
-
-    if form == "seen_in":
-        place = None
-        for m in mentions:
-            if m.start > 0 and tokens[m.start - 1] in ("in", "on", "inside") or \
-                    (m.start > 1 and tokens[m.start - 1] in ("the", "a") and tokens[m.start - 2] in ("in", "on", "inside")):
-                got = _pick_mention([m], "rl")
-                if got:
-                    place = got
-                    break
-        obj = _pick_mention([m for m in mentions if place is None or m is not place[0]], "o")
-        if place is None:
-            listing = _has(tokens, "how many") or tokens[0] in ("which", "what", "list", "tell", "name") \
-                or bool(set(tokens) & {"everything", "anything", "things", "objects", "all"})
-            if listing:  # "how many apples did you see?", "what did you see today?"
-                return ParsedQuestion("seen", None, obj[1] if obj else "", filter_cls=obj[1] if obj else None,
-                                      when=_when(tokens))
-            # "have you seen my keys?", "did you see the mug": a where-question about experience
-            form = "where"
-        else:
-            m = place[0]
-            prep = tokens[m.start - 1] if tokens[m.start - 1] in ("in", "on", "inside") else tokens[m.start - 2]
-            rel = "ObjInRoom" if place[1].endswith(".r") else ("ObjOnLoc" if prep == "on" else "ObjInLoc")
-            return ParsedQuestion("seen_in", rel, place[1], filter_cls=obj[1] if obj else None, when=_when(tokens))
-
-    kinds = SUBJECT_KINDS[form]
-    if form == "opposite" and set(tokens) & {"undo", "undoes", "reverse", "undoing"}:
-        kinds = "as"  # undoing is done to actions
-    got = _pick_mention(mentions, kinds)
-    guessed_from = None
-    if got is None:
-        # a typo ("whre is the mgu"), or a name the robot does not know ("where is the toothbrush")
-        extra = frozenset(QUESTION_WORDS | GENERAL_MARKERS | {"on", "in", "inside", "for", "of", "with", "to", "from"})
-        for suffix in SUBJECT_KINDS[form]:
-            kind = ontology.kinds.get(suffix)
-            fm, _ = fuzzy_mention(tokens, name_index(ontology, kind), extra_filler=extra)
-            if fm is not None and fm.score >= 0.8:
-                got = (fm, fm.key)
-                guessed_from = " ".join(w for w in tokens if w not in FILLER and w not in extra)
-                break
-    if got is None:
-        content = [w for w in tokens if w not in FILLER and w not in QUESTION_WORDS and w not in GENERAL_MARKERS
-                   and w not in {"usual", "for", "of", "with"}]
-        if not content or len(content) > 3 or not all(w.isalpha() for w in content):
-            return None
-        kind = ontology.kinds[SUBJECT_KINDS[form][0]]
-        key = entity_key(" ".join(singular(w) for w in content), kind)
-        rel = RELATION_OF.get((form, kind.suffix))
-        return ParsedQuestion(form, rel, key, unknown_subject=True)
-    mention, key = got
-    suffix = key.rsplit(".", 1)[-1]
-    instance = inst_of_label.get(ontology.label(key))
-    before = tokens[max(0, mention.start - 2):mention.start]
-    general = bool(GENERAL_MARKERS & set(tokens)) or mention.plural or (bool(before) and before[-1] in ("a", "an"))
-    specific = instance is not None or (not general and (bool(specific_markers & set(before)) or form in ("where", "what_on")))
-    if form == "what_on":
-        near = tokens[max(0, mention.start - 3):mention.start]
-        if suffix == "r":
-            rel = "ObjInRoom"
-        else:
-            rel = "ObjInLoc" if ("in" in near or "inside" in near) and "on" not in near else "ObjOnLoc"
-        return ParsedQuestion("what_on", rel, key, instance, specific=not general, guessed_from=guessed_from)
-    rel = RELATION_OF.get((form, suffix))
-    if form != "where":
-        specific = False  # what things are made of, used for... is general knowledge
-    alternatives = tuple(k for k in mention.keys if k != key and (form, k.rsplit(".", 1)[-1]) in RELATION_OF)
-    asked_tail = asked_rel = None
-    if form == "where" and tokens[0] in ("is", "are", "was", "were", "does", "do") and suffix == "o":
-        for m in mentions:  # "is the mug in the kitchen?", "is the mug on the counter?"
-            if m.start <= mention.start:
-                continue
-            prep = next((w for w in reversed(tokens[max(0, m.start - 2):m.start]) if w in ("in", "on", "inside")), None)
-            place = _pick_mention([m], "rl")
-            if prep and place:
-                asked_tail = place[1]
-                asked_rel = "ObjInRoom" if asked_tail.endswith(".r") else ("ObjOnLoc" if prep == "on" else "ObjInLoc")
-                break
-    return ParsedQuestion(form, rel, key, instance, specific=specific and form == "where",
-                          guessed_from=guessed_from, alternatives=alternatives,
-                          asked_tail=asked_tail, asked_relation=asked_rel)
-
-
-# ---- answering --------------------------------------------------------------------------------------
-def _ago(delta: timedelta) -> str:
-    s = delta.total_seconds()
-    if s < 0:
-        return "in the future"
-    if s < 60:
-        return "just now"
-    for unit, size in (("day", 86400), ("hour", 3600), ("minute", 60)):
-        if s >= size:
-            n = int(s // size)
-            return f"{n} {unit}{'s' if n != 1 else ''} ago"
-    return "just now"
-
-
-def _when_short(t: datetime, now: datetime) -> str:
-    """'10:31, 2 hours ago' (for lists in parentheses)."""
-    if t.tzinfo is not None and now.tzinfo is not None:
-        t = t.astimezone(now.tzinfo)
-    clock = t.strftime("%H:%M")
-    if t.date() == now.date():
-        day = clock
-    elif t.date() == (now - timedelta(days=1)).date():
-        day = f"yesterday {clock}"
-    else:
-        day = f"{t.day} {t.strftime('%b')} {clock}"
-    return f"{day}, {_ago(now - t)}"
-
-
-def _when_said(t: datetime, now: datetime) -> str:
-    if t.tzinfo is not None and now.tzinfo is not None:
-        t = t.astimezone(now.tzinfo)
-    clock = t.strftime("%H:%M")
-    if t.date() == now.date():
-        day = f"at {clock}"
-    elif t.date() == (now - timedelta(days=1)).date():
-        day = f"yesterday at {clock}"
-    else:
-        day = f"on {t.day} {t.strftime('%b')} at {clock}"
-    return f"{day} ({_ago(now - t)})"
-
-
-_IRREGULAR = {"knife": "knives", "shelf": "shelves", "tomato": "tomatoes", "potato": "potatoes", "leaf": "leaves",
-              "loaf": "loaves", "glass": "glasses", "dish": "dishes", "box": "boxes"}
-
-
-def _plural(label: str) -> str:
-    last = label.rsplit(" ", 1)[-1]
-    if last in _IRREGULAR:
-        return label[: len(label) - len(last)] + _IRREGULAR[last]
-    if label.isupper():
-        return label + "s"
-    if label.endswith("s"):
-        return label
-    if re.search(r"(ch|sh|x|z)$", label):
-        return label + "es"
-    if re.search(r"[^aeiou]y$", label):
-        return label[:-1] + "ies"
-    return label + "s"
-
-
-def _join(items: list[str]) -> str:
-    if len(items) <= 1:
-        return "".join(items)
-    return ", ".join(items[:-1]) + " or " + items[-1]
-
-
-def _window(when: str | None, now: datetime) -> tuple[datetime | None, datetime | None]:
-    if when is None:
-        return None, None
-    midnight = now.replace(hour=0, minute=0, second=0, microsecond=0)
-    if when == "today":
-        return midnight, None
-    if when == "yesterday":
-        return midnight - timedelta(days=1), midnight
-    if when == "this morning":
-        return midnight, midnight + timedelta(hours=12)
-    if when == "this afternoon":
-        return midnight + timedelta(hours=12), midnight + timedelta(hours=18)
-    if when in ("this evening", "tonight"):
-        return midnight + timedelta(hours=18), None
-    m = re.match(r"last (\d+) (minute|hour|day)", when)
-    if m:
-        n, unit = int(m.group(1)), m.group(2)
-        return now - timedelta(**{unit + "s": n}), None
-    return None, None
 
 
 class Reasoner:
@@ -668,8 +347,7 @@ class Reasoner:
     # ---- help ----------------------------------------------------------------------------------------
     def _unknown_subject(self, q: ParsedQuestion) -> ReasonerAnswer:
         label = self.ontology.label(q.subject)
-        names = list(name_index(self.ontology, None).exact)
-        near = closest(label, names, n=3, cutoff=0.6)
+        near = suggestions(label, self.ontology, SUBJECT_KINDS.get(q.form, ""))
         hint = f" Did you mean {_join(near)}?" if near else ""
         return ReasonerAnswer(f"I do not know what {indefinite(label)} is: I have never seen one and nobody has told me "
                               f"about {_plural(label)}.{hint}", "general", question=q)
@@ -685,26 +363,5 @@ class Reasoner:
         return ReasonerAnswer(f"I did not understand \"{text.strip()}\". " + _examples(), "help")
 
 
-def _and(items: list[str]) -> str:
-    if len(items) <= 1:
-        return "".join(items)
-    return ", ".join(items[:-1]) + " and " + items[-1]
-
-
-_TOPICS = {
-    "where": "where {pl} usually are", "made_of": "what {pl} are made of", "used_for": "what {pl} are used for",
-    "can_do": "what can be done with {pl}", "state": "what states {pl} can be in",
-    "used_on": "what {pl} can be used on", "effect": "what happens after you {label} something",
-    "opposite": "the opposite of \"{label}\"",
-}
-
-
-def _topic(form: str, label: str) -> str:
-    return _TOPICS.get(form, "{label}").replace("{pl}", _plural(label)).replace("{label}", label)
-
-
-def _examples() -> str:
-    return "I can answer questions like: " + "; ".join(f"\"{e}\"" for e in EXAMPLES) + "."
-
-
-__all__ = ["EXAMPLES", "FORMS", "ParsedQuestion", "Reasoner", "ReasonerAnswer", "ROUTES", "parse_question"]
+__all__ = ["EXAMPLES", "FORMS", "GENERAL_MARKERS", "QUESTION_WORDS", "RELATION_OF", "ROUTES", "SEE_VERBS",
+           "SUBJECT_KINDS", "ParsedQuestion", "Reasoner", "ReasonerAnswer", "parse_question"]

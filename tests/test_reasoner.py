@@ -376,3 +376,31 @@ def test_an_instance_is_taken_for_the_class_most_of_its_sightings_say():
     assert "bread_1" not in r.answer("which laptops did you see in the kitchen?").text
     assert "bread_1" not in r.answer("how many laptops did you see?").text
     assert "bread_1" in r.answer("what is on the countertop?").text  # where it is, whatever it was taken for
+
+
+def test_did_you_mean_offers_only_names_people_say_of_a_kind_the_question_takes():
+    """"where does the guitar go?" once said "Did you mean puta?": the action put.a's key written
+    without its dot, for a question about an object. A suggestion is a label (or alias) of an
+    entity of a kind the question can take."""
+    from bt_robot.language.questions import SUBJECT_KINDS
+    from bt_robot.language.wording import suggestions
+
+    ont = default_ontology()
+    guitar = _reasoner().answer("where does the guitar go?")
+    assert "guitar" in guitar.text and "puta" not in guitar.text and "Did you mean" not in guitar.text
+    assert _reasoner().answer("where does the teapot go?").text.endswith("Did you mean pot?")
+    said = {n for e in ont.entities.values() for n in (e.label, *e.aliases)}
+    for word, form in (("guitar", "where"), ("teapot", "where"), ("puta", "where"), ("glas", "made_of"),
+                       ("cleen", "state"), ("slise", "effect"), ("kitchn", "what_on")):
+        kinds = SUBJECT_KINDS[form]
+        for s in suggestions(word, ont, kinds):
+            assert s != word and any(e.kind.suffix in kinds for e in ont.entities.values()
+                                     if s in (e.label, *e.aliases) or s in _extra(e.key)), (word, s)
+            assert s in said or any(s in _extra(k) for k in ont.entities), (word, s)
+    assert "put" in suggestions("puta", ont, "a")  # of the right kind, the action is offered by its label
+
+
+def _extra(key):
+    from bt_robot.language.matching import EXTRA_ALIASES
+
+    return EXTRA_ALIASES.get(key, ())

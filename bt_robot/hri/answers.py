@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from bt_robot.hri.matching import (
+from bt_robot.language.matching import (
     Mention, content_words, find_mentions, fuzzy_is_sure, fuzzy_mention, name_index, words,
 )
 from bt_robot.hri.questions import Question
