@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import logging
 import pkgutil
 import sys
 from collections.abc import Sequence
@@ -26,12 +27,29 @@ def _command_modules() -> list[ModuleType]:
     return mods
 
 
+LOG_LEVELS = ("debug", "info", "warning", "error")
+
+
+def configure_logging(level: str) -> None:
+    """Show the ``bt_robot`` loggers' messages of ``level`` and above on stderr (the library only
+    logs; the command decides what is shown). Other libraries' loggers are left as they are."""
+    logger = logging.getLogger("bt_robot")
+    logger.setLevel(getattr(logging, level.upper()))
+    if not any(getattr(h, "_bt_robot_cli", False) for h in logger.handlers):
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("bt-robot: %(name)s: %(message)s"))
+        handler._bt_robot_cli = True  # type: ignore[attr-defined]
+        logger.addHandler(handler)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="bt-robot",
         description="A robot that learns a household's knowledge from the people in it.",
     )
     parser.add_argument("--version", action="version", version=f"bt-robot {__version__}")
+    parser.add_argument("--log-level", choices=LOG_LEVELS, default="warning",
+                        help="which of the library's log messages to show on stderr (default: warning)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP))
@@ -43,6 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    configure_logging(args.log_level)
     if not getattr(args, "_run", None):
         parser.print_help()
         return 0

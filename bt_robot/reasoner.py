@@ -23,6 +23,7 @@ from datetime import datetime
 from typing import Any
 
 from bt_robot.errors import UserError
+from bt_robot.kge.results import Prediction
 from bt_robot.language.english import join_and as _and
 from bt_robot.language.english import join_or as _join
 from bt_robot.language.english import plural as _plural
@@ -238,8 +239,6 @@ class Reasoner:
     def _predict(self, anchor: str, relation: str, known: set[tuple[str, str, str]], side: str = "tail") -> list:
         """The embedding's best candidates, each scored by its share of the model's belief (see
         :meth:`_belief`), best first; ``known`` marks the known ones."""
-        from bt_robot.kge.learner import Prediction
-
         belief = self._belief(anchor, relation, side)
         ranked = sorted(belief, key=lambda e: -belief[e])[: self.k + len(known)]
         return [Prediction(e, belief[e], ((anchor, relation, e) if side == "tail" else (e, relation, anchor)) in known)
@@ -283,8 +282,6 @@ class Reasoner:
         # several true tails: a laptop is in the bedroom and in the living room)
         verdict = "probably yes" if share >= 0.5 * belief[best] else "probably not"
         than = "" if best == tail else f"; {self.ontology.label(best)} has {belief[best]:.2f}"
-        from bt_robot.kge.learner import Prediction
-
         preds = [Prediction(tail, share, False)]
         return ReasonerAnswer(f"{seen}nobody has told me whether {statement}; my guess (from the embedding, not "
                               f"confirmed): {verdict} (score {share:.2f}{than}).", "general", predictions=preds,

@@ -37,15 +37,6 @@ def session_graph(n: int) -> URIRef:
     return PRIOR_GRAPH if n == 0 else URIRef(f"{GRAPH_NS}session/{int(n)}")
 
 
-def graph_session(iri: str) -> int | None:
-    if iri == str(PRIOR_GRAPH):
-        return 0
-    prefix = GRAPH_NS + "session/"
-    if iri.startswith(prefix) and iri[len(prefix):].isdigit():
-        return int(iri[len(prefix):])
-    return None
-
-
 def check_name(name: str, what: str) -> str:
     if not isinstance(name, str) or not _NAME.match(name):
         raise UserError(f"{what} {name!r} is not a usable name: use letters, digits, '_', '.', '-' (e.g. 'mug_2')")

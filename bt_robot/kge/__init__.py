@@ -18,8 +18,8 @@ _WHERE = {
     "KGEConfig": "bt_robot.kge.config",
     "Metrics": "bt_robot.kge.evaluation", "RankSummary": "bt_robot.kge.evaluation",
     "fair_ranks": "bt_robot.kge.evaluation",
-    "ContinualLearner": "bt_robot.kge.learner", "Prediction": "bt_robot.kge.learner",
-    "SessionResult": "bt_robot.kge.learner",
+    "ContinualLearner": "bt_robot.kge.learner", "Prediction": "bt_robot.kge.results",
+    "SessionResult": "bt_robot.kge.results",
     "Analogy": "bt_robot.kge.model",
     "ALL_STRATEGIES": "bt_robot.kge.strategy_names", "Strategy": "bt_robot.kge.strategies",
     "parse_strategy": "bt_robot.kge.strategy_names",
@@ -37,7 +37,8 @@ if TYPE_CHECKING:
     from bt_robot.errors import DataFileError, UnknownNameError, UserError
     from bt_robot.kge.config import KGEConfig
     from bt_robot.kge.evaluation import Metrics, RankSummary, fair_ranks
-    from bt_robot.kge.learner import ContinualLearner, Prediction, SessionResult
+    from bt_robot.kge.learner import ContinualLearner
+    from bt_robot.kge.results import Prediction, SessionResult
     from bt_robot.kge.model import Analogy
     from bt_robot.kge.strategies import Strategy
     from bt_robot.kge.strategy_names import ALL_STRATEGIES, parse_strategy

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import threading
 import time
 from collections import defaultdict
@@ -26,41 +27,17 @@ from bt_robot.errors import UserError
 from bt_robot.kge.config import KGEConfig
 from bt_robot.kge.evaluation import FilterIndex, Metrics, evaluate
 from bt_robot.kge.model import Analogy
+from bt_robot.kge.results import Prediction, SessionResult
 from bt_robot.kge.strategies import Strategy
 from bt_robot.kge.training import batch_loss, make_examples, train
-from bt_robot.kge.triples import Triple, TriplesFactory, Vocabulary, check_known, kind_of
+from bt_robot.kge.triples import Triple, Vocabulary, check_known, kind_of
 
+__all__ = ["ContinualLearner", "Prediction", "SessionResult", "choose_threads"]
+
+log = logging.getLogger(__name__)
 _THREAD_LOCK = threading.Lock()
 SMALL_GRAPH = 2_000_000  # entities x dim below which one thread always beat two (bench/bench_kge.py)
 LARGE_THREADS = 2  # above it: 2 threads were faster on an FB15k-237-sized graph (bench/bench_kge.py)
-
-
-@dataclass
-class SessionResult:
-    """What one :meth:`ContinualLearner.learn_session` call did."""
-
-    session: int
-    epochs_run: int
-    best_epoch: int
-    loss: list[float]
-    valid_mrr: list[float]
-    valid_hits10: list[float]
-    seconds: float
-    n_new_entities: int
-    n_new_relations: int = 0
-    n_train_triples: int = 0
-    stopped: str = ""
-    skipped_valid: int = 0
-    triples_trained: int = 0  # training triples summed over epochs: a machine-independent cost
-
-
-@dataclass
-class Prediction:
-    """A candidate answer: its name, sigmoid(score) in [0, 1], and whether it is a known fact."""
-
-    entity: str
-    score: float
-    known: bool
 
 
 @dataclass
@@ -222,10 +199,12 @@ class ContinualLearner:
                                 len(self.rel_vocab) - n_r0, int(data.shape[0]) + (0 if replay is None else int(replay.shape[0])),
                                 res.stopped, skipped, res.n_trained)
             self.history.append(out)
+            summary = (f"session {self.session}: {res.stopped} after {res.epochs_run} epochs, best epoch "
+                       f"{res.best_epoch}, {out.seconds:.2f} s, {out.n_new_entities} new entities, "
+                       f"{out.n_train_triples} training triples")
+            log.info(summary)
             if progress:
-                progress(f"session {self.session}: {res.stopped} after {res.epochs_run} epochs, best epoch "
-                         f"{res.best_epoch}, {out.seconds:.2f} s, {out.n_new_entities} new entities, "
-                         f"{out.n_train_triples} training triples")
+                progress(summary)
             return out
 
     def _squared_grads(self, triples: np.ndarray) -> dict[str, torch.Tensor]:
@@ -399,8 +378,3 @@ class ContinualLearner:
         self.history = [SessionResult(**h) for h in state["history"]]
         self._valid_seen = [tuple(x) for x in state.get("valid_seen", [])]  # type: ignore[misc]
         return self
-
-
-def factory(triples: Iterable[Triple]) -> TriplesFactory:
-    """A :class:`TriplesFactory` from ``(head, relation, tail)`` strings."""
-    return TriplesFactory.from_labeled(triples)

@@ -7,6 +7,7 @@ a worker thread does not disturb, nor get disturbed by, other threads.
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Callable
@@ -26,6 +27,7 @@ from bt_robot.kge.model import Analogy, n3
 __all__ = ["PRECOMPUTE_LIMIT", "Examples", "Penalty", "TrainResult", "batch_loss", "make_examples", "n3",
            "query_vectors", "train"]
 
+log = logging.getLogger(__name__)
 Penalty = Callable[[Analogy], torch.Tensor | None]
 
 
@@ -268,6 +270,8 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
     # row of that table
     in_batch: InBatch | None = getattr(penalty, "in_batch", None)
     merged = in_batch is not None and covered and in_batch.merge(model, session)
+    if in_batch is not None and covered and not merged:
+        log.debug("%sthe penalty stays a separate term (nothing to merge into the batch, or too large)", label)
 
     def examples(trip: np.ndarray) -> Examples:
         ex = make_examples(trip, model.n_relations, kvsall)
@@ -345,6 +349,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
         msg = f"{label}epoch {epoch:3d}/{cfg.epochs}: loss {res.loss[-1]:.4f}"
         if not math.isfinite(res.loss[-1]):
             res.stopped = "loss is not finite (lower lr or reg_weight)"
+            log.warning("%sepoch %d: the training loss is not finite; stopping (lower lr or reg_weight)", label, epoch)
             if progress:
                 progress(msg + " — stopping: " + res.stopped)
             break

@@ -13,7 +13,7 @@ import math
 import random
 from collections import defaultdict
 
-from bt_robot.kge.triples import load_tsv
+from bt_robot.tsv import read_tsv
 from bt_robot.paths import THOR_U_DIR
 from bt_robot.world.layout import footprint, polygons_overlap
 from bt_robot.world.scene import (ROOM_CLASSES, Dock, Door, Location, Room, SceneObject, SceneSpec,
@@ -54,7 +54,7 @@ def generate_scene(seed: int, n_objects: int = 30, n_unknown: int = 2, furniture
                    name: str | None = None, robot_radius: float = 0.33) -> SceneSpec:
     """A sampled apartment; the same seed gives the same apartment."""
     rng = random.Random(seed)
-    triples = load_tsv(THOR_U_DIR / "all.tsv")
+    triples = [t for _, t in read_tsv(THOR_U_DIR / "all.tsv")]
     loc_in_room: dict[str, list[str]] = defaultdict(list)
     obj_room: dict[str, set[str]] = defaultdict(set)
     holds: dict[str, list[tuple[str, str]]] = defaultdict(list)  # location class -> (object, relation)

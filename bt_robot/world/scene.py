@@ -7,7 +7,6 @@ and the key path (``objects[3].on``) with what would be right. See ``docs/world.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -232,10 +231,6 @@ def thor_u_entities() -> set[str]:
 
 def instance_prefix(cls: str) -> str:
     return cls.rsplit(".", 1)[0]
-
-
-def yaw_of(deg: float) -> float:
-    return math.radians(deg)
 
 
 class SceneError(DataFileError):
