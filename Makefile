@@ -4,11 +4,16 @@ VENV   := .venv
 STAMP  := $(VENV)/.bt-robot-installed
 PYTHON := $(VENV)/bin/python
 PYTEST_ARGS ?=
+# what ruff and mypy check (`make lint`, run by .ci/run before the tests): the paths that pass
+# today. Widen it here, one path at a time, as each is made to pass.
+LINT_PATHS := bt_robot/kge bt_robot/language bt_robot/reasoner.py bt_robot/hri/matching.py \
+              bt_robot/cli.py bt_robot/errors.py bt_robot/paths.py bt_robot/plotting.py bt_robot/tsv.py
 
-.PHONY: run test setup bench clean-venv help
+.PHONY: run test lint setup bench clean-venv help
 help:
 	@echo "make run    set up if needed, then run the robot's long run on embedded defaults"
 	@echo "make test   set up if needed, then run the whole test suite (slow and browser tests included)"
+	@echo "make lint   ruff and mypy on LINT_PATHS (the set-up installs both with the test extras)"
 	@echo "make bench  run the benchmarks (prints measured figures)"
 
 $(STAMP): pyproject.toml scripts/setup.sh scripts/setup-system.sh
@@ -22,6 +27,10 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(PYTHON) -m pytest $(PYTEST_ARGS)
+
+lint: $(STAMP)
+	$(PYTHON) -m ruff check $(LINT_PATHS)
+	$(PYTHON) -m mypy $(LINT_PATHS)
 
 bench: $(STAMP)
 	$(PYTHON) -m pip install --quiet -e ".[bench]"

@@ -43,6 +43,7 @@ def configure_logging(level: str) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The parser: one sub-command per module of :mod:`bt_robot.commands` with ``NAME`` and ``run``."""
     parser = argparse.ArgumentParser(
         prog="bt-robot",
         description="A robot that learns a household's knowledge from the people in it.",
@@ -59,6 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``bt-robot``; the exit code (a :class:`UserError` is printed, not raised)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     configure_logging(args.log_level)

@@ -28,7 +28,14 @@ from bt_robot.language.english import join_and as _and
 from bt_robot.language.english import join_or as _join
 from bt_robot.language.english import plural as _plural
 from bt_robot.language.questions import (
-    EXAMPLES, FORMS, GENERAL_MARKERS, QUESTION_WORDS, RELATION_OF, SEE_VERBS, SUBJECT_KINDS, ParsedQuestion,
+    EXAMPLES,
+    FORMS,
+    GENERAL_MARKERS,
+    QUESTION_WORDS,
+    RELATION_OF,
+    SEE_VERBS,
+    SUBJECT_KINDS,
+    ParsedQuestion,
     parse_question,
 )
 from bt_robot.language.times import when_said as _when_said
@@ -44,6 +51,8 @@ ROUTES = ("experience", "general", "help")
 
 @dataclass(frozen=True)
 class ReasonerAnswer:
+    """An answer: its text, the route it took, the facts and predictions it rests on, the parsed question."""
+
     text: str
     route: str  # "experience" | "general" | "help"
     facts: list = field(default_factory=list)  # Sightings (experience) or known (h, r, t) triples (general)
@@ -77,6 +86,7 @@ class Reasoner:
 
     # ---- the entry point ---------------------------------------------------------------------------
     def answer(self, text: str) -> ReasonerAnswer:
+        """The answer to ``text``; never raises."""
         try:
             q = parse_question(text, self.ontology)
             if q is None:
@@ -277,7 +287,7 @@ class Reasoner:
         if tail not in belief:
             return ReasonerAnswer(f"{seen}I do not know whether {statement}.".replace("but I do not", "and I do not"),
                                   "general", question=q)
-        share, best = belief[tail], max(belief, key=belief.get)
+        share, best = belief[tail], max(belief, key=lambda e: belief[e])
         # yes when the model believes in it about as much as in its best answer (a relation may have
         # several true tails: a laptop is in the bedroom and in the living room)
         verdict = "probably yes" if share >= 0.5 * belief[best] else "probably not"

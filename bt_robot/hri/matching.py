@@ -5,8 +5,24 @@ from __future__ import annotations
 
 from bt_robot.language import matching as _matching
 from bt_robot.language.matching import (
-    _CACHE, _CONTRACTIONS, EXTRA_ALIASES, FILLER, FUZZY_CUTOFF, FUZZY_MARGIN, FUZZY_SURE, MAX_SPAN, NEGATORS, Mention,
-    NameIndex, content_words, find_mentions, fuzzy_is_sure, fuzzy_mention, name_index, singular, words,
+    _CACHE,
+    _CONTRACTIONS,
+    EXTRA_ALIASES,
+    FILLER,
+    FUZZY_CUTOFF,
+    FUZZY_MARGIN,
+    FUZZY_SURE,
+    MAX_SPAN,
+    NEGATORS,
+    Mention,
+    NameIndex,
+    content_words,
+    find_mentions,
+    fuzzy_is_sure,
+    fuzzy_mention,
+    name_index,
+    singular,
+    words,
 )
 
 _APOSTROPHE_LESS = _matching._APOSTROPHE_LESS

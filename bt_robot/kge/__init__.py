@@ -38,8 +38,8 @@ if TYPE_CHECKING:
     from bt_robot.kge.config import KGEConfig
     from bt_robot.kge.evaluation import Metrics, RankSummary, fair_ranks
     from bt_robot.kge.learner import ContinualLearner
-    from bt_robot.kge.results import Prediction, SessionResult
     from bt_robot.kge.model import Analogy
+    from bt_robot.kge.results import Prediction, SessionResult
     from bt_robot.kge.strategies import Strategy
     from bt_robot.kge.strategy_names import ALL_STRATEGIES, parse_strategy
     from bt_robot.kge.triples import Triple, TriplesFactory, Vocabulary, kind_of, load_tsv

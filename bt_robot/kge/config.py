@@ -103,6 +103,7 @@ class KGEConfig:
         self.validate()
 
     def validate(self) -> None:
+        """Raise :class:`UserError` naming the first setting out of range."""
         def bad(name: str, value: object, right: str) -> UserError:
             return UserError(f"KGE config: {name}={value!r} is not valid; expected {right}")
 
@@ -145,10 +146,12 @@ class KGEConfig:
         parse_strategy(self.strategy)
 
     def as_dict(self) -> dict[str, object]:
+        """The settings as a plain dict (``config.json``)."""
         return asdict(self)
 
     @classmethod
     def from_dict(cls, d: dict[str, object]) -> KGEConfig:
+        """The config of a dict such as :meth:`as_dict`'s; unknown keys are a :class:`UserError`."""
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(d) - names)
         if unknown:

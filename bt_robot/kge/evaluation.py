@@ -33,6 +33,7 @@ class RankSummary:
 
     @classmethod
     def of(cls, ranks: np.ndarray) -> RankSummary:
+        """MRR, MR and Hits@1/3/10 of ``ranks``."""
         if ranks.size == 0:
             nan = float("nan")
             return cls(nan, nan, nan, nan, nan, 0)
@@ -51,10 +52,12 @@ class Metrics(RankSummary):
     ranks_tail: np.ndarray | None = field(default=None, repr=False)
 
     def line(self) -> str:
+        """One line: MRR, MR, Hits@k and the count."""
         return (f"MRR {self.mrr:.4f}  MR {self.mr:.2f}  Hits@1 {self.hits1:.4f}  Hits@3 {self.hits3:.4f}  "
                 f"Hits@10 {self.hits10:.4f}  ({self.n} ranks)")
 
     def as_dict(self) -> dict[str, float]:
+        """The figures as a plain dict."""
         return {"mrr": self.mrr, "mr": self.mr, "hits1": self.hits1, "hits3": self.hits3,
                 "hits10": self.hits10, "n": self.n}
 

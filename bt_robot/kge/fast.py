@@ -132,7 +132,7 @@ class AllEntitiesCE(torch.autograd.Function):
     """:func:`all_entities_ce` as an autograd node (when a penalty needs the graph too)."""
 
     @staticmethod
-    def forward(ctx: Any, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,  # type: ignore[override]
+    def forward(ctx: Any, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
                 e: torch.Tensor, rq: torch.Tensor, target: torch.Tensor, model: Analogy, ls: float, w: float,
                 soft: SoftTargets | None = None) -> torch.Tensor:
         """The value; the tensors the gradient needs are kept on ``ctx``."""
@@ -142,7 +142,7 @@ class AllEntitiesCE(torch.autograd.Function):
         return ce
 
     @staticmethod
-    def backward(ctx: Any, grad: torch.Tensor) -> tuple[torch.Tensor | None, ...]:  # type: ignore[override]
+    def backward(ctx: Any, grad: torch.Tensor) -> tuple[torch.Tensor | None, ...]:
         """The hand-written gradient w.r.t. ``ent``, ``rel``, ``rel_inv`` (None for the rest)."""
         return (*all_entities_ce_grads(tuple(ctx.saved_tensors) + ctx.rest, grad),) + (None,) * 7
 

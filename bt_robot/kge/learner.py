@@ -56,6 +56,7 @@ def _make_optimiser(cfg: KGEConfig, params: Iterable[torch.nn.Parameter]) -> tor
 
 
 def choose_threads(cfg: KGEConfig, n_entities: int) -> int:
+    """Torch threads for a graph of ``n_entities``: ``cfg.threads``, or by size when it is 0."""
     if cfg.threads > 0:
         return cfg.threads
     return 1 if n_entities * cfg.dim < SMALL_GRAPH else LARGE_THREADS
@@ -85,10 +86,12 @@ class ContinualLearner:
     # -- names -----------------------------------------------------------------------
     @property
     def entities(self) -> list[str]:
+        """Entity names, by id."""
         return list(self.ent_vocab.names)
 
     @property
     def relations(self) -> list[str]:
+        """Relation names, by id."""
         return list(self.rel_vocab.names)
 
     def _ids(self, triples: Sequence[Triple]) -> np.ndarray:
@@ -111,6 +114,7 @@ class ContinualLearner:
             return new
 
     def add_relations(self, names: Iterable[str]) -> list[str]:
+        """Give each new relation its rows; earlier rows and optimiser state are kept."""
         with self._lock:
             new = self.rel_vocab.add(names)
             self._grow()
@@ -170,11 +174,11 @@ class ContinualLearner:
                                 v.mul_(keep)
             new = np.unique(self._ids(train_triples), axis=0)
             data, replay = self.strategy.session_triples(new)
-            cur_valid = [tuple(x) for x in valid] if valid else []
+            cur_valid: list[Triple] = [(h, r, t) for h, r, t in valid] if valid else []
             if self.config.valid_scope == "seen":
-                self._valid_seen = list(dict.fromkeys(self._valid_seen + cur_valid))  # type: ignore[arg-type]
-                cur_valid = self._valid_seen  # type: ignore[assignment]
-            v_ids = self._filter_ids(cur_valid)  # type: ignore[arg-type]
+                self._valid_seen = list(dict.fromkeys(self._valid_seen + cur_valid))
+                cur_valid = self._valid_seen
+            v_ids = self._filter_ids(cur_valid)
             skipped = len(cur_valid) - v_ids.shape[0]
             known = np.array(sorted(self._known.triples), dtype=np.int64).reshape(-1, 3)
             filt = FilterIndex(np.concatenate([self._filter_ids(filter_triples), new, v_ids, known]))
@@ -354,6 +358,7 @@ class ContinualLearner:
 
     @classmethod
     def load(cls, directory: str | Path) -> ContinualLearner:
+        """The learner :meth:`save` wrote into ``directory`` (same predictions, same continued training)."""
         d = Path(directory)
         if not (d / "state.pt").is_file() or not (d / "config.json").is_file():
             raise UserError(f"{d}: not a saved KGE model (expected state.pt and config.json)")
@@ -376,5 +381,5 @@ class ContinualLearner:
         self.gen.set_state(state["rng"])
         self._remember(np.array(state["known"], dtype=np.int64).reshape(-1, 3))
         self.history = [SessionResult(**h) for h in state["history"]]
-        self._valid_seen = [tuple(x) for x in state.get("valid_seen", [])]  # type: ignore[misc]
+        self._valid_seen = [(h, r, t) for h, r, t in state.get("valid_seen", [])]
         return self

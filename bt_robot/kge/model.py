@@ -32,6 +32,11 @@ def split_dim(dim: int) -> tuple[int, int]:
 class Analogy(nn.Module):
     """ANALOGY scores over growable entity and relation tables."""
 
+    _keep: torch.Tensor
+    _swap: torch.Tensor
+    _cross: torch.Tensor
+    _sign: torch.Tensor
+
     def __init__(self, n_entities: int, n_relations: int, dim: int, reciprocal: bool = True,
                  init_scale: float = 0.1, generator: torch.Generator | None = None) -> None:
         super().__init__()
@@ -55,10 +60,12 @@ class Analogy(nn.Module):
 
     @property
     def n_entities(self) -> int:
+        """Rows of the entity table."""
         return self.ent.shape[0]
 
     @property
     def n_relations(self) -> int:
+        """Rows of the (forward) relation table."""
         return self.rel.shape[0]
 
     # -- the score -----------------------------------------------------------------

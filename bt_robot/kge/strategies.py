@@ -74,6 +74,7 @@ class Strategy:
 
     @property
     def reinitialise(self) -> bool:
+        """Whether each session starts from a fresh model (offline)."""
         return self.data == "offline"
 
     def session_triples(self, new: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
@@ -181,13 +182,18 @@ class Distiller:
         self.n_e, self.n_r = int(self.ent.shape[0]), int(self.rel.shape[0])
         self.reciprocal = self.rel_inv.shape[0] > 0 or self.n_r == 0
         self.teacher = Analogy(0, 0, self.ent.shape[1], self.reciprocal)
-        for name, t in anchor.items():
-            setattr(self.teacher, name, torch.nn.Parameter(t, requires_grad=False))
+        for name, table in anchor.items():
+            setattr(self.teacher, name, torch.nn.Parameter(table, requires_grad=False))
         self.weight, self.gen, self.n, self.over_all = weight, gen, n, over_all
         self.every, self.calls = every, 0
         self.merged, self.active = merged and over_all, False
-        self.table = self.table_sum = self.table_const = self.lut = None
-        self.pool_e = self.pool_rq = self.pool_p = None
+        self.table: torch.Tensor | None = None
+        self.table_sum: torch.Tensor | None = None
+        self.table_const: torch.Tensor | None = None
+        self.lut: torch.Tensor | None = None
+        self.pool_e: torch.Tensor | None = None
+        self.pool_rq: torch.Tensor | None = None
+        self.pool_p: torch.Tensor | None = None
         self.pool_fits = False
         if pool is not None and pool.shape[0]:
             h, r, t = pool[:, 0], pool[:, 1], pool[:, 2]
@@ -233,10 +239,10 @@ class Distiller:
 
     def rows(self, e: torch.Tensor, rq: torch.Tensor, n_r_student: int) -> torch.Tensor:
         """Each student query's row of the merged table (its last, all-zero row: no teacher row)."""
-        assert self.lut is not None
+        assert self.lut is not None and self.table_sum is not None
         ok, trq = self._teacher_rq(e, rq, n_r_student)
         key = torch.where(ok, e * (2 * self.n_r) + trq, 0)
-        return torch.where(ok, self.lut[key], self.lut.new_full((), int(self.table_sum.shape[0]) - 1))  # type: ignore[union-attr]
+        return torch.where(ok, self.lut[key], self.lut.new_full((), int(self.table_sum.shape[0]) - 1))
 
     def soft(self, rows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """``(weight * p_teacher, weight or 0, sum of weight * p log p)`` of table ``rows``: the
@@ -255,7 +261,7 @@ class Distiller:
     def draw(self) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """``(e, rq, p_teacher)`` for ``n`` fresh random earlier queries."""
         n, g = self.n, self.gen
-        if self.pool_e is not None:
+        if self.pool_e is not None and self.pool_rq is not None:
             i = torch.randint(0, self.pool_e.shape[0], (n,), generator=g)
             e, rq = self.pool_e[i], self.pool_rq[i]
             if self.pool_p is None and self.pool_fits and not self.active:  # no randomness: the draws are unchanged

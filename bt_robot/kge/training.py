@@ -85,7 +85,9 @@ class Examples:
     def permuted(self, perm: torch.Tensor) -> Examples:
         """The queries in ``perm``'s order (one gather per epoch; batches are then slices).
         KvsAll without dense targets keeps ``target`` and permutes ``offsets`` / ``counts``."""
-        take = (lambda x: None if x is None else x[perm])
+        def take(x: torch.Tensor | None) -> torch.Tensor | None:
+            return None if x is None else x[perm]
+
         if self.offsets is None:
             return Examples(self.ent[perm], self.rq[perm], self.target[perm], teach=take(self.teach))
         return Examples(self.ent[perm], self.rq[perm], self.target, take(self.offsets), take(self.counts),
@@ -96,6 +98,7 @@ class Examples:
 
 
 def make_examples(triples: np.ndarray, n_relations: int, kvsall: bool) -> Examples:
+    """The training queries of id ``triples``, both directions (tail queries, then head queries as ``r + n_relations``)."""
     h, r, t = triples[:, 0], triples[:, 1], triples[:, 2]
     ent = np.concatenate([h, t])
     rq = np.concatenate([r, r + n_relations])
@@ -159,7 +162,11 @@ def _kvsall_targets(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dty
     return y / y.sum(1, keepdim=True) if normalise else y
 
 
-def _fast_inputs(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig) -> tuple:
+FastInputs = tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, Analogy, float,
+                   float]
+
+
+def _fast_inputs(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig) -> FastInputs:
     """The arguments of :func:`bt_robot.kge.fast.all_entities_ce` for the queries ``idx``."""
     e, rq = ex.ent[idx], ex.rq[idx]
     N = model.n_entities
@@ -230,6 +237,8 @@ def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGE
 
 @dataclass
 class TrainResult:
+    """What one :func:`train` call did: epochs, losses, validation figures, why it stopped."""
+
     epochs_run: int = 0
     best_epoch: int = 0
     best_valid_mrr: float = float("nan")
@@ -264,7 +273,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
     if replay is not None and replay.shape[0] and not sample:
         triples = np.concatenate([triples, replay])
     # every triple the session can train on: the new ones and, when sampled, the whole buffer
-    session = np.concatenate([triples, replay]) if sample else triples  # type: ignore[list-item]
+    session = np.concatenate([triples, replay]) if sample else triples
     # a penalty trained inside the batch (merged distillation; covered configurations only):
     # the teacher's rows of every earlier query of the session, once; each example carries its
     # row of that table
@@ -355,6 +364,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
             break
         if has_valid and epoch % cfg.eval_every == 0:
             model.eval()
+            assert valid is not None
             m = evaluate(model, valid, filt, names)
             res.valid_mrr.append(m.mrr)
             res.valid_hits10.append(m.hits10)

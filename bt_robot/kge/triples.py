@@ -55,6 +55,7 @@ class Vocabulary:
             raise UnknownNameError(self.kind, name, self.names) from None
 
     def ids(self, names: Iterable[str]) -> list[int]:
+        """The ids of ``names`` (each must be known)."""
         return [self.id(n) for n in names]
 
 
@@ -123,12 +124,15 @@ class TriplesFactory:
     @classmethod
     def from_path(cls, path: str | Path, entities: Vocabulary | None = None,
                   relations: Vocabulary | None = None, grow: bool = True) -> TriplesFactory:
+        """The triples of a TSV file (:func:`load_tsv`), on these vocabularies (grown unless ``grow=False``)."""
         return cls.from_labeled(load_tsv(path), entities, relations, grow)
 
     @property
     def num_triples(self) -> int:
+        """How many triples."""
         return int(self.mapped.shape[0])
 
     def labeled(self) -> list[Triple]:
+        """The triples as names."""
         e, r = self.entities.names, self.relations.names
         return [(e[h], r[rr], e[t]) for h, rr, t in self.mapped.tolist()]

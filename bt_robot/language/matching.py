@@ -96,6 +96,7 @@ class Mention:
 
     @property
     def exact(self) -> bool:
+        """Whether the span matched a name exactly."""
         return self.score >= 1.0
 
 
@@ -164,6 +165,7 @@ class NameIndex:
         self._fuzzy_cache: dict[str, list[tuple[str, float]]] = {}
 
     def lookup(self, span: list[str]) -> list[str]:
+        """The keys a span of words names exactly (also joined, singular, or an -ing form's base); [] if none."""
         for variant in (" ".join(span), "".join(span), " ".join(singular(w) for w in span),
                         " ".join(w[:-2] if len(w) > 4 and w.endswith("oes") else w for w in span)):
             if variant in self.exact:
@@ -320,4 +322,5 @@ def fuzzy_mention(tokens: list[str], index: NameIndex, exclude: frozenset[str] =
 
 
 def fuzzy_is_sure(mention: Mention, rivals: list[str]) -> bool:
+    """Whether a fuzzy mention is close enough, with no close rival, to be taken without asking."""
     return mention.score >= FUZZY_SURE and not rivals

@@ -124,7 +124,7 @@ def _form(tokens: list[str]) -> str | None:
     return None
 
 
-def _pick_mention(mentions: list[Mention], kinds: str, avoid: set[int] = frozenset()) -> tuple[Mention, str] | None:
+def _pick_mention(mentions: list[Mention], kinds: str, avoid: frozenset[int] | set[int] = frozenset()) -> tuple[Mention, str] | None:
     """The first mention with a key of the preferred kinds (in the order given)."""
     for suffix in kinds:
         for m in mentions:
@@ -188,7 +188,7 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
         else:
             m = place[0]
             prep = tokens[m.start - 1] if tokens[m.start - 1] in ("in", "on", "inside") else tokens[m.start - 2]
-            rel = "ObjInRoom" if place[1].endswith(".r") else ("ObjOnLoc" if prep == "on" else "ObjInLoc")
+            rel: str | None = "ObjInRoom" if place[1].endswith(".r") else ("ObjOnLoc" if prep == "on" else "ObjInLoc")
             return ParsedQuestion("seen_in", rel, place[1], filter_cls=obj[1] if obj else None, when=time_phrase(tokens))
 
     kinds = SUBJECT_KINDS[form]
@@ -237,11 +237,11 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
         for m in mentions:  # "is the mug in the kitchen?", "is the mug on the counter?"
             if m.start <= mention.start:
                 continue
-            prep = next((w for w in reversed(tokens[max(0, m.start - 2):m.start]) if w in ("in", "on", "inside")), None)
+            ask_prep = next((w for w in reversed(tokens[max(0, m.start - 2):m.start]) if w in ("in", "on", "inside")), None)
             place = _pick_mention([m], "rl")
-            if prep and place:
+            if ask_prep and place:
                 asked_tail = place[1]
-                asked_rel = "ObjInRoom" if asked_tail.endswith(".r") else ("ObjOnLoc" if prep == "on" else "ObjInLoc")
+                asked_rel = "ObjInRoom" if asked_tail.endswith(".r") else ("ObjOnLoc" if ask_prep == "on" else "ObjInLoc")
                 break
     return ParsedQuestion(form, rel, key, instance, specific=specific and form == "where",
                           guessed_from=guessed_from, alternatives=alternatives,
