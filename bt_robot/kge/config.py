@@ -23,9 +23,9 @@ class KGEConfig:
     ``training``: ``"1n"`` (each triple scored against every entity, one target),
     ``"kvsall"`` (each (head, relation) query against every entity, all known tails as
     targets) or ``"negative"`` (``neg_samples`` corrupted tails per triple).
-    ``strategy``: ``finetune``, ``offline``, ``l2``, ``ewc``, ``distill``, ``replay`` or a
-    ``+``-joined combination of one data strategy (finetune / offline / replay) and
-    regularisers (l2 / ewc / distill), e.g. ``"replay+ewc"``; ``cl_weight`` weighs the
+    ``strategy``: one data strategy (finetune / offline / replay) ``+``-joined with any of the
+    registered regularisers (``bt_robot.kge.regularisers.REGISTRY``: l2 / ewc / distill), e.g.
+    ``"replay+ewc"``; a lone regulariser means finetune with it; ``cl_weight`` weighs the
     regularisers' penalty.
     ``replay_size`` bounds the replay buffer (a reservoir sample of earlier triples);
     ``replay_per_epoch`` > 0 replays only that many buffer triples per epoch (a fresh sample
