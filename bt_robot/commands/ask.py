@@ -23,6 +23,7 @@ RUNS_DIR = Path("runs")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot ask``."""
     parser.add_argument("question", nargs="+", help="the question, in plain English (quote it)")
     parser.add_argument("--run", "--run-dir", dest="run", type=Path, metavar="RUN_DIR",
                         help="the run directory (default: the newest under runs/)")
@@ -59,7 +60,6 @@ def _run_dir(args: argparse.Namespace) -> Path:
 def _load_learner(d: Path):
     """The run's newest embedding checkpoint, or None when it has none."""
     from bt_robot.kge import ContinualLearner
-
     from bt_robot.sessions import latest_checkpoint
 
     model = d / "model"
@@ -111,6 +111,7 @@ def run_time(d: Path, kb) -> datetime:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot ask``; the exit code."""
     from bt_robot.errors import UserError
     from bt_robot.kb import KnowledgeBase
     from bt_robot.ontology import default_ontology

@@ -87,8 +87,14 @@ def _run_sessions(args: argparse.Namespace) -> int:
 def _run_sessions_once(args: argparse.Namespace, data: tuple[Path, list, list, list, list], seed: int,
                        out_dir: Path) -> dict[str, dict[str, float]]:
     from bt_robot.commands.train import config_from_args
-    from bt_robot.experiments.sessions import (run_protocol, scratch_baseline, split_sessions, stats_table,
-                                               write_comparison, write_outputs)
+    from bt_robot.experiments.sessions import (
+        run_protocol,
+        scratch_baseline,
+        split_sessions,
+        stats_table,
+        write_comparison,
+        write_outputs,
+    )
     from bt_robot.kge import ALL_STRATEGIES, KGEConfig
 
     d, tr, va, te, al = data
@@ -137,6 +143,7 @@ SUBCOMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Cal
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot experiment``."""
     sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", title="experiments")
     for name, (help_, add, run_) in SUBCOMMANDS.items():
         p = sub.add_parser(name, help=help_, description=help_)
@@ -145,6 +152,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot experiment``; the exit code."""
     fn = getattr(args, "_experiment", None)
     if fn is None:
         print("bt-robot experiment: choose one of: " + ", ".join(SUBCOMMANDS))

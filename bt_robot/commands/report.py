@@ -10,6 +10,7 @@ HELP = "rewrite a run's report.md and plots, or compare several runs in one tabl
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot report``."""
     p.add_argument("runs", nargs="+", type=Path, help="run directories")
     p.add_argument("-o", "--out", type=Path, help="with several runs: write the comparison tables here too")
     p.add_argument("--plot", type=Path, help="with several runs: a PNG of each metric per session, mean over the "
@@ -17,6 +18,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot report``; the exit code."""
     from bt_robot.config import load_config
     from bt_robot.errors import UserError
     from bt_robot.report import compare_runs, group_plot, group_table, load_runs, read_records, write_report

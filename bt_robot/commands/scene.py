@@ -12,6 +12,7 @@ DESCRIPTION = ("Scene files describe the simulated apartment (rooms, doors, furn
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot scene``."""
     sub = parser.add_subparsers(dest="scene_command", metavar="ACTION", required=True)
     p = sub.add_parser("check", help="validate a scene file and summarise it")
     p.add_argument("file", help="a scene file, or the name of one in scenes/ (default, small, changing)")
@@ -33,6 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot scene``; the exit code."""
     from bt_robot.errors import UserError
     from bt_robot.world.scene import generate_scene, load_scene, resolve_scene, save_scene
 

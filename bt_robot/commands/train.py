@@ -37,6 +37,7 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def config_from_args(args: argparse.Namespace, **extra: object) -> KGEConfig:
+    """The :class:`KGEConfig` of the command's options (``extra`` overrides them)."""
     from bt_robot.kge.config import KGEConfig
 
     kw = {n: getattr(args, n) for n in _CONFIG_OPTIONS if getattr(args, n, None) is not None}
@@ -47,6 +48,7 @@ def config_from_args(args: argparse.Namespace, **extra: object) -> KGEConfig:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot train``."""
     parser.add_argument("--train", type=Path, required=True, help="training triples (TSV)")
     parser.add_argument("--valid", type=Path, help="validation triples for early stopping (TSV)")
     parser.add_argument("--test", type=Path, help="test triples (TSV)")
@@ -66,6 +68,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot train``; the exit code."""
     from bt_robot.errors import UserError
     from bt_robot.kge import ContinualLearner, load_tsv
 
@@ -107,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
         if test:
             m = learner.evaluate(test, filt)
             print(f"seed {cfg.seed}: test (filtered, both sides): {m.line()}")
+            assert m.tail is not None and m.head is not None  # evaluate() ranks both sides
             print(f"    tail: MRR {m.tail.mrr:.4f} Hits@10 {m.tail.hits10:.4f}   head: MRR {m.head.mrr:.4f} Hits@10 {m.head.hits10:.4f}")
             if args.per_relation:
                 print("    | relation | n | MRR | Hits@1 | Hits@10 |")

@@ -17,6 +17,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot view``."""
     parser.add_argument("run_dir", nargs="?", help="the run directory (scene.json, facts.jsonl, qa.jsonl, ...)")
     parser.add_argument("--demo", action="store_true", help="serve a scripted robot instead of a run directory")
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1; 0.0.0.0 for all)")
@@ -26,6 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot view``; the exit code."""
     from bt_robot.errors import UserError
 
     if args.demo == bool(args.run_dir):

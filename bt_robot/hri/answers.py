@@ -20,10 +20,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from bt_robot.language.matching import (
-    Mention, content_words, find_mentions, fuzzy_is_sure, fuzzy_mention, name_index, words,
-)
 from bt_robot.hri.questions import Question
+from bt_robot.language.matching import (
+    Mention,
+    content_words,
+    find_mentions,
+    fuzzy_is_sure,
+    fuzzy_mention,
+    name_index,
+    words,
+)
 from bt_robot.ontology import Ontology, entity_key, indefinite
 
 ANSWER_KINDS = ("yes", "no", "unknown", "entity", "new_entity", "unparsed")
@@ -32,6 +38,8 @@ MAX_WORDS = 40  # an answer is short; a pasted essay is read only this far
 
 @dataclass(frozen=True)
 class ParsedAnswer:
+    """What an answer says: its kind, the entity it names, and how sure the reading is."""
+
     kind: str  # one of ANSWER_KINDS
     entity: str | None = None  # entity key (for yes: the confirmed tail)
     sure: bool = True  # False: matched loosely, check back before storing
@@ -425,9 +433,9 @@ def _mentions_other_kind(content: list[str], q, ontology) -> str | None:
     for m in find_mentions(content, idx):
         if ontology.kind_of(m.key) != want:
             return m.key
-    m, _ = fuzzy_mention(content, idx)
-    if m is not None and m.score >= 0.85 and ontology.kind_of(m.key) != want:
-        return m.key
+    fm, _ = fuzzy_mention(content, idx)
+    if fm is not None and fm.score >= 0.85 and ontology.kind_of(fm.key) != want:
+        return fm.key
     return None
 
 

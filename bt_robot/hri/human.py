@@ -13,6 +13,8 @@ from bt_robot.hri.questions import Question
 
 @runtime_checkable
 class Human(Protocol):
+    """Who answers the robot's questions: asked, polled each tick, closed; never blocks."""
+
     name: str
 
     def ask(self, q: Question, now: float) -> None:

@@ -30,6 +30,7 @@ class TerminalHuman:
         self.eof = False
 
     def ask(self, q: Question, now: float) -> None:
+        """Put the question ``q`` to the person (``now``: the simulated time, seconds)."""
         self._current = q.id
         self.output.write(f"robot> {q.text}\n{self.prompt}")
         self.output.flush()
@@ -39,6 +40,7 @@ class TerminalHuman:
         self._wanted.set()
 
     def poll(self, now: float) -> str | None:
+        """The person's answer when there is one, else None (never blocks)."""
         while True:
             try:
                 qid, text = self._answers.get_nowait()
@@ -49,6 +51,7 @@ class TerminalHuman:
                 return text
 
     def close(self) -> None:
+        """Stop asking (nothing is pending after this)."""
         self._closed.set()
         self._wanted.set()
         self._current = None

@@ -21,12 +21,14 @@ class WebHuman:
         self._current: Question | None = None
 
     def ask(self, q: Question, now: float) -> None:
+        """Put the question ``q`` to the person (``now``: the simulated time, seconds)."""
         self._current = q
         self.live.set_question(PendingQuestion(q.id, q.text, q.kind))
         if self.echo:
             self.live.say("robot", q.text)
 
     def poll(self, now: float) -> str | None:
+        """The person's answer when there is one, else None (never blocks)."""
         if self._current is None:
             return None
         text = self.live.take_answer(self._current.id)
@@ -39,6 +41,7 @@ class WebHuman:
         return text
 
     def close(self) -> None:
+        """Stop asking (nothing is pending after this)."""
         if self._current is not None:
             pending = self.live.question
             if pending is not None and pending.id == self._current.id:

@@ -16,7 +16,7 @@ import logging
 import threading
 import time
 from collections import defaultdict
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -238,8 +238,8 @@ class ContinualLearner:
 
     # -- evaluation --------------------------------------------------------------------
     def evaluate(self, triples: Sequence[Triple], filter_triples: Sequence[Triple] | None = None,
-                 candidates_by_relation: dict[str, Iterable[str]] | None = None,
-                 head_candidates_by_relation: dict[str, Iterable[str]] | None = None) -> Metrics:
+                 candidates_by_relation: Mapping[str, Iterable[str]] | None = None,
+                 head_candidates_by_relation: Mapping[str, Iterable[str]] | None = None) -> Metrics:
         """Filtered MRR, MR, Hits@1/3/10 (both sides, fair ties), per relation too.
 
         A triple with a name never seen in training raises :class:`UserError` with the count
@@ -256,7 +256,7 @@ class ContinualLearner:
             return evaluate(self.model, ids, filt, self.rel_vocab.names, self._masks(candidates_by_relation),
                             self._masks(head_candidates_by_relation))
 
-    def _masks(self, by_rel: dict[str, Iterable[str]] | None) -> dict[int, torch.Tensor] | None:
+    def _masks(self, by_rel: Mapping[str, Iterable[str]] | None) -> dict[int, torch.Tensor] | None:
         if not by_rel:
             return None
         out = {}
