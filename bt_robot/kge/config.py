@@ -23,9 +23,9 @@ class KGEConfig:
     ``training``: ``"1n"`` (each triple scored against every entity, one target),
     ``"kvsall"`` (each (head, relation) query against every entity, all known tails as
     targets) or ``"negative"`` (``neg_samples`` corrupted tails per triple).
-    ``strategy``: ``finetune``, ``offline``, ``l2``, ``ewc``, ``distill``, ``replay`` or a
-    ``+``-joined combination of one data strategy (finetune / offline / replay) and
-    regularisers (l2 / ewc / distill), e.g. ``"replay+ewc"``; ``cl_weight`` weighs the
+    ``strategy``: one data strategy (finetune / offline / replay) ``+``-joined with any of the
+    registered regularisers (``bt_robot.kge.regularisers.REGISTRY``: l2 / ewc / distill), e.g.
+    ``"replay+ewc"``; a lone regulariser means finetune with it; ``cl_weight`` weighs the
     regularisers' penalty.
     ``replay_size`` bounds the replay buffer (a reservoir sample of earlier triples);
     ``replay_per_epoch`` > 0 replays only that many buffer triples per epoch (a fresh sample
@@ -61,6 +61,9 @@ class KGEConfig:
     ``threads``: torch intra-op threads; 0 picks by graph size (``learner.choose_threads``):
     1 on small graphs (below 2,000,000 entity-floats), where two threads are slower; 2 on
     large ones, where two were faster (bench/bench_kge.py).
+    ``fast``: train the configurations :mod:`bt_robot.kge.fast` covers with its hand-written
+    gradient and direct optimiser step; False: the plain autograd path everywhere (the
+    reference; the same results to float rounding, tests/kge/test_fast.py).
     """
 
     dim: int = 200
@@ -94,11 +97,13 @@ class KGEConfig:
     warm_eval_every: int = 0
     warm_batch_size: int = 256
     threads: int = 0
+    fast: bool = True
 
     def __post_init__(self) -> None:
         self.validate()
 
     def validate(self) -> None:
+        """Raise :class:`UserError` naming the first setting out of range."""
         def bad(name: str, value: object, right: str) -> UserError:
             return UserError(f"KGE config: {name}={value!r} is not valid; expected {right}")
 
@@ -124,6 +129,8 @@ class KGEConfig:
         for name in ("replay_size", "replay_per_epoch", "threads"):
             if getattr(self, name) < 0:
                 raise bad(name, getattr(self, name), "an integer >= 0" + zero_means.get(name, ""))
+        if not isinstance(self.fast, bool):
+            raise bad("fast", self.fast, "true or false")
         for name in ("lr", "init_scale"):
             if not getattr(self, name) > 0:
                 raise bad(name, getattr(self, name), "a number > 0")
@@ -139,10 +146,12 @@ class KGEConfig:
         parse_strategy(self.strategy)
 
     def as_dict(self) -> dict[str, object]:
+        """The settings as a plain dict (``config.json``)."""
         return asdict(self)
 
     @classmethod
     def from_dict(cls, d: dict[str, object]) -> KGEConfig:
+        """The config of a dict such as :meth:`as_dict`'s; unknown keys are a :class:`UserError`."""
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(d) - names)
         if unknown:

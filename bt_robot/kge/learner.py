@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import threading
 import time
 from collections import defaultdict
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -26,41 +27,17 @@ from bt_robot.errors import UserError
 from bt_robot.kge.config import KGEConfig
 from bt_robot.kge.evaluation import FilterIndex, Metrics, evaluate
 from bt_robot.kge.model import Analogy
+from bt_robot.kge.results import Prediction, SessionResult
 from bt_robot.kge.strategies import Strategy
 from bt_robot.kge.training import batch_loss, make_examples, train
-from bt_robot.kge.triples import Triple, TriplesFactory, Vocabulary, check_known, kind_of
+from bt_robot.kge.triples import Triple, Vocabulary, check_known, kind_of
 
+__all__ = ["ContinualLearner", "Prediction", "SessionResult", "choose_threads"]
+
+log = logging.getLogger(__name__)
 _THREAD_LOCK = threading.Lock()
 SMALL_GRAPH = 2_000_000  # entities x dim below which one thread always beat two (bench/bench_kge.py)
 LARGE_THREADS = 2  # above it: 2 threads were faster on an FB15k-237-sized graph (bench/bench_kge.py)
-
-
-@dataclass
-class SessionResult:
-    """What one :meth:`ContinualLearner.learn_session` call did."""
-
-    session: int
-    epochs_run: int
-    best_epoch: int
-    loss: list[float]
-    valid_mrr: list[float]
-    valid_hits10: list[float]
-    seconds: float
-    n_new_entities: int
-    n_new_relations: int = 0
-    n_train_triples: int = 0
-    stopped: str = ""
-    skipped_valid: int = 0
-    triples_trained: int = 0  # training triples summed over epochs: a machine-independent cost
-
-
-@dataclass
-class Prediction:
-    """A candidate answer: its name, sigmoid(score) in [0, 1], and whether it is a known fact."""
-
-    entity: str
-    score: float
-    known: bool
 
 
 @dataclass
@@ -79,6 +56,7 @@ def _make_optimiser(cfg: KGEConfig, params: Iterable[torch.nn.Parameter]) -> tor
 
 
 def choose_threads(cfg: KGEConfig, n_entities: int) -> int:
+    """Torch threads for a graph of ``n_entities``: ``cfg.threads``, or by size when it is 0."""
     if cfg.threads > 0:
         return cfg.threads
     return 1 if n_entities * cfg.dim < SMALL_GRAPH else LARGE_THREADS
@@ -108,10 +86,12 @@ class ContinualLearner:
     # -- names -----------------------------------------------------------------------
     @property
     def entities(self) -> list[str]:
+        """Entity names, by id."""
         return list(self.ent_vocab.names)
 
     @property
     def relations(self) -> list[str]:
+        """Relation names, by id."""
         return list(self.rel_vocab.names)
 
     def _ids(self, triples: Sequence[Triple]) -> np.ndarray:
@@ -134,6 +114,7 @@ class ContinualLearner:
             return new
 
     def add_relations(self, names: Iterable[str]) -> list[str]:
+        """Give each new relation its rows; earlier rows and optimiser state are kept."""
         with self._lock:
             new = self.rel_vocab.add(names)
             self._grow()
@@ -193,11 +174,11 @@ class ContinualLearner:
                                 v.mul_(keep)
             new = np.unique(self._ids(train_triples), axis=0)
             data, replay = self.strategy.session_triples(new)
-            cur_valid = [tuple(x) for x in valid] if valid else []
+            cur_valid: list[Triple] = [(h, r, t) for h, r, t in valid] if valid else []
             if self.config.valid_scope == "seen":
-                self._valid_seen = list(dict.fromkeys(self._valid_seen + cur_valid))  # type: ignore[arg-type]
-                cur_valid = self._valid_seen  # type: ignore[assignment]
-            v_ids = self._filter_ids(cur_valid)  # type: ignore[arg-type]
+                self._valid_seen = list(dict.fromkeys(self._valid_seen + cur_valid))
+                cur_valid = self._valid_seen
+            v_ids = self._filter_ids(cur_valid)
             skipped = len(cur_valid) - v_ids.shape[0]
             known = np.array(sorted(self._known.triples), dtype=np.int64).reshape(-1, 3)
             filt = FilterIndex(np.concatenate([self._filter_ids(filter_triples), new, v_ids, known]))
@@ -222,10 +203,12 @@ class ContinualLearner:
                                 len(self.rel_vocab) - n_r0, int(data.shape[0]) + (0 if replay is None else int(replay.shape[0])),
                                 res.stopped, skipped, res.n_trained)
             self.history.append(out)
+            summary = (f"session {self.session}: {res.stopped} after {res.epochs_run} epochs, best epoch "
+                       f"{res.best_epoch}, {out.seconds:.2f} s, {out.n_new_entities} new entities, "
+                       f"{out.n_train_triples} training triples")
+            log.info(summary)
             if progress:
-                progress(f"session {self.session}: {res.stopped} after {res.epochs_run} epochs, best epoch "
-                         f"{res.best_epoch}, {out.seconds:.2f} s, {out.n_new_entities} new entities, "
-                         f"{out.n_train_triples} training triples")
+                progress(summary)
             return out
 
     def _squared_grads(self, triples: np.ndarray) -> dict[str, torch.Tensor]:
@@ -255,8 +238,8 @@ class ContinualLearner:
 
     # -- evaluation --------------------------------------------------------------------
     def evaluate(self, triples: Sequence[Triple], filter_triples: Sequence[Triple] | None = None,
-                 candidates_by_relation: dict[str, Iterable[str]] | None = None,
-                 head_candidates_by_relation: dict[str, Iterable[str]] | None = None) -> Metrics:
+                 candidates_by_relation: Mapping[str, Iterable[str]] | None = None,
+                 head_candidates_by_relation: Mapping[str, Iterable[str]] | None = None) -> Metrics:
         """Filtered MRR, MR, Hits@1/3/10 (both sides, fair ties), per relation too.
 
         A triple with a name never seen in training raises :class:`UserError` with the count
@@ -273,7 +256,7 @@ class ContinualLearner:
             return evaluate(self.model, ids, filt, self.rel_vocab.names, self._masks(candidates_by_relation),
                             self._masks(head_candidates_by_relation))
 
-    def _masks(self, by_rel: dict[str, Iterable[str]] | None) -> dict[int, torch.Tensor] | None:
+    def _masks(self, by_rel: Mapping[str, Iterable[str]] | None) -> dict[int, torch.Tensor] | None:
         if not by_rel:
             return None
         out = {}
@@ -375,6 +358,7 @@ class ContinualLearner:
 
     @classmethod
     def load(cls, directory: str | Path) -> ContinualLearner:
+        """The learner :meth:`save` wrote into ``directory`` (same predictions, same continued training)."""
         d = Path(directory)
         if not (d / "state.pt").is_file() or not (d / "config.json").is_file():
             raise UserError(f"{d}: not a saved KGE model (expected state.pt and config.json)")
@@ -397,10 +381,5 @@ class ContinualLearner:
         self.gen.set_state(state["rng"])
         self._remember(np.array(state["known"], dtype=np.int64).reshape(-1, 3))
         self.history = [SessionResult(**h) for h in state["history"]]
-        self._valid_seen = [tuple(x) for x in state.get("valid_seen", [])]  # type: ignore[misc]
+        self._valid_seen = [(h, r, t) for h, r, t in state.get("valid_seen", [])]
         return self
-
-
-def factory(triples: Iterable[Triple]) -> TriplesFactory:
-    """A :class:`TriplesFactory` from ``(head, relation, tail)`` strings."""
-    return TriplesFactory.from_labeled(triples)
