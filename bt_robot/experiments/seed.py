@@ -77,9 +77,22 @@ def seed_sessions(facts: Sequence[Triple], exam: Sequence[Triple], thor: tuple[l
     """S1 the robot's, S2.. THOR_U's split ``split``; no session trains on another's valid or test."""
     from bt_robot.experiments.sessions import split_sessions
 
+    from bt_robot.experiments.sessions import Session
+
     first = robot_session(facts, exam, seed)
     rest, _, _ = split_sessions(*thor, n_thor, split, seed)
-    return disjoint([first, *rest])
+    sessions, removed = disjoint([first, *rest])
+    # removing training triples can leave an entity of a valid / test triple untrained: such a
+    # triple is dropped (an embedding ranks only what it was trained on)
+    seen: set[str] = set()
+    rels: set[str] = set()
+    out = []
+    for s in sessions:
+        seen |= {x for h, _, t in s.train for x in (h, t)}
+        rels |= {r for _, r, _ in s.train}
+        keep = lambda ts: [t for t in ts if t[0] in seen and t[2] in seen and t[1] in rels]  # noqa: E731
+        out.append(Session(s.train, keep(s.valid), keep(s.test)))
+    return out, removed
 
 
 def write_splits(sessions: Sequence["Session"], folder: Path) -> None:
