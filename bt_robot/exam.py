@@ -33,6 +33,8 @@ Triple = tuple[str, str, str]
 
 @dataclass(frozen=True)
 class Exam:
+    """A run's exams, as :func:`build_exam` draws them."""
+
     general: tuple[Triple, ...]  # THOR_U test, less what the scene shows
     valid: tuple[Triple, ...]  # THOR_U valid, less what the scene shows (early stopping)
     home: tuple[Triple, ...]  # the home exam: a held-out share of the home's facts the prior lacks
@@ -59,6 +61,7 @@ class Exam:
         return [t for _, t in read_tsv(Path(folder) / f"{name}.tsv")]
 
     def summary(self) -> str:
+        """One line for the run's log: the exams' sizes."""
         return (f"exam: home {len(self.home)} facts (of the {self.home_pool} home facts the prior lacks), "
                 f"general {len(self.general)} THOR_U test triples, valid {len(self.valid)}"
                 + (f" ({self.scene_shown} valid / test triples this home shows moved to the home)" if self.scene_shown else ""))

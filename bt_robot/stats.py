@@ -16,6 +16,8 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Interval:
+    """A figure and its interval (``low``, ``high``) over ``n`` seeds."""
+
     mean: float
     low: float
     high: float
@@ -23,12 +25,15 @@ class Interval:
 
     @property
     def half(self) -> float:
+        """Half the interval's width: the ``± x`` of a mean."""
         return (self.high - self.low) / 2
 
     def excludes(self, value: float) -> bool:
+        """Whether ``value`` lies outside the interval."""
         return not self.low <= value <= self.high
 
     def fmt(self, nd: int = 3) -> str:
+        """``mean ± half`` with ``nd`` decimals (``–`` for no seed)."""
         if self.n == 0 or math.isnan(self.mean):
             return "–"
         if self.n == 1 or math.isnan(self.half):

@@ -131,9 +131,9 @@ def run(args: argparse.Namespace) -> int:
             print(f"saved model to {d}")
     from bt_robot.stats import mean_ci
 
-    for split, found in (("valid", valid_results), ("test", results)):
+    for name, found in (("valid", valid_results), ("test", results)):
         if len(found) > 1:
-            ci = lambda key: mean_ci([getattr(m, key) for m in found]).fmt(4)  # noqa: E731
-            print(f"{split}, over {len(found)} seeds (mean ± 95 % interval): MRR {ci('mrr')}  Hits@1 {ci('hits1')}  "
-                  f"Hits@3 {ci('hits3')}  Hits@10 {ci('hits10')}")
+            cells = {key: mean_ci([getattr(m, key) for m in found]).fmt(4) for key in ("mrr", "hits1", "hits3", "hits10")}
+            print(f"{name}, over {len(found)} seeds (mean ± 95 % interval): MRR {cells['mrr']}  Hits@1 {cells['hits1']}  "
+                  f"Hits@3 {cells['hits3']}  Hits@10 {cells['hits10']}")
     return 0

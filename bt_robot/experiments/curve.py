@@ -38,10 +38,13 @@ METRICS = (("home_exam", "mrr", "home exam MRR"), ("home_exam", "hits10", "home 
 
 @dataclass(frozen=True)
 class Setting:
+    """A setting of the comparison: its label and its ``[run]`` settings over the defaults."""
+
     label: str
     run: dict  # [run] settings over the defaults
 
     def config_toml(self, seed: int) -> str:
+        """The run's config.toml for ``seed`` (render off)."""
         from bt_robot.config import load_config
 
         cfg = load_config(None, {**self.run, "seed": seed})
@@ -50,6 +53,7 @@ class Setting:
 
 
 def settings_for(rules: Sequence[str], no_prior: bool) -> list[Setting]:
+    """One setting a rule, and the default rule without prior knowledge if asked."""
     out = [Setting(r, {"relation_rule": r}) for r in rules]
     if no_prior:
         out.append(Setting("least_known, no prior", {"relation_rule": "least_known", "prior": "none"}))
@@ -90,6 +94,7 @@ def run_one(setting: Setting, seed: int, runs: Path, log: Callable[[str], None])
 
 def run_grid(settings: Sequence[Setting], seeds: Sequence[int], runs: Path, jobs: int,
              log: Callable[[str], None] = print) -> dict[str, list[Path]]:
+    """Every setting with every seed, ``jobs`` runs at a time; the run directories by label."""
     todo = [(s, k) for s in settings for k in seeds]
     log(f"{len(todo)} runs ({len(settings)} settings x {len(seeds)} seeds), {jobs} at a time, in {runs}")
     with ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -110,6 +115,7 @@ class SeedCurve:
 
     @classmethod
     def from_run(cls, run_dir: Path) -> "SeedCurve":
+        """The curve of one run directory (its ``sessions.jsonl``)."""
         from bt_robot.report import read_records
 
         recs = read_records(run_dir)
@@ -121,6 +127,7 @@ class SeedCurve:
         return cls(q, vals)
 
     def at(self, metric: str, grid: np.ndarray) -> np.ndarray:
+        """``metric`` linearly interpolated at the grid's question counts."""
         return np.interp(grid, self.questions, self.values[metric])
 
 
@@ -131,6 +138,7 @@ def grid_for(curves: Sequence[SeedCurve], step: float = 5.0) -> np.ndarray:
 
 
 def mean_curve(curves: Sequence[SeedCurve], metric: str, grid: np.ndarray) -> np.ndarray:
+    """The seeds' mean of ``metric`` on the grid."""
     return np.mean([c.at(metric, grid) for c in curves], axis=0)
 
 
@@ -143,6 +151,8 @@ def questions_to_reach(curves: Sequence[SeedCurve], metric: str, target: float, 
 
 @dataclass(frozen=True)
 class CurveResult:
+    """One setting's figures: per session, and on the question grid with a 95 % band."""
+
     label: str
     runs: int
     per_session: list[dict]  # session -> {"questions": Interval, metric: Interval}
@@ -153,6 +163,7 @@ class CurveResult:
 
 
 def measure(curves: dict[str, list[SeedCurve]]) -> list[CurveResult]:
+    """Per setting: the per-session means and the grid's mean curves with intervals."""
     from bt_robot.stats import mean_ci
 
     out = []
@@ -204,6 +215,7 @@ def reach_table(curves: dict[str, list[SeedCurve]], reference: str, metric: str 
 
 
 def session_table(results: Sequence[CurveResult]) -> str:
+    """The per-session table (Markdown), each cell a mean ± 95 % interval."""
     head = "| setting | seeds | after session | questions asked | " + " | ".join(n for _, _, n in METRICS) + " |"
     rows = [head, "|---|---|---|---|" + "---|" * len(METRICS)]
     for r in results:
@@ -214,6 +226,7 @@ def session_table(results: Sequence[CurveResult]) -> str:
 
 
 def curve_plot(results: Sequence[CurveResult], path: Path, title: str = "") -> Path:
+    """The exams against the questions asked, one line and band a setting (PNG)."""
     from bt_robot.plotting import pyplot, save_figure
 
     plt = pyplot()
@@ -235,6 +248,7 @@ def curve_plot(results: Sequence[CurveResult], path: Path, title: str = "") -> P
 
 # ---- the command: bt-robot experiment curve -------------------------------------------------------
 def add_arguments(p) -> None:
+    """The command's options."""
     from bt_robot.config import RELATION_RULES
 
     p.add_argument("--rules", default=",".join(RELATION_RULES),
@@ -249,6 +263,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    """Runs the comparison, then writes its tables, JSON and plot."""
     from bt_robot.config import RELATION_RULES
     from bt_robot.errors import UserError
 

@@ -35,6 +35,8 @@ class HumanSetup:
 
 @dataclass(frozen=True)
 class HumanKind:
+    """A registered kind of human: its factory and how it answers."""
+
     name: str
     make: Callable[[HumanSetup], Human]
     wall_clock: bool
@@ -42,6 +44,7 @@ class HumanKind:
 
     @property
     def help(self) -> str:
+        """The first line of the factory's docstring."""
         return (self.make.__doc__ or "").strip().splitlines()[0]
 
 
@@ -98,16 +101,19 @@ class DontKnowHuman:
         self._due: float | None = None
 
     def ask(self, q, now: float) -> None:
+        """Notes the question; the answer is due after the delay."""
         self.asked.append(q)
         self._due = now + self.delay
 
     def poll(self, now: float) -> str | None:
+        """"I don't know" once the delay has passed."""
         if self._due is None or now < self._due:
             return None
         self._due = None
         return "I don't know"
 
     def close(self) -> None:
+        """Forgets the pending question."""
         self._due = None
 
 
