@@ -81,7 +81,7 @@ def _run_sessions(args: argparse.Namespace) -> int:
     for k in range(args.seeds):
         per_seed.append(_run_sessions_once(args, data, args.seed + k, args.out / f"seed{args.seed + k}"))
     md = write_mean_comparison(per_seed, args.out)
-    print(f"\nover {args.seeds} seeds (mean ± std):\n" + md + f"\n\nwritten to {args.out}")
+    print(f"\nover {args.seeds} seeds (mean ± 95 % interval):\n" + md + f"\n\nwritten to {args.out}")
     return 0
 
 

@@ -345,26 +345,34 @@ def write_comparison(results: dict[str, dict[str, float]], out: Path) -> str:
 
 
 def write_mean_comparison(per_seed: Sequence[dict[str, dict[str, float]]], out: Path) -> str:
-    """Mean ± std over seeds of each strategy's metrics (md + csv); returns the Markdown."""
+    """Mean ± 95 % t interval over seeds of each strategy's metrics, and its average MRR over seen
+    sessions as a share of offline's in the same seed (md + csv); returns the Markdown."""
+    from bt_robot.stats import mean_ci
+
     keys = [k for k in COMPARISON_METRICS if k != "seconds_total"]
     names = list(per_seed[0])
-    off = [r["offline"]["avg_mrr_seen"] for r in per_seed if "offline" in r]
 
-    def values(name: str, k: str) -> np.ndarray:
-        return np.array([r[name][k] for r in per_seed], dtype=float)
+    def values(name: str, k: str) -> list[float]:
+        return [float(r[name][k]) for r in per_seed]
 
     def cell(name: str, k: str) -> str:
-        v, fmt = values(name, k), _fmt(k)
-        return f"{np.nanmean(v):{fmt}} ± {np.nanstd(v):{fmt}}"
+        iv, fmt = mean_ci(values(name, k)), _fmt(k)
+        return f"{iv.mean:{fmt}} ± {iv.half:{fmt}}" if iv.n > 1 else f"{iv.mean:{fmt}}"
 
-    md = _md_table(names, keys, cell, ("avg MRR seen vs offline",
-                                       lambda name: f"{np.mean([r[name]['avg_mrr_seen'] for r in per_seed]) / np.mean(off):.1%}")
-                   if off else None)
-    rows = [[name] + [f"{f(values(name, k)):.4f}" for k in keys for f in (np.nanmean, np.nanstd)] for name in names]
+    def vs_offline(name: str):
+        return mean_ci([r[name]["avg_mrr_seen"] / r["offline"]["avg_mrr_seen"] for r in per_seed])
+
+    has_off = all("offline" in r for r in per_seed)
+    md = _md_table(names, keys, cell, ("avg MRR seen vs offline (paired by seed)",
+                                       lambda name: f"{vs_offline(name).mean:.1%} ± {vs_offline(name).half:.1%}")
+                   if has_off else None)
+    rows = [[name] + [f"{v:.4f}" for k in keys for v in (mean_ci(values(name, k)).mean, mean_ci(values(name, k)).half)]
+            for name in names]
     out.mkdir(parents=True, exist_ok=True)
-    (out / "comparison_seeds.md").write_text(f"# Strategy comparison, mean ± std over {len(per_seed)} seeds\n\n{md}\n")
+    (out / "comparison_seeds.md").write_text(
+        f"# Strategy comparison, mean ± 95 % interval over {len(per_seed)} seeds\n\n{md}\n")
     with (out / "comparison_seeds.csv").open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["strategy"] + [f"{k}_{s}" for k in keys for s in ("mean", "std")])
+        w.writerow(["strategy"] + [f"{k}_{s}" for k in keys for s in ("mean", "ci95")])
         w.writerows(rows)
     return md
