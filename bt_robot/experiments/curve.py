@@ -25,6 +25,7 @@ import math
 import subprocess
 import sys
 import time
+import tomllib
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -62,9 +63,18 @@ def settings_for(rules: Sequence[str], no_prior: bool) -> list[Setting]:
 
 # ---- running ------------------------------------------------------------------------------------
 def _complete(run_dir: Path, sessions: int) -> bool:
+    """Whether the run ended: every session trained, or its safety stop (``max_ticks``) reached
+    first, when the household had nothing left to teach that session (its report is written
+    either way)."""
     from bt_robot.report import read_records
 
-    return any(r.get("session") == sessions for r in read_records(run_dir)) and (run_dir / "report.md").exists()
+    if not (run_dir / "report.md").exists():
+        return False
+    if any(r.get("session") == sessions for r in read_records(run_dir)):
+        return True
+    state = json.loads((run_dir / "state.json").read_text()) if (run_dir / "state.json").exists() else {}
+    cfg = tomllib.loads((run_dir / "config.toml").read_text()).get("run", {})
+    return int(state.get("ticks", 0)) >= int(cfg.get("max_ticks", 400_000))
 
 
 def run_one(setting: Setting, seed: int, runs: Path, log: Callable[[str], None]) -> Path:
@@ -86,7 +96,7 @@ def run_one(setting: Setting, seed: int, runs: Path, log: Callable[[str], None])
     t0 = time.perf_counter()
     with (d.parent / f"seed{seed}.log").open("a") as out:
         proc = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT)
-    if proc.returncode != 0 or not _complete(d, sessions):
+    if proc.returncode not in (0, 3) or not _complete(d, sessions):  # 3: stopped at max_ticks
         raise RuntimeError(f"{setting.label}, seed {seed}: the run failed (exit {proc.returncode}); see {d.parent}/seed{seed}.log")
     log(f"{setting.label}, seed {seed}: done in {time.perf_counter() - t0:.0f} s")
     return d
