@@ -142,8 +142,10 @@ class SeedCurve:
 
 
 def grid_for(curves: Sequence[SeedCurve], step: float = 5.0) -> np.ndarray:
-    """0 to the fewest questions any of ``curves`` asked, every ``step`` questions."""
-    end = min(float(c.questions[-1]) for c in curves)
+    """0 to the most questions any of ``curves`` asked, every ``step`` questions. A seed's curve
+    is held at its last value after its last session (:meth:`SeedCurve.at`: what it knew when
+    its run ended), so the mean curve's last point is the mean of the seeds' final figures."""
+    end = max(float(c.questions[-1]) for c in curves)
     return np.append(np.arange(0.0, end, step), end)
 
 
@@ -198,27 +200,42 @@ def measure(curves: dict[str, list[SeedCurve]]) -> list[CurveResult]:
 
 def reach_table(curves: dict[str, list[SeedCurve]], reference: str, metric: str = "home exam MRR") -> tuple[str, dict]:
     """Questions each setting needs to reach the reference's final mean ``metric``, and the ratio
-    to the reference's own (bootstrap intervals over seeds)."""
-    from bt_robot.stats import bootstrap, mean_ci
+    to the questions the reference needs (its mean curve's first crossing), with bootstrap
+    intervals over seeds (each setting's seeds resampled)."""
+    from bt_robot.stats import bootstrap
 
     ref = curves[reference]
-    target = float(np.mean([c.values[metric][-1] for c in ref]))
-    ref_q = mean_ci([float(c.questions[-1]) for c in ref])
 
-    def q_of(cs) -> float:
-        return questions_to_reach(cs, metric, target, grid_for(cs, step=1.0))
+    def target_of(cs) -> float:
+        return float(np.mean([c.values[metric][-1] for c in cs]))
 
-    rows = [f"Target: `{reference}`'s final mean {metric}, **{target:.3f}**, reached by `{reference}` after "
-            f"{ref_q.fmt(0)} questions (its runs' mean total).", "",
-            "| setting | runs | questions to reach the target (mean curve; 95 % bootstrap interval) "
-            f"| ratio to `{reference}`'s | interval excludes 1 |", "|---|---|---|---|---|"]
+    target = target_of(ref)
+
+    def q_of(cs, goal: float = target) -> float:
+        return questions_to_reach(cs, metric, goal, grid_for(cs, step=1.0))
+
+    q_ref = q_of(ref)
+    rows = [f"Target: `{reference}`'s final mean {metric}, **{target:.3f}**; `{reference}`'s mean curve "
+            f"reaches it after {q_ref:.0f} questions.", "",
+            "| setting | runs | final mean (questions asked) | questions to reach the target (95 % bootstrap interval) "
+            f"| ratio to `{reference}`'s | interval excludes 1 |", "|---|---|---|---|---|---|"]
     found = {}
+
+    def fmt(v: float, nd: int) -> str:
+        return "not reached" if math.isinf(v) or math.isnan(v) else f"{v:.{nd}f}"
+
     for label, cs in curves.items():
         q = bootstrap([cs], q_of, seed=1)
-        ratio = bootstrap([cs, ref], lambda a, b: q_of(a) / float(np.mean([c.questions[-1] for c in b])), seed=2)
+        def ratio_of(a, b) -> float:
+            goal = target_of(b)  # the resampled reference's own final mean, which it reaches by construction
+            qa, qb = q_of(a, goal), q_of(b, goal)
+            return math.nan if math.isinf(qb) else qa / qb
+
+        ratio = bootstrap([cs, ref], ratio_of, seed=2)
         found[label] = {"questions": q, "ratio": ratio}
-        fmt = lambda v, nd: "not reached" if math.isinf(v) else f"{v:.{nd}f}"  # noqa: E731
-        rows.append(f"| {label} | {len(cs)} | {fmt(q.mean, 0)} [{fmt(q.low, 0)}, {fmt(q.high, 0)}] "
+        final = np.mean([c.values[metric][-1] for c in cs])
+        asked = np.mean([c.questions[-1] for c in cs])
+        rows.append(f"| {label} | {len(cs)} | {final:.3f} ({asked:.0f}) | {fmt(q.mean, 0)} [{fmt(q.low, 0)}, {fmt(q.high, 0)}] "
                     f"| {fmt(ratio.mean, 2)} [{fmt(ratio.low, 2)}, {fmt(ratio.high, 2)}] "
                     f"| {'yes' if ratio.excludes(1.0) else 'no'} |")
     return "\n".join(rows), {"target": target, **found}
