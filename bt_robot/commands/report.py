@@ -25,10 +25,14 @@ def run(args: argparse.Namespace) -> int:
         if not (d / "sessions.jsonl").exists():
             raise UserError(f"{d}: no sessions.jsonl; not a run directory made by `bt-robot run`")
     if len(args.runs) == 1:
+        from bt_robot.integrity import check_run
+
         d = args.runs[0]
+        checked = check_run(d)  # the integrity check runs with every report
+        print("\n".join(checked.lines()))
         path = write_report(d, load_config(d / "config.toml"), read_records(d))
         print(f"report: {path}")
-        return 0
+        return 0 if checked.ok else 1
     runs = load_runs(args.runs)
     table = compare_runs(runs)
     groups = group_table(runs)

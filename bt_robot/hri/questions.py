@@ -10,12 +10,17 @@ Three kinds (the method's phase B and C):
 from __future__ import annotations
 
 import itertools
+import uuid
 from dataclasses import dataclass
 
 from bt_robot.ontology import Ontology
 
 QUESTION_KINDS = ("yes_no", "open", "check_back")
 _ids = itertools.count(1)
+# A token of this process: ids are "q<session>-<token>-<n>", so the questions a resumed run asks
+# never take the ids of those asked before it (each process counts from 1 again). 48 random
+# bits: two processes of one run share a token with a chance of about 1 in 2.8e14.
+_PROCESS = uuid.uuid4().hex[:12]
 
 
 @dataclass(frozen=True)
@@ -37,7 +42,8 @@ class Question:
 
 
 def _new_id(session: int) -> str:
-    return f"q{session}-{next(_ids)}"
+    """A question id unique across processes: the session, this process's token, a counter."""
+    return f"q{session}-{_PROCESS}-{next(_ids)}"
 
 
 def make_yes_no(head: str, relation: str, tail: str, ontology: Ontology, *, session: int = 0,

@@ -110,15 +110,16 @@ class KnowledgeBase:
     # ---- opening -----------------------------------------------------------------------------
     @classmethod
     def open(cls, location: str | Path, ontology: Ontology | None = None, *, create: bool = True,
-             update_url: str | None = None) -> "KnowledgeBase":
+             update_url: str | None = None, read_only: bool = False) -> "KnowledgeBase":
         """Opens (or creates) a KB.
 
         ``location``: a directory (Oxigraph on disk, exclusively locked; a second opener gets a
         :class:`UserError` naming the directory and the owner), ``":memory:"`` (rdflib's memory
         store), or an ``http(s)://`` SPARQL 1.1 query URL (``update_url`` defaults to the same
-        URL with ``/query`` replaced by ``/update``).
+        URL with ``/query`` replaced by ``/update``). ``read_only`` (a directory): Oxigraph's
+        read-only open; the store must exist, nothing is written, no RocksDB log is rotated.
         """
-        backend = open_backend(location, create, update_url)
+        backend = open_backend(location, create and not read_only, update_url, read_only=read_only)
         try:
             return cls(backend, ontology or default_ontology(), str(location))
         except BaseException:

@@ -193,3 +193,51 @@ def render_update(deletes: Sequence[tuple] = (), inserts: Iterable[tuple] = ()) 
         ops.append("INSERT DATA {\n" + body + "\n}")
     return " ;\n".join(ops)
 
+
+
+# ---- the integrity check (bt_robot.integrity) -------------------------------------------------
+
+# How many distinct values each property of each question node has, over every graph (a
+# question's record must have one id, text, kind, time, outcome and session, at most one answer).
+QUESTION_PROPERTY_COUNTS = HEADER + """
+SELECT ?q ?p (COUNT(DISTINCT ?v) AS ?n) WHERE {
+  GRAPH ?gq { ?q a bt:Question }
+  GRAPH ?g { ?q ?p ?v }
+} GROUP BY ?q ?p
+"""
+
+# The graphs a question node is typed in (one: its session's).
+QUESTION_GRAPH_COUNTS = HEADER + """
+SELECT ?q (COUNT(DISTINCT ?g) AS ?n) WHERE { GRAPH ?g { ?q a bt:Question } } GROUP BY ?q
+"""
+
+# Each question node with its id and outcome, and the fact nodes it produced.
+QUESTION_PRODUCED = HEADER + """
+SELECT ?q ?qid ?outcome ?f WHERE {
+  GRAPH ?g { ?q a bt:Question ; bt:questionId ?qid ; bt:outcome ?outcome . OPTIONAL { ?q bt:produced ?f } }
+}
+"""
+
+# How many distinct values each property of each (live) fact node has, over every graph.
+FACT_PROPERTY_COUNTS = HEADER + """
+SELECT ?f ?p (COUNT(DISTINCT ?v) AS ?n) WHERE {
+  GRAPH ?gf { ?f a bt:Fact }
+  GRAPH ?g { ?f ?p ?v }
+} GROUP BY ?f ?p
+"""
+
+# The graphs a fact node is typed in (one: its session's).
+FACT_GRAPH_COUNTS = HEADER + """
+SELECT ?f (COUNT(DISTINCT ?g) AS ?n) WHERE { GRAPH ?g { ?f a bt:Fact } } GROUP BY ?f
+"""
+
+# Person-given facts with the question id their provenance names (unbound: none).
+HUMAN_FACT_PROVENANCE = HEADER + """
+SELECT ?f ?src ?qid ?h ?r ?tl WHERE {
+  GRAPH ?g {
+    ?f a bt:Fact ; bt:source ?src ; bt:head ?h ; bt:relation ?r ; bt:tail ?tl .
+    OPTIONAL { ?f bt:questionId ?qid }
+  }
+  FILTER(?src IN ("human-confirmed", "human-corrected"))
+}
+"""

@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -69,18 +70,26 @@ class OxigraphBackend(Backend):
 
     kind = "oxigraph"
 
-    def __init__(self, directory: Path, create: bool) -> None:
+    def __init__(self, directory: Path, create: bool, read_only: bool = False) -> None:
         from oxrdflib import OxigraphStore
 
         self.directory = Path(directory)
+        self.read_only = read_only
         self.lock = DirectoryLock(self.directory)
         self.lock.acquire()
         try:
-            _check_format(self.directory, create)
+            new = _check_format(self.directory, create)
+            store = self.directory / STORE_DIR
+            if not new and not (store / "CURRENT").is_file():
+                raise UserError(f"knowledge base {self.directory}: its Oxigraph store {store} is missing or "
+                                "incomplete (deleted?); restore it from a backup, or start a new run")
             try:
-                self.ox = ox.Store(str(self.directory / STORE_DIR))
+                self.ox = ox.Store.read_only(str(store)) if read_only else ox.Store(str(store))
             except OSError as exc:
-                raise UserError(f"knowledge base {self.directory}: the Oxigraph store cannot be opened: {exc}") from None
+                raise UserError(f"knowledge base {self.directory}: the Oxigraph store {store} cannot be opened "
+                                f"({_first_line(exc)}); it may be damaged: restore it from a backup") from None
+            if new:  # written once the store exists: a FORMAT file always means a store was made
+                _write_format(self.directory)
         except BaseException:
             self.lock.release()
             raise
@@ -88,6 +97,8 @@ class OxigraphBackend(Backend):
         super().__init__(Dataset(store=OxigraphStore(store=self.ox)))
 
     def update(self, text: str) -> None:
+        if self.read_only:
+            raise UserError(f"knowledge base {self.directory} is open read-only; nothing was written")
         self.ox.update(text, prefixes=ALL_PREFIXES)
 
     # The KB's own look-ups go straight to pyoxigraph (the same store the Dataset wraps):
@@ -204,7 +215,13 @@ def from_ox(term):
 _XSD_STRING = "http://www.w3.org/2001/XMLSchema#string"
 
 
-def open_backend(location: str | Path, create: bool, update_url: str | None = None) -> Backend:
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0][:300] if text else type(exc).__name__
+
+
+def open_backend(location: str | Path, create: bool, update_url: str | None = None, *,
+                 read_only: bool = False) -> Backend:
     text = str(location)
     if text == MEMORY:
         return MemoryBackend()
@@ -217,24 +234,24 @@ def open_backend(location: str | Path, create: bool, update_url: str | None = No
         directory.mkdir(parents=True)
     elif not directory.is_dir():
         raise UserError(f"knowledge base {directory} is not a directory")
-    return OxigraphBackend(directory, create)
+    return OxigraphBackend(directory, create, read_only)
 
 
-def _check_format(directory: Path, create: bool) -> None:
-    """Reads (or, for a new KB, writes) the store-format file; refuses what it cannot read."""
+def _check_format(directory: Path, create: bool) -> bool:
+    """Reads the store-format file and refuses what it cannot read; True for a new KB (no
+    format file yet: the caller creates the store, then :func:`_write_format`)."""
     path = directory / FORMAT_FILE
     if not path.exists():
-        others = [p.name for p in directory.iterdir() if p.name not in ("LOCK",)]
-        if others:
+        # a KB whose creation was cut short (killed) holds at most its lock, a store and a temporary format file
+        others = [p.name for p in directory.iterdir() if p.name not in ("LOCK", STORE_DIR, FORMAT_FILE + ".tmp")]
+        if others or ((directory / STORE_DIR).exists() and not create):
             raise UserError(
                 f"{directory} is not a bt-robot knowledge base (no {FORMAT_FILE} file, but it holds "
-                f"{', '.join(sorted(others)[:5])}): give an empty or new directory, or the KB's own directory"
+                f"{', '.join(sorted(others or [STORE_DIR])[:5])}): give an empty or new directory, or the KB's own directory"
             )
         if not create:
             raise UserError(f"{directory} holds no knowledge base (open it with create=True to make one)")
-        path.write_text(json.dumps({"format": "bt-robot-kb", "version": FORMAT_VERSION, "store": "oxigraph",
-                                    "pyoxigraph": ox.__version__}) + "\n")
-        return
+        return True
     try:
         info = json.loads(path.read_text())
         version = int(info["version"])
@@ -247,3 +264,11 @@ def _check_format(directory: Path, create: bool) -> None:
             f"reads version {FORMAT_VERSION}. Open it with the bt-robot that wrote it and export it "
             "(KnowledgeBase.export_tsv / a TriG dump), then import that into a new KB"
         )
+    return False
+
+
+def _write_format(directory: Path) -> None:
+    tmp = directory / (FORMAT_FILE + ".tmp")
+    tmp.write_text(json.dumps({"format": "bt-robot-kb", "version": FORMAT_VERSION, "store": "oxigraph",
+                               "pyoxigraph": ox.__version__}) + "\n")
+    os.replace(tmp, directory / FORMAT_FILE)
