@@ -33,16 +33,32 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"bt-robot {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
+    parser._bt_intermixed = {}  # type: ignore[attr-defined]
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP))
         mod.add_arguments(p)
-        p.set_defaults(_run=mod.run)
+        p.set_defaults(_run=mod.run, command=mod.NAME)
+        if getattr(mod, "INTERMIXED", False):
+            parser._bt_intermixed[mod.NAME] = p  # type: ignore[attr-defined]
     return parser
+
+
+def _parse(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
+    """Parses; a command that declares ``INTERMIXED`` takes its options between and after its
+    positionals too (``sparql RUN --format csv "SELECT ..."``)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        sub = parser._bt_intermixed.get(getattr(args, "command", None))  # type: ignore[attr-defined]
+        if sub is None:
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
+        return sub.parse_intermixed_args(argv[argv.index(args.command) + 1:])
+    return args
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = _parse(parser, argv)
     if not getattr(args, "_run", None):
         parser.print_help()
         return 0

@@ -412,13 +412,13 @@ class RobotRun:
         self.live.predict_handler = self._predictions_for_page
 
     def _sparql_for_page(self, query: str) -> str:
-        """A read-only query from the page; errors come back as text."""
-        from bt_robot.errors import UserError
+        """A read-only query from the page, within the page's limits (bt_robot.kb.safety.PageQueries:
+        size, nesting, no SERVICE / LOAD, rows, time, one at a time); errors come back as text."""
+        from bt_robot.kb.safety import PageQueries
 
-        try:
-            return self.kb.query(query, write=False).to_table()
-        except UserError as exc:
-            return f"error: {exc}"
+        if getattr(self, "_page_queries", None) is None:
+            self._page_queries = PageQueries(self.kb)
+        return self._page_queries(query)
 
     def _predictions_for_page(self, key: str) -> list[tuple[str, str, float, bool]]:
         """The embedding's best tails for each relation whose domain fits ``key``'s kind."""

@@ -23,6 +23,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-f", "--file", type=Path, help="read the SPARQL text from this file ('-' for stdin)")
     parser.add_argument("--format", choices=("table", "json", "csv"), default="table", help="output format (default: table)")
     parser.add_argument("--write", action="store_true", help="allow SPARQL Update (INSERT / DELETE / ...)")
+    parser.add_argument("--allow-remote", action="store_true",
+                        help="allow SERVICE (a query to another endpoint) and LOAD (a fetch of a URL or file)")
+    parser.add_argument("--timeout", type=float, default=30.0, help="seconds the query may take (default 30)")
+    parser.add_argument("--max-rows", type=int, default=10_000,
+                        help="print at most this many rows, and say so when there were more (default 10000)")
+
+
+INTERMIXED = True  # options may come between or after the positionals: sparql RUN --format csv "SELECT ..."
 
 
 def resolve_kb(path: str) -> str:
@@ -53,19 +61,54 @@ def read_query(args: argparse.Namespace) -> str:
             return sys.stdin.read()
         if not args.file.exists():
             raise UserError(f"{args.file}: no such file")
-        return args.file.read_text(encoding="utf-8")
+        if not args.file.is_file():
+            raise UserError(f"{args.file}: not a file (give a file holding the SPARQL text)")
+        try:
+            return args.file.read_text(encoding="utf-8")
+        except UnicodeDecodeError as exc:
+            raise UserError(f"{args.file}: not UTF-8 text (byte {exc.start}); a SPARQL file is text") from None
     if args.query is None:
         raise UserError('no query: give it as text (bt-robot sparql RUN "SELECT ...") or with -f query.rq')
     return args.query
 
 
 def run(args: argparse.Namespace) -> int:
-    from bt_robot.kb import KnowledgeBase
+    import os
+    import time
 
+    from bt_robot.errors import UserError
+    from bt_robot.kb import KnowledgeBase
+    from bt_robot.kb.safety import QueryTimeout, check_query_text, run_limited
+
+    if not args.timeout > 0 or args.timeout != args.timeout:
+        raise UserError(f"--timeout {args.timeout}: give a number of seconds above 0")
+    if args.max_rows < 1:
+        raise UserError(f"--max-rows {args.max_rows}: give a number of rows of at least 1")
     text = read_query(args)
+    check_query_text(text, allow_remote=args.allow_remote)  # before any SPARQL engine sees it
     location = resolve_kb(args.kb)
-    with KnowledgeBase.open(location, create=False) as kb:
-        result = kb.query(text, write=args.write)
-    text = result.format(args.format)
-    print(text, end="" if text.endswith("\n") else "\n")
+    remote = location.startswith(("http://", "https://"))
+    kb = KnowledgeBase.open(location, create=False, read_only=not args.write and not remote)
+    try:
+        if remote:
+            kb._backend.timeout = args.timeout
+        deadline = time.monotonic() + args.timeout
+        try:
+            result = run_limited(lambda: kb.query(text, write=args.write, max_rows=args.max_rows, deadline=deadline),
+                                 args.timeout)
+        except QueryTimeout as exc:
+            # the query cannot be stopped from outside: say so and leave at once (the store is open
+            # read-only, or the update had not finished: Oxigraph applies an update whole or not at all)
+            print(f"bt-robot sparql: error: {exc}", file=sys.stderr, flush=True)
+            sys.stdout.flush()
+            lock = getattr(kb._backend, "lock", None)
+            if lock is not None:
+                lock.release()
+            os._exit(exc.exit_code)
+    finally:
+        kb.close()
+    out = result.format(args.format)
+    print(out, end="" if out.endswith("\n") else "\n")
+    if result.cut and args.format != "table":
+        print(f"bt-robot sparql: stopped: {result.cut}", file=sys.stderr)
     return 0

@@ -618,18 +618,31 @@ class KnowledgeBase:
         return self._current(None, {})
 
     # ---- any SPARQL --------------------------------------------------------------------------
-    def query(self, sparql: str, bindings: Mapping[str, object] | None = None, write: bool = False) -> QueryResult:
+    def query(self, sparql: str, bindings: Mapping[str, object] | None = None, write: bool = False, *,
+              max_rows: int | None = None, deadline: float | None = None) -> QueryResult:
         """Runs SELECT / ASK / CONSTRUCT / DESCRIBE (or, with ``write=True``, a SPARQL Update).
 
         ``bindings`` map variable names to rdflib terms (other values become literals).
         Malformed SPARQL raises :class:`UserError` with the parser's message and position; an
-        update without ``write=True`` is refused. Nothing is written on error.
+        update without ``write=True`` is refused. Nothing is written on error. ``max_rows`` /
+        ``deadline`` (``time.monotonic()``) cut the rows read (``QueryResult.cut`` says so).
+        On Oxigraph a read holds no lock: it reads a snapshot, and writers go on meanwhile.
         """
+        import contextlib
+
         form = sparql_form(sparql)
         terms = {k: v if isinstance(v, (URIRef, Literal)) else Literal(v) for k, v in (bindings or {}).items()}
-        with self._lock:
-            if form not in _QUERY_FORMS:
+        reading = form in _QUERY_FORMS
+        with (contextlib.nullcontext() if reading and self.kind == "oxigraph" else self._lock):
+            if not reading:
                 if not write:
+                    if not re.fullmatch(r"INSERT|DELETE|LOAD|CLEAR|CREATE|DROP|COPY|MOVE|ADD|WITH", form):
+                        from bt_robot.errors import closest
+
+                        hint = closest(form, _QUERY_FORMS)
+                        raise UserError(f"{form!r} is not a SPARQL query form" + (f" (did you mean {hint[0]}?)" if hint else "")
+                                        + ": expected SELECT, ASK, CONSTRUCT or DESCRIBE (or, with --write, an "
+                                        "update such as INSERT DATA)")
                     raise UserError(f"this is a SPARQL Update ({form}); the knowledge base is read-only here "
                                     "unless you ask to write (--write / write=True)")
                 if terms:
@@ -640,12 +653,15 @@ class KnowledgeBase:
                     self._backend.update(sparql)
                 except SyntaxError as exc:
                     raise UserError(_oxigraph_syntax("update", sparql, exc)) from None
+                except OSError as exc:
+                    raise UserError(f"update failed: {exc}") from None
                 return QueryResult("UPDATE")
+            self._check_open()
             if self.kind != "oxigraph":
                 _parse_or_raise(sparql, update=False)
             try:
                 result = self._backend.query(sparql, terms)
-                return from_rdflib(result, form)
+                return from_rdflib(result, form, max_rows, deadline)
             except SyntaxError as exc:
                 raise UserError(_oxigraph_syntax("query", sparql, exc)) from None
             except UserError:

@@ -22,6 +22,7 @@ class QueryResult:
     vars: list[str] = field(default_factory=list)
     rows: list[tuple] = field(default_factory=list)
     boolean: bool | None = None
+    cut: str | None = None  # why the rows stop short (a row cap or a deadline), None when whole
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -38,6 +39,8 @@ class QueryResult:
         line = lambda vals: "  ".join(v.ljust(w) for v, w in zip(vals, widths)).rstrip()  # noqa: E731
         out = [line(self.vars), line(["-" * w for w in widths])] + [line(r) for r in cells]
         out.append(f"({len(self.rows)} row{'s' if len(self.rows) != 1 else ''})")
+        if self.cut:
+            out.append(f"(stopped: {self.cut})")
         return "\n".join(out)
 
     def to_json(self) -> str:
@@ -97,12 +100,39 @@ def _json_term(term: object) -> dict:
     return {"type": "literal", "value": str(term)}
 
 
-def from_rdflib(result, kind: str) -> QueryResult:
-    """Copies an rdflib ``Result`` into a :class:`QueryResult`."""
+def take(rows, max_rows: int | None = None, deadline: float | None = None) -> tuple[list[tuple], str | None]:
+    """At most ``max_rows`` rows of an iterator, read until ``deadline`` (time.monotonic());
+    returns them and why it stopped short (None: all were read)."""
+    import time
+
+    out: list[tuple] = []
+    it = iter(rows)
+    try:
+        for row in it:
+            if max_rows is not None and len(out) >= max_rows:
+                return out, (f"more than {max_rows:,} rows; the first {max_rows:,} are shown "
+                             "(add LIMIT / OFFSET, or raise the cap: bt-robot sparql --max-rows N)")
+            if deadline is not None and time.monotonic() > deadline:
+                return out, f"the time limit ran out after {len(out):,} rows (add a LIMIT, or bt-robot sparql --timeout S)"
+            out.append(tuple(row))
+        return out, None
+    finally:
+        # an unfinished iterator is closed here, in the thread that made it (pyoxigraph's
+        # solutions may not be dropped by another thread)
+        for gen in (it, getattr(rows, "_genbindings", None)):
+            if hasattr(gen, "close"):
+                gen.close()
+
+
+def from_rdflib(result, kind: str, max_rows: int | None = None, deadline: float | None = None) -> QueryResult:
+    """Copies an rdflib ``Result`` into a :class:`QueryResult` (at most ``max_rows`` rows, read
+    until ``deadline``; :attr:`QueryResult.cut` says when it stopped short)."""
     if kind == "ASK":
         return QueryResult("ASK", boolean=bool(result.askAnswer))
     if kind in ("CONSTRUCT", "DESCRIBE"):
         graph = result.graph if getattr(result, "graph", None) is not None else result
-        return QueryResult(kind, ["subject", "predicate", "object"], [tuple(t) for t in graph])
+        rows, cut = take(graph, max_rows, deadline)
+        return QueryResult(kind, ["subject", "predicate", "object"], rows, cut=cut)
     names = [str(v) for v in (result.vars or [])]
-    return QueryResult("SELECT", names, [tuple(row) for row in result])
+    rows, cut = take(result, max_rows, deadline)
+    return QueryResult("SELECT", names, rows, cut=cut)

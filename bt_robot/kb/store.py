@@ -153,8 +153,28 @@ class MemoryBackend(Backend):
             ds.addN([(s, p, o, ds.graph(g)) for s, p, o, g in inserts])
 
 
+class _SocketTimeout:
+    """New sockets made inside the block (urllib's, by rdflib's SPARQL connector, which takes no
+    timeout) time out after ``seconds``; the process's default is restored after."""
+
+    def __init__(self, seconds: float) -> None:
+        self.seconds = seconds
+
+    def __enter__(self) -> None:
+        import socket
+
+        self._old = socket.getdefaulttimeout()
+        socket.setdefaulttimeout(self.seconds)
+
+    def __exit__(self, *exc: object) -> None:
+        import socket
+
+        socket.setdefaulttimeout(self._old)
+
+
 class RemoteBackend(Backend):
     kind = "remote"
+    timeout = 30.0  # seconds a request to the endpoint may take to connect or to send the next bytes
 
     def __init__(self, query_url: str, update_url: str | None) -> None:
         from rdflib.plugins.stores.sparqlstore import SPARQLUpdateStore
@@ -167,15 +187,22 @@ class RemoteBackend(Backend):
 
     def update(self, text: str) -> None:
         try:
-            self.dataset.update(text)
+            with _SocketTimeout(self.timeout):
+                self.dataset.update(text)
         except OSError as exc:
-            raise UserError(f"SPARQL endpoint {self.update_url}: update failed: {exc}") from None
+            raise UserError(f"SPARQL endpoint {self.update_url}: update failed: {_first_line(exc)} "
+                            f"(no answer within {self.timeout:g} s, or the endpoint refused)") from None
 
     def query(self, text: str, bindings: Mapping | None = None):
         try:
-            return super().query(text, bindings)
+            with _SocketTimeout(self.timeout):
+                return super().query(text, bindings)
         except OSError as exc:
-            raise UserError(f"SPARQL endpoint {self.query_url}: query failed: {exc}") from None
+            raise UserError(f"SPARQL endpoint {self.query_url}: query failed: {_first_line(exc)} "
+                            f"(no answer within {self.timeout:g} s, or the endpoint refused)") from None
+        except ValueError as exc:  # rdflib's connector turns every failure of a GET into this
+            raise UserError(f"SPARQL endpoint {self.query_url}: query failed: the endpoint did not answer "
+                            f"within {self.timeout:g} s, refused the connection, or rejected the query") from None
 
     def select(self, text: str, bindings: Mapping) -> list[tuple]:
         # rdflib's SPARQLStore sends initBindings as a VALUES block after the query, which is
