@@ -251,8 +251,8 @@ class ViewServer:
         from bt_robot.errors import closest
 
         near = closest(name, sorted(keys))
-        hint = f" Did you mean {', '.join(near)}?" if near else ""
-        self._node_md.content = f"_Unknown entity {T._esc(name)!s}.{hint}_"
+        hint = f" Did you mean {', '.join(T.md_escape(k) for k in near)}?" if near else ""
+        self._node_md.content = f"_Unknown entity {T.md_escape(name)}.{hint}_"
         self._pred_md.content = ""
 
     def _ask(self) -> None:
@@ -279,7 +279,7 @@ class ViewServer:
             result = str(handler(query))
         except Exception as exc:  # a bad query is the user's: show the message
             result = f"error: {exc}"
-        self._sparql_md.content = "```\n" + result[:8000] + "\n```"
+        self._sparql_md.content = T.md_escape(result[:8000], block=True)
 
     # ---- the update thread ----------------------------------------------------------------------
     def _update_loop(self) -> None:
@@ -355,9 +355,9 @@ class ViewServer:
         if r is not None:
             parts.append(f"{r.activity}, session {r.session}")
         if self.recording is not None:
-            parts.append(f"recorded run `{self.recording.run_dir.name}`")
+            parts.append(f"recorded run {T.md_escape(self.recording.run_dir.name)}")
             if self.recording.missing:
-                parts.append("missing: " + ", ".join(self.recording.missing))
+                parts.append("missing: " + ", ".join(T.md_escape(m) for m in self.recording.missing))
         self._status_md.content = " · ".join(parts)
 
     def _push_frame(self) -> None:

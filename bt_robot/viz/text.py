@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Callable
 
@@ -10,11 +11,47 @@ from bt_robot.live import ChatLine, GraphFact, PendingQuestion, RobotState, Tree
 STATUS_MARK = {"RUNNING": "▶", "SUCCESS": "✔", "FAILURE": "✘", "INVALID": "·"}
 
 
-def _esc(text: str) -> str:
-    """Escapes the characters markdown would interpret in names and free text."""
-    for ch in "\\`*_[]<>|#":
-        text = text.replace(ch, "\\" + ch)
-    return text
+# What Markdown (CommonMark + GFM, as viser renders it) would read as markup in text: escaped with
+# a backslash. "&<>\"'" become HTML entities, so no tag can form (viser renders raw HTML inside
+# Markdown). GFM makes links of URLs, www. names and e-mail addresses in the text nodes after
+# escapes are resolved, so an empty comment follows each ":", "." and "@": it splits the text node
+# (nothing is shown for it), and a typed URL is shown, never made a link to follow.
+_MD_PUNCT = set("\\`*_[]{}()#+-.!|~:@=$%^")
+_HTML = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;"}
+
+
+def md_escape(text: object, *, block: bool = False) -> str:
+    """THE escape for every person- or KB-given string that goes into a Markdown element.
+
+    Inline (default): each Markdown punctuation character gets a backslash, ``& < > " '``
+    become entities, control characters are dropped and a line break becomes ``<br/>``.
+    ``block=True``: the text verbatim in a fenced code block whose fence is longer than any
+    run of backticks inside it (so the text cannot close it: nothing inside is read as Markdown
+    or HTML)."""
+    text = "" if text is None else str(text)
+    if block:
+        longest = max((len(m) for m in re.findall(r"`+", text)), default=0)
+        fence = "`" * max(3, longest + 1)
+        body = "".join(c for c in text if c in "\n\t" or (ord(c) >= 32 and ord(c) != 127))
+        return f"{fence}text\n{body}\n{fence}"
+    out = []
+    for c in text:
+        if c in _HTML:
+            out.append(_HTML[c])
+        elif c in ":.@":
+            out.append("\\" + c + "<!-- -->")
+        elif c in _MD_PUNCT:
+            out.append("\\" + c)
+        elif c == "\n":
+            out.append("<br/>")
+        elif ord(c) < 32 or ord(c) == 127 or c in "\u2028\u2029":
+            out.append(" ")
+        else:
+            out.append(c)
+    return "".join(out)
+
+
+_esc = md_escape  # the name the panels use
 
 
 def tree_order(nodes: tuple[TreeNode, ...] | list[TreeNode]) -> list[tuple[TreeNode, int]]:
@@ -43,7 +80,7 @@ def tree_markdown(snap: TreeSnapshot | None) -> str:
         return "_No tree published yet._"
     lines = [
         f"**Tick** {snap.tick} · **{snap.tick_hz:.1f} Hz** · last tick {snap.tick_ms:.1f} ms<br/>",
-        f"**Tip**: `{snap.tip}`" if snap.tip else "**Tip**: none",
+        f"**Tip**: {_esc(snap.tip)}" if snap.tip else "**Tip**: none",
         "",
     ]
     for node, depth in tree_order(snap.nodes):
@@ -53,7 +90,7 @@ def tree_markdown(snap: TreeSnapshot | None) -> str:
             name = f"**{name}** ◀ tip"
         elif node.status == "RUNNING":
             name = f"**{name}**"
-        lines.append(f"{'&nbsp;' * 4 * depth}{mark} {name} <small>{_esc(node.kind)} · {node.status}</small><br/>")
+        lines.append(f"{'&nbsp;' * 4 * depth}{mark} {name} <small>{_esc(node.kind)} · {_esc(node.status)}</small><br/>")
     return "\n".join(lines)
 
 
@@ -76,8 +113,8 @@ def robot_markdown(robot: RobotState | None) -> str:
         return "_No robot state published yet._"
     battery = f"{robot.battery * 100:.0f}%" + (" (charging)" if robot.charging else "")
     return (
-        f"**{robot.activity}** · session {robot.session} · battery {battery}<br/>"
-        f"pose x={robot.x:.2f} y={robot.y:.2f} yaw={robot.yaw:.2f} · {robot.sim_time}"
+        f"**{_esc(robot.activity)}** · session {_esc(robot.session)} · battery {battery}<br/>"
+        f"pose x={robot.x:.2f} y={robot.y:.2f} yaw={robot.yaw:.2f} · {_esc(robot.sim_time)}"
         + (" · night" if robot.night else "")
     )
 
@@ -87,7 +124,7 @@ def question_markdown(q: PendingQuestion | None, sent: str | None = None) -> str
         text = "_No question pending._"
     else:
         waited = max(0.0, time.time() - q.asked_at)
-        text = f"**Robot asks** ({q.kind}, {waited:.0f} s ago):\n\n> {_esc(q.text)}"
+        text = f"**Robot asks** ({_esc(q.kind)}, {waited:.0f} s ago):\n\n> {_esc(q.text)}"
     if sent:
         text += f"\n\n_{_esc(sent)}_"
     return text
@@ -99,18 +136,18 @@ def chat_markdown(lines: list[ChatLine], max_lines: int = 30, show_time: bool = 
     out = []
     for line in lines[-max_lines:]:
         stamp = time.strftime("%H:%M:%S", time.localtime(line.time)) if show_time else ""
-        who = line.speaker
+        who = _esc(line.speaker)
         out.append(f"<small>{stamp}</small> **{who}**: {_esc(line.text)}<br/>")
     return "\n".join(reversed(out))  # newest first
 
 
 def facts_markdown(key: str, label: str, facts: list[GraphFact], max_rows: int = 40) -> str:
     if not facts:
-        return f"**{_esc(label)}** (`{key}`): no facts."
-    rows = [f"**{_esc(label)}** (`{key}`): {len(facts)} facts", "", "| head | relation | tail | source |", "|---|---|---|---|"]
+        return f"**{_esc(label)}** ({_esc(key)}): no facts."
+    rows = [f"**{_esc(label)}** ({_esc(key)}): {len(facts)} facts", "", "| head | relation | tail | source |", "|---|---|---|---|"]
     for f in facts[:max_rows]:
         new = " ★new" if f.new else ""
-        rows.append(f"| {_esc(f.head)} | {f.relation} | {_esc(f.tail)} | {f.source}{new} |")
+        rows.append(f"| {_esc(f.head)} | {_esc(f.relation)} | {_esc(f.tail)} | {_esc(f.source)}{new} |")
     if len(facts) > max_rows:
         rows.append(f"| … | | {len(facts) - max_rows} more | |")
     return "\n".join(rows)
@@ -130,7 +167,7 @@ def predictions_markdown(
     rows = ["**Embedding's top predictions** (score: its share of belief over the relation's range)", "",
             "| relation | tail | score | known |", "|---|---|---|---|"]
     for rel, tail, score, known in preds:
-        rows.append(f"| {rel} | {_esc(tail)} | {score:.3f} | {'yes' if known else '**guess**'} |")
+        rows.append(f"| {_esc(rel)} | {_esc(tail)} | {score:.3f} | {'yes' if known else '**guess**'} |")
     return "\n".join(rows)
 
 
