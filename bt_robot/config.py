@@ -10,7 +10,11 @@ where those parts are built, so reading a config imports neither sapien nor torc
 from __future__ import annotations
 
 import dataclasses
+import datetime as _dt
+import math
 import tomllib
+import types
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -126,22 +130,150 @@ def _toml_table(name: str, table: dict[str, Any]) -> list[str]:
     return lines
 
 
+# ---- the types of a config's values, from the dataclasses' annotations ------------------------
+
+_TYPE_NAMES = {bool: "true or false", int: "an integer", float: "a number", str: "a string (in quotes)",
+               dict: "a table", _dt.datetime: "a date-time (e.g. 2026-03-02T07:00:00+00:00)"}
+
+
+def _what(value: Any) -> str:
+    return {bool: "true/false", int: "an integer", float: "a number", str: "a string", list: "an array",
+            dict: "a table"}.get(type(value), type(value).__name__)
+
+
+def _expected(tp: Any) -> str:
+    origin = typing.get_origin(tp)
+    if origin is tuple:
+        args = typing.get_args(tp)
+        return f"an array of {len(args)} {'numbers' if all(a is float for a in args) else 'values'}"
+    if origin in (dict, list):
+        return "a table" if origin is dict else "an array"
+    if origin in (typing.Union, types.UnionType):
+        return " or ".join(_expected(a) for a in typing.get_args(tp) if a is not type(None))
+    if dataclasses.is_dataclass(tp):
+        return "a table"
+    return _TYPE_NAMES.get(tp, getattr(tp, "__name__", str(tp)))
+
+
+def _checked(value: Any, tp: Any, key: str, example: str) -> Any:
+    """``value`` as type ``tp`` (an int where a float is expected becomes a float); raises
+    UserError naming ``key`` and the expected type when it is not one."""
+    def bad(extra: str = "") -> UserError:
+        return UserError(f"{key} = {value!r} is {_what(value)}{extra}; expected {_expected(tp)}" + example)
+
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        args = typing.get_args(tp)
+        if value is None and type(None) in args:
+            return None
+        for a in args:
+            if a is type(None):
+                continue
+            try:
+                return _checked(value, a, key, example)
+            except UserError:
+                pass
+        raise bad()
+    if tp is Any:
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise bad()
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise bad()
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise bad()
+        if not math.isfinite(value):
+            raise bad(" (not finite)")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise bad()
+        return value
+    if tp is _dt.datetime:
+        if isinstance(value, _dt.datetime):
+            return value
+        if isinstance(value, str):
+            try:
+                _dt.datetime.fromisoformat(value)
+                return value
+            except ValueError:
+                raise bad(" (not an ISO date-time)") from None
+        raise bad()
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if not isinstance(value, (list, tuple)) or len(value) != len(args):
+            raise bad()
+        return tuple(_checked(v, a, f"{key}[{i}]", example) for i, (v, a) in enumerate(zip(value, args)))
+    if origin is dict or tp is dict:
+        if not isinstance(value, dict):
+            raise bad()
+        return value
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise bad()
+        return check_types(tp, value, key)
+    return value
+
+
+def check_types(cls: type, table: dict[str, Any], section: str) -> dict[str, Any]:
+    """Every value of ``table`` whose key is a field of dataclass ``cls``, checked against that
+    field's annotation (nested dataclasses are checked as tables); returns the values as the
+    fields take them. Keys that are not fields are left to the caller (its "unknown setting")."""
+    hints = typing.get_type_hints(cls)
+    defaults = {f.name: f.default for f in dataclasses.fields(cls)
+                if f.default is not dataclasses.MISSING}
+    out = dict(table)
+    for name, value in table.items():
+        if name not in hints:
+            continue
+        example = ""
+        if name in defaults and not isinstance(defaults[name], (dict, type(None))):
+            example = f", e.g. {name} = {_toml_value(defaults[name])}"
+        out[name] = _checked(value, hints[name], f"{section}.{name}", example)
+    return out
+
+
+def _read_toml(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise UserError(f"{path}: config file not found") from None
+    except IsADirectoryError:
+        raise UserError(f"{path}: is a directory; give a TOML file with [run], [world], [kge] tables") from None
+    except UnicodeDecodeError as exc:
+        line = exc.object[: exc.start].count(b"\n") + 1
+        raise UserError(f"{path}:{line}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x}); a config is a UTF-8 "
+                        "TOML file") from None
+    except OSError as exc:
+        raise UserError(f"{path}: cannot be read ({exc.strerror})") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"{path}: malformed TOML: {exc}") from None
+
+
 def load_config(path: Path | str | None = None, overrides: dict[str, Any] | None = None) -> RunConfig:
-    """Defaults, then the TOML file's ``[run]``/``[world]``/``[kge]``, then ``overrides``."""
+    """Defaults, then the TOML file's ``[run]``/``[world]``/``[kge]``, then ``overrides``.
+
+    Every value's type is checked against its field's annotation (:func:`check_types`), in
+    ``[run]`` and in the ``[world]`` / ``[kge]`` tables, naming the file, the key and the type."""
     data: dict[str, Any] = {}
     where = "defaults"
     if path is not None:
         path = Path(path)
         where = str(path)
-        try:
-            raw = tomllib.loads(path.read_text())
-        except FileNotFoundError:
-            raise UserError(f"{path}: config file not found") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise UserError(f"{path}: malformed TOML: {exc}") from None
+        raw = _read_toml(path)
         unknown_tables = set(raw) - {"run", "world", "kge"}
         if unknown_tables:
             raise UserError(f"{path}: unknown table(s) {sorted(unknown_tables)}; expected [run], [world], [kge]")
+        for name in ("run", "world", "kge"):
+            if name in raw and not isinstance(raw[name], dict):
+                raise UserError(f"{path}: {name} = {raw[name]!r} is {_what(raw[name])}; expected a table [{name}]")
         data.update(raw.get("run", {}))
         data["world"] = raw.get("world", {})
         data["kge"] = raw.get("kge", {})
@@ -153,4 +285,13 @@ def load_config(path: Path | str | None = None, overrides: dict[str, Any] | None
         if k not in names:
             hint = closest(k, names)
             raise UserError(f"{where}: unknown setting run.{k}" + (f"; did you mean {hint[0]!r}?" if hint else ""))
+    try:
+        data = check_types(RunConfig, data, "run")
+        from bt_robot.kge.config import KGEConfig  # neither imports torch nor sapien
+        from bt_robot.world.api import WorldConfig
+
+        check_types(WorldConfig, data.get("world", {}), "world")
+        check_types(KGEConfig, data.get("kge", {}), "kge")
+    except UserError as exc:
+        raise UserError(f"{where}: {exc}") from None
     return RunConfig(**data).validate(where)

@@ -115,8 +115,12 @@ def scene_boxes(spec, present: set[str] | None = None) -> list:
 
 
 def _write_json_atomic(path: Path, data: Any) -> None:
+    _write_text_atomic(path, json.dumps(data, indent=1, default=str))
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, default=str))
+    tmp.write_text(text)
     os.replace(tmp, path)
 
 
@@ -137,12 +141,14 @@ class RobotRun:
 
     # ------------------------------------------------------------------ set-up
     @classmethod
-    def resume_from(cls, run_dir: Path | str, **kw) -> "RobotRun":
+    def resume_from(cls, run_dir: Path | str, config: RunConfig | None = None, **kw) -> "RobotRun":
+        """The run in ``run_dir`` continued, with its config.toml (or ``config``: that file's
+        settings with what the resuming command honours, see bt_robot.commands.run)."""
         run_dir = Path(run_dir)
         cfg_path = run_dir / "config.toml"
         if not cfg_path.exists():
             raise UserError(f"{run_dir}: not a run directory (no config.toml); start one with `bt-robot run --run-dir {run_dir}`")
-        return cls(load_config(cfg_path), run_dir, resume=True, **kw)
+        return cls(config if config is not None else load_config(cfg_path), run_dir, resume=True, **kw)
 
     def open(self) -> "RobotRun":
         from bt_robot.hri import HouseholdTruth
@@ -487,7 +493,8 @@ class RobotRun:
 
 def run_robot(config: RunConfig, run_dir: Path, *, resume: bool = False, live: LiveState | None = None,
               pace: float | None = None, log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    run = RobotRun.resume_from(run_dir, live=live, log=log) if resume else RobotRun(config, run_dir, live=live, log=log)
+    run = (RobotRun.resume_from(run_dir, config, live=live, log=log) if resume
+           else RobotRun(config, run_dir, live=live, log=log))
     try:
         run.open()
         stats = run.run(pace=pace)

@@ -13,7 +13,7 @@ from bt_robot.cli import main
     ('[kge]\ndimm = 3\n', "unknown setting(s) ['dimm']"),
     ('[run]\nscene = "kitchn"\n', "not a scene in"),
     ('[robot]\nx = 1\n', "unknown table"),
-    ('[run]\nhuman_closed_world = "yes"\n', "run.human_closed_world must be true or false"),
+    ('[run]\nhuman_closed_world = "yes"\n', "run.human_closed_world = 'yes' is a string; expected true or false"),
     ('[run]\nprior_share = 0\n', "run.prior_share must be above 0 and at most 1"),
 ])
 def test_bad_config_is_refused_before_anything_is_written(tmp_path, capsys, toml, expected):

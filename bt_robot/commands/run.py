@@ -18,6 +18,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", help="scene file or name in scenes/ (default: default)")
     p.add_argument("--prior", choices=["thor_u", "none"], help="prior knowledge (default thor_u)")
     p.add_argument("--condition", choices=["facts", "battery", "night"], help="when to train (default facts)")
+    from bt_robot.config import RELATION_RULES
+
+    p.add_argument("--relation-rule", choices=RELATION_RULES,
+                   help="which relation to ask about (default least_known; see docs/robot.md)")
     p.add_argument("--facts-per-session", type=int, help="'facts' condition: new facts per session (default 15)")
     p.add_argument("--human", choices=["simulated", "terminal", "web"], help="who answers (default simulated)")
     p.add_argument("--human-error-rate", type=float, help="simulated human: share of wrong answers")
@@ -30,25 +34,65 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-ticks", type=int, help="stop after this many ticks (the run can be resumed)")
 
 
-def run(args: argparse.Namespace) -> int:
+# With --resume the run's config.toml is the run's own: these flags change the run's course, so
+# they are honoured (--sessions is written into config.toml, the others hold for this process) ...
+RESUME_HONOURED = ("sessions", "max_ticks", "human", "no_render", "view", "host", "port", "pace")
+# ... and these would make it another run: refused, with what to do instead.
+RESUME_REFUSED = ("config", "run_dir", "scene", "prior", "condition", "facts_per_session", "human_error_rate",
+                  "seed", "relation_rule")
+# What a run that got past its start-up leaves; with these and no kb/, resuming would lose data.
+PROGRESS_FILES = ("sessions.jsonl", "state.json", "qa.jsonl", "facts.jsonl", "model/LATEST")
+
+
+def _resume_config(args: argparse.Namespace):
+    """The resumed run's config: its config.toml with the honoured flags; refuses the others,
+    a run directory that is not one, and one whose knowledge base is gone."""
     from bt_robot.config import load_config
     from bt_robot.errors import UserError
+    from bt_robot.robot import _write_text_atomic
+
+    run_dir = args.resume
+    cfg_path = run_dir / "config.toml"
+    if not cfg_path.exists():
+        raise UserError(f"--resume {run_dir}: not a run directory (no config.toml)")
+    given = [name for name in RESUME_REFUSED if getattr(args, name, None) is not None]
+    if given:
+        flags = ", ".join("--" + n.replace("_", "-") for n in given)
+        raise UserError(f"--resume {run_dir}: {flags} cannot change a run under way (its settings are in "
+                        f"{cfg_path}); start a new run with --run-dir for other settings")
+    done = [name for name in PROGRESS_FILES if (run_dir / name).exists()]
+    if not (run_dir / "kb" / "FORMAT").exists() and done:
+        raise UserError(f"--resume {run_dir}: its knowledge base {run_dir / 'kb'} is missing (deleted?), though the run "
+                        f"has {', '.join(done)}; resuming would rebuild it from the prior alone and lose what people "
+                        "said. Restore kb/ from a backup, or start a new run")
+    stored = load_config(cfg_path)
+    config = load_config(cfg_path, {"sessions": args.sessions, "max_ticks": args.max_ticks, "human": args.human})
+    if args.sessions is not None and args.sessions != stored.sessions:
+        print(f"resume: {args.sessions} sessions in all ({cfg_path} said {stored.sessions}; it now says "
+              f"{args.sessions})", flush=True)
+        stored.sessions = args.sessions  # the run's goal changes for good: later resumes keep it
+        _write_text_atomic(cfg_path, stored.to_toml())
+    return config
+
+
+def run(args: argparse.Namespace) -> int:
+    from bt_robot.config import load_config
     from bt_robot.robot import run_robot
 
-    overrides = {
-        "sessions": args.sessions, "scene": args.scene, "prior": args.prior, "condition": args.condition,
-        "facts_per_session": args.facts_per_session, "human": args.human,
-        "human_error_rate": args.human_error_rate, "seed": args.seed, "max_ticks": args.max_ticks,
-    }
-    config = load_config(args.config, overrides)
-    if args.no_render:
-        config.world = {**config.world, "render": False}
     if args.resume is not None:
         run_dir = args.resume
-        if not (run_dir / "config.toml").exists():
-            raise UserError(f"--resume {run_dir}: not a run directory (no config.toml)")
+        config = _resume_config(args)
     else:
+        overrides = {
+            "sessions": args.sessions, "scene": args.scene, "prior": args.prior, "condition": args.condition,
+            "facts_per_session": args.facts_per_session, "human": args.human,
+            "human_error_rate": args.human_error_rate, "seed": args.seed, "max_ticks": args.max_ticks,
+            "relation_rule": args.relation_rule,
+        }
+        config = load_config(args.config, overrides)
         run_dir = args.run_dir or Path("runs") / dt.datetime.now().strftime("run-%Y%m%d-%H%M%S")
+    if args.no_render:
+        config.world = {**config.world, "render": False}
     live = server = None
     pace = args.pace
     if args.view or config.human == "web":
