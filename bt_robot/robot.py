@@ -217,6 +217,7 @@ class RobotRun:
         self._reasoner = self._make_reasoner()
         ctx.reasoner = self._answer
 
+        self._record_lost_sessions()  # a kill between a session's checkpoint and its record
         # session 0: the prior knowledge, trained before the robot starts
         if c.prior == "thor_u" and self.learner.session == 0:
             self._train_prior(thor_train, thor_valid)
@@ -238,6 +239,38 @@ class RobotRun:
         self.log(f"run {d}: scene {self.scene_path.name}, human {c.human}, condition {c.condition}, "
                  f"relation rule {c.relation_rule}, session {n} of {c.sessions}{' (resumed)' if self.resume else ''}")
         return self
+
+    def _record_lost_sessions(self) -> None:
+        """A kill after a session's checkpoint was saved but before its record was appended
+        leaves model/session_<n> with no line in sessions.jsonl (the resumed run goes on from the
+        checkpoint and would never record it). Such a session is measured again here, from its
+        checkpoint (the model the session trained), and recorded with ``recovered`` set; its
+        training curves and the answer counters of that moment are gone (empty)."""
+        import types
+
+        latest = latest_checkpoint(self.run_dir)
+        if latest is None or not latest.name.startswith("session_") or not latest.name[8:].isdigit():
+            return
+        n = int(latest.name[8:])
+        if any(r.get("session") == n for r in self.sessions.records()):
+            return
+        lost = types.SimpleNamespace(epochs_run=None, best_epoch=None, loss=[], valid_mrr=[], valid_hits10=[],
+                                     n_new_entities=None)
+        note = "measured again at a resume: the run was killed between this session's checkpoint and its record"
+        filter_triples = list(set(self.kb.general_facts()) | set(self.thor_all))
+        if n == 0:
+            rec = {"session": 0, "prior": True, "train_facts": self.kb.count_facts(source="prior"), **curves(lost),
+                   "thor_u_test": evaluate_known(self.learner, self.thor_test, filter_triples), "train_seconds": None,
+                   "confirmed_share": None, "own": None}
+        else:
+            sm = self.sessions
+            train, _ = sm.split(sm.human_facts(n))
+            holdouts = {s: sm.split(sm.human_facts(s))[1] for s in range(1, n + 1)}
+            rec = sm.measure(n, lost, train, holdouts, filter_triples, self.kb.answers(session=n), {})
+            rec["train_seconds"] = None
+        rec["recovered"] = note
+        self.sessions.append(rec)
+        self.log(f"== session {n}: its record was lost to a kill after its checkpoint; {note.split(': ', 1)[0]}")
 
     def _make_human(self, truth):
         from bt_robot.hri import SimulatedHuman, TerminalHuman, WebHuman

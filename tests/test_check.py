@@ -103,3 +103,28 @@ def test_a_resumed_run_stores_every_answer_under_its_own_id(tmp_path):
     assert len(rows) > 10 and len(ids) == len(set(ids))
     report = subprocess.run(_cli("report", str(run_dir)), capture_output=True, text=True, timeout=300)
     assert report.returncode == 0 and "check: ok" in report.stdout, report.stdout + report.stderr
+
+
+@pytest.mark.slow
+def test_a_session_whose_record_a_kill_cut_off_is_measured_again_at_the_resume(tmp_path):
+    """The window the fault benchmark found: a kill after a session's checkpoint (and the KB's
+    next session) but before its line in sessions.jsonl. Made here by removing that line."""
+    run_dir = tmp_path / "R"
+    out = subprocess.run(_cli("run", "--no-render", "--scene", "small", "--sessions", "1", "--facts-per-session", "3",
+                              "--seed", "2", "--run-dir", str(run_dir)), capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    lines = (run_dir / "sessions.jsonl").read_text().splitlines()
+    assert [json.loads(line)["session"] for line in lines] == [0, 1]
+    (run_dir / "sessions.jsonl").write_text(lines[0] + "\n")
+    broken = subprocess.run(_cli("check", str(run_dir)), capture_output=True, text=True, timeout=300)
+    assert broken.returncode == 1 and "checkpoint of session 1, which sessions.jsonl does not record" in broken.stdout
+    out = subprocess.run(_cli("run", "--resume", str(run_dir), "--no-render"), capture_output=True, text=True,
+                         timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "session 1: its record was lost to a kill" in out.stdout
+    records = [json.loads(line) for line in (run_dir / "sessions.jsonl").read_text().splitlines()]
+    assert [r["session"] for r in records] == [0, 1] and records[1]["recovered"]
+    assert records[1]["own"] is None or 0.0 <= records[1]["own"]["mrr"] <= 1.0
+    assert records[1]["thor_u_test"]["mrr"] > 0.3  # measured on the session's model
+    check = subprocess.run(_cli("check", str(run_dir)), capture_output=True, text=True, timeout=300)
+    assert check.returncode == 0, check.stdout
