@@ -39,20 +39,33 @@ def run(args: argparse.Namespace) -> int:
     if args.scene_command in ("check", "snapshot"):
         args.file = resolve_scene(args.file)
     if args.scene_command == "check":
+        from bt_robot.world.nav import NavGrid
+        from bt_robot.world.robot import robot_model
+
         spec = load_scene(args.file)
         print(spec.summary())
+        grid = NavGrid(spec, robot_model("tiago_pro").radius)  # every room and furniture front from the dock
+        cut = grid.unreachable("dock")
         if args.places:
-            from bt_robot.world.nav import NavGrid
-            from bt_robot.world.robot import robot_model
-
-            grid = NavGrid(spec, robot_model("tiago_pro").radius)
             dock = grid.places["dock"].pose
             for name, pl in grid.places.items():
-                ok = grid.plan((dock.x, dock.y), (pl.pose.x, pl.pose.y)) is not None
+                ok = name not in dict(cut)
                 print(f"  place {name:18s} ({pl.pose.x:5.2f}, {pl.pose.y:5.2f}) {'reachable' if ok else 'UNREACHABLE'}")
-        print(f"{args.file}: OK")
+        if cut:
+            why: dict[str, list[str]] = {}
+            for name, reason in cut:
+                why.setdefault(reason, []).append(name)
+            raise UserError(f"{args.file}: {len(cut)} of {len(grid.places) - 1} places cannot be reached from the "
+                            f"dock: {', '.join(n for n, _ in cut)} ("
+                            + "; ".join(f"{', '.join(names)}: {reason}" for reason, names in why.items()) + ")")
+        print(f"{args.file}: OK ({len(grid.places) - 1} places, each reachable from the dock)")
         return 0
     if args.scene_command == "generate":
+        from bt_robot.world.scene_io import MAX_OBJECTS
+
+        for flag, value in (("--objects", args.objects), ("--unknown", args.unknown)):
+            if not 0 <= value <= MAX_OBJECTS:
+                raise UserError(f"{flag} {value}: give a number of objects from 0 to {MAX_OBJECTS}")
         spec = generate_scene(args.seed, n_objects=args.objects, n_unknown=args.unknown)
         args.output.parent.mkdir(parents=True, exist_ok=True)
         save_scene(spec, args.output)

@@ -84,6 +84,44 @@ class NavGrid:
                 return False
         return True
 
+    # -- reachability -----------------------------------------------------------------
+    def unreachable(self, start: str = "dock") -> list[tuple[str, str]]:
+        """The places (rooms and furniture fronts) the robot cannot reach from ``start``, as
+        (name, what blocks it); one flood fill of the free cells (8-connected, as A* moves)."""
+        import cv2
+
+        free = (~self.blocked).astype(np.uint8)
+        _, labels = cv2.connectedComponents(free, connectivity=8)
+        sp = self.places[start].pose
+        si, sj = self.cell(sp.x, sp.y)
+        home = labels[si, sj]
+        out = []
+        for name, pl in self.places.items():
+            i, j = self.cell(pl.pose.x, pl.pose.y)
+            if 0 <= i < self.nx and 0 <= j < self.ny and labels[i, j] == home and home != 0:
+                continue
+            out.append((name, self._blocker(pl)))
+        return out
+
+    def _blocker(self, place: Place) -> str:
+        """What most likely cuts ``place`` off: for a room (or a front in it) its doors and the
+        furniture standing close to them; else the furniture around it."""
+        from bt_robot.world.layout import door_centres
+
+        spec = self.spec
+        room = place.name if place.kind == "room" else next((l.room for l in spec.locations if l.name == place.name), None)
+        doors = [(d, c) for d, c in zip(spec.doors, door_centres(spec)) if room in d.rooms]
+        near = sorted({l.name for l in spec.locations for _, c in doors
+                       if math.hypot(l.pose[0] - c[0], l.pose[1] - c[1]) < 1.5 + max(l.size[:2]) / 2})
+        if not doors:
+            return f"room {room!r} has no door"
+        via = ", ".join(f"{d.rooms[0]}-{d.rooms[1]}" for d, _ in doors)
+        if near:
+            return f"the door(s) {via} of room {room!r} are blocked by {', '.join(near)} (or too narrow for the robot)"
+        if place.kind == "location":
+            return f"its front has no free path from the dock (furniture around it, or the door(s) {via} of {room!r})"
+        return f"the door(s) {via} of room {room!r} are too narrow for the robot or blocked"
+
     # -- places -----------------------------------------------------------------------
     def _make_places(self) -> dict[str, Place]:
         spec = self.spec

@@ -25,12 +25,26 @@ _NAMED_COLORS = {
 }
 
 
+# Bounds on what a scene may hold: a home, not a city (each is far above the shipped scenes and
+# keeps a run's navigation grid, physics and memory small).
+MAX_SCENE_BYTES = 2_000_000
+MAX_VALUES = 200_000  # YAML values after aliases are expanded (a "billion laughs" file has 10^9)
+MAX_ROOMS = 40
+MAX_LOCATIONS = 400
+MAX_OBJECTS = 1000
+MAX_EXTENT = 50.0  # metres: every coordinate within +-MAX_EXTENT (so a room side is at most 100 m)
+MAX_SIZE = 10.0  # metres: the largest piece of furniture or object, and a door's width
+
+
 class _Doc:
     """Plain data of a YAML file plus the line of every key path."""
 
     def __init__(self, path: Path, text: str) -> None:
         self.path = path
         self.lines: dict[str, int] = {}
+        self._budget = MAX_VALUES
+        if len(text) > MAX_SCENE_BYTES:
+            raise SceneError(path, None, f"{len(text):,} characters; a scene file may have at most {MAX_SCENE_BYTES:,}")
         try:
             node = yaml.compose(text, Loader=yaml.SafeLoader)
         except yaml.YAMLError as exc:
@@ -40,6 +54,11 @@ class _Doc:
         self.data = self._walk(node, "") if node is not None else {}
 
     def _walk(self, node: yaml.Node, key: str) -> Any:
+        self._budget -= 1
+        if self._budget < 0:
+            raise SceneError(self.path, node.start_mark.line + 1,
+                             f"more than {MAX_VALUES:,} values once its aliases (*name) are expanded: not a scene "
+                             "(a YAML alias bomb?)")
         self.lines[key] = node.start_mark.line + 1
         if isinstance(node, yaml.MappingNode):
             out = {}
@@ -63,18 +82,30 @@ class _Doc:
         return SceneError(self.path, self.lines.get(k), f"{key}: {msg}" if key else msg)
 
 
-def _num(doc: _Doc, key: str, v: Any, *, positive: bool = False) -> float:
+def _num(doc: _Doc, key: str, v: Any, *, positive: bool = False, most: float = MAX_EXTENT) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise doc.err(key, f"expected a number, got {v!r}")
+    if not math.isfinite(v):
+        raise doc.err(key, f"expected a finite number, got {v!r}")
     if positive and v <= 0:
         raise doc.err(key, f"must be positive, got {v!r}")
+    if abs(v) > most:
+        raise doc.err(key, f"{v!r} is out of bounds: at most {most:g} {'degrees' if most == 720 else 'm'} "
+                           "(a scene is one home)")
     return float(v)
 
 
-def _vec(doc: _Doc, key: str, v: Any, n: int, *, positive: bool = False) -> tuple[float, ...]:
+def _vec(doc: _Doc, key: str, v: Any, n: int, *, positive: bool = False, most: float = MAX_EXTENT) -> tuple[float, ...]:
     if not isinstance(v, list) or len(v) != n:
         raise doc.err(key, f"expected a list of {n} numbers, got {v!r}")
-    return tuple(_num(doc, f"{key}[{i}]", x, positive=positive) for i, x in enumerate(v))
+    return tuple(_num(doc, f"{key}[{i}]", x, positive=positive, most=most) for i, x in enumerate(v))
+
+
+def _pose(doc: _Doc, key: str, v: Any) -> tuple[float, float, float]:
+    """[x, y, yaw in degrees]: x and y within the home's bounds, yaw within +-720 degrees."""
+    if not isinstance(v, list) or len(v) != 3:
+        raise doc.err(key, f"expected a list of 3 numbers, got {v!r}")
+    return (_num(doc, f"{key}[0]", v[0]), _num(doc, f"{key}[1]", v[1]), _num(doc, f"{key}[2]", v[2], most=720))
 
 
 def _color(doc: _Doc, key: str, v: Any) -> tuple[float, float, float]:
@@ -124,6 +155,9 @@ def _check_keys(doc: _Doc, key: str, d: Any, allowed: set[str], required: set[st
     return d
 
 
+_MOST = {"rooms": MAX_ROOMS, "locations": MAX_LOCATIONS, "objects": MAX_OBJECTS, "doors": 4 * MAX_ROOMS}
+
+
 def _list(doc: _Doc, key: str, d: dict, *, required: bool = True) -> list:
     v = d.get(key)
     if v is None:
@@ -132,6 +166,8 @@ def _list(doc: _Doc, key: str, d: dict, *, required: bool = True) -> list:
         return []
     if not isinstance(v, list):
         raise doc.err(key, f"expected a list, got {type(v).__name__}")
+    if key in _MOST and len(v) > _MOST[key]:
+        raise doc.err(key, f"{len(v):,} {key}; a scene may have at most {_MOST[key]:,}")
     return v
 
 
@@ -141,8 +177,8 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
                                           "wall_height", "wall_thickness", "seed"},
                       {"rooms", "locations", "objects", "dock"})
     name = str(top.get("name", Path(path).stem))
-    wall_h = _num(doc, "wall_height", top.get("wall_height", 2.4), positive=True)
-    wall_t = _num(doc, "wall_thickness", top.get("wall_thickness", 0.1), positive=True)
+    wall_h = _num(doc, "wall_height", top.get("wall_height", 2.4), positive=True, most=MAX_SIZE)
+    wall_t = _num(doc, "wall_thickness", top.get("wall_thickness", 0.1), positive=True, most=1.0)
 
     names: dict[str, str] = {}
 
@@ -187,7 +223,7 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
         for j, rn in enumerate(btw):
             if rn not in by_room:
                 raise doc.err(f"{k}.between[{j}]", f"{rn!r} is not a room in this scene{did_you_mean(str(rn), room_names)}")
-        width = _num(doc, f"{k}.width", d.get("width", 1.0), positive=True)
+        width = _num(doc, f"{k}.width", d.get("width", 1.0), positive=True, most=MAX_SIZE)
         seg = shared_wall(by_room[btw[0]].rect, by_room[btw[1]].rect)
         if seg is None:
             raise doc.err(f"{k}.between", f"rooms {btw[0]!r} and {btw[1]!r} share no wall")
@@ -208,8 +244,8 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
         _check_keys(doc, k, l, {"name", "class", "room", "pose", "size", "color"}, {"name", "class", "pose", "size"})
         lname = unique(f"{k}.name", _str(doc, f"{k}.name", l["name"]))
         cls = _cls(doc, f"{k}.class", l["class"], "l")
-        x, y, yaw = _vec(doc, f"{k}.pose", l["pose"], 3)
-        size = _vec(doc, f"{k}.size", l["size"], 3, positive=True)
+        x, y, yaw = _pose(doc, f"{k}.pose", l["pose"])
+        size = _vec(doc, f"{k}.size", l["size"], 3, positive=True, most=MAX_SIZE)
         if "room" in l:
             rn = _str(doc, f"{k}.room", l["room"])
             if rn not in by_room:
@@ -241,9 +277,9 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
             raise doc.err(f"{k}.{rel}", f"{ln!r} is not a location in this scene{did_you_mean(ln, loc_names)}")
         if rel == "in" and container_kind(by_loc[ln].cls) is None:
             raise doc.err(f"{k}.in", f"{ln!r} ({by_loc[ln].cls}) is a surface, not a container: use 'on: {ln}'")
-        size = _vec(doc, f"{k}.size", o["size"], 3, positive=True) if "size" in o else None
+        size = _vec(doc, f"{k}.size", o["size"], 3, positive=True, most=MAX_SIZE) if "size" in o else None
         color = _color(doc, f"{k}.color", o["color"]) if "color" in o else None
-        offset = _vec(doc, f"{k}.offset", o["offset"], 2) if "offset" in o else None
+        offset = _vec(doc, f"{k}.offset", o["offset"], 2, most=MAX_SIZE) if "offset" in o else None
         arrives = o.get("arrives", 1)
         if isinstance(arrives, bool) or not isinstance(arrives, int) or arrives < 1:
             raise doc.err(f"{k}.arrives", f"expected the learning session (an integer >= 1) at whose start the "
@@ -251,7 +287,7 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
         objects.append(SceneObject(oname, cls, ln, rel, size, color, offset, arrives))  # type: ignore[arg-type]
 
     d = _check_keys(doc, "dock", top["dock"], {"pose", "room"}, {"pose"})
-    dx, dy, dyaw = _vec(doc, "dock.pose", d["pose"], 3)
+    dx, dy, dyaw = _pose(doc, "dock.pose", d["pose"])
     drooms = [r.name for r in rooms if r.contains(dx, dy)]
     if not drooms:
         raise doc.err("dock.pose", f"({dx}, {dy}) is in no room")
@@ -336,10 +372,17 @@ def load_scene(path: str | Path) -> SceneSpec:
     p = Path(path)
     if not p.exists():
         raise SceneError(p, None, "no such scene file (see scenes/ for examples)")
+    if p.is_dir():
+        raise SceneError(p, None, "is a directory; give a scene file (.yaml)")
+    if p.stat().st_size > MAX_SCENE_BYTES:
+        raise SceneError(p, None, f"{p.stat().st_size:,} bytes; a scene file may have at most {MAX_SCENE_BYTES:,}")
     try:
-        text = p.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SceneError(p, None, f"cannot read: {exc}") from None
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = exc.object[: exc.start].count(b"\n") + 1
+        raise SceneError(p, line, f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x}); a scene is a YAML text file") from None
+    except OSError as exc:
+        raise SceneError(p, None, f"cannot read: {exc.strerror}") from None
     return parse_scene(text, p)
 
 
