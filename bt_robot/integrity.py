@@ -219,3 +219,23 @@ def check_run(run_dir: Path | str) -> CheckResult:
             res.add("sessions", f"the KB's current session is {current}, but sessions.jsonl's last is "
                                 f"{max(res.sessions)} (expected {want})")
     return res
+
+
+def load_checkpoint(directory: Path):
+    """``ContinualLearner.load(directory)``, with a damaged checkpoint (cut short by a full disk
+    or a copy, or overwritten) reported as a one-line UserError naming the file and what to do."""
+    from bt_robot.kge import ContinualLearner
+
+    directory = Path(directory)
+    try:
+        return ContinualLearner.load(directory)
+    except UserError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - torch / pickle / zip errors of a damaged file
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
+        older = sorted((p for p in directory.parent.glob("session_*") if p != directory and p.name[8:].isdigit()),
+                       key=lambda p: int(p.name[8:]))
+        hint = (f"write {older[-1].name} into {directory.parent / 'LATEST'} to go on from the session before, "
+                if older and directory.name.startswith("session_") else "")
+        raise UserError(f"{directory / 'state.pt'}: the model checkpoint is damaged ({type(exc).__name__}: {first}); "
+                        f"{hint}restore it from a backup, or start a new run") from None

@@ -29,6 +29,7 @@ from typing import Any
 
 from bt_robot.config import RunConfig, load_config
 from bt_robot.errors import UserError
+from bt_robot.integrity import load_checkpoint
 from bt_robot.live import LiveState, RobotState
 from bt_robot.ontology import default_ontology
 from bt_robot.paths import THOR_U_DIR
@@ -188,7 +189,7 @@ class RobotRun:
         # the embedding
         latest = latest_checkpoint(d)
         if latest is not None:
-            self.learner = ContinualLearner.load(latest)
+            self.learner = load_checkpoint(latest)  # a damaged file: a one-line error naming it
             self.log(f"model: resumed {latest.name} ({len(self.learner.entities)} entities)")
         else:
             self.learner = ContinualLearner(kge_config)
@@ -316,9 +317,15 @@ class RobotRun:
         p = self.run_dir / "state.json"
         if not (self.resume and p.exists()):
             return {}
-        s = json.loads(p.read_text())
-        self.world.clock.elapsed = float(s.get("clock_elapsed", 0.0))
-        self.world.battery.level = float(s.get("battery", self.world.battery.level))
+        try:
+            s = json.loads(p.read_bytes().decode("utf-8"))
+            if not isinstance(s, dict):
+                raise ValueError("not a JSON object")
+            self.world.clock.elapsed = float(s.get("clock_elapsed", 0.0))
+            self.world.battery.level = float(s.get("battery", self.world.battery.level))
+        except (ValueError, TypeError) as exc:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+            raise UserError(f"{p}: damaged ({type(exc).__name__}: {str(exc)[:120]}); it holds only the clock, battery "
+                            "and the session's counters: delete it to resume with those at their start") from None
         return s
 
     def _save_state(self) -> None:

@@ -24,7 +24,9 @@ def read_tsv(path: str | Path) -> list[tuple[int, Triple]]:
     except UnicodeDecodeError as exc:
         raise DataFileError(p, None, f"not UTF-8 text ({exc.reason})") from None
     out: list[tuple[int, Triple]] = []
-    for lineno, line in enumerate(text.splitlines(), start=1):
+    # lines end at "\n" only: str.splitlines() would also split at U+2028, U+0085, form feeds...
+    # inside a field, and every later line number would be off
+    for lineno, line in enumerate(text.split("\n"), start=1):
         if not line.strip() or line.lstrip().startswith("#"):
             continue
         cols = line.rstrip("\r\n").split("\t")

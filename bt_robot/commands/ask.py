@@ -58,16 +58,15 @@ def _run_dir(args: argparse.Namespace) -> Path:
 
 def _load_learner(d: Path):
     """The run's newest embedding checkpoint, or None when it has none."""
-    from bt_robot.kge import ContinualLearner
-
+    from bt_robot.integrity import load_checkpoint
     from bt_robot.sessions import latest_checkpoint
 
     model = d / "model"
     latest = latest_checkpoint(d)
     if latest is not None:
-        return ContinualLearner.load(latest)
+        return load_checkpoint(latest)
     if (model / "state.pt").is_file():
-        return ContinualLearner.load(model)
+        return load_checkpoint(model)
     return None
 
 

@@ -32,6 +32,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0)
 
 
+def _check_output(path: Path) -> None:
+    from bt_robot.errors import UserError
+
+    if path.is_dir():
+        raise UserError(f"-o {path}: a directory; give a file name such as {path / 'snapshot.png'}")
+    blocker = next((p for p in path.parents if p.exists() and not p.is_dir()), None)
+    if blocker is not None:
+        raise UserError(f"-o {path}: {blocker} is a file, so {path.name} cannot be written under it")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"-o {path}: its folder cannot be made ({exc.strerror})") from None
+
+
 def run(args: argparse.Namespace) -> int:
     from bt_robot.errors import UserError
     from bt_robot.world.scene import generate_scene, load_scene, resolve_scene, save_scene
@@ -80,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
         spec = load_scene(args.file)
         if args.session < 1:
             raise UserError(f"--session must be at least 1, got {args.session}")
+        _check_output(args.output)  # before the world is built: a place the image cannot go is said now
         world = make_world(spec, WorldConfig(render=not args.no_render, robot=args.robot, seed=args.seed))
         try:
             if args.session > 1:

@@ -69,6 +69,13 @@ def run(args: argparse.Namespace) -> int:
     from bt_robot.errors import UserError
     from bt_robot.kge import ContinualLearner, load_tsv
 
+    if args.model_dir is not None:  # before any training: a place that cannot hold the model is said now
+        d = args.model_dir
+        if d.exists() and not d.is_dir():
+            raise UserError(f"--model-dir {d}: a file is there; give a directory (new or holding a saved model)")
+        if any(p.exists() and not p.is_dir() for p in d.parents):
+            raise UserError(f"--model-dir {d}: {next(p for p in d.parents if p.exists() and not p.is_dir())} "
+                            "is a file, so no directory can be made under it")
     train = load_tsv(args.train)
     valid = load_tsv(args.valid) if args.valid else []
     test = load_tsv(args.test) if args.test else []

@@ -66,16 +66,26 @@ def _make(cls: type, data: Any, path: Path, line: int | None) -> Any:
         raise DataFileError(path, line, f"bad {cls.__name__}: {exc}") from None
 
 
+def _text(path: Path) -> str:
+    """A run file's text; a file that is not UTF-8 (binary, damaged) is a DataFileError naming it."""
+    data = path.read_bytes()
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise DataFileError(path, line, f"not UTF-8 text (byte 0x{data[exc.start]:02x}): the file is damaged; "
+                                        "delete it (the view shows the rest) or restore it") from None
+
+
 def _jsonl(path: Path) -> list[tuple[int, Any]]:
     out = []
-    with path.open(encoding="utf-8") as fh:
-        for no, text in enumerate(fh, start=1):
-            if not text.strip():
-                continue
-            try:
-                out.append((no, json.loads(text)))
-            except json.JSONDecodeError as exc:
-                raise DataFileError(path, no, f"not valid JSON ({exc.msg} at column {exc.colno})") from None
+    for no, text in enumerate(_text(path).split("\n"), start=1):
+        if not text.strip():
+            continue
+        try:
+            out.append((no, json.loads(text)))
+        except json.JSONDecodeError as exc:
+            raise DataFileError(path, no, f"not valid JSON ({exc.msg} at column {exc.colno})") from None
     return out
 
 
@@ -132,7 +142,7 @@ def load_recording(run_dir: str | Path) -> Recording:
     path = run_dir / "scene.json"
     if path.is_file():
         try:
-            boxes = json.loads(path.read_text(encoding="utf-8"))
+            boxes = json.loads(_text(path))
         except json.JSONDecodeError as exc:
             raise DataFileError(path, exc.lineno, f"not valid JSON ({exc.msg})") from None
         if not isinstance(boxes, list):
