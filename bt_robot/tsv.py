@@ -20,7 +20,7 @@ def read_tsv(path: str | Path) -> list[tuple[int, Triple]]:
     if not p.is_file():
         raise DataFileError(p, None, "no such file (expected a TSV of head<TAB>relation<TAB>tail)")
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_bytes().decode("utf-8")  # no newline translation: a lone "\r" ends no line
     except UnicodeDecodeError as exc:
         raise DataFileError(p, None, f"not UTF-8 text ({exc.reason})") from None
     out: list[tuple[int, Triple]] = []

@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     ontology = default_ontology()
     learner = _load_learner(d)
     try:
-        kb = KnowledgeBase.open(d / "kb", ontology, create=False)
+        kb = KnowledgeBase.open(d / "kb", ontology, create=False, read_only=True)  # ask never writes
     except UserError as exc:
         if "in use" in str(exc):
             raise UserError(f"{exc}. While the robot runs, ask it in the live view's chat "

@@ -73,7 +73,12 @@ class _Doc:
             return out
         if isinstance(node, yaml.SequenceNode):
             return [self._walk(v, f"{key}[{i}]") for i, v in enumerate(node.value)]
-        return yaml.SafeLoader(""). construct_object(node)  # scalar
+        try:
+            return yaml.SafeLoader("").construct_object(node)  # scalar
+        except (yaml.YAMLError, ValueError, TypeError, OverflowError) as exc:  # e.g. a '=' or a date 2026-13-45
+            msg = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+            raise SceneError(self.path, node.start_mark.line + 1,
+                             f"{key or 'value'}: {node.value!r} cannot be read ({msg})") from None
 
     def err(self, key: str, msg: str) -> SceneError:
         k = key
