@@ -86,6 +86,10 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--max-rows {args.max_rows}: give a number of rows of at least 1")
     text = read_query(args)
     check_query_text(text, allow_remote=args.allow_remote)  # before any SPARQL engine sees it
+    if not args.write:  # an update without --write is refused before the KB (or an endpoint) is opened
+        from bt_robot.kb.knowledge_base import refuse_unless_query, sparql_form
+
+        refuse_unless_query(sparql_form(text))
     location = resolve_kb(args.kb)
     remote = location.startswith(("http://", "https://"))
     kb = KnowledgeBase.open(location, create=False, read_only=not args.write and not remote)

@@ -636,15 +636,7 @@ class KnowledgeBase:
         with (contextlib.nullcontext() if reading and self.kind == "oxigraph" else self._lock):
             if not reading:
                 if not write:
-                    if not re.fullmatch(r"INSERT|DELETE|LOAD|CLEAR|CREATE|DROP|COPY|MOVE|ADD|WITH", form):
-                        from bt_robot.errors import closest
-
-                        hint = closest(form, _QUERY_FORMS)
-                        raise UserError(f"{form!r} is not a SPARQL query form" + (f" (did you mean {hint[0]}?)" if hint else "")
-                                        + ": expected SELECT, ASK, CONSTRUCT or DESCRIBE (or, with --write, an "
-                                        "update such as INSERT DATA)")
-                    raise UserError(f"this is a SPARQL Update ({form}); the knowledge base is read-only here "
-                                    "unless you ask to write (--write / write=True)")
+                    refuse_unless_query(form)
                 if terms:
                     raise UserError("bindings are not supported for updates")
                 if self.kind != "oxigraph":
@@ -699,6 +691,22 @@ def _attributed(subject: URIRef, person: str, g: URIRef) -> list:
     """``subject`` attributed to ``person`` (a prov:Person labelled with the name), in graph ``g``."""
     p = person_iri(person)
     return [(subject, _ATTRIB, p, g), (p, RDF.type, _PERSON, g), (p, RDFS.label, Literal(person), g)]
+
+
+def refuse_unless_query(form: str) -> None:
+    """A UserError unless ``form`` (:func:`sparql_form`) is SELECT, ASK, CONSTRUCT or DESCRIBE:
+    an update is refused as one (read-only unless asked to write), anything else as a typo."""
+    if form in _QUERY_FORMS:
+        return
+    if not re.fullmatch(r"INSERT|DELETE|LOAD|CLEAR|CREATE|DROP|COPY|MOVE|ADD|WITH", form):
+        from bt_robot.errors import closest
+
+        hint = closest(form, _QUERY_FORMS)
+        raise UserError(f"{form!r} is not a SPARQL query form" + (f" (did you mean {hint[0]}?)" if hint else "")
+                        + ": expected SELECT, ASK, CONSTRUCT or DESCRIBE (or, with --write, an "
+                        "update such as INSERT DATA)")
+    raise UserError(f"this is a SPARQL Update ({form}); the knowledge base is read-only here "
+                    "unless you ask to write (--write / write=True)")
 
 
 def sparql_form(text: str) -> str:

@@ -161,9 +161,12 @@ def test_an_endpoint_that_never_answers_or_refuses(capsys, monkeypatch):
     try:
         url = f"http://127.0.0.1:{server.server_port}/sparql"
         t0 = time.monotonic()
-        assert cli.main(["sparql", url, "DROP ALL"]) == 2
+        assert cli.main(["sparql", url, "ASK { ?s ?p ?o }"]) == 2
         assert "did not answer within 1 s" in capsys.readouterr().err
         assert time.monotonic() - t0 < 25
+        # an update without --write is refused before the endpoint is even asked
+        assert cli.main(["sparql", url, "DROP ALL"]) == 2
+        assert "this is a SPARQL Update (DROP)" in capsys.readouterr().err
     finally:
         server.shutdown()
     import socket
