@@ -46,6 +46,19 @@ def config_from_args(args: argparse.Namespace, **extra: object) -> KGEConfig:
     return dataclasses.replace(KGEConfig(), **kw)
 
 
+def _say_size(cfg: KGEConfig, train: list, entities: set, relations: set) -> None:
+    """One line before training: the graph's size and about what the model and a batch's scores
+    will hold (ANALOGY: 2 x dim floats per entity and relation, with Adam's two moments and the
+    gradient; 1-N / KvsAll score each batch row against every entity, forward and backward)."""
+    n_e, n_r = len(entities), len(relations)
+    floats = 4  # bytes
+    model_mb = (n_e + 2 * n_r) * 2 * cfg.dim * floats * 4 / 1e6
+    scores_mb = cfg.batch_size * n_e * floats * 3 / 1e6 if cfg.training in ("1n", "kvsall") else 0.0
+    print(f"training on {len(train):,} triples, {n_e:,} entities, {n_r:,} relations: the model needs about "
+          f"{model_mb:,.0f} MB (dim {cfg.dim}), a batch's scores about {scores_mb:,.0f} MB "
+          f"({cfg.training}, batch {cfg.batch_size})", flush=True)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--train", type=Path, required=True, help="training triples (TSV)")
     parser.add_argument("--valid", type=Path, help="validation triples for early stopping (TSV)")
@@ -104,6 +117,7 @@ def run(args: argparse.Namespace) -> int:
     for p in args.filter:
         filt += load_tsv(p)
     results = []
+    _say_size(config_from_args(args, seed=args.seed, strategy="finetune"), train, known_e | set(extra_e), known_r)
     for k in range(args.seeds):
         cfg = config_from_args(args, seed=args.seed + k, strategy="finetune")
         learner = ContinualLearner(cfg)

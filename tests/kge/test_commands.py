@@ -37,6 +37,7 @@ def test_train_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> No
     out = capsys.readouterr().out
     assert rc == 0
     assert "epoch   1/3" in out and "Hits@10" in out and "InRoom" in out
+    assert out.startswith("training on ") and "the model needs about" in out  # said before the first epoch
     assert (tmp_path / "m" / "state.pt").is_file()
 
 
