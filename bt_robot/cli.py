@@ -52,17 +52,36 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--log-level", choices=LOG_LEVELS, default="warning",
                         help="which of the library's log messages to show on stderr (default: warning)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
+    parser._bt_intermixed = {}  # type: ignore[attr-defined]
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP))
         mod.add_arguments(p)
-        p.set_defaults(_run=mod.run)
+        p.set_defaults(_run=mod.run, command=mod.NAME)
+        if getattr(mod, "INTERMIXED", False):
+            parser._bt_intermixed[mod.NAME] = p  # type: ignore[attr-defined]
     return parser
+
+
+def _parse(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
+    """Parses; a command that declares ``INTERMIXED`` takes its options between and after its
+    positionals too (``sparql RUN --format csv "SELECT ..."``)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        sub = parser._bt_intermixed.get(getattr(args, "command", None))  # type: ignore[attr-defined]
+        if sub is None:
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
+        ns = sub.parse_intermixed_args(argv[argv.index(args.command) + 1:])
+        for key, value in vars(args).items():  # the top-level options (--log-level) and the command
+            ns.__dict__.setdefault(key, value)
+        return ns
+    return args
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``bt-robot``; the exit code (a :class:`UserError` is printed, not raised)."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = _parse(parser, argv)
     configure_logging(args.log_level)
     if not getattr(args, "_run", None):
         parser.print_help()
@@ -75,6 +94,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the output went to a pipe that closed (| head): not an error of ours
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

@@ -31,6 +31,7 @@ from typing import Any
 from bt_robot.config import RunConfig, load_config
 from bt_robot.errors import UserError
 from bt_robot.exam import build_exam
+from bt_robot.integrity import load_checkpoint
 from bt_robot.live import LiveState, RobotState
 from bt_robot.ontology import default_ontology
 from bt_robot.paths import THOR_U_DIR
@@ -117,8 +118,12 @@ def scene_boxes(spec, present: set[str] | None = None) -> list:
 
 
 def _write_json_atomic(path: Path, data: Any) -> None:
+    _write_text_atomic(path, json.dumps(data, indent=1, default=str))
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, default=str))
+    tmp.write_text(text)
     os.replace(tmp, path)
 
 
@@ -139,12 +144,14 @@ class RobotRun:
 
     # ------------------------------------------------------------------ set-up
     @classmethod
-    def resume_from(cls, run_dir: Path | str, **kw) -> "RobotRun":
+    def resume_from(cls, run_dir: Path | str, config: RunConfig | None = None, **kw) -> "RobotRun":
+        """The run in ``run_dir`` continued, with its config.toml (or ``config``: that file's
+        settings with what the resuming command honours, see bt_robot.commands.run)."""
         run_dir = Path(run_dir)
         cfg_path = run_dir / "config.toml"
         if not cfg_path.exists():
             raise UserError(f"{run_dir}: not a run directory (no config.toml); start one with `bt-robot run --run-dir {run_dir}`")
-        return cls(load_config(cfg_path), run_dir, resume=True, **kw)
+        return cls(config if config is not None else load_config(cfg_path), run_dir, resume=True, **kw)
 
     def open(self) -> "RobotRun":
         from bt_robot.hri import HouseholdTruth
@@ -189,7 +196,7 @@ class RobotRun:
         # the embedding
         latest = latest_checkpoint(d)
         if latest is not None:
-            self.learner = ContinualLearner.load(latest)
+            self.learner = load_checkpoint(latest)  # a damaged file: a one-line error naming it
             self.log(f"model: resumed {latest.name} ({len(self.learner.entities)} entities)")
         else:
             self.learner = ContinualLearner(kge_config)
@@ -217,6 +224,7 @@ class RobotRun:
         self._reasoner = self._make_reasoner()
         ctx.reasoner = self._answer
 
+        self._record_lost_sessions()  # a kill between a session's checkpoint and its record
         # session 0: the prior knowledge, trained before the robot starts
         if c.prior == "thor_u" and self.learner.session == 0:
             self._train_prior(thor_train)
@@ -240,6 +248,39 @@ class RobotRun:
         self.log(f"run {d}: scene {self.scene_path.name}, human {c.human}, condition {c.condition}, "
                  f"relation rule {c.relation_rule}, session {n} of {c.sessions}{' (resumed)' if self.resume else ''}")
         return self
+
+    def _record_lost_sessions(self) -> None:
+        """A kill after a session's checkpoint was saved but before its record was appended
+        leaves model/session_<n> with no line in sessions.jsonl (the resumed run goes on from the
+        checkpoint and would never record it). Such a session is measured again here, from its
+        checkpoint (the model the session trained), and recorded with ``recovered`` set; its
+        training curves and the answer counters of that moment are gone (empty)."""
+        import types
+
+        latest = latest_checkpoint(self.run_dir)
+        if latest is None or not latest.name.startswith("session_") or not latest.name[8:].isdigit():
+            return
+        n = int(latest.name[8:])
+        if any(r.get("session") == n for r in self.sessions.records()):
+            return
+        lost = types.SimpleNamespace(epochs_run=None, best_epoch=None, loss=[], valid_mrr=[], valid_hits10=[],
+                                     n_new_entities=None)
+        note = "measured again at a resume: the run was killed between this session's checkpoint and its record"
+        sm = self.sessions
+        filter_triples = sm.filter_triples()
+        exams = sm.exam_now()
+        if n == 0:
+            home, general, taught = exams
+            rec = {"session": 0, "prior": True, "train_facts": self.kb.count_facts(source="prior"), **curves(lost),
+                   "home_exam": evaluate_known(self.learner, home, filter_triples),
+                   "thor_u_test": evaluate_known(self.learner, general, filter_triples), "exam_taught": taught,
+                   "train_seconds": None, "confirmed_share": None}
+        else:
+            rec = sm.measure(n, lost, sm.human_facts(n), exams, filter_triples, self.kb.answers(session=n), {})
+            rec["train_seconds"] = None
+        rec["recovered"] = note
+        self.sessions.append(rec)
+        self.log(f"== session {n}: its record was lost to a kill after its checkpoint; {note.split(': ', 1)[0]}")
 
     def _make_human(self, truth):
         from bt_robot.hri.kinds import HUMANS, HumanSetup
@@ -285,9 +326,15 @@ class RobotRun:
         p = self.run_dir / "state.json"
         if not (self.resume and p.exists()):
             return {}
-        s = json.loads(p.read_text())
-        self.world.clock.elapsed = float(s.get("clock_elapsed", 0.0))
-        self.world.battery.level = float(s.get("battery", self.world.battery.level))
+        try:
+            s = json.loads(p.read_bytes().decode("utf-8"))
+            if not isinstance(s, dict):
+                raise ValueError("not a JSON object")
+            self.world.clock.elapsed = float(s.get("clock_elapsed", 0.0))
+            self.world.battery.level = float(s.get("battery", self.world.battery.level))
+        except (ValueError, TypeError) as exc:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
+            raise UserError(f"{p}: damaged ({type(exc).__name__}: {str(exc)[:120]}); it holds only the clock, battery "
+                            "and the session's counters: delete it to resume with those at their start") from None
         return s
 
     def _save_state(self) -> None:
@@ -422,13 +469,13 @@ class RobotRun:
         self.live.predict_handler = self._predictions_for_page
 
     def _sparql_for_page(self, query: str) -> str:
-        """A read-only query from the page; errors come back as text."""
-        from bt_robot.errors import UserError
+        """A read-only query from the page, within the page's limits (bt_robot.kb.safety.PageQueries:
+        size, nesting, no SERVICE / LOAD, rows, time, one at a time); errors come back as text."""
+        from bt_robot.kb.safety import PageQueries
 
-        try:
-            return self.kb.query(query, write=False).to_table()
-        except UserError as exc:
-            return f"error: {exc}"
+        if getattr(self, "_page_queries", None) is None:
+            self._page_queries = PageQueries(self.kb)
+        return self._page_queries(query)
 
     def _predictions_for_page(self, key: str) -> list[tuple[str, str, float, bool]]:
         """The embedding's best tails for each relation whose domain fits ``key``'s kind."""
@@ -496,7 +543,8 @@ class RobotRun:
 
 def run_robot(config: RunConfig, run_dir: Path, *, resume: bool = False, live: LiveState | None = None,
               pace: float | None = None, log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    run = RobotRun.resume_from(run_dir, live=live, log=log) if resume else RobotRun(config, run_dir, live=live, log=log)
+    run = (RobotRun.resume_from(run_dir, config, live=live, log=log) if resume
+           else RobotRun(config, run_dir, live=live, log=log))
     try:
         run.open()
         stats = run.run(pace=pace)

@@ -22,11 +22,13 @@ def read_tsv(path: str | Path) -> list[tuple[int, Triple]]:
     if not p.is_file():
         raise DataFileError(p, None, "no such file (expected a TSV of head<TAB>relation<TAB>tail)")
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_bytes().decode("utf-8")  # no newline translation: a lone "\r" ends no line
     except UnicodeDecodeError as exc:
         raise DataFileError(p, None, f"not UTF-8 text ({exc.reason})") from None
     out: list[tuple[int, Triple]] = []
-    for lineno, line in enumerate(text.splitlines(), start=1):
+    # lines end at "\n" only: str.splitlines() would also split at U+2028, U+0085, form feeds...
+    # inside a field, and every later line number would be off
+    for lineno, line in enumerate(text.split("\n"), start=1):
         if not line.strip() or line.lstrip().startswith("#"):
             continue
         cols = line.rstrip("\r\n").split("\t")

@@ -59,15 +59,15 @@ def _run_dir(args: argparse.Namespace) -> Path:
 
 def _load_learner(d: Path):
     """The run's newest embedding checkpoint, or None when it has none."""
-    from bt_robot.kge import ContinualLearner
+    from bt_robot.integrity import load_checkpoint
     from bt_robot.sessions import latest_checkpoint
 
     model = d / "model"
     latest = latest_checkpoint(d)
     if latest is not None:
-        return ContinualLearner.load(latest)
+        return load_checkpoint(latest)
     if (model / "state.pt").is_file():
-        return ContinualLearner.load(model)
+        return load_checkpoint(model)
     return None
 
 
@@ -121,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
     ontology = default_ontology()
     learner = _load_learner(d)
     try:
-        kb = KnowledgeBase.open(d / "kb", ontology, create=False)
+        kb = KnowledgeBase.open(d / "kb", ontology, create=False, read_only=True)  # ask never writes
     except UserError as exc:
         if "in use" in str(exc):
             raise UserError(f"{exc}. While the robot runs, ask it in the live view's chat "

@@ -33,6 +33,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0)
 
 
+def _check_output(path: Path) -> None:
+    from bt_robot.errors import UserError
+
+    if path.is_dir():
+        raise UserError(f"-o {path}: a directory; give a file name such as {path / 'snapshot.png'}")
+    blocker = next((p for p in path.parents if p.exists() and not p.is_dir()), None)
+    if blocker is not None:
+        raise UserError(f"-o {path}: {blocker} is a file, so {path.name} cannot be written under it")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"-o {path}: its folder cannot be made ({exc.strerror})") from None
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``bt-robot scene``; the exit code."""
     from bt_robot.errors import UserError
@@ -41,20 +55,33 @@ def run(args: argparse.Namespace) -> int:
     if args.scene_command in ("check", "snapshot"):
         args.file = resolve_scene(args.file)
     if args.scene_command == "check":
+        from bt_robot.world.nav import NavGrid
+        from bt_robot.world.robot import robot_model
+
         spec = load_scene(args.file)
         print(spec.summary())
+        grid = NavGrid(spec, robot_model("tiago_pro").radius)  # every room and furniture front from the dock
+        cut = grid.unreachable("dock")
         if args.places:
-            from bt_robot.world.nav import NavGrid
-            from bt_robot.world.robot import robot_model
-
-            grid = NavGrid(spec, robot_model("tiago_pro").radius)
             dock = grid.places["dock"].pose
             for name, pl in grid.places.items():
-                ok = grid.plan((dock.x, dock.y), (pl.pose.x, pl.pose.y)) is not None
+                ok = name not in dict(cut)
                 print(f"  place {name:18s} ({pl.pose.x:5.2f}, {pl.pose.y:5.2f}) {'reachable' if ok else 'UNREACHABLE'}")
-        print(f"{args.file}: OK")
+        if cut:
+            why: dict[str, list[str]] = {}
+            for name, reason in cut:
+                why.setdefault(reason, []).append(name)
+            raise UserError(f"{args.file}: {len(cut)} of {len(grid.places) - 1} places cannot be reached from the "
+                            f"dock: {', '.join(n for n, _ in cut)} ("
+                            + "; ".join(f"{', '.join(names)}: {reason}" for reason, names in why.items()) + ")")
+        print(f"{args.file}: OK ({len(grid.places) - 1} places, each reachable from the dock)")
         return 0
     if args.scene_command == "generate":
+        from bt_robot.world.scene_io import MAX_OBJECTS
+
+        for flag, value in (("--objects", args.objects), ("--unknown", args.unknown)):
+            if not 0 <= value <= MAX_OBJECTS:
+                raise UserError(f"{flag} {value}: give a number of objects from 0 to {MAX_OBJECTS}")
         spec = generate_scene(args.seed, n_objects=args.objects, n_unknown=args.unknown)
         args.output.parent.mkdir(parents=True, exist_ok=True)
         save_scene(spec, args.output)
@@ -69,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
         spec = load_scene(args.file)
         if args.session < 1:
             raise UserError(f"--session must be at least 1, got {args.session}")
+        _check_output(args.output)  # before the world is built: a place the image cannot go is said now
         world = make_world(spec, WorldConfig(render=not args.no_render, robot=args.robot, seed=args.seed))
         try:
             if args.session > 1:

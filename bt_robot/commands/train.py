@@ -46,6 +46,19 @@ def config_from_args(args: argparse.Namespace, **extra: object) -> KGEConfig:
     return dataclasses.replace(KGEConfig(), **kw)
 
 
+def _say_size(cfg: KGEConfig, train: list, entities: set, relations: set) -> None:
+    """One line before training: the graph's size and about what the model and a batch's scores
+    will hold (ANALOGY: 2 x dim floats per entity and relation, with Adam's two moments and the
+    gradient; 1-N / KvsAll score each batch row against every entity, forward and backward)."""
+    n_e, n_r = len(entities), len(relations)
+    floats = 4  # bytes
+    model_mb = (n_e + 2 * n_r) * 2 * cfg.dim * floats * 4 / 1e6
+    scores_mb = cfg.batch_size * n_e * floats * 3 / 1e6 if cfg.training in ("1n", "kvsall") else 0.0
+    print(f"training on {len(train):,} triples, {n_e:,} entities, {n_r:,} relations: the model needs about "
+          f"{model_mb:,.0f} MB (dim {cfg.dim}), a batch's scores about {scores_mb:,.0f} MB "
+          f"({cfg.training}, batch {cfg.batch_size})", flush=True)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``bt-robot train``."""
     parser.add_argument("--train", type=Path, required=True, help="training triples (TSV)")
@@ -71,6 +84,13 @@ def run(args: argparse.Namespace) -> int:
     from bt_robot.errors import UserError
     from bt_robot.kge import ContinualLearner, load_tsv
 
+    if args.model_dir is not None:  # before any training: a place that cannot hold the model is said now
+        d = args.model_dir
+        if d.exists() and not d.is_dir():
+            raise UserError(f"--model-dir {d}: a file is there; give a directory (new or holding a saved model)")
+        if any(p.exists() and not p.is_dir() for p in d.parents):
+            raise UserError(f"--model-dir {d}: {next(p for p in d.parents if p.exists() and not p.is_dir())} "
+                            "is a file, so no directory can be made under it")
     train = load_tsv(args.train)
     valid = load_tsv(args.valid) if args.valid else []
     test = load_tsv(args.test) if args.test else []
@@ -99,6 +119,7 @@ def run(args: argparse.Namespace) -> int:
     for p in args.filter:
         filt += load_tsv(p)
     results, valid_results = [], []
+    _say_size(config_from_args(args, seed=args.seed, strategy="finetune"), train, known_e | set(extra_e), known_r)
     for k in range(args.seeds):
         cfg = config_from_args(args, seed=args.seed + k, strategy="finetune")
         learner = ContinualLearner(cfg)

@@ -110,15 +110,16 @@ class KnowledgeBase:
     # ---- opening -----------------------------------------------------------------------------
     @classmethod
     def open(cls, location: str | Path, ontology: Ontology | None = None, *, create: bool = True,
-             update_url: str | None = None) -> "KnowledgeBase":
+             update_url: str | None = None, read_only: bool = False) -> "KnowledgeBase":
         """Opens (or creates) a KB.
 
         ``location``: a directory (Oxigraph on disk, exclusively locked; a second opener gets a
         :class:`UserError` naming the directory and the owner), ``":memory:"`` (rdflib's memory
         store), or an ``http(s)://`` SPARQL 1.1 query URL (``update_url`` defaults to the same
-        URL with ``/query`` replaced by ``/update``).
+        URL with ``/query`` replaced by ``/update``). ``read_only`` (a directory): Oxigraph's
+        read-only open; the store must exist, nothing is written, no RocksDB log is rotated.
         """
-        backend = open_backend(location, create, update_url)
+        backend = open_backend(location, create and not read_only, update_url, read_only=read_only)
         try:
             return cls(backend, ontology or default_ontology(), str(location))
         except BaseException:
@@ -634,20 +635,25 @@ class KnowledgeBase:
         return self._current(None, {})
 
     # ---- any SPARQL --------------------------------------------------------------------------
-    def query(self, sparql: str, bindings: Mapping[str, object] | None = None, write: bool = False) -> QueryResult:
+    def query(self, sparql: str, bindings: Mapping[str, object] | None = None, write: bool = False, *,
+              max_rows: int | None = None, deadline: float | None = None) -> QueryResult:
         """Runs SELECT / ASK / CONSTRUCT / DESCRIBE (or, with ``write=True``, a SPARQL Update).
 
         ``bindings`` map variable names to rdflib terms (other values become literals).
         Malformed SPARQL raises :class:`UserError` with the parser's message and position; an
-        update without ``write=True`` is refused. Nothing is written on error.
+        update without ``write=True`` is refused. Nothing is written on error. ``max_rows`` /
+        ``deadline`` (``time.monotonic()``) cut the rows read (``QueryResult.cut`` says so).
+        On Oxigraph a read holds no lock: it reads a snapshot, and writers go on meanwhile.
         """
+        import contextlib
+
         form = sparql_form(sparql)
         terms = {k: v if isinstance(v, (URIRef, Literal)) else Literal(v) for k, v in (bindings or {}).items()}
-        with self._lock:
-            if form not in _QUERY_FORMS:
+        reading = form in _QUERY_FORMS
+        with (contextlib.nullcontext() if reading and self.kind == "oxigraph" else self._lock):
+            if not reading:
                 if not write:
-                    raise UserError(f"this is a SPARQL Update ({form}); the knowledge base is read-only here "
-                                    "unless you ask to write (--write / write=True)")
+                    refuse_unless_query(form)
                 if terms:
                     raise UserError("bindings are not supported for updates")
                 if self.kind != "oxigraph":
@@ -656,12 +662,15 @@ class KnowledgeBase:
                     self._backend.update(sparql)
                 except SyntaxError as exc:
                     raise UserError(_oxigraph_syntax("update", sparql, exc)) from None
+                except OSError as exc:
+                    raise UserError(f"update failed: {exc}") from None
                 return QueryResult("UPDATE")
+            self._check_open()
             if self.kind != "oxigraph":
                 _parse_or_raise(sparql, update=False)
             try:
                 result = self._backend.query(sparql, terms)
-                return from_rdflib(result, form)
+                return from_rdflib(result, form, max_rows, deadline)
             except SyntaxError as exc:
                 raise UserError(_oxigraph_syntax("query", sparql, exc)) from None
             except UserError:
@@ -699,6 +708,22 @@ def _attributed(subject: URIRef, person: str, g: URIRef) -> list:
     """``subject`` attributed to ``person`` (a prov:Person labelled with the name), in graph ``g``."""
     p = person_iri(person)
     return [(subject, _ATTRIB, p, g), (p, RDF.type, _PERSON, g), (p, RDFS.label, Literal(person), g)]
+
+
+def refuse_unless_query(form: str) -> None:
+    """A UserError unless ``form`` (:func:`sparql_form`) is SELECT, ASK, CONSTRUCT or DESCRIBE:
+    an update is refused as one (read-only unless asked to write), anything else as a typo."""
+    if form in _QUERY_FORMS:
+        return
+    if not re.fullmatch(r"INSERT|DELETE|LOAD|CLEAR|CREATE|DROP|COPY|MOVE|ADD|WITH", form):
+        from bt_robot.errors import closest
+
+        hint = closest(form, _QUERY_FORMS)
+        raise UserError(f"{form!r} is not a SPARQL query form" + (f" (did you mean {hint[0]}?)" if hint else "")
+                        + ": expected SELECT, ASK, CONSTRUCT or DESCRIBE (or, with --write, an "
+                        "update such as INSERT DATA)")
+    raise UserError(f"this is a SPARQL Update ({form}); the knowledge base is read-only here "
+                    "unless you ask to write (--write / write=True)")
 
 
 def sparql_form(text: str) -> str:
