@@ -45,7 +45,9 @@ def test_serve_binds_localhost_free_port_and_draws_state():
         live.predict_handler = None
         key = view._graph.keys[0]
         view.select(key)
-        assert key in view._node_md.content and "not available in this view" in view._pred_md.content
+        from bt_robot.viz.text import md_escape
+
+        assert md_escape(key) in view._node_md.content and "not available in this view" in view._pred_md.content
         view._entity_text.value = "nonexistent_thing"
         view._select_typed()
         assert "Unknown entity" in view._node_md.content
