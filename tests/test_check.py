@@ -124,7 +124,7 @@ def test_a_session_whose_record_a_kill_cut_off_is_measured_again_at_the_resume(t
     assert "session 1: its record was lost to a kill" in out.stdout
     records = [json.loads(line) for line in (run_dir / "sessions.jsonl").read_text().splitlines()]
     assert [r["session"] for r in records] == [0, 1] and records[1]["recovered"]
-    assert records[1]["own"] is None or 0.0 <= records[1]["own"]["mrr"] <= 1.0
+    assert records[1]["home_exam"] is None or 0.0 <= records[1]["home_exam"]["mrr"] <= 1.0
     assert records[1]["thor_u_test"]["mrr"] > 0.3  # measured on the session's model
     check = subprocess.run(_cli("check", str(run_dir)), capture_output=True, text=True, timeout=300)
     assert check.returncode == 0, check.stdout

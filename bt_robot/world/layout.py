@@ -109,6 +109,16 @@ def _subtract(ivs: list[tuple[float, float]], gaps: list[tuple[float, float]]) -
     return out
 
 
+def door_centres(spec: SceneSpec) -> list[tuple[float, float]]:
+    """The middle of each door, on its wall (where reachability floods from room to room)."""
+    out = []
+    for d in spec.doors:
+        axis, fixed, length, lo = shared_wall(spec.room(d.rooms[0]).rect, spec.room(d.rooms[1]).rect)  # type: ignore[misc]
+        c = lo + (length / 2 if d.offset is None else d.offset)
+        out.append((c, fixed) if axis == "x" else (fixed, c))
+    return out
+
+
 WALL_COLOR = (0.92, 0.9, 0.86)
 
 
