@@ -12,6 +12,7 @@ from bt_robot.kb import KnowledgeBase
 from bt_robot.kb.safety import PageQueries
 from bt_robot.live import GraphFact, LiveState
 from bt_robot.viz import serve
+from test_browser import _wait as wait_until  # the browser tests' one polling helper (tests/viz is on the path)
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -23,16 +24,7 @@ URL = "http://evil.example/steal"
 
 
 def _wait(cond, timeout=40.0, what="condition"):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        try:
-            value = cond()
-        except Exception:
-            value = None
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError(f"timed out waiting for {what}")
+    return wait_until(cond, timeout, what)
 
 
 def _body(drv) -> str:
