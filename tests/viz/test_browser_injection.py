@@ -7,12 +7,12 @@ from __future__ import annotations
 import time
 
 import pytest
+from test_browser import _wait as wait_until  # the browser tests' one polling helper (tests/viz is on the path)
 
 from bt_robot.kb import KnowledgeBase
 from bt_robot.kb.safety import PageQueries
 from bt_robot.live import GraphFact, LiveState
 from bt_robot.viz import serve
-from test_browser import _wait as wait_until  # the browser tests' one polling helper (tests/viz is on the path)
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
