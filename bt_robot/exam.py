@@ -26,7 +26,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from bt_robot.tree.phases import stable_fraction
+from bt_robot.stable import stable_fraction
 
 Triple = tuple[str, str, str]
 

@@ -46,7 +46,7 @@ ROBOT_KGE_DEFAULTS: dict[str, Any] = {"epochs": 60, "patience": 5}
 def prior_subset(triples: list, share: float) -> list:
     """A stable share of the prior's triples (the same for every seed and run: a hash of each
     triple decides); ``share`` 1 keeps them all."""
-    from bt_robot.tree.phases import stable_fraction
+    from bt_robot.stable import stable_fraction
 
     if share >= 1.0:
         return list(triples)

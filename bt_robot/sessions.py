@@ -78,30 +78,36 @@ class SessionManager:
         self.on_arrivals = None  # called with (session, object names) when objects come into the home
 
     # ---- a session's facts ----------------------------------------------------------------------
-    def human_facts(self, session: int) -> list[tuple[str, str, str]]:
+    def human_facts(self, session: int, rows: list | None = None) -> list[tuple[str, str, str]]:
         """The facts people gave in ``session`` that the robot did not hold before (a known fact
-        is kept as an answer affirming it, and is not stored again)."""
-        return self.ctx.kb.general_facts(sessions=[session], sources=list(HUMAN_SOURCES))
+        is kept as an answer affirming it, and is not stored again). ``rows``: the KB's
+        ``fact_rows()``, when the caller has read them already."""
+        rows = self.ctx.kb.fact_rows() if rows is None else rows
+        return sorted({(h, r, t) for h, r, t, src, s in rows if s == session and src in HUMAN_SOURCES})
 
-    def exam_now(self) -> tuple[list, list, int]:
+    def exam_now(self, rows: list | None = None) -> tuple[list, list, int]:
         """(home exam, general exam, exam triples taught): the exams less anything a person
         taught all the same."""
-        taught = set(self.ctx.kb.general_facts(sources=list(HUMAN_SOURCES)))
+        rows = self.ctx.kb.fact_rows() if rows is None else rows
+        taught = {(h, r, t) for h, r, t, src, _ in rows if src in HUMAN_SOURCES}
         home = [t for t in self.exam.home if t not in taught]
         general = [t for t in self.exam.general if t not in taught]
         return home, general, len(taught & self.exam.withheld)
 
-    def filter_triples(self) -> list:
-        return list(set(self.ctx.kb.general_facts()) | set(self.known_true) | set(self.exam.withheld))
+    def filter_triples(self, rows: list | None = None) -> list:
+        """Every triple known true: stored, the household's, and the exams (filtered ranking)."""
+        rows = self.ctx.kb.fact_rows() if rows is None else rows
+        return list({(h, r, t) for h, r, t, _, _ in rows} | set(self.known_true) | set(self.exam.withheld))
 
     # ---- the job ------------------------------------------------------------------------------------
     def prepare(self):
         """Gathers the session's data (tick thread) and returns the worker's job."""
         ctx = self.ctx
         n = ctx.kb.current_session
-        train = self.human_facts(n)
-        exams = self.exam_now()
-        filter_triples = self.filter_triples()
+        rows = ctx.kb.fact_rows()  # read once for the session's facts, its exams and the filter
+        train = self.human_facts(n, rows)
+        exams = self.exam_now(rows)
+        filter_triples = self.filter_triples(rows)
         answers = ctx.kb.answers(session=n)
         counters = {k: v - self._counters_at_start.get(k, 0) for k, v in ctx.counters.items()}
         self._counters_at_end = dict(ctx.counters)  # the next session's start, once this one is recorded

@@ -10,7 +10,6 @@ The behaviours in :mod:`bt_robot.tree.interaction` call these; they hold no stat
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 
 from bt_robot.ontology import Relation
@@ -174,11 +173,6 @@ def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
     best = max(open_, key=probs.__getitem__)
     source = "embedding" if ctx.learner.session > 0 else "untrained"
     return Guess(head, rel.name, best, float(probs[best]), source, det_id, det.instance, findable)
-
-
-def stable_fraction(key: str) -> float:
-    """A number in [0, 1) that a hash of ``key`` decides: the same in every run and process."""
-    return int.from_bytes(hashlib.sha256(key.encode()).digest()[:4], "big") / 2**32
 
 
 @dataclass(frozen=True)
