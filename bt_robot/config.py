@@ -24,6 +24,8 @@ from bt_robot.errors import UserError, closest
 CONDITIONS = ("facts", "battery", "night")
 PRIORS = ("thor_u", "none")
 TAIL_RULES = ("experience_first", "embedding")
+BELIEFS = ("dawid_skene", "trust")
+MEMBER_KEYS = ("name", "kind", "error_rate", "dont_know_rate")
 
 
 def __getattr__(name: str) -> Any:
@@ -77,8 +79,48 @@ class RunConfig:
     min_confidence: float = 0.5  # detections below this are ignored
     max_ticks: int = 400_000  # safety stop
     seed: int = 0
+    # how many simulated people live in the home (each with the human_* rates), unless
+    # [[members]] tables name them one by one (name, kind, error_rate, dont_know_rate)
+    household: int = 1
     world: dict[str, Any] = field(default_factory=dict)
     kge: dict[str, Any] = field(default_factory=dict)
+    # [belief]: model = "dawid_skene" (believe by evidence, bt_robot.belief) | "trust" (every
+    # answer is a fact), and any field of bt_robot.belief.BeliefConfig
+    belief: dict[str, Any] = field(default_factory=dict)
+    members: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def belief_model(self) -> str:
+        """The [belief] table's model: dawid_skene (the default) or trust."""
+        return str(self.belief.get("model", "dawid_skene"))
+
+    def belief_config(self):
+        """The [belief] table as a :class:`bt_robot.belief.BeliefConfig` (checked)."""
+        from bt_robot.belief import BeliefConfig
+
+        table = {k: v for k, v in self.belief.items() if k != "model"}
+        names = [f.name for f in dataclasses.fields(BeliefConfig)]
+        for k in table:
+            if k not in names:
+                hint = closest(k, names)
+                raise UserError(f"config [belief]: unknown setting {k!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
+                                + f" (known: model, {', '.join(names)})")
+        table = check_types(BeliefConfig, table, "belief")
+        if "group_prior" in table:
+            table["group_prior"] = {**BeliefConfig().group_prior,
+                                    **{g: tuple(float(x) for x in v) for g, v in table["group_prior"].items()}}
+        cfg = BeliefConfig(**table)
+        cfg.check()
+        return cfg
+
+    def household_members(self) -> list[dict[str, Any]]:
+        """The household's members: [[members]] as given, or ``household`` simulated people
+        ("simulated" alone; "person_1".. when several) with the run's human_* rates."""
+        if self.members:
+            return [dict(m) for m in self.members]
+        if self.household == 1:
+            return [{"name": self.human if self.human != "simulated" else "simulated", "kind": self.human}]
+        return [{"name": f"person_{i + 1}", "kind": self.human} for i in range(self.household)]
 
     def validate(self, where: str = "config") -> "RunConfig":
         def choice(name: str, options: tuple[str, ...]) -> None:
@@ -100,6 +142,37 @@ class RunConfig:
         choice("tail_rule", TAIL_RULES)
         choice("prior", PRIORS)
         choice("session_validation", ("none", "prior"))
+        if self.belief_model not in BELIEFS:
+            hint = closest(self.belief_model, BELIEFS)
+            raise UserError(f"{where}: belief.model = {self.belief_model!r} is not one of {', '.join(BELIEFS)}"
+                            + (f"; did you mean {hint[0]!r}?" if hint else ""))
+        try:
+            self.belief_config()
+        except UserError as exc:
+            raise UserError(f"{where}: {exc}") from None
+        if int(self.household) < 1:
+            raise UserError(f"{where}: run.household must be at least 1 person, got {self.household!r}")
+        seen_names: set[str] = set()
+        for i, m in enumerate(self.members):
+            if not isinstance(m, dict):
+                raise UserError(f"{where}: members[{i}] = {m!r} is not a table; expected [[members]] with name = \"...\"")
+            for k in m:
+                if k not in MEMBER_KEYS:
+                    hint = closest(k, MEMBER_KEYS)
+                    raise UserError(f"{where}: members[{i}]: unknown setting {k!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
+                                    + f" (known: {', '.join(MEMBER_KEYS)})")
+            name = m.get("name")
+            if not isinstance(name, str) or not name.strip():
+                raise UserError(f"{where}: members[{i}] needs a name = \"...\"")
+            if name in seen_names:
+                raise UserError(f"{where}: members[{i}]: the name {name!r} is given twice")
+            seen_names.add(name)
+            kind = m.get("kind", "simulated")
+            if kind not in HUMANS:
+                raise UserError(f"{where}: members[{i}] ({name}): kind {kind!r} is not one of {', '.join(HUMANS)}")
+            for k in ("error_rate", "dont_know_rate"):
+                if k in m and (isinstance(m[k], bool) or not isinstance(m[k], (int, float)) or not 0 <= m[k] <= 1):
+                    raise UserError(f"{where}: members[{i}] ({name}): {k} = {m[k]!r} must be a number between 0 and 1")
         for name in ("sessions", "facts_per_session", "max_ticks", "session_epochs"):
             if int(getattr(self, name)) < 1:
                 raise UserError(f"{where}: run.{name} must be at least 1, got {getattr(self, name)!r}")
@@ -124,10 +197,12 @@ class RunConfig:
     def to_toml(self) -> str:
         """The config as TOML (what a run directory records as ``config.toml``)."""
         d = self.to_dict()
-        world, kge = d.pop("world"), d.pop("kge")
+        world, kge, belief, members = d.pop("world"), d.pop("kge"), d.pop("belief"), d.pop("members")
         lines = ["[run]"] + [f"{k} = {_toml_value(v)}" for k, v in d.items()]
-        for name, table in (("world", world), ("kge", kge)):
+        for name, table in (("world", world), ("kge", kge), ("belief", belief)):
             lines += _toml_table(name, table)
+        for m in members:
+            lines += ["", "[[members]]"] + [f"{k} = {_toml_value(v)}" for k, v in m.items()]
         return "\n".join(lines) + "\n"
 
 
@@ -235,6 +310,10 @@ def _checked(value: Any, tp: Any, key: str, example: str) -> Any:
         if not isinstance(value, dict):
             raise bad()
         return value
+    if origin is list or tp is list:
+        if not isinstance(value, list):
+            raise bad()
+        return value
     if dataclasses.is_dataclass(tp):
         if not isinstance(value, dict):
             raise bad()
@@ -290,15 +369,20 @@ def load_config(path: Path | str | None = None, overrides: dict[str, Any] | None
         path = Path(path)
         where = str(path)
         raw = _read_toml(path)
-        unknown_tables = set(raw) - {"run", "world", "kge"}
+        unknown_tables = set(raw) - {"run", "world", "kge", "belief", "members"}
         if unknown_tables:
-            raise UserError(f"{path}: unknown table(s) {sorted(unknown_tables)}; expected [run], [world], [kge]")
-        for name in ("run", "world", "kge"):
+            raise UserError(f"{path}: unknown table(s) {sorted(unknown_tables)}; expected [run], [world], [kge], "
+                            "[belief], [[members]]")
+        if "members" in raw and not isinstance(raw["members"], list):
+            raise UserError(f"{path}: members must be an array of tables ([[members]] with name = \"...\")")
+        for name in ("run", "world", "kge", "belief"):
             if name in raw and not isinstance(raw[name], dict):
                 raise UserError(f"{path}: {name} = {raw[name]!r} is {_what(raw[name])}; expected a table [{name}]")
         data.update(raw.get("run", {}))
         data["world"] = raw.get("world", {})
         data["kge"] = raw.get("kge", {})
+        data["belief"] = raw.get("belief", {})
+        data["members"] = raw.get("members", [])
     for k, v in (overrides or {}).items():
         if v is not None:
             data[k] = v

@@ -166,6 +166,14 @@ class Reasoner:
             text = f"(I took \"{q.guessed_from}\" to mean the {self.ontology.label(q.subject)}.) " + text
         if len(sightings) > len(shown):
             text += f", and {len(sightings) - len(shown)} more {_plural(self.ontology.label(q.subject))}"
+        # what people told it that its own eyes contradict ("I was told ..., but I saw ...")
+        seen_places = {p for s in sightings for p in (s.room_cls, s.location_cls)}
+        told = [r for r in self._told(q.subject, ("ObjInRoom", "ObjOnLoc", "ObjInLoc"), ("held", "doubted"))
+                if r.tail not in seen_places]
+        if told:
+            said = _and([self._phrase(r.relation, q.subject, [self.ontology.label(r.tail)]) + self._by(r)
+                         for r in told[:2]])
+            text = f"I was told that {said}, but " + text[0].lower() + text[1:]
         return ReasonerAnswer(text + ".", "experience", facts=sightings, question=q)
 
     def _what_on_now(self, q: ParsedQuestion) -> ReasonerAnswer | None:
@@ -242,6 +250,28 @@ class Reasoner:
         lead = f"{q.when.capitalize()} I saw" if q.when else "I have seen"
         return ReasonerAnswer(f"{lead} {n} {what}: {_and(items)}{more}.", "experience", facts=latest, question=q)
 
+    # ---- what people said that the robot doubts -------------------------------------------------------
+    def _told(self, head: str, relations: tuple[str, ...], statuses: tuple[str, ...]) -> list:
+        """Belief rows (bt_robot.kb.records.BeliefRow) of what people said about ``head`` through
+        ``relations`` whose status is one of ``statuses``; [] when the KB keeps no beliefs."""
+        try:
+            rows = self.kb.beliefs()
+        except Exception:  # a fake or a KB without a belief graph
+            return []
+        return [r for r in rows if r.head == head and r.relation in relations and r.status in statuses]
+
+    def _by(self, row) -> str:
+        return f" (by {_and(list(row.people))})" if row.people else ""
+
+    def _unsure(self, head: str, relation: str) -> str:
+        """"I was told ..., but I am not sure yet (belief 0.62)." for each doubted answer."""
+        out = []
+        for r in self._told(head, (relation,), ("doubted", "retracted")):
+            said = self._phrase(relation, head, [self.ontology.label(r.tail)])
+            why = "I no longer believe it" if r.status == "retracted" else "I am not sure yet"
+            out.append(f"I was told that {said}{self._by(r)}, but {why} (belief {r.belief:.2f}).")
+        return " ".join(out)
+
     # ---- general knowledge ---------------------------------------------------------------------------
     def _known_tails(self, head: str, relation: str) -> set[str]:
         return set(self._read(self.kb.known_tails, head, relation))
@@ -283,6 +313,12 @@ class Reasoner:
         statement = self._phrase(rel, head, [label(tail)])
         if tail in self._known_tails(head, rel):
             return ReasonerAnswer(f"{seen}I know that {statement}.", "general", facts=[(head, rel, tail)], question=q)
+        doubted = [r for r in self._told(head, (rel,), ("doubted", "retracted")) if r.tail == tail]
+        if doubted:
+            r = doubted[0]
+            why = "I no longer believe it" if r.status == "retracted" else "I am not sure yet"
+            return ReasonerAnswer(f"{seen}I was told that {statement}{self._by(r)}, but {why} (belief {r.belief:.2f}).",
+                                  "general", question=q)
         belief = self._belief(head, rel) if tail in set(getattr(self.learner, "entities", ())) else {}
         if tail not in belief:
             return ReasonerAnswer(f"{seen}I do not know whether {statement}.".replace("but I do not", "and I do not"),
@@ -320,7 +356,10 @@ class Reasoner:
             tails = [f"{label(p.entity)} ({p.score:.2f})" for p in guesses]
             lead = "My guess" if not known_sorted else "I would also guess"
             parts.append(f"{lead} (from the embedding, not confirmed): " + self._phrase(rel, head, tails) + ".")
-        if not known_sorted and not guesses:
+        unsure = self._unsure(head, rel)
+        if unsure:
+            parts.append(unsure)
+        if not known_sorted and not guesses and not unsure:
             parts.append(f"I know nothing yet about {_topic(q.form, label(head))}"
                          + ("; I have no trained model to guess from." if self.learner is None else "."))
         if q.guessed_from:

@@ -7,7 +7,9 @@ Run directory layout::
     RUN_DIR/kb/              the knowledge base (Oxigraph on disk)
     RUN_DIR/model/           embedding checkpoints: session_<n>/ and LATEST
     RUN_DIR/sessions.jsonl   per-session figures (see bt_robot.sessions)
-    RUN_DIR/qa.jsonl         every question and answer (written from the KB, its source of truth)
+    RUN_DIR/qa.jsonl         every question and answer, who gave it and what it says (from the KB, its source of truth)
+    RUN_DIR/beliefs.jsonl    the robot's belief in each person-given triple (held, doubted, disbelieved,
+                             retracted) and what it estimates of each person (bt_robot.belief)
     RUN_DIR/facts.jsonl      the class-level facts at the end, with source and session
     RUN_DIR/tree.jsonl       tree snapshots (one every ``record_every`` ticks, and at each change of tip)
     RUN_DIR/robot.jsonl      the robot's recorded states (pose, battery, clock)
@@ -211,10 +213,16 @@ class RobotRun:
         truth = HouseholdTruth.household(self.spec, withheld=self.exam.withheld)  # the exams: never told
         self.human = self._make_human(truth)
 
+        from bt_robot.tree.believing import Beliefs
+
+        beliefs = Beliefs(c.belief_config(), c.belief_model)
+        beliefs.load(self.kb)  # the prior (gold), and a resumed run's answers
         ctx = RobotContext(config=c, ontology=self.ontology, world=self.world, kb=self.kb,
                            learner=self.learner, human=self.human, trainer=TrainingWorker(),
                            live=self.live, log=self.log, rng=random.Random(c.seed),
-                           wall_clock_human=HUMANS[c.human].wall_clock)
+                           wall_clock_human=any(HUMANS[m.get("kind", "simulated")].wall_clock
+                                                for m in c.household_members()),
+                           beliefs=beliefs)
         self.sessions = SessionManager(ctx, d, self.exam, known_true, use_valid=c.prior == "thor_u")
         ctx.sessions = self.sessions
         self.ctx = ctx
@@ -283,9 +291,22 @@ class RobotRun:
         self.log(f"== session {n}: its record was lost to a kill after its checkpoint; {note.split(': ', 1)[0]}")
 
     def _make_human(self, truth):
+        """The household (bt_robot.hri.household): each member made by its kind's factory, a
+        simulated one with its own seed and rates ([[members]] or ``household`` and human_*)."""
+        from bt_robot.hri.household import Household
         from bt_robot.hri.kinds import HUMANS, HumanSetup
 
-        return HUMANS[self.config.human].make(HumanSetup(truth, self.ontology, self.config, self.live))
+        c = self.config
+        people = []
+        for i, m in enumerate(c.household_members()):
+            mc = dataclasses.replace(c, human=m.get("kind", c.human),
+                                     human_error_rate=float(m.get("error_rate", c.human_error_rate)),
+                                     human_dont_know_rate=float(m.get("dont_know_rate", c.human_dont_know_rate)),
+                                     seed=c.seed + 7919 * i)
+            person = HUMANS[mc.human].make(HumanSetup(truth, self.ontology, mc, self.live))
+            person.name = m["name"]
+            people.append(person)
+        return Household(people)
 
     def _make_reasoner(self):
         from bt_robot.reasoner import Reasoner
@@ -358,8 +379,13 @@ class RobotRun:
                 self.ctx.rejected.add((qa.head, qa.relation, qa.tail))
             if qa.outcome == "unknown" and qa.kind == "yes_no" and qa.head and qa.relation and qa.tail:
                 self.ctx.undecided.add((qa.head, qa.relation, qa.tail))
-            elif qa.outcome == "unknown" and qa.head and qa.relation:
-                self.ctx.unanswerable.add((qa.head, qa.relation))
+            elif qa.outcome == "unknown" and qa.head and qa.relation and qa.group != "verify":
+                who = self.ctx.dont_know.setdefault((qa.head, qa.relation), set())
+                who.add(qa.person or "?")
+                from bt_robot.tree.interaction import DONT_KNOW_ASKS
+
+                if len(who) >= min(DONT_KNOW_ASKS, len(getattr(getattr(self, "human", None), "members", [None]))):
+                    self.ctx.unanswerable.add((qa.head, qa.relation))
             if qa.kind == "yes_no" and qa.head and qa.relation:
                 self.ctx.asked[(qa.head, qa.relation)] = self.ctx.asked.get((qa.head, qa.relation), 0) + 1
 
@@ -522,8 +548,16 @@ class RobotRun:
                     "question_id": qa.question_id, "kind": qa.kind, "question": qa.text, "answer": qa.answer,
                     "outcome": qa.outcome, "fact": list(qa.fact.triple) if qa.fact else None,
                     "statement": None, "person": qa.person,
+                    "claims": [[qa.head, qa.relation, t, holds] for t, holds in qa.claims], "hedged": qa.hedged,
                 }) + "\n")
         os.replace(self.run_dir / "qa.jsonl.tmp", self.run_dir / "qa.jsonl")
+        with (self.run_dir / "beliefs.jsonl.tmp").open("w") as f:  # every person-given triple, believed or not
+            for row in self.kb.beliefs():
+                f.write(json.dumps(dataclasses.asdict(row)) + "\n")
+            for person, sens, spec, n in self.kb.reliabilities():
+                f.write(json.dumps({"person": person, "sensitivity": round(sens, 4), "specificity": round(spec, 4),
+                                    "answers": n}) + "\n")
+        os.replace(self.run_dir / "beliefs.jsonl.tmp", self.run_dir / "beliefs.jsonl")
         return write_report(self.run_dir, self.config, self.sessions.records())
 
     def close(self) -> None:

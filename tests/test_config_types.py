@@ -4,6 +4,7 @@ what `run --resume` does with flags and with a run whose knowledge base is gone.
 from __future__ import annotations
 
 import dataclasses
+import tomllib
 import subprocess
 import sys
 
@@ -73,9 +74,32 @@ def test_every_runconfig_field_has_a_checked_type():
     good = load_config(None)
     for f in dataclasses.fields(RunConfig):
         check_types(RunConfig, {f.name: getattr(good, f.name)}, "run")  # the defaults pass
-        if f.name not in ("world", "kge"):
+        if f.name not in ("world", "kge", "belief"):  # the tables
             with pytest.raises(UserError, match=f"run.{f.name} = "):
                 check_types(RunConfig, {f.name: {"a": "table"}}, "run")  # a table fits none of them
+
+
+def test_belief_table_and_members_are_checked(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[belief]\naccept = 0.9\n\n[[members]]\nname = "ana"\nerror_rate = 0.1\n\n'
+                   '[[members]]\nname = "bo"\nkind = "simulated"\n')
+    c = load_config(cfg)
+    assert c.belief_config().accept == 0.9 and [m["name"] for m in c.household_members()] == ["ana", "bo"]
+    assert load_config(None, {**tomllib.loads(c.to_toml())["run"], "belief": c.belief,
+                              "members": c.members}).members == c.members  # to_toml keeps them
+    again = tmp_path / "again.toml"
+    again.write_text(c.to_toml())
+    assert load_config(again).members == c.members and load_config(again).belief == {"accept": 0.9}
+    for text, match in (('[belief]\naccept = "high"\n', "belief.accept"),
+                        ('[belief]\nacept = 0.9\n', "did you mean 'accept'"),
+                        ('[belief]\naccept = 0.1\n', "reject"),
+                        ('[belief]\nmodel = "trusting"\n', "did you mean 'trust'"),
+                        ('[[members]]\nname = "ana"\nerror_rate = 2\n', "between 0 and 1"),
+                        ('[[members]]\nname = "ana"\n\n[[members]]\nname = "ana"\n', "given twice"),
+                        ('[[members]]\nnam = "ana"\n', "did you mean 'name'")):
+        cfg.write_text(text)
+        with pytest.raises(UserError, match=match):
+            load_config(cfg)
 
 
 def _fake_run(tmp_path, **files):

@@ -404,3 +404,28 @@ def _extra(key):
     from bt_robot.language.matching import EXTRA_ALIASES
 
     return EXTRA_ALIASES.get(key, ())
+
+
+def test_ask_says_when_it_was_told_otherwise_or_is_unsure(tmp_path):
+    """With a real KB: an answer the robot doubts, and one its own eyes contradict, are said as such."""
+    from bt_robot.kb import QA, BeliefRow, KnowledgeBase, Observation
+
+    kb = KnowledgeBase.open(tmp_path / "kb", default_ontology())
+    try:
+        kb.begin_session(1)
+        kb.record_observation(Observation("keychain_1", "keychain.o", "shelf_1", "shelf.l", "living_room_1",
+                                          "living_room.r", "on", NOW - timedelta(hours=1), (1.0, 2.0, 1.0)))
+        qa = QA("q1", "Where is the keychain?", "open", NOW, "in the bowl", NOW, "ana", "corrected", 1,
+                "keychain.o", "ObjInLoc", None, claims=(("bowl.l", True),))
+        kb.record_answer(qa, beliefs=[BeliefRow("keychain.o", "ObjInLoc", "bowl.l", 0.62, "doubted", 1, 0, ("ana",)),
+                                      BeliefRow("mug.o", "ObjUsedTo", "pour.a", 0.55, "doubted", 1, 1, ("ana", "bo"))])
+        r = Reasoner(kb, LEARNER, default_ontology(), now=lambda: NOW)
+        where = r.answer("where is the keychain?").text
+        assert where.startswith("I was told that") and "bowl" in where and "(by ana)" in where
+        assert "but i saw" in where.lower() and "shelf" in where
+        used = r.answer("what is a mug used for?").text
+        assert "I was told that" in used and "not sure yet (belief 0.55)" in used and "ana and bo" in used
+        yes_no = r.answer("is a mug used to pour?").text
+        assert "not sure yet" in yes_no
+    finally:
+        kb.close()

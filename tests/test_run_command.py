@@ -41,8 +41,30 @@ def test_the_run_config_makes_the_simulated_person_closed_world():
 
     for closed in (False, True):
         host = SimpleNamespace(config=RunConfig(human_closed_world=closed).validate(), ontology=default_ontology(), live=None)
-        person = RobotRun._make_human(host, HouseholdTruth())
-        assert person.closed_world is closed
+        household = RobotRun._make_human(host, HouseholdTruth())
+        assert household.names == ["simulated"] and household.speaker.closed_world is closed
+
+
+def test_the_household_has_its_members_each_with_its_own_rates():
+    from types import SimpleNamespace
+
+    from bt_robot.config import RunConfig
+    from bt_robot.hri.truth import HouseholdTruth
+    from bt_robot.ontology import default_ontology
+    from bt_robot.robot import RobotRun
+
+    cfg = RunConfig(members=[{"name": "ana", "error_rate": 0.2}, {"name": "bo", "dont_know_rate": 0.5}],
+                    human_error_rate=0.05).validate()
+    household = RobotRun._make_human(SimpleNamespace(config=cfg, ontology=default_ontology(), live=None), HouseholdTruth())
+    ana, bo = household.members
+    assert household.names == ["ana", "bo"] and (ana.error_rate, bo.error_rate) == (0.2, 0.05)
+    assert bo.dont_know_rate == 0.5 and ana.rng.random() != bo.rng.random()  # each their own seed
+    three = RunConfig(household=3).validate()
+    household = RobotRun._make_human(SimpleNamespace(config=three, ontology=default_ontology(), live=None),
+                                     HouseholdTruth())
+    assert household.names == ["person_1", "person_2", "person_3"]
+    assert household.choose() == "person_1" and household.choose() == "person_2"
+    assert household.choose(avoid={"person_3", "person_1"}) == "person_2"  # who has not said yet
 
 
 def test_a_resumed_run_has_the_household_of_its_session(tmp_path):

@@ -28,6 +28,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--human", choices=list(HUMANS), help="who answers (default simulated): "
                    + "; ".join(f"{k.name}: {k.help}" for k in HUMANS.values()))
     p.add_argument("--human-error-rate", type=float, help="simulated human: share of wrong answers")
+    p.add_argument("--household", type=int, metavar="N",
+                   help="N simulated people in the home, each with --human-error-rate (default 1; [[members]] in a "
+                        "config names them one by one)")
+    from bt_robot.config import BELIEFS
+
+    p.add_argument("--belief", choices=BELIEFS, help="how answers become facts: dawid_skene (by evidence, the "
+                   "default) or trust (every answer is a fact)")
     p.add_argument("--seed", type=int, help="seed of everything random")
     p.add_argument("--no-render", action="store_true", help="physics-only world: no rendering, ray-cast detector")
     p.add_argument("--view", action="store_true", help="serve the live view while the robot runs")
@@ -42,7 +49,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 RESUME_HONOURED = ("sessions", "max_ticks", "human", "no_render", "view", "host", "port", "pace")
 # ... and these would make it another run: refused, with what to do instead.
 RESUME_REFUSED = ("config", "run_dir", "scene", "prior", "condition", "facts_per_session", "human_error_rate",
-                  "seed", "relation_rule")
+                  "seed", "relation_rule", "household", "belief")
 # What a run that got past its start-up leaves; with these and no kb/, resuming would lose data.
 PROGRESS_FILES = ("sessions.jsonl", "state.json", "qa.jsonl", "facts.jsonl", "model/LATEST")
 
@@ -91,9 +98,11 @@ def run(args: argparse.Namespace) -> int:
             "sessions": args.sessions, "scene": args.scene, "prior": args.prior, "condition": args.condition,
             "facts_per_session": args.facts_per_session, "human": args.human,
             "human_error_rate": args.human_error_rate, "seed": args.seed, "max_ticks": args.max_ticks,
-            "relation_rule": args.relation_rule,
+            "relation_rule": args.relation_rule, "household": args.household,
         }
         config = load_config(args.config, overrides)
+        if args.belief is not None:
+            config.belief = {**config.belief, "model": args.belief}
         run_dir = args.run_dir or Path("runs") / dt.datetime.now().strftime("run-%Y%m%d-%H%M%S")
     if args.no_render:
         config.world = {**config.world, "render": False}

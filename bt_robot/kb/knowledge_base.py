@@ -22,17 +22,31 @@ from rdflib import RDF, RDFS, Literal, URIRef
 
 from bt_robot.errors import UnknownNameError, UserError
 from bt_robot.kb import queries as Q
-from bt_robot.kb.records import HELD_SOURCES, OUTCOMES, QA, QUESTION_KINDS, SOURCES, SPATIAL_RELATIONS, Fact, Observation, Sighting, Triple
+from bt_robot.kb.records import (
+    HELD_SOURCES,
+    OUTCOMES,
+    QA,
+    QUESTION_KINDS,
+    SOURCES,
+    SPATIAL_RELATIONS,
+    BeliefRow,
+    Fact,
+    Observation,
+    Sighting,
+    Triple,
+)
 from bt_robot.kb.results import QueryResult, from_rdflib
 from bt_robot.kb.queries import render_update
 from bt_robot.kb.store import Backend, open_backend
 from bt_robot.kb.terms import (
     ALL_PREFIXES,
+    BELIEF_GRAPH,
     CURRENT_GRAPH,
     INSTANCE_NS,
     META_GRAPH,
     PROV,
     SOSA,
+    belief_iri,
     bt,
     entity_iri,
     fact_iri,
@@ -349,6 +363,17 @@ class KnowledgeBase:
             value = getattr(qa, attr)
             if value is not None:
                 quads.append((q, bt(prop), make(value), g))
+        if qa.claims:
+            if qa.head is None or qa.relation is None:
+                raise UserError(f"question {qa.question_id}: claims need the question's head and relation")
+            for tail, holds in qa.claims:
+                quads.append((q, bt("claimTrue" if holds else "claimFalse"), entity_iri(tail), g))
+        if qa.hedged:
+            quads.append((q, bt("hedged"), Literal(True), g))
+        if qa.group is not None:
+            quads.append((q, bt("claimGroup"), Literal(qa.group), g))
+        if qa.named_group is not None:
+            quads.append((q, bt("namedGroup"), Literal(qa.named_group), g))
         return q, g, quads
 
     def _held(self, fact: Fact) -> URIRef | None:
@@ -378,14 +403,93 @@ class KnowledgeBase:
         quads += fquads
         return True
 
-    def record_answer(self, qa: QA, fact: Fact | None = None) -> bool:
-        """Stores an answered question and the fact it produced (if any) in one atomic write.
-        Returns True when the fact was new."""
+    def record_answer(self, qa: QA, fact: Fact | None = None, *,
+                      retract: Iterable[Triple] = (), beliefs: Iterable[BeliefRow] = (),
+                      reliabilities: Iterable[tuple[str, float, float, int]] = ()) -> bool:
+        """Stores an answered question and the fact it produced (if any) in ONE atomic write,
+        with what the answer changed in the robot's beliefs: held person-given triples to ``retract`` (their records kept as
+        ``bt:RetractedFact``, retracted by this question), the belief graph's rows of ``beliefs``
+        (replaced) and each person's estimated ``reliabilities`` (name, sensitivity,
+        specificity, answers). Returns True when ``fact`` was new."""
         q, g, quads = self._qa_quads(qa)
         with self._lock:
             new = self._produced(q, g, fact, quads)
-            self._write([], quads)
+            deletes = []
+            for triple in retract:
+                d, extra = self._retraction(triple, q)
+                deletes += d
+                quads += extra
+            patterns = []
+            for row in beliefs:
+                b = belief_iri(*row.triple)
+                patterns.append((b, None, BELIEF_GRAPH))
+                quads += self._belief_quads(b, row)
+            for name, sens, spec, n in reliabilities:
+                p = person_iri(name)
+                for prop in ("sensitivity", "specificity", "answers"):
+                    patterns.append((p, bt(prop), BELIEF_GRAPH))
+                quads += [(p, bt("sensitivity"), Literal(float(sens)), BELIEF_GRAPH),
+                          (p, bt("specificity"), Literal(float(spec)), BELIEF_GRAPH),
+                          (p, bt("answers"), Literal(int(n)), BELIEF_GRAPH),
+                          (p, RDF.type, _PERSON, BELIEF_GRAPH), (p, RDFS.label, Literal(name), BELIEF_GRAPH)]
+            if not deletes and not patterns:
+                self._write([], quads)
+                return new
+            text = render_update(patterns, quads)
+            if deletes:
+                text = "DELETE DATA {\n" + "\n".join(deletes) + "\n} ;\n" + text
+            self._check_open()
+            self._backend.update(text)
         return new
+
+    def _belief_quads(self, b: URIRef, row: BeliefRow) -> list:
+        from bt_robot.belief import STATUSES
+
+        if row.status not in STATUSES:
+            raise UnknownNameError("belief status", row.status, STATUSES)
+        if not 0.0 <= row.belief <= 1.0:
+            raise UserError(f"belief must be in [0, 1], got {row.belief}")
+        rel = self.ontology.relation(row.relation).name
+        g = BELIEF_GRAPH
+        quads = [(b, RDF.type, bt("Belief"), g), (b, bt("head"), entity_iri(row.head), g),
+                 (b, bt("relation"), relation_iri(rel), g), (b, bt("tail"), entity_iri(row.tail), g),
+                 (b, bt("belief"), Literal(round(float(row.belief), 6)), g), (b, bt("status"), Literal(row.status), g),
+                 (b, bt("support"), Literal(int(row.support)), g), (b, bt("against"), Literal(int(row.against)), g),
+                 (b, bt("session"), Literal(self._session), g)]
+        for person in row.people:
+            p = person_iri(person)
+            quads += [(b, bt("toldBy"), p, g), (p, RDF.type, _PERSON, g), (p, RDFS.label, Literal(person), g)]
+        return quads
+
+    def _retraction(self, triple: Triple, q: URIRef) -> tuple[list[str], list]:
+        """The DELETE DATA lines and the quads that retract a triple's person-given (and predicted)
+        records: each kept, re-typed ``bt:RetractedFact`` retracted by question ``q``, its plain
+        triple removed. Prior knowledge is never retracted."""
+        h, r, t = triple
+        rel = self.ontology.relation(r).name
+        deletes: list[str] = []
+        quads: list = []
+        for src in ("human-confirmed", "human-corrected", "predicted"):
+            f = fact_iri(h, rel, t, src)
+            for graph, _ in self._select(Q.FACT_GRAPH, f=f):
+                deletes.append(f"GRAPH {graph.n3()} {{ {f.n3()} {RDF.type.n3()} {bt('Fact').n3()} . "
+                               f"{entity_iri(h).n3()} {relation_iri(rel).n3()} {entity_iri(t).n3()} . }}")
+                quads += [(f, RDF.type, bt("RetractedFact"), graph), (f, bt("retractedBy"), q, graph)]
+        return deletes, quads
+
+    def beliefs(self) -> list[BeliefRow]:
+        """The belief graph: the robot's belief in each person-given triple, sorted."""
+        out = []
+        for h, r, t, b, status, sup, ag, people in self._select(Q.BELIEFS):
+            names = tuple(sorted(set(str(people).split("\t")))) if people is not None and str(people) else ()
+            out.append(BeliefRow(key_of(h), key_of(r), key_of(t), float(b.toPython()), str(status),
+                                 int(sup.toPython()), int(ag.toPython()), names))
+        return out
+
+    def reliabilities(self) -> list[tuple[str, float, float, int]]:
+        """(person, sensitivity, specificity, answers) as the robot last estimated them."""
+        return [(str(p), float(a.toPython()), float(b.toPython()), int(n.toPython()))
+                for p, a, b, n in self._select(Q.RELIABILITY)]
 
     def correct_fact(self, qa: QA, wrong: Triple, fact: Fact | None = None) -> tuple[int, bool]:
         """A person said a stored fact was wrong ("no, I meant the bathroom"): in ONE atomic write,
@@ -394,18 +498,10 @@ class KnowledgeBase:
         no query, export or training sees it again), and the answer and the right fact (if any)
         are stored. Prior knowledge is never retracted. Returns (records retracted, right fact new)."""
         q, g, quads = self._qa_quads(qa)
-        h, r, t = wrong
-        rel = self.ontology.relation(r).name
-        deletes: list[str] = []
         with self._lock:
-            retracted = 0
-            for src in ("human-confirmed", "human-corrected", "predicted"):
-                f = fact_iri(h, rel, t, src)
-                for graph, _ in self._select(Q.FACT_GRAPH, f=f):
-                    deletes.append(f"GRAPH {graph.n3()} {{ {f.n3()} {RDF.type.n3()} {bt('Fact').n3()} . "
-                                   f"{entity_iri(h).n3()} {relation_iri(rel).n3()} {entity_iri(t).n3()} . }}")
-                    quads += [(f, RDF.type, bt("RetractedFact"), graph), (f, bt("retractedBy"), q, graph)]
-                    retracted += 1
+            deletes, extra = self._retraction(wrong, q)
+            quads += extra
+            retracted = len(deletes)
             new = self._produced(q, g, fact, quads)
             text = render_update((), quads)
             if deletes:
@@ -524,13 +620,26 @@ class KnowledgeBase:
         facts = {}
         if any(row[13] is not None for row in rows):
             facts = {str(fact_iri(f.head, f.relation, f.tail, f.source)): f for f in self._facts()}
+        claims: dict[str, list[tuple[str, bool]]] = {}
+        extra: dict[str, tuple[bool, str | None, str | None]] = {}
+        for qid, tl, holds, hedged, group, named in self._select(Q.CLAIMS):
+            claims.setdefault(str(qid), []).append((key_of(tl), bool(holds.toPython())))
+            extra[str(qid)] = (bool(hedged.toPython()) if hedged is not None else False,
+                               str(group) if group is not None else None, str(named) if named is not None else None)
         out = []
+        seen: set[str] = set()
         for qn, qid, text, kind, asked, answer, answered, person, outcome, s, h, r, t, f in rows:
+            if str(qid) in seen:  # a question that affirmed and produced (two ?f rows): once
+                continue
+            seen.add(str(qid))
             opt = lambda v: str(v) if v is not None else None  # noqa: E731
+            hedged, group, named = extra.get(str(qid), (False, None, None))
             out.append(QA(str(qid), str(text), str(kind), to_datetime(asked), opt(answer), to_datetime(answered),
                           opt(person), str(outcome), int(s.toPython()), key_of(h) if h is not None else None,
                           key_of(r) if r is not None else None, key_of(t) if t is not None else None,
-                          facts.get(str(f)) if f is not None else None))
+                          facts.get(str(f)) if f is not None else None,
+                          tuple(sorted(claims.get(str(qid), []), key=lambda c: (not c[1], c[0]))), hedged, group,
+                          named))
         return out
 
     # ---- experience reads --------------------------------------------------------------------

@@ -178,6 +178,37 @@ SELECT ?qn ?qid ?text ?kind ?asked ?answer ?answered ?person ?outcome ?session ?
 } ORDER BY ?asked ?qid
 """
 
+# What each answer says (bt:claimTrue / bt:claimFalse tails), in the order asked.
+CLAIMS = HEADER + """
+SELECT ?qid ?tl ?holds ?hedged ?group ?named WHERE {
+  GRAPH ?g {
+    ?qn a bt:Question ; bt:questionId ?qid .
+    { ?qn bt:claimTrue ?tl BIND(true AS ?holds) } UNION { ?qn bt:claimFalse ?tl BIND(false AS ?holds) }
+    OPTIONAL { ?qn bt:hedged ?hedged }
+    OPTIONAL { ?qn bt:claimGroup ?group }
+    OPTIONAL { ?qn bt:namedGroup ?named }
+  }
+}
+"""
+
+# The belief graph: one row per person-given triple.
+BELIEFS = HEADER + """
+SELECT ?h ?r ?tl ?belief ?status ?support ?against (GROUP_CONCAT(?person; SEPARATOR="\\t") AS ?people) WHERE {
+  GRAPH g:belief {
+    ?b a bt:Belief ; bt:head ?h ; bt:relation ?r ; bt:tail ?tl ; bt:belief ?belief ; bt:status ?status ;
+       bt:support ?support ; bt:against ?against .
+    OPTIONAL { ?b bt:toldBy ?pn . ?pn rdfs:label ?person }
+  }
+} GROUP BY ?h ?r ?tl ?belief ?status ?support ?against ORDER BY ?h ?r ?tl
+"""
+
+# What the robot estimates of each person.
+RELIABILITY = HEADER + """
+SELECT ?person ?sens ?spec ?n WHERE {
+  GRAPH g:belief { ?pn bt:sensitivity ?sens ; bt:specificity ?spec ; bt:answers ?n ; rdfs:label ?person }
+} ORDER BY ?person
+"""
+
 # The session a resumed run continues in.
 CURRENT_SESSION = HEADER + "SELECT ?n WHERE { GRAPH g:meta { bt:kb bt:currentSession ?n } }"
 

@@ -104,6 +104,30 @@ class QA:
     relation: str | None = None
     tail: str | None = None
     fact: Fact | None = None
+    # what the answer says of (head, relation, tail): (tail, holds) pairs; "no, the bedroom" to
+    # "is it in the kitchen?" says (kitchen, False) and (bedroom, True)
+    claims: tuple[tuple[str, bool], ...] = ()
+    hedged: bool = False  # "I think so": the person was not certain
+    group: str | None = None  # where the asked triple came from (a guess's source, or "verify")
+    named_group: str | None = None  # the named tail's ("open", or "experience" / "contradicted" by the sightings)
+
+
+@dataclass(frozen=True)
+class BeliefRow:
+    """The robot's belief in one person-given triple, as the belief graph keeps it."""
+
+    head: str
+    relation: str
+    tail: str
+    belief: float  # P(true) given every answer about it
+    status: str  # held / doubted / disbelieved / retracted
+    support: int = 0  # answers saying it holds
+    against: int = 0  # answers saying it does not
+    people: tuple[str, ...] = ()  # who spoke of it
+
+    @property
+    def triple(self) -> Triple:
+        return (self.head, self.relation, self.tail)
 
 
 @dataclass(frozen=True)

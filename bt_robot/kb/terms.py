@@ -19,6 +19,7 @@ GRAPH_NS = "https://w3id.org/bt-robot/graph/"
 PRIOR_GRAPH = URIRef(GRAPH_NS + "prior")
 CURRENT_GRAPH = URIRef(GRAPH_NS + "current")
 META_GRAPH = URIRef(GRAPH_NS + "meta")
+BELIEF_GRAPH = URIRef(GRAPH_NS + "belief")
 
 PREFIXES = {"bt": BT_NS, "ent": ENTITY_NS, "inst": INSTANCE_NS, "sosa": SOSA, "prov": PROV, "g": GRAPH_NS,
             "xsd": str(XSD)}
@@ -68,6 +69,12 @@ def fact_iri(head: str, relation: str, tail: str, source: str) -> URIRef:
     """Deterministic: the same class fact from the same source is the same node."""
     digest = hashlib.sha1(f"{head}\t{relation}\t{tail}\t{source}".encode()).hexdigest()[:20]
     return URIRef(f"{INSTANCE_NS}fact/{digest}")
+
+
+def belief_iri(head: str, relation: str, tail: str) -> URIRef:
+    """The robot's belief in one class-level triple (one node per triple, in g:belief)."""
+    digest = hashlib.sha1(f"{head}\t{relation}\t{tail}".encode()).hexdigest()[:20]
+    return URIRef(f"{INSTANCE_NS}belief/{digest}")
 
 
 def question_iri(question_id: str) -> URIRef:

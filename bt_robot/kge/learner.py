@@ -236,6 +236,15 @@ class ContinualLearner:
             self._known.tail_kinds[r].add(kind_of(names[t]))
             self._known.head_kinds[r].add(kind_of(names[h]))
 
+    def forget(self, triples: Sequence[Triple]) -> int:
+        """Retracted facts: no longer replayed or retrained by the continual strategy (what the
+        model learnt from them fades with the sessions that follow). Returns the rows dropped."""
+        e, r = self.ent_vocab.index, self.rel_vocab.index
+        known = [(h, rel, t) for h, rel, t in triples if h in e and t in e and rel in r]
+        if not known:
+            return 0
+        return self.strategy.forget(self._ids(known))
+
     # -- evaluation --------------------------------------------------------------------
     def evaluate(self, triples: Sequence[Triple], filter_triples: Sequence[Triple] | None = None,
                  candidates_by_relation: Mapping[str, Iterable[str]] | None = None,

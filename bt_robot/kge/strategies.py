@@ -87,6 +87,17 @@ class Strategy:
             return new, old
         return new, None
 
+    def forget(self, ids: np.ndarray) -> int:
+        """Drops these (h, r, t) id rows from the replay buffer and the seen set (a retracted
+        fact is not replayed or retrained); returns how many rows were dropped."""
+        drop = {tuple(x) for x in np.asarray(ids, dtype=np.int64).reshape(-1, 3).tolist()}
+        before = self.seen.shape[0] + self.buffer.shape[0]
+        for name in ("seen", "buffer"):
+            rows = getattr(self, name)
+            keep = [x for x in rows.tolist() if tuple(x) not in drop]
+            setattr(self, name, np.array(keep, dtype=np.int64).reshape(-1, 3))
+        return before - self.seen.shape[0] - self.buffer.shape[0]
+
     def penalty_fn(self) -> StrategyPenalty | None:
         """The session's penalty (None: no regulariser, or no previous session to hold)."""
         if not self.regularisers or not self.anchor:

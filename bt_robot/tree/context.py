@@ -44,7 +44,7 @@ class Guess:
     relation: str
     tail: str
     score: float  # embedding: its share of the model's belief over the range; experience: detection confidence
-    source: str  # "embedding" | "experience" | "untrained"
+    source: str  # "embedding" | "experience" | "untrained" | "verify" (a doubted answer asked again)
     detection_id: str | None
     instance: str | None
     # simulated person only (a measurement, never used to choose): whether the person knew a tail
@@ -81,6 +81,8 @@ class RobotContext:
     counters: dict[str, int] = field(default_factory=dict)
     transcript: list[str] = field(default_factory=list)  # the current dialogue, for its one log line
     last_stored: tuple[str, str, str] | None = None  # the fact said back last: a person may correct it
+    beliefs: Any = None  # bt_robot.tree.believing.Beliefs (None: every answer is a fact, tests' default)
+    dont_know: dict[tuple[str, str], set[str]] = field(default_factory=dict)  # (class, relation) -> who did not know
 
     def human_now(self) -> float:
         """The clock a human's delays and timeouts run on."""

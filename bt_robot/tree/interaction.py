@@ -10,6 +10,11 @@ from bt_robot.tree import phases
 from bt_robot.tree.context import RobotContext
 
 
+DONT_KNOW_ASKS = 2
+"""People asked about a (class, relation) before their "I don't know"s close it (one in a
+household of one)."""
+
+
 class RobotBehaviour(py_trees.behaviour.Behaviour):
     """A behaviour with the robot's context and a blackboard client in the tree's namespace."""
 
@@ -106,6 +111,12 @@ class AskHuman(_Dialogue):
         q = make_yes_no(g.head, g.relation, g.tail, self.ctx.ontology, session=self.bb.get(K.SESSION),
                         detection_id=g.detection_id)
         self.bb.set(K.QUESTION, q)
+        choose = getattr(self.ctx.human, "choose", None)  # a household: who is asked
+        if choose is not None:
+            if g.source == "verify" and self.ctx.beliefs is not None:  # someone who has not said yet
+                choose(self.ctx.beliefs.people_on((g.head, g.relation, g.tail)))
+            else:  # someone who has not said "I don't know" about it
+                choose(self.ctx.dont_know.get((g.head, g.relation), set()))
         self._pose(q)
 
     def update(self) -> Status:
@@ -146,6 +157,7 @@ class UpdateKB(_Dialogue):
         self._stage = "start"
         self._candidate: str | None = None
         self._verdict: str | None = None  # "confirmed" / "other" once the person judged the guess
+        self._hedged = False  # the last answer parsed was hedged ("I think so")
 
     def _finish(self, outcome: str, fact, text, question, asked_at) -> Status:
         g = self.bb.get(K.GUESS)
@@ -153,15 +165,20 @@ class UpdateKB(_Dialogue):
         # answer, so that (class, relation) is complete and is not asked again
         complete = (outcome == "corrected" and fact is not None
                     and fact[2] in self.ctx.kb.known_tails(fact[0], fact[1]))
-        stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, g)
+        stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, g, hedged=self._hedged)
         if complete:
             self.ctx.complete.add((fact[0], fact[1]))
         # a correction rejects the guess, unless the person had said "I don't know" to it
         if outcome == "rejected" or (outcome == "corrected" and g is not None
                                      and (g.head, g.relation, g.tail) not in self.ctx.undecided):
             self.ctx.rejected.add((g.head, g.relation, g.tail))
-        if outcome == "unknown" and g is not None:
-            self.ctx.unanswerable.add((g.head, g.relation))
+        if outcome == "unknown" and g is not None and g.source != "verify":
+            # "I don't know": ask someone else (once: members share most of what they know, so a
+            # third asking rarely finds more); then that (class, relation) is closed
+            who = self.ctx.dont_know.setdefault((g.head, g.relation), set())
+            who.add(self.ctx.human.name)
+            if len(who) >= min(DONT_KNOW_ASKS, len(getattr(self.ctx.human, "members", [None]))):
+                self.ctx.unanswerable.add((g.head, g.relation))
         if stored.statement:
             self.ctx.say(stored.statement)
         self.ctx.count("questions")
@@ -171,7 +188,7 @@ class UpdateKB(_Dialogue):
                      + (f": {stored.statement}" if stored.statement else "") + src
                      + (f" stored=({', '.join(stored.fact)})" if stored.new else ""))
         self.ctx.transcript.clear()
-        if stored.fact is not None:
+        if stored.fact is not None and not stored.doubted:
             self.ctx.last_stored = stored.fact
         if stored.new:
             self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + 1)
@@ -206,6 +223,14 @@ class UpdateKB(_Dialogue):
                 return self._finish("timeout", None, None, yn_question, asked_at)
             self._yn = (text, asked_at)
             kind = parsed.kind
+            self._hedged = bool(parsed.hedged)
+            if g.source == "verify":  # a doubted answer asked again: a yes or a no, no follow-up
+                self._verdict = "confirmed" if kind == "yes" else "other" if kind in ("no", "entity", "new_entity") else None
+                if kind == "yes":
+                    return self._finish("confirmed", (g.head, g.relation, g.tail), text, yn_question, asked_at)
+                if kind in ("no", "entity", "new_entity"):
+                    return self._finish("rejected", None, text, yn_question, asked_at)
+                return self._finish("unknown" if kind == "unknown" else "unparsed", None, text, yn_question, asked_at)
             self._verdict = "confirmed" if kind == "yes" else "other" if kind in ("no", "entity", "new_entity") else None
             if kind == "yes":
                 return self._finish("confirmed", (g.head, g.relation, g.tail), text, yn_question, asked_at)
@@ -217,10 +242,10 @@ class UpdateKB(_Dialogue):
             if kind == "unknown":
                 # "I don't know" is not "no": that guess is not asked again, but the person may
                 # still know another answer, so ask for it (an open "I don't know" closes the pair)
-                phases.store_answer(self.ctx, yn_question, text, "unknown", None, asked_at, g)
+                phases.store_answer(self.ctx, yn_question, text, "unknown", None, asked_at, g, hedged=self._hedged)
                 self.ctx.undecided.add((g.head, g.relation, g.tail))
             else:  # a plain "no": record it, then ask for the right answer
-                phases.store_answer(self.ctx, yn_question, text, "rejected", None, asked_at, g)
+                phases.store_answer(self.ctx, yn_question, text, "rejected", None, asked_at, g, hedged=self._hedged)
                 self.ctx.rejected.add((g.head, g.relation, g.tail))
             self._stage = "open"
             self._pose(make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
@@ -233,6 +258,7 @@ class UpdateKB(_Dialogue):
             if text is None:
                 return Status.RUNNING
             parsed = parse_answer(text, self._question, self.ctx.ontology)
+            self._hedged = bool(parsed.hedged)
             if self._stage == "check_back":
                 if parsed.kind == "yes":  # the candidate may be a new entity ("Did you mean the garage?")
                     return self._store_entity(self._candidate, True, text, self._question, self._asked_at)

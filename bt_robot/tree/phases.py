@@ -77,8 +77,10 @@ def open_tails(ctx: RobotContext, head: str, relation: Relation, known: set[str]
     known tails of (head, relation), when the caller has them already)."""
     if known is None:
         known = ctx.kb.known_tails(head, relation.name)
+    beliefs = ctx.beliefs
     return [c for c in candidates(ctx, relation) if c not in known and (head, relation.name, c) not in ctx.rejected
-            and (head, relation.name, c) not in ctx.undecided]
+            and (head, relation.name, c) not in ctx.undecided
+            and (beliefs is None or not beliefs.claimed((head, relation.name, c)))]
 
 
 def choose_relation(ctx: RobotContext, head: str, det=None) -> tuple[Relation, list[str], set[str]] | None:
@@ -154,6 +156,11 @@ def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
     """Phase A for one detection: what to ask about it (None: nothing left to ask)."""
     head = det.label
     ensure_entity(ctx, head)
+    if ctx.beliefs is not None:  # a doubted answer about this class: check it first
+        pending = ctx.beliefs.pending(head)
+        if pending:
+            h, r, t = pending[0]
+            return Guess(h, r, t, float(ctx.beliefs.belief(pending[0]) or 0.5), "verify", det_id, det.instance, None)
     chosen = choose_relation(ctx, head, det)
     if chosen is None:
         return None
@@ -183,37 +190,109 @@ class Stored:
     fact: tuple[str, str, str] | None
     statement: str | None
     new: bool  # False when the fact was already known (nothing stored twice)
+    doubted: bool = False  # the answer's fact is kept as an answer the robot doubts, not as a fact
+    belief: float | None = None  # the robot's belief in the answer's fact
+    retracted: tuple[tuple[str, str, str], ...] = ()  # held facts this answer's evidence retracted
+
+
+def answer_claims(question, outcome: str, fact: tuple[str, str, str] | None) -> list[tuple[str, bool]]:
+    """What an answer says of (head, relation, tail): a yes or no to a yes/no question's guess,
+    and the tail it named ("no, the bedroom": the guess does not hold, the bedroom does)."""
+    out: list[tuple[str, bool]] = []
+    if question.kind == "yes_no" and question.tail is not None:
+        if outcome == "confirmed":
+            out.append((question.tail, True))
+        elif outcome in ("rejected", "corrected"):
+            out.append((question.tail, False))
+    if fact is not None and (fact[2], True) not in out:
+        out.append((fact[2], True))
+    return out
+
+
+def seen_tails(ctx: RobotContext, head: str, relation: str) -> set[str]:
+    """The tails of a spatial relation that the robot's own sightings of ``head``'s instances
+    show now (rooms for ObjInRoom, furniture for ObjOnLoc / ObjInLoc)."""
+    from bt_robot.errors import UserError
+
+    try:
+        sightings = ctx.kb.last_seen(head)
+    except UserError:
+        return set()
+    if relation == "ObjInRoom":
+        return {s.room_cls for s in sightings}
+    want = {"ObjOnLoc": "on", "ObjInLoc": "in"}.get(relation)
+    return {s.location_cls for s in sightings if s.relation == want} if want else set()
 
 
 def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: str,
-                 fact: tuple[str, str, str] | None, asked_at, guess_: Guess | None) -> Stored:
-    """Phase C's write: the answer and the fact it produced, in ONE atomic KB write.
+                 fact: tuple[str, str, str] | None, asked_at, guess_: Guess | None, hedged: bool = False) -> Stored:
+    """Phase C's write: the answer, what it says, and the fact it produced if the robot believes
+    it, in ONE atomic KB write (with any held fact its evidence retracts and the belief graph's
+    changed rows, bt_robot.tree.believing).
 
     Only after the write returned is the fact reported (said back, counted, published).
     """
+    from bt_robot.belief import Claim
     from bt_robot.kb import QA, Fact
 
     now = ctx.world.clock.now
     session = ctx.kb.current_session
+    person = ctx.human.name
+    pairs = answer_claims(question, outcome, fact) if question.head and question.relation else []
+    asked_group = guess_.source if guess_ is not None and question.kind == "yes_no" else None
+    judgement = None
+    named_group = "open" if fact is not None and (asked_group is None or fact[2] != question.tail) else None
+    if ctx.beliefs is not None and pairs:
+        weight = ctx.beliefs.config.hedge_weight if hedged else 1.0
+        claims = [Claim((question.head, question.relation, tail), person, holds,
+                        (asked_group or "embedding") if tail == question.tail and asked_group else "open",
+                        weight, question.id) for tail, holds in pairs]
+        judgement = ctx.beliefs.judge(claims, fact, lambda h, r: seen_tails(ctx, h, r))
+        if judgement.contradiction is not None and named_group == "open":
+            named_group = "contradicted"
+        elif named_group == "open" and fact is not None and fact[1] in ("ObjInRoom", "ObjOnLoc", "ObjInLoc") \
+                and fact[2] in seen_tails(ctx, fact[0], fact[1]):
+            named_group = "experience"
+    believed = fact is not None and (judgement is None or judgement.hold == fact)
     fact_rec = None
-    if fact is not None:
+    if believed and fact is not None:
         src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
-        fact_rec = Fact(fact[0], fact[1], fact[2], src, session=session, time=now, person=ctx.human.name,
+        fact_rec = Fact(fact[0], fact[1], fact[2], src, session=session, time=now, person=person,
                         question_id=question.id, detection_id=guess_.detection_id if guess_ else None,
-                        confidence=1.0)
+                        confidence=round(judgement.belief, 4) if judgement and judgement.belief is not None else 1.0)
     kind = "open" if question.kind == "check_back" else question.kind  # a check-back belongs to the open question
     qa = QA(question_id=question.id, text=question.text, kind=kind, asked=asked_at, answer=answer_text,
-            answered=now if answer_text is not None else None, person=ctx.human.name, outcome=outcome,
-            session=session, head=question.head, relation=question.relation, tail=question.tail)
-    was_new = ctx.kb.record_answer(qa, fact_rec)
+            answered=now if answer_text is not None else None, person=person, outcome=outcome,
+            session=session, head=question.head, relation=question.relation, tail=question.tail,
+            claims=tuple(pairs), hedged=hedged, group=asked_group, named_group=named_group)
+    retract = tuple(judgement.retract) if judgement else ()
+    was_new = ctx.kb.record_answer(qa, fact_rec, retract=retract, beliefs=judgement.rows if judgement else (),
+                                   reliabilities=judgement.reliabilities if judgement else ())
+    if retract:
+        forget = getattr(ctx.learner, "forget", None)
+        if forget is not None:
+            forget(list(retract))
+        ctx.count("retracted", len(retract))
+        for t in retract:
+            ctx.log(f"[s{session}] retracted ({', '.join(t)}): belief {ctx.beliefs.belief(t):.2f} after {person}'s answer")
     new = bool(was_new) if fact_rec is not None else False
     statement = None
+    doubted = fact is not None and not believed
+    belief = judgement.belief if judgement else None
     if fact is not None:
         rel = ctx.ontology.relation(fact[1])
-        statement = rel.statement(ctx.ontology.label(fact[0]), ctx.ontology.label(fact[2]))
-        if not new:
-            statement += " (I knew that already.)"
-    return Stored(outcome, fact, statement, new)
+        said = rel.statement(ctx.ontology.label(fact[0]), ctx.ontology.label(fact[2]))
+        if doubted:
+            ctx.count("doubted")
+            statement = "Thank you. I am not sure yet (" + said.removeprefix("OK: ").rstrip(".") + "); I will check."
+            if judgement is not None and judgement.contradiction:
+                statement += f" I saw it elsewhere ({judgement.contradiction})."
+                ctx.count("contradictions")
+        else:
+            statement = said
+            if not new:
+                statement += " (I knew that already.)"
+    return Stored(outcome, fact if believed else None, statement, new, doubted, belief, retract)
 
 
 def apply_correction(ctx: RobotContext, text: str) -> str | None:
@@ -244,6 +323,9 @@ def apply_correction(ctx: RobotContext, text: str) -> str | None:
                 confidence=1.0) if right else None
     ctx.kb.correct_fact(qa, (h, r, t), fact)
     ctx.rejected.add((h, r, t))
+    if ctx.beliefs is not None:  # the person took it back: it is no longer held
+        ctx.beliefs.held.discard((h, r, t))
+        ctx.beliefs.retracted.add((h, r, t))
     ctx.last_stored = (h, r, right) if right else None
     ctx.count("corrections")
     reply = f"Sorry, I removed that ({said.removeprefix('OK: ')})"

@@ -281,8 +281,9 @@ def test_resume_restores_what_not_to_ask_again(make_robot):
     answer("q3", "yes_no", "corrected", "ObjhasState", "broken.s", fact="dirty.s")  # new: not complete
     answer("q4", "yes_no", "unknown", "ObjCanBe", "wash.a")  # killed before the open question's answer
     fresh = SimpleNamespace(kb=kb, ctx=SimpleNamespace(rejected=set(), unanswerable=set(), asked={}, complete=set(),
-                                                       undecided=set()))
+                                                       undecided=set(), dont_know={}))
     RobotRun._restore_dialogue_memory(fresh)
+    assert fresh.ctx.dont_know == {("mug.o", "ObjUsedTo"): {"p"}}
     assert fresh.ctx.complete == {("mug.o", "HasMat")}
     assert fresh.ctx.unanswerable == {("mug.o", "ObjUsedTo")}
     assert fresh.ctx.undecided == {("mug.o", "ObjUsedTo", "pour.a"), ("mug.o", "ObjCanBe", "wash.a")}

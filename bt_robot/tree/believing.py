@@ -1,0 +1,170 @@
+"""The robot's beliefs during a run: what each answer says, what the robot now holds true,
+what it doubts and will ask again, and whom it trusts (bt_robot.belief does the sums).
+
+:class:`Beliefs` is one of the robot's services (``ctx.beliefs``). Phase C hands it the claims
+of each answer (:meth:`Beliefs.judge`); it returns what to store in the same atomic KB write as
+the answer: whether the answer's fact is held (stored as a fact and trained on) or only
+doubted (kept as an answer with its belief), held facts the answer's evidence retracts, the
+belief graph's changed rows and each person's estimated reliability. With ``[belief] model =
+"trust"`` every answer is believed, as before this module existed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+from bt_robot.belief import BeliefConfig, BeliefModel, Claim
+from bt_robot.kb.records import BeliefRow
+
+Triple = tuple[str, str, str]
+SPATIAL = ("ObjInRoom", "ObjOnLoc", "ObjInLoc")
+RECHECK_AFTER = 5  # questions between two answers about one doubted triple (one person: "later")
+
+
+@dataclass
+class Judgement:
+    """What one answer changes."""
+
+    hold: Triple | None = None  # the answer's fact, if the robot now holds it
+    doubted: Triple | None = None  # the answer's fact, if the robot doubts it
+    retract: list[Triple] = field(default_factory=list)  # held facts the evidence now turns against
+    rows: list[BeliefRow] = field(default_factory=list)  # belief-graph rows to (re)write
+    reliabilities: list[tuple[str, float, float, int]] = field(default_factory=list)
+    belief: float | None = None  # the belief in the answer's fact
+    contradiction: str | None = None  # what the robot saw that the answer contradicts
+
+
+class Beliefs:
+    """The belief model over the run's answers, and what is held, doubted and retracted."""
+
+    def __init__(self, config: BeliefConfig | None = None, model: str = "dawid_skene") -> None:
+        self.trust = model == "trust"
+        self.model = BeliefModel(config or BeliefConfig())
+        self.held: set[Triple] = set()  # person-given triples held true
+        self.retracted: set[Triple] = set()  # held once, retracted: never held again in the run
+        self._written: dict[Triple, tuple[float, str]] = {}
+        self._last_claim: dict[Triple, int] = {}  # triple -> question count at its last answer
+        self.asked = 0  # answers judged so far
+
+    @property
+    def config(self) -> BeliefConfig:
+        """The belief model's settings."""
+        return self.model.config
+
+    # ---- the run's past -------------------------------------------------------------------------
+    def load(self, kb) -> None:
+        """The KB's prior knowledge (gold), held person-given facts and every answer's claims."""
+        from bt_robot.sessions import HUMAN_SOURCES
+
+        rows = kb.fact_rows()
+        self.model.set_gold((h, r, t) for h, r, t, src, _ in rows if src == "prior")
+        self.held = {(h, r, t) for h, r, t, src, _ in rows if src in HUMAN_SOURCES}
+        for row in kb.beliefs():
+            self._written[row.triple] = (row.belief, row.status)
+            if row.status == "retracted":
+                self.retracted.add(row.triple)
+        for qa in kb.answers():
+            for tail, holds in qa.claims:
+                t = (qa.head, qa.relation, tail)
+                group = qa.group if tail == qa.tail else (qa.named_group or "open")
+                self.model.add(Claim(t, qa.person or "?", holds, group or "embedding",
+                                     self.config.hedge_weight if qa.hedged else 1.0, qa.question_id), fit=False)
+                self.asked += 1
+                self._last_claim[t] = self.asked
+        self.model.fit()
+
+    # ---- questions still to ask -------------------------------------------------------------------
+    def claimed(self, triple: Triple) -> bool:
+        """Somebody said something about it: the robot does not guess it afresh (it may verify)."""
+        return triple in self._last_claim or triple in self.retracted
+
+    def pending(self, head: str) -> list[Triple]:
+        """Doubted triples about ``head`` the robot would ask again now, most doubtful first."""
+        if self.trust:
+            return []
+        out = []
+        for t, last in self._last_claim.items():
+            if t[0] != head or t in self.held or t in self.retracted or self.model.is_gold(t):
+                continue
+            if self.model.open_question(t) and self.asked - last >= RECHECK_AFTER:
+                out.append(t)
+        return sorted(out, key=lambda t: abs((self.model.belief(t) or 0.5) - 0.5))
+
+    def people_on(self, triple: Triple) -> set[str]:
+        """Who spoke of ``triple``."""
+        return self.model.people_on(triple)
+
+    def belief(self, triple: Triple) -> float | None:
+        """The robot's belief in ``triple`` (None: nobody spoke of it)."""
+        return self.model.belief(triple)
+
+    # ---- an answer ----------------------------------------------------------------------------------
+    def judge(self, claims: Iterable[Claim], positive: Triple | None,
+              seen_tails: Callable[[str, str], set[str]] | None = None) -> Judgement:
+        """Adds an answer's claims, refits, and says what to store. ``positive``: the triple the
+        answer would make a fact of (None: none). ``seen_tails(head, relation)``: the tails the
+        robot's own sightings show, for the spatial relations (a contradiction check)."""
+        claims = list(claims)
+        j = Judgement()
+        if positive is not None and seen_tails is not None and positive[1] in SPATIAL:
+            seen = seen_tails(positive[0], positive[1])
+            if seen and positive[2] not in seen:
+                j.contradiction = ", ".join(sorted(seen))
+                claims = [Claim(c.triple, c.person, c.holds, "contradicted", c.weight, c.question_id)
+                          if c.triple == positive and c.group == "open" else c for c in claims]
+            elif seen and positive[2] in seen:
+                claims = [Claim(c.triple, c.person, c.holds, "experience", c.weight, c.question_id)
+                          if c.triple == positive and c.group == "open" else c for c in claims]
+        for c in claims:
+            self.asked += 1
+            self._last_claim[c.triple] = self.asked
+            self.model.add(c, fit=False)
+        if self.trust:
+            j.hold = positive
+            return j
+        self.model.fit()
+        if positive is not None and not self.model.is_gold(positive):
+            j.belief = self.model.belief(positive)
+            if positive not in self.held:
+                status = self.model.status(positive, False)
+                if status == "held" and positive not in self.retracted:
+                    j.hold = positive
+                else:
+                    j.doubted = positive
+        elif positive is not None:
+            j.hold = positive  # the prior holds it: the answer affirms it
+        for t in sorted(self.held):
+            if self.model.belief(t) is not None and self.model.status(t, True) == "retracted":
+                j.retract.append(t)
+        if j.hold is not None and not self.model.is_gold(j.hold):
+            self.held.add(j.hold)
+        for t in j.retract:
+            self.held.discard(t)
+            self.retracted.add(t)
+        j.rows = self._rows({c.triple for c in claims} | set(j.retract))
+        j.reliabilities = [(r.person, r.sensitivity, r.specificity, r.answers) for r in self.model.reliabilities()]
+        return j
+
+    def _status(self, t: Triple) -> str:
+        if t in self.retracted:
+            return "retracted"
+        return self.model.status(t, t in self.held)
+
+    def _rows(self, touched: set[Triple]) -> list[BeliefRow]:
+        """Rows of the triples an answer spoke of, and of any other whose belief moved (> 0.02) or
+        whose status changed since last written."""
+        out = []
+        for t, b in sorted(self.model.beliefs().items()):
+            status = self._status(t)
+            old = self._written.get(t)
+            if t in touched or old is None or old[1] != status or abs(old[0] - b) > 0.02:
+                claims = self.model.claims_on(t)
+                out.append(BeliefRow(*t, belief=b, status=status, support=sum(1 for c in claims if c.holds),
+                                     against=sum(1 for c in claims if not c.holds),
+                                     people=tuple(sorted({c.person for c in claims}))))
+                self._written[t] = (b, status)
+        return out
+
+
+__all__ = ["Beliefs", "Judgement", "RECHECK_AFTER"]

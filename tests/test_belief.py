@@ -1,0 +1,125 @@
+"""The belief model: Dawid-Skene EM with the robot's evidence as each triple's prior."""
+
+import random
+
+import pytest
+
+from bt_robot.belief import BeliefConfig, BeliefModel, Claim
+from bt_robot.errors import UserError
+
+
+def simulate(people: dict[str, float], n: int = 300, rate: float = 0.25, asks: int = 1, seed: int = 0):
+    """n guessed triples, a share ``rate`` true; each person answers each one ``asks`` times,
+    wrong with their error rate."""
+    rng = random.Random(seed)
+    model, truth = BeliefModel(), {}
+    for i in range(n):
+        t = (f"h{i}.o", "ObjUsedTo", "pour.a")
+        truth[t] = rng.random() < rate
+        for person, err in people.items():
+            for _ in range(asks):
+                model.add(Claim(t, person, truth[t] != (rng.random() < err), "embedding"), fit=False)
+    model.fit()
+    return model, truth
+
+
+def test_reliabilities_are_estimated_and_ordered():
+    model, _ = simulate({"ana": 0.02, "bo": 0.15, "cy": 0.35})
+    acc = {r.person: r.accuracy for r in model.reliabilities()}
+    assert acc["ana"] > acc["bo"] > acc["cy"]
+    assert abs(acc["ana"] - 0.98) < 0.06 and abs(acc["cy"] - 0.65) < 0.08
+
+
+def test_three_people_outvote_one_liar():
+    for seed in range(3):
+        model, truth = simulate({"ana": 0.1, "bo": 0.1, "cy": 0.1}, seed=seed)
+        one = sum((c.holds != truth[c.triple]) for c in model.claims if c.person == "ana")
+        majority = sum((sum(c.holds for c in model.claims_on(t)) >= 2) != v for t, v in truth.items())
+        wrong = sum((model.belief(t) > 0.5) != v for t, v in truth.items())
+        assert wrong <= majority < one / 2  # as good as a vote of three, far better than one person
+
+
+def test_a_person_who_says_yes_to_everything_is_not_believed():
+    model = BeliefModel()
+    for i in range(15):
+        model.add(Claim((f"x{i}.o", "ObjUsedTo", "pour.a"), "polite", True, "embedding"), fit=False)
+    model.fit()
+    assert model.reliability("polite").specificity < 0.6
+    assert all(model.status((f"x{i}.o", "ObjUsedTo", "pour.a"), held=False) != "held" for i in range(15))
+
+
+def test_one_yes_from_a_reliable_person_holds_a_sighting_but_not_a_weak_guess():
+    model = BeliefModel()
+    model.add(Claim(("mug.o", "ObjInRoom", "kitchen.r"), "ana", True, "experience"))
+    model.add(Claim(("mug.o", "ObjUsedTo", "pour.a"), "ana", True, "embedding"))
+    assert model.status(("mug.o", "ObjInRoom", "kitchen.r"), held=False) == "held"
+    assert model.status(("mug.o", "ObjUsedTo", "pour.a"), held=False) == "doubted"
+    assert model.open_question(("mug.o", "ObjUsedTo", "pour.a"))
+    model.add(Claim(("mug.o", "ObjUsedTo", "pour.a"), "bo", True, "verify"))
+    model.add(Claim(("mug.o", "ObjUsedTo", "pour.a"), "ana", True, "verify"))
+    assert model.status(("mug.o", "ObjUsedTo", "pour.a"), held=False) == "held"
+
+
+def test_a_hedged_yes_weighs_less():
+    a, b = BeliefModel(), BeliefModel()
+    a.add(Claim(("mug.o", "ObjUsedTo", "pour.a"), "ana", True, "embedding"))
+    b.add(Claim(("mug.o", "ObjUsedTo", "pour.a"), "ana", True, "embedding", weight=0.5))
+    assert b.belief(("mug.o", "ObjUsedTo", "pour.a")) < a.belief(("mug.o", "ObjUsedTo", "pour.a"))
+
+
+def test_gold_triples_measure_the_person_and_stay_true():
+    model = BeliefModel()
+    gold = [(f"g{i}.o", "HasMat", "glass.m") for i in range(20)]
+    model.set_gold(gold)
+    for t in gold:  # a person who denies what the robot firmly knows
+        model.add(Claim(t, "contrarian", False, "open"), fit=False)
+    model.add(Claim(("mug.o", "HasMat", "metal.m"), "contrarian", False, "open"))
+    model.add(Claim(("cup.o", "HasMat", "metal.m"), "fair", False, "open"))
+    assert model.belief(gold[0]) == 1.0
+    assert model.reliability("contrarian").sensitivity < 0.4
+    # a "no" from one who says no to what is true carries less than a fair person's "no"
+    assert model.belief(("mug.o", "HasMat", "metal.m")) > model.belief(("cup.o", "HasMat", "metal.m")) + 0.1
+
+
+def test_a_held_triple_is_retracted_when_the_evidence_turns():
+    model = BeliefModel()
+    t = ("mug.o", "ObjInRoom", "bathroom.r")
+    model.add(Claim(t, "ana", True, "experience"))
+    assert model.status(t, held=False) == "held"
+    for person in ("bo", "cy", "di"):
+        model.add(Claim(t, person, False, "verify"))
+    assert model.status(t, held=True) == "retracted"
+
+
+def test_bad_settings_say_what_is_wrong():
+    with pytest.raises(UserError, match="reject"):
+        BeliefConfig(accept=0.4, retract=0.5).check()
+    with pytest.raises(UserError, match="belief group"):
+        BeliefModel().add(Claim(("a.o", "HasMat", "b.m"), "p", True, "nonsense"))
+
+
+def test_agrees_with_crowd_kits_dawid_skene_on_the_same_answers():
+    """With one group and its rate estimated (Dawid-Skene's class prior), the labels are mostly
+    crowd-kit's (a reference implementation; they differ at near-ties, where the Beta priors
+    decide) and at least as often right."""
+    pd = pytest.importorskip("pandas")
+    aggregation = pytest.importorskip("crowdkit.aggregation")
+    cfg = BeliefConfig(estimate_rates=True, reliability_prior=(1.0, 1.0))
+    cfg.group_prior = {**cfg.group_prior, "embedding": (1.0, 1.0)}
+    rng = random.Random(1)
+    model, truth = BeliefModel(cfg), {}
+    rows = []
+    for i in range(200):
+        t = (f"h{i}.o", "ObjUsedTo", "pour.a")
+        truth[t] = rng.random() < 0.4
+        for person, err in (("ana", 0.1), ("bo", 0.2), ("cy", 0.3)):
+            says = truth[t] != (rng.random() < err)
+            model.add(Claim(t, person, says, "embedding"), fit=False)
+            rows.append({"task": t[0], "worker": person, "label": int(says)})
+    model.fit()
+    theirs = aggregation.DawidSkene(n_iter=100).fit_predict(pd.DataFrame(rows))
+    ours = {t[0]: int(model.belief(t) > 0.5) for t in truth}
+    agree = sum(int(theirs[k]) == v for k, v in ours.items()) / len(ours)
+    right = sum(ours[t[0]] == int(v) for t, v in truth.items())
+    right_theirs = sum(int(theirs[t[0]]) == int(v) for t, v in truth.items())
+    assert agree >= 0.9 and right >= right_theirs - 4

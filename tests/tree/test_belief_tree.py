@@ -1,0 +1,165 @@
+"""Belief in the tree: a real KB on disk (Oxigraph), scripted people who lie in known places."""
+
+import itertools
+import random
+from datetime import datetime, timezone
+
+import pytest
+
+from bt_robot.config import RunConfig
+from bt_robot.exam import Exam
+from bt_robot.hri.household import Household
+from bt_robot.kb import KnowledgeBase, Observation
+from bt_robot.kge import ContinualLearner, KGEConfig
+from bt_robot.ontology import default_ontology
+from bt_robot.sessions import SessionManager
+from bt_robot.tree import RobotContext, TrainingWorker, build_tree
+from bt_robot.tree import believing, phases
+from bt_robot.tree.believing import Beliefs
+from bt_robot.tree.context import Guess
+
+from .conftest import tick
+from .fakes import FakeWorld, mug_on_counter
+
+_ns = itertools.count()
+TRUE = {("mug.o", "ObjInRoom", "kitchen.r"), ("mug.o", "ObjOnLoc", "countertop.l"), ("mug.o", "HasMat", "ceramic.m"),
+        ("mug.o", "ObjUsedTo", "pour.a"), ("mug.o", "ObjCanBe", "wash.a"), ("mug.o", "ObjhasState", "dirty.s")}
+
+
+class KnownLiar:
+    """Answers from ``TRUE``, but says yes to every false guess when ``liar`` (and, honest or not,
+    names a true tail to an open question, or does not know)."""
+
+    def __init__(self, name: str, liar: bool):
+        self.name, self.liar = name, liar
+        self.asked: list = []
+        self._due = None
+
+    def ask(self, q, now: float) -> None:
+        self.asked.append(q)
+        if q.kind == "yes_no":
+            true = (q.head, q.relation, q.tail) in TRUE
+            text = "yes" if true or self.liar else "no"
+        else:
+            tails = sorted(t for h, r, t in TRUE if (h, r) == (q.head, q.relation))
+            text = tails[0].split(".")[0] if tails else "I don't know"
+        self._due = (now + 1.0, text)
+
+    def poll(self, now: float):
+        if self._due and now >= self._due[0]:
+            text, self._due = self._due[1], None
+            return text
+        return None
+
+    def close(self) -> None:
+        pass
+
+
+@pytest.fixture
+def robot(tmp_path, monkeypatch):
+    monkeypatch.setattr(believing, "RECHECK_AFTER", 0)  # ask again at once (a test's patience)
+    made = []
+
+    def make(people, model="dawid_skene"):
+        config = RunConfig(answer_timeout=10.0, facts_per_session=50, belief={"model": model}).validate()
+        onto = default_ontology()
+        kb = KnowledgeBase.open(tmp_path / f"kb{len(made)}", onto)
+        kb.begin_session(1)
+        learner = ContinualLearner(KGEConfig(dim=8, epochs=2, patience=1, strategy="finetune", seed=0))
+        learner.add_relations(sorted(onto.relations))
+        learner.add_entities(sorted(onto.entities))
+        beliefs = Beliefs(config.belief_config(), config.belief_model)
+        beliefs.load(kb)
+        ctx = RobotContext(config=config, ontology=onto, world=FakeWorld([mug_on_counter()]), kb=kb, learner=learner,
+                           human=Household(people), trainer=TrainingWorker(), log=lambda s: None,
+                           namespace=f"/belief{next(_ns)}", rng=random.Random(0), beliefs=beliefs)
+        ctx.sessions = SessionManager(ctx, tmp_path, Exam((), (), (), 0, 0), known_true=[], use_valid=False)
+        tree, bb = build_tree(ctx)
+        made.append(ctx)
+        return ctx, tree
+
+    yield make
+    for ctx in made:
+        ctx.trainer.cancel()
+        ctx.kb.close()
+
+
+def held(ctx) -> set:
+    return set(ctx.kb.general_facts(sources=["human-confirmed", "human-corrected"]))
+
+
+def run_questions(ctx, tree, n: int) -> None:
+    for _ in range(20000):
+        tick(ctx, tree)
+        if ctx.counters.get("questions", 0) >= n:
+            return
+    raise AssertionError(f"{n} questions not reached")
+
+
+def test_a_liar_in_the_household_teaches_no_falsehood(robot):
+    ctx, tree = robot([KnownLiar("liar", True), KnownLiar("honest", False)])
+    run_questions(ctx, tree, 16)
+    rows = {r.triple: r for r in ctx.kb.beliefs()}
+    said_yes_falsely = {(q.head, q.relation, q.tail) for q in ctx.human.members[0].asked
+                        if q.kind == "yes_no" and (q.head, q.relation, q.tail) not in TRUE}
+    assert said_yes_falsely  # the liar did lie
+    assert held(ctx) <= TRUE  # ... and nothing false is held
+    assert held(ctx)  # while what is true is learnt
+    for t in said_yes_falsely:
+        assert rows[t].status in ("doubted", "disbelieved") and rows[t].belief < 0.95
+    people = {a.person for a in ctx.kb.answers()}
+    assert people == {"liar", "honest"}  # who said what is recorded
+    liar, honest = (ctx.beliefs.model.reliability(p) for p in ("liar", "honest"))
+    assert liar.specificity < honest.specificity
+    assert {p for p, *_ in ctx.kb.reliabilities()} == {"liar", "honest"}
+
+
+def test_the_same_liar_is_believed_when_the_robot_trusts_every_answer(robot):
+    ctx, tree = robot([KnownLiar("liar", True), KnownLiar("honest", False)], model="trust")
+    run_questions(ctx, tree, 16)
+    assert held(ctx) - TRUE  # the control: without belief, the liar's falsehoods are facts
+
+
+def test_a_named_place_the_robot_saw_otherwise_is_a_contradiction(robot):
+    ctx, tree = robot([KnownLiar("a", False)])
+    t = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
+    ctx.kb.record_observation(Observation("mug_1", "mug.o", "countertop_1", "countertop.l", "kitchen_1", "kitchen.r",
+                                          "on", t, (1.0, 1.0, 0.9)))
+    from bt_robot.hri import make_open
+
+    q = make_open("mug.o", "ObjInRoom", ctx.ontology)
+    g = Guess("mug.o", "ObjInRoom", "livingroom.r", 0.1, "embedding", None, "mug_1")
+    stored = phases.store_answer(ctx, q, "in the bathroom", "corrected", ("mug.o", "ObjInRoom", "bathroom.r"), t, g)
+    assert stored.doubted and not stored.new and "kitchen" in stored.statement
+    assert ("mug.o", "ObjInRoom", "bathroom.r") not in held(ctx)
+    assert ctx.counters["contradictions"] == 1
+    (qa,) = ctx.kb.answers()
+    assert qa.named_group == "contradicted" and qa.claims == (("bathroom.r", True),)
+    # the same answer naming the room it saw: believed at once
+    q2 = make_open("mug.o", "ObjInRoom", ctx.ontology)
+    stored = phases.store_answer(ctx, q2, "in the kitchen", "corrected", ("mug.o", "ObjInRoom", "kitchen.r"), t, g)
+    assert stored.new and ("mug.o", "ObjInRoom", "kitchen.r") in held(ctx)
+
+
+def test_a_held_fact_is_retracted_when_others_deny_it_and_the_belief_survives_a_restart(robot, tmp_path):
+    ctx, tree = robot([KnownLiar(n, False) for n in ("a", "b", "c", "d")])
+    from bt_robot.hri import make_yes_no
+
+    t = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
+    fact = ("mug.o", "ObjInRoom", "bathroom.r")
+    g = Guess(*fact, 0.9, "experience", None, "mug_1")
+    ctx.human.choose(prefer=["a"])
+    stored = phases.store_answer(ctx, make_yes_no(*fact, ctx.ontology), "yes", "confirmed", fact, t, g)
+    assert stored.new and fact in held(ctx)
+    for who in ("b", "c", "d"):
+        ctx.human.choose(prefer=[who])
+        v = Guess(*fact, 0.5, "verify", None, "mug_1")
+        stored = phases.store_answer(ctx, make_yes_no(*fact, ctx.ontology), "no", "rejected", None, t, v)
+    assert fact in stored.retracted and fact not in held(ctx)
+    assert ctx.kb.query("ASK { GRAPH ?g { ?f a bt:RetractedFact ; bt:head ent:mug.o ; bt:tail ent:bathroom.r } }").boolean
+    rows = {r.triple: r for r in ctx.kb.beliefs()}
+    assert rows[fact].status == "retracted" and rows[fact].people == ("a", "b", "c", "d")
+    again = Beliefs(ctx.config.belief_config())
+    again.load(ctx.kb)  # a resumed run: the same claims, the same belief
+    assert again.belief(fact) == pytest.approx(ctx.beliefs.belief(fact), abs=1e-9)
+    assert fact in again.retracted and fact not in again.held
