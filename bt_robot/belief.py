@@ -90,7 +90,7 @@ class BeliefConfig:
     # each group's base rate of truth as a Beta prior (pseudo-counts of true, false triples): its
     # mean is the rate used; with estimate_rates, the EM's starting point and prior
     group_prior: dict[str, tuple[float, float]] = field(default_factory=lambda: {
-        "experience": (18.0, 2.0), "embedding": (5.0, 15.0), "untrained": (2.0, 18.0), "open": (10.0, 10.0),
+        "experience": (18.0, 2.0), "embedding": (4.0, 16.0), "untrained": (2.0, 18.0), "open": (8.0, 12.0),
         "contradicted": (4.0, 16.0), "verify": (10.0, 10.0)})
     estimate_rates: bool = False
     iterations: int = 30

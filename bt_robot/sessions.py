@@ -110,6 +110,7 @@ class SessionManager:
         filter_triples = self.filter_triples(rows)
         answers = ctx.kb.answers(session=n)
         counters = {k: v - self._counters_at_start.get(k, 0) for k, v in ctx.counters.items()}
+        beliefs = self.belief_summary()  # on the tick thread, which alone changes the beliefs
         self._counters_at_end = dict(ctx.counters)  # the next session's start, once this one is recorded
         valid = self.prior_valid if ctx.config.session_validation == "prior" else None
         ctx.learner.config.epochs = ctx.config.session_epochs  # without validation: a fixed number
@@ -123,10 +124,25 @@ class SessionManager:
             train_s = time.perf_counter() - t0
             record = self.measure(n, result, train, exams, filter_triples, answers, counters)
             record["train_seconds"] = round(train_s, 3)
+            record.update(beliefs)
             self.checkpoint(n)
             return record
 
         return job
+
+    def belief_summary(self) -> dict[str, Any]:
+        """How many person-given triples the robot holds, doubts, disbelieves and has retracted, and
+        what it estimates of each person (bt_robot.tree.believing); {} when it trusts every answer."""
+        b = getattr(self.ctx, "beliefs", None)
+        if b is None or b.trust:
+            return {}
+        status: dict[str, int] = {}
+        for t in b.model.beliefs():
+            st = b.status_of(t)
+            status[st] = status.get(st, 0) + 1
+        return {"beliefs": status, "people": {r.person: {"sensitivity": round(r.sensitivity, 4),
+                                                        "specificity": round(r.specificity, 4), "answers": r.answers}
+                                             for r in b.model.reliabilities()}}
 
     def measure(self, n: int, result, train, exams, filter_triples, answers, counters) -> dict[str, Any]:
         learner = self.ctx.learner

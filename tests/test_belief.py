@@ -31,8 +31,8 @@ def test_reliabilities_are_estimated_and_ordered():
 
 
 def test_three_people_outvote_one_liar():
-    for seed in range(3):
-        model, truth = simulate({"ana": 0.1, "bo": 0.1, "cy": 0.1}, seed=seed)
+    for seed in range(3):  # a share of true guesses as the embedding group's prior says (0.2)
+        model, truth = simulate({"ana": 0.1, "bo": 0.1, "cy": 0.1}, rate=0.2, seed=seed)
         one = sum((c.holds != truth[c.triple]) for c in model.claims if c.person == "ana")
         majority = sum((sum(c.holds for c in model.claims_on(t)) >= 2) != v for t, v in truth.items())
         wrong = sum((model.belief(t) > 0.5) != v for t, v in truth.items())

@@ -121,3 +121,31 @@ def test_the_seed_protocol_trains_no_session_on_another_sessions_exam(tmp_path):
     home = set(load_tsv(out / "robot_run" / "exam" / "home.tsv"))
     assert split[(1, "test")] and split[(1, "test")] <= home  # S1 is examined on the run's home exam
     assert "## Table 2: MRR" in (out / "tables.md").read_text()
+
+
+@pytest.mark.slow
+def test_a_real_run_with_a_noisy_household_holds_only_what_it_believes(tmp_path):
+    """Two simulated people, each wrong one answer in five: what the robot holds true is what it
+    believes; what it doubts is kept as answers with their belief; who said what is recorded."""
+    run_dir = tmp_path / "run"
+    cmd = [sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "small", "--sessions", "1",
+           "--facts-per-session", "8", "--seed", "5", "--household", "2", "--human-error-rate", "0.2",
+           "--run-dir", str(run_dir)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    facts = [json.loads(line) for line in (run_dir / "facts.jsonl").read_text().splitlines()]
+    held = {(f["head"], f["relation"], f["tail"]) for f in facts if f["new"]}
+    lines = [json.loads(line) for line in (run_dir / "beliefs.jsonl").read_text().splitlines()]
+    rows = {(r["head"], r["relation"], r["tail"]): r for r in lines if "head" in r}
+    people = {r["person"]: r for r in lines if "person" in r}
+    assert len(held) >= 8
+    assert held == {t for t, r in rows.items() if r["status"] == "held"}  # facts.jsonl: what it holds true
+    assert all(rows[t]["belief"] >= 0.5 for t in held)
+    doubted = [r for r in rows.values() if r["status"] in ("doubted", "disbelieved")]
+    assert doubted and all(r["belief"] < 0.95 for r in doubted)
+    qa = [json.loads(line) for line in (run_dir / "qa.jsonl").read_text().splitlines()]
+    assert {q["person"] for q in qa} == {"person_1", "person_2"} == set(people)
+    assert any(q["fact"] is None and any(c[3] for c in q["claims"]) for q in qa)  # a yes that made no fact
+    assert "verify guess" in done.stdout  # a doubted answer asked again
+    check = subprocess.run([sys.executable, "-m", "bt_robot.cli", "check", str(run_dir)], capture_output=True, text=True)
+    assert check.returncode == 0, check.stdout[-2000:]

@@ -146,7 +146,8 @@ class Beliefs:
         j.reliabilities = [(r.person, r.sensitivity, r.specificity, r.answers) for r in self.model.reliabilities()]
         return j
 
-    def _status(self, t: Triple) -> str:
+    def status_of(self, t: Triple) -> str:
+        """held / doubted / disbelieved / retracted, as the robot stands now."""
         if t in self.retracted:
             return "retracted"
         return self.model.status(t, t in self.held)
@@ -156,7 +157,7 @@ class Beliefs:
         whose status changed since last written."""
         out = []
         for t, b in sorted(self.model.beliefs().items()):
-            status = self._status(t)
+            status = self.status_of(t)
             old = self._written.get(t)
             if t in touched or old is None or old[1] != status or abs(old[0] - b) > 0.02:
                 claims = self.model.claims_on(t)

@@ -12,7 +12,17 @@ from bt_robot.tree.context import RobotContext
 
 DONT_KNOW_ASKS = 2
 """People asked about a (class, relation) before their "I don't know"s close it (one in a
-household of one)."""
+household of one) ..."""
+RETRY_WORTH = 0.25
+"""... while asking someone else after an "I don't know" pays: the share of such second askings
+that got an answer, (answered + 1) / (asked + 2), at least this. Members of a household mostly
+know the same things; where nobody knows, the robot learns to stop asking round."""
+
+
+def retry_pays(ctx: RobotContext) -> bool:
+    """Whether to ask another member after an "I don't know" (see :data:`RETRY_WORTH`)."""
+    asked, answered = ctx.counters.get("dont_know_retries", 0), ctx.counters.get("dont_know_retries_answered", 0)
+    return (answered + 1) / (asked + 2) >= RETRY_WORTH
 
 
 class RobotBehaviour(py_trees.behaviour.Behaviour):
@@ -172,12 +182,17 @@ class UpdateKB(_Dialogue):
         if outcome == "rejected" or (outcome == "corrected" and g is not None
                                      and (g.head, g.relation, g.tail) not in self.ctx.undecided):
             self.ctx.rejected.add((g.head, g.relation, g.tail))
+        if g is not None and g.source != "verify" and self.ctx.dont_know.get((g.head, g.relation)):
+            self.ctx.count("dont_know_retries")  # someone else had not known: did this one?
+            if outcome != "unknown":
+                self.ctx.count("dont_know_retries_answered")
         if outcome == "unknown" and g is not None and g.source != "verify":
             # "I don't know": ask someone else (once: members share most of what they know, so a
-            # third asking rarely finds more); then that (class, relation) is closed
+            # third asking rarely finds more, and only while that pays); then it is closed
             who = self.ctx.dont_know.setdefault((g.head, g.relation), set())
             who.add(self.ctx.human.name)
-            if len(who) >= min(DONT_KNOW_ASKS, len(getattr(self.ctx.human, "members", [None]))):
+            if len(who) >= min(DONT_KNOW_ASKS, len(getattr(self.ctx.human, "members", [None]))) \
+                    or not retry_pays(self.ctx):
                 self.ctx.unanswerable.add((g.head, g.relation))
         if stored.statement:
             self.ctx.say(stored.statement)
