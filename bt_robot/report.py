@@ -105,6 +105,26 @@ def _save(fig, axes, path: Path) -> Path:
     return save_figure(fig, path, dpi=90)
 
 
+def belief_section(records: list[dict], belief: dict) -> list[str]:
+    """What the robot believes of what people said, and of the people, after each session
+    (bt_robot.belief); nothing when it trusted every answer."""
+    rows = [r for r in records if r.get("beliefs") is not None]
+    if not rows:
+        return []
+    statuses = ("held", "doubted", "disbelieved", "retracted")
+    out = ["## Belief in what people said", "",
+           "Person-given triples by the robot's belief (docs/belief.md): held (a fact, trained on), doubted "
+           "(kept as answers, asked again), disbelieved, retracted; and each person's estimated sensitivity "
+           "(says it holds, of what is true) / specificity (says it does not, of what is false), with the "
+           f"answers the estimate rests on. Model `{belief.get('model', 'dawid_skene')}`.", "",
+           "| session | " + " | ".join(statuses) + " | people |", "|---|" + "---|" * (len(statuses) + 1)]
+    for r in rows:
+        people = "; ".join(f"{name} {p['sensitivity']:.2f} / {p['specificity']:.2f} ({p['answers']})"
+                           for name, p in sorted((r.get("people") or {}).items()))
+        out.append(f"| {r['session']} | " + " | ".join(str(r["beliefs"].get(k, 0)) for k in statuses) + f" | {people} |")
+    return out + [""]
+
+
 def write_report(run_dir: Path, config, records: list[dict]) -> Path:
     run_dir = Path(run_dir)
     pngs = plot(run_dir, records) if records else []
@@ -134,6 +154,7 @@ def write_report(run_dir: Path, config, records: list[dict]) -> Path:
         main_table(records),
         "",
     ]
+    lines += belief_section(records, getattr(c, "belief", {}) or {})
     for p in pngs:
         lines += [f"![{p.stem}](plots/{p.name})", ""]
     path = run_dir / "report.md"

@@ -23,13 +23,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import random
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from bt_robot import atomic
 from bt_robot.config import RunConfig, load_config
 from bt_robot.errors import UserError
 from bt_robot.exam import build_exam
@@ -117,16 +117,6 @@ def scene_boxes(spec, present: set[str] | None = None) -> list:
     x, y, yaw = spec.dock.pose
     out.append(SceneBox("dock", "dock", (x, y, 0.05), (0.5, 0.5, 0.1), (40, 160, 60), spec.dock.room, None, yaw))
     return out
-
-
-def _write_json_atomic(path: Path, data: Any) -> None:
-    _write_text_atomic(path, json.dumps(data, indent=1, default=str))
-
-
-def _write_text_atomic(path: Path, text: str) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 class RobotRun:
@@ -359,7 +349,7 @@ class RobotRun:
         return s
 
     def _save_state(self) -> None:
-        _write_json_atomic(self.run_dir / "state.json", {
+        atomic.write_json(self.run_dir / "state.json", durable=False, data={
             "clock_elapsed": self.world.clock.elapsed, "battery": self.world.battery.level,
             "ticks": self.ticks, "session": self.kb.current_session,
             "measurement": self.sessions.counter_state(),
@@ -482,7 +472,7 @@ class RobotRun:
 
     def _write_scene_json(self) -> None:
         boxes = self._scene_boxes()
-        _write_json_atomic(self.run_dir / "scene.json", [dataclasses.asdict(b) for b in boxes])
+        atomic.write_json(self.run_dir / "scene.json", [dataclasses.asdict(b) for b in boxes])
 
     def _publish_static(self) -> None:
         from bt_robot.live import GraphFact
@@ -536,28 +526,21 @@ class RobotRun:
         """facts.jsonl, qa.jsonl (from the KB), report.md and plots/."""
         from bt_robot.report import write_report
 
-        with (self.run_dir / "facts.jsonl.tmp").open("w") as f:
-            for h, r, t, src, s in self.fact_rows():
-                f.write(json.dumps({"head": h, "relation": r, "tail": t, "source": src, "session": s,
-                                    "new": src != "prior"}) + "\n")
-        os.replace(self.run_dir / "facts.jsonl.tmp", self.run_dir / "facts.jsonl")
-        with (self.run_dir / "qa.jsonl.tmp").open("w") as f:
-            for qa in self.kb.answers():
-                f.write(json.dumps({
+        atomic.write_jsonl(self.run_dir / "facts.jsonl", (
+            {"head": h, "relation": r, "tail": t, "source": src, "session": s, "new": src != "prior"}
+            for h, r, t, src, s in self.fact_rows()))
+        atomic.write_jsonl(self.run_dir / "qa.jsonl", (
+            {
                     "time": qa.asked.isoformat() if qa.asked else None, "session": qa.session,
                     "question_id": qa.question_id, "kind": qa.kind, "question": qa.text, "answer": qa.answer,
                     "outcome": qa.outcome, "fact": list(qa.fact.triple) if qa.fact else None,
                     "statement": None, "person": qa.person,
                     "claims": [[qa.head, qa.relation, t, holds] for t, holds in qa.claims], "hedged": qa.hedged,
-                }) + "\n")
-        os.replace(self.run_dir / "qa.jsonl.tmp", self.run_dir / "qa.jsonl")
-        with (self.run_dir / "beliefs.jsonl.tmp").open("w") as f:  # every person-given triple, believed or not
-            for row in self.kb.beliefs():
-                f.write(json.dumps(dataclasses.asdict(row)) + "\n")
-            for person, sens, spec, n in self.kb.reliabilities():
-                f.write(json.dumps({"person": person, "sensitivity": round(sens, 4), "specificity": round(spec, 4),
-                                    "answers": n}) + "\n")
-        os.replace(self.run_dir / "beliefs.jsonl.tmp", self.run_dir / "beliefs.jsonl")
+            } for qa in self.kb.answers()))
+        # every person-given triple, believed or not, then what the robot estimates of each person
+        atomic.write_jsonl(self.run_dir / "beliefs.jsonl", [dataclasses.asdict(row) for row in self.kb.beliefs()] + [
+            {"person": person, "sensitivity": round(sens, 4), "specificity": round(spec, 4), "answers": n}
+            for person, sens, spec, n in self.kb.reliabilities()])
         return write_report(self.run_dir, self.config, self.sessions.records())
 
     def close(self) -> None:

@@ -189,16 +189,15 @@ class SessionManager:
     def checkpoint(self, n: int) -> None:
         """Saves the model for session ``n`` atomically: model/session_<n>, then model/latest."""
         model_dir = self.run_dir / "model"
+        from bt_robot import atomic
+
         tmp = model_dir / f".session_{n}.tmp"
         if tmp.exists():
             shutil.rmtree(tmp)
         self.ctx.learner.save(tmp)
         final = model_dir / f"session_{n}"
-        if final.exists():
-            shutil.rmtree(final)
-        os.replace(tmp, final)
-        (model_dir / "LATEST.tmp").write_text(final.name)
-        os.replace(model_dir / "LATEST.tmp", model_dir / "LATEST")
+        atomic.replace_dir(tmp, final)
+        atomic.write_text(model_dir / "LATEST", final.name)
 
     # ---- after the job --------------------------------------------------------------------------
     def finish(self, record: dict[str, Any]) -> dict[str, Any]:

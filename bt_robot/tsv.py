@@ -3,7 +3,6 @@ and the knowledge base alike."""
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -46,13 +45,6 @@ def read_tsv(path: str | Path) -> list[tuple[int, Triple]]:
 def write_tsv(path: str | Path, triples: Iterable[Triple]) -> int:
     """Writes ``triples`` one a line, atomically (a temporary file renamed over ``path``);
     returns how many."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    n = 0
-    with tmp.open("w", encoding="utf-8") as fh:
-        for h, r, t in triples:
-            fh.write(f"{h}\t{r}\t{t}\n")
-            n += 1
-    os.replace(tmp, path)
-    return n
+    from bt_robot.atomic import write_lines
+
+    return write_lines(path, (f"{h}\t{r}\t{t}" for h, r, t in triples))

@@ -11,7 +11,6 @@
 from __future__ import annotations
 
 import json
-import os
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -200,7 +199,7 @@ class RemoteBackend(Backend):
         except OSError as exc:
             raise UserError(f"SPARQL endpoint {self.query_url}: query failed: {_first_line(exc)} "
                             f"(no answer within {self.timeout:g} s, or the endpoint refused)") from None
-        except ValueError as exc:  # rdflib's connector turns every failure of a GET into this
+        except ValueError:  # rdflib's connector turns every failure of a GET into this
             raise UserError(f"SPARQL endpoint {self.query_url}: query failed: the endpoint did not answer "
                             f"within {self.timeout:g} s, refused the connection, or rejected the query") from None
 
@@ -295,7 +294,7 @@ def _check_format(directory: Path, create: bool) -> bool:
 
 
 def _write_format(directory: Path) -> None:
-    tmp = directory / (FORMAT_FILE + ".tmp")
-    tmp.write_text(json.dumps({"format": "bt-robot-kb", "version": FORMAT_VERSION, "store": "oxigraph",
-                               "pyoxigraph": ox.__version__}) + "\n")
-    os.replace(tmp, directory / FORMAT_FILE)
+    from bt_robot.atomic import write_text
+
+    write_text(directory / FORMAT_FILE, json.dumps({"format": "bt-robot-kb", "version": FORMAT_VERSION,
+                                                    "store": "oxigraph", "pyoxigraph": ox.__version__}) + "\n")
