@@ -149,3 +149,21 @@ def test_a_real_run_with_a_noisy_household_holds_only_what_it_believes(tmp_path)
     assert "verify guess" in done.stdout  # a doubted answer asked again
     check = subprocess.run([sys.executable, "-m", "bt_robot.cli", "check", str(run_dir)], capture_output=True, text=True)
     assert check.returncode == 0, check.stdout[-2000:]
+
+
+@pytest.mark.slow
+def test_a_person_who_says_yes_to_everything_is_not_believed(tmp_path):
+    """The issue's case: `yes | bt-robot run --human terminal ...` stored 15 of 15 guesses as facts."""
+    run_dir = tmp_path / "run"
+    cmd = [sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "small", "--sessions", "1",
+           "--human", "terminal", "--max-ticks", "2500", "--seed", "3", "--run-dir", str(run_dir)]
+    done = subprocess.run(cmd, input="yes\n" * 3000, capture_output=True, text=True, timeout=600)
+    assert done.returncode in (0, 3), done.stdout[-2000:] + done.stderr[-2000:]
+    lines = [json.loads(line) for line in (run_dir / "beliefs.jsonl").read_text().splitlines()]
+    rows = [r for r in lines if "head" in r]
+    (person,) = [r for r in lines if "person" in r]
+    said_yes = [r for r in rows if r["support"] > 0]
+    assert len(said_yes) >= 20
+    held = [r for r in said_yes if r["status"] == "held"]
+    assert len(held) <= len(said_yes) // 5  # before: every one of them a fact
+    assert person["specificity"] < 0.3  # found out: says yes to what is false
