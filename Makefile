@@ -6,12 +6,10 @@ PYTHON := $(VENV)/bin/python
 PYTEST_ARGS ?=
 # what ruff and mypy check (`make lint`, run by .ci/run before the tests): the paths that pass
 # today. Widen it here, one path at a time, as each is made to pass.
-LINT_PATHS := bt_robot/kge bt_robot/language bt_robot/reasoner.py bt_robot/belief.py bt_robot/tree/believing.py \
-              bt_robot/hri/household.py bt_robot/experiments/mistakes.py bt_robot/atomic.py bt_robot/exam.py bt_robot/stats.py bt_robot/stable.py \
-              bt_robot/hri/kinds.py bt_robot/tree/rules.py bt_robot/experiments/curve.py \
+LINT_PATHS := bt_robot/kge bt_robot/language bt_robot/tree bt_robot/hri bt_robot/reasoner.py bt_robot/belief.py \
+              bt_robot/experiments/mistakes.py bt_robot/atomic.py bt_robot/exam.py bt_robot/stats.py bt_robot/stable.py \
+              bt_robot/sessions.py bt_robot/config.py bt_robot/experiments/curve.py \
               bt_robot/cli.py bt_robot/errors.py bt_robot/paths.py bt_robot/plotting.py bt_robot/tsv.py \
-              bt_robot/hri/__init__.py bt_robot/hri/answers.py bt_robot/hri/human.py bt_robot/hri/matching.py \
-              bt_robot/hri/terminal.py bt_robot/hri/web.py \
               bt_robot/commands/__init__.py bt_robot/commands/ask.py bt_robot/commands/experiment.py \
               bt_robot/commands/report.py bt_robot/commands/scene.py bt_robot/commands/train.py \
               bt_robot/commands/view.py

@@ -123,6 +123,7 @@ class RunConfig:
         return [{"name": f"person_{i + 1}", "kind": self.human} for i in range(self.household)]
 
     def validate(self, where: str = "config") -> "RunConfig":
+        """Checks every choice and range, naming ``where`` and the key; returns self."""
         def choice(name: str, options: tuple[str, ...]) -> None:
             value = getattr(self, name)
             if value not in options:
@@ -190,6 +191,7 @@ class RunConfig:
         return self
 
     def to_dict(self) -> dict[str, Any]:
+        """The config as plain values (what to_toml writes)."""
         d = dataclasses.asdict(self)
         d["human_delay"] = list(self.human_delay)
         return d
@@ -317,7 +319,7 @@ def _checked(value: Any, tp: Any, key: str, example: str) -> Any:
     if dataclasses.is_dataclass(tp):
         if not isinstance(value, dict):
             raise bad()
-        return check_types(tp, value, key)
+        return check_types(typing.cast(type, tp), value, key)
     return value
 
 

@@ -26,7 +26,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-
 HUMAN_SOURCES = ("human-confirmed", "human-corrected")
 
 
@@ -66,6 +65,8 @@ def curves(result) -> dict[str, Any]:
 
 
 class SessionManager:
+    """Prepares, measures, checkpoints and records the robot's learning sessions."""
+
     def __init__(self, ctx, run_dir: Path, exam, known_true: list, use_valid: bool) -> None:
         self.ctx = ctx
         self.run_dir = Path(run_dir)
@@ -145,6 +146,7 @@ class SessionManager:
                                              for r in b.model.reliabilities()}}
 
     def measure(self, n: int, result, train, exams, filter_triples, answers, counters) -> dict[str, Any]:
+        """A session's record: its answers' figures, what it trained on, and the exams after it."""
         learner = self.ctx.learner
         home, general, taught = exams
 
@@ -201,6 +203,7 @@ class SessionManager:
 
     # ---- after the job --------------------------------------------------------------------------
     def finish(self, record: dict[str, Any]) -> dict[str, Any]:
+        """After the job (tick thread): the clock, the KB's next session, the record, the view."""
         ctx = self.ctx
         ctx.world.step(ctx.config.training_sim_seconds)  # the session's simulated duration
         ctx.kb.begin_session(record["session"] + 1)
@@ -230,10 +233,12 @@ class SessionManager:
         return {"counters": dict(self.ctx.counters), "at_session_start": dict(self._counters_at_start)}
 
     def restore_counters(self, state: dict[str, Any]) -> None:
+        """The counters a resumed run continues from (see :meth:`counter_state`)."""
         self.ctx.counters.update({str(k): int(v) for k, v in (state.get("counters") or {}).items()})
         self._counters_at_start = {str(k): int(v) for k, v in (state.get("at_session_start") or {}).items()}
 
     def append(self, record: dict[str, Any]) -> None:
+        """Appends one record to sessions.jsonl, flushed to disk before it returns."""
         with self.records_path.open("a") as f:
             f.write(json.dumps(record) + "\n")
             f.flush()

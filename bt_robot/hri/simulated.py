@@ -53,6 +53,8 @@ class SimAnswer:
 
 
 class SimulatedHuman:
+    """A seeded simulated person (see the module's docstring for the rates)."""
+
     def __init__(self, truth: HouseholdTruth, ontology: Ontology, error_rate: float = 0.0,
                  dont_know_rate: float = 0.0, delay: tuple[float, float] = (2.0, 8.0), silence_rate: float = 0.0,
                  seed: int = 0, typo_rate: float = 0.0, correction_rate: float = 0.6, closed_world: bool = False,
@@ -78,12 +80,14 @@ class SimulatedHuman:
 
     # ---- the protocol ---------------------------------------------------------------------------
     def ask(self, q: Question, now: float) -> None:
+        """Decides the answer now; it arrives after the person's delay."""
         answer = self.answer_for(q)
         self.log.append(answer)
         wait = self.rng.uniform(*self.delay)
         self._pending = (now + wait, answer) if answer.text is not None else None
 
     def poll(self, now: float) -> str | None:
+        """The answer once its delay has passed, else None."""
         if self._pending is None or now < self._pending[0]:
             return None
         text = self._pending[1].text
@@ -91,10 +95,12 @@ class SimulatedHuman:
         return text
 
     def close(self) -> None:
+        """Forgets the pending answer."""
         self._pending = None
 
     # ---- deciding what to say --------------------------------------------------------------------
     def answer_for(self, q: Question) -> SimAnswer:
+        """What the person says to ``q`` (and meant), drawing on the seeded rates."""
         rng = self.rng
         if rng.random() < self.silence_rate:
             return SimAnswer(q.id, None, "silent", None, True)
@@ -116,7 +122,7 @@ class SimulatedHuman:
             return SimAnswer(q.id, self._fill(rng.choice(YES), q, q.tail), "yes", q.tail, not wrong)
         correction = None
         if rng.random() < self.correction_rate:
-            correction = self._wrong_tail(q, true_tails + withheld + [q.tail]) if wrong else self._pick([t for t in true_tails if t != q.tail], q)
+            correction = self._wrong_tail(q, true_tails + withheld + [t for t in (q.tail,) if t]) if wrong else self._pick([t for t in true_tails if t != q.tail], q)
         if correction is None:
             return SimAnswer(q.id, rng.choice(NO), "no", None, not wrong)
         return SimAnswer(q.id, self._fill(rng.choice(NO_WITH), q, correction), "no", correction, not wrong)

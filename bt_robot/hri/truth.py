@@ -24,18 +24,22 @@ SceneFactTuple = tuple[str, str, str, str, str, str, str]
 
 @dataclass
 class HouseholdTruth:
+    """The true tails of each (head, relation) a simulated person knows, and those withheld."""
+
     tails_of: dict[tuple[str, str], set[str]] = field(default_factory=dict)
     primary: dict[tuple[str, str], set[str]] = field(default_factory=dict)
     withheld: dict[tuple[str, str], set[str]] = field(default_factory=dict)
 
     # ---- building ------------------------------------------------------------------------------
     def add(self, head: str, relation: str, tail: str, primary: bool = False) -> None:
+        """Makes (head, relation, tail) true (``primary``: this home's own)."""
         self.tails_of.setdefault((head, relation), set()).add(tail)
         if primary:
             self.primary.setdefault((head, relation), set()).add(tail)
 
     @classmethod
     def from_triples(cls, triples: Iterable[tuple[str, str, str]], primary: bool = False) -> "HouseholdTruth":
+        """A truth holding ``triples``."""
         truth = cls()
         for h, r, t in triples:
             truth.add(h, r, t, primary)
@@ -114,6 +118,7 @@ class HouseholdTruth:
 
     # ---- asking --------------------------------------------------------------------------------
     def tails(self, head: str, relation: str) -> set[str]:
+        """The true tails of (head, relation) the person may tell."""
         return set(self.tails_of.get((head, relation), ()))
 
     def withheld_tails(self, head: str, relation: str) -> set[str]:
@@ -121,6 +126,7 @@ class HouseholdTruth:
         return set(self.withheld.get((head, relation), ()))
 
     def holds(self, head: str, relation: str, tail: str) -> bool:
+        """Whether the person takes (head, relation, tail) for true."""
         return tail in self.tails_of.get((head, relation), ())
 
     def preferred_tails(self, head: str, relation: str) -> list[str]:

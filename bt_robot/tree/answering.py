@@ -5,6 +5,7 @@ from __future__ import annotations
 import queue
 
 from py_trees.common import Status
+from typing_extensions import override
 
 from bt_robot.tree import context as K
 from bt_robot.tree.context import RobotContext
@@ -17,6 +18,7 @@ class UserQuestionPending(RobotBehaviour):
     def __init__(self, ctx: RobotContext, name: str = "UserQuestion?"):
         super().__init__(name, ctx, writes=(K.USER_QUESTION,))
 
+    @override
     def update(self) -> Status:
         try:
             item = self.ctx.user_questions.get_nowait()
@@ -34,6 +36,7 @@ class AnswerUserQuestion(RobotBehaviour):
     def __init__(self, ctx: RobotContext, name: str = "AnswerUserQuestion"):
         super().__init__(name, ctx, reads=(K.USER_QUESTION,), writes=(K.LAST_ANSWER, K.ACTIVITY))
 
+    @override
     def update(self) -> Status:
         text, reply = self.bb.get(K.USER_QUESTION)
         self.bb.set(K.ACTIVITY, "answering")

@@ -93,8 +93,10 @@ class RobotContext:
         return self.world.clock.elapsed
 
     def say(self, text: str) -> None:
+        """Shows what the robot says on the live view (when there is one)."""
         if self.live is not None:
             self.live.say("robot", text)
 
     def count(self, name: str, n: int = 1) -> None:
+        """Adds ``n`` to the run's counter ``name``."""
         self.counters[name] = self.counters.get(name, 0) + n

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from py_trees.common import Status
+from typing_extensions import override
 
 from bt_robot.tree import context as K
 from bt_robot.tree.context import RobotContext
@@ -17,6 +18,7 @@ class GoToNextPlace(RobotBehaviour):
         self._tour: list[str] = []
         self.unreachable: set[str] = set()
 
+    @override
     def initialise(self) -> None:
         from bt_robot.errors import UserError
 
@@ -36,6 +38,7 @@ class GoToNextPlace(RobotBehaviour):
         self.bb.set(K.PLACE, self._target)
         self.bb.set(K.ACTIVITY, "exploring")
 
+    @override
     def update(self) -> Status:
         if self._failed:
             self.feedback_message = f"cannot reach {self._target}"
@@ -53,6 +56,7 @@ class LookAround(RobotBehaviour):
     def __init__(self, ctx: RobotContext, name: str = "LookAround"):
         super().__init__(name, ctx, writes=(K.DETECTIONS,))
 
+    @override
     def update(self) -> Status:
         dets = self.ctx.world.look()
         if self.ctx.live is not None:
@@ -80,12 +84,14 @@ class GoToDock(RobotBehaviour):
     def __init__(self, ctx: RobotContext, name: str = "GoToDock"):
         super().__init__(name, ctx, writes=(K.PLACE, K.ACTIVITY))
 
+    @override
     def initialise(self) -> None:
         if not self.ctx.world.at_dock():
             self.ctx.world.start_navigation("dock")
         self.bb.set(K.PLACE, "dock")
         self.bb.set(K.ACTIVITY, "docking")
 
+    @override
     def update(self) -> Status:
         if self.ctx.world.navigating or not self.ctx.world.at_dock():
             if not self.ctx.world.navigating:  # pushed off the path: plan again
@@ -101,6 +107,7 @@ class ChargeUntil(RobotBehaviour):
         super().__init__(name, ctx, writes=(K.ACTIVITY,))
         self.level = level
 
+    @override
     def update(self) -> Status:
         if self.ctx.world.battery.level >= self.level:
             return Status.SUCCESS
@@ -115,6 +122,7 @@ class SleepUntilMorning(RobotBehaviour):
     def __init__(self, ctx: RobotContext, name: str = "SleepUntilMorning"):
         super().__init__(name, ctx, writes=(K.ACTIVITY, K.TRAINED_THIS_NIGHT))
 
+    @override
     def update(self) -> Status:
         if self.ctx.world.clock.is_night():
             self.bb.set(K.ACTIVITY, "sleeping")
@@ -131,6 +139,7 @@ class BatteryLow(RobotBehaviour):
         self.level, self.resume = level, resume
         self._recharging = False
 
+    @override
     def update(self) -> Status:
         b = self.ctx.world.battery.level
         if b < self.level:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import py_trees
 from py_trees.common import Access, Status
+from typing_extensions import override
 
 from bt_robot.tree import context as K
 from bt_robot.tree import phases
 from bt_robot.tree.context import RobotContext
-
 
 DONT_KNOW_ASKS = 2
 """People asked about a (class, relation) before their "I don't know"s close it (one in a
@@ -44,6 +44,7 @@ class NextDetection(RobotBehaviour):
     def __init__(self, ctx: RobotContext, name: str = "NextDetection"):
         super().__init__(name, ctx, writes=(K.DETECTIONS, K.DETECTION))
 
+    @override
     def update(self) -> Status:
         pending = list(self.bb.get(K.DETECTIONS) or [])
         if not pending:
@@ -62,6 +63,7 @@ class QueryKB(RobotBehaviour):
     def __init__(self, ctx: RobotContext, name: str = "QueryKB"):
         super().__init__(name, ctx, reads=(K.DETECTION, K.SESSION), writes=(K.GUESS, K.ACTIVITY))
 
+    @override
     def update(self) -> Status:
         det = self.bb.get(K.DETECTION)
         det_id = phases.detection_id(self.ctx, det)
@@ -110,6 +112,7 @@ class AskHuman(_Dialogue):
     def __init__(self, ctx: RobotContext, name: str = "AskHuman"):
         super().__init__(name, ctx, reads=(K.GUESS, K.SESSION), writes=(K.QUESTION, K.OUTCOME))
 
+    @override
     def initialise(self) -> None:
         from bt_robot.hri import make_yes_no
 
@@ -129,6 +132,7 @@ class AskHuman(_Dialogue):
                 choose(self.ctx.dont_know.get((g.head, g.relation), set()))
         self._pose(q)
 
+    @override
     def update(self) -> Status:
         if self._question is None:
             return Status.SUCCESS
@@ -162,6 +166,7 @@ class UpdateKB(_Dialogue):
         super().__init__(name, ctx, reads=(K.GUESS, K.QUESTION, K.SESSION),
                          writes=(K.OUTCOME, K.NEW_FACTS, K.ACTIVITY))
 
+    @override
     def initialise(self) -> None:
         self._question = None
         self._stage = "start"
@@ -201,17 +206,18 @@ class UpdateKB(_Dialogue):
         said = " ".join(self.ctx.transcript) or (question.text if question else "")
         self.ctx.log(f"[s{self.bb.get(K.SESSION)} q{self.ctx.counters['questions']}] {said} -> {outcome}"
                      + (f": {stored.statement}" if stored.statement else "") + src
-                     + (f" stored=({', '.join(stored.fact)})" if stored.new else ""))
+                     + (f" stored=({', '.join(stored.fact)})" if stored.new and stored.fact else ""))
         self.ctx.transcript.clear()
         if stored.fact is not None and not stored.doubted:
             self.ctx.last_stored = stored.fact
-        if stored.new:
+        if stored.new and stored.fact is not None:
             self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + 1)
             if self.ctx.live is not None:
                 from bt_robot.live import GraphFact
 
                 src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
-                self.ctx.live.add_facts([GraphFact(*stored.fact, src, self.bb.get(K.SESSION), new=True)])
+                h, r, t = stored.fact
+                self.ctx.live.add_facts([GraphFact(h, r, t, src, self.bb.get(K.SESSION), new=True)])
         self.ctx.count(f"outcome_{outcome}")
         if g is not None:  # the person's verdict on the guess, by the guess's source
             self.ctx.count(f"{g.source}_{self._verdict or 'unanswered'}")
@@ -224,6 +230,7 @@ class UpdateKB(_Dialogue):
         self.feedback_message = outcome
         return Status.SUCCESS
 
+    @override
     def update(self) -> Status:
         from bt_robot.hri import make_open, parse_answer
 
@@ -275,7 +282,7 @@ class UpdateKB(_Dialogue):
             parsed = parse_answer(text, self._question, self.ctx.ontology)
             self._hedged = bool(parsed.hedged)
             if self._stage == "check_back":
-                if parsed.kind == "yes":  # the candidate may be a new entity ("Did you mean the garage?")
+                if parsed.kind == "yes" and self._candidate is not None:  # may be new ("Did you mean the garage?")
                     return self._store_entity(self._candidate, True, text, self._question, self._asked_at)
                 if parsed.kind in ("entity", "new_entity", "no") and parsed.entity and parsed.sure:
                     return self._store_entity(parsed.entity, parsed.kind == "new_entity", text, self._question, self._asked_at)
@@ -304,6 +311,7 @@ class UpdateKB(_Dialogue):
         outcome = "confirmed" if key == g.tail else "corrected"
         return self._finish(outcome, (g.head, g.relation, key), text, question, asked_at)
 
+    @override
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self._question is not None and self.ctx.live is not None:
             self.ctx.live.set_question(None)

@@ -20,6 +20,7 @@ EXPERIENCE_RELATIONS = {"ObjInRoom": "room", "ObjOnLoc": "on", "ObjInLoc": "in"}
 
 
 def detection_id(ctx: RobotContext, det) -> str:
+    """A detection's id: the instance (or label) and the simulated second it was seen."""
     return f"{det.instance or det.label}@{ctx.world.clock.elapsed:.1f}"
 
 
@@ -46,7 +47,7 @@ def observe(ctx: RobotContext, det, session: int, det_id: str) -> str | None:
     obs = Observation(
         instance=det.instance, cls=det.label, location=det.location, location_cls=loc.cls,
         room=det.room, room_cls=room.cls, relation=det.relation or "on", time=ctx.world.clock.now,
-        position=tuple(float(v) for v in det.position), sensor="head_camera",
+        position=(float(det.position[0]), float(det.position[1]), float(det.position[2])), sensor="head_camera",
         confidence=float(det.confidence), session=session, detection_id=det_id,
     )
     return ctx.kb.record_observation(obs)

@@ -37,6 +37,7 @@ def snapshot(tree: py_trees.trees.BehaviourTree, bb, tick: int, tick_hz: float, 
 
 
 def to_json(s: TreeSnapshot) -> str:
+    """One snapshot as a line of JSON (tree.jsonl)."""
     return json.dumps({
         "tick": s.tick, "tick_hz": round(s.tick_hz, 2), "tip": s.tip, "tick_ms": round(s.tick_ms, 4),
         "nodes": [n.__dict__ for n in s.nodes], "blackboard": s.blackboard,

@@ -13,6 +13,7 @@ from collections.abc import Callable
 from typing import Any
 
 from py_trees.common import Status
+from typing_extensions import override
 
 from bt_robot.tree import context as K
 from bt_robot.tree.context import RobotContext
@@ -31,10 +32,12 @@ class TrainingWorker:
 
     @property
     def busy(self) -> bool:
+        """Whether a job is running."""
         return self._thread is not None and not self._done.is_set()
 
     @property
     def started(self) -> bool:
+        """Whether a job was started and not yet collected by :meth:`poll`."""
         return self._thread is not None
 
     def start(self, job: Callable[[Callable[[], bool]], Any]) -> None:
@@ -64,6 +67,7 @@ class TrainingWorker:
         return True, self._result, self._error
 
     def cancel(self, wait: float = 10.0) -> None:
+        """Asks the running job to stop and waits up to ``wait`` seconds for it."""
         self._cancel.set()
         if self._thread is not None:
             self._thread.join(wait)
@@ -82,6 +86,7 @@ class TrainingCondition(RobotBehaviour):
         super().__init__(name, ctx, reads=(K.NEW_FACTS, K.TRAINED_THIS_NIGHT))
         self.kind = ctx.config.condition
 
+    @override
     def update(self) -> Status:
         c, ctx = self.ctx.config, self.ctx
         new = self.bb.get(K.NEW_FACTS) or 0
@@ -107,6 +112,7 @@ class TrainSession(RobotBehaviour):
     def __init__(self, ctx: RobotContext, name: str = "TrainSession"):
         super().__init__(name, ctx, writes=(K.NEW_FACTS, K.SESSION, K.SESSIONS_DONE, K.ACTIVITY, K.TRAINED_THIS_NIGHT))
 
+    @override
     def initialise(self) -> None:
         self.bb.set(K.ACTIVITY, "training")
         if not self.ctx.trainer.started:
@@ -114,6 +120,7 @@ class TrainSession(RobotBehaviour):
             self.ctx.trainer.start(job)
             self.ctx.log(f"session {self.ctx.kb.current_session}: training started")
 
+    @override
     def update(self) -> Status:
         done, result, error = self.ctx.trainer.poll()
         if not done:
