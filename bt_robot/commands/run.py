@@ -59,7 +59,7 @@ def _resume_config(args: argparse.Namespace):
     a run directory that is not one, and one whose knowledge base is gone."""
     from bt_robot.config import load_config
     from bt_robot.errors import UserError
-    from bt_robot.robot import _write_text_atomic
+    from bt_robot.atomic import write_text
 
     run_dir = args.resume
     cfg_path = run_dir / "config.toml"
@@ -81,7 +81,7 @@ def _resume_config(args: argparse.Namespace):
         print(f"resume: {args.sessions} sessions in all ({cfg_path} said {stored.sessions}; it now says "
               f"{args.sessions})", flush=True)
         stored.sessions = args.sessions  # the run's goal changes for good: later resumes keep it
-        _write_text_atomic(cfg_path, stored.to_toml())
+        write_text(cfg_path, stored.to_toml())
     return config
 
 
