@@ -16,7 +16,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 
@@ -73,9 +73,18 @@ class SceneBox:
     yaw: float = 0.0  # about z, radians
 
 
+FACT_STATUSES = ("held", "doubted", "retracted")
+PEOPLE_SOURCES = ("human-confirmed", "human-corrected")
+
+
 @dataclass(frozen=True)
 class GraphFact:
-    """A class-level fact for the knowledge-graph panel."""
+    """A class-level fact for the knowledge-graph panel.
+
+    ``belief``: the robot's belief in [0, 1] that the fact is true (None for prior facts and
+    wherever the robot keeps none). ``person``: who told it (None when nobody did).
+    ``status``: "held" (the robot holds it true), "doubted" (an answer it does not yet believe:
+    drawn dashed, never as a held fact) or "retracted" (held once, given up: not drawn)."""
 
     head: str
     relation: str
@@ -83,6 +92,14 @@ class GraphFact:
     source: str  # "prior" | "human-confirmed" | "human-corrected" | "predicted"
     session: int
     new: bool = False  # learnt since the last training session
+    belief: float | None = None
+    person: str | None = None
+    status: str = "held"  # one of FACT_STATUSES
+
+    @property
+    def from_people(self) -> bool:
+        """A fact a person gave (confirmed or corrected), or an answer the robot doubts."""
+        return self.source in PEOPLE_SOURCES or self.status == "doubted"
 
 
 @dataclass(frozen=True)
@@ -166,7 +183,7 @@ class LiveState:
     def mark_session_done(self) -> None:
         """Facts learnt so far are no longer 'new'."""
         with self._lock:
-            self._facts = {k: GraphFact(f.head, f.relation, f.tail, f.source, f.session, False) for k, f in self._facts.items()}
+            self._facts = {k: replace(f, new=False) if f.new else f for k, f in self._facts.items()}
             self._bump("graph")
 
     def say(self, speaker: str, text: str) -> None:
