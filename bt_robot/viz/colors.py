@@ -30,6 +30,11 @@ SOURCE_COLORS: dict[str, RGB] = {
     "predicted": (220, 220, 220),  # near white: a guess
 }
 NEW_COLOR: RGB = (255, 196, 0)  # gold
+# answers the robot does not hold true: drawn dashed, the tail end in these colours
+STATUS_COLORS: dict[str, RGB] = {
+    "doubted": (170, 80, 230),  # violet
+    "retracted": (110, 110, 110),  # dark grey
+}
 SOURCE_BRIGHTNESS = {"prior": 0.55, "human-confirmed": 1.0, "human-corrected": 1.0, "predicted": 0.35}
 
 # The 15 household relations get fixed, well separated hues; others get a hashed hue.
@@ -75,6 +80,11 @@ def edge_colors(relation: str, source: str, new: bool) -> tuple[RGB, RGB]:
     return head, tail
 
 
+def dashed_colors(relation: str, status: str) -> tuple[RGB, RGB]:
+    """(head-end colour, tail-end colour) of an answer the robot does not hold (doubted, retracted)."""
+    return scale(relation_color(relation), 0.7), STATUS_COLORS.get(status, STATUS_COLORS["doubted"])
+
+
 def hex_color(color: RGB) -> str:
     return "#%02x%02x%02x" % color
 
@@ -90,5 +100,8 @@ def legend_markdown() -> str:
     return (
         f"<b>Nodes</b> {kinds}<br/><b>Edge tail</b> {sources} "
         f'<span style="color:{hex_color(NEW_COLOR)}">━</span>&nbsp;new since last session<br/>'
-        "<b>Edge head</b>: the relation's colour (dim for prior and predicted facts)"
+        "<b>Edge head</b>: the relation's colour (dim for prior and predicted facts)<br/>"
+        f'<b>Dashed</b> <span style="color:{hex_color(STATUS_COLORS["doubted"])}">┅</span>&nbsp;doubted answer '
+        f'<span style="color:{hex_color(STATUS_COLORS["retracted"])}">┅</span>&nbsp;retracted; '
+        "a label on a fact people gave: the robot's belief and who said it"
     )

@@ -19,7 +19,15 @@ from bt_robot.live import GraphFact, LiveState, PendingQuestion, SceneBox, TreeS
 from bt_robot.viz import text as T
 from bt_robot.viz.camera import camera_pose, draw_detections, yaw_wxyz
 from bt_robot.viz.colors import legend_markdown
-from bt_robot.viz.graph_model import GraphArrays, build_arrays, facts_about, graph_counts, graph_structure
+from bt_robot.viz.graph_model import (
+    GraphArrays,
+    build_arrays,
+    drawn_facts,
+    facts_about,
+    graph_counts,
+    graph_structure,
+    people_facts,
+)
 from bt_robot.viz.layout import ForceLayout, LayoutThread
 from bt_robot.viz.run_dir import Recording
 
@@ -73,8 +81,9 @@ class ViewServer:
         self._draw_lock = threading.Lock()  # one graph push at a time (update thread, checkboxes)
         self._facts: list[GraphFact] = []
         self._graph: GraphArrays | None = None
-        self._graph_shape: tuple[int, int, int] = (-1, -1, -1)
+        self._graph_shape: tuple[int, ...] = (-1, -1, -1)
         self._labels: dict[str, object] = {}
+        self._fact_labels: dict[str, object] = {}
         self._selected: str | None = None
         self._shown_question: PendingQuestion | None = None
         self._sent_note: str | None = None
@@ -103,6 +112,11 @@ class ViewServer:
         self._thread.join(timeout=3)
         self._layout.stop()
         self._server.stop()
+
+    def set_show_prior(self, on: bool) -> None:
+        """Draws the whole prior (``True``) or the focused graph (what the page's toggle does)."""
+        self._show_prior.value = on  # type: ignore[misc]
+        self._redraw_graph()
 
     def select(self, key: str | None) -> None:
         """Shows ``key``'s facts and predictions in the graph panel (what a node click does)."""
@@ -163,7 +177,10 @@ class ViewServer:
         with tabs.add_tab("Graph"):
             self._counts_md = gui.add_markdown("_No facts yet._")
             gui.add_html(f'<div style="font-size:0.8em;padding:0 0.5em">{legend_markdown()}</div>')
-            self._show_prior = gui.add_checkbox("Prior facts", True, hint="draw the prior facts' edges")
+            self._focus_md = gui.add_markdown("")
+            self._show_prior = gui.add_checkbox(
+                "All prior facts", False,
+                hint="draw the whole prior; off: the facts people gave, and the prior facts that touch their nodes")
             self._show_predicted = gui.add_checkbox("Predicted facts", True, hint="draw the robot's guesses")
             for box in (self._show_prior, self._show_predicted):
                 box.on_update(lambda _e: self._redraw_graph())
@@ -172,6 +189,8 @@ class ViewServer:
             show.on_click(lambda _e: self._select_typed())
             self._node_md = gui.add_markdown("_Click a node (or type an entity) to see its facts._")
             self._pred_md = gui.add_markdown("")
+            with gui.add_folder("Facts people gave", expand_by_default=True):
+                self._people_md = gui.add_markdown(T.people_facts_markdown([]))
         with tabs.add_tab("Chat"):
             self._ask_text = gui.add_text("Ask the robot", "", hint="e.g. Where is the mug?")
             ask = gui.add_button("Ask")
@@ -420,26 +439,38 @@ class ViewServer:
 
     def _push_graph(self) -> None:
         facts = self.live.facts
-        keys, edges = graph_structure(facts)
         with self._lock:
             self._facts = facts
-        self._layout.set_graph(keys, edges)
+        self._lay_out(facts)
         self._counts_md.content = T.counts_markdown(graph_counts(facts))
+        self._people_md.content = T.people_facts_markdown(people_facts(facts))
         if self._selected is not None:
             self.select(self._selected)
 
+    def _lay_out(self, facts: list[GraphFact]) -> None:
+        """The layout gets the drawn graph only: the focused one opens small and readable."""
+        drawn = self._drawn_facts(facts)
+        keys, edges = graph_structure(drawn)
+        self._layout.set_graph(keys, edges)
+        n_people = len(people_facts(facts))
+        if self._show_prior.value:
+            note = f"Drawn: all {len(drawn)} facts."
+        elif n_people:
+            note = (f"Drawn: the {n_people} facts people gave and {len(drawn) - n_people} facts touching their nodes "
+                    f"(of {len(facts)}); tick *All prior facts* for the rest.")
+        else:
+            note = "_No facts from people yet: tick *All prior facts* to draw the prior._"
+        self._focus_md.content = note
+
     def _redraw_graph(self) -> None:
         with self._lock:
+            facts = list(self._facts)
             self._graph_shape = (-1, -1, -1)
+        self._lay_out(facts)
         self._push_layout()
 
     def _drawn_facts(self, facts: list[GraphFact]) -> list[GraphFact]:
-        hidden = set()
-        if not self._show_prior.value:
-            hidden.add("prior")
-        if not self._show_predicted.value:
-            hidden.add("predicted")
-        return [f for f in facts if f.source not in hidden] if hidden else facts
+        return drawn_facts(facts, show_prior=bool(self._show_prior.value), show_predicted=bool(self._show_predicted.value))
 
     def _push_layout(self) -> None:
         with self._draw_lock:
@@ -452,6 +483,7 @@ class ViewServer:
             facts = self._drawn_facts(list(self._facts))
             selected = self._selected
         if not keys:
+            self._clear_graph()
             return
         extent = float(np.max(np.ptp(pos, axis=0))) if len(pos) > 1 else 1.0
         spacing = GRAPH_SIZE / max(extent, 4.0)
@@ -463,10 +495,24 @@ class ViewServer:
         self.stats.graph_build, self.stats.graph_send = t1 - t0, t2 - t1
         self.stats.graph_pushes += 1
 
+    def _clear_graph(self) -> None:
+        with self._server.atomic():
+            for name in ("_nodes", "_edges", "_halo", "_dashed"):
+                if hasattr(self, name):
+                    getattr(self, name).remove()
+                    delattr(self, name)
+            for labels in (self._labels, self._fact_labels):
+                for handle in labels.values():
+                    handle.remove()  # type: ignore[attr-defined]
+                labels.clear()
+            with self._lock:
+                self._graph = None
+                self._graph_shape = (-1, -1, -1)
+
     def _draw_graph(self, g: GraphArrays) -> None:
         scene = self._server.scene
         n, m = len(g.keys), len(g.segments)
-        shape = (n, m, len(g.new_nodes))
+        shape = (n, m, len(g.new_nodes), len(g.dashed))
         with self._server.atomic():
             if shape != self._graph_shape:
                 v, f = _icosahedron()
@@ -476,8 +522,17 @@ class ViewServer:
                     batched_scales=g.node_scales, batched_colors=g.node_colors, lod="off", cast_shadow=False,
                     receive_shadow=False)
                 self._nodes.on_click(self._on_node_click)
-                self._edges = scene.add_line_segments("/graph/edges", g.segments, g.segment_colors, thickness=1.5,
+                # no held edge (only doubted answers): one zero-length segment keeps the one handle
+                segments = g.segments if m else np.zeros((1, 2, 3), dtype=np.float32) + g.positions[:1, None]
+                colors = g.segment_colors if m else np.zeros((1, 2, 3), dtype=np.uint8)
+                self._edges = scene.add_line_segments("/graph/edges", segments, colors, thickness=1.5,
                                                       thickness_units="screen")
+                if len(g.dashed):
+                    self._dashed = scene.add_line_segments("/graph/doubted", g.dashed, g.dashed_colors, thickness=2.5,
+                                                           thickness_units="screen")
+                elif hasattr(self, "_dashed"):
+                    self._dashed.remove()
+                    del self._dashed
                 if len(g.new_nodes):
                     k = len(g.new_nodes)
                     self._halo = scene.add_batched_meshes_simple(
@@ -492,13 +547,34 @@ class ViewServer:
                 self._nodes.batched_positions = g.positions
                 self._nodes.batched_scales = g.node_scales
                 self._nodes.batched_colors = g.node_colors
-                self._edges.points = g.segments
-                self._edges.colors = g.segment_colors
+                if m:
+                    self._edges.points = g.segments
+                    self._edges.colors = g.segment_colors
+                if len(g.dashed) and hasattr(self, "_dashed"):
+                    self._dashed.points = g.dashed
+                    self._dashed.colors = g.dashed_colors
                 if len(g.new_nodes) and hasattr(self, "_halo"):
                     self._halo.batched_positions = g.positions[g.new_nodes]
             with self._lock:
                 self._graph = g
             self._push_labels()
+            self._push_fact_labels(g)
+
+    def _push_fact_labels(self, g: GraphArrays) -> None:
+        """The belief and the person of the facts people gave, at their edges' middles."""
+        wanted = {fid: (text, pos) for fid, text, pos in g.fact_labels}
+        for fid in list(self._fact_labels):
+            if fid not in wanted:
+                self._fact_labels.pop(fid).remove()  # type: ignore[attr-defined]
+        for fid, (text, pos) in wanted.items():
+            handle = self._fact_labels.get(fid)
+            if handle is not None:
+                if handle.text != text:  # type: ignore[attr-defined]
+                    handle.text = text  # type: ignore[attr-defined]
+                handle.position = pos  # type: ignore[attr-defined]
+            else:
+                self._fact_labels[fid] = self._server.scene.add_label(
+                    f"/graph/facts/{fid}", text, position=pos, font_screen_scale=0.6, anchor="center-center")
 
     def _push_labels(self) -> None:
         with self._lock:

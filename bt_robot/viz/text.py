@@ -141,15 +141,46 @@ def chat_markdown(lines: list[ChatLine], max_lines: int = 30, show_time: bool = 
     return "\n".join(reversed(out))  # newest first
 
 
+def belief_cell(f: GraphFact) -> str:
+    """'0.97', or '–' when the fact carries no belief (prior facts)."""
+    return "–" if f.belief is None else f"{f.belief:.2f}"
+
+
+def status_cell(f: GraphFact) -> str:
+    """The fact's status, marked when the robot does not hold it."""
+    return {"doubted": "**doubted**", "retracted": "~~retracted~~"}.get(f.status, _esc(f.status))
+
+
 def facts_markdown(key: str, label: str, facts: list[GraphFact], max_rows: int = 40) -> str:
     if not facts:
         return f"**{_esc(label)}** ({_esc(key)}): no facts."
-    rows = [f"**{_esc(label)}** ({_esc(key)}): {len(facts)} facts", "", "| head | relation | tail | source |", "|---|---|---|---|"]
+    rows = [f"**{_esc(label)}** ({_esc(key)}): {len(facts)} facts", "",
+            "| head | relation | tail | source | belief | told by |", "|---|---|---|---|---|---|"]
     for f in facts[:max_rows]:
         new = " ★new" if f.new else ""
-        rows.append(f"| {_esc(f.head)} | {_esc(f.relation)} | {_esc(f.tail)} | {_esc(f.source)}{new} |")
+        held = "" if f.status == "held" else f" ({status_cell(f)})"
+        rows.append(f"| {_esc(f.head)} | {_esc(f.relation)} | {_esc(f.tail)} | {_esc(f.source)}{held}{new} | "
+                    f"{belief_cell(f)} | {_esc(f.person or '–')} |")
     if len(facts) > max_rows:
-        rows.append(f"| … | | {len(facts) - max_rows} more | |")
+        rows.append(f"| … | | {len(facts) - max_rows} more | | | |")
+    return "\n".join(rows)
+
+
+def people_facts_markdown(facts: list[GraphFact], max_rows: int = 30) -> str:
+    """The facts people gave (and answers the robot doubts): doubted first, then the latest."""
+    if not facts:
+        return "_No facts from people yet._"
+    order = {"doubted": 0, "retracted": 1}
+    facts = sorted(facts, key=lambda f: (order.get(f.status, 2), -f.session, f.head, f.relation, f.tail))
+    n = {s: sum(1 for f in facts if f.status == s) for s in ("held", "doubted", "retracted")}
+    rows = [f"**Facts people gave**: {len(facts)} ({n['held']} held, {n['doubted']} doubted, {n['retracted']} retracted)",
+            "", "| fact | belief | told by | status |", "|---|---|---|---|"]
+    for f in facts[:max_rows]:
+        new = " ★new" if f.new else ""
+        rows.append(f"| {_esc(f.head)} {_esc(f.relation)} {_esc(f.tail)}{new} | {belief_cell(f)} | "
+                    f"{_esc(f.person or '–')} | {status_cell(f)} |")
+    if len(facts) > max_rows:
+        rows.append(f"| {len(facts) - max_rows} more | | | |")
     return "\n".join(rows)
 
 
@@ -173,7 +204,7 @@ def predictions_markdown(
 
 def counts_markdown(counts: dict[str, int]) -> str:
     parts = [f"{counts.get('entities', 0)} entities", f"{counts.get('facts', 0)} facts"]
-    for source in ("prior", "human-confirmed", "human-corrected", "predicted"):
+    for source in ("prior", "human-confirmed", "human-corrected", "predicted", "doubted", "retracted"):
         if counts.get(source):
             parts.append(f"{counts[source]} {source}")
     parts.append(f"{counts.get('new', 0)} new")

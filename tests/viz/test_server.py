@@ -7,6 +7,7 @@ from bt_robot.cli import main
 from bt_robot.live import LiveState, PendingQuestion
 from bt_robot.viz import serve
 from bt_robot.viz.demo import ScriptedRun, record_demo_run, synthetic_graph
+from bt_robot.viz.graph_model import drawn_facts
 
 
 def _wait(cond, timeout=10.0):
@@ -31,7 +32,9 @@ def test_serve_binds_localhost_free_port_and_draws_state():
         assert _wait(lambda: view.stats.graph_pushes > 0)
         assert _wait(lambda: view._shown_question is not None)
         assert "Is the mug" in view._question_md.content
-        assert view._graph is not None and len(view._graph.segments) == len(live.facts)
+        # the panel opens focused: the facts people gave and the facts touching their nodes
+        assert _wait(lambda: view._graph is not None and len(view._graph.segments) == len(drawn_facts(live.facts)))
+        assert len(drawn_facts(live.facts)) < len(live.facts)
         # the page's Yes button reaches the tree through submit_answer
         qid = view._shown_question.id
         view._submit("yes")
@@ -59,13 +62,11 @@ def test_serve_binds_localhost_free_port_and_draws_state():
         view._on_node_click(SimpleNamespace(instance_index=3))
         assert view._selected == view._graph.keys[3] and view._entity_text.value == view._graph.keys[3]
         assert view._graph.keys[3] in view._labels  # the selected node gets a label
-        # hiding the prior facts leaves only the others' edges (still one segment array)
-        view._show_prior.value = False
-        view._redraw_graph()
-        assert len(view._graph.segments) == sum(1 for f in live.facts if f.source != "prior")
-        view._show_prior.value = True
-        view._redraw_graph()
+        # the prior's toggle draws every fact (still one segment array), and back
+        view.set_show_prior(True)
         assert len(view._graph.segments) == len(live.facts)
+        view.set_show_prior(False)
+        assert len(view._graph.segments) == len(drawn_facts(live.facts))
         live.sparql_handler = lambda q: "| s | p | o |\n| a | b | c |"
         view._sparql()
         assert "| a | b | c |" in view._sparql_md.content
@@ -88,7 +89,7 @@ def test_view_follows_a_publisher_at_full_speed():
             robot.step()
         assert _wait(lambda: view._shown_question == live.question)
         assert _wait(lambda: f"Tick** {live.tree.tick}" in view._tree_md.content)
-        assert _wait(lambda: view._graph is not None and len(view._graph.segments) == len(live.facts))
+        assert _wait(lambda: view._graph is not None and len(view._graph.segments) == len(drawn_facts(live.facts)))
         assert _wait(lambda: f"x={live.robot.x:.2f}" in view._robot_md.content)
     finally:
         view.stop()
