@@ -90,6 +90,26 @@ def world_config(table: dict[str, Any], seed: int):
         raise UserError(f"config [world]: {exc}; known settings: {', '.join(names)}") from None
 
 
+def graph_facts(kb, rows: list) -> list:
+    """The live graph's facts: the held ones (``rows``: the KB's fact rows of the prior and of
+    people), each person-given one with its belief and who told it, and the answers the robot
+    doubts (drawn as such), from the KB's belief graph."""
+    from bt_robot.live import GraphFact
+
+    beliefs = {b.triple: b for b in kb.beliefs()}
+    out = []
+    for h, r, t, src, s in rows:
+        b = beliefs.get((h, r, t))
+        out.append(GraphFact(h, r, t, src, s, belief=b.belief if b and src != "prior" else None,
+                             person=", ".join(b.people) if b and b.people and src != "prior" else None))
+    held = {(h, r, t) for h, r, t, _, _ in rows}
+    for t, b in beliefs.items():
+        if b.status == "doubted" and t not in held:
+            out.append(GraphFact(*t, "human-confirmed", kb.current_session, belief=b.belief,
+                                 person=", ".join(b.people) or None, status="doubted"))
+    return out
+
+
 def scene_boxes(spec, present: set[str] | None = None) -> list:
     """The apartment as boxes for drawing (walls, floors, furniture, objects, the dock); with
     ``present``, only those objects (the others have not arrived yet)."""
@@ -475,10 +495,9 @@ class RobotRun:
         atomic.write_json(self.run_dir / "scene.json", [dataclasses.asdict(b) for b in boxes])
 
     def _publish_static(self) -> None:
-        from bt_robot.live import GraphFact
 
         self.live.publish_scene(self._scene_boxes())
-        self.live.set_facts([GraphFact(*f) for f in self.fact_rows()])
+        self.live.set_facts(graph_facts(self.kb, self.fact_rows()))
         self.live.publish_learning(self.sessions.records())
         self.live.ask_handler = self.ask_via_tree
         self.live.sparql_handler = self._sparql_for_page

@@ -212,12 +212,8 @@ class UpdateKB(_Dialogue):
             self.ctx.last_stored = stored.fact
         if stored.new and stored.fact is not None:
             self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + 1)
-            if self.ctx.live is not None:
-                from bt_robot.live import GraphFact
-
-                src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
-                h, r, t = stored.fact
-                self.ctx.live.add_facts([GraphFact(h, r, t, src, self.bb.get(K.SESSION), new=True)])
+        if self.ctx.live is not None:
+            self._publish(stored, outcome, fact, g)
         self.ctx.count(f"outcome_{outcome}")
         if g is not None:  # the person's verdict on the guess, by the guess's source
             self.ctx.count(f"{g.source}_{self._verdict or 'unanswered'}")
@@ -229,6 +225,32 @@ class UpdateKB(_Dialogue):
         self.bb.set(K.ACTIVITY, "exploring")
         self.feedback_message = outcome
         return Status.SUCCESS
+
+    def _publish(self, stored, outcome: str, fact, g) -> None:
+        """The live graph after an answer: a new fact, or a doubted answer, with its belief and who
+        said it; a guess the answer made disbelieved, and retracted facts, are no longer drawn."""
+        from bt_robot.live import GraphFact
+
+        session = self.bb.get(K.SESSION)
+        person = self.ctx.human.name
+        src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
+        out = []
+        if stored.new and stored.fact is not None:
+            h, r, t = stored.fact
+            out.append(GraphFact(h, r, t, src, session, new=True, belief=stored.belief, person=person))
+        elif stored.doubted and fact is not None:
+            h, r, t = fact
+            out.append(GraphFact(h, r, t, src, session, belief=stored.belief, person=person, status="doubted"))
+        gone = list(stored.retracted)
+        beliefs = self.ctx.beliefs
+        if g is not None and beliefs is not None and not beliefs.trust:
+            guess = (g.head, g.relation, g.tail)
+            if beliefs.belief(guess) is not None and beliefs.status_of(guess) in ("disbelieved", "retracted"):
+                gone.append(guess)
+        out += [GraphFact(h, r, t, "human-confirmed", session, belief=beliefs.belief((h, r, t)) if beliefs else None,
+                          status="retracted") for h, r, t in gone]
+        if out:
+            self.ctx.live.add_facts(out)
 
     @override
     def update(self) -> Status:

@@ -60,7 +60,7 @@ def robot(tmp_path, monkeypatch):
     monkeypatch.setattr(believing, "RECHECK_AFTER", 0)  # ask again at once (a test's patience)
     made = []
 
-    def make(people, model="dawid_skene"):
+    def make(people, model="dawid_skene", live=None):
         config = RunConfig(answer_timeout=10.0, facts_per_session=50, belief={"model": model}).validate()
         onto = default_ontology()
         kb = KnowledgeBase.open(tmp_path / f"kb{len(made)}", onto)
@@ -72,7 +72,7 @@ def robot(tmp_path, monkeypatch):
         beliefs.load(kb)
         ctx = RobotContext(config=config, ontology=onto, world=FakeWorld([mug_on_counter()]), kb=kb, learner=learner,
                            human=Household(people), trainer=TrainingWorker(), log=lambda s: None,
-                           namespace=f"/belief{next(_ns)}", rng=random.Random(0), beliefs=beliefs)
+                           namespace=f"/belief{next(_ns)}", rng=random.Random(0), beliefs=beliefs, live=live)
         ctx.sessions = SessionManager(ctx, tmp_path, Exam((), (), (), 0, 0), known_true=[], use_valid=False)
         tree, bb = build_tree(ctx)
         made.append(ctx)
@@ -163,3 +163,21 @@ def test_a_held_fact_is_retracted_when_others_deny_it_and_the_belief_survives_a_
     again.load(ctx.kb)  # a resumed run: the same claims, the same belief
     assert again.belief(fact) == pytest.approx(ctx.beliefs.belief(fact), abs=1e-9)
     assert fact in again.retracted and fact not in again.held
+
+
+def test_the_live_graph_shows_doubted_answers_with_their_belief_and_who_said_them(robot):
+    from bt_robot.live import LiveState
+
+    live = LiveState()
+    ctx, tree = robot([KnownLiar("liar", True), KnownLiar("honest", False)], live=live)
+    run_questions(ctx, tree, 12)
+    facts = {(f.head, f.relation, f.tail): f for f in live.facts}
+    rows = {r.triple: r for r in ctx.kb.beliefs()}
+    doubted = [f for f in facts.values() if f.status == "doubted"]
+    held = [f for f in facts.values() if f.status == "held" and f.source != "prior"]
+    assert held and all(f.belief is not None and f.belief >= 0.95 and f.person for f in held)
+    for f in doubted:  # drawn as doubted only while the robot doubts it
+        assert rows[(f.head, f.relation, f.tail)].status == "doubted" and f.person in ("liar", "honest")
+    gone = [t for t, r in rows.items() if r.status in ("disbelieved", "retracted") and t in facts]
+    assert doubted or gone  # the liar was doubted at least once
+    assert all(facts[t].status == "retracted" for t in gone)  # no longer drawn
