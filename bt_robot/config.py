@@ -99,12 +99,7 @@ class RunConfig:
         from bt_robot.belief import BeliefConfig
 
         table = {k: v for k, v in self.belief.items() if k != "model"}
-        names = [f.name for f in dataclasses.fields(BeliefConfig)]
-        for k in table:
-            if k not in names:
-                hint = closest(k, names)
-                raise UserError(f"config [belief]: unknown setting {k!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
-                                + f" (known: model, {', '.join(names)})")
+        refuse_unknown(table, BeliefConfig, "belief", also=("model",))
         table = check_types(BeliefConfig, table, "belief")
         if "group_prior" in table:
             table["group_prior"] = {**BeliefConfig().group_prior,
@@ -321,6 +316,17 @@ def _checked(value: Any, tp: Any, key: str, example: str) -> Any:
             raise bad()
         return check_types(typing.cast(type, tp), value, key)
     return value
+
+
+def refuse_unknown(table: dict[str, Any], cls: type, section: str, also: tuple[str, ...] = ()) -> None:
+    """A UserError naming the first key of ``table`` that is not a field of dataclass ``cls`` (nor
+    one of ``also``), with the closest known name and the known ones."""
+    names = [*also, *(f.name for f in dataclasses.fields(cls))]
+    for key in table:
+        if key not in names:
+            hint = closest(key, names)
+            raise UserError(f"config [{section}]: unknown setting {key!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
+                            + f" (known: {', '.join(names)})")
 
 
 def check_types(cls: type, table: dict[str, Any], section: str) -> dict[str, Any]:

@@ -76,14 +76,10 @@ def world_config(table: dict[str, Any], seed: int):
         else:
             kwargs[key] = value
     kwargs.setdefault("seed", seed)
-    names = [f.name for f in dataclasses.fields(WorldConfig)]
-    for key in kwargs:
-        if key not in names:
-            from bt_robot.errors import closest
+    from bt_robot.config import refuse_unknown
 
-            hint = closest(key, names)
-            raise UserError(f"config [world]: unknown setting {key!r}" + (f"; did you mean {hint[0]!r}?" if hint else "")
-                            + f" (known: {', '.join(names)})")
+    refuse_unknown(kwargs, WorldConfig, "world")
+    names = [f.name for f in dataclasses.fields(WorldConfig)]
     try:
         return WorldConfig(**kwargs)
     except TypeError as exc:
