@@ -312,17 +312,15 @@ class KnowledgeBase:
 
     def _exists(self, f: URIRef) -> bool:
         with self._lock:
-            return self._backend.ask(Q.FACT_EXISTS, {"f": f})
+            return self._backend.fact_exists(f)
 
     def add_fact(self, fact: Fact) -> bool:
         """Stores one class-level fact in one atomic write (returns after it is durable).
         False when the same fact from the same source is already stored (nothing is written)."""
         f, quads = self._fact_quads(fact)
         with self._lock:
-            if self._exists(f):
-                return False
-            self._write([], quads)
-        return True
+            self._check_open()
+            return self._backend.add_fact_record(f, quads)  # the remote one: one guarded update
 
     def _qa_quads(self, qa: QA) -> tuple[URIRef, URIRef, list]:
         if qa.kind not in QUESTION_KINDS:

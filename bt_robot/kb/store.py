@@ -21,7 +21,7 @@ from rdflib import BNode, Dataset, Literal, URIRef
 
 from bt_robot.errors import UserError
 from bt_robot.kb.lock import DirectoryLock
-from bt_robot.kb.queries import render_update
+from bt_robot.kb.queries import FACT_EXISTS, render_update
 from bt_robot.kb.terms import ALL_PREFIXES
 
 FORMAT_FILE = "FORMAT"
@@ -58,6 +58,19 @@ class Backend:
 
     def update(self, text: str) -> None:
         self.dataset.update(text)
+
+    def fact_exists(self, f: URIRef) -> bool:
+        """Whether fact node ``f`` is stored (in any graph)."""
+        return self.ask(FACT_EXISTS, {"f": f})
+
+    def add_fact_record(self, f: URIRef, quads: Sequence[tuple]) -> bool:
+        """Stores fact node ``f``'s record ``quads`` unless ``f`` is already stored; True when
+        this call stored it. (Here under the KB's lock; the remote backend does it in one guarded
+        update, see :mod:`bt_robot.kb.remote`.)"""
+        if self.fact_exists(f):
+            return False
+        self.write((), quads)
+        return True
 
     def close(self) -> None:
         self.dataset.close()
@@ -173,25 +186,63 @@ class _SocketTimeout:
 
 
 class RemoteBackend(Backend):
+    """A SPARQL 1.1 endpoint. Reads go through rdflib's ``SPARQLUpdateStore``; every write is one
+    guarded SPARQL Update sent by :class:`bt_robot.kb.remote.RemoteWriter` (idempotent, race-free
+    between robots; journalled in ``journal`` while the endpoint is down, when one is given)."""
+
     kind = "remote"
     timeout = 30.0  # seconds a request to the endpoint may take to connect or to send the next bytes
 
-    def __init__(self, query_url: str, update_url: str | None) -> None:
+    def __init__(self, query_url: str, update_url: str | None, journal: str | Path | None = None) -> None:
         from rdflib.plugins.stores.sparqlstore import SPARQLUpdateStore
+
+        from bt_robot.kb.remote import Journal, RemoteWriter, SparqlHttp
 
         if update_url is None:
             update_url = query_url[: -len("/query")] + "/update" if query_url.endswith("/query") else query_url
         self.query_url, self.update_url = query_url, update_url
+        self.writer = RemoteWriter(SparqlHttp(query_url, update_url, self.timeout),
+                                   Journal(journal) if journal is not None else None)
         store = SPARQLUpdateStore(query_endpoint=query_url, update_endpoint=update_url, autocommit=True)
         super().__init__(Dataset(store=store, default_union=True))
 
+    def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
+        self.writer.write(deletes, inserts)
+
     def update(self, text: str) -> None:
+        self.writer.send(text)
+
+    def fact_exists(self, f: URIRef) -> bool:
+        from bt_robot.kb.remote import EndpointDown
+
         try:
-            with _SocketTimeout(self.timeout):
-                self.dataset.update(text)
-        except OSError as exc:
-            raise UserError(f"SPARQL endpoint {self.update_url}: update failed: {_first_line(exc)} "
-                            f"(no answer within {self.timeout:g} s, or the endpoint refused)") from None
+            return self.writer.http.ask(FACT_EXISTS.replace("?f", f.n3()))
+        except EndpointDown:
+            if self.writer.journal is None:
+                raise UserError(f"SPARQL endpoint {self.query_url}: not reachable to ask whether {f} is stored") from None
+            return False  # the guarded insert decides when the journal is replayed
+
+    def add_fact_record(self, f: URIRef, quads: Sequence[tuple]) -> bool:
+        from bt_robot.kb.remote import CLAIMS_GRAPH
+
+        records = self.writer.write((), quads)
+        if self.writer.journal is not None and len(self.writer.journal):
+            return True  # journalled: new as far as this robot can tell
+        return self.writer.http.ask(f"ASK {{ GRAPH {CLAIMS_GRAPH.n3()} {{ {records[0].claim.n3()} ?p ?o }} }}")
+
+    def flush(self, timeout: float = 60.0) -> None:
+        """Waits until every journalled update is stored (see :meth:`RemoteWriter.flush`)."""
+        self.writer.flush(timeout)
+
+    def close(self) -> None:
+        try:
+            if self.writer.journal is not None and len(self.writer.journal):
+                try:
+                    self.writer.flush(timeout=5.0)
+                except UserError:
+                    pass  # kept in the journal: replayed by the next KB opened on it
+        finally:
+            super().close()
 
     def query(self, text: str, bindings: Mapping | None = None):
         try:
@@ -248,12 +299,12 @@ def _first_line(exc: BaseException) -> str:
 
 
 def open_backend(location: str | Path, create: bool, update_url: str | None = None, *,
-                 read_only: bool = False) -> Backend:
+                 read_only: bool = False, journal: str | Path | None = None) -> Backend:
     text = str(location)
     if text == MEMORY:
         return MemoryBackend()
     if text.startswith(("http://", "https://")):
-        return RemoteBackend(text, update_url)
+        return RemoteBackend(text, update_url, journal)
     directory = Path(location)
     if not directory.exists():
         if not create:
