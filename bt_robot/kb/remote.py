@@ -194,8 +194,10 @@ def render_guarded(deletes: Sequence[tuple], inserts: Sequence[tuple]) -> tuple[
         f = r.node.n3()
         for q, p, _, gq in r.quads:
             if p == _PRODUCED:
+                # (not when this answer itself produced the stored record: a replay of this update)
                 ops.append(f"INSERT {{ GRAPH {gq.n3()} {{ {q.n3()} {_AFFIRMED.n3()} {f} }} }} "
-                           f"WHERE {{ GRAPH ?held {{ {f} a {_FACT.n3()} }} }}")
+                           f"WHERE {{ GRAPH ?held {{ {f} a {_FACT.n3()} }} "
+                           f"OPTIONAL {{ GRAPH ?mine {{ {q.n3()} {_PRODUCED.n3()} {f} }} }} FILTER(!BOUND(?mine)) }}")
         claim = [(r.claim, _CLAIM_OF, r.node, CLAIMS_GRAPH), (r.claim, _RECORD, Literal(r.text), CLAIMS_GRAPH)]
         ops.append("INSERT {\n" + _block(r.quads + claim) + "\n} "
                    f"WHERE {{ OPTIONAL {{ GRAPH ?stored {{ {f} a {_FACT.n3()} }} }} FILTER(!BOUND(?stored)) }}")
@@ -247,7 +249,8 @@ CLAIMS_QUERY = HEADER + """SELECT ?f ?rec WHERE {{
 # ---- the journal -------------------------------------------------------------------------------
 class Journal:
     """Updates the endpoint has not taken yet: one JSON line each (``id``, ``update``, ``facts``:
-    the fact nodes whose claims to check once it is stored), appended and fsynced before the
+    the fact nodes whose claims to check once it is stored; an empty ``update`` when only that
+    check is left), appended and fsynced before the
     write that made it returns. A last line cut short by a crash was never acknowledged and is
     skipped."""
 
@@ -347,7 +350,14 @@ class RemoteWriter:
                 return False
             self.stats.sent += 1
             self._came_back()
-            self.check_claims(facts)
+            try:
+                self.check_claims(facts)
+            except EndpointDown as exc:  # stored, but its claims not yet checked: checked at replay
+                if self.journal is None:
+                    raise UserError(f"{exc}: the update was stored, but whether it raced another "
+                                    "writer's could not be checked (no journal to keep the check in)") from None
+                self._went_down()
+                self.journal.append("", facts)
             return True
 
     def check_claims(self, facts: Sequence[URIRef], rounds: int = 4) -> None:
@@ -388,7 +398,8 @@ class RemoteWriter:
         entries = self.journal.entries()
         try:
             for entry in entries:
-                self.http.update(entry["update"])
+                if entry["update"]:  # "": only the claims of an update already stored are to check
+                    self.http.update(entry["update"])
             self.check_claims([URIRef(f) for e in entries for f in e.get("facts", ())])
         except EndpointDown:
             self._went_down()

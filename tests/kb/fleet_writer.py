@@ -1,10 +1,11 @@
 """One simulated robot for the fleet tests: answers questions on a shared ``oxigraph serve``.
 
-``python fleet_writer.py URL NAME START FIRST COUNT [JOURNAL]``: waits until time START (so
+``python fleet_writer.py URL NAME START FIRST COUNT [JOURNAL [PAUSE]]``: waits until time START (so
 writers start together), then records 2 x COUNT answers, each with the fact it produced:
 alternately fact i of :func:`facts` (i = 0 .. COUNT-1, the facts every writer adds, at the same
 step) and fact FIRST + i (this writer's own). Prints one JSON line per acknowledged answer,
-then the writer's stats.
+then the writer's stats. With JOURNAL, updates the server does not take are journalled there
+(and replayed); PAUSE: seconds between answers.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ def facts() -> list[tuple[str, str, str]]:
 def main(argv: list[str]) -> None:
     url, name, start, first, count = argv[0], argv[1], float(argv[2]), int(argv[3]), int(argv[4])
     journal = argv[5] if len(argv) > 5 else None
+    pause = float(argv[6]) if len(argv) > 6 else 0.0
     kb = KnowledgeBase(RemoteBackend(url, None, journal), default_ontology(), url)
     every = facts()
     todo = [every[k] for i in range(count) for k in (i, first + i)]
@@ -42,6 +44,8 @@ def main(argv: list[str]) -> None:
         qa = QA(qid, f"Is the {h} in the {t}?", "yes_no", when, "yes", when, name, "confirmed", 1, h, r, t)
         kb.record_answer(qa, Fact(h, r, t, "human-confirmed", 1, when, name, qid))
         print(json.dumps({"qid": qid, "fact": [h, r, t]}), flush=True)
+        if pause:
+            time.sleep(pause)
     backend = kb._backend
     assert isinstance(backend, RemoteBackend)
     backend.flush(timeout=120)

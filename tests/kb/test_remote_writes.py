@@ -171,3 +171,102 @@ def test_two_writer_processes_adding_overlapping_facts_store_each_once(server):
     expected = {tuple(f) for f in all_facts[0:100] + all_facts[200:400]}
     check_once(server, expected, answers)
     print("writer stats:", stats)
+
+
+def count_questions(server: OxigraphServer) -> int:
+    try:
+        return int(rows(server, "SELECT (COUNT(?q) AS ?n) WHERE { GRAPH ?g { ?q a bt:Question } }")[0]["n"])
+    except OSError:
+        return 0
+
+
+def test_a_server_killed_mid_writes_loses_nothing_acknowledged_and_stores_nothing_twice(server, tmp_path):
+    """kill -9 of the real server while two robots write, restarted on the same directory: the
+    robots journal meanwhile and replay after; every acknowledged answer is stored, each fact once."""
+    from .fleet_writer import facts
+
+    all_facts = facts()
+    journals = {"alpha": tmp_path / "alpha.journal", "beta": tmp_path / "beta.journal"}
+    start = time.time() + 3.0
+    procs = [subprocess.Popen([sys.executable, str(WRITER), server.url, name, str(start), str(first), "100",
+                               str(journals[name]), "0.02"], stdout=subprocess.PIPE, text=True)
+             for name, first in (("alpha", 200), ("beta", 300))]
+    deadline = time.monotonic() + 120
+    while count_questions(server) < 60:
+        assert time.monotonic() < deadline, "the writers did not get going"
+        time.sleep(0.02)
+    server.kill()  # kill -9, mid-writes
+    time.sleep(1.5)
+    assert all(p.poll() is None for p in procs), "a writer stopped while the server was down"
+    server.start()
+    outs = [p.communicate(timeout=600)[0] for p in procs]
+    assert all(p.returncode == 0 for p in procs)
+    answers, stats = {}, []
+    for out in outs:
+        for line in out.splitlines():
+            rec = json.loads(line)
+            if "qid" in rec:
+                answers[rec["qid"]] = tuple(rec["fact"])
+            else:
+                stats.append(rec["stats"])
+    assert len(answers) == 400  # every answer was acknowledged, server or not
+    assert sum(s["journalled"] for s in stats) > 0 and sum(s["replayed"] for s in stats) > 0  # the outage was lived
+    assert all(j.read_text() == "" for j in journals.values())
+    check_once(server, {tuple(f) for f in all_facts[0:100] + all_facts[200:400]}, answers)
+    print("writer stats:", stats)
+
+
+def test_replaying_a_journal_twice_stores_nothing_twice(server, tmp_path):
+    """The robot journals while the server is down; the journal is replayed, then replayed again
+    as after a crash before it was cleared."""
+    from bt_robot.kb.remote import Journal
+
+    journal = tmp_path / "robot.journal"
+    backend = RemoteBackend(server.url, None, journal)
+    kb = KnowledgeBase(backend, default_ontology(), server.url)
+    kb.begin_session(1)
+    server.kill()
+    answers = {}
+    for i, (h, r, t) in enumerate([("mug.o", "ObjInRoom", "kitchen.r"), ("apple.o", "ObjInRoom", "kitchen.r"),
+                                   ("mug.o", "ObjInRoom", "kitchen.r")]):
+        qid = f"q{i}"
+        kb.record_answer(QA(qid, "?", "yes_no", T0, "yes", T0, "Anna", "confirmed", 1, h, r, t),
+                         Fact(h, r, t, "human-confirmed", 1, T0, "Anna", qid))
+        answers[qid] = (h, r, t)
+    assert len(Journal(journal)) == 3 and backend.writer.stats.journalled == 3
+    entries = Journal(journal).entries()
+    server.start()
+    backend.flush(timeout=30)
+    assert len(Journal(journal)) == 0
+    for entry in entries:  # a second replay of the same journal
+        http(server).update(entry["update"])
+    backend.writer.check_claims([URIRef(f) for e in entries for f in e["facts"]])
+    check_once(server, {("mug.o", "ObjInRoom", "kitchen.r"), ("apple.o", "ObjInRoom", "kitchen.r")}, answers)
+    assert [a.question_id for a in kb.answers()] == ["q0", "q1", "q2"]
+    kb.close()
+
+
+def test_a_journal_line_torn_by_a_crash_is_skipped_and_a_damaged_one_is_named(tmp_path):
+    from bt_robot.errors import UserError
+    from bt_robot.kb.remote import Journal
+
+    path = tmp_path / "j"
+    j = Journal(path)
+    j.append("INSERT DATA { <urn:a> <urn:b> <urn:c> }", [])
+    with open(path, "a") as fh:
+        fh.write('{"id": "x", "upd')  # the write that was cut short: never acknowledged
+    assert [e["update"] for e in Journal(path).entries()] == ["INSERT DATA { <urn:a> <urn:b> <urn:c> }"]
+    with open(path, "a") as fh:
+        fh.write("\n" + json.dumps({"id": "y", "update": "INSERT DATA {}", "facts": []}) + "\n")
+    with pytest.raises(UserError, match=r"j:2: damaged journal line"):
+        Journal(path).entries()
+
+
+def test_without_a_journal_a_down_server_is_an_error_naming_it_and_nothing_is_acknowledged(tmp_path):
+    from bt_robot.errors import UserError
+    from bt_robot.kb.remote import RemoteWriter
+
+    srv = OxigraphServer(tmp_path / "oxigraph")  # never started
+    writer = RemoteWriter(http(srv))
+    with pytest.raises(UserError, match=rf"127.0.0.1:{srv.port}/update.*nothing was written"):
+        writer.send("INSERT DATA { <urn:a> <urn:b> <urn:c> }")
