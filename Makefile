@@ -13,7 +13,7 @@ LINT_PATHS := bt_robot/kge bt_robot/language bt_robot/reasoner.py bt_robot/exam.
               bt_robot/hri/terminal.py bt_robot/hri/web.py \
               bt_robot/commands/__init__.py bt_robot/commands/ask.py bt_robot/commands/experiment.py \
               bt_robot/commands/report.py bt_robot/commands/scene.py bt_robot/commands/train.py \
-              bt_robot/commands/view.py bt_robot/kb/remote.py
+              bt_robot/commands/view.py bt_robot/kb/remote.py bt_robot/fleet bt_robot/commands/fleet.py
 
 .PHONY: run test lint setup bench clean-venv help
 help:

@@ -6,4 +6,4 @@ package, so adding a command is adding a file. Modules import heavy libraries (t
 rdflib) inside ``run`` only, so that ``bt-robot --help`` stays fast.
 """
 
-ORDER = ["run", "ask", "sparql", "report", "check", "train", "experiment", "scene", "view"]
+ORDER = ["run", "fleet", "ask", "sparql", "report", "check", "train", "experiment", "scene", "view"]

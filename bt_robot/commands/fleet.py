@@ -1,0 +1,43 @@
+"""bt-robot fleet: N robots in N generated homes sharing general knowledge on one SPARQL server."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+NAME = "fleet"
+HELP = "run N robots in N generated homes that share what people confirm on one SPARQL 1.1 server"
+DESCRIPTION = ("Runs N robots, each in its own generated home with its own run directory RUN_DIR/home_<i>, "
+               "session by session; the general facts people confirm go to a shared graph on one SPARQL 1.1 "
+               "server (--serve: oxigraph serve started in RUN_DIR; --server: any endpoint), with provenance "
+               "naming the home; each home's experience stays in its own knowledge base. See docs/fleet.md.")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot fleet``."""
+    p.add_argument("--homes", type=int, required=True, help="how many homes (robots)")
+    p.add_argument("--sessions", type=int, default=3, help="learning sessions each home runs (default 3)")
+    p.add_argument("--run-dir", type=Path, required=True, help="the fleet's directory (home_<i>/, summary, report)")
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--serve", action="store_true", help="start `oxigraph serve` on 127.0.0.1 in RUN_DIR/server")
+    where.add_argument("--server", metavar="URL", help="a SPARQL 1.1 query URL (its update URL: /query -> /update)")
+    p.add_argument("--ray", metavar="ADDRESS", help="run the homes as Ray tasks on this cluster (pip install ray; "
+                   "RUN_DIR must be on a file system the workers share)")
+    p.add_argument("--no-render", action="store_true", help="physics-only worlds: no rendering, ray-cast detector")
+    p.add_argument("--seed", type=int, default=0, help="home i is generated and run with seed SEED+i (default 0)")
+    p.add_argument("--objects", type=int, default=30, help="objects per generated home (default 30)")
+    p.add_argument("--facts-per-session", type=int, help="each robot's new facts per session (bt-robot run's option)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot fleet``; the exit code."""
+    from bt_robot.fleet.runner import FleetConfig, run_fleet
+
+    extra = [] if args.facts_per_session is None else ["--facts-per-session", str(args.facts_per_session)]
+    cfg = FleetConfig(homes=args.homes, sessions=args.sessions, run_dir=args.run_dir, server=args.server,
+                      serve=args.serve, ray=args.ray, no_render=args.no_render, seed=args.seed, objects=args.objects,
+                      run_args=extra)
+    s = run_fleet(cfg, log=lambda m: print(m, flush=True))
+    print(f"done: {s['homes']} homes x {s['sessions']} sessions, {s['shared_facts']} shared facts, "
+          f"{s['wall_seconds']} s; report: {args.run_dir / 'report.md'}")
+    return 0

@@ -1,0 +1,91 @@
+"""bt-robot fleet end to end: 2 generated homes, 1 session, a real `oxigraph serve` (--serve),
+killed once (kill -9) while the homes run and restarted by the fleet on the same directory."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+
+import pyoxigraph as ox
+import pytest
+
+from bt_robot.fleet.server import oxigraph_cli
+from bt_robot.kb import KnowledgeBase
+from bt_robot.kb.terms import fact_iri
+
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(oxigraph_cli() is None, reason="the oxigraph CLI (pip install oxigraph) is missing")]
+
+BT = "https://w3id.org/bt-robot/ns#"
+SHARED = "https://w3id.org/bt-robot/graph/shared"
+
+
+def select(store: ox.Store, text: str) -> list:
+    return list(store.query("PREFIX bt: <" + BT + "> " + text))
+
+
+def test_fleet_of_two_homes_shares_confirmed_facts_once_through_a_server_killed_mid_run(tmp_path):
+    d = tmp_path / "fleet"
+    proc = subprocess.Popen([sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--serve", "--sessions", "1",
+                             "--no-render", "--run-dir", str(d)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    deadline = time.monotonic() + 600
+    # mid-run: once both homes' robots have started (their KBs exist), kill -9 the server
+    while not all((d / f"home_{i}" / "kb" / "FORMAT").exists() for i in range(2)):
+        assert proc.poll() is None, proc.stdout.read() if proc.stdout else ""
+        assert time.monotonic() < deadline
+        time.sleep(0.2)
+    pid = json.loads((d / "server.json").read_text())["pid"]
+    os.kill(pid, signal.SIGKILL)
+    out, _ = proc.communicate(timeout=1800)
+    assert proc.returncode == 0, out[-3000:]
+    summary = json.loads((d / "summary.json").read_text())
+    assert summary["server_restarts"] == 1 and summary["server_errors"] == []
+    assert all(w["down_since"] is None for w in summary["writers"].values())
+    assert all((d / f"home_{i}" / "shared.journal").read_text() == "" for i in range(2))
+
+    # what each home's people confirmed, from the homes' own KBs
+    confirmed: dict[str, list] = {}
+    for i in range(2):
+        with KnowledgeBase.open(d / f"home_{i}" / "kb", read_only=True) as kb:
+            confirmed[f"home_{i}"] = kb.confirmed_in_session(1)
+    assert all(confirmed.values()), "a home confirmed nothing: nothing to share was tested"
+    want = {str(fact_iri(f.head, f.relation, f.tail, f.source)) for facts in confirmed.values() for f in facts}
+
+    store = ox.Store.read_only(str(d / "server" / "oxigraph"))  # the server is stopped: its directory
+    g = f"<{SHARED}>"
+    records = Counter(r["f"].value for r in select(store, f"SELECT ?f ?p ?o WHERE {{ GRAPH {g} {{ ?f a bt:Fact ; "
+                                                          "bt:head ?o }} }"))
+    assert set(records) == want  # nothing lost, nothing that was not confirmed
+    assert set(records.values()) == {1}  # each record once
+    graphs = select(store, "SELECT ?f (COUNT(DISTINCT ?gr) AS ?n) WHERE { GRAPH ?gr { ?f a bt:Fact } } GROUP BY ?f")
+    assert {int(r["n"].value) for r in graphs} == {1}
+    contributions = Counter(r["home"].value for r in select(
+        store, f"SELECT ?c ?home WHERE {{ GRAPH {g} {{ ?c a bt:Contribution ; bt:home ?home ; bt:contributes ?f }} }}"))
+    assert contributions == Counter({h: len({(f.head, f.relation, f.tail, f.source, f.question_id) for f in facts})
+                                     for h, facts in confirmed.items()})
+    homes = {r["n"].value for r in select(store, f"SELECT ?n WHERE {{ GRAPH {g} {{ ?h a bt:Home ; "
+                                                 "<http://www.w3.org/2000/01/rdf-schema#label> ?n }} }")}
+    assert homes == {"home_0", "home_1"}  # written before the kill: kept by the server
+    # no home's experience left it: no observation, no instance, no current state on the server
+    assert not bool(store.query("ASK { GRAPH ?g { ?o a <http://www.w3.org/ns/sosa/Observation> } }"))
+    assert not bool(store.query("ASK { GRAPH ?g { ?i <" + BT + "objectClass> ?c } }"))
+    assert {str(q.graph_name.value) for q in store.quads_for_pattern(None, None, None)} <= {
+        SHARED, "https://w3id.org/bt-robot/graph/claims"}
+    assert "done: 2 homes x 1 sessions" in out
+    print(out[-1500:])
+
+
+def test_fleet_refuses_what_it_cannot_do_with_a_message_naming_it(tmp_path):
+    run = [sys.executable, "-m", "bt_robot.cli", "fleet", "--run-dir", str(tmp_path / "f")]
+    p = subprocess.run(run + ["--homes", "0", "--serve"], capture_output=True, text=True)
+    assert p.returncode == 2 and "--homes 0: give at least 1 home" in p.stderr
+    p = subprocess.run(run + ["--homes", "1", "--server", "localhost:7878"], capture_output=True, text=True)
+    assert p.returncode == 2 and "expected an http(s):// SPARQL query URL" in p.stderr
+    p = subprocess.run(run + ["--homes", "1"], capture_output=True, text=True)
+    assert p.returncode == 2 and "one of the arguments --serve --server is required" in p.stderr
