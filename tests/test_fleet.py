@@ -10,6 +10,7 @@ import subprocess
 import sys
 import time
 from collections import Counter
+from pathlib import Path
 
 import pyoxigraph as ox
 import pytest
@@ -44,10 +45,18 @@ def test_fleet_of_two_homes_shares_confirmed_facts_once_through_a_server_killed_
     os.kill(pid, signal.SIGKILL)
     out, _ = proc.communicate(timeout=1800)
     assert proc.returncode == 0, out[-3000:]
+    assert "done: 2 homes x 1 sessions" in out
+    check_fleet(d)
+    print(out[-1500:])
+
+
+def check_fleet(d: Path) -> None:
+    """What a finished 2-home, 1-session fleet whose server was killed once must hold."""
     summary = json.loads((d / "summary.json").read_text())
     assert summary["server_restarts"] == 1 and summary["server_errors"] == []
     assert all(w["down_since"] is None for w in summary["writers"].values())
-    assert all((d / f"home_{i}" / "shared.journal").read_text() == "" for i in range(2))
+    journals = [d / f"home_{i}" / "shared.journal" for i in range(2)]  # made by the first journalled update
+    assert all(not j.exists() or j.read_text() == "" for j in journals)
 
     # what each home's people confirmed, from the homes' own KBs
     confirmed: dict[str, list] = {}
@@ -77,8 +86,6 @@ def test_fleet_of_two_homes_shares_confirmed_facts_once_through_a_server_killed_
     assert not bool(store.query("ASK { GRAPH ?g { ?i <" + BT + "objectClass> ?c } }"))
     assert {str(q.graph_name.value) for q in store.quads_for_pattern(None, None, None)} <= {
         SHARED, "https://w3id.org/bt-robot/graph/claims"}
-    assert "done: 2 homes x 1 sessions" in out
-    print(out[-1500:])
 
 
 def test_fleet_refuses_what_it_cannot_do_with_a_message_naming_it(tmp_path):
