@@ -69,7 +69,7 @@ def check_fleet(d: Path) -> None:
     store = ox.Store.read_only(str(d / "server" / "oxigraph"))  # the server is stopped: its directory
     g = f"<{SHARED}>"
     records = Counter(r["f"].value for r in select(store, f"SELECT ?f ?p ?o WHERE {{ GRAPH {g} {{ ?f a bt:Fact ; "
-                                                          "bt:head ?o }} }"))
+                                                          "bt:head ?o } }"))
     assert set(records) == want  # nothing lost, nothing that was not confirmed
     assert set(records.values()) == {1}  # each record once
     graphs = select(store, "SELECT ?f (COUNT(DISTINCT ?gr) AS ?n) WHERE { GRAPH ?gr { ?f a bt:Fact } } GROUP BY ?f")
@@ -79,7 +79,7 @@ def check_fleet(d: Path) -> None:
     assert contributions == Counter({h: len({(f.head, f.relation, f.tail, f.source, f.question_id) for f in facts})
                                      for h, facts in confirmed.items()})
     homes = {r["n"].value for r in select(store, f"SELECT ?n WHERE {{ GRAPH {g} {{ ?h a bt:Home ; "
-                                                 "<http://www.w3.org/2000/01/rdf-schema#label> ?n }} }")}
+                                                 "<http://www.w3.org/2000/01/rdf-schema#label> ?n } }")}
     assert homes == {"home_0", "home_1"}  # written before the kill: kept by the server
     # no home's experience left it: no observation, no instance, no current state on the server
     assert not bool(store.query("ASK { GRAPH ?g { ?o a <http://www.w3.org/ns/sosa/Observation> } }"))
