@@ -12,6 +12,9 @@ same invocation.
 
     .venv/bin/python bench/bench_fleet_load.py                      # 1, 4, 16 robots, 8 s each
     .venv/bin/python bench/bench_fleet_load.py --robots 1 4 --seconds 5 --json out.json
+    .venv/bin/python bench/bench_fleet_load.py --plot-only docs/results/fleet/bench_fleet_load.json
+
+With --json, the PNG (throughput and latency against the number of robots) is written beside it.
 """
 
 from __future__ import annotations
@@ -100,14 +103,44 @@ def run(url: str, n: int, seconds: float) -> dict:
             "repairs": sum(r["repairs"] for r in results)}
 
 
+def plot(rows: list[dict], path: Path) -> Path:
+    from bt_robot.plotting import pyplot, save_figure
+
+    plt = pyplot()
+    n = [r["robots"] for r in rows]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.6))
+    a.plot(n, [r["writes_per_s"] for r in rows], "o-", label="writes/s")
+    a.plot(n, [r["queries_per_s"] for r in rows], "s--", label="queries/s")
+    a.set_xscale("log", base=2)
+    a.set_xticks(n, [str(k) for k in n])
+    a.set_xlabel("simulated robots")
+    a.set_ylabel("operations per second (all robots)")
+    a.legend()
+    for key, style, label in (("write_p50_ms", "o-", "write p50"), ("write_p99_ms", "o:", "write p99"),
+                              ("query_p50_ms", "s-", "query p50"), ("query_p99_ms", "s:", "query p99")):
+        b.plot(n, [r[key] for r in rows], style, label=label)
+    b.set_xscale("log", base=2)
+    b.set_yscale("log")
+    b.set_xticks(n, [str(k) for k in n])
+    b.set_xlabel("simulated robots")
+    b.set_ylabel("latency per robot operation (ms)")
+    b.legend(fontsize=8)
+    fig.suptitle("oxigraph serve shared by simulated robots (bench/bench_fleet_load.py)", fontsize=10)
+    return save_figure(fig, path)
+
+
 def main() -> None:
     from bt_robot.fleet.server import OxigraphServer
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robots", type=int, nargs="+", default=[1, 4, 16])
     ap.add_argument("--seconds", type=float, default=8.0)
-    ap.add_argument("--json", type=Path, help="also write the figures here")
+    ap.add_argument("--json", type=Path, help="also write the figures here (and the plot beside, as .png)")
+    ap.add_argument("--plot-only", type=Path, metavar="JSON", help="only draw the plot of a --json file")
     args = ap.parse_args()
+    if args.plot_only:
+        print("wrote", plot(json.loads(args.plot_only.read_text()), args.plot_only.with_suffix(".png")))
+        return
     import os
     from importlib.metadata import version
 
@@ -133,6 +166,7 @@ def main() -> None:
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(rows, indent=1) + "\n")
+        print("wrote", args.json, plot(rows, args.json.with_suffix(".png")))
 
 
 if __name__ == "__main__":
