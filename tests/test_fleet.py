@@ -15,6 +15,7 @@ from pathlib import Path
 import pyoxigraph as ox
 import pytest
 
+from bt_robot.fleet.audit import audit
 from bt_robot.fleet.server import oxigraph_cli
 from bt_robot.kb import KnowledgeBase
 from bt_robot.kb.terms import fact_iri
@@ -86,6 +87,10 @@ def check_fleet(d: Path) -> None:
     assert not bool(store.query("ASK { GRAPH ?g { ?i <" + BT + "objectClass> ?c } }"))
     assert {str(q.graph_name.value) for q in store.quads_for_pattern(None, None, None)} <= {
         SHARED, "https://w3id.org/bt-robot/graph/claims"}
+    del store  # the audit opens the directory itself
+    a = audit(d)  # the same, as bench/bench_fleet_kill.py counts it
+    assert (a["lost"], a["doubled"], a["extra"], a["observations_on_server"]) == ([], [], [], 0)
+    assert a["contributions"] == a["contributions_expected"] == sum(contributions.values())
 
 
 def test_fleet_refuses_what_it_cannot_do_with_a_message_naming_it(tmp_path):

@@ -26,6 +26,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-render", action="store_true", help="physics-only worlds: no rendering, ray-cast detector")
     p.add_argument("--seed", type=int, default=0, help="home i is generated and run with seed SEED+i (default 0)")
     p.add_argument("--objects", type=int, default=30, help="objects per generated home (default 30)")
+    p.add_argument("--restart-delay", type=float, default=2.0,
+                   help="--serve: seconds before a server that died is restarted on its directory (default 2)")
     p.add_argument("--facts-per-session", type=int, help="each robot's new facts per session (bt-robot run's option)")
 
 
@@ -36,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     extra = [] if args.facts_per_session is None else ["--facts-per-session", str(args.facts_per_session)]
     cfg = FleetConfig(homes=args.homes, sessions=args.sessions, run_dir=args.run_dir, server=args.server,
                       serve=args.serve, ray=args.ray, no_render=args.no_render, seed=args.seed, objects=args.objects,
-                      run_args=extra)
+                      restart_delay=args.restart_delay, run_args=extra)
     s = run_fleet(cfg, log=lambda m: print(m, flush=True))
     print(f"done: {s['homes']} homes x {s['sessions']} sessions, {s['shared_facts']} shared facts, "
           f"{s['wall_seconds']} s; report: {args.run_dir / 'report.md'}")
