@@ -1,7 +1,7 @@
 """A fleet whose server is killed (kill -9) mid-run: facts lost and doubled, time on journals.
 
 Runs ``bt-robot fleet --homes H --serve --sessions S --no-render``. When every home has finished
-session KILL_AFTER (its sessions.jsonl has that many lines), the homes are about to share that
+session KILL_AFTER (its sessions.jsonl has a line for it), the homes are about to share that
 session's facts: the server is killed then, and the fleet restarts it RESTART_DELAY seconds later,
 so the sharing meets a server that is away. Then :func:`bt_robot.fleet.audit.audit` counts what
 was lost, doubled or extra. Not a test: prints figures.
@@ -52,7 +52,8 @@ def main() -> None:
     proc = subprocess.Popen(cmd, stdout=log or subprocess.DEVNULL, stderr=subprocess.STDOUT)
     killed_at = None
     while proc.poll() is None:
-        if killed_at is None and all(lines(d / f"home_{i}" / "sessions.jsonl") >= args.kill_after
+        # sessions.jsonl: one line for the prior (session 0), then one per session finished
+        if killed_at is None and all(lines(d / f"home_{i}" / "sessions.jsonl") >= args.kill_after + 1
                                      for i in range(args.homes)):
             pid = json.loads((d / "server.json").read_text())["pid"]
             os.kill(pid, signal.SIGKILL)
