@@ -4,7 +4,7 @@ import sys
 from bt_robot import cli, commands
 
 
-EXPECTED = {"run", "ask", "sparql", "report", "check", "train", "experiment", "scene", "view"}
+EXPECTED = {"run", "fleet", "ask", "sparql", "report", "check", "train", "experiment", "scene", "view"}
 
 
 def test_help_lists_every_subcommand_with_one_line():
