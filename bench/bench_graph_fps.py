@@ -196,7 +196,7 @@ def _wait(cond, timeout: float, what: str):
     while time.monotonic() < end:
         try:
             v = cond()
-        except Exception:
+        except Exception:  # also a page too busy to answer (a software renderer compiling shaders)
             v = None
         if v:
             return v
@@ -205,7 +205,7 @@ def _wait(cond, timeout: float, what: str):
 
 
 def _fps(drv, seconds: float) -> float:
-    r = drv.execute_async_script(ORBIT_JS, seconds)
+    r = _wait(lambda: drv.execute_async_script(ORBIT_JS, seconds), 600, "a measurement")
     return r["renders"] / r["seconds"]
 
 
@@ -213,7 +213,9 @@ def measure(drv, child: Child, seconds: float, repeats: int, graph: bool) -> dic
     drv.get(child.info["url"] + "?fixedDpr=1")
     _wait(lambda: drv.execute_script(DRAWN_JS) == (1 if graph else 0) and drv.execute_script(DRAWN_JS) >= 0, 90,
           "the page and its graph")
-    drv.execute_script("document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click());")
+    _wait(lambda: drv.execute_script(
+        "document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click()); return 1;"), 600,
+        "the page to answer")
     time.sleep(2.0)
     out: dict[str, list[float]] = {"laying out": [], "settled": []}
     for _ in range(repeats):
@@ -243,23 +245,21 @@ def main() -> None:
     if args.before is not None:
         variants.append(("before", args.before.resolve(), 2000))
     variants.append(("after", None, 2000))
-    drv = _driver(args.window)
     results: dict[str, dict[str, float]] = {}
-    try:
-        for name, code, n in variants:
-            child = Child(code, n)
-            try:
-                print(f"{name}: {child.info['facts']} facts, bt_robot from {child.info['code']}", flush=True)
-                r = measure(drv, child, args.seconds, args.repeats, graph=n > 0)
-                results[name] = {k: statistics.median(v) for k, v in r.items() if v}
-                for k, v in r.items():
-                    if v:
-                        print(f"  {k:11s} {statistics.median(v):6.1f} frames/s  (runs: {', '.join(f'{x:.1f}' for x in v)})",
-                              flush=True)
-            finally:
-                child.close()
-    finally:
-        drv.quit()
+    for name, code, n in variants:  # a fresh browser for each: no state carried from one page to the next
+        drv = _driver(args.window)
+        child = Child(code, n)
+        try:
+            print(f"{name}: {child.info['facts']} facts, bt_robot from {child.info['code']}", flush=True)
+            r = measure(drv, child, args.seconds, args.repeats, graph=n > 0)
+            results[name] = {k: statistics.median(v) for k, v in r.items() if v}
+            for k, v in r.items():
+                if v:
+                    runs = ", ".join(f"{x:.2f}" for x in v)
+                    print(f"  {k:11s} {statistics.median(v):6.2f} frames/s  (runs: {runs})", flush=True)
+        finally:
+            child.close()
+            drv.quit()
     peer = results["peer: no facts"]["settled"]
     print(f"\nheadless Chromium {args.window}, software WebGL, orbiting {args.seconds:.0f} s, median of {args.repeats}; "
           f"load average {os.getloadavg()[0]:.1f}")

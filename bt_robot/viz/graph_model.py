@@ -72,7 +72,8 @@ def drawn_facts(facts: list[GraphFact], show_prior: bool = False, show_predicted
             continue
         for end, other in ((f.head, f.tail), (f.tail, f.head)):
             if end in relations:
-                rank = (other not in relations, f.relation not in relations[end], deg[other], f.head, f.relation, f.tail)
+                rank = (other not in relations, f.relation not in relations[end], deg[other],
+                        f.head, f.relation, f.tail)
                 around.setdefault(end, []).append((rank, i))
     chosen: set[int] = set()
     for ranked in around.values():
@@ -184,8 +185,8 @@ def build_arrays(
         [k for k in choose_labels(facts, max_labels * 3, selected, deg) if k in index], index, pos, max_labels,
         label_spacing, selected))
     fact_labels = _fact_labels(laid, index, pos, max_fact_labels, label_spacing * 0.6)
-    return GraphArrays(tuple(keys), pos, node_colors, node_scales.astype(np.float32), new_nodes, segments, colors, labels,
-                       dashed, dashed_cols, fact_labels)
+    return GraphArrays(tuple(keys), pos, node_colors, node_scales.astype(np.float32), new_nodes, segments, colors,
+                       labels, dashed, dashed_cols, fact_labels)
 
 
 def _dashes(facts: list[GraphFact], index: dict[str, int], pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

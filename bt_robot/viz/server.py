@@ -470,7 +470,8 @@ class ViewServer:
         self._push_layout()
 
     def _drawn_facts(self, facts: list[GraphFact]) -> list[GraphFact]:
-        return drawn_facts(facts, show_prior=bool(self._show_prior.value), show_predicted=bool(self._show_predicted.value))
+        return drawn_facts(facts, show_prior=bool(self._show_prior.value),
+                           show_predicted=bool(self._show_predicted.value))
 
     def _push_layout(self) -> None:
         with self._draw_lock:

@@ -173,7 +173,8 @@ def people_facts_markdown(facts: list[GraphFact], max_rows: int = 30) -> str:
     order = {"doubted": 0, "retracted": 1}
     facts = sorted(facts, key=lambda f: (order.get(f.status, 2), -f.session, f.head, f.relation, f.tail))
     n = {s: sum(1 for f in facts if f.status == s) for s in ("held", "doubted", "retracted")}
-    rows = [f"**Facts people gave**: {len(facts)} ({n['held']} held, {n['doubted']} doubted, {n['retracted']} retracted)",
+    rows = [f"**Facts people gave**: {len(facts)} "
+            f"({n['held']} held, {n['doubted']} doubted, {n['retracted']} retracted)",
             "", "| fact | belief | told by | status |", "|---|---|---|---|"]
     for f in facts[:max_rows]:
         new = " ★new" if f.new else ""

@@ -81,7 +81,7 @@ def page(driver):
         robot.step()
     assert live.question is not None
     view = serve(live)
-    view.set_show_prior(True)  # nobody has answered yet: the focused panel would be empty (tests/viz/test_browser_graph.py)
+    view.set_show_prior(True)  # nobody has answered yet: the focused panel would be empty (test_browser_graph.py)
     driver.get(view.url)
     _wait(lambda: "Is the mug usually in the kitchen?" in driver.find_element(By.TAG_NAME, "body").text,
           timeout=40, what="the question in the panel")

@@ -22,7 +22,8 @@ pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 HELD = GraphFact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed", 1, True, belief=0.97, person="Ann")
 CORRECTED = GraphFact("book.o", "ObjOnLoc", "shelf.l", "human-corrected", 2, belief=0.88, person="Cleo")
-DOUBTED = GraphFact("apple.o", "ObjInRoom", "bathroom.r", "human-confirmed", 2, belief=0.31, person="Ben", status="doubted")
+DOUBTED = GraphFact("apple.o", "ObjInRoom", "bathroom.r", "human-confirmed", 2, belief=0.31, person="Ben",
+                    status="doubted")
 
 # what the page holds: edge and node counts from three.js, the fact labels from its scene tree
 PAGE_JS = """
