@@ -13,6 +13,9 @@ orbits the graph (``cameraControl.rotate`` each animation frame):
 - *laying out*: right after the layout was restarted from scratch, so positions stream in;
 - *settled*: after the layout has settled (nothing but the camera moves).
 
+A further variant serves this code with the prior's toggle off: the graph as the page opens
+(focused: the facts people gave and their neighbours, about 360 edges of the 2,000).
+
 The peer in the same run: the same page and browser with no facts (the apartment alone, the
 ceiling for this browser on this machine). Printed: frames/s per variant and phase (median of
 ``--repeats``), their ratio to the peer, and after/before. No figure is asserted.
@@ -92,7 +95,8 @@ def bench_facts(n_prior: int = 1900, n_people: int = 60, n_doubted: int = 20, n_
         seen.add((h, r, t))
         if made < n_people:
             doubted = made < n_doubted
-            out.append(dict(head=h, relation=r, tail=t, source="human-corrected" if made % 7 == 3 else "human-confirmed",
+            source = "human-corrected" if made % 7 == 3 else "human-confirmed"
+            out.append(dict(head=h, relation=r, tail=t, source=source,
                             session=1 + made % 4, new=made % 5 == 0,
                             belief=round(float(rng.uniform(0.1, 0.45) if doubted else rng.uniform(0.8, 0.99)), 2),
                             person=people[made % 3], status="doubted" if doubted else "held"))
@@ -103,7 +107,7 @@ def bench_facts(n_prior: int = 1900, n_people: int = 60, n_doubted: int = 20, n_
 
 
 # ---- the child: serves one variant and answers the parent's commands on stdin ----------------------
-def serve_child(n_facts: int) -> None:
+def serve_child(n_facts: int, focused: bool = False) -> None:
     import dataclasses
 
     import numpy as np
@@ -119,7 +123,7 @@ def serve_child(n_facts: int) -> None:
     facts = bench_facts()[:n_facts] if n_facts else []
     live.set_facts([GraphFact(**{k: v for k, v in d.items() if k in names}) for d in facts])
     view = serve(live)
-    if hasattr(view, "set_show_prior"):  # the focused panel: draw everything, as the page's toggle does
+    if hasattr(view, "set_show_prior") and not focused:  # the focused panel: draw everything, as its toggle does
         view.set_show_prior(True)
     print(json.dumps({"url": view.url, "code": str(Path(bt_robot.__file__).parent.parent), "facts": len(facts)}),
           flush=True)
@@ -143,11 +147,12 @@ def serve_child(n_facts: int) -> None:
 
 
 class Child:
-    def __init__(self, code: Path | None, n_facts: int) -> None:
+    def __init__(self, code: Path | None, n_facts: int, focused: bool = False) -> None:
         env = dict(os.environ)
         if code is not None:
             env["PYTHONPATH"] = str(code) + os.pathsep + env.get("PYTHONPATH", "")
-        self.proc = subprocess.Popen([sys.executable, str(HERE), "--serve", str(n_facts)], env=env, text=True,
+        cmd = [sys.executable, str(HERE), "--serve", str(n_facts)] + (["--focused"] if focused else [])
+        self.proc = subprocess.Popen(cmd, env=env, text=True,
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, cwd=str(code or HERE.parent.parent))
         self.info = self._read()
 
@@ -236,19 +241,21 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--window", default="1280,800", help="browser window W,H")
     ap.add_argument("--serve", type=int, default=None, help=argparse.SUPPRESS)  # child mode: serve N facts
+    ap.add_argument("--focused", action="store_true", help=argparse.SUPPRESS)  # child: leave the prior's toggle off
     args = ap.parse_args()
     if args.serve is not None:
-        serve_child(args.serve)
+        serve_child(args.serve, args.focused)
         return
 
-    variants: list[tuple[str, Path | None, int]] = [("peer: no facts", None, 0)]
+    variants: list[tuple[str, Path | None, int, bool]] = [("peer: no facts", None, 0, False)]
     if args.before is not None:
-        variants.append(("before", args.before.resolve(), 2000))
-    variants.append(("after", None, 2000))
+        variants.append(("before", args.before.resolve(), 2000, False))
+    variants.append(("after", None, 2000, False))
+    variants.append(("after, as the page opens (focused)", None, 2000, True))
     results: dict[str, dict[str, float]] = {}
-    for name, code, n in variants:  # a fresh browser for each: no state carried from one page to the next
+    for name, code, n, focused in variants:  # a fresh browser for each: no state carried from one page to the next
         drv = _driver(args.window)
-        child = Child(code, n)
+        child = Child(code, n, focused)
         try:
             print(f"{name}: {child.info['facts']} facts, bt_robot from {child.info['code']}", flush=True)
             r = measure(drv, child, args.seconds, args.repeats, graph=n > 0)
@@ -261,17 +268,20 @@ def main() -> None:
             child.close()
             drv.quit()
     peer = results["peer: no facts"]["settled"]
-    print(f"\nheadless Chromium {args.window}, software WebGL, orbiting {args.seconds:.0f} s, median of {args.repeats}; "
-          f"load average {os.getloadavg()[0]:.1f}")
-    print(f"peer (apartment, no facts): {peer:.1f} frames/s")
-    for name in ("before", "after"):
+    print(f"\nheadless Chromium {args.window}, software WebGL, orbiting {args.seconds:.0f} s, "
+          f"median of {args.repeats}; load average {os.getloadavg()[0]:.1f}")
+    print(f"peer (apartment, no facts): {peer:.2f} frames/s")
+    for name in ("before", "after", "after, as the page opens (focused)"):
         if name in results:
             r = results[name]
-            print(f"{name:6s}: laying out {r['laying out']:.1f} frames/s ({r['laying out'] / peer:.2f} x peer), "
-                  f"settled {r['settled']:.1f} frames/s ({r['settled'] / peer:.2f} x peer)")
+            print(f"{name}: laying out {r['laying out']:.2f} frames/s ({r['laying out'] / peer:.2f} x peer), "
+                  f"settled {r['settled']:.2f} frames/s ({r['settled'] / peer:.2f} x peer)")
     if "before" in results:
-        b, a = results["before"], results["after"]
-        print(f"after / before: laying out {a['laying out'] / b['laying out']:.2f} x, settled {a['settled'] / b['settled']:.2f} x")
+        b = results["before"]
+        for name in ("after", "after, as the page opens (focused)"):
+            a = results[name]
+            print(f"{name} / before: laying out {a['laying out'] / b['laying out']:.2f} x, "
+                  f"settled {a['settled'] / b['settled']:.2f} x")
 
 
 if __name__ == "__main__":
