@@ -114,3 +114,35 @@ def test_labels_do_not_crowd():
     g = build_arrays(facts, keys, pos, label_spacing=1.0)
     assert len(g.label_keys) == 2 and "c.r" in g.label_keys
     assert len(build_arrays(facts, keys, pos, label_spacing=0.0).label_keys) == 3
+
+
+def test_focused_graph_keeps_the_people_facts_and_a_few_neighbours_per_node():
+    from bt_robot.viz.graph_model import drawn_facts
+
+    hub = [GraphFact(f"thing{i}.o", "ObjInRoom", "kitchen.r", "prior", 0) for i in range(40)]
+    far = GraphFact("sofa.l", "LocInRoom", "living_room.r", "prior", 0)
+    told = GraphFact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed", 1, belief=0.9, person="Ann")
+    doubted = GraphFact("mug.o", "HasMat", "glass.m", "human-confirmed", 1, belief=0.2, person="Ben", status="doubted")
+    mug_prior = GraphFact("mug.o", "ObjOnLoc", "shelf.l", "prior", 0)
+    facts = hub + [far, told, doubted, mug_prior]
+    drawn = drawn_facts(facts, per_node=6)
+    assert told in drawn and doubted in drawn and mug_prior in drawn and far not in drawn
+    assert sum(1 for f in drawn if f in hub) == 6  # the room's 40 prior facts do not all come along
+    assert drawn_facts(facts, show_prior=True) == facts
+    assert drawn_facts([far]) == []  # nobody has answered: nothing is drawn until the toggle
+
+
+def test_doubted_answers_are_dashes_not_held_edges_and_carry_their_label():
+    from bt_robot.viz.colors import STATUS_COLORS
+    from bt_robot.viz.graph_model import DASHES, fact_label_text
+
+    doubted = GraphFact("mug.o", "HasMat", "glass.m", "human-confirmed", 1, belief=0.31, person="Ben", status="doubted")
+    facts = FACTS + [doubted]
+    keys, _ = graph_structure(facts)
+    g = build_arrays(facts, keys, np.random.default_rng(0).normal(size=(len(keys), 2)), label_spacing=0.0)
+    assert len(g.segments) == len(FACTS) and len(g.dashed) == DASHES
+    assert tuple(g.dashed_colors[-1, 1]) != tuple(g.dashed_colors[0, 0])  # runs from the relation's colour
+    assert np.allclose(g.dashed_colors[-1, 1], STATUS_COLORS["doubted"], atol=40)  # ... to violet at the tail
+    assert ("? 0.31 · Ben" in [text for _, text, _ in g.fact_labels])
+    assert fact_label_text(GraphFact("a.o", "R", "b.o", "human-confirmed", 1, belief=0.97, person="Ann")) == "0.97 · Ann"
+    assert fact_label_text(GraphFact("a.o", "R", "b.o", "prior", 0)) is None

@@ -107,3 +107,17 @@ def test_camera_images_of_any_common_format_become_rgb8():
 
     with pytest.raises(ValueError, match="expected H x W"):
         as_rgb8(np.zeros(5))
+
+
+def test_people_facts_list_shows_belief_person_and_status_escaped():
+    from bt_robot.viz.text import people_facts_markdown
+
+    facts = [GraphFact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed", 1, belief=0.97, person="Ann"),
+             GraphFact("apple.o", "ObjInRoom", "bathroom.r", "human-confirmed", 2, belief=0.31,
+                       person="<b>Ben</b>", status="doubted")]
+    md = people_facts_markdown(facts)
+    lines = md.splitlines()
+    assert "2 (1 held, 1 doubted, 0 retracted)" in lines[0]
+    assert "0.31" in lines[4] and "**doubted**" in lines[4] and "&lt;b&gt;Ben&lt;/b&gt;" in lines[4]  # doubted first
+    assert "0.97" in lines[5] and "Ann" in lines[5] and "<b>" not in md
+    assert people_facts_markdown([]) == "_No facts from people yet._"
