@@ -143,6 +143,7 @@ def test_doubted_answers_are_dashes_not_held_edges_and_carry_their_label():
     assert len(g.segments) == len(FACTS) and len(g.dashed) == DASHES
     assert tuple(g.dashed_colors[-1, 1]) != tuple(g.dashed_colors[0, 0])  # runs from the relation's colour
     assert np.allclose(g.dashed_colors[-1, 1], STATUS_COLORS["doubted"], atol=40)  # ... to violet at the tail
-    assert ("? 0.31 · Ben" in [text for _, text, _ in g.fact_labels])
-    assert fact_label_text(GraphFact("a.o", "R", "b.o", "human-confirmed", 1, belief=0.97, person="Ann")) == "0.97 · Ann"
+    assert "? 0.31 · Ben" in [text for _, text, _ in g.fact_labels]
+    told = GraphFact("a.o", "R", "b.o", "human-confirmed", 1, belief=0.97, person="Ann")
+    assert fact_label_text(told) == "0.97 · Ann"
     assert fact_label_text(GraphFact("a.o", "R", "b.o", "prior", 0)) is None
