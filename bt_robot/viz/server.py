@@ -144,6 +144,9 @@ class ViewServer:
         gui = self._server.gui
         srv = self._server
         srv.scene.set_up_direction("+z")
+        # nothing here casts a shadow (every object is added with cast_shadow=False), yet the default
+        # light's shadow pass still ran each frame: in a software renderer it cost about half a frame
+        srv.scene.configure_default_lights(True, cast_shadow=False)
         gui.configure_theme(control_width="large", dark_mode=False, show_logo=False, show_share_button=False)
         self._status_md = gui.add_markdown("**bt-robot live view** · waiting for the robot…")
         with gui.add_folder("Question"):
