@@ -151,7 +151,11 @@ def load_recording(run_dir: str | Path) -> Recording:
 
     path = run_dir / "facts.jsonl"
     if path.is_file():
-        live.set_facts([_make(GraphFact, d, path, no) for no, d in _jsonl(path)])
+        facts = [_make(GraphFact, d, path, no) for no, d in _jsonl(path)]
+        beliefs = run_dir / "beliefs.jsonl"  # the belief in each person-given triple, and the doubted ones
+        if beliefs.is_file():
+            facts = _with_beliefs(facts, beliefs)
+        live.set_facts(facts)
 
     path = run_dir / "sessions.jsonl"
     if path.is_file():
@@ -183,6 +187,31 @@ def load_recording(run_dir: str | Path) -> Recording:
     for speaker, text in chat:
         live.say(speaker, text)
     return rec
+
+
+def _with_beliefs(facts: list[GraphFact], path: Path) -> list[GraphFact]:
+    """``facts`` with each person-given one's belief and who told it, and the answers the robot
+    doubted at the end (drawn as doubted), from a run's beliefs.jsonl."""
+    from dataclasses import replace
+
+    rows = {}
+    for no, d in _jsonl(path):
+        if not isinstance(d, dict):
+            raise DataFileError(path, no, "expected a JSON object per line")
+        if "head" in d:
+            try:
+                rows[(d["head"], d["relation"], d["tail"])] = (float(d["belief"]), str(d["status"]),
+                                                               ", ".join(d.get("people") or []) or None)
+            except (KeyError, TypeError, ValueError):
+                raise DataFileError(path, no, "a belief row needs head, relation, tail, belief and status") from None
+    out = []
+    for f in facts:
+        row = rows.pop((f.head, f.relation, f.tail), None)
+        out.append(replace(f, belief=row[0], person=row[2]) if row and f.source != "prior" else f)
+    session = max((f.session for f in facts), default=0)
+    out += [GraphFact(h, r, t, "human-confirmed", session, belief=b, person=who, status="doubted")
+            for (h, r, t), (b, status, who) in sorted(rows.items()) if status == "doubted"]
+    return out
 
 
 def load_run(run_dir: str | Path) -> LiveState:

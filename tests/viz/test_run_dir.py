@@ -89,3 +89,29 @@ def test_record_demo_run_writes_questions_and_sessions(tmp_path):
     assert rec.missing == [] and len(rec.tree_snapshots) == 60
     assert any(f.source == "human-confirmed" for f in rec.live.facts)
     assert rec.live.learning and "loss" in rec.live.learning[0]
+
+
+def test_a_run_s_beliefs_are_drawn_with_its_facts(tmp_path):
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    facts = [{"head": "mug.o", "relation": "HasMat", "tail": "ceramic.m", "source": "prior", "session": 0, "new": False},
+             {"head": "mug.o", "relation": "ObjUsedTo", "tail": "pour.a", "source": "human-confirmed", "session": 1,
+              "new": True}]
+    (run_dir / "facts.jsonl").write_text("".join(json.dumps(f) + "\n" for f in facts))
+    rows = [{"head": "mug.o", "relation": "ObjUsedTo", "tail": "pour.a", "belief": 0.97, "status": "held",
+             "people": ["ana"]},
+            {"head": "mug.o", "relation": "ObjInRoom", "tail": "bathroom.r", "belief": 0.4, "status": "doubted",
+             "people": ["bo", "cy"]},
+            {"head": "mug.o", "relation": "HasMat", "tail": "wood.m", "belief": 0.02, "status": "disbelieved",
+             "people": ["bo"]},
+            {"person": "ana", "sensitivity": 0.9, "specificity": 0.9, "answers": 3}]
+    (run_dir / "beliefs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    got = {(f.head, f.relation, f.tail): f for f in load_run(run_dir).facts}
+    assert got[("mug.o", "ObjUsedTo", "pour.a")].belief == 0.97 and got[("mug.o", "ObjUsedTo", "pour.a")].person == "ana"
+    assert got[("mug.o", "HasMat", "ceramic.m")].belief is None  # the prior has no belief
+    doubted = got[("mug.o", "ObjInRoom", "bathroom.r")]
+    assert doubted.status == "doubted" and doubted.person == "bo, cy" and doubted.belief == 0.4
+    assert ("mug.o", "HasMat", "wood.m") not in got  # disbelieved: not drawn
+    (run_dir / "beliefs.jsonl").write_text('{"head": "mug.o"}\n')
+    with pytest.raises(DataFileError, match="beliefs.jsonl"):
+        load_run(run_dir)
