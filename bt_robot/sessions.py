@@ -165,7 +165,8 @@ class SessionManager:
             "confirmed_of_asked": round(confirmed / asked, 4) if asked else None,
             "outcomes": {o: sum(1 for a in answers if a.outcome == o) for o in
                          ("confirmed", "corrected", "rejected", "unknown", "timeout", "unparsed")},
-            "guess_sources": {k: v for k, v in counters.items() if k.startswith(("embedding_", "experience_", "untrained_"))},
+            "guess_sources": {k: v for k, v in counters.items()
+                              if k.startswith(("embedding_", "experience_", "untrained_", "verify_"))},
             "embedding_confirmed_share": _share(counters, ("embedding", "untrained")),
             # simulated person only: questions about a (class, relation) the person could answer,
             # and those of them where the robot already knew every tail the person knows
