@@ -124,7 +124,7 @@ class BeliefModel:
     def __init__(self, config: BeliefConfig | None = None) -> None:
         self.config = config or BeliefConfig()
         self.claims: list[Claim] = []
-        self._group: dict[Triple, str] = {}  # a triple's group: that of its first claim
+        self._by_triple: dict[Triple, list[Claim]] = {}  # each triple's claims, in order (its group: the first's)
         self._gold: set[Triple] = set()
         self._belief: dict[Triple, float] = {}
         self._rel: dict[str, Reliability] = {}
@@ -146,7 +146,7 @@ class BeliefModel:
 
             raise UnknownNameError("belief group", claim.group, GROUPS)
         self.claims.append(claim)
-        self._group.setdefault(claim.triple, claim.group)
+        self._by_triple.setdefault(claim.triple, []).append(claim)
         if fit:
             self.fit()
 
@@ -177,11 +177,11 @@ class BeliefModel:
 
     def claims_on(self, triple: Triple) -> list[Claim]:
         """The claims about ``triple``, in the order made."""
-        return [c for c in self.claims if c.triple == triple]
+        return list(self._by_triple.get(triple, ()))
 
     def people_on(self, triple: Triple) -> set[str]:
         """Who spoke of ``triple``."""
-        return {c.person for c in self.claims if c.triple == triple}
+        return {c.person for c in self._by_triple.get(triple, ())}
 
     def status(self, triple: Triple, held: bool) -> str:
         """What to do with a triple: "held" / "retracted" (was held, belief fell) / "doubted" /
@@ -202,7 +202,7 @@ class BeliefModel:
         b = self.belief(triple)
         c = self.config
         return (b is not None and c.reject < b < c.accept
-                and len(self.claims_on(triple)) < c.max_claims)
+                and len(self._by_triple.get(triple, ())) < c.max_claims)
 
     # ---- the EM ---------------------------------------------------------------------------------
     def fit(self) -> None:
@@ -211,7 +211,7 @@ class BeliefModel:
         if not self.claims:
             self._belief, self._rel, self._rate = {}, {}, {}
             return
-        triples = sorted({c.triple for c in self.claims})
+        triples = sorted(self._by_triple)
         people = sorted({c.person for c in self.claims})
         ti = {t: i for i, t in enumerate(triples)}
         pi = {p: i for i, p in enumerate(people)}
@@ -220,9 +220,9 @@ class BeliefModel:
         says = np.array([1.0 if c.holds else 0.0 for c in self.claims])
         w = np.array([c.weight for c in self.claims])
         gold = np.array([t in self._gold for t in triples])
-        group_names = sorted({self._group.get(t, "embedding") for t in triples})
+        group_names = sorted({self._by_triple[t][0].group for t in triples})
         gi = {g: i for i, g in enumerate(group_names)}
-        tgroup = np.array([gi[self._group.get(t, "embedding")] for t in triples])
+        tgroup = np.array([gi[self._by_triple[t][0].group] for t in triples])
         ga = np.array([cfg.group_prior.get(g, (1.0, 1.0))[0] for g in group_names])
         gb = np.array([cfg.group_prior.get(g, (1.0, 1.0))[1] for g in group_names])
         ra, rb = cfg.reliability_prior

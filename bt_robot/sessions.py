@@ -147,6 +147,8 @@ class SessionManager:
 
     def measure(self, n: int, result, train, exams, filter_triples, answers, counters) -> dict[str, Any]:
         """A session's record: its answers' figures, what it trained on, and the exams after it."""
+        from bt_robot.tree.context import GUESS_SOURCES
+
         learner = self.ctx.learner
         home, general, taught = exams
 
@@ -165,8 +167,7 @@ class SessionManager:
             "confirmed_of_asked": round(confirmed / asked, 4) if asked else None,
             "outcomes": {o: sum(1 for a in answers if a.outcome == o) for o in
                          ("confirmed", "corrected", "rejected", "unknown", "timeout", "unparsed")},
-            "guess_sources": {k: v for k, v in counters.items()
-                              if k.startswith(("embedding_", "experience_", "untrained_", "verify_"))},
+            "guess_sources": {k: v for k, v in counters.items() if k.split("_", 1)[0] in GUESS_SOURCES},
             "embedding_confirmed_share": _share(counters, ("embedding", "untrained")),
             # simulated person only: questions about a (class, relation) the person could answer,
             # and those of them where the robot already knew every tail the person knows

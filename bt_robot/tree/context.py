@@ -36,6 +36,10 @@ KEYS = (
 )
 
 
+GUESS_SOURCES = ("embedding", "experience", "untrained", "verify")
+"""Where a :class:`Guess` comes from (a session's ``guess_sources`` counts each one's verdicts)."""
+
+
 @dataclass(frozen=True)
 class Guess:
     """Phase A's result: a fact to ask about, and where the guess came from."""
@@ -44,7 +48,7 @@ class Guess:
     relation: str
     tail: str
     score: float  # embedding: its share of the model's belief over the range; experience: detection confidence
-    source: str  # "embedding" | "experience" | "untrained" | "verify" (a doubted answer asked again)
+    source: str  # one of GUESS_SOURCES ("verify": a doubted answer asked again)
     detection_id: str | None
     instance: str | None
     # simulated person only (a measurement, never used to choose): whether the person knew a tail
