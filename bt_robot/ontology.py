@@ -39,6 +39,10 @@ class Kind:
         return BT_NS + self.name
 
 
+PLACE_KINDS = ("Room", "Location")
+"""Kinds of place: a relation into one says where a home keeps something."""
+
+
 @dataclass(frozen=True)
 class Relation:
     """A household relation with its domain and range kinds and its sentences."""
@@ -55,6 +59,12 @@ class Relation:
     @property
     def iri(self) -> str:
         return BT_NS + self.name
+
+    @property
+    def is_place(self) -> bool:
+        """Whether the relation says where something is kept (its range is a room or a location):
+        a home's own arrangement, which differs from home to home, not a general fact."""
+        return self.range.name in PLACE_KINDS
 
     def yes_no_question(self, head: str, tail: str) -> str:
         """'Is the mug in the kitchen?' (labels, not keys)."""

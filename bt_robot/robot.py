@@ -140,8 +140,9 @@ class RobotRun:
 
     def __init__(self, config: RunConfig, run_dir: Path | str, *, resume: bool = False,
                  live: LiveState | None = None, log: Callable[[str], None] | None = None,
-                 record_every: int = 50) -> None:
+                 record_every: int = 50, pooled: Path | None = None) -> None:
         self.config = config
+        self.pooled = Path(pooled) if pooled is not None else None  # a fleet's pooled facts (bt_robot.fleet.pool)
         self.run_dir = Path(run_dir)
         self.resume = resume
         self.live = live
@@ -239,7 +240,10 @@ class RobotRun:
         ctx.reasoner = self._answer
 
         self._record_lost_sessions()  # a kill between a session's checkpoint and its record
-        # session 0: the prior knowledge, trained before the robot starts
+        # session 0: the prior knowledge (and a fleet's pooled facts), trained before the robot starts
+        took_pooled = self.pooled is not None and c.prior == "thor_u" and self.learner.session == 0
+        if took_pooled:  # a new home: they are trained with its prior
+            self._take_pooled(0)
         if c.prior == "thor_u" and self.learner.session == 0:
             self._train_prior(thor_train)
         elif c.prior == "none" and not self.sessions.records():
@@ -250,6 +254,8 @@ class RobotRun:
         if trained_robot >= self.kb.current_session:  # crashed between checkpoint and KB update
             self.kb.begin_session(trained_robot + 1)
         n = self.kb.current_session
+        if self.pooled is not None and not took_pooled:
+            self._take_pooled(n)
         came = self.world.set_session(n)  # the household as it is in this session
         if came and n > 1:
             self.log(f"session {n}: in the home since sessions 2-{n}: {', '.join(came)}")
@@ -296,6 +302,14 @@ class RobotRun:
         self.sessions.append(rec)
         self.log(f"== session {n}: its record was lost to a kill after its checkpoint; {note.split(': ', 1)[0]}")
 
+    def _take_pooled(self, session: int) -> None:
+        """A fleet's pooled facts the run does not hold, less its exams, held from ``session``
+        (0: a new home, trained with its prior) and trained on in it (bt_robot.fleet.pool)."""
+        from bt_robot.fleet.pool import take_pooled
+
+        assert self.pooled is not None
+        self.log(take_pooled(self.kb, self.pooled, session, withheld=self.exam.withheld))
+
     def _make_human(self, truth):
         """The household (bt_robot.hri.household): each member made by its kind's factory, a
         simulated one with its own seed and rates ([[members]] or ``household`` and human_*)."""
@@ -330,12 +344,15 @@ class RobotRun:
         filter_triples = self.sessions.filter_triples()
         t0 = time.perf_counter()
         res = None
+        pooled = self.sessions.fleet_facts(0, self.kb.fact_rows(sources=["fleet"]), set(thor_train or []))
         if thor_train is not None:
-            self.log(f"session 0: training the embedding on {len(thor_train)} prior facts")
-            res = self.learner.learn_session(thor_train, valid=list(self.exam.valid), filter_triples=filter_triples,
-                                             progress=None)
+            self.log(f"session 0: training the embedding on {len(thor_train)} prior facts"
+                     + (f" and {len(pooled)} pooled by the fleet" if pooled else ""))
+            res = self.learner.learn_session(list(thor_train) + pooled, valid=list(self.exam.valid),
+                                             filter_triples=filter_triples, progress=None)
         home, general, taught = self.sessions.exam_now()
-        rec = {"session": 0, "prior": True, "train_facts": len(thor_train or []), **(curves(res) if res else {}),
+        rec = {"session": 0, "prior": True, "train_facts": len(thor_train or []) + len(pooled),
+               **({"fleet_facts": len(pooled)} if pooled else {}), **(curves(res) if res else {}),
                "home_exam": evaluate_known(self.learner, home, filter_triples),
                "thor_u_test": evaluate_known(self.learner, general, filter_triples), "exam_taught": taught,
                "train_seconds": round(time.perf_counter() - t0, 3), "confirmed_share": None}
@@ -535,7 +552,7 @@ class RobotRun:
 
     def fact_rows(self) -> list[tuple[str, str, str, str, int]]:
         """(head, relation, tail, source, session) of the prior and human-given facts."""
-        return self.kb.fact_rows(sources=["prior", "human-confirmed", "human-corrected"])
+        return self.kb.fact_rows(sources=["prior", "human-confirmed", "human-corrected", "fleet"])
 
     def write_outputs(self) -> Path:
         """facts.jsonl, qa.jsonl (from the KB), report.md and plots/."""
@@ -574,9 +591,10 @@ class RobotRun:
 
 
 def run_robot(config: RunConfig, run_dir: Path, *, resume: bool = False, live: LiveState | None = None,
-              pace: float | None = None, log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    run = (RobotRun.resume_from(run_dir, config, live=live, log=log) if resume
-           else RobotRun(config, run_dir, live=live, log=log))
+              pace: float | None = None, log: Callable[[str], None] | None = None,
+              pooled: Path | None = None) -> dict[str, Any]:
+    run = (RobotRun.resume_from(run_dir, config, live=live, log=log, pooled=pooled) if resume
+           else RobotRun(config, run_dir, live=live, log=log, pooled=pooled))
     try:
         run.open()
         stats = run.run(pace=pace)

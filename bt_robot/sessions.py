@@ -27,6 +27,8 @@ from pathlib import Path
 from typing import Any
 
 HUMAN_SOURCES = ("human-confirmed", "human-corrected")
+TAUGHT_SOURCES = HUMAN_SOURCES + ("fleet",)
+"""What a session trains on: its people's new facts, and a fleet's pooled facts (bt_robot.fleet)."""
 
 
 def _share(counters: dict[str, int], sources: tuple[str, ...]) -> float | None:
@@ -86,11 +88,16 @@ class SessionManager:
         rows = self.ctx.kb.fact_rows() if rows is None else rows
         return sorted({(h, r, t) for h, r, t, src, s in rows if s == session and src in HUMAN_SOURCES})
 
+    def fleet_facts(self, session: int, rows: list, beside: set) -> list[tuple[str, str, str]]:
+        """The general facts other homes of a fleet pooled, taken into ``session`` (source
+        "fleet"), less those in ``beside`` (the session's own)."""
+        return sorted({(h, r, t) for h, r, t, src, s in rows if s == session and src == "fleet"} - beside)
+
     def exam_now(self, rows: list | None = None) -> tuple[list, list, int]:
         """(home exam, general exam, exam triples taught): the exams less anything a person
         taught all the same."""
         rows = self.ctx.kb.fact_rows() if rows is None else rows
-        taught = {(h, r, t) for h, r, t, src, _ in rows if src in HUMAN_SOURCES}
+        taught = {(h, r, t) for h, r, t, src, _ in rows if src in TAUGHT_SOURCES}
         home = [t for t in self.exam.home if t not in taught]
         general = [t for t in self.exam.general if t not in taught]
         return home, general, len(taught & self.exam.withheld)
@@ -107,6 +114,9 @@ class SessionManager:
         n = ctx.kb.current_session
         rows = ctx.kb.fact_rows()  # read once for the session's facts, its exams and the filter
         train = self.human_facts(n, rows)
+        fleet = self.fleet_facts(n, rows, set(train))
+        if fleet:
+            train = sorted(set(train) | set(fleet))
         exams = self.exam_now(rows)
         filter_triples = self.filter_triples(rows)
         answers = ctx.kb.answers(session=n)
@@ -126,6 +136,8 @@ class SessionManager:
             record = self.measure(n, result, train, exams, filter_triples, answers, counters)
             record["train_seconds"] = round(train_s, 3)
             record.update(beliefs)
+            if fleet:
+                record["fleet_facts"] = len(fleet)
             self.checkpoint(n)
             return record
 

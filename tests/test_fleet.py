@@ -15,8 +15,10 @@ from pathlib import Path
 import pyoxigraph as ox
 import pytest
 
+from bt_robot.exam import Exam
 from bt_robot.fleet.audit import audit
 from bt_robot.fleet.server import oxigraph_cli
+from bt_robot.fleet.shared import is_general
 from bt_robot.kb import KnowledgeBase
 from bt_robot.kb.terms import fact_iri
 
@@ -25,6 +27,7 @@ pytestmark = [pytest.mark.slow,
 
 BT = "https://w3id.org/bt-robot/ns#"
 SHARED = "https://w3id.org/bt-robot/graph/shared"
+PLACE_RELATIONS = ("ObjInRoom", "ObjInLoc", "ObjOnLoc", "LocInRoom")
 
 
 def select(store: ox.Store, text: str) -> list:
@@ -65,6 +68,9 @@ def check_fleet(d: Path) -> None:
         with KnowledgeBase.open(d / f"home_{i}" / "kb", read_only=True) as kb:
             confirmed[f"home_{i}"] = kb.confirmed_in_session(1)
     assert all(confirmed.values()), "a home confirmed nothing: nothing to share was tested"
+    places = [f for facts in confirmed.values() for f in facts if not is_general(f.relation)]
+    assert places, "no home confirmed where it keeps something: that it stays home was not tested"
+    confirmed = {h: [f for f in facts if is_general(f.relation)] for h, facts in confirmed.items()}
     want = {str(fact_iri(f.head, f.relation, f.tail, f.source)) for facts in confirmed.values() for f in facts}
 
     store = ox.Store.read_only(str(d / "server" / "oxigraph"))  # the server is stopped: its directory
@@ -87,6 +93,9 @@ def check_fleet(d: Path) -> None:
     assert not bool(store.query("ASK { GRAPH ?g { ?i <" + BT + "objectClass> ?c } }"))
     assert {str(q.graph_name.value) for q in store.quads_for_pattern(None, None, None)} <= {
         SHARED, "https://w3id.org/bt-robot/graph/claims"}
+    # nor where its people keep things: no fact of a relation into a room or a location
+    assert not [q for q in store.quads_for_pattern(None, None, None)
+                if q.predicate.value.startswith(BT) and q.predicate.value[len(BT):] in PLACE_RELATIONS]
     del store  # the audit opens the directory itself
     a = audit(d)  # the same, as bench/bench_fleet_kill.py counts it
     assert (a["lost"], a["doubled"], a["extra"], a["observations_on_server"]) == ([], [], [], 0)
@@ -101,3 +110,26 @@ def test_fleet_refuses_what_it_cannot_do_with_a_message_naming_it(tmp_path):
     assert p.returncode == 2 and "expected an http(s):// SPARQL query URL" in p.stderr
     p = subprocess.run(run + ["--homes", "1"], capture_output=True, text=True)
     assert p.returncode == 2 and "one of the arguments --serve --server is required" in p.stderr
+
+
+def test_a_home_that_joins_trains_its_first_model_on_the_other_homes_general_facts_but_never_on_its_exam(tmp_path):
+    d = tmp_path / "fleet"
+    p = subprocess.run([sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--join", "1", "--serve",
+                        "--sessions", "1", "--no-render", "--run-dir", str(d)], capture_output=True, text=True, timeout=1800)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    assert "done: 2 homes (+1 joined) x 1 sessions" in p.stdout
+    summary = json.loads((d / "summary.json").read_text())
+    assert summary["pooled_in"]["home_0"] == {"1": 0} and summary["pooled_in"]["home_2"]["1"] > 0
+    pooled = [json.loads(line) for line in (d / "home_2" / "pooled.jsonl").read_text().splitlines()]
+    assert {tuple(c.split("/")[0] for c in f["contributors"]) for f in pooled} <= {("home_0",), ("home_1",),
+                                                                                   ("home_0", "home_1")}
+    exam = {t for name in ("home", "general", "valid") for t in Exam.read_split(d / "home_2" / "exam", name)}
+    with KnowledgeBase.open(d / "home_2" / "kb", read_only=True) as kb:
+        held = kb.fact_rows(sources=["fleet"])
+    assert held and all(s == 0 for *_, s in held)  # taken in before its first question, with its prior
+    assert {(h, r, t) for h, r, t, _, _ in held} <= {(f["head"], f["relation"], f["tail"]) for f in pooled}
+    assert not {(h, r, t) for h, r, t, _, _ in held} & exam  # the pool never brings in an exam triple
+    assert all(is_general(r) for _, r, _, _, _ in held)
+    first = json.loads((d / "home_2" / "sessions.jsonl").read_text().splitlines()[0])
+    assert first["session"] == 0 and first["fleet_facts"] == len(held) and first["exam_taught"] == 0
+    assert first["train_facts"] == 786 + len(held)

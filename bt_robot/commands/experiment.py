@@ -12,7 +12,7 @@ from pathlib import Path
 
 NAME = "experiment"
 HELP = ("run a measured experiment (sessions: continual KGE protocol; seed: the method's protocol; curve: learning "
-        "curves of the relation rules; mistakes: people who answer wrongly; supply: what a household leaves to learn)")
+        "curves of the relation rules; mistakes: people who answer wrongly; fleet: alone against in a fleet; supply: what a household leaves to learn)")
 
 
 def _add_sessions(p: argparse.ArgumentParser) -> None:
@@ -139,6 +139,10 @@ SUBCOMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Cal
     "curve": ("learning curves on the honest exams: each relation rule over seeds, exam MRR against questions asked",
               lambda p: __import__("bt_robot.experiments.curve", fromlist=["x"]).add_arguments(p),
               lambda a: __import__("bt_robot.experiments.curve", fromlist=["x"]).run(a)),
+    "fleet": ("a home alone and in a fleet: questions to reach a home exam MRR, founders and homes that join "
+              "(two fleets a seed on oxigraph serve)",
+              lambda p: __import__("bt_robot.experiments.fleet", fromlist=["x"]).add_arguments(p),
+              lambda a: __import__("bt_robot.experiments.fleet", fromlist=["x"]).run(a)),
     "mistakes": ("people who make mistakes: false facts held, true facts, questions and exam MRR by error rate and "
                  "household size, the belief model against trusting every answer",
                  lambda p: __import__("bt_robot.experiments.mistakes", fromlist=["x"]).add_arguments(p),

@@ -29,6 +29,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--restart-delay", type=float, default=2.0,
                    help="--serve: seconds before a server that died is restarted on its directory (default 2)")
     p.add_argument("--facts-per-session", type=int, help="each robot's new facts per session (bt-robot run's option)")
+    p.add_argument("--join", type=int, default=0, metavar="J",
+                   help="J more homes join once the first HOMES have run every session; they start with the whole "
+                        "pool (default 0)")
+    p.add_argument("--no-pool", action="store_true",
+                   help="homes share their facts but do not train on the others' (each learns alone)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -38,8 +43,9 @@ def run(args: argparse.Namespace) -> int:
     extra = [] if args.facts_per_session is None else ["--facts-per-session", str(args.facts_per_session)]
     cfg = FleetConfig(homes=args.homes, sessions=args.sessions, run_dir=args.run_dir, server=args.server,
                       serve=args.serve, ray=args.ray, no_render=args.no_render, seed=args.seed, objects=args.objects,
-                      restart_delay=args.restart_delay, run_args=extra)
+                      restart_delay=args.restart_delay, run_args=extra, join=args.join, pool=not args.no_pool)
     s = run_fleet(cfg, log=lambda m: print(m, flush=True))
-    print(f"done: {s['homes']} homes x {s['sessions']} sessions, {s['shared_facts']} shared facts, "
+    joined = f" (+{s['joined']} joined)" if s["joined"] else ""
+    print(f"done: {s['homes']} homes{joined} x {s['sessions']} sessions, {s['shared_facts']} shared facts, "
           f"{s['wall_seconds']} s; report: {args.run_dir / 'report.md'}")
     return 0

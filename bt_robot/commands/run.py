@@ -42,11 +42,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--port", type=int, default=8080, help="live view port (0: a free one)")
     p.add_argument("--pace", type=float, default=None, help="wall seconds per tick (default: as fast as possible; 0.05 with --view)")
     p.add_argument("--max-ticks", type=int, help="stop after this many ticks (the run can be resumed)")
+    p.add_argument("--pooled", type=Path, metavar="FILE",
+                   help="a fleet's pooled facts (JSON lines, as `bt-robot fleet` writes them): the general facts "
+                        "people in other homes confirmed. Those the run does not hold, less its exams, are held as "
+                        "source 'fleet' and trained on in this session (docs/fleet.md)")
 
 
 # With --resume the run's config.toml is the run's own: these flags change the run's course, so
 # they are honoured (--sessions is written into config.toml, the others hold for this process) ...
-RESUME_HONOURED = ("sessions", "max_ticks", "human", "no_render", "view", "host", "port", "pace")
+RESUME_HONOURED = ("sessions", "max_ticks", "human", "no_render", "view", "host", "port", "pace", "pooled")
 # ... and these would make it another run: refused, with what to do instead.
 RESUME_REFUSED = ("config", "run_dir", "scene", "prior", "condition", "facts_per_session", "human_error_rate",
                   "seed", "relation_rule", "household", "belief")
@@ -117,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"live view: {server.url}", flush=True)
         pace = 0.05 if pace is None else pace
     try:
-        stats = run_robot(config, run_dir, resume=args.resume is not None, live=live, pace=pace)
+        stats = run_robot(config, run_dir, resume=args.resume is not None, live=live, pace=pace, pooled=args.pooled)
     finally:
         if server is not None:
             server.stop()

@@ -229,7 +229,11 @@ def reach_table(curves: dict[str, list[SeedCurve]], reference: str, metric: str 
         def ratio_of(a, b) -> float:
             goal = target_of(b)  # the resampled reference's own final mean, which it reaches by construction
             qa, qb = q_of(a, goal), q_of(b, goal)
-            return math.nan if math.isinf(qb) else qa / qb
+            if math.isinf(qb):
+                return math.nan
+            if qb == 0:  # the resampled reference's start already reaches its own final mean
+                return 1.0 if qa == 0 else math.inf
+            return qa / qb
 
         ratio = bootstrap([cs, ref], ratio_of, seed=2)
         found[label] = {"questions": q, "ratio": ratio}

@@ -1,7 +1,8 @@
 """After a fleet with ``--serve``: is every confirmed fact in the shared graph once, and nothing else?
 
 Reads each home's KB (read-only) and the stopped server's store directory (read-only), and
-counts the facts lost (confirmed in a home, not shared), doubled (a record more than once, or in
+counts the general facts lost (confirmed in a home, not shared; where a home keeps things is
+never shared), doubled (a record more than once, or in
 more than one graph), extra (shared, confirmed nowhere), the contributions missing, and any
 experience found on the server.
 """
@@ -11,7 +12,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from bt_robot.fleet.shared import SHARED_GRAPH
+from bt_robot.fleet.shared import SHARED_GRAPH, is_general
 
 BT = "https://w3id.org/bt-robot/ns#"
 
@@ -26,10 +27,10 @@ def audit(run_dir: Path) -> dict:
     fleet = json.loads((run_dir / "fleet.json").read_text())
     want: dict[str, set] = {}
     contributions_want = 0
-    for i in range(int(fleet["homes"])):
+    for i in range(int(fleet["homes"]) + int(fleet.get("join", 0))):
         with KnowledgeBase.open(run_dir / f"home_{i}" / "kb", read_only=True) as kb:
             for s in range(1, int(fleet["sessions"]) + 1):
-                facts = kb.confirmed_in_session(s)
+                facts = [f for f in kb.confirmed_in_session(s) if is_general(f.relation)]  # places stay home
                 keys = {(f.head, f.relation, f.tail, f.source, f.question_id) for f in facts}
                 contributions_want += len(keys)
                 for f in facts:

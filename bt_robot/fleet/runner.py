@@ -15,7 +15,6 @@ server is away. Experience stays in the home's own KB, which nothing else opens.
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import time
@@ -24,6 +23,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bt_robot import atomic
 from bt_robot.errors import UserError
 
 
@@ -41,12 +41,16 @@ class FleetConfig:
     seed: int = 0
     objects: int = 30
     restart_delay: float = 2.0  # --serve: seconds before a server that died is restarted
+    join: int = 0  # homes that join once the first ``homes`` have run every session (homes homes..homes+join-1)
+    pool: bool = True  # each home trains on the other homes' pooled facts (--no-pool: they only share)
     run_args: list[str] = field(default_factory=list)  # more `bt-robot run` options for every home
 
     def check(self) -> None:
         """A UserError naming the option that cannot be run."""
         if self.homes < 1:
             raise UserError(f"--homes {self.homes}: give at least 1 home")
+        if self.join < 0:
+            raise UserError(f"--join {self.join}: give 0 or more homes that join later")
         if self.sessions < 1:
             raise UserError(f"--sessions {self.sessions}: give at least 1 session")
         if self.serve == (self.server is not None):
@@ -72,7 +76,14 @@ def run_command(cfg: FleetConfig, i: int, session: int) -> list[str]:
         cmd = base + ["--resume", str(home), "--sessions", str(session)]
     if cfg.no_render:
         cmd.append("--no-render")
+    if cfg.pool:
+        cmd += ["--pooled", str(pooled_path(cfg, i))]
     return cmd
+
+
+def pooled_path(cfg: FleetConfig, i: int) -> Path:
+    """The pooled facts home ``i`` takes in at the start of its next session."""
+    return cfg.run_dir / home_name(i) / "pooled.jsonl"
 
 
 def scene_path(cfg: FleetConfig, i: int) -> Path:
@@ -108,9 +119,25 @@ def _runner(cfg: FleetConfig):
 
 
 def _write_json(path: Path, data: Any) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1, default=str) + "\n")
-    os.replace(tmp, path)
+    atomic.write_text(path, json.dumps(data, indent=1, default=str) + "\n")
+
+
+def _refresh_pool(cfg: FleetConfig, shared, i: int, log) -> int:
+    """Writes home ``i``'s pooled file from the server (the other homes' general facts); returns
+    how many facts it holds. With the server away, the last pooled file stays (or an empty one)."""
+    from bt_robot.kb.remote import EndpointDown
+
+    path = pooled_path(cfg, i)
+    try:
+        facts = shared.pooled_facts(exclude_home=home_name(i))
+    except EndpointDown as exc:
+        if not path.exists():
+            atomic.write_text(path, "")
+        log(f"fleet: {home_name(i)}: the server is away ({exc}); it keeps its last pooled facts")
+        return sum(1 for line in path.read_text().splitlines() if line.strip())
+    from bt_robot.fleet.pool import write_pooled
+
+    return write_pooled(path, facts)
 
 
 def run_fleet(cfg: FleetConfig, log=print) -> dict:
@@ -136,32 +163,47 @@ def run_fleet(cfg: FleetConfig, log=print) -> dict:
     url = server.url if server is not None else cfg.server
     assert url is not None
     try:
+        total = cfg.homes + cfg.join
         shared = []
-        for i in range(cfg.homes):
+        for i in range(total):
             path = scene_path(cfg, i)
             if not path.exists():
                 path.parent.mkdir(parents=True, exist_ok=True)
                 save_scene(generate_scene(cfg.seed + i, n_objects=cfg.objects), path)
             (D / home_name(i)).mkdir(exist_ok=True)
-            g = SharedGraph(url, home_name(i), D / home_name(i) / "shared.journal")
-            g.register(cfg.seed + i, path.name)
-            shared.append(g)
+            shared.append(SharedGraph(url, home_name(i), D / home_name(i) / "shared.journal"))
         runner = _runner(cfg)
-        published: dict[str, dict[int, int]] = {home_name(i): {} for i in range(cfg.homes)}
-        for s in range(1, cfg.sessions + 1):
-            log(f"fleet: session {s}: {cfg.homes} homes at once ({'Ray at ' + cfg.ray if cfg.ray else 'local processes'})")
-            logs = [D / f"{home_name(i)}.log" for i in range(cfg.homes)]
-            with ThreadPoolExecutor(max_workers=cfg.homes) as pool:
-                codes = list(pool.map(lambda i: runner(run_command(cfg, i, s), logs[i]), range(cfg.homes)))
-            failed = [(home_name(i), c) for i, c in enumerate(codes) if c != 0]
-            if failed:
-                raise UserError(f"fleet session {s}: " + "; ".join(f"{h} exited with {c} (log: {D / (h + '.log')})"
-                                                                     for h, c in failed))
-            for i, g in enumerate(shared):
-                with KnowledgeBase.open(D / home_name(i) / "kb", read_only=True) as kb:
-                    facts = kb.confirmed_in_session(s)
-                published[home_name(i)][s] = g.publish(facts)
-                log(f"fleet: session {s}: {home_name(i)} shared {published[home_name(i)][s]} confirmed facts")
+        published: dict[str, dict[int, int]] = {home_name(i): {} for i in range(total)}
+        pooled_in: dict[str, dict[int, int]] = {home_name(i): {} for i in range(total)}
+        cohorts = [list(range(cfg.homes))] + ([list(range(cfg.homes, total))] if cfg.join else [])
+        for c, cohort in enumerate(cohorts):
+            for i in cohort:
+                shared[i].register(cfg.seed + i, scene_path(cfg, i).name)
+            for s in range(1, cfg.sessions + 1):
+                what = "homes" if c == 0 else "homes that joined"
+                log(f"fleet: session {s}: {len(cohort)} {what} at once "
+                    f"({'Ray at ' + cfg.ray if cfg.ray else 'local processes'})")
+                if cfg.pool:
+                    for i in cohort:
+                        pooled_in[home_name(i)][s] = _refresh_pool(cfg, shared[i], i, log)
+                logs = {i: D / f"{home_name(i)}.log" for i in cohort}
+                with ThreadPoolExecutor(max_workers=len(cohort)) as pool:
+                    codes = list(pool.map(lambda i: runner(run_command(cfg, i, s), logs[i]), cohort))
+                failed = [(home_name(i), code) for i, code in zip(cohort, codes) if code != 0]
+                if failed:
+                    raise UserError(f"fleet session {s}: " + "; ".join(f"{h} exited with {code} (log: {D / (h + '.log')})"
+                                                                         for h, code in failed))
+                for i in cohort:
+                    with KnowledgeBase.open(D / home_name(i) / "kb", read_only=True) as kb:
+                        facts = kb.confirmed_in_session(s)
+                    published[home_name(i)][s] = shared[i].publish(facts)
+                    log(f"fleet: session {s}: {home_name(i)} shared {published[home_name(i)][s]} general facts "
+                        "people confirmed")
+                for i in cohort:  # the next session's pool holds this one's facts, unless the server stays away
+                    try:
+                        shared[i].flush(timeout=60)
+                    except UserError as exc:
+                        log(f"fleet: {home_name(i)}: {exc}; the next session's pool goes without them")
         for g in shared:
             g.flush(timeout=120)
         pooled = shared[0].pooled()
@@ -169,6 +211,8 @@ def run_fleet(cfg: FleetConfig, log=print) -> dict:
             "homes": cfg.homes, "sessions": cfg.sessions, "server": url, "wall_seconds": round(time.monotonic() - started, 1),
             "shared_facts": len(pooled),
             "published": published,
+            "pooled_in": pooled_in,
+            "joined": cfg.join,
             "writers": {g.home: asdict(g.writer.stats) for g in shared},
             "server_restarts": supervisor.restarts if supervisor else None,
             "server_down_seconds": round(supervisor.down_seconds, 2) if supervisor else None,

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
 
 from rdflib import RDF, RDFS, Literal, URIRef
@@ -43,6 +44,34 @@ SHARED_SOURCES = ("human-confirmed", "human-corrected")
 _ATTRIB = URIRef(PROV + "wasAttributedTo")
 _GEN_TIME = URIRef(PROV + "generatedAtTime")
 _PERSON = URIRef(PROV + "Person")
+
+
+def is_general(relation: str) -> bool:
+    """Whether a relation's facts are general, and so shared with the fleet: what a kettle is for,
+    what a mug is made of. Where a home keeps things (a relation into a room or a location) is
+    that home's own business, and stays in its KB."""
+    from bt_robot.ontology import default_ontology
+
+    return not default_ontology().relation(relation).is_place
+
+
+@dataclass(frozen=True)
+class PooledFact:
+    """A general fact of the shared graph, and who contributed it (``home_1/ana``)."""
+
+    head: str
+    relation: str
+    tail: str
+    contributors: tuple[str, ...]
+
+    @property
+    def triple(self) -> tuple[str, str, str]:
+        """(head, relation, tail)."""
+        return (self.head, self.relation, self.tail)
+
+    def to_json(self) -> dict:
+        """The fact as one line of a pooled file (bt_robot.fleet.pool)."""
+        return {"head": self.head, "relation": self.relation, "tail": self.tail, "contributors": list(self.contributors)}
 
 
 def home_iri(home: str) -> URIRef:
@@ -93,11 +122,12 @@ class SharedGraph:
                                (n, bt("seed"), Literal(int(seed)), g), (n, bt("scene"), Literal(scene), g)])
 
     def publish(self, facts: Iterable[Fact]) -> int:
-        """Writes the general facts people confirmed or corrected (others are skipped), one guarded
-        update per fact; returns how many were sent or journalled."""
+        """Writes the general facts people confirmed or corrected, one guarded update per fact;
+        returns how many were sent or journalled. Skipped: facts of other sources, and where this
+        home keeps things (a relation into a room or a location, :func:`is_general`)."""
         n = 0
         for fact in facts:
-            if fact.source not in SHARED_SOURCES:
+            if fact.source not in SHARED_SOURCES or not is_general(fact.relation):
                 continue
             self.writer.write((), fact_quads(fact, self.home))
             n += 1
@@ -106,6 +136,22 @@ class SharedGraph:
     def flush(self, timeout: float = 60.0) -> None:
         """Waits until this home's journal is replayed (see :meth:`RemoteWriter.flush`)."""
         self.writer.flush(timeout)
+
+    def pooled_facts(self, exclude_home: str | None = None) -> list[PooledFact]:
+        """The shared facts (one row per triple, sorted), each with the homes and people that
+        contributed it; with ``exclude_home``, only triples some other home contributed, and only
+        the other homes' contributions."""
+        where = "" if exclude_home is None else f'FILTER(?home != {Literal(exclude_home).n3()})'
+        text = ("PREFIX bt: <https://w3id.org/bt-robot/ns#> PREFIX prov: <http://www.w3.org/ns/prov#> "
+                "SELECT ?h ?r ?t ?home ?who WHERE { GRAPH "
+                f"{SHARED_GRAPH.n3()} {{ ?f a bt:Fact ; bt:head ?h ; bt:relation ?r ; bt:tail ?t . "
+                f"?c bt:contributes ?f ; bt:home ?home . OPTIONAL {{ ?c prov:wasAttributedTo ?p . ?p <{RDFS.label}> ?who }} "
+                f"{where} }} }}")
+        by: dict[tuple[str, str, str], set[str]] = {}
+        for row in self.http.select(text):
+            who = f"{row['home']}/{row['who']}" if row.get("who") is not None else str(row["home"])
+            by.setdefault((key_of(row["h"]), key_of(row["r"]), key_of(row["t"])), set()).add(who)
+        return [PooledFact(*t, tuple(sorted(w))) for t, w in sorted(by.items())]
 
     def pooled(self, exclude_home: str | None = None) -> list[tuple[str, str, str]]:
         """Distinct shared triples (sorted), optionally only those some other home contributed."""

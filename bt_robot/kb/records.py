@@ -10,9 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import datetime
 
-SOURCES = ("prior", "human-confirmed", "human-corrected", "predicted")
-"""Where a class-level fact came from."""
-HELD_SOURCES = ("prior", "human-confirmed", "human-corrected")
+SOURCES = ("prior", "human-confirmed", "human-corrected", "predicted", "fleet")
+"""Where a class-level fact came from ("fleet": a general fact people in another home of the
+robot's fleet confirmed, pooled on the fleet's shared server; see bt_robot.fleet)."""
+HELD_SOURCES = ("prior", "human-confirmed", "human-corrected", "fleet")
 """The sources of what the robot holds true (a prediction is not held)."""
 
 OUTCOMES = ("confirmed", "corrected", "rejected", "unknown", "timeout")

@@ -1,0 +1,201 @@
+"""``bt-robot experiment fleet``: does a home learn with fewer questions in a fleet than alone?
+
+For each seed k, two fleets on the same generated homes (home i: scene and run seed 10 k + i,
+so no two seeds share a home):
+
+- **in the fleet**: ``bt-robot fleet --homes N --join J --sessions S --serve``: N founding homes
+  run their S sessions in step, each taking in the others' pooled general facts before each
+  session; then J new homes join and run theirs with the whole pool from their first session;
+- **alone**: the same command with ``--no-pool``: the same homes, each learning from its own
+  people only (a home's run does not depend on the server, so this is ``bt-robot run`` per home).
+
+Each home is examined on its own home exam (:mod:`bt_robot.exam`), which no pooled fact enters
+(:mod:`bt_robot.fleet.pool`). The figure is the issue's: questions to reach a target home exam
+MRR, the alone homes' final mean (:func:`bt_robot.experiments.curve.reach_table`), with
+bootstrap intervals over homes, for the new homes and for the founders. A founder's first session
+has no pool yet, so its first-session record must equal the alone run's: that is checked and
+reported. Privacy is audited too: the shared graph holds no place fact, and no home holds a
+pooled place fact.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class Design:
+    """The experiment's sizes."""
+
+    homes: int = 3
+    join: int = 2
+    sessions: int = 3
+    objects: int = 30
+
+
+def fleet_seed(k: int) -> int:
+    """The fleet seed of experiment seed ``k``: its homes are 10 k .. 10 k + 9."""
+    return 10 * k
+
+
+def run_pair(k: int, design: Design, runs: Path, log=print) -> dict[str, Path]:
+    """The pooled fleet and the alone fleet of seed ``k`` (each skipped when its summary exists)."""
+    from bt_robot.fleet.runner import FleetConfig, run_fleet
+
+    out = {}
+    for label, pool in (("fleet", True), ("alone", False)):
+        d = runs / f"seed{k}" / label
+        out[label] = d
+        if (d / "summary.json").exists():
+            continue
+        if d.exists():  # a pair cut short: start it again (a fleet is not resumable half-way)
+            import shutil
+
+            shutil.rmtree(d)
+        cfg = FleetConfig(homes=design.homes, join=design.join, sessions=design.sessions, run_dir=d, serve=True,
+                          no_render=True, seed=fleet_seed(k), objects=design.objects, pool=pool)
+        log(f"seed {k}: {label}: {design.homes} homes + {design.join} joining x {design.sessions} sessions in {d}")
+        run_fleet(cfg, log=lambda m: None)
+    return out
+
+
+def homes_of(design: Design) -> dict[str, list[str]]:
+    """The home names of each group: founders and the homes that joined."""
+    from bt_robot.fleet.runner import home_name
+
+    return {"founders": [home_name(i) for i in range(design.homes)],
+            "new homes": [home_name(i) for i in range(design.homes, design.homes + design.join)]}
+
+
+def audit(fleet_dir: Path) -> dict[str, int]:
+    """Privacy: place facts in the shared store (0 wanted) and pooled place facts in any home's KB."""
+    from bt_robot.kb import KnowledgeBase
+    from bt_robot.ontology import default_ontology
+
+    onto = default_ontology()
+    pooled_place = pooled = 0
+    for home in sorted(p for p in fleet_dir.glob("home_*") if (p / "kb").is_dir()):
+        with KnowledgeBase.open(home / "kb", read_only=True) as kb:
+            for h, r, t, src, s in kb.fact_rows(sources=["fleet"]):
+                pooled += 1
+                pooled_place += onto.relation(r).is_place
+    shared_place = 0
+    store = fleet_dir / "server" / "oxigraph"
+    if store.exists():
+        import pyoxigraph
+
+        st = pyoxigraph.Store.read_only(str(store))
+        for q in st.quads_for_pattern(None, None, None, None):
+            rel = q.predicate.value.rsplit("#", 1)[-1]
+            if rel in onto.relations and onto.relation(rel).is_place:
+                shared_place += 1
+    return {"pooled_facts_in_homes": pooled, "pooled_place_facts_in_homes": pooled_place,
+            "place_quads_on_server": shared_place}
+
+
+def first_session_same(fleet_home: Path, alone_home: Path) -> bool:
+    """Whether a founder's session 0 and 1 records equal its alone run's (no pool yet: they must)."""
+    from bt_robot.report import read_records
+
+    def strip(r: dict) -> dict:
+        return {k: v for k, v in r.items() if k != "train_seconds"}
+
+    a, b = read_records(fleet_home), read_records(alone_home)
+    return len(a) > 1 and len(b) > 1 and [strip(r) for r in a[:2]] == [strip(r) for r in b[:2]]
+
+
+def paired_table(pairs: dict, seeds: list[int], groups: dict[str, list[str]], design: Design) -> str:
+    """Per group and session: home exam MRR in the fleet minus alone, the same home (mean ± 95 %
+    t interval over homes), and the questions asked in both."""
+    from bt_robot.report import read_records
+    from bt_robot.stats import mean_ci
+
+    rows = ["| homes | after session | home exam MRR alone | in the fleet | fleet − alone | questions alone | in the fleet |"
+            " pooled facts taken in |", "|---|---|---|---|---|---|---|---|"]
+    for group, names in groups.items():
+        recs = [(read_records(pairs[k]["alone"] / h), read_records(pairs[k]["fleet"] / h)) for k in seeds for h in names]
+        for s in range(design.sessions + 1):
+            got = [(a[s], f[s]) for a, f in recs if len(a) > s and len(f) > s]
+            if not got:
+                continue
+            a_m = [float((a.get("home_exam") or {}).get("mrr", float("nan"))) for a, _ in got]
+            f_m = [float((f.get("home_exam") or {}).get("mrr", float("nan"))) for _, f in got]
+            qa = [float(a.get("questions") or 0) for a, _ in got]
+            qf = [float(f.get("questions") or 0) for _, f in got]
+            pooled = [float(f.get("fleet_facts") or 0) for _, f in got]
+            rows.append(f"| {group} | {s} | {mean_ci(a_m).fmt(3)} | {mean_ci(f_m).fmt(3)} | "
+                        f"{mean_ci([y - x for x, y in zip(a_m, f_m)]).fmt(3)} | {mean_ci(qa).fmt(0)} | {mean_ci(qf).fmt(0)} | "
+                        f"{mean_ci(pooled).fmt(1)} |")
+    return "\n".join(rows)
+
+
+def add_arguments(p) -> None:
+    """The command's options."""
+    p.add_argument("--seed", type=int, default=100, help="first seed (default 100; seeds below 100 are never reported)")
+    p.add_argument("--seeds", type=int, default=5, help="number of seeds (default 5)")
+    p.add_argument("--homes", type=int, default=Design.homes, help="founding homes per fleet (default 3)")
+    p.add_argument("--join", type=int, default=Design.join, help="homes that join each fleet later (default 2)")
+    p.add_argument("--sessions", type=int, default=Design.sessions, help="sessions per home (default 3)")
+    p.add_argument("--runs", type=Path, default=Path("runs/fleet_exam"), help="where the fleets go")
+    p.add_argument("--out", type=Path, default=Path("runs/fleet_exam/results"), help="tables, JSON and plot")
+
+
+def run(args) -> int:
+    """Runs the pairs of fleets, then writes the tables, JSON and plot."""
+    from bt_robot.errors import UserError
+    from bt_robot.experiments.curve import SeedCurve, curve_plot, measure, reach_table, session_table
+
+    if args.seeds < 2:
+        raise UserError(f"--seeds {args.seeds}: an interval needs at least 2 seeds")
+    if args.join < 1:
+        raise UserError(f"--join {args.join}: the figure is about homes that join; give at least 1")
+    design = Design(args.homes, args.join, args.sessions)
+    seeds = list(range(args.seed, args.seed + args.seeds))
+    pairs = {}
+    for k in seeds:
+        pairs[k] = run_pair(k, design, args.runs)
+    groups = homes_of(design)
+    args.out.mkdir(parents=True, exist_ok=True)
+    md = ["# A home alone and in a fleet: questions to reach a home exam MRR", "",
+          f"Seeds {seeds[0]}-{seeds[-1]}; per seed {design.homes} founding homes and {design.join} that join after "
+          f"the founders' {design.sessions} sessions, each run {design.sessions} sessions on the defaults "
+          "(`bt-robot run --no-render`), in a fleet with `oxigraph serve` and alone (`--no-pool`). Each home's "
+          "exam is its own home exam, which no pooled fact enters. Means ± 95 % t intervals over homes; "
+          "bootstrap intervals over homes.", "", "```",
+          "bt-robot experiment fleet " + " ".join(sys.argv[3:]), "```", ""]
+    data: dict = {"seeds": seeds, "design": design.__dict__, "groups": {}}
+    for group, names in groups.items():
+        curves = {"alone": [SeedCurve.from_run(pairs[k]["alone"] / h) for k in seeds for h in names],
+                  "in the fleet": [SeedCurve.from_run(pairs[k]["fleet"] / h) for k in seeds for h in names]}
+        results = measure(curves)
+        reach_md, reach = reach_table(curves, "alone")
+        png = curve_plot(results, args.out / f"fleet_{group.replace(' ', '_')}.png",
+                         f"{group}: seeds {seeds[0]}-{seeds[-1]}, {len(curves['alone'])} homes; mean and 95 % interval")
+        md += [f"## {group.capitalize()} ({len(curves['alone'])} homes)", "", session_table(results), "", reach_md, "",
+               f"![{group}]({png.name})", ""]
+        data["groups"][group] = {
+            "homes": len(curves["alone"]), "target": reach["target"],
+            "questions_to_target": {lab: [v["questions"].mean, v["questions"].low, v["questions"].high]
+                                    for lab, v in reach.items() if lab != "target"},
+            "ratio_to_alone": {lab: [v["ratio"].mean, v["ratio"].low, v["ratio"].high]
+                               for lab, v in reach.items() if lab != "target"}}
+    md += ["## Paired: the same home in the fleet minus alone", "", paired_table(pairs, seeds, groups, design), ""]
+    same = {f"seed{k}/{h}": first_session_same(pairs[k]["fleet"] / h, pairs[k]["alone"] / h)
+            for k in seeds for h in groups["founders"]}
+    audits = {f"seed{k}": audit(pairs[k]["fleet"]) for k in seeds}
+    pooled_in = {f"seed{k}": json.loads((pairs[k]["fleet"] / "summary.json").read_text())["pooled_in"] for k in seeds}
+    data.update({"founders_first_session_as_alone": same, "audit": audits, "pooled_in": pooled_in})
+    md += ["## Checks", "",
+           f"- A founder's sessions 0-1 (before any pool) equal its alone run's: {sum(same.values())} of {len(same)} homes.",
+           "- Privacy: place facts (a relation into a room or a location) on the server: "
+           f"{sum(a['place_quads_on_server'] for a in audits.values())}; pooled place facts in any home's KB: "
+           f"{sum(a['pooled_place_facts_in_homes'] for a in audits.values())} (of "
+           f"{sum(a['pooled_facts_in_homes'] for a in audits.values())} pooled facts held).", ""]
+    (args.out / "fleet_exam.md").write_text("\n".join(md))
+    (args.out / "fleet_exam.json").write_text(json.dumps(data, indent=1, default=float) + "\n")
+    print("\n".join(md))
+    print(f"written to {args.out}")
+    return 0
