@@ -6,7 +6,17 @@ Public API: :class:`KnowledgeBase` and the records :class:`Observation`, :class:
 
 from bt_robot.kb.knowledge_base import KnowledgeBase, sparql_form
 from bt_robot.kb.lock import StaleLockWarning
-from bt_robot.kb.records import OUTCOMES, QA, QUESTION_KINDS, SOURCES, SPATIAL_RELATIONS, BeliefRow, Fact, Observation, Sighting
+from bt_robot.kb.records import (
+    OUTCOMES,
+    QA,
+    QUESTION_KINDS,
+    SOURCES,
+    SPATIAL_RELATIONS,
+    BeliefRow,
+    Fact,
+    Observation,
+    Sighting,
+)
 from bt_robot.kb.results import QueryResult
 from bt_robot.kb.terms import BELIEF_GRAPH, CURRENT_GRAPH, META_GRAPH, PRIOR_GRAPH, session_graph
 

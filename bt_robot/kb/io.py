@@ -25,6 +25,8 @@ __all__ = ["RDF_FORMATS", "TSV_SUFFIXES", "id_tensor", "read_tsv", "write_tsv"]
 
 
 def id_tensor(triples: Sequence[Triple], entity_to_id: Mapping[str, int], relation_to_id: Mapping[str, int]):
+    """``triples`` as a ``torch.long`` tensor of shape (n, 3) of (head, relation, tail) ids; an
+    :class:`UnknownNameError` for a name the tables lack."""
     import torch
 
     rows = []
@@ -70,7 +72,7 @@ def _import_tsv(kb: "KnowledgeBase", path: Path, graph: str | int, source: str |
     rows = read_tsv(path)
     for n, (h, r, t) in rows:  # validate everything first: nothing is written from a bad file
         try:
-            kb._check_fact(Fact(h, r, t, source, session=session))
+            kb.check_fact(Fact(h, r, t, source, session=session))
         except UserError as exc:
             raise DataFileError(path, n, str(exc)) from None
     if session == 0:
@@ -89,7 +91,4 @@ def _import_rdf(kb: "KnowledgeBase", path: Path, target: URIRef, fmt: str) -> in
     except SyntaxError as exc:
         line = getattr(exc, "lineno", None)
         raise DataFileError(path, line, f"malformed {fmt.replace('_', '-').title()}: {exc}") from None
-    if quads:
-        with kb.locked():
-            kb._backend.bulk_insert(quads)
-    return len(quads)
+    return kb.insert_quads(quads)

@@ -11,97 +11,57 @@ session). Terms: SOSA for observations (``sosa:Observation``, ``sosa:hasFeatureO
 
 from __future__ import annotations
 
-import re
+import contextlib
 import threading
-import uuid
 from collections.abc import Iterable, Mapping
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
-from rdflib import RDF, RDFS, Literal, URIRef
+from rdflib import Dataset, Literal, URIRef
 
 from bt_robot.errors import UnknownNameError, UserError
 from bt_robot.kb import queries as Q
-from bt_robot.kb.records import (
-    HELD_SOURCES,
-    OUTCOMES,
-    QA,
-    QUESTION_KINDS,
-    SOURCES,
-    SPATIAL_RELATIONS,
-    BeliefRow,
-    Fact,
-    Observation,
-    Sighting,
-    Triple,
+from bt_robot.kb.quads import (
+    RETRACTABLE_SOURCES,
+    ObservationQuads,
+    Quad,
+    answer_fact_quads,
+    belief_replacement,
+    days_between,
+    fact_quads,
+    hour_key,
+    hours_between,
+    observation_quads,
+    qa_quads,
+    retraction,
 )
+from bt_robot.kb.queries import render_update, with_delete_data
+from bt_robot.kb.records import HELD_SOURCES, QA, BeliefRow, Fact, Observation, Sighting, Triple
 from bt_robot.kb.results import QueryResult, from_rdflib
-from bt_robot.kb.queries import render_update
+from bt_robot.kb.sparql import QUERY_FORMS, oxigraph_syntax, parse_or_raise, refuse_unless_query, sparql_form
 from bt_robot.kb.store import Backend, open_backend
 from bt_robot.kb.terms import (
     ALL_PREFIXES,
-    BELIEF_GRAPH,
     CURRENT_GRAPH,
-    INSTANCE_NS,
     META_GRAPH,
-    PROV,
-    SOSA,
-    belief_iri,
     bt,
     entity_iri,
     fact_iri,
     instance_iri,
     key_of,
-    person_iri,
-    question_iri,
     relation_iri,
-    sensor_iri,
-    session_graph,
     time_literal,
     to_datetime,
 )
+from bt_robot.kb.validate import check_fact, check_kind, check_sources
 from bt_robot.ontology import Ontology, default_ontology
 
-_OBS = URIRef(SOSA + "Observation")
-_FOI = URIRef(SOSA + "hasFeatureOfInterest")
-_TIME = URIRef(SOSA + "resultTime")
-_SENSOR = URIRef(SOSA + "madeBySensor")
-_GEN_TIME = URIRef(PROV + "generatedAtTime")
-_ATTRIB = URIRef(PROV + "wasAttributedTo")
-_PERSON = URIRef(PROV + "Person")
 _EARLIEST = datetime(1900, 1, 1, tzinfo=timezone.utc)
 _LATEST = datetime(9000, 1, 1, tzinfo=timezone.utc)
-_QUERY_FORMS = ("SELECT", "ASK", "CONSTRUCT", "DESCRIBE")
 BUCKET_WINDOW = timedelta(hours=48)
 """Time windows up to this long on one room / location instance read hour buckets."""
 DAY_BUCKET_WINDOW = timedelta(days=400)
 """Longer windows up to this long read day buckets; longer ones scan the place's observations."""
-
-
-def hour_key(t: datetime) -> str:
-    """The UTC hour of a time, 'YYYY-MM-DDTHH' (the observation bucket key)."""
-    return t.astimezone(timezone.utc).strftime("%Y-%m-%dT%H")
-
-
-def days_between(start: datetime, end: datetime) -> list[str]:
-    """The UTC dates ('YYYY-MM-DD') that [start, end) touches."""
-    d = start.astimezone(timezone.utc).date()
-    last = end.astimezone(timezone.utc).date()
-    out = []
-    while d <= last:
-        out.append(d.isoformat())
-        d += timedelta(days=1)
-    return out
-
-
-def hours_between(start: datetime, end: datetime) -> list[str]:
-    """The hour keys that [start, end) touches."""
-    t = start.astimezone(timezone.utc).replace(minute=0, second=0, microsecond=0)
-    out = []
-    while t < end:
-        out.append(hour_key(t))
-        t += timedelta(hours=1)
-    return out
 
 
 class KnowledgeBase:
@@ -146,14 +106,16 @@ class KnowledgeBase:
         return self._backend.kind
 
     @property
-    def dataset(self):
+    def dataset(self) -> Dataset:
         """The underlying rdflib ``Dataset`` (read it under :meth:`locked` from other threads)."""
         return self._backend.dataset
 
     def locked(self) -> threading.RLock:
+        """The KB's lock: hold it (``with kb.locked():``) to read :attr:`dataset` from another thread."""
         return self._lock
 
     def close(self) -> None:
+        """Closes the store (and releases a directory's lock); a second close does nothing."""
         with self._lock:
             if not self._closed:
                 self._closed = True
@@ -180,6 +142,16 @@ class KnowledgeBase:
             self._check_open()
             self._backend.write(deletes, inserts)
 
+    def insert_quads(self, quads: Iterable[Quad]) -> int:
+        """Adds RDF quads as they are, unchecked, in one write (an imported file's triples);
+        returns how many were given."""
+        quads = list(quads)
+        if quads:
+            with self._lock:
+                self._check_open()
+                self._backend.bulk_insert(quads)
+        return len(quads)
+
     # ---- sessions ----------------------------------------------------------------------------
     @property
     def current_session(self) -> int:
@@ -196,72 +168,18 @@ class KnowledgeBase:
                         [(kb, bt("currentSession"), Literal(n), META_GRAPH)])
             self._session = n
 
-    # ---- validation --------------------------------------------------------------------------
+    # ---- validation (bt_robot.kb.validate) ---------------------------------------------------
+    def check_fact(self, fact: Fact) -> None:
+        """Raises :class:`UserError` if ``fact`` cannot be stored (unknown relation or source,
+        head or tail of the wrong kind, confidence outside [0, 1]); writes nothing."""
+        check_fact(self.ontology, fact)
+
     def _check_kind(self, key: str, suffix: str, what: str) -> URIRef:
-        kind = self.ontology.kind_of(key)
-        if kind.suffix != suffix:
-            expected = self.ontology.kinds[suffix]
-            raise UserError(f"{what} {key!r} is a {kind.label}, expected a {expected.label} key (<name>.{suffix})")
-        return entity_iri(key)
+        return check_kind(self.ontology, key, suffix, what)
 
-    def _check_fact(self, fact: Fact) -> tuple[URIRef, URIRef, URIRef, str]:
-        rel = self.ontology.relation(fact.relation)
-        if fact.source not in SOURCES:
-            raise UnknownNameError("fact source", fact.source, SOURCES)
-        h = self._check_kind(fact.head, rel.domain.suffix, f"head of {rel.name}")
-        t = self._check_kind(fact.tail, rel.range.suffix, f"tail of {rel.name}")
-        if fact.confidence is not None and not 0.0 <= fact.confidence <= 1.0:
-            raise UserError(f"fact confidence must be in [0, 1], got {fact.confidence}")
-        return h, relation_iri(rel.name), t, rel.name
-
-    def _session_of(self, session: int | None, source: str = "") -> int:
-        if session is None:
-            return 0 if source == "prior" else self._session
-        if not isinstance(session, int) or session < 0:
-            raise UserError(f"session must be an integer >= 0, got {session!r}")
-        return session
-
-    # ---- experience writes -------------------------------------------------------------------
-    def _observation_quads(self, obs: Observation) -> tuple[URIRef, list, list, URIRef, Literal]:
-        if obs.relation not in SPATIAL_RELATIONS:
-            raise UnknownNameError("spatial relation", obs.relation, SPATIAL_RELATIONS)
-        if not 0.0 <= float(obs.confidence) <= 1.0:
-            raise UserError(f"observation confidence must be in [0, 1], got {obs.confidence}")
-        if len(obs.position) != 3:
-            raise UserError(f"observation position must be (x, y, z), got {obs.position!r}")
-        session = self._session_of(obs.session)
-        g = session_graph(session)
-        inst, loc, room = instance_iri(obs.instance), instance_iri(obs.location), instance_iri(obs.room)
-        cls = self._check_kind(obs.cls, "o", "observed class")
-        lcls = self._check_kind(obs.location_cls, "l", "location class")
-        rcls = self._check_kind(obs.room_cls, "r", "room class")
-        t = time_literal(obs.time, "observation time")
-        iri = URIRef(f"{INSTANCE_NS}obs/{uuid.uuid4().hex}")
-        x, y, z = (Literal(float(v)) for v in obs.position)
-        common = [
-            (bt("objectClass"), cls), (bt("location"), loc), (bt("locationClass"), lcls),
-            (bt("room"), room), (bt("roomClass"), rcls), (bt("spatialRelation"), Literal(obs.relation)),
-            (_TIME, t), (bt("confidence"), Literal(float(obs.confidence))), (bt("session"), Literal(session)),
-            (bt("x"), x), (bt("y"), y), (bt("z"), z), (_SENSOR, sensor_iri(obs.sensor)),
-        ]
-        history = [(iri, RDF.type, _OBS, g), (iri, _FOI, inst, g)] + [(iri, p, o, g) for p, o in common]
-        hour = hour_key(obs.time)
-        day = hour[:10]
-        history += [(iri, bt("roomHour"), Literal(f"{obs.room}@{hour}"), g),
-                    (iri, bt("locationHour"), Literal(f"{obs.location}@{hour}"), g),
-                    (iri, bt("roomDay"), Literal(f"{obs.room}@{day}"), g),
-                    (iri, bt("locationDay"), Literal(f"{obs.location}@{day}"), g)]
-        if obs.detection_id is not None:
-            history.append((iri, bt("detectionId"), Literal(str(obs.detection_id)), g))
-        history += [(inst, RDF.type, cls, g), (loc, RDF.type, lcls, g), (room, RDF.type, rcls, g),
-                    (loc, bt("inRoom"), room, g)]
-        summary = Literal("\t".join([obs.instance, obs.cls, obs.location, obs.location_cls, obs.room, obs.room_cls,
-                                     obs.relation, str(t), repr(float(obs.confidence)), str(session),
-                                     *(repr(float(v)) for v in obs.position), obs.sensor.replace("\t", " ")]))
-        history.append((iri, bt("summary"), summary, g))
-        current = [(inst, p, o, CURRENT_GRAPH) for p, o in common] + [(inst, bt("lastObservation"), iri, CURRENT_GRAPH),
-                                                                      (inst, bt("currentSummary"), summary, CURRENT_GRAPH)]
-        return iri, history, current, inst, t
+    # ---- experience writes (quads: bt_robot.kb.quads) ----------------------------------------
+    def _observation_quads(self, obs: Observation) -> ObservationQuads:
+        return observation_quads(obs, self.ontology, self._session)
 
     def record_observation(self, obs: Observation) -> str:
         """Stores one observation and makes it the instance's current state (unless a newer one
@@ -269,8 +187,8 @@ class KnowledgeBase:
         iri, history, current, inst, t = self._observation_quads(obs)
         with self._lock:
             rows = self._select(Q.CURRENT_TIME, inst=inst)
-            newer = rows and to_datetime(rows[0][0]) > obs.time
-            if newer:
+            now = to_datetime(rows[0][0]) if rows else None
+            if now is not None and now > obs.time:
                 self._write([], history)
             else:
                 self._write([(inst, None, CURRENT_GRAPH)], history + current)
@@ -279,8 +197,8 @@ class KnowledgeBase:
     def record_observations(self, observations: Iterable[Observation]) -> list[str]:
         """Bulk form of :meth:`record_observation` (one write for the history, one for the
         current state of the instances concerned)."""
-        latest: dict = {}
-        history_all: list = []
+        latest: dict[URIRef, tuple[datetime, list[Quad]]] = {}
+        history_all: list[Quad] = []
         iris: list[str] = []
         for obs in observations:
             iri, history, current, inst, _ = self._observation_quads(obs)
@@ -291,9 +209,11 @@ class KnowledgeBase:
         with self._lock:
             self._backend.bulk_insert(history_all)
             now = {inst: to_datetime(t) for t, inst in self._select(Q.CURRENT_TIME)}
-            deletes, inserts = [], []
+            deletes: list[tuple] = []
+            inserts: list[Quad] = []
             for inst, (time, current) in latest.items():
-                if inst in now and now[inst] > time:
+                stored = now.get(inst)
+                if stored is not None and stored > time:
                     continue
                 deletes.append((inst, None, CURRENT_GRAPH))
                 inserts += current
@@ -302,27 +222,8 @@ class KnowledgeBase:
         return iris
 
     # ---- general writes ----------------------------------------------------------------------
-    def _fact_quads(self, fact: Fact) -> tuple[URIRef, list]:
-        h, r, t, rel = self._check_fact(fact)
-        session = self._session_of(fact.session, fact.source)
-        g = session_graph(session)
-        f = fact_iri(fact.head, rel, fact.tail, fact.source)
-        quads = [
-            (f, RDF.type, bt("Fact"), g), (f, bt("head"), h, g), (f, bt("relation"), r, g), (f, bt("tail"), t, g),
-            (f, bt("source"), Literal(fact.source), g), (f, bt("session"), Literal(session), g),
-            (h, r, t, g),
-        ]
-        if fact.time is not None:
-            quads.append((f, _GEN_TIME, time_literal(fact.time, "fact time"), g))
-        if fact.person:
-            quads += _attributed(f, fact.person, g)
-        if fact.question_id is not None:
-            quads.append((f, bt("questionId"), Literal(str(fact.question_id)), g))
-        if fact.detection_id is not None:
-            quads.append((f, bt("detectionId"), Literal(str(fact.detection_id)), g))
-        if fact.confidence is not None:
-            quads.append((f, bt("confidence"), Literal(float(fact.confidence)), g))
-        return f, quads
+    def _fact_quads(self, fact: Fact) -> tuple[URIRef, list[Quad]]:
+        return fact_quads(fact, self.ontology, self._session)
 
     def _exists(self, f: URIRef) -> bool:
         with self._lock:
@@ -336,43 +237,8 @@ class KnowledgeBase:
             self._check_open()
             return self._backend.add_fact_record(f, quads)  # the remote one: one guarded update
 
-    def _qa_quads(self, qa: QA) -> tuple[URIRef, URIRef, list]:
-        if qa.kind not in QUESTION_KINDS:
-            raise UnknownNameError("question kind", qa.kind, QUESTION_KINDS)
-        if qa.outcome not in OUTCOMES:
-            raise UnknownNameError("question outcome", qa.outcome, OUTCOMES)
-        session = self._session_of(qa.session)
-        g = session_graph(session)
-        q = question_iri(qa.question_id)
-        quads = [
-            (q, RDF.type, bt("Question"), g), (q, bt("questionId"), Literal(qa.question_id), g),
-            (q, bt("text"), Literal(qa.text), g), (q, bt("questionKind"), Literal(qa.kind), g),
-            (q, bt("askedAt"), time_literal(qa.asked, "question time"), g),
-            (q, bt("outcome"), Literal(qa.outcome), g), (q, bt("session"), Literal(session), g),
-        ]
-        if qa.answer is not None:
-            quads.append((q, bt("answerText"), Literal(qa.answer), g))
-        if qa.answered is not None:
-            quads.append((q, bt("answeredAt"), time_literal(qa.answered, "answer time"), g))
-        if qa.person:
-            quads += _attributed(q, qa.person, g)
-        for attr, prop, make in (("head", "aboutHead", entity_iri), ("relation", "aboutRelation", relation_iri),
-                                 ("tail", "aboutTail", entity_iri)):
-            value = getattr(qa, attr)
-            if value is not None:
-                quads.append((q, bt(prop), make(value), g))
-        if qa.claims:
-            if qa.head is None or qa.relation is None:
-                raise UserError(f"question {qa.question_id}: claims need the question's head and relation")
-            for tail, holds in qa.claims:
-                quads.append((q, bt("claimTrue" if holds else "claimFalse"), entity_iri(tail), g))
-        if qa.hedged:
-            quads.append((q, bt("hedged"), Literal(True), g))
-        if qa.group is not None:
-            quads.append((q, bt("claimGroup"), Literal(qa.group), g))
-        if qa.named_group is not None:
-            quads.append((q, bt("namedGroup"), Literal(qa.named_group), g))
-        return q, g, quads
+    def _qa_quads(self, qa: QA) -> tuple[URIRef, URIRef, list[Quad]]:
+        return qa_quads(qa, self._session)
 
     def _held(self, fact: Fact) -> URIRef | None:
         """The stored fact node that already holds ``fact``'s triple (prior knowledge or a person's
@@ -384,22 +250,15 @@ class KnowledgeBase:
                 return f
         return None
 
-    def _produced(self, q: URIRef, g: URIRef, fact: Fact | None, quads: list) -> bool:
-        """Appends to ``quads`` the link from question ``q`` to the fact it gave: ``bt:produced``
-        and the new fact's own quads, or, when the triple is already held (prior or told before),
-        ``bt:affirmed`` to the fact node that holds it (a known fact is an answer, not a new
-        fact). True when the fact is new."""
+    def _produced(self, q: URIRef, g: URIRef, fact: Fact | None, quads: list[Quad]) -> bool:
+        """Appends to ``quads`` the link from question ``q`` to the fact it gave
+        (:func:`~bt_robot.kb.quads.answer_fact_quads`). True when the fact is new."""
         if fact is None:
             return False
-        self._check_fact(fact)
+        check_fact(self.ontology, fact)
         held = self._held(fact)
-        if held is not None:
-            quads.append((q, bt("affirmed"), held, g))
-            return False
-        f, fquads = self._fact_quads(fact)
-        quads.append((q, bt("produced"), f, g))
-        quads += fquads
-        return True
+        quads += answer_fact_quads(q, g, fact, held, self.ontology, self._session)
+        return held is None
 
     def record_answer(self, qa: QA, fact: Fact | None = None, *,
                       retract: Iterable[Triple] = (), beliefs: Iterable[BeliefRow] = (),
@@ -412,67 +271,34 @@ class KnowledgeBase:
         q, g, quads = self._qa_quads(qa)
         with self._lock:
             new = self._produced(q, g, fact, quads)
-            deletes = []
+            deletes: list[str] = []
             for triple in retract:
                 d, extra = self._retraction(triple, q)
                 deletes += d
                 quads += extra
-            patterns = []
-            for row in beliefs:
-                b = belief_iri(*row.triple)
-                patterns.append((b, None, BELIEF_GRAPH))
-                quads += self._belief_quads(b, row)
-            for name, sens, spec, n in reliabilities:
-                p = person_iri(name)
-                for prop in ("sensitivity", "specificity", "answers"):
-                    patterns.append((p, bt(prop), BELIEF_GRAPH))
-                quads += [(p, bt("sensitivity"), Literal(float(sens)), BELIEF_GRAPH),
-                          (p, bt("specificity"), Literal(float(spec)), BELIEF_GRAPH),
-                          (p, bt("answers"), Literal(int(n)), BELIEF_GRAPH),
-                          (p, RDF.type, _PERSON, BELIEF_GRAPH), (p, RDFS.label, Literal(name), BELIEF_GRAPH)]
+            patterns, belief = belief_replacement(beliefs, reliabilities, self.ontology, self._session)
+            quads += belief
             if not deletes and not patterns:
                 self._write([], quads)
                 return new
-            text = render_update(patterns, quads)
-            if deletes:
-                text = "DELETE DATA {\n" + "\n".join(deletes) + "\n} ;\n" + text
+            text = with_delete_data(deletes, render_update(patterns, quads))
             self._check_open()
             self._backend.update(text)
         return new
 
-    def _belief_quads(self, b: URIRef, row: BeliefRow) -> list:
-        from bt_robot.belief import STATUSES
-
-        if row.status not in STATUSES:
-            raise UnknownNameError("belief status", row.status, STATUSES)
-        if not 0.0 <= row.belief <= 1.0:
-            raise UserError(f"belief must be in [0, 1], got {row.belief}")
-        rel = self.ontology.relation(row.relation).name
-        g = BELIEF_GRAPH
-        quads = [(b, RDF.type, bt("Belief"), g), (b, bt("head"), entity_iri(row.head), g),
-                 (b, bt("relation"), relation_iri(rel), g), (b, bt("tail"), entity_iri(row.tail), g),
-                 (b, bt("belief"), Literal(round(float(row.belief), 6)), g), (b, bt("status"), Literal(row.status), g),
-                 (b, bt("support"), Literal(int(row.support)), g), (b, bt("against"), Literal(int(row.against)), g),
-                 (b, bt("session"), Literal(self._session), g)]
-        for person in row.people:
-            p = person_iri(person)
-            quads += [(b, bt("toldBy"), p, g), (p, RDF.type, _PERSON, g), (p, RDFS.label, Literal(person), g)]
-        return quads
-
-    def _retraction(self, triple: Triple, q: URIRef) -> tuple[list[str], list]:
+    def _retraction(self, triple: Triple, q: URIRef) -> tuple[list[str], list[Quad]]:
         """The DELETE DATA lines and the quads that retract a triple's person-given (and predicted)
-        records: each kept, re-typed ``bt:RetractedFact`` retracted by question ``q``, its plain
-        triple removed. Prior knowledge is never retracted."""
+        records (:func:`~bt_robot.kb.quads.retraction`), each where it is stored. Prior knowledge
+        is never retracted."""
         h, r, t = triple
         rel = self.ontology.relation(r).name
         deletes: list[str] = []
-        quads: list = []
-        for src in ("human-confirmed", "human-corrected", "predicted"):
-            f = fact_iri(h, rel, t, src)
-            for graph, _ in self._select(Q.FACT_GRAPH, f=f):
-                deletes.append(f"GRAPH {graph.n3()} {{ {f.n3()} {RDF.type.n3()} {bt('Fact').n3()} . "
-                               f"{entity_iri(h).n3()} {relation_iri(rel).n3()} {entity_iri(t).n3()} . }}")
-                quads += [(f, RDF.type, bt("RetractedFact"), graph), (f, bt("retractedBy"), q, graph)]
+        quads: list[Quad] = []
+        for src in RETRACTABLE_SOURCES:
+            for graph, _ in self._select(Q.FACT_GRAPH, f=fact_iri(h, rel, t, src)):
+                d, extra = retraction(triple, rel, src, graph, q)
+                deletes.append(d)
+                quads += extra
         return deletes, quads
 
     def beliefs(self) -> list[BeliefRow]:
@@ -501,9 +327,7 @@ class KnowledgeBase:
             quads += extra
             retracted = len(deletes)
             new = self._produced(q, g, fact, quads)
-            text = render_update((), quads)
-            if deletes:
-                text = "DELETE DATA {\n" + "\n".join(deletes) + "\n} ;\n" + text
+            text = with_delete_data(deletes, render_update((), quads))
             self._check_open()
             self._backend.update(text)
         return retracted, new
@@ -555,13 +379,7 @@ class KnowledgeBase:
                        if (sess is None or s in sess) and (srcs is None or src in srcs)})
 
     def _check_sources(self, sources: Iterable[str] | None) -> set[str] | None:
-        if sources is None:
-            return None
-        srcs = {sources} if isinstance(sources, str) else set(sources)
-        for s in srcs:
-            if s not in SOURCES:
-                raise UnknownNameError("fact source", s, SOURCES)
-        return srcs
+        return check_sources(sources)
 
     def _check_entity(self, key: str) -> URIRef:
         self.ontology.kind_of(key)
@@ -597,12 +415,14 @@ class KnowledgeBase:
                    if (session is None or s == session) and (source is None or src == source))
 
     def facts_per_session(self) -> dict[int, int]:
+        """Number of stored fact records by session, sessions in order."""
         out: dict[int, int] = {}
         for s, _, n in self._counts():
             out[s] = out.get(s, 0) + n
         return dict(sorted(out.items()))
 
     def facts_per_source(self) -> dict[str, int]:
+        """Number of stored fact records by source, sources in order."""
         out: dict[str, int] = {}
         for _, src, n in self._counts():
             out[src] = out.get(src, 0) + n
@@ -752,11 +572,9 @@ class KnowledgeBase:
         ``deadline`` (``time.monotonic()``) cut the rows read (``QueryResult.cut`` says so).
         On Oxigraph a read holds no lock: it reads a snapshot, and writers go on meanwhile.
         """
-        import contextlib
-
         form = sparql_form(sparql)
         terms = {k: v if isinstance(v, (URIRef, Literal)) else Literal(v) for k, v in (bindings or {}).items()}
-        reading = form in _QUERY_FORMS
+        reading = form in QUERY_FORMS
         with (contextlib.nullcontext() if reading and self.kind == "oxigraph" else self._lock):
             if not reading:
                 if not write:
@@ -764,22 +582,22 @@ class KnowledgeBase:
                 if terms:
                     raise UserError("bindings are not supported for updates")
                 if self.kind != "oxigraph":
-                    _parse_or_raise(sparql, update=True)
+                    parse_or_raise(sparql, update=True)
                 try:
                     self._backend.update(sparql)
                 except SyntaxError as exc:
-                    raise UserError(_oxigraph_syntax("update", sparql, exc)) from None
+                    raise UserError(oxigraph_syntax("update", sparql, exc)) from None
                 except OSError as exc:
                     raise UserError(f"update failed: {exc}") from None
                 return QueryResult("UPDATE")
             self._check_open()
             if self.kind != "oxigraph":
-                _parse_or_raise(sparql, update=False)
+                parse_or_raise(sparql, update=False)
             try:
                 result = self._backend.query(sparql, terms)
                 return from_rdflib(result, form, max_rows, deadline)
             except SyntaxError as exc:
-                raise UserError(_oxigraph_syntax("query", sparql, exc)) from None
+                raise UserError(oxigraph_syntax("query", sparql, exc)) from None
             except UserError:
                 raise
             except Exception as exc:  # evaluation errors of a user's query
@@ -811,65 +629,6 @@ class KnowledgeBase:
         return import_into(self, Path(path), graph, source)
 
 
-def _attributed(subject: URIRef, person: str, g: URIRef) -> list:
-    """``subject`` attributed to ``person`` (a prov:Person labelled with the name), in graph ``g``."""
-    p = person_iri(person)
-    return [(subject, _ATTRIB, p, g), (p, RDF.type, _PERSON, g), (p, RDFS.label, Literal(person), g)]
 
-
-def refuse_unless_query(form: str) -> None:
-    """A UserError unless ``form`` (:func:`sparql_form`) is SELECT, ASK, CONSTRUCT or DESCRIBE:
-    an update is refused as one (read-only unless asked to write), anything else as a typo."""
-    if form in _QUERY_FORMS:
-        return
-    if not re.fullmatch(r"INSERT|DELETE|LOAD|CLEAR|CREATE|DROP|COPY|MOVE|ADD|WITH", form):
-        from bt_robot.errors import closest
-
-        hint = closest(form, _QUERY_FORMS)
-        raise UserError(f"{form!r} is not a SPARQL query form" + (f" (did you mean {hint[0]}?)" if hint else "")
-                        + ": expected SELECT, ASK, CONSTRUCT or DESCRIBE (or, with --write, an "
-                        "update such as INSERT DATA)")
-    raise UserError(f"this is a SPARQL Update ({form}); the knowledge base is read-only here "
-                    "unless you ask to write (--write / write=True)")
-
-
-def sparql_form(text: str) -> str:
-    """The first keyword after the prologue: SELECT, ASK, CONSTRUCT, DESCRIBE, or an update verb."""
-    body = re.sub(r"(^|\s)#[^\n]*", r"\1", text)
-    prologue = re.compile(r"^\s*(PREFIX\s+[A-Za-z0-9_\-.]*:\s*<[^>]*>|BASE\s*<[^>]*>)", re.I)
-    while True:
-        stripped = prologue.sub("", body, count=1)
-        if stripped == body:
-            break
-        body = stripped
-    m = re.match(r"\s*([A-Za-z]+)", body)
-    if not m:
-        raise UserError("empty SPARQL text: expected SELECT, ASK, CONSTRUCT, DESCRIBE or an update")
-    return m.group(1).upper()
-
-
-def _parse_or_raise(text: str, update: bool) -> None:
-    """Parses with rdflib's SPARQL parser; a parse error becomes a UserError with its position."""
-    from pyparsing import ParseException
-
-    from rdflib.plugins.sparql.parser import parseQuery, parseUpdate
-
-    try:
-        (parseUpdate if update else parseQuery)(text)
-    except ParseException as exc:
-        raise UserError(f"malformed SPARQL {'update' if update else 'query'} at line {exc.lineno}, "
-                        f"column {exc.col}: {exc.msg}\n  {exc.line}\n  {' ' * (exc.col - 1)}^") from None
-
-
-def _oxigraph_syntax(what: str, text: str, exc: SyntaxError) -> str:
-    """Oxigraph's parser message ('error at 1:26: expected ...') with the line and a caret."""
-    msg = str(exc)
-    if len(msg) > 240:
-        msg = msg[:240].rsplit(",", 1)[0] + ", ..."
-    m = re.search(r"(\d+):(\d+)", msg)
-    if not m:
-        return f"malformed SPARQL {what}: {msg}"
-    line, col = int(m.group(1)), int(m.group(2))
-    lines = text.splitlines() or [""]
-    src = lines[line - 1] if 0 < line <= len(lines) else ""
-    return f"malformed SPARQL {what} at line {line}, column {col}: {msg}\n  {src}\n  {' ' * max(col - 1, 0)}^"
+__all__ = ["BUCKET_WINDOW", "DAY_BUCKET_WINDOW", "KnowledgeBase", "days_between", "hour_key", "hours_between",
+           "refuse_unless_query", "sparql_form"]

@@ -229,6 +229,14 @@ def render_update(deletes: Sequence[tuple] = (), inserts: Iterable[tuple] = ()) 
     return " ;\n".join(ops)
 
 
+def with_delete_data(lines: Sequence[str], text: str) -> str:
+    """``text`` preceded by one ``DELETE DATA`` of ``lines`` (each a ``GRAPH <g> { ... }``
+    block); ``text`` itself when there are none."""
+    if not lines:
+        return text
+    return "DELETE DATA {\n" + "\n".join(lines) + "\n} ;\n" + text
+
+
 
 # ---- the integrity check (bt_robot.integrity) -------------------------------------------------
 
