@@ -452,7 +452,10 @@ class KnowledgeBase:
             seen.add(str(qid))
             opt = lambda v: str(v) if v is not None else None  # noqa: E731
             hedged, group, named = extra.get(str(qid), (False, None, None))
-            out.append(QA(str(qid), str(text), str(kind), to_datetime(asked), opt(answer), to_datetime(answered),
+            asked_at = to_datetime(asked)
+            if asked_at is None:  # Q.ANSWERS requires bt:askedAt: a store that lacks it is damaged
+                raise UserError(f"question {qid} has no bt:askedAt (bt-robot check reports what else is wrong)")
+            out.append(QA(str(qid), str(text), str(kind), asked_at, opt(answer), to_datetime(answered),
                           opt(person), str(outcome), int(s.toPython()), key_of(h) if h is not None else None,
                           key_of(r) if r is not None else None, key_of(t) if t is not None else None,
                           facts.get(str(f)) if f is not None else None,

@@ -37,6 +37,8 @@ class DirectoryLock:
         self._fd: int | None = None
 
     def acquire(self) -> None:
+        """Takes the lock (an ``flock``) and writes this process as its owner. A live owner's lock
+        is a :class:`UserError` naming it; a dead owner's is taken over with a :class:`StaleLockWarning`."""
         fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -68,6 +70,7 @@ class DirectoryLock:
         self._fd = fd
 
     def release(self) -> None:
+        """Empties the owner record and drops the lock (nothing when not held)."""
         if self._fd is None:
             return
         try:

@@ -79,6 +79,7 @@ class Fact:
 
     @property
     def triple(self) -> Triple:
+        """(head, relation, tail)."""
         return (self.head, self.relation, self.tail)
 
 
@@ -127,6 +128,7 @@ class BeliefRow:
 
     @property
     def triple(self) -> Triple:
+        """(head, relation, tail)."""
         return (self.head, self.relation, self.tail)
 
 

@@ -53,6 +53,8 @@ class QueryResult:
         return json.dumps({"head": {"vars": self.vars}, "results": {"bindings": bindings}}, indent=1)
 
     def to_csv(self) -> str:
+        """The result as CSV: a header of the variables, then one line a row (ASK: ``boolean``
+        and its value; an update: nothing)."""
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
         if self.kind == "ASK":
@@ -64,6 +66,7 @@ class QueryResult:
         return buf.getvalue()
 
     def format(self, fmt: str) -> str:
+        """The result as ``fmt``: "table", "json" or "csv"."""
         return {"table": self.to_table, "json": self.to_json, "csv": self.to_csv}[fmt]()
 
 
@@ -120,7 +123,7 @@ def take(rows, max_rows: int | None = None, deadline: float | None = None) -> tu
         # an unfinished iterator is closed here, in the thread that made it (pyoxigraph's
         # solutions may not be dropped by another thread)
         for gen in (it, getattr(rows, "_genbindings", None)):
-            if hasattr(gen, "close"):
+            if gen is not None and hasattr(gen, "close"):
                 gen.close()
 
 

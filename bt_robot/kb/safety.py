@@ -133,6 +133,7 @@ class PageQueries:
         self._busy = threading.Lock()
 
     def __call__(self, text: str) -> str:
+        """Runs one query typed into the page: its rows as a text table, or ``error: ...``."""
         import time
 
         try:

@@ -14,6 +14,7 @@ import json
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import cast
 
 import pyoxigraph as ox
 from rdflib import BNode, Dataset, Literal, URIRef
@@ -46,6 +47,7 @@ class Backend:
         return [tuple(row) for row in self.query(text, bindings)]
 
     def ask(self, text: str, bindings: Mapping) -> bool:
+        """Whether an ASK the KB itself runs holds."""
         return bool(self.query(text, bindings).askAnswer)
 
     def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
@@ -53,9 +55,11 @@ class Backend:
         self.update(render_update(deletes, inserts))
 
     def bulk_insert(self, quads: Sequence[tuple]) -> None:
+        """Inserts many (s, p, o, graph) quads in one write."""
         self.write((), quads)
 
     def update(self, text: str) -> None:
+        """Runs one SPARQL Update text (one transaction)."""
         self.dataset.update(text)
 
     def fact_exists(self, f: URIRef) -> bool:
@@ -72,6 +76,7 @@ class Backend:
         return True
 
     def close(self) -> None:
+        """Closes the dataset."""
         self.dataset.close()
 
 
@@ -109,6 +114,7 @@ class OxigraphBackend(Backend):
         super().__init__(Dataset(store=OxigraphStore(store=self.ox)))
 
     def update(self, text: str) -> None:
+        """Runs one SPARQL Update text as one Oxigraph transaction (refused when opened read-only)."""
         if self.read_only:
             raise UserError(f"knowledge base {self.directory} is open read-only; nothing was written")
         self.ox.update(text, prefixes=ALL_PREFIXES)
@@ -116,13 +122,17 @@ class OxigraphBackend(Backend):
     # The KB's own look-ups go straight to pyoxigraph (the same store the Dataset wraps):
     # a third of the time of the rdflib wrapper for these small queries (0.16 vs 0.46 ms).
     def select(self, text: str, bindings: Mapping) -> list[tuple]:
+        """Rows of a SELECT the KB itself runs, read from pyoxigraph, as rdflib terms."""
         subs = {ox.Variable(k): self._term(v) for k, v in bindings.items()}
-        return [tuple(from_ox(v) for v in solution) for solution in self.ox.query(text, substitutions=subs)]
+        solutions = cast(ox.QuerySolutions, self.ox.query(text, substitutions=subs))  # the KB's own SELECTs
+        return [tuple(from_ox(v) for v in solution) for solution in solutions]
 
     def ask(self, text: str, bindings: Mapping) -> bool:
+        """Whether an ASK the KB itself runs holds, read from pyoxigraph."""
         return bool(self.ox.query(text, substitutions={ox.Variable(k): self._term(v) for k, v in bindings.items()}))
 
     def bulk_insert(self, quads: Sequence[tuple]) -> None:
+        """Inserts many quads through pyoxigraph's bulk ``extend``."""
         t = self._term
         self.ox.extend([ox.Quad(t(s), t(p), t(o), t(g)) for s, p, o, g in quads])
 
@@ -144,23 +154,27 @@ class OxigraphBackend(Backend):
         raise TypeError(f"not an RDF term: {term!r}")
 
     def close(self) -> None:
+        """Closes the store and releases the directory's lock."""
         try:
             self.dataset.close()
-            self.ox = None  # drops the RocksDB handle (and its LOCK) now
+            del self.ox  # drops the RocksDB handle (and its LOCK) now
         finally:
             self.lock.release()
 
 
 class MemoryBackend(Backend):
+    """rdflib's in-memory store (tests, throwaway KBs): nothing is kept after the process ends."""
+
     kind = "memory"
 
     def __init__(self) -> None:
         super().__init__(Dataset())
 
     def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
+        """Removes the (s, p-or-None, graph) patterns, then adds the quads (under the KB's lock)."""
         ds = self.dataset
         for s, p, g in deletes:
-            ds.remove((s, p, None, ds.graph(g)))
+            ds.graph(g).remove((s, p, None))
         if inserts:
             ds.addN([(s, p, o, ds.graph(g)) for s, p, o, g in inserts])
 
@@ -206,12 +220,16 @@ class RemoteBackend(Backend):
         super().__init__(Dataset(store=store, default_union=True))
 
     def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
+        """Sends the deletes and inserts as one update (journalled while the endpoint is down)."""
         self.writer.write(deletes, inserts)
 
     def update(self, text: str) -> None:
+        """Sends one SPARQL Update text (journalled while the endpoint is down)."""
         self.writer.send(text)
 
     def fact_exists(self, f: URIRef) -> bool:
+        """Whether fact node ``f`` is stored at the endpoint (when it is down and a journal keeps
+        writes: False, and the guarded insert decides when the journal is replayed)."""
         from bt_robot.kb.remote import EndpointDown
 
         try:
@@ -222,6 +240,8 @@ class RemoteBackend(Backend):
             return False  # the guarded insert decides when the journal is replayed
 
     def add_fact_record(self, f: URIRef, quads: Sequence[tuple]) -> bool:
+        """Stores fact ``f``'s record in one guarded update; True when this robot's claim on it
+        is the one stored (or the write is journalled: new as far as this robot can tell)."""
         from bt_robot.kb.remote import CLAIMS_GRAPH
 
         records = self.writer.write((), quads)
@@ -234,6 +254,7 @@ class RemoteBackend(Backend):
         self.writer.flush(timeout)
 
     def close(self) -> None:
+        """Gives what the journal keeps a few seconds to be sent, then closes."""
         try:
             if self.writer.journal is not None and len(self.writer.journal):
                 try:
@@ -244,6 +265,7 @@ class RemoteBackend(Backend):
             super().close()
 
     def query(self, text: str, bindings: Mapping | None = None):
+        """Runs a query at the endpoint; a failure or timeout is a UserError naming the endpoint."""
         try:
             with _SocketTimeout(self.timeout):
                 return super().query(text, bindings)
@@ -255,21 +277,26 @@ class RemoteBackend(Backend):
                             f"within {self.timeout:g} s, refused the connection, or rejected the query") from None
 
     def select(self, text: str, bindings: Mapping) -> list[tuple]:
+        """Rows of a SELECT the KB itself runs at the endpoint (bindings: see :func:`_values_first`)."""
         # rdflib's SPARQLStore sends initBindings as a VALUES block after the query, which is
         # joined after the WHERE clause's FILTERs; a VALUES block opening the first GRAPH group
         # (the same rdflib-serialised terms) gives them to the FILTERs inside it too.
         return [tuple(row) for row in self.query(_values_first(text, bindings), {})]
 
     def ask(self, text: str, bindings: Mapping) -> bool:
+        """Whether an ASK the KB itself runs holds at the endpoint."""
         return bool(self.query(_values_first(text, bindings), {}).askAnswer)
 
 
 def _values_first(text: str, bindings: Mapping) -> str:
+    """``text`` with ``bindings`` as a VALUES block opening its first GRAPH group (or its first group)."""
     if not bindings:
         return text
     names = " ".join(f"?{k}" for k in bindings)
     values = " ".join(v.n3() for v in bindings.values())
     m = re.search(r"GRAPH\s+\S+\s*\{", text) or re.search(r"\{", text)
+    if m is None:  # no group to bind in: sent as it is, the endpoint reports the malformed query
+        return text
     return f"{text[:m.end()]} VALUES ({names}) {{ ({values}) }}{text[m.end():]}"
 
 
@@ -299,6 +326,9 @@ def _first_line(exc: BaseException) -> str:
 
 def open_backend(location: str | Path, create: bool, update_url: str | None = None, *,
                  read_only: bool = False, journal: str | Path | None = None) -> Backend:
+    """The backend for ``location``: ":memory:", an ``http(s)://`` SPARQL query URL (writes go to
+    ``update_url``, kept in ``journal`` while it is down), or a KB directory (Oxigraph; made
+    when missing and ``create``)."""
     text = str(location)
     if text == MEMORY:
         return MemoryBackend()

@@ -30,6 +30,7 @@ _NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")
 
 
 def bt(local: str) -> URIRef:
+    """The IRI of a term of the ``bt:`` vocabulary."""
     return URIRef(BT_NS + local)
 
 
@@ -39,20 +40,24 @@ def session_graph(n: int) -> URIRef:
 
 
 def check_name(name: str, what: str) -> str:
+    """``name`` itself, if it is usable in an IRI (letters, digits, '_', '.', '-'); else a UserError."""
     if not isinstance(name, str) or not _NAME.match(name):
         raise UserError(f"{what} {name!r} is not a usable name: use letters, digits, '_', '.', '-' (e.g. 'mug_2')")
     return name
 
 
 def entity_iri(key: str) -> URIRef:
+    """The IRI of a class-level entity key (``mug.o``)."""
     return URIRef(ENTITY_NS + check_name(key, "entity key"))
 
 
 def instance_iri(name: str) -> URIRef:
+    """The IRI of an instance name (``mug_2``)."""
     return URIRef(INSTANCE_NS + check_name(name, "instance name"))
 
 
 def relation_iri(name: str) -> URIRef:
+    """The IRI of a relation name (``ObjInRoom``)."""
     return URIRef(BT_NS + check_name(name, "relation"))
 
 
@@ -78,26 +83,31 @@ def belief_iri(head: str, relation: str, tail: str) -> URIRef:
 
 
 def question_iri(question_id: str) -> URIRef:
+    """The node of a question, by its id."""
     return URIRef(f"{INSTANCE_NS}question/{check_name(question_id, 'question id')}")
 
 
 def person_iri(name: str) -> URIRef:
+    """The node of a person, by name (characters an IRI cannot hold become '_')."""
     slug = re.sub(r"[^A-Za-z0-9_.\-]+", "_", name.strip()) or "_"
     return URIRef(f"{INSTANCE_NS}person/{slug}")
 
 
 def sensor_iri(name: str) -> URIRef:
+    """The node of a sensor (or a person reporting a sighting), by name."""
     slug = re.sub(r"[^A-Za-z0-9_.\-]+", "_", name.strip()) or "_"
     return URIRef(f"{INSTANCE_NS}sensor/{slug}")
 
 
 def time_literal(t: datetime, what: str = "time") -> Literal:
+    """An ``xsd:dateTime`` literal of a timezone-aware time (a naive one: a UserError naming ``what``)."""
     if not isinstance(t, datetime) or t.tzinfo is None or t.utcoffset() is None:
         raise UserError(f"{what} must be a timezone-aware datetime, got {t!r} (use datetime.now(timezone.utc))")
     return Literal(t.isoformat(), datatype=XSD.dateTime)
 
 
 def to_datetime(term: object) -> datetime | None:
+    """The datetime of a stored time literal (None for an unbound one)."""
     if term is None:
         return None
     value = term.toPython() if isinstance(term, Literal) else term
