@@ -80,6 +80,7 @@ class Fact:
 
     @property
     def triple(self) -> Triple:
+        """(head, relation, tail)."""
         return (self.head, self.relation, self.tail)
 
 
@@ -128,6 +129,7 @@ class BeliefRow:
 
     @property
     def triple(self) -> Triple:
+        """(head, relation, tail)."""
         return (self.head, self.relation, self.tail)
 
 
