@@ -38,6 +38,7 @@ from bt_robot.live import LiveState, RobotState
 from bt_robot.ontology import default_ontology
 from bt_robot.paths import THOR_U_DIR
 from bt_robot.kge.triples import load_tsv
+from bt_robot.world.config import world_config  # noqa: F401  (re-exported: its home is bt_robot.world.config)
 from bt_robot.world.scene import resolve_scene
 from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known, latest_checkpoint
 
@@ -53,37 +54,6 @@ def prior_subset(triples: list, share: float) -> list:
     if share >= 1.0:
         return list(triples)
     return [t for t in triples if stable_fraction("|".join(t)) < share]
-
-
-def world_config(table: dict[str, Any], seed: int):
-    """A WorldConfig from the ``[world]`` table (nested ``noise``, ``battery``, ``clock`` tables)."""
-    import datetime as dt
-
-    from bt_robot.world import BatteryConfig, ClockConfig, NoiseConfig, WorldConfig
-
-    table = dict(table)
-    nested = {"noise": NoiseConfig, "battery": BatteryConfig, "clock": ClockConfig}
-    kwargs: dict[str, Any] = {}
-    for key, value in table.items():
-        if key in nested:
-            sub = dict(value)
-            if key == "clock" and isinstance(sub.get("start"), str):
-                sub["start"] = dt.datetime.fromisoformat(sub["start"])
-            try:
-                kwargs[key] = nested[key](**sub)
-            except TypeError as exc:
-                raise UserError(f"config [world.{key}]: {exc}") from None
-        else:
-            kwargs[key] = value
-    kwargs.setdefault("seed", seed)
-    from bt_robot.config import refuse_unknown
-
-    refuse_unknown(kwargs, WorldConfig, "world")
-    names = [f.name for f in dataclasses.fields(WorldConfig)]
-    try:
-        return WorldConfig(**kwargs)
-    except TypeError as exc:
-        raise UserError(f"config [world]: {exc}; known settings: {', '.join(names)}") from None
 
 
 def graph_facts(kb, rows: list) -> list:
