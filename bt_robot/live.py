@@ -8,6 +8,10 @@ The web human goes the other way: the page calls :meth:`LiveState.submit_answer`
 ``WebHuman`` in :mod:`bt_robot.hri` takes it with :meth:`LiveState.take_answer` from the tick
 thread. The chat box calls the handlers the run registers (``ask_handler``: the reasoner;
 ``sparql_handler``: a read-only SPARQL query), on the page's thread.
+
+What the run publishes is built here too: :func:`scene_boxes` (the apartment as boxes, from a
+scene spec) and :func:`graph_facts` (the knowledge-graph panel's facts, from the KB's fact rows
+and beliefs).
 """
 
 from __future__ import annotations
@@ -17,7 +21,10 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol
+
+if TYPE_CHECKING:  # pragma: no cover
+    from bt_robot.world.scene import SceneSpec
 
 
 @dataclass(frozen=True)
@@ -115,6 +122,69 @@ class ChatLine:
     speaker: str  # "robot" | "human" | "system"
     text: str
     time: float = field(default_factory=time.time)
+
+
+class BeliefSource(Protocol):
+    """What :func:`graph_facts` reads of a knowledge base (:class:`bt_robot.kb.KnowledgeBase`)."""
+
+    @property
+    def current_session(self) -> int: ...
+
+    def beliefs(self) -> list[Any]: ...  # bt_robot.kb.BeliefRow: triple, belief, people, status
+
+
+def graph_facts(kb: BeliefSource, rows: list[tuple[str, str, str, str, int]]) -> list[GraphFact]:
+    """The live graph's facts: the held ones (``rows``: the KB's fact rows of the prior and of
+    people), each person-given one with its belief and who told it, and the answers the robot
+    doubts (drawn as such), from the KB's belief graph."""
+    beliefs = {b.triple: b for b in kb.beliefs()}
+    out = []
+    for h, r, t, src, s in rows:
+        b = beliefs.get((h, r, t))
+        told = b is not None and src != "prior"
+        out.append(GraphFact(h, r, t, src, s, belief=b.belief if told else None,
+                             person=", ".join(b.people) if told and b.people else None))
+    held = {(h, r, t) for h, r, t, _, _ in rows}
+    for (h, r, t), b in beliefs.items():
+        if b.status == "doubted" and (h, r, t) not in held:
+            out.append(GraphFact(h, r, t, "human-confirmed", kb.current_session, belief=b.belief,
+                                 person=", ".join(b.people) or None, status="doubted"))
+    return out
+
+
+def _rgb(c: tuple[float, ...]) -> tuple[int, int, int]:
+    """A scene colour (0..1 floats, or 0..255) as 0..255 integers."""
+    r, g, b = (int(round(255 * float(v))) if float(v) <= 1.0 else int(v) for v in c[:3])
+    return r, g, b
+
+
+def _size(half: tuple[float, float, float]) -> tuple[float, float, float]:
+    return 2 * half[0], 2 * half[1], 2 * half[2]
+
+
+def scene_boxes(spec: SceneSpec, present: set[str] | None = None) -> list[SceneBox]:
+    """The apartment as boxes for drawing (walls, floors, furniture, objects, the dock); with
+    ``present``, only those objects (the others have not arrived yet)."""
+    from bt_robot.world.layout import location_boxes, object_boxes, wall_boxes
+
+    out = []
+    for room in spec.rooms:
+        x0, y0, x1, y1 = room.rect
+        out.append(SceneBox(room.name, "floor", ((x0 + x1) / 2, (y0 + y1) / 2, -0.005), (x1 - x0, y1 - y0, 0.01),
+                            _rgb(room.color), room.name, room.cls))
+    for b in wall_boxes(spec):
+        out.append(SceneBox(b.name, "wall", b.center, _size(b.half), _rgb(b.color), None, None, b.yaw))
+    for loc in spec.locations:
+        for b in location_boxes(loc):
+            out.append(SceneBox(b.name, "location", b.center, _size(b.half), _rgb(b.color), loc.room, loc.cls, b.yaw))
+    classes = {o.name: o.cls for o in spec.objects}
+    for b in object_boxes(spec):
+        if present is not None and b.name not in present:
+            continue
+        out.append(SceneBox(b.name, "object", b.center, _size(b.half), _rgb(b.color), None, classes.get(b.name), b.yaw))
+    x, y, yaw = spec.dock.pose
+    out.append(SceneBox("dock", "dock", (x, y, 0.05), (0.5, 0.5, 0.1), (40, 160, 60), spec.dock.room, None, yaw))
+    return out
 
 
 PARTS = ("tree", "robot", "frame", "scene", "graph", "chat", "question", "learning")

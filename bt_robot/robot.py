@@ -35,6 +35,7 @@ from bt_robot.errors import UserError
 from bt_robot.exam import build_exam
 from bt_robot.integrity import load_checkpoint
 from bt_robot.live import LiveState, RobotState
+from bt_robot.live import graph_facts, scene_boxes  # noqa: F401  (re-exported: their home is bt_robot.live)
 from bt_robot.ontology import default_ontology
 from bt_robot.paths import THOR_U_DIR
 from bt_robot.kge.triples import load_tsv
@@ -54,55 +55,6 @@ def prior_subset(triples: list, share: float) -> list:
     if share >= 1.0:
         return list(triples)
     return [t for t in triples if stable_fraction("|".join(t)) < share]
-
-
-def graph_facts(kb, rows: list) -> list:
-    """The live graph's facts: the held ones (``rows``: the KB's fact rows of the prior and of
-    people), each person-given one with its belief and who told it, and the answers the robot
-    doubts (drawn as such), from the KB's belief graph."""
-    from bt_robot.live import GraphFact
-
-    beliefs = {b.triple: b for b in kb.beliefs()}
-    out = []
-    for h, r, t, src, s in rows:
-        b = beliefs.get((h, r, t))
-        out.append(GraphFact(h, r, t, src, s, belief=b.belief if b and src != "prior" else None,
-                             person=", ".join(b.people) if b and b.people and src != "prior" else None))
-    held = {(h, r, t) for h, r, t, _, _ in rows}
-    for t, b in beliefs.items():
-        if b.status == "doubted" and t not in held:
-            out.append(GraphFact(*t, "human-confirmed", kb.current_session, belief=b.belief,
-                                 person=", ".join(b.people) or None, status="doubted"))
-    return out
-
-
-def scene_boxes(spec, present: set[str] | None = None) -> list:
-    """The apartment as boxes for drawing (walls, floors, furniture, objects, the dock); with
-    ``present``, only those objects (the others have not arrived yet)."""
-    from bt_robot.live import SceneBox
-    from bt_robot.world.layout import location_boxes, object_boxes, wall_boxes
-
-    def rgb(c) -> tuple[int, int, int]:
-        return tuple(int(round(255 * float(v))) if float(v) <= 1.0 else int(v) for v in c[:3])  # type: ignore[return-value]
-
-    out = []
-    for room in spec.rooms:
-        x0, y0, x1, y1 = room.rect
-        out.append(SceneBox(room.name, "floor", ((x0 + x1) / 2, (y0 + y1) / 2, -0.005), (x1 - x0, y1 - y0, 0.01),
-                            rgb(room.color), room.name, room.cls))
-    for b in wall_boxes(spec):
-        out.append(SceneBox(b.name, "wall", b.center, tuple(2 * h for h in b.half), rgb(b.color), None, None, b.yaw))
-    for loc in spec.locations:
-        for b in location_boxes(loc):
-            out.append(SceneBox(b.name, "location", b.center, tuple(2 * h for h in b.half), rgb(b.color), loc.room, loc.cls, b.yaw))
-    classes = {o.name: o.cls for o in spec.objects}
-    for b in object_boxes(spec):
-        if present is not None and b.name not in present:
-            continue
-        out.append(SceneBox(b.name, "object", b.center, tuple(2 * h for h in b.half), rgb(b.color), None, classes.get(b.name), b.yaw))
-    x, y, yaw = spec.dock.pose
-    out.append(SceneBox("dock", "dock", (x, y, 0.05), (0.5, 0.5, 0.1), (40, 160, 60), spec.dock.room, None, yaw))
-    return out
 
 
 class RobotRun:
