@@ -27,7 +27,7 @@ import random
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bt_robot import atomic
 from bt_robot.config import RunConfig, load_config
@@ -43,6 +43,15 @@ from bt_robot.world.config import world_config  # noqa: F401  (re-exported: its 
 from bt_robot.world.scene import resolve_scene
 from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known, latest_checkpoint
 
+if TYPE_CHECKING:  # pragma: no cover
+    import py_trees
+
+    from bt_robot.kb import KnowledgeBase
+    from bt_robot.kb.safety import PageQueries
+    from bt_robot.kge import ContinualLearner
+    from bt_robot.ontology import Ontology
+    from bt_robot.tree import RobotContext
+
 # Embedding settings for the robot's sessions (any [kge] key in the config overrides them).
 ROBOT_KGE_DEFAULTS: dict[str, Any] = {"epochs": 60, "patience": 5}
 
@@ -55,6 +64,136 @@ def prior_subset(triples: list, share: float) -> list:
     if share >= 1.0:
         return list(triples)
     return [t for t in triples if stable_fraction("|".join(t)) < share]
+
+
+class Recorder:
+    """What each tick did, recorded: a py_trees post-tick handler (with a pre-tick one that times
+    the tick).
+
+    Every tick's tree snapshot and robot state are published to ``live`` (when there is one);
+    one line is appended to tree.jsonl and robot.jsonl at each change of tip and every ``every``
+    ticks (the view replays them, see :mod:`bt_robot.viz.run_dir`). ``robot_state`` gives the
+    robot's state at the end of a tick. :meth:`attach` it to the tree, :meth:`detach` and
+    :meth:`close` it at the end."""
+
+    def __init__(self, run_dir: Path, bb: Any, robot_state: Callable[[], RobotState], *,
+                 live: LiveState | None = None, every: int = 50) -> None:
+        self.bb = bb
+        self.robot_state = robot_state
+        self.live = live
+        self.every = every
+        self.tree_log = (run_dir / "tree.jsonl").open("a")
+        self.robot_log = (run_dir / "robot.jsonl").open("a")
+        self.last_tip: str | None = None
+        self.last_cost = 0.0  # seconds: the last tick of the tree, its handlers left out
+        self.hz = 0.0  # ticks per wall second, smoothed
+        self._t_prev = time.perf_counter()
+        self._t0 = self._t_prev
+
+    def attach(self, tree: py_trees.trees.BehaviourTree) -> None:
+        tree.add_pre_tick_handler(self.started)
+        tree.add_post_tick_handler(self)
+
+    def detach(self, tree: py_trees.trees.BehaviourTree) -> None:
+        """Off the tree (py_trees has no call for it: its handler lists are public)."""
+        if self.started in tree.pre_tick_handlers:
+            tree.pre_tick_handlers.remove(self.started)
+        if self in tree.post_tick_handlers:
+            tree.post_tick_handlers.remove(self)
+
+    def started(self, tree: py_trees.trees.BehaviourTree) -> None:
+        """The pre-tick handler: the tick's start."""
+        self._t0 = time.perf_counter()
+
+    def __call__(self, tree: py_trees.trees.BehaviourTree) -> None:
+        from bt_robot.tree.snapshot import snapshot, to_json
+
+        now = time.perf_counter()
+        self.last_cost = now - self._t0
+        rate = 1.0 / max(now - self._t_prev, 1e-6)
+        self.hz = 0.9 * self.hz + 0.1 * rate if self.hz else rate
+        self._t_prev = now
+        tick = tree.count + 1  # py_trees counts a tick after its post-tick handlers ran
+        node = tree.tip()
+        tip = node.name if node is not None else None
+        record = tip != self.last_tip or tick % self.every == 0
+        self.last_tip = tip
+        if not record and self.live is None:
+            return
+        snap = snapshot(tree, self.bb, tick, self.hz, self.last_cost * 1000)
+        state = self.robot_state()
+        if self.live is not None:
+            self.live.publish_tree(snap)
+            self.live.publish_robot(state)
+        if record:
+            self.tree_log.write(to_json(snap) + "\n")
+            self.robot_log.write(json.dumps(dataclasses.asdict(state)) + "\n")
+
+    def close(self) -> None:
+        self.tree_log.close()
+        self.robot_log.close()
+
+
+class PageHandlers:
+    """What the live page asks of a running robot, on the page's threads (:meth:`register` sets
+    them on the run's :class:`~bt_robot.live.LiveState`): the chat box's questions, through the
+    tree's answer branch; read-only SPARQL within the page's limits; the embedding's predictions
+    for a node. ``ctx``, ``learner`` and ``ontology`` may be None where only SPARQL is served."""
+
+    def __init__(self, kb: KnowledgeBase, ctx: RobotContext | None = None, learner: ContinualLearner | None = None,
+                 ontology: Ontology | None = None) -> None:
+        self.kb = kb
+        self.ctx = ctx
+        self.learner = learner
+        self.ontology = ontology
+        self._queries: PageQueries | None = None
+
+    def register(self, live: LiveState) -> None:
+        live.ask_handler = self.ask
+        live.sparql_handler = self.sparql
+        live.predict_handler = self.predictions
+
+    def sparql(self, query: str) -> str:
+        """A read-only query from the page, within the page's limits (bt_robot.kb.safety.PageQueries:
+        size, nesting, no SERVICE / LOAD, rows, time, one at a time); errors come back as text."""
+        if self._queries is None:
+            from bt_robot.kb.safety import PageQueries
+
+            self._queries = PageQueries(self.kb)
+        return self._queries(query)
+
+    def predictions(self, key: str) -> list[tuple[str, str, float, bool]]:
+        """The embedding's best tails for each relation whose domain fits ``key``'s kind."""
+        ctx, learner, ontology = self.ctx, self.learner, self.ontology
+        if ctx is None or learner is None or ontology is None or ctx.trainer.busy or key not in set(learner.entities):
+            return []
+        from bt_robot.tree.phases import candidates
+
+        out = []
+        for rel in ontology.relations_with_domain(ontology.kind_of(key)):
+            known = self.kb.known_tails(key, rel.name)
+            share = learner.tail_probabilities(key, rel.name, candidates=candidates(ctx, rel))
+            for tail in sorted(share, key=lambda t: -share[t])[:3]:  # the model's best by its share of belief
+                out.append((rel.name, tail, float(share[tail]), tail in known))
+        return out
+
+    def ask(self, text: str, timeout: float = 30.0) -> str:
+        """For the page's chat box: the question goes through the tree's answer branch."""
+        import threading
+
+        if self.ctx is None:
+            return "Asking the robot is not available in this view."
+        box: list[str] = []
+        ev = threading.Event()
+
+        def reply(answer: str) -> None:
+            box.append(answer)
+            ev.set()
+
+        self.ctx.user_questions.put((text, reply))
+        if not ev.wait(timeout):
+            return "(the robot did not answer in time)"
+        return box[0]
 
 
 class RobotRun:
@@ -71,6 +210,7 @@ class RobotRun:
         self.record_every = record_every
         self.ticks = 0
         self._opened = False
+        self._recorder: Recorder | None = None
 
     # ------------------------------------------------------------------ set-up
     @classmethod
@@ -334,41 +474,25 @@ class RobotRun:
         self.tree.tick()
         cost = time.perf_counter() - t0
         self.ticks += 1
-        return cost
+        recorder = self._recorder
+        return recorder.last_cost if recorder is not None else cost  # the tree's own, not the recording's
 
     def run(self, max_ticks: int | None = None, pace: float | None = None) -> dict[str, Any]:
-        """Ticks until every session is trained. ``pace``: wall seconds per tick (live runs)."""
-        from bt_robot.tree.snapshot import snapshot, to_json
+        """Ticks until every session is trained. ``pace``: wall seconds per tick (live runs).
 
+        What each tick did is recorded by a :class:`Recorder`, the tree's post-tick handler while
+        this runs."""
         limit = max_ticks or self.config.max_ticks
         t_start = time.perf_counter()
         sim_start = self.world.clock.elapsed
         tick_costs: list[float] = []
-        tree_log = (self.run_dir / "tree.jsonl").open("a")
-        robot_log = (self.run_dir / "robot.jsonl").open("a")
-        last_tip = None
+        recorder = Recorder(self.run_dir, self.bb, self._robot_state, live=self.live, every=self.record_every)
+        recorder.attach(self.tree)
+        self._recorder = recorder
         last_asked = self.ctx.counters.get("questions", 0)
-        t_prev = time.perf_counter()
-        hz = 0.0
         try:
             while not self.done and self.ticks < limit:
-                cost = self.tick()
-                tick_costs.append(cost)
-                now = time.perf_counter()
-                hz = 0.9 * hz + 0.1 * (1.0 / max(now - t_prev, 1e-6)) if hz else 1.0 / max(now - t_prev, 1e-6)
-                t_prev = now
-                tip = self.tree.tip().name if self.tree.tip() else None
-                record = tip != last_tip or self.ticks % self.record_every == 0
-                if record or self.live is not None:
-                    snap = snapshot(self.tree, self.bb, self.ticks, hz, cost * 1000)
-                    state = self._robot_state()
-                    if self.live is not None:
-                        self.live.publish_tree(snap)
-                        self.live.publish_robot(state)
-                    if record:
-                        tree_log.write(to_json(snap) + "\n")
-                        robot_log.write(json.dumps(dataclasses.asdict(state)) + "\n")
-                last_tip = tip
+                tick_costs.append(self.tick())
                 asked = self.ctx.counters.get("questions", 0)
                 if self.ticks % 200 == 0 or asked != last_asked:  # after every answer: a resume measures it
                     self._save_state()
@@ -378,8 +502,9 @@ class RobotRun:
                 if pace:
                     time.sleep(pace)
         finally:
-            tree_log.close()
-            robot_log.close()
+            self._recorder = None
+            recorder.detach(self.tree)
+            recorder.close()
             self._save_state()
         wall = time.perf_counter() - t_start
         costs = sorted(tick_costs) or [0.0]
@@ -413,47 +538,27 @@ class RobotRun:
         atomic.write_json(self.run_dir / "scene.json", [dataclasses.asdict(b) for b in boxes])
 
     def _publish_static(self) -> None:
-
+        assert self.live is not None
         self.live.publish_scene(self._scene_boxes())
         self.live.set_facts(graph_facts(self.kb, self.fact_rows()))
         self.live.publish_learning(self.sessions.records())
-        self.live.ask_handler = self.ask_via_tree
-        self.live.sparql_handler = self._sparql_for_page
-        self.live.predict_handler = self._predictions_for_page
+        self.page = PageHandlers(self.kb, self.ctx, self.learner, self.ontology)
+        self.page.register(self.live)
+
+    def _page(self) -> PageHandlers:
+        page: PageHandlers | None = getattr(self, "page", None)
+        if page is None:  # a run built without open() (tests) gets handlers on what it has
+            page = self.page = PageHandlers(self.kb, getattr(self, "ctx", None), getattr(self, "learner", None),
+                                            getattr(self, "ontology", None))
+        return page
 
     def _sparql_for_page(self, query: str) -> str:
-        """A read-only query from the page, within the page's limits (bt_robot.kb.safety.PageQueries:
-        size, nesting, no SERVICE / LOAD, rows, time, one at a time); errors come back as text."""
-        from bt_robot.kb.safety import PageQueries
-
-        if getattr(self, "_page_queries", None) is None:
-            self._page_queries = PageQueries(self.kb)
-        return self._page_queries(query)
-
-    def _predictions_for_page(self, key: str) -> list[tuple[str, str, float, bool]]:
-        """The embedding's best tails for each relation whose domain fits ``key``'s kind."""
-        if self.ctx.trainer.busy or key not in set(self.learner.entities):
-            return []
-        from bt_robot.tree.phases import candidates
-
-        out = []
-        for rel in self.ontology.relations_with_domain(self.ontology.kind_of(key)):
-            known = self.kb.known_tails(key, rel.name)
-            share = self.learner.tail_probabilities(key, rel.name, candidates=candidates(self.ctx, rel))
-            for tail in sorted(share, key=lambda t: -share[t])[:3]:  # the model's best by its share of belief
-                out.append((rel.name, tail, float(share[tail]), tail in known))
-        return out
+        """:meth:`PageHandlers.sparql` (the name the page's handler had)."""
+        return self._page().sparql(query)
 
     def ask_via_tree(self, text: str, timeout: float = 30.0) -> str:
-        """For the page's chat box: the question goes through the tree's answer branch."""
-        import threading
-
-        box: list[str] = []
-        ev = threading.Event()
-        self.ctx.user_questions.put((text, lambda a: (box.append(a), ev.set())))
-        if not ev.wait(timeout):
-            return "(the robot did not answer in time)"
-        return box[0]
+        """:meth:`PageHandlers.ask`: the page's chat box question, through the tree's answer branch."""
+        return self._page().ask(text, timeout)
 
     def fact_rows(self) -> list[tuple[str, str, str, str, int]]:
         """(head, relation, tail, source, session) of the prior and human-given facts."""

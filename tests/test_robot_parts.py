@@ -1,0 +1,61 @@
+import json
+
+import py_trees
+
+from bt_robot.live import LiveState, RobotState
+from bt_robot.robot import Recorder
+
+
+def _tree():
+    root = py_trees.composites.Selector("Life", memory=False, children=[
+        py_trees.behaviours.StatusQueue("Flip", queue=[py_trees.common.Status.FAILURE] * 3,
+                                        eventually=py_trees.common.Status.SUCCESS),
+        py_trees.behaviours.Running("Wait")])
+    return py_trees.trees.BehaviourTree(root)
+
+
+def _state():
+    return RobotState(1.0, 2.0, 0.0, 0.5, False, "2026-01-05T08:00:00+00:00", False, 1, "exploring")
+
+
+def test_the_recorder_is_a_post_tick_handler_recording_tip_changes_and_every_nth_tick(tmp_path):
+    tree, live = _tree(), LiveState()
+    rec = Recorder(tmp_path, None, _state, live=live, every=4)
+    rec.attach(tree)
+    for _ in range(9):
+        tree.tick()
+    rec.detach(tree)
+    tree.tick()  # detached: not recorded, not published
+    rec.close()
+    lines = [json.loads(line) for line in (tmp_path / "tree.jsonl").read_text().splitlines()]
+    # ticks 1-3 tip Wait (Flip fails), then Flip succeeds: tip changes at 1 and 4, then every 4th
+    assert [(d["tick"], d["tip"]) for d in lines] == [(1, "Wait"), (4, "Flip"), (8, "Flip")]
+    robot = (tmp_path / "robot.jsonl").read_text().splitlines()
+    assert len(robot) == 3 and json.loads(robot[0])["activity"] == "exploring"
+    assert live.tree.tick == 9 and live.robot == _state()  # every tick is published
+    assert tree.pre_tick_handlers == [] and tree.post_tick_handlers == []
+    assert rec.last_cost > 0 and rec.hz > 0
+
+
+def test_page_handlers_register_on_the_live_state_and_ask_through_the_tree_queue():
+    import queue
+    import threading
+    from types import SimpleNamespace
+
+    from bt_robot.robot import PageHandlers
+
+    ctx = SimpleNamespace(user_questions=queue.Queue(), trainer=SimpleNamespace(busy=True))
+    page = PageHandlers(kb=None, ctx=ctx)
+    live = LiveState()
+    page.register(live)
+    assert live.ask_handler == page.ask and live.sparql_handler == page.sparql
+    assert live.predict_handler("mug.o") == []  # no learner (and training): nothing to predict
+
+    def tree_branch():
+        text, reply = ctx.user_questions.get(timeout=5)
+        reply(f"you asked {text!r}")
+
+    threading.Thread(target=tree_branch, daemon=True).start()
+    assert live.ask_handler("Where is the mug?") == "you asked 'Where is the mug?'"
+    assert page.ask("unheard", timeout=0.01) == "(the robot did not answer in time)"
+    assert PageHandlers(kb=None).ask("hello") == "Asking the robot is not available in this view."
