@@ -137,6 +137,6 @@ def test_tree_tab_and_entity_lookup(driver, page):
     box = _wait(lambda: _input(driver, "Entity"), what="the Entity box")
     box.send_keys("mug.o")
     box.send_keys("\n")
-    _wait(lambda: view._entity_text.value == "mug.o", what="the typed entity at the server")
+    _wait(lambda: view.graph.entity_text.value == "mug.o", what="the typed entity at the server")
     _button(driver, "Show facts").click()
     _wait(lambda: "mug.o" in _body(driver) and "ObjInRoom" in _body(driver), what="mug's facts")

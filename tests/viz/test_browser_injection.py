@@ -82,7 +82,7 @@ def test_typed_and_stored_markup_is_text_in_both_browsers(tmp_path, chromium, se
         box = _field(first, "SPARQL (read-only)", "textarea")
         box.clear()
         box.send_keys(SPARQL)
-        _wait(lambda: view._sparql_text.value == SPARQL, what="the query at the server")
+        _wait(lambda: view.panels['chat'].sparql_text.value == SPARQL, what="the query at the server")
         _button(first, "Run query").click()
         _wait(lambda: "iframe srcdoc" in _body(first), what="the result shown as text")
 
@@ -91,7 +91,7 @@ def test_typed_and_stored_markup_is_text_in_both_browsers(tmp_path, chromium, se
         entity = _field(first, "Entity")
         typed = BAD_KEY[:-4]  # close to the key, not it: the page suggests the key
         entity.send_keys(typed)
-        _wait(lambda: view._entity_text.value == typed, what="the typed entity at the server")
+        _wait(lambda: view.graph.entity_text.value == typed, what="the typed entity at the server")
         _button(first, "Show facts").click()
         _wait(lambda: "Did you mean" in _body(first) and "parent.window.__bt13" in _body(first),
               what="the suggestion shown as text")

@@ -30,50 +30,50 @@ def test_serve_binds_localhost_free_port_and_draws_state():
         with socket.create_connection(("127.0.0.1", view.port), timeout=2):
             pass
         assert _wait(lambda: view.stats.graph_pushes > 0)
-        assert _wait(lambda: view._shown_question is not None)
-        assert "Is the mug" in view._question_md.content
+        assert _wait(lambda: view.panels['question'].shown is not None)
+        assert "Is the mug" in view.panels['question'].md.content
         # the panel opens focused: the facts people gave and the facts touching their nodes
-        assert _wait(lambda: view._graph is not None and len(view._graph.segments) == len(drawn_facts(live.facts)))
+        assert _wait(lambda: view.graph.arrays is not None and len(view.graph.arrays.segments) == len(drawn_facts(live.facts)))
         assert len(drawn_facts(live.facts)) < len(live.facts)
         # the page's Yes button reaches the tree through submit_answer
-        qid = view._shown_question.id
-        view._submit("yes")
+        qid = view.panels['question'].shown.id
+        view.panels['question'].submit("yes")
         assert live.take_answer(qid) == "yes"
         # a stale question is refused, and said so
         live.set_question(PendingQuestion("other", "Is it?", "yes_no"))
-        view._shown_question = PendingQuestion("gone", "old", "yes_no")
-        view._submit("no")
-        assert "no longer pending" in view._question_md.content
+        view.panels['question'].shown = PendingQuestion("gone", "old", "yes_no")
+        view.panels['question'].submit("no")
+        assert "no longer pending" in view.panels['question'].md.content
         # clicking a node shows its facts; predictions say when unavailable
         live.predict_handler = None
-        key = view._graph.keys[0]
+        key = view.graph.arrays.keys[0]
         view.select(key)
         from bt_robot.viz.text import md_escape
 
-        assert md_escape(key) in view._node_md.content and "not available in this view" in view._pred_md.content
-        view._entity_text.value = "nonexistent_thing"
-        view._select_typed()
-        assert "Unknown entity" in view._node_md.content
-        view._sparql()
-        assert "not available" in view._sparql_md.content
+        assert md_escape(key) in view.graph.node_md.content and "not available in this view" in view.graph.pred_md.content
+        view.graph.entity_text.value = "nonexistent_thing"
+        view.graph.select_typed()
+        assert "Unknown entity" in view.graph.node_md.content
+        view.panels['chat'].sparql()
+        assert "not available" in view.panels['chat'].sparql_md.content
         # a click on a node of the batched mesh: its instance index names the entity
         from types import SimpleNamespace
 
-        view._on_node_click(SimpleNamespace(instance_index=3))
-        assert view._selected == view._graph.keys[3] and view._entity_text.value == view._graph.keys[3]
-        assert view._graph.keys[3] in view._labels  # the selected node gets a label
+        view.graph.on_node_click(SimpleNamespace(instance_index=3))
+        assert view.graph.selected == view.graph.arrays.keys[3] and view.graph.entity_text.value == view.graph.arrays.keys[3]
+        assert view.graph.arrays.keys[3] in view.graph.labels  # the selected node gets a label
         # the prior's toggle draws every fact (still one segment array), and back
         view.set_show_prior(True)
-        assert len(view._graph.segments) == len(live.facts)
+        assert len(view.graph.arrays.segments) == len(live.facts)
         view.set_show_prior(False)
-        assert len(view._graph.segments) == len(drawn_facts(live.facts))
+        assert len(view.graph.arrays.segments) == len(drawn_facts(live.facts))
         live.sparql_handler = lambda q: "| s | p | o |\n| a | b | c |"
-        view._sparql()
-        assert "| a | b | c |" in view._sparql_md.content
+        view.panels['chat'].sparql()
+        assert "| a | b | c |" in view.panels['chat'].sparql_md.content
         live.ask_handler = lambda q: "The mug is usually in the kitchen."
-        view._ask_text.value = "Where is the mug?"
-        view._ask()
-        assert "usually in the kitchen" in view._ask_md.content
+        view.panels['chat'].ask_text.value = "Where is the mug?"
+        view.panels['chat'].ask()
+        assert "usually in the kitchen" in view.panels['chat'].ask_md.content
     finally:
         view.stop()
 
@@ -87,10 +87,10 @@ def test_view_follows_a_publisher_at_full_speed():
     try:
         for _ in range(60):
             robot.step()
-        assert _wait(lambda: view._shown_question == live.question)
-        assert _wait(lambda: f"Tick** {live.tree.tick}" in view._tree_md.content)
-        assert _wait(lambda: view._graph is not None and len(view._graph.segments) == len(drawn_facts(live.facts)))
-        assert _wait(lambda: f"x={live.robot.x:.2f}" in view._robot_md.content)
+        assert _wait(lambda: view.panels['question'].shown == live.question)
+        assert _wait(lambda: f"Tick** {live.tree.tick}" in view.panels['tree'].md.content)
+        assert _wait(lambda: view.graph.arrays is not None and len(view.graph.arrays.segments) == len(drawn_facts(live.facts)))
+        assert _wait(lambda: f"x={live.robot.x:.2f}" in view.panels['robot'].md.content)
     finally:
         view.stop()
 
@@ -116,12 +116,12 @@ def test_recorded_run_has_replay_slider_and_path(tmp_path):
     rec = load_recording(record_demo_run(tmp_path / "run", steps=30))
     view = serve(rec.live, recording=rec)
     try:
-        assert view._replay.max == 29 and view._replay.value == 29
-        assert _wait(lambda: f"Tick** {rec.tree_snapshots[-1].tick}" in view._tree_md.content)
-        view._show_tree(rec.tree_snapshots[3])  # what moving the slider does
-        assert f"Tick** {rec.tree_snapshots[3].tick}" in view._tree_md.content
-        assert _wait(lambda: view._path_drawn >= 30)  # the recorded path is drawn
-        assert _wait(lambda: "recorded run" in view._status_md.content)
+        assert view.panels['tree'].replay.max == 29 and view.panels['tree'].replay.value == 29
+        assert _wait(lambda: f"Tick** {rec.tree_snapshots[-1].tick}" in view.panels['tree'].md.content)
+        view.panels['tree'].show(rec.tree_snapshots[3])  # what moving the slider does
+        assert f"Tick** {rec.tree_snapshots[3].tick}" in view.panels['tree'].md.content
+        assert _wait(lambda: view.panels['robot'].path_drawn >= 30)  # the recorded path is drawn
+        assert _wait(lambda: "recorded run" in view.panels['status'].md.content)
     finally:
         view.stop()
 
