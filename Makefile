@@ -12,7 +12,8 @@ LINT_PATHS := bt_robot/kge bt_robot/language bt_robot/tree bt_robot/hri bt_robot
               bt_robot/cli.py bt_robot/errors.py bt_robot/paths.py bt_robot/plotting.py bt_robot/tsv.py \
               bt_robot/commands/__init__.py bt_robot/commands/ask.py bt_robot/commands/experiment.py \
               bt_robot/commands/report.py bt_robot/commands/scene.py bt_robot/commands/train.py \
-              bt_robot/commands/view.py bt_robot/kb/remote.py bt_robot/fleet bt_robot/commands/fleet.py
+              bt_robot/commands/view.py bt_robot/kb/remote.py bt_robot/fleet bt_robot/commands/fleet.py \
+              bt_robot/viz bt_robot/live.py
 
 .PHONY: run test lint setup bench clean-venv help
 help:

@@ -41,6 +41,8 @@ class TreeNode:
 
 @dataclass(frozen=True)
 class TreeSnapshot:
+    """The tree at one tick: its nodes in pre-order, the tip's name, the blackboard's values."""
+
     tick: int
     tick_hz: float
     tip: str | None
@@ -51,6 +53,8 @@ class TreeSnapshot:
 
 @dataclass(frozen=True)
 class RobotState:
+    """The robot at one tick: pose, battery, simulated time, session, activity and head camera."""
+
     x: float
     y: float
     yaw: float
@@ -111,6 +115,8 @@ class GraphFact:
 
 @dataclass(frozen=True)
 class PendingQuestion:
+    """A question waiting for the web human's answer."""
+
     id: str
     text: str
     kind: str  # "yes_no" | "open" | "check_back"
@@ -119,6 +125,8 @@ class PendingQuestion:
 
 @dataclass(frozen=True)
 class ChatLine:
+    """One line of the conversation shown in the chat history."""
+
     speaker: str  # "robot" | "human" | "system"
     text: str
     time: float = field(default_factory=time.time)
@@ -128,9 +136,13 @@ class BeliefSource(Protocol):
     """What :func:`graph_facts` reads of a knowledge base (:class:`bt_robot.kb.KnowledgeBase`)."""
 
     @property
-    def current_session(self) -> int: ...
+    def current_session(self) -> int:
+        """The session the KB is in."""
+        ...
 
-    def beliefs(self) -> list[Any]: ...  # bt_robot.kb.BeliefRow: triple, belief, people, status
+    def beliefs(self) -> list[Any]:
+        """The belief graph's rows (bt_robot.kb.BeliefRow: triple, belief, people, status)."""
+        ...
 
 
 def graph_facts(kb: BeliefSource, rows: list[tuple[str, str, str, str, int]]) -> list[GraphFact]:
@@ -140,10 +152,9 @@ def graph_facts(kb: BeliefSource, rows: list[tuple[str, str, str, str, int]]) ->
     beliefs = {b.triple: b for b in kb.beliefs()}
     out = []
     for h, r, t, src, s in rows:
-        b = beliefs.get((h, r, t))
-        told = b is not None and src != "prior"
-        out.append(GraphFact(h, r, t, src, s, belief=b.belief if told else None,
-                             person=", ".join(b.people) if told and b.people else None))
+        b = beliefs.get((h, r, t)) if src != "prior" else None  # the prior keeps no belief
+        out.append(GraphFact(h, r, t, src, s, belief=b.belief if b is not None else None,
+                             person=", ".join(b.people) if b is not None and b.people else None))
     held = {(h, r, t) for h, r, t, _, _ in rows}
     for (h, r, t), b in beliefs.items():
         if b.status == "doubted" and (h, r, t) not in held:
@@ -217,11 +228,13 @@ class LiveState:
         self._changed.notify_all()
 
     def publish_tree(self, snapshot: TreeSnapshot) -> None:
+        """The tree's latest snapshot."""
         with self._lock:
             self._tree = snapshot
             self._bump("tree")
 
     def publish_robot(self, state: RobotState) -> None:
+        """The robot's latest state."""
         with self._lock:
             self._robot = state
             self._bump("robot")
@@ -234,6 +247,7 @@ class LiveState:
             self._bump("frame")
 
     def publish_scene(self, boxes: list[SceneBox] | tuple[SceneBox, ...]) -> None:
+        """The apartment's boxes (again after objects arrived)."""
         with self._lock:
             self._scene = tuple(boxes)
             self._bump("scene")
@@ -245,6 +259,7 @@ class LiveState:
             self._bump("graph")
 
     def add_facts(self, facts: list[GraphFact]) -> None:
+        """Adds or replaces facts of the graph (keyed by head, relation, tail)."""
         with self._lock:
             for f in facts:
                 self._facts[(f.head, f.relation, f.tail)] = f
@@ -257,11 +272,13 @@ class LiveState:
             self._bump("graph")
 
     def say(self, speaker: str, text: str) -> None:
+        """A line of the conversation."""
         with self._lock:
             self._chat.append(ChatLine(speaker, text))
             self._bump("chat")
 
     def set_question(self, question: PendingQuestion | None) -> None:
+        """The question the page shows (None: none pending)."""
         with self._lock:
             self._question = question
             self._bump("question")
@@ -290,6 +307,7 @@ class LiveState:
 
     # ---- readers ---------------------------------------------------------------------------------
     def versions(self) -> dict[str, int]:
+        """Each part's version (it moves at every write of the part)."""
         with self._lock:
             return dict(self._versions)
 
@@ -301,40 +319,48 @@ class LiveState:
 
     @property
     def tree(self) -> TreeSnapshot | None:
+        """The latest tree snapshot (None before the first tick)."""
         with self._lock:
             return self._tree
 
     @property
     def robot(self) -> RobotState | None:
+        """The robot's latest state (None before the first tick)."""
         with self._lock:
             return self._robot
 
     @property
     def frame(self) -> tuple[Any, tuple[dict, ...]]:
+        """The latest camera image and its detections."""
         with self._lock:
             return self._frame, self._detections
 
     @property
     def scene(self) -> tuple[SceneBox, ...]:
+        """The apartment's boxes."""
         with self._lock:
             return self._scene
 
     @property
     def facts(self) -> list[GraphFact]:
+        """The graph's facts."""
         with self._lock:
             return list(self._facts.values())
 
     @property
     def chat(self) -> list[ChatLine]:
+        """The conversation, oldest first."""
         with self._lock:
             return list(self._chat)
 
     @property
     def question(self) -> PendingQuestion | None:
+        """The pending question."""
         with self._lock:
             return self._question
 
     @property
     def learning(self) -> tuple[dict, ...]:
+        """The learning sessions' records."""
         with self._lock:
             return self._learning

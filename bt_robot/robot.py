@@ -34,14 +34,13 @@ from bt_robot.config import RunConfig, load_config
 from bt_robot.errors import UserError
 from bt_robot.exam import build_exam
 from bt_robot.integrity import load_checkpoint
-from bt_robot.live import LiveState, RobotState
-from bt_robot.live import graph_facts, scene_boxes  # noqa: F401  (re-exported: their home is bt_robot.live)
+from bt_robot.kge.triples import load_tsv
+from bt_robot.live import LiveState, RobotState, graph_facts, scene_boxes  # noqa: F401  (re-exported: their home is bt_robot.live)
 from bt_robot.ontology import default_ontology
 from bt_robot.paths import THOR_U_DIR
-from bt_robot.kge.triples import load_tsv
+from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known, latest_checkpoint
 from bt_robot.world.config import world_config  # noqa: F401  (re-exported: its home is bt_robot.world.config)
 from bt_robot.world.scene import resolve_scene
-from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known, latest_checkpoint
 
 if TYPE_CHECKING:  # pragma: no cover
     import py_trees
@@ -91,6 +90,7 @@ class Recorder:
         self._t0 = self._t_prev
 
     def attach(self, tree: py_trees.trees.BehaviourTree) -> None:
+        """Onto ``tree``: the pre-tick handler that times the tick, and this post-tick handler."""
         tree.add_pre_tick_handler(self.started)
         tree.add_post_tick_handler(self)
 
@@ -106,6 +106,7 @@ class Recorder:
         self._t0 = time.perf_counter()
 
     def __call__(self, tree: py_trees.trees.BehaviourTree) -> None:
+        """The post-tick handler: publishes the tick, and records it at a change of tip or every ``every`` ticks."""
         from bt_robot.tree.snapshot import snapshot, to_json
 
         now = time.perf_counter()
@@ -130,6 +131,7 @@ class Recorder:
             self.robot_log.write(json.dumps(dataclasses.asdict(state)) + "\n")
 
     def close(self) -> None:
+        """Closes the two logs."""
         self.tree_log.close()
         self.robot_log.close()
 
@@ -149,6 +151,7 @@ class PageHandlers:
         self._queries: PageQueries | None = None
 
     def register(self, live: LiveState) -> None:
+        """Sets the page's three handlers on ``live``."""
         live.ask_handler = self.ask
         live.sparql_handler = self.sparql
         live.predict_handler = self.predictions
@@ -224,6 +227,7 @@ class RobotRun:
         return cls(config if config is not None else load_config(cfg_path), run_dir, resume=True, **kw)
 
     def open(self) -> "RobotRun":
+        """Checks the configuration, then builds the KB, exams, embedding, world, household and tree; returns itself."""
         from bt_robot.hri import HouseholdTruth
         from bt_robot.hri.kinds import HUMANS
         from bt_robot.kb import KnowledgeBase
@@ -460,6 +464,7 @@ class RobotRun:
     # ------------------------------------------------------------------ the loop
     @property
     def done(self) -> bool:
+        """Whether every session of the run is trained."""
         return self.kb.current_session > self.config.sessions
 
     def tick(self) -> float:
@@ -586,6 +591,7 @@ class RobotRun:
         return write_report(self.run_dir, self.config, self.sessions.records())
 
     def close(self) -> None:
+        """Stops the worker, closes the household, the world and the KB (safe to call twice)."""
         if getattr(self, "ctx", None) is not None:
             self.ctx.trainer.cancel()
         for name in ("human", "world"):
@@ -602,6 +608,7 @@ class RobotRun:
 
 def run_robot(config: RunConfig, run_dir: Path, *, resume: bool = False, live: LiveState | None = None,
               pace: float | None = None, log: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Runs ``config`` in ``run_dir`` (``resume``: continues it) to its end; returns the run's figures."""
     run = (RobotRun.resume_from(run_dir, config, live=live, log=log) if resume
            else RobotRun(config, run_dir, live=live, log=log))
     try:

@@ -37,6 +37,7 @@ def rotation_to_wxyz(r: np.ndarray) -> tuple[float, float, float, float]:
 
 
 def yaw_wxyz(yaw: float) -> tuple[float, float, float, float]:
+    """The quaternion (w, x, y, z) of a turn by ``yaw`` about +z."""
     return (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
 
 

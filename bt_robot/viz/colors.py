@@ -57,10 +57,12 @@ def kind_suffix(key: str) -> str:
 
 
 def kind_color(key: str) -> RGB:
+    """The colour of an entity's node, by its kind (its key's suffix)."""
     return KIND_COLORS.get(kind_suffix(key), UNKNOWN_KIND_COLOR)
 
 
 def relation_color(relation: str) -> RGB:
+    """The colour of a relation's edges."""
     if relation in RELATION_ORDER:
         i = RELATION_ORDER.index(relation)
         # golden-ratio steps over the hue circle keep neighbours in the list apart
@@ -70,6 +72,7 @@ def relation_color(relation: str) -> RGB:
 
 
 def scale(color: RGB, factor: float) -> RGB:
+    """``color`` lightened (factor > 1) or darkened (< 1), clipped to 0..255."""
     return tuple(max(0, min(255, int(c * factor))) for c in color)  # type: ignore[return-value]
 
 
@@ -86,6 +89,7 @@ def dashed_colors(relation: str, status: str) -> tuple[RGB, RGB]:
 
 
 def hex_color(color: RGB) -> str:
+    """``color`` as #rrggbb."""
     return "#%02x%02x%02x" % color
 
 

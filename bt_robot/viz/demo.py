@@ -51,6 +51,7 @@ QUESTIONS = [
 
 
 def demo_scene() -> list[SceneBox]:
+    """A small apartment as boxes, for the view without a simulator."""
     boxes: list[SceneBox] = []
     for room, (x0, y0, x1, y1) in ROOMS.items():
         shade = {"kitchen": (235, 225, 205), "living_room": (215, 225, 235), "bedroom": (225, 235, 215)}[room]
@@ -68,6 +69,7 @@ def demo_scene() -> list[SceneBox]:
 
 
 def demo_tree_nodes() -> list[tuple[str, str, str, str | None, int]]:
+    """The robot's tree as (id, name, kind, parent, depth) rows, for scripted snapshots."""
     return [
         ("root", "Life", "Selector", None, 0),
         ("battery", "Battery low?", "Sequence", "root", 1),
@@ -84,6 +86,7 @@ def demo_tree_nodes() -> list[tuple[str, str, str, str | None, int]]:
 
 
 def thor_facts(limit: int | None = None, path: Path | None = None) -> list[GraphFact]:
+    """THOR_U's training triples as prior facts (at most ``limit``)."""
     path = path or THOR_U_DIR / "all.tsv"
     from bt_robot.tsv import read_tsv
 
@@ -100,7 +103,7 @@ def synthetic_graph(n_entities: int = 300, n_facts: int = 2000, seed: int = 0) -
     keys = [f"e{i}.{s}" for i, s in enumerate(suffixes)]
     sources = ["prior", "human-confirmed", "human-corrected", "predicted"]
     seen: set[tuple[str, str, str]] = set()
-    facts = []
+    facts: list[GraphFact] = []
     while len(facts) < n_facts:
         h, t = rng.integers(0, n_entities, size=2)
         if h == t:
@@ -212,6 +215,7 @@ class ScriptedRun:
         return TreeSnapshot(self.tick, self.tick_hz, tip, tuple(nodes), bb, tick_ms)
 
     def step(self) -> None:
+        """One scripted tick: the robot moves, the tree and the camera are published, now and then a question or a fact."""
         t0 = time.perf_counter()
         self.tick += 1
         live = self.live
@@ -301,11 +305,13 @@ class ScriptedRun:
             self._stop.wait(max(0.0, next_t - time.perf_counter()))
 
     def start(self) -> "ScriptedRun":
+        """Steps in a thread until :meth:`stop`; returns itself."""
         self._thread = threading.Thread(target=self._loop, name="scripted-robot", daemon=True)
         self._thread.start()
         return self
 
     def stop(self) -> None:
+        """Stops the stepping thread."""
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=2)

@@ -26,6 +26,8 @@ DASHES = 7  # dashes per edge of an answer the robot does not hold
 
 @dataclass(frozen=True)
 class GraphArrays:
+    """The drawn graph as arrays: node positions, scales and colours, edge segments, labels."""
+
     keys: tuple[str, ...]
     positions: np.ndarray  # N x 3 float32
     node_colors: np.ndarray  # N x 3 uint8
@@ -40,6 +42,7 @@ class GraphArrays:
 
 
 def is_held(f: GraphFact) -> bool:
+    """Whether ``f`` is a fact the robot holds (not a doubted answer, not a retracted fact)."""
     return f.status == "held"
 
 
@@ -105,6 +108,7 @@ def graph_structure(facts: list[GraphFact]) -> tuple[list[str], list[tuple[str, 
 
 
 def degrees(facts: list[GraphFact]) -> Counter[str]:
+    """How many facts touch each entity."""
     deg: Counter[str] = Counter()
     for f in facts:
         deg[f.head] += 1

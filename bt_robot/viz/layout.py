@@ -58,8 +58,8 @@ class ForceLayout:
                 neighbours.setdefault(index[h], []).append(index[t])
                 neighbours.setdefault(index[t], []).append(index[h])
         spread = self.k * max(1.0, np.sqrt(len(keys))) * 0.5
-        for i in np.flatnonzero(~placed):
-            near = [j for j in neighbours.get(int(i), []) if placed[j]]
+        for i in map(int, np.flatnonzero(~placed)):
+            near = [j for j in neighbours.get(i, []) if placed[j]]
             if near:
                 pos[i] = pos[near].mean(axis=0) + self._rng.normal(scale=0.3 * self.k, size=2)
             else:
@@ -83,6 +83,7 @@ class ForceLayout:
     # ---- simulation ------------------------------------------------------------------------------
     @property
     def settled(self) -> bool:
+        """Whether the layout has cooled down (its steps no longer move the nodes much)."""
         return self._temperature < 0.002
 
     def step(self, iterations: int = 1) -> float:
@@ -158,9 +159,11 @@ class LayoutThread:
         self._thread = threading.Thread(target=self._loop, name="viz-layout", daemon=True)
 
     def start(self) -> None:
+        """Starts the layout's thread."""
         self._thread.start()
 
     def set_graph(self, keys: Iterable[str], edges: Iterable[tuple[str, str]]) -> None:
+        """A new graph to lay out (nodes seen before keep their positions); wakes the thread."""
         self.layout.set_graph(keys, edges)
         self._wake.set()
 
@@ -176,6 +179,7 @@ class LayoutThread:
             self._stop.wait(max(0.01, time.perf_counter() - t0))
 
     def stop(self) -> None:
+        """Stops the layout's thread."""
         self._stop.set()
         self._wake.set()
         self._thread.join(timeout=2)

@@ -9,12 +9,15 @@ is the share of yes/no guesses the human confirmed. Missing values are NaN (a ga
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 
 @dataclass(frozen=True)
 class LearningSeries:
+    """The learning sessions as plot series: per epoch (loss, validation) and per session (measures)."""
+
     epoch: np.ndarray  # running epoch number over all sessions
     loss: np.ndarray
     valid_mrr: np.ndarray
@@ -26,7 +29,7 @@ class LearningSeries:
     confirmed_share: np.ndarray
 
 
-def _num(value: object) -> float:
+def _num(value: Any) -> float:
     try:
         return float(value) if value is not None else float("nan")
     except (TypeError, ValueError):
@@ -46,7 +49,7 @@ def _metric(s: dict, name: str) -> float:
 
 
 def _per_epoch(sessions: list[dict], name: str, n: int) -> np.ndarray:
-    out = []
+    out: list[float] = []
     for s in sessions:
         values = list(s.get(name) or [])
         k = len(list(s.get("loss") or []))
@@ -56,6 +59,7 @@ def _per_epoch(sessions: list[dict], name: str, n: int) -> np.ndarray:
 
 
 def learning_series(sessions: list[dict] | tuple[dict, ...]) -> LearningSeries:
+    """The plot series of ``sessions`` (the records of sessions.jsonl)."""
     sessions = [s for s in sessions if isinstance(s, dict)]
     loss = np.array([_num(x) for s in sessions for x in (s.get("loss") or [])], dtype=np.float64)
     n = len(loss)

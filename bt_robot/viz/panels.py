@@ -20,8 +20,15 @@ from bt_robot.live import GraphFact, PendingQuestion, SceneBox, TreeSnapshot
 from bt_robot.viz import text as T
 from bt_robot.viz.camera import camera_pose, draw_detections, yaw_wxyz
 from bt_robot.viz.colors import legend_markdown
-from bt_robot.viz.graph_model import (GraphArrays, build_arrays, drawn_facts, facts_about, graph_counts,
-                                      graph_structure, people_facts)
+from bt_robot.viz.graph_model import (
+    GraphArrays,
+    build_arrays,
+    drawn_facts,
+    facts_about,
+    graph_counts,
+    graph_structure,
+    people_facts,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from bt_robot.viz.server import ViewServer
@@ -82,6 +89,7 @@ class StatusPanel(Panel):
         self.md = self.gui.add_markdown("**bt-robot live view** · waiting for the robot…")
 
     def update(self, part: str) -> None:
+        """Shows the tree's rate and the robot's activity."""
         r, snap = self.live.robot, self.live.tree
         recording = self.view.recording
         parts = ["**bt-robot live view**"]
@@ -96,6 +104,7 @@ class StatusPanel(Panel):
         self.md.content = " · ".join(parts)
 
     def error(self, what: str, exc: BaseException) -> None:
+        """Says on the status line that drawing ``what`` failed."""
         self.md.content = f"**view error** while drawing {what}: {T._esc(repr(exc))}"
 
 
@@ -125,6 +134,7 @@ class QuestionPanel(Panel):
         return lambda _e: self.submit(text)
 
     def submit(self, text: str, from_text: bool = False) -> None:
+        """Sends ``text`` as the answer to the question shown, and says how that went."""
         q = self.shown
         if q is None:
             self.sent_note = "No question is pending."
@@ -139,6 +149,7 @@ class QuestionPanel(Panel):
         self.md.content = T.question_markdown(q, self.sent_note)
 
     def update(self, part: str) -> None:
+        """Shows the pending question; the buttons are enabled while there is one."""
         q = self.live.question
         if q is None or self.shown is None or q.id != self.shown.id:
             if q is not None:
@@ -150,6 +161,7 @@ class QuestionPanel(Panel):
         self.md.content = T.question_markdown(q, self.sent_note)
 
     def poll(self, now: float) -> None:
+        """Refreshes the shown question's age every 2 s."""
         if self.shown is not None and now - self._age_shown > 2.0:  # keep "asked N s ago" fresh at a calm rate
             self._age_shown = now
             self.md.content = T.question_markdown(self.shown, self.sent_note)
@@ -179,6 +191,7 @@ class RobotPanel(Panel):
         self._frustum: Any = None
 
     def update(self, part: str) -> None:
+        """Shows the robot's state (``robot``) or the camera's image (``frame``)."""
         if part == "frame":
             self._show_frame()
         else:
@@ -253,10 +266,12 @@ class TreePanel(Panel):
         return self.snapshots[int(self.replay.value)]
 
     def show(self, snap: TreeSnapshot | None) -> None:
+        """Shows ``snap`` (a live or a replayed snapshot)."""
         self.md.content = T.tree_markdown(snap)
         self.bb_md.content = T.blackboard_markdown(snap)
 
     def update(self, part: str) -> None:
+        """Shows the latest snapshot, or the replay slider's."""
         self.show(self._replayed() if self.replay is not None else self.live.tree)  # the slider picks the snapshot
 
 
@@ -268,6 +283,7 @@ class ScenePanel(Panel):
     follows = ("scene",)
 
     def update(self, part: str) -> None:
+        """Draws the apartment's boxes and labels, moves the graph beside it."""
         boxes: tuple[SceneBox, ...] = self.live.scene
         if not boxes:
             return
@@ -344,6 +360,7 @@ class GraphPanel(Panel):
 
     # ---- what the page does -------------------------------------------------------------------
     def set_show_prior(self, on: bool) -> None:
+        """Draws the whole prior (``True``) or the focused graph."""
         self.show_prior.value = on
         self.redraw()
 
@@ -369,6 +386,7 @@ class GraphPanel(Panel):
         self._push_labels()
 
     def select_typed(self) -> None:
+        """Selects the entity typed in the Entity box (by key or by name), or says which ones come close."""
         name = self.entity_text.value.strip()
         with self.lock:
             keys = {f.head for f in self.facts} | {f.tail for f in self.facts}
@@ -387,6 +405,7 @@ class GraphPanel(Panel):
         self.pred_md.content = ""
 
     def on_node_click(self, event: Any) -> None:
+        """A click on a node of the batched mesh: its instance index names the entity."""
         with self.lock:
             g = self.arrays
         i = event.instance_index
@@ -397,6 +416,7 @@ class GraphPanel(Panel):
 
     # ---- updates --------------------------------------------------------------------------------
     def update(self, part: str) -> None:
+        """Takes the live graph's facts: the layout, counts and the facts people gave."""
         facts = self.live.facts
         with self.lock:
             self.facts = facts
@@ -407,6 +427,7 @@ class GraphPanel(Panel):
             self.select(self.selected)
 
     def poll(self, now: float) -> None:
+        """Draws the layout's new positions (throttled)."""
         lv = self.layout.layout.version
         if lv != self._layout_seen and now - self._layout_pushed >= THROTTLE["layout"]:
             self._layout_seen = lv
@@ -419,6 +440,7 @@ class GraphPanel(Panel):
             self.shape = (-1, -1, -1)
 
     def redraw(self) -> None:
+        """Lays out and draws the graph again (after a toggle)."""
         with self.lock:
             facts = list(self.facts)
             self.shape = (-1, -1, -1)
@@ -445,6 +467,7 @@ class GraphPanel(Panel):
         self.focus_md.content = note
 
     def push_layout(self) -> None:
+        """Draws the graph at the layout's positions (one push at a time)."""
         with self._draw_lock:
             self._push_layout_locked()
 
@@ -600,6 +623,7 @@ class ChatPanel(Panel):
             self.history_md = gui.add_markdown(T.chat_markdown([]))
 
     def ask(self) -> None:
+        """Asks the robot the question in the box, shows its answer."""
         question = self.ask_text.value.strip()
         if not question:
             return
@@ -614,6 +638,7 @@ class ChatPanel(Panel):
         self.ask_md.content = f"**You**: {T._esc(question)}<br/>**Robot**: {T._esc(answer)}"
 
     def sparql(self) -> None:
+        """Runs the SPARQL box's query through the run's handler, shows the result."""
         query = self.sparql_text.value.strip()
         handler = self.live.sparql_handler
         if handler is None:
@@ -626,6 +651,7 @@ class ChatPanel(Panel):
         self.sparql_md.content = T.md_escape(result[:8000], block=True)
 
     def update(self, part: str) -> None:
+        """Shows the conversation's history."""
         # a recording's lines all carry the time it was loaded: leave the stamps out
         self.history_md.content = T.chat_markdown(self.live.chat, show_time=self.view.recording is None)
 
@@ -658,6 +684,7 @@ class LearningPanel(Panel):
             title="Per session", aspect=1.6, visible=False, scales=NUMERIC_X)
 
     def update(self, part: str) -> None:
+        """Plots the learning sessions' curves and measures."""
         from bt_robot.viz.learning import learning_series
 
         sessions = list(self.live.learning)

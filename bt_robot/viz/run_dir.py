@@ -37,6 +37,7 @@ class Recording:
     missing: list[str] = field(default_factory=list)
 
     def summary(self) -> str:
+        """One line: what was read from the run directory and what was missing."""
         present = [n for n in RUN_FILES if n not in self.missing]
         text = f"run {self.run_dir}: read {', '.join(present) or 'nothing'}"
         if self.missing:
@@ -51,7 +52,7 @@ def _make(cls: type, data: Any, path: Path, line: int | None) -> Any:
     names = {f.name for f in dataclasses.fields(cls)}
     required = {
         f.name for f in dataclasses.fields(cls)
-        if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING  # type: ignore[misc]
+        if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
     }
     missing = sorted(required - data.keys())
     if missing:

@@ -19,10 +19,20 @@ from typing import Any
 
 from bt_robot.live import LiveState
 from bt_robot.viz.layout import ForceLayout, LayoutThread
-from bt_robot.viz.panels import (GRAPH_SIZE, THROTTLE, ChatPanel, GraphPanel, LearningPanel, Panel, QuestionPanel, RobotPanel,
-                                 ScenePanel, StatusPanel, TreePanel)
+from bt_robot.viz.panels import (
+    GRAPH_SIZE,
+    THROTTLE,
+    ChatPanel,
+    GraphPanel,
+    LearningPanel,
+    Panel,
+    QuestionPanel,
+    RobotPanel,
+    ScenePanel,
+    StatusPanel,
+    TreePanel,
+)
 from bt_robot.viz.run_dir import Recording
-
 
 
 @dataclass
@@ -65,13 +75,16 @@ class ViewServer:
     # ---- public ----------------------------------------------------------------------------------
     @property
     def url(self) -> str:
+        """The page's address."""
         return f"http://{self.host}:{self.port}/"
 
     @property
     def viser_server(self) -> Any:  # the underlying viser.ViserServer (tests, benchmark)
+        """The underlying viser.ViserServer (tests, benchmark)."""
         return self._server
 
     def stop(self) -> None:
+        """Stops the update and layout threads and the server."""
         self._stop.set()
         self._thread.join(timeout=3)
         self.layout_thread.stop()
@@ -87,6 +100,7 @@ class ViewServer:
 
     @property
     def graph(self) -> GraphPanel:
+        """The graph panel (``panels['graph']``)."""
         return self._graph_panel
 
     # the benchmarks' names (bench/bench_viz.py, bench_graph_fps.py reach into the server)

@@ -76,6 +76,7 @@ def tree_order(nodes: tuple[TreeNode, ...] | list[TreeNode]) -> list[tuple[TreeN
 
 
 def tree_markdown(snap: TreeSnapshot | None) -> str:
+    """The tree as an indented list: each node's status, the tip marked; the tick and its rate."""
     if snap is None:
         return "_No tree published yet._"
     lines = [
@@ -95,6 +96,7 @@ def tree_markdown(snap: TreeSnapshot | None) -> str:
 
 
 def blackboard_markdown(snap: TreeSnapshot | None, max_rows: int = 40) -> str:
+    """The blackboard's values as a table (at most ``max_rows``)."""
     if snap is None or not snap.blackboard:
         return "_Blackboard empty._"
     rows = ["| key | value |", "|---|---|"]
@@ -109,6 +111,7 @@ def blackboard_markdown(snap: TreeSnapshot | None, max_rows: int = 40) -> str:
 
 
 def robot_markdown(robot: RobotState | None) -> str:
+    """The robot's pose, battery, time and activity."""
     if robot is None:
         return "_No robot state published yet._"
     battery = f"{robot.battery * 100:.0f}%" + (" (charging)" if robot.charging else "")
@@ -120,6 +123,7 @@ def robot_markdown(robot: RobotState | None) -> str:
 
 
 def question_markdown(q: PendingQuestion | None, sent: str | None = None) -> str:
+    """The pending question (with ``sent``: what became of the last answer), or that none is."""
     if q is None:
         text = "_No question pending._"
     else:
@@ -131,6 +135,7 @@ def question_markdown(q: PendingQuestion | None, sent: str | None = None) -> str
 
 
 def chat_markdown(lines: list[ChatLine], max_lines: int = 30, show_time: bool = True) -> str:
+    """The conversation, newest first (at most ``max_lines``)."""
     if not lines:
         return "_No conversation yet._"
     out = []
@@ -152,6 +157,7 @@ def status_cell(f: GraphFact) -> str:
 
 
 def facts_markdown(key: str, label: str, facts: list[GraphFact], max_rows: int = 40) -> str:
+    """``key``'s facts as a table: head, relation, tail, source (and status), belief, who told it."""
     if not facts:
         return f"**{_esc(label)}** ({_esc(key)}): no facts."
     rows = [f"**{_esc(label)}** ({_esc(key)}): {len(facts)} facts", "",
@@ -188,6 +194,7 @@ def people_facts_markdown(facts: list[GraphFact], max_rows: int = 30) -> str:
 def predictions_markdown(
     key: str, handler: Callable[[str], list[tuple[str, str, float, bool]]] | None, top: int = 10
 ) -> str:
+    """The embedding's best tails for ``key`` from ``handler`` (or why there are none)."""
     if handler is None:
         return "_Predictions: not available in this view._"
     try:
@@ -204,6 +211,7 @@ def predictions_markdown(
 
 
 def counts_markdown(counts: dict[str, int]) -> str:
+    """The graph's counts (entities, facts, ...) on one line."""
     parts = [f"{counts.get('entities', 0)} entities", f"{counts.get('facts', 0)} facts"]
     for source in ("prior", "human-confirmed", "human-corrected", "predicted", "doubted", "retracted"):
         if counts.get(source):

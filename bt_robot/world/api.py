@@ -101,6 +101,7 @@ class World(Protocol):
     spec: "SceneSpec"  # the parsed scene (ground truth included)
     clock: "SimClock"  # .now -> tz-aware datetime, .is_night() -> bool, .advance(sim_seconds)
     battery: "Battery"  # .level in [0, 1], .charging: bool
+    present: set[str]  # instance names of the objects in the home now (see set_session)
 
     def places(self) -> list[str]:
         """Named places: room centres (room names), furniture fronts (location names), "dock"."""
