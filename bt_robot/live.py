@@ -8,6 +8,10 @@ The web human goes the other way: the page calls :meth:`LiveState.submit_answer`
 ``WebHuman`` in :mod:`bt_robot.hri` takes it with :meth:`LiveState.take_answer` from the tick
 thread. The chat box calls the handlers the run registers (``ask_handler``: the reasoner;
 ``sparql_handler``: a read-only SPARQL query), on the page's thread.
+
+What the run publishes is built here too: :func:`scene_boxes` (the apartment as boxes, from a
+scene spec) and :func:`graph_facts` (the knowledge-graph panel's facts, from the KB's fact rows
+and beliefs).
 """
 
 from __future__ import annotations
@@ -17,7 +21,10 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any, Protocol
+
+if TYPE_CHECKING:  # pragma: no cover
+    from bt_robot.world.scene import SceneSpec
 
 
 @dataclass(frozen=True)
@@ -34,6 +41,8 @@ class TreeNode:
 
 @dataclass(frozen=True)
 class TreeSnapshot:
+    """The tree at one tick: its nodes in pre-order, the tip's name, the blackboard's values."""
+
     tick: int
     tick_hz: float
     tip: str | None
@@ -44,6 +53,8 @@ class TreeSnapshot:
 
 @dataclass(frozen=True)
 class RobotState:
+    """The robot at one tick: pose, battery, simulated time, session, activity and head camera."""
+
     x: float
     y: float
     yaw: float
@@ -104,6 +115,8 @@ class GraphFact:
 
 @dataclass(frozen=True)
 class PendingQuestion:
+    """A question waiting for the web human's answer."""
+
     id: str
     text: str
     kind: str  # "yes_no" | "open" | "check_back"
@@ -112,9 +125,77 @@ class PendingQuestion:
 
 @dataclass(frozen=True)
 class ChatLine:
+    """One line of the conversation shown in the chat history."""
+
     speaker: str  # "robot" | "human" | "system"
     text: str
     time: float = field(default_factory=time.time)
+
+
+class BeliefSource(Protocol):
+    """What :func:`graph_facts` reads of a knowledge base (:class:`bt_robot.kb.KnowledgeBase`)."""
+
+    @property
+    def current_session(self) -> int:
+        """The session the KB is in."""
+        ...
+
+    def beliefs(self) -> list[Any]:
+        """The belief graph's rows (bt_robot.kb.BeliefRow: triple, belief, people, status)."""
+        ...
+
+
+def graph_facts(kb: BeliefSource, rows: list[tuple[str, str, str, str, int]]) -> list[GraphFact]:
+    """The live graph's facts: the held ones (``rows``: the KB's fact rows of the prior and of
+    people), each person-given one with its belief and who told it, and the answers the robot
+    doubts (drawn as such), from the KB's belief graph."""
+    beliefs = {b.triple: b for b in kb.beliefs()}
+    out = []
+    for h, r, t, src, s in rows:
+        b = beliefs.get((h, r, t)) if src != "prior" else None  # the prior keeps no belief
+        out.append(GraphFact(h, r, t, src, s, belief=b.belief if b is not None else None,
+                             person=", ".join(b.people) if b is not None and b.people else None))
+    held = {(h, r, t) for h, r, t, _, _ in rows}
+    for (h, r, t), b in beliefs.items():
+        if b.status == "doubted" and (h, r, t) not in held:
+            out.append(GraphFact(h, r, t, "human-confirmed", kb.current_session, belief=b.belief,
+                                 person=", ".join(b.people) or None, status="doubted"))
+    return out
+
+
+def _rgb(c: tuple[float, ...]) -> tuple[int, int, int]:
+    """A scene colour (0..1 floats, or 0..255) as 0..255 integers."""
+    r, g, b = (int(round(255 * float(v))) if float(v) <= 1.0 else int(v) for v in c[:3])
+    return r, g, b
+
+
+def _size(half: tuple[float, float, float]) -> tuple[float, float, float]:
+    return 2 * half[0], 2 * half[1], 2 * half[2]
+
+
+def scene_boxes(spec: SceneSpec, present: set[str] | None = None) -> list[SceneBox]:
+    """The apartment as boxes for drawing (walls, floors, furniture, objects, the dock); with
+    ``present``, only those objects (the others have not arrived yet)."""
+    from bt_robot.world.layout import location_boxes, object_boxes, wall_boxes
+
+    out = []
+    for room in spec.rooms:
+        x0, y0, x1, y1 = room.rect
+        out.append(SceneBox(room.name, "floor", ((x0 + x1) / 2, (y0 + y1) / 2, -0.005), (x1 - x0, y1 - y0, 0.01),
+                            _rgb(room.color), room.name, room.cls))
+    for b in wall_boxes(spec):
+        out.append(SceneBox(b.name, "wall", b.center, _size(b.half), _rgb(b.color), None, None, b.yaw))
+    for loc in spec.locations:
+        for b in location_boxes(loc):
+            out.append(SceneBox(b.name, "location", b.center, _size(b.half), _rgb(b.color), loc.room, loc.cls, b.yaw))
+    classes = {o.name: o.cls for o in spec.objects}
+    for b in object_boxes(spec):
+        if present is not None and b.name not in present:
+            continue
+        out.append(SceneBox(b.name, "object", b.center, _size(b.half), _rgb(b.color), None, classes.get(b.name), b.yaw))
+    x, y, yaw = spec.dock.pose
+    out.append(SceneBox("dock", "dock", (x, y, 0.05), (0.5, 0.5, 0.1), (40, 160, 60), spec.dock.room, None, yaw))
+    return out
 
 
 PARTS = ("tree", "robot", "frame", "scene", "graph", "chat", "question", "learning")
@@ -147,11 +228,13 @@ class LiveState:
         self._changed.notify_all()
 
     def publish_tree(self, snapshot: TreeSnapshot) -> None:
+        """The tree's latest snapshot."""
         with self._lock:
             self._tree = snapshot
             self._bump("tree")
 
     def publish_robot(self, state: RobotState) -> None:
+        """The robot's latest state."""
         with self._lock:
             self._robot = state
             self._bump("robot")
@@ -164,6 +247,7 @@ class LiveState:
             self._bump("frame")
 
     def publish_scene(self, boxes: list[SceneBox] | tuple[SceneBox, ...]) -> None:
+        """The apartment's boxes (again after objects arrived)."""
         with self._lock:
             self._scene = tuple(boxes)
             self._bump("scene")
@@ -175,6 +259,7 @@ class LiveState:
             self._bump("graph")
 
     def add_facts(self, facts: list[GraphFact]) -> None:
+        """Adds or replaces facts of the graph (keyed by head, relation, tail)."""
         with self._lock:
             for f in facts:
                 self._facts[(f.head, f.relation, f.tail)] = f
@@ -187,11 +272,13 @@ class LiveState:
             self._bump("graph")
 
     def say(self, speaker: str, text: str) -> None:
+        """A line of the conversation."""
         with self._lock:
             self._chat.append(ChatLine(speaker, text))
             self._bump("chat")
 
     def set_question(self, question: PendingQuestion | None) -> None:
+        """The question the page shows (None: none pending)."""
         with self._lock:
             self._question = question
             self._bump("question")
@@ -220,6 +307,7 @@ class LiveState:
 
     # ---- readers ---------------------------------------------------------------------------------
     def versions(self) -> dict[str, int]:
+        """Each part's version (it moves at every write of the part)."""
         with self._lock:
             return dict(self._versions)
 
@@ -231,40 +319,48 @@ class LiveState:
 
     @property
     def tree(self) -> TreeSnapshot | None:
+        """The latest tree snapshot (None before the first tick)."""
         with self._lock:
             return self._tree
 
     @property
     def robot(self) -> RobotState | None:
+        """The robot's latest state (None before the first tick)."""
         with self._lock:
             return self._robot
 
     @property
     def frame(self) -> tuple[Any, tuple[dict, ...]]:
+        """The latest camera image and its detections."""
         with self._lock:
             return self._frame, self._detections
 
     @property
     def scene(self) -> tuple[SceneBox, ...]:
+        """The apartment's boxes."""
         with self._lock:
             return self._scene
 
     @property
     def facts(self) -> list[GraphFact]:
+        """The graph's facts."""
         with self._lock:
             return list(self._facts.values())
 
     @property
     def chat(self) -> list[ChatLine]:
+        """The conversation, oldest first."""
         with self._lock:
             return list(self._chat)
 
     @property
     def question(self) -> PendingQuestion | None:
+        """The pending question."""
         with self._lock:
             return self._question
 
     @property
     def learning(self) -> tuple[dict, ...]:
+        """The learning sessions' records."""
         with self._lock:
             return self._learning

@@ -27,19 +27,29 @@ import random
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bt_robot import atomic
 from bt_robot.config import RunConfig, load_config
 from bt_robot.errors import UserError
 from bt_robot.exam import build_exam
 from bt_robot.integrity import load_checkpoint
-from bt_robot.live import LiveState, RobotState
+from bt_robot.kge.triples import load_tsv
+from bt_robot.live import LiveState, RobotState, graph_facts, scene_boxes  # noqa: F401  (re-exported: their home is bt_robot.live)
 from bt_robot.ontology import default_ontology
 from bt_robot.paths import THOR_U_DIR
-from bt_robot.kge.triples import load_tsv
-from bt_robot.world.scene import resolve_scene
 from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known, latest_checkpoint
+from bt_robot.world.config import world_config  # noqa: F401  (re-exported: its home is bt_robot.world.config)
+from bt_robot.world.scene import resolve_scene
+
+if TYPE_CHECKING:  # pragma: no cover
+    import py_trees
+
+    from bt_robot.kb import KnowledgeBase
+    from bt_robot.kb.safety import PageQueries
+    from bt_robot.kge import ContinualLearner
+    from bt_robot.ontology import Ontology
+    from bt_robot.tree import RobotContext
 
 # Embedding settings for the robot's sessions (any [kge] key in the config overrides them).
 ROBOT_KGE_DEFAULTS: dict[str, Any] = {"epochs": 60, "patience": 5}
@@ -55,84 +65,138 @@ def prior_subset(triples: list, share: float) -> list:
     return [t for t in triples if stable_fraction("|".join(t)) < share]
 
 
-def world_config(table: dict[str, Any], seed: int):
-    """A WorldConfig from the ``[world]`` table (nested ``noise``, ``battery``, ``clock`` tables)."""
-    import datetime as dt
+class Recorder:
+    """What each tick did, recorded: a py_trees post-tick handler (with a pre-tick one that times
+    the tick).
 
-    from bt_robot.world import BatteryConfig, ClockConfig, NoiseConfig, WorldConfig
+    Every tick's tree snapshot and robot state are published to ``live`` (when there is one);
+    one line is appended to tree.jsonl and robot.jsonl at each change of tip and every ``every``
+    ticks (the view replays them, see :mod:`bt_robot.viz.run_dir`). ``robot_state`` gives the
+    robot's state at the end of a tick. :meth:`attach` it to the tree, :meth:`detach` and
+    :meth:`close` it at the end."""
 
-    table = dict(table)
-    nested = {"noise": NoiseConfig, "battery": BatteryConfig, "clock": ClockConfig}
-    kwargs: dict[str, Any] = {}
-    for key, value in table.items():
-        if key in nested:
-            sub = dict(value)
-            if key == "clock" and isinstance(sub.get("start"), str):
-                sub["start"] = dt.datetime.fromisoformat(sub["start"])
-            try:
-                kwargs[key] = nested[key](**sub)
-            except TypeError as exc:
-                raise UserError(f"config [world.{key}]: {exc}") from None
-        else:
-            kwargs[key] = value
-    kwargs.setdefault("seed", seed)
-    from bt_robot.config import refuse_unknown
+    def __init__(self, run_dir: Path, bb: Any, robot_state: Callable[[], RobotState], *,
+                 live: LiveState | None = None, every: int = 50) -> None:
+        self.bb = bb
+        self.robot_state = robot_state
+        self.live = live
+        self.every = every
+        self.tree_log = (run_dir / "tree.jsonl").open("a")
+        self.robot_log = (run_dir / "robot.jsonl").open("a")
+        self.last_tip: str | None = None
+        self.last_cost = 0.0  # seconds: the last tick of the tree, its handlers left out
+        self.hz = 0.0  # ticks per wall second, smoothed
+        self._t_prev = time.perf_counter()
+        self._t0 = self._t_prev
 
-    refuse_unknown(kwargs, WorldConfig, "world")
-    names = [f.name for f in dataclasses.fields(WorldConfig)]
-    try:
-        return WorldConfig(**kwargs)
-    except TypeError as exc:
-        raise UserError(f"config [world]: {exc}; known settings: {', '.join(names)}") from None
+    def attach(self, tree: py_trees.trees.BehaviourTree) -> None:
+        """Onto ``tree``: the pre-tick handler that times the tick, and this post-tick handler."""
+        tree.add_pre_tick_handler(self.started)
+        tree.add_post_tick_handler(self)
+
+    def detach(self, tree: py_trees.trees.BehaviourTree) -> None:
+        """Off the tree (py_trees has no call for it: its handler lists are public)."""
+        if self.started in tree.pre_tick_handlers:
+            tree.pre_tick_handlers.remove(self.started)
+        if self in tree.post_tick_handlers:
+            tree.post_tick_handlers.remove(self)
+
+    def started(self, tree: py_trees.trees.BehaviourTree) -> None:
+        """The pre-tick handler: the tick's start."""
+        self._t0 = time.perf_counter()
+
+    def __call__(self, tree: py_trees.trees.BehaviourTree) -> None:
+        """The post-tick handler: publishes the tick, and records it at a change of tip or every ``every`` ticks."""
+        from bt_robot.tree.snapshot import snapshot, to_json
+
+        now = time.perf_counter()
+        self.last_cost = now - self._t0
+        rate = 1.0 / max(now - self._t_prev, 1e-6)
+        self.hz = 0.9 * self.hz + 0.1 * rate if self.hz else rate
+        self._t_prev = now
+        tick = tree.count + 1  # py_trees counts a tick after its post-tick handlers ran
+        node = tree.tip()
+        tip = node.name if node is not None else None
+        record = tip != self.last_tip or tick % self.every == 0
+        self.last_tip = tip
+        if not record and self.live is None:
+            return
+        snap = snapshot(tree, self.bb, tick, self.hz, self.last_cost * 1000)
+        state = self.robot_state()
+        if self.live is not None:
+            self.live.publish_tree(snap)
+            self.live.publish_robot(state)
+        if record:
+            self.tree_log.write(to_json(snap) + "\n")
+            self.robot_log.write(json.dumps(dataclasses.asdict(state)) + "\n")
+
+    def close(self) -> None:
+        """Closes the two logs."""
+        self.tree_log.close()
+        self.robot_log.close()
 
 
-def graph_facts(kb, rows: list) -> list:
-    """The live graph's facts: the held ones (``rows``: the KB's fact rows of the prior and of
-    people), each person-given one with its belief and who told it, and the answers the robot
-    doubts (drawn as such), from the KB's belief graph."""
-    from bt_robot.live import GraphFact
+class PageHandlers:
+    """What the live page asks of a running robot, on the page's threads (:meth:`register` sets
+    them on the run's :class:`~bt_robot.live.LiveState`): the chat box's questions, through the
+    tree's answer branch; read-only SPARQL within the page's limits; the embedding's predictions
+    for a node. ``ctx``, ``learner`` and ``ontology`` may be None where only SPARQL is served."""
 
-    beliefs = {b.triple: b for b in kb.beliefs()}
-    out = []
-    for h, r, t, src, s in rows:
-        b = beliefs.get((h, r, t))
-        out.append(GraphFact(h, r, t, src, s, belief=b.belief if b and src != "prior" else None,
-                             person=", ".join(b.people) if b and b.people and src != "prior" else None))
-    held = {(h, r, t) for h, r, t, _, _ in rows}
-    for t, b in beliefs.items():
-        if b.status == "doubted" and t not in held:
-            out.append(GraphFact(*t, "human-confirmed", kb.current_session, belief=b.belief,
-                                 person=", ".join(b.people) or None, status="doubted"))
-    return out
+    def __init__(self, kb: KnowledgeBase, ctx: RobotContext | None = None, learner: ContinualLearner | None = None,
+                 ontology: Ontology | None = None) -> None:
+        self.kb = kb
+        self.ctx = ctx
+        self.learner = learner
+        self.ontology = ontology
+        self._queries: PageQueries | None = None
 
+    def register(self, live: LiveState) -> None:
+        """Sets the page's three handlers on ``live``."""
+        live.ask_handler = self.ask
+        live.sparql_handler = self.sparql
+        live.predict_handler = self.predictions
 
-def scene_boxes(spec, present: set[str] | None = None) -> list:
-    """The apartment as boxes for drawing (walls, floors, furniture, objects, the dock); with
-    ``present``, only those objects (the others have not arrived yet)."""
-    from bt_robot.live import SceneBox
-    from bt_robot.world.layout import location_boxes, object_boxes, wall_boxes
+    def sparql(self, query: str) -> str:
+        """A read-only query from the page, within the page's limits (bt_robot.kb.safety.PageQueries:
+        size, nesting, no SERVICE / LOAD, rows, time, one at a time); errors come back as text."""
+        if self._queries is None:
+            from bt_robot.kb.safety import PageQueries
 
-    def rgb(c) -> tuple[int, int, int]:
-        return tuple(int(round(255 * float(v))) if float(v) <= 1.0 else int(v) for v in c[:3])  # type: ignore[return-value]
+            self._queries = PageQueries(self.kb)
+        return self._queries(query)
 
-    out = []
-    for room in spec.rooms:
-        x0, y0, x1, y1 = room.rect
-        out.append(SceneBox(room.name, "floor", ((x0 + x1) / 2, (y0 + y1) / 2, -0.005), (x1 - x0, y1 - y0, 0.01),
-                            rgb(room.color), room.name, room.cls))
-    for b in wall_boxes(spec):
-        out.append(SceneBox(b.name, "wall", b.center, tuple(2 * h for h in b.half), rgb(b.color), None, None, b.yaw))
-    for loc in spec.locations:
-        for b in location_boxes(loc):
-            out.append(SceneBox(b.name, "location", b.center, tuple(2 * h for h in b.half), rgb(b.color), loc.room, loc.cls, b.yaw))
-    classes = {o.name: o.cls for o in spec.objects}
-    for b in object_boxes(spec):
-        if present is not None and b.name not in present:
-            continue
-        out.append(SceneBox(b.name, "object", b.center, tuple(2 * h for h in b.half), rgb(b.color), None, classes.get(b.name), b.yaw))
-    x, y, yaw = spec.dock.pose
-    out.append(SceneBox("dock", "dock", (x, y, 0.05), (0.5, 0.5, 0.1), (40, 160, 60), spec.dock.room, None, yaw))
-    return out
+    def predictions(self, key: str) -> list[tuple[str, str, float, bool]]:
+        """The embedding's best tails for each relation whose domain fits ``key``'s kind."""
+        ctx, learner, ontology = self.ctx, self.learner, self.ontology
+        if ctx is None or learner is None or ontology is None or ctx.trainer.busy or key not in set(learner.entities):
+            return []
+        from bt_robot.tree.phases import candidates
+
+        out = []
+        for rel in ontology.relations_with_domain(ontology.kind_of(key)):
+            known = self.kb.known_tails(key, rel.name)
+            share = learner.tail_probabilities(key, rel.name, candidates=candidates(ctx, rel))
+            for tail in sorted(share, key=lambda t: -share[t])[:3]:  # the model's best by its share of belief
+                out.append((rel.name, tail, float(share[tail]), tail in known))
+        return out
+
+    def ask(self, text: str, timeout: float = 30.0) -> str:
+        """For the page's chat box: the question goes through the tree's answer branch."""
+        import threading
+
+        if self.ctx is None:
+            return "Asking the robot is not available in this view."
+        box: list[str] = []
+        ev = threading.Event()
+
+        def reply(answer: str) -> None:
+            box.append(answer)
+            ev.set()
+
+        self.ctx.user_questions.put((text, reply))
+        if not ev.wait(timeout):
+            return "(the robot did not answer in time)"
+        return box[0]
 
 
 class RobotRun:
@@ -150,6 +214,7 @@ class RobotRun:
         self.record_every = record_every
         self.ticks = 0
         self._opened = False
+        self._recorder: Recorder | None = None
 
     # ------------------------------------------------------------------ set-up
     @classmethod
@@ -163,6 +228,7 @@ class RobotRun:
         return cls(config if config is not None else load_config(cfg_path), run_dir, resume=True, **kw)
 
     def open(self) -> "RobotRun":
+        """Checks the configuration, then builds the KB, exams, embedding, world, household and tree; returns itself."""
         from bt_robot.hri import HouseholdTruth
         from bt_robot.hri.kinds import HUMANS
         from bt_robot.kb import KnowledgeBase
@@ -415,6 +481,7 @@ class RobotRun:
     # ------------------------------------------------------------------ the loop
     @property
     def done(self) -> bool:
+        """Whether every session of the run is trained."""
         return self.kb.current_session > self.config.sessions
 
     def tick(self) -> float:
@@ -429,41 +496,25 @@ class RobotRun:
         self.tree.tick()
         cost = time.perf_counter() - t0
         self.ticks += 1
-        return cost
+        recorder = self._recorder
+        return recorder.last_cost if recorder is not None else cost  # the tree's own, not the recording's
 
     def run(self, max_ticks: int | None = None, pace: float | None = None) -> dict[str, Any]:
-        """Ticks until every session is trained. ``pace``: wall seconds per tick (live runs)."""
-        from bt_robot.tree.snapshot import snapshot, to_json
+        """Ticks until every session is trained. ``pace``: wall seconds per tick (live runs).
 
+        What each tick did is recorded by a :class:`Recorder`, the tree's post-tick handler while
+        this runs."""
         limit = max_ticks or self.config.max_ticks
         t_start = time.perf_counter()
         sim_start = self.world.clock.elapsed
         tick_costs: list[float] = []
-        tree_log = (self.run_dir / "tree.jsonl").open("a")
-        robot_log = (self.run_dir / "robot.jsonl").open("a")
-        last_tip = None
+        recorder = Recorder(self.run_dir, self.bb, self._robot_state, live=self.live, every=self.record_every)
+        recorder.attach(self.tree)
+        self._recorder = recorder
         last_asked = self.ctx.counters.get("questions", 0)
-        t_prev = time.perf_counter()
-        hz = 0.0
         try:
             while not self.done and self.ticks < limit:
-                cost = self.tick()
-                tick_costs.append(cost)
-                now = time.perf_counter()
-                hz = 0.9 * hz + 0.1 * (1.0 / max(now - t_prev, 1e-6)) if hz else 1.0 / max(now - t_prev, 1e-6)
-                t_prev = now
-                tip = self.tree.tip().name if self.tree.tip() else None
-                record = tip != last_tip or self.ticks % self.record_every == 0
-                if record or self.live is not None:
-                    snap = snapshot(self.tree, self.bb, self.ticks, hz, cost * 1000)
-                    state = self._robot_state()
-                    if self.live is not None:
-                        self.live.publish_tree(snap)
-                        self.live.publish_robot(state)
-                    if record:
-                        tree_log.write(to_json(snap) + "\n")
-                        robot_log.write(json.dumps(dataclasses.asdict(state)) + "\n")
-                last_tip = tip
+                tick_costs.append(self.tick())
                 asked = self.ctx.counters.get("questions", 0)
                 if self.ticks % 200 == 0 or asked != last_asked:  # after every answer: a resume measures it
                     self._save_state()
@@ -473,8 +524,9 @@ class RobotRun:
                 if pace:
                     time.sleep(pace)
         finally:
-            tree_log.close()
-            robot_log.close()
+            self._recorder = None
+            recorder.detach(self.tree)
+            recorder.close()
             self._save_state()
         wall = time.perf_counter() - t_start
         costs = sorted(tick_costs) or [0.0]
@@ -508,47 +560,27 @@ class RobotRun:
         atomic.write_json(self.run_dir / "scene.json", [dataclasses.asdict(b) for b in boxes])
 
     def _publish_static(self) -> None:
-
+        assert self.live is not None
         self.live.publish_scene(self._scene_boxes())
         self.live.set_facts(graph_facts(self.kb, self.fact_rows()))
         self.live.publish_learning(self.sessions.records())
-        self.live.ask_handler = self.ask_via_tree
-        self.live.sparql_handler = self._sparql_for_page
-        self.live.predict_handler = self._predictions_for_page
+        self.page = PageHandlers(self.kb, self.ctx, self.learner, self.ontology)
+        self.page.register(self.live)
+
+    def _page(self) -> PageHandlers:
+        page: PageHandlers | None = getattr(self, "page", None)
+        if page is None:  # a run built without open() (tests) gets handlers on what it has
+            page = self.page = PageHandlers(self.kb, getattr(self, "ctx", None), getattr(self, "learner", None),
+                                            getattr(self, "ontology", None))
+        return page
 
     def _sparql_for_page(self, query: str) -> str:
-        """A read-only query from the page, within the page's limits (bt_robot.kb.safety.PageQueries:
-        size, nesting, no SERVICE / LOAD, rows, time, one at a time); errors come back as text."""
-        from bt_robot.kb.safety import PageQueries
-
-        if getattr(self, "_page_queries", None) is None:
-            self._page_queries = PageQueries(self.kb)
-        return self._page_queries(query)
-
-    def _predictions_for_page(self, key: str) -> list[tuple[str, str, float, bool]]:
-        """The embedding's best tails for each relation whose domain fits ``key``'s kind."""
-        if self.ctx.trainer.busy or key not in set(self.learner.entities):
-            return []
-        from bt_robot.tree.phases import candidates
-
-        out = []
-        for rel in self.ontology.relations_with_domain(self.ontology.kind_of(key)):
-            known = self.kb.known_tails(key, rel.name)
-            share = self.learner.tail_probabilities(key, rel.name, candidates=candidates(self.ctx, rel))
-            for tail in sorted(share, key=lambda t: -share[t])[:3]:  # the model's best by its share of belief
-                out.append((rel.name, tail, float(share[tail]), tail in known))
-        return out
+        """:meth:`PageHandlers.sparql` (the name the page's handler had)."""
+        return self._page().sparql(query)
 
     def ask_via_tree(self, text: str, timeout: float = 30.0) -> str:
-        """For the page's chat box: the question goes through the tree's answer branch."""
-        import threading
-
-        box: list[str] = []
-        ev = threading.Event()
-        self.ctx.user_questions.put((text, lambda a: (box.append(a), ev.set())))
-        if not ev.wait(timeout):
-            return "(the robot did not answer in time)"
-        return box[0]
+        """:meth:`PageHandlers.ask`: the page's chat box question, through the tree's answer branch."""
+        return self._page().ask(text, timeout)
 
     def fact_rows(self) -> list[tuple[str, str, str, str, int]]:
         """(head, relation, tail, source, session) of the prior and human-given facts."""
@@ -576,6 +608,7 @@ class RobotRun:
         return write_report(self.run_dir, self.config, self.sessions.records())
 
     def close(self) -> None:
+        """Stops the worker, closes the household, the world and the KB (safe to call twice)."""
         if getattr(self, "ctx", None) is not None:
             self.ctx.trainer.cancel()
         for name in ("human", "world"):
@@ -593,6 +626,7 @@ class RobotRun:
 def run_robot(config: RunConfig, run_dir: Path, *, resume: bool = False, live: LiveState | None = None,
               pace: float | None = None, log: Callable[[str], None] | None = None,
               pooled: Path | None = None) -> dict[str, Any]:
+    """Runs ``config`` in ``run_dir`` (``resume``: continues it) to its end; returns the run's figures."""
     run = (RobotRun.resume_from(run_dir, config, live=live, log=log, pooled=pooled) if resume
            else RobotRun(config, run_dir, live=live, log=log, pooled=pooled))
     try:

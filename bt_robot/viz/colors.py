@@ -28,6 +28,7 @@ SOURCE_COLORS: dict[str, RGB] = {
     "human-confirmed": (30, 200, 90),  # green
     "human-corrected": (230, 60, 50),  # red
     "predicted": (220, 220, 220),  # near white: a guess
+    "fleet": (70, 140, 240),  # blue: people in another home of the fleet (bt_robot.fleet.pool)
 }
 NEW_COLOR: RGB = (255, 196, 0)  # gold
 # answers the robot does not hold true: drawn dashed, the tail end in these colours
@@ -35,7 +36,7 @@ STATUS_COLORS: dict[str, RGB] = {
     "doubted": (170, 80, 230),  # violet
     "retracted": (110, 110, 110),  # dark grey
 }
-SOURCE_BRIGHTNESS = {"prior": 0.55, "human-confirmed": 1.0, "human-corrected": 1.0, "predicted": 0.35}
+SOURCE_BRIGHTNESS = {"prior": 0.55, "human-confirmed": 1.0, "human-corrected": 1.0, "predicted": 0.35, "fleet": 0.8}
 
 # The 15 household relations get fixed, well separated hues; others get a hashed hue.
 RELATION_ORDER = (
@@ -57,10 +58,12 @@ def kind_suffix(key: str) -> str:
 
 
 def kind_color(key: str) -> RGB:
+    """The colour of an entity's node, by its kind (its key's suffix)."""
     return KIND_COLORS.get(kind_suffix(key), UNKNOWN_KIND_COLOR)
 
 
 def relation_color(relation: str) -> RGB:
+    """The colour of a relation's edges."""
     if relation in RELATION_ORDER:
         i = RELATION_ORDER.index(relation)
         # golden-ratio steps over the hue circle keep neighbours in the list apart
@@ -70,6 +73,7 @@ def relation_color(relation: str) -> RGB:
 
 
 def scale(color: RGB, factor: float) -> RGB:
+    """``color`` lightened (factor > 1) or darkened (< 1), clipped to 0..255."""
     return tuple(max(0, min(255, int(c * factor))) for c in color)  # type: ignore[return-value]
 
 
@@ -86,6 +90,7 @@ def dashed_colors(relation: str, status: str) -> tuple[RGB, RGB]:
 
 
 def hex_color(color: RGB) -> str:
+    """``color`` as #rrggbb."""
     return "#%02x%02x%02x" % color
 
 
