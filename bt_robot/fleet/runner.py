@@ -2,11 +2,11 @@
 
 The fleet goes session by session. In each, every home runs one more learning session of the
 ordinary ``bt-robot run`` (its own process: ``run --run-dir D/home_<i>`` the first time,
-``run --resume D/home_<i> --sessions s`` after), all homes at once: as local processes, or as Ray
-tasks when an address is given. When a home's session is over, the general facts its people
-confirmed or corrected in it are read from its KB (read-only) and written to the shared graph
-(:mod:`bt_robot.fleet.shared`), with its journal in ``D/home_<i>/shared.journal`` while the
-server is away. Experience stays in the home's own KB, which nothing else opens.
+``run --resume D/home_<i> --sessions s`` after), all homes at once: as local processes, or on
+Ray (one actor per home, running the same commands) when an address is given. When a home's
+session is over, the general facts its people confirmed or corrected in it are read from its KB
+(read-only) and written to the shared graph (:mod:`bt_robot.fleet.shared`), with its journal in
+``D/home_<i>/shared.journal`` while the server is away. Experience stays in the home's own KB, which nothing else opens.
 
 ``D/fleet.json`` (settings), ``D/server.json`` (the served endpoint: url, pid, directory),
 ``D/summary.json`` and ``D/report.md`` are the fleet's own.
@@ -91,31 +91,148 @@ def scene_path(cfg: FleetConfig, i: int) -> Path:
     return cfg.run_dir / "scenes" / f"{home_name(i)}.yaml"
 
 
-def _run_local(cmd: list[str], log: Path) -> int:
+def _run_local(cmd: list[str], log: Path, env: dict[str, str] | None = None, cwd: str | None = None) -> int:
     with open(log, "ab") as fh:
         fh.write(f"$ {' '.join(cmd)}\n".encode())
         fh.flush()
-        return subprocess.run(cmd, stdout=fh, stderr=subprocess.STDOUT).returncode
+        return subprocess.run(cmd, stdout=fh, stderr=subprocess.STDOUT, env=env, cwd=cwd).returncode
 
 
-def _runner(cfg: FleetConfig):
-    """A function (command, log) -> exit code that runs one home's session: here, or on Ray."""
-    if cfg.ray is None:
-        return _run_local
-    try:
+# What a home's command takes from the fleet's own environment when it runs on a Ray worker, set or
+# unset as in the fleet: where bt_robot is imported from, and the thread counts (a Ray worker sets
+# OMP_NUM_THREADS=1, which the same command run locally does not have).
+DRIVER_ENV = ("PYTHONPATH", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "CUDA_VISIBLE_DEVICES")
+
+
+class HomeActor:
+    """One home on Ray: runs that home's ``bt-robot run`` session commands (the same command lines
+    as the local path) in the fleet's working directory and with :data:`DRIVER_ENV` as the fleet
+    has them. One is made per home, used for all its sessions, and killed at the end of the fleet."""
+
+    def __init__(self, home: str, driver_env: dict[str, str | None], cwd: str):
+        self.home, self.driver_env, self.cwd = home, driver_env, cwd
+
+    def env(self) -> dict[str, str]:
+        """The environment a command of this home runs in."""
+        import os
+
+        env = dict(os.environ)
+        for k, v in self.driver_env.items():
+            if v is None:
+                env.pop(k, None)
+            else:
+                env[k] = v
+        return env
+
+    def run(self, cmd: list[str], log: str) -> int:
+        """Runs one session command of this home; its exit code (output appended to ``log``)."""
+        return _run_local(cmd, Path(log), env=self.env(), cwd=self.cwd)
+
+    def where(self) -> dict[str, Any]:
+        """Where this actor runs: node, pid, its Python, and the environment its commands get."""
+        import os
+        import socket
+
         import ray
-    except ImportError:
-        raise UserError(f"--ray {cfg.ray}: ray is not installed (pip install 'ray>=2.60'); without --ray the homes "
-                        "run as local processes") from None
-    if not ray.is_initialized():
-        ray.init(address=cfg.ray)
-    remote = ray.remote(_run_local)
 
-    def run_on_ray(cmd: list[str], log: Path) -> int:
-        # the worker runs the same command: the run directory must be on a file system it shares
-        return int(ray.get(remote.remote(cmd, log)))
+        env = self.env()
+        return {"home": self.home, "node_id": ray.get_runtime_context().get_node_id(), "host": socket.gethostname(),
+                "pid": os.getpid(), "python": sys.executable, "cwd": self.cwd,
+                "env": {k: env.get(k) for k in DRIVER_ENV}}
 
-    return run_on_ray
+
+class LocalRunner:
+    """Runs each home's session command as a local process."""
+
+    engine = "local"
+
+    def __call__(self, i: int, cmd: list[str], log: Path) -> int:
+        """Runs home ``i``'s command here; its exit code."""
+        return _run_local(cmd, log)
+
+    def where(self) -> list[dict[str, Any]]:
+        """Nothing to say: the homes ran here."""
+        return []
+
+    def close(self) -> None:
+        """Nothing to close."""
+
+
+class RayRunner:
+    """Runs each home's session commands on its own Ray actor (:class:`HomeActor`), made at its
+    first session and reused for the next ones. The fleet's threads call the actors; ``close``
+    kills them and disconnects (stopping the Ray instance that ``--ray local`` started).
+
+    The workers run the same commands, with the fleet's ``sys.executable`` and paths: the run
+    directory and the venv must be on a file system they share (no ``runtime_env`` is sent)."""
+
+    engine = "ray"
+
+    def __init__(self, cfg: FleetConfig):
+        try:
+            import ray
+        except ImportError:
+            raise UserError(f"--ray {cfg.ray}: ray is not installed (pip install 'bt-robot[ray]'); without --ray the "
+                            "homes run as local processes") from None
+        import os
+        import threading
+
+        self.ray = ray
+        self.address = cfg.ray
+        homes = cfg.homes + cfg.join
+        self.started = not ray.is_initialized()
+        if self.started:
+            kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+            if cfg.ray == "local":  # a new local instance, with a CPU for every home (as the local processes have)
+                kw["num_cpus"] = max(os.cpu_count() or 1, homes)
+            try:
+                ray.init(address=cfg.ray, **kw)
+            except ConnectionError as exc:
+                raise UserError(f"--ray {cfg.ray}: no Ray cluster there ({exc}); `--ray local` starts one here") from None
+        self.actors: dict[int, Any] = {}
+        self.lock = threading.Lock()
+        cpus = ray.cluster_resources().get("CPU", 0)
+        if cpus < homes:
+            self.close()
+            raise UserError(f"--ray {cfg.ray}: the cluster has {cpus:g} CPUs; each of the {homes} homes' actors "
+                            "takes 1, so they would not all run at once")
+        self.driver_env = {k: os.environ.get(k) for k in DRIVER_ENV}
+        self.cwd = os.getcwd()
+        self.actor_class = ray.remote(num_cpus=1, max_restarts=0)(HomeActor)
+
+    def actor(self, i: int):
+        """Home ``i``'s actor, made at the first call."""
+        with self.lock:
+            if i not in self.actors:
+                self.actors[i] = self.actor_class.remote(home_name(i), self.driver_env, self.cwd)
+            return self.actors[i]
+
+    def __call__(self, i: int, cmd: list[str], log: Path) -> int:
+        """Runs home ``i``'s command on its actor; its exit code."""
+        try:
+            return int(self.ray.get(self.actor(i).run.remote(cmd, str(Path(log).absolute()))))
+        except self.ray.exceptions.RayError as exc:
+            raise UserError(f"{home_name(i)}: its Ray actor failed on --ray {self.address}: {exc}") from None
+
+    def where(self) -> list[dict[str, Any]]:
+        """Each home's actor: where it ran."""
+        return [self.ray.get(a.where.remote()) for _, a in sorted(self.actors.items())]
+
+    def close(self) -> None:
+        """Kills the homes' actors and disconnects from Ray (a Ray that was already connected stays)."""
+        for a in self.actors.values():
+            try:
+                self.ray.kill(a)
+            except Exception:  # an actor that is already gone
+                pass
+        self.actors.clear()
+        if self.started and self.ray.is_initialized():
+            self.ray.shutdown()
+
+
+def _runner(cfg: FleetConfig) -> LocalRunner | RayRunner:
+    """What runs one home's session command (home, command, log) -> exit code: here, or on Ray."""
+    return LocalRunner() if cfg.ray is None else RayRunner(cfg)
 
 
 def _write_json(path: Path, data: Any) -> None:
@@ -152,6 +269,7 @@ def run_fleet(cfg: FleetConfig, log=print) -> dict:
     D.mkdir(parents=True, exist_ok=True)
     _write_json(D / "fleet.json", {**asdict(cfg), "run_dir": str(D)})
     server = supervisor = None
+    runner: LocalRunner | RayRunner | None = None
     started = time.monotonic()
     if cfg.serve:
         server = OxigraphServer(D / "server" / "oxigraph").start()
@@ -188,7 +306,7 @@ def run_fleet(cfg: FleetConfig, log=print) -> dict:
                         pooled_in[home_name(i)][s] = _refresh_pool(cfg, shared[i], i, log)
                 logs = {i: D / f"{home_name(i)}.log" for i in cohort}
                 with ThreadPoolExecutor(max_workers=len(cohort)) as pool:
-                    codes = list(pool.map(lambda i: runner(run_command(cfg, i, s), logs[i]), cohort))
+                    codes = list(pool.map(lambda i: runner(i, run_command(cfg, i, s), logs[i]), cohort))
                 failed = [(home_name(i), code) for i, code in zip(cohort, codes) if code != 0]
                 if failed:
                     raise UserError(f"fleet session {s}: " + "; ".join(f"{h} exited with {code} (log: {D / (h + '.log')})"
@@ -209,6 +327,7 @@ def run_fleet(cfg: FleetConfig, log=print) -> dict:
         pooled = shared[0].pooled()
         summary = {
             "homes": cfg.homes, "sessions": cfg.sessions, "server": url, "wall_seconds": round(time.monotonic() - started, 1),
+            "engine": runner.engine, "ray": cfg.ray, "actors": runner.where(),
             "shared_facts": len(pooled),
             "published": published,
             "pooled_in": pooled_in,
@@ -222,6 +341,8 @@ def run_fleet(cfg: FleetConfig, log=print) -> dict:
         _write_report(D / "report.md", summary)
         return summary
     finally:
+        if runner is not None:
+            runner.close()
         if supervisor is not None:
             supervisor.stop()
         if server is not None:
