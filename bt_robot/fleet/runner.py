@@ -111,6 +111,7 @@ class HomeActor:
 
     def __init__(self, home: str, driver_env: dict[str, str | None], cwd: str):
         self.home, self.driver_env, self.cwd = home, driver_env, cwd
+        self.commands = 0
 
     def env(self) -> dict[str, str]:
         """The environment a command of this home runs in."""
@@ -126,10 +127,12 @@ class HomeActor:
 
     def run(self, cmd: list[str], log: str) -> int:
         """Runs one session command of this home; its exit code (output appended to ``log``)."""
+        self.commands += 1
         return _run_local(cmd, Path(log), env=self.env(), cwd=self.cwd)
 
     def where(self) -> dict[str, Any]:
-        """Where this actor runs: node, pid, its Python, and the environment its commands get."""
+        """Where this actor runs (node, pid, its Python), the environment its commands get, and how
+        many it ran."""
         import os
         import socket
 
@@ -137,7 +140,7 @@ class HomeActor:
 
         env = self.env()
         return {"home": self.home, "node_id": ray.get_runtime_context().get_node_id(), "host": socket.gethostname(),
-                "pid": os.getpid(), "python": sys.executable, "cwd": self.cwd,
+                "pid": os.getpid(), "python": sys.executable, "cwd": self.cwd, "commands": self.commands,
                 "env": {k: env.get(k) for k in DRIVER_ENV}}
 
 

@@ -1,0 +1,111 @@
+"""bt-robot fleet --ray: the homes as Ray actors (one per home) on a local Ray instance (`--ray local`).
+
+The Ray fleet must give the same homes as the local-process fleet with the same seed: each home's
+actor runs the same `bt-robot run` command lines, with the fleet's Python, PYTHONPATH and thread
+settings (a Ray worker alone would set OMP_NUM_THREADS=1)."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bt_robot.fleet.server import oxigraph_cli
+
+try:
+    import ray  # noqa: F401
+except ImportError:
+    HAVE_RAY = False
+else:
+    HAVE_RAY = True
+
+pytestmark = [pytest.mark.slow, pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")]
+
+QID = re.compile(r'"(q\d+-)[0-9a-f]{12}(-\d+)"')
+
+
+def masked_qa(path: Path) -> str:
+    """qa.jsonl with the random token of each question id masked (ids are q<session>-<12 hex>-<n>)."""
+    text = path.read_text()
+    assert QID.search(text), f"no question id in {path}"
+    return QID.sub(r'"\1TOKEN\2"', text)
+
+
+def fleet(d: Path, *extra: str) -> tuple[str, float]:
+    cmd = [sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--serve", "--sessions", "1", "--no-render",
+           "--seed", "5", "--run-dir", str(d), *extra]
+    t = time.monotonic()
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1500)
+    wall = time.monotonic() - t
+    assert proc.returncode == 0, proc.stdout[-3000:]
+    assert "done: 2 homes x 1 sessions" in proc.stdout
+    return proc.stdout, wall
+
+
+def test_a_home_actor_runs_its_commands_with_the_fleets_python_pythonpath_and_threads(tmp_path, monkeypatch):
+    from bt_robot.fleet.runner import FleetConfig, RayRunner
+
+    marker = tmp_path / "on_path"
+    marker.mkdir()
+    (marker / "fleet_marker.py").write_text("WHERE = 'the fleet'\n")
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(marker), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    monkeypatch.chdir(tmp_path)
+    runner = RayRunner(FleetConfig(homes=2, sessions=1, run_dir=tmp_path / "d", serve=True, ray="local"))
+    try:
+        assert runner.engine == "ray"
+        probe = ("import os, sys, fleet_marker, bt_robot; print(sys.executable, fleet_marker.WHERE, "
+                 "os.environ.get('OMP_NUM_THREADS'), os.getcwd(), bt_robot.__file__, sep='|')")
+        for s in range(2):  # two sessions: each home's actor is made once and reused
+            for i in range(2):
+                assert runner(i, [sys.executable, "-c", probe], Path(f"home_{i}.log")) == 0
+        assert runner(0, [sys.executable, "-c", "raise SystemExit(3)"], Path("home_0.log")) == 3
+        where = runner.where()
+    finally:
+        runner.close()
+    import bt_robot
+
+    assert [w["home"] for w in where] == ["home_0", "home_1"]
+    assert [w["commands"] for w in where] == [3, 2]
+    assert len({w["pid"] for w in where}) == 2 and all(w["pid"] != os.getpid() for w in where)
+    assert all(w["python"] == sys.executable for w in where)  # the worker is the venv's Python
+    for i in range(2):
+        lines = [ln for ln in (tmp_path / f"home_{i}.log").read_text().splitlines() if not ln.startswith("$ ")]
+        assert len(lines) == 2
+        for ln in lines:
+            exe, mark, omp, cwd, pkg = ln.split("|")
+            assert (exe, mark, omp, cwd) == (sys.executable, "the fleet", "None", str(tmp_path))
+            assert pkg == bt_robot.__file__  # this checkout's bt_robot, as PYTHONPATH says
+    assert not ray.is_initialized()  # close stopped the instance --ray local started
+
+
+@pytest.mark.skipif(oxigraph_cli() is None, reason="the oxigraph CLI (pip install oxigraph) is missing")
+@pytest.mark.timeout(2400)
+def test_a_fleet_on_ray_gives_the_same_homes_as_local_processes(tmp_path):
+    out_ray, wall_ray = fleet(tmp_path / "ray", "--ray", "local")
+    out_local, wall_local = fleet(tmp_path / "local")
+    print(f"\n2 homes x 1 session: Ray (--ray local) {wall_ray:.1f} s, local processes {wall_local:.1f} s, "
+          f"ratio {wall_ray / wall_local:.2f}")
+    assert "Ray at local" in out_ray
+
+    s_ray = json.loads((tmp_path / "ray" / "summary.json").read_text())
+    s_local = json.loads((tmp_path / "local" / "summary.json").read_text())
+    assert (s_ray["engine"], s_ray["ray"]) == ("ray", "local")
+    assert (s_local["engine"], s_local["ray"], s_local["actors"]) == ("local", None, [])
+    assert [a["home"] for a in s_ray["actors"]] == ["home_0", "home_1"]
+    assert all(a["commands"] == 1 and a["python"] == sys.executable for a in s_ray["actors"])
+    assert all(a["env"]["PYTHONPATH"] == os.environ.get("PYTHONPATH") for a in s_ray["actors"])
+    assert s_ray["published"] == s_local["published"]
+
+    for i in range(2):
+        home_ray, home_local = tmp_path / "ray" / f"home_{i}", tmp_path / "local" / f"home_{i}"
+        sessions = [json.loads(ln)["session"] for ln in (home_ray / "sessions.jsonl").read_text().splitlines()]
+        assert sessions == [0, 1]
+        assert (home_ray / "facts.jsonl").read_bytes() == (home_local / "facts.jsonl").read_bytes()
+        assert masked_qa(home_ray / "qa.jsonl") == masked_qa(home_local / "qa.jsonl")
