@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import socket
 import subprocess
 import sys
 import time
@@ -25,7 +26,7 @@ except ImportError:
 else:
     HAVE_RAY = True
 
-pytestmark = [pytest.mark.slow, pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")]
+needs_ray = pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")
 
 QID = re.compile(r'"(q\d+-)[0-9a-f]{12}(-\d+)"')
 
@@ -48,6 +49,64 @@ def fleet(d: Path, *extra: str) -> tuple[str, float]:
     return proc.stdout, wall
 
 
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_without_ray_or_a_cluster_there_the_error_says_so(monkeypatch):
+    from bt_robot.errors import UserError
+    from bt_robot.fleet.runner import FleetConfig, RayRunner
+
+    port = free_port()  # nothing listens there
+    with pytest.raises(UserError, match=f"--ray 127.0.0.1:{port}: no Ray cluster answers there"):
+        RayRunner(FleetConfig(homes=1, sessions=1, run_dir=Path("d"), serve=True, ray=f"127.0.0.1:{port}"))
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray fails
+    with pytest.raises(UserError, match="ray is not installed"):
+        RayRunner(FleetConfig(homes=1, sessions=1, run_dir=Path("d"), serve=True, ray="local"))
+
+
+@pytest.mark.slow
+@needs_ray
+def test_a_home_actor_on_a_running_cluster_imports_the_fleets_bt_robot(tmp_path, monkeypatch):
+    """A cluster started without the fleet's PYTHONPATH (`ray start --head`): the fleet sends it. (The
+    driver runs outside the checkout: Ray would put its working directory on the workers' path.)"""
+    from bt_robot.fleet.runner import FleetConfig, RayRunner
+
+    monkeypatch.chdir(tmp_path)
+
+    port = free_port()
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    head = subprocess.Popen([str(Path(sys.executable).with_name("ray")), "start", "--head", "--port", str(port),
+                             "--num-cpus", "1", "--include-dashboard=false", "--block"], cwd=tmp_path, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while True:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=1).close()
+                break
+            except OSError:
+                assert head.poll() is None and time.monotonic() < deadline
+                time.sleep(0.5)
+        runner = RayRunner(FleetConfig(homes=1, sessions=1, run_dir=tmp_path / "d", serve=True,
+                                       ray=f"127.0.0.1:{port}"))
+        try:
+            log = tmp_path / "home_0.log"
+            assert runner(0, [sys.executable, "-c", "import bt_robot; print(bt_robot.__file__)"], log) == 0
+        finally:
+            runner.close()
+    finally:
+        head.terminate()
+        head.wait(timeout=60)
+    import bt_robot
+
+    assert log.read_text().splitlines()[-1] == bt_robot.__file__
+
+
+@pytest.mark.slow
+@needs_ray
 def test_a_home_actor_runs_its_commands_with_the_fleets_python_pythonpath_and_threads(tmp_path, monkeypatch):
     from bt_robot.fleet.runner import FleetConfig, RayRunner
 
@@ -85,6 +144,8 @@ def test_a_home_actor_runs_its_commands_with_the_fleets_python_pythonpath_and_th
     assert not ray.is_initialized()  # close stopped the instance --ray local started
 
 
+@pytest.mark.slow
+@needs_ray
 @pytest.mark.skipif(oxigraph_cli() is None, reason="the oxigraph CLI (pip install oxigraph) is missing")
 @pytest.mark.timeout(2400)
 def test_a_fleet_on_ray_gives_the_same_homes_as_local_processes(tmp_path):

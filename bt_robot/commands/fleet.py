@@ -21,8 +21,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     where = p.add_mutually_exclusive_group(required=True)
     where.add_argument("--serve", action="store_true", help="start `oxigraph serve` on 127.0.0.1 in RUN_DIR/server")
     where.add_argument("--server", metavar="URL", help="a SPARQL 1.1 query URL (its update URL: /query -> /update)")
-    p.add_argument("--ray", metavar="ADDRESS", help="run the homes as Ray tasks on this cluster (pip install ray; "
-                   "RUN_DIR must be on a file system the workers share)")
+    p.add_argument("--ray", metavar="ADDRESS",
+                   help="run each home on its own Ray actor: `local` starts a Ray instance on this machine (stopped "
+                        "at the end), `auto` or HOST:PORT connects to a running cluster (pip install 'bt-robot[ray]'; "
+                        "RUN_DIR and this venv must be on a file system the workers share)")
     p.add_argument("--no-render", action="store_true", help="physics-only worlds: no rendering, ray-cast detector")
     p.add_argument("--seed", type=int, default=0, help="home i is generated and run with seed SEED+i (default 0)")
     p.add_argument("--objects", type=int, default=30, help="objects per generated home (default 30)")

@@ -172,6 +172,7 @@ class RayRunner:
     engine = "ray"
 
     def __init__(self, cfg: FleetConfig):
+        assert cfg.ray is not None
         try:
             import ray
         except ImportError:
@@ -186,8 +187,11 @@ class RayRunner:
         self.started = not ray.is_initialized()
         if self.started:
             kw: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+            if os.environ.get("PYTHONPATH"):  # the workers import HomeActor from this bt_robot, not the cluster's
+                kw["runtime_env"] = {"env_vars": {"PYTHONPATH": os.environ["PYTHONPATH"]}}
             if cfg.ray == "local":  # a new local instance, with a CPU for every home (as the local processes have)
                 kw["num_cpus"] = max(os.cpu_count() or 1, homes)
+            _check_reachable(cfg.ray)
             try:
                 ray.init(address=cfg.ray, **kw)
             except ConnectionError as exc:
@@ -231,6 +235,20 @@ class RayRunner:
         self.actors.clear()
         if self.started and self.ray.is_initialized():
             self.ray.shutdown()
+
+
+def _check_reachable(address: str) -> None:
+    """A UserError when a HOST:PORT Ray address takes no connection (ray.init would retry for minutes)."""
+    import socket
+
+    host, sep, port = address.rpartition(":")
+    if not sep or "://" in address or not port.isdigit():
+        return  # local, auto, or a ray:// client address: ray.init says
+    try:
+        socket.create_connection((host, int(port)), timeout=5).close()
+    except OSError as exc:
+        raise UserError(f"--ray {address}: no Ray cluster answers there ({exc}); `ray start --head` starts one, "
+                        "`--ray local` starts one for this fleet only") from None
 
 
 def _runner(cfg: FleetConfig) -> LocalRunner | RayRunner:
