@@ -55,16 +55,26 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_without_ray_or_a_cluster_there_the_error_says_so(monkeypatch):
+def test_without_ray_the_error_says_so(monkeypatch):
+    from bt_robot.errors import UserError
+    from bt_robot.fleet.runner import FleetConfig, RayRunner
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray fails
+    with pytest.raises(UserError, match="ray is not installed"):
+        RayRunner(FleetConfig(homes=1, sessions=1, run_dir=Path("d"), serve=True, ray="local"))
+
+
+@needs_ray
+def test_with_no_cluster_at_the_address_the_error_says_so_at_once(monkeypatch):
     from bt_robot.errors import UserError
     from bt_robot.fleet.runner import FleetConfig, RayRunner
 
     port = free_port()  # nothing listens there
     with pytest.raises(UserError, match=f"--ray 127.0.0.1:{port}: no Ray cluster answers there"):
         RayRunner(FleetConfig(homes=1, sessions=1, run_dir=Path("d"), serve=True, ray=f"127.0.0.1:{port}"))
-    monkeypatch.setitem(sys.modules, "ray", None)  # import ray fails
-    with pytest.raises(UserError, match="ray is not installed"):
-        RayRunner(FleetConfig(homes=1, sessions=1, run_dir=Path("d"), serve=True, ray="local"))
+    monkeypatch.setenv("RAY_ADDRESS", f"127.0.0.1:{port}")  # where auto looks first
+    with pytest.raises(UserError, match=f"--ray auto \\(at 127.0.0.1:{port}\\): no Ray cluster answers there"):
+        RayRunner(FleetConfig(homes=1, sessions=1, run_dir=Path("d"), serve=True, ray="auto"))
 
 
 @pytest.mark.slow

@@ -238,16 +238,26 @@ class RayRunner:
 
 
 def _check_reachable(address: str) -> None:
-    """A UserError when a HOST:PORT Ray address takes no connection (ray.init would retry for minutes)."""
+    """A UserError when a HOST:PORT Ray address, or the cluster ``auto`` finds (``RAY_ADDRESS``,
+    else the last one started here, as ray.init documents), takes no connection: ray.init would
+    retry for minutes."""
+    import os
     import socket
 
+    said = address
+    if address == "auto":
+        current = Path("/tmp/ray/ray_current_cluster")
+        address = os.environ.get("RAY_ADDRESS") or (current.read_text().strip() if current.exists() else "")
+        if not address:
+            return  # ray.init says there is none
     host, sep, port = address.rpartition(":")
     if not sep or "://" in address or not port.isdigit():
-        return  # local, auto, or a ray:// client address: ray.init says
+        return  # local, or a ray:// client address: ray.init says
     try:
         socket.create_connection((host, int(port)), timeout=5).close()
     except OSError as exc:
-        raise UserError(f"--ray {address}: no Ray cluster answers there ({exc}); `ray start --head` starts one, "
+        at = "" if said == address else f" (at {address})"
+        raise UserError(f"--ray {said}{at}: no Ray cluster answers there ({exc}); `ray start --head` starts one, "
                         "`--ray local` starts one for this fleet only") from None
 
 
