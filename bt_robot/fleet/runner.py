@@ -100,7 +100,8 @@ def _run_local(cmd: list[str], log: Path, env: dict[str, str] | None = None, cwd
 
 # What a home's command takes from the fleet's own environment when it runs on a Ray worker, set or
 # unset as in the fleet: where bt_robot is imported from, and the thread counts (a Ray worker sets
-# OMP_NUM_THREADS=1, which the same command run locally does not have).
+# OMP_NUM_THREADS=1, which the same command run locally does not have; the learner sets torch's
+# threads itself, but numpy's BLAS reads it).
 DRIVER_ENV = ("PYTHONPATH", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "CUDA_VISIBLE_DEVICES")
 
 
