@@ -6,7 +6,8 @@ ordinary ``bt-robot run`` (its own process: ``run --run-dir D/home_<i>`` the fir
 Ray (one actor per home, running the same commands) when an address is given. When a home's
 session is over, the general facts its people confirmed or corrected in it are read from its KB
 (read-only) and written to the shared graph (:mod:`bt_robot.fleet.shared`), with its journal in
-``D/home_<i>/shared.journal`` while the server is away. Experience stays in the home's own KB, which nothing else opens.
+``D/home_<i>/shared.journal`` while the server is away. Experience stays in the home's own KB,
+which nothing else opens.
 
 ``D/fleet.json`` (settings), ``D/server.json`` (the served endpoint: url, pid, directory),
 ``D/summary.json`` and ``D/report.md`` are the fleet's own.
@@ -168,7 +169,9 @@ class RayRunner:
     kills them and disconnects (stopping the Ray instance that ``--ray local`` started).
 
     The workers run the same commands, with the fleet's ``sys.executable`` and paths: the run
-    directory and the venv must be on a file system they share (no ``runtime_env`` is sent)."""
+    directory and the venv must be on a file system they share (no working directory is sent;
+    the ``runtime_env`` holds only the fleet's ``PYTHONPATH``, so that a cluster's workers import
+    this ``bt_robot``)."""
 
     engine = "ray"
 
