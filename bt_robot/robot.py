@@ -372,28 +372,12 @@ class RobotRun:
         })
 
     def _restore_dialogue_memory(self) -> None:
-        """Guesses a person rejected, (class, relation) pairs a person could not answer or answered
-        with a tail already known, are not asked again after a resume."""
-        given = {(h, r, t) for h, r, t, _, _ in self.kb.fact_rows(sources=["prior"])}
-        for qa in self.kb.answers():
-            if qa.fact is not None:
-                trip = (qa.fact.head, qa.fact.relation, qa.fact.tail)
-                if qa.outcome == "corrected" and trip in given:
-                    self.ctx.complete.add(trip[:2])
-                given.add(trip)
-            if qa.outcome in ("rejected", "corrected") and qa.kind == "yes_no" and qa.tail:
-                self.ctx.rejected.add((qa.head, qa.relation, qa.tail))
-            if qa.outcome == "unknown" and qa.kind == "yes_no" and qa.head and qa.relation and qa.tail:
-                self.ctx.undecided.add((qa.head, qa.relation, qa.tail))
-            elif qa.outcome == "unknown" and qa.head and qa.relation and qa.group != "verify":
-                who = self.ctx.dont_know.setdefault((qa.head, qa.relation), set())
-                who.add(qa.person or "?")
-                from bt_robot.tree.interaction import DONT_KNOW_ASKS
+        """What the dialogue remembers (guesses a person rejected, (class, relation) pairs a person
+        could not answer or answered with a tail already known), rebuilt from the KB's answers by
+        the rules the live dialogue follows (bt_robot.tree.dialogue.DialogueMemory)."""
+        from bt_robot.tree.dialogue import DialogueMemory
 
-                if len(who) >= min(DONT_KNOW_ASKS, len(getattr(getattr(self, "human", None), "members", [None]))):
-                    self.ctx.unanswerable.add((qa.head, qa.relation))
-            if qa.kind == "yes_no" and qa.head and qa.relation:
-                self.ctx.asked[(qa.head, qa.relation)] = self.ctx.asked.get((qa.head, qa.relation), 0) + 1
+        self.ctx.memory = DialogueMemory.from_kb(self.kb, members=self.ctx.memory.members)
 
     # ------------------------------------------------------------------ the loop
     @property

@@ -9,7 +9,7 @@ from bt_robot.tree import context as K
 from bt_robot.tree.answering import AnswerUserQuestion, UserQuestionPending
 from bt_robot.tree.context import RobotContext
 from bt_robot.tree.exploration import BatteryLow, ChargeUntil, GoToDock, GoToNextPlace, LookAround, SleepUntilMorning
-from bt_robot.tree.interaction import AskHuman, NextDetection, QueryKB, UpdateKB
+from bt_robot.tree.interaction import NextDetection, QueryKB, dialogue_subtree
 from bt_robot.tree.training import TrainingCondition, TrainSession
 
 
@@ -21,7 +21,8 @@ def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
         |-- Learn (sequence): TrainingCondition? -> [GoToDock] -> TrainSession -> [ChargeUntil | SleepUntilMorning]
         |-- Recharge (sequence): BatteryLow? -> GoToDock -> ChargeUntil
         `-- Explore (selector)
-            |-- Interact (sequence): NextDetection -> QueryKB (A) -> AskHuman (B) -> UpdateKB (C)
+            |-- Interact (sequence): NextDetection -> QueryKB (A) -> Dialogue (B, C: see
+            |   bt_robot.tree.interaction.dialogue_subtree): AskHuman -> UpdateKB
             `-- GoLook (sequence): GoToNextPlace -> LookAround
 
     Learning and exploring are branches of one selector, so they never run together; the
@@ -47,7 +48,7 @@ def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
         ]),
         py_trees.composites.Selector("Explore", memory=False, children=[
             py_trees.composites.Sequence("Interact", memory=True, children=[
-                NextDetection(ctx), QueryKB(ctx), AskHuman(ctx), UpdateKB(ctx),
+                NextDetection(ctx), QueryKB(ctx), dialogue_subtree(ctx),
             ]),
             py_trees.composites.Sequence("GoLook", memory=True, children=[
                 GoToNextPlace(ctx), LookAround(ctx),
@@ -74,6 +75,7 @@ def init_blackboard(ctx: RobotContext, session: int, sessions_done: int, new_fac
     bb.set(K.USER_QUESTION, None)
     bb.set(K.LAST_ANSWER, None)
     bb.set(K.TRAINED_THIS_NIGHT, False)
+    bb.set(K.CONVERSATION, None)
     return bb
 
 

@@ -15,6 +15,7 @@ from typing import Any
 
 from bt_robot.config import RunConfig
 from bt_robot.ontology import Ontology
+from bt_robot.tree.dialogue import DialogueMemory
 
 # Blackboard keys (relative to the tree's namespace).
 DETECTIONS = "detections"  # list[Detection] still to handle from the last look
@@ -30,9 +31,10 @@ ACTIVITY = "activity"  # exploring / asking / training / docking / answering / s
 USER_QUESTION = "user_question"  # (text, reply callback or None): a person's question being answered
 LAST_ANSWER = "last_answer"  # the robot's last answer to a person
 TRAINED_THIS_NIGHT = "trained_this_night"  # night condition: one session a night
+CONVERSATION = "conversation"  # the Conversation under way (bt_robot.tree.interaction), None between them
 KEYS = (
     DETECTIONS, DETECTION, GUESS, QUESTION, OUTCOME, NEW_FACTS, SESSION, SESSIONS_DONE,
-    PLACE, ACTIVITY, USER_QUESTION, LAST_ANSWER, TRAINED_THIS_NIGHT,
+    PLACE, ACTIVITY, USER_QUESTION, LAST_ANSWER, TRAINED_THIS_NIGHT, CONVERSATION,
 )
 
 
@@ -77,16 +79,70 @@ class RobotContext:
     user_questions: "queue.Queue[tuple[str, Callable[[str], None] | None]]" = field(default_factory=queue.Queue)
     sessions: Any = None  # bt_robot.robot.SessionManager: prepares and finishes training jobs
     wall_clock_human: bool = False  # terminal / web humans wait in wall-clock seconds
-    rejected: set[tuple[str, str, str]] = field(default_factory=set)  # guesses a person said no to
-    undecided: set[tuple[str, str, str]] = field(default_factory=set)  # guesses a person did not know
-    asked: dict[tuple[str, str], int] = field(default_factory=dict)  # (class, relation) -> times asked
-    unanswerable: set[tuple[str, str]] = field(default_factory=set)  # (class, relation) a person did not know
-    complete: set[tuple[str, str]] = field(default_factory=set)  # (class, relation) a person answered with a tail already known
     counters: dict[str, int] = field(default_factory=dict)
     transcript: list[str] = field(default_factory=list)  # the current dialogue, for its one log line
     last_stored: tuple[str, str, str] | None = None  # the fact said back last: a person may correct it
     beliefs: Any = None  # bt_robot.tree.believing.Beliefs (None: every answer is a fact, tests' default)
-    dont_know: dict[tuple[str, str], set[str]] = field(default_factory=dict)  # (class, relation) -> who did not know
+    memory: DialogueMemory = field(default_factory=DialogueMemory)  # what the dialogue remembers
+
+    def __post_init__(self) -> None:
+        if self.memory.members == 1:  # a household: who else can be asked after an "I don't know"
+            self.memory.members = len(getattr(self.human, "members", [None]))
+
+    # what the dialogue remembers, by the names the phases and the relation rules read
+    @property
+    def rejected(self) -> set[tuple[str, str, str]]:
+        """Guesses a person said no to."""
+        return self.memory.rejected
+
+    @rejected.setter
+    def rejected(self, value: set[tuple[str, str, str]]) -> None:
+        self.memory.rejected = value
+
+    @property
+    def undecided(self) -> set[tuple[str, str, str]]:
+        """Guesses a person did not know."""
+        return self.memory.undecided
+
+    @undecided.setter
+    def undecided(self, value: set[tuple[str, str, str]]) -> None:
+        self.memory.undecided = value
+
+    @property
+    def asked(self) -> dict[tuple[str, str], int]:
+        """(class, relation) -> times asked."""
+        return self.memory.asked
+
+    @asked.setter
+    def asked(self, value: dict[tuple[str, str], int]) -> None:
+        self.memory.asked = value
+
+    @property
+    def unanswerable(self) -> set[tuple[str, str]]:
+        """(class, relation) nobody could answer: not asked again."""
+        return self.memory.unanswerable
+
+    @unanswerable.setter
+    def unanswerable(self, value: set[tuple[str, str]]) -> None:
+        self.memory.unanswerable = value
+
+    @property
+    def complete(self) -> set[tuple[str, str]]:
+        """(class, relation) a person answered with a tail already known."""
+        return self.memory.complete
+
+    @complete.setter
+    def complete(self, value: set[tuple[str, str]]) -> None:
+        self.memory.complete = value
+
+    @property
+    def dont_know(self) -> dict[tuple[str, str], set[str]]:
+        """(class, relation) -> who did not know."""
+        return self.memory.dont_know
+
+    @dont_know.setter
+    def dont_know(self, value: dict[tuple[str, str], set[str]]) -> None:
+        self.memory.dont_know = value
 
     def human_now(self) -> float:
         """The clock a human's delays and timeouts run on."""

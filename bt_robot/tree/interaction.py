@@ -1,6 +1,17 @@
-"""Behaviours for one detection: query the KB (A), ask the human (B), update the KB (C)."""
+"""Behaviours for one detection: query the KB (A), ask the human (B), update the KB (C).
+
+The conversation about a guess is a subtree (:func:`dialogue_subtree`), one behaviour a step, so
+the tree's snapshots show where it stands; the blackboard's ``conversation`` holds its state (a
+:class:`Conversation`), and what the robot remembers of it afterwards is the context's
+:class:`~bt_robot.tree.dialogue.DialogueMemory`.
+"""
 
 from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from datetime import datetime
+from typing import TYPE_CHECKING
 
 import py_trees
 from py_trees.common import Access, Status
@@ -8,21 +19,18 @@ from typing_extensions import override
 
 from bt_robot.tree import context as K
 from bt_robot.tree import phases
-from bt_robot.tree.context import RobotContext
+from bt_robot.tree.context import Guess, RobotContext
+from bt_robot.tree.dialogue import DONT_KNOW_ASKS, RETRY_WORTH  # noqa: F401  (their old home)
 
-DONT_KNOW_ASKS = 2
-"""People asked about a (class, relation) before their "I don't know"s close it (one in a
-household of one) ..."""
-RETRY_WORTH = 0.25
-"""... while asking someone else after an "I don't know" pays: the share of such second askings
-that got an answer, (answered + 1) / (asked + 2), at least this. Members of a household mostly
-know the same things; where nobody knows, the robot learns to stop asking round."""
+if TYPE_CHECKING:
+    from bt_robot.hri import ParsedAnswer, Question
+    from bt_robot.tree.phases import Stored
+
 
 
 def retry_pays(ctx: RobotContext) -> bool:
     """Whether to ask another member after an "I don't know" (see :data:`RETRY_WORTH`)."""
-    asked, answered = ctx.counters.get("dont_know_retries", 0), ctx.counters.get("dont_know_retries_answered", 0)
-    return (answered + 1) / (asked + 2) >= RETRY_WORTH
+    return ctx.memory.retry_pays()
 
 
 class RobotBehaviour(py_trees.behaviour.Behaviour):
@@ -75,11 +83,135 @@ class QueryKB(RobotBehaviour):
         return Status.SUCCESS
 
 
-class _Dialogue(RobotBehaviour):
-    """Poses a question to the human and waits for the answer without blocking a tick."""
+NAMED = ("no", "entity", "new_entity")
+"""Answer kinds that may name a tail ("no, the bedroom", "the bedroom")."""
 
-    def _pose(self, question) -> None:
-        self._question = question
+
+@dataclass(frozen=True)
+class Conversation:
+    """Where the conversation about a guess stands (the blackboard's ``conversation``).
+
+    ``stage``: the question asked last (yes_no / open / check_back), ``question`` and ``asked_at``
+    that question; ``text`` and ``parsed`` its answer (``timed_out``: none came); ``hedged``: the
+    last answer parsed was hedged ("I think so"); ``verdict``: the person's judgement of the guess
+    ("confirmed" / "other" / None); ``tail``: the tail to store once named for sure; ``outcome``:
+    how it ended (None while under way).
+    """
+
+    guess: Guess
+    stage: str = "yes_no"
+    question: Question | None = None
+    asked_at: datetime | None = None
+    text: str | None = None
+    parsed: ParsedAnswer | None = None
+    timed_out: bool = False
+    hedged: bool = False
+    verdict: str | None = None
+    tail: str | None = None
+    outcome: str | None = None
+
+    def __repr__(self) -> str:
+        g = self.guess
+        said = "timeout" if self.timed_out else repr(self.text) if self.text is not None else "waiting"
+        end = f" -> {self.outcome}" if self.outcome else ""
+        return f"{self.stage} ({g.head} {g.relation} {g.tail}): {said}{end}"
+
+    def named(self) -> bool:
+        """The last answer named a tail."""
+        return self.parsed is not None and self.parsed.kind in NAMED and bool(self.parsed.entity)
+
+
+class _Step(RobotBehaviour):
+    """A step of the conversation: reads and writes the blackboard's conversation, and stores
+    the conversation's answers (phase C) through :func:`bt_robot.tree.phases.store_answer`."""
+
+    def __init__(self, name: str, ctx: RobotContext, reads: tuple[str, ...] = (), writes: tuple[str, ...] = ()):
+        super().__init__(name, ctx, reads=(K.GUESS, K.SESSION) + reads,
+                         writes=(K.CONVERSATION, K.OUTCOME, K.NEW_FACTS, K.ACTIVITY) + writes)
+
+    @property
+    def conv(self) -> Conversation:
+        conv = self.bb.get(K.CONVERSATION)
+        assert isinstance(conv, Conversation), "a dialogue step outside a conversation"
+        return conv
+
+    def _update_conv(self, **changes: object) -> Conversation:
+        conv = dataclasses.replace(self.conv, **changes)  # type: ignore[arg-type]
+        self.bb.set(K.CONVERSATION, conv)
+        return conv
+
+    def _finish(self, outcome: str, fact: tuple[str, str, str] | None, text: str | None) -> Status:
+        """Stores the conversation's last answer with ``outcome``, says back what was stored,
+        counts and logs it: the conversation ends (SUCCESS)."""
+        conv = self.conv
+        g, question, asked_at = conv.guess, conv.question, conv.asked_at
+        memory = self.ctx.memory
+        retries = memory.retries, memory.retries_answered
+        stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, g, hedged=conv.hedged)
+        if memory.retries > retries[0]:  # someone else had not known: did this one?
+            self.ctx.count("dont_know_retries")
+            if memory.retries_answered > retries[1]:
+                self.ctx.count("dont_know_retries_answered")
+        if stored.statement:
+            self.ctx.say(stored.statement)
+        self.ctx.count("questions")
+        src = f" [{g.source} guess {g.score:.2f}]"
+        said = " ".join(self.ctx.transcript) or (question.text if question else "")
+        self.ctx.log(f"[s{self.bb.get(K.SESSION)} q{self.ctx.counters['questions']}] {said} -> {outcome}"
+                     + (f": {stored.statement}" if stored.statement else "") + src
+                     + (f" stored=({', '.join(stored.fact)})" if stored.new and stored.fact else ""))
+        self.ctx.transcript.clear()
+        if stored.fact is not None and not stored.doubted:
+            self.ctx.last_stored = stored.fact
+        if stored.new and stored.fact is not None:
+            self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + 1)
+        if self.ctx.live is not None:
+            self._publish(stored, outcome, fact, g)
+        self.ctx.count(f"outcome_{outcome}")
+        # the person's verdict on the guess, by the guess's source
+        self.ctx.count(f"{g.source}_{conv.verdict or 'unanswered'}")
+        if g.findable:  # simulated person: the question had something to find
+            self.ctx.count("findable_questions")
+            if conv.verdict == "confirmed":
+                self.ctx.count("findable_confirmed")
+        self._update_conv(outcome=outcome)
+        self.bb.set(K.OUTCOME, outcome)
+        self.bb.set(K.ACTIVITY, "exploring")
+        self.feedback_message = outcome
+        return Status.SUCCESS
+
+    def _publish(self, stored: Stored, outcome: str, fact: tuple[str, str, str] | None, g: Guess) -> None:
+        """The live graph after an answer: a new fact, or a doubted answer, with its belief and who
+        said it; a guess the answer made disbelieved, and retracted facts, are no longer drawn."""
+        from bt_robot.live import GraphFact
+
+        session = self.bb.get(K.SESSION)
+        person = self.ctx.human.name
+        src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
+        out = []
+        if stored.new and stored.fact is not None:
+            h, r, t = stored.fact
+            out.append(GraphFact(h, r, t, src, session, new=True, belief=stored.belief, person=person))
+        elif stored.doubted and fact is not None:
+            h, r, t = fact
+            out.append(GraphFact(h, r, t, src, session, belief=stored.belief, person=person, status="doubted"))
+        gone = list(stored.retracted)
+        beliefs = self.ctx.beliefs
+        if beliefs is not None and not beliefs.trust:
+            guess = (g.head, g.relation, g.tail)
+            if beliefs.belief(guess) is not None and beliefs.status_of(guess) in ("disbelieved", "retracted"):
+                gone.append(guess)
+        out += [GraphFact(h, r, t, "human-confirmed", session, belief=beliefs.belief((h, r, t)) if beliefs else None,
+                          status="retracted") for h, r, t in gone]
+        if out and self.ctx.live is not None:
+            self.ctx.live.add_facts(out)
+
+
+class _Asking(_Step):
+    """A step that poses a question and waits for its answer without blocking a tick."""
+
+    def _pose(self, question: Question) -> None:
+        self._question: Question | None = question
         self._asked_at = self.ctx.world.clock.now
         self._deadline = self.ctx.human_now() + self.ctx.config.answer_timeout
         self.ctx.human.ask(question, self.ctx.human_now())
@@ -101,16 +233,45 @@ class _Dialogue(RobotBehaviour):
             return None, True
         return None, False
 
+    def _answer(self) -> Status | None:
+        """RUNNING while waiting; None once the answer (or the timeout) is in the conversation."""
+        text, timed_out = self._poll()
+        if timed_out:
+            self._update_conv(timed_out=True)
+            self.feedback_message = "no answer"
+            return None
+        if text is None:
+            self.feedback_message = "waiting for an answer"
+            return Status.RUNNING
+        from bt_robot.hri import parse_answer
 
-class AskHuman(_Dialogue):
-    """Phase B: asks "Is the mug in the kitchen?"; RUNNING until answered or timed out.
+        assert self._question is not None
+        parsed = parse_answer(text, self._question, self.ctx.ontology)
+        self._update_conv(text=text, parsed=parsed, hedged=bool(parsed.hedged))
+        return None
 
-    Writes the parsed answer to the blackboard as OUTCOME (a tuple: text, ParsedAnswer | None).
-    A timeout is recorded as such and the robot moves on (SUCCESS).
-    """
+
+class NothingToAsk(RobotBehaviour):
+    """SUCCESS when phase A found nothing to ask about the detection (no conversation)."""
+
+    def __init__(self, ctx: RobotContext, name: str = "NothingToAsk?"):
+        super().__init__(name, ctx, reads=(K.GUESS,), writes=(K.OUTCOME, K.CONVERSATION))
+
+    @override
+    def update(self) -> Status:
+        if self.bb.get(K.GUESS) is not None:
+            return Status.FAILURE
+        self.bb.set(K.OUTCOME, None)
+        self.bb.set(K.CONVERSATION, None)
+        return Status.SUCCESS
+
+
+class AskHuman(_Asking):
+    """Phase B: asks "Is the mug in the kitchen?"; RUNNING until answered or timed out (SUCCESS
+    either way: the answer, or the timeout, is in the conversation)."""
 
     def __init__(self, ctx: RobotContext, name: str = "AskHuman"):
-        super().__init__(name, ctx, reads=(K.GUESS, K.SESSION), writes=(K.QUESTION, K.OUTCOME))
+        super().__init__(name, ctx, writes=(K.QUESTION,))
 
     @override
     def initialise(self) -> None:
@@ -119,8 +280,6 @@ class AskHuman(_Dialogue):
         self._question = None
         g = self.bb.get(K.GUESS)
         self.bb.set(K.OUTCOME, None)
-        if g is None:
-            return
         q = make_yes_no(g.head, g.relation, g.tail, self.ctx.ontology, session=self.bb.get(K.SESSION),
                         detection_id=g.detection_id)
         self.bb.set(K.QUESTION, q)
@@ -131,209 +290,263 @@ class AskHuman(_Dialogue):
             else:  # someone who has not said "I don't know" about it
                 choose(self.ctx.dont_know.get((g.head, g.relation), set()))
         self._pose(q)
+        self.bb.set(K.CONVERSATION, Conversation(g, "yes_no", q, self._asked_at))
 
     @override
     def update(self) -> Status:
-        if self._question is None:
-            return Status.SUCCESS
-        text, timed_out = self._poll()
-        if timed_out:
-            self.bb.set(K.OUTCOME, ("timeout", None, self._asked_at))
-            self.feedback_message = "no answer: moving on"
-            return Status.SUCCESS
-        if text is None:
-            self.feedback_message = "waiting for an answer"
-            return Status.RUNNING
-        from bt_robot.hri import parse_answer
-
-        self.bb.set(K.OUTCOME, (text, parse_answer(text, self._question, self.ctx.ontology), self._asked_at))
+        waiting = self._answer()
+        if waiting is not None:
+            return waiting
+        conv = self.conv
+        if conv.parsed is not None:
+            kind = conv.parsed.kind
+            self._update_conv(verdict="confirmed" if kind == "yes" else "other" if kind in NAMED else None)
+            self.feedback_message = kind
         return Status.SUCCESS
 
 
-class UpdateKB(_Dialogue):
-    """Phase C: store the confirmed fact, or ask for the right one and store it as corrected.
+class Settled(_Step):
+    """A yes/no answer that ends the conversation at once, stored as such (SUCCESS); FAILURE
+    when the answer is not of this ``case``:
 
-    yes -> (mug, ObjInRoom, kitchen) human-confirmed. no, or "I don't know" -> "Where is the
-    mug, then?", the answer fuzzy-matched to an entity of the relation's range (a check-back
-    question when unsure; a new entity of the right kind when none matches) and stored as
-    human-corrected. "I don't know" to that, a timeout or an answer it cannot understand:
-    nothing stored. A fact the robot already holds (prior or told before) is kept as an
-    answer that affirms it, not stored again and not counted as new. Either way the robot
-    says back what it stored. Each stored fact is one atomic write with its answer.
+    ``timeout``: no answer; ``verify``: a doubted answer asked again (a yes or a no, no follow-up);
+    ``yes``: the guess confirmed; ``unparsed``: not understood (said so).
     """
 
-    def __init__(self, ctx: RobotContext, name: str = "UpdateKB"):
-        super().__init__(name, ctx, reads=(K.GUESS, K.QUESTION, K.SESSION),
-                         writes=(K.OUTCOME, K.NEW_FACTS, K.ACTIVITY))
+    def __init__(self, ctx: RobotContext, case: str, name: str):
+        super().__init__(name, ctx)
+        self.case = case
+
+    @override
+    def update(self) -> Status:
+        conv = self.conv
+        g, kind = conv.guess, conv.parsed.kind if conv.parsed is not None else None
+        guess = (g.head, g.relation, g.tail)
+        if self.case == "timeout":
+            return self._finish("timeout", None, None) if conv.timed_out else Status.FAILURE
+        if self.case == "verify":
+            if g.source != "verify":
+                return Status.FAILURE
+            if kind == "yes":
+                return self._finish("confirmed", guess, conv.text)
+            if kind in NAMED:
+                return self._finish("rejected", None, conv.text)
+            return self._finish("unknown" if kind == "unknown" else "unparsed", None, conv.text)
+        if self.case == "yes":
+            return self._finish("confirmed", guess, conv.text) if kind == "yes" else Status.FAILURE
+        if kind == "unparsed":
+            self.ctx.say("Sorry, I did not understand that.")
+            return self._finish("unparsed", None, conv.text)
+        return Status.FAILURE
+
+
+class TailNamed(_Step):
+    """SUCCESS when the answer named a tail ("no, the bedroom", "the bedroom")."""
+
+    def __init__(self, ctx: RobotContext, name: str = "TailNamed?"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        return Status.SUCCESS if self.conv.named() else Status.FAILURE
+
+
+class RecordNo(_Step):
+    """Stores a plain "no" to the guess (rejected), or an "I don't know" (which is not no: the
+    guess is not asked again, but the person may still know another answer); SUCCESS."""
+
+    def __init__(self, ctx: RobotContext, name: str = "RecordNo"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        conv = self.conv
+        outcome = "unknown" if conv.parsed is not None and conv.parsed.kind == "unknown" else "rejected"
+        phases.store_answer(self.ctx, conv.question, conv.text, outcome, None, conv.asked_at, conv.guess,
+                            hedged=conv.hedged)
+        self.feedback_message = outcome
+        return Status.SUCCESS
+
+
+class _FollowUp(_Asking):
+    """A follow-up question: posed when the step starts, its answer read from the next tick on."""
+
+    stage = ""
+
+    def _make(self, conv: Conversation) -> Question:
+        raise NotImplementedError
 
     @override
     def initialise(self) -> None:
         self._question = None
-        self._stage = "start"
-        self._candidate: str | None = None
-        self._verdict: str | None = None  # "confirmed" / "other" once the person judged the guess
-        self._hedged = False  # the last answer parsed was hedged ("I think so")
+        q = self._make(self.conv)
+        self._pose(q)
+        self._update_conv(stage=self.stage, question=q, asked_at=self._asked_at, text=None, parsed=None)
+        self._posed_now = True
 
-    def _finish(self, outcome: str, fact, text, question, asked_at) -> Status:
-        g = self.bb.get(K.GUESS)
-        # a correction naming a tail the robot already knew: the person says what it knows is the
-        # answer, so that (class, relation) is complete and is not asked again
-        complete = (outcome == "corrected" and fact is not None
-                    and fact[2] in self.ctx.kb.known_tails(fact[0], fact[1]))
-        stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, g, hedged=self._hedged)
-        if complete:
-            self.ctx.complete.add((fact[0], fact[1]))
-        # a correction rejects the guess, unless the person had said "I don't know" to it
-        if outcome == "rejected" or (outcome == "corrected" and g is not None
-                                     and (g.head, g.relation, g.tail) not in self.ctx.undecided):
-            self.ctx.rejected.add((g.head, g.relation, g.tail))
-        if g is not None and g.source != "verify" and self.ctx.dont_know.get((g.head, g.relation)):
-            self.ctx.count("dont_know_retries")  # someone else had not known: did this one?
-            if outcome != "unknown":
-                self.ctx.count("dont_know_retries_answered")
-        if outcome == "unknown" and g is not None and g.source != "verify":
-            # "I don't know": ask someone else (once: members share most of what they know, so a
-            # third asking rarely finds more, and only while that pays); then it is closed
-            who = self.ctx.dont_know.setdefault((g.head, g.relation), set())
-            who.add(self.ctx.human.name)
-            if len(who) >= min(DONT_KNOW_ASKS, len(getattr(self.ctx.human, "members", [None]))) \
-                    or not retry_pays(self.ctx):
-                self.ctx.unanswerable.add((g.head, g.relation))
-        if stored.statement:
-            self.ctx.say(stored.statement)
-        self.ctx.count("questions")
-        src = f" [{g.source} guess {g.score:.2f}]" if g is not None else ""
-        said = " ".join(self.ctx.transcript) or (question.text if question else "")
-        self.ctx.log(f"[s{self.bb.get(K.SESSION)} q{self.ctx.counters['questions']}] {said} -> {outcome}"
-                     + (f": {stored.statement}" if stored.statement else "") + src
-                     + (f" stored=({', '.join(stored.fact)})" if stored.new and stored.fact else ""))
-        self.ctx.transcript.clear()
-        if stored.fact is not None and not stored.doubted:
-            self.ctx.last_stored = stored.fact
-        if stored.new and stored.fact is not None:
-            self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + 1)
-        if self.ctx.live is not None:
-            self._publish(stored, outcome, fact, g)
-        self.ctx.count(f"outcome_{outcome}")
-        if g is not None:  # the person's verdict on the guess, by the guess's source
-            self.ctx.count(f"{g.source}_{self._verdict or 'unanswered'}")
-            if g.findable:  # simulated person: the question had something to find
-                self.ctx.count("findable_questions")
-                if self._verdict == "confirmed":
-                    self.ctx.count("findable_confirmed")
-        self.bb.set(K.OUTCOME, outcome)
-        self.bb.set(K.ACTIVITY, "exploring")
-        self.feedback_message = outcome
-        return Status.SUCCESS
-
-    def _publish(self, stored, outcome: str, fact, g) -> None:
-        """The live graph after an answer: a new fact, or a doubted answer, with its belief and who
-        said it; a guess the answer made disbelieved, and retracted facts, are no longer drawn."""
-        from bt_robot.live import GraphFact
-
-        session = self.bb.get(K.SESSION)
-        person = self.ctx.human.name
-        src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
-        out = []
-        if stored.new and stored.fact is not None:
-            h, r, t = stored.fact
-            out.append(GraphFact(h, r, t, src, session, new=True, belief=stored.belief, person=person))
-        elif stored.doubted and fact is not None:
-            h, r, t = fact
-            out.append(GraphFact(h, r, t, src, session, belief=stored.belief, person=person, status="doubted"))
-        gone = list(stored.retracted)
-        beliefs = self.ctx.beliefs
-        if g is not None and beliefs is not None and not beliefs.trust:
-            guess = (g.head, g.relation, g.tail)
-            if beliefs.belief(guess) is not None and beliefs.status_of(guess) in ("disbelieved", "retracted"):
-                gone.append(guess)
-        out += [GraphFact(h, r, t, "human-confirmed", session, belief=beliefs.belief((h, r, t)) if beliefs else None,
-                          status="retracted") for h, r, t in gone]
-        if out:
-            self.ctx.live.add_facts(out)
+    def _settles(self, conv: Conversation) -> bool:
+        raise NotImplementedError
 
     @override
     def update(self) -> Status:
-        from bt_robot.hri import make_open, parse_answer
-
-        g = self.bb.get(K.GUESS)
-        if g is None:
-            return Status.SUCCESS
-        yn_question = self.bb.get(K.QUESTION)
-        if self._stage == "start":
-            outcome = self.bb.get(K.OUTCOME)
-            text, parsed, asked_at = outcome
-            if text == "timeout" and parsed is None:
-                return self._finish("timeout", None, None, yn_question, asked_at)
-            self._yn = (text, asked_at)
-            kind = parsed.kind
-            self._hedged = bool(parsed.hedged)
-            if g.source == "verify":  # a doubted answer asked again: a yes or a no, no follow-up
-                self._verdict = "confirmed" if kind == "yes" else "other" if kind in ("no", "entity", "new_entity") else None
-                if kind == "yes":
-                    return self._finish("confirmed", (g.head, g.relation, g.tail), text, yn_question, asked_at)
-                if kind in ("no", "entity", "new_entity"):
-                    return self._finish("rejected", None, text, yn_question, asked_at)
-                return self._finish("unknown" if kind == "unknown" else "unparsed", None, text, yn_question, asked_at)
-            self._verdict = "confirmed" if kind == "yes" else "other" if kind in ("no", "entity", "new_entity") else None
-            if kind == "yes":
-                return self._finish("confirmed", (g.head, g.relation, g.tail), text, yn_question, asked_at)
-            if kind in ("no", "entity", "new_entity") and parsed.entity:  # "no, the bedroom" / "the bedroom"
-                return self._take_entity(parsed, text, yn_question, asked_at)
-            if kind == "unparsed":
-                self.ctx.say("Sorry, I did not understand that.")
-                return self._finish("unparsed", None, text, yn_question, asked_at)
-            if kind == "unknown":
-                # "I don't know" is not "no": that guess is not asked again, but the person may
-                # still know another answer, so ask for it (an open "I don't know" closes the pair)
-                phases.store_answer(self.ctx, yn_question, text, "unknown", None, asked_at, g, hedged=self._hedged)
-                self.ctx.undecided.add((g.head, g.relation, g.tail))
-            else:  # a plain "no": record it, then ask for the right answer
-                phases.store_answer(self.ctx, yn_question, text, "rejected", None, asked_at, g, hedged=self._hedged)
-                self.ctx.rejected.add((g.head, g.relation, g.tail))
-            self._stage = "open"
-            self._pose(make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
-                                 detection_id=g.detection_id))
+        if self._posed_now:  # the question was just asked
+            self._posed_now = False
             return Status.RUNNING
-        if self._stage in ("open", "check_back"):
-            text, timed_out = self._poll()
-            if timed_out:
-                return self._finish("timeout", None, None, self._question, self._asked_at)
-            if text is None:
-                return Status.RUNNING
-            parsed = parse_answer(text, self._question, self.ctx.ontology)
-            self._hedged = bool(parsed.hedged)
-            if self._stage == "check_back":
-                if parsed.kind == "yes" and self._candidate is not None:  # may be new ("Did you mean the garage?")
-                    return self._store_entity(self._candidate, True, text, self._question, self._asked_at)
-                if parsed.kind in ("entity", "new_entity", "no") and parsed.entity and parsed.sure:
-                    return self._store_entity(parsed.entity, parsed.kind == "new_entity", text, self._question, self._asked_at)
-                return self._finish("unknown", None, text, self._question, self._asked_at)
-            if parsed.kind in ("entity", "new_entity", "no") and parsed.entity:
-                return self._take_entity(parsed, text, self._question, self._asked_at)
-            if parsed.kind == "unparsed":
-                self.ctx.say("Sorry, I did not understand that.")
-                return self._finish("unparsed", None, text, self._question, self._asked_at)
-            return self._finish("unknown", None, text, self._question, self._asked_at)
-        return Status.FAILURE
-
-    def _take_entity(self, parsed, text, question, asked_at) -> Status:
-        from bt_robot.hri import make_check_back
-
-        if not parsed.sure:
-            self._candidate = parsed.entity
-            self._stage = "check_back"
-            self._pose(make_check_back(parsed.entity, question, self.ctx.ontology))
-            return Status.RUNNING
-        return self._store_entity(parsed.entity, parsed.kind == "new_entity", text, question, asked_at)
-
-    def _store_entity(self, key: str, new_entity: bool, text, question, asked_at) -> Status:
-        g = self.bb.get(K.GUESS)
-        phases.ensure_entity(self.ctx, key)
-        outcome = "confirmed" if key == g.tail else "corrected"
-        return self._finish(outcome, (g.head, g.relation, key), text, question, asked_at)
+        waiting = self._answer()
+        if waiting is not None:
+            return waiting
+        conv = self.conv
+        return Status.SUCCESS if not conv.timed_out and self._settles(conv) else Status.FAILURE
 
     @override
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self._question is not None and self.ctx.live is not None:
             self.ctx.live.set_question(None)
+
+
+class AskOpen(_FollowUp):
+    """Asks "Where is the mug, then?"; RUNNING until answered; SUCCESS when the answer names a
+    tail, FAILURE when it does not (or none came)."""
+
+    stage = "open"
+
+    def __init__(self, ctx: RobotContext, name: str = "AskOpen"):
+        super().__init__(name, ctx)
+
+    @override
+    def _make(self, conv: Conversation) -> Question:
+        from bt_robot.hri import make_open
+
+        g = conv.guess
+        return make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
+                         detection_id=g.detection_id)
+
+    @override
+    def _settles(self, conv: Conversation) -> bool:
+        return conv.named()
+
+
+class SureOfTail(_Step):
+    """SUCCESS when the named tail was matched surely (it is the tail to store)."""
+
+    def __init__(self, ctx: RobotContext, name: str = "Sure?"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        parsed = self.conv.parsed
+        if parsed is None or not parsed.sure:
+            return Status.FAILURE
+        self._update_conv(tail=parsed.entity)
+        return Status.SUCCESS
+
+
+class CheckBack(_FollowUp):
+    """Asks "Did you mean the garage?" about a loosely matched tail; SUCCESS with the tail to store
+    on a yes (or a sure other name), FAILURE otherwise."""
+
+    stage = "check_back"
+
+    def __init__(self, ctx: RobotContext, name: str = "CheckBack"):
+        super().__init__(name, ctx)
+
+    @override
+    def _make(self, conv: Conversation) -> Question:
+        from bt_robot.hri import make_check_back
+
+        assert conv.parsed is not None and conv.parsed.entity is not None and conv.question is not None
+        self._candidate = conv.parsed.entity
+        return make_check_back(conv.parsed.entity, conv.question, self.ctx.ontology)
+
+    @override
+    def _settles(self, conv: Conversation) -> bool:
+        p = conv.parsed
+        if p is None:
+            return False
+        if p.kind == "yes":  # may be new ("Did you mean the garage? I don't know that room yet.")
+            self._update_conv(tail=self._candidate)
+            return True
+        if p.kind in NAMED and p.entity and p.sure:
+            self._update_conv(tail=p.entity)
+            return True
+        return False
+
+
+class StoreTail(_Step):
+    """Stores the named tail: confirmed when it is the guess's, else corrected (a new entity of
+    the range's kind when the robot did not know it); SUCCESS."""
+
+    def __init__(self, ctx: RobotContext, name: str = "StoreTail"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        conv = self.conv
+        g, key = conv.guess, conv.tail
+        assert key is not None
+        phases.ensure_entity(self.ctx, key)
+        return self._finish("confirmed" if key == g.tail else "corrected", (g.head, g.relation, key), conv.text)
+
+
+class StoreUnanswered(_Step):
+    """The follow-up brought no tail: stored as a timeout, an answer not understood (to the open
+    question: said so) or an "I don't know"; SUCCESS."""
+
+    def __init__(self, ctx: RobotContext, name: str = "StoreUnanswered"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        conv = self.conv
+        if conv.timed_out:
+            return self._finish("timeout", None, None)
+        if conv.stage == "open" and conv.parsed is not None and conv.parsed.kind == "unparsed":
+            self.ctx.say("Sorry, I did not understand that.")
+            return self._finish("unparsed", None, conv.text)
+        return self._finish("unknown", None, conv.text)
+
+
+def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
+    """The conversation about phase A's guess (B and C), one behaviour a step::
+
+        Dialogue (selector)
+        |-- NothingToAsk?
+        `-- Converse (sequence)
+            |-- AskHuman                       B: "Is the mug in the kitchen?"
+            `-- UpdateKB (selector)            C: the first branch that ends the conversation
+                |-- NoAnswer | Verified | Confirmed | NotUnderstood    (stored at once)
+                |-- Correct (sequence)
+                |   |-- Tail (selector): TailNamed? | OpenQuestion (sequence): RecordNo -> AskOpen
+                |   |-- SureOfTail (selector): Sure? | CheckBack
+                |   `-- StoreTail
+                `-- StoreUnanswered
+
+    A yes stores the guess as human-confirmed. A no, or "I don't know", is recorded and the
+    person asked for the right tail ("Where is the mug, then?"); a tail named ("no, the bedroom"
+    at once, or to the open question) is fuzzy-matched to an entity of the relation's range (a
+    check-back question when unsure; a new entity of the right kind when none matches) and
+    stored as human-corrected. "I don't know" to that, a timeout or an answer it cannot
+    understand: nothing stored. A fact the robot already holds (prior or told before) is kept as
+    an answer that affirms it, not stored again and not counted as new. Either way the robot
+    says back what it stored. Each stored fact is one atomic write with its answer.
+    """
+    seq, sel = py_trees.composites.Sequence, py_trees.composites.Selector
+    return sel("Dialogue", memory=True, children=[
+        NothingToAsk(ctx),
+        seq("Converse", memory=True, children=[
+            AskHuman(ctx),
+            sel("UpdateKB", memory=True, children=[
+                Settled(ctx, "timeout", "NoAnswer"), Settled(ctx, "verify", "Verified"),
+                Settled(ctx, "yes", "Confirmed"), Settled(ctx, "unparsed", "NotUnderstood"),
+                seq("Correct", memory=True, children=[
+                    sel("Tail", memory=True, children=[
+                        TailNamed(ctx),
+                        seq("OpenQuestion", memory=True, children=[RecordNo(ctx), AskOpen(ctx)]),
+                    ]),
+                    sel("SureOfTail", memory=True, children=[SureOfTail(ctx), CheckBack(ctx)]),
+                    StoreTail(ctx),
+                ]),
+                StoreUnanswered(ctx),
+            ]),
+        ]),
+    ])

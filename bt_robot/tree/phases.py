@@ -166,7 +166,7 @@ def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
     if chosen is None:
         return None
     rel, tails, known = chosen
-    ctx.asked[(head, rel.name)] = ctx.asked.get((head, rel.name), 0) + 1
+    ctx.memory.asking(head, rel.name)
     findable = _count_supply(ctx, head, rel.name, known)
     exp = experience_tail(ctx, det, rel.name) if ctx.config.tail_rule == "experience_first" else None
     if exp is not None and exp in tails:
@@ -235,7 +235,10 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     """
     from bt_robot.belief import Claim
     from bt_robot.kb import QA, Fact
+    from bt_robot.tree.dialogue import Answer
 
+    # whether a correction names a tail the robot already held (read before the write)
+    known = outcome == "corrected" and fact is not None and fact[2] in ctx.kb.known_tails(fact[0], fact[1])
     now = ctx.world.clock.now
     session = ctx.kb.current_session
     person = ctx.human.name
@@ -276,6 +279,10 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         ctx.count("retracted", len(retract))
         for t in retract:
             ctx.log(f"[s{session}] retracted ({', '.join(t)}): belief {ctx.beliefs.belief(t):.2f} after {person}'s answer")
+    ctx.memory.record(Answer("open" if question.kind == "check_back" else question.kind, outcome, question.head,
+                             question.relation, person,
+                             (guess_.head, guess_.relation, guess_.tail) if guess_ is not None else None, fact, known,
+                             verify=guess_ is not None and guess_.source == "verify"))
     new = bool(was_new) if fact_rec is not None else False
     statement = None
     doubted = fact is not None and not believed
@@ -303,6 +310,7 @@ def apply_correction(ctx: RobotContext, text: str) -> str | None:
 
     from bt_robot.hri import parse_correction
     from bt_robot.kb import QA, Fact
+    from bt_robot.tree.dialogue import CORRECTION_ID_PREFIX, Answer
 
     if ctx.last_stored is None:
         return None
@@ -317,13 +325,13 @@ def apply_correction(ctx: RobotContext, text: str) -> str | None:
     session = ctx.kb.current_session
     rel = ctx.ontology.relation(r)
     said = rel.statement(ctx.ontology.label(h), ctx.ontology.label(t))
-    qid = f"c{session}-{uuid.uuid4().hex[:8]}"
+    qid = f"{CORRECTION_ID_PREFIX}{session}-{uuid.uuid4().hex[:8]}"
     qa = QA(question_id=qid, text=said, kind="open", asked=now, answer=text, answered=now, person=ctx.human.name,
             outcome="corrected" if right else "rejected", session=session, head=h, relation=r, tail=right or t)
     fact = Fact(h, r, right, "human-corrected", session=session, time=now, person=ctx.human.name, question_id=qid,
                 confidence=1.0) if right else None
     ctx.kb.correct_fact(qa, (h, r, t), fact)
-    ctx.rejected.add((h, r, t))
+    ctx.memory.record(Answer("correction", qa.outcome, h, r, ctx.human.name, (h, r, t), (h, r, right) if right else None))
     if ctx.beliefs is not None:  # the person took it back: it is no longer held
         ctx.beliefs.held.discard((h, r, t))
         ctx.beliefs.retracted.add((h, r, t))

@@ -261,10 +261,8 @@ def test_expected_rule_asks_the_relation_with_the_highest_expected_confirmation(
 
 def test_resume_restores_what_not_to_ask_again(make_robot):
     from datetime import datetime, timezone
-    from types import SimpleNamespace
 
     from bt_robot.kb import QA, Fact
-    from bt_robot.robot import RobotRun
 
     ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman([]))
     kb, t = ctx.kb, datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
@@ -280,16 +278,16 @@ def test_resume_restores_what_not_to_ask_again(make_robot):
     answer("q2o", "open", "unknown", "ObjUsedTo", None)
     answer("q3", "yes_no", "corrected", "ObjhasState", "broken.s", fact="dirty.s")  # new: not complete
     answer("q4", "yes_no", "unknown", "ObjCanBe", "wash.a")  # killed before the open question's answer
-    fresh = SimpleNamespace(kb=kb, ctx=SimpleNamespace(rejected=set(), unanswerable=set(), asked={}, complete=set(),
-                                                       undecided=set(), dont_know={}))
-    RobotRun._restore_dialogue_memory(fresh)
-    assert fresh.ctx.dont_know == {("mug.o", "ObjUsedTo"): {"p"}}
-    assert fresh.ctx.complete == {("mug.o", "HasMat")}
-    assert fresh.ctx.unanswerable == {("mug.o", "ObjUsedTo")}
-    assert fresh.ctx.undecided == {("mug.o", "ObjUsedTo", "pour.a"), ("mug.o", "ObjCanBe", "wash.a")}
-    assert fresh.ctx.rejected == {("mug.o", "HasMat", "metal.m"), ("mug.o", "ObjhasState", "broken.s")}
-    assert fresh.ctx.asked == {("mug.o", "HasMat"): 1, ("mug.o", "ObjUsedTo"): 1, ("mug.o", "ObjhasState"): 1,
-                               ("mug.o", "ObjCanBe"): 1}
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    m = DialogueMemory.from_kb(kb)
+    assert m.dont_know == {("mug.o", "ObjUsedTo"): {"p"}}
+    assert m.complete == {("mug.o", "HasMat")}
+    assert m.unanswerable == {("mug.o", "ObjUsedTo")}
+    assert m.undecided == {("mug.o", "ObjUsedTo", "pour.a"), ("mug.o", "ObjCanBe", "wash.a")}
+    assert m.rejected == {("mug.o", "HasMat", "metal.m"), ("mug.o", "ObjhasState", "broken.s")}
+    assert m.asked == {("mug.o", "HasMat"): 1, ("mug.o", "ObjUsedTo"): 1, ("mug.o", "ObjhasState"): 1,
+                       ("mug.o", "ObjCanBe"): 1}
 
 
 def test_questions_with_nothing_left_to_find_are_counted_for_a_simulated_person(make_robot):

@@ -1,0 +1,202 @@
+"""What the dialogue remembers, by one rule set: :class:`DialogueMemory`.
+
+Every answer the robot records goes through :meth:`DialogueMemory.record`, once, as it is
+stored (live, from :func:`bt_robot.tree.phases.store_answer` and
+:func:`~bt_robot.tree.phases.apply_correction`). A resumed run builds its memory by replaying
+the same method over the KB's answers (:meth:`DialogueMemory.replay`), so what the robot will not
+ask again after a resume is what it would not have asked again had it not stopped.
+
+The memory::
+
+    rejected      (class, relation, tail) guesses a person said no to (or took back)
+    undecided     guesses a person answered "I don't know" to (not no: the open question follows)
+    asked         (class, relation) -> times the robot chose to ask about it
+    dont_know     (class, relation) -> who answered "I don't know" to its open question
+    unanswerable  (class, relation) nobody could answer: not asked again
+    complete      (class, relation) a person answered with a tail the robot already knew
+
+What a replay cannot know, because the KB's answers do not say it (the cases are rare; see
+docs/robot.md, "Phase C"): the guess of a dialogue whose yes/no answer named a tail only loosely
+(its check-back is recorded, the yes/no answer is not), and whether an answer with no claims was
+to a doubted answer asked again (the KB keeps a question's group with its claims only).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+Triple = tuple[str, str, str]
+Pair = tuple[str, str]
+
+DONT_KNOW_ASKS = 2
+"""People asked about a (class, relation) before their "I don't know"s close it (one in a
+household of one) ..."""
+RETRY_WORTH = 0.25
+"""... while asking someone else after an "I don't know" pays: the share of such second askings
+that got an answer, (answered + 1) / (asked + 2), at least this. Members of a household mostly
+know the same things; where nobody knows, the robot learns to stop asking round."""
+CORRECTION_ID_PREFIX = "c"
+"""The id of a "no, I meant ..." correction's record starts with this (questions' with "q")."""
+
+
+@dataclass(frozen=True)
+class Answer:
+    """One recorded answer, as the dialogue memory reads it.
+
+    ``kind``: "yes_no", "open" (a check-back's answer is recorded as its open question's) or
+    "correction" ("no, I meant the bathroom" after a say-back). ``guess``: the triple the yes/no
+    question asked about (for a correction: the fact taken back); None when not known (an open
+    answer's is the yes/no answer's before it). ``known``: the answer's fact's tail was known to
+    the robot before the answer. ``verify``: the question asked a doubted answer again.
+    """
+
+    kind: str
+    outcome: str
+    head: str | None
+    relation: str | None
+    person: str
+    guess: Triple | None = None
+    fact: Triple | None = None
+    known: bool = False
+    verify: bool = False
+
+    @property
+    def final(self) -> bool:
+        """Whether the answer ends its dialogue: all do but a "no" or "I don't know" to a guess's
+        yes/no question, after which the robot asks the open question."""
+        return not (self.kind == "yes_no" and not self.verify and self.outcome in ("rejected", "unknown"))
+
+    @staticmethod
+    def from_record(qa: "AnswerRecord", given: set[Triple], last_fact: dict[Pair, Triple]) -> "Answer":
+        """The answer a KB record holds, ``given`` the facts known before it and ``last_fact`` the
+        last fact recorded for each (class, relation) (what a correction takes back)."""
+        fact = _triple(qa.fact)
+        person = qa.person or "?"
+        if qa.kind == "open" and qa.question_id.startswith(CORRECTION_ID_PREFIX):
+            taken_back = last_fact.get((qa.head, qa.relation)) if qa.head and qa.relation else None
+            if qa.outcome == "rejected" and qa.head and qa.relation and qa.tail:
+                taken_back = (qa.head, qa.relation, qa.tail)
+            return Answer("correction", qa.outcome, qa.head, qa.relation, person, taken_back, fact)
+        guess = (qa.head, qa.relation, qa.tail) if qa.kind == "yes_no" and qa.head and qa.relation and qa.tail else None
+        return Answer(qa.kind, qa.outcome, qa.head, qa.relation, person, guess, fact,
+                      known=fact is not None and fact in given, verify=qa.group == "verify")
+
+
+class AnswerRecord(Protocol):
+    """What :meth:`Answer.from_record` reads of a KB answer (``bt_robot.kb.QA``)."""
+
+    question_id: str
+    kind: str
+    outcome: str
+    head: str | None
+    relation: str | None
+    tail: str | None
+    person: str | None
+    group: str | None
+
+    @property
+    def fact(self) -> object | None:
+        """The fact the answer produced (head, relation, tail attributes), or None."""
+
+
+def _triple(fact: object | None) -> Triple | None:
+    if fact is None:
+        return None
+    return (getattr(fact, "head"), getattr(fact, "relation"), getattr(fact, "tail"))
+
+
+@dataclass
+class DialogueMemory:
+    """What the robot remembers of its conversations (see the module's docstring)."""
+
+    members: int = 1  # people in the household (who can be asked again after an "I don't know")
+    rejected: set[Triple] = field(default_factory=set)
+    undecided: set[Triple] = field(default_factory=set)
+    asked: dict[Pair, int] = field(default_factory=dict)
+    unanswerable: set[Pair] = field(default_factory=set)
+    complete: set[Pair] = field(default_factory=set)
+    dont_know: dict[Pair, set[str]] = field(default_factory=dict)
+    retries: int = 0  # answers to a (class, relation) someone else had answered "I don't know" to ...
+    retries_answered: int = 0  # ... and of those, the ones that were not "I don't know" again
+    _pending: Triple | None = None  # the guess whose open question is being answered
+
+    def asking(self, head: str, relation: str) -> None:
+        """The robot chose to ask about (head, relation)."""
+        self.asked[(head, relation)] = self.asked.get((head, relation), 0) + 1
+
+    def retry_pays(self) -> bool:
+        """Whether to ask another member after an "I don't know" (see :data:`RETRY_WORTH`)."""
+        return (self.retries_answered + 1) / (self.retries + 2) >= RETRY_WORTH
+
+    def record(self, a: Answer) -> None:
+        """The one rule set: what one answer changes in the memory."""
+        if a.kind == "correction":  # the person took back the fact the robot said back
+            if a.guess is not None:
+                self.rejected.add(a.guess)
+            return
+        guess = a.guess
+        if guess is None and a.kind != "yes_no" and self._pending is not None \
+                and self._pending[:2] == (a.head, a.relation):
+            guess = self._pending  # the open question's answer belongs to the guess before it
+        if not a.final:  # a "no" or "I don't know" to the guess: the open question follows
+            if guess is not None:
+                (self.undecided if a.outcome == "unknown" else self.rejected).add(guess)
+            self._pending = guess
+            return
+        self._pending = None
+        # a correction naming a tail the robot already knew: the person says what it knows is the
+        # answer, so that (class, relation) is complete and is not asked again
+        if a.outcome == "corrected" and a.fact is not None and a.known:
+            self.complete.add((a.fact[0], a.fact[1]))
+        # a correction rejects the guess, unless the person had said "I don't know" to it
+        if guess is not None and (a.outcome == "rejected"
+                                  or (a.outcome == "corrected" and guess not in self.undecided)):
+            self.rejected.add(guess)
+        if a.verify or a.head is None or a.relation is None:
+            return
+        pair = (a.head, a.relation)
+        if self.dont_know.get(pair):  # someone else had not known: did this one?
+            self.retries += 1
+            if a.outcome != "unknown":
+                self.retries_answered += 1
+        if a.outcome == "unknown":
+            # "I don't know": ask someone else (once: members share most of what they know, so a
+            # third asking rarely finds more, and only while that pays); then it is closed
+            who = self.dont_know.setdefault(pair, set())
+            who.add(a.person)
+            if len(who) >= min(DONT_KNOW_ASKS, self.members) or not self.retry_pays():
+                self.unanswerable.add(pair)
+
+    @classmethod
+    def replay(cls, answers: Iterable[AnswerRecord], prior: Iterable[Triple] = (), members: int = 1) -> "DialogueMemory":
+        """The memory a run that recorded ``answers`` (oldest first) holds, with ``prior`` the facts
+        it knew before any: :meth:`record` over each of them, and :meth:`asking` for each
+        dialogue's first answer."""
+        memory = cls(members=members)
+        given = set(prior)
+        last_fact: dict[Pair, Triple] = {}
+        for qa in answers:
+            a = Answer.from_record(qa, given, last_fact)
+            if a.kind != "correction" and not a.verify and a.head and a.relation and (
+                    a.kind == "yes_no" or memory._pending is None or memory._pending[:2] != (a.head, a.relation)):
+                memory.asking(a.head, a.relation)  # a dialogue's first answer
+            memory.record(a)
+            if a.fact is not None:
+                given.add(a.fact)
+                last_fact[(a.fact[0], a.fact[1])] = a.fact
+        return memory
+
+    @classmethod
+    def from_kb(cls, kb: "_AnswersKB", members: int = 1) -> "DialogueMemory":
+        """:meth:`replay` over a KB's answers, with its prior facts."""
+        prior = [(h, r, t) for h, r, t, _, _ in kb.fact_rows(sources=["prior"])]
+        return cls.replay(kb.answers(), prior, members)
+
+
+class _AnswersKB(Protocol):
+    def fact_rows(self, sources: Iterable[str] | None = None) -> Iterable[tuple[str, str, str, str, object]]: ...
+
+    def answers(self, session: int | None = None) -> list: ...
+
