@@ -73,6 +73,11 @@ class Answer:
         """The answer a KB record holds, ``given`` the facts known before it and ``last_fact`` the
         last fact recorded for each (class, relation) (what a correction takes back)."""
         fact = _triple(qa.fact)
+        if fact is None and qa.outcome in ("confirmed", "corrected") and qa.head and qa.relation:
+            # the tail the answer named, from its claims (the KB links an answer to a fact record
+            # only when the answer stored it: not when the robot held the triple already)
+            named = [t for t, holds in qa.claims if holds]
+            fact = (qa.head, qa.relation, named[-1]) if named else None
         person = qa.person or "?"
         if qa.kind == "open" and qa.question_id.startswith(CORRECTION_ID_PREFIX):
             taken_back = last_fact.get((qa.head, qa.relation)) if qa.head and qa.relation else None
@@ -95,6 +100,7 @@ class AnswerRecord(Protocol):
     tail: str | None
     person: str | None
     group: str | None
+    claims: tuple[tuple[str, bool], ...]
 
     @property
     def fact(self) -> object | None:
@@ -183,8 +189,10 @@ class DialogueMemory:
                     a.kind == "yes_no" or memory._pending is None or memory._pending[:2] != (a.head, a.relation)):
                 memory.asking(a.head, a.relation)  # a dialogue's first answer
             memory.record(a)
-            if a.fact is not None:
-                given.add(a.fact)
+            stored = _triple(qa.fact)
+            if stored is not None:
+                given.add(stored)
+            if a.kind != "correction" and a.fact is not None:  # what the robot said back
                 last_fact[(a.fact[0], a.fact[1])] = a.fact
         return memory
 

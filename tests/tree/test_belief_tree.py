@@ -181,3 +181,21 @@ def test_the_live_graph_shows_doubted_answers_with_their_belief_and_who_said_the
     gone = [t for t, r in rows.items() if r.status in ("disbelieved", "retracted") and t in facts]
     assert doubted or gone  # the liar was doubted at least once
     assert all(facts[t].status == "retracted" for t in gone)  # no longer drawn
+
+
+def _memory(m) -> dict:
+    return {k: getattr(m, k) for k in ("rejected", "undecided", "asked", "unanswerable", "complete", "dont_know",
+                                       "retries", "retries_answered")}
+
+
+def test_a_resumed_household_remembers_what_the_live_dialogue_did_doubted_answers_asked_again_included(robot):
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    ctx, tree = robot([KnownLiar("liar", True), KnownLiar("honest", False)])
+    run_questions(ctx, tree, 40)
+    answers = ctx.kb.answers()
+    assert any(qa.group == "verify" for qa in answers)  # doubted answers were asked again ...
+    assert any(qa.outcome == "unknown" for qa in answers) and ctx.memory.rejected  # ... among the rest
+    # a resume replays the answers through the rules the live dialogue followed: the same memory
+    # (a re-asked doubted answer is not a new asking of its class and relation, live or replayed)
+    assert _memory(DialogueMemory.from_kb(ctx.kb, members=2)) == _memory(ctx.memory)

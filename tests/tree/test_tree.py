@@ -374,3 +374,53 @@ def test_a_person_who_knows_nothing_leaves_nothing_stored_and_closes_each_pair(m
     assert human_facts(ctx) == []
     pairs = [(q.head, q.relation) for q in ctx.human.asked if q.kind == "open"]
     assert len(pairs) == len(set(pairs)) >= 2  # each open "I don't know" closes its pair
+
+
+def _memory(m) -> dict:
+    return {k: getattr(m, k) for k in ("rejected", "undecided", "asked", "unanswerable", "complete", "dont_know",
+                                       "retries", "retries_answered")}
+
+
+def test_a_resume_rebuilds_the_memory_the_live_dialogue_built_from_the_same_answers(make_robot):
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    # yes; "I don't know" twice; no then "I don't know"; silence (a tail named: the household test)
+    script = ["yes", "I don't know", "no idea", "no", "I don't know", None]
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(script), answer_timeout=5.0)
+    tick_until(ctx, tree, lambda: ctx.counters.get("questions", 0) >= 4, limit=6000)
+    outcomes = {qa.outcome for qa in ctx.kb.answers()}
+    assert {"confirmed", "rejected", "unknown", "timeout"} <= outcomes
+    assert ctx.memory.rejected and ctx.memory.undecided and ctx.memory.unanswerable
+    assert _memory(DialogueMemory.from_kb(ctx.kb)) == _memory(ctx.memory)
+
+
+def test_a_correction_after_the_say_back_is_remembered_live_and_on_resume(make_robot):
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["yes"]))
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "confirmed")
+    (wrong,) = human_facts(ctx)
+    rel = ctx.ontology.relation(wrong[1])
+    other = next(e.key for e in ctx.ontology.entities_of_kind(rel.range) if e.key != wrong[2])
+    ctx.user_questions.put((f"no, I meant the {ctx.ontology.label(other)}", None))
+    tick(ctx, tree)
+    assert wrong in ctx.memory.rejected  # not asked again
+    assert _memory(DialogueMemory.from_kb(ctx.kb)) == _memory(ctx.memory)
+
+
+def test_the_dialogue_is_a_subtree_whose_steps_show_where_the_conversation_stands(make_robot):
+    from bt_robot.tree.snapshot import snapshot
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["no", "the bedroom"]))
+    tick_until(ctx, tree, lambda: statuses(tree)["AskOpen"] == "RUNNING")
+    s = statuses(tree)
+    assert s["AskHuman"] == "SUCCESS" and s["RecordNo"] == "SUCCESS" and s["UpdateKB"] == "RUNNING"
+    assert s["Confirmed"] == "FAILURE" and s["TailNamed?"] == "FAILURE"
+    conv = bb.get(K.CONVERSATION)
+    assert conv.stage == "open" and conv.question.kind == "open"
+    snap = snapshot(tree, bb, 1, 10.0, 0.01)
+    assert snap.tip == "AskOpen" and snap.blackboard["conversation"].startswith("open (mug.o")
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "corrected")
+    s = statuses(tree)
+    assert s["StoreTail"] == "SUCCESS" and s["Sure?"] == "SUCCESS" and s["CheckBack"] == "INVALID"
+    assert bb.get(K.CONVERSATION).outcome == "corrected"
