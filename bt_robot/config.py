@@ -21,7 +21,6 @@ from typing import Any
 
 from bt_robot.errors import UserError, closest
 
-CONDITIONS = ("facts", "battery", "night")
 PRIORS = ("thor_u", "none")
 TAIL_RULES = ("experience_first", "embedding")
 BELIEFS = ("dawid_skene", "trust")
@@ -33,6 +32,10 @@ def __getattr__(name: str) -> Any:
         from bt_robot.tree.rules import RELATION_RULES
 
         return tuple(RELATION_RULES)
+    if name == "CONDITIONS":  # the training conditions (bt_robot.tree.conditions)
+        from bt_robot.tree.conditions import TRAINING_CONDITIONS
+
+        return tuple(TRAINING_CONDITIONS)
     if name == "HUMANS":  # the kinds of human (bt_robot.hri.kinds)
         from bt_robot.hri.kinds import HUMANS
 
@@ -128,7 +131,9 @@ class RunConfig:
                     + (f"; did you mean {hint[0]!r}?" if hint else "")
                 )
 
-        choice("condition", CONDITIONS)
+        from bt_robot.tree.conditions import TRAINING_CONDITIONS
+
+        choice("condition", tuple(TRAINING_CONDITIONS))
         from bt_robot.hri.kinds import HUMANS
 
         choice("human", tuple(HUMANS))

@@ -17,7 +17,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sessions", type=int, help="learning sessions to complete (default 6)")
     p.add_argument("--scene", help="scene file or name in scenes/ (default: default)")
     p.add_argument("--prior", choices=["thor_u", "none"], help="prior knowledge (default thor_u)")
-    p.add_argument("--condition", choices=["facts", "battery", "night"], help="when to train (default facts)")
+    from bt_robot.tree.conditions import TRAINING_CONDITIONS
+
+    p.add_argument("--condition", choices=list(TRAINING_CONDITIONS), help="when to train (default facts): "
+                   + "; ".join(f"{k.name}: {k.help}" for k in TRAINING_CONDITIONS.values()))
     from bt_robot.config import RELATION_RULES
 
     p.add_argument("--relation-rule", choices=RELATION_RULES,

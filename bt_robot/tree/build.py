@@ -7,8 +7,9 @@ from py_trees.common import Access
 
 from bt_robot.tree import context as K
 from bt_robot.tree.answering import AnswerUserQuestion, UserQuestionPending
+from bt_robot.tree.conditions import TRAINING_CONDITIONS
 from bt_robot.tree.context import RobotContext
-from bt_robot.tree.exploration import BatteryLow, ChargeUntil, GoToDock, GoToNextPlace, LookAround, SleepUntilMorning
+from bt_robot.tree.exploration import BatteryLow, ChargeUntil, GoToDock, GoToNextPlace, LookAround
 from bt_robot.tree.interaction import NextDetection, QueryKB, dialogue_subtree
 from bt_robot.tree.training import TrainingCondition, TrainSession
 
@@ -26,17 +27,13 @@ def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
             `-- GoLook (sequence): GoToNextPlace -> LookAround
 
     Learning and exploring are branches of one selector, so they never run together; the
-    answer branch has the highest priority. ``[...]`` parts depend on the training condition.
+    answer branch has the highest priority. ``[...]`` parts depend on the training condition
+    (its ``before`` and ``after`` steps, :mod:`bt_robot.tree.conditions`).
     """
-    cond = ctx.config.condition
-    learn_children: list[py_trees.behaviour.Behaviour] = [TrainingCondition(ctx)]
-    if cond in ("battery", "night"):
-        learn_children.append(GoToDock(ctx))
-    learn_children.append(TrainSession(ctx))
-    if cond == "battery":
-        learn_children.append(ChargeUntil(ctx, ctx.config.resume_battery))
-    elif cond == "night":
-        learn_children.append(SleepUntilMorning(ctx))
+    cond = TRAINING_CONDITIONS[ctx.config.condition]  # its steps around the training (bt_robot.tree.conditions)
+    learn_children: list[py_trees.behaviour.Behaviour] = [
+        TrainingCondition(ctx), *cond.before(ctx), TrainSession(ctx), *cond.after(ctx),
+    ]
     return py_trees.composites.Selector("Life", memory=False, children=[
         py_trees.composites.Sequence("AnswerUser", memory=True, children=[
             UserQuestionPending(ctx), AnswerUserQuestion(ctx),

@@ -74,30 +74,25 @@ class TrainingWorker:
 
 
 class TrainingCondition(RobotBehaviour):
-    """SUCCESS when the configured condition for a learning session holds.
+    """SUCCESS when the configured condition for a learning session holds (one of
+    :data:`bt_robot.tree.conditions.TRAINING_CONDITIONS`: ``facts``, ``battery``, ``night``, ...).
 
-    ``facts``: at least ``facts_per_session`` new human-given facts since the last session;
-    ``battery``: battery below ``battery_threshold`` (or a session already under way at the dock);
-    ``night``: it is night and no session was trained this night. A session whose worker is
-    running keeps the condition true, so a pre-empted session is picked up again.
+    A session whose worker is running keeps the condition true, so a pre-empted session is picked
+    up again.
     """
 
     def __init__(self, ctx: RobotContext, name: str = "TrainingCondition?"):
         super().__init__(name, ctx, reads=(K.NEW_FACTS, K.TRAINED_THIS_NIGHT))
+        from bt_robot.tree.conditions import TRAINING_CONDITIONS
+
         self.kind = ctx.config.condition
+        self.condition = TRAINING_CONDITIONS[self.kind]
 
     @override
     def update(self) -> Status:
-        c, ctx = self.ctx.config, self.ctx
+        ctx = self.ctx
         new = self.bb.get(K.NEW_FACTS) or 0
-        if ctx.trainer.started:
-            holds = True
-        elif self.kind == "facts":
-            holds = new >= c.facts_per_session
-        elif self.kind == "battery":
-            holds = ctx.world.battery.level < c.battery_threshold and new > 0
-        else:
-            holds = ctx.world.clock.is_night() and not self.bb.get(K.TRAINED_THIS_NIGHT) and new > 0
+        holds = ctx.trainer.started or self.condition.holds(ctx, new, bool(self.bb.get(K.TRAINED_THIS_NIGHT)))
         self.feedback_message = f"{self.kind}: {'holds' if holds else 'not yet'} ({new} new facts)"
         return Status.SUCCESS if holds else Status.FAILURE
 

@@ -1,0 +1,102 @@
+"""Training conditions: when the robot stops to learn, one registered function each.
+
+A condition gets the robot's context, the human-given facts gathered since the last session and
+whether a session was trained this night, and says whether a learning session should start now.
+``before`` and ``after`` give the steps the Learn branch takes around the training (docking
+first, charging or sleeping after). Add one with::
+
+    @training_condition("my_condition", before=dock, after=charge)
+    def my_condition(ctx, new_facts, trained_this_night):
+        \"\"\"One line that says when it trains (shown in --help and the docs).\"\"\"
+        return new_facts > 0 and ...
+
+and a test of it; ``[run] condition = "my_condition"``, ``bt-robot run --condition``'s choices and
+the config check all read :data:`TRAINING_CONDITIONS`. ``tests/tree/test_conditions.py`` builds
+the tree of every registered condition and starts its training.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import py_trees
+
+    from bt_robot.tree.context import RobotContext
+
+Holds = Callable[["RobotContext", int, bool], bool]
+Steps = Callable[["RobotContext"], "list[py_trees.behaviour.Behaviour]"]
+
+
+def no_steps(ctx: "RobotContext") -> "list[py_trees.behaviour.Behaviour]":
+    """Nothing around the training: the robot trains where it is."""
+    return []
+
+
+def dock(ctx: "RobotContext") -> "list[py_trees.behaviour.Behaviour]":
+    """Go to the dock first."""
+    from bt_robot.tree.exploration import GoToDock
+
+    return [GoToDock(ctx)]
+
+
+def charge(ctx: "RobotContext") -> "list[py_trees.behaviour.Behaviour]":
+    """Charge at the dock afterwards, up to ``resume_battery``."""
+    from bt_robot.tree.exploration import ChargeUntil
+
+    return [ChargeUntil(ctx, ctx.config.resume_battery)]
+
+
+def sleep(ctx: "RobotContext") -> "list[py_trees.behaviour.Behaviour]":
+    """Sleep at the dock afterwards until the morning."""
+    from bt_robot.tree.exploration import SleepUntilMorning
+
+    return [SleepUntilMorning(ctx)]
+
+
+@dataclass(frozen=True)
+class TrainingConditionKind:
+    """A registered training condition: when it holds, and the steps around its training."""
+
+    name: str
+    holds: Holds
+    before: Steps = no_steps
+    after: Steps = no_steps
+
+    @property
+    def help(self) -> str:
+        """The first line of the condition's docstring."""
+        return (self.holds.__doc__ or "").strip().splitlines()[0]
+
+
+TRAINING_CONDITIONS: dict[str, TrainingConditionKind] = {}
+
+
+def training_condition(name: str, *, before: Steps = no_steps, after: Steps = no_steps) -> Callable[[Holds], Holds]:
+    """Registers a training condition under ``name``."""
+    def register(fn: Holds) -> Holds:
+        if name in TRAINING_CONDITIONS:
+            raise ValueError(f"training condition {name!r} is registered twice")
+        TRAINING_CONDITIONS[name] = TrainingConditionKind(name, fn, before, after)
+        return fn
+    return register
+
+
+@training_condition("facts")
+def facts(ctx: "RobotContext", new_facts: int, trained_this_night: bool) -> bool:
+    """After facts_per_session new human-given facts, where the robot is."""
+    return new_facts >= ctx.config.facts_per_session
+
+
+@training_condition("battery", before=dock, after=charge)
+def battery(ctx: "RobotContext", new_facts: int, trained_this_night: bool) -> bool:
+    """When the battery is below battery_threshold: at the dock, then charge."""
+    return ctx.world.battery.level < ctx.config.battery_threshold and new_facts > 0
+
+
+@training_condition("night", before=dock, after=sleep)
+def night(ctx: "RobotContext", new_facts: int, trained_this_night: bool) -> bool:
+    """Once a night, at the dock, then sleep until the morning."""
+    return ctx.world.clock.is_night() and not trained_this_night and new_facts > 0
