@@ -11,11 +11,16 @@ import queue
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bt_robot.config import RunConfig
 from bt_robot.ontology import Ontology
 from bt_robot.tree.dialogue import DialogueMemory
+
+if TYPE_CHECKING:
+    from bt_robot.hri.human import Human
+    from bt_robot.tree.services import TreeKB, TreeLearner, TreeTrainer
+    from bt_robot.world.api import World
 
 # Blackboard keys (relative to the tree's namespace).
 DETECTIONS = "detections"  # list[Detection] still to handle from the last look
@@ -60,17 +65,17 @@ class Guess:
 
 @dataclass
 class RobotContext:
-    """The services behaviours act through. ``world``, ``kb``, ``learner`` and ``human`` follow
-    the protocols of :mod:`bt_robot.world`, :mod:`bt_robot.kb`, :mod:`bt_robot.kge` and
-    :mod:`bt_robot.hri`; tests pass fakes."""
+    """The services behaviours act through. ``world`` and ``human`` follow the protocols of
+    :mod:`bt_robot.world` and :mod:`bt_robot.hri`, ``kb``, ``learner`` and ``trainer`` those of
+    :mod:`bt_robot.tree.services`; tests pass fakes."""
 
     config: RunConfig
     ontology: Ontology
-    world: Any
-    kb: Any
-    learner: Any
-    human: Any
-    trainer: Any  # bt_robot.tree.training.TrainingWorker
+    world: World
+    kb: TreeKB
+    learner: TreeLearner
+    human: Human
+    trainer: TreeTrainer  # bt_robot.tree.training.TrainingWorker
     reasoner: Callable[[str], str] | None = None  # a person's question -> the robot's answer
     live: Any = None  # bt_robot.live.LiveState
     log: Callable[[str], None] = print

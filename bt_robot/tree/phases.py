@@ -11,15 +11,19 @@ The behaviours in :mod:`bt_robot.tree.interaction` call these; they hold no stat
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from bt_robot.ontology import Relation
 from bt_robot.tree.context import Guess, RobotContext
+
+if TYPE_CHECKING:
+    from bt_robot.world.api import Detection
 
 # Relations whose tail a sighting itself tells (the room, the furniture it is on / in).
 EXPERIENCE_RELATIONS = {"ObjInRoom": "room", "ObjOnLoc": "on", "ObjInLoc": "in"}
 
 
-def detection_id(ctx: RobotContext, det) -> str:
+def detection_id(ctx: RobotContext, det: Detection) -> str:
     """A detection's id: the instance (or label) and the simulated second it was seen."""
     return f"{det.instance or det.label}@{ctx.world.clock.elapsed:.1f}"
 
@@ -36,7 +40,7 @@ def ensure_entity(ctx: RobotContext, key: str) -> bool:
     return new
 
 
-def observe(ctx: RobotContext, det, session: int, det_id: str) -> str | None:
+def observe(ctx: RobotContext, det: Detection, session: int, det_id: str) -> str | None:
     """Records the sighting as experience (SOSA-style observation with provenance)."""
     from bt_robot.kb import Observation
 
@@ -53,7 +57,7 @@ def observe(ctx: RobotContext, det, session: int, det_id: str) -> str | None:
     return ctx.kb.record_observation(obs)
 
 
-def experience_tail(ctx: RobotContext, det, relation: str) -> str | None:
+def experience_tail(ctx: RobotContext, det: Detection, relation: str) -> str | None:
     """The tail a sighting itself gives for a spatial relation, if it gives one."""
     how = EXPERIENCE_RELATIONS.get(relation)
     if how is None or det.location is None or det.room is None:
@@ -84,7 +88,7 @@ def open_tails(ctx: RobotContext, head: str, relation: Relation, known: set[str]
             and (beliefs is None or not beliefs.claimed((head, relation.name, c)))]
 
 
-def choose_relation(ctx: RobotContext, head: str, det=None) -> tuple[Relation, list[str], set[str]] | None:
+def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) -> tuple[Relation, list[str], set[str]] | None:
     """A relation whose domain fits ``head``'s kind and that still has something to ask, with its
     open tails and its known tails (each relation's known tails read once); None when nothing is
     left. ``det``: the sighting, whose own evidence a rule may weigh.
@@ -153,7 +157,7 @@ def _count_supply(ctx: RobotContext, head: str, relation: str, known: set[str]) 
     return bool(true - known)
 
 
-def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
+def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     """Phase A for one detection: what to ask about it (None: nothing left to ask)."""
     head = det.label
     ensure_entity(ctx, head)

@@ -1,0 +1,109 @@
+"""The services the behaviours act through, as Protocols: what :class:`RobotContext` holds.
+
+``world`` follows :class:`bt_robot.world.api.World` and ``human``
+:class:`bt_robot.hri.human.Human`; the KB, the embedding and the training worker follow the
+protocols here (the methods the tree calls, with the KB's record types), so a type checker can
+follow a detection from :func:`bt_robot.tree.phases.observe` into the KB. The real services
+(:class:`bt_robot.kb.KnowledgeBase`, :class:`bt_robot.kge.ContinualLearner`,
+:class:`bt_robot.tree.training.TrainingWorker`) satisfy them; tests pass fakes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING, Any, Protocol
+
+if TYPE_CHECKING:
+    from bt_robot.kb.records import QA, BeliefRow, Fact, Observation, Sighting
+
+Triple = tuple[str, str, str]
+
+
+class TreeKB(Protocol):
+    """What the tree reads from and writes to the knowledge base (:mod:`bt_robot.kb`)."""
+
+    @property
+    def current_session(self) -> int:
+        """The learning session being collected."""
+        ...
+
+    def begin_session(self, n: int) -> None:
+        """Starts collecting session ``n``."""
+
+    def record_observation(self, obs: Observation) -> str:
+        """Stores a sighting (experience); returns its id."""
+        ...
+
+    def known_tails(self, head: str, relation: str, sources: Iterable[str] | None = None) -> set[str]:
+        """Tails stored for ``(head, relation, ?)``."""
+        ...
+
+    def last_seen(self, instance_or_class: str) -> list[Sighting]:
+        """The latest sightings of an instance, or of each instance of a class."""
+        ...
+
+    def record_answer(self, qa: QA, fact: Fact | None = None, *, retract: Iterable[Triple] = (),
+                      beliefs: Iterable[BeliefRow] = (),
+                      reliabilities: Iterable[tuple[str, float, float, int]] = ()) -> bool:
+        """Stores an answer and the fact it produced in one atomic write; whether the fact was new."""
+        ...
+
+    def correct_fact(self, qa: QA, wrong: Triple, fact: Fact | None = None) -> tuple[int, bool]:
+        """Retracts ``wrong`` and stores ``fact`` with the correction's answer, in one write."""
+        ...
+
+    def fact_rows(self, sources: Iterable[str] | None = None) -> list[tuple[str, str, str, str, int]]:
+        """Stored facts as (head, relation, tail, source, session)."""
+        ...
+
+    def answers(self, session: int | None = None) -> list[QA]:
+        """Answered questions, oldest first, with the fact each produced."""
+        ...
+
+
+class TreeLearner(Protocol):
+    """What the tree asks of the embedding (:class:`bt_robot.kge.ContinualLearner`)."""
+
+    session: int
+
+    @property
+    def entities(self) -> list[str]:
+        """The entities the embedding knows."""
+        ...
+
+    def add_entities(self, names: Iterable[str]) -> list[str]:
+        """Grows the embedding by ``names``; returns the ones that were new."""
+        ...
+
+    def tail_probabilities(self, head: str, relation: str, candidates: Iterable[str] | None = None) -> dict[str, float]:
+        """The model's share of belief in each candidate tail (a softmax over them)."""
+        ...
+
+    def predict_tails(self, head: str, relation: str, k: int = 5, candidates: Iterable[str] | None = None,
+                      known: set[tuple[str, str, str]] | None = None) -> list[Any]:
+        """The ``k`` best tails, best first (each with a ``score``)."""
+        ...
+
+
+class TreeTrainer(Protocol):
+    """The worker that trains in the background (:class:`bt_robot.tree.training.TrainingWorker`)."""
+
+    @property
+    def busy(self) -> bool:
+        """Whether a job is running."""
+        ...
+
+    @property
+    def started(self) -> bool:
+        """Whether a job was started and not yet collected."""
+        ...
+
+    def start(self, job: Callable[[Callable[[], bool]], Any]) -> None:
+        """Runs ``job(should_stop)`` in the background."""
+
+    def poll(self) -> tuple[bool, Any, str | None]:
+        """(finished, result, error traceback)."""
+        ...
+
+    def cancel(self, wait: float = 10.0) -> None:
+        """Asks the running job to stop and waits for it."""
