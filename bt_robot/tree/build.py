@@ -7,9 +7,10 @@ from py_trees.common import Access
 
 from bt_robot.tree import context as K
 from bt_robot.tree.answering import AnswerUserQuestion, UserQuestionPending
+from bt_robot.tree.conditions import TRAINING_CONDITIONS
 from bt_robot.tree.context import RobotContext
-from bt_robot.tree.exploration import BatteryLow, ChargeUntil, GoToDock, GoToNextPlace, LookAround, SleepUntilMorning
-from bt_robot.tree.interaction import AskHuman, NextDetection, QueryKB, UpdateKB
+from bt_robot.tree.exploration import BatteryLow, ChargeUntil, GoToDock, GoToNextPlace, LookAround
+from bt_robot.tree.interaction import NextDetection, QueryKB, dialogue_subtree
 from bt_robot.tree.training import TrainingCondition, TrainSession
 
 
@@ -21,21 +22,18 @@ def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
         |-- Learn (sequence): TrainingCondition? -> [GoToDock] -> TrainSession -> [ChargeUntil | SleepUntilMorning]
         |-- Recharge (sequence): BatteryLow? -> GoToDock -> ChargeUntil
         `-- Explore (selector)
-            |-- Interact (sequence): NextDetection -> QueryKB (A) -> AskHuman (B) -> UpdateKB (C)
+            |-- Interact (sequence): NextDetection -> QueryKB (A) -> Dialogue (B, C: see
+            |   bt_robot.tree.interaction.dialogue_subtree): AskHuman -> UpdateKB
             `-- GoLook (sequence): GoToNextPlace -> LookAround
 
     Learning and exploring are branches of one selector, so they never run together; the
-    answer branch has the highest priority. ``[...]`` parts depend on the training condition.
+    answer branch has the highest priority. ``[...]`` parts depend on the training condition
+    (its ``before`` and ``after`` steps, :mod:`bt_robot.tree.conditions`).
     """
-    cond = ctx.config.condition
-    learn_children: list[py_trees.behaviour.Behaviour] = [TrainingCondition(ctx)]
-    if cond in ("battery", "night"):
-        learn_children.append(GoToDock(ctx))
-    learn_children.append(TrainSession(ctx))
-    if cond == "battery":
-        learn_children.append(ChargeUntil(ctx, ctx.config.resume_battery))
-    elif cond == "night":
-        learn_children.append(SleepUntilMorning(ctx))
+    cond = TRAINING_CONDITIONS[ctx.config.condition]  # its steps around the training (bt_robot.tree.conditions)
+    learn_children: list[py_trees.behaviour.Behaviour] = [
+        TrainingCondition(ctx), *cond.before(ctx), TrainSession(ctx), *cond.after(ctx),
+    ]
     return py_trees.composites.Selector("Life", memory=False, children=[
         py_trees.composites.Sequence("AnswerUser", memory=True, children=[
             UserQuestionPending(ctx), AnswerUserQuestion(ctx),
@@ -47,7 +45,7 @@ def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
         ]),
         py_trees.composites.Selector("Explore", memory=False, children=[
             py_trees.composites.Sequence("Interact", memory=True, children=[
-                NextDetection(ctx), QueryKB(ctx), AskHuman(ctx), UpdateKB(ctx),
+                NextDetection(ctx), QueryKB(ctx), dialogue_subtree(ctx),
             ]),
             py_trees.composites.Sequence("GoLook", memory=True, children=[
                 GoToNextPlace(ctx), LookAround(ctx),
@@ -74,6 +72,7 @@ def init_blackboard(ctx: RobotContext, session: int, sessions_done: int, new_fac
     bb.set(K.USER_QUESTION, None)
     bb.set(K.LAST_ANSWER, None)
     bb.set(K.TRAINED_THIS_NIGHT, False)
+    bb.set(K.CONVERSATION, None)
     return bb
 
 

@@ -11,15 +11,19 @@ The behaviours in :mod:`bt_robot.tree.interaction` call these; they hold no stat
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from bt_robot.ontology import Relation
 from bt_robot.tree.context import Guess, RobotContext
+
+if TYPE_CHECKING:
+    from bt_robot.world.api import Detection
 
 # Relations whose tail a sighting itself tells (the room, the furniture it is on / in).
 EXPERIENCE_RELATIONS = {"ObjInRoom": "room", "ObjOnLoc": "on", "ObjInLoc": "in"}
 
 
-def detection_id(ctx: RobotContext, det) -> str:
+def detection_id(ctx: RobotContext, det: Detection) -> str:
     """A detection's id: the instance (or label) and the simulated second it was seen."""
     return f"{det.instance or det.label}@{ctx.world.clock.elapsed:.1f}"
 
@@ -36,7 +40,7 @@ def ensure_entity(ctx: RobotContext, key: str) -> bool:
     return new
 
 
-def observe(ctx: RobotContext, det, session: int, det_id: str) -> str | None:
+def observe(ctx: RobotContext, det: Detection, session: int, det_id: str) -> str | None:
     """Records the sighting as experience (SOSA-style observation with provenance)."""
     from bt_robot.kb import Observation
 
@@ -53,7 +57,7 @@ def observe(ctx: RobotContext, det, session: int, det_id: str) -> str | None:
     return ctx.kb.record_observation(obs)
 
 
-def experience_tail(ctx: RobotContext, det, relation: str) -> str | None:
+def experience_tail(ctx: RobotContext, det: Detection, relation: str) -> str | None:
     """The tail a sighting itself gives for a spatial relation, if it gives one."""
     how = EXPERIENCE_RELATIONS.get(relation)
     if how is None or det.location is None or det.room is None:
@@ -84,7 +88,7 @@ def open_tails(ctx: RobotContext, head: str, relation: Relation, known: set[str]
             and (beliefs is None or not beliefs.claimed((head, relation.name, c)))]
 
 
-def choose_relation(ctx: RobotContext, head: str, det=None) -> tuple[Relation, list[str], set[str]] | None:
+def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) -> tuple[Relation, list[str], set[str]] | None:
     """A relation whose domain fits ``head``'s kind and that still has something to ask, with its
     open tails and its known tails (each relation's known tails read once); None when nothing is
     left. ``det``: the sighting, whose own evidence a rule may weigh.
@@ -153,7 +157,7 @@ def _count_supply(ctx: RobotContext, head: str, relation: str, known: set[str]) 
     return bool(true - known)
 
 
-def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
+def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     """Phase A for one detection: what to ask about it (None: nothing left to ask)."""
     head = det.label
     ensure_entity(ctx, head)
@@ -166,7 +170,7 @@ def guess(ctx: RobotContext, det, det_id: str) -> Guess | None:
     if chosen is None:
         return None
     rel, tails, known = chosen
-    ctx.asked[(head, rel.name)] = ctx.asked.get((head, rel.name), 0) + 1
+    ctx.memory.asking(head, rel.name)
     findable = _count_supply(ctx, head, rel.name, known)
     exp = experience_tail(ctx, det, rel.name) if ctx.config.tail_rule == "experience_first" else None
     if exp is not None and exp in tails:
@@ -235,7 +239,10 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     """
     from bt_robot.belief import Claim
     from bt_robot.kb import QA, Fact
+    from bt_robot.tree.dialogue import Answer
 
+    # whether a correction names a tail the robot already held (read before the write)
+    known = outcome == "corrected" and fact is not None and fact[2] in ctx.kb.known_tails(fact[0], fact[1])
     now = ctx.world.clock.now
     session = ctx.kb.current_session
     person = ctx.human.name
@@ -276,6 +283,10 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         ctx.count("retracted", len(retract))
         for t in retract:
             ctx.log(f"[s{session}] retracted ({', '.join(t)}): belief {ctx.beliefs.belief(t):.2f} after {person}'s answer")
+    ctx.memory.record(Answer("open" if question.kind == "check_back" else question.kind, outcome, question.head,
+                             question.relation, person,
+                             (guess_.head, guess_.relation, guess_.tail) if guess_ is not None else None, fact, known,
+                             verify=guess_ is not None and guess_.source == "verify"))
     new = bool(was_new) if fact_rec is not None else False
     statement = None
     doubted = fact is not None and not believed
@@ -303,6 +314,7 @@ def apply_correction(ctx: RobotContext, text: str) -> str | None:
 
     from bt_robot.hri import parse_correction
     from bt_robot.kb import QA, Fact
+    from bt_robot.tree.dialogue import CORRECTION_ID_PREFIX, Answer
 
     if ctx.last_stored is None:
         return None
@@ -317,13 +329,13 @@ def apply_correction(ctx: RobotContext, text: str) -> str | None:
     session = ctx.kb.current_session
     rel = ctx.ontology.relation(r)
     said = rel.statement(ctx.ontology.label(h), ctx.ontology.label(t))
-    qid = f"c{session}-{uuid.uuid4().hex[:8]}"
+    qid = f"{CORRECTION_ID_PREFIX}{session}-{uuid.uuid4().hex[:8]}"
     qa = QA(question_id=qid, text=said, kind="open", asked=now, answer=text, answered=now, person=ctx.human.name,
             outcome="corrected" if right else "rejected", session=session, head=h, relation=r, tail=right or t)
     fact = Fact(h, r, right, "human-corrected", session=session, time=now, person=ctx.human.name, question_id=qid,
                 confidence=1.0) if right else None
     ctx.kb.correct_fact(qa, (h, r, t), fact)
-    ctx.rejected.add((h, r, t))
+    ctx.memory.record(Answer("correction", qa.outcome, h, r, ctx.human.name, (h, r, t), (h, r, right) if right else None))
     if ctx.beliefs is not None:  # the person took it back: it is no longer held
         ctx.beliefs.held.discard((h, r, t))
         ctx.beliefs.retracted.add((h, r, t))
