@@ -157,9 +157,10 @@ def test_pool_teacher_rows_once_when_merge_is_not_taken(monkeypatch: pytest.Monk
     assert torch.equal(ga, gb)
     for x, y in zip(a, b):
         assert all(torch.equal(u, v) for u, v in zip(x, y))
-    # the rows are those the teacher gives each drawn query on its own
+    # the rows are those the teacher gives each drawn query on its own (to float rounding: a batch
+    # of the whole pool and a batch of 16 queries may take other matmul kernels on some CPUs)
     e, rq, pt = a[0]
-    assert torch.equal(pt, real(d, e, rq))
+    torch.testing.assert_close(pt, real(d, e, rq), rtol=1e-5, atol=1e-7)
 
 
 @pytest.mark.parametrize("queries, over, every", [("random", "earlier", 1), ("buffer", "all", 2)])
