@@ -4,9 +4,17 @@ battery and clock. The behaviour tree talks to :class:`bt_robot.world.api.World`
 from __future__ import annotations
 
 from bt_robot.paths import SCENES_DIR
-from bt_robot.world.api import (BatteryConfig, ClockConfig, Detection, NoiseConfig, Pose2D,
-                                World, WorldConfig, make_world)
-from bt_robot.world.scene import (Fact, SceneSpec, generate_scene, load_scene, save_scene)
+from bt_robot.world.api import (
+    BatteryConfig,
+    ClockConfig,
+    Detection,
+    NoiseConfig,
+    Pose2D,
+    World,
+    WorldConfig,
+    make_world,
+)
+from bt_robot.world.scene import Fact, SceneSpec, generate_scene, load_scene, save_scene
 
 
 def __getattr__(name: str):  # lazy: these pull numpy in

@@ -130,7 +130,7 @@ class BaseWorld:
 
     def _arrived(self, place: str) -> None:
         """At a furniture front the head looks at the furniture; elsewhere straight ahead and down."""
-        if place in {l.name for l in self.spec.locations}:
+        if place in {loc.name for loc in self.spec.locations}:
             self.set_head_tilt(min(self.tilts_for(place), key=lambda t: abs(t - HEAD_TILT)))
         else:
             self.set_head_tilt(HEAD_TILT)
@@ -276,7 +276,7 @@ class BaseWorld:
         keep_pan, keep_tilt = self.head_pan, self.head_tilt
         if tilts is None:
             here = self.at_place()
-            tilts = tuple(self.tilts_for(here)) if here in {l.name for l in self.spec.locations} else (self.head_tilt,)
+            tilts = tuple(self.tilts_for(here)) if here in {loc.name for loc in self.spec.locations} else (self.head_tilt,)
         for tilt in tilts:
             self.set_head_tilt(tilt)
             for pan in pans:

@@ -25,9 +25,9 @@ class CameraPose:
     def axes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         cy, sy, cp, sp = math.cos(self.yaw), math.sin(self.yaw), math.cos(self.pitch), math.sin(self.pitch)
         f = np.array([cp * cy, cp * sy, -sp])
-        l = np.array([-sy, cy, 0.0])
+        left = np.array([-sy, cy, 0.0])
         u = np.array([sp * cy, sp * sy, cp])
-        return f, l, u
+        return f, left, u
 
     def quaternion(self) -> tuple[float, float, float, float]:
         """wxyz quaternion: rotate about z by yaw, then about the new y by pitch."""
@@ -53,9 +53,9 @@ class Intrinsics:
 
 def project(cam: CameraPose, k: Intrinsics, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pixel coordinates (N x 2) and depth along the optical axis (N) of world points."""
-    f, l, u = cam.axes()
+    f, left, u = cam.axes()
     d = pts - np.asarray(cam.position)
-    z, xl, xu = d @ f, d @ l, d @ u
+    z, xl, xu = d @ f, d @ left, d @ u
     zs = np.where(z > 1e-6, z, 1e-6)
     px = k.width / 2 - k.f * xl / zs
     py = k.height / 2 - k.f * xu / zs

@@ -13,11 +13,20 @@ import math
 import random
 from collections import defaultdict
 
-from bt_robot.tsv import read_tsv
 from bt_robot.paths import THOR_U_DIR
+from bt_robot.tsv import read_tsv
 from bt_robot.world.layout import footprint, polygons_overlap
-from bt_robot.world.scene import (ROOM_CLASSES, Dock, Door, Location, Room, SceneObject, SceneSpec,
-                                  container_kind, instance_prefix)
+from bt_robot.world.scene import (
+    ROOM_CLASSES,
+    Dock,
+    Door,
+    Location,
+    Room,
+    SceneObject,
+    SceneSpec,
+    container_kind,
+    instance_prefix,
+)
 
 # width, depth, height of a location class (metres)
 LOC_SIZES = {
@@ -140,8 +149,8 @@ def generate_scene(seed: int, n_objects: int = 30, n_unknown: int = 2, furniture
         obj_counts[obj] += 1
     unknown = rng.sample(sorted(UNKNOWN), min(n_unknown, len(UNKNOWN)))
     for cls in unknown:
-        preferred = [l for l in locations if l.cls in UNKNOWN[cls]]
-        rest = [l for l in locations if l not in preferred]
+        preferred = [loc for loc in locations if loc.cls in UNKNOWN[cls]]
+        rest = [loc for loc in locations if loc not in preferred]
         rng.shuffle(preferred)
         rng.shuffle(rest)
         for loc in preferred + rest:

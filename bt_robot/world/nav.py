@@ -110,10 +110,10 @@ class NavGrid:
         from bt_robot.world.layout import door_centres
 
         spec = self.spec
-        room = place.name if place.kind == "room" else next((l.room for l in spec.locations if l.name == place.name), None)
+        room = place.name if place.kind == "room" else next((loc.room for loc in spec.locations if loc.name == place.name), None)
         doors = [(d, c) for d, c in zip(spec.doors, door_centres(spec)) if room in d.rooms]
-        near = sorted({l.name for l in spec.locations for _, c in doors
-                       if math.hypot(l.pose[0] - c[0], l.pose[1] - c[1]) < 1.5 + max(l.size[:2]) / 2})
+        near = sorted({loc.name for loc in spec.locations for _, c in doors
+                       if math.hypot(loc.pose[0] - c[0], loc.pose[1] - c[1]) < 1.5 + max(loc.size[:2]) / 2})
         if not doors:
             return f"room {room!r} has no door"
         via = ", ".join(f"{d.rooms[0]}-{d.rooms[1]}" for d, _ in doors)

@@ -116,7 +116,7 @@ class SceneSpec:
 
     def __post_init__(self) -> None:
         self._by_name = {r.name: r for r in self.rooms}
-        self._by_name.update({l.name: l for l in self.locations})
+        self._by_name.update({loc.name: loc for loc in self.locations})
         self._by_name.update({o.name: o for o in self.objects})
 
     def relocate(self, name: str, location: str, relation: str = "on") -> SceneObject:
@@ -159,7 +159,7 @@ class SceneSpec:
         return self.location(self.object(name).location).room
 
     def classes(self) -> set[str]:
-        return {r.cls for r in self.rooms} | {l.cls for l in self.locations} | {o.cls for o in self.objects}
+        return {r.cls for r in self.rooms} | {loc.cls for loc in self.locations} | {o.cls for o in self.objects}
 
     # -- ground truth -----------------------------------------------------------------
     def ground_truth(self) -> list[Fact]:
@@ -167,9 +167,9 @@ class SceneSpec:
         facts: list[Fact] = []
         for r in self.rooms:
             facts.append(Fact(r.name, "InstanceOf", r.cls))
-        for l in self.locations:
-            facts.append(Fact(l.name, "InstanceOf", l.cls))
-            facts.append(Fact(l.name, "LocInRoom", l.room))
+        for loc in self.locations:
+            facts.append(Fact(loc.name, "InstanceOf", loc.cls))
+            facts.append(Fact(loc.name, "LocInRoom", loc.room))
         for o in self.objects:
             facts.append(Fact(o.name, "InstanceOf", o.cls))
             facts.append(Fact(o.name, "ObjOnLoc" if o.relation == "on" else "ObjInLoc", o.location))
@@ -192,13 +192,13 @@ class SceneSpec:
                  f"{len(self.locations)} locations, {len(self.objects)} objects "
                  f"({len({o.cls for o in self.objects})} classes)"]
         for r in self.rooms:
-            locs = [l for l in self.locations if l.room == r.name]
+            locs = [loc for loc in self.locations if loc.room == r.name]
             objs = [o for o in self.objects if self.location(o.location).room == r.name]
             lines.append(f"  {r.name} ({r.cls}) {r.rect[2]-r.rect[0]:.1f}x{r.rect[3]-r.rect[1]:.1f} m: "
                          f"{len(locs)} locations, {len(objs)} objects")
-            for l in locs:
-                held = [f"{o.name}({o.relation})" for o in self.objects if o.location == l.name]
-                lines.append(f"    {l.name} ({l.cls}): {', '.join(held) if held else '-'}")
+            for loc in locs:
+                held = [f"{o.name}({o.relation})" for o in self.objects if o.location == loc.name]
+                lines.append(f"    {loc.name} ({loc.cls}): {', '.join(held) if held else '-'}")
         lines.append(f"  dock in {self.dock.room} at ({self.dock.pose[0]:.2f}, {self.dock.pose[1]:.2f})")
         if unknown:
             lines.append(f"  classes unknown to THOR_U: {', '.join(unknown)}")

@@ -12,8 +12,19 @@ from typing import Any
 
 import yaml
 
-from bt_robot.world.scene import (RELATIONS, ROOM_CLASSES, Door, Dock, Location, Room,
-                                  SceneError, SceneObject, SceneSpec, container_kind, did_you_mean)
+from bt_robot.world.scene import (
+    RELATIONS,
+    ROOM_CLASSES,
+    Dock,
+    Door,
+    Location,
+    Room,
+    SceneError,
+    SceneObject,
+    SceneSpec,
+    container_kind,
+    did_you_mean,
+)
 
 _NAMED_COLORS = {
     "white": (0.95, 0.95, 0.95), "black": (0.08, 0.08, 0.08), "grey": (0.5, 0.5, 0.5),
@@ -244,15 +255,15 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
         _check_connected(doc, rooms, doors)
 
     locations: list[Location] = []
-    for i, l in enumerate(_list(doc, "locations", top)):
+    for i, entry in enumerate(_list(doc, "locations", top)):
         k = f"locations[{i}]"
-        _check_keys(doc, k, l, {"name", "class", "room", "pose", "size", "color"}, {"name", "class", "pose", "size"})
-        lname = unique(f"{k}.name", _str(doc, f"{k}.name", l["name"]))
-        cls = _cls(doc, f"{k}.class", l["class"], "l")
-        x, y, yaw = _pose(doc, f"{k}.pose", l["pose"])
-        size = _vec(doc, f"{k}.size", l["size"], 3, positive=True, most=MAX_SIZE)
-        if "room" in l:
-            rn = _str(doc, f"{k}.room", l["room"])
+        _check_keys(doc, k, entry, {"name", "class", "room", "pose", "size", "color"}, {"name", "class", "pose", "size"})
+        lname = unique(f"{k}.name", _str(doc, f"{k}.name", entry["name"]))
+        cls = _cls(doc, f"{k}.class", entry["class"], "l")
+        x, y, yaw = _pose(doc, f"{k}.pose", entry["pose"])
+        size = _vec(doc, f"{k}.size", entry["size"], 3, positive=True, most=MAX_SIZE)
+        if "room" in entry:
+            rn = _str(doc, f"{k}.room", entry["room"])
             if rn not in by_room:
                 raise doc.err(f"{k}.room", f"{rn!r} is not a room in this scene{did_you_mean(rn, room_names)}")
         else:
@@ -262,10 +273,10 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
             rn = found[0]
         if not by_room[rn].contains(x, y):
             raise doc.err(f"{k}.pose", f"({x}, {y}) is not inside room {rn!r} (rect {list(by_room[rn].rect)})")
-        color = _color(doc, f"{k}.color", l["color"]) if "color" in l else default_location_color(cls)
+        color = _color(doc, f"{k}.color", entry["color"]) if "color" in entry else default_location_color(cls)
         locations.append(Location(lname, cls, rn, (x, y, math.radians(yaw)), size, color))  # type: ignore[arg-type]
-    loc_names = [l.name for l in locations]
-    by_loc = {l.name: l for l in locations}
+    loc_names = [loc.name for loc in locations]
+    by_loc = {loc.name: loc for loc in locations}
 
     objects: list[SceneObject] = []
     for i, o in enumerate(_list(doc, "objects", top)):
@@ -347,22 +358,22 @@ def _check_geometry(doc: _Doc, spec: SceneSpec) -> None:
     """Furniture inside its room and not overlapping; reachable fronts are checked at build."""
     from bt_robot.world.layout import footprint, polygons_overlap
 
-    for i, l in enumerate(spec.locations):
-        room = spec.room(l.room)
+    for i, loc in enumerate(spec.locations):
+        room = spec.room(loc.room)
         x0, y0, x1, y1 = room.rect
         t = spec.wall_thickness / 2
-        for (px, py) in footprint(l):
+        for (px, py) in footprint(loc):
             if not (x0 + t - 1e-3 <= px <= x1 - t + 1e-3 and y0 + t - 1e-3 <= py <= y1 - t + 1e-3):
-                raise doc.err(f"locations[{i}].pose", f"{l.name!r} (size {list(l.size)}) sticks out of "
+                raise doc.err(f"locations[{i}].pose", f"{loc.name!r} (size {list(loc.size)}) sticks out of "
                                                       f"room {room.name!r} through a wall")
         for j in range(i):
             m = spec.locations[j]
-            if polygons_overlap(footprint(l), footprint(m)):
-                raise doc.err(f"locations[{i}].pose", f"{l.name!r} overlaps {m.name!r}")
+            if polygons_overlap(footprint(loc), footprint(m)):
+                raise doc.err(f"locations[{i}].pose", f"{loc.name!r} overlaps {m.name!r}")
     dx, dy = spec.dock.pose[0], spec.dock.pose[1]
-    for l in spec.locations:
-        if polygons_overlap(footprint(l), [(dx - 0.01, dy - 0.01), (dx + 0.01, dy - 0.01), (dx + 0.01, dy + 0.01), (dx - 0.01, dy + 0.01)]):
-            raise doc.err("dock.pose", f"({dx}, {dy}) is on {l.name!r}: the dock must stand on free floor")
+    for loc in spec.locations:
+        if polygons_overlap(footprint(loc), [(dx - 0.01, dy - 0.01), (dx + 0.01, dy - 0.01), (dx + 0.01, dy + 0.01), (dx - 0.01, dy + 0.01)]):
+            raise doc.err("dock.pose", f"({dx}, {dy}) is on {loc.name!r}: the dock must stand on free floor")
 
 
 def default_location_color(cls: str) -> tuple[float, float, float]:
@@ -413,9 +424,9 @@ def scene_to_dict(spec: SceneSpec) -> dict:
         if dr.offset is not None:
             e["offset"] = _r(dr.offset)
         d["doors"].append(e)
-    d["locations"] = [{"name": l.name, "class": l.cls, "room": l.room,
-                       "pose": [_r(l.pose[0]), _r(l.pose[1]), _r(math.degrees(l.pose[2]))],
-                       "size": [_r(v) for v in l.size], "color": _fmt_color(l.color)} for l in spec.locations]
+    d["locations"] = [{"name": loc.name, "class": loc.cls, "room": loc.room,
+                       "pose": [_r(loc.pose[0]), _r(loc.pose[1]), _r(math.degrees(loc.pose[2]))],
+                       "size": [_r(v) for v in loc.size], "color": _fmt_color(loc.color)} for loc in spec.locations]
     objs = []
     for o in spec.objects:
         e = {"name": o.name, "class": o.cls, o.relation: o.location}
