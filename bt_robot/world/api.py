@@ -62,6 +62,8 @@ class NoiseConfig:
 
 @dataclass
 class BatteryConfig:
+    """How the battery drains with distance and time and charges at the dock."""
+
     capacity_wh: float = 100.0
     drain_per_metre: float = 0.004  # fraction of full charge per metre driven
     drain_per_hour: float = 0.05  # fraction of full charge per simulated hour (idle load)
@@ -71,6 +73,8 @@ class BatteryConfig:
 
 @dataclass
 class ClockConfig:
+    """The simulated clock: when it starts, when night is, how fast it runs in live runs."""
+
     start: _dt.datetime = field(
         default_factory=lambda: _dt.datetime(2026, 1, 5, 8, 0, tzinfo=_dt.timezone.utc)
     )
@@ -98,6 +102,8 @@ class WorldConfig:
 
 @runtime_checkable
 class World(Protocol):
+    """What the behaviour tree drives: navigation, the head camera, battery, clock and the household."""
+
     spec: "SceneSpec"  # the parsed scene (ground truth included)
     clock: "SimClock"  # .now -> tz-aware datetime, .is_night() -> bool, .advance(sim_seconds)
     battery: "Battery"  # .level in [0, 1], .charging: bool
@@ -112,13 +118,17 @@ class World(Protocol):
         ...
 
     @property
-    def navigating(self) -> bool: ...
+    def navigating(self) -> bool:
+        """Whether the base is still driving or turning towards its goal."""
+        ...
 
     def step(self, sim_seconds: float) -> None:
         """Advance: drive along the path at bounded speed, battery, clock."""
         ...
 
-    def robot_pose(self) -> Pose2D: ...
+    def robot_pose(self) -> Pose2D:
+        """Where the base is now."""
+        ...
 
     def look(self) -> list[Detection]:
         """Render the head camera (or frustum/raycast in physics-only mode) and detect."""
@@ -128,14 +138,18 @@ class World(Protocol):
         """The last RGB frame, HxWx3 uint8 (None before the first look or without rendering)."""
         ...
 
-    def at_dock(self) -> bool: ...
+    def at_dock(self) -> bool:
+        """Whether the base stands at the dock (where it charges)."""
+        ...
 
     def set_session(self, session: int) -> list[str]:
         """The household at the start of learning session ``session``: the objects whose scene
         ``arrives`` is at most ``session`` are in the home; returns those that came with this call."""
         ...
 
-    def close(self) -> None: ...
+    def close(self) -> None:
+        """Free the simulator's resources; the world is not used after."""
+        ...
 
 
 def make_world(spec: "SceneSpec", config: WorldConfig | None = None, detector: object | None = None) -> World:

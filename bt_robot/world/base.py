@@ -53,6 +53,9 @@ def _wrap(a: float) -> float:
 
 
 class BaseWorld:
+    """What both worlds share: the scene, navigation, the base's motion, head, battery, clock and
+    detector; a subclass says how a frame is captured (:meth:`_capture`)."""
+
     def __init__(self, spec: SceneSpec, config: WorldConfig, detector: Detector | None = None) -> None:
         self.spec, self.config = spec, config
         _check_config(config)
@@ -81,12 +84,15 @@ class BaseWorld:
 
     # -- places and navigation --------------------------------------------------------
     def places(self) -> list[str]:
+        """Named places: room centres, furniture fronts and "dock"."""
         return list(self.grid.places)
 
     def place_pose(self, place: str) -> Pose2D:
+        """Where the base stops at ``place`` and which way it faces."""
         return self.grid.place(place).pose
 
     def start_navigation(self, place: str) -> None:
+        """Plan a path to ``place`` and start driving it; NavigationError when none is free."""
         target = self.grid.place(place).pose  # UnknownNameError for a bad name
         path = self.grid.plan((self._pose.x, self._pose.y), (target.x, target.y))
         if path is None:
@@ -141,17 +147,21 @@ class BaseWorld:
         self._sync_robot()
 
     def cancel_navigation(self) -> None:
+        """Stop where the base is: no path, no final turn, no goal."""
         self._path, self._final_yaw, self.goal = [], None, None
 
     @property
     def navigating(self) -> bool:
+        """Whether the base is still driving or turning towards its goal."""
         return bool(self._path) or self._final_yaw is not None
 
     @property
     def path(self) -> list[tuple[float, float]]:
+        """The waypoints still ahead (a copy)."""
         return list(self._path)
 
     def step(self, sim_seconds: float) -> None:
+        """Advance ``sim_seconds``: drive and turn along the path at bounded speed, then battery and clock."""
         if sim_seconds < 0:
             raise ValueError("sim_seconds must be >= 0")
         dt_max = 0.1
@@ -202,6 +212,7 @@ class BaseWorld:
         return 0.0
 
     def robot_pose(self) -> Pose2D:
+        """Where the base is now."""
         return self._pose
 
     def teleport(self, pose: Pose2D) -> None:
@@ -237,6 +248,7 @@ class BaseWorld:
         pass
 
     def at_dock(self) -> bool:
+        """Whether the base stands within 15 cm of the dock."""
         d = self.grid.places["dock"].pose
         return math.hypot(self._pose.x - d.x, self._pose.y - d.y) < 0.15
 
@@ -249,11 +261,13 @@ class BaseWorld:
         return None
 
     def current_room(self) -> str | None:
+        """The room the base stands in (None outside every room)."""
         r = self.spec.room_at(self._pose.x, self._pose.y)
         return r.name if r else None
 
     # -- camera -----------------------------------------------------------------------
     def camera_pose(self) -> CameraPose:
+        """The head camera's pose: in front of the head, turned by the head's pan and tilt."""
         p = self._pose
         fwd = 0.12  # the camera sits in front of the head
         yaw = p.yaw + self.head_pan
@@ -261,6 +275,7 @@ class BaseWorld:
                           yaw, self.head_tilt)
 
     def look(self) -> list[Detection]:
+        """Capture one frame with the head camera and detect what is in it."""
         dets = self.detector.detect(self._capture())
         self.last_detections = dets
         return dets
@@ -293,6 +308,7 @@ class BaseWorld:
         return out
 
     def last_frame(self) -> np.ndarray | None:
+        """The last RGB frame (None before the first look or without rendering)."""
         return self._frame
 
     def _capture(self) -> Frame:  # pragma: no cover - abstract
@@ -302,6 +318,7 @@ class BaseWorld:
         pass
 
     def close(self) -> None:
+        """Mark the world closed (a subclass frees its simulator too)."""
         self.closed = True
 
     def __enter__(self) -> "BaseWorld":

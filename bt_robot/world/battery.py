@@ -6,6 +6,8 @@ from bt_robot.world.api import BatteryConfig
 
 
 class Battery:
+    """The robot's battery: ``level`` in [0, 1], ``charging`` while at the dock and not full."""
+
     def __init__(self, config: BatteryConfig | None = None) -> None:
         self.config = config or BatteryConfig()
         self.level = min(1.0, max(0.0, self.config.initial_level))
@@ -13,6 +15,7 @@ class Battery:
         self.distance = 0.0  # metres driven in total
 
     def update(self, sim_seconds: float, metres: float, at_dock: bool) -> None:
+        """Drain by the time passed and the metres driven, or charge at the dock."""
         c = self.config
         self.distance += metres
         self.charging = at_dock and self.level < 1.0
@@ -28,4 +31,5 @@ class Battery:
 
     @property
     def empty(self) -> bool:
+        """Whether the battery has run flat."""
         return self.level <= 0.0

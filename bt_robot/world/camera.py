@@ -18,11 +18,14 @@ from bt_robot.world.layout import Box
 
 @dataclass(frozen=True)
 class CameraPose:
+    """Where a camera is and where it looks (SAPIEN axes: x forward, y left, z up)."""
+
     position: tuple[float, float, float]
     yaw: float  # heading of the optical axis
     pitch: float  # positive looks down
 
     def axes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The forward, left and up unit vectors in the world frame."""
         cy, sy, cp, sp = math.cos(self.yaw), math.sin(self.yaw), math.cos(self.pitch), math.sin(self.pitch)
         f = np.array([cp * cy, cp * sy, -sp])
         left = np.array([-sy, cy, 0.0])
@@ -38,16 +41,20 @@ class CameraPose:
 
 @dataclass(frozen=True)
 class Intrinsics:
+    """A pinhole camera's image size and vertical field of view."""
+
     width: int
     height: int
     fovy: float  # radians
 
     @property
     def f(self) -> float:
+        """The focal length in pixels."""
         return (self.height / 2) / math.tan(self.fovy / 2)
 
     @property
     def fovx(self) -> float:
+        """The horizontal field of view (radians)."""
         return 2 * math.atan((self.width / 2) / self.f)
 
 
@@ -63,6 +70,7 @@ def project(cam: CameraPose, k: Intrinsics, pts: np.ndarray) -> tuple[np.ndarray
 
 
 def box_corners(b: Box, shrink: float = 1.0) -> np.ndarray:
+    """The eight corners (8 x 3) of a box, its half sizes scaled by ``shrink``."""
     c, s = math.cos(b.yaw), math.sin(b.yaw)
     hx, hy, hz = (v * shrink for v in b.half)
     out = []

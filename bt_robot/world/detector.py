@@ -35,6 +35,8 @@ class Blob:
 
 @dataclass
 class Frame:
+    """One camera frame: the images when rendering, or the visible blobs in physics-only mode."""
+
     width: int
     height: int
     rgb: np.ndarray | None = None  # HxWx3 uint8
@@ -44,7 +46,11 @@ class Frame:
 
 
 class Detector(Protocol):
-    def detect(self, frame: Frame) -> list[Detection]: ...
+    """Turns a camera frame into detections (the noisy default, or a learned detector)."""
+
+    def detect(self, frame: Frame) -> list[Detection]:
+        """The detections in ``frame``."""
+        ...
 
 
 def blobs_from_segmentation(spec: SceneSpec, frame: Frame, min_area: int) -> list[Blob]:
@@ -97,6 +103,7 @@ class NoisyDetector:
         self.scene_classes = sorted({o.cls for o in spec.objects})
 
     def detect(self, frame: Frame) -> list[Detection]:
+        """The frame's visible objects with the seeded noise applied: misses, confusions, jitter, confidence."""
         nz = self.noise
         blobs = frame.blobs if frame.blobs is not None else blobs_from_segmentation(self.spec, frame, nz.min_pixel_area)
         rng = self.rng

@@ -11,6 +11,7 @@ from bt_robot.world.api import Detection
 
 
 def draw_detections(rgb: np.ndarray, dets: list[Detection]) -> np.ndarray:
+    """The RGB image with a box and label per detection (green right, red wrong label)."""
     import cv2
 
     img = rgb.copy()
@@ -69,12 +70,15 @@ def top_view(ax, world, dets: list[Detection] | None = None) -> None:  # type: i
 
 
 def plt_circle(x: float, y: float, r: float):  # type: ignore[no-untyped-def]
+    """A translucent circle patch for the robot's base."""
     from matplotlib.patches import Circle
 
     return Circle((x, y), r, facecolor="tab:blue", alpha=0.35, edgecolor="tab:blue", zorder=7)
 
 
 def snapshot(world, dets: list[Detection], out: Path, title: str = "") -> None:  # type: ignore[no-untyped-def]
+    """Save a picture of the world to ``out``: the head camera with detections, the robot from
+    behind (when there is one), and a top view."""
     from bt_robot.plotting import pyplot
 
     plt = pyplot()

@@ -34,6 +34,7 @@ def _rot(yaw: float, x: float, y: float) -> tuple[float, float]:
 
 
 def footprint(loc: Location) -> list[tuple[float, float]]:
+    """The four floor corners of a piece of furniture."""
     x, y, yaw = loc.pose
     hx, hy = loc.size[0] / 2, loc.size[1] / 2
     return [(x + dx, y + dy) for dx, dy in (_rot(yaw, sx * hx, sy * hy) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1)))]
@@ -123,6 +124,7 @@ WALL_COLOR = (0.92, 0.9, 0.86)
 
 
 def wall_boxes(spec: SceneSpec) -> list[Box]:
+    """One box per wall segment (doorways left open)."""
     t, h = spec.wall_thickness, spec.wall_height
     boxes = []
     for i, ((x0, y0), (x1, y1)) in enumerate(wall_segments(spec)):
@@ -177,6 +179,7 @@ def location_boxes(loc: Location) -> list[Box]:
 
 
 def support_height(loc: Location, relation: str) -> float:
+    """The height an object rests at on (its top) or in (its inner floor) a location."""
     if relation == "in" and loc.container is not None:
         return inner_floor(loc)
     return loc.size[2]
@@ -234,16 +237,19 @@ def _of_class(obj: SceneObject, given, table: dict, from_hash):
 
 
 def object_size(obj: SceneObject) -> tuple[float, float, float]:
+    """An object's size: its own, its class's, or one derived from its class name."""
     return _of_class(obj, obj.size, _SIZES,
                      lambda h: (0.08 + (h % 7) * 0.02, 0.08 + (h // 7 % 5) * 0.02, 0.06 + (h // 35 % 6) * 0.03))
 
 
 def object_shape(obj: SceneObject) -> str:
+    """How an object is drawn: "sphere", "cylinder" or "box"."""
     k = instance_prefix(obj.cls)
     return "sphere" if k in _SPHERES else "cylinder" if k in _CYLINDERS else "box"
 
 
 def object_color(obj: SceneObject) -> tuple[float, float, float]:
+    """An object's colour: its own, its class's, or one derived from its class name."""
     return _of_class(obj, obj.color, _COLORS,
                      lambda h: (0.2 + (h % 11) / 14, 0.2 + (h // 11 % 11) / 14, 0.2 + (h // 121 % 11) / 14))
 

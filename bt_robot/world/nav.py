@@ -21,12 +21,16 @@ from bt_robot.world.scene import SceneSpec
 
 @dataclass(frozen=True)
 class Place:
+    """A named place the base can drive to: a room centre, a furniture front or the dock."""
+
     name: str
     pose: Pose2D  # where the base stops and which way it faces
     kind: str  # "room" | "location" | "dock"
 
 
 class NavGrid:
+    """The occupancy grid of a scene, its named places, and A* paths between them."""
+
     def __init__(self, spec: SceneSpec, radius: float, resolution: float = 0.05, make_places: bool = True) -> None:
         self.spec, self.radius, self.res = spec, radius, resolution
         xs = [r.rect[0] for r in spec.rooms] + [r.rect[2] for r in spec.rooms]
@@ -60,16 +64,20 @@ class NavGrid:
         return ex * ex + ey * ey < margin * margin
 
     def cell(self, x: float, y: float) -> tuple[int, int]:
+        """The grid cell holding world point (x, y)."""
         return (int((x - self.x0) / self.res), int((y - self.y0) / self.res))
 
     def centre(self, i: int, j: int) -> tuple[float, float]:
+        """The world point at the centre of cell (i, j)."""
         return (self.x0 + (i + 0.5) * self.res, self.y0 + (j + 0.5) * self.res)
 
     def free(self, x: float, y: float) -> bool:
+        """Whether the base can stand at (x, y): inside the grid, clear of walls and furniture."""
         i, j = self.cell(x, y)
         return 0 <= i < self.nx and 0 <= j < self.ny and not self.blocked[i, j]
 
     def nearest_free(self, x: float, y: float, max_dist: float = 2.0) -> tuple[float, float] | None:
+        """The free cell centre nearest (x, y) within ``max_dist`` metres, or None."""
         d2 = (self.cx - x) ** 2 + (self.cy - y) ** 2
         d2 = np.where(self.blocked, np.inf, d2)
         k = int(np.argmin(d2))
@@ -79,6 +87,7 @@ class NavGrid:
         return self.centre(int(i), int(j))
 
     def line_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
+        """Whether the straight line from a to b stays on free cells."""
         n = max(2, int(math.hypot(b[0] - a[0], b[1] - a[1]) / (self.res * 0.5)) + 1)
         for t in np.linspace(0.0, 1.0, n):
             if not self.free(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t):
@@ -145,6 +154,8 @@ class NavGrid:
         return places
 
     def front_of(self, loc) -> Pose2D:  # type: ignore[no-untyped-def]
+        """Where the base stands to look at a piece of furniture: its front if free, else a side,
+        else the nearest free floor; UserError when there is none."""
         x, y, yaw = loc.pose
         room = self.spec.room(loc.room)
         # candidate sides: front first, then left/right, then back (local frame directions)
@@ -169,6 +180,7 @@ class NavGrid:
         return Pose2D(best[0], best[1], face)
 
     def place(self, name: str) -> Place:
+        """The place called ``name``; UnknownNameError offering the closest names."""
         if name not in self.places:
             raise UnknownNameError("place", name, self.places)
         return self.places[name]

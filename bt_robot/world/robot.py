@@ -21,6 +21,8 @@ from bt_robot.errors import UnknownNameError, UserError
 
 @dataclass(frozen=True)
 class RobotModel:
+    """A robot's URDF, base radius, head joints and camera height."""
+
     name: str
     package: str  # folder under example-robot-data/robots
     urdf: str  # file under <package>/robots
@@ -44,6 +46,7 @@ MODELS = {
 
 
 def robot_model(name: str) -> RobotModel:
+    """The robot model called ``name`` (tiago_pro, tiago, none)."""
     if name not in MODELS:
         raise UnknownNameError("robot model", name, MODELS)
     return MODELS[name]

@@ -37,6 +37,8 @@ Color = tuple[float, float, float]
 
 @dataclass(frozen=True)
 class Room:
+    """An axis-aligned room of the home."""
+
     name: str  # instance, e.g. "kitchen_1"
     cls: str  # household-graph class, e.g. "kitchen.r"
     rect: tuple[float, float, float, float]  # x0, y0, x1, y1 (metres, axis-aligned)
@@ -44,16 +46,20 @@ class Room:
 
     @property
     def center(self) -> tuple[float, float]:
+        """The middle of the room's floor."""
         x0, y0, x1, y1 = self.rect
         return ((x0 + x1) / 2, (y0 + y1) / 2)
 
     def contains(self, x: float, y: float) -> bool:
+        """Whether (x, y) is inside the room or on its edge."""
         x0, y0, x1, y1 = self.rect
         return x0 <= x <= x1 and y0 <= y <= y1
 
 
 @dataclass(frozen=True)
 class Door:
+    """A doorway in the wall two rooms share."""
+
     rooms: tuple[str, str]  # the two rooms it joins (they must share a wall)
     offset: float | None = None  # centre along the shared wall from its low end; None = middle
     width: float = 1.0
@@ -61,6 +67,8 @@ class Door:
 
 @dataclass(frozen=True)
 class Location:
+    """A piece of furniture: a surface things rest on, or a container they are in."""
+
     name: str  # "countertop_1"
     cls: str  # "countertop.l"
     room: str  # room instance
@@ -70,11 +78,14 @@ class Location:
 
     @property
     def container(self) -> str | None:
+        """Its kind of container (None for a surface)."""
         return container_kind(self.cls)
 
 
 @dataclass(frozen=True)
 class SceneObject:
+    """A household object resting on or in a piece of furniture."""
+
     name: str  # "mug_2"
     cls: str  # "mug.o"
     location: str  # furniture instance
@@ -87,6 +98,8 @@ class SceneObject:
 
 @dataclass(frozen=True)
 class Dock:
+    """Where the robot parks to charge."""
+
     pose: tuple[float, float, float]  # x, y, yaw where the robot parks to charge
     room: str
 
@@ -102,6 +115,8 @@ class Fact:
 
 @dataclass
 class SceneSpec:
+    """A home: rooms, doors, furniture, objects and the dock; its ground truth too."""
+
     name: str
     rooms: list[Room]
     doors: list[Door]
@@ -134,12 +149,15 @@ class SceneSpec:
 
     # -- look-ups ---------------------------------------------------------------------
     def room(self, name: str) -> Room:
+        """The room called ``name``; UnknownNameError offering the closest names."""
         return self._named(name, Room, "room", self.rooms)
 
     def location(self, name: str) -> Location:
+        """The location called ``name``; UnknownNameError offering the closest names."""
         return self._named(name, Location, "location", self.locations)
 
     def object(self, name: str) -> SceneObject:
+        """The object called ``name``; UnknownNameError offering the closest names."""
         return self._named(name, SceneObject, "object", self.objects)
 
     def _named(self, name: str, typ: type, kind: str, items: list) -> Any:
@@ -150,15 +168,18 @@ class SceneSpec:
         return x
 
     def room_at(self, x: float, y: float) -> Room | None:
+        """The room that contains (x, y), or None."""
         for r in self.rooms:
             if r.contains(x, y):
                 return r
         return None
 
     def room_of_object(self, name: str) -> str:
+        """The room the object called ``name`` is in."""
         return self.location(self.object(name).location).room
 
     def classes(self) -> set[str]:
+        """Every household-graph class in the scene (rooms, furniture, objects)."""
         return {r.cls for r in self.rooms} | {loc.cls for loc in self.locations} | {o.cls for o in self.objects}
 
     # -- ground truth -----------------------------------------------------------------
@@ -186,6 +207,7 @@ class SceneSpec:
         return out
 
     def summary(self) -> str:
+        """A few lines on the scene: counts, each room's furniture and what is on or in it."""
         known = thor_u_entities()
         unknown = sorted({o.cls for o in self.objects} - known) if known else []
         lines = [f"scene {self.name!r}: {len(self.rooms)} rooms, {len(self.doors)} doors, "
@@ -234,7 +256,7 @@ def instance_prefix(cls: str) -> str:
 
 
 class SceneError(DataFileError):
-    pass
+    """A wrong scene file: the file, the line and the key path."""
 
 
 def _err(path: object, line: int | None, key: str, msg: str) -> SceneError:

@@ -188,6 +188,7 @@ def _list(doc: _Doc, key: str, d: dict, *, required: bool = True) -> list:
 
 
 def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
+    """The scene in the YAML ``text``, validated; SceneError naming ``path``, line and key."""
     doc = _Doc(Path(path), text)
     top = _check_keys(doc, "", doc.data, {"name", "rooms", "doors", "locations", "objects", "dock",
                                           "wall_height", "wall_thickness", "seed"},
@@ -377,6 +378,7 @@ def _check_geometry(doc: _Doc, spec: SceneSpec) -> None:
 
 
 def default_location_color(cls: str) -> tuple[float, float, float]:
+    """The colour a piece of furniture of class ``cls`` gets when the scene gives none."""
     table = {"fridge.l": (0.9, 0.9, 0.92), "sink.l": (0.75, 0.75, 0.78), "sinkbasin.l": (0.9, 0.9, 0.95),
              "bed.l": (0.55, 0.6, 0.8), "sofa.l": (0.5, 0.2, 0.2), "toilet.l": (0.95, 0.95, 0.95),
              "bathtub.l": (0.95, 0.95, 0.97), "countertop.l": (0.45, 0.45, 0.5), "shelf.l": (0.55, 0.4, 0.25),
@@ -385,6 +387,7 @@ def default_location_color(cls: str) -> tuple[float, float, float]:
 
 
 def load_scene(path: str | Path) -> SceneSpec:
+    """The scene in the file ``path``, validated; SceneError for a missing, too big or wrong file."""
     p = Path(path)
     if not p.exists():
         raise SceneError(p, None, "no such scene file (see scenes/ for examples)")
@@ -411,6 +414,7 @@ def _r(v: float) -> float:
 
 
 def scene_to_dict(spec: SceneSpec) -> dict:
+    """The scene as plain data, as a scene file writes it."""
     d: dict[str, Any] = {"name": spec.name}
     if spec.seed is not None:
         d["seed"] = spec.seed
@@ -449,6 +453,7 @@ class _Flow(list):
 
 
 def save_scene(spec: SceneSpec, path: str | Path) -> None:
+    """Write the scene to ``path`` as YAML that :func:`load_scene` reads back."""
     d = scene_to_dict(spec)
 
     class Dumper(yaml.SafeDumper):

@@ -64,6 +64,8 @@ def _yaw_q(yaw: float) -> list[float]:
 
 
 class SapienWorld(BaseWorld):
+    """The world simulated and rendered by SAPIEN 3: the detector sees rendered frames."""
+
     def __init__(self, spec: SceneSpec, config: WorldConfig, detector: Detector | None = None) -> None:
         super().__init__(spec, config, detector)
         import sapien
@@ -242,6 +244,7 @@ class SapienWorld(BaseWorld):
         return img
 
     def close(self) -> None:
+        """Free the SAPIEN scene, keeping its render system for the next world."""
         if self.closed:
             return
         self.closed = True
