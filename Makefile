@@ -13,7 +13,7 @@ LINT_PATHS := bt_robot/kge bt_robot/language bt_robot/tree bt_robot/hri bt_robot
               bt_robot/commands/__init__.py bt_robot/commands/ask.py bt_robot/commands/experiment.py \
               bt_robot/commands/report.py bt_robot/commands/scene.py bt_robot/commands/train.py \
               bt_robot/commands/view.py bt_robot/kb bt_robot/fleet bt_robot/commands/fleet.py \
-              bt_robot/experiments/fleet.py bt_robot/viz bt_robot/live.py
+              bt_robot/experiments/fleet.py bt_robot/viz bt_robot/live.py bt_robot/world
 
 .PHONY: run test lint setup bench clean-venv help
 help:

@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from bt_robot.world.api import Detection
+
+if TYPE_CHECKING:  # pragma: no cover
+    from matplotlib.patches import Circle
 
 
 def draw_detections(rgb: np.ndarray, dets: list[Detection]) -> np.ndarray:
@@ -25,7 +29,7 @@ def draw_detections(rgb: np.ndarray, dets: list[Detection]) -> np.ndarray:
     return img
 
 
-def top_view(ax, world, dets: list[Detection] | None = None) -> None:  # type: ignore[no-untyped-def]
+def top_view(ax, world, dets: list[Detection] | None = None) -> None:
     """Draw walls, furniture, objects, the robot, its camera frustum, path and detections."""
     from matplotlib.patches import Polygon, Rectangle
 
@@ -69,14 +73,14 @@ def top_view(ax, world, dets: list[Detection] | None = None) -> None:  # type: i
     ax.set_ylabel("y (m)")
 
 
-def plt_circle(x: float, y: float, r: float):  # type: ignore[no-untyped-def]
+def plt_circle(x: float, y: float, r: float) -> Circle:
     """A translucent circle patch for the robot's base."""
     from matplotlib.patches import Circle
 
     return Circle((x, y), r, facecolor="tab:blue", alpha=0.35, edgecolor="tab:blue", zorder=7)
 
 
-def snapshot(world, dets: list[Detection], out: Path, title: str = "") -> None:  # type: ignore[no-untyped-def]
+def snapshot(world, dets: list[Detection], out: Path, title: str = "") -> None:
     """Save a picture of the world to ``out``: the head camera with detections, the robot from
     behind (when there is one), and a top view."""
     from bt_robot.plotting import pyplot

@@ -16,7 +16,7 @@ import numpy as np
 from bt_robot.errors import UnknownNameError, UserError
 from bt_robot.world.api import Pose2D
 from bt_robot.world.layout import Box, location_boxes, wall_boxes
-from bt_robot.world.scene import SceneSpec
+from bt_robot.world.scene import Location, SceneSpec
 
 
 @dataclass(frozen=True)
@@ -153,7 +153,7 @@ class NavGrid:
         places["dock"] = Place("dock", Pose2D(dx, dy, dyaw), "dock")
         return places
 
-    def front_of(self, loc) -> Pose2D:  # type: ignore[no-untyped-def]
+    def front_of(self, loc: Location) -> Pose2D:
         """Where the base stands to look at a piece of furniture: its front if free, else a side,
         else the nearest free floor; UserError when there is none."""
         x, y, yaw = loc.pose

@@ -117,6 +117,21 @@ def _vec(doc: _Doc, key: str, v: Any, n: int, *, positive: bool = False, most: f
     return tuple(_num(doc, f"{key}[{i}]", x, positive=positive, most=most) for i, x in enumerate(v))
 
 
+def _vec2(doc: _Doc, key: str, v: Any, *, most: float = MAX_EXTENT) -> tuple[float, float]:
+    x, y = _vec(doc, key, v, 2, most=most)
+    return (x, y)
+
+
+def _vec3(doc: _Doc, key: str, v: Any, *, positive: bool = False, most: float = MAX_EXTENT) -> tuple[float, float, float]:
+    x, y, z = _vec(doc, key, v, 3, positive=positive, most=most)
+    return (x, y, z)
+
+
+def _vec4(doc: _Doc, key: str, v: Any) -> tuple[float, float, float, float]:
+    a, b, c, d = _vec(doc, key, v, 4)
+    return (a, b, c, d)
+
+
 def _pose(doc: _Doc, key: str, v: Any) -> tuple[float, float, float]:
     """[x, y, yaw in degrees]: x and y within the home's bounds, yaw within +-720 degrees."""
     if not isinstance(v, list) or len(v) != 3:
@@ -131,15 +146,15 @@ def _color(doc: _Doc, key: str, v: Any) -> tuple[float, float, float]:
             return _NAMED_COLORS[s]
         if s.startswith("#") and len(s) == 7:
             try:
-                return tuple(int(s[i:i + 2], 16) / 255 for i in (1, 3, 5))  # type: ignore[return-value]
+                return (int(s[1:3], 16) / 255, int(s[3:5], 16) / 255, int(s[5:7], 16) / 255)
             except ValueError:
                 pass
         raise doc.err(key, f"{v!r} is not a colour: use '#rrggbb', [r, g, b] in 0..1, or one of "
                            f"{', '.join(sorted(_NAMED_COLORS))}")
-    c = _vec(doc, key, v, 3)
+    c = _vec3(doc, key, v)
     if not all(0 <= x <= 1 for x in c):
         raise doc.err(key, f"colour components must be in 0..1, got {v!r}")
-    return c  # type: ignore[return-value]
+    return c
 
 
 def _str(doc: _Doc, key: str, v: Any) -> str:
@@ -215,11 +230,11 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
         if cls not in ROOM_CLASSES:
             raise doc.err(f"{k}.class", f"{cls!r} is not a room class{did_you_mean(cls, list(ROOM_CLASSES))} "
                                         f"(rooms: {', '.join(ROOM_CLASSES)})")
-        rect = _vec(doc, f"{k}.rect", r["rect"], 4)
+        rect = _vec4(doc, f"{k}.rect", r["rect"])
         if rect[2] - rect[0] < 1.5 or rect[3] - rect[1] < 1.5:
             raise doc.err(f"{k}.rect", f"[x0, y0, x1, y1] must have x1-x0 and y1-y0 at least 1.5 m, got {list(rect)}")
         color = _color(doc, f"{k}.color", r["color"]) if "color" in r else (0.85, 0.85, 0.8)
-        rooms.append(Room(unique(f"{k}.name", _str(doc, f"{k}.name", r["name"])), cls, rect, color))  # type: ignore[arg-type]
+        rooms.append(Room(unique(f"{k}.name", _str(doc, f"{k}.name", r["name"])), cls, rect, color))
     if not rooms:
         raise doc.err("rooms", "a scene needs at least one room")
     for i, a in enumerate(rooms):
@@ -262,7 +277,7 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
         lname = unique(f"{k}.name", _str(doc, f"{k}.name", entry["name"]))
         cls = _cls(doc, f"{k}.class", entry["class"], "l")
         x, y, yaw = _pose(doc, f"{k}.pose", entry["pose"])
-        size = _vec(doc, f"{k}.size", entry["size"], 3, positive=True, most=MAX_SIZE)
+        size = _vec3(doc, f"{k}.size", entry["size"], positive=True, most=MAX_SIZE)
         if "room" in entry:
             rn = _str(doc, f"{k}.room", entry["room"])
             if rn not in by_room:
@@ -275,7 +290,7 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
         if not by_room[rn].contains(x, y):
             raise doc.err(f"{k}.pose", f"({x}, {y}) is not inside room {rn!r} (rect {list(by_room[rn].rect)})")
         color = _color(doc, f"{k}.color", entry["color"]) if "color" in entry else default_location_color(cls)
-        locations.append(Location(lname, cls, rn, (x, y, math.radians(yaw)), size, color))  # type: ignore[arg-type]
+        locations.append(Location(lname, cls, rn, (x, y, math.radians(yaw)), size, color))
     loc_names = [loc.name for loc in locations]
     by_loc = {loc.name: loc for loc in locations}
 
@@ -294,14 +309,14 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
             raise doc.err(f"{k}.{rel}", f"{ln!r} is not a location in this scene{did_you_mean(ln, loc_names)}")
         if rel == "in" and container_kind(by_loc[ln].cls) is None:
             raise doc.err(f"{k}.in", f"{ln!r} ({by_loc[ln].cls}) is a surface, not a container: use 'on: {ln}'")
-        size = _vec(doc, f"{k}.size", o["size"], 3, positive=True, most=MAX_SIZE) if "size" in o else None
-        color = _color(doc, f"{k}.color", o["color"]) if "color" in o else None
-        offset = _vec(doc, f"{k}.offset", o["offset"], 2, most=MAX_SIZE) if "offset" in o else None
+        o_size = _vec3(doc, f"{k}.size", o["size"], positive=True, most=MAX_SIZE) if "size" in o else None
+        o_color = _color(doc, f"{k}.color", o["color"]) if "color" in o else None
+        offset = _vec2(doc, f"{k}.offset", o["offset"], most=MAX_SIZE) if "offset" in o else None
         arrives = o.get("arrives", 1)
         if isinstance(arrives, bool) or not isinstance(arrives, int) or arrives < 1:
             raise doc.err(f"{k}.arrives", f"expected the learning session (an integer >= 1) at whose start the "
                                           f"object is in the home, got {arrives!r}")
-        objects.append(SceneObject(oname, cls, ln, rel, size, color, offset, arrives))  # type: ignore[arg-type]
+        objects.append(SceneObject(oname, cls, ln, rel, o_size, o_color, offset, arrives))
 
     d = _check_keys(doc, "dock", top["dock"], {"pose", "room"}, {"pose"})
     dx, dy, dyaw = _pose(doc, "dock.pose", d["pose"])
@@ -330,12 +345,12 @@ def shared_wall(a: tuple, b: tuple) -> tuple[str, float, float, float] | None:
         if abs(fa - fb) < eps:
             lo, hi = max(a[1], b[1]), min(a[3], b[3])
             if hi - lo > eps:
-                return ("y", fa, hi - lo, lo)  # type: ignore[return-value]
+                return ("y", fa, hi - lo, lo)
     for fa, fb in ((a[3], b[1]), (a[1], b[3])):
         if abs(fa - fb) < eps:
             lo, hi = max(a[0], b[0]), min(a[2], b[2])
             if hi - lo > eps:
-                return ("x", fa, hi - lo, lo)  # type: ignore[return-value]
+                return ("x", fa, hi - lo, lo)
     return None
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import gc
 import math
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,9 @@ from bt_robot.world.layout import Box
 from bt_robot.world.robot import patched_urdf
 from bt_robot.world.scene import SceneSpec
 
+if TYPE_CHECKING:  # pragma: no cover
+    import sapien
+
 NO_DEVICE_HELP = (
     "SAPIEN found no Vulkan rendering device. Install a CPU Vulkan driver (Mesa lavapipe >= 24.3: "
     "`sudo apt-get install mesa-vulkan-drivers libvulkan1`, which scripts/setup-system.sh does), "
@@ -31,10 +35,10 @@ NO_DEVICE_HELP = (
 
 # Render systems of closed worlds, emptied and kept: the first frame of a fresh one costs
 # seconds of shader set-up on a CPU renderer, a reused one renders its first frame at once.
-_FREE_RENDER_SYSTEMS: list = []
+_FREE_RENDER_SYSTEMS: list[sapien.render.RenderSystem] = []
 
 
-def new_sapien_scene():  # type: ignore[no-untyped-def]
+def new_sapien_scene() -> sapien.Scene:
     """A SAPIEN scene on a reused (or new) render system; UserError without a Vulkan device."""
     import sapien
 
@@ -50,7 +54,7 @@ def new_sapien_scene():  # type: ignore[no-untyped-def]
         raise
 
 
-def release_sapien_scene(scene) -> None:  # type: ignore[no-untyped-def]
+def release_sapien_scene(scene: sapien.Scene) -> None:
     """Empty the scene and keep its render system for the next world."""
     for e in list(scene.entities):
         scene.remove_entity(e)
@@ -76,8 +80,9 @@ class SapienWorld(BaseWorld):
         self._build_static()
         self._obj_entities = self._build_objects()
         self._settle()
-        self.robot = None
+        self.robot: sapien.physx.PhysxArticulation | None = None  # None: robot model "none"
         self._joint_index: dict[str, int] = {}
+        self._robot_bodies: list[sapien.render.RenderBodyComponent] = []  # hidden from the head camera
         if self.model.name != "none":
             self._load_robot()
         k = self.intrinsics
@@ -89,7 +94,7 @@ class SapienWorld(BaseWorld):
         self._sync_robot()
 
     # -- building ---------------------------------------------------------------------
-    def _box_actor(self, b: Box, static: bool = True, height_bias: float = 0.0):  # type: ignore[no-untyped-def]
+    def _box_actor(self, b: Box, static: bool = True, height_bias: float = 0.0) -> sapien.Entity:
         sapien = self._sapien
         builder = self.scene.create_actor_builder()
         mat = sapien.render.RenderMaterial(base_color=[*b.color, 1.0], roughness=0.8)
@@ -179,20 +184,21 @@ class SapienWorld(BaseWorld):
 
     def _show_robot(self, show: bool) -> None:
         """The head camera skips the robot's own (heavy) meshes: it costs ~5x per frame on the CPU."""
-        for c in getattr(self, "_robot_bodies", []):
+        for c in self._robot_bodies:
             c.visibility = 1.0 if show else 0.0
 
     def _sync_robot(self) -> None:
-        if getattr(self, "robot", None) is None:
+        robot = self.robot
+        if robot is None:
             return
         sapien = self._sapien
         p = self._pose
-        self.robot.set_root_pose(sapien.Pose([p.x, p.y, 0.0], _yaw_q(p.yaw)))
+        robot.set_root_pose(sapien.Pose([p.x, p.y, 0.0], _yaw_q(p.yaw)))
         head = (self.head_pan, self.head_tilt)
         if head == getattr(self, "_last_head", None):
             return
         self._last_head = head
-        q = self.robot.get_qpos()
+        q = robot.get_qpos()
         m = self.model
         if m.head_pan_joint in self._joint_index:
             q[self._joint_index[m.head_pan_joint]] = self.head_pan
@@ -200,9 +206,9 @@ class SapienWorld(BaseWorld):
             q[self._joint_index[m.torso_joint]] = m.torso_lift
         if m.head_tilt_joint in self._joint_index:
             q[self._joint_index[m.head_tilt_joint]] = -self.head_tilt
-        self.robot.set_qpos(q)
-        self.robot.set_qvel(np.zeros_like(q))
-        for j, v in zip(self.robot.get_active_joints(), q):
+        robot.set_qpos(q)
+        robot.set_qvel(np.zeros_like(q))
+        for j, v in zip(robot.get_active_joints(), q):
             j.set_drive_target(float(v))
 
     # -- seeing -----------------------------------------------------------------------
