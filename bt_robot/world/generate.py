@@ -13,6 +13,7 @@ import math
 import random
 from collections import defaultdict
 
+from bt_robot.errors import UserError
 from bt_robot.paths import THOR_U_DIR
 from bt_robot.tsv import read_tsv
 from bt_robot.world.layout import footprint, polygons_overlap
@@ -110,7 +111,7 @@ def generate_scene(seed: int, n_objects: int = 30, n_unknown: int = 2, furniture
     for loc in locations:
         try:
             p = grid.front_of(loc)
-        except Exception:  # noqa: BLE001 - no floor next to it: drop it
+        except UserError:  # the robot cannot stand near it: drop it
             continue
         if grid.plan(dp, (p.x, p.y)) is not None:
             reachable.append(loc)

@@ -165,7 +165,8 @@ class SapienWorld(BaseWorld):
         path = patched_urdf(self.model)
         try:
             self.robot = loader.load(str(path))
-        except Exception as exc:  # noqa: BLE001 - report the model and file
+        except Exception as exc:  # noqa: BLE001 - SAPIEN's URDF loader (third-party) documents no error types:
+            # whatever it raises on a bad file becomes a UserError naming the model and the file
             raise UserError(f"robot model {self.model.name!r}: SAPIEN could not load {path}: {exc}") from None
         if self.robot is None:
             raise UserError(f"robot model {self.model.name!r}: SAPIEN loaded nothing from {path}")
