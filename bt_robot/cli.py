@@ -42,6 +42,14 @@ def configure_logging(level: str) -> None:
         logger.addHandler(handler)
 
 
+def log_level(args: argparse.Namespace) -> str:
+    """The level the options ask for: ``--log-level``, lowered to info by ``-v``."""
+    level = args.log_level
+    if args.verbose and LOG_LEVELS.index(level) > LOG_LEVELS.index("info"):
+        return "info"
+    return level
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The parser: one sub-command per module of :mod:`bt_robot.commands` with ``NAME`` and ``run``."""
     parser = argparse.ArgumentParser(
@@ -51,6 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"bt-robot {__version__}")
     parser.add_argument("--log-level", choices=LOG_LEVELS, default="warning",
                         help="which of the library's log messages to show on stderr (default: warning)")
+    parser.add_argument("-v", "--verbose", action="store_true",
+                        help="show the library's info messages too (--log-level info)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
     parser._bt_intermixed = {}  # type: ignore[attr-defined]
     for mod in _command_modules():
@@ -82,7 +92,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``bt-robot``; the exit code (a :class:`UserError` is printed, not raised)."""
     parser = build_parser()
     args = _parse(parser, argv)
-    configure_logging(args.log_level)
+    configure_logging(log_level(args))
     if not getattr(args, "_run", None):
         parser.print_help()
         return 0

@@ -8,8 +8,8 @@ step), objects settle once at build time, and :meth:`SapienWorld.look` renders o
 from __future__ import annotations
 
 import gc
+import logging
 import math
-import sys
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -24,6 +24,8 @@ from bt_robot.world.scene import SceneSpec
 
 if TYPE_CHECKING:  # pragma: no cover
     import sapien
+
+log = logging.getLogger(__name__)
 
 NO_DEVICE_HELP = (
     "SAPIEN found no Vulkan rendering device. Install a CPU Vulkan driver (Mesa lavapipe >= 24.3: "
@@ -61,6 +63,14 @@ def release_sapien_scene(scene: sapien.Scene) -> None:
     rs = scene.render_system
     if rs is not None and len(_FREE_RENDER_SYSTEMS) < 2:
         _FREE_RENDER_SYSTEMS.append(rs)
+
+
+def warn_settle_drift(drift: dict[str, float], limit: float = 0.05) -> dict[str, float]:
+    """The objects that moved more than ``limit`` metres while settling, logged as a warning."""
+    bad = {n: d for n, d in drift.items() if d > limit}
+    if bad:
+        log.warning("objects moved while settling: %s", bad)
+    return bad
 
 
 def _yaw_q(yaw: float) -> list[float]:
@@ -155,9 +165,7 @@ class SapienWorld(BaseWorld):
         for b, e in zip(self.object_boxes, self._obj_entities):
             p = e.get_pose().p
             self.settle_drift[b.name] = float(np.linalg.norm(np.asarray(p) - np.asarray(b.center)))
-        bad = {n: d for n, d in self.settle_drift.items() if d > 0.05}
-        if bad:
-            print(f"[world] warning: objects moved while settling: {bad}", file=sys.stderr)
+        warn_settle_drift(self.settle_drift)
 
     def _load_robot(self) -> None:
         loader = self.scene.create_urdf_loader()
