@@ -14,6 +14,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from bt_robot.world.battery import Battery
     from bt_robot.world.clock import SimClock
+    from bt_robot.world.detector import Detector
     from bt_robot.world.scene import SceneSpec
 
 
@@ -152,7 +153,7 @@ class World(Protocol):
         ...
 
 
-def make_world(spec: "SceneSpec", config: WorldConfig | None = None, detector: object | None = None) -> World:
+def make_world(spec: "SceneSpec", config: WorldConfig | None = None, detector: "Detector | None" = None) -> World:
     """Build a simulated world for ``spec``: SAPIEN rendering by default (imported lazily),
     or, with ``config.render=False``, the physics-only world with ray-cast visibility.
 
@@ -162,7 +163,7 @@ def make_world(spec: "SceneSpec", config: WorldConfig | None = None, detector: o
     if not config.render:
         from bt_robot.world.base import GeometricWorld
 
-        return GeometricWorld(spec, config, detector)  # type: ignore[arg-type]
+        return GeometricWorld(spec, config, detector)
     from bt_robot.world.sim import SapienWorld
 
-    return SapienWorld(spec, config, detector)  # type: ignore[arg-type]
+    return SapienWorld(spec, config, detector)

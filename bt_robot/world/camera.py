@@ -172,5 +172,5 @@ def visible_blobs(cam: CameraPose, k: Intrinsics, objects: list[Box], classes: d
         if w <= 0 or h <= 0:
             continue
         area = int(w * h * frac * FILL.get(b.shape, 0.8))
-        out.append(Blob(b.name, classes[b.name], (cx0, cy0, w, h), area, tuple(float(v) for v in b.center)))  # type: ignore[arg-type]
+        out.append(Blob(b.name, classes[b.name], (cx0, cy0, w, h), area, (float(b.center[0]), float(b.center[1]), float(b.center[2]))))
     return out

@@ -210,14 +210,14 @@ def _door_pairs(rooms: list[Room]) -> list[tuple[str, str]]:
 
 
 def _door_zones(room: Room, rooms: list[Room], doors: list[Door]) -> list[list[tuple[float, float]]]:
-    from bt_robot.world.scene_io import shared_wall
+    from bt_robot.world.scene_io import door_wall
 
     by = {r.name: r for r in rooms}
     zones = []
     for d in doors:
         if room.name not in d.rooms:
             continue
-        axis, fixed, length, lo = shared_wall(by[d.rooms[0]].rect, by[d.rooms[1]].rect)  # type: ignore[misc]
+        axis, fixed, length, lo = door_wall(by[d.rooms[0]].rect, by[d.rooms[1]].rect)
         c = lo + (length / 2 if d.offset is None else d.offset)
         half = d.width / 2 + 0.5
         if axis == "x":

@@ -11,7 +11,7 @@ import zlib
 from dataclasses import dataclass
 
 from bt_robot.world.scene import Location, SceneObject, SceneSpec, instance_prefix
-from bt_robot.world.scene_io import shared_wall
+from bt_robot.world.scene_io import door_wall
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,7 @@ def wall_segments(spec: SceneSpec) -> list[tuple[tuple[float, float], tuple[floa
     gaps_v: dict[float, list[tuple[float, float]]] = {}
     for d in spec.doors:
         a, b = spec.room(d.rooms[0]).rect, spec.room(d.rooms[1]).rect
-        axis, fixed, length, lo = shared_wall(a, b)  # type: ignore[misc]
+        axis, fixed, length, lo = door_wall(a, b)
         c = lo + (length / 2 if d.offset is None else d.offset)
         gap = (c - d.width / 2, c + d.width / 2)
         (gaps_h if axis == "x" else gaps_v).setdefault(round(fixed, 6), []).append(gap)
@@ -114,7 +114,7 @@ def door_centres(spec: SceneSpec) -> list[tuple[float, float]]:
     """The middle of each door, on its wall (where reachability floods from room to room)."""
     out = []
     for d in spec.doors:
-        axis, fixed, length, lo = shared_wall(spec.room(d.rooms[0]).rect, spec.room(d.rooms[1]).rect)  # type: ignore[misc]
+        axis, fixed, length, lo = door_wall(spec.room(d.rooms[0]).rect, spec.room(d.rooms[1]).rect)
         c = lo + (length / 2 if d.offset is None else d.offset)
         out.append((c, fixed) if axis == "x" else (fixed, c))
     return out
@@ -174,7 +174,7 @@ def location_boxes(loc: Location) -> list[Box]:
     for i, ((lx, ly, lz), half) in enumerate(parts):
         dx, dy = _rot(yaw, lx, ly)
         shade = 1.0 if i == 0 else 0.9
-        out.append(Box(loc.name, "location", (x + dx, y + dy, lz), half, yaw, tuple(c * shade for c in col)))  # type: ignore[arg-type]
+        out.append(Box(loc.name, "location", (x + dx, y + dy, lz), half, yaw, (col[0] * shade, col[1] * shade, col[2] * shade)))
     return out
 
 

@@ -354,6 +354,15 @@ def shared_wall(a: tuple, b: tuple) -> tuple[str, float, float, float] | None:
     return None
 
 
+def door_wall(a: tuple, b: tuple) -> tuple[str, float, float, float]:
+    """The wall a door's two rooms share (:func:`shared_wall`); ValueError when they share none
+    (:func:`parse_scene` refuses such a door, so only a scene built by hand can have one)."""
+    wall = shared_wall(a, b)
+    if wall is None:
+        raise ValueError(f"rooms {a} and {b} share no wall for a door")
+    return wall
+
+
 def _check_connected(doc: _Doc, rooms: list[Room], doors: list[Door]) -> None:
     adj: dict[str, set[str]] = {r.name: set() for r in rooms}
     for d in doors:
