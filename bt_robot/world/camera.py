@@ -18,16 +18,19 @@ from bt_robot.world.layout import Box
 
 @dataclass(frozen=True)
 class CameraPose:
+    """Where a camera is and where it looks (SAPIEN axes: x forward, y left, z up)."""
+
     position: tuple[float, float, float]
     yaw: float  # heading of the optical axis
     pitch: float  # positive looks down
 
     def axes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The forward, left and up unit vectors in the world frame."""
         cy, sy, cp, sp = math.cos(self.yaw), math.sin(self.yaw), math.cos(self.pitch), math.sin(self.pitch)
         f = np.array([cp * cy, cp * sy, -sp])
-        l = np.array([-sy, cy, 0.0])
+        left = np.array([-sy, cy, 0.0])
         u = np.array([sp * cy, sp * sy, cp])
-        return f, l, u
+        return f, left, u
 
     def quaternion(self) -> tuple[float, float, float, float]:
         """wxyz quaternion: rotate about z by yaw, then about the new y by pitch."""
@@ -38,24 +41,28 @@ class CameraPose:
 
 @dataclass(frozen=True)
 class Intrinsics:
+    """A pinhole camera's image size and vertical field of view."""
+
     width: int
     height: int
     fovy: float  # radians
 
     @property
     def f(self) -> float:
+        """The focal length in pixels."""
         return (self.height / 2) / math.tan(self.fovy / 2)
 
     @property
     def fovx(self) -> float:
+        """The horizontal field of view (radians)."""
         return 2 * math.atan((self.width / 2) / self.f)
 
 
 def project(cam: CameraPose, k: Intrinsics, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pixel coordinates (N x 2) and depth along the optical axis (N) of world points."""
-    f, l, u = cam.axes()
+    f, left, u = cam.axes()
     d = pts - np.asarray(cam.position)
-    z, xl, xu = d @ f, d @ l, d @ u
+    z, xl, xu = d @ f, d @ left, d @ u
     zs = np.where(z > 1e-6, z, 1e-6)
     px = k.width / 2 - k.f * xl / zs
     py = k.height / 2 - k.f * xu / zs
@@ -63,6 +70,7 @@ def project(cam: CameraPose, k: Intrinsics, pts: np.ndarray) -> tuple[np.ndarray
 
 
 def box_corners(b: Box, shrink: float = 1.0) -> np.ndarray:
+    """The eight corners (8 x 3) of a box, its half sizes scaled by ``shrink``."""
     c, s = math.cos(b.yaw), math.sin(b.yaw)
     hx, hy, hz = (v * shrink for v in b.half)
     out = []
@@ -164,5 +172,5 @@ def visible_blobs(cam: CameraPose, k: Intrinsics, objects: list[Box], classes: d
         if w <= 0 or h <= 0:
             continue
         area = int(w * h * frac * FILL.get(b.shape, 0.8))
-        out.append(Blob(b.name, classes[b.name], (cx0, cy0, w, h), area, tuple(float(v) for v in b.center)))  # type: ignore[arg-type]
+        out.append(Blob(b.name, classes[b.name], (cx0, cy0, w, h), area, (float(b.center[0]), float(b.center[1]), float(b.center[2]))))
     return out

@@ -13,11 +13,21 @@ import math
 import random
 from collections import defaultdict
 
-from bt_robot.tsv import read_tsv
+from bt_robot.errors import UserError
 from bt_robot.paths import THOR_U_DIR
+from bt_robot.tsv import read_tsv
 from bt_robot.world.layout import footprint, polygons_overlap
-from bt_robot.world.scene import (ROOM_CLASSES, Dock, Door, Location, Room, SceneObject, SceneSpec,
-                                  container_kind, instance_prefix)
+from bt_robot.world.scene import (
+    ROOM_CLASSES,
+    Dock,
+    Door,
+    Location,
+    Room,
+    SceneObject,
+    SceneSpec,
+    container_kind,
+    instance_prefix,
+)
 
 # width, depth, height of a location class (metres)
 LOC_SIZES = {
@@ -101,7 +111,7 @@ def generate_scene(seed: int, n_objects: int = 30, n_unknown: int = 2, furniture
     for loc in locations:
         try:
             p = grid.front_of(loc)
-        except Exception:  # noqa: BLE001 - no floor next to it: drop it
+        except UserError:  # the robot cannot stand near it: drop it
             continue
         if grid.plan(dp, (p.x, p.y)) is not None:
             reachable.append(loc)
@@ -140,8 +150,8 @@ def generate_scene(seed: int, n_objects: int = 30, n_unknown: int = 2, furniture
         obj_counts[obj] += 1
     unknown = rng.sample(sorted(UNKNOWN), min(n_unknown, len(UNKNOWN)))
     for cls in unknown:
-        preferred = [l for l in locations if l.cls in UNKNOWN[cls]]
-        rest = [l for l in locations if l not in preferred]
+        preferred = [loc for loc in locations if loc.cls in UNKNOWN[cls]]
+        rest = [loc for loc in locations if loc not in preferred]
         rng.shuffle(preferred)
         rng.shuffle(rest)
         for loc in preferred + rest:
@@ -200,14 +210,14 @@ def _door_pairs(rooms: list[Room]) -> list[tuple[str, str]]:
 
 
 def _door_zones(room: Room, rooms: list[Room], doors: list[Door]) -> list[list[tuple[float, float]]]:
-    from bt_robot.world.scene_io import shared_wall
+    from bt_robot.world.scene_io import door_wall
 
     by = {r.name: r for r in rooms}
     zones = []
     for d in doors:
         if room.name not in d.rooms:
             continue
-        axis, fixed, length, lo = shared_wall(by[d.rooms[0]].rect, by[d.rooms[1]].rect)  # type: ignore[misc]
+        axis, fixed, length, lo = door_wall(by[d.rooms[0]].rect, by[d.rooms[1]].rect)
         c = lo + (length / 2 if d.offset is None else d.offset)
         half = d.width / 2 + 0.5
         if axis == "x":

@@ -11,7 +11,7 @@ import zlib
 from dataclasses import dataclass
 
 from bt_robot.world.scene import Location, SceneObject, SceneSpec, instance_prefix
-from bt_robot.world.scene_io import shared_wall
+from bt_robot.world.scene_io import door_wall
 
 
 @dataclass(frozen=True)
@@ -34,6 +34,7 @@ def _rot(yaw: float, x: float, y: float) -> tuple[float, float]:
 
 
 def footprint(loc: Location) -> list[tuple[float, float]]:
+    """The four floor corners of a piece of furniture."""
     x, y, yaw = loc.pose
     hx, hy = loc.size[0] / 2, loc.size[1] / 2
     return [(x + dx, y + dy) for dx, dy in (_rot(yaw, sx * hx, sy * hy) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1)))]
@@ -70,7 +71,7 @@ def wall_segments(spec: SceneSpec) -> list[tuple[tuple[float, float], tuple[floa
     gaps_v: dict[float, list[tuple[float, float]]] = {}
     for d in spec.doors:
         a, b = spec.room(d.rooms[0]).rect, spec.room(d.rooms[1]).rect
-        axis, fixed, length, lo = shared_wall(a, b)  # type: ignore[misc]
+        axis, fixed, length, lo = door_wall(a, b)
         c = lo + (length / 2 if d.offset is None else d.offset)
         gap = (c - d.width / 2, c + d.width / 2)
         (gaps_h if axis == "x" else gaps_v).setdefault(round(fixed, 6), []).append(gap)
@@ -113,7 +114,7 @@ def door_centres(spec: SceneSpec) -> list[tuple[float, float]]:
     """The middle of each door, on its wall (where reachability floods from room to room)."""
     out = []
     for d in spec.doors:
-        axis, fixed, length, lo = shared_wall(spec.room(d.rooms[0]).rect, spec.room(d.rooms[1]).rect)  # type: ignore[misc]
+        axis, fixed, length, lo = door_wall(spec.room(d.rooms[0]).rect, spec.room(d.rooms[1]).rect)
         c = lo + (length / 2 if d.offset is None else d.offset)
         out.append((c, fixed) if axis == "x" else (fixed, c))
     return out
@@ -123,6 +124,7 @@ WALL_COLOR = (0.92, 0.9, 0.86)
 
 
 def wall_boxes(spec: SceneSpec) -> list[Box]:
+    """One box per wall segment (doorways left open)."""
     t, h = spec.wall_thickness, spec.wall_height
     boxes = []
     for i, ((x0, y0), (x1, y1)) in enumerate(wall_segments(spec)):
@@ -172,11 +174,12 @@ def location_boxes(loc: Location) -> list[Box]:
     for i, ((lx, ly, lz), half) in enumerate(parts):
         dx, dy = _rot(yaw, lx, ly)
         shade = 1.0 if i == 0 else 0.9
-        out.append(Box(loc.name, "location", (x + dx, y + dy, lz), half, yaw, tuple(c * shade for c in col)))  # type: ignore[arg-type]
+        out.append(Box(loc.name, "location", (x + dx, y + dy, lz), half, yaw, (col[0] * shade, col[1] * shade, col[2] * shade)))
     return out
 
 
 def support_height(loc: Location, relation: str) -> float:
+    """The height an object rests at on (its top) or in (its inner floor) a location."""
     if relation == "in" and loc.container is not None:
         return inner_floor(loc)
     return loc.size[2]
@@ -234,16 +237,19 @@ def _of_class(obj: SceneObject, given, table: dict, from_hash):
 
 
 def object_size(obj: SceneObject) -> tuple[float, float, float]:
+    """An object's size: its own, its class's, or one derived from its class name."""
     return _of_class(obj, obj.size, _SIZES,
                      lambda h: (0.08 + (h % 7) * 0.02, 0.08 + (h // 7 % 5) * 0.02, 0.06 + (h // 35 % 6) * 0.03))
 
 
 def object_shape(obj: SceneObject) -> str:
+    """How an object is drawn: "sphere", "cylinder" or "box"."""
     k = instance_prefix(obj.cls)
     return "sphere" if k in _SPHERES else "cylinder" if k in _CYLINDERS else "box"
 
 
 def object_color(obj: SceneObject) -> tuple[float, float, float]:
+    """An object's colour: its own, its class's, or one derived from its class name."""
     return _of_class(obj, obj.color, _COLORS,
                      lambda h: (0.2 + (h % 11) / 14, 0.2 + (h // 11 % 11) / 14, 0.2 + (h // 121 % 11) / 14))
 
