@@ -14,6 +14,7 @@ Run directory layout::
     RUN_DIR/tree.jsonl       tree snapshots (one every ``record_every`` ticks, and at each change of tip)
     RUN_DIR/robot.jsonl      the robot's recorded states (pose, battery, clock)
     RUN_DIR/scene.json       the apartment as boxes (for the view)
+    RUN_DIR/starts           how many times the run started (question ids carry it: q<session>-p<start>-<n>)
     RUN_DIR/state.json       what a resumed run needs beyond the KB and the model (clock, battery,
                              the session's measurement counters)
     RUN_DIR/report.md, RUN_DIR/plots/*.png
@@ -255,6 +256,7 @@ class RobotRun:
         self.ontology = default_ontology()
         self.kb = KnowledgeBase.open(d / "kb", self.ontology)
         self._opened = True
+        self._count_start()  # before any question: this start's question ids
         thor = {split: load_tsv(THOR_U_DIR / f"{split}.tsv") for split in ("train", "valid", "test")}
         thor_train = prior_subset(thor["train"], c.prior_share)
         self.exam = build_exam({o.cls for o in self.spec.objects}, self.spec.class_facts(), thor["train"],
@@ -367,6 +369,22 @@ class RobotRun:
         rec["recovered"] = note
         self.sessions.append(rec)
         self.log(f"== session {n}: its record was lost to a kill after its checkpoint; {note.split(': ', 1)[0]}")
+
+    def _count_start(self) -> int:
+        """This process's start of the run (1, then 2 at the first resume ...), kept durably in
+        RUN_DIR/starts before the robot asks anything; question ids carry it, so a resumed run's
+        ids never repeat the earlier ones, and the same run gives the same ids."""
+        from bt_robot.hri.questions import start_ids
+
+        path = self.run_dir / "starts"
+        try:
+            k = int(path.read_text().strip()) + 1 if path.exists() else 1
+        except ValueError:
+            raise UserError(f"{path}: damaged (it holds how many times the run started, a number); write the "
+                            "number of earlier starts into it, or any number above it") from None
+        atomic.write_text(path, f"{k}\n")
+        start_ids(f"p{k}")
+        return k
 
     def _take_pooled(self, session: int) -> None:
         """A fleet's pooled facts the run does not hold, less its exams, held from ``session``

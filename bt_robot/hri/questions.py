@@ -18,9 +18,23 @@ from bt_robot.ontology import Ontology
 QUESTION_KINDS = ("yes_no", "open", "check_back")
 _ids = itertools.count(1)
 # A token of this process: ids are "q<session>-<token>-<n>", so the questions a resumed run asks
-# never take the ids of those asked before it (each process counts from 1 again). 48 random
-# bits: two processes of one run share a token with a chance of about 1 in 2.8e14.
+# never take the ids of those asked before it (each process counts from 1 again). A robot's run
+# sets it with :func:`start_ids` to its own start count ("p1", then "p2" after a resume ...), so
+# the same run gives the same ids; outside a run it is 48 random bits (two processes share one
+# with a chance of about 1 in 2.8e14).
 _PROCESS = uuid.uuid4().hex[:12]
+
+
+def start_ids(token: str) -> None:
+    """Question ids from here on are ``q<session>-<token>-<n>``, ``n`` counting from 1 again:
+    for a run's process, ``token`` names that start of the run (unique within the run)."""
+    global _PROCESS, _ids
+    _PROCESS, _ids = token, itertools.count(1)
+
+
+def new_id(session: int, prefix: str = "q") -> str:
+    """A question id unique within a run: the prefix, the session, this process's token, a counter."""
+    return f"{prefix}{session}-{_PROCESS}-{next(_ids)}"
 
 
 @dataclass(frozen=True)
@@ -42,8 +56,7 @@ class Question:
 
 
 def _new_id(session: int) -> str:
-    """A question id unique across processes: the session, this process's token, a counter."""
-    return f"q{session}-{_PROCESS}-{next(_ids)}"
+    return new_id(session)
 
 
 def make_yes_no(head: str, relation: str, tail: str, ontology: Ontology, *, session: int = 0,

@@ -310,9 +310,8 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
 def apply_correction(ctx: RobotContext, text: str) -> str | None:
     """"No, I meant the bathroom" after the robot said back a stored fact: retract that fact and
     store the right one (one atomic write). None when ``text`` is not a correction of it."""
-    import uuid
-
     from bt_robot.hri import parse_correction
+    from bt_robot.hri.questions import new_id
     from bt_robot.kb import QA, Fact
     from bt_robot.tree.dialogue import CORRECTION_ID_PREFIX, Answer
 
@@ -329,7 +328,7 @@ def apply_correction(ctx: RobotContext, text: str) -> str | None:
     session = ctx.kb.current_session
     rel = ctx.ontology.relation(r)
     said = rel.statement(ctx.ontology.label(h), ctx.ontology.label(t))
-    qid = f"{CORRECTION_ID_PREFIX}{session}-{uuid.uuid4().hex[:8]}"
+    qid = new_id(session, prefix=CORRECTION_ID_PREFIX)
     qa = QA(question_id=qid, text=said, kind="open", asked=now, answer=text, answered=now, person=ctx.human.name,
             outcome="corrected" if right else "rejected", session=session, head=h, relation=r, tail=right or t)
     fact = Fact(h, r, right, "human-corrected", session=session, time=now, person=ctx.human.name, question_id=qid,
