@@ -14,6 +14,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from bt_robot.world.battery import Battery
     from bt_robot.world.clock import SimClock
+    from bt_robot.world.detector import Detector
     from bt_robot.world.scene import SceneSpec
 
 
@@ -62,6 +63,8 @@ class NoiseConfig:
 
 @dataclass
 class BatteryConfig:
+    """How the battery drains with distance and time and charges at the dock."""
+
     capacity_wh: float = 100.0
     drain_per_metre: float = 0.004  # fraction of full charge per metre driven
     drain_per_hour: float = 0.05  # fraction of full charge per simulated hour (idle load)
@@ -71,6 +74,8 @@ class BatteryConfig:
 
 @dataclass
 class ClockConfig:
+    """The simulated clock: when it starts, when night is, how fast it runs in live runs."""
+
     start: _dt.datetime = field(
         default_factory=lambda: _dt.datetime(2026, 1, 5, 8, 0, tzinfo=_dt.timezone.utc)
     )
@@ -98,6 +103,8 @@ class WorldConfig:
 
 @runtime_checkable
 class World(Protocol):
+    """What the behaviour tree drives: navigation, the head camera, battery, clock and the household."""
+
     spec: "SceneSpec"  # the parsed scene (ground truth included)
     clock: "SimClock"  # .now -> tz-aware datetime, .is_night() -> bool, .advance(sim_seconds)
     battery: "Battery"  # .level in [0, 1], .charging: bool
@@ -112,13 +119,17 @@ class World(Protocol):
         ...
 
     @property
-    def navigating(self) -> bool: ...
+    def navigating(self) -> bool:
+        """Whether the base is still driving or turning towards its goal."""
+        ...
 
     def step(self, sim_seconds: float) -> None:
         """Advance: drive along the path at bounded speed, battery, clock."""
         ...
 
-    def robot_pose(self) -> Pose2D: ...
+    def robot_pose(self) -> Pose2D:
+        """Where the base is now."""
+        ...
 
     def look(self) -> list[Detection]:
         """Render the head camera (or frustum/raycast in physics-only mode) and detect."""
@@ -128,17 +139,21 @@ class World(Protocol):
         """The last RGB frame, HxWx3 uint8 (None before the first look or without rendering)."""
         ...
 
-    def at_dock(self) -> bool: ...
+    def at_dock(self) -> bool:
+        """Whether the base stands at the dock (where it charges)."""
+        ...
 
     def set_session(self, session: int) -> list[str]:
         """The household at the start of learning session ``session``: the objects whose scene
         ``arrives`` is at most ``session`` are in the home; returns those that came with this call."""
         ...
 
-    def close(self) -> None: ...
+    def close(self) -> None:
+        """Free the simulator's resources; the world is not used after."""
+        ...
 
 
-def make_world(spec: "SceneSpec", config: WorldConfig | None = None, detector: object | None = None) -> World:
+def make_world(spec: "SceneSpec", config: WorldConfig | None = None, detector: "Detector | None" = None) -> World:
     """Build a simulated world for ``spec``: SAPIEN rendering by default (imported lazily),
     or, with ``config.render=False``, the physics-only world with ray-cast visibility.
 
@@ -148,7 +163,7 @@ def make_world(spec: "SceneSpec", config: WorldConfig | None = None, detector: o
     if not config.render:
         from bt_robot.world.base import GeometricWorld
 
-        return GeometricWorld(spec, config, detector)  # type: ignore[arg-type]
+        return GeometricWorld(spec, config, detector)
     from bt_robot.world.sim import SapienWorld
 
-    return SapienWorld(spec, config, detector)  # type: ignore[arg-type]
+    return SapienWorld(spec, config, detector)

@@ -37,6 +37,8 @@ Color = tuple[float, float, float]
 
 @dataclass(frozen=True)
 class Room:
+    """An axis-aligned room of the home."""
+
     name: str  # instance, e.g. "kitchen_1"
     cls: str  # household-graph class, e.g. "kitchen.r"
     rect: tuple[float, float, float, float]  # x0, y0, x1, y1 (metres, axis-aligned)
@@ -44,16 +46,20 @@ class Room:
 
     @property
     def center(self) -> tuple[float, float]:
+        """The middle of the room's floor."""
         x0, y0, x1, y1 = self.rect
         return ((x0 + x1) / 2, (y0 + y1) / 2)
 
     def contains(self, x: float, y: float) -> bool:
+        """Whether (x, y) is inside the room or on its edge."""
         x0, y0, x1, y1 = self.rect
         return x0 <= x <= x1 and y0 <= y <= y1
 
 
 @dataclass(frozen=True)
 class Door:
+    """A doorway in the wall two rooms share."""
+
     rooms: tuple[str, str]  # the two rooms it joins (they must share a wall)
     offset: float | None = None  # centre along the shared wall from its low end; None = middle
     width: float = 1.0
@@ -61,6 +67,8 @@ class Door:
 
 @dataclass(frozen=True)
 class Location:
+    """A piece of furniture: a surface things rest on, or a container they are in."""
+
     name: str  # "countertop_1"
     cls: str  # "countertop.l"
     room: str  # room instance
@@ -70,11 +78,14 @@ class Location:
 
     @property
     def container(self) -> str | None:
+        """Its kind of container (None for a surface)."""
         return container_kind(self.cls)
 
 
 @dataclass(frozen=True)
 class SceneObject:
+    """A household object resting on or in a piece of furniture."""
+
     name: str  # "mug_2"
     cls: str  # "mug.o"
     location: str  # furniture instance
@@ -87,6 +98,8 @@ class SceneObject:
 
 @dataclass(frozen=True)
 class Dock:
+    """Where the robot parks to charge."""
+
     pose: tuple[float, float, float]  # x, y, yaw where the robot parks to charge
     room: str
 
@@ -102,6 +115,8 @@ class Fact:
 
 @dataclass
 class SceneSpec:
+    """A home: rooms, doors, furniture, objects and the dock; its ground truth too."""
+
     name: str
     rooms: list[Room]
     doors: list[Door]
@@ -116,7 +131,7 @@ class SceneSpec:
 
     def __post_init__(self) -> None:
         self._by_name = {r.name: r for r in self.rooms}
-        self._by_name.update({l.name: l for l in self.locations})
+        self._by_name.update({loc.name: loc for loc in self.locations})
         self._by_name.update({o.name: o for o in self.objects})
 
     def relocate(self, name: str, location: str, relation: str = "on") -> SceneObject:
@@ -134,12 +149,15 @@ class SceneSpec:
 
     # -- look-ups ---------------------------------------------------------------------
     def room(self, name: str) -> Room:
+        """The room called ``name``; UnknownNameError offering the closest names."""
         return self._named(name, Room, "room", self.rooms)
 
     def location(self, name: str) -> Location:
+        """The location called ``name``; UnknownNameError offering the closest names."""
         return self._named(name, Location, "location", self.locations)
 
     def object(self, name: str) -> SceneObject:
+        """The object called ``name``; UnknownNameError offering the closest names."""
         return self._named(name, SceneObject, "object", self.objects)
 
     def _named(self, name: str, typ: type, kind: str, items: list) -> Any:
@@ -150,16 +168,19 @@ class SceneSpec:
         return x
 
     def room_at(self, x: float, y: float) -> Room | None:
+        """The room that contains (x, y), or None."""
         for r in self.rooms:
             if r.contains(x, y):
                 return r
         return None
 
     def room_of_object(self, name: str) -> str:
+        """The room the object called ``name`` is in."""
         return self.location(self.object(name).location).room
 
     def classes(self) -> set[str]:
-        return {r.cls for r in self.rooms} | {l.cls for l in self.locations} | {o.cls for o in self.objects}
+        """Every household-graph class in the scene (rooms, furniture, objects)."""
+        return {r.cls for r in self.rooms} | {loc.cls for loc in self.locations} | {o.cls for o in self.objects}
 
     # -- ground truth -----------------------------------------------------------------
     def ground_truth(self) -> list[Fact]:
@@ -167,9 +188,9 @@ class SceneSpec:
         facts: list[Fact] = []
         for r in self.rooms:
             facts.append(Fact(r.name, "InstanceOf", r.cls))
-        for l in self.locations:
-            facts.append(Fact(l.name, "InstanceOf", l.cls))
-            facts.append(Fact(l.name, "LocInRoom", l.room))
+        for loc in self.locations:
+            facts.append(Fact(loc.name, "InstanceOf", loc.cls))
+            facts.append(Fact(loc.name, "LocInRoom", loc.room))
         for o in self.objects:
             facts.append(Fact(o.name, "InstanceOf", o.cls))
             facts.append(Fact(o.name, "ObjOnLoc" if o.relation == "on" else "ObjInLoc", o.location))
@@ -186,19 +207,20 @@ class SceneSpec:
         return out
 
     def summary(self) -> str:
+        """A few lines on the scene: counts, each room's furniture and what is on or in it."""
         known = thor_u_entities()
         unknown = sorted({o.cls for o in self.objects} - known) if known else []
         lines = [f"scene {self.name!r}: {len(self.rooms)} rooms, {len(self.doors)} doors, "
                  f"{len(self.locations)} locations, {len(self.objects)} objects "
                  f"({len({o.cls for o in self.objects})} classes)"]
         for r in self.rooms:
-            locs = [l for l in self.locations if l.room == r.name]
+            locs = [loc for loc in self.locations if loc.room == r.name]
             objs = [o for o in self.objects if self.location(o.location).room == r.name]
             lines.append(f"  {r.name} ({r.cls}) {r.rect[2]-r.rect[0]:.1f}x{r.rect[3]-r.rect[1]:.1f} m: "
                          f"{len(locs)} locations, {len(objs)} objects")
-            for l in locs:
-                held = [f"{o.name}({o.relation})" for o in self.objects if o.location == l.name]
-                lines.append(f"    {l.name} ({l.cls}): {', '.join(held) if held else '-'}")
+            for loc in locs:
+                held = [f"{o.name}({o.relation})" for o in self.objects if o.location == loc.name]
+                lines.append(f"    {loc.name} ({loc.cls}): {', '.join(held) if held else '-'}")
         lines.append(f"  dock in {self.dock.room} at ({self.dock.pose[0]:.2f}, {self.dock.pose[1]:.2f})")
         if unknown:
             lines.append(f"  classes unknown to THOR_U: {', '.join(unknown)}")
@@ -234,7 +256,7 @@ def instance_prefix(cls: str) -> str:
 
 
 class SceneError(DataFileError):
-    pass
+    """A wrong scene file: the file, the line and the key path."""
 
 
 def _err(path: object, line: int | None, key: str, msg: str) -> SceneError:

@@ -12,8 +12,19 @@ from typing import Any
 
 import yaml
 
-from bt_robot.world.scene import (RELATIONS, ROOM_CLASSES, Door, Dock, Location, Room,
-                                  SceneError, SceneObject, SceneSpec, container_kind, did_you_mean)
+from bt_robot.world.scene import (
+    RELATIONS,
+    ROOM_CLASSES,
+    Dock,
+    Door,
+    Location,
+    Room,
+    SceneError,
+    SceneObject,
+    SceneSpec,
+    container_kind,
+    did_you_mean,
+)
 
 _NAMED_COLORS = {
     "white": (0.95, 0.95, 0.95), "black": (0.08, 0.08, 0.08), "grey": (0.5, 0.5, 0.5),
@@ -106,6 +117,21 @@ def _vec(doc: _Doc, key: str, v: Any, n: int, *, positive: bool = False, most: f
     return tuple(_num(doc, f"{key}[{i}]", x, positive=positive, most=most) for i, x in enumerate(v))
 
 
+def _vec2(doc: _Doc, key: str, v: Any, *, most: float = MAX_EXTENT) -> tuple[float, float]:
+    x, y = _vec(doc, key, v, 2, most=most)
+    return (x, y)
+
+
+def _vec3(doc: _Doc, key: str, v: Any, *, positive: bool = False, most: float = MAX_EXTENT) -> tuple[float, float, float]:
+    x, y, z = _vec(doc, key, v, 3, positive=positive, most=most)
+    return (x, y, z)
+
+
+def _vec4(doc: _Doc, key: str, v: Any) -> tuple[float, float, float, float]:
+    a, b, c, d = _vec(doc, key, v, 4)
+    return (a, b, c, d)
+
+
 def _pose(doc: _Doc, key: str, v: Any) -> tuple[float, float, float]:
     """[x, y, yaw in degrees]: x and y within the home's bounds, yaw within +-720 degrees."""
     if not isinstance(v, list) or len(v) != 3:
@@ -120,15 +146,15 @@ def _color(doc: _Doc, key: str, v: Any) -> tuple[float, float, float]:
             return _NAMED_COLORS[s]
         if s.startswith("#") and len(s) == 7:
             try:
-                return tuple(int(s[i:i + 2], 16) / 255 for i in (1, 3, 5))  # type: ignore[return-value]
+                return (int(s[1:3], 16) / 255, int(s[3:5], 16) / 255, int(s[5:7], 16) / 255)
             except ValueError:
                 pass
         raise doc.err(key, f"{v!r} is not a colour: use '#rrggbb', [r, g, b] in 0..1, or one of "
                            f"{', '.join(sorted(_NAMED_COLORS))}")
-    c = _vec(doc, key, v, 3)
+    c = _vec3(doc, key, v)
     if not all(0 <= x <= 1 for x in c):
         raise doc.err(key, f"colour components must be in 0..1, got {v!r}")
-    return c  # type: ignore[return-value]
+    return c
 
 
 def _str(doc: _Doc, key: str, v: Any) -> str:
@@ -177,6 +203,7 @@ def _list(doc: _Doc, key: str, d: dict, *, required: bool = True) -> list:
 
 
 def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
+    """The scene in the YAML ``text``, validated; SceneError naming ``path``, line and key."""
     doc = _Doc(Path(path), text)
     top = _check_keys(doc, "", doc.data, {"name", "rooms", "doors", "locations", "objects", "dock",
                                           "wall_height", "wall_thickness", "seed"},
@@ -203,11 +230,11 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
         if cls not in ROOM_CLASSES:
             raise doc.err(f"{k}.class", f"{cls!r} is not a room class{did_you_mean(cls, list(ROOM_CLASSES))} "
                                         f"(rooms: {', '.join(ROOM_CLASSES)})")
-        rect = _vec(doc, f"{k}.rect", r["rect"], 4)
+        rect = _vec4(doc, f"{k}.rect", r["rect"])
         if rect[2] - rect[0] < 1.5 or rect[3] - rect[1] < 1.5:
             raise doc.err(f"{k}.rect", f"[x0, y0, x1, y1] must have x1-x0 and y1-y0 at least 1.5 m, got {list(rect)}")
         color = _color(doc, f"{k}.color", r["color"]) if "color" in r else (0.85, 0.85, 0.8)
-        rooms.append(Room(unique(f"{k}.name", _str(doc, f"{k}.name", r["name"])), cls, rect, color))  # type: ignore[arg-type]
+        rooms.append(Room(unique(f"{k}.name", _str(doc, f"{k}.name", r["name"])), cls, rect, color))
     if not rooms:
         raise doc.err("rooms", "a scene needs at least one room")
     for i, a in enumerate(rooms):
@@ -244,15 +271,15 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
         _check_connected(doc, rooms, doors)
 
     locations: list[Location] = []
-    for i, l in enumerate(_list(doc, "locations", top)):
+    for i, entry in enumerate(_list(doc, "locations", top)):
         k = f"locations[{i}]"
-        _check_keys(doc, k, l, {"name", "class", "room", "pose", "size", "color"}, {"name", "class", "pose", "size"})
-        lname = unique(f"{k}.name", _str(doc, f"{k}.name", l["name"]))
-        cls = _cls(doc, f"{k}.class", l["class"], "l")
-        x, y, yaw = _pose(doc, f"{k}.pose", l["pose"])
-        size = _vec(doc, f"{k}.size", l["size"], 3, positive=True, most=MAX_SIZE)
-        if "room" in l:
-            rn = _str(doc, f"{k}.room", l["room"])
+        _check_keys(doc, k, entry, {"name", "class", "room", "pose", "size", "color"}, {"name", "class", "pose", "size"})
+        lname = unique(f"{k}.name", _str(doc, f"{k}.name", entry["name"]))
+        cls = _cls(doc, f"{k}.class", entry["class"], "l")
+        x, y, yaw = _pose(doc, f"{k}.pose", entry["pose"])
+        size = _vec3(doc, f"{k}.size", entry["size"], positive=True, most=MAX_SIZE)
+        if "room" in entry:
+            rn = _str(doc, f"{k}.room", entry["room"])
             if rn not in by_room:
                 raise doc.err(f"{k}.room", f"{rn!r} is not a room in this scene{did_you_mean(rn, room_names)}")
         else:
@@ -262,10 +289,10 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
             rn = found[0]
         if not by_room[rn].contains(x, y):
             raise doc.err(f"{k}.pose", f"({x}, {y}) is not inside room {rn!r} (rect {list(by_room[rn].rect)})")
-        color = _color(doc, f"{k}.color", l["color"]) if "color" in l else default_location_color(cls)
-        locations.append(Location(lname, cls, rn, (x, y, math.radians(yaw)), size, color))  # type: ignore[arg-type]
-    loc_names = [l.name for l in locations]
-    by_loc = {l.name: l for l in locations}
+        color = _color(doc, f"{k}.color", entry["color"]) if "color" in entry else default_location_color(cls)
+        locations.append(Location(lname, cls, rn, (x, y, math.radians(yaw)), size, color))
+    loc_names = [loc.name for loc in locations]
+    by_loc = {loc.name: loc for loc in locations}
 
     objects: list[SceneObject] = []
     for i, o in enumerate(_list(doc, "objects", top)):
@@ -282,14 +309,14 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
             raise doc.err(f"{k}.{rel}", f"{ln!r} is not a location in this scene{did_you_mean(ln, loc_names)}")
         if rel == "in" and container_kind(by_loc[ln].cls) is None:
             raise doc.err(f"{k}.in", f"{ln!r} ({by_loc[ln].cls}) is a surface, not a container: use 'on: {ln}'")
-        size = _vec(doc, f"{k}.size", o["size"], 3, positive=True, most=MAX_SIZE) if "size" in o else None
-        color = _color(doc, f"{k}.color", o["color"]) if "color" in o else None
-        offset = _vec(doc, f"{k}.offset", o["offset"], 2, most=MAX_SIZE) if "offset" in o else None
+        o_size = _vec3(doc, f"{k}.size", o["size"], positive=True, most=MAX_SIZE) if "size" in o else None
+        o_color = _color(doc, f"{k}.color", o["color"]) if "color" in o else None
+        offset = _vec2(doc, f"{k}.offset", o["offset"], most=MAX_SIZE) if "offset" in o else None
         arrives = o.get("arrives", 1)
         if isinstance(arrives, bool) or not isinstance(arrives, int) or arrives < 1:
             raise doc.err(f"{k}.arrives", f"expected the learning session (an integer >= 1) at whose start the "
                                           f"object is in the home, got {arrives!r}")
-        objects.append(SceneObject(oname, cls, ln, rel, size, color, offset, arrives))  # type: ignore[arg-type]
+        objects.append(SceneObject(oname, cls, ln, rel, o_size, o_color, offset, arrives))
 
     d = _check_keys(doc, "dock", top["dock"], {"pose", "room"}, {"pose"})
     dx, dy, dyaw = _pose(doc, "dock.pose", d["pose"])
@@ -318,13 +345,22 @@ def shared_wall(a: tuple, b: tuple) -> tuple[str, float, float, float] | None:
         if abs(fa - fb) < eps:
             lo, hi = max(a[1], b[1]), min(a[3], b[3])
             if hi - lo > eps:
-                return ("y", fa, hi - lo, lo)  # type: ignore[return-value]
+                return ("y", fa, hi - lo, lo)
     for fa, fb in ((a[3], b[1]), (a[1], b[3])):
         if abs(fa - fb) < eps:
             lo, hi = max(a[0], b[0]), min(a[2], b[2])
             if hi - lo > eps:
-                return ("x", fa, hi - lo, lo)  # type: ignore[return-value]
+                return ("x", fa, hi - lo, lo)
     return None
+
+
+def door_wall(a: tuple, b: tuple) -> tuple[str, float, float, float]:
+    """The wall a door's two rooms share (:func:`shared_wall`); ValueError when they share none
+    (:func:`parse_scene` refuses such a door, so only a scene built by hand can have one)."""
+    wall = shared_wall(a, b)
+    if wall is None:
+        raise ValueError(f"rooms {a} and {b} share no wall for a door")
+    return wall
 
 
 def _check_connected(doc: _Doc, rooms: list[Room], doors: list[Door]) -> None:
@@ -347,25 +383,26 @@ def _check_geometry(doc: _Doc, spec: SceneSpec) -> None:
     """Furniture inside its room and not overlapping; reachable fronts are checked at build."""
     from bt_robot.world.layout import footprint, polygons_overlap
 
-    for i, l in enumerate(spec.locations):
-        room = spec.room(l.room)
+    for i, loc in enumerate(spec.locations):
+        room = spec.room(loc.room)
         x0, y0, x1, y1 = room.rect
         t = spec.wall_thickness / 2
-        for (px, py) in footprint(l):
+        for (px, py) in footprint(loc):
             if not (x0 + t - 1e-3 <= px <= x1 - t + 1e-3 and y0 + t - 1e-3 <= py <= y1 - t + 1e-3):
-                raise doc.err(f"locations[{i}].pose", f"{l.name!r} (size {list(l.size)}) sticks out of "
+                raise doc.err(f"locations[{i}].pose", f"{loc.name!r} (size {list(loc.size)}) sticks out of "
                                                       f"room {room.name!r} through a wall")
         for j in range(i):
             m = spec.locations[j]
-            if polygons_overlap(footprint(l), footprint(m)):
-                raise doc.err(f"locations[{i}].pose", f"{l.name!r} overlaps {m.name!r}")
+            if polygons_overlap(footprint(loc), footprint(m)):
+                raise doc.err(f"locations[{i}].pose", f"{loc.name!r} overlaps {m.name!r}")
     dx, dy = spec.dock.pose[0], spec.dock.pose[1]
-    for l in spec.locations:
-        if polygons_overlap(footprint(l), [(dx - 0.01, dy - 0.01), (dx + 0.01, dy - 0.01), (dx + 0.01, dy + 0.01), (dx - 0.01, dy + 0.01)]):
-            raise doc.err("dock.pose", f"({dx}, {dy}) is on {l.name!r}: the dock must stand on free floor")
+    for loc in spec.locations:
+        if polygons_overlap(footprint(loc), [(dx - 0.01, dy - 0.01), (dx + 0.01, dy - 0.01), (dx + 0.01, dy + 0.01), (dx - 0.01, dy + 0.01)]):
+            raise doc.err("dock.pose", f"({dx}, {dy}) is on {loc.name!r}: the dock must stand on free floor")
 
 
 def default_location_color(cls: str) -> tuple[float, float, float]:
+    """The colour a piece of furniture of class ``cls`` gets when the scene gives none."""
     table = {"fridge.l": (0.9, 0.9, 0.92), "sink.l": (0.75, 0.75, 0.78), "sinkbasin.l": (0.9, 0.9, 0.95),
              "bed.l": (0.55, 0.6, 0.8), "sofa.l": (0.5, 0.2, 0.2), "toilet.l": (0.95, 0.95, 0.95),
              "bathtub.l": (0.95, 0.95, 0.97), "countertop.l": (0.45, 0.45, 0.5), "shelf.l": (0.55, 0.4, 0.25),
@@ -374,6 +411,7 @@ def default_location_color(cls: str) -> tuple[float, float, float]:
 
 
 def load_scene(path: str | Path) -> SceneSpec:
+    """The scene in the file ``path``, validated; SceneError for a missing, too big or wrong file."""
     p = Path(path)
     if not p.exists():
         raise SceneError(p, None, "no such scene file (see scenes/ for examples)")
@@ -400,6 +438,7 @@ def _r(v: float) -> float:
 
 
 def scene_to_dict(spec: SceneSpec) -> dict:
+    """The scene as plain data, as a scene file writes it."""
     d: dict[str, Any] = {"name": spec.name}
     if spec.seed is not None:
         d["seed"] = spec.seed
@@ -413,9 +452,9 @@ def scene_to_dict(spec: SceneSpec) -> dict:
         if dr.offset is not None:
             e["offset"] = _r(dr.offset)
         d["doors"].append(e)
-    d["locations"] = [{"name": l.name, "class": l.cls, "room": l.room,
-                       "pose": [_r(l.pose[0]), _r(l.pose[1]), _r(math.degrees(l.pose[2]))],
-                       "size": [_r(v) for v in l.size], "color": _fmt_color(l.color)} for l in spec.locations]
+    d["locations"] = [{"name": loc.name, "class": loc.cls, "room": loc.room,
+                       "pose": [_r(loc.pose[0]), _r(loc.pose[1]), _r(math.degrees(loc.pose[2]))],
+                       "size": [_r(v) for v in loc.size], "color": _fmt_color(loc.color)} for loc in spec.locations]
     objs = []
     for o in spec.objects:
         e = {"name": o.name, "class": o.cls, o.relation: o.location}
@@ -438,6 +477,7 @@ class _Flow(list):
 
 
 def save_scene(spec: SceneSpec, path: str | Path) -> None:
+    """Write the scene to ``path`` as YAML that :func:`load_scene` reads back."""
     d = scene_to_dict(spec)
 
     class Dumper(yaml.SafeDumper):

@@ -261,10 +261,8 @@ def test_expected_rule_asks_the_relation_with_the_highest_expected_confirmation(
 
 def test_resume_restores_what_not_to_ask_again(make_robot):
     from datetime import datetime, timezone
-    from types import SimpleNamespace
 
     from bt_robot.kb import QA, Fact
-    from bt_robot.robot import RobotRun
 
     ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman([]))
     kb, t = ctx.kb, datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
@@ -280,16 +278,16 @@ def test_resume_restores_what_not_to_ask_again(make_robot):
     answer("q2o", "open", "unknown", "ObjUsedTo", None)
     answer("q3", "yes_no", "corrected", "ObjhasState", "broken.s", fact="dirty.s")  # new: not complete
     answer("q4", "yes_no", "unknown", "ObjCanBe", "wash.a")  # killed before the open question's answer
-    fresh = SimpleNamespace(kb=kb, ctx=SimpleNamespace(rejected=set(), unanswerable=set(), asked={}, complete=set(),
-                                                       undecided=set(), dont_know={}))
-    RobotRun._restore_dialogue_memory(fresh)
-    assert fresh.ctx.dont_know == {("mug.o", "ObjUsedTo"): {"p"}}
-    assert fresh.ctx.complete == {("mug.o", "HasMat")}
-    assert fresh.ctx.unanswerable == {("mug.o", "ObjUsedTo")}
-    assert fresh.ctx.undecided == {("mug.o", "ObjUsedTo", "pour.a"), ("mug.o", "ObjCanBe", "wash.a")}
-    assert fresh.ctx.rejected == {("mug.o", "HasMat", "metal.m"), ("mug.o", "ObjhasState", "broken.s")}
-    assert fresh.ctx.asked == {("mug.o", "HasMat"): 1, ("mug.o", "ObjUsedTo"): 1, ("mug.o", "ObjhasState"): 1,
-                               ("mug.o", "ObjCanBe"): 1}
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    m = DialogueMemory.from_kb(kb)
+    assert m.dont_know == {("mug.o", "ObjUsedTo"): {"p"}}
+    assert m.complete == {("mug.o", "HasMat")}
+    assert m.unanswerable == {("mug.o", "ObjUsedTo")}
+    assert m.undecided == {("mug.o", "ObjUsedTo", "pour.a"), ("mug.o", "ObjCanBe", "wash.a")}
+    assert m.rejected == {("mug.o", "HasMat", "metal.m"), ("mug.o", "ObjhasState", "broken.s")}
+    assert m.asked == {("mug.o", "HasMat"): 1, ("mug.o", "ObjUsedTo"): 1, ("mug.o", "ObjhasState"): 1,
+                       ("mug.o", "ObjCanBe"): 1}
 
 
 def test_questions_with_nothing_left_to_find_are_counted_for_a_simulated_person(make_robot):
@@ -376,3 +374,53 @@ def test_a_person_who_knows_nothing_leaves_nothing_stored_and_closes_each_pair(m
     assert human_facts(ctx) == []
     pairs = [(q.head, q.relation) for q in ctx.human.asked if q.kind == "open"]
     assert len(pairs) == len(set(pairs)) >= 2  # each open "I don't know" closes its pair
+
+
+def _memory(m) -> dict:
+    return {k: getattr(m, k) for k in ("rejected", "undecided", "asked", "unanswerable", "complete", "dont_know",
+                                       "retries", "retries_answered")}
+
+
+def test_a_resume_rebuilds_the_memory_the_live_dialogue_built_from_the_same_answers(make_robot):
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    # yes; "I don't know" twice; no then "I don't know"; silence (a tail named: the household test)
+    script = ["yes", "I don't know", "no idea", "no", "I don't know", None]
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(script), answer_timeout=5.0)
+    tick_until(ctx, tree, lambda: ctx.counters.get("questions", 0) >= 4, limit=6000)
+    outcomes = {qa.outcome for qa in ctx.kb.answers()}
+    assert {"confirmed", "rejected", "unknown", "timeout"} <= outcomes
+    assert ctx.memory.rejected and ctx.memory.undecided and ctx.memory.unanswerable
+    assert _memory(DialogueMemory.from_kb(ctx.kb)) == _memory(ctx.memory)
+
+
+def test_a_correction_after_the_say_back_is_remembered_live_and_on_resume(make_robot):
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["yes"]))
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "confirmed")
+    (wrong,) = human_facts(ctx)
+    rel = ctx.ontology.relation(wrong[1])
+    other = next(e.key for e in ctx.ontology.entities_of_kind(rel.range) if e.key != wrong[2])
+    ctx.user_questions.put((f"no, I meant the {ctx.ontology.label(other)}", None))
+    tick(ctx, tree)
+    assert wrong in ctx.memory.rejected  # not asked again
+    assert _memory(DialogueMemory.from_kb(ctx.kb)) == _memory(ctx.memory)
+
+
+def test_the_dialogue_is_a_subtree_whose_steps_show_where_the_conversation_stands(make_robot):
+    from bt_robot.tree.snapshot import snapshot
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["no", "the bedroom"]))
+    tick_until(ctx, tree, lambda: statuses(tree)["AskOpen"] == "RUNNING")
+    s = statuses(tree)
+    assert s["AskHuman"] == "SUCCESS" and s["RecordNo"] == "SUCCESS" and s["UpdateKB"] == "RUNNING"
+    assert s["Confirmed"] == "FAILURE" and s["TailNamed?"] == "FAILURE"
+    conv = bb.get(K.CONVERSATION)
+    assert conv.stage == "open" and conv.question.kind == "open"
+    snap = snapshot(tree, bb, 1, 10.0, 0.01)
+    assert snap.tip == "AskOpen" and snap.blackboard["conversation"].startswith("open (mug.o")
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "corrected")
+    s = statuses(tree)
+    assert s["StoreTail"] == "SUCCESS" and s["Sure?"] == "SUCCESS" and s["CheckBack"] == "INVALID"
+    assert bb.get(K.CONVERSATION).outcome == "corrected"
