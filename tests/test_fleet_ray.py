@@ -28,14 +28,16 @@ else:
 
 needs_ray = pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")
 
-QID = re.compile(r'"(q\d+-)[0-9a-f]{12}(-\d+)"')
+QID = re.compile(r'"q\d+-(?:[0-9a-f]{12}|p\d+)-\d+"')  # q<session>-<12 hex>-<n> (a random token), or q<session>-p<start>-<n>
+RANDOM_TOKEN = re.compile(r'"(q\d+-)[0-9a-f]{12}(-\d+)"')
 
 
 def masked_qa(path: Path) -> str:
-    """qa.jsonl with the random token of each question id masked (ids are q<session>-<12 hex>-<n>)."""
+    """qa.jsonl with the random token of each question id masked, where ids have one (ids of the form
+    q<session>-p<start>-<n> are the run's own, and compared as they are)."""
     text = path.read_text()
     assert QID.search(text), f"no question id in {path}"
-    return QID.sub(r'"\1TOKEN\2"', text)
+    return RANDOM_TOKEN.sub(r'"\1TOKEN\2"', text)
 
 
 def fleet(d: Path, *extra: str) -> tuple[str, float]:
