@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from bt_robot.errors import UserError
-from bt_robot.kb.terms import INSTANCE_NS, PROV as _PROV
+from bt_robot.kb.terms import INSTANCE_NS
+from bt_robot.kb.terms import PROV as _PROV
 from bt_robot.ontology import BT_NS as _BT
 
 _RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"

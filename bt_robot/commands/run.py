@@ -64,9 +64,9 @@ PROGRESS_FILES = ("sessions.jsonl", "state.json", "qa.jsonl", "facts.jsonl", "mo
 def _resume_config(args: argparse.Namespace):
     """The resumed run's config: its config.toml with the honoured flags; refuses the others,
     a run directory that is not one, and one whose knowledge base is gone."""
+    from bt_robot.atomic import write_text
     from bt_robot.config import load_config
     from bt_robot.errors import UserError
-    from bt_robot.atomic import write_text
 
     run_dir = args.resume
     cfg_path = run_dir / "config.toml"

@@ -10,7 +10,6 @@ import json
 import random
 from collections.abc import Callable, Sequence
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # torch is imported by the functions only, so `bt-robot --help` stays fast
@@ -75,9 +74,7 @@ def disjoint(sessions: Sequence["Session"]) -> tuple[list["Session"], int]:
 def seed_sessions(facts: Sequence[Triple], exam: Sequence[Triple], thor: tuple[list, list, list], seed: int,
                   n_thor: int = 5, split: str = "entities") -> tuple[list["Session"], int]:
     """S1 the robot's, S2.. THOR_U's split ``split``; no session trains on another's valid or test."""
-    from bt_robot.experiments.sessions import split_sessions
-
-    from bt_robot.experiments.sessions import Session
+    from bt_robot.experiments.sessions import Session, split_sessions
 
     first = robot_session(facts, exam, seed)
     rest, _, _ = split_sessions(*thor, n_thor, split, seed)
@@ -194,9 +191,8 @@ def gather(run_dir: Path, preset: str, scene: str, facts: int, seed: int) -> Pat
     """The robot's session for the protocol: one session of ``facts`` human-given facts, no prior
     knowledge, ``--no-render`` (run once; a run already there is reused)."""
     from bt_robot.config import load_config
-    from bt_robot.robot import run_robot
-
     from bt_robot.report import read_records
+    from bt_robot.robot import run_robot
 
     if not any(r.get("session") == 1 for r in read_records(run_dir)):
         if (run_dir / "kb").exists():

@@ -107,14 +107,13 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from bt_robot.errors import UserError
+    from bt_robot.exam import build_exam
     from bt_robot.hri.truth import HouseholdTruth
+    from bt_robot.kge.triples import load_tsv
     from bt_robot.ontology import default_ontology
     from bt_robot.paths import THOR_U_DIR
-    from bt_robot.kge.triples import load_tsv
     from bt_robot.robot import prior_subset
     from bt_robot.world.scene import load_scene, resolve_scene
-
-    from bt_robot.exam import build_exam
 
     spec = load_scene(resolve_scene(args.scene))
     prior_path = args.prior if args.prior is not None else THOR_U_DIR / "train.tsv"
