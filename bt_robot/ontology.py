@@ -214,12 +214,12 @@ class Ontology:
         entities: dict[str, Entity] = {}
         for s, key in g.subject_objects(bt("key")):
             key = str(key)
-            kind = kinds.get(key.rsplit(".", 1)[-1]) if "." in key else None
-            if kind is None:
+            entity_kind = kinds.get(key.rsplit(".", 1)[-1]) if "." in key else None
+            if entity_kind is None:
                 raise DataFileError(where, None, f"entity {key!r}: key must end in .<kind suffix> ({', '.join(kinds)})")
             label = g.value(s, RDFS.label)
             aliases = tuple(sorted(str(a) for a in g.objects(s, bt("alias")) if isinstance(a, Literal)))
-            entities[key] = Entity(key, str(label) if label else default_label(key), kind, aliases)
+            entities[key] = Entity(key, str(label) if label else default_label(key), entity_kind, aliases)
         return cls(kinds, relations, entities, files)
 
     # ---- look-ups --------------------------------------------------------------------------

@@ -23,6 +23,7 @@ import json
 import os
 import shutil
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -78,7 +79,7 @@ class SessionManager:
         self.records_path = self.run_dir / "sessions.jsonl"
         self._counters_at_start: dict[str, int] = {}  # ctx.counters when the session being gathered began
         self._counters_at_end: dict[str, int] | None = None
-        self.on_arrivals = None  # called with (session, object names) when objects come into the home
+        self.on_arrivals: Callable[[int, list[str]], None] | None = None  # called with (session, object names) when objects come into the home
 
     # ---- a session's facts ----------------------------------------------------------------------
     def human_facts(self, session: int, rows: list | None = None) -> list[tuple[str, str, str]]:

@@ -115,9 +115,9 @@ def split_sessions(train: Sequence[Triple], valid: Sequence[Triple], test: Seque
     n_all = len(first_e)
     seen: set[str] = set()
     for i, s in enumerate(sessions):
-        ents = {x for h, _, t in s.train for x in (h, t)}
-        new_e = len(ents - seen)
-        seen |= ents
+        session_ents = {x for h, _, t in s.train for x in (h, t)}
+        new_e = len(session_ents - seen)
+        seen |= session_ents
         stats.append(SessionStats(i + 1, len(s.train), len(s.valid), len(s.test), new_e,
                                   sum(1 for v in first_r.values() if v == i), len(seen) / n_all))
     return sessions, stats, dropped
