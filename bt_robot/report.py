@@ -278,16 +278,16 @@ def group_table(runs: list[LoadedRun]) -> str:
     groups = run_groups(runs)
     if not groups:
         return "(no robot session in these runs)"
-    n_s = max(len(recs) for runs in groups.values() for recs in runs)
+    n_s = max(len(recs) for group in groups.values() for recs in group)
     head = "| prior | rule | runs | metric | " + " | ".join(f"session {i}" for i in range(1, n_s + 1)) + " |"
     rows = [head, "|" + "---|" * (4 + n_s)]
-    for (prior, rule), runs in sorted(groups.items()):
+    for (prior, rule), group in sorted(groups.items()):
         for key, name in GROUP_METRICS:
-            cells = {s: f"{m:.2f} ± {sd:.2f}" for s, m, sd, _ in _per_session(runs, key)}
-            rows.append(f"| {prior} | {rule} | {len(runs)} | {name} | "
+            cells = {s: f"{m:.2f} ± {sd:.2f}" for s, m, sd, _ in _per_session(group, key)}
+            rows.append(f"| {prior} | {rule} | {len(group)} | {name} | "
                         + " | ".join(cells.get(i, "–") for i in range(1, n_s + 1)) + " |")
-        q = [sum(r.get("questions", 0) for r in recs) for recs in runs]
-        rows.append(f"| {prior} | {rule} | {len(runs)} | questions in the run | {sum(q) / len(q):.0f} (mean) |"
+        q = [sum(r.get("questions", 0) for r in recs) for recs in group]
+        rows.append(f"| {prior} | {rule} | {len(group)} | questions in the run | {sum(q) / len(q):.0f} (mean) |"
                     + " |" * (n_s - 1))
     return "\n".join(rows)
 
@@ -303,15 +303,15 @@ def group_plot(runs: list[LoadedRun], path: Path) -> Path | None:
     plt = pyplot()
 
     fig, axes = plt.subplots(1, len(GROUP_METRICS), figsize=(4.4 * len(GROUP_METRICS), 3.6))
-    for (prior, rule), runs in sorted(groups.items()):
+    for (prior, rule), group in sorted(groups.items()):
         for ax, (key, name) in zip(axes, GROUP_METRICS):
-            pts = _per_session(runs, key)
+            pts = _per_session(group, key)
             if not pts:
                 continue
             s = [p[0] for p in pts]
             m = [p[1] for p in pts]
             sd = [p[2] for p in pts]
-            line, = ax.plot(s, m, "o-" if prior != "none" else "s--", label=f"{prior}, {rule} ({len(runs)})")
+            line, = ax.plot(s, m, "o-" if prior != "none" else "s--", label=f"{prior}, {rule} ({len(group)})")
             ax.fill_between(s, [a - b for a, b in zip(m, sd)], [a + b for a, b in zip(m, sd)],
                             color=line.get_color(), alpha=0.12)
             ax.set(title=name, xlabel="session", ylim=(0, 1))
