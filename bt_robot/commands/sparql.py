@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     kb = KnowledgeBase.open(location, create=False, read_only=not args.write and not remote)
     try:
         if remote:
-            kb._backend.timeout = args.timeout
+            kb.set_query_timeout(args.timeout)
         deadline = time.monotonic() + args.timeout
         try:
             result = run_limited(lambda: kb.query(text, write=args.write, max_rows=args.max_rows, deadline=deadline),

@@ -39,7 +39,7 @@ from bt_robot.kb.queries import render_update, with_delete_data
 from bt_robot.kb.records import HELD_SOURCES, QA, BeliefRow, Fact, Observation, Sighting, Triple
 from bt_robot.kb.results import QueryResult, from_rdflib
 from bt_robot.kb.sparql import QUERY_FORMS, oxigraph_syntax, parse_or_raise, refuse_unless_query, sparql_form
-from bt_robot.kb.store import Backend, open_backend
+from bt_robot.kb.store import Backend, RemoteBackend, open_backend
 from bt_robot.kb.terms import (
     ALL_PREFIXES,
     CURRENT_GRAPH,
@@ -109,6 +109,11 @@ class KnowledgeBase:
     def dataset(self) -> Dataset:
         """The underlying rdflib ``Dataset`` (read it under :meth:`locked` from other threads)."""
         return self._backend.dataset
+
+    def set_query_timeout(self, seconds: float) -> None:
+        """Seconds a query to a remote endpoint may take (a store on disk or in memory has no such limit)."""
+        if isinstance(self._backend, RemoteBackend):
+            self._backend.timeout = seconds
 
     def locked(self) -> threading.RLock:
         """The KB's lock: hold it (``with kb.locked():``) to read :attr:`dataset` from another thread."""
