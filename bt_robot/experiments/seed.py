@@ -13,6 +13,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # torch is imported by the functions only, so `bt-robot --help` stays fast
+    import numpy as np
+
     from bt_robot.experiments.sessions import Session
     from bt_robot.kge import KGEConfig
 
@@ -240,11 +242,11 @@ def _one(args, preset: str, seed: int, out: Path) -> dict[str, dict[str, float]]
 
     run_dir = args.from_run or gather(out / "robot_run", preset, args.scene, args.facts, seed)
     facts, exam = robot_facts(run_dir), robot_exam(run_dir)
-    thor = tuple(load_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test"))
+    thor = (load_tsv(THOR_U_DIR / "train.tsv"), load_tsv(THOR_U_DIR / "valid.tsv"), load_tsv(THOR_U_DIR / "test.tsv"))
     cfg = kge_config(preset)
     best = args.strategy or cfg.strategy
     _, split = preset_config(preset)
-    return run_seed_experiment(facts, exam, out, ["finetune", best], cfg, thor,  # type: ignore[arg-type]
+    return run_seed_experiment(facts, exam, out, ["finetune", best], cfg, thor,
                                load_tsv(THOR_U_DIR / "all.tsv"), seed, split, None if args.quiet else print)
 
 
@@ -265,7 +267,7 @@ def summary_table(per_preset: dict[str, list[dict[str, dict[str, float]]]]) -> s
     return "\n".join(rows)
 
 
-def mean_matrices(folders: list[Path]) -> dict[str, dict[str, "list"]]:
+def mean_matrices(folders: list[Path]) -> dict[str, dict[str, "np.ndarray"]]:
     """The seeds' MRR and Hits@10 matrices, averaged per strategy."""
     import numpy as np
 
