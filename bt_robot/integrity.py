@@ -60,22 +60,27 @@ class CheckResult:
     KINDS = ("merged", "provenance", "doubled", "sessions")
 
     def add(self, kind: str, message: str) -> None:
+        """Records a problem of ``kind`` (one of :attr:`KINDS`)."""
         self.problems[kind].append(message)
 
     def count(self, kind: str) -> int:
+        """How many problems of ``kind`` were found."""
         return len(self.problems.get(kind, []))
 
     @property
     def ok(self) -> bool:
+        """Whether no problem was found."""
         return not any(self.problems.values())
 
     def summary(self) -> str:
+        """One line: ok or not, what was looked at, and the problems' count per kind."""
         counts = ", ".join(f"{k} {self.count(k)}" for k in self.KINDS)
         state = "ok" if self.ok else "PROBLEMS"
         return (f"check: {state}: {self.questions} answer records, {self.human_facts} person-given facts of "
                 f"{self.facts}, sessions {self.sessions or '-'} | problems: {counts}")
 
     def lines(self, limit: int = 20) -> list[str]:
+        """The summary, then each problem, at most ``limit`` per kind."""
         out = [self.summary()]
         for kind in self.KINDS:
             msgs = self.problems.get(kind, [])

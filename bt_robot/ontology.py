@@ -36,6 +36,7 @@ class Kind:
 
     @property
     def iri(self) -> str:
+        """The kind's IRI in the bt: vocabulary."""
         return BT_NS + self.name
 
 
@@ -58,6 +59,7 @@ class Relation:
 
     @property
     def iri(self) -> str:
+        """The relation's IRI in the bt: vocabulary."""
         return BT_NS + self.name
 
     @property
@@ -94,6 +96,7 @@ class Entity:
 
     @property
     def iri(self) -> str:
+        """The entity's IRI (``ent:<key>``)."""
         return ENTITY_NS + self.key
 
 
@@ -242,6 +245,7 @@ class Ontology:
         return self.kinds[suffix]
 
     def relation(self, name: str) -> Relation:
+        """A relation by name, in any case ('ObjInRoom', 'objinroom')."""
         if name in self.relations:
             return self.relations[name]
         lowered = {r.lower(): r for r in self.relations}
@@ -250,6 +254,7 @@ class Ontology:
         raise UnknownNameError("relation", name, self.relations)
 
     def entity(self, key: str) -> Entity:
+        """An entity by its key (``mug.o``); an unknown key is a UserError naming close ones."""
         if key in self.entities:
             return self.entities[key]
         raise UnknownNameError("entity", key, self.entities)
@@ -260,10 +265,12 @@ class Ontology:
         return e.label if e else default_label(key)
 
     def relations_with_domain(self, kind: Kind | str) -> list[Relation]:
+        """The relations whose domain is ``kind`` (a Kind, or its suffix or name)."""
         k = kind if isinstance(kind, Kind) else self.kind(kind)
         return [r for r in self.relations.values() if r.domain == k]
 
     def entities_of_kind(self, kind: Kind | str) -> list[Entity]:
+        """The known entities of ``kind`` (a Kind, or its suffix or name)."""
         k = kind if isinstance(kind, Kind) else self.kind(kind)
         return [e for e in self.entities.values() if e.kind == k]
 

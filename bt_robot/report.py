@@ -36,6 +36,7 @@ def _findable(r: dict) -> str:
 
 
 def main_table(records: list[dict]) -> str:
+    """The per-session table of the report: questions, guesses confirmed, facts learnt, the exams, training."""
     rows = [
         "| session | questions | guesses confirmed | share confirmed | of all questions | of embedding guesses | of experience guesses "
         "| nothing left to find | of questions with something to find | facts learnt (new / known already) | home exam MRR | home Hits@10 | THOR_U test MRR | THOR_U Hits@10 "
@@ -57,6 +58,8 @@ def main_table(records: list[dict]) -> str:
 
 
 def plot(run_dir: Path, records: list[dict]) -> list[Path]:
+    """The report's plots (shares confirmed and exam scores per session; loss and validation MRR per epoch)
+    into ``run_dir/plots``; their paths."""
     from bt_robot.plotting import pyplot
 
     plt = pyplot()
@@ -126,6 +129,7 @@ def belief_section(records: list[dict], belief: dict) -> list[str]:
 
 
 def write_report(run_dir: Path, config, records: list[dict]) -> Path:
+    """Writes ``run_dir/report.md`` (settings, the per-session table, beliefs, plots); its path."""
     run_dir = Path(run_dir)
     pngs = plot(run_dir, records) if records else []
     c = config

@@ -17,11 +17,13 @@ DESCRIPTION = (
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot check``."""
     p.add_argument("run_dir", type=Path, metavar="RUN_DIR", help="a directory made by `bt-robot run`")
     p.add_argument("--limit", type=int, default=20, help="problems printed per kind (default 20)")
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot check``; the exit code."""
     from bt_robot.integrity import check_run
 
     res = check_run(args.run_dir)

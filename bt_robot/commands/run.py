@@ -11,6 +11,7 @@ HELP = "run the robot's long run in the simulated apartment (explore, ask, learn
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot run``."""
     p.add_argument("--config", type=Path, help="a TOML file with [run], [world], [kge] tables")
     p.add_argument("--run-dir", type=Path, help="where the run keeps its KB, model, logs and report (default runs/<time>)")
     p.add_argument("--resume", type=Path, metavar="RUN_DIR", help="continue a run that stopped or was killed")
@@ -93,6 +94,7 @@ def _resume_config(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot run`` (a new run, or ``--resume`` one); the exit code."""
     from bt_robot.config import load_config
     from bt_robot.hri.kinds import HUMANS
     from bt_robot.robot import run_robot

@@ -18,6 +18,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``bt-robot sparql``."""
     parser.add_argument("kb", metavar="RUN_DIR_OR_KB_DIR", help="a run directory (holding kb/), a KB directory, or an http(s):// query URL")
     parser.add_argument("query", nargs="?", help="the SPARQL text (or use -f)")
     parser.add_argument("-f", "--file", type=Path, help="read the SPARQL text from this file ('-' for stdin)")
@@ -52,6 +53,7 @@ def resolve_kb(path: str) -> str:
 
 
 def read_query(args: argparse.Namespace) -> str:
+    """The SPARQL text: the positional one, or ``-f``'s file (``-`` for stdin)."""
     from bt_robot.errors import UserError
 
     if args.file is not None and args.query is not None:
@@ -73,6 +75,7 @@ def read_query(args: argparse.Namespace) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bt-robot sparql``; the exit code."""
     import os
     import time
 

@@ -106,6 +106,8 @@ def write_splits(sessions: Sequence["Session"], folder: Path) -> None:
 def run_seed_experiment(facts: Sequence[Triple], exam: Sequence[Triple], out: Path, strategies: Sequence[str],
                         config: "KGEConfig", thor: tuple[list, list, list], thor_all: list, seed: int = 0,
                         split: str = "entities", progress: Callable[[str], None] | None = print) -> dict[str, dict[str, float]]:
+    """The protocol learnt with each of ``strategies``: writes the splits, tables, matrices and figures
+    into ``out``; returns each strategy's continual metrics."""
     import dataclasses
 
     from bt_robot.experiments.sessions import matrix_markdown, run_protocol, write_outputs
@@ -222,6 +224,7 @@ def kge_config(preset: str) -> "KGEConfig":
 
 
 def add_arguments(p) -> None:
+    """The options of ``bt-robot experiment seed``."""
     p.add_argument("--from-run", type=Path, default=None,
                    help="take the robot's session from this run directory (default: run the robot for one session now)")
     p.add_argument("--facts", type=int, default=80, help="facts the robot gathers for its session when it runs now (default 80)")
@@ -277,6 +280,7 @@ def mean_matrices(folders: list[Path]) -> dict[str, dict[str, "np.ndarray"]]:
 
 
 def run(args) -> int:
+    """Run ``bt-robot experiment seed`` (each preset and seed; with more than one, their means); the exit code."""
     from bt_robot.errors import UserError
     from bt_robot.experiments.sessions import matrix_markdown
 

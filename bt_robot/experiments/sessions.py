@@ -32,6 +32,8 @@ SPLITS = ("triples", "entities", "relations")
 
 @dataclass
 class Session:
+    """One learning session's triples: what it trains on, validates on and is tested on."""
+
     train: list[Triple]
     valid: list[Triple]
     test: list[Triple]
@@ -39,6 +41,8 @@ class Session:
 
 @dataclass
 class SessionStats:
+    """A session's sizes, the entities and relations it brings first, and the share of all entities seen so far."""
+
     session: int
     train: int
     valid: int
@@ -124,6 +128,7 @@ def split_sessions(train: Sequence[Triple], valid: Sequence[Triple], test: Seque
 
 
 def stats_table(stats: Sequence[SessionStats], dropped: int = 0) -> str:
+    """The sessions' statistics as a Markdown table, with the count of dropped valid / test triples."""
     lines = ["| session | train | valid | test | new entities | new relations | entity coverage |",
              "|---:|---:|---:|---:|---:|---:|---:|"]
     for s in stats:
@@ -136,6 +141,8 @@ def stats_table(stats: Sequence[SessionStats], dropped: int = 0) -> str:
 
 @dataclass
 class ProtocolResult:
+    """What the protocol measured with one strategy: the test matrices, the scratch baseline and each session's learning."""
+
     strategy: str
     mrr: np.ndarray          # (n, n): row i = after session i, column j = session j's test; NaN above diagonal
     hits10: np.ndarray
@@ -144,6 +151,7 @@ class ProtocolResult:
     seconds: list[float] = field(default_factory=list)
 
     def metrics(self) -> dict[str, float]:
+        """The continual metrics: average MRR (final, over seen sessions), final Hits@10, BWT, forgetting, FWT, seconds and triple-epochs per session."""
         n = self.mrr.shape[0]
         last = self.mrr[n - 1]
         acc = float(np.nanmean(last))
@@ -210,6 +218,7 @@ def run_protocol(sessions: Sequence[Session], config: KGEConfig, filter_triples:
 
 # -- outputs ---------------------------------------------------------------------------------
 def matrix_markdown(m: np.ndarray, title: str) -> str:
+    """A test matrix as a Markdown table (row: after session i; column: session j's test; blank where not measured)."""
     n = m.shape[0]
     lines = [f"**{title}** (row: after session i; column: session j's test split)", "",
              "| after \\ test | " + " | ".join(f"S{j + 1}" for j in range(n)) + " |",
@@ -255,6 +264,7 @@ def write_outputs(res: ProtocolResult, out: Path, stats: Sequence[SessionStats] 
 
 
 def plot_curves(res: ProtocolResult, path: Path) -> None:
+    """The loss and validation MRR / Hits@10 per epoch, sessions back to back, into a PNG."""
     plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
     offset = 0
@@ -277,6 +287,7 @@ def plot_curves(res: ProtocolResult, path: Path) -> None:
 
 
 def plot_matrices(res: ProtocolResult, path: Path) -> None:
+    """The test MRR and Hits@10 matrices as heat maps, into a PNG."""
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     n = res.mrr.shape[0]

@@ -19,6 +19,8 @@ Triple = tuple[str, str, str]
 
 @dataclass(frozen=True)
 class SupplyRow:
+    """For one relation: the (class, relation) questions, and how many have something to find with the prior and without."""
+
     relation: str
     pairs: int  # (object class of the scene, relation) pairs
     findable_none: int  # something to find without prior knowledge: the person knows some tail
@@ -50,6 +52,7 @@ def supply(classes: Iterable[str], relations: Iterable[str], truth, prior: Itera
 
 
 def supply_table(rows: list[SupplyRow]) -> str:
+    """The rows as a Markdown table, with a last row for all relations."""
     head = ("| relation | (class, relation) pairs | something to find, no prior | prior knows some tail "
             "| something to find, with the prior | prior knows no tail | of those, something to find |")
     out = [head, "|---|---|---|---|---|---|---|"]
@@ -88,6 +91,7 @@ def supply_plot(rows: list[SupplyRow], path: Path, title: str = "") -> Path:
 
 
 def add_arguments(p) -> None:
+    """The options of ``bt-robot experiment supply``."""
     p.add_argument("--scene", default="default", help="scene file or name in scenes/ (default: default)")
     from bt_robot.config import RunConfig
 
@@ -106,6 +110,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    """Run ``bt-robot experiment supply``: prints the table (and writes it, and its plot, when asked); the exit code."""
     from bt_robot.errors import UserError
     from bt_robot.exam import build_exam
     from bt_robot.hri.truth import HouseholdTruth
