@@ -4,16 +4,8 @@ VENV   := .venv
 STAMP  := $(VENV)/.bt-robot-installed
 PYTHON := $(VENV)/bin/python
 PYTEST_ARGS ?=
-# what ruff and mypy check (`make lint`, run by .ci/run before the tests): the paths that pass
-# today. Widen it here, one path at a time, as each is made to pass.
-LINT_PATHS := bt_robot/kge bt_robot/language bt_robot/tree bt_robot/hri bt_robot/reasoner.py bt_robot/belief.py \
-              bt_robot/experiments/mistakes.py bt_robot/atomic.py bt_robot/exam.py bt_robot/stats.py bt_robot/stable.py \
-              bt_robot/sessions.py bt_robot/config.py bt_robot/experiments/curve.py \
-              bt_robot/cli.py bt_robot/errors.py bt_robot/paths.py bt_robot/plotting.py bt_robot/tsv.py \
-              bt_robot/commands/__init__.py bt_robot/commands/ask.py bt_robot/commands/experiment.py \
-              bt_robot/commands/report.py bt_robot/commands/scene.py bt_robot/commands/train.py \
-              bt_robot/commands/view.py bt_robot/kb bt_robot/fleet bt_robot/commands/fleet.py \
-              bt_robot/experiments/fleet.py bt_robot/viz bt_robot/live.py bt_robot/world
+# what ruff and mypy check (`make lint`, run by .ci/run before the tests): the whole package.
+LINT_PATHS := bt_robot
 
 .PHONY: run test lint setup bench clean-venv help
 help:
