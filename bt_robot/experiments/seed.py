@@ -10,10 +10,11 @@ import json
 import random
 from collections.abc import Callable, Sequence
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # torch is imported by the functions only, so `bt-robot --help` stays fast
+    import numpy as np
+
     from bt_robot.experiments.sessions import Session
     from bt_robot.kge import KGEConfig
 
@@ -75,9 +76,7 @@ def disjoint(sessions: Sequence["Session"]) -> tuple[list["Session"], int]:
 def seed_sessions(facts: Sequence[Triple], exam: Sequence[Triple], thor: tuple[list, list, list], seed: int,
                   n_thor: int = 5, split: str = "entities") -> tuple[list["Session"], int]:
     """S1 the robot's, S2.. THOR_U's split ``split``; no session trains on another's valid or test."""
-    from bt_robot.experiments.sessions import split_sessions
-
-    from bt_robot.experiments.sessions import Session
+    from bt_robot.experiments.sessions import Session, split_sessions
 
     first = robot_session(facts, exam, seed)
     rest, _, _ = split_sessions(*thor, n_thor, split, seed)
@@ -107,6 +106,8 @@ def write_splits(sessions: Sequence["Session"], folder: Path) -> None:
 def run_seed_experiment(facts: Sequence[Triple], exam: Sequence[Triple], out: Path, strategies: Sequence[str],
                         config: "KGEConfig", thor: tuple[list, list, list], thor_all: list, seed: int = 0,
                         split: str = "entities", progress: Callable[[str], None] | None = print) -> dict[str, dict[str, float]]:
+    """The protocol learnt with each of ``strategies``: writes the splits, tables, matrices and figures
+    into ``out``; returns each strategy's continual metrics."""
     import dataclasses
 
     from bt_robot.experiments.sessions import matrix_markdown, run_protocol, write_outputs
@@ -194,9 +195,8 @@ def gather(run_dir: Path, preset: str, scene: str, facts: int, seed: int) -> Pat
     """The robot's session for the protocol: one session of ``facts`` human-given facts, no prior
     knowledge, ``--no-render`` (run once; a run already there is reused)."""
     from bt_robot.config import load_config
-    from bt_robot.robot import run_robot
-
     from bt_robot.report import read_records
+    from bt_robot.robot import run_robot
 
     if not any(r.get("session") == 1 for r in read_records(run_dir)):
         if (run_dir / "kb").exists():
@@ -224,6 +224,7 @@ def kge_config(preset: str) -> "KGEConfig":
 
 
 def add_arguments(p) -> None:
+    """The options of ``bt-robot experiment seed``."""
     p.add_argument("--from-run", type=Path, default=None,
                    help="take the robot's session from this run directory (default: run the robot for one session now)")
     p.add_argument("--facts", type=int, default=80, help="facts the robot gathers for its session when it runs now (default 80)")
@@ -244,11 +245,11 @@ def _one(args, preset: str, seed: int, out: Path) -> dict[str, dict[str, float]]
 
     run_dir = args.from_run or gather(out / "robot_run", preset, args.scene, args.facts, seed)
     facts, exam = robot_facts(run_dir), robot_exam(run_dir)
-    thor = tuple(load_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test"))
+    thor = (load_tsv(THOR_U_DIR / "train.tsv"), load_tsv(THOR_U_DIR / "valid.tsv"), load_tsv(THOR_U_DIR / "test.tsv"))
     cfg = kge_config(preset)
     best = args.strategy or cfg.strategy
     _, split = preset_config(preset)
-    return run_seed_experiment(facts, exam, out, ["finetune", best], cfg, thor,  # type: ignore[arg-type]
+    return run_seed_experiment(facts, exam, out, ["finetune", best], cfg, thor,
                                load_tsv(THOR_U_DIR / "all.tsv"), seed, split, None if args.quiet else print)
 
 
@@ -269,7 +270,7 @@ def summary_table(per_preset: dict[str, list[dict[str, dict[str, float]]]]) -> s
     return "\n".join(rows)
 
 
-def mean_matrices(folders: list[Path]) -> dict[str, dict[str, "list"]]:
+def mean_matrices(folders: list[Path]) -> dict[str, dict[str, "np.ndarray"]]:
     """The seeds' MRR and Hits@10 matrices, averaged per strategy."""
     import numpy as np
 
@@ -279,6 +280,7 @@ def mean_matrices(folders: list[Path]) -> dict[str, dict[str, "list"]]:
 
 
 def run(args) -> int:
+    """Run ``bt-robot experiment seed`` (each preset and seed; with more than one, their means); the exit code."""
     from bt_robot.errors import UserError
     from bt_robot.experiments.sessions import matrix_markdown
 
