@@ -176,15 +176,22 @@ def test_night_docks_trains_once_and_sleeps_until_morning(make_robot):
     assert bb.get(K.SESSIONS_DONE) == 1  # one session a night
 
 
-def test_no_i_meant_after_the_say_back_replaces_the_stored_fact(make_robot):
+def _say_no_i_meant(make_robot, reply=None):
+    """A robot that stored the one fact a person confirmed, then heard "no, I meant the <other
+    tail>" through the chat (answered to ``reply``): (ctx, tree, the wrong triple, the other tail)."""
     ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["yes"]))
     tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "confirmed")
     (wrong,) = human_facts(ctx)
     rel = ctx.ontology.relation(wrong[1])
     other = next(e.key for e in ctx.ontology.entities_of_kind(rel.range) if e.key != wrong[2])
-    got = []
-    ctx.user_questions.put((f"no, I meant the {ctx.ontology.label(other)}", got.append))
+    ctx.user_questions.put((f"no, I meant the {ctx.ontology.label(other)}", reply))
     tick(ctx, tree)
+    return ctx, tree, wrong, other
+
+
+def test_no_i_meant_after_the_say_back_replaces_the_stored_fact(make_robot):
+    got: list = []
+    ctx, tree, wrong, other = _say_no_i_meant(make_robot, got.append)
     assert got and got[0].startswith("Sorry, I removed that")
     assert human_facts(ctx) == [(wrong[0], wrong[1], other)]
     assert wrong not in ctx.kb.general_facts()
@@ -397,13 +404,7 @@ def test_a_resume_rebuilds_the_memory_the_live_dialogue_built_from_the_same_answ
 def test_a_correction_after_the_say_back_is_remembered_live_and_on_resume(make_robot):
     from bt_robot.tree.dialogue import DialogueMemory
 
-    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["yes"]))
-    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "confirmed")
-    (wrong,) = human_facts(ctx)
-    rel = ctx.ontology.relation(wrong[1])
-    other = next(e.key for e in ctx.ontology.entities_of_kind(rel.range) if e.key != wrong[2])
-    ctx.user_questions.put((f"no, I meant the {ctx.ontology.label(other)}", None))
-    tick(ctx, tree)
+    ctx, _, wrong, _ = _say_no_i_meant(make_robot)
     assert wrong in ctx.memory.rejected  # not asked again
     assert _memory(DialogueMemory.from_kb(ctx.kb)) == _memory(ctx.memory)
 
