@@ -20,7 +20,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from bt_robot import atomic
-from bt_robot.errors import UserError
+from bt_robot.errors import UnknownNameError, UserError
 from bt_robot.fleet.shared import PooledFact, is_general
 
 Triple = tuple[str, str, str]
@@ -52,7 +52,7 @@ def read_pooled(path: Path) -> list[PooledFact]:
                             '{"head": ..., "relation": ..., "tail": ..., "contributors": [...]}') from None
         try:
             general = is_general(fact.relation)
-        except Exception as exc:  # noqa: BLE001  (the ontology's own error names the unknown relation)
+        except UnknownNameError as exc:  # its text names the relation and the nearest known ones
             raise UserError(f"{path}:{i}: {exc}") from None
         if not general:
             raise UserError(f"{path}:{i}: {fact.relation} says where a home keeps something; a fleet pools "

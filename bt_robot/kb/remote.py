@@ -288,17 +288,10 @@ class Journal:
         return out
 
     def clear(self) -> None:
-        """Empties the journal (atomically: an empty file replaces it)."""
-        tmp = self.path.with_suffix(self.path.suffix + ".tmp")
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, self.path)
-        dir_fd = os.open(self.path.parent, os.O_RDONLY)
-        try:
-            os.fsync(dir_fd)
-        finally:
-            os.close(dir_fd)
+        """Empties the journal (atomically and durably: an empty file replaces it)."""
+        from bt_robot import atomic
+
+        atomic.write_text(self.path, "")
         self._count = 0
 
 
