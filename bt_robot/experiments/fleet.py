@@ -62,6 +62,13 @@ def run_pair(k: int, design: Design, runs: Path, log=print) -> dict[str, Path]:
     return out
 
 
+def home_exam_of(home: Path) -> list:
+    """A home's exam triples (its exam/home.tsv)."""
+    from bt_robot.exam import Exam
+
+    return Exam.read_split(home / "exam", "home")
+
+
 def homes_of(design: Design) -> dict[str, list[str]]:
     """The home names of each group: founders and the homes that joined."""
     from bt_robot.fleet.runner import home_name
@@ -132,6 +139,96 @@ def paired_table(pairs: dict, seeds: list[int], groups: dict[str, list[str]], de
     return "\n".join(rows)
 
 
+def exam_parts(home: Path, scene: Path) -> list[dict[str, float | None]]:
+    """Per session checkpoint of one home's run: its home exam's filtered MRR on the general
+    facts and on the place facts apart. The filter: the THOR_U training split, the scene's
+    class-level facts, the exams and what the home's KB holds at the end (the same for a home
+    alone and in the fleet, so the two compare; it may differ slightly from the run's own)."""
+    from bt_robot.exam import Exam
+    from bt_robot.fleet.shared import is_general
+    from bt_robot.integrity import load_checkpoint
+    from bt_robot.kb import KnowledgeBase
+    from bt_robot.kge.triples import load_tsv
+    from bt_robot.paths import THOR_U_DIR
+    from bt_robot.sessions import evaluate_known
+    from bt_robot.world import load_scene
+
+    exam = Exam.read_split(home / "exam", "home")
+    parts = {"general": [t for t in exam if is_general(t[1])], "places": [t for t in exam if not is_general(t[1])]}
+    with KnowledgeBase.open(home / "kb", read_only=True) as kb:
+        held = {(h, r, t) for h, r, t, _, _ in kb.fact_rows()}
+    filt = list(held | set(load_tsv(THOR_U_DIR / "train.tsv")) | load_scene(scene).class_facts()
+                | {t for name in ("home", "general", "valid") for t in Exam.read_split(home / "exam", name)})
+    out: list[dict[str, float | None]] = []
+    for n in range(100):
+        d = home / "model" / f"session_{n}"
+        if not d.exists():
+            break
+        learner = load_checkpoint(d)
+        row: dict[str, float | None] = {"session": float(n)}
+        for name, triples in parts.items():
+            m = evaluate_known(learner, triples, filt)
+            row[name] = m["mrr"] if m else None
+        out.append(row)
+    return out
+
+
+def parts_table(pairs: dict, seeds: list[int], groups: dict[str, list[str]]) -> tuple[str, dict]:
+    """The home exam split into its general facts (the pool can teach their like) and its place
+    facts (it never can): per group and session, alone, in the fleet, and the paired difference."""
+    from bt_robot.stats import mean_ci
+
+    rows = ["| homes | after session | part | alone | in the fleet | fleet − alone |", "|---|---|---|---|---|---|"]
+    data: dict = {}
+    rows_reach = "(no new homes)"
+    for group, names in groups.items():
+        got = []
+        for k in seeds:
+            for h in names:
+                scene = pairs[k]["fleet"] / "scenes" / f"{h}.yaml"
+                got.append((exam_parts(pairs[k]["alone"] / h, scene), exam_parts(pairs[k]["fleet"] / h, scene)))
+        if group == "new homes":
+            data["general_reach"] = _general_reach(pairs, seeds, names, got)
+            rows_reach = data["general_reach"]["md"]
+        n_sessions = min(min(len(a), len(f)) for a, f in got)
+        for s in range(n_sessions):
+            for part in ("general", "places"):
+                pairs_s = [(x, y) for a, f in got if (x := a[s][part]) is not None and (y := f[s][part]) is not None]
+                if len(pairs_s) < 2:
+                    continue
+                al, fl = [x for x, _ in pairs_s], [y for _, y in pairs_s]
+                diff = mean_ci([y - x for x, y in zip(al, fl)])
+                data.setdefault(group, {}).setdefault(part, []).append([diff.mean, diff.low, diff.high])
+                rows.append(f"| {group} | {s} | {part} | {mean_ci(al).fmt(3)} | {mean_ci(fl).fmt(3)} | {diff.fmt(3)} |")
+    return "\n".join(rows) + "\n\nOn the general part alone, for the new homes: " + rows_reach, data
+
+
+def _general_reach(pairs: dict, seeds: list[int], names: list[str], got: list) -> dict:
+    """Questions to reach the alone homes' final mean MRR on the general part of the home exam."""
+    import numpy as np
+
+    from bt_robot.experiments.curve import SeedCurve, reach_table
+    from bt_robot.report import read_records
+
+    metric = "home exam MRR, general facts"
+    curves: dict[str, list[SeedCurve]] = {"alone": [], "in the fleet": []}
+    i = 0
+    for k in seeds:
+        for h in names:
+            for label, key, parts in (("alone", "alone", got[i][0]), ("in the fleet", "fleet", got[i][1])):
+                recs = read_records(pairs[k][key] / h)
+                q = np.cumsum([0 if r.get("prior") else int(r.get("questions") or 0) for r in recs]).astype(float)
+                n = min(len(q), len(parts))
+                vals = np.array([float(p["general"]) if p["general"] is not None else float("nan") for p in parts[:n]])
+                curves[label].append(SeedCurve(q[:n], {metric: vals}))
+            i += 1
+    md, reach = reach_table(curves, "alone", metric=metric)
+    return {"md": "\n\n" + md, "target": reach["target"],
+            "questions": {lab: [v["questions"].mean, v["questions"].low, v["questions"].high]
+                          for lab, v in reach.items() if lab != "target"},
+            "ratio": {lab: [v["ratio"].mean, v["ratio"].low, v["ratio"].high] for lab, v in reach.items() if lab != "target"}}
+
+
 def add_arguments(p) -> None:
     """The command's options."""
     p.add_argument("--seed", type=int, default=100, help="first seed (default 100; seeds below 100 are never reported)")
@@ -183,6 +280,13 @@ def run(args) -> int:
             "ratio_to_alone": {lab: [v["ratio"].mean, v["ratio"].low, v["ratio"].high]
                                for lab, v in reach.items() if lab != "target"}}
     md += ["## Paired: the same home in the fleet minus alone", "", paired_table(pairs, seeds, groups, design), ""]
+    parts_md, parts = parts_table(pairs, seeds, groups)
+    md += ["## The home exam's two parts: general facts and places", "",
+           "A pooled fact is a general fact: places are never shared. The home exam's filtered MRR on "
+           "its general facts and on its place facts apart, from each session's checkpoint "
+           f"({sum(len(home_exam_of(pairs[k]['alone'] / h)) for k in seeds for h in groups['new homes'])} exam "
+           "triples over the new homes). Mean ± 95 % t interval over homes.", "", parts_md, ""]
+    data["parts"] = parts
     same = {f"seed{k}/{h}": first_session_same(pairs[k]["fleet"] / h, pairs[k]["alone"] / h)
             for k in seeds for h in groups["founders"]}
     audits = {f"seed{k}": audit(pairs[k]["fleet"]) for k in seeds}
