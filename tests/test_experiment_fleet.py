@@ -1,0 +1,35 @@
+"""bt-robot experiment fleet end to end, small: 2 seeds, 1 founder and 1 home that joins, 1 session."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from bt_robot.fleet.server import oxigraph_cli
+from bt_robot.report import read_records
+
+pytestmark = [pytest.mark.slow,
+              pytest.mark.skipif(oxigraph_cli() is None, reason="the oxigraph CLI (pip install oxigraph) is missing")]
+
+
+def test_experiment_fleet_compares_each_home_alone_and_in_the_fleet_on_its_own_exam(tmp_path):
+    runs, out = tmp_path / "runs", tmp_path / "out"
+    p = subprocess.run([sys.executable, "-m", "bt_robot.cli", "experiment", "fleet", "--seed", "90", "--seeds", "2",
+                        "--homes", "1", "--join", "1", "--sessions", "1", "--runs", str(runs), "--out", str(out)],
+                       capture_output=True, text=True, timeout=1800)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    data = json.loads((out / "fleet_exam.json").read_text())
+    assert data["seeds"] == [90, 91] and data["groups"]["new homes"]["homes"] == 2
+    assert set(data["founders_first_session_as_alone"].values()) == {True}
+    assert all(a["place_quads_on_server"] == 0 and a["pooled_place_facts_in_homes"] == 0 for a in data["audit"].values())
+    for k in (90, 91):  # the home that joined took the founder's facts in with its prior; alone it took none
+        fleet, alone = read_records(runs / f"seed{k}" / "fleet" / "home_1"), read_records(runs / f"seed{k}" / "alone" / "home_1")
+        assert fleet[0]["fleet_facts"] > 0 and "fleet_facts" not in alone[0]
+        assert fleet[0]["train_facts"] == alone[0]["train_facts"] + fleet[0]["fleet_facts"]
+        assert not (runs / f"seed{k}" / "alone" / "home_1" / "pooled.jsonl").exists()
+    md = (out / "fleet_exam.md").read_text()
+    assert "## New homes (2 homes)" in md and "general facts" in md and "places" in md
+    assert (out / "fleet_new_homes.png").stat().st_size > 10_000
