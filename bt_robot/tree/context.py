@@ -11,7 +11,7 @@ import queue
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Generic, TypeVar
 
 from bt_robot.config import RunConfig
 from bt_robot.ontology import Ontology
@@ -63,6 +63,27 @@ class Guess:
     findable: bool | None = None
 
 
+T = TypeVar("T")
+
+
+class _Remembered(Generic[T]):
+    """A field of the context's :class:`DialogueMemory`, read and set by the same name on the
+    context (``ctx.rejected`` is ``ctx.memory.rejected``)."""
+
+    def __init__(self, doc: str) -> None:
+        self.__doc__ = doc
+        self.name = ""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, obj: Any, objtype: type | None = None) -> T:
+        return getattr(obj.memory, self.name)
+
+    def __set__(self, obj: Any, value: T) -> None:
+        setattr(obj.memory, self.name, value)
+
+
 @dataclass
 class RobotContext:
     """The services behaviours act through. ``world`` and ``human`` follow the protocols of
@@ -95,59 +116,12 @@ class RobotContext:
             self.memory.members = len(getattr(self.human, "members", [None]))
 
     # what the dialogue remembers, by the names the phases and the relation rules read
-    @property
-    def rejected(self) -> set[tuple[str, str, str]]:
-        """Guesses a person said no to."""
-        return self.memory.rejected
-
-    @rejected.setter
-    def rejected(self, value: set[tuple[str, str, str]]) -> None:
-        self.memory.rejected = value
-
-    @property
-    def undecided(self) -> set[tuple[str, str, str]]:
-        """Guesses a person did not know."""
-        return self.memory.undecided
-
-    @undecided.setter
-    def undecided(self, value: set[tuple[str, str, str]]) -> None:
-        self.memory.undecided = value
-
-    @property
-    def asked(self) -> dict[tuple[str, str], int]:
-        """(class, relation) -> times asked."""
-        return self.memory.asked
-
-    @asked.setter
-    def asked(self, value: dict[tuple[str, str], int]) -> None:
-        self.memory.asked = value
-
-    @property
-    def unanswerable(self) -> set[tuple[str, str]]:
-        """(class, relation) nobody could answer: not asked again."""
-        return self.memory.unanswerable
-
-    @unanswerable.setter
-    def unanswerable(self, value: set[tuple[str, str]]) -> None:
-        self.memory.unanswerable = value
-
-    @property
-    def complete(self) -> set[tuple[str, str]]:
-        """(class, relation) a person answered with a tail already known."""
-        return self.memory.complete
-
-    @complete.setter
-    def complete(self, value: set[tuple[str, str]]) -> None:
-        self.memory.complete = value
-
-    @property
-    def dont_know(self) -> dict[tuple[str, str], set[str]]:
-        """(class, relation) -> who did not know."""
-        return self.memory.dont_know
-
-    @dont_know.setter
-    def dont_know(self, value: dict[tuple[str, str], set[str]]) -> None:
-        self.memory.dont_know = value
+    rejected = _Remembered[set[tuple[str, str, str]]]("Guesses a person said no to.")
+    undecided = _Remembered[set[tuple[str, str, str]]]("Guesses a person answered \"I don't know\" to.")
+    asked = _Remembered[dict[tuple[str, str], int]]("(class, relation) -> times asked.")
+    unanswerable = _Remembered[set[tuple[str, str]]]("(class, relation) nobody could answer: not asked again.")
+    complete = _Remembered[set[tuple[str, str]]]("(class, relation) a person answered with a tail already known.")
+    dont_know = _Remembered[dict[tuple[str, str], set[str]]]("(class, relation) -> who did not know.")
 
     def human_now(self) -> float:
         """The clock a human's delays and timeouts run on."""
