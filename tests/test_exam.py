@@ -155,9 +155,11 @@ def test_a_real_run_with_a_noisy_household_holds_only_what_it_believes(tmp_path)
 def test_a_person_who_says_yes_to_everything_is_not_believed(tmp_path):
     """The issue's case: `yes | bt-robot run --human terminal ...` stored 15 of 15 guesses as facts."""
     run_dir = tmp_path / "run"
-    cmd = [sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "small", "--sessions", "1",
-           "--human", "terminal", "--max-ticks", "2500", "--seed", "3", "--run-dir", str(run_dir)]
-    done = subprocess.run(cmd, input="yes\n" * 3000, capture_output=True, text=True, timeout=600)
+    # the default apartment (the small one can run out of questions: 15 to 21 said yes there, by
+    # how the wall-clock answers fall between ticks), a tick budget the run always uses up
+    cmd = [sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "default", "--sessions", "1",
+           "--human", "terminal", "--max-ticks", "4000", "--seed", "3", "--run-dir", str(run_dir)]
+    done = subprocess.run(cmd, input="yes\n" * 6000, capture_output=True, text=True, timeout=600)
     assert done.returncode in (0, 3), done.stdout[-2000:] + done.stderr[-2000:]
     lines = [json.loads(line) for line in (run_dir / "beliefs.jsonl").read_text().splitlines()]
     rows = [r for r in lines if "head" in r]

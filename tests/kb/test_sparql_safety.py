@@ -20,7 +20,9 @@ from .conftest import obs
 
 COUNT = "SELECT (COUNT(*) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }"
 # about 2.5 s on the fixture's 1,100 quads (an idle machine): past a 1 s limit, yet it ends soon after
-PAGE_JOIN = "SELECT (COUNT(*) AS ?n) WHERE { VALUES ?k { 1 2 3 4 5 } GRAPH ?g { ?a ?p ?b . ?c ?q ?d } }"
+# 60 x 800^2 rows to count: about 38 million, some 6 s of work on an idle machine of this kind
+PAGE_JOIN = ("SELECT (COUNT(*) AS ?n) WHERE { VALUES ?k { " + " ".join(str(k) for k in range(60))
+             + " } GRAPH ?g { ?a ?p ?b . ?c ?q ?d } }")
 BIG_JOIN = "SELECT (COUNT(*) AS ?n) WHERE { GRAPH ?g { ?a ?p ?b . ?c ?q ?d . ?e ?r ?f . ?h ?i ?j } }"
 
 
@@ -188,8 +190,8 @@ def test_page_queries_are_limited_and_do_not_hold_the_kb(tmp_path):
         assert "refused unless allowed" in page("SELECT * WHERE { SERVICE <http://127.0.0.1:9/> { ?s ?p ?o } }")
         assert "more than 3 rows" in page("SELECT ?s WHERE { GRAPH ?g { ?s ?p ?o } }")
         assert "not a SPARQL query form" in page("SELEC ?x {}") and "Update" in page("DROP ALL")
-        slow = page(PAGE_JOIN)
-        assert "did not finish within 1 s" in slow or "time limit ran out" in slow
+        slow = PageQueries(kb, seconds=0.2, max_rows=3)(PAGE_JOIN)  # a short limit: the join outlasts it anywhere
+        assert "did not finish within 0.2 s" in slow or "time limit ran out" in slow
         # meanwhile (the join may still run) the robot's writes go on: the page holds no KB lock
         kb.record_observation(obs("mug_99", "mug.o", "countertop_1", "countertop.l", 99))
         assert kb.last_seen("mug_99")
