@@ -245,9 +245,9 @@ def reach_table(curves: dict[str, list[SeedCurve]], reference: str, metric: str 
     return "\n".join(rows), {"target": target, **found}
 
 
-def session_table(results: Sequence[CurveResult]) -> str:
+def session_table(results: Sequence[CurveResult], unit: str = "seeds") -> str:
     """The per-session table (Markdown), each cell a mean ± 95 % interval."""
-    head = "| setting | seeds | after session | questions asked | " + " | ".join(n for _, _, n in METRICS) + " |"
+    head = f"| setting | {unit} | after session | questions asked | " + " | ".join(n for _, _, n in METRICS) + " |"
     rows = [head, "|---|---|---|---|" + "---|" * len(METRICS)]
     for r in results:
         for row in r.per_session:
@@ -256,7 +256,7 @@ def session_table(results: Sequence[CurveResult]) -> str:
     return "\n".join(rows)
 
 
-def curve_plot(results: Sequence[CurveResult], path: Path, title: str = "") -> Path:
+def curve_plot(results: Sequence[CurveResult], path: Path, title: str = "", unit: str = "seeds") -> Path:
     """The exams against the questions asked, one line and band a setting (PNG)."""
     from bt_robot.plotting import pyplot, save_figure
 
@@ -264,7 +264,7 @@ def curve_plot(results: Sequence[CurveResult], path: Path, title: str = "") -> P
     fig, axes = plt.subplots(1, len(METRICS), figsize=(5 * len(METRICS), 4))
     for r in results:
         for ax, (_, _, name) in zip(axes, METRICS):
-            line, = ax.plot(r.grid, r.mean[name], "-", label=f"{r.label} ({r.runs} seeds)")
+            line, = ax.plot(r.grid, r.mean[name], "-", label=f"{r.label} ({r.runs} {unit})")
             ax.fill_between(r.grid, r.low[name], r.high[name], color=line.get_color(), alpha=0.15)
             xs = [row["questions"].mean for row in r.per_session]
             ax.plot(xs, [row[name].mean for row in r.per_session], "o", color=line.get_color(), ms=3)

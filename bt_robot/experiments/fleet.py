@@ -270,8 +270,9 @@ def run(args) -> int:
         results = measure(curves)
         reach_md, reach = reach_table(curves, "alone")
         png = curve_plot(results, args.out / f"fleet_{group.replace(' ', '_')}.png",
-                         f"{group}: seeds {seeds[0]}-{seeds[-1]}, {len(curves['alone'])} homes; mean and 95 % interval")
-        md += [f"## {group.capitalize()} ({len(curves['alone'])} homes)", "", session_table(results), "", reach_md, "",
+                         f"{group}: seeds {seeds[0]}-{seeds[-1]}, {len(curves['alone'])} homes; mean and 95 % interval",
+                         unit="homes")
+        md += [f"## {group.capitalize()} ({len(curves['alone'])} homes)", "", session_table(results, unit="homes"), "", reach_md, "",
                f"![{group}]({png.name})", ""]
         data["groups"][group] = {
             "homes": len(curves["alone"]), "target": reach["target"],
