@@ -127,7 +127,7 @@ def serve_child(n_facts: int, focused: bool = False) -> None:
         view.set_show_prior(True)
     print(json.dumps({"url": view.url, "code": str(Path(bt_robot.__file__).parent.parent), "facts": len(facts)}),
           flush=True)
-    layout = view._layout.layout
+    layout = view.layout_thread.layout
     rng = np.random.default_rng(1)
     for line in sys.stdin:
         cmd = line.strip()
@@ -137,7 +137,7 @@ def serve_child(n_facts: int, focused: bool = False) -> None:
                 layout._pos = rng.normal(scale=layout.k * max(1.0, np.sqrt(n)) * 0.5, size=(n, 2))
                 layout._temperature = 0.12
                 layout.version += 1
-            view._layout._wake.set()
+            view.layout_thread._wake.set()
             print(json.dumps({"ok": True}), flush=True)
         elif cmd == "settled":
             print(json.dumps({"settled": bool(layout.settled), "pushes": view.stats.graph_pushes}), flush=True)

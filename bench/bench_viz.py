@@ -85,7 +85,7 @@ class Marker:
         t0 = time.perf_counter()
         push()
         t_push = time.perf_counter() - t0
-        self.view._status_md.content = marker
+        self.view.panels["status"].md.content = marker
         arrived.wait(60)
         t1 = time.perf_counter()
         th.join()
@@ -121,7 +121,7 @@ def main() -> None:
     time.sleep(3)
     print(f"page loaded in {time.time() - t0:.1f} s (headless Chromium {args.window}, software WebGL)")
     marker = Marker(view, drv)
-    origin = view._graph_origin
+    origin = view.graph_origin
     try:
         floor = [marker.timed(lambda: None)[0] for _ in range(args.repeats)]
         f_med = statistics.median(floor) * 1000
@@ -135,14 +135,14 @@ def main() -> None:
             build_ms = (time.perf_counter() - t0) / 10 * 1000
 
             def full():
-                view._graph_shape = (-1, -1, -1)
-                view._draw_graph(arrays)
+                view.graph.shape = (-1, -1, -1)
+                view.graph.draw(arrays)
 
             def move():
                 jitter = arrays.positions + rng.normal(scale=0.01, size=arrays.positions.shape).astype(np.float32)
                 moved = build_arrays(facts, keys, (jitter[:, :2] - np.array(origin[:2])) / 1.0, origin=origin,
                                      spacing=1.0, label_spacing=18.0 / 16)
-                view._draw_graph(moved)
+                view.graph.draw(moved)
 
             rng = np.random.default_rng(0)
             fulls = [marker.timed(full) for _ in range(args.repeats)]

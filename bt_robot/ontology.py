@@ -328,6 +328,12 @@ def _default() -> Ontology:
     return Ontology.load(ONTOLOGY_DIR)
 
 
+def shared_ontology() -> Ontology:
+    """The project's ontology, loaded once and shared: read it, never grow it (for a copy that
+    may grow, :func:`default_ontology`)."""
+    return _default()
+
+
 def default_ontology() -> Ontology:
     """A fresh copy of the project's ontology (callers may grow it)."""
     base = _default()

@@ -36,11 +36,11 @@ from bt_robot.errors import UserError
 from bt_robot.exam import build_exam
 from bt_robot.integrity import load_checkpoint
 from bt_robot.kge.triples import load_tsv
-from bt_robot.live import LiveState, RobotState, graph_facts, scene_boxes  # noqa: F401  (re-exported: their home is bt_robot.live)
+from bt_robot.live import LiveState, RobotState, graph_facts, scene_boxes
 from bt_robot.ontology import default_ontology
 from bt_robot.paths import THOR_U_DIR
 from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known, latest_checkpoint
-from bt_robot.world.config import world_config  # noqa: F401  (re-exported: its home is bt_robot.world.config)
+from bt_robot.world.config import world_config
 from bt_robot.world.scene import resolve_scene
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -425,16 +425,17 @@ class RobotRun:
     def _train_prior(self, thor_train: list | None) -> None:
         """Session 0: the embedding trained on the prior knowledge (``None``: no prior; the
         untrained model is measured, so every run's learning curve starts at 0 questions)."""
-        filter_triples = self.sessions.filter_triples()
+        rows = self.kb.fact_rows()  # read once: training does not change them
+        filter_triples = self.sessions.filter_triples(rows)
         t0 = time.perf_counter()
         res = None
-        pooled = self.sessions.fleet_facts(0, self.kb.fact_rows(sources=["fleet"]), set(thor_train or []))
+        pooled = self.sessions.fleet_facts(0, rows, set(thor_train or []))
         if thor_train is not None:
             self.log(f"session 0: training the embedding on {len(thor_train)} prior facts"
                      + (f" and {len(pooled)} pooled by the fleet" if pooled else ""))
             res = self.learner.learn_session(list(thor_train) + pooled, valid=list(self.exam.valid),
                                              filter_triples=filter_triples, progress=None)
-        home, general, taught = self.sessions.exam_now()
+        home, general, taught = self.sessions.exam_now(rows)
         rec = {"session": 0, "prior": True, "train_facts": len(thor_train or []) + len(pooled),
                **({"fleet_facts": len(pooled)} if pooled else {}), **(curves(res) if res else {}),
                "home_exam": evaluate_known(self.learner, home, filter_triples),
@@ -568,21 +569,6 @@ class RobotRun:
         self.live.publish_learning(self.sessions.records())
         self.page = PageHandlers(self.kb, self.ctx, self.learner, self.ontology)
         self.page.register(self.live)
-
-    def _page(self) -> PageHandlers:
-        page: PageHandlers | None = getattr(self, "page", None)
-        if page is None:  # a run built without open() (tests) gets handlers on what it has
-            page = self.page = PageHandlers(self.kb, getattr(self, "ctx", None), getattr(self, "learner", None),
-                                            getattr(self, "ontology", None))
-        return page
-
-    def _sparql_for_page(self, query: str) -> str:
-        """:meth:`PageHandlers.sparql` (the name the page's handler had)."""
-        return self._page().sparql(query)
-
-    def ask_via_tree(self, text: str, timeout: float = 30.0) -> str:
-        """:meth:`PageHandlers.ask`: the page's chat box question, through the tree's answer branch."""
-        return self._page().ask(text, timeout)
 
     def fact_rows(self) -> list[tuple[str, str, str, str, int]]:
         """(head, relation, tail, source, session) of the prior and human-given facts."""

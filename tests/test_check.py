@@ -26,7 +26,7 @@ def _fact(qid, tail="kitchen.r"):
 
 
 def test_two_processes_give_different_question_ids():
-    code = "from bt_robot.hri.questions import _new_id; print(_new_id(1), _new_id(1))"
+    code = "from bt_robot.hri.questions import new_id; print(new_id(1), new_id(1))"
     ids = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
            for _ in range(2)]
     flat = ids[0] + ids[1]
@@ -101,6 +101,8 @@ def test_a_resumed_run_stores_every_answer_under_its_own_id(tmp_path):
     rows = [json.loads(line) for line in (run_dir / "qa.jsonl").read_text().splitlines()]
     ids = [r["question_id"] for r in rows]
     assert len(rows) > 10 and len(ids) == len(set(ids))
+    assert (run_dir / "starts").read_text().strip() == "2"  # each process's ids carry its start
+    assert {i.split("-")[1] for i in ids} <= {"p1", "p2"} and any("-p1-" in i for i in ids)
     report = subprocess.run(_cli("report", str(run_dir)), capture_output=True, text=True, timeout=300)
     assert report.returncode == 0 and "check: ok" in report.stdout, report.stdout + report.stderr
 

@@ -70,3 +70,25 @@ def test_a_home_holds_the_new_pooled_facts_as_fleet_facts_less_its_exam_and_what
         assert sm.fleet_facts(2, rows, own) == [("mug.o", "HasMat", "ceramic.m"), ("pot.o", "ObjhasState", "clean.s")]
         home, _, taught = sm.exam_now(rows)
         assert home == [] and taught == 1
+
+
+def test_a_resume_knows_the_pooled_facts_the_live_dialogue_knew(tmp_path):
+    """A correction naming a tail a fleet pooled closes its (class, relation) live (the robot knew
+    it); the memory a resume rebuilds from the KB must close it too."""
+    from datetime import datetime, timezone
+
+    from bt_robot.kb.records import QA
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    t0 = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
+    with KnowledgeBase.open(tmp_path / "kb") as kb:
+        kb.begin_session(1)
+        kb.add_facts([Fact("mug.o", "HasMat", "ceramic.m", "fleet", session=1, person="home_1/ana")])
+        pooled = Fact("mug.o", "HasMat", "ceramic.m", "human-corrected", session=1, person="bo", question_id="q1-p1-1")
+        kb.record_answer(QA("q1-p1-1", "Is a mug made of plastic?", "yes_no", t0, "no, ceramic", t0, "bo", "corrected",
+                            session=1, head="mug.o", relation="HasMat", tail="plastic.m",
+                            claims=(("plastic.m", False), ("ceramic.m", True))), pooled)
+        assert kb.fact_rows(sources=["human-corrected"]) == []  # held already: kept as an answer, not a new fact
+        memory = DialogueMemory.from_kb(kb)
+    assert ("mug.o", "HasMat") in memory.complete
+    assert ("mug.o", "HasMat", "plastic.m") in memory.rejected

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import socket
 import subprocess
 import sys
@@ -28,16 +27,9 @@ else:
 
 needs_ray = pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")
 
-QID = re.compile(r'"q\d+-(?:[0-9a-f]{12}|p\d+)-\d+"')  # q<session>-<12 hex>-<n> (a random token), or q<session>-p<start>-<n>
-RANDOM_TOKEN = re.compile(r'"(q\d+-)[0-9a-f]{12}(-\d+)"')
-
-
-def masked_qa(path: Path) -> str:
-    """qa.jsonl with the random token of each question id masked, where ids have one (ids of the form
-    q<session>-p<start>-<n> are the run's own, and compared as they are)."""
-    text = path.read_text()
-    assert QID.search(text), f"no question id in {path}"
-    return RANDOM_TOKEN.sub(r'"\1TOKEN\2"', text)
+def records(path: Path) -> list[dict]:
+    """A home's sessions.jsonl records without their wall-clock timings."""
+    return [{k: v for k, v in json.loads(ln).items() if k != "train_seconds"} for ln in path.read_text().splitlines()]
 
 
 def fleet(d: Path, *extra: str) -> tuple[str, float]:
@@ -175,10 +167,14 @@ def test_a_fleet_on_ray_gives_the_same_homes_as_local_processes(tmp_path):
     assert all(a["commands"] == 1 and a["python"] == sys.executable for a in s_ray["actors"])
     assert all(a["env"]["PYTHONPATH"] == os.environ.get("PYTHONPATH") for a in s_ray["actors"])
     assert s_ray["published"] == s_local["published"]
+    assert any(n > 0 for per in s_ray["published"].values() for n in per.values())  # something was shared
 
     for i in range(2):
         home_ray, home_local = tmp_path / "ray" / f"home_{i}", tmp_path / "local" / f"home_{i}"
-        sessions = [json.loads(ln)["session"] for ln in (home_ray / "sessions.jsonl").read_text().splitlines()]
-        assert sessions == [0, 1]
+        recs = records(home_ray / "sessions.jsonl")
+        assert [r["session"] for r in recs] == [0, 1]
+        assert recs == records(home_local / "sessions.jsonl")  # the same training: losses, exams, counts
+        facts = [json.loads(ln) for ln in (home_ray / "facts.jsonl").read_text().splitlines()]
+        assert any(f["new"] for f in facts)  # people's facts, not the prior alone
         assert (home_ray / "facts.jsonl").read_bytes() == (home_local / "facts.jsonl").read_bytes()
-        assert masked_qa(home_ray / "qa.jsonl") == masked_qa(home_local / "qa.jsonl")
+        assert (home_ray / "qa.jsonl").read_bytes() == (home_local / "qa.jsonl").read_bytes()  # ids are the run's own

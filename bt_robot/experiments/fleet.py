@@ -62,13 +62,6 @@ def run_pair(k: int, design: Design, runs: Path, log=print) -> dict[str, Path]:
     return out
 
 
-def home_exam_of(home: Path) -> list:
-    """A home's exam triples (its exam/home.tsv)."""
-    from bt_robot.exam import Exam
-
-    return Exam.read_split(home / "exam", "home")
-
-
 def homes_of(design: Design) -> dict[str, list[str]]:
     """The home names of each group: founders and the homes that joined."""
     from bt_robot.fleet.runner import home_name
@@ -80,9 +73,9 @@ def homes_of(design: Design) -> dict[str, list[str]]:
 def audit(fleet_dir: Path) -> dict[str, int]:
     """Privacy: place facts in the shared store (0 wanted) and pooled place facts in any home's KB."""
     from bt_robot.kb import KnowledgeBase
-    from bt_robot.ontology import default_ontology
+    from bt_robot.ontology import shared_ontology
 
-    onto = default_ontology()
+    onto = shared_ontology()
     pooled_place = pooled = 0
     for home in sorted(p for p in fleet_dir.glob("home_*") if (p / "kb").is_dir()):
         with KnowledgeBase.open(home / "kb", read_only=True) as kb:
@@ -173,60 +166,62 @@ def exam_parts(home: Path, scene: Path) -> list[dict[str, float | None]]:
     return out
 
 
-def parts_table(pairs: dict, seeds: list[int], groups: dict[str, list[str]]) -> tuple[str, dict]:
+def parts_of(pairs: dict, seeds: list[int], names: list[str]) -> list[tuple[list, list]]:
+    """:func:`exam_parts` of each named home of each seed: (alone, in the fleet)."""
+    out = []
+    for k in seeds:
+        for h in names:
+            scene = pairs[k]["fleet"] / "scenes" / f"{h}.yaml"
+            out.append((exam_parts(pairs[k]["alone"] / h, scene), exam_parts(pairs[k]["fleet"] / h, scene)))
+    return out
+
+
+def parts_table(got: dict[str, list[tuple[list, list]]]) -> tuple[str, dict]:
     """The home exam split into its general facts (the pool can teach their like) and its place
-    facts (it never can): per group and session, alone, in the fleet, and the paired difference."""
+    facts (it never can): per group and session, alone, in the fleet, and the paired difference
+    (``got``: :func:`parts_of` by group)."""
     from bt_robot.stats import mean_ci
 
     rows = ["| homes | after session | part | alone | in the fleet | fleet − alone |", "|---|---|---|---|---|---|"]
     data: dict = {}
-    rows_reach = "(no new homes)"
-    for group, names in groups.items():
-        got = []
-        for k in seeds:
-            for h in names:
-                scene = pairs[k]["fleet"] / "scenes" / f"{h}.yaml"
-                got.append((exam_parts(pairs[k]["alone"] / h, scene), exam_parts(pairs[k]["fleet"] / h, scene)))
-        if group == "new homes":
-            data["general_reach"] = _general_reach(pairs, seeds, names, got)
-            rows_reach = data["general_reach"]["md"]
-        n_sessions = min(min(len(a), len(f)) for a, f in got)
-        for s in range(n_sessions):
+    for group, homes in got.items():
+        for s in range(min(min(len(a), len(f)) for a, f in homes)):
             for part in ("general", "places"):
-                pairs_s = [(x, y) for a, f in got if (x := a[s][part]) is not None and (y := f[s][part]) is not None]
+                pairs_s = [(x, y) for a, f in homes if (x := a[s][part]) is not None and (y := f[s][part]) is not None]
                 if len(pairs_s) < 2:
                     continue
                 al, fl = [x for x, _ in pairs_s], [y for _, y in pairs_s]
                 diff = mean_ci([y - x for x, y in zip(al, fl)])
                 data.setdefault(group, {}).setdefault(part, []).append([diff.mean, diff.low, diff.high])
                 rows.append(f"| {group} | {s} | {part} | {mean_ci(al).fmt(3)} | {mean_ci(fl).fmt(3)} | {diff.fmt(3)} |")
-    return "\n".join(rows) + "\n\nOn the general part alone, for the new homes: " + rows_reach, data
+    return "\n".join(rows), data
 
 
-def _general_reach(pairs: dict, seeds: list[int], names: list[str], got: list) -> dict:
-    """Questions to reach the alone homes' final mean MRR on the general part of the home exam."""
+def reach_json(reach: dict) -> dict:
+    """:func:`bt_robot.experiments.curve.reach_table`'s figures as JSON lists [mean, low, high]."""
+    return {"questions": {lab: [v["questions"].mean, v["questions"].low, v["questions"].high]
+                          for lab, v in reach.items() if lab != "target"},
+            "ratio": {lab: [v["ratio"].mean, v["ratio"].low, v["ratio"].high] for lab, v in reach.items() if lab != "target"}}
+
+
+def general_reach(pairs: dict, seeds: list[int], names: list[str], got: list[tuple[list, list]]) -> tuple[str, dict]:
+    """Questions to reach the alone homes' final mean MRR on the general part of the home exam
+    (``got``: :func:`parts_of` of the same homes); its table and its figures."""
     import numpy as np
 
     from bt_robot.experiments.curve import SeedCurve, reach_table
-    from bt_robot.report import read_records
 
     metric = "home exam MRR, general facts"
     curves: dict[str, list[SeedCurve]] = {"alone": [], "in the fleet": []}
-    i = 0
-    for k in seeds:
-        for h in names:
-            for label, key, parts in (("alone", "alone", got[i][0]), ("in the fleet", "fleet", got[i][1])):
-                recs = read_records(pairs[k][key] / h)
-                q = np.cumsum([0 if r.get("prior") else int(r.get("questions") or 0) for r in recs]).astype(float)
-                n = min(len(q), len(parts))
-                vals = np.array([float(p["general"]) if p["general"] is not None else float("nan") for p in parts[:n]])
-                curves[label].append(SeedCurve(q[:n], {metric: vals}))
-            i += 1
+    runs = [(pairs[k], h) for k in seeds for h in names]
+    for (pair, h), (alone, fleet) in zip(runs, got):
+        for label, key, parts in (("alone", "alone", alone), ("in the fleet", "fleet", fleet)):
+            q = SeedCurve.from_run(pair[key] / h).questions
+            n = min(len(q), len(parts))
+            vals = np.array([float(p["general"]) if p["general"] is not None else float("nan") for p in parts[:n]])
+            curves[label].append(SeedCurve(q[:n], {metric: vals}))
     md, reach = reach_table(curves, "alone", metric=metric)
-    return {"md": "\n\n" + md, "target": reach["target"],
-            "questions": {lab: [v["questions"].mean, v["questions"].low, v["questions"].high]
-                          for lab, v in reach.items() if lab != "target"},
-            "ratio": {lab: [v["ratio"].mean, v["ratio"].low, v["ratio"].high] for lab, v in reach.items() if lab != "target"}}
+    return md, {"target": reach["target"], **reach_json(reach)}
 
 
 def add_arguments(p) -> None:
@@ -243,6 +238,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     """Runs the pairs of fleets, then writes the tables, JSON and plot."""
     from bt_robot.errors import UserError
+    from bt_robot.exam import Exam
     from bt_robot.experiments.curve import SeedCurve, curve_plot, measure, reach_table, session_table
 
     if args.seeds < 2:
@@ -274,19 +270,19 @@ def run(args) -> int:
                          unit="homes")
         md += [f"## {group.capitalize()} ({len(curves['alone'])} homes)", "", session_table(results, unit="homes"), "", reach_md, "",
                f"![{group}]({png.name})", ""]
-        data["groups"][group] = {
-            "homes": len(curves["alone"]), "target": reach["target"],
-            "questions_to_target": {lab: [v["questions"].mean, v["questions"].low, v["questions"].high]
-                                    for lab, v in reach.items() if lab != "target"},
-            "ratio_to_alone": {lab: [v["ratio"].mean, v["ratio"].low, v["ratio"].high]
-                               for lab, v in reach.items() if lab != "target"}}
+        figures = reach_json(reach)
+        data["groups"][group] = {"homes": len(curves["alone"]), "target": reach["target"],
+                                 "questions_to_target": figures["questions"], "ratio_to_alone": figures["ratio"]}
     md += ["## Paired: the same home in the fleet minus alone", "", paired_table(pairs, seeds, groups, design), ""]
-    parts_md, parts = parts_table(pairs, seeds, groups)
+    got = {group: parts_of(pairs, seeds, names) for group, names in groups.items()}
+    parts_md, parts = parts_table(got)
+    reach_md, data["general_reach"] = general_reach(pairs, seeds, groups["new homes"], got["new homes"])
+    exam_triples = sum(len(Exam.read_split(pairs[k]["alone"] / h / "exam", "home")) for k in seeds for h in groups["new homes"])
     md += ["## The home exam's two parts: general facts and places", "",
            "A pooled fact is a general fact: places are never shared. The home exam's filtered MRR on "
            "its general facts and on its place facts apart, from each session's checkpoint "
-           f"({sum(len(home_exam_of(pairs[k]['alone'] / h)) for k in seeds for h in groups['new homes'])} exam "
-           "triples over the new homes). Mean ± 95 % t interval over homes.", "", parts_md, ""]
+           f"({exam_triples} exam triples over the new homes). Mean ± 95 % t interval over homes.", "", parts_md, "",
+           "On the general part alone, for the new homes: ", "", reach_md, ""]
     data["parts"] = parts
     same = {f"seed{k}/{h}": first_session_same(pairs[k]["fleet"] / h, pairs[k]["alone"] / h)
             for k in seeds for h in groups["founders"]}

@@ -71,8 +71,7 @@ def take_pooled(kb, path: Path, session: int, withheld: Iterable[Triple]) -> str
     held = {(h, r, t) for h, r, t, _, _ in kb.fact_rows(sources=HELD_SOURCES)}
     left_out = sum(1 for p in pooled if p.triple in exam)
     new = [p for p in pooled if p.triple not in exam and p.triple not in held]
-    for p in new:
-        kb.add_fact(Fact(p.head, p.relation, p.tail, "fleet", session=session,
-                         person=p.contributors[0] if p.contributors else None))
+    kb.add_facts(Fact(p.head, p.relation, p.tail, "fleet", session=session,
+                      person=p.contributors[0] if p.contributors else None) for p in new)  # one write
     return (f"fleet: {len(pooled)} pooled facts from other homes in {path.name}: {len(new)} new, held and trained on "
             f"in session {session}; {len(pooled) - len(new) - left_out} already held; {left_out} left out (exam)")

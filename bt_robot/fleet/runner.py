@@ -15,7 +15,8 @@ which nothing else opens.
 
 from __future__ import annotations
 
-import json
+import os
+import socket
 import subprocess
 import sys
 import time
@@ -117,8 +118,6 @@ class HomeActor:
 
     def env(self) -> dict[str, str]:
         """The environment a command of this home runs in."""
-        import os
-
         env = dict(os.environ)
         for k, v in self.driver_env.items():
             if v is None:
@@ -135,9 +134,6 @@ class HomeActor:
     def where(self) -> dict[str, Any]:
         """Where this actor runs (node, pid, its Python), the environment its commands get, and how
         many it ran."""
-        import os
-        import socket
-
         import ray
 
         env = self.env()
@@ -182,7 +178,6 @@ class RayRunner:
         except ImportError:
             raise UserError(f"--ray {cfg.ray}: ray is not installed (pip install 'bt-robot[ray]'); without --ray the "
                             "homes run as local processes") from None
-        import os
         import threading
 
         self.ray = ray
@@ -245,9 +240,6 @@ def _check_reachable(address: str) -> None:
     """A UserError when a HOST:PORT Ray address, or the cluster ``auto`` finds (``RAY_ADDRESS``,
     else the last one started here, as ray.init documents), takes no connection: ray.init would
     retry for minutes."""
-    import os
-    import socket
-
     said = address
     if address == "auto":
         current = Path("/tmp/ray/ray_current_cluster")
@@ -270,13 +262,10 @@ def _runner(cfg: FleetConfig) -> LocalRunner | RayRunner:
     return LocalRunner() if cfg.ray is None else RayRunner(cfg)
 
 
-def _write_json(path: Path, data: Any) -> None:
-    atomic.write_text(path, json.dumps(data, indent=1, default=str) + "\n")
-
-
 def _refresh_pool(cfg: FleetConfig, shared, i: int, log) -> int:
     """Writes home ``i``'s pooled file from the server (the other homes' general facts); returns
     how many facts it holds. With the server away, the last pooled file stays (or an empty one)."""
+    from bt_robot.fleet.pool import read_pooled, write_pooled
     from bt_robot.kb.remote import EndpointDown
 
     path = pooled_path(cfg, i)
@@ -284,25 +273,48 @@ def _refresh_pool(cfg: FleetConfig, shared, i: int, log) -> int:
         facts = shared.pooled_facts(exclude_home=home_name(i))
     except EndpointDown as exc:
         if not path.exists():
-            atomic.write_text(path, "")
+            write_pooled(path, [])
         log(f"fleet: {home_name(i)}: the server is away ({exc}); it keeps its last pooled facts")
-        return sum(1 for line in path.read_text().splitlines() if line.strip())
-    from bt_robot.fleet.pool import write_pooled
-
+        return len(read_pooled(path))
     return write_pooled(path, facts)
+
+
+def _run_session(cfg: FleetConfig, runner: LocalRunner | RayRunner, cohort: list[int], s: int) -> None:
+    """Session ``s`` of every home of ``cohort``, all at once; a UserError naming those that failed."""
+    logs = {i: cfg.run_dir / f"{home_name(i)}.log" for i in cohort}
+    with ThreadPoolExecutor(max_workers=len(cohort)) as pool:
+        codes = list(pool.map(lambda i: runner(i, run_command(cfg, i, s), logs[i]), cohort))
+    failed = [(home_name(i), code) for i, code in zip(cohort, codes) if code != 0]
+    if failed:
+        raise UserError(f"fleet session {s}: " + "; ".join(f"{h} exited with {code} (log: {cfg.run_dir / (h + '.log')})"
+                                                             for h, code in failed))
+
+
+def _share_session(cfg: FleetConfig, shared, i: int, s: int, log) -> int:
+    """Home ``i``'s general facts of session ``s`` to the shared graph, replayed before the next
+    session's pool is read unless the server stays away; how many were sent or journalled."""
+    from bt_robot.kb import KnowledgeBase
+
+    with KnowledgeBase.open(cfg.run_dir / home_name(i) / "kb", read_only=True) as kb:
+        n = shared.publish(kb.confirmed_in_session(s))
+    log(f"fleet: session {s}: {home_name(i)} shared {n} general facts people confirmed")
+    try:
+        shared.flush(timeout=60)
+    except UserError as exc:
+        log(f"fleet: {home_name(i)}: {exc}; the next session's pool goes without them")
+    return n
 
 
 def run_fleet(cfg: FleetConfig, log=print) -> dict:
     """Runs the fleet; its summary (also in ``D/summary.json``)."""
     from bt_robot.fleet.server import OxigraphServer, Supervisor
     from bt_robot.fleet.shared import SharedGraph
-    from bt_robot.kb import KnowledgeBase
     from bt_robot.world.scene import generate_scene, save_scene
 
     cfg.check()
     D = cfg.run_dir
     D.mkdir(parents=True, exist_ok=True)
-    _write_json(D / "fleet.json", {**asdict(cfg), "run_dir": str(D)})
+    atomic.write_json(D / "fleet.json", {**asdict(cfg), "run_dir": str(D)})
     server = supervisor = None
     runner: LocalRunner | RayRunner | None = None
     started = time.monotonic()
@@ -310,7 +322,7 @@ def run_fleet(cfg: FleetConfig, log=print) -> dict:
         server = OxigraphServer(D / "server" / "oxigraph").start()
         supervisor = Supervisor(server, delay=cfg.restart_delay).start()
         assert server.proc is not None
-        _write_json(D / "server.json", {"url": server.url, "pid": server.proc.pid, "location": str(server.location),
+        atomic.write_json(D / "server.json", {"url": server.url, "pid": server.proc.pid, "location": str(server.location),
                                         "log": str(server.log)})
         log(f"fleet: oxigraph serve at {server.url} (data in {server.location})")
     url = server.url if server is not None else cfg.server
@@ -336,27 +348,12 @@ def run_fleet(cfg: FleetConfig, log=print) -> dict:
                 what = "homes" if c == 0 else "homes that joined"
                 log(f"fleet: session {s}: {len(cohort)} {what} at once "
                     f"({'Ray at ' + cfg.ray if cfg.ray else 'local processes'})")
-                if cfg.pool:
-                    for i in cohort:
-                        pooled_in[home_name(i)][s] = _refresh_pool(cfg, shared[i], i, log)
-                logs = {i: D / f"{home_name(i)}.log" for i in cohort}
-                with ThreadPoolExecutor(max_workers=len(cohort)) as pool:
-                    codes = list(pool.map(lambda i: runner(i, run_command(cfg, i, s), logs[i]), cohort))
-                failed = [(home_name(i), code) for i, code in zip(cohort, codes) if code != 0]
-                if failed:
-                    raise UserError(f"fleet session {s}: " + "; ".join(f"{h} exited with {code} (log: {D / (h + '.log')})"
-                                                                         for h, code in failed))
                 for i in cohort:
-                    with KnowledgeBase.open(D / home_name(i) / "kb", read_only=True) as kb:
-                        facts = kb.confirmed_in_session(s)
-                    published[home_name(i)][s] = shared[i].publish(facts)
-                    log(f"fleet: session {s}: {home_name(i)} shared {published[home_name(i)][s]} general facts "
-                        "people confirmed")
-                for i in cohort:  # the next session's pool holds this one's facts, unless the server stays away
-                    try:
-                        shared[i].flush(timeout=60)
-                    except UserError as exc:
-                        log(f"fleet: {home_name(i)}: {exc}; the next session's pool goes without them")
+                    if cfg.pool:
+                        pooled_in[home_name(i)][s] = _refresh_pool(cfg, shared[i], i, log)
+                _run_session(cfg, runner, cohort, s)
+                for i in cohort:
+                    published[home_name(i)][s] = _share_session(cfg, shared[i], i, s, log)
         for g in shared:
             g.flush(timeout=120)
         pooled = shared[0].pooled()
@@ -372,7 +369,7 @@ def run_fleet(cfg: FleetConfig, log=print) -> dict:
             "server_down_seconds": round(supervisor.down_seconds, 2) if supervisor else None,
             "server_errors": supervisor.errors if supervisor else [],
         }
-        _write_json(D / "summary.json", summary)
+        atomic.write_json(D / "summary.json", summary)
         _write_report(D / "report.md", summary)
         return summary
     finally:

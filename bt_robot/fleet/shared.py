@@ -27,6 +27,7 @@ from rdflib import RDF, RDFS, Literal, URIRef
 from bt_robot.kb.records import Fact
 from bt_robot.kb.remote import Journal, RemoteWriter, SparqlHttp
 from bt_robot.kb.terms import (
+    BT_NS,
     GRAPH_NS,
     INSTANCE_NS,
     PROV,
@@ -50,9 +51,9 @@ def is_general(relation: str) -> bool:
     """Whether a relation's facts are general, and so shared with the fleet: what a kettle is for,
     what a mug is made of. Where a home keeps things (a relation into a room or a location) is
     that home's own business, and stays in its KB."""
-    from bt_robot.ontology import default_ontology
+    from bt_robot.ontology import shared_ontology
 
-    return not default_ontology().relation(relation).is_place
+    return not shared_ontology().relation(relation).is_place
 
 
 @dataclass(frozen=True)
@@ -142,8 +143,7 @@ class SharedGraph:
         contributed it; with ``exclude_home``, only triples some other home contributed, and only
         the other homes' contributions."""
         where = "" if exclude_home is None else f'FILTER(?home != {Literal(exclude_home).n3()})'
-        text = ("PREFIX bt: <https://w3id.org/bt-robot/ns#> PREFIX prov: <http://www.w3.org/ns/prov#> "
-                "SELECT ?h ?r ?t ?home ?who WHERE { GRAPH "
+        text = (f"PREFIX bt: <{BT_NS}> PREFIX prov: <{PROV}> SELECT ?h ?r ?t ?home ?who WHERE {{ GRAPH "
                 f"{SHARED_GRAPH.n3()} {{ ?f a bt:Fact ; bt:head ?h ; bt:relation ?r ; bt:tail ?t . "
                 f"?c bt:contributes ?f ; bt:home ?home . OPTIONAL {{ ?c prov:wasAttributedTo ?p . ?p <{RDFS.label}> ?who }} "
                 f"{where} }} }}")
@@ -155,8 +155,4 @@ class SharedGraph:
 
     def pooled(self, exclude_home: str | None = None) -> list[tuple[str, str, str]]:
         """Distinct shared triples (sorted), optionally only those some other home contributed."""
-        where = "" if exclude_home is None else f'?c bt:home ?home . FILTER(?home != {Literal(exclude_home).n3()})'
-        text = ("PREFIX bt: <https://w3id.org/bt-robot/ns#> SELECT DISTINCT ?h ?r ?t WHERE { GRAPH "
-                f"{SHARED_GRAPH.n3()} {{ ?f a bt:Fact ; bt:head ?h ; bt:relation ?r ; bt:tail ?t . "
-                f"?c bt:contributes ?f . {where} }} }}")
-        return sorted((key_of(row["h"]), key_of(row["r"]), key_of(row["t"])) for row in self.http.select(text))
+        return [p.triple for p in self.pooled_facts(exclude_home)]

@@ -55,16 +55,12 @@ class Question:
             raise ValueError(f"question kind {self.kind!r}: expected one of {', '.join(QUESTION_KINDS)}")
 
 
-def _new_id(session: int) -> str:
-    return new_id(session)
-
-
 def make_yes_no(head: str, relation: str, tail: str, ontology: Ontology, *, session: int = 0,
                 detection_id: str | None = None, id: str | None = None) -> Question:
     """'Is the mug in the kitchen?' for (mug.o, ObjInRoom, kitchen.r)."""
     rel = ontology.relation(relation)
     text = rel.yes_no_question(ontology.label(head), ontology.label(tail))
-    return Question(id or _new_id(session), "yes_no", text, head, rel.name, tail, session, detection_id)
+    return Question(id or new_id(session), "yes_no", text, head, rel.name, tail, session, detection_id)
 
 
 def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
@@ -72,7 +68,7 @@ def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
     """'Where is the mug, then? Which room?' for (mug.o, ObjInRoom)."""
     rel = ontology.relation(relation)
     text = rel.open_question(ontology.label(head))
-    return Question(id or _new_id(session), "open", text, head, rel.name, None, session, detection_id)
+    return Question(id or new_id(session), "open", text, head, rel.name, None, session, detection_id)
 
 
 def make_check_back(candidate_key: str, question: Question, ontology: Ontology, *, new: bool | None = None,
@@ -87,7 +83,7 @@ def make_check_back(candidate_key: str, question: Question, ontology: Ontology, 
         new = candidate_key not in ontology.entities
     name = f"the {label}" if rel.range.name in ("Object", "Location", "Room") else f"\"{label}\""
     text = f"Did you mean {name}?" + (f" I don't know that {rel.range.label} yet." if new else "")
-    return Question(id or _new_id(question.session), "check_back", text, question.head, rel.name,
+    return Question(id or new_id(question.session), "check_back", text, question.head, rel.name,
                     candidate_key, question.session, question.detection_id)
 
 

@@ -340,18 +340,23 @@ class KnowledgeBase:
     def add_prior(self, triples: Iterable[Triple], source: str = "prior") -> int:
         """Bulk-adds class-level triples (the household graph) to the prior graph (session 0)
         in one write; returns how many were new."""
-        facts = [Fact(h, r, t, source, session=0) for h, r, t in triples]
+        return self.add_facts(Fact(h, r, t, source, session=0) for h, r, t in triples)
+
+    def add_facts(self, facts: Iterable[Fact]) -> int:
+        """Bulk-adds class-level facts in one write, each in its own session's graph, skipping
+        those stored already from the same source; returns how many were new."""
         with self._lock:
             have = {(h, r, t, s) for h, r, t, s, _ in self._fact_rows()}
             quads, added = [], 0
             for fact in facts:
-                key = (fact.head, self.ontology.relation(fact.relation).name, fact.tail, source)
+                key = (fact.head, self.ontology.relation(fact.relation).name, fact.tail, fact.source)
                 if key in have:
                     continue
                 have.add(key)
                 quads += self._fact_quads(fact)[1]
                 added += 1
             if quads:
+                self._check_open()
                 self._backend.bulk_insert(quads)
         return added
 

@@ -93,6 +93,7 @@ class AnswerRecord(Protocol):
     """What :meth:`Answer.from_record` reads of a KB answer (``bt_robot.kb.QA``)."""
 
     question_id: str
+    session: int | None
     kind: str
     outcome: str
     head: str | None
@@ -176,14 +177,19 @@ class DialogueMemory:
                 self.unanswerable.add(pair)
 
     @classmethod
-    def replay(cls, answers: Iterable[AnswerRecord], prior: Iterable[Triple] = (), members: int = 1) -> "DialogueMemory":
+    def replay(cls, answers: Iterable[AnswerRecord], prior: Iterable[Triple] = (), members: int = 1,
+               taken_in: Iterable[tuple[Triple, int]] = ()) -> "DialogueMemory":
         """The memory a run that recorded ``answers`` (oldest first) holds, with ``prior`` the facts
-        it knew before any: :meth:`record` over each of them, and :meth:`asking` for each
+        it knew before any and ``taken_in`` (fact, session) those it took in at a session's start
+        (a fleet's pooled facts): :meth:`record` over each answer, and :meth:`asking` for each
         dialogue's first answer."""
         memory = cls(members=members)
         given = set(prior)
+        later = sorted(taken_in, key=lambda ts: ts[1])
         last_fact: dict[Pair, Triple] = {}
         for qa in answers:
+            while later and later[0][1] <= (qa.session or 0):  # held from the start of its session
+                given.add(later.pop(0)[0])
             a = Answer.from_record(qa, given, last_fact)
             if a.kind != "correction" and not a.verify and a.head and a.relation and (
                     a.kind == "yes_no" or memory._pending is None or memory._pending[:2] != (a.head, a.relation)):
@@ -198,13 +204,16 @@ class DialogueMemory:
 
     @classmethod
     def from_kb(cls, kb: "_AnswersKB", members: int = 1) -> "DialogueMemory":
-        """:meth:`replay` over a KB's answers, with its prior facts."""
-        prior = [(h, r, t) for h, r, t, _, _ in kb.fact_rows(sources=["prior"])]
-        return cls.replay(kb.answers(), prior, members)
+        """:meth:`replay` over a KB's answers, with its prior facts and a fleet's pooled ones (as
+        the live dialogue knew them: every source a known tail is read from)."""
+        rows = kb.fact_rows(sources=["prior", "fleet"])
+        prior = [(h, r, t) for h, r, t, src, _ in rows if src == "prior"]
+        pooled = [((h, r, t), s) for h, r, t, src, s in rows if src == "fleet"]
+        return cls.replay(kb.answers(), prior, members, taken_in=pooled)
 
 
 class _AnswersKB(Protocol):
-    def fact_rows(self, sources: Iterable[str] | None = None) -> Iterable[tuple[str, str, str, str, object]]: ...
+    def fact_rows(self, sources: Iterable[str] | None = None) -> Iterable[tuple[str, str, str, str, int]]: ...
 
     def answers(self, session: int | None = None) -> list: ...
 

@@ -20,17 +20,11 @@ from typing_extensions import override
 from bt_robot.tree import context as K
 from bt_robot.tree import phases
 from bt_robot.tree.context import Guess, RobotContext
-from bt_robot.tree.dialogue import DONT_KNOW_ASKS, RETRY_WORTH  # noqa: F401  (their old home)
 
 if TYPE_CHECKING:
     from bt_robot.hri import ParsedAnswer, Question
     from bt_robot.tree.phases import Stored
 
-
-
-def retry_pays(ctx: RobotContext) -> bool:
-    """Whether to ask another member after an "I don't know" (see :data:`RETRY_WORTH`)."""
-    return ctx.memory.retry_pays()
 
 
 class RobotBehaviour(py_trees.behaviour.Behaviour):

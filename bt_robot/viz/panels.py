@@ -376,9 +376,9 @@ class GraphPanel(Panel):
         from bt_robot.ontology import default_label
 
         try:
-            from bt_robot.ontology import default_ontology
+            from bt_robot.ontology import shared_ontology
 
-            label = default_ontology().label(key)
+            label = shared_ontology().label(key)
         except Exception:
             label = default_label(key)
         self.node_md.content = T.facts_markdown(key, label, facts_about(facts, key))

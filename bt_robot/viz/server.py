@@ -103,30 +103,6 @@ class ViewServer:
         """The graph panel (``panels['graph']``)."""
         return self._graph_panel
 
-    # the benchmarks' names (bench/bench_viz.py, bench_graph_fps.py reach into the server)
-    @property
-    def _status_md(self) -> Any:
-        return self._status.md
-
-    @property
-    def _layout(self) -> LayoutThread:
-        return self.layout_thread
-
-    @property
-    def _graph_origin(self) -> tuple[float, float, float]:
-        return self.graph_origin
-
-    @property
-    def _graph_shape(self) -> tuple[int, ...]:
-        return self.graph.shape
-
-    @_graph_shape.setter
-    def _graph_shape(self, shape: tuple[int, ...]) -> None:
-        self.graph.shape = shape
-
-    def _draw_graph(self, arrays: Any) -> None:
-        self.graph.draw(arrays)
-
     # ---- the page --------------------------------------------------------------------------------
     def _build_page(self) -> dict[str, Panel]:
         gui = self._server.gui
@@ -140,7 +116,6 @@ class ViewServer:
         with gui.add_folder("Question"):
             question = QuestionPanel(self)
         tabs = gui.add_tab_group()
-        self._tabs = tabs
         with tabs.add_tab("Robot"):
             robot = RobotPanel(self)
         with tabs.add_tab("Tree"):

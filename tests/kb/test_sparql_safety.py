@@ -198,10 +198,9 @@ def test_page_queries_are_limited_and_do_not_hold_the_kb(tmp_path):
 
 
 def test_the_robot_page_handler_uses_the_limits(tmp_path):
-    from bt_robot.robot import RobotRun
+    from bt_robot.robot import PageHandlers
 
     with KnowledgeBase.open(tmp_path / "kb") as kb:
-        run = RobotRun.__new__(RobotRun)
-        run.kb = kb
-        assert run._sparql_for_page(nested(3000)).startswith("error: the SPARQL text nests")
-        assert run._sparql_for_page("ASK { ?s ?p ?o }") == "no"
+        page = PageHandlers(kb)
+        assert page.sparql(nested(3000)).startswith("error: the SPARQL text nests")
+        assert page.sparql("ASK { ?s ?p ?o }") == "no"

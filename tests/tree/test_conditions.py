@@ -11,6 +11,9 @@ from .conftest import statuses, tick_until
 from .fakes import FakeWorld, ScriptedHuman, mug_on_counter
 
 NIGHT = dt.datetime(2026, 1, 5, 22, 30, tzinfo=dt.timezone.utc)
+BUILT_IN = {"facts": ["TrainingCondition?", "TrainSession"],
+            "battery": ["TrainingCondition?", "GoToDock", "TrainSession", "ChargeUntil"],
+            "night": ["TrainingCondition?", "GoToDock", "TrainSession", "SleepUntilMorning"]}
 
 
 @pytest.mark.parametrize("name", sorted(TRAINING_CONDITIONS))
@@ -26,6 +29,8 @@ def test_each_registered_condition_builds_its_learn_branch_and_starts_training(m
     names = [c.name for c in learn.children]
     assert names[0] == "TrainingCondition?" and "TrainSession" in names
     assert len(names) == 2 + len(cond.before(ctx)) + len(cond.after(ctx))
+    if name in BUILT_IN:  # the shipped conditions' branches, as docs/robot.md draws them
+        assert names == BUILT_IN[name]
     assert cond.help  # the docstring's first line: --help and the docs show it
     tick_until(ctx, tree, lambda: statuses(tree)["TrainSession"] == "RUNNING", limit=4000)
     assert bb.get(K.NEW_FACTS) >= 1

@@ -67,7 +67,7 @@ def _injected(drv) -> dict:
 def test_typed_and_stored_markup_is_text_in_both_browsers(tmp_path, chromium, second_chromium):
     live = LiveState()
     kb = KnowledgeBase.open(tmp_path / "kb")
-    live.sparql_handler = PageQueries(kb)  # the robot's page handler (RobotRun._sparql_for_page)
+    live.sparql_handler = PageQueries(kb)  # the robot's page handler (PageHandlers.sparql in bt_robot.robot)
     live.set_facts([GraphFact("mug.o", "ObjInRoom", "kitchen.r", "prior", 0),
                     GraphFact(BAD_KEY, "ObjInRoom", "kitchen.r", "human-confirmed", 1),
                     GraphFact("mug.o", "ObjInRoom", URL, "human-confirmed", 1)])
