@@ -62,3 +62,9 @@ def tick_until(ctx, tree, predicate, limit: int = 2000, dt: float = 0.5):
 
 def statuses(tree) -> dict[str, str]:
     return {n.name: n.status.value for n in tree.root.iterate()}
+
+
+def memory_state(memory) -> dict:
+    """What a DialogueMemory holds, to compare the live one with the one a resume rebuilds."""
+    return {k: getattr(memory, k) for k in ("rejected", "undecided", "asked", "unanswerable", "complete", "dont_know",
+                                            "retries", "retries_answered")}

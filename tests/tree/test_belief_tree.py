@@ -18,7 +18,7 @@ from bt_robot.tree import believing, phases
 from bt_robot.tree.believing import Beliefs
 from bt_robot.tree.context import Guess
 
-from .conftest import tick
+from .conftest import memory_state, tick
 from .fakes import FakeWorld, mug_on_counter
 
 _ns = itertools.count()
@@ -183,11 +183,6 @@ def test_the_live_graph_shows_doubted_answers_with_their_belief_and_who_said_the
     assert all(facts[t].status == "retracted" for t in gone)  # no longer drawn
 
 
-def _memory(m) -> dict:
-    return {k: getattr(m, k) for k in ("rejected", "undecided", "asked", "unanswerable", "complete", "dont_know",
-                                       "retries", "retries_answered")}
-
-
 def test_a_resumed_household_remembers_what_the_live_dialogue_did_doubted_answers_asked_again_included(robot):
     from bt_robot.tree.dialogue import DialogueMemory
 
@@ -198,4 +193,4 @@ def test_a_resumed_household_remembers_what_the_live_dialogue_did_doubted_answer
     assert any(qa.outcome == "unknown" for qa in answers) and ctx.memory.rejected  # ... among the rest
     # a resume replays the answers through the rules the live dialogue followed: the same memory
     # (a re-asked doubted answer is not a new asking of its class and relation, live or replayed)
-    assert _memory(DialogueMemory.from_kb(ctx.kb, members=2)) == _memory(ctx.memory)
+    assert memory_state(DialogueMemory.from_kb(ctx.kb, members=2)) == memory_state(ctx.memory)

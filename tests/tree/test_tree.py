@@ -1,7 +1,7 @@
 """Headless tick tests in py_trees' style: a fake world, scripted humans, real KB and embedding."""
 
 from bt_robot.tree import context as K
-from .conftest import statuses, tick, tick_until
+from .conftest import memory_state, statuses, tick, tick_until
 from .fakes import FakeWorld, ScriptedHuman, mug_on_counter
 
 
@@ -383,11 +383,6 @@ def test_a_person_who_knows_nothing_leaves_nothing_stored_and_closes_each_pair(m
     assert len(pairs) == len(set(pairs)) >= 2  # each open "I don't know" closes its pair
 
 
-def _memory(m) -> dict:
-    return {k: getattr(m, k) for k in ("rejected", "undecided", "asked", "unanswerable", "complete", "dont_know",
-                                       "retries", "retries_answered")}
-
-
 def test_a_resume_rebuilds_the_memory_the_live_dialogue_built_from_the_same_answers(make_robot):
     from bt_robot.tree.dialogue import DialogueMemory
 
@@ -398,7 +393,7 @@ def test_a_resume_rebuilds_the_memory_the_live_dialogue_built_from_the_same_answ
     outcomes = {qa.outcome for qa in ctx.kb.answers()}
     assert {"confirmed", "rejected", "unknown", "timeout"} <= outcomes
     assert ctx.memory.rejected and ctx.memory.undecided and ctx.memory.unanswerable
-    assert _memory(DialogueMemory.from_kb(ctx.kb)) == _memory(ctx.memory)
+    assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)
 
 
 def test_a_correction_after_the_say_back_is_remembered_live_and_on_resume(make_robot):
@@ -406,7 +401,7 @@ def test_a_correction_after_the_say_back_is_remembered_live_and_on_resume(make_r
 
     ctx, _, wrong, _ = _say_no_i_meant(make_robot)
     assert wrong in ctx.memory.rejected  # not asked again
-    assert _memory(DialogueMemory.from_kb(ctx.kb)) == _memory(ctx.memory)
+    assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)
 
 
 def test_the_dialogue_is_a_subtree_whose_steps_show_where_the_conversation_stands(make_robot):
