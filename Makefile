@@ -4,14 +4,16 @@ VENV   := .venv
 STAMP  := $(VENV)/.bt-robot-installed
 PYTHON := $(VENV)/bin/python
 PYTEST_ARGS ?=
-# what ruff and mypy check (`make lint`, run by .ci/run before the tests): the whole package.
-LINT_PATHS := bt_robot
+# what `make lint` checks (run by .ci/run before the tests): ruff on the package and its tests,
+# mypy on the package
+LINT_PATHS := bt_robot tests
+TYPE_PATHS := bt_robot
 
 .PHONY: run test lint setup bench clean-venv help
 help:
 	@echo "make run    set up if needed, then run the robot's long run on embedded defaults"
 	@echo "make test   set up if needed, then run the whole test suite (slow and browser tests included)"
-	@echo "make lint   ruff and mypy on LINT_PATHS (the set-up installs both with the test extras)"
+	@echo "make lint   ruff on LINT_PATHS, mypy on TYPE_PATHS (the set-up installs both with the test extras)"
 	@echo "make bench  run the benchmarks (prints measured figures)"
 
 $(STAMP): pyproject.toml scripts/setup.sh scripts/setup-system.sh
@@ -28,7 +30,7 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	$(PYTHON) -m ruff check $(LINT_PATHS)
-	$(PYTHON) -m mypy $(LINT_PATHS)
+	$(PYTHON) -m mypy $(TYPE_PATHS)
 
 bench: $(STAMP)
 	$(PYTHON) -m pip install --quiet -e ".[bench]"

@@ -3,7 +3,6 @@ import sys
 
 from bt_robot import cli, commands
 
-
 EXPECTED = {"run", "fleet", "ask", "sparql", "report", "check", "train", "experiment", "scene", "view"}
 
 

@@ -4,9 +4,9 @@ what `run --resume` does with flags and with a run whose knowledge base is gone.
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 import subprocess
 import sys
+import tomllib
 
 import pytest
 

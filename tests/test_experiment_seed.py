@@ -4,8 +4,8 @@ import json
 
 from bt_robot.experiments.seed import disjoint, robot_session, run_seed_experiment
 from bt_robot.kge import KGEConfig
-from bt_robot.paths import THOR_U_DIR
 from bt_robot.kge.triples import load_tsv as read_tsv
+from bt_robot.paths import THOR_U_DIR
 
 
 def test_seed_protocol_writes_both_tables_and_figures(tmp_path):

@@ -37,14 +37,14 @@ def test_two_short_sessions_store_facts_with_provenance_and_write_a_report(tmp_p
         assert prov.question_id
         assert kb.current_session == 3
         assert kb.count_facts(source="prior") == 786  # the default prior: half of THOR_U's training split
-    records = [json.loads(l) for l in (run_dir / "sessions.jsonl").read_text().splitlines()]
+    records = [json.loads(line) for line in (run_dir / "sessions.jsonl").read_text().splitlines()]
     assert [r["session"] for r in records] == [0, 1, 2]
     assert all(0.0 <= r["thor_u_test"]["mrr"] <= 1.0 for r in records)
     assert records[0]["thor_u_test"]["mrr"] > 0.4  # the prior was learnt (about 0.53 on the general exam)
     report = (run_dir / "report.md").read_text()
     assert re.search(r"\| 2 \| \d+ \| \d+ / \d+ \| [0-9.]+ \|", report), report
     assert (run_dir / "plots" / "sessions.png").stat().st_size > 5000
-    qa = [json.loads(l) for l in (run_dir / "qa.jsonl").read_text().splitlines()]
+    qa = [json.loads(line) for line in (run_dir / "qa.jsonl").read_text().splitlines()]
     assert qa and all(q["question"] for q in qa)
 
 
@@ -84,7 +84,7 @@ def test_killed_run_resumes_with_nothing_lost_and_nothing_twice(tmp_path):
     assert len(after) == len(set(after)), "a fact stored twice"
     ids = [a.question_id for a in answers]
     assert len(ids) == len(set(ids)), "an answer stored twice"
-    records = [json.loads(l) for l in (run_dir / "sessions.jsonl").read_text().splitlines()]
+    records = [json.loads(line) for line in (run_dir / "sessions.jsonl").read_text().splitlines()]
     assert sorted({r["session"] for r in records}) == [0, 1, 2]
     # the resumed session is measured whole: its guesses' verdicts are counted for the questions
     # asked before the kill too (at most the one in flight when it came is lost)

@@ -9,10 +9,9 @@ import contextlib
 import io
 import math
 import string
-from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bt_robot.cli import main
@@ -39,7 +38,7 @@ def _clear_error(rc: int, err: str) -> None:
     assert rc in (0, 2), (rc, err)
     assert "Traceback" not in err
     if rc == 2 and err.strip():
-        assert len([l for l in err.strip().splitlines() if l.startswith("bt-robot")]) >= 1
+        assert len([ln for ln in err.strip().splitlines() if ln.startswith("bt-robot")]) >= 1
 
 
 # ---- answers -----------------------------------------------------------------------------------
@@ -177,8 +176,8 @@ def test_any_edited_scene_loads_or_says_file_and_line(tmp_path, data):
         return
     for r in spec.rooms:
         assert all(math.isfinite(v) for v in r.rect)
-    for l in spec.locations:
-        assert all(math.isfinite(v) and v > 0 for v in l.size)
+    for loc in spec.locations:
+        assert all(math.isfinite(v) and v > 0 for v in loc.size)
 
 
 @SETTINGS

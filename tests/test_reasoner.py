@@ -308,7 +308,7 @@ def test_real_learner_predictions_are_scored_and_not_known(kb):
     from bt_robot.kge import ContinualLearner, KGEConfig
     from bt_robot.paths import THOR_U_DIR
 
-    triples = [tuple(l.split("\t")) for l in (THOR_U_DIR / "train.tsv").read_text().splitlines()][:300]
+    triples = [tuple(line.split("\t")) for line in (THOR_U_DIR / "train.tsv").read_text().splitlines()][:300]
     triples += [("mug.o", "ObjInRoom", "kitchen.r"), ("laptop.o", "ObjInRoom", "living_room.r")]
     lr = ContinualLearner(KGEConfig(dim=16, epochs=3, patience=3))
     lr.learn_session(triples)

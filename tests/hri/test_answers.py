@@ -7,17 +7,17 @@ from bt_robot.hri.questions import make_check_back, make_open, make_yes_no
 from bt_robot.ontology import default_ontology
 
 ONT = default_ontology()
-# Q: "Is the mug in the kitchen?"  O: "Where is the mug, then? Which room?"
+# Q: "Is the mug in the kitchen?"  R: "Where is the mug, then? Which room?"
 # L: "Does the mug go on the dining table?"  P: "What does the mug go on, then?"
 # S: "Can a lamp be on?" (ObjhasState)  M: "What is a mug made of, then?"  C: "Did you mean the kitchen?"
 Q = make_yes_no("mug.o", "ObjInRoom", "kitchen.r", ONT)
-O = make_open("mug.o", "ObjInRoom", ONT)
+R = make_open("mug.o", "ObjInRoom", ONT)
 L = make_yes_no("mug.o", "ObjOnLoc", "diningtable.l", ONT)
 P = make_open("mug.o", "ObjOnLoc", ONT)
 S = make_open("desklamp.o" if "desklamp.o" in ONT.entities else "laptop.o", "ObjhasState", ONT)
 M = make_open("mug.o", "HasMat", ONT)
 U = make_open("knife.o" if "knife.o" in ONT.entities else "butterknife.o", "OperatesOn", ONT)
-C = make_check_back("kitchen.r", O, ONT)
+C = make_check_back("kitchen.r", R, ONT)
 
 TABLE = [
     # plain yes
@@ -39,7 +39,7 @@ TABLE = [
     ("nope, the living room", Q, "no", "living_room.r"), ("no i meant the bedroom", Q, "no", "bedroom.r"),
     ("it's not in the kitchen, it's in the bathroom", Q, "no", "bathroom.r"),
     ("wrong room, it's the bedroom", Q, "no", "bedroom.r"), ("it's not, it's bathroom", Q, "no", "bathroom.r"),
-    ("not the kitchen, the bathroom", O, "entity", "bathroom.r"), ("no it's not the kitchen", Q, "no", None), ("it's in the livingroom", Q, "no", "living_room.r"),
+    ("not the kitchen, the bathroom", R, "entity", "bathroom.r"), ("no it's not the kitchen", Q, "no", None), ("it's in the livingroom", Q, "no", "living_room.r"),
     ("living room", Q, "no", "living_room.r"), ("lounge", Q, "no", "living_room.r"),
     ("bathroom I think", Q, "no", "bathroom.r"), ("the fridge", L, "no", "fridge.l"),
     ("on the counter", L, "no", "countertop.l"), ("no, on the counter top", L, "no", "countertop.l"),
@@ -47,12 +47,12 @@ TABLE = [
     # don't know
     ("no idea", Q, "unknown", None), ("dunno", Q, "unknown", None), ("not sure", Q, "unknown", None),
     ("I don't know", Q, "unknown", None), ("idk", Q, "unknown", None), ("no clue", Q, "unknown", None),
-    ("beats me", Q, "unknown", None), ("I have no idea", O, "unknown", None), ("dunno", O, "unknown", None),
-    ("hmm, can't remember", O, "unknown", None), ("not sure", P, "unknown", None),
+    ("beats me", Q, "unknown", None), ("I have no idea", R, "unknown", None), ("dunno", R, "unknown", None),
+    ("hmm, can't remember", R, "unknown", None), ("not sure", P, "unknown", None),
     # open questions, a known entity
-    ("the kitchen", O, "entity", "kitchen.r"), ("in the bathroom", O, "entity", "bathroom.r"),
-    ("bedroom", O, "entity", "bedroom.r"), ("it's in the living room", O, "entity", "living_room.r"),
-    ("in the kitchen I think", O, "entity", "kitchen.r"), ("washroom", O, "entity", "bathroom.r"),
+    ("the kitchen", R, "entity", "kitchen.r"), ("in the bathroom", R, "entity", "bathroom.r"),
+    ("bedroom", R, "entity", "bedroom.r"), ("it's in the living room", R, "entity", "living_room.r"),
+    ("in the kitchen I think", R, "entity", "kitchen.r"), ("washroom", R, "entity", "bathroom.r"),
     ("the fridge", P, "entity", "fridge.l"), ("on the counter", P, "entity", "countertop.l"),
     ("on the table", P, "entity", "diningtable.l"), ("it goes on the sofa", P, "entity", "sofa.l"),
     ("the couch", P, "entity", "sofa.l"), ("on the shelves", P, "entity", "shelf.l"),
@@ -60,26 +60,26 @@ TABLE = [
     ("ceramic", M, "entity", "ceramic.m"), ("it's made of glass", M, "entity", "glass.m"),
     ("on", S, "entity", "on.s"), ("it can be switched off", S, "entity", "off.s"),
     # typos: matched, but not sure
-    ("ktchen", O, "entity", "kitchen.r", False), ("bathrom", O, "entity", "bathroom.r", False),
-    ("in the bedrom", O, "entity", "bedroom.r", False), ("ktchen", Q, "yes", "kitchen.r", False),
+    ("ktchen", R, "entity", "kitchen.r", False), ("bathrom", R, "entity", "bathroom.r", False),
+    ("in the bedrom", R, "entity", "bedroom.r", False), ("ktchen", Q, "yes", "kitchen.r", False),
     ("on the cuonter", P, "entity", "countertop.l", False),
     # two names: the first, not sure
-    ("bathroom or bedroom", O, "entity", "bathroom.r", False),
+    ("bathroom or bedroom", R, "entity", "bathroom.r", False),
     # new things of the right kind
-    ("the garage", O, "new_entity", "garage.r"), ("in the hallway I think", O, "new_entity", "hallway.r"),
+    ("the garage", R, "new_entity", "garage.r"), ("in the hallway I think", R, "new_entity", "hallway.r"),
     ("the toothbrush holder in the bathroom", P, "new_entity", "toothbrushholder.l"),
     ("bamboo", M, "new_entity", "bamboo.m"),
     # the wrong kind of thing, or nothing usable
-    ("keys", O, "unparsed", None), ("on the counter", O, "unparsed", None), ("the fridge", Q, "unparsed", None),
-    ("", Q, "unparsed", None), ("yes", O, "unparsed", None), ("?!", O, "unparsed", None),
+    ("keys", R, "unparsed", None), ("on the counter", R, "unparsed", None), ("the fridge", Q, "unparsed", None),
+    ("", Q, "unparsed", None), ("yes", R, "unparsed", None), ("?!", R, "unparsed", None),
     ("it's on the table", Q, "unparsed", None),
     # shrugs, self-corrections, short forms, everyday names
-    ("maybe", Q, "unknown", None), ("could be", Q, "unknown", None), ("ask my wife", O, "unknown", None),
+    ("maybe", Q, "unknown", None), ("could be", Q, "unknown", None), ("ask my wife", R, "unknown", None),
     ("maybe the kitchen", Q, "yes", "kitchen.r"), ("probably not", Q, "no", None),
     ("yes.. I mean no", Q, "no", None), ("no, sorry, yes", Q, "yes", "kitchen.r"), ("k", Q, "yes", "kitchen.r"),
     ("absolutely not, it's in the bathroom", Q, "no", "bathroom.r"), ("nah mate, living room", Q, "no", "living_room.r"),
-    ("it's in my room", O, "entity", "bedroom.r"), ("upstairs", O, "unparsed", None),
-    ("thanks", O, "unparsed", None),
+    ("it's in my room", R, "entity", "bedroom.r"), ("upstairs", R, "unparsed", None),
+    ("thanks", R, "unparsed", None),
     # actions, states, materials, objects as answers
     ("for pouring", make_open("mug.o", "ObjUsedTo", ONT), "entity", "pour.a"),
     ("you can wash it", make_open("apple.o", "ObjCanBe", ONT), "entity", "wash.a"),
@@ -112,8 +112,8 @@ def test_table_is_large():
 
 
 def test_exact_matches_are_sure_and_typos_are_not():
-    assert parse_answer("the kitchen", O, ONT).sure
-    assert not parse_answer("ktchen", O, ONT).sure
+    assert parse_answer("the kitchen", R, ONT).sure
+    assert not parse_answer("ktchen", R, ONT).sure
 
 
 def test_new_entity_is_not_added_to_the_ontology():
@@ -131,13 +131,13 @@ def test_after_add_entity_the_new_name_is_known():
 
 
 def test_unparsed_says_what_was_wrong():
-    note = parse_answer("keys", O, ONT).note
+    note = parse_answer("keys", R, ONT).note
     assert "object" in note and "room" in note
 
 
 def test_hedges_are_flagged():
-    assert parse_answer("in the kitchen I think", O, ONT).hedged
-    assert not parse_answer("in the kitchen", O, ONT).hedged
+    assert parse_answer("in the kitchen I think", R, ONT).hedged
+    assert not parse_answer("in the kitchen", R, ONT).hedged
 
 
 def test_head_is_not_its_own_answer_when_domain_equals_range():

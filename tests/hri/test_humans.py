@@ -6,7 +6,14 @@ import pytest
 
 from bt_robot.errors import UserError
 from bt_robot.hri import (
-    HouseholdTruth, Human, SimulatedHuman, TerminalHuman, WebHuman, make_check_back, make_open, make_yes_no,
+    HouseholdTruth,
+    Human,
+    SimulatedHuman,
+    TerminalHuman,
+    WebHuman,
+    make_check_back,
+    make_open,
+    make_yes_no,
     parse_answer,
 )
 from bt_robot.live import LiveState

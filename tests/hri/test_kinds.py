@@ -4,7 +4,7 @@ import pytest
 
 from bt_robot.config import RunConfig
 from bt_robot.errors import UserError
-from bt_robot.hri import Human, HouseholdTruth, make_yes_no
+from bt_robot.hri import HouseholdTruth, Human, make_yes_no
 from bt_robot.hri.kinds import HUMANS, HumanSetup
 from bt_robot.live import LiveState
 from bt_robot.ontology import default_ontology

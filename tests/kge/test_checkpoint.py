@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import torch
+from kge_testdata import grid_graph, tiny_config
 
 from bt_robot.kge import ContinualLearner
-
-from kge_testdata import grid_graph, tiny_config
 
 
 def test_round_trip(tmp_path: Path) -> None:

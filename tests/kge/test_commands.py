@@ -5,11 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from kge_testdata import grid_graph
 
 from bt_robot.cli import main
 from bt_robot.experiments.sessions import split_sessions
-
-from kge_testdata import grid_graph
 
 
 def _dataset(tmp_path: Path) -> Path:

@@ -5,12 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from kge_testdata import grid_graph, tiny_config
 
 from bt_robot.cli import main
 from bt_robot.errors import DataFileError, UnknownNameError, UserError
 from bt_robot.kge import ContinualLearner, load_tsv
-
-from kge_testdata import grid_graph, tiny_config
 
 
 def _write(path: Path, triples: list[tuple[str, str, str]]) -> Path:

@@ -7,11 +7,10 @@ import logging
 
 import pytest
 import torch
+from kge_testdata import grid_graph, tiny_config
 
 import bt_robot.kge.fast as fast
 from bt_robot.kge import ContinualLearner
-
-from kge_testdata import grid_graph, tiny_config
 
 
 def _train_both_ways(monkeypatch: pytest.MonkeyPatch, sessions: int, **kw: object) -> list[dict]:

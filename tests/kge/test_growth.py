@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import torch
+from kge_testdata import grid_graph, tiny_config
 
 from bt_robot.kge import ContinualLearner
-
-from kge_testdata import grid_graph, tiny_config
 
 
 def test_growth_keeps_rows_and_optimiser_state() -> None:

@@ -5,10 +5,9 @@ from __future__ import annotations
 import threading
 
 import pytest
+from kge_testdata import grid_graph, tiny_config
 
 from bt_robot.kge import ContinualLearner, Prediction, TriplesFactory
-
-from kge_testdata import grid_graph, tiny_config
 
 
 def test_predict_range_kind_and_known() -> None:

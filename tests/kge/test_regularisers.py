@@ -8,12 +8,11 @@ from pathlib import Path
 
 import pytest
 import torch
+from kge_testdata import grid_graph, tiny_config
 
 from bt_robot.errors import UserError
 from bt_robot.kge import ALL_STRATEGIES, ContinualLearner, KGEConfig, parse_strategy
 from bt_robot.kge.regularisers import REGISTRY, Regulariser, Settings, register
-
-from kge_testdata import grid_graph, tiny_config
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "kge.md"
 

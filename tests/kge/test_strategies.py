@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import pytest
+from kge_testdata import grid_graph, tiny_config
 
 from bt_robot.errors import UserError
 from bt_robot.kge import ALL_STRATEGIES, ContinualLearner, parse_strategy
-
-from kge_testdata import grid_graph, tiny_config
 
 
 @pytest.mark.parametrize("strategy", ALL_STRATEGIES)

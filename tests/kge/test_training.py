@@ -7,9 +7,9 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from bt_robot.kge.model import Analogy
 from bt_robot.kge.fast import all_entities_ce as _all_entities_ce
 from bt_robot.kge.fast import all_entities_ce_grads as _all_entities_ce_grads
+from bt_robot.kge.model import Analogy
 from bt_robot.kge.training import _kvsall_targets, make_examples, n3
 
 
@@ -168,10 +168,10 @@ def test_replay_distill_same_trajectory_on_both_paths(monkeypatch: pytest.Monkey
                                                       over: str, every: int) -> None:
     """replay+distill trains the same on the direct path (hand-written distill gradient, fused
     Adagrad kernel) as on the autograd path (the penalty's graph, backward() + step())."""
+    from kge_testdata import grid_graph, tiny_config
+
     from bt_robot.kge import ContinualLearner
     from bt_robot.kge.strategies import Distiller
-
-    from kge_testdata import grid_graph, tiny_config
 
     # session_lr_reset=0: after a full reset, Adagrad turns a rounding-level gradient of a row the
     # first session fitted (~1e-10) into a step of ~lr / 2, so the paths would differ by rounding
@@ -279,10 +279,10 @@ def test_bounded_replay_epochs_train_new_plus_sampled_buffer_examples(monkeypatc
 def test_default_replay_distill_distils_in_the_training_batch(monkeypatch: pytest.MonkeyPatch) -> None:
     """With the defaults (merged), a warm session's batches carry the teacher's rows and no
     separate distillation batch is drawn."""
+    from kge_testdata import grid_graph, tiny_config
+
     from bt_robot.kge import ContinualLearner
     from bt_robot.kge.strategies import Distiller
-
-    from kge_testdata import grid_graph, tiny_config
 
     calls = {"soft": 0, "draw": 0}
     soft, draw = Distiller.soft, Distiller.draw

@@ -1,6 +1,6 @@
 import itertools
-import time
 import random
+import time
 
 import pytest
 

@@ -13,8 +13,7 @@ from bt_robot.kb import KnowledgeBase, Observation
 from bt_robot.kge import ContinualLearner, KGEConfig
 from bt_robot.ontology import default_ontology
 from bt_robot.sessions import SessionManager
-from bt_robot.tree import RobotContext, TrainingWorker, build_tree
-from bt_robot.tree import believing, phases
+from bt_robot.tree import RobotContext, TrainingWorker, believing, build_tree, phases
 from bt_robot.tree.believing import Beliefs
 from bt_robot.tree.context import Guess
 

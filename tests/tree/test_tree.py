@@ -1,6 +1,7 @@
 """Headless tick tests in py_trees' style: a fake world, scripted humans, real KB and embedding."""
 
 from bt_robot.tree import context as K
+
 from .conftest import memory_state, statuses, tick, tick_until
 from .fakes import FakeWorld, ScriptedHuman, mug_on_counter
 
