@@ -235,11 +235,13 @@ class RobotRun:
         from bt_robot.kb import KnowledgeBase
         from bt_robot.kge import ContinualLearner, KGEConfig
         from bt_robot.tree import RobotContext, TrainingWorker, build_tree
+        from bt_robot.tree.context import check_settings
         from bt_robot.world import load_scene, make_world
 
         c = self.config
         d = self.run_dir
         # everything a user can get wrong is checked before the run directory is touched
+        check_settings(c)
         self.scene_path = resolve_scene(c.scene)
         self.spec = load_scene(self.scene_path)
         wcfg = world_config(c.world, seed=c.seed)

@@ -215,7 +215,7 @@ def test_any_tsv_text_reads_or_says_file_and_line(tmp_path, text):
 
 # ---- config files ------------------------------------------------------------------------------
 def _toml(v) -> str:
-    from bt_robot.config import _toml_value
+    from bt_robot.checks import toml_value as _toml_value
 
     if isinstance(v, float) and math.isnan(v):
         return "nan"

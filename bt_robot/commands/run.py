@@ -22,9 +22,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("--condition", choices=list(TRAINING_CONDITIONS), help="when to train (default facts): "
                    + "; ".join(f"{k.name}: {k.help}" for k in TRAINING_CONDITIONS.values()))
-    from bt_robot.config import RELATION_RULES
+    from bt_robot.tree.rules import RELATION_RULES
 
-    p.add_argument("--relation-rule", choices=RELATION_RULES,
+    p.add_argument("--relation-rule", choices=list(RELATION_RULES),
                    help="which relation to ask about (default least_known; see docs/robot.md)")
     p.add_argument("--facts-per-session", type=int, help="'facts' condition: new facts per session (default 15)")
     from bt_robot.hri.kinds import HUMANS
@@ -98,6 +98,7 @@ def run(args: argparse.Namespace) -> int:
     from bt_robot.config import load_config
     from bt_robot.hri.kinds import HUMANS
     from bt_robot.robot import run_robot
+    from bt_robot.tree.context import check_settings
 
     if args.resume is not None:
         run_dir = args.resume
@@ -110,6 +111,7 @@ def run(args: argparse.Namespace) -> int:
             "relation_rule": args.relation_rule, "household": args.household,
         }
         config = load_config(args.config, overrides)
+        check_settings(config, str(args.config) if args.config is not None else "defaults")
         if args.belief is not None:
             config.belief = {**config.belief, "model": args.belief}
         run_dir = args.run_dir or Path("runs") / dt.datetime.now().strftime("run-%Y%m%d-%H%M%S")

@@ -280,7 +280,7 @@ def curve_plot(results: Sequence[CurveResult], path: Path, title: str = "", unit
 # ---- the command: bt-robot experiment curve -------------------------------------------------------
 def add_arguments(p) -> None:
     """The command's options."""
-    from bt_robot.config import RELATION_RULES
+    from bt_robot.tree.rules import RELATION_RULES
 
     p.add_argument("--rules", default=",".join(RELATION_RULES),
                    help=f"relation rules to compare, comma-separated (default: all: {', '.join(RELATION_RULES)})")
@@ -295,8 +295,8 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     """Runs the comparison, then writes its tables, JSON and plot."""
-    from bt_robot.config import RELATION_RULES
     from bt_robot.errors import UserError
+    from bt_robot.tree.rules import RELATION_RULES
 
     rules = [r.strip() for r in args.rules.split(",") if r.strip()]
     for r in rules:

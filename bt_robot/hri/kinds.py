@@ -19,6 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from bt_robot.checks import Registry
 from bt_robot.hri.human import Human
 
 
@@ -48,16 +49,14 @@ class HumanKind:
         return (self.make.__doc__ or "").strip().splitlines()[0]
 
 
-HUMANS: dict[str, HumanKind] = {}
+HUMANS: Registry[HumanKind] = Registry("kind of human")
 
 
 def human_kind(name: str, *, wall_clock: bool,
                needs_view: bool = False) -> Callable[[Callable[[HumanSetup], Human]], Callable[[HumanSetup], Human]]:
     """Registers a factory of humans under ``name``."""
     def register(fn: Callable[[HumanSetup], Human]) -> Callable[[HumanSetup], Human]:
-        if name in HUMANS:
-            raise ValueError(f"human kind {name!r} is registered twice")
-        HUMANS[name] = HumanKind(name, fn, wall_clock, needs_view)
+        HUMANS.add(name, HumanKind(name, fn, wall_clock, needs_view))
         return fn
     return register
 

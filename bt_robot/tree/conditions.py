@@ -11,7 +11,8 @@ first, charging or sleeping after). Add one with::
         return new_facts > 0 and ...
 
 and a test of it; ``[run] condition = "my_condition"``, ``bt-robot run --condition``'s choices and
-the config check all read :data:`TRAINING_CONDITIONS`. ``tests/tree/test_conditions.py`` builds
+the config check (``TRAINING_CONDITIONS.check``, with "did you mean") all read
+:data:`TRAINING_CONDITIONS`. ``tests/tree/test_conditions.py`` builds
 the tree of every registered condition and starts its training.
 """
 
@@ -20,6 +21,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
+
+from bt_robot.checks import Registry
 
 if TYPE_CHECKING:
     import py_trees
@@ -71,15 +74,13 @@ class TrainingConditionKind:
         return (self.holds.__doc__ or "").strip().splitlines()[0]
 
 
-TRAINING_CONDITIONS: dict[str, TrainingConditionKind] = {}
+TRAINING_CONDITIONS: Registry[TrainingConditionKind] = Registry("training condition")
 
 
 def training_condition(name: str, *, before: Steps = no_steps, after: Steps = no_steps) -> Callable[[Holds], Holds]:
     """Registers a training condition under ``name``."""
     def register(fn: Holds) -> Holds:
-        if name in TRAINING_CONDITIONS:
-            raise ValueError(f"training condition {name!r} is registered twice")
-        TRAINING_CONDITIONS[name] = TrainingConditionKind(name, fn, before, after)
+        TRAINING_CONDITIONS.add(name, TrainingConditionKind(name, fn, before, after))
         return fn
     return register
 

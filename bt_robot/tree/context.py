@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any, Generic, TypeVar
 
 from bt_robot.config import RunConfig
 from bt_robot.ontology import Ontology
+from bt_robot.tree import conditions, rules
 from bt_robot.tree.dialogue import DialogueMemory
 
 if TYPE_CHECKING:
@@ -139,3 +140,10 @@ class RobotContext:
     def count(self, name: str, n: int = 1) -> None:
         """Adds ``n`` to the run's counter ``name``."""
         self.counters[name] = self.counters.get(name, 0) + n
+
+
+def check_settings(config: RunConfig, where: str = "config") -> None:
+    """The names a run's config gives the tree (``condition``, ``relation_rule``), each checked by
+    its registry: a UserError naming ``where``, the key, the value and the closest registered name."""
+    conditions.TRAINING_CONDITIONS.check(config.condition, "run.condition", where)
+    rules.RELATION_RULES.check(config.relation_rule, "run.relation_rule", where)

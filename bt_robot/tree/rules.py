@@ -19,6 +19,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from bt_robot.checks import Registry
+
 if TYPE_CHECKING:
     from bt_robot.ontology import Relation
     from bt_robot.tree.context import RobotContext
@@ -34,15 +36,13 @@ class Option:
 
 
 Rule = Callable[["RobotContext", str, Any, list[Option]], Option]
-RELATION_RULES: dict[str, Rule] = {}
+RELATION_RULES: Registry[Rule] = Registry("relation rule")
 
 
 def relation_rule(name: str) -> Callable[[Rule], Rule]:
     """Registers a relation rule under ``name``."""
     def register(fn: Rule) -> Rule:
-        if name in RELATION_RULES:
-            raise ValueError(f"relation rule {name!r} is registered twice")
-        RELATION_RULES[name] = fn
+        RELATION_RULES.add(name, fn)
         return fn
     return register
 

@@ -9,6 +9,8 @@ import datetime as _dt
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
+from bt_robot.checks import within
+
 if TYPE_CHECKING:  # pragma: no cover
     import numpy as np
 
@@ -46,14 +48,14 @@ class Detection:
 class NoiseConfig:
     """The seeded noise model of the default detector (stands in for a learned detector)."""
 
-    miss_rate: float = 0.05  # probability that a visible object is not reported
-    confusion_rate: float = 0.05  # probability that the label is swapped for a similar class
-    bbox_jitter_px: float = 1.5  # std-dev of box corner jitter, pixels
-    position_jitter_m: float = 0.01  # std-dev of the 3D position jitter, metres
-    confidence_mean: float = 0.85  # mean confidence of a correct detection
-    confidence_std: float = 0.08
-    min_pixel_area: int = 30  # blobs smaller than this are dropped
-    max_range_m: float = 6.0  # objects farther than this are not reported
+    miss_rate: float = field(default=0.05, metadata=within(0, 1))  # probability that a visible object is not reported
+    confusion_rate: float = field(default=0.05, metadata=within(0, 1))  # probability that the label is swapped for a similar class
+    bbox_jitter_px: float = field(default=1.5, metadata=within(0))  # std-dev of box corner jitter, pixels
+    position_jitter_m: float = field(default=0.01, metadata=within(0))  # std-dev of the 3D position jitter, metres
+    confidence_mean: float = field(default=0.85, metadata=within(0, 1))  # mean confidence of a correct detection
+    confidence_std: float = field(default=0.08, metadata=within(0))
+    min_pixel_area: int = field(default=30, metadata=within(0))  # blobs smaller than this are dropped
+    max_range_m: float = field(default=6.0, metadata=within(0, lo_open=True))  # objects farther than this are not reported
 
     @staticmethod
     def none() -> "NoiseConfig":
@@ -65,11 +67,11 @@ class NoiseConfig:
 class BatteryConfig:
     """How the battery drains with distance and time and charges at the dock."""
 
-    capacity_wh: float = 100.0
-    drain_per_metre: float = 0.004  # fraction of full charge per metre driven
-    drain_per_hour: float = 0.05  # fraction of full charge per simulated hour (idle load)
-    charge_per_hour: float = 0.5  # fraction of full charge gained per simulated hour at the dock
-    initial_level: float = 1.0
+    capacity_wh: float = field(default=100.0, metadata=within(0, lo_open=True))
+    drain_per_metre: float = field(default=0.004, metadata=within(0, 1))  # fraction of full charge per metre driven
+    drain_per_hour: float = field(default=0.05, metadata=within(0, 1))  # fraction of full charge per simulated hour (idle load)
+    charge_per_hour: float = field(default=0.5, metadata=within(0))  # fraction of full charge gained per simulated hour at the dock
+    initial_level: float = field(default=1.0, metadata=within(0, 1))
 
 
 @dataclass
@@ -79,9 +81,9 @@ class ClockConfig:
     start: _dt.datetime = field(
         default_factory=lambda: _dt.datetime(2026, 1, 5, 8, 0, tzinfo=_dt.timezone.utc)
     )
-    night_start_hour: float = 22.0  # night from this hour ...
-    night_end_hour: float = 7.0  # ... to this hour (wraps midnight)
-    time_acceleration: float = 1.0  # simulated seconds per wall-clock second, for live runs
+    night_start_hour: float = field(default=22.0, metadata=within(0, 24, hi_open=True))  # night from this hour ...
+    night_end_hour: float = field(default=7.0, metadata=within(0, 24, hi_open=True))  # ... to this hour (wraps midnight)
+    time_acceleration: float = field(default=1.0, metadata=within(0, 10_000, lo_open=True))  # simulated seconds per wall-clock second, for live runs
 
 
 @dataclass
@@ -90,14 +92,14 @@ class WorldConfig:
 
     render: bool = True  # False: physics-only, detector from camera frustum + ray casts
     robot: str = "tiago_pro"  # "tiago_pro" | "tiago" | "none"
-    camera_width: int = 320
-    camera_height: int = 240
-    camera_fovy_deg: float = 58.0
+    camera_width: int = field(default=320, metadata=within(16, 4096))
+    camera_height: int = field(default=240, metadata=within(16, 4096))
+    camera_fovy_deg: float = field(default=58.0, metadata=within(10, 150))
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     battery: BatteryConfig = field(default_factory=BatteryConfig)
     clock: ClockConfig = field(default_factory=ClockConfig)
-    max_speed: float = 0.5  # m/s, base linear speed
-    max_turn_rate: float = 1.2  # rad/s, base turning speed
+    max_speed: float = field(default=0.5, metadata=within(0, 10, lo_open=True))  # m/s, base linear speed
+    max_turn_rate: float = field(default=1.2, metadata=within(0, 10, lo_open=True))  # rad/s, base turning speed
     seed: int = 0
 
 

@@ -41,27 +41,26 @@ def test_a_condition_registered_once_is_offered_by_the_config_and_the_cli(monkey
     import argparse
 
     import bt_robot.tree.conditions as conditions
-    from bt_robot import config
     from bt_robot.commands import run
     from bt_robot.config import RunConfig
     from bt_robot.errors import UserError
+    from bt_robot.tree.context import check_settings
 
-    monkeypatch.setattr(conditions, "TRAINING_CONDITIONS", dict(TRAINING_CONDITIONS))
+    monkeypatch.setattr(conditions, "TRAINING_CONDITIONS", TRAINING_CONDITIONS.copy())
 
     @training_condition("always")
     def always(ctx, new_facts, trained_this_night):
         """Whenever there is something new."""
         return new_facts > 0
 
-    assert "always" in config.CONDITIONS
-    RunConfig(condition="always").validate()
+    assert "always" in conditions.TRAINING_CONDITIONS
+    check_settings(RunConfig(condition="always").validate())
     p = argparse.ArgumentParser()
     run.add_arguments(p)
     assert p.parse_args(["--condition", "always"]).condition == "always"
     with pytest.raises(ValueError, match="registered twice"):
         training_condition("always")(always)
-    monkeypatch.setattr(conditions, "TRAINING_CONDITIONS", {k: v for k, v in conditions.TRAINING_CONDITIONS.items()
-                                                            if k != "always"})
+    monkeypatch.setattr(conditions, "TRAINING_CONDITIONS", TRAINING_CONDITIONS.copy())  # "always" unregistered
     with pytest.raises(UserError, match="is not one of") as err:  # unregistered: no longer a choice
-        RunConfig(condition="always").validate()
+        check_settings(RunConfig(condition="always").validate())
     assert "always" not in str(err.value).split("is not one of")[1]
