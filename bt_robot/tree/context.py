@@ -11,7 +11,7 @@ import queue
 import random
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Generic, TypeVar
+from typing import TYPE_CHECKING, Generic, TypeVar
 
 from bt_robot.config import RunConfig
 from bt_robot.ontology import Ontology
@@ -20,7 +20,8 @@ from bt_robot.tree.dialogue import DialogueMemory
 
 if TYPE_CHECKING:
     from bt_robot.hri.human import Human
-    from bt_robot.tree.services import TreeKB, TreeLearner, TreeTrainer
+    from bt_robot.tree.believing import Beliefs
+    from bt_robot.tree.services import TreeKB, TreeLearner, TreeLive, TreeSessions, TreeTrainer
     from bt_robot.world.api import World
 
 # Blackboard keys (relative to the tree's namespace).
@@ -78,18 +79,18 @@ class _Remembered(Generic[T]):
     def __set_name__(self, owner: type, name: str) -> None:
         self.name = name
 
-    def __get__(self, obj: Any, objtype: type | None = None) -> T:
+    def __get__(self, obj: RobotContext, objtype: type | None = None) -> T:
         return getattr(obj.memory, self.name)
 
-    def __set__(self, obj: Any, value: T) -> None:
+    def __set__(self, obj: RobotContext, value: T) -> None:
         setattr(obj.memory, self.name, value)
 
 
 @dataclass
 class RobotContext:
     """The services behaviours act through. ``world`` and ``human`` follow the protocols of
-    :mod:`bt_robot.world` and :mod:`bt_robot.hri`, ``kb``, ``learner`` and ``trainer`` those of
-    :mod:`bt_robot.tree.services`; tests pass fakes."""
+    :mod:`bt_robot.world` and :mod:`bt_robot.hri`, ``kb``, ``learner``, ``trainer``, ``sessions``
+    and ``live`` those of :mod:`bt_robot.tree.services`; tests pass fakes."""
 
     config: RunConfig
     ontology: Ontology
@@ -99,17 +100,17 @@ class RobotContext:
     human: Human
     trainer: TreeTrainer  # bt_robot.tree.training.TrainingWorker
     reasoner: Callable[[str], str] | None = None  # a person's question -> the robot's answer
-    live: Any = None  # bt_robot.live.LiveState
+    live: TreeLive | None = None  # bt_robot.live.LiveState: the live view, when there is one
     log: Callable[[str], None] = print
     namespace: str = "/robot"
     rng: random.Random = field(default_factory=lambda: random.Random(0))
     user_questions: "queue.Queue[tuple[str, Callable[[str], None] | None]]" = field(default_factory=queue.Queue)
-    sessions: Any = None  # bt_robot.robot.SessionManager: prepares and finishes training jobs
+    sessions: TreeSessions | None = None  # bt_robot.sessions.SessionManager: prepares and finishes training jobs
     wall_clock_human: bool = False  # terminal / web humans wait in wall-clock seconds
     counters: dict[str, int] = field(default_factory=dict)
     transcript: list[str] = field(default_factory=list)  # the current dialogue, for its one log line
     last_stored: tuple[str, str, str] | None = None  # the fact said back last: a person may correct it
-    beliefs: Any = None  # bt_robot.tree.believing.Beliefs (None: every answer is a fact, tests' default)
+    beliefs: Beliefs | None = None  # what the robot believes of each answer (None: every answer is a fact, tests' default)
     memory: DialogueMemory = field(default_factory=DialogueMemory)  # what the dialogue remembers
 
     def __post_init__(self) -> None:

@@ -281,8 +281,9 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         if forget is not None:
             forget(list(retract))
         ctx.count("retracted", len(retract))
-        for t in retract:
-            ctx.log(f"[s{session}] retracted ({', '.join(t)}): belief {ctx.beliefs.belief(t):.2f} after {person}'s answer")
+        for t in retract:  # a retraction is the belief model's: ctx.beliefs is set
+            belief = ctx.beliefs.belief(t) if ctx.beliefs is not None else None
+            ctx.log(f"[s{session}] retracted ({', '.join(t)}): belief {belief:.2f} after {person}'s answer")
     ctx.memory.record(Answer("open" if question.kind == "check_back" else question.kind, outcome, question.head,
                              question.relation, person,
                              (guess_.head, guess_.relation, guess_.tail) if guess_ is not None else None, fact, known,

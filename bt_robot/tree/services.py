@@ -1,11 +1,15 @@
 """The services the behaviours act through, as Protocols: what :class:`RobotContext` holds.
 
 ``world`` follows :class:`bt_robot.world.api.World` and ``human``
-:class:`bt_robot.hri.human.Human`; the KB, the embedding and the training worker follow the
-protocols here (the methods the tree calls, with the KB's record types), so a type checker can
-follow a detection from :func:`bt_robot.tree.phases.observe` into the KB. The real services
+:class:`bt_robot.hri.human.Human`; the KB, the embedding, the training worker, the run's
+sessions and the live view follow the protocols here (the methods the tree calls, with the
+record types they take), so a type checker can follow a detection from
+:func:`bt_robot.tree.phases.observe` into the KB, and a session's training from
+:class:`bt_robot.tree.training.TrainSession` into the run. The real services
 (:class:`bt_robot.kb.KnowledgeBase`, :class:`bt_robot.kge.ContinualLearner`,
-:class:`bt_robot.tree.training.TrainingWorker`) satisfy them; tests pass fakes.
+:class:`bt_robot.tree.training.TrainingWorker`, :class:`bt_robot.sessions.SessionManager`,
+:class:`bt_robot.live.LiveState`) satisfy them; tests pass fakes. The tree imports none of the
+modules above it for them: ``sessions`` lies above the tree.
 """
 
 from __future__ import annotations
@@ -15,8 +19,10 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 if TYPE_CHECKING:
     from bt_robot.kb.records import QA, BeliefRow, Fact, Observation, Sighting
+    from bt_robot.live import GraphFact, PendingQuestion
 
 Triple = tuple[str, str, str]
+Job = Callable[[Callable[[], bool]], Any]  # a training job: job(should_stop) -> its result
 
 
 class TreeKB(Protocol):
@@ -98,7 +104,7 @@ class TreeTrainer(Protocol):
         """Whether a job was started and not yet collected."""
         ...
 
-    def start(self, job: Callable[[Callable[[], bool]], Any]) -> None:
+    def start(self, job: Job) -> None:
         """Runs ``job(should_stop)`` in the background."""
 
     def poll(self) -> tuple[bool, Any, str | None]:
@@ -107,3 +113,37 @@ class TreeTrainer(Protocol):
 
     def cancel(self, wait: float = 10.0) -> None:
         """Asks the running job to stop and waits for it."""
+
+
+class TreeSessions(Protocol):
+    """The run's learning sessions, as the Learn branch drives them (:class:`bt_robot.sessions.SessionManager`)."""
+
+    def prepare(self) -> Job:
+        """Gathers the session's data (on the tick thread) and returns the worker's job."""
+        ...
+
+    def finish(self, record: dict[str, Any]) -> dict[str, Any]:
+        """After the job (on the tick thread): the clock, the KB's next session, the record; its summary."""
+        ...
+
+
+class TreeLive(Protocol):
+    """What the tree shows on the live view (:class:`bt_robot.live.LiveState`)."""
+
+    def say(self, speaker: str, text: str) -> None:
+        """A line of the conversation."""
+
+    def set_question(self, question: PendingQuestion | None) -> None:
+        """The question the page shows (None: none pending)."""
+
+    def add_facts(self, facts: list[GraphFact]) -> None:
+        """Adds or replaces facts of the graph."""
+
+    def publish_frame(self, rgb: Any, detections: list[dict] | tuple[dict, ...] = ()) -> None:
+        """The head camera's last frame and what was detected in it."""
+
+    def publish_learning(self, sessions: list[dict]) -> None:
+        """The sessions' learning figures."""
+
+    def mark_session_done(self) -> None:
+        """Facts learnt so far are no longer new."""

@@ -100,7 +100,7 @@ class TrainingCondition(RobotBehaviour):
 class TrainSession(RobotBehaviour):
     """Trains the embedding on the session's facts in the worker; RUNNING until it is done.
 
-    ``ctx.sessions`` (a :class:`bt_robot.robot.SessionManager`) prepares the job on the tick
+    ``ctx.sessions`` (a :class:`bt_robot.sessions.SessionManager`) prepares the job on the tick
     thread (reads the KB) and finishes it on the tick thread (KB session counter, metrics).
     """
 
@@ -111,6 +111,8 @@ class TrainSession(RobotBehaviour):
     def initialise(self) -> None:
         self.bb.set(K.ACTIVITY, "training")
         if not self.ctx.trainer.started:
+            if self.ctx.sessions is None:
+                raise RuntimeError("TrainSession needs ctx.sessions (the run's bt_robot.sessions.SessionManager)")
             job = self.ctx.sessions.prepare()
             self.ctx.trainer.start(job)
             self.ctx.log(f"session {self.ctx.kb.current_session}: training started")
@@ -124,6 +126,7 @@ class TrainSession(RobotBehaviour):
         if error is not None:
             self.ctx.log(f"training failed:\n{error}")
             raise RuntimeError(f"training session failed:\n{error}")
+        assert self.ctx.sessions is not None  # initialise() started the job through it
         summary = self.ctx.sessions.finish(result)
         self.bb.set(K.NEW_FACTS, 0)
         self.bb.set(K.SESSION, self.ctx.kb.current_session)
