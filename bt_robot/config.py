@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from bt_robot.checks import (
+    Registry,
     check_choice,
     check_ranges,
     check_types,
@@ -27,7 +28,29 @@ from bt_robot.checks import (
 )
 from bt_robot.errors import UserError
 
-PRIORS = ("thor_u", "none")
+
+@dataclass(frozen=True)
+class PriorKnowledge:
+    """What the robot knows before it meets its household: a registered kind of prior.
+
+    ``general``: a share (``prior_share``) of the household graph's (THOR_U's) training split is
+    known, in the KB's prior graph, trained on in session 0 (the learner's first session) and
+    validated on the split's validation triples; without it the robot starts from an untrained
+    embedding, session 0 only measures it, and the robot's sessions train without validation."""
+
+    name: str
+    general: bool
+
+    @property
+    def sessions_before_the_robot(self) -> int:
+        """Sessions the learner trained before the robot's first (1: session 0 on the prior)."""
+        return 1 if self.general else 0
+
+
+PRIOR_KNOWLEDGE: Registry[PriorKnowledge] = Registry("prior knowledge")
+PRIOR_KNOWLEDGE.add("thor_u", PriorKnowledge("thor_u", general=True))
+PRIOR_KNOWLEDGE.add("none", PriorKnowledge("none", general=False))
+PRIORS = tuple(PRIOR_KNOWLEDGE)
 TAIL_RULES = ("experience_first", "embedding")
 BELIEFS = ("dawid_skene", "trust")
 MEMBER_KEYS = ("name", "kind", "error_rate", "dont_know_rate")
@@ -83,6 +106,11 @@ class RunConfig:
     members: list[dict[str, Any]] = field(default_factory=list)
 
     @property
+    def prior_knowledge(self) -> PriorKnowledge:
+        """The registered prior ``prior`` names (checked by :meth:`validate`)."""
+        return PRIOR_KNOWLEDGE[self.prior]
+
+    @property
     def belief_model(self) -> str:
         """The [belief] table's model: dawid_skene (the default) or trust."""
         return str(self.belief.get("model", "dawid_skene"))
@@ -118,7 +146,7 @@ class RunConfig:
 
         HUMANS.check(self.human, "run.human", where)
         check_choice(self.tail_rule, TAIL_RULES, "run.tail_rule", where)
-        check_choice(self.prior, PRIORS, "run.prior", where)
+        PRIOR_KNOWLEDGE.check(self.prior, "run.prior", where)
         check_choice(self.session_validation, ("none", "prior"), "run.session_validation", where)
         check_choice(self.belief_model, BELIEFS, "belief.model", where)
         try:

@@ -248,10 +248,19 @@ def _metric(rec: dict, key: str) -> float | None:
     return _get(rec, *_NESTED[key]) if key in _NESTED else rec.get(key)
 
 
+def _knows_general(settings: dict) -> bool:
+    """Whether a run's prior is general knowledge (bt_robot.config.PRIOR_KNOWLEDGE; a name no
+    longer registered counts as one)."""
+    from bt_robot.config import PRIOR_KNOWLEDGE
+
+    known = PRIOR_KNOWLEDGE.get(str(settings.get("prior", "?")))
+    return known is None or known.general
+
+
 def _prior_label(settings: dict) -> str:
     """'thor_u', 'none', or 'thor_u 50%' for a run that knew only part of the prior."""
     prior, share = str(settings.get("prior", "?")), float(settings.get("prior_share", 1.0))
-    return f"{prior} {share:.0%}" if prior != "none" and share < 1 else prior
+    return f"{prior} {share:.0%}" if _knows_general(settings) and share < 1 else prior
 
 
 def run_groups(runs: list[LoadedRun]) -> dict[tuple[str, str], list[list[dict]]]:
@@ -305,7 +314,7 @@ def group_plot(runs: list[LoadedRun], path: Path) -> Path | None:
     from bt_robot.plotting import pyplot
 
     plt = pyplot()
-
+    general = {_prior_label(run.settings) for run in runs if _knows_general(run.settings)}
     fig, axes = plt.subplots(1, len(GROUP_METRICS), figsize=(4.4 * len(GROUP_METRICS), 3.6))
     for (prior, rule), group in sorted(groups.items()):
         for ax, (key, name) in zip(axes, GROUP_METRICS):
@@ -315,7 +324,7 @@ def group_plot(runs: list[LoadedRun], path: Path) -> Path | None:
             s = [p[0] for p in pts]
             m = [p[1] for p in pts]
             sd = [p[2] for p in pts]
-            line, = ax.plot(s, m, "o-" if prior != "none" else "s--", label=f"{prior}, {rule} ({len(group)})")
+            line, = ax.plot(s, m, "o-" if prior in general else "s--", label=f"{prior}, {rule} ({len(group)})")
             ax.fill_between(s, [a - b for a, b in zip(m, sd)], [a + b for a, b in zip(m, sd)],
                             color=line.get_color(), alpha=0.12)
             ax.set(title=name, xlabel="session", ylim=(0, 1))

@@ -24,47 +24,44 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import random
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from bt_robot import atomic
+from bt_robot.builders import (
+    ROBOT_KGE_DEFAULTS,
+    build_context,
+    build_exams,
+    build_household,
+    build_learner,
+    build_robot_tree,
+    build_world,
+    checked_settings,
+    household_graph,
+    open_kb,
+    prior_subset,
+)
 from bt_robot.config import RunConfig, load_config
 from bt_robot.errors import UserError
-from bt_robot.exam import build_exam
-from bt_robot.integrity import load_checkpoint
-from bt_robot.kge.triples import load_tsv
 from bt_robot.live import LiveState, RobotState, graph_facts, scene_boxes
 from bt_robot.ontology import default_ontology
-from bt_robot.paths import THOR_U_DIR
 from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known, latest_checkpoint
 from bt_robot.world.config import world_config
-from bt_robot.world.scene import resolve_scene
+
+__all__ = ["ROBOT_KGE_DEFAULTS", "PageHandlers", "Recorder", "RobotRun", "prior_subset", "run_robot", "world_config"]
 
 if TYPE_CHECKING:  # pragma: no cover
     import py_trees
 
+    from bt_robot.hri.household import Household
+    from bt_robot.hri.truth import HouseholdTruth
     from bt_robot.kb import KnowledgeBase
     from bt_robot.kb.safety import PageQueries
     from bt_robot.kge import ContinualLearner
     from bt_robot.ontology import Ontology
     from bt_robot.tree import RobotContext
-
-# Embedding settings for the robot's sessions (any [kge] key in the config overrides them).
-ROBOT_KGE_DEFAULTS: dict[str, Any] = {"epochs": 60, "patience": 5}
-
-
-def prior_subset(triples: list, share: float) -> list:
-    """A stable share of the prior's triples (the same for every seed and run: a hash of each
-    triple decides); ``share`` 1 keeps them all."""
-    from bt_robot.stable import stable_fraction
-
-    if share >= 1.0:
-        return list(triples)
-    return [t for t in triples if stable_fraction("|".join(t)) < share]
-
 
 class Recorder:
     """What each tick did, recorded: a py_trees post-tick handler (with a pre-tick one that times
@@ -229,26 +226,16 @@ class RobotRun:
         return cls(config if config is not None else load_config(cfg_path), run_dir, resume=True, **kw)
 
     def open(self) -> "RobotRun":
-        """Checks the configuration, then builds the KB, exams, embedding, world, household and tree; returns itself."""
+        """Checks the configuration, then builds the KB, exams, embedding, world, household and
+        tree (each part by its builder, bt_robot.builders); returns itself."""
         from bt_robot.hri import HouseholdTruth
-        from bt_robot.hri.kinds import HUMANS
-        from bt_robot.kb import KnowledgeBase
-        from bt_robot.kge import ContinualLearner, KGEConfig
-        from bt_robot.tree import RobotContext, TrainingWorker, build_tree
-        from bt_robot.tree.context import check_settings
-        from bt_robot.world import load_scene, make_world
 
         c = self.config
         d = self.run_dir
+        prior = c.prior_knowledge
         # everything a user can get wrong is checked before the run directory is touched
-        check_settings(c)
-        self.scene_path = resolve_scene(c.scene)
-        self.spec = load_scene(self.scene_path)
-        wcfg = world_config(c.world, seed=c.seed)
-        kcfg = dict(ROBOT_KGE_DEFAULTS)
-        kcfg.update(c.kge)
-        kcfg.setdefault("seed", c.seed)
-        kge_config = KGEConfig.from_dict(kcfg)
+        settings = checked_settings(c)
+        self.scene_path, self.spec = settings.scene_path, settings.spec
         if not self.resume and (d / "kb").exists():
             raise UserError(f"{d}: a run is already there; continue it with `bt-robot run --resume {d}`, or choose another --run-dir")
         d.mkdir(parents=True, exist_ok=True)
@@ -256,51 +243,27 @@ class RobotRun:
         if not self.resume:
             (d / "config.toml").write_text(c.to_toml())
         self.ontology = default_ontology()
-        self.kb = KnowledgeBase.open(d / "kb", self.ontology)
+        self.kb = open_kb(d, self.ontology)
         self._opened = True
         self._count_start()  # before any question: this start's question ids
-        thor = {split: load_tsv(THOR_U_DIR / f"{split}.tsv") for split in ("train", "valid", "test")}
-        thor_train = prior_subset(thor["train"], c.prior_share)
-        self.exam = build_exam({o.cls for o in self.spec.objects}, self.spec.class_facts(), thor["train"],
-                               thor["valid"], thor["test"], thor_train if c.prior == "thor_u" else [],
-                               c.exam_share, c.seed)
+        thor = household_graph()
+        self.exam, thor_train = build_exams(self.spec, c, thor)
         self.exam.write(d / "exam")  # what the run is examined on, for anyone to check
         self.log(self.exam.summary())
         known_true = sorted(set(thor["train"]) | self.spec.class_facts())  # beside the exams: filtered ranking
-        if c.prior == "thor_u" and self.kb.count_facts(source="prior") == 0:
+        if prior.general and self.kb.count_facts(source="prior") == 0:
             share = f" ({c.prior_share:.0%} of the split)" if c.prior_share < 1 else ""
             self.log(f"prior knowledge: {len(thor_train)} THOR_U training triples{share} into the prior graph")
             self.kb.add_prior(thor_train)
 
-        # the embedding
-        latest = latest_checkpoint(d)
-        if latest is not None:
-            self.learner = load_checkpoint(latest)  # a damaged file: a one-line error naming it
-            self.log(f"model: resumed {latest.name} ({len(self.learner.entities)} entities)")
-        else:
-            self.learner = ContinualLearner(kge_config)
-        self.learner.add_relations(sorted(self.ontology.relations))
-        self.learner.add_entities(sorted(self.ontology.entities))
-
-        # the world
-        self.world = make_world(self.spec, wcfg)
+        self.learner = build_learner(settings.kge, self.ontology, latest_checkpoint(d), self.log)
+        self.world = build_world(self.spec, settings.world)
         state = self._restore_state()  # new classes are added when first seen (phase A), not before
-
-        # the human
         truth = HouseholdTruth.household(self.spec, withheld=self.exam.withheld)  # the exams: never told
         self.human = self._make_human(truth)
-
-        from bt_robot.tree.believing import Beliefs
-
-        beliefs = Beliefs(c.belief_config(), c.belief_model)
-        beliefs.load(self.kb)  # the prior (gold), and a resumed run's answers
-        ctx = RobotContext(config=c, ontology=self.ontology, world=self.world, kb=self.kb,
-                           learner=self.learner, human=self.human, trainer=TrainingWorker(),
-                           live=self.live, log=self.log, rng=random.Random(c.seed),
-                           wall_clock_human=any(HUMANS[m.get("kind", "simulated")].wall_clock
-                                                for m in c.household_members()),
-                           beliefs=beliefs)
-        self.sessions = SessionManager(ctx, d, self.exam, known_true, use_valid=c.prior == "thor_u")
+        ctx = build_context(c, self.ontology, self.world, self.kb, self.learner, self.human, live=self.live,
+                            log=self.log)
+        self.sessions = SessionManager(ctx, d, self.exam, known_true, use_valid=prior.general)
         ctx.sessions = self.sessions
         self.ctx = ctx
         self._restore_dialogue_memory()
@@ -311,16 +274,16 @@ class RobotRun:
 
         self._record_lost_sessions()  # a kill between a session's checkpoint and its record
         # session 0: the prior knowledge (and a fleet's pooled facts), trained before the robot starts
-        took_pooled = self.pooled is not None and c.prior == "thor_u" and self.learner.session == 0
+        took_pooled = self.pooled is not None and prior.general and self.learner.session == 0
         if took_pooled:  # a new home: they are trained with its prior
             self._take_pooled(0)
-        if c.prior == "thor_u" and self.learner.session == 0:
+        if prior.general and self.learner.session == 0:
             self._train_prior(thor_train)
-        elif c.prior == "none" and not self.sessions.records():
+        elif not prior.general and not self.sessions.records():
             self._train_prior(None)
         if self.kb.current_session < 1:
             self.kb.begin_session(1)
-        trained_robot = self.learner.session - (1 if c.prior == "thor_u" else 0)
+        trained_robot = self.learner.session - prior.sessions_before_the_robot
         if trained_robot >= self.kb.current_session:  # crashed between checkpoint and KB update
             self.kb.begin_session(trained_robot + 1)
         n = self.kb.current_session
@@ -330,8 +293,7 @@ class RobotRun:
         if came and n > 1:
             self.log(f"session {n}: in the home since sessions 2-{n}: {', '.join(came)}")
         self.sessions.on_arrivals = self._arrived
-        new_facts = sum(self.kb.count_facts(session=n, source=s) for s in HUMAN_SOURCES)
-        self.tree, self.bb = build_tree(ctx, session=n, sessions_done=n - 1, new_facts=new_facts)
+        self.tree, self.bb = build_robot_tree(ctx, self.kb, HUMAN_SOURCES)
         if self.live is not None:
             self._publish_static()
         self._write_scene_json()
@@ -396,23 +358,9 @@ class RobotRun:
         assert self.pooled is not None
         self.log(take_pooled(self.kb, self.pooled, session, withheld=self.exam.withheld))
 
-    def _make_human(self, truth):
-        """The household (bt_robot.hri.household): each member made by its kind's factory, a
-        simulated one with its own seed and rates ([[members]] or ``household`` and human_*)."""
-        from bt_robot.hri.household import Household
-        from bt_robot.hri.kinds import HUMANS, HumanSetup
-
-        c = self.config
-        people = []
-        for i, m in enumerate(c.household_members()):
-            mc = dataclasses.replace(c, human=m.get("kind", c.human),
-                                     human_error_rate=float(m.get("error_rate", c.human_error_rate)),
-                                     human_dont_know_rate=float(m.get("dont_know_rate", c.human_dont_know_rate)),
-                                     seed=c.seed + 7919 * i)
-            person = HUMANS[mc.human].make(HumanSetup(truth, self.ontology, mc, self.live))
-            person.name = m["name"]
-            people.append(person)
-        return Household(people)
+    def _make_human(self, truth: HouseholdTruth) -> Household:
+        """The household of ``truth`` (bt_robot.builders.build_household)."""
+        return build_household(self.config, truth, self.ontology, self.live)
 
     def _make_reasoner(self):
         from bt_robot.reasoner import Reasoner

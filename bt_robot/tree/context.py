@@ -19,9 +19,8 @@ from bt_robot.tree import conditions, rules
 from bt_robot.tree.dialogue import DialogueMemory
 
 if TYPE_CHECKING:
-    from bt_robot.hri.human import Human
     from bt_robot.tree.believing import Beliefs
-    from bt_robot.tree.services import TreeKB, TreeLearner, TreeLive, TreeSessions, TreeTrainer
+    from bt_robot.tree.services import TreeHuman, TreeKB, TreeLearner, TreeLive, TreeSessions, TreeTrainer
     from bt_robot.world.api import World
 
 # Blackboard keys (relative to the tree's namespace).
@@ -88,16 +87,16 @@ class _Remembered(Generic[T]):
 
 @dataclass
 class RobotContext:
-    """The services behaviours act through. ``world`` and ``human`` follow the protocols of
-    :mod:`bt_robot.world` and :mod:`bt_robot.hri`, ``kb``, ``learner``, ``trainer``, ``sessions``
-    and ``live`` those of :mod:`bt_robot.tree.services`; tests pass fakes."""
+    """The services behaviours act through. ``world`` follows the protocol of
+    :mod:`bt_robot.world`; ``human``, ``kb``, ``learner``, ``trainer``, ``sessions`` and ``live``
+    those of :mod:`bt_robot.tree.services`; tests pass fakes."""
 
     config: RunConfig
     ontology: Ontology
     world: World
     kb: TreeKB
     learner: TreeLearner
-    human: Human
+    human: TreeHuman
     trainer: TreeTrainer  # bt_robot.tree.training.TrainingWorker
     reasoner: Callable[[str], str] | None = None  # a person's question -> the robot's answer
     live: TreeLive | None = None  # bt_robot.live.LiveState: the live view, when there is one

@@ -1,12 +1,11 @@
 """The services the behaviours act through, as Protocols: what :class:`RobotContext` holds.
 
-``world`` follows :class:`bt_robot.world.api.World` and ``human``
-:class:`bt_robot.hri.human.Human`; the KB, the embedding, the training worker, the run's
+``world`` follows :class:`bt_robot.world.api.World`; who answers, the KB, the embedding, the training worker, the run's
 sessions and the live view follow the protocols here (the methods the tree calls, with the
 record types they take), so a type checker can follow a detection from
 :func:`bt_robot.tree.phases.observe` into the KB, and a session's training from
 :class:`bt_robot.tree.training.TrainSession` into the run. The real services
-(:class:`bt_robot.kb.KnowledgeBase`, :class:`bt_robot.kge.ContinualLearner`,
+(:class:`bt_robot.hri.household.Household`, :class:`bt_robot.kb.KnowledgeBase`, :class:`bt_robot.kge.ContinualLearner`,
 :class:`bt_robot.tree.training.TrainingWorker`, :class:`bt_robot.sessions.SessionManager`,
 :class:`bt_robot.live.LiveState`) satisfy them; tests pass fakes. The tree imports none of the
 modules above it for them: ``sessions`` lies above the tree.
@@ -18,6 +17,7 @@ from collections.abc import Callable, Iterable
 from typing import TYPE_CHECKING, Any, Protocol
 
 if TYPE_CHECKING:
+    from bt_robot.hri.questions import Question
     from bt_robot.kb.records import QA, BeliefRow, Fact, Observation, Sighting
     from bt_robot.live import GraphFact, PendingQuestion
 
@@ -147,3 +147,23 @@ class TreeLive(Protocol):
 
     def mark_session_done(self) -> None:
         """Facts learnt so far are no longer new."""
+
+
+class TreeHuman(Protocol):
+    """Who the tree asks (a :class:`bt_robot.hri.household.Household`, or one
+    :class:`bt_robot.hri.human.Human`): asked, polled each tick, never blocking."""
+
+    @property
+    def name(self) -> str:
+        """Who answers the question under way."""
+        ...
+
+    def ask(self, q: Question, now: float) -> None:
+        """Poses ``q``; returns at once."""
+
+    def poll(self, now: float) -> str | None:
+        """The answer text once it has arrived (returned once), else None."""
+        ...
+
+    def close(self) -> None:
+        """Releases what the human holds."""
