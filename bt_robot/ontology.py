@@ -315,7 +315,9 @@ def entity_key(label_or_key: str, kind: Kind) -> str:
 def _parse_turtle(graph, path: Path) -> None:
     try:
         graph.parse(path, format="turtle")
-    except Exception as exc:  # rdflib raises BadSyntax and others, with the line in the text
+    except OSError as exc:
+        raise DataFileError(path, None, f"cannot be read ({exc.strerror or exc})") from None
+    except (SyntaxError, ValueError) as exc:  # rdflib's BadSyntax (a SyntaxError) has the line in its text; not UTF-8: ValueError
         text = str(exc)
         m = re.search(r"line (\d+)", text)
         line = int(m.group(1)) if m else None

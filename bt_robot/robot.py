@@ -554,8 +554,9 @@ class RobotRun:
             if obj is not None:
                 try:
                     obj.close()
-                except Exception:  # noqa: BLE001
-                    pass
+                except Exception as exc:  # noqa: BLE001 - close() runs in a finally: an error closing one part
+                    # (SAPIEN's renderer, a person's thread) must neither stop the KB's closing nor hide the run's error
+                    self.log(f"closing the {name}: {type(exc).__name__}: {exc}")
         if self._opened:
             self.kb.close()
             self._opened = False

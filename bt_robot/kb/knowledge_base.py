@@ -96,7 +96,7 @@ class KnowledgeBase:
         backend = open_backend(location, create and not read_only, update_url, read_only=read_only)
         try:
             return cls(backend, ontology or default_ontology(), str(location))
-        except BaseException:
+        except BaseException:  # whatever stops the KB being built (an interrupt too): the store's lock is let go, re-raised
             backend.close()
             raise
 
@@ -613,7 +613,8 @@ class KnowledgeBase:
                 raise UserError(oxigraph_syntax("query", sparql, exc)) from None
             except UserError:
                 raise
-            except Exception as exc:  # evaluation errors of a user's query
+            except Exception as exc:  # a user's query failing to evaluate: pyoxigraph and rdflib's algebra document
+                # no error types (OSError, ValueError, TypeError, KeyError seen); each becomes a one-line UserError
                 raise UserError(f"query failed: {type(exc).__name__}: {exc}") from None
 
     # ---- export / import ---------------------------------------------------------------------

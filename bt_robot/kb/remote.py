@@ -101,7 +101,8 @@ class SparqlHttp:
         fmt = "xml" if "xml" in ctype else "json"
         try:
             return Result.parse(io.BytesIO(raw), format=fmt)
-        except Exception as exc:  # a parser's error, whatever its type
+        except Exception as exc:  # rdflib's result parsers raise what their format's library raises (json,
+            # xml.sax, KeyError on a missing field): an endpoint's unreadable answer, whatever its type, is a UserError
             raise UserError(f"SPARQL endpoint {self.query_url}: unreadable answer ({ctype or 'no content type'}): "
                             f"{type(exc).__name__}: {str(exc)[:200]}") from None
 

@@ -107,7 +107,7 @@ class OxigraphBackend(Backend):
                                 f"({_first_line(exc)}); it may be damaged: restore it from a backup") from None
             if new:  # written once the store exists: a FORMAT file always means a store was made
                 _write_format(self.directory)
-        except BaseException:
+        except BaseException:  # whatever stops the store opening (an interrupt too): the lock is let go, re-raised
             self.lock.release()
             raise
         self._terms: dict = {}

@@ -51,7 +51,8 @@ class TrainingWorker:
         def run() -> None:
             try:
                 self._result = job(self._cancel.is_set)
-            except BaseException:  # noqa: BLE001 - handed over to the tick thread
+            except BaseException:  # noqa: BLE001 - any failure of the job, whatever it is (torch's, a bug, an
+                # interrupt in this thread), would die with the thread: handed over to the tick thread, which raises it
                 self._error = traceback.format_exc()
             finally:
                 self._done.set()
