@@ -32,11 +32,20 @@ def test_reliabilities_are_estimated_and_ordered():
 
 def test_three_people_outvote_one_liar():
     for seed in range(3):  # a share of true guesses as the embedding group's prior says (0.2)
-        model, truth = simulate({"ana": 0.1, "bo": 0.1, "cy": 0.1}, rate=0.2, seed=seed)
-        one = sum((c.holds != truth[c.triple]) for c in model.claims if c.person == "ana")
+        model, truth = simulate({"ana": 0.05, "bo": 0.05, "cy": 0.4}, rate=0.2, seed=seed)  # cy: wrong 2 times in 5
+
+        def said(t, person):
+            return next(c.holds for c in model.claims_on(t) if c.person == person)
+
+        lies = [t for t, v in truth.items() if said(t, "cy") != v]
+        outvoted = [t for t in lies if said(t, "ana") == said(t, "bo") == truth[t]]  # the two others told the truth
+        assert len(outvoted) > 60
+        assert all((model.belief(t) > 0.5) == truth[t] for t in outvoted)  # believed against the liar, every time
         majority = sum((sum(c.holds for c in model.claims_on(t)) >= 2) != v for t, v in truth.items())
         wrong = sum((model.belief(t) > 0.5) != v for t, v in truth.items())
-        assert wrong <= majority < one / 2  # as good as a vote of three, far better than one person
+        assert wrong <= majority < len(lies) / 4  # as good as a vote of three, far better than the liar alone
+        acc = {r.person: r.accuracy for r in model.reliabilities()}
+        assert acc["cy"] < min(acc["ana"], acc["bo"]) - 0.2  # and the liar is known as one
 
 
 def test_a_person_who_says_yes_to_everything_is_not_believed():

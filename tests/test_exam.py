@@ -44,8 +44,29 @@ def test_an_exam_triple_the_scene_shows_belongs_to_the_home():
 
 
 def test_the_home_exam_depends_on_the_seed_only():
-    assert _exam(seed=3)[2] == _exam(seed=3)[2]
-    assert _exam(seed=3)[2].home != _exam(seed=4)[2].home
+    import os
+    import random
+
+    spec, prior, exam = _exam(seed=3)
+    rng = random.Random(1)
+
+    def shuffled(xs):
+        xs = list(xs)
+        return rng.sample(xs, len(xs))
+
+    # the order its inputs come in does not count ...
+    again = build_exam(shuffled({o.cls for o in spec.objects}), shuffled(spec.class_facts()), shuffled(SPLITS["train"]),
+                       shuffled(SPLITS["valid"]), shuffled(SPLITS["test"]), shuffled(prior), 0.42, 3)
+    assert again == exam
+    # ... nor the process (another interpreter, its own string hashing, draws the same) ...
+    code = ("import json, sys; sys.argv = ['x']; from tests.test_exam import _exam; "
+            "print(json.dumps([list(t) for t in _exam(seed=3)[2].home]))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**os.environ, "PYTHONHASHSEED": "12345"}, cwd=str(SCENES_DIR.parent))
+    assert json.loads(out.stdout) == [list(t) for t in exam.home]
+    # ... while the seed does
+    other = _exam(seed=4)[2]
+    assert other.home != exam.home and len(other.home) == len(exam.home)
 
 
 @pytest.mark.parametrize("kind,error_rate", [("yes_no", 0.0), ("open", 0.0), ("yes_no", 0.3), ("open", 0.3)])

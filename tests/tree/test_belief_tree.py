@@ -169,16 +169,22 @@ def test_the_live_graph_shows_doubted_answers_with_their_belief_and_who_said_the
 
     live = LiveState()
     ctx, tree = robot([KnownLiar("liar", True), KnownLiar("honest", False)], live=live)
-    run_questions(ctx, tree, 12)
+    drawn_doubted: dict = {}  # triple -> who said it, for each fact the page drew as doubted after some answer
+    for n in range(1, 13):  # the page after every answer: a doubted answer may be settled by the next one
+        run_questions(ctx, tree, n)
+        rows = {r.triple: r for r in ctx.kb.beliefs()}
+        for f in live.facts:
+            if f.status == "doubted":  # drawn as doubted only while the robot doubts it, with its belief
+                t = (f.head, f.relation, f.tail)
+                assert rows[t].status == "doubted" and f.belief == pytest.approx(rows[t].belief, abs=0.01)
+                assert f.belief < 0.95 and f.person in ("liar", "honest")
+                drawn_doubted[t] = f.person
+    assert any(person == "liar" and t not in TRUE for t, person in drawn_doubted.items()), drawn_doubted  # a lie
     facts = {(f.head, f.relation, f.tail): f for f in live.facts}
     rows = {r.triple: r for r in ctx.kb.beliefs()}
-    doubted = [f for f in facts.values() if f.status == "doubted"]
     held = [f for f in facts.values() if f.status == "held" and f.source != "prior"]
     assert held and all(f.belief is not None and f.belief >= 0.95 and f.person for f in held)
-    for f in doubted:  # drawn as doubted only while the robot doubts it
-        assert rows[(f.head, f.relation, f.tail)].status == "doubted" and f.person in ("liar", "honest")
     gone = [t for t, r in rows.items() if r.status in ("disbelieved", "retracted") and t in facts]
-    assert doubted or gone  # the liar was doubted at least once
     assert all(facts[t].status == "retracted" for t in gone)  # no longer drawn
 
 
