@@ -1,6 +1,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from bt_robot.live import ChatLine, GraphFact, PendingQuestion, RobotState, TreeNode, TreeSnapshot
 from bt_robot.viz import text as T
@@ -121,3 +122,75 @@ def test_people_facts_list_shows_belief_person_and_status_escaped():
     assert "0.31" in lines[4] and "**doubted**" in lines[4] and "&lt;b&gt;Ben&lt;/b&gt;" in lines[4]  # doubted first
     assert "0.97" in lines[5] and "Ann" in lines[5] and "<b>" not in md
     assert people_facts_markdown([]) == "_No facts from people yet._"
+
+
+# ---- the panels themselves (bt_robot.viz.panels), on a real page server (127.0.0.1) -------------
+
+
+@pytest.fixture
+def page():
+    from bt_robot.live import LiveState
+    from bt_robot.viz import serve
+
+    live = LiveState()
+    view = serve(live)
+    try:
+        yield live, view
+    finally:
+        view.stop()
+
+
+def test_the_page_is_made_of_the_panels_each_following_parts_of_the_live_state(page):
+    from bt_robot.viz import panels as P
+
+    live, view = page
+    kinds = {type(p) for p in view.panels.values()}
+    assert {P.StatusPanel, P.QuestionPanel, P.TreePanel, P.ChatPanel, P.LearningPanel} <= kinds
+    assert all(isinstance(p, P.Panel) and p.name == name for name, p in view.panels.items())
+    assert {part for p in view.panels.values() for part in p.follows} >= {"tree", "robot", "question", "chat", "learning"}
+
+
+def test_the_status_and_tree_panels_show_the_latest_tick(page):
+    live, view = page
+    status, tree = view.panels["status"], view.panels["tree"]
+    live.publish_tree(_snap())
+    live.publish_robot(RobotState(1.0, 2.0, 0.5, 0.8, False, "2026-01-01T00:00:00+00:00", False, 3, "asking"))
+    status.update("robot")
+    tree.update("tree")
+    assert "tree 9.5 Hz" in status.md.content and "asking, session 3" in status.md.content
+    assert tree.md.content == T.tree_markdown(_snap()) and "Is the mug \\| in?" in tree.bb_md.content
+
+
+def test_the_question_panel_enables_its_answers_only_while_a_question_is_pending(page):
+    live, view = page
+    panel = view.panels["question"]
+    live.set_question(PendingQuestion("q7", "Is the mug in the kitchen?", "yes_no"))
+    panel.update("question")
+    assert panel.shown.id == "q7" and not any(b.disabled for b in panel.buttons) and not panel.send.disabled
+    panel.submit("")
+    assert "Type an answer first" in panel.md.content
+    panel.submit("yes")
+    assert live.take_answer("q7") == "yes" and "Sent" in panel.md.content and "&#39;yes&#39;" in panel.md.content
+    live.set_question(None)
+    panel.update("question")
+    assert panel.shown is None and all(b.disabled for b in panel.buttons) and panel.send.disabled
+
+
+def test_the_chat_and_learning_panels_show_the_conversation_and_the_sessions(page):
+    live, view = page
+    chat, learning = view.panels["chat"], view.panels["learning"]
+    live.say("robot", "Is the mug in the kitchen?")
+    live.say("human", "yes")
+    chat.update("chat")
+    assert chat.history_md.content.index("yes") < chat.history_md.content.index("Is the mug")  # newest first
+    chat.ask_text.value = "Where is the mug?"
+    live.ask_handler = lambda q: "In the kitchen."
+    chat.ask()
+    assert "**Robot**: In the kitchen" in chat.ask_md.content
+    learning.update("learning")
+    assert "No learning session" in learning.md.content and not learning.metric_plot.visible
+    live.publish_learning([{"session": 1, "loss": [1.0, 0.5], "valid_mrr": [0.1, 0.2], "valid_hits10": [0.3, 0.4],
+                            "home_exam": {"mrr": 0.25, "hits10": 0.5}, "confirmed_share": 0.6}])
+    learning.update("learning")
+    assert "1 sessions" in learning.md.content and "MRR 0.250" in learning.md.content
+    assert learning.metric_plot.visible and learning.loss_plot.visible
