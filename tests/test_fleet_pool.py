@@ -74,21 +74,35 @@ def test_a_home_holds_the_new_pooled_facts_as_fleet_facts_less_its_exam_and_what
 
 def test_a_resume_knows_the_pooled_facts_the_live_dialogue_knew(tmp_path):
     """A correction naming a tail a fleet pooled closes its (class, relation) live (the robot knew
-    it); the memory a resume rebuilds from the KB must close it too."""
+    it); the memory a resume rebuilds from the KB must close it too: both sides are checked, the
+    live one through the tree's own write (phases.store_answer) and the resumed one from the KB."""
+    import random
     from datetime import datetime, timezone
 
-    from bt_robot.kb.records import QA
+    from bt_robot.config import RunConfig
+    from bt_robot.hri.questions import make_yes_no
+    from bt_robot.ontology import default_ontology
+    from bt_robot.tree import RobotContext, phases
+    from bt_robot.tree.context import Guess
     from bt_robot.tree.dialogue import DialogueMemory
 
     t0 = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
-    with KnowledgeBase.open(tmp_path / "kb") as kb:
+    onto = default_ontology()
+    with KnowledgeBase.open(tmp_path / "kb", onto) as kb:
         kb.begin_session(1)
         kb.add_facts([Fact("mug.o", "HasMat", "ceramic.m", "fleet", session=1, person="home_1/ana")])
-        pooled = Fact("mug.o", "HasMat", "ceramic.m", "human-corrected", session=1, person="bo", question_id="q1-p1-1")
-        kb.record_answer(QA("q1-p1-1", "Is a mug made of plastic?", "yes_no", t0, "no, ceramic", t0, "bo", "corrected",
-                            session=1, head="mug.o", relation="HasMat", tail="plastic.m",
-                            claims=(("plastic.m", False), ("ceramic.m", True))), pooled)
+        ctx = RobotContext(config=RunConfig(), ontology=onto, world=SimpleNamespace(clock=SimpleNamespace(now=t0)),
+                           kb=kb, learner=SimpleNamespace(), human=SimpleNamespace(name="bo"),
+                           trainer=SimpleNamespace(), log=lambda s: None, rng=random.Random(0))
+        q = make_yes_no("mug.o", "HasMat", "plastic.m", onto)  # "Is a mug made of plastic?" "no, ceramic"
+        phases.store_answer(ctx, q, "no, ceramic", "corrected", ("mug.o", "HasMat", "ceramic.m"), t0,
+                            Guess("mug.o", "HasMat", "plastic.m", 0.3, "embedding", None, None))
         assert kb.fact_rows(sources=["human-corrected"]) == []  # held already: kept as an answer, not a new fact
-        memory = DialogueMemory.from_kb(kb)
-    assert ("mug.o", "HasMat") in memory.complete
-    assert ("mug.o", "HasMat", "plastic.m") in memory.rejected
+        live = ctx.memory
+        resumed = DialogueMemory.from_kb(kb)
+    for memory in (live, resumed):  # the live dialogue knew the pooled tail, and so does the resume
+        assert ("mug.o", "HasMat") in memory.complete
+        assert ("mug.o", "HasMat", "plastic.m") in memory.rejected
+    # the rest alike too ("asked" is counted live when phase A chooses the question, not run here)
+    state = ("rejected", "undecided", "unanswerable", "complete", "dont_know", "retries", "retries_answered")
+    assert {k: getattr(resumed, k) for k in state} == {k: getattr(live, k) for k in state}
