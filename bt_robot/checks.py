@@ -276,9 +276,13 @@ def build(cls: type[T], table: dict[str, Any], section: str) -> T:
 
 
 def check_ranges(obj: Any, section: str) -> None:
-    """A UserError naming the first field of dataclass instance ``obj`` whose value lies outside
-    the range it declares (:func:`within`): ``section.field must be ..., got value``."""
+    """A UserError naming the first field of dataclass instance ``obj`` (or of a dataclass it
+    holds) whose value lies outside the range it declares (:func:`within`):
+    ``section.field must be ..., got value``."""
     for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
         r = field_range(f)
         if r is not None:
-            _in_range(getattr(obj, f.name), r, f"{section}.{f.name}")
+            _in_range(value, r, f"{section}.{f.name}")
+        elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+            check_ranges(value, f"{section}.{f.name}")

@@ -68,8 +68,8 @@ class BatteryConfig:
     """How the battery drains with distance and time and charges at the dock."""
 
     capacity_wh: float = field(default=100.0, metadata=within(0, lo_open=True))
-    drain_per_metre: float = field(default=0.004, metadata=within(0, 1))  # fraction of full charge per metre driven
-    drain_per_hour: float = field(default=0.05, metadata=within(0, 1))  # fraction of full charge per simulated hour (idle load)
+    drain_per_metre: float = field(default=0.004, metadata=within(0))  # fraction of full charge per metre driven
+    drain_per_hour: float = field(default=0.05, metadata=within(0))  # fraction of full charge per simulated hour (idle load)
     charge_per_hour: float = field(default=0.5, metadata=within(0))  # fraction of full charge gained per simulated hour at the dock
     initial_level: float = field(default=1.0, metadata=within(0, 1))
 
@@ -83,7 +83,7 @@ class ClockConfig:
     )
     night_start_hour: float = field(default=22.0, metadata=within(0, 24, hi_open=True))  # night from this hour ...
     night_end_hour: float = field(default=7.0, metadata=within(0, 24, hi_open=True))  # ... to this hour (wraps midnight)
-    time_acceleration: float = field(default=1.0, metadata=within(0, 10_000, lo_open=True))  # simulated seconds per wall-clock second, for live runs
+    time_acceleration: float = field(default=1.0, metadata=within(0, 1e6, lo_open=True))  # simulated seconds per wall-clock second, for live runs
 
 
 @dataclass

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from bt_robot.checks import check_ranges
 from bt_robot.errors import UserError
 from bt_robot.world.api import Detection, Pose2D, WorldConfig
 from bt_robot.world.battery import Battery
@@ -31,21 +32,8 @@ class NavigationError(UserError):
 
 
 def _check_config(c: WorldConfig) -> None:
-    n = c.noise
-    for name, v in (("noise.miss_rate", n.miss_rate), ("noise.confusion_rate", n.confusion_rate)):
-        if not 0.0 <= v <= 1.0:
-            raise UserError(f"WorldConfig {name} must be in [0, 1], got {v}")
-    if c.camera_width < 16 or c.camera_height < 16:
-        raise UserError(f"WorldConfig camera size must be at least 16x16, got {c.camera_width}x{c.camera_height}")
-    if not 10.0 <= c.camera_fovy_deg <= 150.0:
-        raise UserError(f"WorldConfig camera_fovy_deg must be in [10, 150], got {c.camera_fovy_deg}")
-    if c.max_speed <= 0 or c.max_turn_rate <= 0:
-        raise UserError("WorldConfig max_speed and max_turn_rate must be positive")
-    b = c.battery
-    if b.capacity_wh <= 0 or min(b.drain_per_metre, b.drain_per_hour, b.charge_per_hour) < 0:
-        raise UserError("WorldConfig battery: capacity must be positive, drain and charge rates >= 0")
-    if c.clock.time_acceleration <= 0:
-        raise UserError("WorldConfig clock.time_acceleration must be positive")
+    """The ranges WorldConfig's fields declare (bt_robot.world.api), for a config built in code."""
+    check_ranges(c, "world")
 
 
 def _wrap(a: float) -> float:

@@ -139,7 +139,7 @@ def test_bad_world_config_is_a_user_error(spec):
     from bt_robot.errors import UserError
     from bt_robot.world import NoiseConfig
 
-    with pytest.raises(UserError, match="miss_rate must be in"):
+    with pytest.raises(UserError, match=r"world.noise.miss_rate must be between 0 and 1, got 1.5"):
         make_world(spec, WorldConfig(render=False, noise=NoiseConfig(miss_rate=1.5)))
     with pytest.raises(UnknownNameError, match="robot model"):
         make_world(spec, WorldConfig(render=False, robot="stretch"))
