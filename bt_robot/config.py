@@ -51,6 +51,20 @@ PRIOR_KNOWLEDGE: Registry[PriorKnowledge] = Registry("prior knowledge")
 PRIOR_KNOWLEDGE.add("thor_u", PriorKnowledge("thor_u", general=True))
 PRIOR_KNOWLEDGE.add("none", PriorKnowledge("none", general=False))
 PRIORS = tuple(PRIOR_KNOWLEDGE)
+
+
+@dataclass(frozen=True)
+class SessionValidation:
+    """How a robot session stops early: a registered kind. ``on_prior``: validated on the
+    household graph's validation split (the best epoch measured); else a fixed number of epochs."""
+
+    name: str
+    on_prior: bool
+
+
+SESSION_VALIDATIONS: Registry[SessionValidation] = Registry("session validation")
+SESSION_VALIDATIONS.add("prior", SessionValidation("prior", on_prior=True))
+SESSION_VALIDATIONS.add("none", SessionValidation("none", on_prior=False))
 TAIL_RULES = ("experience_first", "embedding")
 BELIEFS = ("dawid_skene", "trust")
 MEMBER_KEYS = ("name", "kind", "error_rate", "dont_know_rate")
@@ -111,6 +125,11 @@ class RunConfig:
         return PRIOR_KNOWLEDGE[self.prior]
 
     @property
+    def validation(self) -> SessionValidation:
+        """The registered session validation ``session_validation`` names (checked by :meth:`validate`)."""
+        return SESSION_VALIDATIONS[self.session_validation]
+
+    @property
     def belief_model(self) -> str:
         """The [belief] table's model: dawid_skene (the default) or trust."""
         return str(self.belief.get("model", "dawid_skene"))
@@ -147,7 +166,7 @@ class RunConfig:
         HUMANS.check(self.human, "run.human", where)
         check_choice(self.tail_rule, TAIL_RULES, "run.tail_rule", where)
         PRIOR_KNOWLEDGE.check(self.prior, "run.prior", where)
-        check_choice(self.session_validation, ("none", "prior"), "run.session_validation", where)
+        SESSION_VALIDATIONS.check(self.session_validation, "run.session_validation", where)
         check_choice(self.belief_model, BELIEFS, "belief.model", where)
         try:
             self.belief_config()

@@ -124,7 +124,7 @@ class SessionManager:
         counters = {k: v - self._counters_at_start.get(k, 0) for k, v in ctx.counters.items()}
         beliefs = self.belief_summary()  # on the tick thread, which alone changes the beliefs
         self._counters_at_end = dict(ctx.counters)  # the next session's start, once this one is recorded
-        valid = self.prior_valid if ctx.config.session_validation == "prior" else None
+        valid = self.prior_valid if ctx.config.validation.on_prior else None
         ctx.learner.config.epochs = ctx.config.session_epochs  # without validation: a fixed number
         if valid is None:
             ctx.learner.config.valid_scope = "session"  # no early stopping on earlier sessions' validation either

@@ -17,21 +17,38 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Protocol
 
 from bt_robot.checks import Registry
 from bt_robot.hri.human import Human
+
+if TYPE_CHECKING:
+    from bt_robot.hri.truth import HouseholdTruth
+    from bt_robot.live import LiveState
+    from bt_robot.ontology import Ontology
+
+
+class HumanSettings(Protocol):
+    """The run's settings a simulated person reads (a :class:`bt_robot.config.RunConfig`; hri
+    lies below the run's settings and does not import them)."""
+
+    human_error_rate: float
+    human_dont_know_rate: float
+    human_delay: tuple[float, float]
+    human_silence_rate: float
+    human_closed_world: bool
+    seed: int
 
 
 @dataclass(frozen=True)
 class HumanSetup:
     """What a factory may use: the household truth (what a simulated person knows), the
-    ontology, the run's config and the live view (None without one)."""
+    ontology, the run's settings and the live view (None without one)."""
 
-    truth: Any  # bt_robot.hri.truth.HouseholdTruth
-    ontology: Any  # bt_robot.ontology.Ontology
-    config: Any  # bt_robot.config.RunConfig
-    live: Any = None  # bt_robot.live.LiveState
+    truth: HouseholdTruth
+    ontology: Ontology
+    config: HumanSettings
+    live: LiveState | None = None
 
 
 @dataclass(frozen=True)
@@ -68,7 +85,8 @@ def simulated(setup: HumanSetup) -> Human:
 
     c = setup.config
     return SimulatedHuman(setup.truth, setup.ontology, error_rate=c.human_error_rate,
-                          dont_know_rate=c.human_dont_know_rate, delay=tuple(c.human_delay),
+                          dont_know_rate=c.human_dont_know_rate,
+                          delay=(float(c.human_delay[0]), float(c.human_delay[1])),
                           silence_rate=c.human_silence_rate, seed=c.seed, closed_world=bool(c.human_closed_world))
 
 
