@@ -17,7 +17,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", type=Path, metavar="RUN_DIR", help="continue a run that stopped or was killed")
     p.add_argument("--sessions", type=int, help="learning sessions to complete (default 6)")
     p.add_argument("--scene", help="scene file or name in scenes/ (default: default)")
-    p.add_argument("--prior", choices=["thor_u", "none"], help="prior knowledge (default thor_u)")
+    from bt_robot.config import PRIOR_KNOWLEDGE
+
+    p.add_argument("--prior", choices=list(PRIOR_KNOWLEDGE), help="prior knowledge (default thor_u)")
     from bt_robot.tree.conditions import TRAINING_CONDITIONS
 
     p.add_argument("--condition", choices=list(TRAINING_CONDITIONS), help="when to train (default facts): "
