@@ -17,14 +17,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", type=Path, metavar="RUN_DIR", help="continue a run that stopped or was killed")
     p.add_argument("--sessions", type=int, help="learning sessions to complete (default 6)")
     p.add_argument("--scene", help="scene file or name in scenes/ (default: default)")
-    p.add_argument("--prior", choices=["thor_u", "none"], help="prior knowledge (default thor_u)")
+    from bt_robot.config import PRIOR_KNOWLEDGE
+
+    p.add_argument("--prior", choices=list(PRIOR_KNOWLEDGE), help="prior knowledge (default thor_u)")
     from bt_robot.tree.conditions import TRAINING_CONDITIONS
 
     p.add_argument("--condition", choices=list(TRAINING_CONDITIONS), help="when to train (default facts): "
                    + "; ".join(f"{k.name}: {k.help}" for k in TRAINING_CONDITIONS.values()))
-    from bt_robot.config import RELATION_RULES
+    from bt_robot.tree.rules import RELATION_RULES
 
-    p.add_argument("--relation-rule", choices=RELATION_RULES,
+    p.add_argument("--relation-rule", choices=list(RELATION_RULES),
                    help="which relation to ask about (default least_known; see docs/robot.md)")
     p.add_argument("--facts-per-session", type=int, help="'facts' condition: new facts per session (default 15)")
     from bt_robot.hri.kinds import HUMANS
@@ -98,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
     from bt_robot.config import load_config
     from bt_robot.hri.kinds import HUMANS
     from bt_robot.robot import run_robot
+    from bt_robot.tree.context import check_settings
 
     if args.resume is not None:
         run_dir = args.resume
@@ -110,6 +113,7 @@ def run(args: argparse.Namespace) -> int:
             "relation_rule": args.relation_rule, "household": args.household,
         }
         config = load_config(args.config, overrides)
+        check_settings(config, str(args.config) if args.config is not None else "defaults")
         if args.belief is not None:
             config.belief = {**config.belief, "model": args.belief}
         run_dir = args.run_dir or Path("runs") / dt.datetime.now().strftime("run-%Y%m%d-%H%M%S")

@@ -51,7 +51,8 @@ class TrainingWorker:
         def run() -> None:
             try:
                 self._result = job(self._cancel.is_set)
-            except BaseException:  # noqa: BLE001 - handed over to the tick thread
+            except BaseException:  # noqa: BLE001 - any failure of the job, whatever it is (torch's, a bug, an
+                # interrupt in this thread), would die with the thread: handed over to the tick thread, which raises it
                 self._error = traceback.format_exc()
             finally:
                 self._done.set()
@@ -100,7 +101,7 @@ class TrainingCondition(RobotBehaviour):
 class TrainSession(RobotBehaviour):
     """Trains the embedding on the session's facts in the worker; RUNNING until it is done.
 
-    ``ctx.sessions`` (a :class:`bt_robot.robot.SessionManager`) prepares the job on the tick
+    ``ctx.sessions`` (a :class:`bt_robot.sessions.SessionManager`) prepares the job on the tick
     thread (reads the KB) and finishes it on the tick thread (KB session counter, metrics).
     """
 
@@ -111,6 +112,8 @@ class TrainSession(RobotBehaviour):
     def initialise(self) -> None:
         self.bb.set(K.ACTIVITY, "training")
         if not self.ctx.trainer.started:
+            if self.ctx.sessions is None:
+                raise RuntimeError("TrainSession needs ctx.sessions (the run's bt_robot.sessions.SessionManager)")
             job = self.ctx.sessions.prepare()
             self.ctx.trainer.start(job)
             self.ctx.log(f"session {self.ctx.kb.current_session}: training started")
@@ -124,6 +127,7 @@ class TrainSession(RobotBehaviour):
         if error is not None:
             self.ctx.log(f"training failed:\n{error}")
             raise RuntimeError(f"training session failed:\n{error}")
+        assert self.ctx.sessions is not None  # initialise() started the job through it
         summary = self.ctx.sessions.finish(result)
         self.bb.set(K.NEW_FACTS, 0)
         self.bb.set(K.SESSION, self.ctx.kb.current_session)
