@@ -27,7 +27,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-HUMAN_SOURCES = ("human-confirmed", "human-corrected")
+from bt_robot.kb.records import HUMAN_SOURCES
+
 TAUGHT_SOURCES = HUMAN_SOURCES + ("fleet",)
 """What a session trains on: its people's new facts, and a fleet's pooled facts (bt_robot.fleet)."""
 

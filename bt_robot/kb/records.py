@@ -15,6 +15,8 @@ SOURCES = ("prior", "human-confirmed", "human-corrected", "predicted", "fleet")
 robot's fleet confirmed, pooled on the fleet's shared server; see bt_robot.fleet)."""
 HELD_SOURCES = ("prior", "human-confirmed", "human-corrected", "fleet")
 """The sources of what the robot holds true (a prediction is not held)."""
+HUMAN_SOURCES = ("human-confirmed", "human-corrected")
+"""The sources of what people in the robot's home told it."""
 
 OUTCOMES = ("confirmed", "corrected", "rejected", "unknown", "timeout")
 """How a question ended."""

@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 from bt_robot.belief import BeliefConfig, BeliefModel, Claim
-from bt_robot.kb.records import BeliefRow
+from bt_robot.kb.records import HUMAN_SOURCES, BeliefRow
 
 Triple = tuple[str, str, str]
 SPATIAL = ("ObjInRoom", "ObjOnLoc", "ObjInLoc")
@@ -55,8 +55,6 @@ class Beliefs:
     # ---- the run's past -------------------------------------------------------------------------
     def load(self, kb) -> None:
         """The KB's prior knowledge (gold), held person-given facts and every answer's claims."""
-        from bt_robot.sessions import HUMAN_SOURCES
-
         rows = kb.fact_rows()
         self.model.set_gold((h, r, t) for h, r, t, src, _ in rows if src == "prior")
         self.held = {(h, r, t) for h, r, t, src, _ in rows if src in HUMAN_SOURCES}

@@ -14,30 +14,17 @@ from datetime import datetime
 from typing import TYPE_CHECKING
 
 import py_trees
-from py_trees.common import Access, Status
+from py_trees.common import Status
 from typing_extensions import override
 
 from bt_robot.tree import context as K
 from bt_robot.tree import phases
+from bt_robot.tree.behaviour import RobotBehaviour
 from bt_robot.tree.context import Guess, RobotContext
 
 if TYPE_CHECKING:
     from bt_robot.hri import ParsedAnswer, Question
     from bt_robot.tree.phases import Stored
-
-
-
-class RobotBehaviour(py_trees.behaviour.Behaviour):
-    """A behaviour with the robot's context and a blackboard client in the tree's namespace."""
-
-    def __init__(self, name: str, ctx: RobotContext, reads: tuple[str, ...] = (), writes: tuple[str, ...] = ()):
-        super().__init__(name)
-        self.ctx = ctx
-        self.bb = self.attach_blackboard_client(name=name, namespace=ctx.namespace)
-        for key in reads:
-            self.bb.register_key(key=key, access=Access.READ)
-        for key in writes:
-            self.bb.register_key(key=key, access=Access.WRITE)
 
 
 class NextDetection(RobotBehaviour):

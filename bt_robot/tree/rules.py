@@ -81,7 +81,7 @@ def confident(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -
 @relation_rule("expected")
 def expected(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
     """The relation whose best open guess the robot expects most to be confirmed."""
-    from bt_robot.tree.phases import expected_confirmation, experience_tail
+    from bt_robot.tree.estimates import expected_confirmation, experience_tail
 
     def value(o: Option) -> float:
         p = expected_confirmation(ctx, head, o.relation, len(o.known), o.tails)[1]

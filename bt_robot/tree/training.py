@@ -16,8 +16,8 @@ from py_trees.common import Status
 from typing_extensions import override
 
 from bt_robot.tree import context as K
+from bt_robot.tree.behaviour import RobotBehaviour
 from bt_robot.tree.context import RobotContext
-from bt_robot.tree.interaction import RobotBehaviour
 
 
 class TrainingWorker:

@@ -1,6 +1,8 @@
 """Headless tick tests in py_trees' style: a fake world, scripted humans, real KB and embedding."""
 
 from bt_robot.tree import context as K
+from bt_robot.tree import estimates
+
 from .conftest import memory_state, statuses, tick, tick_until
 from .fakes import FakeWorld, ScriptedHuman, mug_on_counter
 
@@ -260,10 +262,10 @@ def test_expected_rule_asks_the_relation_with_the_highest_expected_confirmation(
         known = ctx.kb.known_tails("mug.o", r.name)
         tails = phases.open_tails(ctx, "mug.o", r, known)
         if tails:
-            values[r.name] = phases.expected_confirmation(ctx, "mug.o", r, len(known), tails)[1]
+            values[r.name] = estimates.expected_confirmation(ctx, "mug.o", r, len(known), tails)[1]
     assert values[rel.name] == max(values.values())
-    assert phases.answered_rate(ctx, "HasMat") == (4 - 3 + 1) / (4 + 2)
-    assert phases.answered_rate(ctx, "ObjUsedTo") == 0.5  # nothing asked yet: even odds
+    assert estimates.answered_rate(ctx, "HasMat") == (4 - 3 + 1) / (4 + 2)
+    assert estimates.answered_rate(ctx, "ObjUsedTo") == 0.5  # nothing asked yet: even odds
 
 
 def test_resume_restores_what_not_to_ask_again(make_robot):
@@ -351,7 +353,7 @@ def test_an_embedding_guess_is_scored_by_its_share_of_the_models_belief(make_rob
     g = phases.guess(ctx, det, "d1")
     assert g.source == "untrained"
     share = ctx.learner.tail_probabilities(g.head, g.relation,
-                                           candidates=phases.candidates(ctx, ctx.ontology.relation(g.relation)))
+                                           candidates=estimates.candidates(ctx, ctx.ontology.relation(g.relation)))
     assert abs(g.score - share[g.tail]) < 1e-9
     open_ = phases.open_tails(ctx, g.head, ctx.ontology.relation(g.relation))
     assert g.tail in open_ and all(share[g.tail] >= share[t] - 1e-9 for t in open_)  # the best open tail
@@ -362,15 +364,15 @@ def test_expected_rule_takes_what_the_sighting_itself_says_when_it_is_surer_than
     from bt_robot.tree import phases
 
     ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman([]), relation_rule="expected")
-    for r in phases.EXPERIENCE_RELATIONS:  # the person could name no place for ten other classes
+    for r in estimates.EXPERIENCE_RELATIONS:  # the person could name no place for ten other classes
         for i in range(10):
             ctx.asked[(f"thing{i}.o", r)] = 1
             ctx.unanswerable.add((f"thing{i}.o", r))
     rel, _, _ = phases.choose_relation(ctx, "mug.o")
-    assert rel.name not in phases.EXPERIENCE_RELATIONS  # by its estimate alone, a place is a poor question
+    assert rel.name not in estimates.EXPERIENCE_RELATIONS  # by its estimate alone, a place is a poor question
     sure = mug_on_counter(confidence=0.999)  # ... but the sighting says where the mug is
     rel, tails, _ = phases.choose_relation(ctx, "mug.o", sure)
-    assert rel.name in phases.EXPERIENCE_RELATIONS and phases.experience_tail(ctx, sure, rel.name) in tails
+    assert rel.name in estimates.EXPERIENCE_RELATIONS and estimates.experience_tail(ctx, sure, rel.name) in tails
 
 
 def test_a_person_who_knows_nothing_leaves_nothing_stored_and_closes_each_pair(make_robot):
