@@ -35,6 +35,7 @@ from bt_robot.language.questions import (
     RELATION_OF,
     SEE_VERBS,
     SUBJECT_KINDS,
+    Form,
     ParsedQuestion,
     parse_question,
 )
@@ -98,29 +99,31 @@ class Reasoner:
                     if q2 is not None and not q2.unknown_subject:
                         return self.answer(text)
                 return self._unknown_subject(q)
-            if q.form == "seen_in":
-                return self._seen_in(q)
-            if q.form == "seen":
-                return self._seen_all(q)
-            if q.form == "what_on":
-                ans = self._what_on_now(q) if q.specific else None
-                return ans or self._what_on_usually(q)
-            if q.form == "where" and q.subject.endswith(".o") and q.specific:
-                ans = self._where_seen(q)
-                if ans is not None:
-                    return ans
-            if q.form == "where" and q.instance is None:
-                # "where is the fridge?": a piece of furniture the robot never saw as an object
-                loc = next((k for k in q.alternatives if k.endswith(".l")), None)
-                if loc is not None and not self._known_tails(q.subject, q.relation or "") \
-                        and self._known_tails(loc, "LocInRoom"):
-                    return self._general(replace(q, subject=loc, relation="LocInRoom", specific=False,
-                                                 alternatives=()))
-            return self._general(q)
+            return FORM_ROUTES.get(q.form, Reasoner._general)(self, q)
         except UserError as exc:
             return ReasonerAnswer(f"I could not answer that: {exc}", "help")
         except Exception as exc:  # never let a question crash the robot
             return ReasonerAnswer(f"Sorry, something went wrong while answering ({type(exc).__name__}: {exc}).", "help")
+
+    # ---- the routes of the forms (FORM_ROUTES) ---------------------------------------------------------
+    def _what_on(self, q: ParsedQuestion) -> ReasonerAnswer:
+        """"what is on the counter?": what the robot saw there, else what is usually there."""
+        ans = self._what_on_now(q) if q.specific else None
+        return ans or self._what_on_usually(q)
+
+    def _where(self, q: ParsedQuestion) -> ReasonerAnswer:
+        """"where is the mug?": where the robot saw it, else what it knows and guesses."""
+        if q.subject.endswith(".o") and q.specific:
+            ans = self._where_seen(q)
+            if ans is not None:
+                return ans
+        if q.instance is None:
+            # "where is the fridge?": a piece of furniture the robot never saw as an object
+            loc = next((k for k in q.alternatives if k.endswith(".l")), None)
+            if loc is not None and not self._known_tails(q.subject, q.relation or "") \
+                    and self._known_tails(loc, "LocInRoom"):
+                return self._general(replace(q, subject=loc, relation="LocInRoom", specific=False, alternatives=()))
+        return self._general(q, unseen=q.specific and q.subject.endswith(".o"))
 
     # ---- experience ----------------------------------------------------------------------------------
     @staticmethod
@@ -333,7 +336,9 @@ class Reasoner:
                               f"confirmed): {verdict} (score {share:.2f}{than}).", "general", predictions=preds,
                               question=q)
 
-    def _general(self, q: ParsedQuestion) -> ReasonerAnswer:
+    def _general(self, q: ParsedQuestion, unseen: bool = False) -> ReasonerAnswer:
+        """What the robot knows and guesses of (subject, relation); ``unseen``: first say the
+        robot has not seen the object asked about."""
         if q.asked_tail:
             return self._yes_no_general(q)
         if q.relation is None:
@@ -347,7 +352,7 @@ class Reasoner:
                    and p.score >= self.min_score][:3]
         label = self.ontology.label
         parts: list[str] = []
-        if q.form == "where" and q.specific and head.endswith(".o"):
+        if unseen:
             parts.append(f"I have not seen {q.instance or indefinite(label(head))}.")
         if known_sorted:
             tails = [label(t) + (f" (score {score[t]:.2f})" if t in score else "") for t in known_sorted[:5]]
@@ -409,5 +414,15 @@ class Reasoner:
         return ReasonerAnswer(f"I did not understand \"{text.strip()}\". " + _examples(), "help")
 
 
-__all__ = ["EXAMPLES", "FORMS", "GENERAL_MARKERS", "QUESTION_WORDS", "RELATION_OF", "ROUTES", "SEE_VERBS",
+FORM_ROUTES: dict[str, Callable[[Reasoner, ParsedQuestion], ReasonerAnswer]] = {
+    Form.SEEN_IN: Reasoner._seen_in,
+    Form.SEEN: Reasoner._seen_all,
+    Form.WHAT_ON: Reasoner._what_on,
+    Form.WHERE: Reasoner._where,
+}
+"""How each question form is answered; a form not here is answered from general knowledge
+(:meth:`Reasoner._general`). A new form: its words in :mod:`bt_robot.language.questions` and,
+when general knowledge does not answer it, one method registered here."""
+
+__all__ = ["EXAMPLES", "FORM_ROUTES", "FORMS", "Form", "GENERAL_MARKERS", "QUESTION_WORDS", "RELATION_OF", "ROUTES", "SEE_VERBS",
            "SUBJECT_KINDS", "ParsedQuestion", "Reasoner", "ReasonerAnswer", "parse_question"]

@@ -9,7 +9,8 @@
 * ``entity`` — (open questions) a known entity of the relation's range kind; ``sure`` is False
   when it was matched loosely (a typo, two candidates), and the caller should check back.
 * ``new_entity`` — (open questions) a thing of the right kind the ontology lacks; ``entity`` is
-  the key it would get (``garage.r``), NOT yet added (``Ontology.add_entity`` does that).
+  the key it would get (``garage.r``), NOT yet added (``Ontology.add_entity`` does that), and
+  ``sure`` is False: the robot checks a word it does not know back before it makes it an entity.
 * ``unparsed`` — nothing usable; ``note`` says why, in words the robot can say.
 
 For yes_no and check_back questions a bare name decides by itself: the guessed tail means yes,
@@ -18,9 +19,12 @@ another name means no with that correction. Deterministic and fast (dictionary l
 
 from __future__ import annotations
 
+import unicodedata
 from dataclasses import dataclass, field
+from enum import StrEnum
 
 from bt_robot.hri.questions import Question
+from bt_robot.kb.records import QuestionKind
 from bt_robot.language.matching import (
     Mention,
     content_words,
@@ -30,17 +34,33 @@ from bt_robot.language.matching import (
     name_index,
     words,
 )
+from bt_robot.language.typed import as_kept, looks_like_code
 from bt_robot.ontology import Ontology, entity_key, indefinite
 
-ANSWER_KINDS = ("yes", "no", "unknown", "entity", "new_entity", "unparsed")
+
+class AnswerKind(StrEnum):
+    """What kind of thing an answer says (see the module's docstring)."""
+
+    YES = "yes"
+    NO = "no"
+    UNKNOWN = "unknown"
+    ENTITY = "entity"
+    NEW_ENTITY = "new_entity"
+    UNPARSED = "unparsed"
+
+
+ANSWER_KINDS = tuple(AnswerKind)
+NAMED = frozenset({AnswerKind.NO, AnswerKind.ENTITY, AnswerKind.NEW_ENTITY})
+"""Answer kinds that may name a tail ("no, the bedroom", "the bedroom")."""
 MAX_WORDS = 40  # an answer is short; a pasted essay is read only this far
+MAX_NAME_LETTERS = 24  # a word longer than this is not taken for a new name
 
 
 @dataclass(frozen=True)
 class ParsedAnswer:
     """What an answer says: its kind, the entity it names, and how sure the reading is."""
 
-    kind: str  # one of ANSWER_KINDS
+    kind: AnswerKind
     entity: str | None = None  # entity key (for yes: the confirmed tail)
     sure: bool = True  # False: matched loosely, check back before storing
     new: bool = False  # entity is not in the ontology yet (kind new_entity, or a no's correction)
@@ -253,7 +273,7 @@ def _weak_yes(tokens: list[str]) -> bool:
 SELF_CORRECTION = frozenset({"mean", "meant", "actually", "sorry", "wait", "rather", "correction"})
 
 
-def _polarity(tokens: list[str]) -> str | None:
+def _polarity(tokens: list[str]) -> AnswerKind | None:
     """'yes', 'no' or None, from the first words (after fillers) or a clear word anywhere;
     after "I mean" / "actually" the later words win ("yes.. I mean no")."""
     marks = [i for i, w in enumerate(tokens) if w in SELF_CORRECTION]
@@ -264,26 +284,26 @@ def _polarity(tokens: list[str]) -> str | None:
     return _polarity_of(tokens)
 
 
-def _polarity_of(tokens: list[str]) -> str | None:
+def _polarity_of(tokens: list[str]) -> AnswerKind | None:
     t = list(tokens)
     while t and t[0] in LEADING_FILLER and len(t) > 1 and not _starts_with(t, YES + NO):
         t = t[1:]
     no = _starts_with(t, NO)
     yes = _starts_with(t, YES)
     if no and (not yes or len(no) >= len(yes)):
-        return "no"
+        return AnswerKind.NO
     if yes:
         # "yes it is not" / "sure, not there" are rare; a following negator flips "it is"/"it does".
         rest = t[len(yes):]
         if rest[:1] == ["not"] or (yes[0] in ("it", "that") and rest[:1] == ["not"]):
-            return "no"  # "probably not", "it is not"
-        return "yes"
+            return AnswerKind.NO  # "probably not", "it is not"
+        return AnswerKind.YES
     for w in t:
         if w in ("no", "nope", "nah", "not", "never", "wrong", "incorrect", "isn"):
-            return "no"
+            return AnswerKind.NO
     for w in t:
         if w in ("yes", "yeah", "yep", "yup", "correct", "right", "exactly", "indeed"):
-            return "yes"
+            return AnswerKind.YES
     return None
 
 
@@ -292,14 +312,17 @@ def parse_answer(text: str, question: Question, ontology: Ontology) -> ParsedAns
     """What the person meant by ``text`` in answer to ``question`` (see the module doc)."""
     rel = ontology.relation(question.relation)
     kind = rel.range
+    raw = as_kept(text)
+    text = unicodedata.normalize("NFKC", raw)
     tokens = words(text[:MAX_WORDS * 12])[:MAX_WORDS]
-    raw = text
     if not tokens:
-        return ParsedAnswer("unparsed", note="I did not hear an answer.", text=raw)
-    if _is_own_question(raw, tokens):  # "where is the bathroom?": not an answer to the robot's question
-        return ParsedAnswer("unparsed", note="that sounds like a question of yours", text=raw)
+        return ParsedAnswer(AnswerKind.UNPARSED, note="I did not hear an answer.", text=raw)
+    if looks_like_code(text):  # a query, a tag: not an answer in words
+        return ParsedAnswer(AnswerKind.UNPARSED, note="that looks like code, not an answer in words", text=raw)
+    if _is_own_question(text, tokens):  # "where is the bathroom?": not an answer to the robot's question
+        return ParsedAnswer(AnswerKind.UNPARSED, note="that sounds like a question of yours", text=raw)
     if all(w in HEDGE_ONLY for w in tokens) and not _starts_with(tokens, YES + NO):
-        return ParsedAnswer("unknown", hedged=True, note="you were not sure", text=raw)  # "maybe", "could be"
+        return ParsedAnswer(AnswerKind.UNKNOWN, hedged=True, note="you were not sure", text=raw)  # "maybe", "could be"
     index = name_index(ontology, kind)
     exclude = frozenset({question.head}) if rel.domain == rel.range else frozenset()
     # "no idea" and "dunno" are tested first: they start like a no.
@@ -312,10 +335,10 @@ def parse_answer(text: str, question: Question, ontology: Ontology) -> ParsedAns
         mentions = [m for m in mentions if m.end <= i or m.start >= i + len(p)]
     positive = [m for m in mentions if not m.negated]
     polarity = None if unknown_at is not None and not _starts_with(tokens, NO + YES) else _polarity(tokens)
-    if unknown_at is not None and polarity == "no" and _starts_with(tokens, UNKNOWN):
+    if unknown_at is not None and polarity is AnswerKind.NO and _starts_with(tokens, UNKNOWN):
         polarity = None  # "no idea" is not a no
 
-    if question.kind == "open":
+    if question.kind is QuestionKind.OPEN:
         return _open(raw, tokens, question, ontology, index, positive, mentions, polarity, unknown_at, hedged, exclude)
     return _closed(raw, tokens, question, ontology, index, positive, mentions, polarity, unknown_at, hedged, exclude)
 
@@ -336,37 +359,37 @@ def _closed(raw, tokens, q, ontology, index, positive, mentions, polarity, unkno
     named_guess = any(m.key == guess for m in positive)
     correction, others = _pick(positive, guess)
     if polarity is None and unknown_at is not None and correction is None:
-        return ParsedAnswer("unknown", hedged=True, text=raw)
-    if polarity == "yes" and not named_guess and _weak_yes(tokens):
+        return ParsedAnswer(AnswerKind.UNKNOWN, hedged=True, text=raw)
+    if polarity is AnswerKind.YES and not named_guess and _weak_yes(tokens):
         head_words = frozenset(ontology.label(q.head).split())
         if correction is not None or content_words(tokens, index, head_words | POLARITY_WORDS):
             polarity = None  # "it's in the bedroom", "it's on the table": what follows decides
-    if polarity == "yes":
+    if polarity is AnswerKind.YES:
         if correction is not None and not named_guess:
             # "yes, the bathroom" to "is it in the kitchen?": the name contradicts the yes; check back.
-            return ParsedAnswer("no", correction, sure=False, hedged=hedged, candidates=others,
+            return ParsedAnswer(AnswerKind.NO, correction, sure=False, hedged=hedged, candidates=others,
                                 note=f"you said yes but named the {ontology.label(correction)}", text=raw)
-        return ParsedAnswer("yes", guess, hedged=hedged, text=raw)
-    if polarity == "no":
+        return ParsedAnswer(AnswerKind.YES, guess, hedged=hedged, text=raw)
+    if polarity is AnswerKind.NO:
         if correction is not None:
-            return ParsedAnswer("no", correction, sure=not others, hedged=hedged, candidates=others, text=raw)
+            return ParsedAnswer(AnswerKind.NO, correction, sure=not others, hedged=hedged, candidates=others, text=raw)
         loose = _loose(tokens, q, ontology, index, exclude | ({guess} if guess else set()))
         if loose is not None:
-            return ParsedAnswer("no", loose.entity, sure=loose.sure and not loose.new, new=loose.new, hedged=hedged,
+            return ParsedAnswer(AnswerKind.NO, loose.entity, sure=loose.sure and not loose.new, new=loose.new, hedged=hedged,
                                 candidates=loose.candidates, note=loose.note, text=raw)
-        return ParsedAnswer("no", hedged=hedged, text=raw)
+        return ParsedAnswer(AnswerKind.NO, hedged=hedged, text=raw)
     # No yes or no: a bare name decides.
     if named_guess and correction is None:
-        return ParsedAnswer("yes", guess, hedged=hedged, text=raw)
+        return ParsedAnswer(AnswerKind.YES, guess, hedged=hedged, text=raw)
     if correction is not None:
-        return ParsedAnswer("no", correction, sure=not others, hedged=hedged, candidates=others, text=raw)
+        return ParsedAnswer(AnswerKind.NO, correction, sure=not others, hedged=hedged, candidates=others, text=raw)
     if unknown_at is not None:
-        return ParsedAnswer("unknown", hedged=True, text=raw)
+        return ParsedAnswer(AnswerKind.UNKNOWN, hedged=True, text=raw)
     loose = _loose(tokens, q, ontology, index, exclude)
     if loose is not None and loose.entity == guess:
-        return ParsedAnswer("yes", guess, sure=loose.sure, hedged=hedged, note=loose.note, text=raw)
+        return ParsedAnswer(AnswerKind.YES, guess, sure=loose.sure, hedged=hedged, note=loose.note, text=raw)
     if loose is not None:
-        return ParsedAnswer("no", loose.entity, sure=False, new=loose.new, hedged=hedged,
+        return ParsedAnswer(AnswerKind.NO, loose.entity, sure=False, new=loose.new, hedged=hedged,
                             candidates=loose.candidates, note=loose.note, text=raw)
     return _unparsed(raw, tokens, q, ontology, "yes or no")
 
@@ -375,16 +398,17 @@ def _open(raw, tokens, q, ontology, index, positive, mentions, polarity, unknown
     """open: a name of the range kind, known or new."""
     key, others = _pick(positive, None)
     if key is not None:
-        return ParsedAnswer("entity", key, sure=not others, hedged=hedged, candidates=others, text=raw)
+        return ParsedAnswer(AnswerKind.ENTITY, key, sure=not others, hedged=hedged, candidates=others, text=raw)
     if unknown_at is not None:
-        return ParsedAnswer("unknown", hedged=True, text=raw)
+        return ParsedAnswer(AnswerKind.UNKNOWN, hedged=True, text=raw)
     loose = _loose(tokens, q, ontology, index, exclude)
     if loose is not None:
-        return ParsedAnswer("new_entity" if loose.new else "entity", loose.entity, sure=loose.sure,
-                            new=loose.new, hedged=hedged, candidates=loose.candidates, note=loose.note, text=raw)
-    if polarity == "no" and len(content_words(tokens, index)) == 0:
+        # a name the robot does not know is never sure: it is checked back before it becomes an entity
+        return ParsedAnswer(AnswerKind.NEW_ENTITY if loose.new else AnswerKind.ENTITY, loose.entity,
+                            sure=loose.sure and not loose.new, new=loose.new, hedged=hedged, candidates=loose.candidates, note=loose.note, text=raw)
+    if polarity is AnswerKind.NO and len(content_words(tokens, index)) == 0:
         # "no" / "nowhere" to an open question: the person declines; store nothing.
-        return ParsedAnswer("unknown", note="you did not name one", text=raw)
+        return ParsedAnswer(AnswerKind.UNKNOWN, note="you did not name one", text=raw)
     return _unparsed(raw, tokens, q, ontology, indefinite(ontology.relation(q.relation).range.label))
 
 
@@ -396,9 +420,10 @@ def _loose(tokens, q, ontology, index, exclude) -> ParsedAnswer | None:
     if m is not None:
         sure = fuzzy_is_sure(m, rivals)
         note = "" if sure else f"I am not sure I understood \"{' '.join(content_words(tokens, None, extra))}\""
-        return ParsedAnswer("entity", m.key, sure=sure, candidates=tuple(rivals), note=note)
+        return ParsedAnswer(AnswerKind.ENTITY, m.key, sure=sure, candidates=tuple(rivals), note=note)
     content = content_words(tokens, None, extra)
-    if not content or len(content) > 3 or not all(w.isalpha() for w in content) or len("".join(content)) < 3:
+    if not content or len(content) > 3 or not all(w.isalpha() and len(w) <= MAX_NAME_LETTERS for w in content) \
+            or len("".join(content)) < 3:
         return None
     if _names_other_kind(content, q, ontology):
         return None
@@ -413,7 +438,7 @@ def _loose(tokens, q, ontology, index, exclude) -> ParsedAnswer | None:
     key = entity_key(" ".join(content), kind)
     if key in exclude:
         return None
-    return ParsedAnswer("new_entity", key, sure=True, new=True,
+    return ParsedAnswer(AnswerKind.NEW_ENTITY, key, sure=True, new=True,
                         note=f"\"{' '.join(content)}\" is new to me")
 
 
@@ -455,8 +480,9 @@ def _unparsed(raw, tokens, q, ontology, wanted: str) -> ParsedAnswer:
         note = (f"the {ontology.label(other)} is {indefinite(ontology.kind_of(other).label)}, "
                 f"but I need {indefinite(rel.range.label)}; please answer {wanted}")
     else:
-        note = f"I did not understand \"{raw.strip()}\"; please answer {wanted}, or say \"I don't know\""
-    return ParsedAnswer("unparsed", note=note, text=raw)
+        said = raw.strip() if len(raw.strip()) <= 60 else raw.strip()[:57] + "..."
+        note = f"I did not understand \"{said}\"; please answer {wanted}, or say \"I don't know\""
+    return ParsedAnswer(AnswerKind.UNPARSED, note=note, text=raw)
 
 
 
@@ -469,7 +495,7 @@ def parse_correction(text: str, head: str, relation: str, stored_tail: str, onto
 
     q = make_yes_no(head, relation, stored_tail, ontology, id="say-back")
     got = parse_answer(text, q, ontology)
-    if got.kind != "no":
+    if got.kind is not AnswerKind.NO:
         return None
     if (got.entity is None or got.new) and not set(words(text)) & _NEGATIONS:
         return None
@@ -496,4 +522,4 @@ def _is_own_question(raw: str, tokens: list[str]) -> bool:
     return opens or raw.strip().endswith("?")
 
 
-__all__ = ["ANSWER_KINDS", "ParsedAnswer", "parse_answer", "parse_correction"]
+__all__ = ["ANSWER_KINDS", "NAMED", "AnswerKind", "ParsedAnswer", "parse_answer", "parse_correction"]

@@ -4,7 +4,8 @@ Three kinds (the method's phase B and C):
 
 * ``yes_no``: confirm a guess, "Is the mug in the kitchen?"
 * ``open``: ask for the right tail after a no, "Where is the mug, then? Which room?"
-* ``check_back``: make sure a loosely matched name was meant, "Did you mean the countertop?"
+* ``check_back``: make sure a loosely matched name was meant, "Did you mean the countertop?", or
+  that a name the robot does not know is a thing of the kind wanted, "Is a garage a room?"
 """
 
 from __future__ import annotations
@@ -13,9 +14,13 @@ import itertools
 import uuid
 from dataclasses import dataclass
 
-from bt_robot.ontology import Ontology
+from bt_robot.kb.records import QuestionKind
+from bt_robot.ontology import Ontology, indefinite
 
-QUESTION_KINDS = ("yes_no", "open", "check_back")
+QUESTION_KINDS = (QuestionKind.YES_NO, QuestionKind.OPEN, QuestionKind.CHECK_BACK)
+"""The kinds of question the robot asks."""
+THINGS = ("Object", "Location", "Room")
+"""Range kinds whose members are named with "the" ("the kitchen"; a material is named in quotes)."""
 _ids = itertools.count(1)
 # A token of this process: ids are "q<session>-<token>-<n>", so the questions a resumed run asks
 # never take the ids of those asked before it (each process counts from 1 again). A robot's run
@@ -42,7 +47,7 @@ class Question:
     """One question; ``tail`` is the guessed tail (yes_no), the candidate (check_back) or None (open)."""
 
     id: str
-    kind: str  # "yes_no" | "open" | "check_back"
+    kind: QuestionKind  # one of QUESTION_KINDS
     text: str
     head: str
     relation: str
@@ -53,6 +58,7 @@ class Question:
     def __post_init__(self) -> None:
         if self.kind not in QUESTION_KINDS:
             raise ValueError(f"question kind {self.kind!r}: expected one of {', '.join(QUESTION_KINDS)}")
+        object.__setattr__(self, "kind", QuestionKind(self.kind))
 
 
 def make_yes_no(head: str, relation: str, tail: str, ontology: Ontology, *, session: int = 0,
@@ -60,7 +66,7 @@ def make_yes_no(head: str, relation: str, tail: str, ontology: Ontology, *, sess
     """'Is the mug in the kitchen?' for (mug.o, ObjInRoom, kitchen.r)."""
     rel = ontology.relation(relation)
     text = rel.yes_no_question(ontology.label(head), ontology.label(tail))
-    return Question(id or new_id(session), "yes_no", text, head, rel.name, tail, session, detection_id)
+    return Question(id or new_id(session), QuestionKind.YES_NO, text, head, rel.name, tail, session, detection_id)
 
 
 def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
@@ -68,22 +74,25 @@ def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
     """'Where is the mug, then? Which room?' for (mug.o, ObjInRoom)."""
     rel = ontology.relation(relation)
     text = rel.open_question(ontology.label(head))
-    return Question(id or new_id(session), "open", text, head, rel.name, None, session, detection_id)
+    return Question(id or new_id(session), QuestionKind.OPEN, text, head, rel.name, None, session, detection_id)
 
 
 def make_check_back(candidate_key: str, question: Question, ontology: Ontology, *, new: bool | None = None,
                     id: str | None = None) -> Question:
-    """'Did you mean the countertop?' about the answer to ``question``.
-
-    ``new`` (default: the key is not in the ontology) adds that the name is new to the robot.
+    """'Did you mean the countertop?' about the answer to ``question``; about a name the robot
+    does not know (``new``, by default: the key is not in the ontology), whether it is a thing of
+    the kind the relation's range wants: 'Is a garage a room?'.
     """
     rel = ontology.relation(question.relation)
     label = ontology.label(candidate_key)
     if new is None:
         new = candidate_key not in ontology.entities
-    name = f"the {label}" if rel.range.name in ("Object", "Location", "Room") else f"\"{label}\""
-    text = f"Did you mean {name}?" + (f" I don't know that {rel.range.label} yet." if new else "")
-    return Question(id or new_id(question.session), "check_back", text, question.head, rel.name,
+    if new:
+        text = f"Is {indefinite(label)} {indefinite(rel.range.label)}?"
+    else:
+        name = f"the {label}" if rel.range.name in THINGS else f'"{label}"'
+        text = f"Did you mean {name}?"
+    return Question(id or new_id(question.session), QuestionKind.CHECK_BACK, text, question.head, rel.name,
                     candidate_key, question.session, question.detection_id)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import queue
 import sys
 import threading
@@ -9,13 +10,18 @@ from typing import IO
 
 from bt_robot.hri.questions import Question
 
+MAX_LINE = 4096
+"""Characters of a line read as the answer."""
+
 
 class TerminalHuman:
     """Reads one line per question; the tick thread only polls a queue, so it never blocks.
 
     The reader thread starts at the first question and reads a line only while a question is
     pending, so text typed earlier is not taken for an answer to a later question. At end of
-    input (Ctrl-D, a closed pipe) the human stays silent from then on.
+    input (Ctrl-D, a closed pipe) the human stays silent from then on. Bytes that are not text
+    in the input's encoding are read as U+FFFD, and a line is read at most :data:`MAX_LINE`
+    characters far (the rest of it is skipped): whatever is typed is an answer.
     """
 
     def __init__(self, input: IO[str] = sys.stdin, output: IO[str] = sys.stdout, name: str = "terminal",
@@ -28,6 +34,12 @@ class TerminalHuman:
         self._thread: threading.Thread | None = None
         self._closed = threading.Event()
         self.eof = False
+        reconfigure = getattr(input, "reconfigure", None)  # a text stream over bytes (sys.stdin)
+        if reconfigure is not None:
+            try:
+                reconfigure(errors="replace")
+            except (ValueError, OSError, io.UnsupportedOperation):  # a stream that cannot change: read as it is
+                pass
 
     def ask(self, q: Question, now: float) -> None:
         """Put the question ``q`` to the person (``now``: the simulated time, seconds)."""
@@ -62,10 +74,25 @@ class TerminalHuman:
             if self._closed.is_set():
                 return
             self._wanted.clear()
-            line = self.input.readline()
-            if not line:
+            line = self._line()
+            if line is None:
                 self.eof = True
                 return
             qid = self._current  # the line answers the question on screen when it was typed
             if qid is not None:
-                self._answers.put((qid, line.rstrip("\n")))
+                self._answers.put((qid, line))
+
+    def _line(self) -> str | None:
+        """The next line (at most :data:`MAX_LINE` characters of it), None at end of input."""
+        try:
+            line = self.input.readline(MAX_LINE)
+            if not line:
+                return None
+            rest = line
+            while not rest.endswith("\n"):  # a long line: skip the rest of it
+                rest = self.input.readline(MAX_LINE)
+                if not rest:
+                    break
+        except (OSError, ValueError):  # the input was closed under the reader
+            return None
+        return line.rstrip("\n")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from bt_robot.hri.questions import Question
+from bt_robot.language.typed import as_kept
 from bt_robot.live import LiveState, PendingQuestion
 
 
@@ -34,6 +35,7 @@ class WebHuman:
         text = self.live.take_answer(self._current.id)
         if text is None:
             return None
+        text = as_kept(text)  # the chat shows no escapes nor control characters
         self._current = None
         if self.echo:
             self.live.say("human", text)

@@ -36,7 +36,7 @@ from bt_robot.kb.quads import (
     retraction,
 )
 from bt_robot.kb.queries import render_update, with_delete_data
-from bt_robot.kb.records import HELD_SOURCES, QA, BeliefRow, Fact, Observation, Sighting, Triple
+from bt_robot.kb.records import HELD_SOURCES, QA, BeliefRow, Fact, Observation, QuestionKind, Sighting, Triple
 from bt_robot.kb.results import QueryResult, from_rdflib
 from bt_robot.kb.sparql import QUERY_FORMS, oxigraph_syntax, parse_or_raise, refuse_unless_query, sparql_form
 from bt_robot.kb.store import Backend, RemoteBackend, open_backend
@@ -465,7 +465,7 @@ class KnowledgeBase:
             asked_at = to_datetime(asked)
             if asked_at is None:  # Q.ANSWERS requires bt:askedAt: a store that lacks it is damaged
                 raise UserError(f"question {qid} has no bt:askedAt (bt-robot check reports what else is wrong)")
-            out.append(QA(str(qid), str(text), str(kind), asked_at, opt(answer), to_datetime(answered),
+            out.append(QA(str(qid), str(text), QuestionKind.of_record(str(kind), str(qid)), asked_at, opt(answer), to_datetime(answered),
                           opt(person), str(outcome), int(s.toPython()), key_of(h) if h is not None else None,
                           key_of(r) if r is not None else None, key_of(t) if t is not None else None,
                           facts.get(str(f)) if f is not None else None,

@@ -9,16 +9,34 @@ from __future__ import annotations
 import difflib
 import re
 from dataclasses import dataclass
+from enum import StrEnum
 
 from bt_robot.language.matching import FILLER, Mention, find_mentions, fuzzy_mention, name_index, singular, words
 from bt_robot.language.times import time_phrase
 from bt_robot.ontology import Ontology, entity_key
 
-__all__ = ["EXAMPLES", "FORMS", "GENERAL_MARKERS", "QUESTION_WORDS", "RELATION_OF", "SEE_VERBS", "SUBJECT_KINDS",
+__all__ = ["EXAMPLES", "FORMS", "Form", "GENERAL_MARKERS", "QUESTION_WORDS", "RELATION_OF", "SEE_VERBS", "SUBJECT_KINDS",
            "ParsedQuestion", "parse_question"]
 
-FORMS = ("where", "made_of", "used_for", "can_do", "state", "used_on", "effect", "opposite",
-         "what_on", "seen_in", "seen")
+
+
+class Form(StrEnum):
+    """What a question asks (the reasoner answers each by its route, ``bt_robot.reasoner.FORM_ROUTES``)."""
+
+    WHERE = "where"  # where is the mug? / where are mugs usually?
+    MADE_OF = "made_of"  # what is a mug made of?
+    USED_FOR = "used_for"  # what can a knife be used for?
+    CAN_DO = "can_do"  # what can be done with an apple?
+    STATE = "state"  # what state can a laptop be in?
+    USED_ON = "used_on"  # what can a sponge be used on?
+    EFFECT = "effect"  # what happens if you cut something?
+    OPPOSITE = "opposite"  # what undoes opening?
+    WHAT_ON = "what_on"  # what is on the countertop?
+    SEEN_IN = "seen_in"  # which mugs did you see in the kitchen today?
+    SEEN = "seen"  # what did you see today?
+
+
+FORMS = tuple(f.value for f in Form)
 
 # The relation each form asks about, by the kind of its subject.
 RELATION_OF = {
@@ -54,7 +72,7 @@ EXAMPLES = ("where is the mug?", "where are mugs usually?", "what is a mug made 
 class ParsedQuestion:
     """What a question asks: its form, relation, subject (entity key) and how specific it is."""
 
-    form: str  # one of FORMS
+    form: Form
     relation: str | None  # household relation asked about (what_on/seen_in: of the answers)
     subject: str  # entity key: the head asked about, or the location/room for what_on/seen_in
     instance: str | None = None  # "mug_2" when the question names an instance
@@ -94,33 +112,33 @@ def _has(tokens: list[str], *phrases: str) -> bool:
     return any(f" {p} " in joined for p in phrases)
 
 
-def _form(tokens: list[str]) -> str | None:
+def _form(tokens: list[str]) -> Form | None:
     t = set(tokens)
     if t & {"opposite", "inverse", "undo", "undoes", "reverse"}:
-        return "opposite"
+        return Form.OPPOSITE
     if _has(tokens, "what happens", "what happened", "effect of", "effects of", "result of") or \
             (t & {"happens", "happen"} and t & {"if", "when", "after"}):
-        return "effect"
+        return Form.EFFECT
     if _has(tokens, "made of", "made from", "made out of", "what material", "which material", "materials"):
-        return "made_of"
+        return Form.MADE_OF
     if _has(tokens, "used on", "use on", "operate on", "operates on", "work on", "works on", "be used with"):
-        return "used_on"
+        return Form.USED_ON
     if _has(tokens, "used for", "use for", "useful for", "good for", "purpose", "used to", "for what", "is for",
             "are for", "use it for", "use them for", "use a", "use an", "use the"):
-        return "used_for"
+        return Form.USED_FOR
     if _has(tokens, "done with", "do with", "done to", "do to", "happen to", "can you do", "can i do",
             "can be done", "things can you", "actions"):
-        return "can_do"
+        return Form.CAN_DO
     if t & {"state", "states", "condition", "conditions"}:
-        return "state"
+        return Form.STATE
     if "where" in t:
-        return "where"
+        return Form.WHERE
     if tokens[-1] == "for" and t & {"what", "whats"}:
-        return "used_for"  # "what is a knife for?"
+        return Form.USED_FOR  # "what is a knife for?"
     if t & SEE_VERBS:
-        return "seen_in"
+        return Form.SEEN_IN
     if (t & {"on", "in", "inside"}) and (t & {"what", "anything", "something", "whats", "which"}):
-        return "what_on"
+        return Form.WHAT_ON
     return None
 
 
@@ -160,14 +178,14 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
         objs = [m for m in find_mentions(tokens, idx) if any(k.endswith(".o") for k in m.keys)]
         content = [w for w in tokens if w not in FILLER and w not in QUESTION_WORDS]
         if objs and (tokens[0] in ("is", "are", "was", "were") or len(content) == objs[0].end - objs[0].start):
-            form = "where"
+            form = Form.WHERE
     if form is None:
         return None
     mentions = [m for m in find_mentions(tokens, idx) if not (len(m.keys) == 1 and m.keys[0] in ("on.s", "off.s")
                                                                and tokens[m.start] in ("on", "in"))]
     specific_markers = {"the", "my", "your", "our", "this", "that"}
 
-    if form == "seen_in":
+    if form is Form.SEEN_IN:
         place = None
         for m in mentions:
             if m.start > 0 and tokens[m.start - 1] in ("in", "on", "inside") or \
@@ -181,18 +199,18 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
             listing = _has(tokens, "how many") or tokens[0] in ("which", "what", "list", "tell", "name") \
                 or bool(set(tokens) & {"everything", "anything", "things", "objects", "all"})
             if listing:  # "how many apples did you see?", "what did you see today?"
-                return ParsedQuestion("seen", None, obj[1] if obj else "", filter_cls=obj[1] if obj else None,
+                return ParsedQuestion(Form.SEEN, None, obj[1] if obj else "", filter_cls=obj[1] if obj else None,
                                       when=time_phrase(tokens))
             # "have you seen my keys?", "did you see the mug": a where-question about experience
-            form = "where"
+            form = Form.WHERE
         else:
             m = place[0]
             prep = tokens[m.start - 1] if tokens[m.start - 1] in ("in", "on", "inside") else tokens[m.start - 2]
             rel: str | None = "ObjInRoom" if place[1].endswith(".r") else ("ObjOnLoc" if prep == "on" else "ObjInLoc")
-            return ParsedQuestion("seen_in", rel, place[1], filter_cls=obj[1] if obj else None, when=time_phrase(tokens))
+            return ParsedQuestion(Form.SEEN_IN, rel, place[1], filter_cls=obj[1] if obj else None, when=time_phrase(tokens))
 
     kinds = SUBJECT_KINDS[form]
-    if form == "opposite" and set(tokens) & {"undo", "undoes", "reverse", "undoing"}:
+    if form is Form.OPPOSITE and set(tokens) & {"undo", "undoes", "reverse", "undoing"}:
         kinds = "as"  # undoing is done to actions
     got = _pick_mention(mentions, kinds)
     guessed_from = None
@@ -220,20 +238,20 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
     instance = inst_of_label.get(ontology.label(key))
     before = tokens[max(0, mention.start - 2):mention.start]
     general = bool(GENERAL_MARKERS & set(tokens)) or mention.plural or (bool(before) and before[-1] in ("a", "an"))
-    specific = instance is not None or (not general and (bool(specific_markers & set(before)) or form in ("where", "what_on")))
-    if form == "what_on":
+    specific = instance is not None or (not general and (bool(specific_markers & set(before)) or form in (Form.WHERE, Form.WHAT_ON)))
+    if form is Form.WHAT_ON:
         near = tokens[max(0, mention.start - 3):mention.start]
         if suffix == "r":
             rel = "ObjInRoom"
         else:
             rel = "ObjInLoc" if ("in" in near or "inside" in near) and "on" not in near else "ObjOnLoc"
-        return ParsedQuestion("what_on", rel, key, instance, specific=not general, guessed_from=guessed_from)
+        return ParsedQuestion(Form.WHAT_ON, rel, key, instance, specific=not general, guessed_from=guessed_from)
     rel = RELATION_OF.get((form, suffix))
-    if form != "where":
+    if form is not Form.WHERE:
         specific = False  # what things are made of, used for... is general knowledge
     alternatives = tuple(k for k in mention.keys if k != key and (form, k.rsplit(".", 1)[-1]) in RELATION_OF)
     asked_tail = asked_rel = None
-    if form == "where" and tokens[0] in ("is", "are", "was", "were", "does", "do") and suffix == "o":
+    if form is Form.WHERE and tokens[0] in ("is", "are", "was", "were", "does", "do") and suffix == "o":
         for m in mentions:  # "is the mug in the kitchen?", "is the mug on the counter?"
             if m.start <= mention.start:
                 continue
@@ -243,6 +261,6 @@ def parse_question(text: str, ontology: Ontology) -> ParsedQuestion | None:
                 asked_tail = place[1]
                 asked_rel = "ObjInRoom" if asked_tail.endswith(".r") else ("ObjOnLoc" if ask_prep == "on" else "ObjInLoc")
                 break
-    return ParsedQuestion(form, rel, key, instance, specific=specific and form == "where",
+    return ParsedQuestion(form, rel, key, instance, specific=specific and form is Form.WHERE,
                           guessed_from=guessed_from, alternatives=alternatives,
                           asked_tail=asked_tail, asked_relation=asked_rel)

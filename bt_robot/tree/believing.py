@@ -5,20 +5,31 @@ what it doubts and will ask again, and whom it trusts (bt_robot.belief does the 
 of each answer (:meth:`Beliefs.judge`); it returns what to store in the same atomic KB write as
 the answer: whether the answer's fact is held (stored as a fact and trained on) or only
 doubted (kept as an answer with its belief), held facts the answer's evidence retracts, the
-belief graph's changed rows and each person's estimated reliability. With ``[belief] model =
-"trust"`` every answer is believed, as before this module existed.
+belief graph's changed rows and each person's estimated reliability.
+
+How an answer's fact is decided is the belief policy, chosen once (``[belief] model``) from
+:data:`BELIEF_POLICIES`: ``dawid_skene`` believes by the evidence, ``trust`` believes every
+answer, as before this module existed. Add one with::
+
+    @belief_policy("my_policy")
+    class MyPolicy(BeliefPolicy):
+        \"\"\"One line that says how it decides.\"\"\"
+
+        def decide(self, beliefs, judgement, claims, positive):
+            ...
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from bt_robot.belief import BeliefConfig, BeliefModel, Claim
-from bt_robot.kb.records import HUMAN_SOURCES, BeliefRow
+from bt_robot.kb.records import HUMAN_SOURCES, BeliefRow, BeliefStatus, Group, Source
 
 Triple = tuple[str, str, str]
-SPATIAL = ("ObjInRoom", "ObjOnLoc", "ObjInLoc")
+SPATIAL = ("ObjInRoom", "ObjOnLoc", "ObjInLoc")  # relations whose tails the robot's sightings show
 RECHECK_AFTER = 5  # questions between two answers about one doubted triple (one person: "later")
 
 
@@ -35,17 +46,102 @@ class Judgement:
     contradiction: str | None = None  # what the robot saw that the answer contradicts
 
 
+class BeliefPolicy:
+    """How an answer's fact is decided once its claims are in the model (one instance a run)."""
+
+    name: ClassVar[str] = ""
+    doubts: ClassVar[bool] = True
+    """Whether an answer can be doubted (and a doubted answer asked again)."""
+
+    def decide(self, beliefs: Beliefs, j: Judgement, claims: list[Claim], positive: Triple | None) -> Judgement:
+        """Fills in ``j``: what the answer's claims (added to ``beliefs``' model) change."""
+        raise NotImplementedError
+
+
+BELIEF_POLICIES: dict[str, type[BeliefPolicy]] = {}
+"""The belief policies by name (``[belief] model``)."""
+
+
+def belief_policy(name: str) -> Callable[[type[BeliefPolicy]], type[BeliefPolicy]]:
+    """Registers a belief policy under ``name``."""
+    def register(cls: type[BeliefPolicy]) -> type[BeliefPolicy]:
+        if name in BELIEF_POLICIES:
+            raise ValueError(f"belief policy {name!r} is registered twice")
+        cls.name = name
+        BELIEF_POLICIES[name] = cls
+        return cls
+    return register
+
+
+@belief_policy("trust")
+class Trust(BeliefPolicy):
+    """Every answer is believed: its fact is held at once."""
+
+    doubts = False
+
+    def decide(self, beliefs: Beliefs, j: Judgement, claims: list[Claim], positive: Triple | None) -> Judgement:
+        """Holds the answer's fact."""
+        j.hold = positive
+        return j
+
+
+@belief_policy("dawid_skene")
+class DawidSkene(BeliefPolicy):
+    """Believes by the evidence: a Dawid-Skene model over every person's answers (bt_robot.belief)."""
+
+    def decide(self, beliefs: Beliefs, j: Judgement, claims: list[Claim], positive: Triple | None) -> Judgement:
+        """Refits the model; holds, doubts or retracts by the beliefs it gives."""
+        model = beliefs.model
+        model.fit()
+        if positive is not None and not model.is_gold(positive):
+            j.belief = model.belief(positive)
+            if positive not in beliefs.held:
+                status = model.status(positive, False)
+                if status == BeliefStatus.HELD and positive not in beliefs.retracted:
+                    j.hold = positive
+                else:
+                    j.doubted = positive
+        elif positive is not None:
+            j.hold = positive  # the prior holds it: the answer affirms it
+        for t in sorted(beliefs.held):
+            if model.belief(t) is not None and model.status(t, True) == BeliefStatus.RETRACTED:
+                j.retract.append(t)
+        if j.hold is not None and not model.is_gold(j.hold):
+            beliefs.held.add(j.hold)
+        for t in j.retract:
+            beliefs.held.discard(t)
+            beliefs.retracted.add(t)
+        j.rows = beliefs.changed_rows({c.triple for c in claims} | set(j.retract))
+        j.reliabilities = [(r.person, r.sensitivity, r.specificity, r.answers) for r in model.reliabilities()]
+        return j
+
+
+def policy_named(name: str) -> BeliefPolicy:
+    """The belief policy registered as ``name``; a clear error naming the ones there are."""
+    from bt_robot.errors import UserError
+
+    cls = BELIEF_POLICIES.get(name)
+    if cls is None:
+        raise UserError(f"belief model {name!r} is not one of {', '.join(BELIEF_POLICIES)}")
+    return cls()
+
+
 class Beliefs:
     """The belief model over the run's answers, and what is held, doubted and retracted."""
 
-    def __init__(self, config: BeliefConfig | None = None, model: str = "dawid_skene") -> None:
-        self.trust = model == "trust"
+    def __init__(self, config: BeliefConfig | None = None, model: str = DawidSkene.name) -> None:
+        self.policy = policy_named(model)
         self.model = BeliefModel(config or BeliefConfig())
         self.held: set[Triple] = set()  # person-given triples held true
         self.retracted: set[Triple] = set()  # held once, retracted: never held again in the run
         self._written: dict[Triple, tuple[float, str]] = {}
         self._last_claim: dict[Triple, int] = {}  # triple -> question count at its last answer
         self.asked = 0  # answers judged so far
+
+    @property
+    def trust(self) -> bool:
+        """Every answer is believed (the policy never doubts one)."""
+        return not self.policy.doubts
 
     @property
     def config(self) -> BeliefConfig:
@@ -56,17 +152,17 @@ class Beliefs:
     def load(self, kb) -> None:
         """The KB's prior knowledge (gold), held person-given facts and every answer's claims."""
         rows = kb.fact_rows()
-        self.model.set_gold((h, r, t) for h, r, t, src, _ in rows if src == "prior")
+        self.model.set_gold((h, r, t) for h, r, t, src, _ in rows if src == Source.PRIOR)
         self.held = {(h, r, t) for h, r, t, src, _ in rows if src in HUMAN_SOURCES}
         for row in kb.beliefs():
             self._written[row.triple] = (row.belief, row.status)
-            if row.status == "retracted":
+            if row.status == BeliefStatus.RETRACTED:
                 self.retracted.add(row.triple)
         for qa in kb.answers():
             for tail, holds in qa.claims:
                 t = (qa.head, qa.relation, tail)
-                group = qa.group if tail == qa.tail else (qa.named_group or "open")
-                self.model.add(Claim(t, qa.person or "?", holds, group or "embedding",
+                group = qa.group if tail == qa.tail else (qa.named_group or Group.OPEN)
+                self.model.add(Claim(t, qa.person or "?", holds, group or Group.EMBEDDING,
                                      self.config.hedge_weight if qa.hedged else 1.0, qa.question_id), fit=False)
                 self.asked += 1
                 self._last_claim[t] = self.asked
@@ -79,7 +175,7 @@ class Beliefs:
 
     def pending(self, head: str) -> list[Triple]:
         """Doubted triples about ``head`` the robot would ask again now, most doubtful first."""
-        if self.trust:
+        if not self.policy.doubts:
             return []
         out = []
         for t, last in self._last_claim.items():
@@ -109,48 +205,24 @@ class Beliefs:
             seen = seen_tails(positive[0], positive[1])
             if seen and positive[2] not in seen:
                 j.contradiction = ", ".join(sorted(seen))
-                claims = [Claim(c.triple, c.person, c.holds, "contradicted", c.weight, c.question_id)
-                          if c.triple == positive and c.group == "open" else c for c in claims]
+                claims = [Claim(c.triple, c.person, c.holds, Group.CONTRADICTED, c.weight, c.question_id)
+                          if c.triple == positive and c.group == Group.OPEN else c for c in claims]
             elif seen and positive[2] in seen:
-                claims = [Claim(c.triple, c.person, c.holds, "experience", c.weight, c.question_id)
-                          if c.triple == positive and c.group == "open" else c for c in claims]
+                claims = [Claim(c.triple, c.person, c.holds, Group.EXPERIENCE, c.weight, c.question_id)
+                          if c.triple == positive and c.group == Group.OPEN else c for c in claims]
         for c in claims:
             self.asked += 1
             self._last_claim[c.triple] = self.asked
             self.model.add(c, fit=False)
-        if self.trust:
-            j.hold = positive
-            return j
-        self.model.fit()
-        if positive is not None and not self.model.is_gold(positive):
-            j.belief = self.model.belief(positive)
-            if positive not in self.held:
-                status = self.model.status(positive, False)
-                if status == "held" and positive not in self.retracted:
-                    j.hold = positive
-                else:
-                    j.doubted = positive
-        elif positive is not None:
-            j.hold = positive  # the prior holds it: the answer affirms it
-        for t in sorted(self.held):
-            if self.model.belief(t) is not None and self.model.status(t, True) == "retracted":
-                j.retract.append(t)
-        if j.hold is not None and not self.model.is_gold(j.hold):
-            self.held.add(j.hold)
-        for t in j.retract:
-            self.held.discard(t)
-            self.retracted.add(t)
-        j.rows = self._rows({c.triple for c in claims} | set(j.retract))
-        j.reliabilities = [(r.person, r.sensitivity, r.specificity, r.answers) for r in self.model.reliabilities()]
-        return j
+        return self.policy.decide(self, j, claims, positive)
 
     def status_of(self, t: Triple) -> str:
         """held / doubted / disbelieved / retracted, as the robot stands now."""
         if t in self.retracted:
-            return "retracted"
+            return BeliefStatus.RETRACTED
         return self.model.status(t, t in self.held)
 
-    def _rows(self, touched: set[Triple]) -> list[BeliefRow]:
+    def changed_rows(self, touched: set[Triple]) -> list[BeliefRow]:
         """Rows of the triples an answer spoke of, and of any other whose belief moved (> 0.02) or
         whose status changed since last written."""
         out = []
@@ -166,4 +238,5 @@ class Beliefs:
         return out
 
 
-__all__ = ["Beliefs", "Judgement", "RECHECK_AFTER"]
+__all__ = ["BELIEF_POLICIES", "BeliefPolicy", "Beliefs", "DawidSkene", "Judgement", "RECHECK_AFTER", "Trust",
+           "belief_policy", "policy_named"]

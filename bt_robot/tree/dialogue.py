@@ -27,6 +27,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Protocol
 
+from bt_robot.kb.records import Group, Outcome, QuestionKind, Source
+
 Triple = tuple[str, str, str]
 Pair = tuple[str, str]
 
@@ -37,23 +39,25 @@ RETRY_WORTH = 0.25
 """... while asking someone else after an "I don't know" pays: the share of such second askings
 that got an answer, (answered + 1) / (asked + 2), at least this. Members of a household mostly
 know the same things; where nobody knows, the robot learns to stop asking round."""
-CORRECTION_ID_PREFIX = "c"
-"""The id of a "no, I meant ..." correction's record starts with this (questions' with "q")."""
+NAMES_A_TAIL = frozenset({Outcome.CONFIRMED, Outcome.CORRECTED})
+"""Outcomes of an answer that named a tail (the guess's, or another)."""
+OPEN_QUESTION_FOLLOWS = frozenset({Outcome.REJECTED, Outcome.UNKNOWN})
+"""Outcomes of a yes/no answer after which the robot asks the open question."""
 
 
 @dataclass(frozen=True)
 class Answer:
     """One recorded answer, as the dialogue memory reads it.
 
-    ``kind``: "yes_no", "open" (a check-back's answer is recorded as its open question's) or
-    "correction" ("no, I meant the bathroom" after a say-back). ``guess``: the triple the yes/no
+    ``kind``: yes_no, open (a check-back's answer is recorded as its open question's) or
+    correction ("no, I meant the bathroom" after a say-back). ``guess``: the triple the yes/no
     question asked about (for a correction: the fact taken back); None when not known (an open
     answer's is the yes/no answer's before it). ``known``: the answer's fact's tail was known to
     the robot before the answer. ``verify``: the question asked a doubted answer again.
     """
 
-    kind: str
-    outcome: str
+    kind: QuestionKind
+    outcome: Outcome
     head: str | None
     relation: str | None
     person: str
@@ -66,27 +70,29 @@ class Answer:
     def final(self) -> bool:
         """Whether the answer ends its dialogue: all do but a "no" or "I don't know" to a guess's
         yes/no question, after which the robot asks the open question."""
-        return not (self.kind == "yes_no" and not self.verify and self.outcome in ("rejected", "unknown"))
+        return not (self.kind is QuestionKind.YES_NO and not self.verify and self.outcome in OPEN_QUESTION_FOLLOWS)
 
     @staticmethod
     def from_record(qa: "AnswerRecord", given: set[Triple], last_fact: dict[Pair, Triple]) -> "Answer":
         """The answer a KB record holds, ``given`` the facts known before it and ``last_fact`` the
         last fact recorded for each (class, relation) (what a correction takes back)."""
         fact = _triple(qa.fact)
-        if fact is None and qa.outcome in ("confirmed", "corrected") and qa.head and qa.relation:
+        outcome, kind = Outcome(qa.outcome), QuestionKind.of_record(qa.kind, qa.question_id)
+        if fact is None and outcome in NAMES_A_TAIL and qa.head and qa.relation:
             # the tail the answer named, from its claims (the KB links an answer to a fact record
             # only when the answer stored it: not when the robot held the triple already)
             named = [t for t, holds in qa.claims if holds]
             fact = (qa.head, qa.relation, named[-1]) if named else None
         person = qa.person or "?"
-        if qa.kind == "open" and qa.question_id.startswith(CORRECTION_ID_PREFIX):
+        if kind is QuestionKind.CORRECTION:
             taken_back = last_fact.get((qa.head, qa.relation)) if qa.head and qa.relation else None
-            if qa.outcome == "rejected" and qa.head and qa.relation and qa.tail:
+            if outcome is Outcome.REJECTED and qa.head and qa.relation and qa.tail:
                 taken_back = (qa.head, qa.relation, qa.tail)
-            return Answer("correction", qa.outcome, qa.head, qa.relation, person, taken_back, fact)
-        guess = (qa.head, qa.relation, qa.tail) if qa.kind == "yes_no" and qa.head and qa.relation and qa.tail else None
-        return Answer(qa.kind, qa.outcome, qa.head, qa.relation, person, guess, fact,
-                      known=fact is not None and fact in given, verify=qa.group == "verify")
+            return Answer(kind, outcome, qa.head, qa.relation, person, taken_back, fact)
+        guess = (qa.head, qa.relation, qa.tail) if kind is QuestionKind.YES_NO and qa.head and qa.relation \
+            and qa.tail else None
+        return Answer(kind, outcome, qa.head, qa.relation, person, guess, fact,
+                      known=fact is not None and fact in given, verify=qa.group == Group.VERIFY)
 
 
 class AnswerRecord(Protocol):
@@ -94,8 +100,8 @@ class AnswerRecord(Protocol):
 
     question_id: str
     session: int | None
-    kind: str
-    outcome: str
+    kind: QuestionKind
+    outcome: Outcome
     head: str | None
     relation: str | None
     tail: str | None
@@ -128,6 +134,7 @@ class DialogueMemory:
     retries: int = 0  # answers to a (class, relation) someone else had answered "I don't know" to ...
     retries_answered: int = 0  # ... and of those, the ones that were not "I don't know" again
     _pending: Triple | None = None  # the guess whose open question is being answered
+    _unread: tuple[QuestionKind, Triple | None] | None = None  # the last answer, when it was not read
 
     def asking(self, head: str, relation: str) -> None:
         """The robot chose to ask about (head, relation)."""
@@ -139,36 +146,41 @@ class DialogueMemory:
 
     def record(self, a: Answer) -> None:
         """The one rule set: what one answer changes in the memory."""
-        if a.kind == "correction":  # the person took back the fact the robot said back
+        if a.kind is QuestionKind.CORRECTION:  # the person took back the fact the robot said back
             if a.guess is not None:
                 self.rejected.add(a.guess)
             return
+        if a.outcome is Outcome.UNPARSED:  # not read: the question is asked again (once), or left
+            unread = (a.kind, a.guess)
+            self._unread = None if self._unread == unread else unread
+            return
+        self._unread = None
         guess = a.guess
-        if guess is None and a.kind != "yes_no" and self._pending is not None \
+        if guess is None and a.kind is not QuestionKind.YES_NO and self._pending is not None \
                 and self._pending[:2] == (a.head, a.relation):
             guess = self._pending  # the open question's answer belongs to the guess before it
         if not a.final:  # a "no" or "I don't know" to the guess: the open question follows
             if guess is not None:
-                (self.undecided if a.outcome == "unknown" else self.rejected).add(guess)
+                (self.undecided if a.outcome is Outcome.UNKNOWN else self.rejected).add(guess)
             self._pending = guess
             return
         self._pending = None
         # a correction naming a tail the robot already knew: the person says what it knows is the
         # answer, so that (class, relation) is complete and is not asked again
-        if a.outcome == "corrected" and a.fact is not None and a.known:
+        if a.outcome is Outcome.CORRECTED and a.fact is not None and a.known:
             self.complete.add((a.fact[0], a.fact[1]))
         # a correction rejects the guess, unless the person had said "I don't know" to it
-        if guess is not None and (a.outcome == "rejected"
-                                  or (a.outcome == "corrected" and guess not in self.undecided)):
+        if guess is not None and (a.outcome is Outcome.REJECTED
+                                  or (a.outcome is Outcome.CORRECTED and guess not in self.undecided)):
             self.rejected.add(guess)
         if a.verify or a.head is None or a.relation is None:
             return
         pair = (a.head, a.relation)
         if self.dont_know.get(pair):  # someone else had not known: did this one?
             self.retries += 1
-            if a.outcome != "unknown":
+            if a.outcome is not Outcome.UNKNOWN:
                 self.retries_answered += 1
-        if a.outcome == "unknown":
+        if a.outcome is Outcome.UNKNOWN:
             # "I don't know": ask someone else (once: members share most of what they know, so a
             # third asking rarely finds more, and only while that pays); then it is closed
             who = self.dont_know.setdefault(pair, set())
@@ -191,14 +203,16 @@ class DialogueMemory:
             while later and later[0][1] <= (qa.session or 0):  # held from the start of its session
                 given.add(later.pop(0)[0])
             a = Answer.from_record(qa, given, last_fact)
-            if a.kind != "correction" and not a.verify and a.head and a.relation and (
-                    a.kind == "yes_no" or memory._pending is None or memory._pending[:2] != (a.head, a.relation)):
+            again = memory._unread is not None and memory._unread == (a.kind, a.guess)  # the question asked again
+            if a.kind is not QuestionKind.CORRECTION and not a.verify and a.head and a.relation and not again and (
+                    a.kind is QuestionKind.YES_NO or memory._pending is None
+                    or memory._pending[:2] != (a.head, a.relation)):
                 memory.asking(a.head, a.relation)  # a dialogue's first answer
             memory.record(a)
             stored = _triple(qa.fact)
             if stored is not None:
                 given.add(stored)
-            if a.kind != "correction" and a.fact is not None:  # what the robot said back
+            if a.kind is not QuestionKind.CORRECTION and a.fact is not None:  # what the robot said back
                 last_fact[(a.fact[0], a.fact[1])] = a.fact
         return memory
 
@@ -206,9 +220,9 @@ class DialogueMemory:
     def from_kb(cls, kb: "_AnswersKB", members: int = 1) -> "DialogueMemory":
         """:meth:`replay` over a KB's answers, with its prior facts and a fleet's pooled ones (as
         the live dialogue knew them: every source a known tail is read from)."""
-        rows = kb.fact_rows(sources=["prior", "fleet"])
-        prior = [(h, r, t) for h, r, t, src, _ in rows if src == "prior"]
-        pooled = [((h, r, t), s) for h, r, t, src, s in rows if src == "fleet"]
+        rows = kb.fact_rows(sources=[Source.PRIOR, Source.FLEET])
+        prior = [(h, r, t) for h, r, t, src, _ in rows if src == Source.PRIOR]
+        pooled = [((h, r, t), s) for h, r, t, src, s in rows if src == Source.FLEET]
         return cls.replay(kb.answers(), prior, members, taken_in=pooled)
 
 

@@ -11,12 +11,16 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from datetime import datetime
+from enum import StrEnum
 from typing import TYPE_CHECKING
 
 import py_trees
 from py_trees.common import Status
 from typing_extensions import override
 
+from bt_robot.hri.answers import NAMED, AnswerKind
+from bt_robot.kb.records import BeliefStatus, Group, Outcome, QuestionKind, Source
+from bt_robot.language.typed import as_kept
 from bt_robot.tree import context as K
 from bt_robot.tree import phases
 from bt_robot.tree.behaviour import RobotBehaviour
@@ -64,32 +68,40 @@ class QueryKB(RobotBehaviour):
         return Status.SUCCESS
 
 
-NAMED = ("no", "entity", "new_entity")
-"""Answer kinds that may name a tail ("no, the bedroom", "the bedroom")."""
+SORRY = "Sorry, I did not get that."
+"""What the robot says to an answer it cannot read (before asking again, or moving on)."""
+
+
+class Verdict(StrEnum):
+    """The person's judgement of a guess, counted by the guess's source (``<source>_<verdict>``)."""
+
+    CONFIRMED = "confirmed"  # the guess holds
+    OTHER = "other"  # another tail was named
+    UNANSWERED = "unanswered"  # neither
 
 
 @dataclass(frozen=True)
 class Conversation:
     """Where the conversation about a guess stands (the blackboard's ``conversation``).
 
-    ``stage``: the question asked last (yes_no / open / check_back), ``question`` and ``asked_at``
-    that question; ``text`` and ``parsed`` its answer (``timed_out``: none came); ``hedged``: the
-    last answer parsed was hedged ("I think so"); ``verdict``: the person's judgement of the guess
-    ("confirmed" / "other" / None); ``tail``: the tail to store once named for sure; ``outcome``:
-    how it ended (None while under way).
+    ``stage``: the kind of the question asked last, ``question`` and ``asked_at`` that question;
+    ``text`` and ``parsed`` its answer (``timed_out``: none came); ``hedged``: the last answer
+    parsed was hedged ("I think so"); ``verdict``: the person's judgement of the guess;
+    ``tail``: the tail to store once named for sure; ``outcome``: how it ended (None while under
+    way).
     """
 
     guess: Guess
-    stage: str = "yes_no"
+    stage: QuestionKind = QuestionKind.YES_NO
     question: Question | None = None
     asked_at: datetime | None = None
     text: str | None = None
     parsed: ParsedAnswer | None = None
     timed_out: bool = False
     hedged: bool = False
-    verdict: str | None = None
+    verdict: Verdict = Verdict.UNANSWERED
     tail: str | None = None
-    outcome: str | None = None
+    outcome: Outcome | None = None
 
     def __repr__(self) -> str:
         g = self.guess
@@ -100,6 +112,10 @@ class Conversation:
     def named(self) -> bool:
         """The last answer named a tail."""
         return self.parsed is not None and self.parsed.kind in NAMED and bool(self.parsed.entity)
+
+
+GONE = frozenset({BeliefStatus.DISBELIEVED, BeliefStatus.RETRACTED})
+"""Statuses of a guess no longer drawn on the live graph."""
 
 
 class _Step(RobotBehaviour):
@@ -121,9 +137,10 @@ class _Step(RobotBehaviour):
         self.bb.set(K.CONVERSATION, conv)
         return conv
 
-    def _finish(self, outcome: str, fact: tuple[str, str, str] | None, text: str | None) -> Status:
-        """Stores the conversation's last answer with ``outcome``, says back what was stored,
-        counts and logs it: the conversation ends (SUCCESS)."""
+    def _finish(self, outcome: Outcome, fact: tuple[str, str, str] | None, text: str | None,
+                reply: str | None = None) -> Status:
+        """Stores the conversation's last answer with ``outcome``, says back what was stored (or
+        ``reply`` when nothing was), counts and logs it: the conversation ends (SUCCESS)."""
         conv = self.conv
         g, question, asked_at = conv.guess, conv.question, conv.asked_at
         memory = self.ctx.memory
@@ -133,13 +150,14 @@ class _Step(RobotBehaviour):
             self.ctx.count("dont_know_retries")
             if memory.retries_answered > retries[1]:
                 self.ctx.count("dont_know_retries_answered")
-        if stored.statement:
-            self.ctx.say(stored.statement)
+        said_back = stored.statement or reply
+        if said_back:
+            self.ctx.say(said_back)
         self.ctx.count("questions")
         src = f" [{g.source} guess {g.score:.2f}]"
         said = " ".join(self.ctx.transcript) or (question.text if question else "")
         self.ctx.log(f"[s{self.bb.get(K.SESSION)} q{self.ctx.counters['questions']}] {said} -> {outcome}"
-                     + (f": {stored.statement}" if stored.statement else "") + src
+                     + (f": {said_back}" if said_back else "") + src
                      + (f" stored=({', '.join(stored.fact)})" if stored.new and stored.fact else ""))
         self.ctx.transcript.clear()
         if stored.fact is not None and not stored.doubted:
@@ -150,48 +168,55 @@ class _Step(RobotBehaviour):
             self._publish(stored, outcome, fact, g)
         self.ctx.count(f"outcome_{outcome}")
         # the person's verdict on the guess, by the guess's source
-        self.ctx.count(f"{g.source}_{conv.verdict or 'unanswered'}")
+        self.ctx.count(f"{g.source}_{conv.verdict}")
         if g.findable:  # simulated person: the question had something to find
             self.ctx.count("findable_questions")
-            if conv.verdict == "confirmed":
+            if conv.verdict is Verdict.CONFIRMED:
                 self.ctx.count("findable_confirmed")
         self._update_conv(outcome=outcome)
         self.bb.set(K.OUTCOME, outcome)
         self.bb.set(K.ACTIVITY, "exploring")
-        self.feedback_message = outcome
+        self.feedback_message = str(outcome)
         return Status.SUCCESS
 
-    def _publish(self, stored: Stored, outcome: str, fact: tuple[str, str, str] | None, g: Guess) -> None:
+    def _publish(self, stored: Stored, outcome: Outcome, fact: tuple[str, str, str] | None, g: Guess) -> None:
         """The live graph after an answer: a new fact, or a doubted answer, with its belief and who
         said it; a guess the answer made disbelieved, and retracted facts, are no longer drawn."""
         from bt_robot.live import GraphFact
 
         session = self.bb.get(K.SESSION)
         person = self.ctx.human.name
-        src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
+        src = outcome.source
         out = []
         if stored.new and stored.fact is not None:
             h, r, t = stored.fact
             out.append(GraphFact(h, r, t, src, session, new=True, belief=stored.belief, person=person))
         elif stored.doubted and fact is not None:
             h, r, t = fact
-            out.append(GraphFact(h, r, t, src, session, belief=stored.belief, person=person, status="doubted"))
+            out.append(GraphFact(h, r, t, src, session, belief=stored.belief, person=person,
+                                 status=BeliefStatus.DOUBTED))
         gone = list(stored.retracted)
         beliefs = self.ctx.beliefs
-        if beliefs is not None and not beliefs.trust:
+        if beliefs is not None and beliefs.policy.doubts:
             guess = (g.head, g.relation, g.tail)
-            if beliefs.belief(guess) is not None and beliefs.status_of(guess) in ("disbelieved", "retracted"):
+            if beliefs.belief(guess) is not None and beliefs.status_of(guess) in GONE:
                 gone.append(guess)
-        out += [GraphFact(h, r, t, "human-confirmed", session, belief=beliefs.belief((h, r, t)) if beliefs else None,
-                          status="retracted") for h, r, t in gone]
+        out += [GraphFact(h, r, t, Source.HUMAN_CONFIRMED, session, belief=beliefs.belief((h, r, t)) if beliefs else None,
+                          status=BeliefStatus.RETRACTED) for h, r, t in gone]
         if out and self.ctx.live is not None:
             self.ctx.live.add_facts(out)
 
 
 class _Asking(_Step):
-    """A step that poses a question and waits for its answer without blocking a tick."""
+    """A step that poses a question and waits for its answer without blocking a tick.
 
-    def _pose(self, question: Question) -> None:
+    An answer it cannot read is recorded as unparsed, and the question asked once more, with an
+    apology before it ("Sorry, I did not get that. Is the mug in the kitchen?"); what the person
+    says to that is the answer, read or not.
+    """
+
+    def _pose(self, question: Question, again: bool = False) -> None:
+        self._again = again
         self._question: Question | None = question
         self._asked_at = self.ctx.world.clock.now
         self._deadline = self.ctx.human_now() + self.ctx.config.answer_timeout
@@ -203,6 +228,7 @@ class _Asking(_Step):
         """(answer text, timed out)."""
         text = self.ctx.human.poll(self.ctx.human_now())
         if text is not None:
+            text = as_kept(text)  # no escapes nor control characters in the KB, the log or the page
             if self.ctx.live is not None:
                 self.ctx.live.say("human", text)
                 self.ctx.live.set_question(None)
@@ -228,8 +254,24 @@ class _Asking(_Step):
 
         assert self._question is not None
         parsed = parse_answer(text, self._question, self.ctx.ontology)
+        if parsed.kind is AnswerKind.UNPARSED and not self._again:
+            self._ask_again(text)
+            return Status.RUNNING
         self._update_conv(text=text, parsed=parsed, hedged=bool(parsed.hedged))
         return None
+
+    def _ask_again(self, text: str) -> None:
+        """Records ``text`` (to the question asked) as unparsed and asks the question once more."""
+        from bt_robot.hri.questions import new_id
+
+        q, conv = self._question, self.conv
+        assert q is not None
+        phases.store_answer(self.ctx, q, text, Outcome.UNPARSED, None, self._asked_at, conv.guess)
+        self.ctx.count("asked_again")
+        again = dataclasses.replace(q, id=new_id(q.session), text=f"{SORRY} {q.text}")
+        self._pose(again, again=True)
+        self._update_conv(question=again, asked_at=self._asked_at)
+        self.feedback_message = "not understood: asked again"
 
 
 class NothingToAsk(RobotBehaviour):
@@ -266,12 +308,13 @@ class AskHuman(_Asking):
         self.bb.set(K.QUESTION, q)
         choose = getattr(self.ctx.human, "choose", None)  # a household: who is asked
         if choose is not None:
-            if g.source == "verify" and self.ctx.beliefs is not None:  # someone who has not said yet
+            if g.source == Group.VERIFY and self.ctx.beliefs is not None:  # someone who has not said yet
                 choose(self.ctx.beliefs.people_on((g.head, g.relation, g.tail)))
             else:  # someone who has not said "I don't know" about it
                 choose(self.ctx.dont_know.get((g.head, g.relation), set()))
+        self.bb.set(K.CONVERSATION, Conversation(g))
         self._pose(q)
-        self.bb.set(K.CONVERSATION, Conversation(g, "yes_no", q, self._asked_at))
+        self._update_conv(question=q, asked_at=self._asked_at)
 
     @override
     def update(self) -> Status:
@@ -281,44 +324,76 @@ class AskHuman(_Asking):
         conv = self.conv
         if conv.parsed is not None:
             kind = conv.parsed.kind
-            self._update_conv(verdict="confirmed" if kind == "yes" else "other" if kind in NAMED else None)
-            self.feedback_message = kind
+            self._update_conv(verdict=Verdict.CONFIRMED if kind is AnswerKind.YES
+                              else Verdict.OTHER if kind in NAMED else Verdict.UNANSWERED)
+            self.feedback_message = str(kind)
         return Status.SUCCESS
 
 
-class Settled(_Step):
-    """A yes/no answer that ends the conversation at once, stored as such (SUCCESS); FAILURE
-    when the answer is not of this ``case``:
+class NoAnswer(_Step):
+    """No answer came: stored as a timeout (SUCCESS); FAILURE when one did."""
 
-    ``timeout``: no answer; ``verify``: a doubted answer asked again (a yes or a no, no follow-up);
-    ``yes``: the guess confirmed; ``unparsed``: not understood (said so).
-    """
-
-    def __init__(self, ctx: RobotContext, case: str, name: str):
+    def __init__(self, ctx: RobotContext, name: str = "NoAnswer"):
         super().__init__(name, ctx)
-        self.case = case
+
+    @override
+    def update(self) -> Status:
+        return self._finish(Outcome.TIMEOUT, None, None) if self.conv.timed_out else Status.FAILURE
+
+
+VERIFIED = {AnswerKind.YES: Outcome.CONFIRMED, AnswerKind.NO: Outcome.REJECTED, AnswerKind.ENTITY: Outcome.REJECTED,
+            AnswerKind.NEW_ENTITY: Outcome.REJECTED, AnswerKind.UNKNOWN: Outcome.UNKNOWN,
+            AnswerKind.UNPARSED: Outcome.UNPARSED}
+"""How the answer to a doubted answer asked again ends, by its kind (no follow-up question)."""
+
+
+class Verified(_Step):
+    """A doubted answer asked again: a yes confirms it, a no (or a name) rejects it, and nothing
+    follows (SUCCESS); FAILURE when the guess is not a doubted answer."""
+
+    def __init__(self, ctx: RobotContext, name: str = "Verified"):
+        super().__init__(name, ctx)
 
     @override
     def update(self) -> Status:
         conv = self.conv
-        g, kind = conv.guess, conv.parsed.kind if conv.parsed is not None else None
-        guess = (g.head, g.relation, g.tail)
-        if self.case == "timeout":
-            return self._finish("timeout", None, None) if conv.timed_out else Status.FAILURE
-        if self.case == "verify":
-            if g.source != "verify":
-                return Status.FAILURE
-            if kind == "yes":
-                return self._finish("confirmed", guess, conv.text)
-            if kind in NAMED:
-                return self._finish("rejected", None, conv.text)
-            return self._finish("unknown" if kind == "unknown" else "unparsed", None, conv.text)
-        if self.case == "yes":
-            return self._finish("confirmed", guess, conv.text) if kind == "yes" else Status.FAILURE
-        if kind == "unparsed":
-            self.ctx.say("Sorry, I did not understand that.")
-            return self._finish("unparsed", None, conv.text)
-        return Status.FAILURE
+        g = conv.guess
+        if g.source != Group.VERIFY:
+            return Status.FAILURE
+        assert conv.parsed is not None
+        outcome = VERIFIED[conv.parsed.kind]
+        fact = (g.head, g.relation, g.tail) if outcome is Outcome.CONFIRMED else None
+        return self._finish(outcome, fact, conv.text, SORRY if outcome is Outcome.UNPARSED else None)
+
+
+class Confirmed(_Step):
+    """A yes: the guess stored as confirmed (SUCCESS); FAILURE on any other answer."""
+
+    def __init__(self, ctx: RobotContext, name: str = "Confirmed"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        conv = self.conv
+        if conv.parsed is None or conv.parsed.kind is not AnswerKind.YES:
+            return Status.FAILURE
+        g = conv.guess
+        return self._finish(Outcome.CONFIRMED, (g.head, g.relation, g.tail), conv.text)
+
+
+class NotUnderstood(_Step):
+    """An answer not understood when asked again: stored as unparsed and said so (SUCCESS);
+    FAILURE on an answer that was understood."""
+
+    def __init__(self, ctx: RobotContext, name: str = "NotUnderstood"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        conv = self.conv
+        if conv.parsed is None or conv.parsed.kind is not AnswerKind.UNPARSED:
+            return Status.FAILURE
+        return self._finish(Outcome.UNPARSED, None, conv.text, SORRY)
 
 
 class TailNamed(_Step):
@@ -342,17 +417,18 @@ class RecordNo(_Step):
     @override
     def update(self) -> Status:
         conv = self.conv
-        outcome = "unknown" if conv.parsed is not None and conv.parsed.kind == "unknown" else "rejected"
+        said_unknown = conv.parsed is not None and conv.parsed.kind is AnswerKind.UNKNOWN
+        outcome = Outcome.UNKNOWN if said_unknown else Outcome.REJECTED
         phases.store_answer(self.ctx, conv.question, conv.text, outcome, None, conv.asked_at, conv.guess,
                             hedged=conv.hedged)
-        self.feedback_message = outcome
+        self.feedback_message = str(outcome)
         return Status.SUCCESS
 
 
 class _FollowUp(_Asking):
     """A follow-up question: posed when the step starts, its answer read from the next tick on."""
 
-    stage = ""
+    stage = QuestionKind.OPEN
 
     def _make(self, conv: Conversation) -> Question:
         raise NotImplementedError
@@ -389,7 +465,7 @@ class AskOpen(_FollowUp):
     """Asks "Where is the mug, then?"; RUNNING until answered; SUCCESS when the answer names a
     tail, FAILURE when it does not (or none came)."""
 
-    stage = "open"
+    stage = QuestionKind.OPEN
 
     def __init__(self, ctx: RobotContext, name: str = "AskOpen"):
         super().__init__(name, ctx)
@@ -426,7 +502,7 @@ class CheckBack(_FollowUp):
     """Asks "Did you mean the garage?" about a loosely matched tail; SUCCESS with the tail to store
     on a yes (or a sure other name), FAILURE otherwise."""
 
-    stage = "check_back"
+    stage = QuestionKind.CHECK_BACK
 
     def __init__(self, ctx: RobotContext, name: str = "CheckBack"):
         super().__init__(name, ctx)
@@ -444,7 +520,7 @@ class CheckBack(_FollowUp):
         p = conv.parsed
         if p is None:
             return False
-        if p.kind == "yes":  # may be new ("Did you mean the garage? I don't know that room yet.")
+        if p.kind is AnswerKind.YES:  # may be new ("Is a garage a room?")
             self._update_conv(tail=self._candidate)
             return True
         if p.kind in NAMED and p.entity and p.sure:
@@ -466,12 +542,13 @@ class StoreTail(_Step):
         g, key = conv.guess, conv.tail
         assert key is not None
         phases.ensure_entity(self.ctx, key)
-        return self._finish("confirmed" if key == g.tail else "corrected", (g.head, g.relation, key), conv.text)
+        return self._finish(Outcome.CONFIRMED if key == g.tail else Outcome.CORRECTED, (g.head, g.relation, key),
+                            conv.text)
 
 
 class StoreUnanswered(_Step):
-    """The follow-up brought no tail: stored as a timeout, an answer not understood (to the open
-    question: said so) or an "I don't know"; SUCCESS."""
+    """The follow-up brought no tail: stored as a timeout, an answer not understood (said so) or
+    an "I don't know"; SUCCESS."""
 
     def __init__(self, ctx: RobotContext, name: str = "StoreUnanswered"):
         super().__init__(name, ctx)
@@ -480,11 +557,10 @@ class StoreUnanswered(_Step):
     def update(self) -> Status:
         conv = self.conv
         if conv.timed_out:
-            return self._finish("timeout", None, None)
-        if conv.stage == "open" and conv.parsed is not None and conv.parsed.kind == "unparsed":
-            self.ctx.say("Sorry, I did not understand that.")
-            return self._finish("unparsed", None, conv.text)
-        return self._finish("unknown", None, conv.text)
+            return self._finish(Outcome.TIMEOUT, None, None)
+        if conv.parsed is not None and conv.parsed.kind is AnswerKind.UNPARSED:
+            return self._finish(Outcome.UNPARSED, None, conv.text, SORRY)
+        return self._finish(Outcome.UNKNOWN, None, conv.text)
 
 
 def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
@@ -517,8 +593,7 @@ def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
         seq("Converse", memory=True, children=[
             AskHuman(ctx),
             sel("UpdateKB", memory=True, children=[
-                Settled(ctx, "timeout", "NoAnswer"), Settled(ctx, "verify", "Verified"),
-                Settled(ctx, "yes", "Confirmed"), Settled(ctx, "unparsed", "NotUnderstood"),
+                NoAnswer(ctx), Verified(ctx), Confirmed(ctx), NotUnderstood(ctx),
                 seq("Correct", memory=True, children=[
                     sel("Tail", memory=True, children=[
                         TailNamed(ctx),

@@ -13,9 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from bt_robot.ontology import Relation
+from bt_robot.kb.records import CORRECTION_ID_PREFIX, Group, Outcome, QuestionKind, Source
+from bt_robot.ontology import Relation, indefinite
 from bt_robot.tree.context import Guess, RobotContext
-from bt_robot.tree.estimates import candidates, experience_tail
+from bt_robot.tree.estimates import EXPERIENCE_RELATIONS, candidates, experience_tail
 
 if TYPE_CHECKING:
     from bt_robot.world.api import Detection
@@ -118,7 +119,8 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
         pending = ctx.beliefs.pending(head)
         if pending:
             h, r, t = pending[0]
-            return Guess(h, r, t, float(ctx.beliefs.belief(pending[0]) or 0.5), "verify", det_id, det.instance, None)
+            return Guess(h, r, t, float(ctx.beliefs.belief(pending[0]) or 0.5), Group.VERIFY, det_id, det.instance,
+                         None)
     chosen = choose_relation(ctx, head, det)
     if chosen is None:
         return None
@@ -128,7 +130,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     exp = experience_tail(ctx, det, rel.name) if ctx.config.tail_rule == "experience_first" else None
     if exp is not None and exp in tails:
         ensure_entity(ctx, exp)
-        return Guess(head, rel.name, exp, float(det.confidence), "experience", det_id, det.instance, findable)
+        return Guess(head, rel.name, exp, float(det.confidence), Group.EXPERIENCE, det_id, det.instance, findable)
     # the best open tail by the model's share of belief over the relation's range (known tails
     # included), which is also its score
     probs = ctx.learner.tail_probabilities(head, rel.name, candidates=candidates(ctx, rel))
@@ -136,7 +138,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     if not open_:
         return None
     best = max(open_, key=probs.__getitem__)
-    source = "embedding" if ctx.learner.session > 0 else "untrained"
+    source = Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
     return Guess(head, rel.name, best, float(probs[best]), source, det_id, det.instance, findable)
 
 
@@ -144,7 +146,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
 class Stored:
     """What phase C stored (``fact`` None: nothing) and the sentence said back."""
 
-    outcome: str  # confirmed / corrected / rejected / unknown / timeout / unparsed
+    outcome: Outcome
     fact: tuple[str, str, str] | None
     statement: str | None
     new: bool  # False when the fact was already known (nothing stored twice)
@@ -153,15 +155,18 @@ class Stored:
     retracted: tuple[tuple[str, str, str], ...] = ()  # held facts this answer's evidence retracted
 
 
-def answer_claims(question, outcome: str, fact: tuple[str, str, str] | None) -> list[tuple[str, bool]]:
+SAYS_OF_GUESS = {Outcome.CONFIRMED: True, Outcome.REJECTED: False, Outcome.CORRECTED: False}
+"""What an answer to a yes/no question says of its guess, by the answer's outcome (the others
+say nothing of it)."""
+
+
+def answer_claims(question, outcome: Outcome, fact: tuple[str, str, str] | None) -> list[tuple[str, bool]]:
     """What an answer says of (head, relation, tail): a yes or no to a yes/no question's guess,
     and the tail it named ("no, the bedroom": the guess does not hold, the bedroom does)."""
     out: list[tuple[str, bool]] = []
-    if question.kind == "yes_no" and question.tail is not None:
-        if outcome == "confirmed":
-            out.append((question.tail, True))
-        elif outcome in ("rejected", "corrected"):
-            out.append((question.tail, False))
+    holds = SAYS_OF_GUESS.get(Outcome(outcome))
+    if question.kind is QuestionKind.YES_NO and question.tail is not None and holds is not None:
+        out.append((question.tail, holds))
     if fact is not None and (fact[2], True) not in out:
         out.append((fact[2], True))
     return out
@@ -182,7 +187,7 @@ def seen_tails(ctx: RobotContext, head: str, relation: str) -> set[str]:
     return {s.location_cls for s in sightings if s.relation == want} if want else set()
 
 
-def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: str,
+def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: Outcome,
                  fact: tuple[str, str, str] | None, asked_at, guess_: Guess | None, hedged: bool = False) -> Stored:
     """Phase C's write: the answer, what it says, and the fact it produced if the robot believes
     it, in ONE atomic KB write (with any held fact its evidence retracts and the belief graph's
@@ -194,34 +199,34 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     from bt_robot.kb import QA, Fact
     from bt_robot.tree.dialogue import Answer
 
+    outcome = Outcome(outcome)
     # whether a correction names a tail the robot already held (read before the write)
-    known = outcome == "corrected" and fact is not None and fact[2] in ctx.kb.known_tails(fact[0], fact[1])
+    known = outcome is Outcome.CORRECTED and fact is not None and fact[2] in ctx.kb.known_tails(fact[0], fact[1])
     now = ctx.world.clock.now
     session = ctx.kb.current_session
     person = ctx.human.name
     pairs = answer_claims(question, outcome, fact) if question.head and question.relation else []
-    asked_group = guess_.source if guess_ is not None and question.kind == "yes_no" else None
+    asked_group = guess_.source if guess_ is not None and question.kind is QuestionKind.YES_NO else None
     judgement = None
-    named_group = "open" if fact is not None and (asked_group is None or fact[2] != question.tail) else None
+    named_group = Group.OPEN if fact is not None and (asked_group is None or fact[2] != question.tail) else None
     if ctx.beliefs is not None and pairs:
         weight = ctx.beliefs.config.hedge_weight if hedged else 1.0
         claims = [Claim((question.head, question.relation, tail), person, holds,
-                        (asked_group or "embedding") if tail == question.tail and asked_group else "open",
+                        (asked_group or Group.EMBEDDING) if tail == question.tail and asked_group else Group.OPEN,
                         weight, question.id) for tail, holds in pairs]
         judgement = ctx.beliefs.judge(claims, fact, lambda h, r: seen_tails(ctx, h, r))
-        if judgement.contradiction is not None and named_group == "open":
-            named_group = "contradicted"
-        elif named_group == "open" and fact is not None and fact[1] in ("ObjInRoom", "ObjOnLoc", "ObjInLoc") \
+        if judgement.contradiction is not None and named_group is Group.OPEN:
+            named_group = Group.CONTRADICTED
+        elif named_group is Group.OPEN and fact is not None and fact[1] in EXPERIENCE_RELATIONS \
                 and fact[2] in seen_tails(ctx, fact[0], fact[1]):
-            named_group = "experience"
+            named_group = Group.EXPERIENCE
     believed = fact is not None and (judgement is None or judgement.hold == fact)
     fact_rec = None
     if believed and fact is not None:
-        src = "human-confirmed" if outcome == "confirmed" else "human-corrected"
-        fact_rec = Fact(fact[0], fact[1], fact[2], src, session=session, time=now, person=person,
+        fact_rec = Fact(fact[0], fact[1], fact[2], outcome.source, session=session, time=now, person=person,
                         question_id=question.id, detection_id=guess_.detection_id if guess_ else None,
                         confidence=round(judgement.belief, 4) if judgement and judgement.belief is not None else 1.0)
-    kind = "open" if question.kind == "check_back" else question.kind  # a check-back belongs to the open question
+    kind = question.kind.recorded  # a check-back belongs to the open question
     qa = QA(question_id=question.id, text=question.text, kind=kind, asked=asked_at, answer=answer_text,
             answered=now if answer_text is not None else None, person=person, outcome=outcome,
             session=session, head=question.head, relation=question.relation, tail=question.tail,
@@ -236,10 +241,10 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         ctx.count("retracted", len(retract))
         for t in retract:
             ctx.log(f"[s{session}] retracted ({', '.join(t)}): belief {ctx.beliefs.belief(t):.2f} after {person}'s answer")
-    ctx.memory.record(Answer("open" if question.kind == "check_back" else question.kind, outcome, question.head,
+    ctx.memory.record(Answer(kind, outcome, question.head,
                              question.relation, person,
                              (guess_.head, guess_.relation, guess_.tail) if guess_ is not None else None, fact, known,
-                             verify=guess_ is not None and guess_.source == "verify"))
+                             verify=guess_ is not None and guess_.source == Group.VERIFY))
     new = bool(was_new) if fact_rec is not None else False
     statement = None
     doubted = fact is not None and not believed
@@ -262,11 +267,13 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
 
 def apply_correction(ctx: RobotContext, text: str) -> str | None:
     """"No, I meant the bathroom" after the robot said back a stored fact: retract that fact and
-    store the right one (one atomic write). None when ``text`` is not a correction of it."""
+    store the right one (one atomic write), recorded as a correction. None when ``text`` is not a
+    correction of it. A right tail the robot does not know is not made an entity from a
+    correction (nothing checks it back there): the fact is retracted, nothing stored instead."""
     from bt_robot.hri import parse_correction
     from bt_robot.hri.questions import new_id
     from bt_robot.kb import QA, Fact
-    from bt_robot.tree.dialogue import CORRECTION_ID_PREFIX, Answer
+    from bt_robot.tree.dialogue import Answer
 
     if ctx.last_stored is None:
         return None
@@ -274,7 +281,7 @@ def apply_correction(ctx: RobotContext, text: str) -> str | None:
     got = parse_correction(text, h, r, t, ctx.ontology)
     if got is None:
         return None
-    right = got.entity if got.entity and got.entity != t else None
+    right = got.entity if got.entity and got.entity != t and not got.new else None
     if right is not None:
         ensure_entity(ctx, right)
     now = ctx.world.clock.now
@@ -282,12 +289,14 @@ def apply_correction(ctx: RobotContext, text: str) -> str | None:
     rel = ctx.ontology.relation(r)
     said = rel.statement(ctx.ontology.label(h), ctx.ontology.label(t))
     qid = new_id(session, prefix=CORRECTION_ID_PREFIX)
-    qa = QA(question_id=qid, text=said, kind="open", asked=now, answer=text, answered=now, person=ctx.human.name,
-            outcome="corrected" if right else "rejected", session=session, head=h, relation=r, tail=right or t)
-    fact = Fact(h, r, right, "human-corrected", session=session, time=now, person=ctx.human.name, question_id=qid,
-                confidence=1.0) if right else None
+    qa = QA(question_id=qid, text=said, kind=QuestionKind.CORRECTION, asked=now, answer=text, answered=now,
+            person=ctx.human.name, outcome=Outcome.CORRECTED if right else Outcome.REJECTED, session=session,
+            head=h, relation=r, tail=right or t)
+    fact = Fact(h, r, right, Source.HUMAN_CORRECTED, session=session, time=now, person=ctx.human.name,
+                question_id=qid, confidence=1.0) if right else None
     ctx.kb.correct_fact(qa, (h, r, t), fact)
-    ctx.memory.record(Answer("correction", qa.outcome, h, r, ctx.human.name, (h, r, t), (h, r, right) if right else None))
+    ctx.memory.record(Answer(QuestionKind.CORRECTION, Outcome(qa.outcome), h, r, ctx.human.name, (h, r, t),
+                             (h, r, right) if right else None))
     if ctx.beliefs is not None:  # the person took it back: it is no longer held
         ctx.beliefs.held.discard((h, r, t))
         ctx.beliefs.retracted.add((h, r, t))
@@ -296,5 +305,7 @@ def apply_correction(ctx: RobotContext, text: str) -> str | None:
     reply = f"Sorry, I removed that ({said.removeprefix('OK: ')})"
     if right:
         reply += " " + rel.statement(ctx.ontology.label(h), ctx.ontology.label(right))
+    elif got.new and got.entity:
+        reply += f". I do not know {indefinite(ctx.ontology.label(got.entity))}, so I stored nothing in its place."
     ctx.log(f"[s{session}] correction {text!r}: retracted ({h}, {r}, {t})" + (f", stored=({h}, {r}, {right})" if right else ""))
     return reply
