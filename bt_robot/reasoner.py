@@ -46,8 +46,11 @@ from bt_robot.language.wording import examples as _examples
 from bt_robot.language.wording import suggestions
 from bt_robot.language.wording import topic as _topic
 from bt_robot.ontology import Ontology, indefinite
+from bt_robot.vocabulary import BeliefStatus
 
 ROUTES = ("experience", "general", "help")
+UNSURE = (BeliefStatus.DOUBTED, BeliefStatus.RETRACTED)
+"""What people said that the robot is not sure of, or no longer believes."""
 
 
 @dataclass(frozen=True)
@@ -171,7 +174,7 @@ class Reasoner:
             text += f", and {len(sightings) - len(shown)} more {_plural(self.ontology.label(q.subject))}"
         # what people told it that its own eyes contradict ("I was told ..., but I saw ...")
         seen_places = {p for s in sightings for p in (s.room_cls, s.location_cls)}
-        told = [r for r in self._told(q.subject, ("ObjInRoom", "ObjOnLoc", "ObjInLoc"), ("held", "doubted"))
+        told = [r for r in self._told(q.subject, ("ObjInRoom", "ObjOnLoc", "ObjInLoc"), (BeliefStatus.HELD, BeliefStatus.DOUBTED))
                 if r.tail not in seen_places]
         if told:
             said = _and([self._phrase(r.relation, q.subject, [self.ontology.label(r.tail)]) + self._by(r)
@@ -269,9 +272,9 @@ class Reasoner:
     def _unsure(self, head: str, relation: str) -> str:
         """"I was told ..., but I am not sure yet (belief 0.62)." for each doubted answer."""
         out = []
-        for r in self._told(head, (relation,), ("doubted", "retracted")):
+        for r in self._told(head, (relation,), UNSURE):
             said = self._phrase(relation, head, [self.ontology.label(r.tail)])
-            why = "I no longer believe it" if r.status == "retracted" else "I am not sure yet"
+            why = "I no longer believe it" if r.status == BeliefStatus.RETRACTED else "I am not sure yet"
             out.append(f"I was told that {said}{self._by(r)}, but {why} (belief {r.belief:.2f}).")
         return " ".join(out)
 
@@ -316,10 +319,10 @@ class Reasoner:
         statement = self._phrase(rel, head, [label(tail)])
         if tail in self._known_tails(head, rel):
             return ReasonerAnswer(f"{seen}I know that {statement}.", "general", facts=[(head, rel, tail)], question=q)
-        doubted = [r for r in self._told(head, (rel,), ("doubted", "retracted")) if r.tail == tail]
+        doubted = [r for r in self._told(head, (rel,), UNSURE) if r.tail == tail]
         if doubted:
             r = doubted[0]
-            why = "I no longer believe it" if r.status == "retracted" else "I am not sure yet"
+            why = "I no longer believe it" if r.status == BeliefStatus.RETRACTED else "I am not sure yet"
             return ReasonerAnswer(f"{seen}I was told that {statement}{self._by(r)}, but {why} (belief {r.belief:.2f}).",
                                   "general", question=q)
         belief = self._belief(head, rel) if tail in set(getattr(self.learner, "entities", ())) else {}

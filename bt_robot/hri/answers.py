@@ -24,7 +24,6 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 
 from bt_robot.hri.questions import Question
-from bt_robot.kb.records import QuestionKind
 from bt_robot.language.matching import (
     Mention,
     content_words,
@@ -36,6 +35,7 @@ from bt_robot.language.matching import (
 )
 from bt_robot.language.typed import as_kept, looks_like_code
 from bt_robot.ontology import Ontology, entity_key, indefinite
+from bt_robot.vocabulary import QuestionKind
 
 
 class AnswerKind(StrEnum):

@@ -14,8 +14,8 @@ import itertools
 import uuid
 from dataclasses import dataclass
 
-from bt_robot.kb.records import QuestionKind
 from bt_robot.ontology import Ontology, indefinite
+from bt_robot.vocabulary import QuestionKind
 
 QUESTION_KINDS = (QuestionKind.YES_NO, QuestionKind.OPEN, QuestionKind.CHECK_BACK)
 """The kinds of question the robot asks."""

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from bt_robot.belief import BeliefConfig, BeliefModel, Claim
-from bt_robot.kb.records import HUMAN_SOURCES, BeliefRow, BeliefStatus, Group, Source
+from bt_robot.kb.records import HUMAN_SOURCES, BeliefRow
+from bt_robot.vocabulary import BeliefStatus, Group, Source
 
 Triple = tuple[str, str, str]
 SPATIAL = ("ObjInRoom", "ObjOnLoc", "ObjInLoc")  # relations whose tails the robot's sightings show

@@ -27,7 +27,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from bt_robot.kb.records import Group, Outcome, QuestionKind, Source
+from bt_robot.vocabulary import Group, Outcome, QuestionKind, Source
 
 Triple = tuple[str, str, str]
 Pair = tuple[str, str]

@@ -19,12 +19,12 @@ from py_trees.common import Status
 from typing_extensions import override
 
 from bt_robot.hri.answers import NAMED, AnswerKind
-from bt_robot.kb.records import BeliefStatus, Group, Outcome, QuestionKind, Source
 from bt_robot.language.typed import as_kept
 from bt_robot.tree import context as K
 from bt_robot.tree import phases
 from bt_robot.tree.behaviour import RobotBehaviour
 from bt_robot.tree.context import Guess, RobotContext
+from bt_robot.vocabulary import BeliefStatus, Group, Outcome, QuestionKind, Source
 
 if TYPE_CHECKING:
     from bt_robot.hri import ParsedAnswer, Question

@@ -13,10 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from bt_robot.kb.records import CORRECTION_ID_PREFIX, Group, Outcome, QuestionKind, Source
 from bt_robot.ontology import Relation, indefinite
 from bt_robot.tree.context import Guess, RobotContext
 from bt_robot.tree.estimates import EXPERIENCE_RELATIONS, candidates, experience_tail
+from bt_robot.vocabulary import CORRECTION_ID_PREFIX, Group, Outcome, QuestionKind, Source
 
 if TYPE_CHECKING:
     from bt_robot.world.api import Detection
