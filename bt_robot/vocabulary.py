@@ -1,7 +1,7 @@
 """The words the robot's records and its dialogue share, typed: where a fact came from, how a
 question ended, what kind a question is, a claim's group, a belief's status.
 
-Each is a ``StrEnum`` whose values are the strings the KB and the run's jsonl files store, so a
+Each is a :class:`Word` (a ``StrEnum``) whose values are the strings the KB and the run's jsonl files store, so a
 member compares, hashes and serialises as its string. A leaf module: the KB's records
 (:mod:`bt_robot.kb.records`), hri, the reasoner and the tree import it, and it imports nothing of
 the project but :mod:`bt_robot.errors`.
@@ -12,7 +12,15 @@ from __future__ import annotations
 from enum import StrEnum
 
 
-class Source(StrEnum):
+class Word(StrEnum):
+    """A stored word: a ``StrEnum`` whose repr is its string's, so the tree's snapshots, logs and
+    reprs of records read as they did when these were plain strings."""
+
+    def __repr__(self) -> str:
+        return repr(self.value)
+
+
+class Source(Word):
     """Where a class-level fact came from ("fleet": a general fact people in another home of the
     robot's fleet confirmed, pooled on the fleet's shared server; see bt_robot.fleet)."""
 
@@ -25,7 +33,7 @@ class Source(StrEnum):
 
 
 
-class Outcome(StrEnum):
+class Outcome(Word):
     """How a question ended (stored as its value: ``bt:outcome``, qa.jsonl's ``outcome``)."""
 
     CONFIRMED = "confirmed"  # the guess, or the tail named, holds
@@ -45,7 +53,7 @@ OUTCOMES = tuple(o.value for o in Outcome)
 """Every :class:`Outcome`, as stored."""
 
 
-class QuestionKind(StrEnum):
+class QuestionKind(Word):
     """The kind of a question: asked (yes_no, open, check_back) and recorded (yes_no, open,
     correction: a check-back is recorded as its open question's)."""
 
@@ -82,7 +90,7 @@ CORRECTION_ID_PREFIX = "c"
 """The id of a correction's record starts with this (questions' with "q")."""
 
 
-class Group(StrEnum):
+class Group(Word):
     """Where a claim's triple came from (``bt:claimGroup`` / ``bt:namedGroup``): a guess's
     source, a named tail's, or a doubted answer asked again."""
 
@@ -94,7 +102,7 @@ class Group(StrEnum):
     VERIFY = "verify"  # a doubted answer asked again
 
 
-class BeliefStatus(StrEnum):
+class BeliefStatus(Word):
     """Where a person-given triple stands (a :class:`BeliefRow`'s ``status``)."""
 
     HELD = "held"

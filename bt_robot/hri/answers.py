@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import unicodedata
 from dataclasses import dataclass, field
-from enum import StrEnum
 
 from bt_robot.hri.questions import Question
 from bt_robot.language.matching import (
@@ -35,10 +34,10 @@ from bt_robot.language.matching import (
 )
 from bt_robot.language.typed import as_kept, looks_like_code
 from bt_robot.ontology import Ontology, entity_key, indefinite
-from bt_robot.vocabulary import QuestionKind
+from bt_robot.vocabulary import QuestionKind, Word
 
 
-class AnswerKind(StrEnum):
+class AnswerKind(Word):
     """What kind of thing an answer says (see the module's docstring)."""
 
     YES = "yes"
@@ -312,8 +311,8 @@ def parse_answer(text: str, question: Question, ontology: Ontology) -> ParsedAns
     """What the person meant by ``text`` in answer to ``question`` (see the module doc)."""
     rel = ontology.relation(question.relation)
     kind = rel.range
-    raw = as_kept(text)
-    text = unicodedata.normalize("NFKC", raw)
+    raw = text  # the answer as given (ParsedAnswer.text); read as kept, without escapes (as_kept)
+    text = unicodedata.normalize("NFKC", as_kept(text))
     tokens = words(text[:MAX_WORDS * 12])[:MAX_WORDS]
     if not tokens:
         return ParsedAnswer(AnswerKind.UNPARSED, note="I did not hear an answer.", text=raw)
@@ -480,7 +479,8 @@ def _unparsed(raw, tokens, q, ontology, wanted: str) -> ParsedAnswer:
         note = (f"the {ontology.label(other)} is {indefinite(ontology.kind_of(other).label)}, "
                 f"but I need {indefinite(rel.range.label)}; please answer {wanted}")
     else:
-        said = raw.strip() if len(raw.strip()) <= 60 else raw.strip()[:57] + "..."
+        said = as_kept(raw).strip()
+        said = said if len(said) <= 60 else said[:57] + "..."
         note = f"I did not understand \"{said}\"; please answer {wanted}, or say \"I don't know\""
     return ParsedAnswer(AnswerKind.UNPARSED, note=note, text=raw)
 

@@ -9,18 +9,18 @@ from __future__ import annotations
 import difflib
 import re
 from dataclasses import dataclass
-from enum import StrEnum
 
 from bt_robot.language.matching import FILLER, Mention, find_mentions, fuzzy_mention, name_index, singular, words
 from bt_robot.language.times import time_phrase
 from bt_robot.ontology import Ontology, entity_key
+from bt_robot.vocabulary import Word
 
 __all__ = ["EXAMPLES", "FORMS", "Form", "GENERAL_MARKERS", "QUESTION_WORDS", "RELATION_OF", "SEE_VERBS", "SUBJECT_KINDS",
            "ParsedQuestion", "parse_question"]
 
 
 
-class Form(StrEnum):
+class Form(Word):
     """What a question asks (the reasoner answers each by its route, ``bt_robot.reasoner.FORM_ROUTES``)."""
 
     WHERE = "where"  # where is the mug? / where are mugs usually?

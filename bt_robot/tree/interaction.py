@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from datetime import datetime
-from enum import StrEnum
 from typing import TYPE_CHECKING
 
 import py_trees
@@ -24,7 +23,7 @@ from bt_robot.tree import context as K
 from bt_robot.tree import phases
 from bt_robot.tree.behaviour import RobotBehaviour
 from bt_robot.tree.context import Guess, RobotContext
-from bt_robot.vocabulary import BeliefStatus, Group, Outcome, QuestionKind, Source
+from bt_robot.vocabulary import BeliefStatus, Group, Outcome, QuestionKind, Source, Word
 
 if TYPE_CHECKING:
     from bt_robot.hri import ParsedAnswer, Question
@@ -72,7 +71,7 @@ SORRY = "Sorry, I did not get that."
 """What the robot says to an answer it cannot read (before asking again, or moving on)."""
 
 
-class Verdict(StrEnum):
+class Verdict(Word):
     """The person's judgement of a guess, counted by the guess's source (``<source>_<verdict>``)."""
 
     CONFIRMED = "confirmed"  # the guess holds
