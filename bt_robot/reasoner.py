@@ -35,6 +35,7 @@ from bt_robot.language.questions import (
     RELATION_OF,
     SEE_VERBS,
     SUBJECT_KINDS,
+    Form,
     ParsedQuestion,
     parse_question,
 )
@@ -45,8 +46,11 @@ from bt_robot.language.wording import examples as _examples
 from bt_robot.language.wording import suggestions
 from bt_robot.language.wording import topic as _topic
 from bt_robot.ontology import Ontology, indefinite
+from bt_robot.vocabulary import BeliefStatus
 
 ROUTES = ("experience", "general", "help")
+UNSURE = (BeliefStatus.DOUBTED, BeliefStatus.RETRACTED)
+"""What people said that the robot is not sure of, or no longer believes."""
 
 
 @dataclass(frozen=True)
@@ -98,29 +102,31 @@ class Reasoner:
                     if q2 is not None and not q2.unknown_subject:
                         return self.answer(text)
                 return self._unknown_subject(q)
-            if q.form == "seen_in":
-                return self._seen_in(q)
-            if q.form == "seen":
-                return self._seen_all(q)
-            if q.form == "what_on":
-                ans = self._what_on_now(q) if q.specific else None
-                return ans or self._what_on_usually(q)
-            if q.form == "where" and q.subject.endswith(".o") and q.specific:
-                ans = self._where_seen(q)
-                if ans is not None:
-                    return ans
-            if q.form == "where" and q.instance is None:
-                # "where is the fridge?": a piece of furniture the robot never saw as an object
-                loc = next((k for k in q.alternatives if k.endswith(".l")), None)
-                if loc is not None and not self._known_tails(q.subject, q.relation or "") \
-                        and self._known_tails(loc, "LocInRoom"):
-                    return self._general(replace(q, subject=loc, relation="LocInRoom", specific=False,
-                                                 alternatives=()))
-            return self._general(q)
+            return FORM_ROUTES.get(q.form, Reasoner._general)(self, q)
         except UserError as exc:
             return ReasonerAnswer(f"I could not answer that: {exc}", "help")
         except Exception as exc:  # never let a question crash the robot
             return ReasonerAnswer(f"Sorry, something went wrong while answering ({type(exc).__name__}: {exc}).", "help")
+
+    # ---- the routes of the forms (FORM_ROUTES) ---------------------------------------------------------
+    def _what_on(self, q: ParsedQuestion) -> ReasonerAnswer:
+        """"what is on the counter?": what the robot saw there, else what is usually there."""
+        ans = self._what_on_now(q) if q.specific else None
+        return ans or self._what_on_usually(q)
+
+    def _where(self, q: ParsedQuestion) -> ReasonerAnswer:
+        """"where is the mug?": where the robot saw it, else what it knows and guesses."""
+        if q.subject.endswith(".o") and q.specific:
+            ans = self._where_seen(q)
+            if ans is not None:
+                return ans
+        if q.instance is None:
+            # "where is the fridge?": a piece of furniture the robot never saw as an object
+            loc = next((k for k in q.alternatives if k.endswith(".l")), None)
+            if loc is not None and not self._known_tails(q.subject, q.relation or "") \
+                    and self._known_tails(loc, "LocInRoom"):
+                return self._general(replace(q, subject=loc, relation="LocInRoom", specific=False, alternatives=()))
+        return self._general(q, unseen=q.specific and q.subject.endswith(".o"))
 
     # ---- experience ----------------------------------------------------------------------------------
     @staticmethod
@@ -168,7 +174,7 @@ class Reasoner:
             text += f", and {len(sightings) - len(shown)} more {_plural(self.ontology.label(q.subject))}"
         # what people told it that its own eyes contradict ("I was told ..., but I saw ...")
         seen_places = {p for s in sightings for p in (s.room_cls, s.location_cls)}
-        told = [r for r in self._told(q.subject, ("ObjInRoom", "ObjOnLoc", "ObjInLoc"), ("held", "doubted"))
+        told = [r for r in self._told(q.subject, ("ObjInRoom", "ObjOnLoc", "ObjInLoc"), (BeliefStatus.HELD, BeliefStatus.DOUBTED))
                 if r.tail not in seen_places]
         if told:
             said = _and([self._phrase(r.relation, q.subject, [self.ontology.label(r.tail)]) + self._by(r)
@@ -266,9 +272,9 @@ class Reasoner:
     def _unsure(self, head: str, relation: str) -> str:
         """"I was told ..., but I am not sure yet (belief 0.62)." for each doubted answer."""
         out = []
-        for r in self._told(head, (relation,), ("doubted", "retracted")):
+        for r in self._told(head, (relation,), UNSURE):
             said = self._phrase(relation, head, [self.ontology.label(r.tail)])
-            why = "I no longer believe it" if r.status == "retracted" else "I am not sure yet"
+            why = "I no longer believe it" if r.status == BeliefStatus.RETRACTED else "I am not sure yet"
             out.append(f"I was told that {said}{self._by(r)}, but {why} (belief {r.belief:.2f}).")
         return " ".join(out)
 
@@ -313,10 +319,10 @@ class Reasoner:
         statement = self._phrase(rel, head, [label(tail)])
         if tail in self._known_tails(head, rel):
             return ReasonerAnswer(f"{seen}I know that {statement}.", "general", facts=[(head, rel, tail)], question=q)
-        doubted = [r for r in self._told(head, (rel,), ("doubted", "retracted")) if r.tail == tail]
+        doubted = [r for r in self._told(head, (rel,), UNSURE) if r.tail == tail]
         if doubted:
             r = doubted[0]
-            why = "I no longer believe it" if r.status == "retracted" else "I am not sure yet"
+            why = "I no longer believe it" if r.status == BeliefStatus.RETRACTED else "I am not sure yet"
             return ReasonerAnswer(f"{seen}I was told that {statement}{self._by(r)}, but {why} (belief {r.belief:.2f}).",
                                   "general", question=q)
         belief = self._belief(head, rel) if tail in set(getattr(self.learner, "entities", ())) else {}
@@ -333,7 +339,9 @@ class Reasoner:
                               f"confirmed): {verdict} (score {share:.2f}{than}).", "general", predictions=preds,
                               question=q)
 
-    def _general(self, q: ParsedQuestion) -> ReasonerAnswer:
+    def _general(self, q: ParsedQuestion, unseen: bool = False) -> ReasonerAnswer:
+        """What the robot knows and guesses of (subject, relation); ``unseen``: first say the
+        robot has not seen the object asked about."""
         if q.asked_tail:
             return self._yes_no_general(q)
         if q.relation is None:
@@ -347,7 +355,7 @@ class Reasoner:
                    and p.score >= self.min_score][:3]
         label = self.ontology.label
         parts: list[str] = []
-        if q.form == "where" and q.specific and head.endswith(".o"):
+        if unseen:
             parts.append(f"I have not seen {q.instance or indefinite(label(head))}.")
         if known_sorted:
             tails = [label(t) + (f" (score {score[t]:.2f})" if t in score else "") for t in known_sorted[:5]]
@@ -409,5 +417,15 @@ class Reasoner:
         return ReasonerAnswer(f"I did not understand \"{text.strip()}\". " + _examples(), "help")
 
 
-__all__ = ["EXAMPLES", "FORMS", "GENERAL_MARKERS", "QUESTION_WORDS", "RELATION_OF", "ROUTES", "SEE_VERBS",
+FORM_ROUTES: dict[str, Callable[[Reasoner, ParsedQuestion], ReasonerAnswer]] = {
+    Form.SEEN_IN: Reasoner._seen_in,
+    Form.SEEN: Reasoner._seen_all,
+    Form.WHAT_ON: Reasoner._what_on,
+    Form.WHERE: Reasoner._where,
+}
+"""How each question form is answered; a form not here is answered from general knowledge
+(:meth:`Reasoner._general`). A new form: its words in :mod:`bt_robot.language.questions` and,
+when general knowledge does not answer it, one method registered here."""
+
+__all__ = ["EXAMPLES", "FORM_ROUTES", "FORMS", "Form", "GENERAL_MARKERS", "QUESTION_WORDS", "RELATION_OF", "ROUTES", "SEE_VERBS",
            "SUBJECT_KINDS", "ParsedQuestion", "Reasoner", "ReasonerAnswer", "parse_question"]

@@ -12,7 +12,7 @@ TOP = ("bt_robot.config", "bt_robot.sessions", "bt_robot.robot")  # the settings
 
 # Edges another branch removes (issue 23's part on the dialogue); each must still exist, so one that
 # is gone is deleted here rather than left to hide a new one.
-PENDING = {("bt_robot.tree.believing", "bt_robot.sessions"): "HUMAN_SOURCES moves to bt_robot.kb.records"}
+PENDING: dict[tuple[str, str], str] = {}
 
 
 def modules(root: Path = PACKAGE) -> dict[str, Path]:

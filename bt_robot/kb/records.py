@@ -10,16 +10,21 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import datetime
 
-SOURCES = ("prior", "human-confirmed", "human-corrected", "predicted", "fleet")
-"""Where a class-level fact came from ("fleet": a general fact people in another home of the
-robot's fleet confirmed, pooled on the fleet's shared server; see bt_robot.fleet)."""
+from bt_robot.vocabulary import CORRECTION_ID_PREFIX as CORRECTION_ID_PREFIX
+from bt_robot.vocabulary import OUTCOMES as OUTCOMES
+from bt_robot.vocabulary import QUESTION_KINDS as QUESTION_KINDS
+from bt_robot.vocabulary import BeliefStatus as BeliefStatus
+from bt_robot.vocabulary import Group as Group
+from bt_robot.vocabulary import Outcome as Outcome
+from bt_robot.vocabulary import QuestionKind as QuestionKind
+from bt_robot.vocabulary import Source as Source
+
+SOURCES = tuple(s.value for s in Source)
+"""Where a class-level fact came from: every :class:`~bt_robot.vocabulary.Source`, as stored."""
 HELD_SOURCES = ("prior", "human-confirmed", "human-corrected", "fleet")
 """The sources of what the robot holds true (a prediction is not held)."""
-
-OUTCOMES = ("confirmed", "corrected", "rejected", "unknown", "timeout")
-"""How a question ended."""
-
-QUESTION_KINDS = ("yes_no", "open")
+HUMAN_SOURCES = ("human-confirmed", "human-corrected")
+"""The sources of what people in the robot's home told it."""
 
 SPATIAL_RELATIONS = ("on", "in")
 """How an observed instance relates to its location instance."""
@@ -88,7 +93,7 @@ class Fact:
 class QA:
     """One question the robot asked and how it was answered.
 
-    ``kind`` is "yes_no" or "open"; ``outcome`` one of :data:`OUTCOMES`. ``head``, ``relation``,
+    ``kind`` is one of :data:`QUESTION_KINDS`; ``outcome`` one of :data:`OUTCOMES`. ``head``, ``relation``,
     ``tail`` name the guess asked about (if any); ``fact`` is the fact the answer produced
     (filled in when read back; pass the fact to :meth:`KnowledgeBase.record_answer`).
     """
