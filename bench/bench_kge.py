@@ -152,7 +152,7 @@ def large_epoch(cfg: KGEConfig, batches: int, threads: int, data: tuple[np.ndarr
     same fused optimiser)."""
     from bt_robot.kge import fast
     from bt_robot.kge.learner import _make_optimiser
-    from bt_robot.kge.model import Analogy
+    from bt_robot.kge.models.analogy import Analogy
     from bt_robot.kge.training import _fast_inputs
 
     torch.set_num_threads(threads)

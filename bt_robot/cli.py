@@ -55,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="bt-robot",
         description="A robot that learns a household's knowledge from the people in it.",
+        allow_abbrev=False,  # every command's options are spelt out: --model is not --model-dir
     )
     parser.add_argument("--version", action="version", version=f"bt-robot {__version__}")
     parser.add_argument("--log-level", choices=LOG_LEVELS, default="warning",
@@ -64,7 +65,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
     parser._bt_intermixed = {}  # type: ignore[attr-defined]
     for mod in _command_modules():
-        p = sub.add_parser(mod.NAME, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP))
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP),
+                           allow_abbrev=False)
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run, command=mod.NAME)
         if getattr(mod, "INTERMIXED", False):

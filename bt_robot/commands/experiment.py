@@ -158,7 +158,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``bt-robot experiment``."""
     sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", title="experiments")
     for name, (help_, add, run_) in SUBCOMMANDS.items():
-        p = sub.add_parser(name, help=help_, description=help_)
+        p = sub.add_parser(name, help=help_, description=help_, allow_abbrev=False)
         add(p)
         p.set_defaults(_experiment=run_)
 

@@ -14,15 +14,17 @@ DESCRIPTION = ("Scene files describe the simulated apartment (rooms, doors, furn
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``bt-robot scene``."""
     sub = parser.add_subparsers(dest="scene_command", metavar="ACTION", required=True)
-    p = sub.add_parser("check", help="validate a scene file and summarise it")
+    p = sub.add_parser("check", help="validate a scene file and summarise it", allow_abbrev=False)
     p.add_argument("file", help="a scene file, or the name of one in scenes/ (default, small, changing)")
     p.add_argument("--places", action="store_true", help="also build the navigation grid and list the places")
-    p = sub.add_parser("generate", help="sample an apartment from the household graph and write it")
+    p = sub.add_parser("generate", help="sample an apartment from the household graph and write it",
+                       allow_abbrev=False)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--objects", type=int, default=30, help="objects from the household graph (default 30)")
     p.add_argument("--unknown", type=int, default=2, help="objects of classes the graph does not know (default 2)")
     p.add_argument("-o", "--output", type=Path, required=True)
-    p = sub.add_parser("snapshot", help="render the robot's view and a top view with detections into a PNG")
+    p = sub.add_parser("snapshot", help="render the robot's view and a top view with detections into a PNG",
+                       allow_abbrev=False)
     p.add_argument("file", help="a scene file, or the name of one in scenes/ (default, small, changing)")
     p.add_argument("--session", type=int, default=1,
                    help="the household as it is in this learning session (things that 'arrive' later are away before)")

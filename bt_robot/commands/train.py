@@ -1,4 +1,4 @@
-"""``bt-robot train``: train ANALOGY on any knowledge graph in TSV and print filtered test metrics."""
+"""``bt-robot train``: train an embedding model (ANALOGY by default) on any knowledge graph in TSV and print filtered test metrics."""
 
 from __future__ import annotations
 
@@ -11,14 +11,14 @@ if TYPE_CHECKING:
     from bt_robot.kge.config import KGEConfig
 
 NAME = "train"
-HELP = "train ANALOGY embeddings on TSV triples and print filtered MRR / Hits@k on the test split"
+HELP = "train embeddings (ANALOGY by default, --model) on TSV triples and print filtered MRR / Hits@k on the test split"
 DESCRIPTION = (
-    "Train ANALOGY embeddings on head<TAB>relation<TAB>tail files (the layout PyKEEN reads), early-stopping "
+    "Train knowledge-graph embeddings (ANALOGY by default; --model complex, distmult, rescal) on head<TAB>relation<TAB>tail files (the layout PyKEEN reads), early-stopping "
     "on the validation split's filtered MRR, and print filtered MRR, MR and Hits@1/3/10 on the test split, "
     "head and tail, overall and per relation. See docs/kge.md."
 )
 
-_CONFIG_OPTIONS = ("dim", "lr", "optimiser", "training", "loss", "label_smoothing", "neg_samples", "regulariser",
+_CONFIG_OPTIONS = ("model", "dim", "lr", "optimiser", "training", "loss", "label_smoothing", "neg_samples", "regulariser",
                    "reg_weight", "dropout", "batch_size", "epochs", "patience", "init_scale", "threads")
 
 
@@ -28,10 +28,14 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
 
     g = parser.add_argument_group("model and training (defaults: KGEConfig)")
     defaults = KGEConfig()
-    for name in _CONFIG_OPTIONS:
+    for name in _CONFIG_OPTIONS[1:]:  # model: below, with its choices
         value = getattr(defaults, name)
         g.add_argument("--" + name.replace("_", "-"), dest=name, type=type(value), default=None,
                        help=f"default {value}")
+    from bt_robot.kge.models import MODEL_NAMES
+
+    g.add_argument("--model", dest="model", choices=MODEL_NAMES, default=None,
+                   help=f"the score function (bt_robot/kge/models/; default {defaults.model})")
     g.add_argument("--no-reciprocal", action="store_true", help="no inverse relations (score heads directly)")
 
 

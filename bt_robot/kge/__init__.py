@@ -1,4 +1,5 @@
-"""ANALOGY knowledge-graph embeddings learnt in sessions without forgetting (see docs/kge.md).
+"""Knowledge-graph embeddings (ANALOGY by default; :mod:`bt_robot.kge.models`) learnt in sessions
+without forgetting (see docs/kge.md).
 
 The library reads triples and knows nothing of the robot.  Main entry points:
 :class:`KGEConfig`, :class:`ContinualLearner` (``learn_session``, ``evaluate``,
@@ -20,7 +21,8 @@ _WHERE = {
     "fair_ranks": "bt_robot.kge.evaluation",
     "ContinualLearner": "bt_robot.kge.learner", "Prediction": "bt_robot.kge.results",
     "SessionResult": "bt_robot.kge.results",
-    "Analogy": "bt_robot.kge.model",
+    "Analogy": "bt_robot.kge.models.analogy", "Model": "bt_robot.kge.models.base",
+    "MODEL_NAMES": "bt_robot.kge.models", "model_class": "bt_robot.kge.models",
     "ALL_STRATEGIES": "bt_robot.kge.strategy_names", "Strategy": "bt_robot.kge.strategies",
     "parse_strategy": "bt_robot.kge.strategy_names",
     "Triple": "bt_robot.kge.triples", "TriplesFactory": "bt_robot.kge.triples", "Vocabulary": "bt_robot.kge.triples",
@@ -28,9 +30,10 @@ _WHERE = {
 }
 # a literal list (not ``sorted(_WHERE)``) so linters see the lazy names as re-exports
 __all__ = [
-    "ALL_STRATEGIES", "Analogy", "ContinualLearner", "DataFileError", "KGEConfig", "Metrics", "Prediction",
+    "ALL_STRATEGIES", "Analogy", "ContinualLearner", "DataFileError", "KGEConfig", "MODEL_NAMES", "Metrics", "Model",
+    "Prediction",
     "RankSummary", "SessionResult", "Strategy", "Triple", "TriplesFactory", "UnknownNameError", "UserError",
-    "Vocabulary", "fair_ranks", "kind_of", "load_tsv", "parse_strategy",
+    "Vocabulary", "fair_ranks", "kind_of", "load_tsv", "model_class", "parse_strategy",
 ]
 
 if TYPE_CHECKING:
@@ -38,7 +41,9 @@ if TYPE_CHECKING:
     from bt_robot.kge.config import KGEConfig
     from bt_robot.kge.evaluation import Metrics, RankSummary, fair_ranks
     from bt_robot.kge.learner import ContinualLearner
-    from bt_robot.kge.model import Analogy
+    from bt_robot.kge.models import MODEL_NAMES, model_class
+    from bt_robot.kge.models.analogy import Analogy
+    from bt_robot.kge.models.base import Model
     from bt_robot.kge.results import Prediction, SessionResult
     from bt_robot.kge.strategies import Strategy
     from bt_robot.kge.strategy_names import ALL_STRATEGIES, parse_strategy

@@ -20,6 +20,9 @@ DISTILL_MODES = ("merged", "batch")
 class KGEConfig:
     """Model, training and continual-learning settings (defaults: see docs/kge.md).
 
+    ``model``: the score function, a name of :data:`bt_robot.kge.models.MODEL_NAMES`
+    (``analogy``, the default; ``complex``; ``distmult``; ``rescal``).
+
     ``training``: ``"1n"`` (each triple scored against every entity, one target),
     ``"kvsall"`` (each (head, relation) query against every entity, all known tails as
     targets) or ``"negative"`` (``neg_samples`` corrupted tails per triple).
@@ -66,6 +69,7 @@ class KGEConfig:
     reference; the same results to float rounding, tests/kge/test_fast.py).
     """
 
+    model: str = "analogy"
     dim: int = 200
     reciprocal: bool = True
     init_scale: float = 0.1
@@ -141,7 +145,11 @@ class KGEConfig:
             raise bad("dropout", self.dropout, "a number in [0, 1)")
         if not 0.0 <= self.label_smoothing < 1.0:
             raise bad("label_smoothing", self.label_smoothing, "a number in [0, 1)")
+        from bt_robot.kge.models import MODEL_NAMES
         from bt_robot.kge.strategy_names import parse_strategy
+
+        if self.model not in MODEL_NAMES:
+            raise bad("model", self.model, " or ".join(MODEL_NAMES) + " (bt_robot/kge/models/)")
 
         parse_strategy(self.strategy)
 

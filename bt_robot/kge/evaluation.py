@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from bt_robot.kge.model import Analogy
+from bt_robot.kge.models.base import Model
 
 
 @dataclass
@@ -97,7 +97,7 @@ def _mask(scores: torch.Tensor, keys: Sequence[tuple[int, int]], index: Mapping[
 
 
 @torch.no_grad()
-def rank_triples(model: Analogy, triples: np.ndarray, filt: FilterIndex | None,
+def rank_triples(model: Model, triples: np.ndarray, filt: FilterIndex | None,
                  candidates: Mapping[int, torch.Tensor] | None = None,
                  head_candidates: Mapping[int, torch.Tensor] | None = None,
                  batch_size: int = 512) -> tuple[np.ndarray, np.ndarray]:
@@ -134,7 +134,7 @@ def rank_triples(model: Analogy, triples: np.ndarray, filt: FilterIndex | None,
     return out_h, out_t
 
 
-def evaluate(model: Analogy, triples: np.ndarray, filt: FilterIndex | None, relation_names: Sequence[str],
+def evaluate(model: Model, triples: np.ndarray, filt: FilterIndex | None, relation_names: Sequence[str],
              candidates: Mapping[int, torch.Tensor] | None = None,
              head_candidates: Mapping[int, torch.Tensor] | None = None) -> Metrics:
     """Metrics over both sides, each side and each relation."""

@@ -25,7 +25,7 @@ from typing import Any
 
 import torch
 
-from bt_robot.kge.model import Analogy, n3_parts
+from bt_robot.kge.models.block import BlockBilinear
 
 log = logging.getLogger(__name__)
 
@@ -51,7 +51,7 @@ def covers(reciprocal: bool, dropout: float, training: str, loss: str, regularis
 
 
 def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
-                    rq: torch.Tensor, target: torch.Tensor, model: Analogy, ls: float,
+                    rq: torch.Tensor, target: torch.Tensor, model: BlockBilinear, ls: float,
                     w: float, soft: SoftTargets | None = None) -> tuple[torch.Tensor, Saved]:
     """Cross-entropy (label smoothing ``ls``) of queries ``(e, rq)`` scored against every entity,
     plus ``w / B`` times the N3 of the rows used (query entity, query relation and, for a single
@@ -88,7 +88,7 @@ def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
         x = coef = None
         if w > 0:
             x = torch.cat([ee, ent.index_select(0, target), rr] if hard else [ee, rr], 0)
-            n3v, coef = n3_parts(model, x)
+            n3v, coef = model.n3_parts(x)
             ce = ce + w * n3v / B
     return ce, (ent, e, rq, target, q, ee, rr, logp, x, coef, model, ls, w, rel.shape[0], rel_inv.shape[0], soft)
 
@@ -133,7 +133,7 @@ class AllEntitiesCE(torch.autograd.Function):
 
     @staticmethod
     def forward(ctx: Any, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
-                e: torch.Tensor, rq: torch.Tensor, target: torch.Tensor, model: Analogy, ls: float, w: float,
+                e: torch.Tensor, rq: torch.Tensor, target: torch.Tensor, model: BlockBilinear, ls: float, w: float,
                 soft: SoftTargets | None = None) -> torch.Tensor:
         """The value; the tensors the gradient needs are kept on ``ctx``."""
         ce, saved = all_entities_ce(ent, rel, rel_inv, e, rq, target, model, ls, w, soft)

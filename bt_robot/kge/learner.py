@@ -26,7 +26,8 @@ import torch
 from bt_robot.errors import UserError
 from bt_robot.kge.config import KGEConfig
 from bt_robot.kge.evaluation import FilterIndex, Metrics, evaluate
-from bt_robot.kge.model import Analogy
+from bt_robot.kge.models import model_class
+from bt_robot.kge.models.base import Model
 from bt_robot.kge.results import Prediction, SessionResult
 from bt_robot.kge.strategies import Strategy
 from bt_robot.kge.training import batch_loss, make_examples, train
@@ -65,7 +66,7 @@ def choose_threads(cfg: KGEConfig, n_entities: int) -> int:
 class ContinualLearner:
     """ANALOGY embeddings learnt in sessions, with growing vocabularies and a continual strategy.
 
-    Attributes: ``config``, ``model`` (:class:`Analogy`), ``entities`` / ``relations`` (name
+    Attributes: ``config``, ``model`` (a :class:`~bt_robot.kge.models.base.Model`, ``config.model``), ``entities`` / ``relations`` (name
     lists), ``session`` (number of sessions learnt), ``strategy``.
     """
 
@@ -74,7 +75,7 @@ class ContinualLearner:
         self.gen = torch.Generator().manual_seed(self.config.seed)
         self.ent_vocab = Vocabulary("entity")
         self.rel_vocab = Vocabulary("relation")
-        self.model = Analogy(0, 0, self.config.dim, self.config.reciprocal, self.config.init_scale, self.gen)
+        self.model = self._new_model(0, 0)
         self.optimiser = _make_optimiser(self.config, self.model.parameters())
         self.strategy = Strategy.from_config(self.config)
         self.session = 0
@@ -136,9 +137,13 @@ class ContinualLearner:
                     st[k] = torch.cat([v, pad], 0)
         self.optimiser.load_state_dict(state)
 
+    def _new_model(self, n_entities: int, n_relations: int) -> Model:
+        """A fresh model of ``config.model`` (rows drawn from the learner's generator)."""
+        c = self.config
+        return model_class(c.model)(n_entities, n_relations, c.dim, c.reciprocal, c.init_scale, self.gen)
+
     def _reinitialise(self) -> None:
-        self.model = Analogy(len(self.ent_vocab), len(self.rel_vocab), self.config.dim, self.config.reciprocal,
-                             self.config.init_scale, self.gen)
+        self.model = self._new_model(len(self.ent_vocab), len(self.rel_vocab))
         self.optimiser = _make_optimiser(self.config, self.model.parameters())
 
     # -- learning ----------------------------------------------------------------------
@@ -380,9 +385,8 @@ class ContinualLearner:
         self.ent_vocab = Vocabulary("entity", list(state["entities"]))
         self.rel_vocab = Vocabulary("relation", list(state["relations"]))
         m = state["model"]
-        self.model = Analogy(0, 0, cfg.dim, cfg.reciprocal, cfg.init_scale)
-        for n, t in m.items():
-            setattr(self.model, n, torch.nn.Parameter(t.clone()))
+        self.model = model_class(cfg.model)(0, 0, cfg.dim, cfg.reciprocal, cfg.init_scale)
+        self.model.load_tables({n: t.clone() for n, t in m.items()})
         self.optimiser = _make_optimiser(cfg, self.model.parameters())
         self.optimiser.load_state_dict(state["optimiser"])
         self.strategy.load_state_dict(state["strategy"])

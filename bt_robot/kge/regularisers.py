@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     import numpy as np
     import torch
 
-    from bt_robot.kge.model import Analogy
+    from bt_robot.kge.models.base import Model
     from bt_robot.kge.strategies import Distiller
 
 __all__ = ["EWC", "L2", "REGISTRY", "Distill", "Regulariser", "Settings", "register"]
@@ -41,6 +41,7 @@ class Settings:
     distill_over: str = "all"
     distill_every: int = 2
     distill_mode: str = "merged"
+    model: str = "analogy"  # the model's name (a distillation teacher is one of its kind)
 
 
 class Regulariser:
@@ -71,11 +72,11 @@ class Regulariser:
         """A session with a previous one begins: ``anchor`` holds the previous session's tables."""
         self.anchor = anchor
 
-    def penalty(self, model: Analogy) -> torch.Tensor:
+    def penalty(self, model: Model) -> torch.Tensor:
         """The penalty of ``model`` now, with its autograd graph."""
         raise NotImplementedError
 
-    def value_and_grads(self, model: Analogy) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
+    def value_and_grads(self, model: Model) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
         """(penalty, its gradient w.r.t. the first rows of ent, rel, rel_inv), or (None, None)."""
         raise NotImplementedError
 
@@ -84,7 +85,7 @@ class Regulariser:
         """What the training batch trains on for this penalty (None: a separate penalty)."""
         return None
 
-    def after_session(self, model: Analogy, grad_fn: GradFn | None) -> None:
+    def after_session(self, model: Model, grad_fn: GradFn | None) -> None:
         """The session ended with ``model``; ``grad_fn`` gives the squared gradients of its loss."""
 
     def state_dict(self) -> dict[str, object]:
@@ -107,7 +108,7 @@ def register(cls: R) -> R:
     return cls
 
 
-def _squared_distance(reg: Regulariser, model: Analogy, importance: Tables | None) -> torch.Tensor:
+def _squared_distance(reg: Regulariser, model: Model, importance: Tables | None) -> torch.Tensor:
     """``weight * sum I (theta - theta_prev)^2`` over the rows that existed before (I = 1 without
     ``importance``)."""
     total = model.ent.new_zeros(())
@@ -124,7 +125,7 @@ class L2(Regulariser):
     name = "l2"
     summary = "`w * sum (theta - theta_prev)^2` over rows that existed before"
 
-    def penalty(self, model: Analogy) -> torch.Tensor:
+    def penalty(self, model: Model) -> torch.Tensor:
         """The squared distance to the previous session's rows."""
         return _squared_distance(self, model, None)
 
@@ -143,11 +144,11 @@ class EWC(Regulariser):
         super().__init__(settings)
         self.fisher: Tables = {}
 
-    def penalty(self, model: Analogy) -> torch.Tensor:
+    def penalty(self, model: Model) -> torch.Tensor:
         """The Fisher-weighted squared distance to the previous session's rows."""
         return _squared_distance(self, model, self.fisher)
 
-    def after_session(self, model: Analogy, grad_fn: GradFn | None) -> None:
+    def after_session(self, model: Model, grad_fn: GradFn | None) -> None:
         """Add this session's normalised squared gradients to the importances."""
         if grad_fn is None:
             return
@@ -187,14 +188,14 @@ class Distill(Regulariser):
         s = self.settings
         pool = buffer if s.distill_queries == "buffer" and buffer.shape[0] else None
         self.distiller = Distiller(anchor, self.weight, gen, pool=pool, over_all=s.distill_over == "all",
-                                   every=s.distill_every, merged=s.distill_mode == "merged")
+                                   every=s.distill_every, merged=s.distill_mode == "merged", model=s.model)
 
-    def penalty(self, model: Analogy) -> torch.Tensor:
+    def penalty(self, model: Model) -> torch.Tensor:
         """``w * KL`` on a fresh batch of earlier queries (0 when merged into the training batch)."""
         assert self.distiller is not None
         return self.distiller.loss(model)
 
-    def value_and_grads(self, model: Analogy) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
+    def value_and_grads(self, model: Model) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
         """The same with its gradient by hand."""
         assert self.distiller is not None
         return self.distiller.value_and_grads(model)

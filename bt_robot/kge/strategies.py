@@ -31,7 +31,8 @@ import numpy as np
 import torch
 
 from bt_robot.kge import fast
-from bt_robot.kge.model import Analogy
+from bt_robot.kge.models import DEFAULT, model_class
+from bt_robot.kge.models.base import Model
 from bt_robot.kge.regularisers import REGISTRY, Regulariser, Settings
 from bt_robot.kge.strategy_names import ALL_STRATEGIES, DATA_PARTS, REG_PARTS, parse_strategy
 from bt_robot.kge.training import PRECOMPUTE_LIMIT  # teacher probabilities (queries x entities) too
@@ -43,7 +44,7 @@ class Strategy:
     """The combined strategy: call :meth:`session_triples`, train with :meth:`penalty`, then :meth:`after_session`."""
 
     def __init__(self, spec: str, replay_size: int, weight: float, *, distill_queries: str,
-                 distill_over: str, distill_every: int, distill_mode: str) -> None:
+                 distill_over: str, distill_every: int, distill_mode: str, model: str = DEFAULT) -> None:
         self.spec = spec
         self.distill_queries, self.distill_over, self.distill_every = distill_queries, distill_over, distill_every
         self.distill_mode = distill_mode
@@ -54,7 +55,7 @@ class Strategy:
         self.buffer = np.zeros((0, 3), dtype=np.int64)     # replay: reservoir sample
         self.n_offered = 0                                 # replay: triples offered to the reservoir
         self.anchor: dict[str, torch.Tensor] = {}          # the previous session's tables (any regulariser)
-        settings = Settings(weight, distill_queries, distill_over, distill_every, distill_mode)
+        settings = Settings(weight, distill_queries, distill_over, distill_every, distill_mode, model)
         # in the registry's order, whatever the spec's (so a penalty's terms always add in one order)
         self.regularisers: list[Regulariser] = [cls(settings) for name, cls in REGISTRY.items() if name in self.regs]
 
@@ -70,7 +71,7 @@ class Strategy:
         """The strategy a :class:`bt_robot.kge.config.KGEConfig` describes (its defaults are the
         library's; the constructor has none of its own, so the two cannot disagree)."""
         return cls(c.strategy, c.replay_size, c.cl_weight, distill_queries=c.distill_queries,
-                   distill_over=c.distill_over, distill_every=c.distill_every, distill_mode=c.distill_mode)
+                   distill_over=c.distill_over, distill_every=c.distill_every, distill_mode=c.distill_mode, model=c.model)
 
     @property
     def reinitialise(self) -> bool:
@@ -107,7 +108,7 @@ class Strategy:
             r.start_session(self.anchor, self.buffer, gen)
         return StrategyPenalty(self.regularisers)
 
-    def after_session(self, model: Analogy, new: np.ndarray, g: torch.Generator,
+    def after_session(self, model: Model, new: np.ndarray, g: torch.Generator,
                       grad_fn: Callable[[], dict[str, torch.Tensor]] | None = None) -> None:
         """Update the buffer / seen set, the anchors, then each regulariser (ewc: the importances)."""
         if self.data == "offline":
@@ -188,13 +189,11 @@ class Distiller:
 
     def __init__(self, anchor: dict[str, torch.Tensor], weight: float, gen: torch.Generator, n: int = 128,
                  pool: np.ndarray | None = None, over_all: bool = False, every: int = 1,
-                 merged: bool = False) -> None:
+                 merged: bool = False, model: str = DEFAULT) -> None:
         self.ent, self.rel, self.rel_inv = anchor["ent"], anchor["rel"], anchor["rel_inv"]
         self.n_e, self.n_r = int(self.ent.shape[0]), int(self.rel.shape[0])
         self.reciprocal = self.rel_inv.shape[0] > 0 or self.n_r == 0
-        self.teacher = Analogy(0, 0, self.ent.shape[1], self.reciprocal)
-        for name, table in anchor.items():
-            setattr(self.teacher, name, torch.nn.Parameter(table, requires_grad=False))
+        self.teacher = model_class(model).frozen(anchor, int(self.ent.shape[1]), self.reciprocal)
         self.weight, self.gen, self.n, self.over_all = weight, gen, n, over_all
         self.every, self.calls = every, 0
         self.merged, self.active = merged and over_all, False
@@ -221,7 +220,7 @@ class Distiller:
         r = torch.where(inv, rq - n_r_student, rq)
         return (e < self.n_e) & (r < self.n_r), r + inv.long() * self.n_r
 
-    def merge(self, model: Analogy, triples: np.ndarray) -> bool:
+    def merge(self, model: Model, triples: np.ndarray) -> bool:
         """Take over distillation for the session: the teacher's rows (times ``weight``, padded
         with zeros for the new entities) of the earlier queries ``(h, r)`` / ``(t, r^-1)`` of
         ``triples`` (student ids), once.  False (nothing changes) when not ``merged``, on an empty
@@ -284,7 +283,7 @@ class Distiller:
         rq = torch.where(heads, r + self.n_r, r)
         return e, rq, self._teacher_probs(e, rq)
 
-    def _scores(self, model: Analogy, e: torch.Tensor, rq: torch.Tensor, ent: torch.Tensor) -> torch.Tensor:
+    def _scores(self, model: Model, e: torch.Tensor, rq: torch.Tensor, ent: torch.Tensor) -> torch.Tensor:
         n_r = self.n_r
         if model.reciprocal:
             rel = torch.cat([model.rel[:n_r], model.rel_inv[:n_r]])
@@ -307,7 +306,7 @@ class Distiller:
         self.calls += 1
         return (self.calls - 1) % self.every != 0
 
-    def _draw_for(self, model: Analogy) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, int]:
+    def _draw_for(self, model: Model) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, int]:
         """A fresh draw ``(e, rq, p_teacher)`` with the teacher's rows over the student's first
         ``n`` entities (every entity with ``over_all``, the new ones at 0; else the earlier
         ``n_e``), and ``n``."""
@@ -317,7 +316,7 @@ class Distiller:
         n = model.n_entities
         return e, rq, torch.cat([pt, pt.new_zeros(pt.shape[0], n - self.n_e)], 1), n
 
-    def loss(self, model: Analogy) -> torch.Tensor:
+    def loss(self, model: Model) -> torch.Tensor:
         """``weight * KL`` on a fresh draw, with its autograd graph (0 on a skipped call)."""
         if self.active or self._skip():
             return model.ent.new_zeros(())
@@ -325,10 +324,13 @@ class Distiller:
         st = self._scores(model, e, rq, model.ent[:n_e])
         return self.weight * (-(pt * torch.log_softmax(st, 1)).sum(1).mean() + self._entropy_term(pt))
 
-    def value_and_grads(self, model: Analogy) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
+    def value_and_grads(self, model: Model) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
         """``weight * KL`` on a fresh draw and its gradient w.r.t. the first rows of ``ent``
         (``n_e``, or all with ``over_all``), ``rel``, ``rel_inv`` (``n_r``), by hand (reciprocal
-        student only); ``(None, None)`` on a skipped call."""
+        student with the fast path only); ``(None, None)`` on a skipped call."""
+        from bt_robot.kge.models.block import BlockBilinear
+
+        assert isinstance(model, BlockBilinear)  # the training loop asks this only of a model with the fast path
         if self.active or self._skip():
             return None, None
         e, rq, pt, n_e = self._draw_for(model)
@@ -351,14 +353,14 @@ class StrategyPenalty:
         self.hand_gradient = all(r.hand_gradient for r in self.regularisers)
         self.in_batch = next((r.in_batch for r in self.regularisers if r.in_batch is not None), None)
 
-    def __call__(self, model: Analogy) -> torch.Tensor:
+    def __call__(self, model: Model) -> torch.Tensor:
         """The sum of the penalties, with its autograd graph."""
         total = model.ent.new_zeros(())
         for r in self.regularisers:
             total = total + r.penalty(model)
         return total
 
-    def value_and_grads(self, model: Analogy) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
+    def value_and_grads(self, model: Model) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
         """The sum's value and its gradient by hand (each term's rows padded to the longest); (None, None): nothing."""
         value: torch.Tensor | None = None
         grads: list[torch.Tensor] | None = None

@@ -22,19 +22,20 @@ from bt_robot.kge import fast
 from bt_robot.kge.config import KGEConfig
 from bt_robot.kge.evaluation import FilterIndex, evaluate
 from bt_robot.kge.fast import SoftTargets
-from bt_robot.kge.model import Analogy, n3
+from bt_robot.kge.models.base import Model
+from bt_robot.kge.models.block import BlockBilinear
 
-__all__ = ["PRECOMPUTE_LIMIT", "Examples", "Penalty", "TrainResult", "batch_loss", "make_examples", "n3",
+__all__ = ["PRECOMPUTE_LIMIT", "Examples", "Penalty", "TrainResult", "batch_loss", "make_examples",
            "query_vectors", "train"]
 
 log = logging.getLogger(__name__)
-Penalty = Callable[[Analogy], torch.Tensor | None]
+Penalty = Callable[[Model], torch.Tensor | None]
 
 
 class InBatch(Protocol):
     """A penalty trained inside the training batch (merged distillation): soft targets per query."""
 
-    def merge(self, model: Analogy, triples: np.ndarray) -> bool:
+    def merge(self, model: Model, triples: np.ndarray) -> bool:
         """Take over for the session's ``triples``; False: nothing to merge (the penalty stays separate)."""
 
     def rows(self, e: torch.Tensor, rq: torch.Tensor, n_relations: int) -> torch.Tensor:
@@ -49,7 +50,7 @@ class HandPenalty(Protocol):
 
     hand_gradient: bool
 
-    def value_and_grads(self, model: Analogy) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
+    def value_and_grads(self, model: Model) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
         """The value and its gradient w.r.t. the first rows of ``ent``, ``rel``, ``rel_inv``; (None, None): nothing."""
 # precomputed tables (KvsAll's dense targets, the teacher's rows in strategies.Distiller): up to this many floats
 PRECOMPUTE_LIMIT = 20_000_000
@@ -118,7 +119,7 @@ def _dropout(x: torch.Tensor, p: float, g: torch.Generator) -> torch.Tensor:
     return x * keep / (1.0 - p)
 
 
-def query_vectors(model: Analogy, e: torch.Tensor, rq: torch.Tensor, p_drop: float = 0.0,
+def query_vectors(model: Model, e: torch.Tensor, rq: torch.Tensor, p_drop: float = 0.0,
                   g: torch.Generator | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """(q, e_emb, r_emb) with ``scores = q @ ent.T`` for queries (e, rq)."""
     R = model.n_relations
@@ -133,10 +134,16 @@ def query_vectors(model: Analogy, e: torch.Tensor, rq: torch.Tensor, p_drop: flo
     return q, ee, rr
 
 
-def _fast_path(model: Analogy, cfg: KGEConfig) -> bool:
-    """Whether the hand-written loss of :mod:`bt_robot.kge.fast` computes this configuration's
-    loss (what merged distillation needs too, on either path); it is used iff ``cfg.fast``."""
+def _softmax_loss(model: Model, cfg: KGEConfig) -> bool:
+    """Whether this configuration's loss is the one :func:`bt_robot.kge.fast.all_entities_ce`
+    computes (what merged distillation needs, on either path)."""
     return fast.covers(model.reciprocal, cfg.dropout, cfg.training, cfg.loss, cfg.regulariser, cfg.reg_weight)
+
+
+def _fast_path(model: Model, cfg: KGEConfig) -> bool:
+    """Whether the hand-written gradient of :mod:`bt_robot.kge.fast` trains this model and
+    configuration (``cfg.fast``, a model that has it, the loss it computes); else autograd."""
+    return cfg.fast and model.has_fast_path and _softmax_loss(model, cfg)
 
 
 def _multi_hot(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dtype: torch.dtype) -> torch.Tensor:
@@ -162,12 +169,13 @@ def _kvsall_targets(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dty
     return y / y.sum(1, keepdim=True) if normalise else y
 
 
-FastInputs = tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, Analogy, float,
+FastInputs = tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, BlockBilinear, float,
                    float]
 
 
-def _fast_inputs(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig) -> FastInputs:
+def _fast_inputs(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig) -> FastInputs:
     """The arguments of :func:`bt_robot.kge.fast.all_entities_ce` for the queries ``idx``."""
+    assert isinstance(model, BlockBilinear)  # has_fast_path
     e, rq = ex.ent[idx], ex.rq[idx]
     N = model.n_entities
     w = cfg.reg_weight if cfg.regulariser == "n3" and cfg.reg_weight > 0 else 0.0
@@ -175,7 +183,7 @@ def _fast_inputs(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: K
     return model.ent, model.rel, model.rel_inv, e, rq, y, model, cfg.label_smoothing, w
 
 
-def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig,
+def batch_loss(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig,
                g: torch.Generator, soft: SoftTargets | None = None) -> torch.Tensor:
     """The loss of the queries ``idx`` (ids, or a slice of ``ex``), with its autograd graph.
 
@@ -184,7 +192,7 @@ def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGE
     its hand-written gradient (an autograd node whose backward is written by hand).  ``soft``:
     merged distillation (covered configurations only), see
     :func:`bt_robot.kge.fast.all_entities_ce`."""
-    if cfg.fast and _fast_path(model, cfg):
+    if _fast_path(model, cfg):
         return fast.AllEntitiesCE.apply(*_fast_inputs(model, ex, idx, cfg), soft)
     e, rq = ex.ent[idx], ex.rq[idx]
     B = e.shape[0]
@@ -227,9 +235,9 @@ def batch_loss(model: Analogy, ex: Examples, idx: torch.Tensor | slice, cfg: KGE
         if soft is not None:  # merged distillation: + w_row * KL(p_teacher || softmax), see fast.all_entities_ce
             loss = loss + (soft[2] - (soft[0] * torch.log_softmax(scores, 1)).sum()) / B
     if cfg.regulariser != "none" and cfg.reg_weight > 0:
-        xs = [torch.cat([ee, rr] + ([tail_emb] if tail_emb is not None else []), 0)]
+        xs = model.penalty_rows(ee, rr, tail_emb)
         if cfg.regulariser == "n3":
-            loss = loss + cfg.reg_weight * n3(model, *xs) / B
+            loss = loss + cfg.reg_weight * model.n3(*xs) / B
         else:
             loss = loss + cfg.reg_weight * sum((x ** 2).sum() for x in xs) / B
     return loss
@@ -250,7 +258,7 @@ class TrainResult:
     stopped: str = "max epochs"
 
 
-def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray, cfg: KGEConfig,
+def train(model: Model, optimiser: torch.optim.Optimizer, triples: np.ndarray, cfg: KGEConfig,
           g: torch.Generator, valid: np.ndarray | None = None, filt: FilterIndex | None = None,
           penalty: Penalty | None = None, progress: Callable[[str], None] | None = None,
           should_stop: Callable[[], bool] | None = None, label: str = "",
@@ -268,7 +276,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
         res.stopped = "no training triples"
         return res
     kvsall = cfg.training == "kvsall"
-    covered = _fast_path(model, cfg)  # the loss fast.all_entities_ce computes (either path)
+    covered = _softmax_loss(model, cfg)  # the loss fast.all_entities_ce computes (either path)
     sample = replay is not None and 0 < cfg.replay_per_epoch < replay.shape[0]
     if replay is not None and replay.shape[0] and not sample:
         triples = np.concatenate([triples, replay])
@@ -309,7 +317,7 @@ def train(model: Analogy, optimiser: torch.optim.Optimizer, triples: np.ndarray,
     # the optimiser's kernel (bit for bit what backward() + step() compute)
     hand: HandPenalty | None = penalty if getattr(penalty, "hand_gradient", False) else None  # type: ignore[assignment]
     direct = (fast.direct_adagrad(optimiser, [model.ent, model.rel, model.rel_inv])
-              if (penalty is None or hand is not None) and covered and cfg.fast else None)
+              if (penalty is None or hand is not None) and _fast_path(model, cfg) else None)
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
             res.stopped = "cancelled"

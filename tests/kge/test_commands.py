@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import pytest
@@ -103,3 +104,32 @@ def test_experiment_sessions_continual_flags(tmp_path: Path, monkeypatch: pytest
     assert (cfg.replay_per_epoch, cfg.distill_queries, cfg.distill_over, cfg.distill_every, cfg.distill_mode,
             cfg.warm_patience, cfg.warm_batch_size, cfg.warm_eval_every, cfg.session_lr_reset,
             cfg.cl_weight) == (3, "random", "earlier", 3, "batch", 1, 4, 2, 0.5, 0.7)
+
+
+def _parsers(parser: argparse.ArgumentParser) -> list[argparse.ArgumentParser]:
+    """``parser`` and every sub-command's parser below it."""
+    out = [parser]
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for p in action.choices.values():
+                out += _parsers(p)
+    return out
+
+
+def test_no_parser_takes_an_abbreviation(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``train --model complex`` once trained ANALOGY into --model-dir complex; now every parser
+    refuses an abbreviated option, and --model takes only a registered model's name."""
+    from bt_robot.cli import build_parser
+
+    parsers = _parsers(build_parser())
+    assert len(parsers) > 10 and [p.prog for p in parsers if p.allow_abbrev] == []
+    d = _dataset(tmp_path)
+    with pytest.raises(SystemExit):
+        main(["train", "--train", str(d / "train.tsv"), "--model-d", str(tmp_path / "m")])
+    assert "unrecognized arguments: --model-d" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["train", "--train", str(d / "train.tsv"), "--model", "complx"])
+    assert "invalid choice: 'complx'" in capsys.readouterr().err
+    rc = main(["train", "--train", str(d / "train.tsv"), "--test", str(d / "test.tsv"), "--dim", "8", "--epochs", "2",
+               "--model", "complex", "--quiet", "--model-dir", str(tmp_path / "cx")])
+    assert rc == 0 and '"model": "complex"' in (tmp_path / "cx" / "config.json").read_text()

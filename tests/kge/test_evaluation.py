@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from bt_robot.kge.evaluation import FilterIndex, evaluate, fair_ranks
-from bt_robot.kge.model import Analogy
+from bt_robot.kge.models.analogy import Analogy
 
 
 def test_fair_ranks_ties_count_half() -> None:

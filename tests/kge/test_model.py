@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from bt_robot.kge.model import Analogy, split_dim
+from bt_robot.kge.models.analogy import Analogy, split_dim
 
 
 def test_split_dim_any_size() -> None:

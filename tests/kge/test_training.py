@@ -7,10 +7,10 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from bt_robot.kge.model import Analogy
+from bt_robot.kge.models.analogy import Analogy
 from bt_robot.kge.fast import all_entities_ce as _all_entities_ce
 from bt_robot.kge.fast import all_entities_ce_grads as _all_entities_ce_grads
-from bt_robot.kge.training import _kvsall_targets, make_examples, n3
+from bt_robot.kge.training import _kvsall_targets, make_examples
 
 
 def _reference(model: Analogy, e: torch.Tensor, rq: torch.Tensor, y: torch.Tensor, ls: float, w: float) -> torch.Tensor:
@@ -19,7 +19,7 @@ def _reference(model: Analogy, e: torch.Tensor, rq: torch.Tensor, y: torch.Tenso
     scores = model.tail_query(ee, rr) @ model.ent.T
     loss = F.cross_entropy(scores, y, label_smoothing=ls)
     rows = [ee, rr] + ([F.embedding(y, model.ent)] if y.dim() == 1 else [])
-    return loss + w * n3(model, torch.cat(rows, 0)) / e.shape[0]
+    return loss + w * model.n3(torch.cat(rows, 0)) / e.shape[0]
 
 
 @pytest.mark.parametrize("kvsall", [False, True])
