@@ -160,9 +160,7 @@ def large_epoch(cfg: KGEConfig, batches: int, threads: int, data: tuple[np.ndarr
     g = torch.Generator().manual_seed(0)
     model = Analogy(LARGE[0], LARGE[1], cfg.dim, True, cfg.init_scale, g)
     opt = _make_optimiser(cfg, model.parameters())
-    step = fast.direct_adagrad(opt, [model.ent, model.rel, model.rel_inv]) if direct else None
-    if direct and step is None:
-        raise SystemExit("the direct path is not available with this torch / optimiser")
+    step = opt.step_with if direct else None
     bs = 1000
     perm = torch.randperm(len(ex), generator=g)
     lcfg = dataclasses.replace(cfg, batch_size=bs, fast=direct)

@@ -5,11 +5,12 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, fields
 
 from bt_robot.errors import UserError
+from bt_robot.kge import objectives
 
-OPTIMISERS = ("adagrad", "adam")
-TRAININGS = ("1n", "kvsall", "negative")
-LOSSES = ("ce", "bce")
-REGULARISERS = ("n3", "l2", "none")
+OPTIMISERS = ("adagrad", "adam")  # bt_robot/kge/optimisers.py's registry (it imports torch; a test checks the two)
+TRAININGS = tuple(objectives.TRAININGS)
+LOSSES = tuple(objectives.LOSSES)
+REGULARISERS = tuple(objectives.PENALTIES)
 VALID_SCOPES = ("seen", "session")
 DISTILL_QUERIES = ("buffer", "random")
 DISTILL_OVER = ("all", "earlier")

@@ -7,47 +7,32 @@ This module computes the same loss of the same batch, for the configurations it 
 KvsAll targets, N3 or no regulariser), with its gradient written by hand: one embedding
 gather, the block product, three matrix products, softmax, N3 and two ``index_add_``, and no
 autograd node (most of a small batch's time is per-operator overhead). Without a penalty, or
-with penalties that give their gradient by hand too, those gradients go straight to the fused
-Adagrad kernel that ``Adagrad(fused=True).step()`` calls (:func:`direct_adagrad`), without
-``step()``'s per-call Python bookkeeping.
+with penalties that give their gradient by hand too, those gradients go straight to the
+optimiser's fused kernel (:meth:`bt_robot.kge.optimisers.TableOptimiser.step_with`), with no
+``.grad`` and no autograd graph.
 
 ``KGEConfig.fast`` is the one switch; ``tests/kge/test_fast.py`` trains both ways and compares
-losses, parameters and filtered MRR. The private torch kernels are looked up once, at import
-(:data:`KERNELS`); without them :func:`direct_adagrad` returns None, so training takes
-``optimiser.step()``, and says so once through this module's logger.
+losses, parameters and filtered MRR.
 """
 
 from __future__ import annotations
 
-import logging
-from collections.abc import Callable
 from typing import Any
 
 import torch
 
 from bt_robot.kge.models.block import BlockBilinear
-
-log = logging.getLogger(__name__)
+from bt_robot.kge.objectives import Objective
 
 SoftTargets = tuple[torch.Tensor, torch.Tensor, torch.Tensor]  # merged distillation: see all_entities_ce
 Saved = tuple[Any, ...]  # what all_entities_ce hands to all_entities_ce_grads
-Step = Callable[[list[torch.Tensor]], None]
 
 
-def _private_kernels() -> tuple[Callable[..., None], Callable[..., None]] | None:
-    """torch's private ``_fused_adagrad_`` and ``_foreach_add_`` (torch 2.13), or None."""
-    fused, add = getattr(torch, "_fused_adagrad_", None), getattr(torch, "_foreach_add_", None)
-    return (fused, add) if callable(fused) and callable(add) else None
-
-
-KERNELS = _private_kernels()  # looked up once; None: direct_adagrad falls back to optimiser.step()
-_said_fallback = False
-
-
-def covers(reciprocal: bool, dropout: float, training: str, loss: str, regulariser: str, reg_weight: float) -> bool:
-    """Whether the hand-written loss computes this configuration's loss (else: autograd only)."""
-    return (reciprocal and dropout <= 0 and training in ("1n", "kvsall") and loss == "ce"
-            and (regulariser in ("n3", "none") or reg_weight <= 0))
+def covers(reciprocal: bool, dropout: float, obj: Objective, reg_weight: float) -> bool:
+    """Whether the hand-written loss computes this configuration's loss (else: autograd only):
+    a training mode scoring every entity, a softmax loss, a penalty it writes (or none)."""
+    return (reciprocal and dropout <= 0 and obj.training.all_entities and obj.loss.softmax
+            and (obj.penalty.hand_written or reg_weight <= 0))
 
 
 def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
@@ -145,48 +130,3 @@ class AllEntitiesCE(torch.autograd.Function):
     def backward(ctx: Any, grad: torch.Tensor) -> tuple[torch.Tensor | None, ...]:
         """The hand-written gradient w.r.t. ``ent``, ``rel``, ``rel_inv`` (None for the rest)."""
         return (*all_entities_ce_grads(tuple(ctx.saved_tensors) + ctx.rest, grad),) + (None,) * 7
-
-
-def _has_hooks(opt: torch.optim.Optimizer) -> bool:
-    """True when ``opt`` or torch has step hooks, or when torch's hook tables cannot be read
-    (``step()`` would run hooks the direct step skips)."""
-    from torch.optim import optimizer as optim_mod
-
-    tables = (getattr(opt, "_optimizer_step_pre_hooks", None), getattr(opt, "_optimizer_step_post_hooks", None),
-              getattr(optim_mod, "_global_optimizer_pre_hooks", None),
-              getattr(optim_mod, "_global_optimizer_post_hooks", None))
-    return any(t is None or len(t) > 0 for t in tables)
-
-
-def direct_adagrad(opt: torch.optim.Optimizer, params: list[torch.Tensor]) -> Step | None:
-    """``opt.step()`` for the given gradients of ``params``: the same fused kernel on the same
-    state, without the per-call Python bookkeeping (about a tenth of a small batch).  None
-    unless ``opt`` is a plain fused Adagrad over exactly ``params`` without hooks, and torch has
-    the private kernels (without them: logged once, and the caller uses ``opt.step()``)."""
-    global _said_fallback
-    if type(opt) is not torch.optim.Adagrad or len(opt.param_groups) != 1:
-        return None
-    if KERNELS is None:
-        if not _said_fallback:
-            _said_fallback = True
-            log.warning("torch %s has no torch._fused_adagrad_ / torch._foreach_add_: training steps go "
-                     "through optimiser.step() (same results, somewhat slower on small graphs)", torch.__version__)
-        return None
-    kernel, foreach_add = KERNELS
-    gr = opt.param_groups[0]
-    if (not gr.get("fused") or gr.get("differentiable") or gr["lr_decay"] or gr["weight_decay"] or gr["maximize"]
-            or [id(p) for p in gr["params"]] != [id(p) for p in params] or _has_hooks(opt)
-            or getattr(opt, "grad_scale", None) is not None or getattr(opt, "found_inf", None) is not None):
-        return None
-    state = [opt.state.get(p, {}) for p in params]
-    if not all(torch.is_tensor(st.get("sum")) and torch.is_tensor(st.get("step")) for st in state):
-        return None
-    sums, steps = [st["sum"] for st in state], [st["step"] for st in state]
-    lr, eps = gr["lr"], gr["eps"]
-
-    def step(grads: list[torch.Tensor]) -> None:
-        foreach_add(steps, 1)
-        kernel(params, grads, sums, steps, lr=lr, lr_decay=0.0, weight_decay=0.0, eps=eps, maximize=False,
-               grad_scale=None, found_inf=None)
-
-    return step

@@ -28,6 +28,8 @@ from bt_robot.kge.config import KGEConfig
 from bt_robot.kge.evaluation import FilterIndex, Metrics, evaluate
 from bt_robot.kge.models import model_class
 from bt_robot.kge.models.base import Model
+from bt_robot.kge.objectives import objective
+from bt_robot.kge.optimisers import TableOptimiser, make_optimiser
 from bt_robot.kge.results import Prediction, SessionResult
 from bt_robot.kge.strategies import Strategy
 from bt_robot.kge.training import batch_loss, make_examples, train
@@ -50,10 +52,8 @@ class _Known:
     heads: dict[int, set[int]] = field(default_factory=lambda: defaultdict(set))
 
 
-def _make_optimiser(cfg: KGEConfig, params: Iterable[torch.nn.Parameter]) -> torch.optim.Optimizer:
-    if cfg.optimiser == "adagrad":
-        return torch.optim.Adagrad(params, lr=cfg.lr, fused=True)
-    return torch.optim.Adam(params, lr=cfg.lr, fused=True)
+def _make_optimiser(cfg: KGEConfig, params: Iterable[torch.nn.Parameter]) -> TableOptimiser:
+    return make_optimiser(cfg.optimiser, params, cfg.lr)
 
 
 def choose_threads(cfg: KGEConfig, n_entities: int) -> int:
@@ -218,7 +218,7 @@ class ContinualLearner:
 
     def _squared_grads(self, triples: np.ndarray) -> dict[str, torch.Tensor]:
         """Diagonal empirical Fisher: mean squared gradient of the loss over batches of ``triples``."""
-        ex = make_examples(triples, self.model.n_relations, self.config.training == "kvsall")
+        ex = make_examples(triples, self.model.n_relations, objective(self.config).training.kvsall)
         acc = {n: torch.zeros_like(p) for n, p in self.model.named_parameters()}
         n_b = 0
         for lo in range(0, len(ex), self.config.batch_size):

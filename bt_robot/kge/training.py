@@ -21,9 +21,12 @@ import torch.nn.functional as F
 from bt_robot.kge import fast
 from bt_robot.kge.config import KGEConfig
 from bt_robot.kge.evaluation import FilterIndex, evaluate
+from bt_robot.kge.examples import PRECOMPUTE_LIMIT, Examples, make_examples
 from bt_robot.kge.fast import SoftTargets
 from bt_robot.kge.models.base import Model
 from bt_robot.kge.models.block import BlockBilinear
+from bt_robot.kge.objectives import objective
+from bt_robot.kge.optimisers import TableOptimiser
 
 __all__ = ["PRECOMPUTE_LIMIT", "Examples", "Penalty", "TrainResult", "batch_loss", "make_examples",
            "query_vectors", "train"]
@@ -52,66 +55,6 @@ class HandPenalty(Protocol):
 
     def value_and_grads(self, model: Model) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
         """The value and its gradient w.r.t. the first rows of ``ent``, ``rel``, ``rel_inv``; (None, None): nothing."""
-# precomputed tables (KvsAll's dense targets, the teacher's rows in strategies.Distiller): up to this many floats
-PRECOMPUTE_LIMIT = 20_000_000
-
-
-@dataclass
-class Examples:
-    """Training queries ``(entity, query relation)`` with targets.
-
-    Query relation ``r`` asks for tails of r, ``r + n_relations`` for heads of r (served
-    by the inverse relation when the model is reciprocal).  For ``kvsall`` every query is
-    unique and ``targets`` lists, via ``offsets``, all its true answers; otherwise there is
-    one query per (triple, side) and ``target`` is the single answer.
-    """
-
-    ent: torch.Tensor
-    rq: torch.Tensor
-    target: torch.Tensor
-    offsets: torch.Tensor | None = None
-    counts: torch.Tensor | None = None
-    dense: torch.Tensor | None = None  # kvsall on small graphs: the (queries, entities) targets
-    teach: torch.Tensor | None = None  # merged distillation: each query's row of the teacher's table
-
-    def densify(self, n_entities: int, limit: int = PRECOMPUTE_LIMIT, normalise: bool = False) -> None:
-        """Precompute the multi-hot targets when they fit in ``limit`` floats; ``normalise``:
-        each row divided by its number of answers, as the cross-entropy loss uses them (the
-        training loop asks :func:`_kvsall_targets` for the same form: normalised iff the loss is
-        cross-entropy)."""
-        if self.offsets is None or self.counts is None or len(self) * n_entities > limit:
-            return
-        self.dense = _kvsall_targets(self, slice(None), len(self), n_entities, torch.get_default_dtype(), normalise)
-
-    def permuted(self, perm: torch.Tensor) -> Examples:
-        """The queries in ``perm``'s order (one gather per epoch; batches are then slices).
-        KvsAll without dense targets keeps ``target`` and permutes ``offsets`` / ``counts``."""
-        def take(x: torch.Tensor | None) -> torch.Tensor | None:
-            return None if x is None else x[perm]
-
-        if self.offsets is None:
-            return Examples(self.ent[perm], self.rq[perm], self.target[perm], teach=take(self.teach))
-        return Examples(self.ent[perm], self.rq[perm], self.target, take(self.offsets), take(self.counts),
-                        take(self.dense), take(self.teach))
-
-    def __len__(self) -> int:
-        return int(self.ent.shape[0])
-
-
-def make_examples(triples: np.ndarray, n_relations: int, kvsall: bool) -> Examples:
-    """The training queries of id ``triples``, both directions (tail queries, then head queries as ``r + n_relations``)."""
-    h, r, t = triples[:, 0], triples[:, 1], triples[:, 2]
-    ent = np.concatenate([h, t])
-    rq = np.concatenate([r, r + n_relations])
-    tgt = np.concatenate([t, h])
-    if not kvsall:
-        return Examples(torch.as_tensor(ent), torch.as_tensor(rq), torch.as_tensor(tgt))
-    pairs = np.unique(np.stack([ent, rq, tgt], 1), axis=0)  # sorted by (ent, rq)
-    keys, start, counts = np.unique(pairs[:, :2], axis=0, return_index=True, return_counts=True)
-    return Examples(torch.as_tensor(keys[:, 0]), torch.as_tensor(keys[:, 1]), torch.as_tensor(pairs[:, 2]),
-                    torch.as_tensor(start), torch.as_tensor(counts))
-
-
 def _dropout(x: torch.Tensor, p: float, g: torch.Generator) -> torch.Tensor:
     if p <= 0.0:
         return x
@@ -137,36 +80,13 @@ def query_vectors(model: Model, e: torch.Tensor, rq: torch.Tensor, p_drop: float
 def _softmax_loss(model: Model, cfg: KGEConfig) -> bool:
     """Whether this configuration's loss is the one :func:`bt_robot.kge.fast.all_entities_ce`
     computes (what merged distillation needs, on either path)."""
-    return fast.covers(model.reciprocal, cfg.dropout, cfg.training, cfg.loss, cfg.regulariser, cfg.reg_weight)
+    return fast.covers(model.reciprocal, cfg.dropout, objective(cfg), cfg.reg_weight)
 
 
 def _fast_path(model: Model, cfg: KGEConfig) -> bool:
     """Whether the hand-written gradient of :mod:`bt_robot.kge.fast` trains this model and
     configuration (``cfg.fast``, a model that has it, the loss it computes); else autograd."""
     return cfg.fast and model.has_fast_path and _softmax_loss(model, cfg)
-
-
-def _multi_hot(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dtype: torch.dtype) -> torch.Tensor:
-    """(B, N) 0/1 targets of KvsAll queries ``idx`` from ``target`` / ``offsets`` / ``counts``."""
-    assert ex.offsets is not None and ex.counts is not None
-    cnt = ex.counts[idx]
-    rows = torch.repeat_interleave(torch.arange(B), cnt)
-    first = torch.repeat_interleave(ex.offsets[idx], cnt)
-    within = torch.arange(rows.shape[0]) - torch.repeat_interleave(torch.cumsum(cnt, 0) - cnt, cnt)
-    y = torch.zeros(B, N, dtype=dtype)
-    y[rows, ex.target[first + within]] = 1.0
-    return y
-
-
-def _kvsall_targets(ex: Examples, idx: torch.Tensor | slice, B: int, N: int, dtype: torch.dtype,
-                    normalise: bool) -> torch.Tensor:
-    """(B, N) targets of KvsAll queries ``idx``: 0/1, or (``normalise``) each row divided by its
-    number of answers; from ``ex.dense`` when it was precomputed (by :meth:`Examples.densify`
-    with the same ``normalise``), else built for the batch."""
-    if ex.dense is not None and ex.dense.shape[1] == N:
-        return ex.dense[idx]
-    y = _multi_hot(ex, idx, B, N, dtype)
-    return y / y.sum(1, keepdim=True) if normalise else y
 
 
 FastInputs = tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, BlockBilinear, float,
@@ -177,10 +97,9 @@ def _fast_inputs(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGE
     """The arguments of :func:`bt_robot.kge.fast.all_entities_ce` for the queries ``idx``."""
     assert isinstance(model, BlockBilinear)  # has_fast_path
     e, rq = ex.ent[idx], ex.rq[idx]
-    N = model.n_entities
-    w = cfg.reg_weight if cfg.regulariser == "n3" and cfg.reg_weight > 0 else 0.0
-    y = ex.target[idx] if cfg.training == "1n" else _kvsall_targets(ex, idx, e.shape[0], N, model.ent.dtype, True)
-    return model.ent, model.rel, model.rel_inv, e, rq, y, model, cfg.label_smoothing, w
+    training, _, penalty = objective(cfg)
+    y = training.fast_targets(model, ex, idx)
+    return model.ent, model.rel, model.rel_inv, e, rq, y, model, cfg.label_smoothing, penalty.fast_weight(cfg.reg_weight)
 
 
 def batch_loss(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig,
@@ -194,52 +113,15 @@ def batch_loss(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGECo
     :func:`bt_robot.kge.fast.all_entities_ce`."""
     if _fast_path(model, cfg):
         return fast.AllEntitiesCE.apply(*_fast_inputs(model, ex, idx, cfg), soft)
-    e, rq = ex.ent[idx], ex.rq[idx]
-    B = e.shape[0]
-    N = model.n_entities
-    q, ee, rr = query_vectors(model, e, rq, cfg.dropout, g)
-    tail_emb: torch.Tensor | None = None
-    if cfg.training == "negative":
-        tgt = ex.target[idx]
-        k = cfg.neg_samples
-        neg = torch.randint(0, N, (B, k), generator=g)
-        cand = torch.cat([tgt.view(-1, 1), neg], 1)
-        ce = F.embedding(cand, model.ent)
-        scores = (q.unsqueeze(1) * ce).sum(-1)
-        tail_emb = F.embedding(tgt, model.ent)
-        if cfg.loss == "ce":
-            loss = F.cross_entropy(scores, torch.zeros(B, dtype=torch.long))
-        else:
-            y = torch.zeros_like(scores)
-            y[:, 0] = 1.0
-            loss = F.binary_cross_entropy_with_logits(scores, y, reduction="sum") / B
-    else:
-        scores = q @ model.ent.T
-        if cfg.training == "1n":
-            tgt = ex.target[idx]
-            tail_emb = F.embedding(tgt, model.ent)
-            if cfg.loss == "ce":
-                loss = F.cross_entropy(scores, tgt, label_smoothing=cfg.label_smoothing)
-            else:
-                y = torch.zeros_like(scores)
-                y[torch.arange(B), tgt] = 1.0
-                y = y * (1 - cfg.label_smoothing) + cfg.label_smoothing / N
-                loss = F.binary_cross_entropy_with_logits(scores, y, reduction="sum") / B
-        else:
-            y = _kvsall_targets(ex, idx, B, N, model.ent.dtype, cfg.loss == "ce")
-            if cfg.loss == "ce":
-                loss = F.cross_entropy(scores, y, label_smoothing=cfg.label_smoothing)
-            else:
-                y = y * (1 - cfg.label_smoothing) + cfg.label_smoothing / N
-                loss = F.binary_cross_entropy_with_logits(scores, y, reduction="sum") / B
-        if soft is not None:  # merged distillation: + w_row * KL(p_teacher || softmax), see fast.all_entities_ce
-            loss = loss + (soft[2] - (soft[0] * torch.log_softmax(scores, 1)).sum()) / B
-    if cfg.regulariser != "none" and cfg.reg_weight > 0:
-        xs = model.penalty_rows(ee, rr, tail_emb)
-        if cfg.regulariser == "n3":
-            loss = loss + cfg.reg_weight * model.n3(*xs) / B
-        else:
-            loss = loss + cfg.reg_weight * sum((x ** 2).sum() for x in xs) / B
+    training, loss_fn, penalty = objective(cfg)
+    B = int(ex.ent[idx].shape[0])
+    q, ee, rr = query_vectors(model, ex.ent[idx], ex.rq[idx], cfg.dropout, g)
+    loss, scores, tail_emb = training.loss(model, q, ex, idx, loss_fn, cfg, g)
+    if soft is not None:  # merged distillation: + w_row * KL(p_teacher || softmax), see fast.all_entities_ce
+        assert scores is not None  # merged needs a softmax over every entity (_softmax_loss)
+        loss = loss + (soft[2] - (soft[0] * torch.log_softmax(scores, 1)).sum()) / B
+    if cfg.reg_weight > 0:
+        loss = penalty.add(loss, model, model.penalty_rows(ee, rr, tail_emb), cfg.reg_weight, B)
     return loss
 
 
@@ -258,7 +140,7 @@ class TrainResult:
     stopped: str = "max epochs"
 
 
-def train(model: Model, optimiser: torch.optim.Optimizer, triples: np.ndarray, cfg: KGEConfig,
+def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGEConfig,
           g: torch.Generator, valid: np.ndarray | None = None, filt: FilterIndex | None = None,
           penalty: Penalty | None = None, progress: Callable[[str], None] | None = None,
           should_stop: Callable[[], bool] | None = None, label: str = "",
@@ -275,7 +157,7 @@ def train(model: Model, optimiser: torch.optim.Optimizer, triples: np.ndarray, c
     if triples.shape[0] == 0:
         res.stopped = "no training triples"
         return res
-    kvsall = cfg.training == "kvsall"
+    kvsall = objective(cfg).training.kvsall
     covered = _softmax_loss(model, cfg)  # the loss fast.all_entities_ce computes (either path)
     sample = replay is not None and 0 < cfg.replay_per_epoch < replay.shape[0]
     if replay is not None and replay.shape[0] and not sample:
@@ -292,7 +174,7 @@ def train(model: Model, optimiser: torch.optim.Optimizer, triples: np.ndarray, c
 
     def examples(trip: np.ndarray) -> Examples:
         ex = make_examples(trip, model.n_relations, kvsall)
-        ex.densify(model.n_entities, normalise=cfg.loss == "ce")
+        ex.densify(model.n_entities, normalise=objective(cfg).loss.normalised_targets)
         if merged:
             ex.teach = in_batch.rows(ex.ent, ex.rq, model.n_relations)  # type: ignore[union-attr]
         return ex
@@ -316,8 +198,7 @@ def train(model: Model, optimiser: torch.optim.Optimizer, triples: np.ndarray, c
     # gradient is written by hand too, needs no autograd graph: its gradients go straight to
     # the optimiser's kernel (bit for bit what backward() + step() compute)
     hand: HandPenalty | None = penalty if getattr(penalty, "hand_gradient", False) else None  # type: ignore[assignment]
-    direct = (fast.direct_adagrad(optimiser, [model.ent, model.rel, model.rel_inv])
-              if (penalty is None or hand is not None) and _fast_path(model, cfg) else None)
+    direct = optimiser.step_with if (penalty is None or hand is not None) and _fast_path(model, cfg) else None
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
             res.stopped = "cancelled"

@@ -72,28 +72,30 @@ def test_continual_sessions_the_same_both_ways(monkeypatch: pytest.MonkeyPatch, 
     assert a["mrr"] == b["mrr"] and a["mrr"] > 0.1
 
 
-def test_without_private_kernels_training_falls_back_to_step_and_says_so_once(
+def test_without_private_kernels_training_falls_back_to_torch_optim_and_says_so_once(
         monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture) -> None:
-    """No torch._fused_adagrad_: optimiser.step() instead (the same kernel inside: the same
-    parameters, bit for bit), and one log line however many trainings."""
-    assert fast.KERNELS is not None  # torch 2.13 has them
+    """No torch._fused_adagrad_: torch.optim's fused Adagrad instead (the same kernel inside: the
+    same parameters, bit for bit), and one log line however many trainings."""
+    from bt_robot.kge import optimisers
+
+    assert optimisers.KERNELS  # torch 2.13 has them
     out = []
     real_step = torch.optim.Adagrad.step
-    for kernels in (fast.KERNELS, None):
-        monkeypatch.setattr(fast, "KERNELS", kernels)
-        monkeypatch.setattr(fast, "_said_fallback", False)
+    for kernels in (True, False):
+        monkeypatch.setattr(optimisers, "KERNELS", kernels)
+        monkeypatch.setattr(optimisers, "_said_fallback", False)
         steps = {"n": 0}
         monkeypatch.setattr(torch.optim.Adagrad, "step",
                             lambda self, *a, **k: steps.__setitem__("n", steps["n"] + 1) or real_step(self, *a, **k))
         caplog.clear()
-        with caplog.at_level(logging.INFO, logger="bt_robot.kge.fast"):
+        with caplog.at_level(logging.INFO, logger="bt_robot.kge.optimisers"):
             for _ in range(2):
                 learner = ContinualLearner(tiny_config(epochs=3, patience=50))
                 learner.learn_session(grid_graph("a"))
-        said = [r for r in caplog.records if r.name == "bt_robot.kge.fast"]
-        out.append((steps["n"], len(said), learner.model.ent.detach().clone()))
-    (steps_k, said_k, ent_k), (steps_none, said_none, ent_none) = out
-    assert steps_k == 0 and said_k == 0  # with the kernels no batch goes through optimiser.step()
-    assert steps_none > 0 and said_none == 1 and "optimiser.step()" in caplog.records[-1].getMessage()
+        said = [r for r in caplog.records if r.name == "bt_robot.kge.optimisers"]
+        out.append((steps["n"], len(said), learner.model.ent.detach().clone(), type(learner.optimiser)))
+    (steps_k, said_k, ent_k, kind_k), (steps_none, said_none, ent_none, kind_none) = out
+    assert steps_k == 0 and said_k == 0 and kind_k is optimisers.Adagrad  # no batch goes through torch.optim
+    assert steps_none > 0 and said_none == 1 and "torch.optim" in caplog.records[-1].getMessage()
+    assert kind_none is optimisers.TorchFallback
     assert torch.equal(ent_k, ent_none)
-

@@ -10,7 +10,7 @@ import torch.nn.functional as F
 from bt_robot.kge.models.analogy import Analogy
 from bt_robot.kge.fast import all_entities_ce as _all_entities_ce
 from bt_robot.kge.fast import all_entities_ce_grads as _all_entities_ce_grads
-from bt_robot.kge.training import _kvsall_targets, make_examples
+from bt_robot.kge.examples import kvsall_targets, make_examples
 
 
 def _reference(model: Analogy, e: torch.Tensor, rq: torch.Tensor, y: torch.Tensor, ls: float, w: float) -> torch.Tensor:
@@ -31,7 +31,7 @@ def test_hand_gradient_matches_autograd(kvsall: bool, ls: float, w: float) -> No
     triples = np.unique(np.stack([rng.integers(0, 9, 40), rng.integers(0, 3, 40), rng.integers(0, 9, 40)], 1), axis=0)
     ex = make_examples(triples, 3, kvsall)
     idx = slice(0, len(ex))
-    y = _kvsall_targets(ex, idx, len(ex), 9, model.ent.dtype, True) if kvsall else ex.target
+    y = kvsall_targets(ex, idx, len(ex), 9, model.ent.dtype, True) if kvsall else ex.target
     value, saved = _all_entities_ce(model.ent, model.rel, model.rel_inv, ex.ent, ex.rq, y, model, ls, w)
     grads = _all_entities_ce_grads(saved)
     model.zero_grad(set_to_none=True)
@@ -47,24 +47,17 @@ def test_hand_gradient_matches_autograd(kvsall: bool, ls: float, w: float) -> No
 def test_direct_adagrad_is_bit_identical_to_step(training: str, monkeypatch: pytest.MonkeyPatch) -> None:
     """Without a penalty the gradients go straight to the fused Adagrad kernel; a penalty that
     adds nothing takes the autograd ``backward()`` + ``step()`` route: the same parameters."""
-    import bt_robot.kge.training as training_mod
     from bt_robot.kge.config import KGEConfig
     from bt_robot.kge.learner import _make_optimiser
     from bt_robot.kge.training import train
 
+    from bt_robot.kge.optimisers import Adagrad
+
     steps = {"direct": 0, "step": 0}
-    real_direct = training_mod.fast.direct_adagrad
-
-    def counted_direct(opt, params):  # type: ignore[no-untyped-def]
-        step = real_direct(opt, params)
-        if step is None:
-            return None
-        return lambda grads: steps.__setitem__("direct", steps["direct"] + 1) or step(grads)
-
-    real_step = torch.optim.Adagrad.step
-    monkeypatch.setattr(training_mod.fast, "direct_adagrad", counted_direct)
-    monkeypatch.setattr(torch.optim.Adagrad, "step",
-                        lambda self, *a, **k: steps.__setitem__("step", steps["step"] + 1) or real_step(self, *a, **k))
+    real_direct, real_step = Adagrad.step_with, Adagrad.step
+    monkeypatch.setattr(Adagrad, "step_with",
+                        lambda self, g: steps.__setitem__("direct", steps["direct"] + 1) or real_direct(self, g))
+    monkeypatch.setattr(Adagrad, "step", lambda self: steps.__setitem__("step", steps["step"] + 1) or real_step(self))
     cfg = KGEConfig(dim=10, epochs=3, batch_size=16, training=training, label_smoothing=0.1)
     rng = np.random.default_rng(1)
     triples = np.unique(np.stack([rng.integers(0, 12, 60), rng.integers(0, 3, 60), rng.integers(0, 12, 60)], 1), axis=0)
@@ -218,7 +211,7 @@ def test_merged_distill_gradient_matches_autograd(kvsall: bool) -> None:
     rows = d.rows(ex.ent, ex.rq, 4)
     has = rows < d.table.shape[0] - 1
     assert 0 < int(has.sum()) < len(ex)  # some queries are earlier ones, some are not
-    y = _kvsall_targets(ex, slice(0, len(ex)), len(ex), 12, model.ent.dtype, True) if kvsall else ex.target
+    y = kvsall_targets(ex, slice(0, len(ex)), len(ex), 12, model.ent.dtype, True) if kvsall else ex.target
     value, saved = _all_entities_ce(model.ent, model.rel, model.rel_inv, ex.ent, ex.rq, y, model, 0.0, 0.05,
                                     d.soft(rows))
     grads = _all_entities_ce_grads(saved)
