@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
+from enum import StrEnum
 
 from bt_robot.errors import UserError
 from bt_robot.kge import objectives
@@ -11,10 +12,40 @@ OPTIMISERS = ("adagrad", "adam")  # bt_robot/kge/optimisers.py's registry (it im
 TRAININGS = tuple(objectives.TRAININGS)
 LOSSES = tuple(objectives.LOSSES)
 REGULARISERS = tuple(objectives.PENALTIES)
-VALID_SCOPES = ("seen", "session")
-DISTILL_QUERIES = ("buffer", "random")
-DISTILL_OVER = ("all", "earlier")
-DISTILL_MODES = ("merged", "batch")
+
+
+class ValidScope(StrEnum):
+    """Early stopping on the validation triples of every session seen so far, or of this one."""
+
+    SEEN = "seen"
+    SESSION = "session"
+
+
+class DistillQueries(StrEnum):
+    """A separate distillation batch's queries: the replay buffer's own, or random earlier pairs."""
+
+    BUFFER = "buffer"
+    RANDOM = "random"
+
+
+class DistillOver(StrEnum):
+    """Distillation's softmax: over every entity (new ones at 0), or the earlier ones only."""
+
+    ALL = "all"
+    EARLIER = "earlier"
+
+
+class DistillMode(StrEnum):
+    """Distillation merged into the training batch, or a separate batch."""
+
+    MERGED = "merged"
+    BATCH = "batch"
+
+
+VALID_SCOPES = tuple(ValidScope)
+DISTILL_QUERIES = tuple(DistillQueries)
+DISTILL_OVER = tuple(DistillOver)
+DISTILL_MODES = tuple(DistillMode)
 
 
 @dataclass
@@ -118,7 +149,7 @@ class KGEConfig:
                               ("distill_mode", DISTILL_MODES)):
             if getattr(self, name) not in allowed:
                 raise bad(name, getattr(self, name), " or ".join(allowed))
-        if self.distill_mode == "merged" and self.distill_over != "all":
+        if DistillMode(self.distill_mode) is DistillMode.MERGED and DistillOver(self.distill_over) is not DistillOver.ALL:
             raise UserError("KGE config: distill_mode='merged' distils in the training batch's softmax over "
                             "every entity; distill_over='earlier' needs distill_mode='batch'")
         for name, what in (("warm_patience", "patience"), ("warm_eval_every", "eval_every"),

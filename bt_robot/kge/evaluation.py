@@ -18,6 +18,7 @@ import numpy as np
 import torch
 
 from bt_robot.kge.models.base import Model
+from bt_robot.kge.triples import Side
 
 
 @dataclass
@@ -109,19 +110,13 @@ def rank_triples(model: Model, triples: np.ndarray, filt: FilterIndex | None,
     for lo in range(0, n, batch_size):
         b = trip[lo:lo + batch_size]
         h, r, t = b[:, 0], b[:, 1], b[:, 2]
-        for side in ("tail", "head"):
-            if side == "tail":
-                sc = model.score_tails(h, r).clone()
-                target = t
-                keys = list(zip(h.tolist(), r.tolist()))
-                index = filt.tails if filt else {}
-            else:
-                sc = model.score_heads(t, r).clone()
-                target = h
-                keys = list(zip(r.tolist(), t.tolist()))
-                index = filt.heads if filt else {}
+        for side in Side:
+            anchor, target = side.pick(h, t), side.pick(t, h)
+            sc = side.pick(model.score_tails, model.score_heads)(anchor, r).clone()
+            keys = list(zip(h.tolist(), r.tolist())) if side is Side.TAIL else list(zip(r.tolist(), t.tolist()))
+            index = side.pick(filt.tails, filt.heads) if filt else {}
             _mask(sc, keys, index, target)
-            allowed_by_rel = candidates if side == "tail" else head_candidates
+            allowed_by_rel = side.pick(candidates, head_candidates)
             if allowed_by_rel:
                 for i, rel in enumerate(r.tolist()):
                     allowed = allowed_by_rel.get(rel)
@@ -130,7 +125,7 @@ def rank_triples(model: Model, triples: np.ndarray, filt: FilterIndex | None,
                         keep[target[i]] = True
                         sc[i, ~keep] = float("-inf")
             ranks = fair_ranks(sc, target).numpy()
-            (out_t if side == "tail" else out_h)[lo:lo + b.shape[0]] = ranks
+            side.pick(out_t, out_h)[lo:lo + b.shape[0]] = ranks
     return out_h, out_t
 
 

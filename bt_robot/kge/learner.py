@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from bt_robot.errors import UserError
-from bt_robot.kge.config import KGEConfig
+from bt_robot.kge.config import KGEConfig, ValidScope
 from bt_robot.kge.evaluation import FilterIndex, Metrics, evaluate
 from bt_robot.kge.models import model_class
 from bt_robot.kge.models.base import Model
@@ -33,7 +33,7 @@ from bt_robot.kge.optimisers import TableOptimiser, make_optimiser
 from bt_robot.kge.results import Prediction, SessionResult
 from bt_robot.kge.strategies import Strategy
 from bt_robot.kge.training import batch_loss, make_examples, train
-from bt_robot.kge.triples import Triple, Vocabulary, check_known, kind_of
+from bt_robot.kge.triples import Side, Triple, Vocabulary, check_known, kind_of
 
 __all__ = ["ContinualLearner", "Prediction", "SessionResult", "choose_threads"]
 
@@ -172,15 +172,11 @@ class ContinualLearner:
             else:
                 self._grow()
                 if self.session > 0 and self.config.session_lr_reset > 0:
-                    keep = 1.0 - self.config.session_lr_reset
-                    for st in self.optimiser.state.values():
-                        for k, v in st.items():
-                            if k != "step" and torch.is_tensor(v) and v.dim() >= 1:
-                                v.mul_(keep)
+                    self.optimiser.scale_state(1.0 - self.config.session_lr_reset)
             new = np.unique(self._ids(train_triples), axis=0)
             data, replay = self.strategy.session_triples(new)
             cur_valid: list[Triple] = [(h, r, t) for h, r, t in valid] if valid else []
-            if self.config.valid_scope == "seen":
+            if ValidScope(self.config.valid_scope) is ValidScope.SEEN:
                 self._valid_seen = list(dict.fromkeys(self._valid_seen + cur_valid))
                 cur_valid = self._valid_seen
             v_ids = self._filter_ids(cur_valid)
@@ -281,51 +277,53 @@ class ContinualLearner:
                 out[self.rel_vocab.index[rname]] = mask
         return out
 
-    def range_candidates(self, relation: str, side: str = "tail") -> list[str]:
-        """Entities of the kinds seen on that side of ``relation`` (by name suffix), else those seen there."""
+    def range_candidates(self, relation: str, side: str = Side.TAIL) -> list[str]:
+        """Entities of the kinds seen on that side of ``relation`` (``"tail"`` or ``"head"``; by name
+        suffix), else those seen there."""
+        side = Side(side)
         rid = self.rel_vocab.id(relation)
-        kinds = (self._known.tail_kinds if side == "tail" else self._known.head_kinds).get(rid, set())
+        kinds = side.pick(self._known.tail_kinds, self._known.head_kinds).get(rid, set())
         if kinds and None not in kinds:
             return [e for e in self.ent_vocab.names if kind_of(e) in kinds]
-        seen = (self._known.tails if side == "tail" else self._known.heads).get(rid, set())
+        seen = side.pick(self._known.tails, self._known.heads).get(rid, set())
         return [self.ent_vocab.names[i] for i in sorted(seen)] or list(self.ent_vocab.names)
 
     # -- prediction --------------------------------------------------------------------
     def predict_tails(self, head: str, relation: str, k: int = 5, candidates: Iterable[str] | None = None,
                       known: set[tuple[str, str, str]] | None = None) -> list[Prediction]:
         """Best ``k`` tails for (head, relation, ?), among ``candidates`` (default: the relation's range kind)."""
-        return self._predict(head, relation, "tail", k, candidates, known)
+        return self._predict(head, relation, Side.TAIL, k, candidates, known)
 
     def predict_heads(self, tail: str, relation: str, k: int = 5, candidates: Iterable[str] | None = None,
                       known: set[tuple[str, str, str]] | None = None) -> list[Prediction]:
         """Best ``k`` heads for (?, relation, tail), among ``candidates`` (default: the relation's domain kind)."""
-        return self._predict(tail, relation, "head", k, candidates, known)
+        return self._predict(tail, relation, Side.HEAD, k, candidates, known)
 
     def tail_probabilities(self, head: str, relation: str, candidates: Iterable[str] | None = None) -> dict[str, float]:
         """The model's distribution over the tails of (head, relation, ?): a softmax of the scores
         over ``candidates`` (default: the relation's range kind), known tails included. The model
         is trained with a softmax over the entities, so this is the share of its belief each
         candidate gets; a tail the known ones leave little to is an unlikely further answer."""
-        return self._probabilities(head, relation, "tail", candidates)
+        return self._probabilities(head, relation, Side.TAIL, candidates)
 
     def head_probabilities(self, tail: str, relation: str, candidates: Iterable[str] | None = None) -> dict[str, float]:
         """The same over the heads of (?, relation, tail) (default candidates: the relation's domain
         kind), from the reciprocal relation's scores."""
-        return self._probabilities(tail, relation, "head", candidates)
+        return self._probabilities(tail, relation, Side.HEAD, candidates)
 
-    def _candidate_ids(self, relation: str, side: str, candidates: Iterable[str] | None) -> tuple[list[str], list[int]]:
+    def _candidate_ids(self, relation: str, side: Side, candidates: Iterable[str] | None) -> tuple[list[str], list[int]]:
         """The candidate names (default: the relation's range / domain kind) and their ids."""
         cands = list(candidates) if candidates is not None else self.range_candidates(relation, side)
         return cands, [self.ent_vocab.id(c) for c in cands]
 
-    def _candidate_scores(self, a: int, r: int, side: str, cid: list[int]) -> torch.Tensor:
-        """The model's scores of candidate ids ``cid`` for ``(a, r, ?)`` (``side="tail"``) or ``(?, r, a)``."""
+    def _candidate_scores(self, a: int, r: int, side: Side, cid: list[int]) -> torch.Tensor:
+        """The model's scores of candidate ids ``cid`` for ``(a, r, ?)`` (the tail side) or ``(?, r, a)``."""
         with torch.no_grad():
             ta, tr = torch.tensor([a]), torch.tensor([r])
-            row = (self.model.score_tails(ta, tr) if side == "tail" else self.model.score_heads(ta, tr))[0]
+            row = side.pick(self.model.score_tails, self.model.score_heads)(ta, tr)[0]
             return row[torch.tensor(cid, dtype=torch.long)]
 
-    def _probabilities(self, anchor: str, relation: str, side: str, candidates: Iterable[str] | None) -> dict[str, float]:
+    def _probabilities(self, anchor: str, relation: str, side: Side, candidates: Iterable[str] | None) -> dict[str, float]:
         with self._lock:
             cands, cid = self._candidate_ids(relation, side, candidates)
             if not cands:
@@ -334,7 +332,7 @@ class ContinualLearner:
             p = torch.softmax(self._candidate_scores(a, r, side, cid), 0)
             return dict(zip(cands, p.tolist()))
 
-    def _predict(self, anchor: str, relation: str, side: str, k: int, candidates: Iterable[str] | None,
+    def _predict(self, anchor: str, relation: str, side: Side, k: int, candidates: Iterable[str] | None,
                  known: set[tuple[str, str, str]] | None) -> list[Prediction]:
         with self._lock:
             a = self.ent_vocab.id(anchor)
@@ -346,7 +344,7 @@ class ContinualLearner:
             names = self.ent_vocab.names
             for j in order:
                 e = cid[j]
-                trip_ids = (a, r, e) if side == "tail" else (e, r, a)
+                trip_ids = side.pick((a, r, e), (e, r, a))
                 trip = (names[trip_ids[0]], relation, names[trip_ids[2]])
                 is_known = trip in known if known is not None else trip_ids in self._known.triples
                 out.append(Prediction(names[e], float(sc[j]), is_known))

@@ -64,6 +64,14 @@ class TableOptimiser:
     def _step(self, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
         raise NotImplementedError
 
+    def scale_state(self, keep: float) -> None:
+        """Multiply the accumulated state (Adagrad's sums, Adam's moments; not the step counts,
+        which are 0-d) by ``keep``: 0 restarts the adaptive step sizes."""
+        for st in self.state.values():
+            for v in st.values():
+                if torch.is_tensor(v) and v.dim() >= 1:
+                    v.mul_(keep)
+
     def state_dict(self) -> dict[str, Any]:
         """torch's layout: ``state`` by parameter index, ``param_groups`` with the indices."""
         index = {id(p): i for i, p in enumerate(self.params)}

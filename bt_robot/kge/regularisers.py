@@ -19,6 +19,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar, TypeVar
 
+from bt_robot.kge.config import DistillMode, DistillOver, DistillQueries
+
 if TYPE_CHECKING:
     import numpy as np
     import torch
@@ -186,9 +188,11 @@ class Distill(Regulariser):
 
         super().start_session(anchor, buffer, gen)
         s = self.settings
-        pool = buffer if s.distill_queries == "buffer" and buffer.shape[0] else None
-        self.distiller = Distiller(anchor, self.weight, gen, pool=pool, over_all=s.distill_over == "all",
-                                   every=s.distill_every, merged=s.distill_mode == "merged", model=s.model)
+        from_buffer = DistillQueries(s.distill_queries) is DistillQueries.BUFFER
+        pool = buffer if from_buffer and buffer.shape[0] else None
+        self.distiller = Distiller(anchor, self.weight, gen, pool=pool,
+                                   over_all=DistillOver(s.distill_over) is DistillOver.ALL, every=s.distill_every,
+                                   merged=DistillMode(s.distill_mode) is DistillMode.MERGED, model=s.model)
 
     def penalty(self, model: Model) -> torch.Tensor:
         """``w * KL`` on a fresh batch of earlier queries (0 when merged into the training batch)."""

@@ -1,6 +1,7 @@
 """Continual-learning strategies behind one interface, combinable with ``+``.
 
-A strategy is one *data* part, which chooses the triples a session trains on:
+A strategy is one *data* part (the registry :data:`bt_robot.kge.data_parts.REGISTRY`, one
+class each), which chooses the triples a session trains on:
 
 - ``finetune``: the new session's triples alone (the classical setting; it forgets);
 - ``offline``: every triple seen so far, from a fresh initialisation (joint retraining, the
@@ -31,6 +32,8 @@ import numpy as np
 import torch
 
 from bt_robot.kge import fast
+from bt_robot.kge.data_parts import REGISTRY as DATA
+from bt_robot.kge.data_parts import DataPart
 from bt_robot.kge.models import DEFAULT, model_class
 from bt_robot.kge.models.base import Model
 from bt_robot.kge.regularisers import REGISTRY, Regulariser, Settings
@@ -49,6 +52,7 @@ class Strategy:
         self.distill_queries, self.distill_over, self.distill_every = distill_queries, distill_over, distill_every
         self.distill_mode = distill_mode
         self.data, self.regs = parse_strategy(spec)
+        self.data_part: DataPart = DATA[self.data]()
         self.replay_size = replay_size
         self.weight = weight
         self.seen = np.zeros((0, 3), dtype=np.int64)       # offline: everything so far
@@ -76,17 +80,11 @@ class Strategy:
     @property
     def reinitialise(self) -> bool:
         """Whether each session starts from a fresh model (offline)."""
-        return self.data == "offline"
+        return self.data_part.reinitialise
 
     def session_triples(self, new: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """(triples trained every epoch, replayed earlier triples or None) for this session."""
-        if self.data == "offline":
-            return np.unique(np.concatenate([self.seen, new]), axis=0), None
-        if self.data == "replay" and self.buffer.shape[0]:
-            fresh = {tuple(x) for x in new.tolist()}
-            old = np.array([x for x in self.buffer.tolist() if tuple(x) not in fresh], dtype=np.int64).reshape(-1, 3)
-            return new, old
-        return new, None
+        return self.data_part.session_triples(self, new)
 
     def forget(self, ids: np.ndarray) -> int:
         """Drops these (h, r, t) id rows from the replay buffer and the seen set (a retracted
@@ -111,34 +109,11 @@ class Strategy:
     def after_session(self, model: Model, new: np.ndarray, g: torch.Generator,
                       grad_fn: Callable[[], dict[str, torch.Tensor]] | None = None) -> None:
         """Update the buffer / seen set, the anchors, then each regulariser (ewc: the importances)."""
-        if self.data == "offline":
-            self.seen = np.unique(np.concatenate([self.seen, new]), axis=0)
-        if self.data == "replay":
-            self._reservoir(new, g)
+        self.data_part.after_session(self, new, g)
         if self.regularisers:
             self.anchor = {n: getattr(model, n).detach().clone() for n in ("ent", "rel", "rel_inv")}
             for r in self.regularisers:
                 r.after_session(model, grad_fn)
-
-    def _reservoir(self, new: np.ndarray, g: torch.Generator) -> None:
-        """Reservoir sampling (Vitter's algorithm R): each triple offered so far is kept with equal chance."""
-        buf = [tuple(x) for x in self.buffer.tolist()]
-        known = set(buf)
-        for trip in new.tolist():
-            tr = tuple(trip)
-            if tr in known:
-                continue
-            self.n_offered += 1
-            if len(buf) < self.replay_size:
-                buf.append(tr)
-                known.add(tr)
-            else:
-                j = int(torch.randint(0, self.n_offered, (1,), generator=g))
-                if j < self.replay_size:
-                    known.discard(buf[j])
-                    buf[j] = tr
-                    known.add(tr)
-        self.buffer = np.array(buf, dtype=np.int64).reshape(-1, 3)
 
     # -- checkpointing -----------------------------------------------------------------
     def state_dict(self) -> dict[str, object]:

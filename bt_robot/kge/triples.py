@@ -10,13 +10,27 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
 from bt_robot.errors import DataFileError, UnknownNameError, UserError
 
 Triple = tuple[str, str, str]
+T = TypeVar("T")
+
+
+class Side(StrEnum):
+    """The side of a triple a query asks for: its tail ``(h, r, ?)`` or its head ``(?, r, t)``."""
+
+    TAIL = "tail"
+    HEAD = "head"
+
+    def pick(self, tail: T, head: T) -> T:
+        """``tail`` on the tail side, ``head`` on the head side."""
+        return tail if self is Side.TAIL else head
 
 
 @dataclass
