@@ -80,6 +80,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", type=int, default=1, help="repeat with seeds seed..seed+N-1, report mean and std")
     parser.add_argument("--per-relation", action="store_true", help="print the per-relation table")
     parser.add_argument("--quiet", action="store_true", help="no line per epoch")
+    parser.add_argument("--tune", type=int, default=0, metavar="N",
+                        help="first choose the settings by an Optuna study of N trials on the validation split only "
+                             "(bt_robot/kge/tuning.py; needs the tune extra), then train the chosen one on --seeds "
+                             "and evaluate the test split once per seed")
+    parser.add_argument("--tune-out", type=Path, help="write the study (every trial, the choice, the test figures) "
+                                                     "to this JSON file")
+    parser.add_argument("--tune-seed", type=int, default=0, help="the study's sampler seed (default 0)")
     add_config_arguments(parser)
 
 
@@ -123,9 +130,20 @@ def run(args: argparse.Namespace) -> int:
     for p in args.filter:
         filt += load_tsv(p)
     results, valid_results = [], []
-    _say_size(config_from_args(args, seed=args.seed, strategy="finetune"), train, known_e | set(extra_e), known_r)
+    chosen: dict[str, object] = {}
+    study: dict[str, object] | None = None
+    if args.tune:
+        from bt_robot.kge.tuning import tune
+
+        base = config_from_args(args, seed=args.tune_seed, strategy="finetune")
+        study = tune(base, train, valid, filt, sorted(known_e) + sorted(set(extra_e)), args.tune,
+                     args.tune_seed, None if args.quiet else print)
+        chosen = dict(study["best"]["params"])  # type: ignore[index]
+        print(f"chosen on valid (trial {study['best']['number']}, valid MRR {study['best']['valid_mrr']:.4f}): "  # type: ignore[index]
+              f"{chosen}")
+    _say_size(config_from_args(args, seed=args.seed, strategy="finetune", **chosen), train, known_e | set(extra_e), known_r)
     for k in range(args.seeds):
-        cfg = config_from_args(args, seed=args.seed + k, strategy="finetune")
+        cfg = config_from_args(args, seed=args.seed + k, strategy="finetune", **chosen)
         learner = ContinualLearner(cfg)
         learner.add_entities(sorted(known_e) + sorted(set(extra_e)))
         progress = None if args.quiet else print
@@ -161,4 +179,12 @@ def run(args: argparse.Namespace) -> int:
             cells = {key: mean_ci([getattr(m, key) for m in found]).fmt(4) for key in ("mrr", "hits1", "hits3", "hits10")}
             print(f"{name}, over {len(found)} seeds (mean ± 95 % interval): MRR {cells['mrr']}  Hits@1 {cells['hits1']}  "
                   f"Hits@3 {cells['hits3']}  Hits@10 {cells['hits10']}")
+    if study is not None and args.tune_out:
+        import json
+
+        study["evaluated"] = {"seeds": [args.seed + k for k in range(args.seeds)],
+                              "valid": [m.as_dict() for m in valid_results], "test": [m.as_dict() for m in results]}
+        args.tune_out.parent.mkdir(parents=True, exist_ok=True)
+        args.tune_out.write_text(json.dumps(study, indent=1) + "\n")
+        print(f"wrote the study to {args.tune_out}")
     return 0
