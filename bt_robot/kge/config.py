@@ -99,6 +99,8 @@ class KGEConfig:
     ``fast``: train the configurations :mod:`bt_robot.kge.fast` covers with its hand-written
     gradient and direct optimiser step; False: the plain autograd path everywhere (the
     reference; the same results to float rounding, tests/kge/test_fast.py).
+    ``sparse``: negative sampling with Adagrad steps only the rows a batch used
+    (:mod:`bt_robot.kge.sparse`; the same results bit for bit); False: every row every batch.
     """
 
     model: str = "analogy"
@@ -134,6 +136,7 @@ class KGEConfig:
     warm_batch_size: int = 256
     threads: int = 0
     fast: bool = True
+    sparse: bool = True
 
     def __post_init__(self) -> None:
         self.validate()
@@ -165,8 +168,9 @@ class KGEConfig:
         for name in ("replay_size", "replay_per_epoch", "threads"):
             if getattr(self, name) < 0:
                 raise bad(name, getattr(self, name), "an integer >= 0" + zero_means.get(name, ""))
-        if not isinstance(self.fast, bool):
-            raise bad("fast", self.fast, "true or false")
+        for name in ("fast", "sparse"):
+            if not isinstance(getattr(self, name), bool):
+                raise bad(name, getattr(self, name), "true or false")
         for name in ("lr", "init_scale"):
             if not getattr(self, name) > 0:
                 raise bad(name, getattr(self, name), "a number > 0")

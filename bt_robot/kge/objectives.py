@@ -139,6 +139,7 @@ class Training:
     name: ClassVar[str] = ""
     kvsall: ClassVar[bool] = False
     all_entities: ClassVar[bool] = True
+    row_wise: ClassVar[bool] = False  # a batch reads some rows only: kge/sparse.py can step just those
 
     def loss(self, model: Model, q: torch.Tensor, ex: Examples, idx: torch.Tensor | slice, loss: Loss,
              cfg: KGEConfig, g: torch.Generator) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor | None]:
@@ -203,6 +204,7 @@ class NegativeSampling(Training):
 
     name = "negative"
     all_entities = False
+    row_wise = True
 
     def loss(self, model: Model, q: torch.Tensor, ex: Examples, idx: torch.Tensor | slice, loss: Loss,
              cfg: KGEConfig, g: torch.Generator) -> tuple[torch.Tensor, torch.Tensor | None, torch.Tensor | None]:

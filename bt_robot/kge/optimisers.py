@@ -32,6 +32,7 @@ class TableOptimiser:
 
     name: ClassVar[str] = ""
     defaults: ClassVar[dict[str, Any]] = {}
+    row_wise: ClassVar[bool] = False  # has step_rows: a step of some rows equals a dense one (kge/sparse.py)
 
     def __init__(self, params: Iterable[torch.nn.Parameter], lr: float) -> None:
         self.params: list[torch.Tensor] = list(params)
@@ -56,6 +57,10 @@ class TableOptimiser:
         with_grad = [p for p in self.params if p.grad is not None]
         if with_grad:
             self._step(with_grad, [p.grad for p in with_grad])  # type: ignore[misc]
+
+    def step_rows(self, rows: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor]]) -> None:
+        """A step of some rows only (optimisers with ``row_wise``)."""
+        raise NotImplementedError(f"{self.name} has no row-wise step")
 
     def step_with(self, grads: list[torch.Tensor]) -> None:
         """One step with ``grads``, one per table in order."""
@@ -107,6 +112,7 @@ class Adagrad(TableOptimiser):
     """Adagrad (Duchi et al. 2011): ``sum += g^2; p -= lr g / (sqrt(sum) + eps)``."""
 
     name = "adagrad"
+    row_wise = True
     defaults = {"lr": 0.01, "lr_decay": 0.0, "eps": 1e-10, "weight_decay": 0.0, "initial_accumulator_value": 0.0,
                 "foreach": None, "maximize": False, "differentiable": False, "fused": True}
 
@@ -114,6 +120,26 @@ class Adagrad(TableOptimiser):
         super().__init__(params, lr)
         for p in self.params:  # as torch.optim.Adagrad: state made at construction
             self.state[p] = {"step": _step_tensor(p), "sum": torch.zeros_like(p, memory_format=torch.preserve_format)}
+
+    def step_rows(self, rows: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor]]) -> None:
+        """One step that changes only the given rows: ``(table, row ids (unique), their
+        gradient)`` per table.  The same kernel on those rows' floats, so the same result as a
+        dense step with a gradient that is zero elsewhere (whose rows a dense step leaves as
+        they are: their sum gains 0, they move by 0)."""
+        g = self.group
+        steps = [self.state[p]["step"] for p, _, _ in rows]
+        torch._foreach_add_(steps, 1)
+        with torch.no_grad():
+            for (p, ids, grad), step in zip(rows, steps):
+                if not ids.shape[0]:
+                    continue
+                total = self.state[p]["sum"]
+                part, sums = p.index_select(0, ids), total.index_select(0, ids)
+                torch._fused_adagrad_([part], [grad], [sums], [step], lr=g["lr"], lr_decay=g["lr_decay"],
+                                      weight_decay=g["weight_decay"], eps=g["eps"], maximize=g["maximize"],
+                                      grad_scale=None, found_inf=None)
+                p.index_copy_(0, ids, part)
+                total.index_copy_(0, ids, sums)
 
     def _step(self, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
         g = self.group

@@ -18,7 +18,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from bt_robot.kge import fast
+from bt_robot.kge import fast, sparse
 from bt_robot.kge.config import KGEConfig
 from bt_robot.kge.evaluation import FilterIndex, evaluate
 from bt_robot.kge.examples import PRECOMPUTE_LIMIT, Examples, make_examples
@@ -198,6 +198,9 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
     # gradient is written by hand too, needs no autograd graph: its gradients go straight to
     # the optimiser's kernel (bit for bit what backward() + step() compute)
     hand: HandPenalty | None = penalty if getattr(penalty, "hand_gradient", False) else None  # type: ignore[assignment]
+    # negative sampling with Adagrad and no continual penalty (which reads whole tables): a
+    # batch steps only the rows it used (kge/sparse.py; the same result)
+    row_wise = cfg.sparse and penalty is None and objective(cfg).training.row_wise and optimiser.row_wise
     direct = optimiser.step_with if (penalty is None or hand is not None) and _fast_path(model, cfg) else None
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
@@ -231,6 +234,12 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
                             full[: part.shape[0]].add_(part)
                         loss = loss + kl
                 direct(grads)
+                total += loss.item() * (hi - lo)
+                continue
+            if row_wise:
+                loss, rows = sparse.rows_loss(model, ep, slice(lo, hi), cfg, g)
+                loss.backward()
+                optimiser.step_rows(sparse.rows_grads(rows))
                 total += loss.item() * (hi - lo)
                 continue
             loss = batch_loss(model, ep, slice(lo, hi), cfg, g, soft)
