@@ -1,0 +1,109 @@
+"""Benchmark: an epoch on a synthetic FB15k-237-sized graph (14,541 entities, 237 relations,
+272,115 triples), 2 threads: negative sampling with the row-wise step (kge/sparse.py) against
+the dense one, 1-N, and PyKEEN's ComplEx sLCWA when PyKEEN is installed (the bench extra).
+
+Every run trains one epoch over the same random ``--fraction`` of the triples (all 14,541
+entities kept, so a batch costs what it costs on the whole graph) and its time is scaled to the
+whole graph's 272,115 triples; ``--fraction 1`` trains whole epochs.  Ours: ComplEx (``--model``),
+dim 200 (100 complex numbers), batches of 128 queries (each triple asked both ways), 32 negatives
+per query, Adagrad lr 0.1, N3 0.01.  PyKEEN: ComplEx with 100 complex dimensions, sLCWA, batches
+of 128 triples (one side corrupted each), 32 negatives per triple, softmax cross-entropy, Adagrad
+lr 0.1 — half our scored pairs per triple, which the table says.
+
+    .venv/bin/python bench/bench_kge_sparse.py [--fraction 0.1] [--skip-pykeen]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from bench_kge import LARGE, synthetic_graph  # noqa: E402
+
+from bt_robot.kge import KGEConfig  # noqa: E402
+from bt_robot.kge.learner import _make_optimiser  # noqa: E402
+from bt_robot.kge.models import model_class  # noqa: E402
+from bt_robot.kge.training import train  # noqa: E402
+
+
+def ours_epoch(cfg: KGEConfig, triples: np.ndarray) -> float:
+    """Seconds of one training epoch of ``triples`` (no validation) from a fresh model."""
+    g = torch.Generator().manual_seed(cfg.seed)
+    model = model_class(cfg.model)(LARGE[0], LARGE[1], cfg.dim, True, cfg.init_scale, g)
+    opt = _make_optimiser(cfg, model.parameters())
+    t0 = time.perf_counter()
+    res = train(model, opt, triples, dataclasses.replace(cfg, epochs=1), g)
+    seconds = time.perf_counter() - t0
+    assert res.epochs_run == 1
+    return seconds
+
+
+def pykeen_epoch(triples: np.ndarray, dim: int, neg: int, seed: int) -> float:
+    """Seconds of one sLCWA epoch of PyKEEN's ComplEx over ``triples``."""
+    from pykeen.models import ComplEx
+    from pykeen.training import SLCWATrainingLoop
+    from pykeen.triples import CoreTriplesFactory
+
+    tf = CoreTriplesFactory.create(mapped_triples=torch.as_tensor(triples, dtype=torch.long),
+                                   num_entities=LARGE[0], num_relations=LARGE[1])
+    model = ComplEx(triples_factory=tf, embedding_dim=dim // 2, loss="crossentropy", random_seed=seed,
+                    entity_initializer="xavier_normal_", relation_initializer="xavier_normal_")
+    loop = SLCWATrainingLoop(model=model, triples_factory=tf, optimizer="adagrad", optimizer_kwargs={"lr": 0.1},
+                             negative_sampler="basic", negative_sampler_kwargs={"num_negs_per_pos": neg})
+    t0 = time.perf_counter()
+    loop.train(triples_factory=tf, num_epochs=1, batch_size=128, use_tqdm=False)
+    return time.perf_counter() - t0
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--fraction", type=float, default=0.1, help="share of the triples an epoch trains (1: whole epochs)")
+    ap.add_argument("--model", default="complex")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--skip-pykeen", action="store_true")
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    every = synthetic_graph(*LARGE)
+    rng = np.random.default_rng(0)
+    part = every[np.sort(rng.choice(every.shape[0], int(round(args.fraction * every.shape[0])), replace=False))]
+    scale = LARGE[2] / part.shape[0]
+    print(f"synthetic graph: {LARGE[0]:,} entities, {LARGE[1]} relations, {LARGE[2]:,} triples; an epoch over "
+          f"{part.shape[0]:,} of them, scaled x{scale:.2f}; {args.threads} threads, torch {torch.__version__}")
+    base = KGEConfig(model=args.model, dim=200, training="negative", neg_samples=32, threads=args.threads, seed=0)
+    rows: list[tuple[str, float]] = []
+    for label, cfg in ((f"ours {args.model}, negative sampling, row-wise step (default)", base),
+                       (f"ours {args.model}, negative sampling, dense step (sparse=False)",
+                        dataclasses.replace(base, sparse=False)),
+                       (f"ours {args.model}, 1-N (default training)", dataclasses.replace(base, training="1n"))):
+        s = ours_epoch(cfg, part) * scale
+        rows.append((label, s))
+        print(f"  {label}: {s:.1f} s per epoch", flush=True)
+    if not args.skip_pykeen:
+        try:
+            from importlib.metadata import version
+
+            import pykeen  # noqa: F401
+        except ImportError:
+            print("  PyKEEN not installed (pip install -e '.[bench]'): no comparison")
+        else:
+            s = pykeen_epoch(part, 200, 32, 0) * scale
+            rows.append((f"PyKEEN {version('pykeen')} ComplEx sLCWA (half the scored pairs per triple)", s))
+            print(f"  {rows[-1][0]}: {s:.1f} s per epoch", flush=True)
+    ref = rows[0][1]
+    print("\n| run | s per epoch | / row-wise negative sampling |\n|---|---:|---:|")
+    for label, s in rows:
+        print(f"| {label} | {s:.1f} | {s / ref:.2f}x |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
