@@ -52,9 +52,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from bt_robot.ontology import Ontology
     from bt_robot.tree import RobotContext
 
-# Embedding settings for the robot's sessions (any [kge] key in the config overrides them).
-ROBOT_KGE_DEFAULTS: dict[str, Any] = {"epochs": 60, "patience": 5}
-
 
 def prior_subset(triples: list, share: float) -> list:
     """A stable share of the prior's triples (the same for every seed and run: a hash of each
@@ -243,8 +240,8 @@ class RobotRun:
         self.scene_path = resolve_scene(c.scene)
         self.spec = load_scene(self.scene_path)
         wcfg = world_config(c.world, seed=c.seed)
-        kcfg = dict(ROBOT_KGE_DEFAULTS)
-        kcfg.update(c.kge)
+        kcfg = dict(c.kge)
+        kcfg.setdefault("epochs", c.session_epochs)  # the one place of a robot session's epochs, the prior's too
         kcfg.setdefault("seed", c.seed)
         kge_config = KGEConfig.from_dict(kcfg)
         if not self.resume and (d / "kb").exists():
