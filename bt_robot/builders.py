@@ -8,7 +8,7 @@ import dataclasses
 import random
 from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from bt_robot.config import RunConfig
 from bt_robot.kge.triples import load_tsv
@@ -29,9 +29,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from bt_robot.world.scene import SceneSpec
 
 Triple = tuple[str, str, str]
-
-# Embedding settings for the robot's sessions (any [kge] key in the config overrides them).
-ROBOT_KGE_DEFAULTS: dict[str, Any] = {"epochs": 60, "patience": 5}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,8 +54,8 @@ def checked_settings(config: RunConfig) -> Settings:
     scene_path = resolve_scene(config.scene)
     spec = load_scene(scene_path)
     wcfg = world_config(config.world, seed=config.seed)
-    kcfg = dict(ROBOT_KGE_DEFAULTS)
-    kcfg.update(config.kge)
+    kcfg = dict(config.kge)
+    kcfg.setdefault("epochs", config.session_epochs)  # the one place of a robot session's epochs, the prior's too
     kcfg.setdefault("seed", config.seed)
     return Settings(scene_path, spec, wcfg, KGEConfig.from_dict(kcfg))
 

@@ -31,7 +31,6 @@ from typing import TYPE_CHECKING, Any
 
 from bt_robot import atomic
 from bt_robot.builders import (
-    ROBOT_KGE_DEFAULTS,
     build_context,
     build_exams,
     build_household,
@@ -50,7 +49,7 @@ from bt_robot.ontology import default_ontology
 from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known, latest_checkpoint
 from bt_robot.world.config import world_config
 
-__all__ = ["ROBOT_KGE_DEFAULTS", "PageHandlers", "Recorder", "RobotRun", "prior_subset", "run_robot", "world_config"]
+__all__ = ["PageHandlers", "Recorder", "RobotRun", "prior_subset", "run_robot", "world_config"]
 
 if TYPE_CHECKING:  # pragma: no cover
     import py_trees

@@ -18,7 +18,7 @@ def small():
 
 def test_the_settings_are_checked_before_anything_is_built(small):
     assert small.scene_path.name == "small.yaml" and small.spec.objects
-    assert small.world.seed == 3 and small.kge.seed == 3 and small.kge.epochs == builders.ROBOT_KGE_DEFAULTS["epochs"]
+    assert small.world.seed == 3 and small.kge.seed == 3 and small.kge.epochs == RunConfig().session_epochs
     with pytest.raises(UserError, match="run.condition = 'nigth' .*did you mean 'night'"):
         builders.checked_settings(RunConfig(condition="nigth"))
     with pytest.raises(UserError, match=r"\[world\]: unknown setting 'rendr'"):

@@ -1,4 +1,4 @@
-"""``bt-robot train``: train ANALOGY on any knowledge graph in TSV and print filtered test metrics."""
+"""``bt-robot train``: train an embedding model (ANALOGY by default) on any knowledge graph in TSV and print filtered test metrics."""
 
 from __future__ import annotations
 
@@ -11,14 +11,14 @@ if TYPE_CHECKING:
     from bt_robot.kge.config import KGEConfig
 
 NAME = "train"
-HELP = "train ANALOGY embeddings on TSV triples and print filtered MRR / Hits@k on the test split"
+HELP = "train embeddings (ANALOGY by default, --model) on TSV triples and print filtered MRR / Hits@k on the test split"
 DESCRIPTION = (
-    "Train ANALOGY embeddings on head<TAB>relation<TAB>tail files (the layout PyKEEN reads), early-stopping "
+    "Train knowledge-graph embeddings (ANALOGY by default; --model complex, distmult, rescal) on head<TAB>relation<TAB>tail files (the layout PyKEEN reads), early-stopping "
     "on the validation split's filtered MRR, and print filtered MRR, MR and Hits@1/3/10 on the test split, "
     "head and tail, overall and per relation. See docs/kge.md."
 )
 
-_CONFIG_OPTIONS = ("dim", "lr", "optimiser", "training", "loss", "label_smoothing", "neg_samples", "regulariser",
+_CONFIG_OPTIONS = ("model", "dim", "lr", "optimiser", "training", "loss", "label_smoothing", "neg_samples", "regulariser",
                    "reg_weight", "dropout", "batch_size", "epochs", "patience", "init_scale", "threads")
 
 
@@ -28,10 +28,14 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
 
     g = parser.add_argument_group("model and training (defaults: KGEConfig)")
     defaults = KGEConfig()
-    for name in _CONFIG_OPTIONS:
+    for name in _CONFIG_OPTIONS[1:]:  # model: below, with its choices
         value = getattr(defaults, name)
         g.add_argument("--" + name.replace("_", "-"), dest=name, type=type(value), default=None,
                        help=f"default {value}")
+    from bt_robot.kge.models import MODEL_NAMES
+
+    g.add_argument("--model", dest="model", choices=MODEL_NAMES, default=None,
+                   help=f"the score function (bt_robot/kge/models/; default {defaults.model})")
     g.add_argument("--no-reciprocal", action="store_true", help="no inverse relations (score heads directly)")
 
 
@@ -76,6 +80,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", type=int, default=1, help="repeat with seeds seed..seed+N-1, report mean and std")
     parser.add_argument("--per-relation", action="store_true", help="print the per-relation table")
     parser.add_argument("--quiet", action="store_true", help="no line per epoch")
+    parser.add_argument("--tune", type=int, default=0, metavar="N",
+                        help="first choose the settings by an Optuna study of N trials on the validation split only "
+                             "(bt_robot/kge/tuning.py; needs the tune extra), then train the chosen one on --seeds "
+                             "and evaluate the test split once per seed")
+    parser.add_argument("--tune-out", type=Path, help="write the study (every trial, the choice, the test figures) "
+                                                     "to this JSON file")
+    parser.add_argument("--tune-seed", type=int, default=0, help="the study's sampler seed (default 0)")
     add_config_arguments(parser)
 
 
@@ -119,9 +130,20 @@ def run(args: argparse.Namespace) -> int:
     for p in args.filter:
         filt += load_tsv(p)
     results, valid_results = [], []
-    _say_size(config_from_args(args, seed=args.seed, strategy="finetune"), train, known_e | set(extra_e), known_r)
+    chosen: dict[str, object] = {}
+    study: dict[str, object] | None = None
+    if args.tune:
+        from bt_robot.kge.tuning import tune
+
+        base = config_from_args(args, seed=args.tune_seed, strategy="finetune")
+        study = tune(base, train, valid, filt, sorted(known_e) + sorted(set(extra_e)), args.tune,
+                     args.tune_seed, None if args.quiet else print)
+        chosen = dict(study["best"]["params"])  # type: ignore[index]
+        print(f"chosen on valid (trial {study['best']['number']}, valid MRR {study['best']['valid_mrr']:.4f}): "  # type: ignore[index]
+              f"{chosen}")
+    _say_size(config_from_args(args, seed=args.seed, strategy="finetune", **chosen), train, known_e | set(extra_e), known_r)
     for k in range(args.seeds):
-        cfg = config_from_args(args, seed=args.seed + k, strategy="finetune")
+        cfg = config_from_args(args, seed=args.seed + k, strategy="finetune", **chosen)
         learner = ContinualLearner(cfg)
         learner.add_entities(sorted(known_e) + sorted(set(extra_e)))
         progress = None if args.quiet else print
@@ -157,4 +179,12 @@ def run(args: argparse.Namespace) -> int:
             cells = {key: mean_ci([getattr(m, key) for m in found]).fmt(4) for key in ("mrr", "hits1", "hits3", "hits10")}
             print(f"{name}, over {len(found)} seeds (mean ± 95 % interval): MRR {cells['mrr']}  Hits@1 {cells['hits1']}  "
                   f"Hits@3 {cells['hits3']}  Hits@10 {cells['hits10']}")
+    if study is not None and args.tune_out:
+        import json
+
+        study["evaluated"] = {"seeds": [args.seed + k for k in range(args.seeds)],
+                              "valid": [m.as_dict() for m in valid_results], "test": [m.as_dict() for m in results]}
+        args.tune_out.parent.mkdir(parents=True, exist_ok=True)
+        args.tune_out.write_text(json.dumps(study, indent=1) + "\n")
+        print(f"wrote the study to {args.tune_out}")
     return 0

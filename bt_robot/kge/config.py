@@ -3,22 +3,57 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
+from enum import StrEnum
 
 from bt_robot.errors import UserError
+from bt_robot.kge import objectives
 
-OPTIMISERS = ("adagrad", "adam")
-TRAININGS = ("1n", "kvsall", "negative")
-LOSSES = ("ce", "bce")
-REGULARISERS = ("n3", "l2", "none")
-VALID_SCOPES = ("seen", "session")
-DISTILL_QUERIES = ("buffer", "random")
-DISTILL_OVER = ("all", "earlier")
-DISTILL_MODES = ("merged", "batch")
+OPTIMISERS = ("adagrad", "adam")  # bt_robot/kge/optimisers.py's registry (it imports torch; a test checks the two)
+TRAININGS = tuple(objectives.TRAININGS)
+LOSSES = tuple(objectives.LOSSES)
+REGULARISERS = tuple(objectives.PENALTIES)
+
+
+class ValidScope(StrEnum):
+    """Early stopping on the validation triples of every session seen so far, or of this one."""
+
+    SEEN = "seen"
+    SESSION = "session"
+
+
+class DistillQueries(StrEnum):
+    """A separate distillation batch's queries: the replay buffer's own, or random earlier pairs."""
+
+    BUFFER = "buffer"
+    RANDOM = "random"
+
+
+class DistillOver(StrEnum):
+    """Distillation's softmax: over every entity (new ones at 0), or the earlier ones only."""
+
+    ALL = "all"
+    EARLIER = "earlier"
+
+
+class DistillMode(StrEnum):
+    """Distillation merged into the training batch, or a separate batch."""
+
+    MERGED = "merged"
+    BATCH = "batch"
+
+
+VALID_SCOPES = tuple(ValidScope)
+DISTILL_QUERIES = tuple(DistillQueries)
+DISTILL_OVER = tuple(DistillOver)
+DISTILL_MODES = tuple(DistillMode)
 
 
 @dataclass
 class KGEConfig:
     """Model, training and continual-learning settings (defaults: see docs/kge.md).
+
+    ``model``: the score function, a name of :data:`bt_robot.kge.models.MODEL_NAMES`
+    (``analogy``, the default; ``complex``; ``distmult``; ``rescal``).
 
     ``training``: ``"1n"`` (each triple scored against every entity, one target),
     ``"kvsall"`` (each (head, relation) query against every entity, all known tails as
@@ -64,8 +99,11 @@ class KGEConfig:
     ``fast``: train the configurations :mod:`bt_robot.kge.fast` covers with its hand-written
     gradient and direct optimiser step; False: the plain autograd path everywhere (the
     reference; the same results to float rounding, tests/kge/test_fast.py).
+    ``sparse``: negative sampling with Adagrad steps only the rows a batch used
+    (:mod:`bt_robot.kge.sparse`; the same results bit for bit); False: every row every batch.
     """
 
+    model: str = "analogy"
     dim: int = 200
     reciprocal: bool = True
     init_scale: float = 0.1
@@ -98,6 +136,7 @@ class KGEConfig:
     warm_batch_size: int = 256
     threads: int = 0
     fast: bool = True
+    sparse: bool = True
 
     def __post_init__(self) -> None:
         self.validate()
@@ -113,7 +152,7 @@ class KGEConfig:
                               ("distill_mode", DISTILL_MODES)):
             if getattr(self, name) not in allowed:
                 raise bad(name, getattr(self, name), " or ".join(allowed))
-        if self.distill_mode == "merged" and self.distill_over != "all":
+        if DistillMode(self.distill_mode) is DistillMode.MERGED and DistillOver(self.distill_over) is not DistillOver.ALL:
             raise UserError("KGE config: distill_mode='merged' distils in the training batch's softmax over "
                             "every entity; distill_over='earlier' needs distill_mode='batch'")
         for name, what in (("warm_patience", "patience"), ("warm_eval_every", "eval_every"),
@@ -129,8 +168,9 @@ class KGEConfig:
         for name in ("replay_size", "replay_per_epoch", "threads"):
             if getattr(self, name) < 0:
                 raise bad(name, getattr(self, name), "an integer >= 0" + zero_means.get(name, ""))
-        if not isinstance(self.fast, bool):
-            raise bad("fast", self.fast, "true or false")
+        for name in ("fast", "sparse"):
+            if not isinstance(getattr(self, name), bool):
+                raise bad(name, getattr(self, name), "true or false")
         for name in ("lr", "init_scale"):
             if not getattr(self, name) > 0:
                 raise bad(name, getattr(self, name), "a number > 0")
@@ -141,7 +181,11 @@ class KGEConfig:
             raise bad("dropout", self.dropout, "a number in [0, 1)")
         if not 0.0 <= self.label_smoothing < 1.0:
             raise bad("label_smoothing", self.label_smoothing, "a number in [0, 1)")
+        from bt_robot.kge.models import MODEL_NAMES
         from bt_robot.kge.strategy_names import parse_strategy
+
+        if self.model not in MODEL_NAMES:
+            raise bad("model", self.model, " or ".join(MODEL_NAMES) + " (bt_robot/kge/models/)")
 
         parse_strategy(self.strategy)
 

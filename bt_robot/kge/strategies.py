@@ -1,6 +1,7 @@
 """Continual-learning strategies behind one interface, combinable with ``+``.
 
-A strategy is one *data* part, which chooses the triples a session trains on:
+A strategy is one *data* part (the registry :data:`bt_robot.kge.data_parts.REGISTRY`, one
+class each), which chooses the triples a session trains on:
 
 - ``finetune``: the new session's triples alone (the classical setting; it forgets);
 - ``offline``: every triple seen so far, from a fresh initialisation (joint retraining, the
@@ -31,7 +32,10 @@ import numpy as np
 import torch
 
 from bt_robot.kge import fast
-from bt_robot.kge.model import Analogy
+from bt_robot.kge.data_parts import REGISTRY as DATA
+from bt_robot.kge.data_parts import DataPart
+from bt_robot.kge.models import DEFAULT, model_class
+from bt_robot.kge.models.base import Model
 from bt_robot.kge.regularisers import REGISTRY, Regulariser, Settings
 from bt_robot.kge.strategy_names import ALL_STRATEGIES, DATA_PARTS, REG_PARTS, parse_strategy
 from bt_robot.kge.training import PRECOMPUTE_LIMIT  # teacher probabilities (queries x entities) too
@@ -43,18 +47,19 @@ class Strategy:
     """The combined strategy: call :meth:`session_triples`, train with :meth:`penalty`, then :meth:`after_session`."""
 
     def __init__(self, spec: str, replay_size: int, weight: float, *, distill_queries: str,
-                 distill_over: str, distill_every: int, distill_mode: str) -> None:
+                 distill_over: str, distill_every: int, distill_mode: str, model: str = DEFAULT) -> None:
         self.spec = spec
         self.distill_queries, self.distill_over, self.distill_every = distill_queries, distill_over, distill_every
         self.distill_mode = distill_mode
         self.data, self.regs = parse_strategy(spec)
+        self.data_part: DataPart = DATA[self.data]()
         self.replay_size = replay_size
         self.weight = weight
         self.seen = np.zeros((0, 3), dtype=np.int64)       # offline: everything so far
         self.buffer = np.zeros((0, 3), dtype=np.int64)     # replay: reservoir sample
         self.n_offered = 0                                 # replay: triples offered to the reservoir
         self.anchor: dict[str, torch.Tensor] = {}          # the previous session's tables (any regulariser)
-        settings = Settings(weight, distill_queries, distill_over, distill_every, distill_mode)
+        settings = Settings(weight, distill_queries, distill_over, distill_every, distill_mode, model)
         # in the registry's order, whatever the spec's (so a penalty's terms always add in one order)
         self.regularisers: list[Regulariser] = [cls(settings) for name, cls in REGISTRY.items() if name in self.regs]
 
@@ -70,22 +75,16 @@ class Strategy:
         """The strategy a :class:`bt_robot.kge.config.KGEConfig` describes (its defaults are the
         library's; the constructor has none of its own, so the two cannot disagree)."""
         return cls(c.strategy, c.replay_size, c.cl_weight, distill_queries=c.distill_queries,
-                   distill_over=c.distill_over, distill_every=c.distill_every, distill_mode=c.distill_mode)
+                   distill_over=c.distill_over, distill_every=c.distill_every, distill_mode=c.distill_mode, model=c.model)
 
     @property
     def reinitialise(self) -> bool:
         """Whether each session starts from a fresh model (offline)."""
-        return self.data == "offline"
+        return self.data_part.reinitialise
 
     def session_triples(self, new: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """(triples trained every epoch, replayed earlier triples or None) for this session."""
-        if self.data == "offline":
-            return np.unique(np.concatenate([self.seen, new]), axis=0), None
-        if self.data == "replay" and self.buffer.shape[0]:
-            fresh = {tuple(x) for x in new.tolist()}
-            old = np.array([x for x in self.buffer.tolist() if tuple(x) not in fresh], dtype=np.int64).reshape(-1, 3)
-            return new, old
-        return new, None
+        return self.data_part.session_triples(self, new)
 
     def forget(self, ids: np.ndarray) -> int:
         """Drops these (h, r, t) id rows from the replay buffer and the seen set (a retracted
@@ -107,37 +106,14 @@ class Strategy:
             r.start_session(self.anchor, self.buffer, gen)
         return StrategyPenalty(self.regularisers)
 
-    def after_session(self, model: Analogy, new: np.ndarray, g: torch.Generator,
+    def after_session(self, model: Model, new: np.ndarray, g: torch.Generator,
                       grad_fn: Callable[[], dict[str, torch.Tensor]] | None = None) -> None:
         """Update the buffer / seen set, the anchors, then each regulariser (ewc: the importances)."""
-        if self.data == "offline":
-            self.seen = np.unique(np.concatenate([self.seen, new]), axis=0)
-        if self.data == "replay":
-            self._reservoir(new, g)
+        self.data_part.after_session(self, new, g)
         if self.regularisers:
             self.anchor = {n: getattr(model, n).detach().clone() for n in ("ent", "rel", "rel_inv")}
             for r in self.regularisers:
                 r.after_session(model, grad_fn)
-
-    def _reservoir(self, new: np.ndarray, g: torch.Generator) -> None:
-        """Reservoir sampling (Vitter's algorithm R): each triple offered so far is kept with equal chance."""
-        buf = [tuple(x) for x in self.buffer.tolist()]
-        known = set(buf)
-        for trip in new.tolist():
-            tr = tuple(trip)
-            if tr in known:
-                continue
-            self.n_offered += 1
-            if len(buf) < self.replay_size:
-                buf.append(tr)
-                known.add(tr)
-            else:
-                j = int(torch.randint(0, self.n_offered, (1,), generator=g))
-                if j < self.replay_size:
-                    known.discard(buf[j])
-                    buf[j] = tr
-                    known.add(tr)
-        self.buffer = np.array(buf, dtype=np.int64).reshape(-1, 3)
 
     # -- checkpointing -----------------------------------------------------------------
     def state_dict(self) -> dict[str, object]:
@@ -188,13 +164,11 @@ class Distiller:
 
     def __init__(self, anchor: dict[str, torch.Tensor], weight: float, gen: torch.Generator, n: int = 128,
                  pool: np.ndarray | None = None, over_all: bool = False, every: int = 1,
-                 merged: bool = False) -> None:
+                 merged: bool = False, model: str = DEFAULT) -> None:
         self.ent, self.rel, self.rel_inv = anchor["ent"], anchor["rel"], anchor["rel_inv"]
         self.n_e, self.n_r = int(self.ent.shape[0]), int(self.rel.shape[0])
         self.reciprocal = self.rel_inv.shape[0] > 0 or self.n_r == 0
-        self.teacher = Analogy(0, 0, self.ent.shape[1], self.reciprocal)
-        for name, table in anchor.items():
-            setattr(self.teacher, name, torch.nn.Parameter(table, requires_grad=False))
+        self.teacher = model_class(model).frozen(anchor, int(self.ent.shape[1]), self.reciprocal)
         self.weight, self.gen, self.n, self.over_all = weight, gen, n, over_all
         self.every, self.calls = every, 0
         self.merged, self.active = merged and over_all, False
@@ -221,7 +195,7 @@ class Distiller:
         r = torch.where(inv, rq - n_r_student, rq)
         return (e < self.n_e) & (r < self.n_r), r + inv.long() * self.n_r
 
-    def merge(self, model: Analogy, triples: np.ndarray) -> bool:
+    def merge(self, model: Model, triples: np.ndarray) -> bool:
         """Take over distillation for the session: the teacher's rows (times ``weight``, padded
         with zeros for the new entities) of the earlier queries ``(h, r)`` / ``(t, r^-1)`` of
         ``triples`` (student ids), once.  False (nothing changes) when not ``merged``, on an empty
@@ -284,7 +258,7 @@ class Distiller:
         rq = torch.where(heads, r + self.n_r, r)
         return e, rq, self._teacher_probs(e, rq)
 
-    def _scores(self, model: Analogy, e: torch.Tensor, rq: torch.Tensor, ent: torch.Tensor) -> torch.Tensor:
+    def _scores(self, model: Model, e: torch.Tensor, rq: torch.Tensor, ent: torch.Tensor) -> torch.Tensor:
         n_r = self.n_r
         if model.reciprocal:
             rel = torch.cat([model.rel[:n_r], model.rel_inv[:n_r]])
@@ -307,7 +281,7 @@ class Distiller:
         self.calls += 1
         return (self.calls - 1) % self.every != 0
 
-    def _draw_for(self, model: Analogy) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, int]:
+    def _draw_for(self, model: Model) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, int]:
         """A fresh draw ``(e, rq, p_teacher)`` with the teacher's rows over the student's first
         ``n`` entities (every entity with ``over_all``, the new ones at 0; else the earlier
         ``n_e``), and ``n``."""
@@ -317,7 +291,7 @@ class Distiller:
         n = model.n_entities
         return e, rq, torch.cat([pt, pt.new_zeros(pt.shape[0], n - self.n_e)], 1), n
 
-    def loss(self, model: Analogy) -> torch.Tensor:
+    def loss(self, model: Model) -> torch.Tensor:
         """``weight * KL`` on a fresh draw, with its autograd graph (0 on a skipped call)."""
         if self.active or self._skip():
             return model.ent.new_zeros(())
@@ -325,10 +299,13 @@ class Distiller:
         st = self._scores(model, e, rq, model.ent[:n_e])
         return self.weight * (-(pt * torch.log_softmax(st, 1)).sum(1).mean() + self._entropy_term(pt))
 
-    def value_and_grads(self, model: Analogy) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
+    def value_and_grads(self, model: Model) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
         """``weight * KL`` on a fresh draw and its gradient w.r.t. the first rows of ``ent``
         (``n_e``, or all with ``over_all``), ``rel``, ``rel_inv`` (``n_r``), by hand (reciprocal
-        student only); ``(None, None)`` on a skipped call."""
+        student with the fast path only); ``(None, None)`` on a skipped call."""
+        from bt_robot.kge.models.block import BlockBilinear
+
+        assert isinstance(model, BlockBilinear)  # the training loop asks this only of a model with the fast path
         if self.active or self._skip():
             return None, None
         e, rq, pt, n_e = self._draw_for(model)
@@ -351,14 +328,14 @@ class StrategyPenalty:
         self.hand_gradient = all(r.hand_gradient for r in self.regularisers)
         self.in_batch = next((r.in_batch for r in self.regularisers if r.in_batch is not None), None)
 
-    def __call__(self, model: Analogy) -> torch.Tensor:
+    def __call__(self, model: Model) -> torch.Tensor:
         """The sum of the penalties, with its autograd graph."""
         total = model.ent.new_zeros(())
         for r in self.regularisers:
             total = total + r.penalty(model)
         return total
 
-    def value_and_grads(self, model: Analogy) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
+    def value_and_grads(self, model: Model) -> tuple[torch.Tensor | None, tuple[torch.Tensor, ...] | None]:
         """The sum's value and its gradient by hand (each term's rows padded to the longest); (None, None): nothing."""
         value: torch.Tensor | None = None
         grads: list[torch.Tensor] | None = None
