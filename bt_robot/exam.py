@@ -16,16 +16,25 @@ Two exams, both filtered rank-based (MRR, Hits@10) as in the KGE literature:
 
 :func:`build_exam` draws both for a scene, a prior and a seed. The same seed gives the same exam
 to every relation rule or strategy compared on it; seeds differ, so a mean over seeds covers
-more of the home.
+more of the home. :func:`open_exam` draws a new run's exams and writes them to ``RUN_DIR/exam``
+with the digest of what they were drawn from (``source.json``); a resumed run reads them back
+from there and refuses a data set, scene or prior that changed since.
+
+The ranking filter of both exams (:func:`truth_filter`) is the household's truth, the data set's
+splits and the scene's facts, never what the robot's KB holds: a false fact the robot was taught
+counts against it on its exam, as it should, instead of being filtered out.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
+from bt_robot.errors import UserError
 from bt_robot.stable import stable_fraction
 
 Triple = tuple[str, str, str]
@@ -40,6 +49,7 @@ class Exam:
     home: tuple[Triple, ...]  # the home exam: a held-out share of the home's facts the prior lacks
     home_pool: int  # the home's facts the prior lacks (the home exam is drawn from these)
     scene_shown: int  # valid / test triples the scene shows (moved to the home)
+    digest: str = ""  # sha256 of what the exams were drawn from (exam_digest); "" when not known
 
     @property
     def withheld(self) -> frozenset[Triple]:
@@ -47,11 +57,15 @@ class Exam:
         return frozenset(self.general) | frozenset(self.valid) | frozenset(self.home)
 
     def write(self, folder: Path) -> None:
-        """``folder/home.tsv``, ``general.tsv``, ``valid.tsv``: the exams as a run records them."""
+        """``folder/home.tsv``, ``general.tsv``, ``valid.tsv``: the exams as a run records them;
+        ``folder/source.json``: their sizes and the digest of what they were drawn from."""
+        from bt_robot import atomic
         from bt_robot.tsv import write_tsv
 
         for name in ("home", "general", "valid"):
             write_tsv(Path(folder) / f"{name}.tsv", getattr(self, name))
+        atomic.write_json(Path(folder) / SOURCE, {"digest": self.digest, "home_pool": self.home_pool,
+                                                  "scene_shown": self.scene_shown})
 
     @staticmethod
     def read_split(folder: Path, name: str) -> list[Triple]:
@@ -75,7 +89,7 @@ def home_facts(object_classes: Iterable[str], household: Iterable[Triple]) -> se
 
 def build_exam(object_classes: Iterable[str], scene_facts: Iterable[Triple], train: Iterable[Triple],
                valid: Iterable[Triple], test: Iterable[Triple], prior: Iterable[Triple],
-               share: float, seed: int) -> Exam:
+               share: float, seed: int, digest: str = "") -> Exam:
     """Both exams for one home (its object classes and class-level scene facts), the household
     graph's splits, the run's prior and ``seed``. The home exam is the ``ceil(share * pool)``
     facts of the pool with the smallest stable hash under ``seed`` (a fixed size for a fixed
@@ -88,4 +102,75 @@ def build_exam(object_classes: Iterable[str], scene_facts: Iterable[Triple], tra
     k = math.ceil(share * len(pool)) if share > 0 else 0
     home = sorted(sorted(pool, key=lambda t: stable_fraction(f"exam|{seed}|{'|'.join(t)}"))[:k])
     return Exam(tuple(general), tuple(valid_kept), tuple(home), len(pool),
-                len((valid_ | test_) & scene))
+                len((valid_ | test_) & scene), digest)
+
+
+SOURCE = "source.json"
+"""The file of ``RUN_DIR/exam`` that says what the exams were drawn from (:meth:`Exam.write`)."""
+
+
+def exam_digest(object_classes: Iterable[str], scene_facts: Iterable[Triple], train: Iterable[Triple],
+                valid: Iterable[Triple], test: Iterable[Triple], prior: Iterable[Triple],
+                share: float, seed: int) -> str:
+    """sha256 of everything :func:`build_exam` draws from (sets sorted, so order does not count)."""
+    h = hashlib.sha256()
+    for part in (sorted(set(object_classes)), *(sorted(set(x)) for x in (scene_facts, train, valid, test, prior))):
+        h.update(json.dumps(part).encode())
+        h.update(b"\0")
+    h.update(f"{share!r}|{seed}".encode())
+    return h.hexdigest()
+
+
+def read_exam(folder: Path) -> Exam:
+    """The exams a run wrote to ``folder`` (``RUN_DIR/exam``), as they are there."""
+    folder = Path(folder)
+    src = folder / SOURCE
+    meta = json.loads(src.read_text()) if src.is_file() else {}
+    home, general, valid = (tuple(Exam.read_split(folder, n)) for n in ("home", "general", "valid"))
+    return Exam(general, valid, home, int(meta.get("home_pool", 0)), int(meta.get("scene_shown", 0)),
+                str(meta.get("digest", "")))
+
+
+def open_exam(folder: Path, resume: bool, object_classes: Iterable[str], scene_facts: Iterable[Triple],
+              train: Iterable[Triple], valid: Iterable[Triple], test: Iterable[Triple], prior: Iterable[Triple],
+              share: float, seed: int) -> Exam:
+    """A run's exams. A new run (or a resumed one that never wrote them): drawn by
+    :func:`build_exam` and written to ``folder``. A resumed run: read back from ``folder``, after
+    checking that the data set, scene, prior, share and seed are those they were drawn from (a
+    :class:`UserError` naming the file if not: a changed data set would examine the run on facts
+    it may have been taught). A run written before ``source.json`` existed is checked by drawing
+    its exams again and comparing them with the files."""
+    folder = Path(folder)
+    classes = list(object_classes)
+    scene, train_, valid_, test_, prior_ = (list(x) for x in (scene_facts, train, valid, test, prior))
+    digest = exam_digest(classes, scene, train_, valid_, test_, prior_, share, seed)
+    if not (resume and (folder / "home.tsv").is_file()):
+        exam = build_exam(classes, scene, train_, valid_, test_, prior_, share, seed, digest=digest)
+        folder.mkdir(parents=True, exist_ok=True)
+        exam.write(folder)
+        return exam
+    stored = read_exam(folder)
+    if stored.digest and stored.digest != digest:
+        raise UserError(f"{folder / SOURCE}: this run's exams were drawn from another data set, scene or prior "
+                        f"(digest {stored.digest[:12]}, now {digest[:12]}); resume it with the data it started "
+                        "with, or start a new run")
+    if not stored.digest:  # written before source.json: the exams drawn again must be the files
+        again = build_exam(classes, scene, train_, valid_, test_, prior_, share, seed, digest=digest)
+        for name in ("home", "general", "valid"):
+            if set(getattr(again, name)) != set(getattr(stored, name)):
+                raise UserError(f"{folder / (name + '.tsv')}: differs from the exam the data set gives now "
+                                f"({len(getattr(stored, name))} triples there, {len(getattr(again, name))} now): "
+                                "the data set, scene or prior changed since the run started; resume it with "
+                                "the data it started with, or start a new run")
+        from bt_robot import atomic
+
+        atomic.write_json(folder / SOURCE, {"digest": digest, "home_pool": again.home_pool,
+                                            "scene_shown": again.scene_shown})
+        return Exam(stored.general, stored.valid, stored.home, again.home_pool, again.scene_shown, digest)
+    return stored
+
+
+def truth_filter(known_true: Iterable[Triple], exam: Exam) -> set[Triple]:
+    """The filtered ranking's known-true triples: the household's truth (``known_true``: the data
+    set's training split and the scene's facts) and the exams, never the KB's contents."""
+    return set(known_true) | exam.withheld

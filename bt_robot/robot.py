@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 from bt_robot import atomic
 from bt_robot.config import RunConfig, load_config
 from bt_robot.errors import UserError
-from bt_robot.exam import build_exam
+from bt_robot.exam import open_exam
 from bt_robot.integrity import load_checkpoint
 from bt_robot.kge.triples import load_tsv
 from bt_robot.live import LiveState, RobotState, graph_facts, scene_boxes
@@ -259,10 +259,10 @@ class RobotRun:
         self._count_start()  # before any question: this start's question ids
         thor = {split: load_tsv(THOR_U_DIR / f"{split}.tsv") for split in ("train", "valid", "test")}
         thor_train = prior_subset(thor["train"], c.prior_share)
-        self.exam = build_exam({o.cls for o in self.spec.objects}, self.spec.class_facts(), thor["train"],
-                               thor["valid"], thor["test"], thor_train if c.prior == "thor_u" else [],
-                               c.exam_share, c.seed)
-        self.exam.write(d / "exam")  # what the run is examined on, for anyone to check
+        # what the run is examined on, for anyone to check: drawn and written, or a resume's read back
+        self.exam = open_exam(d / "exam", self.resume, {o.cls for o in self.spec.objects}, self.spec.class_facts(),
+                              thor["train"], thor["valid"], thor["test"], thor_train if c.prior == "thor_u" else [],
+                              c.exam_share, c.seed)
         self.log(self.exam.summary())
         known_true = sorted(set(thor["train"]) | self.spec.class_facts())  # beside the exams: filtered ranking
         if c.prior == "thor_u" and self.kb.count_facts(source="prior") == 0:

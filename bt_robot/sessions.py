@@ -104,9 +104,11 @@ class SessionManager:
         return home, general, len(taught & self.exam.withheld)
 
     def filter_triples(self, rows: list | None = None) -> list:
-        """Every triple known true: stored, the household's, and the exams (filtered ranking)."""
-        rows = self.ctx.kb.fact_rows() if rows is None else rows
-        return list({(h, r, t) for h, r, t, _, _ in rows} | set(self.known_true) | set(self.exam.withheld))
+        """Every triple known true, from the household's truth and the exams, never the KB
+        (bt_robot.exam.truth_filter; ``rows`` is not read)."""
+        from bt_robot.exam import truth_filter
+
+        return sorted(truth_filter(self.known_true, self.exam))
 
     # ---- the job ------------------------------------------------------------------------------------
     def prepare(self):

@@ -49,17 +49,28 @@ def test_the_home_exam_depends_on_the_seed_only():
 
 
 @pytest.mark.parametrize("kind,error_rate", [("yes_no", 0.0), ("open", 0.0), ("yes_no", 0.3), ("open", 0.3)])
-def test_the_simulated_person_never_tells_an_exam_triple(kind, error_rate):
+@pytest.mark.parametrize("closed_world", [True, False])
+def test_the_simulated_person_never_tells_an_exam_triple(kind, error_rate, closed_world):
     """Every question the robot could ask about the home's classes, every candidate tail: she never
-    confirms or names a withheld triple (this fails when the person knows the exams again)."""
+    names a withheld triple, nor confirms one but by mistake; and she answers a guess of one as a
+    person who never heard of the exam answers it (the same seed, the same words), so no rule can
+    tell where the exams lie from her answers (this fails when the person knows the exams again,
+    or says "I don't know" to an exam triple only)."""
+    from bt_robot.hri.truth import HouseholdTruth as T
+
     onto = default_ontology()
     spec, _, exam = _exam()
     truth = HouseholdTruth.household(spec, withheld=exam.withheld)
-    person = SimulatedHuman(truth, onto, seed=1, closed_world=True, dont_know_rate=0.0, correction_rate=1.0,
-                            error_rate=error_rate)  # a wrong answer must not name an exam tail either
+    blind = T(tails_of=truth.tails_of, primary=truth.primary)  # the same beliefs; the exam never heard of
+
+    def person(t):
+        return SimulatedHuman(t, onto, seed=1, closed_world=closed_world, dont_know_rate=0.0, correction_rate=1.0,
+                              error_rate=error_rate)  # a wrong answer must not name an exam tail either
+
+    she, other = person(truth), person(blind)
     withheld = exam.withheld
-    told = set()
-    n_withheld_asked = 0
+    told, named = set(), set()
+    meant_on_exam: dict[str, int] = {}
     for cls in sorted({o.cls for o in spec.objects} & set(onto.entities)):
         for rel in onto.relations_with_domain(onto.kind_of(cls)):
             if kind == "open":
@@ -67,15 +78,21 @@ def test_the_simulated_person_never_tells_an_exam_triple(kind, error_rate):
             else:
                 questions = [make_yes_no(cls, rel.name, e.key, onto) for e in onto.entities_of_kind(rel.range)]
             for q in questions:
-                a = person.answer_for(q)
+                a, b = she.answer_for(q), other.answer_for(q)
                 if q.kind == "yes_no" and (q.head, q.relation, q.tail) in withheld:
-                    n_withheld_asked += 1
-                    assert a.meant == "unknown", (q.text, a.text)
-                if a.entity is not None:  # confirmed, named, or given as the right answer after a no
+                    meant_on_exam[a.meant] = meant_on_exam.get(a.meant, 0) + 1
+                if error_rate == 0:
+                    assert (a.text, a.meant, a.entity) == (b.text, b.meant, b.entity), q.text
+                if a.entity is not None and a.truthful:  # confirmed, named, or given as the right answer after a no
                     told.add((q.head, q.relation, a.entity))
-    assert not told & withheld
+                if a.entity is not None and (q.kind == "open" or a.meant == "no"):
+                    named.add((q.head, q.relation, a.entity))
+    assert not told & withheld and not named & withheld
     if kind == "yes_no":
-        assert n_withheld_asked > 50  # the check did meet exam triples
+        assert sum(meant_on_exam.values()) > 50  # the check did meet exam triples
+        assert meant_on_exam.get("no", 0) > 25  # answered as false guesses are, not "I don't know"
+        if error_rate == 0:
+            assert set(meant_on_exam) <= {"no", "unknown"}
 
 
 @pytest.mark.slow

@@ -7,9 +7,13 @@ before an answer arrives; ``typo_rate``: the share of names typed with a letter 
 makes the robot check back); ``correction_rate``: the share of "no"s that name the right
 answer; ``closed_world``: what the truth lacks is false (a yes/no guess about a (head, relation)
 with no true tails gets "no" instead of "I don't know"). The truth's withheld tails (the run's
-exams) are never told: a guess of one, or a question whose only true tails are withheld, gets
-"I don't know", and no wrong answer names one. Every answer is logged in :attr:`SimulatedHuman.log` with what the
-person meant, so a run can score the robot's understanding.
+exams) are answered as any triple she does not hold: a yes/no guess of one gets what a guess of
+any false tail of that (head, relation) gets (a "no", perhaps naming a tail she knows, or "I don't
+know" where she knows no tail at all), so her answers tell no rule where the exams lie; an open
+question whose only true tails are withheld gets "I don't know", and she never names one, not
+even by mistake (a wrong "yes" to a guess of one is an error like any other: the run counts such a
+triple as ``exam_taught`` and drops it from its exam). Every answer is logged in
+:attr:`SimulatedHuman.log` with what the person meant, so a run can score the robot's understanding.
 """
 
 from __future__ import annotations
@@ -106,8 +110,8 @@ class SimulatedHuman:
             return SimAnswer(q.id, None, "silent", None, True)
         true_tails = self.truth.preferred_tails(q.head, q.relation)
         withheld = sorted(self.truth.withheld_tails(q.head, q.relation))  # the exams: never told
-        knows = bool(true_tails) or (self.closed_world and q.kind != "open" and not withheld)
-        if not knows or (q.kind != "open" and q.tail in withheld) or rng.random() < self.dont_know_rate:
+        knows = bool(true_tails) or (self.closed_world and q.kind != "open")  # a withheld tail: one she does not hold
+        if not knows or rng.random() < self.dont_know_rate:
             return SimAnswer(q.id, rng.choice(DONT_KNOW), "unknown", None, True)
         wrong = rng.random() < self.error_rate
         if q.kind == "open":

@@ -6,8 +6,8 @@ kitchen.r)) and the household graph's training split (``data/thor_u/train.tsv``)
 kept apart as ``primary``: a person corrects the robot with what is in *this* home first.
 
 ``withheld`` holds the true tails a person never tells: the run's exams (:mod:`bt_robot.exam`).
-A question whose only true answers are withheld gets "I don't know"; a withheld tail is never
-named, confirmed or denied.
+She takes them for triples she does not hold (:meth:`HouseholdTruth.holds` is false for them),
+so a guess of one is answered as any guess she does not hold is; a withheld tail is never named.
 """
 
 from __future__ import annotations
