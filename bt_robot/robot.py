@@ -216,6 +216,7 @@ class RobotRun:
         self.ticks = 0
         self._opened = False
         self._recorder: Recorder | None = None
+        self.ended_early: str | None = None  # why the run ended its sessions early (bt_robot.tree.conditions.nothing_left)
 
     # ------------------------------------------------------------------ set-up
     @classmethod
@@ -470,6 +471,7 @@ class RobotRun:
         atomic.write_json(self.run_dir / "state.json", durable=False, data={
             "clock_elapsed": self.world.clock.elapsed, "battery": self.world.battery.level,
             "ticks": self.ticks, "session": self.kb.current_session,
+            **({"ended_early": self.ended_early} if self.ended_early else {}),
             "measurement": self.sessions.counter_state(),
         })
 
@@ -484,8 +486,8 @@ class RobotRun:
     # ------------------------------------------------------------------ the loop
     @property
     def done(self) -> bool:
-        """Whether every session of the run is trained."""
-        return self.kb.current_session > self.config.sessions
+        """Whether every session of the run is trained, or the run ended them early."""
+        return self.kb.current_session > self.config.sessions or self.ended_early is not None
 
     def tick(self) -> float:
         """One step of simulated time and one tick of the tree; returns the tick's own cost (s).
@@ -515,9 +517,15 @@ class RobotRun:
         recorder.attach(self.tree)
         self._recorder = recorder
         last_asked = self.ctx.counters.get("questions", 0)
+        from bt_robot.tree import context as K
+        from bt_robot.tree.conditions import nothing_left
+
         try:
             while not self.done and self.ticks < limit:
                 tick_costs.append(self.tick())
+                self.ended_early = nothing_left(self.ctx, int(self.bb.get(K.NEW_FACTS) or 0))
+                if self.ended_early:
+                    self.log(self.ended_early)
                 asked = self.ctx.counters.get("questions", 0)
                 if self.ticks % 200 == 0 or asked != last_asked:  # after every answer: a resume measures it
                     self._save_state()

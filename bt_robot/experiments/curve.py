@@ -63,9 +63,10 @@ def settings_for(rules: Sequence[str], no_prior: bool) -> list[Setting]:
 
 # ---- running ------------------------------------------------------------------------------------
 def _complete(run_dir: Path, sessions: int) -> bool:
-    """Whether the run ended: every session trained, or its safety stop (``max_ticks``) reached
-    first, when the household had nothing left to teach that session (its report is written
-    either way)."""
+    """Whether the run ended: every session trained, or its sessions ended early when a round of
+    exploration found nothing to ask and nothing was left to train on (``ended_early`` in its
+    state.json), or its safety stop (``max_ticks``) reached first (its report is written either
+    way)."""
     from bt_robot.report import read_records
 
     if not (run_dir / "report.md").exists():
@@ -73,6 +74,8 @@ def _complete(run_dir: Path, sessions: int) -> bool:
     if any(r.get("session") == sessions for r in read_records(run_dir)):
         return True
     state = json.loads((run_dir / "state.json").read_text()) if (run_dir / "state.json").exists() else {}
+    if state.get("ended_early"):
+        return True
     cfg = tomllib.loads((run_dir / "config.toml").read_text()).get("run", {})
     return int(state.get("ticks", 0)) >= int(cfg.get("max_ticks", 400_000))
 

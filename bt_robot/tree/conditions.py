@@ -13,10 +13,15 @@ first, charging or sleeping after). Add one with::
 and a test of it; ``[run] condition = "my_condition"``, ``bt-robot run --condition``'s choices and
 the config check all read :data:`TRAINING_CONDITIONS`. ``tests/tree/test_conditions.py`` builds
 the tree of every registered condition and starts its training.
+
+A run never waits for nothing: when a whole round of exploration (a look at every place) asked
+nothing (:func:`round_found_nothing`), the ``facts`` condition trains on the facts it has, and with
+no new fact at all :func:`nothing_left` gives the line with which the run ends its sessions early.
 """
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -84,10 +89,46 @@ def training_condition(name: str, *, before: Steps = no_steps, after: Steps = no
     return register
 
 
+# ---- a round of exploration that asked nothing -----------------------------------------------------
+_MARKS: dict[int, tuple[int, int, int]] = {}  # id(ctx) -> (sessions trained, questions, looks) at the last question
+
+
+def looks_without_a_question(ctx: "RobotContext") -> int:
+    """Looks the robot took since its last question (or since its last training session, or
+    since this was first asked of ``ctx``)."""
+    now = (int(ctx.learner.session), ctx.counters.get("questions", 0), ctx.counters.get("looks", 0))
+    key = id(ctx)
+    mark = _MARKS.get(key)
+    if mark is None:
+        weakref.finalize(ctx, _MARKS.pop, key, None)
+    if mark is None or mark[:2] != now[:2]:
+        _MARKS[key] = now
+        return 0
+    return now[2] - mark[2]
+
+
+def round_found_nothing(ctx: "RobotContext") -> bool:
+    """Whether a whole round of exploration, a look at each place but the dock, went by with no
+    question asked since the last question or training session."""
+    n = looks_without_a_question(ctx)
+    return n > 0 and n >= max(1, sum(1 for p in ctx.world.places() if p != "dock"))
+
+
+def nothing_left(ctx: "RobotContext", new_facts: int) -> str | None:
+    """The line with which the run ends its sessions early, when a whole round of exploration
+    asked nothing and there is no new fact to train on (waiting would find nothing more: only
+    training changes what the robot would ask); None otherwise."""
+    if new_facts > 0 or ctx.trainer.started or not round_found_nothing(ctx):
+        return None
+    n = ctx.kb.current_session
+    return (f"session {n}: a whole round of exploration ({looks_without_a_question(ctx)} looks) found nothing to ask "
+            f"and no new fact to train on; the run ends after {n - 1} of {ctx.config.sessions} sessions")
+
+
 @training_condition("facts")
 def facts(ctx: "RobotContext", new_facts: int, trained_this_night: bool) -> bool:
-    """After facts_per_session new human-given facts, where the robot is."""
-    return new_facts >= ctx.config.facts_per_session
+    """After facts_per_session new human-given facts, where the robot is (fewer, once a round asks nothing)."""
+    return new_facts >= ctx.config.facts_per_session or (new_facts > 0 and round_found_nothing(ctx))
 
 
 @training_condition("battery", before=dock, after=charge)
