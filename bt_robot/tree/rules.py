@@ -98,3 +98,27 @@ def least_asked(ctx: "RobotContext", head: str, det: Any, options: list[Option])
     for (_, r), n in ctx.asked.items():
         per_relation[r] = per_relation.get(r, 0) + n
     return min(options, key=lambda o: (per_relation.get(o.relation.name, 0), ctx.rng.random()))
+
+
+def open_entropy(probs: dict[str, float], tails: list[str]) -> float:
+    """The part of the entropy of ``probs`` (the model's distribution over a relation's range,
+    known tails included) that lies on the open ``tails``: ``-sum p(t) log p(t)`` over them. It is
+    large where the model leaves much belief to the open tails and spreads it over many (a person's
+    answer there surprises it most, so training on it changes it most), and small where the known
+    tails take the belief or one open tail is all but certain."""
+    import math
+
+    return -sum(p * math.log(p) for t in tails if (p := probs.get(t, 0.0)) > 0)
+
+
+@relation_rule("uncertain")
+def uncertain(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
+    """The relation whose answer should teach the most: the embedding's entropy on its open tails, times the chance of an answer."""
+    from bt_robot.tree.phases import answered_rate, candidates
+
+    def gain(o: Option) -> float:
+        probs = ctx.learner.tail_probabilities(head, o.relation.name, candidates=candidates(ctx, o.relation))
+        p_answer = 1.0 if o.known else answered_rate(ctx, o.relation.name)
+        return p_answer * open_entropy(probs, o.tails)
+
+    return max(options, key=lambda o: (gain(o), -_asked(ctx, head, o), ctx.rng.random()))

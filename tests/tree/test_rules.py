@@ -39,3 +39,29 @@ def test_least_known_counts_known_tails_and_questions_asked_about_the_class(make
     assert RELATION_RULES["least_known"](ctx, "mug.o", None, opts).relation.name == "ObjUsedTo"
     ctx.asked[("mug.o", "ObjUsedTo")] = 2
     assert RELATION_RULES["least_known"](ctx, "mug.o", None, opts).relation.name == "HasMat"
+
+
+def test_open_entropy_counts_the_belief_left_to_the_open_tails_and_its_spread():
+    import math
+
+    from bt_robot.tree.rules import open_entropy
+
+    spread = {"a": 0.25, "b": 0.25, "c": 0.25, "d": 0.25}
+    assert math.isclose(open_entropy(spread, ["b", "c", "d"]), 0.75 * math.log(4))
+    assert open_entropy(spread, ["b", "c", "d"]) > open_entropy(spread, ["b"])  # more open tails to learn
+    peaked = {"a": 0.97, "b": 0.01, "c": 0.01, "d": 0.01}  # the known tail takes the belief
+    assert open_entropy(peaked, ["b", "c", "d"]) < open_entropy(spread, ["b", "c", "d"]) / 3
+    assert open_entropy({"a": 1.0}, ["a"]) == 0.0  # a sure answer teaches nothing
+
+
+def test_uncertain_asks_where_the_embedding_leaves_most_belief_spread_over_open_tails(make_robot, monkeypatch):
+    ctx, _, _ = make_robot(FakeWorld([]), ScriptedHuman([]))
+    opts = [Option(ctx.ontology.relation("HasMat"), {"glass.m"}, ["metal.m", "wood.m"]),
+            Option(ctx.ontology.relation("ObjUsedTo"), {"pour.a"}, ["drink.a", "stow.a"])]
+    dists = {"HasMat": {"glass.m": 0.2, "metal.m": 0.4, "wood.m": 0.4},  # open tails: 0.8 of the belief, spread
+             "ObjUsedTo": {"pour.a": 0.9, "drink.a": 0.05, "stow.a": 0.05}}  # the known tail is all but certain
+    monkeypatch.setattr(ctx.learner, "tail_probabilities", lambda h, r, candidates=None: dists[r])
+    assert RELATION_RULES["uncertain"](ctx, "mug.o", None, opts).relation.name == "HasMat"
+    dists["HasMat"] = {"glass.m": 0.9, "metal.m": 0.05, "wood.m": 0.05}
+    dists["ObjUsedTo"] = {"pour.a": 0.2, "drink.a": 0.4, "stow.a": 0.4}
+    assert RELATION_RULES["uncertain"](ctx, "mug.o", None, opts).relation.name == "ObjUsedTo"
