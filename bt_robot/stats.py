@@ -2,7 +2,8 @@
 
 A mean over ``n`` seeds is given with Student's t interval (``mean ± t(0.975, n-1) * sd / sqrt(n)``,
 scipy's t quantile); a statistic that is no mean (a ratio of crossing points, say) gets a
-percentile bootstrap interval over seeds (``bootstrap``).
+percentile bootstrap interval over seeds (``bootstrap``; ``paired_bootstrap`` where two settings
+are paired by seed).
 """
 
 from __future__ import annotations
@@ -71,3 +72,29 @@ def bootstrap(groups: Sequence[Sequence], statistic: Callable[..., float], reps:
     d = np.where(np.isnan(d), np.inf, d)
     lo, hi = np.quantile(d, [0.5 - level / 2, 0.5 + level / 2], method="nearest")  # inf-safe
     return Interval(point, float(lo), float(hi), min(len(g) for g in groups))
+
+
+def paired_bootstrap(samples: Sequence[Sequence[float]], statistic: Callable[..., float], reps: int = 2000,
+                     level: float = 0.95, seed: int = 0) -> Interval:
+    """``statistic(*samples)`` with a percentile interval from scipy's paired bootstrap
+    (``scipy.stats.bootstrap(paired=True)``): the samples are per seed, and each resample draws
+    the same seeds for all of them. Infinite values count (a seed that never reached a target);
+    a resample whose statistic is NaN counts as infinite, and so does an interval end scipy
+    could only give as NaN (between infinite resamples)."""
+    from scipy import stats
+
+    arrays = [np.asarray(s, dtype=float) for s in samples]
+    n = min(len(a) for a in arrays)
+    point = float(statistic(*arrays))
+    if n < 2:
+        return Interval(point, float("nan"), float("nan"), n)
+
+    def stat(*xs) -> float:
+        v = float(statistic(*xs))
+        return math.inf if math.isnan(v) else v
+
+    with np.errstate(invalid="ignore"):
+        res = stats.bootstrap(tuple(arrays), stat, paired=True, vectorized=False, n_resamples=reps,
+                              confidence_level=level, method="percentile", random_state=seed)
+    lo, hi = (math.inf if math.isnan(x) else float(x) for x in (res.confidence_interval.low, res.confidence_interval.high))
+    return Interval(point, lo, hi, n)

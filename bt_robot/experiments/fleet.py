@@ -199,9 +199,9 @@ def parts_table(got: dict[str, list[tuple[list, list]]]) -> tuple[str, dict]:
 
 def reach_json(reach: dict) -> dict:
     """:func:`bt_robot.experiments.curve.reach_table`'s figures as JSON lists [mean, low, high]."""
-    return {"questions": {lab: [v["questions"].mean, v["questions"].low, v["questions"].high]
-                          for lab, v in reach.items() if lab != "target"},
-            "ratio": {lab: [v["ratio"].mean, v["ratio"].low, v["ratio"].high] for lab, v in reach.items() if lab != "target"}}
+    rows = {lab: v for lab, v in reach.items() if isinstance(v, dict)}  # the settings compared with the reference
+    return {"questions": {lab: [v["questions"].mean, v["questions"].low, v["questions"].high] for lab, v in rows.items()},
+            "ratio": {lab: [v["ratio"].mean, v["ratio"].low, v["ratio"].high] for lab, v in rows.items()}}
 
 
 def general_reach(pairs: dict, seeds: list[int], names: list[str], got: list[tuple[list, list]]) -> tuple[str, dict]:
