@@ -1,0 +1,26 @@
+"""A real run never waits for nothing (issue 20): the small apartment cannot give 40 new facts a
+session; the facts condition trains on what a round of exploration found, and once a round finds
+nothing to ask and nothing to train on the run ends its sessions early, well before max_ticks
+(before: it spun to max_ticks and exited 3, as `bt-robot run --human-error-rate 0.1 --seed 3` did
+in the default apartment's session 6)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+@pytest.mark.slow
+def test_a_run_with_nothing_left_to_ask_ends_its_sessions_early(tmp_path):
+    run_dir = tmp_path / "run"
+    cmd = [sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "small", "--sessions", "4",
+           "--facts-per-session", "40", "--seed", "5", "--max-ticks", "200000", "--run-dir", str(run_dir)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert "found nothing to ask and no new fact to train on; the run ends after" in done.stdout
+    records = [json.loads(line) for line in (run_dir / "sessions.jsonl").read_text().splitlines()]
+    assert len(records) >= 2 and 0 < records[1]["train_facts"] < 40  # trained on what it had
+    state = json.loads((run_dir / "state.json").read_text())
+    assert state["ticks"] < 200000 / 4 and "ends after" in state["ended_early"]
+    assert (run_dir / "report.md").exists()
