@@ -368,7 +368,7 @@ def curve_plot(results: Sequence[CurveResult], path: Path, title: str = "", unit
     for ax, (_, _, name) in zip(axes, METRICS):
         ax.set(title=name, xlabel="questions asked (rows of qa.jsonl)")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
+    axes[0].legend(fontsize=7, loc="lower right")
     if title:
         fig.suptitle(title, fontsize=9)
     return save_figure(fig, path, dpi=90)
