@@ -75,14 +75,16 @@ def household_graph() -> dict[str, list[Triple]]:
     return {split: load_tsv(THOR_U_DIR / f"{split}.tsv") for split in ("train", "valid", "test")}
 
 
-def build_exams(spec: SceneSpec, config: RunConfig, thor: dict[str, list[Triple]]) -> tuple[Exam, list[Triple]]:
-    """The run's exams (bt_robot.exam) and the prior triples the robot knows (empty without a
-    general prior)."""
-    from bt_robot.exam import build_exam
+def build_exams(spec: SceneSpec, config: RunConfig, thor: dict[str, list[Triple]], folder: Path,
+                resume: bool = False) -> tuple[Exam, list[Triple]]:
+    """The run's exams (bt_robot.exam), drawn and written to ``folder`` or, on a resume, read back
+    from it (:func:`bt_robot.exam.open_exam`), and the prior triples the robot knows (empty without
+    a general prior)."""
+    from bt_robot.exam import open_exam
 
     prior = prior_subset(thor["train"], config.prior_share) if config.prior_knowledge.general else []
-    exam = build_exam({o.cls for o in spec.objects}, spec.class_facts(), thor["train"], thor["valid"], thor["test"],
-                      prior, config.exam_share, config.seed)
+    exam = open_exam(folder, resume, {o.cls for o in spec.objects}, spec.class_facts(), thor["train"], thor["valid"],
+                     thor["test"], prior, config.exam_share, config.seed)
     return exam, prior
 
 

@@ -25,11 +25,12 @@ def test_the_settings_are_checked_before_anything_is_built(small):
         builders.checked_settings(RunConfig(world={"rendr": False}))
 
 
-def test_the_exams_and_the_prior_follow_the_prior_knowledge(small):
+def test_the_exams_and_the_prior_follow_the_prior_knowledge(small, tmp_path):
     thor = builders.household_graph()
-    exam, prior = builders.build_exams(small.spec, RunConfig(scene="small", prior_share=0.5), thor)
+    exam, prior = builders.build_exams(small.spec, RunConfig(scene="small", prior_share=0.5), thor, tmp_path / "a")
     assert 0 < len(prior) < len(thor["train"]) and not set(prior) & exam.withheld
-    exam_none, none = builders.build_exams(small.spec, RunConfig(scene="small", prior="none"), thor)
+    exam_none, none = builders.build_exams(small.spec, RunConfig(scene="small", prior="none"), thor,
+                                           tmp_path / "b")
     assert none == [] and exam_none.home_pool >= exam.home_pool  # without a prior the home has more to teach
 
 
