@@ -368,7 +368,7 @@ def curve_plot(results: Sequence[CurveResult], path: Path, title: str = "", unit
     for ax, (_, _, name) in zip(axes, METRICS):
         ax.set(title=name, xlabel="questions asked (rows of qa.jsonl)")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, loc="lower right")
+    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, 0.9))  # below the ceiling, above the curves
     if title:
         fig.suptitle(title, fontsize=9)
     return save_figure(fig, path, dpi=90)
