@@ -44,7 +44,6 @@ class Settings:
 def checked_settings(config: RunConfig) -> Settings:
     """The tree's names, the scene, the ``[world]`` and ``[kge]`` tables, each checked (a UserError
     naming what is wrong); nothing is written."""
-    from bt_robot.kge import KGEConfig
     from bt_robot.tree.context import check_settings
     from bt_robot.world import load_scene
     from bt_robot.world.config import world_config
@@ -54,10 +53,19 @@ def checked_settings(config: RunConfig) -> Settings:
     scene_path = resolve_scene(config.scene)
     spec = load_scene(scene_path)
     wcfg = world_config(config.world, seed=config.seed)
+    return Settings(scene_path, spec, wcfg, robot_kge_config(config))
+
+
+def robot_kge_config(config: RunConfig) -> KGEConfig:
+    """The embedding settings of a robot run: its ``[kge]`` table, with the session's epochs
+    (``run.session_epochs``, the one place they are set, the prior session's too) and the run's
+    seed where the table does not say."""
+    from bt_robot.kge import KGEConfig
+
     kcfg = dict(config.kge)
-    kcfg.setdefault("epochs", config.session_epochs)  # the one place of a robot session's epochs, the prior's too
+    kcfg.setdefault("epochs", config.session_epochs)
     kcfg.setdefault("seed", config.seed)
-    return Settings(scene_path, spec, wcfg, KGEConfig.from_dict(kcfg))
+    return KGEConfig.from_dict(kcfg)
 
 
 def prior_subset(triples: list, share: float) -> list:

@@ -25,15 +25,13 @@ Triple = tuple[str, str, str]
 
 def _offline(run_dir: Path, cfg, exam, prior: list[Triple], extra: list[Triple], known_true: set[Triple]) -> float | None:
     """Home exam MRR of a fresh embedding trained on ``prior + extra`` with the run's settings."""
+    from bt_robot.builders import robot_kge_config
     from bt_robot.exam import truth_filter
-    from bt_robot.kge import ContinualLearner, KGEConfig
+    from bt_robot.kge import ContinualLearner
     from bt_robot.ontology import default_ontology
-    from bt_robot.robot import ROBOT_KGE_DEFAULTS
     from bt_robot.sessions import evaluate_known
 
-    kcfg = {**ROBOT_KGE_DEFAULTS, **cfg.kge}
-    kcfg.setdefault("seed", cfg.seed)
-    learner = ContinualLearner(KGEConfig.from_dict(kcfg))
+    learner = ContinualLearner(robot_kge_config(cfg))
     onto = default_ontology()
     learner.add_relations(sorted(onto.relations))
     learner.add_entities(sorted(onto.entities))
