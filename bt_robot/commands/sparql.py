@@ -74,44 +74,35 @@ def read_query(args: argparse.Namespace) -> str:
     return args.query
 
 
+MAX_TIMEOUT = 24 * 3600.0
+"""The longest --timeout taken (a day)."""
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``bt-robot sparql``; the exit code."""
-    import os
-    import time
-
     from bt_robot.errors import UserError
     from bt_robot.kb import KnowledgeBase
-    from bt_robot.kb.safety import QueryTimeout, check_query_text, run_limited
+    from bt_robot.kb.safety import check_query_text, check_text_limits
+    from bt_robot.kb.sparql import refuse_unless_query, sparql_form
 
-    if not args.timeout > 0 or args.timeout != args.timeout:
-        raise UserError(f"--timeout {args.timeout}: give a number of seconds above 0")
+    if not 0 < args.timeout <= MAX_TIMEOUT:  # also refuses nan
+        raise UserError(f"--timeout {args.timeout}: give a number of seconds above 0 and at most {MAX_TIMEOUT:g}")
     if args.max_rows < 1:
         raise UserError(f"--max-rows {args.max_rows}: give a number of rows of at least 1")
     text = read_query(args)
-    check_query_text(text, allow_remote=args.allow_remote)  # before any SPARQL engine sees it
+    check_text_limits(text)  # before any parser sees it
     if not args.write:  # an update without --write is refused before the KB (or an endpoint) is opened
-        from bt_robot.kb.knowledge_base import refuse_unless_query, sparql_form
-
         refuse_unless_query(sparql_form(text))
     location = resolve_kb(args.kb)
     remote = location.startswith(("http://", "https://"))
-    kb = KnowledgeBase.open(location, create=False, read_only=not args.write and not remote)
+    kb = KnowledgeBase.open(location, create=False, read_only=not args.write and not remote,
+                            timeout=args.timeout if remote else None)
     try:
-        if remote:
-            kb.set_query_timeout(args.timeout)
-        deadline = time.monotonic() + args.timeout
-        try:
-            result = run_limited(lambda: kb.query(text, write=args.write, max_rows=args.max_rows, deadline=deadline),
-                                 args.timeout)
-        except QueryTimeout as exc:
-            # the query cannot be stopped from outside: say so and leave at once (the store is open
-            # read-only, or the update had not finished: Oxigraph applies an update whole or not at all)
-            print(f"bt-robot sparql: error: {exc}", file=sys.stderr, flush=True)
-            sys.stdout.flush()
-            lock = getattr(kb._backend, "lock", None)
-            if lock is not None:
-                lock.release()
-            os._exit(exc.exit_code)
+        if kb.store_directory is not None and not args.write:
+            result = _walled(kb.store_directory, text, args)
+        else:
+            check_query_text(text, allow_remote=args.allow_remote)
+            result = _in_process(kb, text, args)
     finally:
         kb.close()
     out = result.format(args.format)
@@ -119,3 +110,35 @@ def run(args: argparse.Namespace) -> int:
     if result.cut and args.format != "table":
         print(f"bt-robot sparql: stopped: {result.cut}", file=sys.stderr)
     return 0
+
+
+def _walled(store: Path, text: str, args: argparse.Namespace):
+    """A read-only query on a store on disk: checked and run in a worker process (a crash there
+    is a one-line error here; past the limit the worker is killed, so the query is stopped)."""
+    from bt_robot.kb.sandbox import QueryWorker
+
+    worker = QueryWorker()
+    try:
+        return worker.run(store, text, seconds=args.timeout, max_rows=args.max_rows, allow_remote=args.allow_remote)
+    finally:
+        worker.stop()
+
+
+def _in_process(kb, text: str, args: argparse.Namespace):
+    """An update (--write), or a query to an endpoint, in this process within the time limit."""
+    import os
+    import time
+
+    from bt_robot.kb.safety import QueryTimeout, run_limited
+
+    deadline = time.monotonic() + args.timeout
+    try:
+        return run_limited(lambda: kb.query(text, write=args.write, max_rows=args.max_rows, deadline=deadline),
+                           args.timeout)
+    except QueryTimeout as exc:
+        # an update cannot be stopped from outside: say so and leave at once (Oxigraph applies an
+        # update whole or not at all; a request to an endpoint ends with the process)
+        print(f"bt-robot sparql: error: {exc}", file=sys.stderr, flush=True)
+        sys.stdout.flush()
+        kb.release_for_exit()
+        os._exit(exc.exit_code)

@@ -84,7 +84,7 @@ class KnowledgeBase:
     # ---- opening -----------------------------------------------------------------------------
     @classmethod
     def open(cls, location: str | Path, ontology: Ontology | None = None, *, create: bool = True,
-             update_url: str | None = None, read_only: bool = False) -> "KnowledgeBase":
+             update_url: str | None = None, read_only: bool = False, timeout: float | None = None) -> "KnowledgeBase":
         """Opens (or creates) a KB.
 
         ``location``: a directory (Oxigraph on disk, exclusively locked; a second opener gets a
@@ -92,8 +92,9 @@ class KnowledgeBase:
         store), or an ``http(s)://`` SPARQL 1.1 query URL (``update_url`` defaults to the same
         URL with ``/query`` replaced by ``/update``). ``read_only`` (a directory): Oxigraph's
         read-only open; the store must exist, nothing is written, no RocksDB log is rotated.
+        ``timeout`` (an endpoint): seconds each request may wait, from the first one on.
         """
-        backend = open_backend(location, create and not read_only, update_url, read_only=read_only)
+        backend = open_backend(location, create and not read_only, update_url, read_only=read_only, timeout=timeout)
         try:
             return cls(backend, ontology or default_ontology(), str(location))
         except BaseException:
@@ -113,7 +114,24 @@ class KnowledgeBase:
     def set_query_timeout(self, seconds: float) -> None:
         """Seconds a query to a remote endpoint may take (a store on disk or in memory has no such limit)."""
         if isinstance(self._backend, RemoteBackend):
-            self._backend.timeout = seconds
+            self._backend.timeout = self._backend.writer.http.timeout = seconds
+
+    @property
+    def store_directory(self) -> Path | None:
+        """The Oxigraph store's directory (for a read-only open in another process), or None for
+        a KB in memory or at an endpoint."""
+        return self._backend.store_directory
+
+    def snapshot(self, target: str | Path) -> Path:
+        """A consistent read-only copy of the store at ``target`` (which must not exist): a
+        RocksDB checkpoint, hard links on the same file system; for a query run in another
+        process while this one goes on writing. Only for a KB on disk."""
+        return self._backend.snapshot(Path(target))
+
+    def release_for_exit(self) -> None:
+        """Gives up the KB directory's lock at once, for a process about to end without closing
+        (``os._exit`` after a time limit): the next opener finds no stale owner."""
+        self._backend.release_lock()
 
     def locked(self) -> threading.RLock:
         """The KB's lock: hold it (``with kb.locked():``) to read :attr:`dataset` from another thread."""

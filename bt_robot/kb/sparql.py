@@ -11,6 +11,8 @@ from bt_robot.errors import UserError, closest
 
 QUERY_FORMS = ("SELECT", "ASK", "CONSTRUCT", "DESCRIBE")
 """The forms that read (every other form is an update)."""
+UPDATE_VERBS = r"INSERT|DELETE|LOAD|CLEAR|CREATE|DROP|COPY|MOVE|ADD|WITH"
+"""The first keywords of a SPARQL Update."""
 
 
 def sparql_form(text: str) -> str:
@@ -28,16 +30,21 @@ def sparql_form(text: str) -> str:
     return m.group(1).upper()
 
 
+def refuse_unknown_form(form: str) -> None:
+    """A UserError unless ``form`` (:func:`sparql_form`) is a query form or an update verb."""
+    if form not in QUERY_FORMS and not re.fullmatch(UPDATE_VERBS, form):
+        hint = closest(form, QUERY_FORMS)
+        raise UserError(f"{form!r} is not a SPARQL query form" + (f" (did you mean {hint[0]}?)" if hint else "")
+                        + ": expected SELECT, ASK, CONSTRUCT or DESCRIBE (or, with --write, an "
+                        "update such as INSERT DATA)")
+
+
 def refuse_unless_query(form: str) -> None:
     """A UserError unless ``form`` (:func:`sparql_form`) is SELECT, ASK, CONSTRUCT or DESCRIBE:
     an update is refused as one (read-only unless asked to write), anything else as a typo."""
     if form in QUERY_FORMS:
         return
-    if not re.fullmatch(r"INSERT|DELETE|LOAD|CLEAR|CREATE|DROP|COPY|MOVE|ADD|WITH", form):
-        hint = closest(form, QUERY_FORMS)
-        raise UserError(f"{form!r} is not a SPARQL query form" + (f" (did you mean {hint[0]}?)" if hint else "")
-                        + ": expected SELECT, ASK, CONSTRUCT or DESCRIBE (or, with --write, an "
-                        "update such as INSERT DATA)")
+    refuse_unknown_form(form)
     raise UserError(f"this is a SPARQL Update ({form}); the knowledge base is read-only here "
                     "unless you ask to write (--write / write=True)")
 
@@ -68,4 +75,5 @@ def oxigraph_syntax(what: str, text: str, exc: SyntaxError) -> str:
     return f"malformed SPARQL {what} at line {line}, column {col}: {msg}\n  {src}\n  {' ' * max(col - 1, 0)}^"
 
 
-__all__ = ["QUERY_FORMS", "oxigraph_syntax", "parse_or_raise", "refuse_unless_query", "sparql_form"]
+__all__ = ["QUERY_FORMS", "UPDATE_VERBS", "oxigraph_syntax", "parse_or_raise", "refuse_unknown_form", "refuse_unless_query",
+           "sparql_form"]

@@ -75,6 +75,16 @@ class Backend:
         self.write((), quads)
         return True
 
+    store_directory: Path | None = None
+    """Where the store's files are, for a store on disk."""
+
+    def snapshot(self, target: Path) -> Path:
+        """A read-only copy of the store at ``target`` (only a store on disk has one)."""
+        raise UserError(f"a {self.kind} knowledge base has no store on disk to snapshot")
+
+    def release_lock(self) -> None:
+        """Releases the KB directory's lock (a store on disk holds one)."""
+
     def close(self) -> None:
         """Closes the dataset."""
         self.dataset.close()
@@ -111,7 +121,21 @@ class OxigraphBackend(Backend):
             self.lock.release()
             raise
         self._terms: dict = {}
+        self.store_directory = store
         super().__init__(Dataset(store=OxigraphStore(store=self.ox)))
+
+    def snapshot(self, target: Path) -> Path:
+        """A RocksDB checkpoint of the store at ``target`` (hard links), opened read-only by another process."""
+        try:
+            self.ox.backup(str(target))
+        except OSError as exc:
+            raise UserError(f"knowledge base {self.directory}: a snapshot at {target} could not be made "
+                            f"({_first_line(exc)})") from None
+        return target
+
+    def release_lock(self) -> None:
+        """Releases the directory's lock now (the store stays open until the process ends)."""
+        self.lock.release()
 
     def update(self, text: str) -> None:
         """Runs one SPARQL Update text as one Oxigraph transaction (refused when opened read-only)."""
@@ -206,10 +230,14 @@ class RemoteBackend(Backend):
     kind = "remote"
     timeout = 30.0  # seconds a request to the endpoint may take to connect or to send the next bytes
 
-    def __init__(self, query_url: str, update_url: str | None, journal: str | Path | None = None) -> None:
+    def __init__(self, query_url: str, update_url: str | None, journal: str | Path | None = None,
+                 timeout: float | None = None) -> None:
         from rdflib.plugins.stores.sparqlstore import SPARQLUpdateStore
 
         from bt_robot.kb.remote import Journal, RemoteWriter, SparqlHttp
+
+        if timeout is not None:
+            self.timeout = timeout
 
         if update_url is None:
             update_url = query_url[: -len("/query")] + "/update" if query_url.endswith("/query") else query_url
@@ -325,7 +353,7 @@ def _first_line(exc: BaseException) -> str:
 
 
 def open_backend(location: str | Path, create: bool, update_url: str | None = None, *,
-                 read_only: bool = False, journal: str | Path | None = None) -> Backend:
+                 read_only: bool = False, journal: str | Path | None = None, timeout: float | None = None) -> Backend:
     """The backend for ``location``: ":memory:", an ``http(s)://`` SPARQL query URL (writes go to
     ``update_url``, kept in ``journal`` while it is down), or a KB directory (Oxigraph; made
     when missing and ``create``)."""
@@ -333,7 +361,7 @@ def open_backend(location: str | Path, create: bool, update_url: str | None = No
     if text == MEMORY:
         return MemoryBackend()
     if text.startswith(("http://", "https://")):
-        return RemoteBackend(text, update_url, journal)
+        return RemoteBackend(text, update_url, journal, timeout)
     directory = Path(location)
     if not directory.exists():
         if not create:

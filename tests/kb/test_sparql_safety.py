@@ -7,7 +7,7 @@ import subprocess
 import sys
 import threading
 import time
-from http.server import BaseHTTPRequestHandler, HTTPServer
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 import pytest
 
@@ -145,8 +145,10 @@ def test_sparql_file_that_is_binary_or_a_directory(run_dir, tmp_path, capsys):
 
 
 class _Silent(BaseHTTPRequestHandler):
-    def do_GET(self):  # noqa: N802 - never answers
-        time.sleep(30)
+    release = threading.Event()
+
+    def do_GET(self):  # noqa: N802 - does not answer until the test ends
+        self.release.wait(60)
 
     do_POST = do_GET
 
@@ -154,23 +156,23 @@ class _Silent(BaseHTTPRequestHandler):
         pass
 
 
-def test_an_endpoint_that_never_answers_or_refuses(capsys, monkeypatch):
-    from bt_robot.kb.store import RemoteBackend
-
-    server = HTTPServer(("127.0.0.1", 0), _Silent)
+def test_an_endpoint_that_never_answers_or_refuses(capsys):
+    server = ThreadingHTTPServer(("127.0.0.1", 0), _Silent)
+    _Silent.release.clear()
     threading.Thread(target=server.serve_forever, daemon=True).start()
-    monkeypatch.setattr(RemoteBackend, "timeout", 1.0)
     try:
         url = f"http://127.0.0.1:{server.server_port}/sparql"
         t0 = time.monotonic()
-        assert cli.main(["sparql", url, "ASK { ?s ?p ?o }"]) == 2
+        assert cli.main(["sparql", url, "--timeout", "1", "ASK { ?s ?p ?o }"]) == 2
         assert "did not answer within 1 s" in capsys.readouterr().err
-        assert time.monotonic() - t0 < 25
+        assert time.monotonic() - t0 < 10  # --timeout is honoured from the first request (it was 30 s)
         # an update without --write is refused before the endpoint is even asked
         assert cli.main(["sparql", url, "DROP ALL"]) == 2
         assert "this is a SPARQL Update (DROP)" in capsys.readouterr().err
     finally:
+        _Silent.release.set()
         server.shutdown()
+        server.server_close()
     import socket
 
     with socket.socket() as s:
