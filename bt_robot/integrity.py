@@ -12,7 +12,14 @@ What it verifies, each a count of what is wrong (0 when the run is whole):
   one time, person and question, and lives in one graph;
 * **sessions**: ``sessions.jsonl`` is readable, records each learning session once, and agrees
   with the model checkpoints (``model/session_<n>`` for each record and a record for each,
-  ``model/LATEST`` the newest) and with the KB's current session.
+  ``model/LATEST`` the newest) and with the KB's current session;
+* **store**: the Oxigraph store's write-ahead logs and MANIFEST are whole (a file cut short ends
+  inside a record), read before the store is opened (an open replays and then drops them), and
+  the KB still holds every answer ``qa.jsonl`` (the run's last export of its answers) lists.
+
+Problems a resume repairs itself (a checkpoint a kill left unrecorded; the prior's checkpoint
+gone, trained again) are listed in :attr:`CheckResult.repairable`; ``bt-robot run --resume``
+refuses a run with any other.
 
 The KB is opened read-only (nothing is written, no store is created).
 """
@@ -56,12 +63,18 @@ class CheckResult:
     human_facts: int = 0
     sessions: list[int] = field(default_factory=list)
     problems: dict[str, list[str]] = field(default_factory=lambda: defaultdict(list))
+    repairable: set[str] = field(default_factory=set)
 
-    KINDS = ("merged", "provenance", "doubled", "sessions")
+    KINDS = ("merged", "provenance", "doubled", "sessions", "store")
 
     def add(self, kind: str, message: str) -> None:
         """Records a problem of ``kind`` (one of :attr:`KINDS`)."""
         self.problems[kind].append(message)
+
+    def blocking(self) -> list[str]:
+        """The problems a resume cannot repair (every problem not in :attr:`repairable`)."""
+        kinds = ("store",) + tuple(k for k in self.KINDS if k != "store")  # a damaged store explains the rest
+        return [m for kind in kinds for m in self.problems.get(kind, []) if m not in self.repairable]
 
     def count(self, kind: str) -> int:
         """How many problems of ``kind`` were found."""
@@ -191,11 +204,15 @@ def _check_models(run_dir: Path, sessions: list[int], res: CheckResult) -> None:
         if missing:
             res.add("sessions", f"{d}: checkpoint without {', '.join(missing)}")
         if n not in sessions:
-            res.add("sessions", f"{d}: checkpoint of session {n}, which sessions.jsonl does not record "
-                                "(resume the run to record it)")
+            msg = f"{d}: checkpoint of session {n}, which sessions.jsonl does not record (resume the run to record it)"
+            res.add("sessions", msg)
+            res.repairable.add(msg)
     for n in sessions:
         if n not in saved:
-            res.add("sessions", f"sessions.jsonl records session {n}, but {model / f'session_{n}'} is missing")
+            msg = f"sessions.jsonl records session {n}, but {model / f'session_{n}'} is missing"
+            res.add("sessions", msg)
+            if n == 0 and sessions == [0]:  # only the prior was trained: a resume trains it again
+                res.repairable.add(msg)
     latest = model / "LATEST"
     if saved:
         name = latest.read_text().strip() if latest.is_file() else None
@@ -213,18 +230,47 @@ def check_run(run_dir: Path | str) -> CheckResult:
         raise UserError(f"{run_dir}: not a run directory (no config.toml); give a directory made by `bt-robot run`")
     if not (run_dir / "kb" / FORMAT_FILE).is_file():
         raise UserError(f"{run_dir / 'kb'}: no knowledge base in this run directory; nothing to check")
+    from bt_robot.kb.store import store_damage
+
     res = CheckResult()
     res.sessions = _read_sessions(run_dir, res)
     _check_models(run_dir, res.sessions, res)
+    for problem in store_damage(run_dir / "kb"):  # before the open
+        res.add("store", problem)
     with KnowledgeBase.open(run_dir / "kb", create=False, read_only=True) as kb:
         check_kb(kb, res)
         current = kb.current_session
+        _check_answers_kept(run_dir, kb, res)
     if res.sessions:
         want = max(res.sessions) + 1
         if current != want:
-            res.add("sessions", f"the KB's current session is {current}, but sessions.jsonl's last is "
-                                f"{max(res.sessions)} (expected {want})")
+            msg = (f"the KB's current session is {current}, but sessions.jsonl's last is "
+                   f"{max(res.sessions)} (expected {want})")
+            res.add("sessions", msg)
+            if res.repairable:  # an unrecorded checkpoint: the resume records it, and the sessions agree again
+                res.repairable.add(msg)
     return res
+
+
+def _check_answers_kept(run_dir: Path, kb, res: CheckResult) -> None:
+    """Every answer the run's last ``qa.jsonl`` export lists is still in the KB (answers are never
+    removed, so one missing was lost: a store log cut short, or a store restored from an older copy)."""
+    from bt_robot.capped import read_text
+
+    path = run_dir / "qa.jsonl"
+    if not path.is_file():
+        return
+    listed = []
+    for i, line in enumerate(read_text(path).splitlines(), 1):
+        try:
+            listed.append(str(json.loads(line)["question_id"]))
+        except (ValueError, KeyError, TypeError):
+            res.add("store", f"{path}:{i}: not an answer record (JSON with a 'question_id')")
+    held = {qa.question_id for qa in kb.answers()}
+    lost = [q for q in listed if q not in held]
+    if lost:
+        res.add("store", f"the KB lacks {len(lost)} of the {len(listed)} answers {path} lists (first: {lost[0]}); "
+                         "its store lost writes: restore kb/ from a backup")
 
 
 def load_checkpoint(directory: Path):

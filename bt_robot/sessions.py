@@ -253,7 +253,11 @@ class SessionManager:
         self._counters_at_start = {str(k): int(v) for k, v in (state.get("at_session_start") or {}).items()}
 
     def append(self, record: dict[str, Any]) -> None:
-        """Appends one record to sessions.jsonl, flushed to disk before it returns."""
+        """Appends one record to sessions.jsonl, flushed to disk before it returns; a session it
+        already records (its checkpoint was lost and it was trained again) is not recorded twice."""
+        if self.records_path.exists() and record["session"] in {r["session"] for r in self.records()}:
+            self.ctx.log(f"session {record['session']} trained again (its checkpoint was gone); its record is kept")
+            return
         with self.records_path.open("a") as f:
             f.write(json.dumps(record) + "\n")
             f.flush()

@@ -84,6 +84,8 @@ def _resume_config(args: argparse.Namespace):
                         f"has {', '.join(done)}; resuming would rebuild it from the prior alone and lose what people "
                         "said. Restore kb/ from a backup, or start a new run")
     stored = load_config(cfg_path)
+    _refuse_damage(run_dir)
+    _refuse_another_scene(run_dir, stored.scene, cfg_path)
     config = load_config(cfg_path, {"sessions": args.sessions, "max_ticks": args.max_ticks, "human": args.human})
     if args.sessions is not None and args.sessions != stored.sessions:
         print(f"resume: {args.sessions} sessions in all ({cfg_path} said {stored.sessions}; it now says "
@@ -91,6 +93,60 @@ def _resume_config(args: argparse.Namespace):
         stored.sessions = args.sessions  # the run's goal changes for good: later resumes keep it
         write_text(cfg_path, stored.to_toml())
     return config
+
+
+def _repair_latest(run_dir: Path) -> None:
+    """``model/LATEST`` gone or naming a checkpoint that is not there: written again, naming the
+    newest whole checkpoint (what the run last saved), and said."""
+    from bt_robot.atomic import write_text
+
+    model = run_dir / "model"
+    whole = sorted((p for p in model.glob("session_*") if p.name[8:].isdigit() and (p / "state.pt").is_file()),
+                   key=lambda p: int(p.name[8:])) if model.is_dir() else []
+    latest = model / "LATEST"
+    named = latest.read_text(errors="replace").strip() if latest.is_file() else None
+    if whole and (named is None or not (model / named / "state.pt").is_file()):
+        write_text(latest, whole[-1].name)
+        print(f"resume: repaired {latest} (it {'named ' + repr(named) if named else 'was missing'}; "
+              f"now {whole[-1].name}, the newest checkpoint)", flush=True)
+
+
+def _refuse_damage(run_dir: Path) -> None:
+    """``bt-robot check`` before a resume: a problem the resume cannot repair is refused, named."""
+    from bt_robot.errors import UserError
+    from bt_robot.integrity import check_run
+
+    if not (run_dir / "kb" / "FORMAT").exists():
+        return  # a run killed before its KB was made: nothing to check
+    _repair_latest(run_dir)
+    blocking = check_run(run_dir).blocking()
+    if blocking:
+        more = f" (and {len(blocking) - 1} more: bt-robot check {run_dir})" if len(blocking) > 1 else ""
+        raise UserError(f"--resume {run_dir}: the run is damaged and was not resumed: {blocking[0]}{more}")
+
+
+def _refuse_another_scene(run_dir: Path, scene: str, cfg_path: Path) -> None:
+    """A config.toml edited to another scene than the one the run began in (its rooms in
+    scene.json) is refused, as ``--scene`` is on a resume."""
+    import json
+
+    from bt_robot.capped import read_text
+    from bt_robot.errors import UserError
+    from bt_robot.world.scene import load_scene, resolve_scene
+
+    saved = run_dir / "scene.json"
+    if not saved.is_file():
+        return
+    try:
+        boxes = json.loads(read_text(saved, what="scene record"))
+        began = sorted({b["name"] for b in boxes if b.get("kind") == "floor"})
+    except (ValueError, KeyError, TypeError, AttributeError):
+        raise UserError(f"{saved}: not the run's scene record (JSON boxes); restore it, or start a new run") from None
+    rooms = sorted(r.name for r in load_scene(resolve_scene(scene)).rooms)
+    if began and rooms != began:
+        raise UserError(f"--resume {run_dir}: {cfg_path} names scene {scene!r} (rooms {', '.join(rooms)}), but the run "
+                        f"began in another (rooms {', '.join(began)}, {saved}); a run keeps its scene: put its scene "
+                        "back in config.toml, or start a new run with --run-dir")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -112,9 +112,8 @@ class OxigraphBackend(Backend):
                                 "incomplete (deleted?); restore it from a backup, or start a new run")
             try:
                 self.ox = ox.Store.read_only(str(store)) if read_only else ox.Store(str(store))
-            except OSError as exc:
-                raise UserError(f"knowledge base {self.directory}: the Oxigraph store {store} cannot be opened "
-                                f"({_first_line(exc)}); it may be damaged: restore it from a backup") from None
+            except (OSError, RuntimeError) as exc:  # RocksDB reports a corrupt file as a RuntimeError
+                raise UserError(store_open_error(self.directory, store, exc)) from None
             if new:  # written once the store exists: a FORMAT file always means a store was made
                 _write_format(self.directory)
         except BaseException:
@@ -345,6 +344,67 @@ def from_ox(term):
 
 
 _XSD_STRING = "http://www.w3.org/2001/XMLSchema#string"
+
+
+def store_open_error(directory: Path, store: Path, exc: BaseException) -> str:
+    """One line for a store RocksDB would not open: the damaged file it names, and what to do."""
+    text = " ".join(str(exc).split())
+    files = sorted(set(re.findall(r"[^\s:]*(?:\d+\.sst|\d+\.log|MANIFEST-\d+|CURRENT|OPTIONS-\d+)", text)))
+    what = re.sub(r"\s*The file .* may be corrupted\.?", "", text)[:200]
+    named = f"damaged file {', '.join(files)}: " if files else ""
+    return (f"knowledge base {directory}: the Oxigraph store {store} cannot be opened ({named}{what}); "
+            "restore the run's kb/ from a backup, or start a new run")
+
+
+WAL_BLOCK = 32768
+"""RocksDB's write-ahead log (and MANIFEST) is written in blocks of this many bytes."""
+
+
+def log_damage(path: Path) -> str | None:
+    """What is wrong with one RocksDB log file (``*.log`` or ``MANIFEST-*``), from its record
+    framing: a file cut short ends inside a record (a whole file ends after its last record);
+    None when its framing is whole. (Checksums are not verified.)"""
+    import struct
+
+    data = path.read_bytes()
+    n, pos, open_fragment = len(data), 0, False
+    while pos < n:
+        left = WAL_BLOCK - pos % WAL_BLOCK
+        if left < 7:  # a block's trailer: zeros
+            pos += left
+            continue
+        if n - pos < 7:
+            return f"{path}: cut short inside a record header at byte {pos:,} of {n:,}"
+        _crc, length, kind = struct.unpack_from("<IHB", data, pos)
+        header = 11 if kind >= 5 else 7
+        if kind == 0 and length == 0 and not data[pos:].strip(b"\0"):
+            break  # space allocated ahead, never written
+        if pos + header + length > n:
+            return (f"{path}: cut short inside a record at byte {pos:,} of {n:,} ({length:,} bytes announced, "
+                    f"{n - pos - header:,} there)")
+        if pos % WAL_BLOCK + header + length > WAL_BLOCK:
+            return f"{path}: a record at byte {pos:,} runs past its block (damaged)"
+        base = kind - 4 if kind >= 5 else kind
+        if base not in (1, 2, 3, 4) or (base in (3, 4)) != open_fragment or (base == 1 and open_fragment):
+            return f"{path}: a record of type {kind} at byte {pos:,} out of place (damaged)"
+        open_fragment = base in (2, 3)
+        pos += header + length
+    if open_fragment:
+        return f"{path}: cut short inside a record split over blocks"
+    return None
+
+
+def store_damage(directory: Path) -> list[str]:
+    """Problems in a KB directory's Oxigraph files found without opening the store: each
+    write-ahead log and MANIFEST checked by :func:`log_damage`."""
+    store = Path(directory) / STORE_DIR
+    out = []
+    for path in sorted(store.glob("*.log")) + sorted(store.glob("MANIFEST-*")):
+        if path.is_file():
+            problem = log_damage(path)
+            if problem:
+                out.append(problem)
+    return out
 
 
 def _first_line(exc: BaseException) -> str:
