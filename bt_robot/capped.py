@@ -34,7 +34,7 @@ def read_bytes(path: str | Path, max_bytes: int = DATA_BYTES, what: str = "file"
     except OSError as exc:
         raise UserError(f"{p}: cannot read this {what} ({exc.strerror})") from None
     if stat.S_ISDIR(mode):
-        raise UserError(f"{p}: a directory, not a {what}")
+        raise UserError(f"{p}: is a directory; give a {what}")
     try:
         with open(p, "rb") as fh:
             data = fh.read(max_bytes + 1)

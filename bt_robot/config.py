@@ -353,8 +353,10 @@ def check_types(cls: type, table: dict[str, Any], section: str) -> dict[str, Any
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
+    from bt_robot.capped import CONFIG_BYTES, parse, read_bytes
+
     try:
-        text = path.read_bytes().decode("utf-8")
+        text = read_bytes(path, CONFIG_BYTES, "config file").decode("utf-8")  # capped: /dev/zero is refused
     except FileNotFoundError:
         raise UserError(f"{path}: config file not found") from None
     except IsADirectoryError:
@@ -366,7 +368,7 @@ def _read_toml(path: Path) -> dict[str, Any]:
     except OSError as exc:
         raise UserError(f"{path}: cannot be read ({exc.strerror})") from None
     try:
-        return tomllib.loads(text)
+        return parse(lambda: tomllib.loads(text), path, "config file")
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"{path}: malformed TOML: {exc}") from None
 

@@ -20,10 +20,13 @@ def read_tsv(path: str | Path) -> list[tuple[int, Triple]]:
     p = Path(path)
     if not p.is_file():
         raise DataFileError(p, None, "no such file (expected a TSV of head<TAB>relation<TAB>tail)")
+    from bt_robot.capped import DATA_BYTES, read_bytes
+
     try:
-        text = p.read_bytes().decode("utf-8")  # no newline translation: a lone "\r" ends no line
+        text = read_bytes(p, DATA_BYTES, "TSV file").decode("utf-8")  # no newline translation: a lone "\r" ends no line
     except UnicodeDecodeError as exc:
         raise DataFileError(p, None, f"not UTF-8 text ({exc.reason})") from None
+    text = text.removeprefix("\ufeff")  # a byte-order mark is not part of the first head
     out: list[tuple[int, Triple]] = []
     # lines end at "\n" only: str.splitlines() would also split at U+2028, U+0085, form feeds...
     # inside a field, and every later line number would be off

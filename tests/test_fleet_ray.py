@@ -44,9 +44,19 @@ def fleet(d: Path, *extra: str) -> tuple[str, float]:
 
 
 def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    """A free loopback port outside the ranges Ray takes its own from (its workers' 10002-19999, and
+    the kernel's ephemeral ports from 32768 that its other processes bind), so a port a test picks is
+    not taken meanwhile by the cluster it starts."""
+    import random
+
+    for port in random.sample(range(20_000, 30_000), 200):
+        with socket.socket() as s:
+            try:
+                s.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+            return port
+    raise RuntimeError("no free port in 20000-29999 on 127.0.0.1")
 
 
 def test_without_ray_the_error_says_so(monkeypatch):
@@ -82,7 +92,7 @@ def test_a_home_actor_on_a_running_cluster_imports_the_fleets_bt_robot(tmp_path,
 
     port = free_port()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    head = subprocess.Popen([str(Path(sys.executable).with_name("ray")), "start", "--head", "--port", str(port),
+    head = subprocess.Popen([str(Path(sys.executable).with_name("ray")), "start", "--head", "--node-ip-address", "127.0.0.1", "--port", str(port),
                              "--num-cpus", "1", "--include-dashboard=false", "--block"], cwd=tmp_path, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:

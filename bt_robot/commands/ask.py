@@ -117,6 +117,9 @@ def run(args: argparse.Namespace) -> int:
     from bt_robot.ontology import default_ontology
     from bt_robot.reasoner import Reasoner
 
+    question = " ".join(args.question).strip()
+    if not question:
+        raise UserError('an empty question: ask something, e.g. bt-robot ask "Where is the mug?"')
     d = _run_dir(args)
     ontology = default_ontology()
     learner = _load_learner(d)
@@ -130,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
     with kb:
         now = _parse_time(args.now) if args.now else run_time(d, kb)
         reasoner = Reasoner(kb, learner, ontology, now=lambda: now)
-        answer = reasoner.answer(" ".join(args.question))
+        answer = reasoner.answer(question)
     if args.json:
         print(json.dumps({
             "run": str(d), "now": now.isoformat(), "route": answer.route, "text": answer.text,

@@ -19,7 +19,9 @@ DESCRIPTION = (
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``bt-robot check``."""
     p.add_argument("run_dir", type=Path, metavar="RUN_DIR", help="a directory made by `bt-robot run`")
-    p.add_argument("--limit", type=int, default=20, help="problems printed per kind (default 20)")
+    from bt_robot.commands._bounds import integer
+
+    p.add_argument("--limit", type=integer(0, 10**9), default=20, help="problems printed per kind (default 20)")
 
 
 def run(args: argparse.Namespace) -> int:

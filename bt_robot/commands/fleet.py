@@ -15,20 +15,22 @@ DESCRIPTION = ("Runs N robots, each in its own generated home with its own run d
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``bt-robot fleet``."""
-    p.add_argument("--homes", type=int, required=True, help="how many homes (robots)")
-    p.add_argument("--sessions", type=int, default=3, help="learning sessions each home runs (default 3)")
+    from bt_robot.commands._bounds import endpoint, integer, number, seed
+
+    p.add_argument("--homes", type=int, required=True, help="how many homes (robots; at most 32 with --join)")
+    p.add_argument("--sessions", type=integer(1, 10_000), default=3, help="learning sessions each home runs (default 3)")
     p.add_argument("--run-dir", type=Path, required=True, help="the fleet's directory (home_<i>/, summary, report)")
     where = p.add_mutually_exclusive_group(required=True)
     where.add_argument("--serve", action="store_true", help="start `oxigraph serve` on 127.0.0.1 in RUN_DIR/server")
-    where.add_argument("--server", metavar="URL", help="a SPARQL 1.1 query URL (its update URL: /query -> /update)")
+    where.add_argument("--server", metavar="URL", type=endpoint, help="a SPARQL 1.1 query URL (its update URL: /query -> /update)")
     p.add_argument("--ray", metavar="ADDRESS",
                    help="run each home on its own Ray actor: `local` starts a Ray instance on this machine (stopped "
                         "at the end), `auto` or HOST:PORT connects to a running cluster (pip install 'bt-robot[ray]'; "
                         "RUN_DIR and this venv must be on a file system the workers share)")
     p.add_argument("--no-render", action="store_true", help="physics-only worlds: no rendering, ray-cast detector")
-    p.add_argument("--seed", type=int, default=0, help="home i is generated and run with seed SEED+i (default 0)")
-    p.add_argument("--objects", type=int, default=30, help="objects per generated home (default 30)")
-    p.add_argument("--restart-delay", type=float, default=2.0,
+    p.add_argument("--seed", type=seed, default=0, help="home i is generated and run with seed SEED+i (default 0)")
+    p.add_argument("--objects", type=integer(1, 1000), default=30, help="objects per generated home (default 30)")
+    p.add_argument("--restart-delay", type=number(0.0, 3600.0), default=2.0,
                    help="--serve: seconds before a server that died is restarted on its directory (default 2)")
     p.add_argument("--facts-per-session", type=int, help="each robot's new facts per session (bt-robot run's option)")
     p.add_argument("--join", type=int, default=0, metavar="J",

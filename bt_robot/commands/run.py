@@ -12,10 +12,12 @@ HELP = "run the robot's long run in the simulated apartment (explore, ask, learn
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``bt-robot run``."""
+    from bt_robot.commands._bounds import integer, number, port, seed
+
     p.add_argument("--config", type=Path, help="a TOML file with [run], [world], [kge] tables")
     p.add_argument("--run-dir", type=Path, help="where the run keeps its KB, model, logs and report (default runs/<time>)")
     p.add_argument("--resume", type=Path, metavar="RUN_DIR", help="continue a run that stopped or was killed")
-    p.add_argument("--sessions", type=int, help="learning sessions to complete (default 6)")
+    p.add_argument("--sessions", type=integer(1, 10_000), help="learning sessions to complete (default 6)")
     p.add_argument("--scene", help="scene file or name in scenes/ (default: default)")
     p.add_argument("--prior", choices=["thor_u", "none"], help="prior knowledge (default thor_u)")
     from bt_robot.tree.conditions import TRAINING_CONDITIONS
@@ -26,31 +28,34 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
     p.add_argument("--relation-rule", choices=RELATION_RULES,
                    help="which relation to ask about (default least_known; see docs/robot.md)")
-    p.add_argument("--facts-per-session", type=int, help="'facts' condition: new facts per session (default 15)")
+    p.add_argument("--facts-per-session", type=integer(1, 1_000_000), help="'facts' condition: new facts per session (default 15)")
     from bt_robot.hri.kinds import HUMANS
 
     p.add_argument("--human", choices=list(HUMANS), help="who answers (default simulated): "
                    + "; ".join(f"{k.name}: {k.help}" for k in HUMANS.values()))
-    p.add_argument("--human-error-rate", type=float, help="simulated human: share of wrong answers")
-    p.add_argument("--household", type=int, metavar="N",
+    p.add_argument("--human-error-rate", type=number(0.0, 1.0), help="simulated human: share of wrong answers")
+    p.add_argument("--household", type=integer(1, 100), metavar="N",
                    help="N simulated people in the home, each with --human-error-rate (default 1; [[members]] in a "
                         "config names them one by one)")
     from bt_robot.config import BELIEFS
 
     p.add_argument("--belief", choices=BELIEFS, help="how answers become facts: dawid_skene (by evidence, the "
                    "default) or trust (every answer is a fact)")
-    p.add_argument("--seed", type=int, help="seed of everything random")
+    p.add_argument("--seed", type=seed, help="seed of everything random")
     p.add_argument("--no-render", action="store_true", help="physics-only world: no rendering, ray-cast detector")
     p.add_argument("--view", action="store_true", help="serve the live view while the robot runs")
     p.add_argument("--host", default="127.0.0.1", help="live view address (default 127.0.0.1)")
-    p.add_argument("--port", type=int, default=8080, help="live view port (0: a free one)")
-    p.add_argument("--pace", type=float, default=None, help="wall seconds per tick (default: as fast as possible; 0.05 with --view)")
-    p.add_argument("--max-ticks", type=int, help="stop after this many ticks (the run can be resumed)")
+    p.add_argument("--port", type=port, default=8080, help="live view port (0: a free one)")
+    p.add_argument("--pace", type=number(0.0, MAX_PACE), default=None, help="wall seconds per tick (default: as fast as possible; 0.05 with --view)")
+    p.add_argument("--max-ticks", type=integer(1, 10**12), help="stop after this many ticks (the run can be resumed)")
     p.add_argument("--pooled", type=Path, metavar="FILE",
                    help="a fleet's pooled facts (JSON lines, as `bt-robot fleet` writes them): the general facts "
                         "people in other homes confirmed. Those the run does not hold, less its exams, are held as "
                         "source 'fleet' and trained on in this session (docs/fleet.md)")
 
+
+MAX_PACE = 10.0
+"""The slowest --pace taken: wall seconds per tick (a tick is half a simulated second)."""
 
 # With --resume the run's config.toml is the run's own: these flags change the run's course, so
 # they are honoured (--sessions is written into config.toml, the others hold for this process) ...
@@ -71,6 +76,10 @@ def _resume_config(args: argparse.Namespace):
 
     run_dir = args.resume
     cfg_path = run_dir / "config.toml"
+    try:
+        cfg_path.is_file()
+    except OSError as exc:  # a name too long, a loop of links
+        raise UserError(f"--resume {str(run_dir)[:120]}: cannot be read ({exc.strerror})") from None
     if not cfg_path.exists():
         raise UserError(f"--resume {run_dir}: not a run directory (no config.toml)")
     given = [name for name in RESUME_REFUSED if getattr(args, name, None) is not None]
@@ -149,6 +158,35 @@ def _refuse_another_scene(run_dir: Path, scene: str, cfg_path: Path) -> None:
                         "back in config.toml, or start a new run with --run-dir")
 
 
+def _check_run_dir(run_dir: Path, resume: bool) -> None:
+    """The run directory can be one this process makes and writes in: one line otherwise (nothing
+    is made here; the run makes it once its settings are checked)."""
+    import os
+
+    from bt_robot.errors import UserError
+
+    flag = "--resume" if resume else "--run-dir"
+    shown = str(run_dir)[:120] + ("..." if len(str(run_dir)) > 120 else "")
+    try:
+        if run_dir.exists() and not run_dir.is_dir():
+            raise UserError(f"{flag} {shown}: a file, not a directory; give a directory (new or a run's)")
+        ancestor = run_dir.absolute()
+        while not ancestor.exists():
+            ancestor = ancestor.parent
+        name_max = os.pathconf(ancestor, "PC_NAME_MAX")
+    except OSError as exc:
+        raise UserError(f"{flag} {shown}: cannot be used ({exc.strerror}); give a writable directory with a "
+                        "shorter name") from None
+    too_long = [part for part in run_dir.parts if len(os.fsencode(part)) > name_max]
+    if too_long:
+        raise UserError(f"{flag} {shown}: a name in it has {len(os.fsencode(too_long[0])):,} bytes; at most "
+                        f"{name_max} are allowed here")
+    if not ancestor.is_dir():
+        raise UserError(f"{flag} {shown}: {ancestor} is a file, so the run directory cannot be made under it")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise UserError(f"{flag} {shown}: {ancestor} is not writable; give a directory this user can write in")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``bt-robot run`` (a new run, or ``--resume`` one); the exit code."""
     from bt_robot.config import load_config
@@ -169,6 +207,11 @@ def run(args: argparse.Namespace) -> int:
         if args.belief is not None:
             config.belief = {**config.belief, "model": args.belief}
         run_dir = args.run_dir or Path("runs") / dt.datetime.now().strftime("run-%Y%m%d-%H%M%S")
+    _check_run_dir(run_dir, resume=args.resume is not None)
+    if args.pooled is not None:
+        from bt_robot.fleet.pool import read_pooled
+
+        read_pooled(args.pooled)  # a file that is not one is said before the run starts
     if args.no_render:
         config.world = {**config.world, "render": False}
     live = server = None

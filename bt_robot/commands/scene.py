@@ -37,7 +37,7 @@ def _check_output(path: Path) -> None:
     from bt_robot.errors import UserError
 
     if path.is_dir():
-        raise UserError(f"-o {path}: a directory; give a file name such as {path / 'snapshot.png'}")
+        raise UserError(f"-o {path}: a directory; give a file name such as {path / 'scene.yaml'}")
     blocker = next((p for p in path.parents if p.exists() and not p.is_dir()), None)
     if blocker is not None:
         raise UserError(f"-o {path}: {blocker} is a file, so {path.name} cannot be written under it")
@@ -82,9 +82,12 @@ def run(args: argparse.Namespace) -> int:
         for flag, value in (("--objects", args.objects), ("--unknown", args.unknown)):
             if not 0 <= value <= MAX_OBJECTS:
                 raise UserError(f"{flag} {value}: give a number of objects from 0 to {MAX_OBJECTS}")
+        _check_output(args.output)  # a directory, or a folder that cannot be made: said before the work
         spec = generate_scene(args.seed, n_objects=args.objects, n_unknown=args.unknown)
-        args.output.parent.mkdir(parents=True, exist_ok=True)
-        save_scene(spec, args.output)
+        try:
+            save_scene(spec, args.output)
+        except OSError as exc:
+            raise UserError(f"-o {args.output}: cannot be written ({exc.strerror})") from None
         load_scene(args.output)  # what we write must load
         print(spec.summary())
         print(f"wrote {args.output}")

@@ -17,6 +17,10 @@ DESCRIPTION = (
 )
 
 
+MAX_TIMEOUT = 24 * 3600.0
+"""The longest --timeout taken (a day)."""
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``bt-robot sparql``."""
     parser.add_argument("kb", metavar="RUN_DIR_OR_KB_DIR", help="a run directory (holding kb/), a KB directory, or an http(s):// query URL")
@@ -26,8 +30,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--write", action="store_true", help="allow SPARQL Update (INSERT / DELETE / ...)")
     parser.add_argument("--allow-remote", action="store_true",
                         help="allow SERVICE (a query to another endpoint) and LOAD (a fetch of a URL or file)")
-    parser.add_argument("--timeout", type=float, default=30.0, help="seconds the query may take (default 30)")
-    parser.add_argument("--max-rows", type=int, default=10_000,
+    from bt_robot.commands._bounds import integer, number
+
+    parser.add_argument("--timeout", type=number(0.0, MAX_TIMEOUT, above=True), default=30.0, help="seconds the query may take (default 30)")
+    parser.add_argument("--max-rows", type=integer(1, 10_000_000), default=10_000,
                         help="print at most this many rows, and say so when there were more (default 10000)")
 
 
@@ -60,22 +66,18 @@ def read_query(args: argparse.Namespace) -> str:
         raise UserError("give the query either as text or with -f, not both")
     if args.file is not None:
         if str(args.file) == "-":
-            return sys.stdin.read()
+            return sys.stdin.read(4 * 64 * 1024 + 1)  # past the size limit is enough to refuse it
         if not args.file.exists():
             raise UserError(f"{args.file}: no such file")
         if not args.file.is_file():
             raise UserError(f"{args.file}: not a file (give a file holding the SPARQL text)")
-        try:
-            return args.file.read_text(encoding="utf-8")
-        except UnicodeDecodeError as exc:
-            raise UserError(f"{args.file}: not UTF-8 text (byte {exc.start}); a SPARQL file is text") from None
+        from bt_robot.capped import read_text
+        from bt_robot.kb.safety import MAX_QUERY_CHARS
+
+        return read_text(args.file, 4 * MAX_QUERY_CHARS, "SPARQL file")
     if args.query is None:
         raise UserError('no query: give it as text (bt-robot sparql RUN "SELECT ...") or with -f query.rq')
     return args.query
-
-
-MAX_TIMEOUT = 24 * 3600.0
-"""The longest --timeout taken (a day)."""
 
 
 def run(args: argparse.Namespace) -> int:

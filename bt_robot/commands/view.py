@@ -21,8 +21,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("run_dir", nargs="?", help="the run directory (scene.json, facts.jsonl, qa.jsonl, ...)")
     parser.add_argument("--demo", action="store_true", help="serve a scripted robot instead of a run directory")
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1; 0.0.0.0 for all)")
-    parser.add_argument("--port", type=int, default=8080, help="port (default 8080; 0 picks a free one; the next free one is used if taken)")
-    parser.add_argument("--exit-after", type=float, default=None, metavar="SECONDS",
+    from bt_robot.commands._bounds import number, port
+
+    parser.add_argument("--port", type=port, default=8080, help="port (default 8080; 0 picks a free one; the next free one is used if taken)")
+    parser.add_argument("--exit-after", type=number(0.0, 10**7, above=True), default=None, metavar="SECONDS",
                         help="stop after this many seconds (for tests and scripts)")
 
 

@@ -35,10 +35,14 @@ def write_pooled(path: Path, facts: Iterable[PooledFact]) -> int:
 
 def read_pooled(path: Path) -> list[PooledFact]:
     """The facts of a pooled file; a damaged or non-general line is an error naming file and line."""
+    from bt_robot.capped import DATA_BYTES, read_text
+
+    if not Path(path).exists():
+        raise UserError(f"--pooled {path}: no such file")
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"--pooled {path}: no such file") from None
+        text = read_text(path, DATA_BYTES, "pooled-facts file (JSON lines)")
+    except UserError as exc:
+        raise UserError(f"--pooled {exc}") from None
     out = []
     for i, line in enumerate(text.splitlines(), 1):
         if not line.strip():

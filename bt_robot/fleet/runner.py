@@ -28,6 +28,9 @@ from typing import Any
 from bt_robot import atomic
 from bt_robot.errors import UserError
 
+MAX_HOMES = 32
+"""The most homes one fleet runs (each is a robot process, and all run at once)."""
+
 
 @dataclass
 class FleetConfig:
@@ -53,6 +56,9 @@ class FleetConfig:
             raise UserError(f"--homes {self.homes}: give at least 1 home")
         if self.join < 0:
             raise UserError(f"--join {self.join}: give 0 or more homes that join later")
+        if self.homes + self.join > MAX_HOMES:
+            raise UserError(f"--homes {self.homes}{f' --join {self.join}' if self.join else ''}: at most {MAX_HOMES} homes "
+                            "in one fleet (each home is a robot process, all run at once); run several fleets")
         if self.sessions < 1:
             raise UserError(f"--sessions {self.sessions}: give at least 1 session")
         if self.serve == (self.server is not None):
@@ -190,6 +196,7 @@ class RayRunner:
                 kw["runtime_env"] = {"env_vars": {"PYTHONPATH": os.environ["PYTHONPATH"]}}
             if cfg.ray == "local":  # a new local instance, with a CPU for every home (as the local processes have)
                 kw["num_cpus"] = max(os.cpu_count() or 1, homes)
+                kw["_node_ip_address"] = "127.0.0.1"  # on the loopback only (Ray binds the machine's address else)
             _check_reachable(cfg.ray)
             try:
                 ray.init(address=cfg.ray, **kw)

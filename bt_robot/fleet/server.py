@@ -33,6 +33,25 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def _ends_with_parent():
+    """For a server started from the main thread on Linux: the kernel ends it (SIGTERM) when this
+    process dies, however it dies (a killed fleet or test leaves no server behind). From another
+    thread, None: the kernel's "parent" is the thread, which may end before the process does."""
+    import sys
+    import threading
+
+    if not sys.platform.startswith("linux") or threading.current_thread() is not threading.main_thread():
+        return None
+
+    def set_death_signal() -> None:
+        import ctypes
+        import signal
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+    return set_death_signal
+
+
 class OxigraphServer:
     """One ``oxigraph serve`` process on 127.0.0.1. :meth:`kill` is kill -9; :meth:`start` again
     reopens the same directory on the same port."""
@@ -61,7 +80,8 @@ class OxigraphServer:
         self.location.parent.mkdir(parents=True, exist_ok=True)
         with open(self.log, "ab") as log:
             self.proc = subprocess.Popen([cli, "serve", "--location", str(self.location), "--bind",
-                                          f"127.0.0.1:{self.port}"], stdout=log, stderr=log)
+                                          f"127.0.0.1:{self.port}"], stdout=log, stderr=log,
+                                         preexec_fn=_ends_with_parent())
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:

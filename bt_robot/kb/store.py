@@ -293,9 +293,15 @@ class RemoteBackend(Backend):
 
     def query(self, text: str, bindings: Mapping | None = None):
         """Runs a query at the endpoint; a failure or timeout is a UserError naming the endpoint."""
+        from rdflib.plugin import PluginException
+
         try:
             with _SocketTimeout(self.timeout):
                 return super().query(text, bindings)
+        except PluginException as exc:  # rdflib has no parser for what came back (an HTML page, ...)
+            kind = re.search(r"\(([^,]*),", str(exc))
+            raise UserError(f"SPARQL endpoint {self.query_url}: answered {kind.group(1) if kind else 'something'}, "
+                            "not SPARQL results: is this the endpoint's query URL?") from None
         except OSError as exc:
             raise UserError(f"SPARQL endpoint {self.query_url}: query failed: {_first_line(exc)} "
                             f"(no answer within {self.timeout:g} s, or the endpoint refused)") from None

@@ -58,11 +58,16 @@ class _Doc:
             raise SceneError(path, None, f"{len(text):,} characters; a scene file may have at most {MAX_SCENE_BYTES:,}")
         try:
             node = yaml.compose(text, Loader=yaml.SafeLoader)
+        except RecursionError:
+            raise SceneError(path, None, "nests mappings or lists too deeply to read; write it flatter") from None
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
             line = mark.line + 1 if mark is not None else None
             raise SceneError(path, line, f"not valid YAML: {getattr(exc, 'problem', exc)}") from None
-        self.data = self._walk(node, "") if node is not None else {}
+        try:
+            self.data = self._walk(node, "") if node is not None else {}
+        except RecursionError:
+            raise SceneError(path, None, "nests mappings or lists too deeply to read; write it flatter") from None
 
     def _walk(self, node: yaml.Node, key: str) -> Any:
         self._budget -= 1
@@ -420,7 +425,12 @@ def load_scene(path: str | Path) -> SceneSpec:
     if p.stat().st_size > MAX_SCENE_BYTES:
         raise SceneError(p, None, f"{p.stat().st_size:,} bytes; a scene file may have at most {MAX_SCENE_BYTES:,}")
     try:
-        text = p.read_bytes().decode("utf-8")
+        with p.open("rb") as fh:  # at most one byte past the cap: a device such as /dev/zero has no size
+            data = fh.read(MAX_SCENE_BYTES + 1)
+        if len(data) > MAX_SCENE_BYTES:
+            raise SceneError(p, None, f"more than {MAX_SCENE_BYTES:,} bytes; a scene file may have at most "
+                                      f"{MAX_SCENE_BYTES:,}")
+        text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = exc.object[: exc.start].count(b"\n") + 1
         raise SceneError(p, line, f"not UTF-8 text (byte 0x{exc.object[exc.start]:02x}); a scene is a YAML text file") from None
