@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import socket
 import subprocess
 import sys
@@ -41,6 +42,13 @@ def fleet(d: Path, *extra: str) -> tuple[str, float]:
     assert proc.returncode == 0, proc.stdout[-3000:]
     assert "done: 2 homes x 1 sessions" in proc.stdout
     return proc.stdout, wall
+
+
+# This Ray asks for token authentication by default. The clusters these tests start (a `ray start
+# --head`, and `--ray local`'s) and their drivers share one token made for this session, in the
+# environment: Ray's driver reads it once per process, so it is set before any test and kept (none
+# is read from or written to ~/.ray).
+os.environ.setdefault("RAY_AUTH_TOKEN", secrets.token_hex(32))
 
 
 def free_port() -> int:
@@ -92,7 +100,8 @@ def test_a_home_actor_on_a_running_cluster_imports_the_fleets_bt_robot(tmp_path,
 
     port = free_port()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    head = subprocess.Popen([str(Path(sys.executable).with_name("ray")), "start", "--head", "--node-ip-address", "127.0.0.1", "--port", str(port),
+    head = subprocess.Popen([str(Path(sys.executable).with_name("ray")), "start", "--head",
+                             "--node-ip-address", "127.0.0.1", "--port", str(port),
                              "--num-cpus", "1", "--include-dashboard=false", "--block"], cwd=tmp_path, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
