@@ -62,9 +62,14 @@ def sparql_cases(run: Path, port: int) -> list[tuple[str, list[str], bool]]:
         "empty": "",
     }
     out = []
-    for name, text in texts.items():
+    for i, (name, text) in enumerate(texts.items()):
         write = ["--write"] if name.startswith("LOAD") else []
-        out.append((f"sparql: {name}", ["sparql", str(run), *write, "--", text], True))
+        if "\x00" in text:  # a NUL cannot be an argument: the text comes in a file (-f)
+            path = run.parent / f"query_{i}.rq"
+            path.write_text(text)
+            out.append((f"sparql: {name}", ["sparql", str(run), *write, "-f", str(path)], True))
+        else:
+            out.append((f"sparql: {name}", ["sparql", str(run), *write, "--", text], True))
     return out
 
 
@@ -182,8 +187,9 @@ def endpoint_cases() -> tuple[list[tuple[str, list[str], bool, float]], list[Thr
 
 def page_cases(base: Path, tmp: Path) -> list[tuple[str, str]]:
     """Texts typed into the page's SPARQL box (run through PageQueries on a real KB)."""
-    return [(name, text) for name, _argv, _ in sparql_cases(base, 9)
-            for text in [_argv[-1]] if not name.startswith("sparql: LOAD")]
+    return [(name, text) for name, argv, _ in sparql_cases(base, 9)
+            for text in [Path(argv[-1]).read_text() if argv[-2] == "-f" else argv[-1]]
+            if not name.startswith("sparql: LOAD")]
 
 
 def classify(proc: subprocess.CompletedProcess | None, should_refuse: bool) -> str:
@@ -212,6 +218,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", default="", help="run only the cases whose name holds this")
     ap.add_argument("--seconds", type=float, default=60.0, help="a case's time limit (default 60)")
+    ap.add_argument("--no-page", action="store_true",
+                    help="skip the page's query box (run in this process: a query that crashes it ends the probe)")
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bt-probe-"))
     counts: dict[str, int] = {}
@@ -238,7 +246,7 @@ def main() -> int:
         for server in servers:
             _Endpoint.release.set()
             server.shutdown()
-        if "page" in "page" + args.only or args.only == "":
+        if not args.no_page:
             from bt_robot.kb import KnowledgeBase
             from bt_robot.kb.safety import PageQueries
 

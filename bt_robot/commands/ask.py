@@ -83,6 +83,8 @@ def _parse_time(text: str) -> datetime:
 
 def run_time(d: Path, kb) -> datetime:
     """The run's last simulated time: robot.jsonl's last state, else the newest sighting, else now."""
+    from bt_robot.errors import UserError
+
     log = d / "robot.jsonl"
     if log.is_file():
         with log.open("rb") as fh:  # only the end of the log: it grows by a line every few ticks
@@ -99,13 +101,13 @@ def run_time(d: Path, kb) -> datetime:
                 if isinstance(rec.get(key), str):
                     try:
                         return _parse_time(rec[key])
-                    except Exception:
+                    except UserError:  # not an ISO time: the next key, or the KB's sightings
                         pass
     try:
         seen = kb.instances()
         if seen:
             return max(s.time for s in seen)
-    except Exception:
+    except (UserError, OSError, ValueError):  # a KB that cannot say: the wall clock
         pass
     return datetime.now(timezone.utc)
 

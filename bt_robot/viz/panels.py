@@ -646,7 +646,7 @@ class ChatPanel(Panel):
             return
         try:
             result = str(handler(query))
-        except Exception as exc:  # a bad query is the user's: show the message
+        except Exception as exc:  # noqa: BLE001 - any handler (PageQueries answers in text and does not raise): the page shows it and stays up
             result = f"error: {exc}"
         self.sparql_md.content = T.md_escape(result[:8000], block=True)
 
