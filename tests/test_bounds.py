@@ -81,3 +81,12 @@ def test_a_byte_order_mark_is_not_part_of_the_first_head(tmp_path):
     path = tmp_path / "t.tsv"
     path.write_bytes("\ufeffmug.o\tObjInRoom\tkitchen.r\n".encode())
     assert read_tsv(path)[0][1][0] == "mug.o"
+
+
+@pytest.mark.parametrize("name", ["<img src=x>", "küche_1", "a b"])
+def test_scene_check_refuses_the_names_a_run_refuses(capsys, tmp_path, name):
+    from bt_robot.world import SMALL_SCENE
+
+    scene = tmp_path / "s.yaml"
+    scene.write_text(SMALL_SCENE.read_text().replace("name: kitchen_1", f'name: "{name}"', 1))
+    _refused(capsys, ["scene", "check", str(scene)], "is not a usable name")

@@ -220,6 +220,13 @@ def parse_scene(text: str, path: str | Path = "<scene>") -> SceneSpec:
     names: dict[str, str] = {}
 
     def unique(key: str, n: str) -> str:
+        from bt_robot.errors import UserError
+        from bt_robot.kb.terms import check_name
+
+        try:
+            check_name(n, "name")  # the run makes an IRI of it: what the KB refuses, the scene refuses
+        except UserError as exc:
+            raise doc.err(key, str(exc)) from None
         if n == "dock":
             raise doc.err(key, "'dock' is the name of the docking station's place; choose another name")
         if n in names:
