@@ -224,8 +224,10 @@ def _toml_table(name: str, table: dict[str, Any]) -> list[str]:
 
 
 def _read_toml(path: Path) -> dict[str, Any]:
+    from bt_robot.capped import CONFIG_BYTES, parse, read_bytes
+
     try:
-        text = path.read_bytes().decode("utf-8")
+        text = read_bytes(path, CONFIG_BYTES, "config file").decode("utf-8")  # capped: /dev/zero is refused
     except FileNotFoundError:
         raise UserError(f"{path}: config file not found") from None
     except IsADirectoryError:
@@ -237,7 +239,7 @@ def _read_toml(path: Path) -> dict[str, Any]:
     except OSError as exc:
         raise UserError(f"{path}: cannot be read ({exc.strerror})") from None
     try:
-        return tomllib.loads(text)
+        return parse(lambda: tomllib.loads(text), path, "config file")
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"{path}: malformed TOML: {exc}") from None
 

@@ -75,6 +75,16 @@ class Backend:
         self.write((), quads)
         return True
 
+    store_directory: Path | None = None
+    """Where the store's files are, for a store on disk."""
+
+    def snapshot(self, target: Path) -> Path:
+        """A read-only copy of the store at ``target`` (only a store on disk has one)."""
+        raise UserError(f"a {self.kind} knowledge base has no store on disk to snapshot")
+
+    def release_lock(self) -> None:
+        """Releases the KB directory's lock (a store on disk holds one)."""
+
     def close(self) -> None:
         """Closes the dataset."""
         self.dataset.close()
@@ -102,16 +112,29 @@ class OxigraphBackend(Backend):
                                 "incomplete (deleted?); restore it from a backup, or start a new run")
             try:
                 self.ox = ox.Store.read_only(str(store)) if read_only else ox.Store(str(store))
-            except OSError as exc:
-                raise UserError(f"knowledge base {self.directory}: the Oxigraph store {store} cannot be opened "
-                                f"({_first_line(exc)}); it may be damaged: restore it from a backup") from None
+            except (OSError, RuntimeError) as exc:  # RocksDB reports a corrupt file as a RuntimeError
+                raise UserError(store_open_error(self.directory, store, exc)) from None
             if new:  # written once the store exists: a FORMAT file always means a store was made
                 _write_format(self.directory)
         except BaseException:  # whatever stops the store opening (an interrupt too): the lock is let go, re-raised
             self.lock.release()
             raise
         self._terms: dict = {}
+        self.store_directory = store
         super().__init__(Dataset(store=OxigraphStore(store=self.ox)))
+
+    def snapshot(self, target: Path) -> Path:
+        """A RocksDB checkpoint of the store at ``target`` (hard links), opened read-only by another process."""
+        try:
+            self.ox.backup(str(target))
+        except OSError as exc:
+            raise UserError(f"knowledge base {self.directory}: a snapshot at {target} could not be made "
+                            f"({_first_line(exc)})") from None
+        return target
+
+    def release_lock(self) -> None:
+        """Releases the directory's lock now (the store stays open until the process ends)."""
+        self.lock.release()
 
     def update(self, text: str) -> None:
         """Runs one SPARQL Update text as one Oxigraph transaction (refused when opened read-only)."""
@@ -206,10 +229,14 @@ class RemoteBackend(Backend):
     kind = "remote"
     timeout = 30.0  # seconds a request to the endpoint may take to connect or to send the next bytes
 
-    def __init__(self, query_url: str, update_url: str | None, journal: str | Path | None = None) -> None:
+    def __init__(self, query_url: str, update_url: str | None, journal: str | Path | None = None,
+                 timeout: float | None = None) -> None:
         from rdflib.plugins.stores.sparqlstore import SPARQLUpdateStore
 
         from bt_robot.kb.remote import Journal, RemoteWriter, SparqlHttp
+
+        if timeout is not None:
+            self.timeout = timeout
 
         if update_url is None:
             update_url = query_url[: -len("/query")] + "/update" if query_url.endswith("/query") else query_url
@@ -266,9 +293,15 @@ class RemoteBackend(Backend):
 
     def query(self, text: str, bindings: Mapping | None = None):
         """Runs a query at the endpoint; a failure or timeout is a UserError naming the endpoint."""
+        from rdflib.plugin import PluginException
+
         try:
             with _SocketTimeout(self.timeout):
                 return super().query(text, bindings)
+        except PluginException as exc:  # rdflib has no parser for what came back (an HTML page, ...)
+            kind = re.search(r"\(([^,]*),", str(exc))
+            raise UserError(f"SPARQL endpoint {self.query_url}: answered {kind.group(1) if kind else 'something'}, "
+                            "not SPARQL results: is this the endpoint's query URL?") from None
         except OSError as exc:
             raise UserError(f"SPARQL endpoint {self.query_url}: query failed: {_first_line(exc)} "
                             f"(no answer within {self.timeout:g} s, or the endpoint refused)") from None
@@ -319,13 +352,74 @@ def from_ox(term):
 _XSD_STRING = "http://www.w3.org/2001/XMLSchema#string"
 
 
+def store_open_error(directory: Path, store: Path, exc: BaseException) -> str:
+    """One line for a store RocksDB would not open: the damaged file it names, and what to do."""
+    text = " ".join(str(exc).split())
+    files = sorted(set(re.findall(r"[^\s:]*(?:\d+\.sst|\d+\.log|MANIFEST-\d+|CURRENT|OPTIONS-\d+)", text)))
+    what = re.sub(r"\s*The file .* may be corrupted\.?", "", text)[:200]
+    named = f"damaged file {', '.join(files)}: " if files else ""
+    return (f"knowledge base {directory}: the Oxigraph store {store} cannot be opened ({named}{what}); "
+            "restore the run's kb/ from a backup, or start a new run")
+
+
+WAL_BLOCK = 32768
+"""RocksDB's write-ahead log (and MANIFEST) is written in blocks of this many bytes."""
+
+
+def log_damage(path: Path) -> str | None:
+    """What is wrong with one RocksDB log file (``*.log`` or ``MANIFEST-*``), from its record
+    framing: a file cut short ends inside a record (a whole file ends after its last record);
+    None when its framing is whole. (Checksums are not verified.)"""
+    import struct
+
+    data = path.read_bytes()
+    n, pos, open_fragment = len(data), 0, False
+    while pos < n:
+        left = WAL_BLOCK - pos % WAL_BLOCK
+        if left < 7:  # a block's trailer: zeros
+            pos += left
+            continue
+        if n - pos < 7:
+            return f"{path}: cut short inside a record header at byte {pos:,} of {n:,}"
+        _crc, length, kind = struct.unpack_from("<IHB", data, pos)
+        header = 11 if kind >= 5 else 7
+        if kind == 0 and length == 0 and not data[pos:].strip(b"\0"):
+            break  # space allocated ahead, never written
+        if pos + header + length > n:
+            return (f"{path}: cut short inside a record at byte {pos:,} of {n:,} ({length:,} bytes announced, "
+                    f"{n - pos - header:,} there)")
+        if pos % WAL_BLOCK + header + length > WAL_BLOCK:
+            return f"{path}: a record at byte {pos:,} runs past its block (damaged)"
+        base = kind - 4 if kind >= 5 else kind
+        if base not in (1, 2, 3, 4) or (base in (3, 4)) != open_fragment or (base == 1 and open_fragment):
+            return f"{path}: a record of type {kind} at byte {pos:,} out of place (damaged)"
+        open_fragment = base in (2, 3)
+        pos += header + length
+    if open_fragment:
+        return f"{path}: cut short inside a record split over blocks"
+    return None
+
+
+def store_damage(directory: Path) -> list[str]:
+    """Problems in a KB directory's Oxigraph files found without opening the store: each
+    write-ahead log and MANIFEST checked by :func:`log_damage`."""
+    store = Path(directory) / STORE_DIR
+    out = []
+    for path in sorted(store.glob("*.log")) + sorted(store.glob("MANIFEST-*")):
+        if path.is_file():
+            problem = log_damage(path)
+            if problem:
+                out.append(problem)
+    return out
+
+
 def _first_line(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()
     return text[0][:300] if text else type(exc).__name__
 
 
 def open_backend(location: str | Path, create: bool, update_url: str | None = None, *,
-                 read_only: bool = False, journal: str | Path | None = None) -> Backend:
+                 read_only: bool = False, journal: str | Path | None = None, timeout: float | None = None) -> Backend:
     """The backend for ``location``: ":memory:", an ``http(s)://`` SPARQL query URL (writes go to
     ``update_url``, kept in ``journal`` while it is down), or a KB directory (Oxigraph; made
     when missing and ``create``)."""
@@ -333,7 +427,7 @@ def open_backend(location: str | Path, create: bool, update_url: str | None = No
     if text == MEMORY:
         return MemoryBackend()
     if text.startswith(("http://", "https://")):
-        return RemoteBackend(text, update_url, journal)
+        return RemoteBackend(text, update_url, journal, timeout)
     directory = Path(location)
     if not directory.exists():
         if not create:
