@@ -18,6 +18,10 @@ from bt_robot.world.api import Pose2D
 from bt_robot.world.layout import Box, location_boxes, wall_boxes
 from bt_robot.world.scene import Location, SceneSpec
 
+STEPS = ((1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
+         (1, 1, 1.4142), (1, -1, 1.4142), (-1, 1, 1.4142), (-1, -1, 1.4142))
+"""The search's 8 moves (di, dj, cost), in the order it tries them."""
+
 
 @dataclass(frozen=True)
 class Place:
@@ -52,6 +56,8 @@ class NavGrid:
             blocked |= self._near_box(b, radius)
         self.blocked = blocked
         self._paths: dict[tuple[tuple[int, int], tuple[int, int]], list[tuple[int, int]] | None] = {}
+        self._move_table: list[tuple[tuple[int, float], ...]] | None = None  # _moves(), built at the first search
+        self._step_mask: list[int] = []
         self.places = self._make_places() if make_places else {}
 
     # -- geometry ---------------------------------------------------------------------
@@ -87,12 +93,15 @@ class NavGrid:
         return self.centre(int(i), int(j))
 
     def line_free(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
-        """Whether the straight line from a to b stays on free cells."""
+        """Whether the straight line from a to b stays on free cells (sampled every half cell,
+        the samples' cells as :meth:`free` finds them, all at once)."""
         n = max(2, int(math.hypot(b[0] - a[0], b[1] - a[1]) / (self.res * 0.5)) + 1)
-        for t in np.linspace(0.0, 1.0, n):
-            if not self.free(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t):
-                return False
-        return True
+        t = np.linspace(0.0, 1.0, n)
+        i = ((a[0] + (b[0] - a[0]) * t - self.x0) / self.res).astype(np.int64)  # truncated, as int() does
+        j = ((a[1] + (b[1] - a[1]) * t - self.y0) / self.res).astype(np.int64)
+        if i.min() < 0 or j.min() < 0 or i.max() >= self.nx or j.max() >= self.ny:
+            return False
+        return not self.blocked[i, j].any()
 
     # -- reachability -----------------------------------------------------------------
     def unreachable(self, start: str = "dock") -> list[tuple[str, str]]:
@@ -205,50 +214,97 @@ class NavGrid:
         pts = [start] + [self.centre(*c) for c in cells[1:-1]] + [goal]
         return self._shortcut(pts)
 
+    def _moves(self) -> list[tuple[tuple[int, float], ...]]:
+        """For each cell mask of allowed steps, the steps as (flat offset, cost); built once.
+
+        Cell (i, j) is ``i * ny + j`` in the flat numbering; ``self._step_mask`` holds, per cell, a
+        bit for each of :data:`STEPS` the search may take from it (the neighbour inside the grid and
+        free, and for a diagonal both cells beside it free: no corner is cut)."""
+        if self._move_table is None:
+            nx, ny = self.nx, self.ny
+            pad = np.ones((nx + 2, ny + 2), bool)
+            pad[1:-1, 1:-1] = self.blocked
+            free = ~pad
+            mask = np.zeros((nx, ny), np.uint8)
+            for k, (di, dj, _w) in enumerate(STEPS):
+                ok = free[1 + di:nx + 1 + di, 1 + dj:ny + 1 + dj].copy()
+                if di and dj:
+                    ok &= free[1 + di:nx + 1 + di, 1:ny + 1] & free[1:nx + 1, 1 + dj:ny + 1 + dj]
+                mask |= ok.astype(np.uint8) << k
+            self._step_mask = mask.ravel().tolist()
+            self._move_table = [tuple((di * ny + dj, w) for k, (di, dj, w) in enumerate(STEPS) if m >> k & 1)
+                                for m in range(256)]
+        return self._move_table
+
     def _search(self, si: tuple[int, int], gi: tuple[int, int]) -> list[tuple[int, int]] | None:
-        """A* over the grid's cells from ``si`` to ``gi``: the cells of a shortest path, or None."""
-        blocked = self.blocked
-        nx, ny = self.nx, self.ny
-        g = {si: 0.0}
-        came: dict[tuple[int, int], tuple[int, int]] = {}
-        h = lambda c: math.hypot(c[0] - gi[0], c[1] - gi[1])  # noqa: E731
-        heap = [(h(si), 0.0, si)]
-        steps = [(1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
-                 (1, 1, 1.4142), (1, -1, 1.4142), (-1, 1, 1.4142), (-1, -1, 1.4142)]
-        done = set()
+        """A* over the grid's cells from ``si`` to ``gi``: the cells of a shortest path, or None.
+
+        Cells are numbered flat (``i * ny + j``, which orders them as the (i, j) pairs order), so
+        the heap pops them in the same order as an A* over (i, j) tuples would, ties included."""
+        table = self._moves()
+        mask = self._step_mask
+        ny = self.ny
+        s, goal = si[0] * ny + si[1], gi[0] * ny + gi[1]
+        g0, g1 = gi
+        hypot, heappush, heappop, inf = math.hypot, heapq.heappush, heapq.heappop, math.inf
+        g: dict[int, float] = {s: 0.0}
+        came: dict[int, int] = {}
+        heap = [(hypot(si[0] - g0, si[1] - g1), 0.0, s)]
+        done: set[int] = set()
         while heap:
-            _, gc, c = heapq.heappop(heap)
-            if c == gi:
+            _, gc, c = heappop(heap)
+            if c == goal:
                 break
             if c in done:
                 continue
             done.add(c)
-            for di, dj, w in steps:
-                n = (c[0] + di, c[1] + dj)
-                if not (0 <= n[0] < nx and 0 <= n[1] < ny) or blocked[n]:
-                    continue
-                if di and dj and (blocked[c[0] + di, c[1]] or blocked[c[0], c[1] + dj]):
-                    continue
+            for d, w in table[mask[c]]:
+                n = c + d
                 ng = gc + w
-                if ng < g.get(n, math.inf):
+                if ng < g.get(n, inf):
                     g[n] = ng
                     came[n] = c
-                    heapq.heappush(heap, (ng + h(n), ng, n))
-        if gi not in g:
+                    i, j = divmod(n, ny)
+                    heappush(heap, (ng + hypot(i - g0, j - g1), ng, n))
+        if goal not in g:
             return None
-        cells = [gi]
-        while cells[-1] != si:
+        cells = [goal]
+        while cells[-1] != s:
             cells.append(came[cells[-1]])
         cells.reverse()
-        return cells
+        return [divmod(c, ny) for c in cells]
 
     def _shortcut(self, pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        """The waypoints kept: from each kept one, the farthest later one the straight line
+        reaches on free cells (:meth:`line_free`), else the next."""
         out = [pts[0]]
         i = 0
         while i < len(pts) - 1:
-            j = len(pts) - 1
-            while j > i + 1 and not self.line_free(pts[i], pts[j]):
-                j -= 1
-            out.append(pts[j])
-            i = j
+            i = self._farthest_reached(pts, i)
+            out.append(pts[i])
         return out
+
+    def _farthest_reached(self, pts: list[tuple[float, float]], i: int, chunk: int = 32) -> int:
+        """The largest ``j > i + 1`` with ``line_free(pts[i], pts[j])``, else ``i + 1``; the lines
+        are tried from the farthest back, ``chunk`` of them sampled together (each as
+        :meth:`line_free` samples it)."""
+        a = pts[i]
+        half = self.res * 0.5
+        for top in range(len(pts) - 1, i + 1, -chunk):
+            js = range(top, max(i + 1, top - chunk), -1)
+            ns = np.array([max(2, int(math.hypot(pts[j][0] - a[0], pts[j][1] - a[1]) / half) + 1) for j in js])
+            starts = np.concatenate(([0], np.cumsum(ns)[:-1]))
+            # each line's np.linspace(0, 1, n), all at once: k * (1 / (n - 1)), its last sample 1.0
+            t = (np.arange(int(ns.sum())) - np.repeat(starts, ns)) * np.repeat(1.0 / (ns - 1), ns)
+            t[starts + ns - 1] = 1.0
+            bx = np.repeat(np.array([pts[j][0] for j in js], dtype=float), ns)
+            by = np.repeat(np.array([pts[j][1] for j in js], dtype=float), ns)
+            ci = ((a[0] + (bx - a[0]) * t - self.x0) / self.res).astype(np.int64)
+            cj = ((a[1] + (by - a[1]) * t - self.y0) / self.res).astype(np.int64)
+            outside = (ci < 0) | (cj < 0) | (ci >= self.nx) | (cj >= self.ny)
+            bad = outside | self.blocked[np.clip(ci, 0, self.nx - 1), np.clip(cj, 0, self.ny - 1)]
+            blocked_line = np.logical_or.reduceat(bad, starts)
+            for j, hit in zip(js, blocked_line.tolist()):
+                if not hit:
+                    return j
+        return i + 1

@@ -1,0 +1,114 @@
+"""The flat-index A* and the batched shortcut choose the same paths as the plain (i, j) ones.
+
+The reference below is the search as it was first written (cells as (i, j) tuples, one free()
+call a sample): a seeded run drives along these paths, so the faster code must pick the very
+same cells and waypoints, ties included.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import random
+
+import numpy as np
+import pytest
+
+from bt_robot.world import load_scene
+from bt_robot.world.nav import STEPS, NavGrid
+from bt_robot.world.scene import resolve_scene
+
+
+def reference_search(grid: NavGrid, si, gi):
+    blocked, nx, ny = grid.blocked, grid.nx, grid.ny
+    g = {si: 0.0}
+    came = {}
+    heap = [(math.hypot(si[0] - gi[0], si[1] - gi[1]), 0.0, si)]
+    done = set()
+    while heap:
+        _, gc, c = heapq.heappop(heap)
+        if c == gi:
+            break
+        if c in done:
+            continue
+        done.add(c)
+        for di, dj, w in STEPS:
+            n = (c[0] + di, c[1] + dj)
+            if not (0 <= n[0] < nx and 0 <= n[1] < ny) or blocked[n]:
+                continue
+            if di and dj and (blocked[c[0] + di, c[1]] or blocked[c[0], c[1] + dj]):
+                continue
+            ng = gc + w
+            if ng < g.get(n, math.inf):
+                g[n] = ng
+                came[n] = c
+                heapq.heappush(heap, (ng + math.hypot(n[0] - gi[0], n[1] - gi[1]), ng, n))
+    if gi not in g:
+        return None
+    cells = [gi]
+    while cells[-1] != si:
+        cells.append(came[cells[-1]])
+    return cells[::-1]
+
+
+def reference_line_free(grid: NavGrid, a, b) -> bool:
+    n = max(2, int(math.hypot(b[0] - a[0], b[1] - a[1]) / (grid.res * 0.5)) + 1)
+    return all(grid.free(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t) for t in np.linspace(0.0, 1.0, n))
+
+
+def reference_shortcut(grid: NavGrid, pts):
+    out, i = [pts[0]], 0
+    while i < len(pts) - 1:
+        j = len(pts) - 1
+        while j > i + 1 and not reference_line_free(grid, pts[i], pts[j]):
+            j -= 1
+        out.append(pts[j])
+        i = j
+    return out
+
+
+@pytest.fixture(scope="module")
+def grid():
+    return NavGrid(load_scene(resolve_scene("small")), 0.3)
+
+
+def _pairs(grid: NavGrid, k: int, seed: int):
+    rng = random.Random(seed)
+    poses = [p.pose for p in grid.places.values()]
+    free = [(i, j) for i in range(grid.nx) for j in range(grid.ny) if not grid.blocked[i, j]]
+    out = [((p.x, p.y), (q.x, q.y)) for p in poses for q in poses if p != q]
+    rng.shuffle(out)
+    return out[:k] + [(grid.centre(*rng.choice(free)), grid.centre(*rng.choice(free))) for _ in range(k)]
+
+
+def test_search_and_waypoints_are_the_reference_ones(grid):
+    for start, goal in _pairs(grid, 12, seed=3):
+        si, gi = grid.cell(*start), grid.cell(*goal)
+        cells = grid._search(si, gi)
+        assert cells == reference_search(grid, si, gi), (start, goal)
+        pts = [start] + [grid.centre(*c) for c in cells[1:-1]] + [goal]
+        assert grid._shortcut(pts) == reference_shortcut(grid, pts), (start, goal)
+
+
+def test_search_finds_no_path_into_a_walled_off_cell():
+    grid = NavGrid(load_scene(resolve_scene("small")), 0.3)
+    free = np.argwhere(~grid.blocked)
+    i, j = (int(v) for v in free[len(free) // 2])
+    grid.blocked[i - 1:i + 2, j - 1:j + 2] = True
+    grid.blocked[i, j] = False  # a free cell in a ring of blocked ones
+    si = tuple(int(v) for v in free[0])
+    assert grid._search(si, (i, j)) is None
+    assert reference_search(grid, si, (i, j)) is None
+
+
+def test_line_free_is_the_sampled_reference(grid):
+    rng = random.Random(5)
+    x1, y1 = grid.x0 + grid.nx * grid.res, grid.y0 + grid.ny * grid.res
+    free_lines = 0
+    for _ in range(400):
+        a = (rng.uniform(grid.x0 - 0.5, x1 + 0.5), rng.uniform(grid.y0 - 0.5, y1 + 0.5))
+        b = (a[0] + rng.uniform(-1.5, 1.5), a[1] + rng.uniform(-1.5, 1.5))
+        ok = grid.line_free(a, b)
+        assert ok == reference_line_free(grid, a, b), (a, b)
+        free_lines += ok
+    assert 0 < free_lines < 400  # both answers were checked
