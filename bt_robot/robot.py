@@ -235,6 +235,7 @@ class RobotRun:
         from bt_robot.kb import KnowledgeBase
         from bt_robot.kge import ContinualLearner, KGEConfig
         from bt_robot.tree import RobotContext, TrainingWorker, build_tree
+        from bt_robot.tree.ticking import tick_tree
         from bt_robot.world import load_scene, make_world
 
         c = self.config
@@ -330,6 +331,7 @@ class RobotRun:
         self.sessions.on_arrivals = self._arrived
         new_facts = sum(self.kb.count_facts(session=n, source=s) for s in HUMAN_SOURCES)
         self.tree, self.bb = build_tree(ctx, session=n, sessions_done=n - 1, new_facts=new_facts)
+        self._tick_tree = tick_tree  # py_trees' tick less its visitor passes (there are no visitors)
         if self.live is not None:
             self._publish_static()
         self._write_scene_json()
@@ -496,7 +498,7 @@ class RobotRun:
         if not self.ctx.trainer.busy:
             self.world.step(self.config.tick_seconds)
         t0 = time.perf_counter()
-        self.tree.tick()
+        self._tick_tree(self.tree)
         cost = time.perf_counter() - t0
         self.ticks += 1
         recorder = self._recorder
