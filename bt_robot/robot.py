@@ -51,6 +51,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from bt_robot.kge import ContinualLearner
     from bt_robot.ontology import Ontology
     from bt_robot.tree import RobotContext
+    from bt_robot.tree.snapshot import TreeRecord
 
 # Embedding settings for the robot's sessions (any [kge] key in the config overrides them).
 ROBOT_KGE_DEFAULTS: dict[str, Any] = {"epochs": 60, "patience": 5}
@@ -89,6 +90,7 @@ class Recorder:
         self.hz = 0.0  # ticks per wall second, smoothed
         self._t_prev = time.perf_counter()
         self._t0 = self._t_prev
+        self._shape: TreeRecord | None = None
 
     def attach(self, tree: py_trees.trees.BehaviourTree) -> None:
         """Onto ``tree``: the pre-tick handler that times the tick, and this post-tick handler."""
@@ -108,8 +110,6 @@ class Recorder:
 
     def __call__(self, tree: py_trees.trees.BehaviourTree) -> None:
         """The post-tick handler: publishes the tick, and records it at a change of tip or every ``every`` ticks."""
-        from bt_robot.tree.snapshot import snapshot, to_json
-
         now = time.perf_counter()
         self.last_cost = now - self._t0
         rate = 1.0 / max(now - self._t_prev, 1e-6)
@@ -122,14 +122,17 @@ class Recorder:
         self.last_tip = tip
         if not record and self.live is None:
             return
-        snap = snapshot(tree, self.bb, tick, self.hz, self.last_cost * 1000)
+        if self._shape is None or self._shape.tree is not tree:
+            from bt_robot.tree.snapshot import TreeRecord
+
+            self._shape = TreeRecord(tree, self.bb)  # the tree's nodes walked once, not at every record
         state = self.robot_state()
         if self.live is not None:
-            self.live.publish_tree(snap)
+            self.live.publish_tree(self._shape.snapshot(tick, self.hz, self.last_cost * 1000))
             self.live.publish_robot(state)
         if record:
-            self.tree_log.write(to_json(snap) + "\n")
-            self.robot_log.write(json.dumps(dataclasses.asdict(state)) + "\n")
+            self.tree_log.write(self._shape.line(tick, self.hz, self.last_cost * 1000) + "\n")
+            self.robot_log.write(json.dumps(vars(state)) + "\n")  # its fields are plain values: asdict's copy is not needed
 
     def close(self) -> None:
         """Closes the two logs."""
