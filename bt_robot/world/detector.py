@@ -6,7 +6,9 @@ segmentation image when rendering, or from frustum + ray casts in physics-only m
 :class:`Blob` s) and applies a seeded noise model standing in for a learned detector: misses,
 label confusions between similar classes, box and position jitter, confidence. A learned
 detector (YOLO and the like) implements the same ``detect(frame)`` on ``frame.rgb`` and
-``frame.points``; none is shipped or downloaded.
+``frame.points``, and sets ``reads_rgb = True`` (the rendered world fetches the colour image
+only for a detector that reads it, or when someone looks at the camera); none is shipped or
+downloaded.
 """
 
 from __future__ import annotations
@@ -46,7 +48,10 @@ class Frame:
 
 
 class Detector(Protocol):
-    """Turns a camera frame into detections (the noisy default, or a learned detector)."""
+    """Turns a camera frame into detections (the noisy default, or a learned detector).
+
+    A detector that reads ``frame.rgb`` says so with a class attribute ``reads_rgb = True``;
+    without it the rendered world leaves ``frame.rgb`` None (it is not fetched)."""
 
     def detect(self, frame: Frame) -> list[Detection]:
         """The detections in ``frame``."""

@@ -93,6 +93,8 @@ class SapienWorld(BaseWorld):
         self.robot: sapien.physx.PhysxArticulation | None = None  # None: robot model "none"
         self._joint_index: dict[str, int] = {}
         self._robot_bodies: list[sapien.render.RenderBodyComponent] = []  # hidden from the head camera
+        self._last_root: tuple[float, float, float] | None = None  # the pose _sync_robot last set
+        self._color_pending = False  # the head camera holds a picture whose colour was not fetched
         if self.model.name != "none":
             self._load_robot()
         k = self.intrinsics
@@ -202,7 +204,10 @@ class SapienWorld(BaseWorld):
             return
         sapien = self._sapien
         p = self._pose
-        robot.set_root_pose(sapien.Pose([p.x, p.y, 0.0], _yaw_q(p.yaw)))
+        at = (p.x, p.y, p.yaw)
+        if at != self._last_root:  # nothing steps the physics: an unchanged pose need not be set again
+            robot.set_root_pose(sapien.Pose([p.x, p.y, 0.0], _yaw_q(p.yaw)))
+            self._last_root = at
         head = (self.head_pan, self.head_tilt)
         if head == getattr(self, "_last_head", None):
             return
@@ -231,17 +236,27 @@ class SapienWorld(BaseWorld):
         self.scene.update_render()
         self.camera.take_picture()
         self._show_robot(True)
-        rgba = self.camera.get_picture("Color")
-        rgb = (np.clip(rgba[..., :3], 0, 1) * 255).astype(np.uint8)
         seg = self.camera.get_picture("Segmentation")[..., 1].astype(np.int64)
         seg = np.where(seg < len(self._seg_lut), seg, 0)
         ids = self._seg_lut[seg]
         pos = self.camera.get_picture("Position")
         model = self.camera.get_model_matrix()
         pts = pos[..., :3] @ model[:3, :3].T + model[:3, 3]
-        self._frame = rgb
+        # the colour image only when it is read: by a detector that says it reads it, or by
+        # last_frame() (the live page's camera, snapshots), from the picture this capture took
+        self._frame, self._color_pending = None, True
+        rgb = self.last_frame() if getattr(self.detector, "reads_rgb", False) else None
         k = self.intrinsics
         return Frame(k.width, k.height, rgb=rgb, instance_ids=ids, points=pts.astype(np.float32))
+
+    def last_frame(self) -> np.ndarray | None:
+        """The last look's RGB frame (None before the first look), fetched from the head camera's
+        picture at the first call after the look (no later look took another)."""
+        if self._color_pending and self.camera is not None:
+            rgba = self.camera.get_picture("Color")
+            self._frame = (np.clip(rgba[..., :3], 0, 1) * 255).astype(np.uint8)
+            self._color_pending = False
+        return self._frame
 
     def render_view(self, position: tuple[float, float, float], yaw: float, pitch: float,
                     width: int = 640, height: int = 480, fovy_deg: float = 60.0) -> np.ndarray:
