@@ -50,8 +50,27 @@ def log_level(args: argparse.Namespace) -> str:
     return level
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The parser: one sub-command per module of :mod:`bt_robot.commands` with ``NAME`` and ``run``."""
+def command_in(argv: Sequence[str], names: Sequence[str]) -> str | None:
+    """The sub-command ``argv`` names: its first word that is a command's name and not the value
+    of ``--log-level`` (None: no command, as in ``bt-robot --help``)."""
+    skip = False
+    for word in argv:
+        if skip:
+            skip = False
+        elif word == "--log-level":
+            skip = True
+        elif not word.startswith("-"):
+            return word if word in names else None
+    return None
+
+
+def build_parser(only: str | None = None, *, lean: bool = False) -> argparse.ArgumentParser:
+    """The parser: one sub-command per module of :mod:`bt_robot.commands` with ``NAME`` and ``run``.
+
+    ``lean``: only the command ``only`` gets its options (``add_arguments``), the others their
+    name and one-line help, so a command does not import what the others' options need (the
+    run's conditions and kinds of human, the experiments' tables); ``bt-robot --help`` then
+    imports none of it."""
     parser = argparse.ArgumentParser(
         prog="bt-robot",
         description="A robot that learns a household's knowledge from the people in it.",
@@ -65,6 +84,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser._bt_intermixed = {}  # type: ignore[attr-defined]
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP))
+        if lean and mod.NAME != only:
+            continue
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run, command=mod.NAME)
         if getattr(mod, "INTERMIXED", False):
@@ -90,7 +111,8 @@ def _parse(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argpa
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``bt-robot``; the exit code (a :class:`UserError` is printed, not raised)."""
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(command_in(argv, [m.NAME for m in _command_modules()]), lean=True)
     args = _parse(parser, argv)
     configure_logging(log_level(args))
     if not getattr(args, "_run", None):

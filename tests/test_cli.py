@@ -3,7 +3,6 @@ import sys
 
 from bt_robot import cli, commands
 
-
 EXPECTED = {"run", "fleet", "ask", "sparql", "report", "check", "train", "experiment", "scene", "view"}
 
 
@@ -38,3 +37,37 @@ def test_ask_reads_the_run_time_from_the_end_of_a_long_robot_log(tmp_path):
              for i in range(3000)]
     (tmp_path / "robot.jsonl").write_text("\n".join(lines) + "\n")
     assert run_time(tmp_path, None).isoformat() == "2026-01-05T08:49:59+00:00"  # the last line's time
+
+
+
+_PROBE = """
+import sys
+from bt_robot.cli import main
+try:
+    main(sys.argv[1:])
+except SystemExit:
+    pass
+heavy = {m.split('.')[0] for m in sys.modules} & {'torch', 'sapien', 'viser', 'py_trees', 'numpy', 'rdflib'}
+print('HEAVY=' + ','.join(sorted(heavy)))
+"""
+
+
+def _heavy(*args: str) -> set[str]:
+    """The heavy libraries a ``bt-robot ARGS`` process imported."""
+    out = subprocess.run([sys.executable, "-c", _PROBE, *args], capture_output=True, text=True)
+    line = [ln for ln in out.stdout.splitlines() if ln.startswith("HEAVY=")]
+    assert line, out.stderr
+    return {m for m in line[-1][len("HEAVY="):].split(",") if m}
+
+
+def test_help_and_commands_that_neither_train_nor_render_import_no_torch_sapien_or_viser():
+    assert _heavy("--help") == set()  # the commands' options are not built for the top-level help
+    assert _heavy("run", "--help") <= {"py_trees", "numpy"}  # its conditions and kinds of human
+    for args in (("sparql", "--help"), ("check", "--help"), ("ask", "--help"), ("scene", "check", "small")):
+        assert not _heavy(*args) & {"torch", "sapien", "viser", "py_trees"}, args
+
+
+def test_the_command_is_found_past_the_top_level_options():
+    assert cli.command_in(["--log-level", "run", "check", "x"], ["run", "check"]) == "check"
+    assert cli.command_in(["-v", "sparql", "RUN", "run"], ["run", "sparql"]) == "sparql"
+    assert cli.command_in(["--help"], ["run"]) is None and cli.command_in(["nosuch"], ["run"]) is None
