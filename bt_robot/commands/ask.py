@@ -57,17 +57,39 @@ def _run_dir(args: argparse.Namespace) -> Path:
     return d
 
 
+class LazyLearner:
+    """A run's checkpoint, loaded (torch and all) at the first use of one of its attributes: a
+    question answered from experience never reads the embedding."""
+
+    def __init__(self, path: Path) -> None:
+        self._path = path
+        self._learner = None
+        self.error: Exception | None = None  # a damaged checkpoint's UserError, for the command to raise
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        if self._learner is None:
+            from bt_robot.integrity import load_checkpoint
+
+            try:
+                self._learner = load_checkpoint(self._path)
+            except Exception as exc:
+                self.error = exc
+                raise
+        return getattr(self._learner, name)
+
+
 def _load_learner(d: Path):
-    """The run's newest embedding checkpoint, or None when it has none."""
-    from bt_robot.integrity import load_checkpoint
+    """The run's newest embedding checkpoint (loaded when first used), or None when it has none."""
     from bt_robot.sessions import latest_checkpoint
 
     model = d / "model"
     latest = latest_checkpoint(d)
     if latest is not None:
-        return load_checkpoint(latest)
+        return LazyLearner(latest)
     if (model / "state.pt").is_file():
-        return load_checkpoint(model)
+        return LazyLearner(model)
     return None
 
 
@@ -131,6 +153,8 @@ def run(args: argparse.Namespace) -> int:
         now = _parse_time(args.now) if args.now else run_time(d, kb)
         reasoner = Reasoner(kb, learner, ontology, now=lambda: now)
         answer = reasoner.answer(" ".join(args.question))
+    if isinstance(learner, LazyLearner) and learner.error is not None:
+        raise learner.error  # the answer needed the model and its checkpoint is damaged: say so, as an error
     if args.json:
         print(json.dumps({
             "run": str(d), "now": now.isoformat(), "route": answer.route, "text": answer.text,

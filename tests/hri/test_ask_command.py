@@ -82,3 +82,23 @@ def test_ask_while_the_kb_is_in_use_points_to_the_live_view(run_dir, capsys):
         assert "live view" in capsys.readouterr().err
     finally:
         held.close()
+
+
+def test_a_question_answered_from_experience_does_not_load_the_model(run_dir):
+    import subprocess
+    import sys
+
+    from bt_robot.kge import ContinualLearner, KGEConfig
+
+    lr = ContinualLearner(KGEConfig(dim=8, epochs=2, patience=2))
+    lr.learn_session([("mug.o", "ObjInRoom", "kitchen.r"), ("cup.o", "ObjInRoom", "kitchen.r")])
+    lr.save(run_dir / "model" / "session_1")
+    (run_dir / "model" / "LATEST").write_text("session_1\n")
+    probe = ("import sys; from bt_robot.cli import main; code = main(sys.argv[1:]); "
+             "print('TORCH', 'torch' in sys.modules, code)")
+    out = {}
+    for q in ("where is the mug?", "where are cups usually?"):
+        res = subprocess.run([sys.executable, "-c", probe, "ask", "--run", str(run_dir), q], capture_output=True, text=True)
+        out[q] = res.stdout.strip().splitlines()
+    assert out["where is the mug?"][-1] == "TORCH False 0" and "I saw mug_2" in out["where is the mug?"][0]
+    assert out["where are cups usually?"][-1] == "TORCH True 0"  # a general question reads the model
