@@ -7,7 +7,10 @@ Prints measured figures only (no asserts):
 - a real run of the default apartment (SAPIEN rendering, Oxigraph KB, ANALOGY training,
   simulated human) for N sessions: questions per wall minute, simulated hours per wall minute,
   wall seconds per session, and the process's peak resident memory; then the same without
-  rendering (the ray-cast world), with the ratio.
+  rendering (the ray-cast world), with the ratio; and the tick loop's questions per CPU minute of
+  its own thread (a figure a loaded machine stretches less than the wall's).
+
+Start-up against ``import torch``: bench/bench_startup.py.
 
     .venv/bin/python bench/bench_robot.py [--sessions 2]
 """
@@ -61,9 +64,10 @@ def run_once(sessions: int, render: bool) -> dict:
     with tempfile.TemporaryDirectory() as d:
         run = RobotRun(cfg, Path(d) / "run", log=lambda s: None).open()
         try:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             stats = run.run()
             wall = time.perf_counter() - t0
+            stats["loop_cpu"] = time.thread_time() - c0  # the tick loop's own thread: what a loaded machine does not stretch
             stats["peer_tick_ms"] = peer_tick_ms(run.tree.root)
             stats["questions"] = run.ctx.counters.get("questions", 0)
             stats["wall"] = wall
@@ -85,6 +89,8 @@ def main() -> None:
         print(f"[{label}] {args.sessions} sessions, {s['ticks']} ticks, {s['questions']} questions in {s['wall']:.1f} s wall "
               f"({60 * s['questions'] / s['wall']:.1f} questions/min, {60 * s['sim_hours'] / s['wall']:.2f} simulated h per wall min, "
               f"{s['wall'] / args.sessions:.1f} s per session)")
+        print(f"    tick loop's thread CPU {s['loop_cpu']:.1f} s: {60 * s['questions'] / max(s['loop_cpu'], 1e-9):.0f} questions per "
+              f"CPU minute of the loop (rendering's own threads not counted)")
         print(f"    tree tick, its own cost: median {s['tick_ms_median']:.3f} ms, p99 {s['tick_ms_p99']:.3f} ms "
               f"({s['nodes']} nodes); peer (same shape, no-op leaves, every node reached each tick) {s['peer_tick_ms']:.3f} ms: "
               f"ratio {s['tick_ms_median'] / s['peer_tick_ms']:.1f}x")

@@ -1,0 +1,97 @@
+"""Benchmark of start-up: each command as a whole process, against ``python -c 'import torch'``.
+
+Prints measured figures only (no asserts). Each command is started ``--repeat`` times, in turn
+with the peer (``import torch`` in a fresh interpreter), after one warm-up of each; the wall and
+CPU seconds of each process (CPU from the OS's accounting of the finished child) and the ratio
+to the peer, pair by pair, are printed as medians:
+
+- ``bt-robot --help``;
+- ``bt-robot run --no-render --max-ticks 1`` (a new run directory each time: KB, prior, session 0
+  training and one tick; its start-up is most of it);
+- ``bt-robot sparql``, and ``bt-robot ask`` a question answered from experience ("where is the
+  mug?") and one the model answers ("where are mugs usually?"), on the warm-up's run (400 ticks);
+- ``bt-robot train`` on THOR_U for 1 epoch (``--epochs 1``).
+
+    .venv/bin/python bench/bench_startup.py [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PEER = [sys.executable, "-c", "import torch"]
+
+
+def timed(cmd: list[str]) -> tuple[float, float, int]:
+    """Wall seconds, CPU seconds (user + system of the child) and exit code of one process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    rc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT).returncode
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, rc
+
+
+def bt(*args: str) -> list[str]:
+    """A ``bt-robot`` command line with this interpreter."""
+    return [sys.executable, "-m", "bt_robot.cli", *args]
+
+
+def compare(label: str, make_cmd, repeat: int) -> None:
+    """Runs ``make_cmd(i)`` and the peer in turn ``repeat`` times (after a warm-up) and prints medians."""
+    timed(make_cmd(-1))
+    timed(PEER)
+    rows = []
+    for i in range(repeat):
+        a = timed(make_cmd(i))
+        b = timed(PEER)
+        rows.append((a, b))
+    wall = statistics.median(a[0] for a, _ in rows)
+    cpu = statistics.median(a[1] for a, _ in rows)
+    pwall = statistics.median(b[0] for _, b in rows)
+    rwall = statistics.median(a[0] / b[0] for a, b in rows)
+    rcpu = statistics.median(a[1] / max(b[1], 1e-9) for a, b in rows)
+    codes = sorted({a[2] for a, _ in rows})
+    note = " (3: stopped at --max-ticks, as asked)" if 3 in codes else ""
+    print(f"{label:50s} wall {wall:6.2f} s  cpu {cpu:6.2f} s | import torch wall {pwall:5.2f} s | "
+          f"ratio wall {rwall:5.2f}x cpu {rcpu:5.2f}x | exit {codes}{note}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    os.environ.setdefault("PYTHONPATH", str(ROOT))
+    thor = ROOT / "data" / "thor_u"
+    with tempfile.TemporaryDirectory() as tmp:
+        runs = Path(tmp)
+        print(f"{args.repeat} runs of each, in turn with `{' '.join(PEER[:2])} 'import torch'`; medians")
+        compare("bt-robot --help", lambda i: bt("--help"), args.repeat)
+        # the warm-up run goes on to tick 400 (it has looked around by then): sparql and ask read it
+        compare("bt-robot run --no-render --max-ticks 1",
+                lambda i: bt("run", "--no-render", "--max-ticks", "400" if i < 0 else "1", "--sessions", "1",
+                             "--run-dir", str(runs / f"run{i + 1}")), args.repeat)
+        run = str(runs / "run0")
+        compare("bt-robot sparql (count the triples)",
+                lambda i: bt("sparql", run, "SELECT (COUNT(*) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }"), args.repeat)
+        compare('bt-robot ask "where is the mug?" (experience)',
+                lambda i: bt("ask", "--run", run, "where is the mug?"), args.repeat)
+        compare('bt-robot ask "where are mugs usually?" (model)',
+                lambda i: bt("ask", "--run", run, "where are mugs usually?"), args.repeat)
+        compare("bt-robot train (THOR_U, 1 epoch)",
+                lambda i: bt("train", "--train", str(thor / "train.tsv"), "--valid", str(thor / "valid.tsv"),
+                             "--test", str(thor / "test.tsv"), "--unseen", "skip", "--epochs", "1", "--quiet"), args.repeat)
+
+
+if __name__ == "__main__":
+    main()
