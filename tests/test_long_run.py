@@ -37,14 +37,14 @@ def test_two_short_sessions_store_facts_with_provenance_and_write_a_report(tmp_p
         assert prov.question_id
         assert kb.current_session == 3
         assert kb.count_facts(source="prior") == 786  # the default prior: half of THOR_U's training split
-    records = [json.loads(l) for l in (run_dir / "sessions.jsonl").read_text().splitlines()]
+    records = [json.loads(line) for line in (run_dir / "sessions.jsonl").read_text().splitlines()]
     assert [r["session"] for r in records] == [0, 1, 2]
     assert all(0.0 <= r["thor_u_test"]["mrr"] <= 1.0 for r in records)
     assert records[0]["thor_u_test"]["mrr"] > 0.4  # the prior was learnt (about 0.53 on the general exam)
     report = (run_dir / "report.md").read_text()
     assert re.search(r"\| 2 \| \d+ \| \d+ / \d+ \| [0-9.]+ \|", report), report
     assert (run_dir / "plots" / "sessions.png").stat().st_size > 5000
-    qa = [json.loads(l) for l in (run_dir / "qa.jsonl").read_text().splitlines()]
+    qa = [json.loads(line) for line in (run_dir / "qa.jsonl").read_text().splitlines()]
     assert qa and all(q["question"] for q in qa)
 
 
@@ -55,7 +55,10 @@ def _cli(*args):
 def test_killed_run_resumes_with_nothing_lost_and_nothing_twice(tmp_path):
     run_dir = tmp_path / "run"
     proc = subprocess.Popen(
-        _cli("run", "--run-dir", str(run_dir), "--scene", "small", "--sessions", "2", "--facts-per-session", "5", "--seed", "5"),
+        # the ray-cast world: a kill and a resume touch the KB, the model and state.json, not the
+        # renderer (the rendered run end to end is the test above)
+        _cli("run", "--no-render", "--run-dir", str(run_dir), "--scene", "small", "--sessions", "2",
+             "--facts-per-session", "5", "--seed", "5"),
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
     confirmed = []
@@ -74,7 +77,7 @@ def test_killed_run_resumes_with_nothing_lost_and_nothing_twice(tmp_path):
     with pytest.warns(StaleLockWarning), KnowledgeBase.open(run_dir / "kb") as kb:  # the dead owner's lock is taken over
         stored = set(kb.general_facts(sources=["human-confirmed", "human-corrected"]))
     assert set(confirmed) <= stored
-    out = subprocess.run(_cli("run", "--resume", str(run_dir)), capture_output=True, text=True, timeout=600)
+    out = subprocess.run(_cli("run", "--resume", str(run_dir), "--no-render"), capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     with KnowledgeBase.open(run_dir / "kb") as kb:
         after = kb.general_facts(sources=["human-confirmed", "human-corrected"])
@@ -84,7 +87,7 @@ def test_killed_run_resumes_with_nothing_lost_and_nothing_twice(tmp_path):
     assert len(after) == len(set(after)), "a fact stored twice"
     ids = [a.question_id for a in answers]
     assert len(ids) == len(set(ids)), "an answer stored twice"
-    records = [json.loads(l) for l in (run_dir / "sessions.jsonl").read_text().splitlines()]
+    records = [json.loads(line) for line in (run_dir / "sessions.jsonl").read_text().splitlines()]
     assert sorted({r["session"] for r in records}) == [0, 1, 2]
     # the resumed session is measured whole: its guesses' verdicts are counted for the questions
     # asked before the kill too (at most the one in flight when it came is lost)
