@@ -55,7 +55,10 @@ def _cli(*args):
 def test_killed_run_resumes_with_nothing_lost_and_nothing_twice(tmp_path):
     run_dir = tmp_path / "run"
     proc = subprocess.Popen(
-        _cli("run", "--run-dir", str(run_dir), "--scene", "small", "--sessions", "2", "--facts-per-session", "5", "--seed", "5"),
+        # the ray-cast world: a kill and a resume touch the KB, the model and state.json, not the
+        # renderer (the rendered run end to end is the test above)
+        _cli("run", "--no-render", "--run-dir", str(run_dir), "--scene", "small", "--sessions", "2",
+             "--facts-per-session", "5", "--seed", "5"),
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
     confirmed = []
@@ -74,7 +77,7 @@ def test_killed_run_resumes_with_nothing_lost_and_nothing_twice(tmp_path):
     with pytest.warns(StaleLockWarning), KnowledgeBase.open(run_dir / "kb") as kb:  # the dead owner's lock is taken over
         stored = set(kb.general_facts(sources=["human-confirmed", "human-corrected"]))
     assert set(confirmed) <= stored
-    out = subprocess.run(_cli("run", "--resume", str(run_dir)), capture_output=True, text=True, timeout=600)
+    out = subprocess.run(_cli("run", "--resume", str(run_dir), "--no-render"), capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
     with KnowledgeBase.open(run_dir / "kb") as kb:
         after = kb.general_facts(sources=["human-confirmed", "human-corrected"])
