@@ -107,12 +107,41 @@ class ContinualLearner:
         return self._ids(keep)
 
     # -- growth ------------------------------------------------------------------------
-    def add_entities(self, names: Iterable[str]) -> list[str]:
-        """Give each new name an embedding row; earlier rows and optimiser state are kept."""
+    def add_entities(self, names: Iterable[str],
+                     like: Mapping[str, Sequence[tuple[str, float]]] | None = None) -> list[str]:
+        """Give each new name an embedding row; earlier rows and optimiser state are kept.
+
+        ``like``: for a new name, the known entities it resembles with a weight each
+        (``{name: [(neighbour, weight), ...]}``): its row starts at the weighted mean of theirs
+        instead of at random (Daruna et al.'s ISI idea). A name already known keeps its row.
+        """
         with self._lock:
+            names = list(names)
+            rows = self._like_rows(set(names), like or {})
             new = self.ent_vocab.add(names)
             self._grow()
+            fresh = set(new)
+            self.model.init_entities_like({self.ent_vocab.index[n]: r for n, r in rows.items() if n in fresh})
             return new
+
+    def _like_rows(self, names: set[str], like: Mapping[str, Sequence[tuple[str, float]]]) -> dict[str, list[tuple[int, float]]]:
+        """``like`` as row ids of entities known before this call (a UserError naming the name,
+        the neighbour and what is wrong otherwise); names without neighbours are left out."""
+        index = self.ent_vocab.index
+        out: dict[str, list[tuple[int, float]]] = {}
+        for name, pairs in like.items():
+            if name not in names:
+                raise UserError(f"add_entities: like names {name!r}, which is not among the names added")
+            rows = []
+            for other, w in pairs:
+                if other not in index:
+                    raise UserError(f"add_entities: {name!r} is like {other!r}, which the embedding does not know")
+                if not float(w) > 0:
+                    raise UserError(f"add_entities: {name!r} is like {other!r} with weight {w!r}; a weight must be > 0")
+                rows.append((index[other], float(w)))
+            if rows:
+                out[name] = rows
+        return out
 
     def add_relations(self, names: Iterable[str]) -> list[str]:
         """Give each new relation its rows; earlier rows and optimiser state are kept."""

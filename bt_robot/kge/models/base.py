@@ -137,6 +137,16 @@ class Model(nn.Module):
                 setattr(self, name, nn.Parameter(torch.cat([p.data, extra], 0)))
         return old
 
+    def init_entities_like(self, rows: dict[int, list[tuple[int, float]]]) -> None:
+        """Set each entity row ``i`` of ``rows`` to the weighted mean of its neighbours' rows
+        (``[(row, weight), ...]``, weights > 0). The whole row is averaged, so every part of it
+        (ANALOGY's and ComplEx's blocks, RESCAL's vector) starts near its neighbours."""
+        with torch.no_grad():
+            for i, like in rows.items():
+                ids = torch.tensor([j for j, _ in like], dtype=torch.long)
+                w = torch.tensor([float(x) for _, x in like], dtype=self.ent.dtype)
+                self.ent.data[i] = (w[:, None] * self.ent.data[ids]).sum(0) / w.sum()
+
     def load_tables(self, tables: Tables, requires_grad: bool = True) -> None:
         """Take ``tables`` (``ent``, ``rel``, ``rel_inv``) as this model's parameters."""
         for name, table in tables.items():
