@@ -66,6 +66,7 @@ SESSION_VALIDATIONS: Registry[SessionValidation] = Registry("session validation"
 SESSION_VALIDATIONS.add("prior", SessionValidation("prior", on_prior=True))
 SESSION_VALIDATIONS.add("none", SessionValidation("none", on_prior=False))
 TAIL_RULES = ("experience_first", "embedding")
+NEW_CLASS_INITS = ("random", "resemblance")  # [run] new_class_init (bt_robot.tree.resemble)
 BELIEFS = ("dawid_skene", "trust")
 MEMBER_KEYS = ("name", "kind", "error_rate", "dont_know_rate")
 
@@ -93,6 +94,9 @@ class RunConfig:
     # which tail to guess: "experience_first" (what the sighting shows, for the spatial relations,
     # else the embedding's best open tail) | "embedding" (always the embedding's, as in the method's paper)
     tail_rule: str = "experience_first"
+    # how a class new to the embedding starts: "random" | "resemblance" (at the weighted mean of
+    # the classes it resembles: where it was seen, its size, what people said; bt_robot.tree.resemble)
+    new_class_init: str = "random"
     human: str = "simulated"  # who answers: a name in bt_robot.hri.kinds.HUMANS (simulated, terminal, web, ...)
     human_error_rate: float = field(default=0.0, metadata=within(0, 1))  # simulated human: share of wrong answers
     human_dont_know_rate: float = field(default=0.05, metadata=within(0, 1))  # simulated human: share of "I don't know"
@@ -165,6 +169,7 @@ class RunConfig:
 
         HUMANS.check(self.human, "run.human", where)
         check_choice(self.tail_rule, TAIL_RULES, "run.tail_rule", where)
+        check_choice(self.new_class_init, NEW_CLASS_INITS, "run.new_class_init", where)
         PRIOR_KNOWLEDGE.check(self.prior, "run.prior", where)
         SESSION_VALIDATIONS.check(self.session_validation, "run.session_validation", where)
         check_choice(self.belief_model, BELIEFS, "belief.model", where)

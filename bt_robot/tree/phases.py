@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 from bt_robot.ontology import Relation, indefinite
 from bt_robot.tree.context import Guess, RobotContext
 from bt_robot.tree.estimates import EXPERIENCE_RELATIONS, candidates, experience_tail
+from bt_robot.tree.resemble import like_for
 from bt_robot.vocabulary import CORRECTION_ID_PREFIX, Group, Outcome, QuestionKind, Source
 
 if TYPE_CHECKING:
@@ -26,14 +27,15 @@ def detection_id(ctx: RobotContext, det: Detection) -> str:
     return f"{det.instance or det.label}@{ctx.world.clock.elapsed:.1f}"
 
 
-def ensure_entity(ctx: RobotContext, key: str) -> bool:
-    """Makes ``key`` known to the ontology and the embedding. True when it was new to the robot."""
+def ensure_entity(ctx: RobotContext, key: str, det: Detection | None = None) -> bool:
+    """Makes ``key`` known to the ontology and the embedding (``det``: its sighting, from which a new
+    class may start near the classes it resembles: bt_robot.tree.resemble). True when it was new."""
     kind = ctx.ontology.kind_of(key)
     new = key not in ctx.ontology.entities
     if new:
         ctx.ontology.add_entity(key, kind)
     if key not in set(ctx.learner.entities):
-        ctx.learner.add_entities([key])
+        ctx.learner.add_entities([key], like=like_for(ctx, key, det))
         return True
     return new
 
@@ -114,7 +116,7 @@ def _count_supply(ctx: RobotContext, head: str, relation: str, known: set[str]) 
 def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     """Phase A for one detection: what to ask about it (None: nothing left to ask)."""
     head = det.label
-    ensure_entity(ctx, head)
+    ensure_entity(ctx, head, det)
     if ctx.beliefs is not None:  # a doubted answer about this class: check it first
         pending = ctx.beliefs.pending(head)
         if pending:

@@ -13,7 +13,7 @@ modules above it for them: ``sessions`` lies above the tree.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, Protocol
 
 if TYPE_CHECKING:
@@ -42,6 +42,10 @@ class TreeKB(Protocol):
 
     def known_tails(self, head: str, relation: str, sources: Iterable[str] | None = None) -> set[str]:
         """Tails stored for ``(head, relation, ?)``."""
+        ...
+
+    def instances(self) -> list[Sighting]:
+        """The current state of every instance seen."""
         ...
 
     def last_seen(self, instance_or_class: str) -> list[Sighting]:
@@ -77,8 +81,9 @@ class TreeLearner(Protocol):
         """The entities the embedding knows."""
         ...
 
-    def add_entities(self, names: Iterable[str]) -> list[str]:
-        """Grows the embedding by ``names``; returns the ones that were new."""
+    def add_entities(self, names: Iterable[str], like: Mapping[str, Sequence[tuple[str, float]]] | None = None) -> list[str]:
+        """Grows the embedding by ``names`` (``like``: a new name's neighbours, whose rows it starts at);
+        returns the ones that were new."""
         ...
 
     def tail_probabilities(self, head: str, relation: str, candidates: Iterable[str] | None = None) -> dict[str, float]:
