@@ -67,6 +67,21 @@ def open_tails(ctx: RobotContext, head: str, relation: Relation, known: set[str]
             and (beliefs is None or not beliefs.claimed((head, relation.name, c)))]
 
 
+def closed(ctx: RobotContext, head: str, relation: str) -> bool:
+    """Whether (head, relation) is closed: nobody could answer it, or a person said what the
+    robot knows is the answer (the dialogue memory's ``unanswerable`` and ``complete``)."""
+    return (head, relation) in ctx.unanswerable or (head, relation) in ctx.complete
+
+
+def answer_held(ctx: RobotContext, head: str, relation: str, tail: str) -> bool:
+    """Whether the robot holds the answer to the yes/no guess (head, relation, tail): the triple
+    is a fact it holds (prior, told, pooled, or held by the belief model), or (head, relation) is
+    :func:`closed`. Such a guess is never asked."""
+    beliefs = ctx.beliefs
+    return closed(ctx, head, relation) or tail in ctx.kb.known_tails(head, relation) or (
+        beliefs is not None and (head, relation, tail) in beliefs.held)
+
+
 def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) -> tuple[Relation, list[str], set[str]] | None:
     """A relation whose domain fits ``head``'s kind and that still has something to ask, with its
     open tails and its known tails (each relation's known tails read once); None when nothing is
@@ -82,7 +97,7 @@ def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) 
     kind = ctx.ontology.kind_of(head)
     options: list[Option] = []
     for r in ctx.ontology.relations_with_domain(kind):
-        if (head, r.name) in ctx.unanswerable or (head, r.name) in ctx.complete:
+        if closed(ctx, head, r.name):
             continue
         known = ctx.kb.known_tails(head, r.name)
         tails = open_tails(ctx, head, r, known)
@@ -116,7 +131,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     head = det.label
     ensure_entity(ctx, head)
     if ctx.beliefs is not None:  # a doubted answer about this class: check it first
-        pending = ctx.beliefs.pending(head)
+        pending = [p for p in ctx.beliefs.pending(head) if not answer_held(ctx, *p)]
         if pending:
             h, r, t = pending[0]
             return Guess(h, r, t, float(ctx.beliefs.belief(pending[0]) or 0.5), Group.VERIFY, det_id, det.instance,
@@ -128,7 +143,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     ctx.memory.asking(head, rel.name)
     findable = _count_supply(ctx, head, rel.name, known)
     exp = experience_tail(ctx, det, rel.name) if ctx.config.tail_rule == "experience_first" else None
-    if exp is not None and exp in tails:
+    if exp is not None and exp in tails and not answer_held(ctx, head, rel.name, exp):
         ensure_entity(ctx, exp)
         return Guess(head, rel.name, exp, float(det.confidence), Group.EXPERIENCE, det_id, det.instance, findable)
     # the best open tail by the model's share of belief over the relation's range (known tails
@@ -138,6 +153,8 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     if not open_:
         return None
     best = max(open_, key=probs.__getitem__)
+    if answer_held(ctx, head, rel.name, best):  # open_tails leaves none such; kept as the rule's guard
+        return None
     source = Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
     return Guess(head, rel.name, best, float(probs[best]), source, det_id, det.instance, findable)
 
