@@ -56,6 +56,7 @@ class Relation:
     open_template: str
     statement_template: str
     general_template: str
+    open_else_template: str = ""  # the open question that says the tails known ("" : the plain one)
 
     @property
     def iri(self) -> str:
@@ -75,6 +76,14 @@ class Relation:
     def open_question(self, head: str) -> str:
         """'Where is the mug, then? Which room?'"""
         return _fill(self.open_template, head, "")
+
+    def open_else_question(self, head: str, known: str) -> str:
+        """'Besides pouring, what else is a mug used for?' (``known``: the known tails as named
+        in a list, :func:`bt_robot.hri.questions.name_known`); the plain open question when the
+        relation has no such template."""
+        if not self.open_else_template:
+            return self.open_question(head)
+        return _fill(self.open_else_template, head, known)
 
     def statement(self, head: str, tail: str) -> str:
         """'OK: the mug is in the kitchen.'"""
@@ -213,6 +222,7 @@ class Ontology:
                 open_template=str(need(bt("openQuestion"))),
                 statement_template=str(need(bt("statement"))),
                 general_template=str(need(bt("generalPhrase"))),
+                open_else_template=str(g.value(s, bt("openElseQuestion")) or ""),
             )
         entities: dict[str, Entity] = {}
         for s, key in g.subject_objects(bt("key")):

@@ -5,7 +5,8 @@
 * ``yes`` — the guess (yes_no) or the candidate (check_back) is right; ``entity`` is that tail.
 * ``no`` — it is not; ``entity`` is set when the answer carries the right one
   ("no, it's in the bathroom"), with ``new`` when that is a name the ontology lacks.
-* ``unknown`` — the person does not know ("no idea", "dunno"): store nothing.
+* ``unknown`` — the person does not know ("no idea", "dunno"), or, to an open question, knows
+  nothing more ("nothing else", "that's all"): store nothing.
 * ``entity`` — (open questions) a known entity of the relation's range kind; ``sure`` is False
   when it was matched loosely (a typo, two candidates), and the caller should check back.
 * ``new_entity`` — (open questions) a thing of the right kind the ontology lacks; ``entity`` is
@@ -124,6 +125,20 @@ heaven knows
 haven t a clue
 hard to say
 """)
+
+NOTHING_ELSE = _phrases("""
+nothing else
+nothing more
+nothing besides
+no nothing else
+that is all
+that is it
+only that
+just that
+none other
+no other
+""")
+"""An open answer that starts with one of these knows nothing more than the question said."""
 
 # An answer made only of these is a shrug: "maybe", "could be", "I guess".
 HEDGE_ONLY = frozenset("maybe perhaps possibly could be might i guess suppose so er um uh hmm well dunno".split())
@@ -322,6 +337,8 @@ def parse_answer(text: str, question: Question, ontology: Ontology) -> ParsedAns
         return ParsedAnswer(AnswerKind.UNPARSED, note="that sounds like a question of yours", text=raw)
     if all(w in HEDGE_ONLY for w in tokens) and not _starts_with(tokens, YES + NO):
         return ParsedAnswer(AnswerKind.UNKNOWN, hedged=True, note="you were not sure", text=raw)  # "maybe", "could be"
+    if question.kind is QuestionKind.OPEN and _starts_with(tokens, NOTHING_ELSE) and len(tokens) <= 6:
+        return ParsedAnswer(AnswerKind.UNKNOWN, note="you know nothing else", text=raw)  # "that's all"
     index = name_index(ontology, kind)
     exclude = frozenset({question.head}) if rel.domain == rel.range else frozenset()
     # "no idea" and "dunno" are tested first: they start like a no.

@@ -3,7 +3,9 @@
 Three kinds (the method's phase B and C):
 
 * ``yes_no``: confirm a guess, "Is the mug in the kitchen?"
-* ``open``: ask for the right tail after a no, "Where is the mug, then? Which room?"
+* ``open``: ask for the right tail after a no, "Where is the mug, then? Which room?"; where the
+  robot knows tails of (head, relation) already it says them, and asks for another: "Besides
+  pouring, what else is a mug used for?" (the question's ``known``)
 * ``check_back``: make sure a loosely matched name was meant, "Did you mean the countertop?", or
   that a name the robot does not know is a thing of the kind wanted, "Is a garage a room?"
 """
@@ -14,6 +16,7 @@ import itertools
 import uuid
 from dataclasses import dataclass
 
+from bt_robot.language.english import gerund, join_and
 from bt_robot.ontology import Ontology, indefinite
 from bt_robot.vocabulary import QuestionKind
 
@@ -54,6 +57,7 @@ class Question:
     tail: str | None
     session: int = 0
     detection_id: str | None = None
+    known: tuple[str, ...] = ()  # (open) the tails the question says the robot knows: not those
 
     def __post_init__(self) -> None:
         if self.kind not in QUESTION_KINDS:
@@ -69,12 +73,42 @@ def make_yes_no(head: str, relation: str, tail: str, ontology: Ontology, *, sess
     return Question(id or new_id(session), QuestionKind.YES_NO, text, head, rel.name, tail, session, detection_id)
 
 
-def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
-              detection_id: str | None = None, id: str | None = None) -> Question:
-    """'Where is the mug, then? Which room?' for (mug.o, ObjInRoom)."""
+def name_known(relation: str, tails: list[str] | tuple[str, ...], ontology: Ontology) -> str:
+    """The known tails of ``relation`` as an open question names them, in a list: "the kitchen
+    and the bedroom" (rooms, furniture), "a knife" (objects), "pouring" (actions), "glass"
+    (materials, states), '"close"' (an action or state named as a word, as the inverse relations'
+    questions do)."""
     rel = ontology.relation(relation)
-    text = rel.open_question(ontology.label(head))
-    return Question(id or new_id(session), QuestionKind.OPEN, text, head, rel.name, None, session, detection_id)
+    quoted = '"{head}"' in rel.yes_no_template
+    names = []
+    for t in tails:
+        label = ontology.label(t)
+        if quoted:
+            names.append(f'"{label}"')
+        elif rel.range.name in ("Room", "Location"):
+            names.append(f"the {label}")
+        elif rel.range.name == "Object":
+            names.append(indefinite(label))
+        elif rel.range.name == "Action":
+            names.append(gerund(label))
+        else:
+            names.append(label)
+    return join_and(names)
+
+
+def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
+              detection_id: str | None = None, id: str | None = None, known: tuple[str, ...] = ()) -> Question:
+    """'Where is the mug, then? Which room?' for (mug.o, ObjInRoom); with ``known`` tails (the
+    robot's, sorted by label) it says them and asks for another: 'Where else is the mug, besides
+    the kitchen? Which room?'."""
+    rel = ontology.relation(relation)
+    known = tuple(sorted(known, key=ontology.label))
+    if known and rel.open_else_template:
+        text = rel.open_else_question(ontology.label(head), name_known(relation, known, ontology))
+    else:
+        text, known = rel.open_question(ontology.label(head)), ()
+    return Question(id or new_id(session), QuestionKind.OPEN, text, head, rel.name, None, session, detection_id,
+                    known)
 
 
 def make_check_back(candidate_key: str, question: Question, ontology: Ontology, *, new: bool | None = None,

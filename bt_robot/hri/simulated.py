@@ -12,7 +12,10 @@ any false tail of that (head, relation) gets (a "no", perhaps naming a tail she 
 know" where she knows no tail at all), so her answers tell no rule where the exams lie; an open
 question whose only true tails are withheld gets "I don't know", and she never names one, not
 even by mistake (a wrong "yes" to a guess of one is an error like any other: the run counts such a
-triple as ``exam_taught`` and drops it from its exam). Every answer is logged in
+triple as ``exam_taught`` and drops it from its exam). An open question that says what the robot
+knows ("Besides pouring, what else is a mug used for?", :attr:`Question.known`) is understood as a
+real person would: she names none of the tails it says (not even by mistake), and where she knows
+no other she says so ("nothing else"). Every answer is logged in
 :attr:`SimulatedHuman.log` with what the person meant, so a run can score the robot's understanding.
 """
 
@@ -32,6 +35,7 @@ NO_WITH = ("no, {ans}", "no it's {ans}", "nope, {ans}", "{ans}", "no, {ans} I th
            "no - {ans}", "nah, {ans}", "it's not, it's {ans}", "no, actually {ans}")
 OPEN = ("{ans}", "{ans} I think", "it's {ans}", "{bare}", "probably {ans}", "um, {ans}", "I'd say {ans}",
         "definitely {ans}", "{ans}, obviously", "hmm, {bare} maybe")
+NOTHING_ELSE = ("nothing else", "that's all", "nothing else I know of", "only that", "that's it")
 DONT_KNOW = ("no idea", "dunno", "I don't know", "not sure", "no clue", "hmm, can't remember", "idk")
 
 # How a person names a tail of each relation ("{t}": the tail's name).
@@ -110,12 +114,16 @@ class SimulatedHuman:
             return SimAnswer(q.id, None, "silent", None, True)
         true_tails = self.truth.preferred_tails(q.head, q.relation)
         withheld = sorted(self.truth.withheld_tails(q.head, q.relation))  # the exams: never told
+        said = [t for t in q.known if t in true_tails] if q.kind == "open" else []
+        if said:  # "besides the kitchen, where else?": she names none of those
+            true_tails = [t for t in true_tails if t not in said]
         knows = bool(true_tails) or (self.closed_world and q.kind != "open")  # a withheld tail: one she does not hold
         if not knows or rng.random() < self.dont_know_rate:
-            return SimAnswer(q.id, rng.choice(DONT_KNOW), "unknown", None, True)
+            return SimAnswer(q.id, rng.choice(NOTHING_ELSE if said and not true_tails else DONT_KNOW), "unknown",
+                             None, True)
         wrong = rng.random() < self.error_rate
         if q.kind == "open":
-            tail = self._wrong_tail(q, true_tails + withheld) if wrong else self._pick(true_tails, q)
+            tail = self._wrong_tail(q, true_tails + withheld + list(q.known)) if wrong else self._pick(true_tails, q)
             if tail is None:
                 return SimAnswer(q.id, rng.choice(DONT_KNOW), "unknown", None, True)
             form = rng.choice(OPEN)

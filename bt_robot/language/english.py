@@ -1,4 +1,4 @@
-"""English for names: plurals and lists ("knives", "a, b or c", "a, b and c").
+"""English for names: plurals, gerunds and lists ("knives", "pouring", "a, b or c", "a, b and c").
 
 The singular of a plural word (for reading names) is :func:`bt_robot.language.matching.singular`.
 """
@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["join_and", "join_or", "plural"]
+__all__ = ["gerund", "join_and", "join_or", "plural"]
 
 _IRREGULAR = {"knife": "knives", "shelf": "shelves", "tomato": "tomatoes", "potato": "potatoes", "leaf": "leaves",
               "loaf": "loaves", "glass": "glasses", "dish": "dishes", "box": "boxes"}
@@ -41,3 +41,19 @@ def join_and(items: list[str]) -> str:
     if len(items) <= 1:
         return "".join(items)
     return ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def gerund(label: str) -> str:
+    """The -ing form of an action's label, its first word inflected: 'pour' -> 'pouring', 'slice'
+    -> 'slicing', 'put' -> 'putting', 'scrub' -> 'scrubbing', 'open' -> 'opening', 'pick up' ->
+    'picking up'. A short word of one vowel group ending consonant-vowel-consonant doubles its last
+    consonant (not w, x or y); a silent final e goes (not in 'ee', 'oe', 'ye')."""
+    first, _, rest = label.partition(" ")
+    w = first.lower()
+    if w.endswith("ie"):
+        w = w[:-2] + "y"
+    elif w.endswith("e") and not w.endswith(("ee", "oe", "ye")) and len(w) > 2:
+        w = w[:-1]
+    elif re.fullmatch(r"[^aeiou]*[aeiou][^aeiouwxy]", w):
+        w += w[-1]
+    return w + "ing" + (" " + rest if rest else "")

@@ -461,8 +461,9 @@ class _FollowUp(_Asking):
 
 
 class AskOpen(_FollowUp):
-    """Asks "Where is the mug, then?"; RUNNING until answered; SUCCESS when the answer names a
-    tail, FAILURE when it does not (or none came)."""
+    """Asks "Where is the mug, then?" (saying the tails the robot knows: "Where else is the mug,
+    besides the kitchen?"); RUNNING until answered; SUCCESS when the answer names a tail, FAILURE
+    when it does not (or none came)."""
 
     stage = QuestionKind.OPEN
 
@@ -475,7 +476,7 @@ class AskOpen(_FollowUp):
 
         g = conv.guess
         return make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
-                         detection_id=g.detection_id)
+                         detection_id=g.detection_id, known=tuple(self.ctx.kb.known_tails(g.head, g.relation)))
 
     @override
     def _settles(self, conv: Conversation) -> bool:

@@ -40,3 +40,17 @@ def test_a_guess_whose_head_and_relation_is_closed_is_never_asked(make_robot):
     assert phases.answer_held(ctx, "mug.o", "ObjUsedTo", "drink.a")  # closed: any tail
     assert not phases.answer_held(ctx, "mug.o", "ObjCanBe", "wash.a")
 
+
+def test_the_open_question_after_a_no_says_the_tails_the_robot_knows(make_robot):
+    from .conftest import tick_until
+
+    ctx, tree, _ = make_robot(FakeWorld([mug_on_counter()] * 6), ScriptedHuman(["no", "I don't know"] * 6))
+    onto = ctx.ontology
+    for rel in onto.relations_with_domain(onto.kind_of("mug.o")):  # one known tail of every relation
+        tail = next(e.key for e in onto.entities_of_kind(rel.range) if e.key != "mug.o")
+        ctx.kb.add_fact(Fact("mug.o", rel.name, tail, "prior", session=0))
+    tick_until(ctx, tree, lambda: sum(q.kind == "open" for q in ctx.human.asked) >= 2, limit=4000)
+    opens = [q for q in ctx.human.asked if q.kind == "open"]
+    for q in opens:
+        assert q.known and set(q.known) == ctx.kb.known_tails(q.head, q.relation)
+        assert q.text.startswith(("Besides", "Where else", "What else", "Which other"))
