@@ -45,6 +45,25 @@ def new_id(session: int, prefix: str = "q") -> str:
     return f"{prefix}{session}-{_PROCESS}-{next(_ids)}"
 
 
+def id_prefix(question_id: str) -> str:
+    """The letters an id starts with ("q", or "m" for an "Anything else?"): a question that
+    follows up on another (a check-back, the same question asked again) keeps them."""
+    return question_id[:len(question_id) - len(question_id.lstrip("abcdefghijklmnopqrstuvwxyz"))] or "q"
+
+
+ANYTHING_ELSE = "Anything else?"
+"""The follow-up asked after an answer that named something new."""
+
+
+def make_anything_else(head: str, relation: str, known: tuple[str, ...], *, session: int = 0,
+                       detection_id: str | None = None, prefix: str = "m") -> Question:
+    """'Anything else?' about (head, relation), after an answer that named a tail: an open
+    question whose ``known`` tails (what the robot holds now, the one just named too) the person
+    leaves out. Its id starts with ``prefix``, which marks a follow-up in the KB's record."""
+    return Question(new_id(session, prefix=prefix), QuestionKind.OPEN, ANYTHING_ELSE, head, relation, None, session,
+                    detection_id, tuple(sorted(known)))
+
+
 @dataclass(frozen=True)
 class Question:
     """One question; ``tail`` is the guessed tail (yes_no), the candidate (check_back) or None (open)."""
@@ -126,8 +145,8 @@ def make_check_back(candidate_key: str, question: Question, ontology: Ontology, 
     else:
         name = f"the {label}" if rel.range.name in THINGS else f'"{label}"'
         text = f"Did you mean {name}?"
-    return Question(id or new_id(question.session), QuestionKind.CHECK_BACK, text, question.head, rel.name,
-                    candidate_key, question.session, question.detection_id)
+    return Question(id or new_id(question.session, prefix=id_prefix(question.id)), QuestionKind.CHECK_BACK, text,
+                    question.head, rel.name, candidate_key, question.session, question.detection_id, question.known)
 
 
 def say_back(head: str, relation: str, tail: str, ontology: Ontology) -> str:

@@ -14,6 +14,7 @@ The memory::
     dont_know     (class, relation) -> who answered "I don't know" to its open question
     unanswerable  (class, relation) nobody could answer: not asked again
     complete      (class, relation) a person answered with a tail the robot already knew
+    follow_ups    "Anything else?" asked, and follow_ups_new those whose answer named a new tail
 
 What a replay cannot know, because the KB's answers do not say it (the cases are rare; see
 docs/robot.md, "Phase C"): the guess of a dialogue whose yes/no answer named a tail only loosely
@@ -39,6 +40,13 @@ RETRY_WORTH = 0.25
 """... while asking someone else after an "I don't know" pays: the share of such second askings
 that got an answer, (answered + 1) / (asked + 2), at least this. Members of a household mostly
 know the same things; where nobody knows, the robot learns to stop asking round."""
+FOLLOW_UP_WORTH = 0.25
+"""Ask "Anything else?" after an answer that named something new while the share of such
+follow-ups that named a new tail, (new + 1) / (asked + 2), is at least this (as for asking a
+second person, :data:`RETRY_WORTH`)."""
+FOLLOW_UP_ID_PREFIX = "m"
+"""The id of an "Anything else?" starts with this (its record's kind is "open"): a replay
+tells a follow-up from a dialogue's first open question by it."""
 NAMES_A_TAIL = frozenset({Outcome.CONFIRMED, Outcome.CORRECTED})
 """Outcomes of an answer that named a tail (the guess's, or another)."""
 OPEN_QUESTION_FOLLOWS = frozenset({Outcome.REJECTED, Outcome.UNKNOWN})
@@ -65,6 +73,7 @@ class Answer:
     fact: Triple | None = None
     known: bool = False
     verify: bool = False
+    follow_up: bool = False  # the answer to an "Anything else?"
 
     @property
     def final(self) -> bool:
@@ -92,7 +101,8 @@ class Answer:
         guess = (qa.head, qa.relation, qa.tail) if kind is QuestionKind.YES_NO and qa.head and qa.relation \
             and qa.tail else None
         return Answer(kind, outcome, qa.head, qa.relation, person, guess, fact,
-                      known=fact is not None and fact in given, verify=qa.group == Group.VERIFY)
+                      known=fact is not None and fact in given, verify=qa.group == Group.VERIFY,
+                      follow_up=kind is QuestionKind.OPEN and qa.question_id.startswith(FOLLOW_UP_ID_PREFIX))
 
 
 class AnswerRecord(Protocol):
@@ -133,6 +143,8 @@ class DialogueMemory:
     dont_know: dict[Pair, set[str]] = field(default_factory=dict)
     retries: int = 0  # answers to a (class, relation) someone else had answered "I don't know" to ...
     retries_answered: int = 0  # ... and of those, the ones that were not "I don't know" again
+    follow_ups: int = 0  # answers to "Anything else?" ...
+    follow_ups_new: int = 0  # ... and of those, the ones that named a tail the robot did not know
     _pending: Triple | None = None  # the guess whose open question is being answered
     _unread: tuple[QuestionKind, Triple | None] | None = None  # the last answer, when it was not read
 
@@ -143,6 +155,11 @@ class DialogueMemory:
     def retry_pays(self) -> bool:
         """Whether to ask another member after an "I don't know" (see :data:`RETRY_WORTH`)."""
         return (self.retries_answered + 1) / (self.retries + 2) >= RETRY_WORTH
+
+    def follow_up_pays(self) -> bool:
+        """Whether to ask "Anything else?" after an answer that named something new (see
+        :data:`FOLLOW_UP_WORTH`)."""
+        return (self.follow_ups_new + 1) / (self.follow_ups + 2) >= FOLLOW_UP_WORTH
 
     def record(self, a: Answer) -> None:
         """The one rule set: what one answer changes in the memory."""
@@ -155,6 +172,10 @@ class DialogueMemory:
             self._unread = None if self._unread == unread else unread
             return
         self._unread = None
+        if a.follow_up:
+            self.follow_ups += 1
+            if a.outcome in NAMES_A_TAIL and a.fact is not None and not a.known:
+                self.follow_ups_new += 1
         guess = a.guess
         if guess is None and a.kind is not QuestionKind.YES_NO and self._pending is not None \
                 and self._pending[:2] == (a.head, a.relation):
@@ -204,7 +225,8 @@ class DialogueMemory:
                 given.add(later.pop(0)[0])
             a = Answer.from_record(qa, given, last_fact)
             again = memory._unread is not None and memory._unread == (a.kind, a.guess)  # the question asked again
-            if a.kind is not QuestionKind.CORRECTION and not a.verify and a.head and a.relation and not again and (
+            if a.kind is not QuestionKind.CORRECTION and not a.verify and not a.follow_up and a.head and a.relation \
+                    and not again and (
                     a.kind is QuestionKind.YES_NO or memory._pending is None
                     or memory._pending[:2] != (a.head, a.relation)):
                 memory.asking(a.head, a.relation)  # a dialogue's first answer

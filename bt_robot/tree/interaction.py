@@ -87,7 +87,8 @@ class Conversation:
     ``text`` and ``parsed`` its answer (``timed_out``: none came); ``hedged``: the last answer
     parsed was hedged ("I think so"); ``verdict``: the person's judgement of the guess;
     ``tail``: the tail to store once named for sure; ``outcome``: how it ended (None while under
-    way).
+    way); ``follow_up``: the question is an "Anything else?"; ``stored_new``: the last answer
+    stored a tail new to the robot.
     """
 
     guess: Guess
@@ -101,6 +102,8 @@ class Conversation:
     verdict: Verdict = Verdict.UNANSWERED
     tail: str | None = None
     outcome: Outcome | None = None
+    follow_up: bool = False  # the question asked last is an "Anything else?"
+    stored_new: bool = False  # the answer stored last named a tail new to the robot
 
     def __repr__(self) -> str:
         g = self.guess
@@ -144,7 +147,8 @@ class _Step(RobotBehaviour):
         g, question, asked_at = conv.guess, conv.question, conv.asked_at
         memory = self.ctx.memory
         retries = memory.retries, memory.retries_answered
-        stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, g, hedged=conv.hedged)
+        stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, None if conv.follow_up else g,
+                                     hedged=conv.hedged, follow_up=conv.follow_up)
         if memory.retries > retries[0]:  # someone else had not known: did this one?
             self.ctx.count("dont_know_retries")
             if memory.retries_answered > retries[1]:
@@ -166,13 +170,17 @@ class _Step(RobotBehaviour):
         if self.ctx.live is not None:
             self._publish(stored, outcome, fact, g)
         self.ctx.count(f"outcome_{outcome}")
-        # the person's verdict on the guess, by the guess's source
-        self.ctx.count(f"{g.source}_{conv.verdict}")
-        if g.findable:  # simulated person: the question had something to find
+        if conv.follow_up:  # an "Anything else?": no verdict on the guess
+            self.ctx.count("follow_ups")
+            if stored.new and stored.fact is not None:
+                self.ctx.count("follow_ups_new")
+        else:  # the person's verdict on the guess, by the guess's source
+            self.ctx.count(f"{g.source}_{conv.verdict}")
+        if g.findable and not conv.follow_up:  # simulated person: the question had something to find
             self.ctx.count("findable_questions")
             if conv.verdict is Verdict.CONFIRMED:
                 self.ctx.count("findable_confirmed")
-        self._update_conv(outcome=outcome)
+        self._update_conv(outcome=outcome, stored_new=bool(stored.new and stored.fact is not None))
         self.bb.set(K.OUTCOME, outcome)
         self.bb.set(K.ACTIVITY, "exploring")
         self.feedback_message = str(outcome)
@@ -261,13 +269,14 @@ class _Asking(_Step):
 
     def _ask_again(self, text: str) -> None:
         """Records ``text`` (to the question asked) as unparsed and asks the question once more."""
-        from bt_robot.hri.questions import new_id
+        from bt_robot.hri.questions import id_prefix, new_id
 
         q, conv = self._question, self.conv
         assert q is not None
-        phases.store_answer(self.ctx, q, text, Outcome.UNPARSED, None, self._asked_at, conv.guess)
+        phases.store_answer(self.ctx, q, text, Outcome.UNPARSED, None, self._asked_at,
+                            None if conv.follow_up else conv.guess, follow_up=conv.follow_up)
         self.ctx.count("asked_again")
-        again = dataclasses.replace(q, id=new_id(q.session), text=f"{SORRY} {q.text}")
+        again = dataclasses.replace(q, id=new_id(q.session, prefix=id_prefix(q.id)), text=f"{SORRY} {q.text}")
         self._pose(again, again=True)
         self._update_conv(question=again, asked_at=self._asked_at)
         self.feedback_message = "not understood: asked again"
@@ -546,6 +555,55 @@ class StoreTail(_Step):
                             conv.text)
 
 
+class MorePays(_Step):
+    """SUCCESS when the answer stored last named a tail new to the robot, (class, relation) is
+    not closed, and asking "Anything else?" still pays (the run's share of follow-ups that named
+    a new tail, :meth:`~bt_robot.tree.dialogue.DialogueMemory.follow_up_pays`); FAILURE ends the
+    follow-ups."""
+
+    def __init__(self, ctx: RobotContext, name: str = "MorePays?"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        conv = self.conv
+        g = conv.guess
+        if not conv.stored_new or g.source == Group.VERIFY or phases.closed(self.ctx, g.head, g.relation):
+            return Status.FAILURE
+        return Status.SUCCESS if self.ctx.memory.follow_up_pays() else Status.FAILURE
+
+
+class AskMore(_FollowUp):
+    """Asks "Anything else?" about the guess's (class, relation) (the person leaves out every tail
+    the robot holds, the one just named too); RUNNING until answered; SUCCESS when the answer
+    names a tail, FAILURE when it does not (or none came)."""
+
+    stage = QuestionKind.OPEN
+
+    def __init__(self, ctx: RobotContext, name: str = "AnythingElse"):
+        super().__init__(name, ctx)
+
+    @override
+    def initialise(self) -> None:
+        self._update_conv(follow_up=True, stored_new=False, timed_out=False, hedged=False, tail=None, outcome=None,
+                          verdict=Verdict.UNANSWERED)
+        super().initialise()
+
+    @override
+    def _make(self, conv: Conversation) -> Question:
+        from bt_robot.hri.questions import make_anything_else
+        from bt_robot.tree.dialogue import FOLLOW_UP_ID_PREFIX
+
+        g = conv.guess
+        return make_anything_else(g.head, g.relation, tuple(self.ctx.kb.known_tails(g.head, g.relation)),
+                                  session=self.bb.get(K.SESSION), detection_id=g.detection_id,
+                                  prefix=FOLLOW_UP_ID_PREFIX)
+
+    @override
+    def _settles(self, conv: Conversation) -> bool:
+        return conv.named()
+
+
 class StoreUnanswered(_Step):
     """The follow-up brought no tail: stored as a timeout, an answer not understood (said so) or
     an "I don't know"; SUCCESS."""
@@ -577,6 +635,7 @@ def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
                 |   |-- SureOfTail (selector): Sure? | CheckBack
                 |   `-- StoreTail
                 `-- StoreUnanswered
+            `-- More                           "Anything else?" while it pays (:func:`more_subtree`)
 
     A yes stores the guess as human-confirmed. A no, or "I don't know", is recorded and the
     person asked for the right tail ("Where is the mug, then?"); a tail named ("no, the bedroom"
@@ -604,5 +663,32 @@ def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
                 ]),
                 StoreUnanswered(ctx),
             ]),
+            more_subtree(ctx),
         ]),
     ])
+
+
+def more_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
+    """"Anything else?" after an answer that named a tail new to the robot, again after each
+    answer that names another, while it pays; always SUCCESS::
+
+        More (FailureIsSuccess, Repeat until failure)
+        `-- AnythingElse? (sequence)
+            |-- MorePays?
+            `-- (selector)
+                |-- (sequence): AnythingElse -> MoreSure? | MoreCheckBack -> StoreMore
+                `-- StoreNoMore
+    """
+    seq, sel = py_trees.composites.Sequence, py_trees.composites.Selector
+    once = seq("AnythingElse?", memory=True, children=[
+        MorePays(ctx),
+        sel("MoreAnswer", memory=True, children=[
+            seq("MoreNamed", memory=True, children=[
+                AskMore(ctx), sel("SureOfMore", memory=True, children=[SureOfTail(ctx, "MoreSure?"),
+                                                                        CheckBack(ctx, "MoreCheckBack")]),
+                StoreTail(ctx, "StoreMore"),
+            ]),
+            StoreUnanswered(ctx, "StoreNoMore"),
+        ]),
+    ])
+    return py_trees.decorators.FailureIsSuccess("More", py_trees.decorators.Repeat("MoreLoop", once, num_success=-1))

@@ -205,12 +205,15 @@ def seen_tails(ctx: RobotContext, head: str, relation: str) -> set[str]:
 
 
 def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: Outcome,
-                 fact: tuple[str, str, str] | None, asked_at, guess_: Guess | None, hedged: bool = False) -> Stored:
+                 fact: tuple[str, str, str] | None, asked_at, guess_: Guess | None, hedged: bool = False,
+                 follow_up: bool = False) -> Stored:
     """Phase C's write: the answer, what it says, and the fact it produced if the robot believes
     it, in ONE atomic KB write (with any held fact its evidence retracts and the belief graph's
     changed rows, bt_robot.tree.believing).
 
     Only after the write returned is the fact reported (said back, counted, published).
+    ``follow_up``: the answer is to an "Anything else?" (``guess_`` None: it says nothing of the
+    guess).
     """
     from bt_robot.belief import Claim
     from bt_robot.kb import QA, Fact
@@ -218,7 +221,9 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
 
     outcome = Outcome(outcome)
     # whether a correction names a tail the robot already held (read before the write)
-    known = outcome is Outcome.CORRECTED and fact is not None and fact[2] in ctx.kb.known_tails(fact[0], fact[1])
+    # (and whether a follow-up's named tail was held: a follow-up counts as new only when not)
+    known = (outcome is Outcome.CORRECTED or follow_up) and fact is not None \
+        and fact[2] in ctx.kb.known_tails(fact[0], fact[1])
     now = ctx.world.clock.now
     session = ctx.kb.current_session
     person = ctx.human.name
@@ -237,7 +242,10 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         elif named_group is Group.OPEN and fact is not None and fact[1] in EXPERIENCE_RELATIONS \
                 and fact[2] in seen_tails(ctx, fact[0], fact[1]):
             named_group = Group.EXPERIENCE
-    believed = fact is not None and (judgement is None or judgement.hold == fact)
+    # believed: held by this answer's evidence, or held already (an answer that names a held
+    # person-given triple again affirms it; it is not doubted)
+    believed = fact is not None and (judgement is None or judgement.hold == fact
+                                     or (ctx.beliefs is not None and fact in ctx.beliefs.held))
     fact_rec = None
     if believed and fact is not None:
         fact_rec = Fact(fact[0], fact[1], fact[2], outcome.source, session=session, time=now, person=person,
@@ -262,7 +270,7 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     ctx.memory.record(Answer(kind, outcome, question.head,
                              question.relation, person,
                              (guess_.head, guess_.relation, guess_.tail) if guess_ is not None else None, fact, known,
-                             verify=guess_ is not None and guess_.source == Group.VERIFY))
+                             verify=guess_ is not None and guess_.source == Group.VERIFY, follow_up=follow_up))
     new = bool(was_new) if fact_rec is not None else False
     statement = None
     doubted = fact is not None and not believed

@@ -54,3 +54,40 @@ def test_the_open_question_after_a_no_says_the_tails_the_robot_knows(make_robot)
     for q in opens:
         assert q.known and set(q.known) == ctx.kb.known_tails(q.head, q.relation)
         assert q.text.startswith(("Besides", "Where else", "What else", "Which other"))
+
+
+def test_anything_else_follows_a_new_tail_again_after_each_new_one_and_is_a_question(make_robot):
+    from bt_robot.tree import context as K
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    from .conftest import memory_state, tick_until
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]),
+                               ScriptedHuman(["no", "the bedroom", "the bathroom", "nothing else"]),
+                               facts_per_session=5)  # no training session between the answers
+    tick_until(ctx, tree, lambda: len(ctx.human.asked) >= 4 and bb.get(K.OUTCOME) == "unknown", limit=4000)
+    yes_no, open_, more1, more2 = ctx.human.asked[:4]
+    assert (more1.text, more2.text) == ("Anything else?", "Anything else?")
+    assert more1.relation == more2.relation == yes_no.relation
+    assert set(more2.known) - set(more1.known)  # the tail named to the first is left out of the second
+    rows = [qa for qa in ctx.kb.answers() if qa.question_id.startswith("m")]
+    assert len(rows) == 2 and [qa.outcome for qa in rows] == ["corrected", "unknown"]  # each a row of qa.jsonl
+    assert ctx.memory.follow_ups == 2 and ctx.memory.follow_ups_new == 1
+    assert (yes_no.head, yes_no.relation) in ctx.unanswerable  # "nothing else": closed
+    assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)  # a resume: the same
+
+
+def test_anything_else_is_not_asked_once_it_stops_paying(make_robot):
+    from bt_robot.tree import context as K
+
+    from .conftest import tick_until
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["no", "the bedroom", "the bathroom"]))
+    ctx.memory.follow_ups, ctx.memory.follow_ups_new = 8, 1  # (1 + 1) / (8 + 2) = 0.2 < 0.25
+    assert not ctx.memory.follow_up_pays()
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "corrected", limit=4000)
+    for _ in range(40):
+        tree.tick()
+    assert all(q.text != "Anything else?" for q in ctx.human.asked)
+    ctx.memory.follow_ups_new = 2  # 3 / 10 pays again
+    assert ctx.memory.follow_up_pays()

@@ -61,8 +61,9 @@ def test_dont_know_to_a_guess_is_not_no_the_robot_asks_for_the_answer(make_robot
     # rejected, only not asked again, and the person may still name the answer
     ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["I don't know", "the bedroom"]))
     tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "corrected")
-    yes_no, open_ = ctx.human.asked
+    yes_no, open_, more = ctx.human.asked  # the bedroom was new: "Anything else?" follows
     assert (yes_no.kind, open_.kind) == ("yes_no", "open") and open_.relation == yes_no.relation
+    assert more.text == "Anything else?" and more.relation == yes_no.relation and "bedroom.r" in more.known
     assert (yes_no.head, yes_no.relation, yes_no.tail) in ctx.undecided
     assert (yes_no.head, yes_no.relation, yes_no.tail) not in ctx.rejected
     assert human_facts(ctx)[0][2] == "bedroom.r"
@@ -140,7 +141,7 @@ def test_a_new_entity_confirmed_on_a_check_back_is_added_and_stored(make_robot):
     # a bare unknown name to the yes/no question is an unsure correction: the robot checks back
     ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["zorblax", "yes"]))
     tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) in ("corrected", "unknown", "unparsed", "confirmed"))
-    assert [q.kind for q in ctx.human.asked] == ["yes_no", "check_back"]
+    assert [q.kind for q in ctx.human.asked] == ["yes_no", "check_back", "open"]  # then "Anything else?"
     assert bb.get(K.OUTCOME) == "corrected"
     (stored,) = human_facts(ctx)
     assert stored[2].startswith("zorblax.")
@@ -388,13 +389,15 @@ def test_a_person_who_knows_nothing_leaves_nothing_stored_and_closes_each_pair(m
 def test_a_resume_rebuilds_the_memory_the_live_dialogue_built_from_the_same_answers(make_robot):
     from bt_robot.tree.dialogue import DialogueMemory
 
-    # yes; "I don't know" twice; no then "I don't know"; silence (a tail named: the household test)
-    script = ["yes", "I don't know", "no idea", "no", "I don't know", None]
+    # yes, and "nothing else" to "Anything else?"; "I don't know" twice; no then "I don't know";
+    # silence (a tail named: the household test)
+    script = ["yes", "nothing else", "I don't know", "no idea", "no", "I don't know", None]
     ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(script), answer_timeout=5.0)
-    tick_until(ctx, tree, lambda: ctx.counters.get("questions", 0) >= 4, limit=6000)
+    tick_until(ctx, tree, lambda: ctx.counters.get("questions", 0) >= 5, limit=6000)
     outcomes = {qa.outcome for qa in ctx.kb.answers()}
     assert {"confirmed", "rejected", "unknown", "timeout"} <= outcomes
     assert ctx.memory.rejected and ctx.memory.undecided and ctx.memory.unanswerable
+    assert ctx.memory.follow_ups == 1 and ctx.memory.follow_ups_new == 0
     assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)
 
 
@@ -421,4 +424,9 @@ def test_the_dialogue_is_a_subtree_whose_steps_show_where_the_conversation_stand
     tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "corrected")
     s = statuses(tree)
     assert s["StoreTail"] == "SUCCESS" and s["Sure?"] == "SUCCESS" and s["CheckBack"] == "INVALID"
-    assert bb.get(K.CONVERSATION).outcome == "corrected"
+    # the bedroom was new: the same conversation goes on with "Anything else?" (under way again)
+    conv = bb.get(K.CONVERSATION)
+    assert s["MorePays?"] == "SUCCESS" and s["AnythingElse"] == "RUNNING"
+    assert conv.follow_up and conv.outcome is None and conv.question.text == "Anything else?"
+    tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "timeout")  # the script has no more answers
+    assert statuses(tree)["StoreNoMore"] == "SUCCESS" and bb.get(K.CONVERSATION).outcome == "timeout"
