@@ -98,6 +98,7 @@ class RunConfig:
     human_dont_know_rate: float = field(default=0.05, metadata=within(0, 1))  # simulated human: share of "I don't know"
     human_delay: tuple[float, float] = field(default=(1.0, 4.0), metadata=within(0, 3600))  # simulated human: answer delay, simulated seconds
     human_silence_rate: float = field(default=0.0, metadata=within(0, 1))  # simulated human: share of questions never answered
+    human_lists: int = field(default=1, metadata=within(1, 20))  # simulated human: at most this many tails in one open answer (1: one, as before)
     # simulated human: judges every guess by what she knows (the household graph and the scene),
     # so a guess about what neither says anything on gets "no"; false: "I don't know" instead
     human_closed_world: bool = True

@@ -8,7 +8,10 @@
 * ``unknown`` — the person does not know ("no idea", "dunno"), or, to an open question, knows
   nothing more ("nothing else", "that's all"): store nothing.
 * ``entity`` — (open questions) a known entity of the relation's range kind; ``sure`` is False
-  when it was matched loosely (a typo, two candidates), and the caller should check back.
+  when it was matched loosely (a typo, two candidates), and the caller should check back. An
+  answer that lists several ("to drink and to pour", "in the kitchen or on the dining table":
+  exact names joined by "and", "or", a comma ...) names the first as ``entity`` and the others as
+  ``more``, all sure.
 * ``new_entity`` — (open questions) a thing of the right kind the ontology lacks; ``entity`` is
   the key it would get (``garage.r``), NOT yet added (``Ontology.add_entity`` does that), and
   ``sure`` is False: the robot checks a word it does not know back before it makes it an entity.
@@ -66,6 +69,7 @@ class ParsedAnswer:
     new: bool = False  # entity is not in the ontology yet (kind new_entity, or a no's correction)
     hedged: bool = False  # "I think", "maybe": the person was not certain
     candidates: tuple[str, ...] = field(default=())  # other keys the text may have meant
+    more: tuple[str, ...] = field(default=())  # (open) further tails an answer listing several named
     note: str = ""  # why, for unparsed and loose matches
     text: str = ""  # the answer as given
 
@@ -410,8 +414,32 @@ def _closed(raw, tokens, q, ontology, index, positive, mentions, polarity, unkno
     return _unparsed(raw, tokens, q, ontology, "yes or no")
 
 
+LIST_WORDS = frozenset("and or also plus too as well then".split())
+"""Words that may stand between the names of a list ("to drink and to pour"), besides the
+relation's own small words ("to", "in", "on", "the", "a")."""
+
+
+def _listed(tokens: list[str], positive: list[Mention], comma: bool = False) -> tuple[str, ...] | None:
+    """The keys of an answer that lists several names, in order: each an exact mention, no two of
+    one key, with only list words, articles and prepositions between them, and a list word (or
+    comma, which the words drop: ``comma``, the text has one) between each two. None when it is no
+    list."""
+    exact = sorted((m for m in positive if m.score >= 1.0), key=lambda m: m.start)
+    if len(exact) < 2 or len(exact) != len(positive) or len({m.key for m in exact}) != len(exact):
+        return None
+    small = LIST_WORDS | {"to", "in", "on", "the", "a", "an", "some", "it", "you", "can", "is", "be", "made", "of"}
+    for a, b in zip(exact, exact[1:]):
+        between = tokens[a.end:b.start]
+        if a.end > b.start or not all(w in small for w in between) or (not comma and not LIST_WORDS & set(between)):
+            return None
+    return tuple(m.key for m in exact)
+
+
 def _open(raw, tokens, q, ontology, index, positive, mentions, polarity, unknown_at, hedged, exclude) -> ParsedAnswer:
-    """open: a name of the range kind, known or new."""
+    """open: a name of the range kind, known or new; or a list of known ones."""
+    listed = _listed(tokens, positive, "," in raw) if unknown_at is None else None
+    if listed is not None:
+        return ParsedAnswer(AnswerKind.ENTITY, listed[0], hedged=hedged, more=listed[1:], text=raw)
     key, others = _pick(positive, None)
     if key is not None:
         return ParsedAnswer(AnswerKind.ENTITY, key, sure=not others, hedged=hedged, candidates=others, text=raw)

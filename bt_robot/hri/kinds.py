@@ -37,6 +37,7 @@ class HumanSettings(Protocol):
     human_delay: tuple[float, float]
     human_silence_rate: float
     human_closed_world: bool
+    human_lists: int
     seed: int
 
 
@@ -87,7 +88,8 @@ def simulated(setup: HumanSetup) -> Human:
     return SimulatedHuman(setup.truth, setup.ontology, error_rate=c.human_error_rate,
                           dont_know_rate=c.human_dont_know_rate,
                           delay=(float(c.human_delay[0]), float(c.human_delay[1])),
-                          silence_rate=c.human_silence_rate, seed=c.seed, closed_world=bool(c.human_closed_world))
+                          silence_rate=c.human_silence_rate, seed=c.seed, closed_world=bool(c.human_closed_world),
+                          lists=int(getattr(c, "human_lists", 1)))
 
 
 @human_kind("terminal", wall_clock=True)

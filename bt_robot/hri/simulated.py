@@ -2,7 +2,9 @@
 
 Seeded and deterministic. ``error_rate``: the share of answers that are wrong (a yes for a false
 guess, a no for a true one, a wrong name); ``dont_know_rate``: the share of "I don't know";
-``silence_rate``: the share of questions never answered; ``delay``: (min, max) simulated seconds
+``silence_rate``: the share of questions never answered; ``lists``: at most this many tails
+named in one answer to an open question ("to drink and to pour"; 1, the default: one, as before;
+above 1, a seeded draw of 1 to ``lists`` of the tails she knows and the question leaves open); ``delay``: (min, max) simulated seconds
 before an answer arrives; ``typo_rate``: the share of names typed with a letter missing (which
 makes the robot check back); ``correction_rate``: the share of "no"s that name the right
 answer; ``closed_world``: what the truth lacks is false (a yes/no guess about a (head, relation)
@@ -26,6 +28,7 @@ from dataclasses import dataclass
 
 from bt_robot.hri.questions import Question
 from bt_robot.hri.truth import HouseholdTruth
+from bt_robot.language.english import join_and
 from bt_robot.ontology import Ontology
 
 YES = ("yes", "yep", "yeah", "sure is", "correct", "that's right", "yes, {ans}", "uh huh", "of course", "Yes.",
@@ -58,6 +61,7 @@ class SimAnswer:
     meant: str  # "yes" | "no" | "unknown" | "entity" | "silent"
     entity: str | None  # the tail named or confirmed
     truthful: bool  # False when the error rate made this answer wrong
+    more: tuple[str, ...] = ()  # further tails an answer listing several named
 
 
 class SimulatedHuman:
@@ -66,7 +70,7 @@ class SimulatedHuman:
     def __init__(self, truth: HouseholdTruth, ontology: Ontology, error_rate: float = 0.0,
                  dont_know_rate: float = 0.0, delay: tuple[float, float] = (2.0, 8.0), silence_rate: float = 0.0,
                  seed: int = 0, typo_rate: float = 0.0, correction_rate: float = 0.6, closed_world: bool = False,
-                 name: str = "simulated") -> None:
+                 name: str = "simulated", lists: int = 1) -> None:
         for label, v in (("error_rate", error_rate), ("dont_know_rate", dont_know_rate),
                          ("silence_rate", silence_rate), ("typo_rate", typo_rate), ("correction_rate", correction_rate)):
             if not 0.0 <= v <= 1.0:
@@ -82,6 +86,11 @@ class SimulatedHuman:
         self.error_rate, self.dont_know_rate, self.silence_rate = error_rate, dont_know_rate, silence_rate
         self.delay, self.typo_rate, self.correction_rate = delay, typo_rate, correction_rate
         self.closed_world = closed_world
+        if not isinstance(lists, int) or lists < 1:
+            from bt_robot.errors import UserError
+
+            raise UserError(f"simulated human: lists={lists!r} must be a whole number of at least 1")
+        self.lists = lists  # at most this many tails named in one answer to an open question
         self.rng = random.Random(seed)
         self.log: list[SimAnswer] = []
         self._pending: tuple[float, SimAnswer] | None = None
@@ -127,6 +136,11 @@ class SimulatedHuman:
             if tail is None:
                 return SimAnswer(q.id, rng.choice(DONT_KNOW), "unknown", None, True)
             form = rng.choice(OPEN)
+            extra = self._more(true_tails, tail, q) if not wrong and self.lists > 1 else []
+            if extra:  # "to drink and to pour": each named as she names one
+                names = [ANSWER_FORM.get(q.relation, "{t}").replace("{t}", self._name(t)) for t in (tail, *extra)]
+                return SimAnswer(q.id, form.replace("{bare}", "{ans}").replace("{ans}", join_and(names)), "entity",
+                                 tail, True, tuple(extra))
             return SimAnswer(q.id, self._fill(form, q, tail), "entity", tail, not wrong)
         guess_true = q.tail in true_tails
         says_yes = guess_true != wrong
@@ -138,6 +152,15 @@ class SimulatedHuman:
         if correction is None:
             return SimAnswer(q.id, rng.choice(NO), "no", None, not wrong)
         return SimAnswer(q.id, self._fill(rng.choice(NO_WITH), q, correction), "no", correction, not wrong)
+
+    def _more(self, tails: list[str], first: str | None, q: Question) -> list[str]:
+        """The further true tails an answer lists after ``first``: 0 to ``lists - 1`` of the
+        others, as many as the seeded draw gives."""
+        rest = sorted(t for t in tails if t != first)
+        if not rest:
+            return []
+        n = self.rng.randint(0, min(self.lists - 1, len(rest)))
+        return self.rng.sample(rest, n)
 
     def _pick(self, tails: list[str], q: Question | None = None) -> str | None:
         """A true tail; this home's (the scene's) four times out of five when it has any."""

@@ -267,8 +267,10 @@ class KnowledgeBase:
 
     def record_answer(self, qa: QA, fact: Fact | None = None, *,
                       retract: Iterable[Triple] = (), beliefs: Iterable[BeliefRow] = (),
-                      reliabilities: Iterable[tuple[str, float, float, int]] = ()) -> bool:
-        """Stores an answered question and the fact it produced (if any) in ONE atomic write,
+                      reliabilities: Iterable[tuple[str, float, float, int]] = (),
+                      more: Iterable[Fact] = ()) -> bool:
+        """Stores an answered question and the fact it produced (if any; ``more``: the further
+        facts an answer listing several produced, each linked alike) in ONE atomic write,
         with what the answer changed in the robot's beliefs: held person-given triples to ``retract`` (their records kept as
         ``bt:RetractedFact``, retracted by this question), the belief graph's rows of ``beliefs``
         (replaced) and each person's estimated ``reliabilities`` (name, sensitivity,
@@ -276,6 +278,8 @@ class KnowledgeBase:
         q, g, quads = self._qa_quads(qa)
         with self._lock:
             new = self._produced(q, g, fact, quads)
+            for f in more:
+                self._produced(q, g, f, quads)
             deletes: list[str] = []
             for triple in retract:
                 d, extra = self._retraction(triple, q)

@@ -102,6 +102,7 @@ class Conversation:
     verdict: Verdict = Verdict.UNANSWERED
     tail: str | None = None
     outcome: Outcome | None = None
+    more: tuple[str, ...] = ()  # further tails an answer listing several named ("to drink and to pour")
     follow_up: bool = False  # the question asked last is an "Anything else?"
     stored_new: bool = False  # the answer stored last named a tail new to the robot
 
@@ -140,15 +141,16 @@ class _Step(RobotBehaviour):
         return conv
 
     def _finish(self, outcome: Outcome, fact: tuple[str, str, str] | None, text: str | None,
-                reply: str | None = None) -> Status:
-        """Stores the conversation's last answer with ``outcome``, says back what was stored (or
-        ``reply`` when nothing was), counts and logs it: the conversation ends (SUCCESS)."""
+                reply: str | None = None, more: tuple[str, ...] = ()) -> Status:
+        """Stores the conversation's last answer with ``outcome`` (and the further tails ``more``
+        it listed), says back what was stored (or ``reply`` when nothing was), counts and logs
+        it: the conversation ends (SUCCESS)."""
         conv = self.conv
         g, question, asked_at = conv.guess, conv.question, conv.asked_at
         memory = self.ctx.memory
         retries = memory.retries, memory.retries_answered
         stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, None if conv.follow_up else g,
-                                     hedged=conv.hedged, follow_up=conv.follow_up)
+                                     hedged=conv.hedged, follow_up=conv.follow_up, more=more)
         if memory.retries > retries[0]:  # someone else had not known: did this one?
             self.ctx.count("dont_know_retries")
             if memory.retries_answered > retries[1]:
@@ -161,18 +163,20 @@ class _Step(RobotBehaviour):
         said = " ".join(self.ctx.transcript) or (question.text if question else "")
         self.ctx.log(f"[s{self.bb.get(K.SESSION)} q{self.ctx.counters['questions']}] {said} -> {outcome}"
                      + (f": {said_back}" if said_back else "") + src
-                     + (f" stored=({', '.join(stored.fact)})" if stored.new and stored.fact else ""))
+                     + (f" stored=({', '.join(stored.fact)})" if stored.new and stored.fact else "")
+                     + "".join(f" stored=({', '.join(f)})" for f in stored.more_new))
         self.ctx.transcript.clear()
         if stored.fact is not None and not stored.doubted:
             self.ctx.last_stored = stored.fact
-        if stored.new and stored.fact is not None:
-            self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + 1)
+        n_new = int(stored.new and stored.fact is not None) + len(stored.more_new)
+        if n_new:
+            self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + n_new)
         if self.ctx.live is not None:
             self._publish(stored, outcome, fact, g)
         self.ctx.count(f"outcome_{outcome}")
         if conv.follow_up:  # an "Anything else?": no verdict on the guess
             self.ctx.count("follow_ups")
-            if stored.new and stored.fact is not None:
+            if n_new:
                 self.ctx.count("follow_ups_new")
         else:  # the person's verdict on the guess, by the guess's source
             self.ctx.count(f"{g.source}_{conv.verdict}")
@@ -180,7 +184,7 @@ class _Step(RobotBehaviour):
             self.ctx.count("findable_questions")
             if conv.verdict is Verdict.CONFIRMED:
                 self.ctx.count("findable_confirmed")
-        self._update_conv(outcome=outcome, stored_new=bool(stored.new and stored.fact is not None))
+        self._update_conv(outcome=outcome, stored_new=bool(n_new))
         self.bb.set(K.OUTCOME, outcome)
         self.bb.set(K.ACTIVITY, "exploring")
         self.feedback_message = str(outcome)
@@ -202,6 +206,7 @@ class _Step(RobotBehaviour):
             h, r, t = fact
             out.append(GraphFact(h, r, t, src, session, belief=stored.belief, person=person,
                                  status=BeliefStatus.DOUBTED))
+        out += [GraphFact(h, r, t, src, session, new=True, person=person) for h, r, t in stored.more_new]
         gone = list(stored.retracted)
         beliefs = self.ctx.beliefs
         if beliefs is not None and beliefs.policy.doubts:
@@ -503,7 +508,7 @@ class SureOfTail(_Step):
         parsed = self.conv.parsed
         if parsed is None or not parsed.sure:
             return Status.FAILURE
-        self._update_conv(tail=parsed.entity)
+        self._update_conv(tail=parsed.entity, more=parsed.more)
         return Status.SUCCESS
 
 
@@ -530,10 +535,10 @@ class CheckBack(_FollowUp):
         if p is None:
             return False
         if p.kind is AnswerKind.YES:  # may be new ("Is a garage a room?")
-            self._update_conv(tail=self._candidate)
+            self._update_conv(tail=self._candidate, more=())
             return True
         if p.kind in NAMED and p.entity and p.sure:
-            self._update_conv(tail=p.entity)
+            self._update_conv(tail=p.entity, more=())
             return True
         return False
 
@@ -550,9 +555,10 @@ class StoreTail(_Step):
         conv = self.conv
         g, key = conv.guess, conv.tail
         assert key is not None
-        phases.ensure_entity(self.ctx, key)
+        for t in (key, *conv.more):
+            phases.ensure_entity(self.ctx, t)
         return self._finish(Outcome.CONFIRMED if key == g.tail else Outcome.CORRECTED, (g.head, g.relation, key),
-                            conv.text)
+                            conv.text, more=conv.more)
 
 
 class MorePays(_Step):
@@ -585,7 +591,8 @@ class AskMore(_FollowUp):
 
     @override
     def initialise(self) -> None:
-        self._update_conv(follow_up=True, stored_new=False, timed_out=False, hedged=False, tail=None, outcome=None,
+        self._update_conv(follow_up=True, stored_new=False, timed_out=False, hedged=False, tail=None, more=(),
+                          outcome=None,
                           verdict=Verdict.UNANSWERED)
         super().initialise()
 

@@ -170,6 +170,7 @@ class Stored:
     doubted: bool = False  # the answer's fact is kept as an answer the robot doubts, not as a fact
     belief: float | None = None  # the robot's belief in the answer's fact
     retracted: tuple[tuple[str, str, str], ...] = ()  # held facts this answer's evidence retracted
+    more_new: tuple[tuple[str, str, str], ...] = ()  # the further facts a list answer stored, new ones
 
 
 SAYS_OF_GUESS = {Outcome.CONFIRMED: True, Outcome.REJECTED: False, Outcome.CORRECTED: False}
@@ -206,14 +207,16 @@ def seen_tails(ctx: RobotContext, head: str, relation: str) -> set[str]:
 
 def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: Outcome,
                  fact: tuple[str, str, str] | None, asked_at, guess_: Guess | None, hedged: bool = False,
-                 follow_up: bool = False) -> Stored:
+                 follow_up: bool = False, more: tuple[str, ...] = ()) -> Stored:
     """Phase C's write: the answer, what it says, and the fact it produced if the robot believes
     it, in ONE atomic KB write (with any held fact its evidence retracts and the belief graph's
     changed rows, bt_robot.tree.believing).
 
     Only after the write returned is the fact reported (said back, counted, published).
     ``follow_up``: the answer is to an "Anything else?" (``guess_`` None: it says nothing of the
-    guess).
+    guess). ``more``: the further tails of (head, relation) an answer listing several named ("to
+    drink and to pour"): each a claim, each believed one a fact of its own with the answer's
+    provenance, in the same write; the dialogue memory reads the answer by ``fact``, its first.
     """
     from bt_robot.belief import Claim
     from bt_robot.kb import QA, Fact
@@ -228,6 +231,8 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     session = ctx.kb.current_session
     person = ctx.human.name
     pairs = answer_claims(question, outcome, fact) if question.head and question.relation else []
+    more = tuple(t for t in more if fact is not None and t != fact[2])
+    pairs += [(t, True) for t in more if (t, True) not in pairs]
     asked_group = guess_.source if guess_ is not None and question.kind is QuestionKind.YES_NO else None
     judgement = None
     named_group = Group.OPEN if fact is not None and (asked_group is None or fact[2] != question.tail) else None
@@ -251,6 +256,7 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         fact_rec = Fact(fact[0], fact[1], fact[2], outcome.source, session=session, time=now, person=person,
                         question_id=question.id, detection_id=guess_.detection_id if guess_ else None,
                         confidence=round(judgement.belief, 4) if judgement and judgement.belief is not None else 1.0)
+    more_recs, more_new = _more_facts(ctx, fact, more, judgement, question, outcome, session, now, person, guess_)
     kind = question.kind.recorded  # a check-back belongs to the open question
     qa = QA(question_id=question.id, text=question.text, kind=kind, asked=asked_at, answer=answer_text,
             answered=now if answer_text is not None else None, person=person, outcome=outcome,
@@ -258,7 +264,7 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
             claims=tuple(pairs), hedged=hedged, group=asked_group, named_group=named_group)
     retract = tuple(judgement.retract) if judgement else ()
     was_new = ctx.kb.record_answer(qa, fact_rec, retract=retract, beliefs=judgement.rows if judgement else (),
-                                   reliabilities=judgement.reliabilities if judgement else ())
+                                   reliabilities=judgement.reliabilities if judgement else (), more=more_recs)
     if retract:
         forget = getattr(ctx.learner, "forget", None)
         if forget is not None:
@@ -288,7 +294,43 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
             statement = said
             if not new:
                 statement += " (I knew that already.)"
-    return Stored(outcome, fact if believed else None, statement, new, doubted, belief, retract)
+        for f in more_recs:  # a list answer: each further fact said back too
+            statement += " " + rel.statement(ctx.ontology.label(f.head), ctx.ontology.label(f.tail))
+    return Stored(outcome, fact if believed else None, statement, new, doubted, belief, retract, tuple(more_new))
+
+
+def _more_facts(ctx: RobotContext, fact, more: tuple[str, ...], judgement, question, outcome: Outcome, session: int,
+                now, person: str, guess_: Guess | None) -> tuple[list, list[tuple[str, str, str]]]:
+    """The fact records of a list answer's further tails that the robot believes (with the belief
+    model: those its evidence now holds; their rows join ``judgement.rows``), and those of them
+    new to the robot (read before the write)."""
+    from bt_robot.kb import Fact
+
+    if fact is None or not more:
+        return [], []
+    recs, new = [], []
+    rows = {r.triple: r for r in judgement.rows} if judgement is not None else {}
+    for t in more:
+        triple = (fact[0], fact[1], t)
+        belief = None
+        if ctx.beliefs is not None:
+            j = ctx.beliefs.judge([], triple)  # its claim is in already: is it held now?
+            for r in j.rows:
+                rows[r.triple] = r
+            if judgement is not None:
+                judgement.retract += [x for x in j.retract if x not in judgement.retract]
+            if not (j.hold == triple or triple in ctx.beliefs.held):
+                ctx.count("doubted")
+                continue
+            belief = j.belief
+        if t not in ctx.kb.known_tails(fact[0], fact[1]):
+            new.append(triple)
+        recs.append(Fact(*triple, outcome.source, session=session, time=now, person=person, question_id=question.id,
+                         detection_id=guess_.detection_id if guess_ else None,
+                         confidence=round(belief, 4) if belief is not None else 1.0))
+    if judgement is not None:
+        judgement.rows = list(rows.values())
+    return recs, new
 
 
 def apply_correction(ctx: RobotContext, text: str) -> str | None:

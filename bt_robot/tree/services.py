@@ -50,8 +50,10 @@ class TreeKB(Protocol):
 
     def record_answer(self, qa: QA, fact: Fact | None = None, *, retract: Iterable[Triple] = (),
                       beliefs: Iterable[BeliefRow] = (),
-                      reliabilities: Iterable[tuple[str, float, float, int]] = ()) -> bool:
-        """Stores an answer and the fact it produced in one atomic write; whether the fact was new."""
+                      reliabilities: Iterable[tuple[str, float, float, int]] = (),
+                      more: Iterable[Fact] = ()) -> bool:
+        """Stores an answer and the fact it produced (and a list answer's further ones) in one
+        atomic write; whether the fact was new."""
         ...
 
     def correct_fact(self, qa: QA, wrong: Triple, fact: Fact | None = None) -> tuple[int, bool]:

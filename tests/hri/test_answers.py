@@ -63,8 +63,9 @@ TABLE = [
     ("ktchen", R, "entity", "kitchen.r", False), ("bathrom", R, "entity", "bathroom.r", False),
     ("in the bedrom", R, "entity", "bedroom.r", False), ("ktchen", Q, "yes", "kitchen.r", False),
     ("on the cuonter", P, "entity", "countertop.l", False),
-    # two names: the first, not sure
-    ("bathroom or bedroom", R, "entity", "bathroom.r", False),
+    # two names as a list ("in the kitchen or on the dining table": both, issue 20): the first, sure,
+    # the other in ``more`` (tests/hri/test_besides.py); two names not joined as a list: not sure
+    ("bathroom or bedroom", R, "entity", "bathroom.r", True), ("the bathroom bedroom", R, "entity", "bathroom.r", False),
     # new things of the right kind
     ("the garage", R, "new_entity", "garage.r"), ("in the hallway I think", R, "new_entity", "hallway.r"),
     ("the toothbrush holder in the bathroom", P, "new_entity", "toothbrushholder.l"),

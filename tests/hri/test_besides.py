@@ -79,3 +79,41 @@ def test_nothing_else_to_an_open_question_is_an_i_dont_know(text):
 def test_a_name_after_nothing_else_is_still_read():
     q = make_open("mug.o", "ObjOnLoc", ONT, known=("countertop.l",))
     assert parse_answer("the shelf", q, ONT).entity == "shelf.l"
+
+
+@pytest.mark.parametrize("relation,text,tails", [
+    ("ObjUsedTo", "to pour and to empty", ("pour.a", "empty.a")),
+    ("ObjUsedTo", "pour, fill", ("pour.a", "fill.a")),
+    ("ObjInRoom", "in the kitchen or on the... no, in the bedroom", None),  # not a list: a correction
+    ("ObjInRoom", "in the kitchen or in the bedroom", ("kitchen.r", "bedroom.r")),
+    ("ObjOnLoc", "on the dining table or the countertop", ("diningtable.l", "countertop.l")),
+    ("ObjInRoom", "the kitchen, the bathroom and the bedroom", ("kitchen.r", "bathroom.r", "bedroom.r")),
+])
+def test_an_answer_may_list_several_tails(relation, text, tails):
+    p = parse_answer(text, make_open("mug.o", relation, ONT), ONT)
+    if tails is None:
+        assert not p.more
+        return
+    assert p.kind is AnswerKind.ENTITY and p.sure and (p.entity, *p.more) == tails
+
+
+def test_two_names_without_a_list_word_are_still_an_unsure_answer():
+    p = parse_answer("the table near the sofa", make_open("mug.o", "ObjOnLoc", ONT), ONT)
+    assert not p.more and not p.sure
+
+
+def test_a_person_who_lists_names_up_to_her_setting_and_one_by_default():
+    truth = HouseholdTruth.from_scene_facts(SCENE + [("mug_5", "mug.o", "table_1", "diningtable.l", "on",
+                                                      "bathroom_1", "bathroom.r")])
+    q = make_open("mug.o", "ObjInRoom", ONT)
+    sizes = set()
+    for seed in range(30):
+        one = SimulatedHuman(truth, ONT, seed=seed).answer_for(q)
+        assert one.more == ()  # the default: one thing an answer, as before
+        a = SimulatedHuman(truth, ONT, seed=seed, lists=2).answer_for(q)
+        sizes.add(1 + len(a.more))
+        p = parse_answer(a.text, q, ONT)
+        assert (p.entity, *p.more) == (a.entity, *a.more)  # the parser reads what she meant
+    assert sizes == {1, 2}
+    with pytest.raises(Exception, match="lists=0"):
+        SimulatedHuman(truth, ONT, lists=0)

@@ -91,3 +91,27 @@ def test_anything_else_is_not_asked_once_it_stops_paying(make_robot):
     assert all(q.text != "Anything else?" for q in ctx.human.asked)
     ctx.memory.follow_ups_new = 2  # 3 / 10 pays again
     assert ctx.memory.follow_up_pays()
+
+
+def test_an_answer_listing_several_tails_stores_each_with_its_provenance_and_a_resume_rebuilds_the_memory(make_robot):
+    from bt_robot.tree import context as K
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    from .conftest import memory_state, tick_until
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]),
+                               ScriptedHuman(["no", "the bedroom and the bathroom", "nothing else"]),
+                               facts_per_session=5)
+    said = []
+    ctx.say = said.append
+    tick_until(ctx, tree, lambda: len(ctx.human.asked) >= 3 and bb.get(K.OUTCOME) == "unknown", limit=4000)
+    yes_no, open_, more = ctx.human.asked[:3]
+    got = {(f.tail, f.question_id, f.source) for f in ctx.kb.confirmed_in_session(1)}
+    assert {t for t, _, _ in got} == {"bedroom.r", "bathroom.r"}
+    assert {q for _, q, _ in got} == {open_.id} and {s for _, _, s in got} == {"human-corrected"}
+    assert bb.get(K.NEW_FACTS) == 2
+    assert any("bedroom" in s and "bathroom" in s and s.count("OK:") == 2 for s in said)  # both said back
+    (qa,) = [a for a in ctx.kb.answers() if a.question_id == open_.id]  # one answer, one row
+    assert {t for t, holds in qa.claims if holds} == {"bedroom.r", "bathroom.r"}
+    assert {"bedroom.r", "bathroom.r"} <= set(more.known)  # "Anything else?" leaves both out
+    assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)

@@ -199,3 +199,29 @@ def test_a_resumed_household_remembers_what_the_live_dialogue_did_doubted_answer
     # a resume replays the answers through the rules the live dialogue followed: the same memory
     # (a re-asked doubted answer is not a new asking of its class and relation, live or replayed)
     assert memory_state(DialogueMemory.from_kb(ctx.kb, members=2)) == memory_state(ctx.memory)
+
+
+def test_each_tail_of_a_list_answer_is_a_claim_the_belief_model_judges_and_a_resume_reads_back(robot):
+    from bt_robot.hri import make_open
+
+    ctx, tree = robot([KnownLiar("a", False), KnownLiar("b", False)])
+    t = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
+    g = Guess("mug.o", "ObjUsedTo", "stow.a", 0.1, "embedding", None, "mug_1")
+    q = make_open("mug.o", "ObjUsedTo", ctx.ontology)
+    listed = ("pour.a", "fill.a")
+    for who in ("a", "b"):  # two people say the same list: each tail gets two claims
+        ctx.human.choose(prefer=[who])
+        stored = phases.store_answer(ctx, make_open("mug.o", "ObjUsedTo", ctx.ontology), "to pour and to fill",
+                                     "corrected", ("mug.o", "ObjUsedTo", "pour.a"), t, g, more=("fill.a",))
+    rows = {r.triple: r for r in ctx.kb.beliefs()}
+    for tail in listed:
+        row = rows[("mug.o", "ObjUsedTo", tail)]
+        assert row.support == 2 and row.people == ("a", "b")
+    assert stored.fact is not None or stored.doubted
+    again = Beliefs(ctx.config.belief_config())
+    again.load(ctx.kb)  # a resumed run: the same claims, the same beliefs for both tails
+    for tail in listed:
+        tr = ("mug.o", "ObjUsedTo", tail)
+        assert again.belief(tr) == pytest.approx(ctx.beliefs.belief(tr), abs=1e-9)
+        assert (tr in again.held) == (tr in ctx.beliefs.held)
+    assert q.text == "What is a mug used for, then?"
