@@ -3,7 +3,9 @@
 Three kinds (the method's phase B and C):
 
 * ``yes_no``: confirm a guess, "Is the mug in the kitchen?"
-* ``open``: ask for the right tail after a no, "Where is the mug, then? Which room?"
+* ``open``: ask for the right tail after a no, "Where is the mug, then? Which room?"; where the
+  robot knows tails of (head, relation) already it says them, and asks for another: "Besides
+  pouring, what else is a mug used for?" (the question's ``known``)
 * ``check_back``: make sure a loosely matched name was meant, "Did you mean the countertop?", or
   that a name the robot does not know is a thing of the kind wanted, "Is a garage a room?"
 """
@@ -14,6 +16,7 @@ import itertools
 import uuid
 from dataclasses import dataclass
 
+from bt_robot.language.english import gerund, join_and
 from bt_robot.ontology import Ontology, indefinite
 from bt_robot.vocabulary import QuestionKind
 
@@ -42,6 +45,25 @@ def new_id(session: int, prefix: str = "q") -> str:
     return f"{prefix}{session}-{_PROCESS}-{next(_ids)}"
 
 
+def id_prefix(question_id: str) -> str:
+    """The letters an id starts with ("q", or "m" for an "Anything else?"): a question that
+    follows up on another (a check-back, the same question asked again) keeps them."""
+    return question_id[:len(question_id) - len(question_id.lstrip("abcdefghijklmnopqrstuvwxyz"))] or "q"
+
+
+ANYTHING_ELSE = "Anything else?"
+"""The follow-up asked after an answer that named something new."""
+
+
+def make_anything_else(head: str, relation: str, known: tuple[str, ...], *, session: int = 0,
+                       detection_id: str | None = None, prefix: str = "m") -> Question:
+    """'Anything else?' about (head, relation), after an answer that named a tail: an open
+    question whose ``known`` tails (what the robot holds now, the one just named too) the person
+    leaves out. Its id starts with ``prefix``, which marks a follow-up in the KB's record."""
+    return Question(new_id(session, prefix=prefix), QuestionKind.OPEN, ANYTHING_ELSE, head, relation, None, session,
+                    detection_id, tuple(sorted(known)))
+
+
 @dataclass(frozen=True)
 class Question:
     """One question; ``tail`` is the guessed tail (yes_no), the candidate (check_back) or None (open)."""
@@ -54,6 +76,7 @@ class Question:
     tail: str | None
     session: int = 0
     detection_id: str | None = None
+    known: tuple[str, ...] = ()  # (open) the tails the question says the robot knows: not those
 
     def __post_init__(self) -> None:
         if self.kind not in QUESTION_KINDS:
@@ -69,12 +92,42 @@ def make_yes_no(head: str, relation: str, tail: str, ontology: Ontology, *, sess
     return Question(id or new_id(session), QuestionKind.YES_NO, text, head, rel.name, tail, session, detection_id)
 
 
-def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
-              detection_id: str | None = None, id: str | None = None) -> Question:
-    """'Where is the mug, then? Which room?' for (mug.o, ObjInRoom)."""
+def name_known(relation: str, tails: list[str] | tuple[str, ...], ontology: Ontology) -> str:
+    """The known tails of ``relation`` as an open question names them, in a list: "the kitchen
+    and the bedroom" (rooms, furniture), "a knife" (objects), "pouring" (actions), "glass"
+    (materials, states), '"close"' (an action or state named as a word, as the inverse relations'
+    questions do)."""
     rel = ontology.relation(relation)
-    text = rel.open_question(ontology.label(head))
-    return Question(id or new_id(session), QuestionKind.OPEN, text, head, rel.name, None, session, detection_id)
+    quoted = '"{head}"' in rel.yes_no_template
+    names = []
+    for t in tails:
+        label = ontology.label(t)
+        if quoted:
+            names.append(f'"{label}"')
+        elif rel.range.name in ("Room", "Location"):
+            names.append(f"the {label}")
+        elif rel.range.name == "Object":
+            names.append(indefinite(label))
+        elif rel.range.name == "Action":
+            names.append(gerund(label))
+        else:
+            names.append(label)
+    return join_and(names)
+
+
+def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
+              detection_id: str | None = None, id: str | None = None, known: tuple[str, ...] = ()) -> Question:
+    """'Where is the mug, then? Which room?' for (mug.o, ObjInRoom); with ``known`` tails (the
+    robot's, sorted by label) it says them and asks for another: 'Where else is the mug, besides
+    the kitchen? Which room?'."""
+    rel = ontology.relation(relation)
+    known = tuple(sorted(known, key=ontology.label))
+    if known and rel.open_else_template:
+        text = rel.open_else_question(ontology.label(head), name_known(relation, known, ontology))
+    else:
+        text, known = rel.open_question(ontology.label(head)), ()
+    return Question(id or new_id(session), QuestionKind.OPEN, text, head, rel.name, None, session, detection_id,
+                    known)
 
 
 def make_check_back(candidate_key: str, question: Question, ontology: Ontology, *, new: bool | None = None,
@@ -92,8 +145,8 @@ def make_check_back(candidate_key: str, question: Question, ontology: Ontology, 
     else:
         name = f"the {label}" if rel.range.name in THINGS else f'"{label}"'
         text = f"Did you mean {name}?"
-    return Question(id or new_id(question.session), QuestionKind.CHECK_BACK, text, question.head, rel.name,
-                    candidate_key, question.session, question.detection_id)
+    return Question(id or new_id(question.session, prefix=id_prefix(question.id)), QuestionKind.CHECK_BACK, text,
+                    question.head, rel.name, candidate_key, question.session, question.detection_id, question.known)
 
 
 def say_back(head: str, relation: str, tail: str, ontology: Ontology) -> str:

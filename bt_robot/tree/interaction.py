@@ -87,7 +87,8 @@ class Conversation:
     ``text`` and ``parsed`` its answer (``timed_out``: none came); ``hedged``: the last answer
     parsed was hedged ("I think so"); ``verdict``: the person's judgement of the guess;
     ``tail``: the tail to store once named for sure; ``outcome``: how it ended (None while under
-    way).
+    way); ``follow_up``: the question is an "Anything else?"; ``stored_new``: the last answer
+    stored a tail new to the robot.
     """
 
     guess: Guess
@@ -101,6 +102,9 @@ class Conversation:
     verdict: Verdict = Verdict.UNANSWERED
     tail: str | None = None
     outcome: Outcome | None = None
+    more: tuple[str, ...] = ()  # further tails an answer listing several named ("to drink and to pour")
+    follow_up: bool = False  # the question asked last is an "Anything else?"
+    stored_new: bool = False  # the answer stored last named a tail new to the robot
 
     def __repr__(self) -> str:
         g = self.guess
@@ -137,14 +141,16 @@ class _Step(RobotBehaviour):
         return conv
 
     def _finish(self, outcome: Outcome, fact: tuple[str, str, str] | None, text: str | None,
-                reply: str | None = None) -> Status:
-        """Stores the conversation's last answer with ``outcome``, says back what was stored (or
-        ``reply`` when nothing was), counts and logs it: the conversation ends (SUCCESS)."""
+                reply: str | None = None, more: tuple[str, ...] = ()) -> Status:
+        """Stores the conversation's last answer with ``outcome`` (and the further tails ``more``
+        it listed), says back what was stored (or ``reply`` when nothing was), counts and logs
+        it: the conversation ends (SUCCESS)."""
         conv = self.conv
         g, question, asked_at = conv.guess, conv.question, conv.asked_at
         memory = self.ctx.memory
         retries = memory.retries, memory.retries_answered
-        stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, g, hedged=conv.hedged)
+        stored = phases.store_answer(self.ctx, question, text, outcome, fact, asked_at, None if conv.follow_up else g,
+                                     hedged=conv.hedged, follow_up=conv.follow_up, more=more)
         if memory.retries > retries[0]:  # someone else had not known: did this one?
             self.ctx.count("dont_know_retries")
             if memory.retries_answered > retries[1]:
@@ -157,22 +163,28 @@ class _Step(RobotBehaviour):
         said = " ".join(self.ctx.transcript) or (question.text if question else "")
         self.ctx.log(f"[s{self.bb.get(K.SESSION)} q{self.ctx.counters['questions']}] {said} -> {outcome}"
                      + (f": {said_back}" if said_back else "") + src
-                     + (f" stored=({', '.join(stored.fact)})" if stored.new and stored.fact else ""))
+                     + (f" stored=({', '.join(stored.fact)})" if stored.new and stored.fact else "")
+                     + "".join(f" stored=({', '.join(f)})" for f in stored.more_new))
         self.ctx.transcript.clear()
         if stored.fact is not None and not stored.doubted:
             self.ctx.last_stored = stored.fact
-        if stored.new and stored.fact is not None:
-            self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + 1)
+        n_new = int(stored.new and stored.fact is not None) + len(stored.more_new)
+        if n_new:
+            self.bb.set(K.NEW_FACTS, (self.bb.get(K.NEW_FACTS) or 0) + n_new)
         if self.ctx.live is not None:
             self._publish(stored, outcome, fact, g)
         self.ctx.count(f"outcome_{outcome}")
-        # the person's verdict on the guess, by the guess's source
-        self.ctx.count(f"{g.source}_{conv.verdict}")
-        if g.findable:  # simulated person: the question had something to find
+        if conv.follow_up:  # an "Anything else?": no verdict on the guess
+            self.ctx.count("follow_ups")
+            if n_new:
+                self.ctx.count("follow_ups_new")
+        else:  # the person's verdict on the guess, by the guess's source
+            self.ctx.count(f"{g.source}_{conv.verdict}")
+        if g.findable and not conv.follow_up:  # simulated person: the question had something to find
             self.ctx.count("findable_questions")
             if conv.verdict is Verdict.CONFIRMED:
                 self.ctx.count("findable_confirmed")
-        self._update_conv(outcome=outcome)
+        self._update_conv(outcome=outcome, stored_new=bool(n_new))
         self.bb.set(K.OUTCOME, outcome)
         self.bb.set(K.ACTIVITY, "exploring")
         self.feedback_message = str(outcome)
@@ -194,6 +206,7 @@ class _Step(RobotBehaviour):
             h, r, t = fact
             out.append(GraphFact(h, r, t, src, session, belief=stored.belief, person=person,
                                  status=BeliefStatus.DOUBTED))
+        out += [GraphFact(h, r, t, src, session, new=True, person=person) for h, r, t in stored.more_new]
         gone = list(stored.retracted)
         beliefs = self.ctx.beliefs
         if beliefs is not None and beliefs.policy.doubts:
@@ -261,13 +274,14 @@ class _Asking(_Step):
 
     def _ask_again(self, text: str) -> None:
         """Records ``text`` (to the question asked) as unparsed and asks the question once more."""
-        from bt_robot.hri.questions import new_id
+        from bt_robot.hri.questions import id_prefix, new_id
 
         q, conv = self._question, self.conv
         assert q is not None
-        phases.store_answer(self.ctx, q, text, Outcome.UNPARSED, None, self._asked_at, conv.guess)
+        phases.store_answer(self.ctx, q, text, Outcome.UNPARSED, None, self._asked_at,
+                            None if conv.follow_up else conv.guess, follow_up=conv.follow_up)
         self.ctx.count("asked_again")
-        again = dataclasses.replace(q, id=new_id(q.session), text=f"{SORRY} {q.text}")
+        again = dataclasses.replace(q, id=new_id(q.session, prefix=id_prefix(q.id)), text=f"{SORRY} {q.text}")
         self._pose(again, again=True)
         self._update_conv(question=again, asked_at=self._asked_at)
         self.feedback_message = "not understood: asked again"
@@ -461,8 +475,9 @@ class _FollowUp(_Asking):
 
 
 class AskOpen(_FollowUp):
-    """Asks "Where is the mug, then?"; RUNNING until answered; SUCCESS when the answer names a
-    tail, FAILURE when it does not (or none came)."""
+    """Asks "Where is the mug, then?" (saying the tails the robot knows: "Where else is the mug,
+    besides the kitchen?"); RUNNING until answered; SUCCESS when the answer names a tail, FAILURE
+    when it does not (or none came)."""
 
     stage = QuestionKind.OPEN
 
@@ -475,7 +490,7 @@ class AskOpen(_FollowUp):
 
         g = conv.guess
         return make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
-                         detection_id=g.detection_id)
+                         detection_id=g.detection_id, known=tuple(self.ctx.kb.known_tails(g.head, g.relation)))
 
     @override
     def _settles(self, conv: Conversation) -> bool:
@@ -493,7 +508,7 @@ class SureOfTail(_Step):
         parsed = self.conv.parsed
         if parsed is None or not parsed.sure:
             return Status.FAILURE
-        self._update_conv(tail=parsed.entity)
+        self._update_conv(tail=parsed.entity, more=parsed.more)
         return Status.SUCCESS
 
 
@@ -520,10 +535,10 @@ class CheckBack(_FollowUp):
         if p is None:
             return False
         if p.kind is AnswerKind.YES:  # may be new ("Is a garage a room?")
-            self._update_conv(tail=self._candidate)
+            self._update_conv(tail=self._candidate, more=())
             return True
         if p.kind in NAMED and p.entity and p.sure:
-            self._update_conv(tail=p.entity)
+            self._update_conv(tail=p.entity, more=())
             return True
         return False
 
@@ -540,9 +555,60 @@ class StoreTail(_Step):
         conv = self.conv
         g, key = conv.guess, conv.tail
         assert key is not None
-        phases.ensure_entity(self.ctx, key)
+        for t in (key, *conv.more):
+            phases.ensure_entity(self.ctx, t)
         return self._finish(Outcome.CONFIRMED if key == g.tail else Outcome.CORRECTED, (g.head, g.relation, key),
-                            conv.text)
+                            conv.text, more=conv.more)
+
+
+class MorePays(_Step):
+    """SUCCESS when the answer stored last named a tail new to the robot, (class, relation) is
+    not closed, and asking "Anything else?" still pays (the run's share of follow-ups that named
+    a new tail, :meth:`~bt_robot.tree.dialogue.DialogueMemory.follow_up_pays`); FAILURE ends the
+    follow-ups."""
+
+    def __init__(self, ctx: RobotContext, name: str = "MorePays?"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        conv = self.conv
+        g = conv.guess
+        if not conv.stored_new or g.source == Group.VERIFY or phases.closed(self.ctx, g.head, g.relation):
+            return Status.FAILURE
+        return Status.SUCCESS if self.ctx.memory.follow_up_pays() else Status.FAILURE
+
+
+class AskMore(_FollowUp):
+    """Asks "Anything else?" about the guess's (class, relation) (the person leaves out every tail
+    the robot holds, the one just named too); RUNNING until answered; SUCCESS when the answer
+    names a tail, FAILURE when it does not (or none came)."""
+
+    stage = QuestionKind.OPEN
+
+    def __init__(self, ctx: RobotContext, name: str = "AnythingElse"):
+        super().__init__(name, ctx)
+
+    @override
+    def initialise(self) -> None:
+        self._update_conv(follow_up=True, stored_new=False, timed_out=False, hedged=False, tail=None, more=(),
+                          outcome=None,
+                          verdict=Verdict.UNANSWERED)
+        super().initialise()
+
+    @override
+    def _make(self, conv: Conversation) -> Question:
+        from bt_robot.hri.questions import make_anything_else
+        from bt_robot.tree.dialogue import FOLLOW_UP_ID_PREFIX
+
+        g = conv.guess
+        return make_anything_else(g.head, g.relation, tuple(self.ctx.kb.known_tails(g.head, g.relation)),
+                                  session=self.bb.get(K.SESSION), detection_id=g.detection_id,
+                                  prefix=FOLLOW_UP_ID_PREFIX)
+
+    @override
+    def _settles(self, conv: Conversation) -> bool:
+        return conv.named()
 
 
 class StoreUnanswered(_Step):
@@ -576,6 +642,7 @@ def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
                 |   |-- SureOfTail (selector): Sure? | CheckBack
                 |   `-- StoreTail
                 `-- StoreUnanswered
+            `-- More                           "Anything else?" while it pays (:func:`more_subtree`)
 
     A yes stores the guess as human-confirmed. A no, or "I don't know", is recorded and the
     person asked for the right tail ("Where is the mug, then?"); a tail named ("no, the bedroom"
@@ -603,5 +670,32 @@ def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
                 ]),
                 StoreUnanswered(ctx),
             ]),
+            more_subtree(ctx),
         ]),
     ])
+
+
+def more_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
+    """"Anything else?" after an answer that named a tail new to the robot, again after each
+    answer that names another, while it pays; always SUCCESS::
+
+        More (FailureIsSuccess, Repeat until failure)
+        `-- AnythingElse? (sequence)
+            |-- MorePays?
+            `-- (selector)
+                |-- (sequence): AnythingElse -> MoreSure? | MoreCheckBack -> StoreMore
+                `-- StoreNoMore
+    """
+    seq, sel = py_trees.composites.Sequence, py_trees.composites.Selector
+    once = seq("AnythingElse?", memory=True, children=[
+        MorePays(ctx),
+        sel("MoreAnswer", memory=True, children=[
+            seq("MoreNamed", memory=True, children=[
+                AskMore(ctx), sel("SureOfMore", memory=True, children=[SureOfTail(ctx, "MoreSure?"),
+                                                                        CheckBack(ctx, "MoreCheckBack")]),
+                StoreTail(ctx, "StoreMore"),
+            ]),
+            StoreUnanswered(ctx, "StoreNoMore"),
+        ]),
+    ])
+    return py_trees.decorators.FailureIsSuccess("More", py_trees.decorators.Repeat("MoreLoop", once, num_success=-1))

@@ -69,6 +69,21 @@ def open_tails(ctx: RobotContext, head: str, relation: Relation, known: set[str]
             and (beliefs is None or not beliefs.claimed((head, relation.name, c)))]
 
 
+def closed(ctx: RobotContext, head: str, relation: str) -> bool:
+    """Whether (head, relation) is closed: nobody could answer it, or a person said what the
+    robot knows is the answer (the dialogue memory's ``unanswerable`` and ``complete``)."""
+    return (head, relation) in ctx.unanswerable or (head, relation) in ctx.complete
+
+
+def answer_held(ctx: RobotContext, head: str, relation: str, tail: str) -> bool:
+    """Whether the robot holds the answer to the yes/no guess (head, relation, tail): the triple
+    is a fact it holds (prior, told, pooled, or held by the belief model), or (head, relation) is
+    :func:`closed`. Such a guess is never asked."""
+    beliefs = ctx.beliefs
+    return closed(ctx, head, relation) or tail in ctx.kb.known_tails(head, relation) or (
+        beliefs is not None and (head, relation, tail) in beliefs.held)
+
+
 def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) -> tuple[Relation, list[str], set[str]] | None:
     """A relation whose domain fits ``head``'s kind and that still has something to ask, with its
     open tails and its known tails (each relation's known tails read once); None when nothing is
@@ -84,7 +99,7 @@ def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) 
     kind = ctx.ontology.kind_of(head)
     options: list[Option] = []
     for r in ctx.ontology.relations_with_domain(kind):
-        if (head, r.name) in ctx.unanswerable or (head, r.name) in ctx.complete:
+        if closed(ctx, head, r.name):
             continue
         known = ctx.kb.known_tails(head, r.name)
         tails = open_tails(ctx, head, r, known)
@@ -118,7 +133,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     head = det.label
     ensure_entity(ctx, head, det)
     if ctx.beliefs is not None:  # a doubted answer about this class: check it first
-        pending = ctx.beliefs.pending(head)
+        pending = [p for p in ctx.beliefs.pending(head) if not answer_held(ctx, *p)]
         if pending:
             h, r, t = pending[0]
             return Guess(h, r, t, float(ctx.beliefs.belief(pending[0]) or 0.5), Group.VERIFY, det_id, det.instance,
@@ -130,7 +145,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     ctx.memory.asking(head, rel.name)
     findable = _count_supply(ctx, head, rel.name, known)
     exp = experience_tail(ctx, det, rel.name) if ctx.config.tail_rule == "experience_first" else None
-    if exp is not None and exp in tails:
+    if exp is not None and exp in tails and not answer_held(ctx, head, rel.name, exp):
         ensure_entity(ctx, exp)
         return Guess(head, rel.name, exp, float(det.confidence), Group.EXPERIENCE, det_id, det.instance, findable)
     # the best open tail by the model's share of belief over the relation's range (known tails
@@ -140,6 +155,8 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     if not open_:
         return None
     best = max(open_, key=probs.__getitem__)
+    if answer_held(ctx, head, rel.name, best):  # open_tails leaves none such; kept as the rule's guard
+        return None
     source = Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
     return Guess(head, rel.name, best, float(probs[best]), source, det_id, det.instance, findable)
 
@@ -155,6 +172,7 @@ class Stored:
     doubted: bool = False  # the answer's fact is kept as an answer the robot doubts, not as a fact
     belief: float | None = None  # the robot's belief in the answer's fact
     retracted: tuple[tuple[str, str, str], ...] = ()  # held facts this answer's evidence retracted
+    more_new: tuple[tuple[str, str, str], ...] = ()  # the further facts a list answer stored, new ones
 
 
 SAYS_OF_GUESS = {Outcome.CONFIRMED: True, Outcome.REJECTED: False, Outcome.CORRECTED: False}
@@ -190,12 +208,17 @@ def seen_tails(ctx: RobotContext, head: str, relation: str) -> set[str]:
 
 
 def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: Outcome,
-                 fact: tuple[str, str, str] | None, asked_at, guess_: Guess | None, hedged: bool = False) -> Stored:
+                 fact: tuple[str, str, str] | None, asked_at, guess_: Guess | None, hedged: bool = False,
+                 follow_up: bool = False, more: tuple[str, ...] = ()) -> Stored:
     """Phase C's write: the answer, what it says, and the fact it produced if the robot believes
     it, in ONE atomic KB write (with any held fact its evidence retracts and the belief graph's
     changed rows, bt_robot.tree.believing).
 
     Only after the write returned is the fact reported (said back, counted, published).
+    ``follow_up``: the answer is to an "Anything else?" (``guess_`` None: it says nothing of the
+    guess). ``more``: the further tails of (head, relation) an answer listing several named ("to
+    drink and to pour"): each a claim, each believed one a fact of its own with the answer's
+    provenance, in the same write; the dialogue memory reads the answer by ``fact``, its first.
     """
     from bt_robot.belief import Claim
     from bt_robot.kb import QA, Fact
@@ -203,11 +226,15 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
 
     outcome = Outcome(outcome)
     # whether a correction names a tail the robot already held (read before the write)
-    known = outcome is Outcome.CORRECTED and fact is not None and fact[2] in ctx.kb.known_tails(fact[0], fact[1])
+    # (and whether a follow-up's named tail was held: a follow-up counts as new only when not)
+    known = (outcome is Outcome.CORRECTED or follow_up) and fact is not None \
+        and fact[2] in ctx.kb.known_tails(fact[0], fact[1])
     now = ctx.world.clock.now
     session = ctx.kb.current_session
     person = ctx.human.name
     pairs = answer_claims(question, outcome, fact) if question.head and question.relation else []
+    more = tuple(t for t in more if fact is not None and t != fact[2])
+    pairs += [(t, True) for t in more if (t, True) not in pairs]
     asked_group = guess_.source if guess_ is not None and question.kind is QuestionKind.YES_NO else None
     judgement = None
     named_group = Group.OPEN if fact is not None and (asked_group is None or fact[2] != question.tail) else None
@@ -222,12 +249,16 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         elif named_group is Group.OPEN and fact is not None and fact[1] in EXPERIENCE_RELATIONS \
                 and fact[2] in seen_tails(ctx, fact[0], fact[1]):
             named_group = Group.EXPERIENCE
-    believed = fact is not None and (judgement is None or judgement.hold == fact)
+    # believed: held by this answer's evidence, or held already (an answer that names a held
+    # person-given triple again affirms it; it is not doubted)
+    believed = fact is not None and (judgement is None or judgement.hold == fact
+                                     or (ctx.beliefs is not None and fact in ctx.beliefs.held))
     fact_rec = None
     if believed and fact is not None:
         fact_rec = Fact(fact[0], fact[1], fact[2], outcome.source, session=session, time=now, person=person,
                         question_id=question.id, detection_id=guess_.detection_id if guess_ else None,
                         confidence=round(judgement.belief, 4) if judgement and judgement.belief is not None else 1.0)
+    more_recs, more_new = _more_facts(ctx, fact, more, judgement, question, outcome, session, now, person, guess_)
     kind = question.kind.recorded  # a check-back belongs to the open question
     qa = QA(question_id=question.id, text=question.text, kind=kind, asked=asked_at, answer=answer_text,
             answered=now if answer_text is not None else None, person=person, outcome=outcome,
@@ -235,7 +266,7 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
             claims=tuple(pairs), hedged=hedged, group=asked_group, named_group=named_group)
     retract = tuple(judgement.retract) if judgement else ()
     was_new = ctx.kb.record_answer(qa, fact_rec, retract=retract, beliefs=judgement.rows if judgement else (),
-                                   reliabilities=judgement.reliabilities if judgement else ())
+                                   reliabilities=judgement.reliabilities if judgement else (), more=more_recs)
     if retract:
         forget = getattr(ctx.learner, "forget", None)
         if forget is not None:
@@ -247,7 +278,7 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     ctx.memory.record(Answer(kind, outcome, question.head,
                              question.relation, person,
                              (guess_.head, guess_.relation, guess_.tail) if guess_ is not None else None, fact, known,
-                             verify=guess_ is not None and guess_.source == Group.VERIFY))
+                             verify=guess_ is not None and guess_.source == Group.VERIFY, follow_up=follow_up))
     new = bool(was_new) if fact_rec is not None else False
     statement = None
     doubted = fact is not None and not believed
@@ -265,7 +296,43 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
             statement = said
             if not new:
                 statement += " (I knew that already.)"
-    return Stored(outcome, fact if believed else None, statement, new, doubted, belief, retract)
+        for f in more_recs:  # a list answer: each further fact said back too
+            statement += " " + rel.statement(ctx.ontology.label(f.head), ctx.ontology.label(f.tail))
+    return Stored(outcome, fact if believed else None, statement, new, doubted, belief, retract, tuple(more_new))
+
+
+def _more_facts(ctx: RobotContext, fact, more: tuple[str, ...], judgement, question, outcome: Outcome, session: int,
+                now, person: str, guess_: Guess | None) -> tuple[list, list[tuple[str, str, str]]]:
+    """The fact records of a list answer's further tails that the robot believes (with the belief
+    model: those its evidence now holds; their rows join ``judgement.rows``), and those of them
+    new to the robot (read before the write)."""
+    from bt_robot.kb import Fact
+
+    if fact is None or not more:
+        return [], []
+    recs, new = [], []
+    rows = {r.triple: r for r in judgement.rows} if judgement is not None else {}
+    for t in more:
+        triple = (fact[0], fact[1], t)
+        belief = None
+        if ctx.beliefs is not None:
+            j = ctx.beliefs.judge([], triple)  # its claim is in already: is it held now?
+            for r in j.rows:
+                rows[r.triple] = r
+            if judgement is not None:
+                judgement.retract += [x for x in j.retract if x not in judgement.retract]
+            if not (j.hold == triple or triple in ctx.beliefs.held):
+                ctx.count("doubted")
+                continue
+            belief = j.belief
+        if t not in ctx.kb.known_tails(fact[0], fact[1]):
+            new.append(triple)
+        recs.append(Fact(*triple, outcome.source, session=session, time=now, person=person, question_id=question.id,
+                         detection_id=guess_.detection_id if guess_ else None,
+                         confidence=round(belief, 4) if belief is not None else 1.0))
+    if judgement is not None:
+        judgement.rows = list(rows.values())
+    return recs, new
 
 
 def apply_correction(ctx: RobotContext, text: str) -> str | None:
