@@ -107,7 +107,7 @@ def test_fleet_refuses_what_it_cannot_do_with_a_message_naming_it(tmp_path):
     p = subprocess.run(run + ["--homes", "0", "--serve"], capture_output=True, text=True)
     assert p.returncode == 2 and "--homes 0: give at least 1 home" in p.stderr
     p = subprocess.run(run + ["--homes", "1", "--server", "localhost:7878"], capture_output=True, text=True)
-    assert p.returncode == 2 and "expected an http(s):// SPARQL query URL" in p.stderr
+    assert p.returncode == 2 and "'localhost:7878': give an http(s):// URL with a host" in p.stderr
     p = subprocess.run(run + ["--homes", "1"], capture_output=True, text=True)
     assert p.returncode == 2 and "one of the arguments --serve --server is required" in p.stderr
 

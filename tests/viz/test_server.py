@@ -107,7 +107,9 @@ def test_view_command_errors_are_user_errors(tmp_path, capsys):
     assert "give either a run directory or --demo" in capsys.readouterr().err
     assert main(["view", str(tmp_path / "missing"), "--port", "0"]) == 2
     assert "does not exist" in capsys.readouterr().err
-    assert main(["view", "--demo", "--port", "70000"]) == 2
+    with pytest.raises(SystemExit) as exc:  # refused where argparse reads it, with the range
+        main(["view", "--demo", "--port", "70000"])
+    assert exc.value.code == 2 and "70000 is out of range: give 0 to 65,535" in capsys.readouterr().err
 
 
 def test_recorded_run_has_replay_slider_and_path(tmp_path):
@@ -131,7 +133,7 @@ def test_unbindable_host_is_a_user_error(capsys):
 
     with pytest.raises(UserError, match="not a known address"):
         serve(LiveState(), host="no-such-host.invalid")
-    assert main(["view", "--demo", "--host", "999.1.1.1", "--port", "0", "--exit-after", "0"]) == 2
+    assert main(["view", "--demo", "--host", "999.1.1.1", "--port", "0", "--exit-after", "0.1"]) == 2
     assert "use 127.0.0.1" in capsys.readouterr().err
 
 
