@@ -1,0 +1,257 @@
+"""Benchmark: bt-robot's models against PyKEEN's same model on THOR_U, *both tuned* the same way.
+
+Each side gets the same Optuna study: TPE sampler seeded (``--sampler-seed``), ``--trials`` trials,
+each trained with seed ``--seed`` to early stop on the validation split (filtered MRR, checked
+every epoch, patience 5, the best epoch kept) and scored by that validation MRR; the test split
+is read once, for the chosen trial's model only.  The shared space: Adagrad lr [0.01, 0.5] (log),
+N3 weight [1e-4, 0.1] (log), batch {64, 128, 256}, label smoothing [0, 0.2]; fixed: 200 floats
+per entity (ComplEx: 100 complex numbers), softmax cross-entropy, inverse triples / reciprocal
+relations.  Ours trains KvsAll, PyKEEN trains LCWA (the same work: per (h, r) query every known
+tail), with PyKEEN's ``LpRegularizer(p=3)`` (its N3, normalised by its own convention) and
+``xavier_normal_`` initialisation; PyKEEN's per-epoch ``gc.collect()`` is switched off.
+PyKEEN has no ANALOGY: our ANALOGY is set against PyKEEN's ComplEx (its study is run once).
+
+Printed per model: the chosen setting, its valid MRR, test MRR and Hits@10, seconds to early
+stop (the chosen trial's training), and seconds per epoch at the same work: ``--epoch-runs``
+epochs of each side at batch 128 without evaluation, one training call from a fresh model (its
+set-up counted in), after a 1-epoch warm-up call.
+
+    .venv/bin/python bench/bench_kge_tuned.py [--models analogy,complex] [--trials 8] [--threads 2] [--out FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import types
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from bt_robot.kge import ContinualLearner, KGEConfig, load_tsv  # noqa: E402
+from bt_robot.paths import THOR_U_DIR  # noqa: E402
+
+SPACE = {"lr": ("log", (0.01, 0.5)), "reg_weight": ("log", (1e-4, 0.1)),
+         "batch_size": ("choice", (64, 128, 256)), "label_smoothing": ("float", (0.0, 0.2))}
+PYKEEN_MODEL = {"analogy": "complex", "complex": "complex", "distmult": "distmult", "rescal": "rescal"}
+
+
+def suggest(trial: Any) -> dict[str, Any]:
+    """One point of :data:`SPACE` from an Optuna trial."""
+    out: dict[str, Any] = {}
+    for name, (kind, v) in SPACE.items():
+        if kind == "choice":
+            out[name] = trial.suggest_categorical(name, list(v))
+        else:
+            out[name] = trial.suggest_float(name, v[0], v[1], log=kind == "log")
+    return out
+
+
+def study(fit: Callable[[dict[str, Any]], dict[str, Any]], trials: int, sampler_seed: int,
+          tag: str) -> dict[str, Any]:
+    """Run ``trials`` fits proposed by a seeded TPE sampler; the best by valid MRR, its model kept."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    rows: list[dict[str, Any]] = []
+    best: dict[str, Any] = {}
+
+    def objective(trial: Any) -> float:
+        params = suggest(trial)
+        r = fit(params)
+        rows.append({"number": trial.number, "params": params, "valid_mrr": r["valid_mrr"],
+                     "epochs": r["epochs"], "seconds": round(r["to_stop"], 3)})
+        print(f"  {tag} trial {trial.number}: valid MRR {r['valid_mrr']:.4f} ({r['epochs']} epochs, "
+              f"{r['to_stop']:.1f} s) {params}", flush=True)
+        if not best or r["valid_mrr"] > best["valid_mrr"]:
+            best.clear()
+            best.update(r, params=params, number=trial.number)
+        return float(r["valid_mrr"])
+
+    s = optuna.create_study(direction="maximize", sampler=optuna.samplers.TPESampler(seed=sampler_seed))
+    s.optimize(objective, n_trials=trials)
+    return {"trials": rows, "best": best}
+
+
+class Ours:
+    """bt-robot's learner on THOR_U, KvsAll."""
+
+    def __init__(self, model: str, threads: int, seed: int) -> None:
+        self.model, self.threads, self.seed = model, threads, seed
+        self.splits = {s: load_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test")}
+        self.names = sorted({x for h, _, t in load_tsv(THOR_U_DIR / "all.tsv") for x in (h, t)})
+        self.filt = self.splits["train"] + self.splits["valid"] + self.splits["test"]
+
+    def config(self, params: dict[str, Any], **over: Any) -> KGEConfig:
+        """The config of one trial."""
+        return KGEConfig(model=self.model, dim=200, threads=self.threads, seed=self.seed, strategy="finetune",
+                         training="kvsall", **{**params, **over})
+
+    def fit(self, params: dict[str, Any]) -> dict[str, Any]:
+        """Train to early stop on valid; valid MRR, epochs, seconds, the learner."""
+        learner = ContinualLearner(self.config(params))
+        learner.add_entities(self.names)
+        t0 = time.perf_counter()
+        res = learner.learn_session(self.splits["train"], self.splits["valid"], self.filt)
+        to_stop = time.perf_counter() - t0
+        m = learner.evaluate(self.splits["valid"], self.filt)
+        return {"valid_mrr": m.mrr, "epochs": res.epochs_run, "to_stop": to_stop, "model": learner}
+
+    def test(self, best: dict[str, Any]) -> tuple[float, float]:
+        """Test MRR and Hits@10 of the chosen trial's model (the one read of test)."""
+        m = best["model"].evaluate(self.splits["test"], self.filt)
+        return m.mrr, m.hits10
+
+    def epoch_seconds(self, runs: int) -> float:
+        """Seconds per KvsAll epoch at batch 128 (no evaluation): one call of ``runs`` epochs after a warm-up."""
+        params = {"lr": 0.1, "reg_weight": 0.01, "batch_size": 128, "label_smoothing": 0.0}
+
+        def timed(epochs: int) -> tuple[float, int]:
+            learner = ContinualLearner(self.config(params, epochs=epochs, patience=epochs))
+            learner.add_entities(self.names)
+            t0 = time.perf_counter()
+            res = learner.learn_session(self.splits["train"], [], self.filt)
+            return time.perf_counter() - t0, res.epochs_run
+
+        timed(1)  # warm-up: first-call costs (allocations, kernels) out of the figure
+        seconds, n = timed(runs)
+        return seconds / max(n, 1)
+
+
+class PyKEEN:
+    """PyKEEN's LCWA training loop on THOR_U (gc.collect() per epoch off)."""
+
+    def __init__(self, model: str, seed: int) -> None:
+        import pykeen.training.training_loop as tl
+        from pykeen.triples import TriplesFactory
+
+        tl.gc = types.SimpleNamespace(collect=lambda *a: 0)
+        self.model, self.seed = model, seed
+        all_tf = TriplesFactory.from_path(THOR_U_DIR / "all.tsv")
+        kw = dict(entity_to_id=all_tf.entity_to_id, relation_to_id=all_tf.relation_to_id)
+        self.tr = TriplesFactory.from_path(THOR_U_DIR / "train.tsv", create_inverse_triples=True, **kw)
+        self.va = TriplesFactory.from_path(THOR_U_DIR / "valid.tsv", **kw)
+        self.te = TriplesFactory.from_path(THOR_U_DIR / "test.tsv", **kw)
+
+    def make(self, reg_weight: float) -> Any:
+        """PyKEEN's model, 200 floats per entity, N3-like regulariser of weight ``reg_weight``."""
+        from pykeen import models
+
+        cls = {"complex": models.ComplEx, "distmult": models.DistMult, "rescal": models.RESCAL}[self.model]
+        return cls(triples_factory=self.tr, embedding_dim=100 if self.model == "complex" else 200,
+                   entity_initializer="xavier_normal_", relation_initializer="xavier_normal_",
+                   regularizer="lp", regularizer_kwargs={"p": 3.0, "weight": reg_weight, "normalize": True},
+                   loss="crossentropy", random_seed=self.seed)
+
+    def fit(self, params: dict[str, Any]) -> dict[str, Any]:
+        """Train LCWA to early stop on valid; valid MRR, epochs, seconds, the model."""
+        from pykeen.evaluation import RankBasedEvaluator
+        from pykeen.stoppers import EarlyStopper
+        from pykeen.training import LCWATrainingLoop
+
+        model = self.make(params["reg_weight"])
+        loop = LCWATrainingLoop(model=model, triples_factory=self.tr, optimizer="adagrad",
+                                optimizer_kwargs={"lr": params["lr"]})
+        evaluator = RankBasedEvaluator(batch_size=256)
+        stopper = EarlyStopper(model=model, evaluator=evaluator, training_triples_factory=self.tr,
+                               evaluation_triples_factory=self.va, frequency=1, patience=5, relative_delta=0.0,
+                               metric="inverse_harmonic_mean_rank", evaluation_batch_size=256)
+        t0 = time.perf_counter()
+        losses = loop.train(triples_factory=self.tr, num_epochs=200, batch_size=params["batch_size"],
+                            label_smoothing=params["label_smoothing"], use_tqdm=False, stopper=stopper)
+        to_stop = time.perf_counter() - t0
+        res = evaluator.evaluate(model, self.va.mapped_triples,
+                                 additional_filter_triples=[self.tr.mapped_triples, self.te.mapped_triples],
+                                 batch_size=256, use_tqdm=False)
+        return {"valid_mrr": float(res.get_metric("both.realistic.inverse_harmonic_mean_rank")),
+                "epochs": len(losses or []), "to_stop": to_stop, "model": model}
+
+    def test(self, best: dict[str, Any]) -> tuple[float, float]:
+        """Test MRR and Hits@10 of the chosen trial's model."""
+        from pykeen.evaluation import RankBasedEvaluator
+
+        res = RankBasedEvaluator(batch_size=256).evaluate(
+            best["model"], self.te.mapped_triples, additional_filter_triples=[self.tr.mapped_triples,
+                                                                              self.va.mapped_triples],
+            batch_size=256, use_tqdm=False)
+        return (float(res.get_metric("both.realistic.inverse_harmonic_mean_rank")),
+                float(res.get_metric("both.realistic.hits_at_10")))
+
+    def epoch_seconds(self, runs: int) -> float:
+        """Seconds per LCWA epoch at batch 128 (no evaluation): one call of ``runs`` epochs after a warm-up."""
+        from pykeen.training import LCWATrainingLoop
+
+        def timed(epochs: int) -> float:
+            loop = LCWATrainingLoop(model=self.make(0.01), triples_factory=self.tr, optimizer="adagrad",
+                                    optimizer_kwargs={"lr": 0.1})
+            t0 = time.perf_counter()
+            loop.train(triples_factory=self.tr, num_epochs=epochs, batch_size=128, use_tqdm=False)
+            return time.perf_counter() - t0
+
+        timed(1)  # warm-up, as ours
+        return timed(runs) / runs
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 allow_abbrev=False)
+    ap.add_argument("--models", default="analogy,complex")
+    ap.add_argument("--trials", type=int, default=8)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0, help="every trial's training seed")
+    ap.add_argument("--sampler-seed", type=int, default=0)
+    ap.add_argument("--epoch-runs", type=int, default=10)
+    ap.add_argument("--out", type=Path, help="write every trial and the table as JSON here")
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    models = [m for m in args.models.split(",") if m]
+    unknown = [m for m in models if m not in PYKEEN_MODEL]
+    if unknown:
+        raise SystemExit(f"--models: unknown {unknown}; known: {sorted(PYKEEN_MODEL)}")
+    print(f"THOR_U, {args.threads} threads, {args.trials} Optuna trials a side (TPE seed {args.sampler_seed}), "
+          f"trial seed {args.seed}, 200 floats per entity, torch {torch.__version__}", flush=True)
+    results: dict[str, Any] = {"threads": args.threads, "trials": args.trials, "seed": args.seed,
+                               "sampler_seed": args.sampler_seed, "space": {k: list(v[1]) for k, v in SPACE.items()},
+                               "rows": {}}
+    pk_done: dict[str, dict[str, Any]] = {}
+    lines = []
+    for name in models:
+        ours = Ours(name, args.threads, args.seed)
+        o = study(ours.fit, args.trials, args.sampler_seed, f"ours {name}")
+        o_test = ours.test(o["best"])
+        o_epoch = ours.epoch_seconds(args.epoch_runs)
+        pk_name = PYKEEN_MODEL[name]
+        if pk_name not in pk_done:
+            pk = PyKEEN(pk_name, args.seed)
+            p = study(pk.fit, args.trials, args.sampler_seed, f"PyKEEN {pk_name}")
+            pk_done[pk_name] = {"study": p, "test": pk.test(p["best"]), "epoch": pk.epoch_seconds(args.epoch_runs)}
+        p, p_test, p_epoch = pk_done[pk_name]["study"], pk_done[pk_name]["test"], pk_done[pk_name]["epoch"]
+        for run, st, te, ep in ((f"ours {name} KvsAll", o, o_test, o_epoch), (f"PyKEEN {pk_name} LCWA", p, p_test, p_epoch)):
+            b = st["best"]
+            chosen = ", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in b["params"].items())
+            lines.append(f"| {name} | {run} | {chosen} | {b['valid_mrr']:.3f} | {te[0]:.3f} | {te[1]:.3f} | "
+                         f"{b['to_stop']:.2f} ({b['epochs']}) | {ep * 1000:.1f} ms |")
+        lines.append(f"| {name} | PyKEEN / ours | | | | | {p['best']['to_stop'] / o['best']['to_stop']:.1f}x | "
+                     f"{p_epoch / o_epoch:.1f}x |")
+        results["rows"][name] = {
+            side: {"trials": st["trials"], "chosen": st["best"]["params"], "valid_mrr": st["best"]["valid_mrr"],
+                   "test_mrr": te[0], "test_hits10": te[1], "to_stop_s": st["best"]["to_stop"],
+                   "epochs": st["best"]["epochs"], "epoch_s_same_work": ep}
+            for side, st, te, ep in (("ours", o, o_test, o_epoch), (f"pykeen_{pk_name}", p, p_test, p_epoch))}
+    print("\n| model | run | chosen on valid | valid MRR | test MRR | test Hits@10 | s to early stop (epochs) "
+          "| s per epoch, same work (batch 128) |")
+    print("|---|---|---|---:|---:|---:|---:|---:|")
+    print("\n".join(lines))
+    if args.out:
+        args.out.write_text(json.dumps(results, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
