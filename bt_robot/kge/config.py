@@ -86,6 +86,8 @@ class KGEConfig:
     seconds per session (measured figures in docs/kge.md; the separate-batch default before,
     ``cl_weight=2``, ``warm_patience=3``, batch 128, took about offline's seconds).  Warm batches
     of 256 are cheaper because a batch's time on a small graph is mostly per-operator overhead.
+    They were first picked on that protocol's test matrices; an Optuna study on its validation
+    matrices (bench/bench_kge_continual_tune.py, seeds 0-1) kept them (docs/kge.md).
     The first session, and so the standard single-session setting, trains as before.
     ``valid_scope``: early-stop on the validation triples of every session seen so far
     (``"seen"``) or of the current session only (``"session"``).
