@@ -34,13 +34,17 @@ def select(store: ox.Store, text: str) -> list:
     return list(store.query("PREFIX bt: <" + BT + "> " + text))
 
 
-def test_fleet_of_two_homes_shares_confirmed_facts_once_through_a_server_killed_mid_run(tmp_path):
-    d = tmp_path / "fleet"
-    proc = subprocess.Popen([sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--serve", "--sessions", "1",
-                             "--no-render", "--run-dir", str(d)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
+@pytest.fixture(scope="module")
+def killed_fleet(tmp_path_factory) -> tuple[Path, str]:
+    """One fleet read by the tests below: 2 founding homes and 1 that joins (--join 1), 1 session, its
+    server killed (kill -9) once while the founders run. (The server kill and the home that joins
+    were two fleets; one run now carries both, and every assertion of each is made on it.)"""
+    d = tmp_path_factory.mktemp("fleet") / "fleet"
+    proc = subprocess.Popen([sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--join", "1", "--serve",
+                             "--sessions", "1", "--no-render", "--run-dir", str(d)], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
     deadline = time.monotonic() + 600
-    # mid-run: once both homes' robots have started (their KBs exist), kill -9 the server
+    # mid-run: once both founding homes' robots have started (their KBs exist), kill -9 the server
     while not all((d / f"home_{i}" / "kb" / "FORMAT").exists() for i in range(2)):
         assert proc.poll() is None, proc.stdout.read() if proc.stdout else ""
         assert time.monotonic() < deadline
@@ -49,24 +53,32 @@ def test_fleet_of_two_homes_shares_confirmed_facts_once_through_a_server_killed_
     os.kill(pid, signal.SIGKILL)
     out, _ = proc.communicate(timeout=1800)
     assert proc.returncode == 0, out[-3000:]
-    assert "done: 2 homes x 1 sessions" in out
+    return d, out
+
+
+def test_fleet_of_homes_shares_confirmed_facts_once_through_a_server_killed_mid_run(killed_fleet):
+    d, out = killed_fleet
+    assert "done: 2 homes (+1 joined) x 1 sessions" in out
     check_fleet(d)
     print(out[-1500:])
 
 
+HOMES = ("home_0", "home_1", "home_2")  # two founders, one that joined
+
+
 def check_fleet(d: Path) -> None:
-    """What a finished 2-home, 1-session fleet whose server was killed once must hold."""
+    """What a finished 1-session fleet of HOMES whose server was killed once must hold."""
     summary = json.loads((d / "summary.json").read_text())
     assert summary["server_restarts"] == 1 and summary["server_errors"] == []
     assert all(w["down_since"] is None for w in summary["writers"].values())
-    journals = [d / f"home_{i}" / "shared.journal" for i in range(2)]  # made by the first journalled update
+    journals = [d / h / "shared.journal" for h in HOMES]  # made by the first journalled update
     assert all(not j.exists() or j.read_text() == "" for j in journals)
 
     # what each home's people confirmed, from the homes' own KBs
     confirmed: dict[str, list] = {}
-    for i in range(2):
-        with KnowledgeBase.open(d / f"home_{i}" / "kb", read_only=True) as kb:
-            confirmed[f"home_{i}"] = kb.confirmed_in_session(1)
+    for h in HOMES:
+        with KnowledgeBase.open(d / h / "kb", read_only=True) as kb:
+            confirmed[h] = kb.confirmed_in_session(1)
     assert all(confirmed.values()), "a home confirmed nothing: nothing to share was tested"
     places = [f for facts in confirmed.values() for f in facts if not is_general(f.relation)]
     assert places, "no home confirmed where it keeps something: that it stays home was not tested"
@@ -87,7 +99,7 @@ def check_fleet(d: Path) -> None:
                                      for h, facts in confirmed.items()})
     homes = {r["n"].value for r in select(store, f"SELECT ?n WHERE {{ GRAPH {g} {{ ?h a bt:Home ; "
                                                  "<http://www.w3.org/2000/01/rdf-schema#label> ?n } }")}
-    assert homes == {"home_0", "home_1"}  # written before the kill: kept by the server
+    assert homes == set(HOMES)  # the founders' written before the kill: kept by the server
     # no home's experience left it: no observation, no instance, no current state on the server
     assert not bool(store.query("ASK { GRAPH ?g { ?o a <http://www.w3.org/ns/sosa/Observation> } }"))
     assert not bool(store.query("ASK { GRAPH ?g { ?i <" + BT + "objectClass> ?c } }"))
@@ -107,17 +119,14 @@ def test_fleet_refuses_what_it_cannot_do_with_a_message_naming_it(tmp_path):
     p = subprocess.run(run + ["--homes", "0", "--serve"], capture_output=True, text=True)
     assert p.returncode == 2 and "--homes 0: give at least 1 home" in p.stderr
     p = subprocess.run(run + ["--homes", "1", "--server", "localhost:7878"], capture_output=True, text=True)
-    assert p.returncode == 2 and "expected an http(s):// SPARQL query URL" in p.stderr
+    assert p.returncode == 2 and "'localhost:7878': give an http(s):// URL with a host" in p.stderr
     p = subprocess.run(run + ["--homes", "1"], capture_output=True, text=True)
     assert p.returncode == 2 and "one of the arguments --serve --server is required" in p.stderr
 
 
-def test_a_home_that_joins_trains_its_first_model_on_the_other_homes_general_facts_but_never_on_its_exam(tmp_path):
-    d = tmp_path / "fleet"
-    p = subprocess.run([sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--join", "1", "--serve",
-                        "--sessions", "1", "--no-render", "--run-dir", str(d)], capture_output=True, text=True, timeout=1800)
-    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
-    assert "done: 2 homes (+1 joined) x 1 sessions" in p.stdout
+def test_a_home_that_joins_trains_its_first_model_on_the_other_homes_general_facts_but_never_on_its_exam(killed_fleet):
+    d, out = killed_fleet
+    assert "done: 2 homes (+1 joined) x 1 sessions" in out
     summary = json.loads((d / "summary.json").read_text())
     assert summary["pooled_in"]["home_0"] == {"1": 0} and summary["pooled_in"]["home_2"]["1"] > 0
     pooled = [json.loads(line) for line in (d / "home_2" / "pooled.jsonl").read_text().splitlines()]
