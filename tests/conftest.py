@@ -16,7 +16,7 @@ CHROMEDRIVER = "/usr/bin/chromedriver"
 # headless, no sandbox (root), no GPU, and none of Chromium's background connections
 CHROMIUM_FLAGS = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                  "--window-size=1400,900")
+                  "--window-size=1100,720")
 
 
 def new_chromium():
