@@ -149,9 +149,9 @@ def test_a_crash_of_the_page_query_ends_only_its_worker(kb):
 
         def crash() -> None:  # the process running the query dies (as by a crash of the parser or engine, or
             # the kernel's OOM killer); an outside SIGSEGV may be caught by the engine's threads' handler
-            while not page._busy.locked():
-                time.sleep(0.01)
-            time.sleep(1.0)  # the snapshot made, the query sent
+            while not page.worker._lock.locked():  # the snapshot made (it may take seconds on a loaded
+                time.sleep(0.01)  # machine): the worker is being handed the query
+            time.sleep(0.5)  # the query sent and running
             os.kill(first, signal.SIGKILL)
 
         threading.Thread(target=crash, daemon=True).start()
