@@ -79,7 +79,11 @@ class KnowledgeBase:
         for prefix, ns in ALL_PREFIXES.items():
             backend.dataset.bind(prefix, ns, override=True, replace=True)
         rows = list(self._select(Q.CURRENT_SESSION))
-        self._session = int(rows[0][0].toPython()) if rows else 0
+        try:
+            self._session = int(rows[0][0].toPython()) if rows else 0
+        except ValueError:  # an endpoint that is not a bt-robot KB (or answers every query alike)
+            raise UserError(f"{location}: the current session reads {str(rows[0][0])[:80]!r}, not a whole "
+                            "number: is this a bt-robot knowledge base?") from None
 
     # ---- opening -----------------------------------------------------------------------------
     @classmethod

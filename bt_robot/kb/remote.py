@@ -59,6 +59,20 @@ _HEAD, _RELATION, _TAIL = bt("head"), bt("relation"), bt("tail")
 _CLAIM_OF, _RECORD = bt("claimOf"), bt("record")
 
 
+RESPONSE_BYTES = 64 << 20
+"""The longest answer read from an endpoint (64 MiB): past it the answer is refused, read no further."""
+
+
+def read_response(resp, url: str, max_bytes: int = RESPONSE_BYTES) -> bytes:
+    """The body of the HTTP answer ``resp`` from ``url``; a one-line :class:`UserError` when it is
+    longer than ``max_bytes`` (read one byte past the cap, so an answer that never ends is refused)."""
+    raw = resp.read(max_bytes + 1)
+    if len(raw) > max_bytes:
+        raise UserError(f"SPARQL endpoint {url}: the answer is longer than {max_bytes:,} bytes, at most that "
+                        "many are read: ask for fewer rows (LIMIT) or a smaller result")
+    return raw
+
+
 class EndpointDown(OSError):
     """The endpoint did not take a request (no connection, time-out, or a 5xx answer)."""
 
@@ -77,7 +91,7 @@ class SparqlHttp:
             req.add_header("Accept", accept)
         try:
             with urllib.request.urlopen(req, timeout=self.timeout) as resp:
-                return resp.read(), resp.headers.get("Content-Type", "")
+                return read_response(resp, url), resp.headers.get("Content-Type", "")
         except urllib.error.HTTPError as exc:
             detail = exc.read().decode("utf-8", "replace").strip().splitlines()
             msg = detail[0][:300] if detail else exc.reason

@@ -231,8 +231,7 @@ class RemoteBackend(Backend):
 
     def __init__(self, query_url: str, update_url: str | None, journal: str | Path | None = None,
                  timeout: float | None = None) -> None:
-        from rdflib.plugins.stores.sparqlstore import SPARQLUpdateStore
-
+        from bt_robot.kb.endpoint import CappedEndpointStore
         from bt_robot.kb.remote import Journal, RemoteWriter, SparqlHttp
 
         if timeout is not None:
@@ -243,7 +242,7 @@ class RemoteBackend(Backend):
         self.query_url, self.update_url = query_url, update_url
         self.writer = RemoteWriter(SparqlHttp(query_url, update_url, self.timeout),
                                    Journal(journal) if journal is not None else None)
-        store = SPARQLUpdateStore(query_endpoint=query_url, update_endpoint=update_url, autocommit=True)
+        store = CappedEndpointStore(query_endpoint=query_url, update_endpoint=update_url, autocommit=True)
         super().__init__(Dataset(store=store, default_union=True))
 
     def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
