@@ -12,6 +12,7 @@ for as long as a reference copy takes; nothing here runs on it.
 
 from __future__ import annotations
 
+import logging
 import threading
 import time
 from dataclasses import dataclass, field
@@ -33,6 +34,39 @@ from bt_robot.viz.panels import (
     TreePanel,
 )
 from bt_robot.viz.run_dir import Recording
+
+
+class GarbageFrameFilter(logging.Filter):
+    """Turns websockets' "connection handler failed" traceback into one line when what failed is
+    viser reading a client's frame (``_message_consumer``: a frame that is not a viser message,
+    a text frame, a message of an unknown type or with missing fields). viser closes that one
+    connection; the page and every other client stay up. Any other failure keeps its traceback."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        """Rewrites a garbage frame's record to one line; passes every other record as it is."""
+        if record.getMessage() != "connection handler failed" or not record.exc_info:
+            return True
+        exc = record.exc_info[1]
+        tb = exc.__traceback__ if exc is not None else None
+        while tb is not None and tb.tb_frame.f_code.co_name != "_message_consumer":
+            tb = tb.tb_next
+        if tb is None:
+            return True
+        peer = getattr(getattr(record, "websocket", None), "remote_address", None)
+        detail = " ".join(str(exc).split())[:120]
+        record.msg = (f"viser: closed a websocket connection{f' from {peer[0]}:{peer[1]}' if peer else ''} "
+                      f"that sent a frame that is not a viser message ({type(exc).__name__}"
+                      f"{': ' + detail if detail else ''})")
+        record.args, record.exc_info, record.exc_text = (), None, None
+        record.levelno, record.levelname = logging.WARNING, "WARNING"
+        return True
+
+
+def quiet_garbage_frames() -> None:
+    """Installs :class:`GarbageFrameFilter` on websockets' server logger (once per process)."""
+    logger = logging.getLogger("websockets.server")
+    if not any(isinstance(f, GarbageFrameFilter) for f in logger.filters):
+        logger.addFilter(GarbageFrameFilter())
 
 
 @dataclass
@@ -59,6 +93,7 @@ class ViewServer:
         self.recording = recording
         self.max_labels = max_labels
         self.stats = PushStats()
+        quiet_garbage_frames()
         self._server = viser.ViserServer(host=host, port=port, verbose=False)
         self.host = host
         self.port = int(self._server.get_port())
@@ -179,13 +214,16 @@ class ViewServer:
                 try:
                     for panel in followers[part]:
                         panel.update(part)
-                except Exception as exc:  # never let a bad publish kill the view
+                except Exception as exc:  # kept broad: a panel's update meets whatever the robot published
+                    # (a value of a shape it does not expect, a viser handle refusing it); the status line
+                    # names the part and the error, and the view goes on rather than freeze the page
                     self._status.error(part, exc)
                 self.stats.last_push[part] = time.monotonic() - now
             for panel in panels:
                 try:
                     panel.poll(now)
-                except Exception as exc:
+                except Exception as exc:  # kept broad, as above: a panel's poll (a person's input, the
+                    # layout thread's positions) failing is shown on the status line, not the end of the view
                     self._status.error(panel.what or panel.name, exc)
             # throttled parts whose version moved meanwhile are picked up on a later round
             self._stop.wait(0.02)

@@ -107,7 +107,9 @@ def test_view_command_errors_are_user_errors(tmp_path, capsys):
     assert "give either a run directory or --demo" in capsys.readouterr().err
     assert main(["view", str(tmp_path / "missing"), "--port", "0"]) == 2
     assert "does not exist" in capsys.readouterr().err
-    assert main(["view", "--demo", "--port", "70000"]) == 2
+    with pytest.raises(SystemExit) as refused:  # argparse's own range check of the port
+        main(["view", "--demo", "--port", "70000"])
+    assert refused.value.code == 2 and "--port: 70000 is out of range" in capsys.readouterr().err
 
 
 def test_recorded_run_has_replay_slider_and_path(tmp_path):
@@ -131,7 +133,7 @@ def test_unbindable_host_is_a_user_error(capsys):
 
     with pytest.raises(UserError, match="not a known address"):
         serve(LiveState(), host="no-such-host.invalid")
-    assert main(["view", "--demo", "--host", "999.1.1.1", "--port", "0", "--exit-after", "0"]) == 2
+    assert main(["view", "--demo", "--host", "999.1.1.1", "--port", "0", "--exit-after", "0.1"]) == 2
     assert "use 127.0.0.1" in capsys.readouterr().err
 
 
@@ -156,3 +158,67 @@ def test_objects_that_arrive_are_drawn_once_each_when_the_scene_is_republished()
         assert objects == ["/apartment/object/cup_1", "/apartment/object/mug_1", "/apartment/object/vase_1"]
     finally:
         view.stop()
+
+
+def _send_frames(port, frames):
+    """Each frame on a fresh viser-protocol websocket to 127.0.0.1; what the server did with it."""
+    import asyncio
+
+    import viser
+    from websockets.asyncio.client import connect
+
+    async def go():
+        closes = []
+        for frame in frames:
+            async with connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"],
+                               max_size=None, open_timeout=5) as ws:
+                await ws.send(frame)
+                try:
+                    while True:  # the server's backlog, then its close
+                        await asyncio.wait_for(ws.recv(), 5)
+                except Exception:
+                    pass
+                closes.append(ws.close_code)
+        return closes
+
+    return asyncio.run(go())
+
+
+def test_garbage_websocket_frames_leave_one_line_each_and_the_page_stays_up(caplog):
+    import logging
+    import os
+    import urllib.request
+
+    frames = [b"\x00garbage", os.urandom(512), "a text frame", b"\x93\x01\x02\x03",
+              b"\x82\xa4type\xa3bad\xa1x\x01", b"\x81\xa4type\xb0GuiUpdateMessage"]
+    view = serve(LiveState())
+    try:
+        with caplog.at_level(logging.INFO, logger="websockets.server"):
+            closes = _send_frames(view.port, frames)
+        assert closes == [1011] * len(frames)  # the sender's connection closed, nothing else
+        failed = [r for r in caplog.records if r.name == "websockets.server" and r.levelno >= logging.WARNING]
+        assert len(failed) == len(frames), [r.getMessage() for r in failed]
+        for record in failed:
+            assert record.exc_info is None and "\n" not in record.getMessage()
+            assert "sent a frame that is not a viser message" in record.getMessage()
+            assert "from 127.0.0.1:" in record.getMessage()
+        with urllib.request.urlopen(view.url, timeout=5) as page:
+            assert page.status == 200
+        assert view._thread.is_alive()
+    finally:
+        view.stop()
+
+
+def test_a_handler_failure_that_is_not_a_clients_frame_keeps_its_traceback():
+    import logging
+    import sys
+
+    from bt_robot.viz.server import GarbageFrameFilter
+
+    try:
+        raise RuntimeError("the server's own bug")
+    except RuntimeError:
+        record = logging.LogRecord("websockets.server", logging.ERROR, __file__, 1, "connection handler failed",
+                                   (), sys.exc_info())
+    assert GarbageFrameFilter().filter(record)
+    assert record.exc_info is not None and record.getMessage() == "connection handler failed"
