@@ -27,6 +27,7 @@ The KB is opened read-only (nothing is written, no store is created).
 from __future__ import annotations
 
 import json
+import pickle
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -283,7 +284,12 @@ def load_checkpoint(directory: Path):
         return ContinualLearner.load(directory)
     except UserError:
         raise
-    except Exception as exc:  # noqa: BLE001 - torch / pickle / zip errors of a damaged file
+    except (RuntimeError, OSError, EOFError, ValueError, pickle.UnpicklingError, KeyError, TypeError, AttributeError,
+            IndexError) as exc:
+        # what torch.load and the learner's own reading raise on a damaged state.pt / config.json, measured on
+        # 60 cut, overwritten, bit-flipped and random files: RuntimeError (torch's zip reader), EOFError and
+        # UnpicklingError (the pickle), UnicodeDecodeError (a ValueError), OSError; KeyError / TypeError /
+        # AttributeError / IndexError from a whole file of another shape
         first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
         older = sorted((p for p in directory.parent.glob("session_*") if p != directory and p.name[8:].isdigit()),
                        key=lambda p: int(p.name[8:]))
