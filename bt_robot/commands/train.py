@@ -90,18 +90,41 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_config_arguments(parser)
 
 
+def check_model_dir(d: Path) -> None:
+    """A one-line UserError when ``d`` cannot hold a saved model: a file is there or above it, or
+    the directory (or the nearest one above it that exists, where it would be made) cannot be
+    written: a read-only directory or file system, or a name too long. Nothing is left behind.
+    (``os.path`` asks: it says False, where pathlib raises, for a name too long to look up.)"""
+    import os
+    import tempfile
+
+    from bt_robot.errors import UserError
+
+    if os.path.exists(d) and not os.path.isdir(d):
+        raise UserError(f"--model-dir {d}: a file is there; give a directory (new or holding a saved model)")
+    if any(os.path.exists(p) and not os.path.isdir(p) for p in d.parents):
+        raise UserError(f"--model-dir {d}: {next(p for p in d.parents if os.path.exists(p) and not os.path.isdir(p))} "
+                        "is a file, so no directory can be made under it")
+    base = next(p for p in (d, *d.parents) if os.path.exists(p))
+    try:
+        limit = os.pathconf(base, "PC_NAME_MAX")
+        long = next((part for part in d.relative_to(base).parts if len(os.fsencode(part)) > limit), None)
+        if long is not None:
+            raise UserError(f"--model-dir {d}: the name {long[:40]}... is longer than {limit} bytes; give a shorter name")
+        os.rmdir(tempfile.mkdtemp(prefix=".bt-robot-write-check-", dir=base))
+    except OSError as exc:
+        where = "" if base == d else f" (it would be made in {base})"
+        raise UserError(f"--model-dir {d}: cannot write there{where}: {exc.strerror}; "
+                        "give a directory this user can write") from None
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``bt-robot train``; the exit code."""
     from bt_robot.errors import UserError
     from bt_robot.kge import ContinualLearner, load_tsv
 
     if args.model_dir is not None:  # before any training: a place that cannot hold the model is said now
-        d = args.model_dir
-        if d.exists() and not d.is_dir():
-            raise UserError(f"--model-dir {d}: a file is there; give a directory (new or holding a saved model)")
-        if any(p.exists() and not p.is_dir() for p in d.parents):
-            raise UserError(f"--model-dir {d}: {next(p for p in d.parents if p.exists() and not p.is_dir())} "
-                            "is a file, so no directory can be made under it")
+        check_model_dir(args.model_dir)
     train = load_tsv(args.train)
     valid = load_tsv(args.valid) if args.valid else []
     test = load_tsv(args.test) if args.test else []
