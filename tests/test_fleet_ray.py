@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import secrets
+import shutil
 import socket
 import subprocess
 import sys
@@ -17,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from bt_robot.fleet.runner import LOOPBACK_ENV
 from bt_robot.fleet.server import oxigraph_cli
 
 try:
@@ -49,6 +52,46 @@ def fleet(d: Path, *extra: str) -> tuple[str, float]:
 # environment: Ray's driver reads it once per process, so it is set before any test and kept (none
 # is read from or written to ~/.ray).
 os.environ.setdefault("RAY_AUTH_TOKEN", secrets.token_hex(32))
+
+
+def tree(root: int) -> set[int]:
+    """``root`` and every process under it (from /proc)."""
+    parent = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                parent[int(d)] = int(Path(f"/proc/{d}/stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, ValueError, IndexError):
+                pass
+    pids, new = {root}, {root}
+    while new:
+        new = {p for p, pp in parent.items() if pp in new} - pids
+        pids |= new
+    return pids
+
+
+def by_cmdline(needle: str) -> set[int]:
+    """The processes whose command line holds ``needle``, and every process under them."""
+    out: set[int] = set()
+    for d in os.listdir("/proc"):
+        try:
+            if d.isdigit() and needle.encode() in Path(f"/proc/{d}/cmdline").read_bytes():
+                out |= tree(int(d))
+        except OSError:
+            pass
+    return out
+
+
+def listening(pids: set[int]) -> list[tuple[str, str]]:
+    """(local address, process name) of each TCP/UDP socket that one of ``pids`` listens on (``ss``)."""
+    out = subprocess.run(["ss", "-ltnupH"], capture_output=True, text=True, check=True).stdout.splitlines()
+    return [(line.split()[4], re.search(r'\(\("([^"]+)"', line).group(1)) for line in out
+            if any(int(p) in pids for p in re.findall(r"pid=(\d+)", line))]
+
+
+def on_loopback(address: str) -> bool:
+    """Whether an ``ss`` local address (``127.0.0.1:P``, ``[::ffff:127.0.0.1]:P``, ``[::1]:P``) is the loopback."""
+    return re.match(r"(127\.|\[::ffff:127\.|\[::1\])", address) is not None
 
 
 def free_port() -> int:
@@ -99,7 +142,8 @@ def test_a_home_actor_on_a_running_cluster_imports_the_fleets_bt_robot(tmp_path,
     monkeypatch.chdir(tmp_path)
 
     port = free_port()
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    # Ray turns --node-ip-address 127.0.0.1 into the machine's address unless its loopback switch is off
+    env = {**{k: v for k, v in os.environ.items() if k != "PYTHONPATH"}, LOOPBACK_ENV: "0"}
     head = subprocess.Popen([str(Path(sys.executable).with_name("ray")), "start", "--head",
                              "--node-ip-address", "127.0.0.1", "--port", str(port),
                              "--num-cpus", "1", "--include-dashboard=false", "--block"], cwd=tmp_path, env=env,
@@ -118,6 +162,9 @@ def test_a_home_actor_on_a_running_cluster_imports_the_fleets_bt_robot(tmp_path,
         try:
             log = tmp_path / "home_0.log"
             assert runner(0, [sys.executable, "-c", "import bt_robot; print(bt_robot.__file__)"], log) == 0
+            if shutil.which("ss"):  # the head's processes (found by its port) and this driver: loopback only
+                found = listening(tree(os.getpid()) | tree(head.pid) | by_cmdline(f":{port}"))
+                assert found and not [f for f in found if not on_loopback(f[0])], found
         finally:
             runner.close()
     finally:
@@ -126,6 +173,26 @@ def test_a_home_actor_on_a_running_cluster_imports_the_fleets_bt_robot(tmp_path,
     import bt_robot
 
     assert log.read_text().splitlines()[-1] == bt_robot.__file__
+
+
+@needs_ray
+@pytest.mark.skipif(shutil.which("ss") is None, reason="ss (iproute2) lists the listening sockets")
+def test_ray_local_listens_on_the_loopback_only(tmp_path, monkeypatch):
+    from bt_robot.fleet.runner import FleetConfig, RayRunner
+
+    monkeypatch.chdir(tmp_path)
+    runner = RayRunner(FleetConfig(homes=1, sessions=1, run_dir=tmp_path / "d", serve=True, ray="local"))
+    try:
+        # while a home's command runs: Ray's GCS, raylet, agents and the actor's worker are all up
+        log = tmp_path / "home_0.log"
+        code = "import time; time.sleep(3); print('done')"
+        assert runner(0, [sys.executable, "-c", code], log) == 0
+        found = listening(tree(os.getpid()))
+    finally:
+        runner.close()
+    names = {name for _, name in found}
+    assert "gcs_server" in names and "raylet" in names, found
+    assert not [f for f in found if not on_loopback(f[0])], found
 
 
 @pytest.mark.slow

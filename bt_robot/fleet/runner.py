@@ -179,6 +179,8 @@ class RayRunner:
 
     def __init__(self, cfg: FleetConfig):
         assert cfg.ray is not None
+        if cfg.ray == "local" or _on_loopback(cfg.ray):
+            loopback_only()
         try:
             import ray
         except ImportError:
@@ -196,7 +198,6 @@ class RayRunner:
                 kw["runtime_env"] = {"env_vars": {"PYTHONPATH": os.environ["PYTHONPATH"]}}
             if cfg.ray == "local":  # a new local instance, with a CPU for every home (as the local processes have)
                 kw["num_cpus"] = max(os.cpu_count() or 1, homes)
-                kw["_node_ip_address"] = "127.0.0.1"  # on the loopback only (Ray binds the machine's address else)
             _check_reachable(cfg.ray)
             try:
                 ray.init(address=cfg.ray, **kw)
@@ -241,6 +242,29 @@ class RayRunner:
         self.actors.clear()
         if self.started and self.ray.is_initialized():
             self.ray.shutdown()
+
+
+LOOPBACK_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"
+"""Ray's switch (off: ``0``) for a node on the loopback: Ray turns a node IP address of 127.0.0.1
+(``ray.init(_node_ip_address=...)``, ``ray start --node-ip-address``) into the machine's own address,
+and its gRPC servers (GCS, raylet, workers) then listen on every address; with this switch off, Ray
+takes 127.0.0.1 as the node's address (as it does on macOS and Windows), and every one of them
+listens on 127.0.0.1 only (measured with ``ss -ltnp``; tests/test_fleet_ray.py checks it)."""
+
+
+def loopback_only() -> None:
+    """Keeps the Ray this process starts or joins, and the processes it starts, on the loopback:
+    :data:`LOOPBACK_ENV` set to 0 for them, and for this process's Ray when it is imported already."""
+    os.environ[LOOPBACK_ENV] = "0"
+    constants = sys.modules.get("ray._private.ray_constants")
+    if constants is not None:  # read once, at import: the value Ray's own address look-up asks
+        setattr(constants, "ENABLE_RAY_CLUSTER", False)
+
+
+def _on_loopback(address: str) -> bool:
+    """Whether a Ray ``HOST:PORT`` address is on this machine's loopback."""
+    host = address.rpartition(":")[0].strip("[]")
+    return host == "localhost" or host.startswith("127.") or host == "::1"
 
 
 def _check_reachable(address: str) -> None:
