@@ -34,7 +34,10 @@ class CappedEndpointStore(SPARQLUpdateStore):
             params["default-graph-uri"] = default_graph
         url = f"{self.query_endpoint}?{urlencode(params)}"
         # no timeout argument: the socket's default, which RemoteBackend.query sets around each query
-        with urlopen(Request(url, headers={"Accept": self.response_mime_types()})) as res:
-            raw = read_response(res, str(self.query_endpoint), self.max_bytes)
-            ctype = (res.headers.get("Content-Type") or "").split(";")[0]
+        try:
+            with urlopen(Request(url, headers={"Accept": self.response_mime_types()})) as res:
+                raw = read_response(res, str(self.query_endpoint), self.max_bytes)
+                ctype = (res.headers.get("Content-Type") or "").split(";")[0]
+        except OSError as exc:  # as rdflib's connector does for a GET: RemoteBackend.query words it
+            raise ValueError(f"the query request failed: {exc}") from None
         return Result.parse(BytesIO(raw), content_type=ctype)
