@@ -25,8 +25,17 @@ from bt_robot.errors import UserError
 _OPEN, _CLOSE = "{([", "})]"
 _NOT_IN_IRI = frozenset('<"{}|^`')
 
-# states of the scan
+# states of the scan ("code" after a character that no operand can end with: see _AFTER_OPERATOR)
 _CODE, _COMMENT, _IRI, _ESC = "code", "comment", "iri", "code\\"
+_CODE_OP = "code after an operator"
+_AFTER_OPERATOR = frozenset("({[,;.=!&|+*/^")
+r"""Characters after which a ``<`` cannot be "less than" (a binary operator needs an operand
+before it, and no operand ends with one of these: not a variable, a literal, an IRI, a number, a
+prefixed name, ``)``; a local name's escaped ``\(`` is read through the escape state, which leaves
+plain code). So there a ``<`` whose next character can start an IRI opens an IRI only, and a ``#``
+inside it is no comment (``FILTER(?o = <http://x/y#z>)`` reads as one reading, not two). ``-``,
+``<``, ``>``, ``]``, ``)`` are left out: a local name may end with ``-``, ``<<`` opens a triple
+term, and an IRI or ``)`` ends an operand."""
 _S1, _S2, _L1, _L2 = "'", '"', "'''", '"""'
 
 
@@ -51,10 +60,11 @@ def _string_steps(state: str, c: str, depth: int) -> list[tuple[str, int]]:
     return [(base + ":0", depth)]
 
 
-def _code_steps(c: str, depth: int, nxt: str) -> list[tuple[str, int]]:
-    """One character of code; ``nxt`` is the following one (for an IRI's first character)."""
+def _code_steps(c: str, depth: int, nxt: str, after_operator: bool = False) -> list[tuple[str, int]]:
+    """One character of code; ``nxt`` is the following one (for an IRI's first character);
+    ``after_operator``: the last character that was not white space is one of :data:`_AFTER_OPERATOR`."""
     if c in _OPEN:
-        return [(_CODE, depth + 1)]
+        return [(_CODE_OP, depth + 1)]
     if c in _CLOSE:
         return [(_CODE, max(depth - 1, 0))]
     if c == "#":
@@ -62,13 +72,16 @@ def _code_steps(c: str, depth: int, nxt: str) -> list[tuple[str, int]]:
     if c in "'\"":
         # ''' or """ opens a long string; '' is an empty one: both are followed, the opener decides
         return [(c + ":0", depth), (c * 3 + ":-2", depth)]
-    if c == "<":  # an IRI, or "less than": both are followed
-        out = [(_CODE, depth)]
+    if c == "<":  # an IRI, or "less than": both are followed (after an operator, an IRI only)
         if nxt and nxt not in _NOT_IN_IRI and nxt > " ":  # '<>' (the base IRI) included
-            out.append((_IRI, depth))
-        return out
+            return [(_IRI, depth)] if after_operator else [(_CODE, depth), (_IRI, depth)]
+        return [(_CODE, depth)]
     if c == "\\":  # an escape in a prefixed name's local part, or a stray backslash
         return [(_ESC, depth), (_CODE, depth)]
+    if c in _AFTER_OPERATOR:
+        return [(_CODE_OP, depth)]
+    if c <= " " and after_operator:  # white space keeps what came before it
+        return [(_CODE_OP, depth)]
     return [(_CODE, depth)]
 
 
@@ -83,8 +96,8 @@ def nesting_depth(text: str, stop_above: int | None = None) -> tuple[int, int]:
         nxt = text[i + 1] if i + 1 < n else ""
         new: dict[str, int] = {}
         for state, depth in states.items():
-            if state == _CODE:
-                steps = _code_steps(c, depth, nxt)
+            if state == _CODE or state == _CODE_OP:
+                steps = _code_steps(c, depth, nxt, state == _CODE_OP)
             elif state == _ESC:
                 steps = [(_CODE, depth)]
             elif state == _COMMENT:
