@@ -22,8 +22,8 @@ def test_iris_with_a_hash_inside_filters_are_not_over_counted():
 
 
 def test_less_than_after_an_operand_still_follows_the_comment_reading():
-    deep = "(" * (MAX_NESTING + 5) + "1" + ")" * (MAX_NESTING + 5)
-    for operand in ("?x", "ex:a", "bt:a\\(", "1", "')'", "<urn:a>", "?f)"):
-        # '?x<a:b#c>0)' is less-than and a comment: the parser reads the next line as code, deeper
-        text = f"SELECT * WHERE {{ FILTER({operand}<a:b#c>0)\n{deep}) }}"
+    for operand in ("?x", "ex:a", "bt:a\\(", "1", "')'", "<urn:a>", "ex:f()"):
+        # '(OP<a:b#c>0)' read as less-than then a comment leaves its '(' open on every line: a parser
+        # reading it so nests a function call per line ('a:b(' ...), so the scan must count that reading
+        text = "SELECT * WHERE { FILTER(" + f"({operand}<a:b#c>0)\n" * (MAX_NESTING + 5) + "1) }"
         assert nesting_depth(text)[0] > MAX_NESTING, operand
