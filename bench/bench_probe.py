@@ -113,6 +113,8 @@ def file_cases(tmp: Path) -> list[tuple[str, list[str], bool]]:
         ("scene generate -o a directory", ["scene", "generate", "-o", str(tmp)]),
         ("sparql -f binary", ["sparql", str(tmp), "-f", str(tmp / "binary")]),
         ("sparql -f /dev/zero", ["sparql", str(tmp), "-f", "/dev/zero"]),
+        ("train --model-dir a file", ["train", "--train", str(tmp / "never.tsv"), "--model-dir", str(tmp / "afile")]),
+        ("train --model-dir unwritable", ["train", "--train", str(tmp / "never.tsv"), "--model-dir", "/sys/bt-model"]),
         ("ask an empty question", ["ask", ""]),
         ("ask spaces", ["ask", "   "]),
     )]
@@ -159,9 +161,22 @@ class _Endpoint(BaseHTTPRequestHandler):
         if self.mode == "silent":
             self.release.wait(60)
             return
-        body = b"<html><body>a web page</body></html>"
+        if self.mode == "endless":  # a body that never ends: only the reader's cap stops it
+            self.send_response(200)
+            self.send_header("Content-Type", "application/sparql-results+json")
+            self.end_headers()
+            try:
+                while True:
+                    self.wfile.write(b" " * (1 << 20))
+            except OSError:
+                return
+        body, ctype = b"<html><body>a web page</body></html>", "text/html"
+        if self.mode == "400k rows":  # every query, the KB's own first read too
+            rows = ",".join('{"s":{"type":"uri","value":"urn:x%d"}}' % i for i in range(400_000))
+            body, ctype = ('{"head":{"vars":["s"]},"results":{"bindings":[' + rows + "]}}").encode(), \
+                "application/sparql-results+json"
         self.send_response(200)
-        self.send_header("Content-Type", "text/html")
+        self.send_header("Content-Type", ctype)
         self.send_header("Content-Length", str(len(body)))
         self.end_headers()
         self.wfile.write(body)
@@ -173,15 +188,17 @@ class _Endpoint(BaseHTTPRequestHandler):
 
 
 def endpoint_cases() -> tuple[list[tuple[str, list[str], bool, float]], list[ThreadingHTTPServer]]:
-    """A silent endpoint (with --timeout 3: must end within the limit) and one answering HTML."""
+    """A silent endpoint (with --timeout 3: must end within the limit), one answering HTML, one whose
+    answer never ends, one answering every query with 400,000 rows."""
     servers, out = [], []
-    for mode in ("silent", "html"):
+    for mode in ("silent", "html", "endless", "400k rows"):
         handler = type(f"E_{mode}", (_Endpoint,), {"mode": mode})
         server = ThreadingHTTPServer(("127.0.0.1", 0), handler)
         threading.Thread(target=server.serve_forever, daemon=True).start()
         servers.append(server)
         url = f"http://127.0.0.1:{server.server_port}/query"
-        out.append((f"endpoint: {mode}", ["sparql", url, "--timeout", "3", "ASK { ?s ?p ?o }"], True, 10.0))
+        out.append((f"endpoint: {mode}", ["sparql", url, "--timeout", "3" if mode == "silent" else "60",
+                                          "ASK { ?s ?p ?o }"], True, 10.0 if mode == "silent" else 120.0))
     return out, servers
 
 
@@ -190,6 +207,59 @@ def page_cases(base: Path, tmp: Path) -> list[tuple[str, str]]:
     return [(name, text) for name, argv, _ in sparql_cases(base, 9)
             for text in [Path(argv[-1]).read_text() if argv[-2] == "-f" else argv[-1]]
             if not name.startswith("sparql: LOAD")]
+
+
+def page_frames_case(seconds: float = 40.0) -> tuple[str, subprocess.CompletedProcess | None]:
+    """``bt-robot view --demo`` as a process, sent 6 garbage websocket frames on 127.0.0.1: its
+    log must hold no traceback, and the page must still answer after them (exit 0 = it did)."""
+    import asyncio
+    import socket
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.Popen(CLI + ["view", "--demo", "--port", str(port), "--exit-after", "25"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    up = False
+    for _ in range(100):
+        try:
+            urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=1).close()
+            up = True
+            break
+        except OSError:
+            time.sleep(0.2)
+
+    async def send() -> None:
+        import viser
+        from websockets.asyncio.client import connect
+
+        for frame in (b"\x00garbage", os.urandom(512), "a text frame", b"\x93\x01\x02\x03",
+                      b"\x82\xa4type\xa3bad\xa1x\x01", b"\x81\xa4type\xb0GuiUpdateMessage"):
+            async with connect(f"ws://127.0.0.1:{port}", subprotocols=[f"viser-v{viser.__version__}"],
+                               max_size=None, open_timeout=5) as ws:
+                await ws.send(frame)
+                try:
+                    while True:
+                        await asyncio.wait_for(ws.recv(), 5)
+                except Exception:
+                    pass
+
+    still_up = False
+    if up:
+        asyncio.run(send())
+        try:
+            urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5).close()
+            still_up = True
+        except OSError:
+            pass
+    try:
+        out, err = proc.communicate(timeout=seconds)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return "page: garbage websocket frames", None
+    code = 0 if still_up and proc.returncode == 0 else (proc.returncode or 1)
+    return "page: garbage websocket frames", subprocess.CompletedProcess(proc.args, code, out, err)
 
 
 def classify(proc: subprocess.CompletedProcess | None, should_refuse: bool) -> str:
@@ -240,6 +310,15 @@ def main() -> int:
             kind = classify(proc, refuse)
             if name == "endpoint: silent" and kind == "handled" and time.monotonic() - t0 > 8.0:
                 kind = "hang"  # --timeout 3 was not honoured
+            counts[kind.split(" ")[0]] = counts.get(kind.split(" ")[0], 0) + 1
+            last = (proc.stderr.strip().splitlines() or [""])[-1][:110] if proc is not None else ""
+            print(f"{kind:10s} {time.monotonic() - t0:5.1f} s  {name}: {last}", flush=True)
+        if args.only in "page: garbage websocket frames":
+            t0 = time.monotonic()
+            name, proc = page_frames_case()
+            kind = classify(proc, False)
+            if proc is not None and proc.returncode != 0 and kind == "handled":
+                kind = "crash (the page went down)"
             counts[kind.split(" ")[0]] = counts.get(kind.split(" ")[0], 0) + 1
             last = (proc.stderr.strip().splitlines() or [""])[-1][:110] if proc is not None else ""
             print(f"{kind:10s} {time.monotonic() - t0:5.1f} s  {name}: {last}", flush=True)
