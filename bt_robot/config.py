@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import tomllib
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -65,8 +66,22 @@ class SessionValidation:
 SESSION_VALIDATIONS: Registry[SessionValidation] = Registry("session validation")
 SESSION_VALIDATIONS.add("prior", SessionValidation("prior", on_prior=True))
 SESSION_VALIDATIONS.add("none", SessionValidation("none", on_prior=False))
-TAIL_RULES = ("experience_first", "embedding")
-NEW_CLASS_INITS = ("random", "resemblance")  # [run] new_class_init (bt_robot.tree.resemble)
+class TailRule(StrEnum):
+    """``[run] tail_rule``: guess a spatial relation's tail from the sighting first, or always ask the embedding."""
+
+    EXPERIENCE_FIRST = "experience_first"
+    EMBEDDING = "embedding"
+
+
+class NewClassInit(StrEnum):
+    """``[run] new_class_init``: where a class new to the embedding starts (bt_robot.tree.resemble)."""
+
+    RANDOM = "random"
+    RESEMBLANCE = "resemblance"
+
+
+TAIL_RULES = tuple(TailRule)
+NEW_CLASS_INITS = tuple(NewClassInit)
 BELIEFS = ("dawid_skene", "trust")
 MEMBER_KEYS = ("name", "kind", "error_rate", "dont_know_rate")
 

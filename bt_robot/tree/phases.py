@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from bt_robot.config import TailRule
 from bt_robot.ontology import Relation, indefinite
 from bt_robot.tree.context import Guess, RobotContext
 from bt_robot.tree.estimates import EXPERIENCE_RELATIONS, candidates, experience_tail
@@ -144,7 +145,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     rel, tails, known = chosen
     ctx.memory.asking(head, rel.name)
     findable = _count_supply(ctx, head, rel.name, known)
-    exp = experience_tail(ctx, det, rel.name) if ctx.config.tail_rule == "experience_first" else None
+    exp = experience_tail(ctx, det, rel.name) if TailRule(ctx.config.tail_rule) is TailRule.EXPERIENCE_FIRST else None
     if exp is not None and exp in tails and not answer_held(ctx, head, rel.name, exp):
         ensure_entity(ctx, exp)
         return Guess(head, rel.name, exp, float(det.confidence), Group.EXPERIENCE, det_id, det.instance, findable)

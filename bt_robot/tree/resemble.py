@@ -24,6 +24,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from bt_robot.config import NewClassInit
+
 if TYPE_CHECKING:
     from bt_robot.tree.context import RobotContext
     from bt_robot.world.api import Detection
@@ -95,7 +97,7 @@ def like_for(ctx: RobotContext, key: str, det: Detection | None) -> dict[str, li
     """``{key: neighbours}`` for :meth:`bt_robot.kge.ContinualLearner.add_entities` when the run
     starts new classes by resemblance and ``det`` (the sighting of ``key``) says where it is;
     None otherwise (the row starts at random)."""
-    if ctx.config.new_class_init != "resemblance" or det is None or det.room is None or det.location is None:
+    if NewClassInit(ctx.config.new_class_init) is not NewClassInit.RESEMBLANCE or det is None or det.room is None or det.location is None:
         return None
     from bt_robot.kb.records import HELD_SOURCES
     from bt_robot.world.layout import object_size
