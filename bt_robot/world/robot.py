@@ -102,7 +102,7 @@ def patched_urdf(model: RobotModel) -> Path:
     root = ET.fromstring(text)
     for link in root.iter("link"):
         _fix_inertia(link)
-    tmp = out.with_suffix(".tmp")
+    tmp = out.with_name(f"{out.name}.{os.getpid()}.tmp")  # several processes may fill the cache at once (a fleet)
     tmp.write_text(ET.tostring(root, encoding="unicode"))
     tmp.replace(out)
     return out
