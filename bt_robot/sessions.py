@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from bt_robot.kb.records import HUMAN_SOURCES
+from bt_robot.vocabulary import OUTCOMES, Outcome, QuestionKind
 
 TAUGHT_SOURCES = HUMAN_SOURCES + ("fleet",)
 """What a session trains on: its people's new facts, and a fleet's pooled facts (bt_robot.fleet)."""
@@ -171,9 +172,10 @@ class SessionManager:
         def ev(triples):
             return evaluate_known(learner, triples, filter_triples)
 
-        asked = sum(1 for a in answers if a.kind == "yes_no")
-        yes_no = [a for a in answers if a.kind == "yes_no" and a.outcome in ("confirmed", "rejected", "corrected")]
-        confirmed = sum(1 for a in yes_no if a.outcome == "confirmed")
+        judged = (Outcome.CONFIRMED, Outcome.REJECTED, Outcome.CORRECTED)  # the person judged the guess
+        asked = sum(1 for a in answers if a.kind == QuestionKind.YES_NO)
+        yes_no = [a for a in answers if a.kind == QuestionKind.YES_NO and a.outcome in judged]
+        confirmed = sum(1 for a in yes_no if a.outcome == Outcome.CONFIRMED)
         return {
             "session": n,
             "questions": asked,
@@ -181,8 +183,7 @@ class SessionManager:
             "confirmed": confirmed,
             "confirmed_share": round(confirmed / len(yes_no), 4) if yes_no else None,
             "confirmed_of_asked": round(confirmed / asked, 4) if asked else None,
-            "outcomes": {o: sum(1 for a in answers if a.outcome == o) for o in
-                         ("confirmed", "corrected", "rejected", "unknown", "timeout", "unparsed")},
+            "outcomes": {o: sum(1 for a in answers if a.outcome == o) for o in OUTCOMES},
             "guess_sources": {k: v for k, v in counters.items() if k.split("_", 1)[0] in GUESS_SOURCES},
             "embedding_confirmed_share": _share(counters, ("embedding", "untrained")),
             # simulated person only: questions about a (class, relation) the person could answer,
