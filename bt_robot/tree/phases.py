@@ -76,12 +76,15 @@ def closed(ctx: RobotContext, head: str, relation: str) -> bool:
     return (head, relation) in ctx.unanswerable or (head, relation) in ctx.complete
 
 
-def answer_held(ctx: RobotContext, head: str, relation: str, tail: str) -> bool:
+def answer_held(ctx: RobotContext, head: str, relation: str, tail: str, known: set[str] | None = None) -> bool:
     """Whether the robot holds the answer to the yes/no guess (head, relation, tail): the triple
     is a fact it holds (prior, told, pooled, or held by the belief model), or (head, relation) is
-    :func:`closed`. Such a guess is never asked."""
+    :func:`closed`. Such a guess is never asked. ``known``: (head, relation)'s known tails where the
+    caller has just read them from the KB (else they are read here)."""
     beliefs = ctx.beliefs
-    return closed(ctx, head, relation) or tail in ctx.kb.known_tails(head, relation) or (
+    if known is None:
+        known = ctx.kb.known_tails(head, relation)
+    return closed(ctx, head, relation) or tail in known or (
         beliefs is not None and (head, relation, tail) in beliefs.held)
 
 
@@ -146,7 +149,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     ctx.memory.asking(head, rel.name)
     findable = _count_supply(ctx, head, rel.name, known)
     exp = experience_tail(ctx, det, rel.name) if TailRule(ctx.config.tail_rule) is TailRule.EXPERIENCE_FIRST else None
-    if exp is not None and exp in tails and not answer_held(ctx, head, rel.name, exp):
+    if exp is not None and exp in tails and not answer_held(ctx, head, rel.name, exp, known):
         ensure_entity(ctx, exp)
         return Guess(head, rel.name, exp, float(det.confidence), Group.EXPERIENCE, det_id, det.instance, findable)
     # the best open tail by the model's share of belief over the relation's range (known tails
@@ -156,7 +159,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     if not open_:
         return None
     best = max(open_, key=probs.__getitem__)
-    if answer_held(ctx, head, rel.name, best):  # open_tails leaves none such; kept as the rule's guard
+    if answer_held(ctx, head, rel.name, best, known):  # open_tails leaves none such; kept as the rule's guard
         return None
     source = Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
     return Guess(head, rel.name, best, float(probs[best]), source, det_id, det.instance, findable)
