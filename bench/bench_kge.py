@@ -59,12 +59,12 @@ def ours_full(cfg: KGEConfig, train: list, valid: list, test: list, allt: list, 
 
 
 def pykeen_run(dim: int, seed: int, threads: int, epochs_timing: int = 10, full: bool = True) -> dict:
+    import pykeen.training.training_loop as tl
     from pykeen.evaluation import RankBasedEvaluator
     from pykeen.models import ComplEx
     from pykeen.stoppers import EarlyStopper
     from pykeen.training import LCWATrainingLoop
     from pykeen.triples import TriplesFactory
-    import pykeen.training.training_loop as tl
 
     torch.set_num_threads(threads)
     all_tf = TriplesFactory.from_path(THOR_U_DIR / "all.tsv")

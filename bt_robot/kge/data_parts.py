@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING, ClassVar, TypeVar
 
 import numpy as np
 
+from bt_robot.kge.triples import unique_rows
+
 if TYPE_CHECKING:
     import torch
 
@@ -67,11 +69,11 @@ class Offline(DataPart):
 
     def session_triples(self, s: Strategy, new: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """The seen set and the new triples."""
-        return np.unique(np.concatenate([s.seen, new]), axis=0), None
+        return unique_rows(np.concatenate([s.seen, new])), None
 
     def after_session(self, s: Strategy, new: np.ndarray, g: torch.Generator) -> None:
         """The new triples join the seen set."""
-        s.seen = np.unique(np.concatenate([s.seen, new]), axis=0)
+        s.seen = unique_rows(np.concatenate([s.seen, new]))
 
 
 @register

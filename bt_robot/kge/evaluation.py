@@ -18,7 +18,7 @@ import numpy as np
 import torch
 
 from bt_robot.kge.models.base import Model
-from bt_robot.kge.triples import Side
+from bt_robot.kge.triples import Side, unique_rows
 
 
 @dataclass
@@ -72,14 +72,34 @@ def fair_ranks(scores: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
 
 
 class FilterIndex:
-    """Known true triples indexed by (h, r) -> tails and (r, t) -> heads."""
+    """Known true triples indexed by (h, r) -> tails and (r, t) -> heads.
+
+    Built on first use (a training run without validation triples never ranks anything)."""
 
     def __init__(self, triples: np.ndarray) -> None:
-        self.tails: dict[tuple[int, int], list[int]] = defaultdict(list)
-        self.heads: dict[tuple[int, int], list[int]] = defaultdict(list)
-        for h, r, t in np.unique(triples.reshape(-1, 3), axis=0).tolist():
-            self.tails[(h, r)].append(t)
-            self.heads[(r, t)].append(h)
+        self._triples: np.ndarray | None = triples.reshape(-1, 3)
+        self._tails: dict[tuple[int, int], list[int]] = defaultdict(list)
+        self._heads: dict[tuple[int, int], list[int]] = defaultdict(list)
+
+    def _build(self) -> None:
+        if self._triples is None:
+            return
+        for h, r, t in unique_rows(self._triples).tolist():
+            self._tails[(h, r)].append(t)
+            self._heads[(r, t)].append(h)
+        self._triples = None
+
+    @property
+    def tails(self) -> dict[tuple[int, int], list[int]]:
+        """(h, r) -> the known tails, ascending."""
+        self._build()
+        return self._tails
+
+    @property
+    def heads(self) -> dict[tuple[int, int], list[int]]:
+        """(r, t) -> the known heads, ascending."""
+        self._build()
+        return self._heads
 
 
 def _mask(scores: torch.Tensor, keys: Sequence[tuple[int, int]], index: Mapping[tuple[int, int], list[int]],

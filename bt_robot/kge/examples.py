@@ -7,6 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from bt_robot.kge.triples import unique_rows, unique_rows_counted
+
 __all__ = ["PRECOMPUTE_LIMIT", "Examples", "kvsall_targets", "make_examples"]
 
 # precomputed tables (KvsAll's dense targets, the teacher's rows in strategies.Distiller): up to this many floats
@@ -44,11 +46,11 @@ class Examples:
         """The queries in ``perm``'s order (one gather per epoch; batches are then slices).
         KvsAll without dense targets keeps ``target`` and permutes ``offsets`` / ``counts``."""
         def take(x: torch.Tensor | None) -> torch.Tensor | None:
-            return None if x is None else x[perm]
+            return None if x is None else x.index_select(0, perm)  # x[perm]'s rows, without advanced indexing's overhead
 
         if self.offsets is None:
-            return Examples(self.ent[perm], self.rq[perm], self.target[perm], teach=take(self.teach))
-        return Examples(self.ent[perm], self.rq[perm], self.target, take(self.offsets), take(self.counts),
+            return Examples(take(self.ent), take(self.rq), take(self.target), teach=take(self.teach))  # type: ignore[arg-type]
+        return Examples(take(self.ent), take(self.rq), self.target, take(self.offsets), take(self.counts),  # type: ignore[arg-type]
                         take(self.dense), take(self.teach))
 
     def __len__(self) -> int:
@@ -63,8 +65,8 @@ def make_examples(triples: np.ndarray, n_relations: int, kvsall: bool) -> Exampl
     tgt = np.concatenate([t, h])
     if not kvsall:
         return Examples(torch.as_tensor(ent), torch.as_tensor(rq), torch.as_tensor(tgt))
-    pairs = np.unique(np.stack([ent, rq, tgt], 1), axis=0)  # sorted by (ent, rq)
-    keys, start, counts = np.unique(pairs[:, :2], axis=0, return_index=True, return_counts=True)
+    pairs = unique_rows(np.stack([ent, rq, tgt], 1))  # sorted by (ent, rq)
+    keys, start, counts = unique_rows_counted(pairs[:, :2])
     return Examples(torch.as_tensor(keys[:, 0]), torch.as_tensor(keys[:, 1]), torch.as_tensor(pairs[:, 2]),
                     torch.as_tensor(start), torch.as_tensor(counts))
 

@@ -33,7 +33,7 @@ from bt_robot.kge.optimisers import TableOptimiser, make_optimiser
 from bt_robot.kge.results import Prediction, SessionResult
 from bt_robot.kge.strategies import Strategy
 from bt_robot.kge.training import batch_loss, make_examples, train
-from bt_robot.kge.triples import Side, Triple, Vocabulary, check_known, kind_of
+from bt_robot.kge.triples import Side, Triple, Vocabulary, check_known, kind_of, unique_rows
 
 __all__ = ["ContinualLearner", "Prediction", "SessionResult", "choose_threads"]
 
@@ -96,8 +96,12 @@ class ContinualLearner:
         return list(self.rel_vocab.names)
 
     def _ids(self, triples: Sequence[Triple]) -> np.ndarray:
-        e, r = self.ent_vocab.index, self.rel_vocab.index
-        return np.array([[e[h], r[rr], e[t]] for h, rr, t in triples], dtype=np.int64).reshape(-1, 3)
+        out = np.empty((len(triples), 3), dtype=np.int64)
+        if len(triples):
+            e, r = self.ent_vocab.index.__getitem__, self.rel_vocab.index.__getitem__
+            hs, rs, ts = zip(*triples)
+            out[:, 0], out[:, 1], out[:, 2] = list(map(e, hs)), list(map(r, rs)), list(map(e, ts))
+        return out
 
     def _filter_ids(self, triples: Sequence[Triple] | None) -> np.ndarray:
         if not triples:
@@ -193,16 +197,15 @@ class ContinualLearner:
         with self._lock:
             t0 = time.perf_counter()
             n_e0, n_r0 = len(self.ent_vocab), len(self.rel_vocab)
-            for h, r, t in train_triples:
-                self.ent_vocab.add((h, t))
-                self.rel_vocab.add((r,))
+            self.ent_vocab.add([x for h, _, t in train_triples for x in (h, t)])  # first-seen order, as per triple
+            self.rel_vocab.add([r for _, r, _ in train_triples])
             if self.strategy.reinitialise:
                 self._reinitialise()
             else:
                 self._grow()
                 if self.session > 0 and self.config.session_lr_reset > 0:
                     self.optimiser.scale_state(1.0 - self.config.session_lr_reset)
-            new = np.unique(self._ids(train_triples), axis=0)
+            new = unique_rows(self._ids(train_triples))
             data, replay = self.strategy.session_triples(new)
             cur_valid: list[Triple] = [(h, r, t) for h, r, t in valid] if valid else []
             if ValidScope(self.config.valid_scope) is ValidScope.SEEN:
@@ -258,13 +261,19 @@ class ContinualLearner:
         return {n: a / max(n_b, 1) for n, a in acc.items()}
 
     def _remember(self, ids: np.ndarray) -> None:
+        """Known triples, and per relation its tails, heads and their kinds (each entity's kind read once)."""
+        if not ids.shape[0]:
+            return
         names = self.ent_vocab.names
-        for h, r, t in ids.tolist():
-            self._known.triples.add((h, r, t))
-            self._known.tails[r].add(t)
-            self._known.heads[r].add(h)
-            self._known.tail_kinds[r].add(kind_of(names[t]))
-            self._known.head_kinds[r].add(kind_of(names[h]))
+        k = self._known
+        k.triples.update(map(tuple, ids.tolist()))
+        for r in np.unique(ids[:, 1]).tolist():
+            sel = ids[ids[:, 1] == r]
+            tails, heads = np.unique(sel[:, 2]).tolist(), np.unique(sel[:, 0]).tolist()
+            k.tails[r].update(tails)
+            k.heads[r].update(heads)
+            k.tail_kinds[r].update(kind_of(names[t]) for t in tails)
+            k.head_kinds[r].update(kind_of(names[h]) for h in heads)
 
     def forget(self, triples: Sequence[Triple]) -> int:
         """Retracted facts: no longer replayed or retrained by the continual strategy (what the

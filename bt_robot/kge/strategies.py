@@ -39,6 +39,7 @@ from bt_robot.kge.models.base import Model
 from bt_robot.kge.regularisers import REGISTRY, Regulariser, Settings
 from bt_robot.kge.strategy_names import ALL_STRATEGIES, DATA_PARTS, REG_PARTS, parse_strategy
 from bt_robot.kge.training import PRECOMPUTE_LIMIT  # teacher probabilities (queries x entities) too
+from bt_robot.kge.triples import unique_rows
 
 __all__ = ["ALL_STRATEGIES", "DATA_PARTS", "REG_PARTS", "Distiller", "Strategy", "StrategyPenalty", "parse_strategy"]
 
@@ -182,7 +183,7 @@ class Distiller:
         self.pool_fits = False
         if pool is not None and pool.shape[0]:
             h, r, t = pool[:, 0], pool[:, 1], pool[:, 2]
-            q = np.unique(np.stack([np.concatenate([h, t]), np.concatenate([r, r + self.n_r])], 1), axis=0)
+            q = unique_rows(np.stack([np.concatenate([h, t]), np.concatenate([r, r + self.n_r])], 1))
             self.pool_e, self.pool_rq = torch.as_tensor(q[:, 0]), torch.as_tensor(q[:, 1])
             # the teacher is frozen: its rows of the pool once per session, on the first draw
             # (never, when merge() takes over); above the limit, each draw's rows
@@ -303,9 +304,7 @@ class Distiller:
         """``weight * KL`` on a fresh draw and its gradient w.r.t. the first rows of ``ent``
         (``n_e``, or all with ``over_all``), ``rel``, ``rel_inv`` (``n_r``), by hand (reciprocal
         student with the fast path only); ``(None, None)`` on a skipped call."""
-        from bt_robot.kge.models.block import BlockBilinear
-
-        assert isinstance(model, BlockBilinear)  # the training loop asks this only of a model with the fast path
+        assert model.has_fast_path  # the training loop asks this only of a model with the fast path
         if self.active or self._skip():
             return None, None
         e, rq, pt, n_e = self._draw_for(model)

@@ -24,7 +24,6 @@ from bt_robot.kge.evaluation import FilterIndex, evaluate
 from bt_robot.kge.examples import PRECOMPUTE_LIMIT, Examples, make_examples
 from bt_robot.kge.fast import SoftTargets
 from bt_robot.kge.models.base import Model
-from bt_robot.kge.models.block import BlockBilinear
 from bt_robot.kge.objectives import objective
 from bt_robot.kge.optimisers import TableOptimiser
 
@@ -89,13 +88,12 @@ def _fast_path(model: Model, cfg: KGEConfig) -> bool:
     return cfg.fast and model.has_fast_path and _softmax_loss(model, cfg)
 
 
-FastInputs = tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, BlockBilinear, float,
+FastInputs = tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, Model, float,
                    float]
 
 
 def _fast_inputs(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig) -> FastInputs:
     """The arguments of :func:`bt_robot.kge.fast.all_entities_ce` for the queries ``idx``."""
-    assert isinstance(model, BlockBilinear)  # has_fast_path
     e, rq = ex.ent[idx], ex.rq[idx]
     training, _, penalty = objective(cfg)
     y = training.fast_targets(model, ex, idx)

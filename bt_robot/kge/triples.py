@@ -79,6 +79,31 @@ def kind_of(entity: str) -> str | None:
     return suffix if dot and stem and 0 < len(suffix) <= 3 else None
 
 
+def unique_rows_counted(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``np.unique(a, axis=0, return_index=True, return_counts=True)`` of an ``(n, k)`` array of
+    non-negative integers (id triples, ``(entity, query relation)`` pairs): the same rows in the
+    same (lexicographic) order, the same first-occurrence indices and counts, by sorting one int64
+    key per row instead of ``axis=0``'s row-as-record sort (several times faster on THOR_U's
+    triples).  Other input (negative, or keys that would not fit in int64) goes to ``np.unique``."""
+    sizes = [int(m) + 1 for m in a.max(0)] if a.ndim == 2 and a.size else []
+    span = 1
+    for m in sizes:
+        span *= m
+    if not sizes or a.dtype.kind not in "iu" or int(a.min()) < 0 or span >= 2 ** 63:
+        rows, first, counts = np.unique(a, axis=0, return_index=True, return_counts=True)
+        return rows, first, counts
+    key = a[:, 0].astype(np.int64)
+    for j in range(1, a.shape[1]):
+        key = key * sizes[j] + a[:, j]
+    _, first, counts = np.unique(key, return_index=True, return_counts=True)
+    return a[first], first, counts
+
+
+def unique_rows(a: np.ndarray) -> np.ndarray:
+    """``np.unique(a, axis=0)`` of non-negative integer rows (see :func:`unique_rows_counted`)."""
+    return unique_rows_counted(a)[0]
+
+
 def load_tsv(path: str | Path) -> list[Triple]:
     """Read ``head<TAB>relation<TAB>tail`` lines; blank lines and ``#`` comments are skipped.
 

@@ -17,8 +17,9 @@ sides, growth, the regulariser's rows, a frozen copy) is written once over those
 What a model declares:
 
 - :attr:`Model.has_fast_path`: whether :mod:`bt_robot.kge.fast`'s hand-written gradient
-  covers its score function (then it also has ``tail_query_nograd``, ``add_head_query_`` and
-  ``n3_parts``); otherwise training uses autograd, the reference path;
+  covers its score function: then it writes :meth:`Model.fast_queries` (the batch's tail
+  queries and N3, without autograd) and :meth:`Model.fast_query_grads` (their transposes);
+  otherwise training uses autograd, the reference path;
 - :meth:`Model.penalty_rows`: which rows a batch's weight regulariser (N3 or L2) measures;
 - :meth:`Model.n3`: its nuclear 3-norm of those rows.
 
@@ -28,7 +29,7 @@ A new model is one file in this package with one class decorated by
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import torch
 from torch import nn
@@ -88,6 +89,23 @@ class Model(nn.Module):
         """:meth:`tail_query` without autograd (a model may write a cheaper form)."""
         with torch.no_grad():
             return self.tail_query(h, r)
+
+    # -- the fast path (models with ``has_fast_path``) ------------------------------------
+    def fast_queries(self, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
+                     rq: torch.Tensor, tail: torch.Tensor | None, w: float) -> tuple[torch.Tensor, torch.Tensor | None, Any]:
+        """Without autograd: the tail queries ``q`` of ``(e, rq)`` (reciprocal: ``rq >= len(rel)``
+        asks ``rel_inv``), the N3 of the rows the batch uses when ``w > 0`` (else None) — the
+        query entities, the answers ``tail`` (single targets, or None) and the query relations,
+        each counted once per query, as :meth:`penalty_rows` and :meth:`n3` measure them — and
+        what :meth:`fast_query_grads` needs."""
+        raise NotImplementedError(f"{type(self).__name__} has no fast path")
+
+    def fast_query_grads(self, d_ent: torch.Tensor, dq: torch.Tensor, saved: Any,
+                         pen: float | torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Given ``dq``, the loss's gradient w.r.t. :meth:`fast_queries`' ``q``: add the
+        gradients of the query entity rows and ``pen / 3`` times N3's gradient (``pen = 3 w
+        grad / B``) into ``d_ent`` in place; return the gradients of ``rel`` and ``rel_inv``."""
+        raise NotImplementedError(f"{type(self).__name__} has no fast path")
 
     def penalty_rows(self, ee: torch.Tensor, rr: torch.Tensor, tail: torch.Tensor | None) -> list[torch.Tensor]:
         """The row sets a batch's weight regulariser measures: the query entities ``ee``, the

@@ -12,7 +12,7 @@ These models have :mod:`bt_robot.kge.fast`'s hand-written gradient, for any spli
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import torch
 
@@ -44,10 +44,12 @@ class BlockBilinear(Model):
         self.register_buffer("_swap", torch.tensor(real + im + re), persistent=False)
         self.register_buffer("_cross", torch.tensor(real + im + im), persistent=False)
         self.register_buffer("_sign", torch.tensor([0.0] * a + [-1.0] * c + [1.0] * c), persistent=False)
+        self._sizes = [a, c, c]
 
-    def _parts(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        a, c = self.n_real, self.n_c
-        return x[..., :a], x[..., a:a + c], x[..., a + c:]
+    def _parts(self, x: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """Views of the real, complex re and complex im floats (one call: the fast path is
+        bound by per-operator overhead on THOR_U-sized batches)."""
+        return x.split_with_sizes(self._sizes, -1)
 
     def tail_query(self, h: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
         """``[h_re * r_re, ha * ra - hb * rb, ha * rb + hb * ra]`` for real / complex re / im parts."""
@@ -58,12 +60,47 @@ class BlockBilinear(Model):
         """:meth:`tail_query` without autograd, written into one output (5 kernels, no gathers)."""
         hr, ha, hb = self._parts(h)
         rr, ra, rb = self._parts(r)
-        q = torch.empty(torch.broadcast_shapes(h.shape, r.shape), dtype=h.dtype, device=h.device)
+        shape = h.shape if h.shape == r.shape else torch.broadcast_shapes(h.shape, r.shape)
+        q = torch.empty(shape, dtype=h.dtype, device=h.device)
         qr, qa, qb = self._parts(q)
         torch.mul(hr, rr, out=qr)
         torch.mul(ha, ra, out=qa).addcmul_(hb, rb, value=-1.0)
         torch.mul(ha, rb, out=qb).addcmul_(hb, ra)
         return q
+
+    def fast_queries(self, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
+                     rq: torch.Tensor, tail: torch.Tensor | None, w: float) -> tuple[torch.Tensor, torch.Tensor | None, Any]:
+        """See :meth:`Model.fast_queries`: the query rows gathered from ``cat([rel, rel_inv])``,
+        the block product, and N3 over ``cat([query entities, tails, query relations])``."""
+        rel_all = torch.cat([rel, rel_inv], 0)
+        ee, rr = ent.index_select(0, e), rel_all.index_select(0, rq)
+        q = self.tail_query_nograd(ee, rr)
+        n3v = x = coef = None
+        if w > 0:
+            x = torch.cat([ee, ent.index_select(0, tail), rr] if tail is not None else [ee, rr], 0)
+            n3v, coef = self.n3_parts(x)
+        return q, n3v, (e, rq, tail, ee, rr, x, coef, rel.shape[0], rel_inv.shape[0])
+
+    def fast_query_grads(self, d_ent: torch.Tensor, dq: torch.Tensor, saved: Any,
+                         pen: float | torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """See :meth:`Model.fast_query_grads`: the block product's transposes (:meth:`add_head_query_`)
+        and N3's ``3 x coef`` per row, added into the rows' gradients, then into the tables."""
+        e, rq, tail, ee, rr, x, coef, R, R_inv = saved
+        B = e.shape[0]
+        idx = e
+        if x is not None:
+            rows = torch.mul(x, coef).mul_(pen)  # the N3 gradient of each row of x
+            if tail is not None:
+                idx = torch.cat([e, tail])
+        else:
+            rows = ee.new_zeros(2 * B, ee.shape[1])
+        n_e = rows.shape[0] - B
+        self.add_head_query_(rows[:B], dq, rr)  # + d/d(query entity rows)
+        self.add_head_query_(rows[n_e:], dq, ee)  # + d/d(query relation rows)
+        d_ent.index_add_(0, idx, rows[:n_e])
+        d_rel = ee.new_zeros(R + R_inv, ee.shape[1])
+        d_rel.index_add_(0, rq, rows[n_e:])
+        return d_rel[:R], d_rel[R:]
 
     def head_query(self, t: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
         """p with ``score(h, r, t) = h . p`` for every h."""
@@ -86,16 +123,23 @@ class BlockBilinear(Model):
 
     def n3_parts(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(N3 of the rows ``x``, ``coef``) with d N3 / dx = 3 x * coef: d|x|^3/dx = 3 x |x| (real
-        blocks), d(|z|^2 + 1e-12)^1.5/dx = 3 x sqrt(|z|^2 + 1e-12) (both parts of a complex one)."""
+        blocks), d(|z|^2 + 1e-12)^1.5/dx = 3 x sqrt(|z|^2 + 1e-12) (both parts of a complex one).
+        A part without floats is skipped (its sum is an exact 0: the same value)."""
         a, c = self.n_real, self.n_c
         sq = x * x
-        coef = x[:, :a].abs()
-        value = (sq[:, :a] * coef).sum()
+        x_r, _, _ = self._parts(x)
+        s_r, s_a, s_b = self._parts(sq)
+        value = coef = None
+        if a:
+            coef = x_r.abs()
+            value = (s_r * coef).sum()
         if c:
-            m2 = sq[:, a:a + c] + sq[:, a + c:] + 1e-12
+            m2 = s_a + s_b + 1e-12
             sm = m2.sqrt()
-            value = value + (m2 * sm).sum()
-            coef = torch.cat([coef, sm, sm], 1)
+            cube = (m2 * sm).sum()
+            value = cube if value is None else value + cube
+            coef = torch.cat([sm, sm] if coef is None else [coef, sm, sm], 1)
+        assert value is not None and coef is not None  # dim >= 1
         return value, coef
 
     def n3(self, *xs: torch.Tensor) -> torch.Tensor:
