@@ -14,9 +14,13 @@ PyKEEN has no ANALOGY: our ANALOGY is set against PyKEEN's ComplEx (its study is
 Printed per model: the chosen setting, its valid MRR, test MRR and Hits@10, seconds to early
 stop (the chosen trial's training), and seconds per epoch at the same work: ``--epoch-runs``
 epochs of each side at batch 128 without evaluation, one training call from a fresh model (its
-set-up counted in), after a 1-epoch warm-up call.
+set-up counted in), after a 1-epoch warm-up call; the call is repeated ``--epoch-repeats``
+times, ours and PyKEEN's in turn, and each side's fastest call is kept (as ``timeit`` does: on a
+shared machine the other jobs only ever add time).  ``--epoch-only`` skips the studies and
+prints the per-epoch table alone.
 
     .venv/bin/python bench/bench_kge_tuned.py [--models analogy,complex] [--trials 8] [--threads 2] [--out FILE]
+    .venv/bin/python bench/bench_kge_tuned.py --epoch-only --models analogy,complex,distmult,rescal --threads 1
 """
 
 from __future__ import annotations
@@ -109,19 +113,19 @@ class Ours:
         return m.mrr, m.hits10
 
     def epoch_seconds(self, runs: int) -> float:
-        """Seconds per KvsAll epoch at batch 128 (no evaluation): one call of ``runs`` epochs after a warm-up."""
+        """Seconds per KvsAll epoch at batch 128 (no evaluation): one call of ``runs`` epochs from a
+        fresh model (its set-up counted in)."""
         params = {"lr": 0.1, "reg_weight": 0.01, "batch_size": 128, "label_smoothing": 0.0}
+        learner = ContinualLearner(self.config(params, epochs=runs, patience=runs))
+        learner.add_entities(self.names)
+        t0 = time.perf_counter()
+        res = learner.learn_session(self.splits["train"], [], self.filt)
+        return (time.perf_counter() - t0) / max(res.epochs_run, 1)
 
-        def timed(epochs: int) -> tuple[float, int]:
-            learner = ContinualLearner(self.config(params, epochs=epochs, patience=epochs))
-            learner.add_entities(self.names)
-            t0 = time.perf_counter()
-            res = learner.learn_session(self.splits["train"], [], self.filt)
-            return time.perf_counter() - t0, res.epochs_run
-
-        timed(1)  # warm-up: first-call costs (allocations, kernels) out of the figure
-        seconds, n = timed(runs)
-        return seconds / max(n, 1)
+    def epoch_call(self, runs: int) -> Callable[[], float]:
+        """:meth:`epoch_seconds` as a repeatable call, after a 1-epoch warm-up (first-call costs out)."""
+        self.epoch_seconds(1)
+        return lambda: self.epoch_seconds(runs)
 
 
 class PyKEEN:
@@ -184,18 +188,40 @@ class PyKEEN:
                 float(res.get_metric("both.realistic.hits_at_10")))
 
     def epoch_seconds(self, runs: int) -> float:
-        """Seconds per LCWA epoch at batch 128 (no evaluation): one call of ``runs`` epochs after a warm-up."""
+        """Seconds per LCWA epoch at batch 128 (no evaluation): one call of ``runs`` epochs from a fresh model."""
         from pykeen.training import LCWATrainingLoop
 
-        def timed(epochs: int) -> float:
-            loop = LCWATrainingLoop(model=self.make(0.01), triples_factory=self.tr, optimizer="adagrad",
-                                    optimizer_kwargs={"lr": 0.1})
-            t0 = time.perf_counter()
-            loop.train(triples_factory=self.tr, num_epochs=epochs, batch_size=128, use_tqdm=False)
-            return time.perf_counter() - t0
+        loop = LCWATrainingLoop(model=self.make(0.01), triples_factory=self.tr, optimizer="adagrad",
+                                optimizer_kwargs={"lr": 0.1})
+        t0 = time.perf_counter()
+        loop.train(triples_factory=self.tr, num_epochs=runs, batch_size=128, use_tqdm=False)
+        return (time.perf_counter() - t0) / runs
 
-        timed(1)  # warm-up, as ours
-        return timed(runs) / runs
+    def epoch_call(self, runs: int) -> Callable[[], float]:
+        """:meth:`epoch_seconds` as a repeatable call, after a 1-epoch warm-up, as ours."""
+        self.epoch_seconds(1)
+        return lambda: self.epoch_seconds(runs)
+
+
+def epoch_pair(ours: Callable[[], float], theirs: Callable[[], float], repeats: int) -> tuple[float, float]:
+    """Each side's fastest of ``repeats`` calls, called in turn (so both see the same load)."""
+    a, b = [], []
+    for _ in range(repeats):
+        a.append(ours())
+        b.append(theirs())
+    return min(a), min(b)
+
+
+def epoch_only(models: list[str], threads: int, seed: int, runs: int, repeats: int) -> list[str]:
+    """The per-epoch table alone: ours KvsAll against PyKEEN's LCWA, same work, per model."""
+    lines = ["| model | ours KvsAll ms per epoch | PyKEEN LCWA ms per epoch | PyKEEN / ours |", "|---|---:|---:|---:|"]
+    for name in models:
+        pk_name = PYKEEN_MODEL[name]
+        o, p = epoch_pair(Ours(name, threads, seed).epoch_call(runs), PyKEEN(pk_name, seed).epoch_call(runs), repeats)
+        against = f"{pk_name} " if pk_name != name else ""
+        lines.append(f"| {name} | {o * 1000:.1f} | {against}{p * 1000:.1f} | {p / o:.1f}x |")
+        print(lines[-1], flush=True)
+    return lines
 
 
 def main() -> int:
@@ -207,6 +233,8 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=0, help="every trial's training seed")
     ap.add_argument("--sampler-seed", type=int, default=0)
     ap.add_argument("--epoch-runs", type=int, default=10)
+    ap.add_argument("--epoch-repeats", type=int, default=3, help="timed calls per side; the fastest is kept")
+    ap.add_argument("--epoch-only", action="store_true", help="no studies: the per-epoch table alone")
     ap.add_argument("--out", type=Path, help="write every trial and the table as JSON here")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
@@ -214,6 +242,14 @@ def main() -> int:
     unknown = [m for m in models if m not in PYKEEN_MODEL]
     if unknown:
         raise SystemExit(f"--models: unknown {unknown}; known: {sorted(PYKEEN_MODEL)}")
+    if args.epoch_only:
+        print(f"THOR_U, {args.threads} threads, per epoch at the same work (batch 128, {args.epoch_runs} epochs a call, "
+              f"fastest of {args.epoch_repeats} calls a side), torch {torch.__version__}", flush=True)
+        lines = epoch_only(models, args.threads, args.seed, args.epoch_runs, args.epoch_repeats)
+        print("\n" + "\n".join(lines))
+        if args.out:
+            args.out.write_text(json.dumps({"threads": args.threads, "table": lines}, indent=1) + "\n")
+        return 0
     print(f"THOR_U, {args.threads} threads, {args.trials} Optuna trials a side (TPE seed {args.sampler_seed}), "
           f"trial seed {args.seed}, 200 floats per entity, torch {torch.__version__}", flush=True)
     results: dict[str, Any] = {"threads": args.threads, "trials": args.trials, "seed": args.seed,
@@ -225,13 +261,14 @@ def main() -> int:
         ours = Ours(name, args.threads, args.seed)
         o = study(ours.fit, args.trials, args.sampler_seed, f"ours {name}")
         o_test = ours.test(o["best"])
-        o_epoch = ours.epoch_seconds(args.epoch_runs)
+        o_call = ours.epoch_call(args.epoch_runs)
         pk_name = PYKEEN_MODEL[name]
         if pk_name not in pk_done:
             pk = PyKEEN(pk_name, args.seed)
             p = study(pk.fit, args.trials, args.sampler_seed, f"PyKEEN {pk_name}")
-            pk_done[pk_name] = {"study": p, "test": pk.test(p["best"]), "epoch": pk.epoch_seconds(args.epoch_runs)}
-        p, p_test, p_epoch = pk_done[pk_name]["study"], pk_done[pk_name]["test"], pk_done[pk_name]["epoch"]
+            pk_done[pk_name] = {"study": p, "test": pk.test(p["best"]), "call": pk.epoch_call(args.epoch_runs)}
+        p, p_test = pk_done[pk_name]["study"], pk_done[pk_name]["test"]
+        o_epoch, p_epoch = epoch_pair(o_call, pk_done[pk_name]["call"], args.epoch_repeats)
         for run, st, te, ep in ((f"ours {name} KvsAll", o, o_test, o_epoch), (f"PyKEEN {pk_name} LCWA", p, p_test, p_epoch)):
             b = st["best"]
             chosen = ", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in b["params"].items())

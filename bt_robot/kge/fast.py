@@ -4,9 +4,11 @@ The reference is the plain autograd path (``training.batch_loss`` with ``KGEConf
 then ``backward()`` and ``optimiser.step()``): the loss written with ordinary torch operators.
 This module computes the same loss of the same batch, for the configurations it covers
 (:func:`covers`: reciprocal relations, no dropout, cross-entropy over every entity with 1-N or
-KvsAll targets, N3 or no regulariser), with its gradient written by hand: one embedding
-gather, the block product, three matrix products, softmax, N3 and two ``index_add_``, and no
-autograd node (most of a small batch's time is per-operator overhead). Without a penalty, or
+KvsAll targets, N3 or no regulariser) of a model with ``has_fast_path``, with its gradient
+written by hand: the model's queries and N3 (``Model.fast_queries``: the block product of the
+block-diagonal models, one matrix product per relation for RESCAL), three matrix products,
+softmax, and the queries' transposes (``Model.fast_query_grads``), and no autograd node (most
+of a small batch's time is per-operator overhead). Without a penalty, or
 with penalties that give their gradient by hand too, those gradients go straight to the
 optimiser's fused kernel (:meth:`bt_robot.kge.optimisers.TableOptimiser.step_with`), with no
 ``.grad`` and no autograd graph.

@@ -93,9 +93,11 @@ def test_each_score_is_its_papers() -> None:
     assert torch.allclose((h * rs.head_query(t, w)).sum(-1), want, atol=1e-5)
 
 
-def test_a_model_without_a_fast_path_trains_by_autograd() -> None:
+def test_a_model_without_a_fast_path_trains_by_autograd(monkeypatch: pytest.MonkeyPatch) -> None:
     cfg = tiny_config(model="rescal")
-    assert _fast_path(model_class("analogy")(0, 0, 8), cfg) and not _fast_path(model_class("rescal")(0, 0, 8), cfg)
+    assert all(_fast_path(model_class(name)(0, 0, 8), cfg) for name in COVERED)  # every model has one today
+    monkeypatch.setattr(REGISTRY["rescal"], "has_fast_path", False)  # a model written without one
+    assert not _fast_path(model_class("rescal")(0, 0, 8), cfg)
     learner = ContinualLearner(cfg)
     res = learner.learn_session(grid_graph("a"))
     assert res.loss[-1] < res.loss[0]

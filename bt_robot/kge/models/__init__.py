@@ -9,7 +9,7 @@ in the error.  ``tests/kge/test_models.py`` trains, grows, continues and checkpo
 registered model, and checks that the files and the registry agree.
 
 The models: ``analogy`` (the default), ``complex``, ``distmult`` (both special cases of
-ANALOGY, with its hand-written gradient), ``rescal`` (full bilinear, autograd).
+ANALOGY), ``rescal`` (full bilinear); each with its hand-written gradient (the fast path).
 """
 
 from __future__ import annotations

@@ -5,11 +5,18 @@ relations cost ``dim^2`` floats each, which a graph with few relations (THOR_U: 
 trained with 1-N / KvsAll cross-entropy it was the strongest of the classic models on
 FB15K-237 in Ruffinelli, Broscheit, Gemulla, "You CAN Teach an Old Dog New Tricks! On
 Training Knowledge Graph Embeddings" (ICLR 2020, Table 2), a dense graph with few relations
-per entity pair.  No hand-written gradient: trained by autograd.  Its weight regulariser
-measures entity rows and relation matrices alike, ``sum |x|^3`` per float.
+per entity pair.  Its weight regulariser measures entity rows and relation matrices alike,
+``sum |x|^3`` per float.
+
+The fast path (:meth:`Rescal.fast_queries`) groups a batch's queries by relation and runs one
+matrix product per relation of the batch (``H_r W_r``; the gradients ``dQ_r W_r^T`` and
+``H_r^T dQ_r``) on the tables' own rows: the autograd path instead gathers a ``dim x dim``
+matrix per query and scatters its gradient back.
 """
 
 from __future__ import annotations
+
+from typing import Any, ClassVar
 
 import torch
 
@@ -23,6 +30,7 @@ class Rescal(Model):
 
     name = "rescal"
     summary = "RESCAL (Nickel et al. 2011): a full dim x dim matrix per relation, h^T W_r t"
+    has_fast_path: ClassVar[bool] = True
 
     @property
     def rel_width(self) -> int:
@@ -48,3 +56,64 @@ class Rescal(Model):
     def penalty_rows(self, ee: torch.Tensor, rr: torch.Tensor, tail: torch.Tensor | None) -> list[torch.Tensor]:
         """Entity rows together, relation matrices apart (their rows are wider)."""
         return [torch.cat([ee] + ([tail] if tail is not None else []), 0), rr]
+
+    # -- the fast path ---------------------------------------------------------------------
+    def fast_queries(self, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
+                     rq: torch.Tensor, tail: torch.Tensor | None, w: float) -> tuple[torch.Tensor, torch.Tensor | None, Any]:
+        """See :meth:`Model.fast_queries`: the queries sorted by relation, one ``H_r W_r`` per
+        relation of the batch; N3 of a relation matrix counted once per query that uses it,
+        computed on the table's own row while it is in cache (no gathered copy of the matrices)."""
+        d, R = self.dim, rel.shape[0]
+        ee = ent.index_select(0, e)
+        order = torch.argsort(rq, stable=True)
+        uniq, counts = torch.unique_consecutive(rq.index_select(0, order), return_counts=True)
+        ee_s = ee.index_select(0, order)
+        q_s = torch.empty_like(ee_s)
+        groups: list[tuple[int, int, int, torch.Tensor]] = []
+        cubes: list[torch.Tensor] = []
+        tmp = ent.new_empty(d * d)  # one scratch row for every relation's |W| |W|
+        lo = 0
+        for r, n in zip(uniq.tolist(), counts.tolist()):
+            W = (rel[r] if r < R else rel_inv[r - R]).view(d, d)
+            torch.mm(ee_s[lo:lo + n], W, out=q_s[lo:lo + n])
+            if w > 0:
+                flat = W.view(-1)
+                cubes.append(torch.dot(torch.abs(flat, out=tmp).mul_(flat), flat))  # sum |W|^3
+            groups.append((r, lo, lo + n, W))
+            lo += n
+        q = torch.empty_like(q_s).index_copy_(0, order, q_s)
+        n3v = xe = coef = None
+        if w > 0:
+            xe = torch.cat([ee, ent.index_select(0, tail)]) if tail is not None else ee
+            coef = xe.abs()
+            n3v = (xe * xe * coef).sum() + torch.dot(torch.stack(cubes), counts.to(ee.dtype))
+        return q, n3v, (e, tail, ee_s, order, groups, xe, coef, R, rel_inv.shape[0])
+
+    def fast_query_grads(self, d_ent: torch.Tensor, dq: torch.Tensor, saved: Any,
+                         pen: float | torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """See :meth:`Model.fast_query_grads`: per relation ``dQ_r W_r^T`` (query entities) and
+        ``H_r^T dQ_r`` plus N3's ``count * pen * W |W|`` (its matrix, written in place), then
+        N3's ``pen * x |x|`` for the entity rows."""
+        e, tail, ee_s, order, groups, xe, coef, R, R_inv = saved
+        d = self.dim
+        dq_s = dq.index_select(0, order)
+        dh_s = torch.empty_like(dq_s)
+        d_rel = dq.new_empty(R + R_inv, d * d)
+        if len(groups) < R + R_inv:  # the rows no query used: a zero gradient
+            used = torch.zeros(R + R_inv, dtype=torch.bool)
+            used[[g[0] for g in groups]] = True
+            d_rel[~used] = 0.0
+        scale = float(pen)
+        tmp = dq.new_empty(d * d)
+        for r, lo, hi, W in groups:
+            torch.mm(dq_s[lo:hi], W.t(), out=dh_s[lo:hi])
+            dW = d_rel[r]
+            torch.mm(ee_s[lo:hi].t(), dq_s[lo:hi], out=dW.view(d, d))
+            if xe is not None:
+                flat = W.view(-1)
+                dW.add_(torch.abs(flat, out=tmp).mul_(flat), alpha=(hi - lo) * scale)
+        d_ent.index_add_(0, e.index_select(0, order), dh_s)
+        if xe is not None:
+            idx = torch.cat([e, tail]) if tail is not None else e
+            d_ent.index_add_(0, idx, torch.mul(xe, coef).mul_(pen))
+        return d_rel[:R], d_rel[R:]
