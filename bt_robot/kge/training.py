@@ -24,7 +24,7 @@ from bt_robot.kge.evaluation import FilterIndex, evaluate
 from bt_robot.kge.examples import PRECOMPUTE_LIMIT, Examples, make_examples
 from bt_robot.kge.fast import SoftTargets
 from bt_robot.kge.models.base import Model
-from bt_robot.kge.objectives import objective
+from bt_robot.kge.objectives import Objective, objective
 from bt_robot.kge.optimisers import TableOptimiser
 
 __all__ = ["PRECOMPUTE_LIMIT", "Examples", "Penalty", "TrainResult", "batch_loss", "make_examples",
@@ -92,12 +92,14 @@ FastInputs = tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch
                    float]
 
 
-def _fast_inputs(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig) -> FastInputs:
-    """The arguments of :func:`bt_robot.kge.fast.all_entities_ce` for the queries ``idx``."""
-    e, rq = ex.ent[idx], ex.rq[idx]
-    training, _, penalty = objective(cfg)
+def _fast_inputs(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig,
+                 obj: Objective | None = None) -> FastInputs:
+    """The arguments of :func:`bt_robot.kge.fast.all_entities_ce` for the queries ``idx``
+    (``obj``: ``objective(cfg)``, when the caller holds it)."""
+    training, _, penalty = obj or objective(cfg)
     y = training.fast_targets(model, ex, idx)
-    return model.ent, model.rel, model.rel_inv, e, rq, y, model, cfg.label_smoothing, penalty.fast_weight(cfg.reg_weight)
+    return (model.ent, model.rel, model.rel_inv, ex.ent[idx], ex.rq[idx], y, model, cfg.label_smoothing,
+            penalty.fast_weight(cfg.reg_weight))
 
 
 def batch_loss(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig,
@@ -155,7 +157,8 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
     if triples.shape[0] == 0:
         res.stopped = "no training triples"
         return res
-    kvsall = objective(cfg).training.kvsall
+    obj = objective(cfg)
+    kvsall = obj.training.kvsall
     covered = _softmax_loss(model, cfg)  # the loss fast.all_entities_ce computes (either path)
     sample = replay is not None and 0 < cfg.replay_per_epoch < replay.shape[0]
     if replay is not None and replay.shape[0] and not sample:
@@ -223,7 +226,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
             hi = min(lo + cfg.batch_size, n)
             soft = in_batch.soft(ep.teach[lo:hi]) if ep.teach is not None else None  # type: ignore[union-attr]
             if direct is not None:
-                loss, saved = fast.all_entities_ce(*_fast_inputs(model, ep, slice(lo, hi), cfg), soft)
+                loss, saved = fast.all_entities_ce(*_fast_inputs(model, ep, slice(lo, hi), cfg, obj), soft)
                 grads = list(fast.all_entities_ce_grads(saved))
                 if hand is not None:
                     kl, d_grads = hand.value_and_grads(model)

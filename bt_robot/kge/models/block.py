@@ -57,15 +57,18 @@ class BlockBilinear(Model):
             r.index_select(-1, self._cross) * self._sign)
 
     def tail_query_nograd(self, h: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
-        """:meth:`tail_query` without autograd, written into one output (5 kernels, no gathers)."""
+        """:meth:`tail_query` without autograd, written into one output (5 kernels, no gathers;
+        a part without floats is skipped)."""
         hr, ha, hb = self._parts(h)
         rr, ra, rb = self._parts(r)
         shape = h.shape if h.shape == r.shape else torch.broadcast_shapes(h.shape, r.shape)
         q = torch.empty(shape, dtype=h.dtype, device=h.device)
         qr, qa, qb = self._parts(q)
-        torch.mul(hr, rr, out=qr)
-        torch.mul(ha, ra, out=qa).addcmul_(hb, rb, value=-1.0)
-        torch.mul(ha, rb, out=qb).addcmul_(hb, ra)
+        if self.n_real:
+            torch.mul(hr, rr, out=qr)
+        if self.n_c:
+            torch.mul(ha, ra, out=qa).addcmul_(hb, rb, value=-1.0)
+            torch.mul(ha, rb, out=qb).addcmul_(hb, ra)
         return q
 
     def fast_queries(self, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
@@ -116,9 +119,11 @@ class BlockBilinear(Model):
         tr, ta, tb = self._parts(t)
         rr, ra, rb = self._parts(r)
         o_r, o_a, o_b = self._parts(out)
-        o_r.addcmul_(rr, tr)
-        o_a.addcmul_(ra, ta).addcmul_(rb, tb)
-        o_b.addcmul_(ra, tb).addcmul_(rb, ta, value=-1.0)
+        if self.n_real:
+            o_r.addcmul_(rr, tr)
+        if self.n_c:
+            o_a.addcmul_(ra, ta).addcmul_(rb, tb)
+            o_b.addcmul_(ra, tb).addcmul_(rb, ta, value=-1.0)
         return out
 
     def n3_parts(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
