@@ -10,7 +10,11 @@ per query, Adagrad lr 0.1, N3 0.01.  PyKEEN: ComplEx with 100 complex dimensions
 of 128 triples (one side corrupted each), 32 negatives per triple, softmax cross-entropy, Adagrad
 lr 0.1 — half our scored pairs per triple, which the table says.
 
-    .venv/bin/python bench/bench_kge_sparse.py [--fraction 0.1] [--skip-pykeen]
+Before the timed runs each side trains one epoch over 256 triples (first-call costs out of the
+figures); ``--repeats K`` times every row K times, the rows in turn, and keeps each row's
+fastest (on a shared machine the other jobs only ever add time).
+
+    .venv/bin/python bench/bench_kge_sparse.py [--fraction 0.1] [--repeats 2] [--threads 1] [--skip-pykeen]
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ import argparse
 import dataclasses
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -65,11 +70,13 @@ def pykeen_epoch(triples: np.ndarray, dim: int, neg: int, seed: int) -> float:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 allow_abbrev=False)
     ap.add_argument("--fraction", type=float, default=0.1, help="share of the triples an epoch trains (1: whole epochs)")
     ap.add_argument("--model", default="complex")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--skip-pykeen", action="store_true")
+    ap.add_argument("--repeats", type=int, default=1, help="timed runs per row, in turn; the fastest is kept")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     every = synthetic_graph(*LARGE)
@@ -79,14 +86,11 @@ def main() -> int:
     print(f"synthetic graph: {LARGE[0]:,} entities, {LARGE[1]} relations, {LARGE[2]:,} triples; an epoch over "
           f"{part.shape[0]:,} of them, scaled x{scale:.2f}; {args.threads} threads, torch {torch.__version__}")
     base = KGEConfig(model=args.model, dim=200, training="negative", neg_samples=32, threads=args.threads, seed=0)
-    rows: list[tuple[str, float]] = []
-    for label, cfg in ((f"ours {args.model}, negative sampling, row-wise step (default)", base),
-                       (f"ours {args.model}, negative sampling, dense step (sparse=False)",
-                        dataclasses.replace(base, sparse=False)),
-                       (f"ours {args.model}, 1-N (default training)", dataclasses.replace(base, training="1n"))):
-        s = ours_epoch(cfg, part) * scale
-        rows.append((label, s))
-        print(f"  {label}: {s:.1f} s per epoch", flush=True)
+    runs: list[tuple[str, Callable[[np.ndarray], float]]] = [
+        (f"ours {args.model}, negative sampling, row-wise step (default)", lambda t: ours_epoch(base, t)),
+        (f"ours {args.model}, negative sampling, dense step (sparse=False)",
+         lambda t: ours_epoch(dataclasses.replace(base, sparse=False), t)),
+        (f"ours {args.model}, 1-N (default training)", lambda t: ours_epoch(dataclasses.replace(base, training="1n"), t))]
     if not args.skip_pykeen:
         try:
             from importlib.metadata import version
@@ -95,9 +99,18 @@ def main() -> int:
         except ImportError:
             print("  PyKEEN not installed (pip install -e '.[bench]'): no comparison")
         else:
-            s = pykeen_epoch(part, 200, 32, 0) * scale
-            rows.append((f"PyKEEN {version('pykeen')} ComplEx sLCWA (half the scored pairs per triple)", s))
-            print(f"  {rows[-1][0]}: {s:.1f} s per epoch", flush=True)
+            runs.append((f"PyKEEN {version('pykeen')} ComplEx sLCWA (half the scored pairs per triple)",
+                         lambda t: pykeen_epoch(t, 200, 32, 0)))
+    ours_epoch(base, part[:256])  # warm-up, each side
+    if len(runs) > 3:
+        runs[3][1](part[:256])
+    best: dict[str, float] = {}
+    for _ in range(max(args.repeats, 1)):
+        for label, run in runs:
+            s = run(part) * scale
+            best[label] = min(best.get(label, s), s)
+            print(f"  {label}: {s:.1f} s per epoch", flush=True)
+    rows = [(label, best[label]) for label, _ in runs]
     ref = rows[0][1]
     print("\n| run | s per epoch | / row-wise negative sampling |\n|---|---:|---:|")
     for label, s in rows:

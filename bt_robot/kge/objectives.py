@@ -66,6 +66,10 @@ class Loss:
         """The mean loss of rows whose first score is the true one (negative sampling)."""
         raise NotImplementedError
 
+    def first_and_grad(self, scores: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """:meth:`first`'s value and its gradient w.r.t. ``scores``, by hand (no autograd)."""
+        raise NotImplementedError
+
 
 LOSSES, _register_loss = _registry("loss")
 
@@ -96,6 +100,16 @@ class CrossEntropy(Loss):
         import torch.nn.functional as F
 
         return F.cross_entropy(scores, torch.zeros(scores.shape[0], dtype=torch.long))
+
+    def first_and_grad(self, scores: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``-mean log softmax[:, 0]`` and ``(softmax - e_0) / B``."""
+        import torch
+
+        B = scores.shape[0]
+        logp = torch.log_softmax(scores, 1)
+        ds = logp.exp()
+        ds[:, 0] -= 1.0
+        return -logp[:, 0].sum() / B, ds.div_(B)
 
 
 @_register_loss
@@ -129,6 +143,14 @@ class BinaryCrossEntropy(Loss):
         y = torch.zeros_like(scores)
         y[:, 0] = 1.0
         return self._bce(scores, y)
+
+    def first_and_grad(self, scores: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The value of :meth:`first` and ``(sigmoid - y) / B``."""
+        import torch
+
+        y = torch.zeros_like(scores)
+        y[:, 0] = 1.0
+        return self._bce(scores, y), torch.sigmoid(scores).sub_(y).div_(scores.shape[0])
 
 
 # -- training modes ---------------------------------------------------------------------------

@@ -25,7 +25,7 @@ if TYPE_CHECKING:
     from bt_robot.kge.examples import Examples
     from bt_robot.kge.models.base import Model
 
-__all__ = ["Rows", "rows_grads", "rows_loss"]
+__all__ = ["Rows", "by_hand", "rows_by_hand", "rows_grads", "rows_loss"]
 
 # (table, row ids, the leaf holding them, the leaf's first and past-last row of this table)
 Rows = list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, int, int]]
@@ -80,3 +80,45 @@ def rows_grads(rows: Rows) -> list[tuple[torch.Tensor, torch.Tensor, torch.Tenso
         grad = leaf.grad if leaf.grad is not None else torch.zeros_like(leaf)
         out.append((table, table_ids, grad[lo:hi]))
     return out
+
+
+def by_hand(model: Model, cfg: KGEConfig) -> bool:
+    """Whether :func:`rows_by_hand` covers this configuration: ``cfg.fast``, a reciprocal model with
+    the fast path, no dropout, a penalty written by hand (N3 or none)."""
+    return (cfg.fast and model.has_fast_path and model.reciprocal and cfg.dropout <= 0
+            and objective(cfg).penalty.hand_written)
+
+
+def rows_by_hand(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig,
+                 g: torch.Generator) -> tuple[torch.Tensor, list[tuple[torch.Tensor, torch.Tensor, torch.Tensor]]]:
+    """:func:`rows_loss`'s loss (the same draws, the same rows) with its gradient written by hand,
+    as the fast path writes 1-N's: the model's queries and N3 (``Model.fast_queries``), the
+    candidates' scores, the loss's gradient (``Loss.first_and_grad``) and the transposes
+    (``Model.fast_query_grads``); no autograd graph.  ``(loss, (table, ids, rows' gradient) per
+    table)`` for ``Adagrad.step_rows``.  Equal to the autograd path to float rounding
+    (``tests/kge/test_sparse.py``)."""
+    _, loss_fn, penalty = objective(cfg)
+    e, rq, tgt = ex.ent[idx], ex.rq[idx], ex.target[idx]
+    B, R = int(e.shape[0]), model.n_relations
+    neg = torch.randint(0, model.n_entities, (B, cfg.neg_samples), generator=g)
+    cand = torch.cat([tgt.view(-1, 1), neg], 1)
+    ids, inv = torch.unique(torch.cat([e, cand.reshape(-1)]), return_inverse=True)
+    r_ids, r_inv = torch.unique(rq, return_inverse=True)  # sorted: forward rows, then inverse ones
+    fwd_ids, inv_ids = r_ids[r_ids < R], r_ids[r_ids >= R] - R
+    with torch.no_grad():
+        ent = model.ent.index_select(0, ids)
+        rel = torch.cat([model.rel.index_select(0, fwd_ids), model.rel_inv.index_select(0, inv_ids)])
+        e_local, cand_local = inv[:B], inv[B:].view(B, -1)
+        w = penalty.fast_weight(cfg.reg_weight)
+        q, n3v, part = model.fast_queries(ent, rel, rel[:0], e_local, r_inv, cand_local[:, 0], w)
+        cand_rows = ent.index_select(0, cand_local.reshape(-1)).view(B, -1, ent.shape[1])
+        scores = (q.unsqueeze(1) * cand_rows).sum(-1)
+        loss, ds = loss_fn.first_and_grad(scores)
+        if n3v is not None:
+            loss = loss + w * n3v / B
+        dq = (ds.unsqueeze(2) * cand_rows).sum(1)
+        d_ent = torch.zeros_like(ent).index_add_(0, cand_local.reshape(-1),
+                                                (ds.unsqueeze(2) * q.unsqueeze(1)).view(-1, ent.shape[1]))
+        d_rel, _ = model.fast_query_grads(d_ent, dq, part, 3.0 * w / B if w > 0 else 0.0)
+    n_fwd = int(fwd_ids.shape[0])
+    return loss, [(model.ent, ids, d_ent), (model.rel, fwd_ids, d_rel[:n_fwd]), (model.rel_inv, inv_ids, d_rel[n_fwd:])]

@@ -202,6 +202,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
     # negative sampling with Adagrad and no continual penalty (which reads whole tables): a
     # batch steps only the rows it used (kge/sparse.py; the same result)
     row_wise = cfg.sparse and penalty is None and objective(cfg).training.row_wise and optimiser.row_wise
+    hand_rows = row_wise and sparse.by_hand(model, cfg)  # ... with its gradient by hand (kge/sparse.py)
     direct = optimiser.step_with if (penalty is None or hand is not None) and _fast_path(model, cfg) else None
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
@@ -235,6 +236,11 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
                             full[: part.shape[0]].add_(part)
                         loss = loss + kl
                 direct(grads)
+                total += loss.item() * (hi - lo)
+                continue
+            if row_wise and hand_rows:
+                loss, grads_rows = sparse.rows_by_hand(model, ep, slice(lo, hi), cfg, g)
+                optimiser.step_rows(grads_rows)
                 total += loss.item() * (hi - lo)
                 continue
             if row_wise:

@@ -21,8 +21,9 @@ def test_row_wise_steps_equal_dense_steps(extra: dict, monkeypatch: pytest.Monke
     out, routes = [], []
     for sparse in (True, False):
         calls.update(rows=0, dense=0)
+        # fast=False: the row-wise step on autograd's gradient (the hand-written one is compared below)
         learner = ContinualLearner(tiny_config(training="negative", neg_samples=5, epochs=6, patience=6,
-                                               strategy="finetune", sparse=sparse, **extra))
+                                               strategy="finetune", sparse=sparse, fast=False, **extra))
         res = learner.learn_session(grid_graph("a", 20), grid_graph("a", 20)[::3])
         routes.append(dict(calls))
         out.append((res.loss, [p.detach().clone() for p in learner.model.parameters()],
@@ -43,3 +44,31 @@ def test_a_session_with_a_continual_penalty_keeps_the_dense_step(monkeypatch: py
     first = calls["rows"]
     learner.learn_session(grid_graph("b"))  # an L2 penalty over whole tables: every row steps
     assert first > 0 and calls["rows"] == first
+
+
+@pytest.mark.parametrize("extra", [{}, {"loss": "bce"}, {"regulariser": "none"}, {"model": "rescal"},
+                                   {"model": "analogy", "reg_weight": 0.05}],
+                         ids=["complex-ce-n3", "bce", "no-n3", "rescal", "analogy"])
+def test_the_hand_written_row_wise_gradient_trains_as_autograds(extra: dict, monkeypatch: pytest.MonkeyPatch) -> None:
+    """sparse.rows_by_hand (fast=True) against the row-wise step on autograd's gradient (fast=False):
+    the same draws, losses and parameters to float rounding, the same filtered MRR."""
+    from bt_robot.kge import sparse
+
+    calls = {"hand": 0}
+    real = sparse.rows_by_hand
+    monkeypatch.setattr(sparse, "rows_by_hand", lambda *a: calls.__setitem__("hand", calls["hand"] + 1) or real(*a))
+    out = []
+    for fast in (True, False):
+        calls["hand"] = 0
+        cfg = tiny_config(training="negative", neg_samples=5, epochs=6, patience=6, strategy="finetune", fast=fast,
+                          **{"model": "complex", **extra})
+        learner = ContinualLearner(cfg)
+        g = grid_graph("a", 20)
+        res = learner.learn_session(g, g[::3])
+        out.append((res.loss, [p.detach().clone() for p in learner.model.parameters()], learner.evaluate(g, g).mrr,
+                    calls["hand"]))
+    (la, pa, ma, ha), (lb, pb, mb, hb) = out
+    assert ha > 0 and hb == 0  # each way took its own path
+    assert la == [pytest.approx(x, rel=1e-5) for x in lb]
+    assert all(torch.allclose(a, b, rtol=1e-4, atol=1e-6) for a, b in zip(pa, pb))
+    assert ma == pytest.approx(mb, abs=1e-3) and ma > 0.1
