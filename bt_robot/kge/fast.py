@@ -82,7 +82,7 @@ def all_entities_ce_grads(saved: Saved, grad: float | torch.Tensor = 1.0) -> tup
     with torch.no_grad():
         B, N = logp.shape
         gb = grad / B
-        ds = logp.exp()  # (softmax - targets) * grad / B: d value / d scores
+        ds = logp.exp_()  # (softmax - targets) * grad / B: d value / d scores (in logp's memory: read once)
         if soft is not None:  # + w_row (softmax - p_teacher)
             ds.mul_(soft[1].unsqueeze(1) + 1.0).sub_(soft[0])
         if target.dim() == 1:

@@ -92,7 +92,7 @@ class BlockBilinear(Model):
         B = e.shape[0]
         idx = e
         if x is not None:
-            rows = torch.mul(x, coef).mul_(pen)  # the N3 gradient of each row of x
+            rows = coef.mul_(x).mul_(pen)  # the N3 gradient of each row of x (in coef's memory: read once)
             if tail is not None:
                 idx = torch.cat([e, tail])
         else:
