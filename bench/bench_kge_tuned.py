@@ -282,7 +282,7 @@ def main() -> int:
                    "epochs": st["best"]["epochs"], "epoch_s_same_work": ep}
             for side, st, te, ep in (("ours", o, o_test, o_epoch), (f"pykeen_{pk_name}", p, p_test, p_epoch))}
     print("\n| model | run | chosen on valid | valid MRR | test MRR | test Hits@10 | s to early stop (epochs) "
-          "| s per epoch, same work (batch 128) |")
+          "| ms per epoch, same work (batch 128) |")
     print("|---|---|---|---:|---:|---:|---:|---:|")
     print("\n".join(lines))
     if args.out:
