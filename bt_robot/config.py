@@ -106,6 +106,14 @@ class RunConfig:
     resume_battery: float = field(default=0.8, metadata=within(0, 1))  # leave the dock again above this level
     critical_battery: float = field(default=0.15, metadata=within(0, 1))  # any condition: go and recharge below this level
     relation_rule: str = "least_known"  # which relation to ask about: a name in bt_robot.tree.rules.RELATION_RULES
+    # the "gain" rule: the fewest new facts a question must be expected to bring to be asked (the
+    # run's own tally; it falls to nothing over a round of exploration that asks nothing;
+    # bt_robot.tree.worth). Also the least the open question after a no, and "Anything else?", must bring
+    ask_worth: float = field(default=0.4, metadata=within(0, 1))
+    # the "gain" rule: may ask the open question at once ("Where is the mug?") where that should
+    # bring more than the guess first. Off: with the belief model, a person who is asked few
+    # yes/no guesses gives few "no"s, and the EM then cannot tell her from a yes-sayer (docs/robot.md)
+    ask_open_first: bool = False
     # which tail to guess: "experience_first" (what the sighting shows, for the spatial relations,
     # else the embedding's best open tail) | "embedding" (always the embedding's, as in the method's paper)
     tail_rule: str = "experience_first"

@@ -73,9 +73,11 @@ class Relation:
         """'Is the mug in the kitchen?' (labels, not keys)."""
         return _fill(self.yes_no_template, head, tail)
 
-    def open_question(self, head: str) -> str:
-        """'Where is the mug, then? Which room?'"""
-        return _fill(self.open_template, head, "")
+    def open_question(self, head: str, first: bool = False) -> str:
+        """'Where is the mug, then? Which room?' (``first``: asked without a guess before it, so
+        without the "then": 'Where is the mug? Which room?')."""
+        text = _fill(self.open_template, head, "")
+        return text.replace(", then?", "?") if first else text
 
     def open_else_question(self, head: str, known: str) -> str:
         """'Besides pouring, what else is a mug used for?' (``known``: the known tails as named

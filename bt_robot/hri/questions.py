@@ -116,16 +116,18 @@ def name_known(relation: str, tails: list[str] | tuple[str, ...], ontology: Onto
 
 
 def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
-              detection_id: str | None = None, id: str | None = None, known: tuple[str, ...] = ()) -> Question:
+              detection_id: str | None = None, id: str | None = None, known: tuple[str, ...] = (),
+              first: bool = False) -> Question:
     """'Where is the mug, then? Which room?' for (mug.o, ObjInRoom); with ``known`` tails (the
     robot's, sorted by label) it says them and asks for another: 'Where else is the mug, besides
-    the kitchen? Which room?'."""
+    the kitchen? Which room?'. ``first``: no guess was asked before it ('Where is the mug? Which
+    room?')."""
     rel = ontology.relation(relation)
     known = tuple(sorted(known, key=ontology.label))
     if known and rel.open_else_template:
         text = rel.open_else_question(ontology.label(head), name_known(relation, known, ontology))
     else:
-        text, known = rel.open_question(ontology.label(head)), ()
+        text, known = rel.open_question(ontology.label(head), first=first), ()
     return Question(id or new_id(session), QuestionKind.OPEN, text, head, rel.name, None, session, detection_id,
                     known)
 

@@ -17,10 +17,13 @@ from bt_robot.config import RunConfig
 from bt_robot.ontology import Ontology
 from bt_robot.tree import conditions, rules
 from bt_robot.tree.dialogue import DialogueMemory
+from bt_robot.tree.worth import PassedOver
+from bt_robot.vocabulary import QuestionKind
 
 if TYPE_CHECKING:
     from bt_robot.tree.believing import Beliefs
     from bt_robot.tree.services import TreeHuman, TreeKB, TreeLearner, TreeLive, TreeSessions, TreeTrainer
+    from bt_robot.tree.worth import Ask
     from bt_robot.world.api import World
 
 # Blackboard keys (relative to the tree's namespace).
@@ -62,6 +65,14 @@ class Guess:
     # simulated person only (a measurement, never used to choose): whether the person knew a tail
     # of (head, relation) the robot did not, i.e. whether the question had something to find
     findable: bool | None = None
+    # how the gain rule would ask (bt_robot.tree.worth): the guess first, or the open question at
+    # once ("Where is the mug?", the guess kept for the log only); None: the guess first, always
+    ask: Ask | None = None
+
+    @property
+    def form(self) -> QuestionKind:
+        """The kind of the first question: YES_NO (the guess) or OPEN."""
+        return self.ask.form if self.ask is not None else QuestionKind.YES_NO
 
 
 T = TypeVar("T")
@@ -109,6 +120,8 @@ class RobotContext:
     counters: dict[str, int] = field(default_factory=dict)
     transcript: list[str] = field(default_factory=list)  # the current dialogue, for its one log line
     last_stored: tuple[str, str, str] | None = None  # the fact said back last: a person may correct it
+    # the gain rule: (look, worth) of the questions it found not worth asking (bt_robot.tree.worth.worth_asking)
+    passed_over: PassedOver = field(default_factory=PassedOver)
     beliefs: Beliefs | None = None  # what the robot believes of each answer (None: every answer is a fact, tests' default)
     memory: DialogueMemory = field(default_factory=DialogueMemory)  # what the dialogue remembers
 

@@ -15,6 +15,9 @@ The memory::
     unanswerable  (class, relation) nobody could answer: not asked again
     complete      (class, relation) a person answered with a tail the robot already knew
     follow_ups    "Anything else?" asked, and follow_ups_new those whose answer named a new tail
+    worth         what each kind of question has bought so far (:class:`Worth`): the share of
+                  yes/no guesses confirmed by the guess's group, of open questions that named a new
+                  tail by relation and by whether a tail was known, of follow-ups by relation
 
 What a replay cannot know, because the KB's answers do not say it (the cases are rare; see
 docs/robot.md, "Phase C"): the guess of a dialogue whose yes/no answer named a tail only loosely
@@ -74,6 +77,9 @@ class Answer:
     known: bool = False
     verify: bool = False
     follow_up: bool = False  # the answer to an "Anything else?"
+    group: str | None = None  # a yes/no question's guess group (experience, embedding, ...)
+    had_known: bool = False  # a tail of (head, relation) was known when the question was asked
+    stored_new: bool = False  # the answer stored a fact new to the robot (believed, not doubted)
 
     @property
     def final(self) -> bool:
@@ -102,7 +108,8 @@ class Answer:
             and qa.tail else None
         return Answer(kind, outcome, qa.head, qa.relation, person, guess, fact,
                       known=fact is not None and fact in given, verify=qa.group == Group.VERIFY,
-                      follow_up=kind is QuestionKind.OPEN and qa.question_id.startswith(FOLLOW_UP_ID_PREFIX))
+                      follow_up=kind is QuestionKind.OPEN and qa.question_id.startswith(FOLLOW_UP_ID_PREFIX),
+                      group=qa.group, stored_new=qa.fact is not None and _triple(qa.fact) not in given)
 
 
 class AnswerRecord(Protocol):
@@ -130,6 +137,49 @@ def _triple(fact: object | None) -> Triple | None:
     return (getattr(fact, "head"), getattr(fact, "relation"), getattr(fact, "tail"))
 
 
+Tally = list[int]  # [asked, paid]
+
+
+def share(tally: Tally | None) -> float:
+    """(paid + 1) / (asked + 2): the share a tally's questions paid, as the run has seen it (a
+    half before any)."""
+    asked, paid = tally if tally is not None else (0, 0)
+    return (paid + 1) / (asked + 2)
+
+
+@dataclass
+class Worth:
+    """What each kind of question has bought so far in this run: the yes/no guesses confirmed of
+    those a person judged (yes, no, or another tail), by the guess's group; the open questions (a dialogue's first, or after a no) that stored a fact
+    new to the robot (believed, not doubted), by (relation, whether a tail of it was known); the
+    "Anything else?" that stored one, by relation. Each a :data:`Tally`, read through
+    :func:`share`."""
+
+    guessed: dict[str, Tally] = field(default_factory=dict)
+    opened: dict[tuple[str, bool], Tally] = field(default_factory=dict)
+    followed: dict[str, Tally] = field(default_factory=dict)
+
+    @staticmethod
+    def _add(table: dict, key, paid: bool) -> None:
+        t = table.setdefault(key, [0, 0])
+        t[0] += 1
+        t[1] += int(paid)
+
+    def record(self, a: Answer) -> None:
+        """Counts one answer (not one asked again, timed out or to a doubted answer asked again)."""
+        if a.outcome in (Outcome.UNPARSED, Outcome.TIMEOUT) or a.verify or a.relation is None \
+                or a.kind is QuestionKind.CORRECTION:
+            return
+        new = a.stored_new
+        if a.kind is QuestionKind.YES_NO:
+            if a.outcome is not Outcome.UNKNOWN and a.group is not None:  # judged (the KB keeps a group with a claim)
+                self._add(self.guessed, a.group, a.outcome is Outcome.CONFIRMED)
+        elif a.follow_up:
+            self._add(self.followed, a.relation, new)
+        else:
+            self._add(self.opened, (a.relation, a.had_known), new)
+
+
 @dataclass
 class DialogueMemory:
     """What the robot remembers of its conversations (see the module's docstring)."""
@@ -145,6 +195,7 @@ class DialogueMemory:
     retries_answered: int = 0  # ... and of those, the ones that were not "I don't know" again
     follow_ups: int = 0  # answers to "Anything else?" ...
     follow_ups_new: int = 0  # ... and of those, the ones that named a tail the robot did not know
+    worth: Worth = field(default_factory=Worth)
     _pending: Triple | None = None  # the guess whose open question is being answered
     _unread: tuple[QuestionKind, Triple | None] | None = None  # the last answer, when it was not read
 
@@ -172,6 +223,7 @@ class DialogueMemory:
             self._unread = None if self._unread == unread else unread
             return
         self._unread = None
+        self.worth.record(a)
         if a.follow_up:
             self.follow_ups += 1
             if a.outcome in NAMES_A_TAIL and a.fact is not None and not a.known:
@@ -216,14 +268,21 @@ class DialogueMemory:
         it knew before any and ``taken_in`` (fact, session) those it took in at a session's start
         (a fleet's pooled facts): :meth:`record` over each answer, and :meth:`asking` for each
         dialogue's first answer."""
+        import dataclasses
+
         memory = cls(members=members)
         given = set(prior)
+        pairs = {t[:2] for t in given}  # the (class, relation) of which a tail is known
         later = sorted(taken_in, key=lambda ts: ts[1])
         last_fact: dict[Pair, Triple] = {}
         for qa in answers:
             while later and later[0][1] <= (qa.session or 0):  # held from the start of its session
-                given.add(later.pop(0)[0])
+                t = later.pop(0)[0]
+                given.add(t)
+                pairs.add(t[:2])
             a = Answer.from_record(qa, given, last_fact)
+            if a.head is not None and a.relation is not None and (a.head, a.relation) in pairs:
+                a = dataclasses.replace(a, had_known=True)
             again = memory._unread is not None and memory._unread == (a.kind, a.guess)  # the question asked again
             if a.kind is not QuestionKind.CORRECTION and not a.verify and not a.follow_up and a.head and a.relation \
                     and not again and (
@@ -234,6 +293,7 @@ class DialogueMemory:
             stored = _triple(qa.fact)
             if stored is not None:
                 given.add(stored)
+                pairs.add(stored[:2])
             if a.kind is not QuestionKind.CORRECTION and a.fact is not None:  # what the robot said back
                 last_fact[(a.fact[0], a.fact[1])] = a.fact
         return memory

@@ -316,8 +316,15 @@ class AskHuman(_Asking):
         self._question = None
         g = self.bb.get(K.GUESS)
         self.bb.set(K.OUTCOME, None)
-        q = make_yes_no(g.head, g.relation, g.tail, self.ctx.ontology, session=self.bb.get(K.SESSION),
-                        detection_id=g.detection_id)
+        if g.form is QuestionKind.OPEN:  # the open question at once (the gain rule: bt_robot.tree.worth)
+            from bt_robot.hri import make_open
+
+            q = make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
+                          detection_id=g.detection_id, known=tuple(self.ctx.kb.known_tails(g.head, g.relation)),
+                          first=True)
+        else:
+            q = make_yes_no(g.head, g.relation, g.tail, self.ctx.ontology, session=self.bb.get(K.SESSION),
+                            detection_id=g.detection_id)
         self.bb.set(K.QUESTION, q)
         choose = getattr(self.ctx.human, "choose", None)  # a household: who is asked
         if choose is not None:
@@ -325,7 +332,7 @@ class AskHuman(_Asking):
                 choose(self.ctx.beliefs.people_on((g.head, g.relation, g.tail)))
             else:  # someone who has not said "I don't know" about it
                 choose(self.ctx.dont_know.get((g.head, g.relation), set()))
-        self.bb.set(K.CONVERSATION, Conversation(g))
+        self.bb.set(K.CONVERSATION, Conversation(g, stage=q.kind))
         self._pose(q)
         self._update_conv(question=q, asked_at=self._asked_at)
 
@@ -388,7 +395,7 @@ class Confirmed(_Step):
     @override
     def update(self) -> Status:
         conv = self.conv
-        if conv.parsed is None or conv.parsed.kind is not AnswerKind.YES:
+        if conv.parsed is None or conv.parsed.kind is not AnswerKind.YES or conv.stage is not QuestionKind.YES_NO:
             return Status.FAILURE
         g = conv.guess
         return self._finish(Outcome.CONFIRMED, (g.head, g.relation, g.tail), conv.text)
@@ -407,6 +414,18 @@ class NotUnderstood(_Step):
         if conv.parsed is None or conv.parsed.kind is not AnswerKind.UNPARSED:
             return Status.FAILURE
         return self._finish(Outcome.UNPARSED, None, conv.text, SORRY)
+
+
+class Guessed(_Step):
+    """SUCCESS when the conversation's first question was the guess (a yes/no question), so an
+    open question may follow a no; FAILURE when the open question was asked at once."""
+
+    def __init__(self, ctx: RobotContext, name: str = "Guessed?"):
+        super().__init__(name, ctx)
+
+    @override
+    def update(self) -> Status:
+        return Status.SUCCESS if self.conv.stage is QuestionKind.YES_NO else Status.FAILURE
 
 
 class TailNamed(_Step):
@@ -557,7 +576,8 @@ class StoreTail(_Step):
         assert key is not None
         for t in (key, *conv.more):
             phases.ensure_entity(self.ctx, t)
-        return self._finish(Outcome.CONFIRMED if key == g.tail else Outcome.CORRECTED, (g.head, g.relation, key),
+        confirmed = key == g.tail and g.form is QuestionKind.YES_NO  # an open question asked at once confirms nothing
+        return self._finish(Outcome.CONFIRMED if confirmed else Outcome.CORRECTED, (g.head, g.relation, key),
                             conv.text, more=conv.more)
 
 
@@ -576,6 +596,10 @@ class MorePays(_Step):
         g = conv.guess
         if not conv.stored_new or g.source == Group.VERIFY or phases.closed(self.ctx, g.head, g.relation):
             return Status.FAILURE
+        if g.ask is not None:  # the gain rule: while this relation's follow-ups bring enough
+            from bt_robot.tree.worth import follow_up_pays, threshold
+
+            return Status.SUCCESS if follow_up_pays(self.ctx, g.relation) >= threshold(self.ctx) else Status.FAILURE
         return Status.SUCCESS if self.ctx.memory.follow_up_pays() else Status.FAILURE
 
 
@@ -634,11 +658,12 @@ def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
         Dialogue (selector)
         |-- NothingToAsk?
         `-- Converse (sequence)
-            |-- AskHuman                       B: "Is the mug in the kitchen?"
+            |-- AskHuman                       B: "Is the mug in the kitchen?" (or, as the gain
+            |                                     rule may choose, "Where is the mug?" at once)
             `-- UpdateKB (selector)            C: the first branch that ends the conversation
                 |-- NoAnswer | Verified | Confirmed | NotUnderstood    (stored at once)
                 |-- Correct (sequence)
-                |   |-- Tail (selector): TailNamed? | OpenQuestion (sequence): RecordNo -> AskOpen
+                |   |-- Tail (selector): TailNamed? | OpenQuestion (sequence): Guessed? -> RecordNo -> AskOpen
                 |   |-- SureOfTail (selector): Sure? | CheckBack
                 |   `-- StoreTail
                 `-- StoreUnanswered
@@ -663,7 +688,7 @@ def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
                 seq("Correct", memory=True, children=[
                     sel("Tail", memory=True, children=[
                         TailNamed(ctx),
-                        seq("OpenQuestion", memory=True, children=[RecordNo(ctx), AskOpen(ctx)]),
+                        seq("OpenQuestion", memory=True, children=[Guessed(ctx), RecordNo(ctx), AskOpen(ctx)]),
                     ]),
                     sel("SureOfTail", memory=True, children=[SureOfTail(ctx), CheckBack(ctx)]),
                     StoreTail(ctx),

@@ -18,9 +18,11 @@ from bt_robot.ontology import Relation, indefinite
 from bt_robot.tree.context import Guess, RobotContext
 from bt_robot.tree.estimates import EXPERIENCE_RELATIONS, candidates, experience_tail
 from bt_robot.tree.resemble import like_for
+from bt_robot.tree.worth import worth_asking
 from bt_robot.vocabulary import CORRECTION_ID_PREFIX, Group, Outcome, QuestionKind, Source
 
 if TYPE_CHECKING:
+    from bt_robot.tree.rules import Option as _Option
     from bt_robot.world.api import Detection
 
 def detection_id(ctx: RobotContext, det: Detection) -> str:
@@ -88,10 +90,11 @@ def answer_held(ctx: RobotContext, head: str, relation: str, tail: str, known: s
         beliefs is not None and (head, relation, tail) in beliefs.held)
 
 
-def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) -> tuple[Relation, list[str], set[str]] | None:
+def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) -> _Option | None:
     """A relation whose domain fits ``head``'s kind and that still has something to ask, with its
-    open tails and its known tails (each relation's known tails read once); None when nothing is
-    left. ``det``: the sighting, whose own evidence a rule may weigh.
+    open tails and its known tails (each relation's known tails read once), and how to ask it
+    when the rule says (:class:`~bt_robot.tree.rules.Option`); None when nothing is left.
+    ``det``: the sighting, whose own evidence a rule may weigh.
 
     The relation rule (``[run] relation_rule``, one of :data:`bt_robot.tree.rules.RELATION_RULES`)
     chooses among the options. With every rule, a (class, relation) a person answered "I don't
@@ -111,8 +114,7 @@ def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) 
             options.append(Option(r, known, tails))
     if not options:
         return None
-    o = RELATION_RULES[ctx.config.relation_rule](ctx, head, det, options)
-    return o.relation, o.tails, o.known
+    return RELATION_RULES[ctx.config.relation_rule](ctx, head, det, options)
 
 
 def _count_supply(ctx: RobotContext, head: str, relation: str, known: set[str]) -> bool | None:
@@ -145,13 +147,17 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     chosen = choose_relation(ctx, head, det)
     if chosen is None:
         return None
-    rel, tails, known = chosen
+    rel, tails, known, ask = chosen.relation, chosen.tails, chosen.known, chosen.ask
+    if ask is not None and not worth_asking(ctx, ask.value):  # not worth a question: look further
+        ctx.count("not_worth_asking")
+        return None
     ctx.memory.asking(head, rel.name)
     findable = _count_supply(ctx, head, rel.name, known)
     exp = experience_tail(ctx, det, rel.name) if TailRule(ctx.config.tail_rule) is TailRule.EXPERIENCE_FIRST else None
     if exp is not None and exp in tails and not answer_held(ctx, head, rel.name, exp, known):
         ensure_entity(ctx, exp)
-        return Guess(head, rel.name, exp, float(det.confidence), Group.EXPERIENCE, det_id, det.instance, findable)
+        return Guess(head, rel.name, exp, float(det.confidence), _asked_as(ask, Group.EXPERIENCE), det_id,
+                     det.instance, findable, ask)
     # the best open tail by the model's share of belief over the relation's range (known tails
     # included), which is also its score
     probs = ctx.learner.tail_probabilities(head, rel.name, candidates=candidates(ctx, rel))
@@ -162,7 +168,14 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     if answer_held(ctx, head, rel.name, best, known):  # open_tails leaves none such; kept as the rule's guard
         return None
     source = Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
-    return Guess(head, rel.name, best, float(probs[best]), source, det_id, det.instance, findable)
+    return Guess(head, rel.name, best, float(probs[best]), _asked_as(ask, source), det_id, det.instance, findable,
+                 ask)
+
+
+def _asked_as(ask, group: Group) -> Group:
+    """A guess's source: its group, or ``open`` when the open question is asked at once (the
+    guess is not asked, so nobody judges it)."""
+    return Group.OPEN if ask is not None and ask.form is QuestionKind.OPEN else group
 
 
 @dataclass(frozen=True)
@@ -264,6 +277,10 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
                         confidence=round(judgement.belief, 4) if judgement and judgement.belief is not None else 1.0)
     more_recs, more_new = _more_facts(ctx, fact, more, judgement, question, outcome, session, now, person, guess_)
     kind = question.kind.recorded  # a check-back belongs to the open question
+    # whether a tail of (head, relation) was known when an open question was asked (read before
+    # the write: what the run's tally of open questions is kept by, bt_robot.tree.dialogue.Worth)
+    had_known = kind is QuestionKind.OPEN and not follow_up and bool(question.head and question.relation) \
+        and bool(ctx.kb.known_tails(question.head, question.relation))
     qa = QA(question_id=question.id, text=question.text, kind=kind, asked=asked_at, answer=answer_text,
             answered=now if answer_text is not None else None, person=person, outcome=outcome,
             session=session, head=question.head, relation=question.relation, tail=question.tail,
@@ -282,7 +299,9 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     ctx.memory.record(Answer(kind, outcome, question.head,
                              question.relation, person,
                              (guess_.head, guess_.relation, guess_.tail) if guess_ is not None else None, fact, known,
-                             verify=guess_ is not None and guess_.source == Group.VERIFY, follow_up=follow_up))
+                             verify=guess_ is not None and guess_.source == Group.VERIFY, follow_up=follow_up,
+                             group=asked_group, had_known=had_known,
+                             stored_new=fact_rec is not None and bool(was_new)))
     new = bool(was_new) if fact_rec is not None else False
     statement = None
     doubted = fact is not None and not believed

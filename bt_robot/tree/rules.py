@@ -24,15 +24,19 @@ from bt_robot.checks import Registry
 if TYPE_CHECKING:
     from bt_robot.ontology import Relation
     from bt_robot.tree.context import RobotContext
+    from bt_robot.tree.worth import Ask
 
 
 @dataclass(frozen=True)
 class Option:
-    """A relation phase A could ask about: its known tails and its open ones."""
+    """A relation phase A could ask about: its known tails and its open ones (``ask``: how a rule
+    that weighs what a question should bring would ask it, bt_robot.tree.worth; None: the guess
+    first, always)."""
 
     relation: "Relation"
     known: set[str]
     tails: list[str]
+    ask: "Ask | None" = None
 
 
 Rule = Callable[["RobotContext", str, Any, list[Option]], Option]
@@ -122,3 +126,29 @@ def uncertain(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -
         return p_answer * open_entropy(probs, o.tails)
 
     return max(options, key=lambda o: (gain(o), -_asked(ctx, head, o), ctx.rng.random()))
+
+
+def guess_group(ctx: "RobotContext", det: Any, option: Option) -> str:
+    """The group of the guess phase A would ask about ``option`` first: the sighting's own tail
+    where the tail rule takes it and it is open, else the embedding's."""
+    from bt_robot.config import TailRule
+    from bt_robot.tree.estimates import experience_tail
+    from bt_robot.vocabulary import Group
+
+    if det is not None and TailRule(ctx.config.tail_rule) is TailRule.EXPERIENCE_FIRST:
+        seen = experience_tail(ctx, det, option.relation.name)
+        if seen is not None and seen in option.tails:
+            return Group.EXPERIENCE
+    return Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
+
+
+@relation_rule("gain")
+def gain(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
+    """The question expected to bring the most new facts per question, in its best form (the guess first, or the open question at once): the run's own tally of what each kind of question bought."""
+    import dataclasses
+
+    from bt_robot.tree.worth import ask_for
+
+    asks = [dataclasses.replace(o, ask=ask_for(ctx, o.relation.name, bool(o.known), guess_group(ctx, det, o)))
+            for o in options]
+    return max(asks, key=lambda o: (o.ask.value if o.ask else 0.0, -_asked(ctx, head, o), ctx.rng.random()))

@@ -67,4 +67,4 @@ def statuses(tree) -> dict[str, str]:
 def memory_state(memory) -> dict:
     """What a DialogueMemory holds, to compare the live one with the one a resume rebuilds."""
     return {k: getattr(memory, k) for k in ("rejected", "undecided", "asked", "unanswerable", "complete", "dont_know",
-                                            "retries", "retries_answered", "follow_ups", "follow_ups_new")}
+                                            "retries", "retries_answered", "follow_ups", "follow_ups_new", "worth")}

@@ -210,7 +210,7 @@ def test_confident_rule_asks_the_relation_with_the_best_scored_open_guess(make_r
     from bt_robot.tree import phases
 
     ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman([]), relation_rule="confident")
-    rel = phases.choose_relation(ctx, "mug.o")[0]
+    rel = phases.choose_relation(ctx, "mug.o").relation
     scores = {}
     for r in ctx.ontology.relations_with_domain(ctx.ontology.kind_of("mug.o")):
         tails = phases.open_tails(ctx, "mug.o", r)
@@ -238,7 +238,9 @@ def test_a_correction_naming_a_known_tail_closes_that_class_and_relation(make_ro
     def choose(c, head, det=None):
         if not first["done"] and head == "mug.o":
             first["done"] = True
-            return rel, phases.open_tails(c, head, rel), c.kb.known_tails(head, rel.name)
+            from bt_robot.tree.rules import Option
+
+            return Option(rel, c.kb.known_tails(head, rel.name), phases.open_tails(c, head, rel))
         return orig(c, head, det)
 
     phases.choose_relation = choose
@@ -257,7 +259,7 @@ def test_expected_rule_asks_the_relation_with_the_highest_expected_confirmation(
     ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman([]), relation_rule="expected")
     ctx.asked[("plate.o", "HasMat")] = 4  # the person could not answer most material questions
     ctx.unanswerable |= {("plate.o", "HasMat"), ("bowl.o", "HasMat"), ("cup.o", "HasMat")}
-    rel = phases.choose_relation(ctx, "mug.o")[0]
+    rel = phases.choose_relation(ctx, "mug.o").relation
     values = {}
     for r in ctx.ontology.relations_with_domain(ctx.ontology.kind_of("mug.o")):
         known = ctx.kb.known_tails("mug.o", r.name)
@@ -369,10 +371,11 @@ def test_expected_rule_takes_what_the_sighting_itself_says_when_it_is_surer_than
         for i in range(10):
             ctx.asked[(f"thing{i}.o", r)] = 1
             ctx.unanswerable.add((f"thing{i}.o", r))
-    rel, _, _ = phases.choose_relation(ctx, "mug.o")
+    rel = phases.choose_relation(ctx, "mug.o").relation
     assert rel.name not in estimates.EXPERIENCE_RELATIONS  # by its estimate alone, a place is a poor question
     sure = mug_on_counter(confidence=0.999)  # ... but the sighting says where the mug is
-    rel, tails, _ = phases.choose_relation(ctx, "mug.o", sure)
+    chosen = phases.choose_relation(ctx, "mug.o", sure)
+    rel, tails = chosen.relation, chosen.tails
     assert rel.name in estimates.EXPERIENCE_RELATIONS and estimates.experience_tail(ctx, sure, rel.name) in tails
 
 
