@@ -44,7 +44,7 @@ import numpy as np
 
 Triple = tuple[str, str, str]
 
-GROUPS = ("experience", "embedding", "untrained", "open", "contradicted", "verify")
+GROUPS = ("experience", "embedding", "untrained", "open", "open_first", "contradicted", "verify")
 """Where a claim's triple came from, which sets its prior (see :class:`BeliefConfig`)."""
 STATUSES = ("held", "doubted", "disbelieved", "retracted")
 
@@ -91,7 +91,7 @@ class BeliefConfig:
     # mean is the rate used; with estimate_rates, the EM's starting point and prior
     group_prior: dict[str, tuple[float, float]] = field(default_factory=lambda: {
         "experience": (18.0, 2.0), "embedding": (4.0, 16.0), "untrained": (2.0, 18.0), "open": (8.0, 12.0),
-        "contradicted": (4.0, 16.0), "verify": (10.0, 10.0)})
+        "open_first": (16.0, 4.0), "contradicted": (4.0, 16.0), "verify": (10.0, 10.0)})
     estimate_rates: bool = False
     iterations: int = 30
 

@@ -111,9 +111,8 @@ class RunConfig:
     # bt_robot.tree.worth). Also the least the open question after a no, and "Anything else?", must bring
     ask_worth: float = field(default=0.4, metadata=within(0, 1))
     # the "gain" rule: may ask the open question at once ("Where is the mug?") where that should
-    # bring more than the guess first. Off: with the belief model, a person who is asked few
-    # yes/no guesses gives few "no"s, and the EM then cannot tell her from a yes-sayer (docs/robot.md)
-    ask_open_first: bool = False
+    # bring more than the guess first (its named tail is the belief model's group "open_first")
+    ask_open_first: bool = True
     # which tail to guess: "experience_first" (what the sighting shows, for the spatial relations,
     # else the embedding's best open tail) | "embedding" (always the embedding's, as in the method's paper)
     tail_rule: str = "experience_first"

@@ -98,6 +98,7 @@ class Group(Word):
     EMBEDDING = "embedding"  # the trained embedding's guess
     UNTRAINED = "untrained"  # the embedding's guess before any training
     OPEN = "open"  # a tail a person named
+    OPEN_FIRST = "open_first"  # a tail a person named to an open question asked at once (no guess before it)
     CONTRADICTED = "contradicted"  # a named tail the robot's sightings contradict
     VERIFY = "verify"  # a doubted answer asked again
 

@@ -32,6 +32,8 @@ from bt_robot.vocabulary import BeliefStatus, Group, Source
 Triple = tuple[str, str, str]
 SPATIAL = ("ObjInRoom", "ObjOnLoc", "ObjInLoc")  # relations whose tails the robot's sightings show
 RECHECK_AFTER = 5  # questions between two answers about one doubted triple (one person: "later")
+NAMED_GROUPS = frozenset({Group.OPEN, Group.OPEN_FIRST})
+"""Groups of a tail a person named (what the robot's sightings may contradict or support)."""
 
 
 @dataclass
@@ -207,10 +209,10 @@ class Beliefs:
             if seen and positive[2] not in seen:
                 j.contradiction = ", ".join(sorted(seen))
                 claims = [Claim(c.triple, c.person, c.holds, Group.CONTRADICTED, c.weight, c.question_id)
-                          if c.triple == positive and c.group == Group.OPEN else c for c in claims]
+                          if c.triple == positive and c.group in NAMED_GROUPS else c for c in claims]
             elif seen and positive[2] in seen:
                 claims = [Claim(c.triple, c.person, c.holds, Group.EXPERIENCE, c.weight, c.question_id)
-                          if c.triple == positive and c.group == Group.OPEN else c for c in claims]
+                          if c.triple == positive and c.group in NAMED_GROUPS else c for c in claims]
         for c in claims:
             self.asked += 1
             self._last_claim[c.triple] = self.asked

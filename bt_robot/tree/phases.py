@@ -254,16 +254,19 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     pairs += [(t, True) for t in more if (t, True) not in pairs]
     asked_group = guess_.source if guess_ is not None and question.kind is QuestionKind.YES_NO else None
     judgement = None
-    named_group = Group.OPEN if fact is not None and (asked_group is None or fact[2] != question.tail) else None
+    # a tail named to an open question asked at once has a group of its own (bt_robot.tree.worth)
+    opened = Group.OPEN_FIRST if guess_ is not None and not follow_up and guess_.form is QuestionKind.OPEN \
+        else Group.OPEN
+    named_group = opened if fact is not None and (asked_group is None or fact[2] != question.tail) else None
     if ctx.beliefs is not None and pairs:
         weight = ctx.beliefs.config.hedge_weight if hedged else 1.0
         claims = [Claim((question.head, question.relation, tail), person, holds,
-                        (asked_group or Group.EMBEDDING) if tail == question.tail and asked_group else Group.OPEN,
+                        (asked_group or Group.EMBEDDING) if tail == question.tail and asked_group else opened,
                         weight, question.id) for tail, holds in pairs]
         judgement = ctx.beliefs.judge(claims, fact, lambda h, r: seen_tails(ctx, h, r))
-        if judgement.contradiction is not None and named_group is Group.OPEN:
+        if judgement.contradiction is not None and named_group is opened:
             named_group = Group.CONTRADICTED
-        elif named_group is Group.OPEN and fact is not None and fact[1] in EXPERIENCE_RELATIONS \
+        elif named_group is opened and fact is not None and fact[1] in EXPERIENCE_RELATIONS \
                 and fact[2] in seen_tails(ctx, fact[0], fact[1]):
             named_group = Group.EXPERIENCE
     # believed: held by this answer's evidence, or held already (an answer that names a held

@@ -75,20 +75,24 @@ def test_a_question_not_worth_asking_is_passed_over_until_a_round_finds_nothing_
     assert worth_asking(ctx, 0.01)  # two rounds without a question worth it: what is left is asked
 
 
-def test_the_tallies_a_run_keeps_are_the_ones_a_resume_rebuilds(make_robot):
+@pytest.mark.parametrize("open_first", [False, True])
+def test_the_tallies_a_run_keeps_are_the_ones_a_resume_rebuilds(make_robot, open_first):
     from bt_robot.tree.dialogue import DialogueMemory
 
     ctx, tree, _ = make_robot(FakeWorld([mug_on_counter()] * 8),
                               ScriptedHuman(["yes", "no", "the bedroom", "no", "I don't know", "no", "glass"] * 3),
-                              relation_rule="gain", facts_per_session=50)
+                              relation_rule="gain", facts_per_session=50, ask_open_first=open_first)
     def settled() -> bool:  # a dozen questions, the last one answered (a resume cannot know one under way)
         answers = ctx.kb.answers()
         return len(ctx.human.asked) >= 12 and bool(answers) and answers[-1].question_id == ctx.human.asked[-1].id
 
     tick_until(ctx, tree, settled, limit=8000)
     worth = ctx.memory.worth
-    assert sum(t[0] for t in worth.guessed.values()) >= 4  # yes/no answers counted by group
-    assert sum(t[0] for t in worth.opened.values()) >= 2  # open questions counted by relation
+    if open_first:  # the tallies start even: the open question at once brings more than a guess
+        assert sum(t[0] for t in worth.opened.values()) >= 6 and not worth.guessed
+    else:
+        assert sum(t[0] for t in worth.guessed.values()) >= 4  # yes/no answers counted by group
+        assert sum(t[0] for t in worth.opened.values()) >= 2  # open questions counted by relation
     assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)
 
 
