@@ -29,7 +29,8 @@ def test_a_run_is_scored_against_the_household_truth(tmp_path):
     _jsonl(tmp_path / "sessions.jsonl", [{"session": 0, "home_exam": {"mrr": 0.1}},
                                          {"session": 1, "home_exam": {"mrr": 0.4}}])
     s = mistakes.score_run(tmp_path, truth)
-    assert s == RunScore(new=3, false=1, questions=2, home_mrr=0.4, doubted=1, retracted=2)
+    # every row of qa.jsonl is a question: an open one, a follow-up or a check-back counts as one
+    assert s == RunScore(new=3, false=1, questions=3, home_mrr=0.4, doubted=1, retracted=2)
     assert s.true == 2 and s.false_share == pytest.approx(1 / 3)
     assert math.isnan(RunScore(0, 0, 0, None, 0, 0).false_share)
 

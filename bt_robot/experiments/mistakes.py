@@ -9,7 +9,8 @@ splits and the scene: what is true, whether or not a person may tell it):
 - new facts held: the person-given facts in ``facts.jsonl`` at the end (what the robot holds true);
 - false share: of those, the share the truth lacks;
 - true facts: those the truth has, and their ratio to the error-free reference of the same seed;
-- questions: the yes/no questions asked, and their ratio to the error-free reference's;
+- questions: the rows of qa.jsonl (every question that wanted an answer: yes/no, open, "Anything
+  else?", a check-back), and their ratio to the error-free reference's;
 - the home exam's filtered MRR after the last session (bt_robot.exam).
 
 Every figure is a mean with its 95 % t interval over seeds (ratios: the mean of per-seed ratios).
@@ -76,15 +77,17 @@ def score_run(run_dir: Path, truth: set[tuple[str, str, str]]) -> RunScore:
     last = records[-1] if records else {}
     return RunScore(
         new=len(new), false=sum(1 for t in new if t not in truth),
-        questions=sum(1 for q in qa if q["kind"] == "yes_no"),
+        questions=len(qa),
         home_mrr=(last.get("home_exam") or {}).get("mrr"),
         doubted=sum(1 for r in rows if r.get("status") == "doubted"),
         retracted=sum(1 for r in rows if r.get("status") == "retracted"))
 
 
-def settings_for(error_rates: Sequence[float], households: Sequence[int], sessions: int) -> list[Setting]:
-    """The belief settings, and the two references that trust every answer."""
-    base = {"sessions": sessions}
+def settings_for(error_rates: Sequence[float], households: Sequence[int], sessions: int,
+                 relation_rule: str | None = None) -> list[Setting]:
+    """The belief settings, and the two references that trust every answer (``relation_rule``:
+    every run's, else the run's default)."""
+    base: dict = {"sessions": sessions, **({"relation_rule": relation_rule} if relation_rule else {})}
     out = [Setting(REFERENCE, {**base, "human_error_rate": 0.0, "belief": {"model": "trust"}})]
     mid = sorted(error_rates)[len(error_rates) // 2]
     if mid > 0:
@@ -156,6 +159,9 @@ def add_arguments(p) -> None:
     p.add_argument("--jobs", type=int, default=2, help="runs at a time (default 2)")
     p.add_argument("--runs", type=Path, default=Path("runs/mistakes"), help="where the runs go (default runs/mistakes)")
     p.add_argument("--out", type=Path, default=Path("runs/mistakes/results"), help="table and plot")
+    p.add_argument("--relation-rule", default=None, help="every run's relation rule (default: the run's default)")
+    p.add_argument("--held-out", action="store_true",
+                   help="say in the results that these seeds were never used to choose settings (say it only if true)")
 
 
 def run(args) -> int:
@@ -173,7 +179,11 @@ def run(args) -> int:
     if args.seeds < 2:
         raise UserError(f"--seeds {args.seeds}: an interval needs at least 2 seeds")
     seeds = list(range(args.seed, args.seed + args.seeds))
-    settings = settings_for(rates, sizes, args.sessions)
+    if args.relation_rule is not None:
+        from bt_robot.tree.rules import RELATION_RULES
+
+        RELATION_RULES.check(args.relation_rule, "--relation-rule", "bt-robot experiment mistakes")
+    settings = settings_for(rates, sizes, args.sessions, args.relation_rule)
     dirs = run_grid(settings, seeds, args.runs, args.jobs)
     truth = household_truth()
     scores = {label: [score_run(d, truth) for d in ds] for label, ds in dirs.items()}
@@ -183,8 +193,9 @@ def run(args) -> int:
                                                      "mean and 95 % interval over seeds")
     cmd = "bt-robot experiment mistakes " + " ".join(sys.argv[3:])
     md = ["# People who make mistakes: what the robot holds true", "",
-          f"Seeds {seeds[0]}-{seeds[-1]} (never used to choose settings), {args.sessions} learning sessions of "
-          "`bt-robot run --no-render` on the defaults but for the setting named; mean ± 95 % t interval over "
+          f"Seeds {seeds[0]}-{seeds[-1]}{' (never used to choose settings)' if args.held_out else ''}, "
+          f"{args.sessions} learning sessions of `bt-robot run --no-render` on the defaults but for the setting named"
+          f"{f' (relation rule {args.relation_rule})' if args.relation_rule else ''}; mean ± 95 % t interval over "
           "seeds. False: not in the household truth (THOR_U's three splits and the scene). Ratios are per seed, "
           f"against the {REFERENCE!r} run of the same seed.", "", "```", cmd.strip(), "```", "",
           md_table, "", f"![mistakes]({png.name})", ""]
