@@ -178,7 +178,8 @@ class SessionManager:
         confirmed = sum(1 for a in yes_no if a.outcome == Outcome.CONFIRMED)
         return {
             "session": n,
-            "questions": asked,
+            "questions": len(answers),  # every row of qa.jsonl: yes/no, open, "Anything else?", corrections
+            "yes_no_questions": asked,
             "answered_yes_no": len(yes_no),
             "confirmed": confirmed,
             "confirmed_share": round(confirmed / len(yes_no), 4) if yes_no else None,

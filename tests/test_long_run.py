@@ -92,4 +92,5 @@ def test_killed_run_resumes_with_nothing_lost_and_nothing_twice(tmp_path):
     # the resumed session is measured whole: its guesses' verdicts are counted for the questions
     # asked before the kill too (at most the one in flight when it came is lost)
     (s2,) = [r for r in records if r["session"] == 2]
-    assert s2["questions"] - 1 <= sum(s2["guess_sources"].values()) <= s2["questions"]
+    assert s2["yes_no_questions"] - 1 <= sum(s2["guess_sources"].values()) <= s2["yes_no_questions"]
+    assert s2["questions"] == sum(1 for a in answers if a.session == 2)  # every row of qa.jsonl
