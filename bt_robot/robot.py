@@ -216,6 +216,7 @@ class RobotRun:
         self._opened = False
         self._recorder: Recorder | None = None
         self.ended_early: str | None = None  # why the run ended its sessions early (bt_robot.tree.conditions.nothing_left)
+        self.stopped: str | None = None  # why the run stopped before its sessions ended (resumable): nobody left to answer
 
     # ------------------------------------------------------------------ set-up
     @classmethod
@@ -475,11 +476,15 @@ class RobotRun:
         from bt_robot.tree.conditions import nothing_left
 
         try:
-            while not self.done and self.ticks < limit:
+            while not self.done and self.stopped is None and self.ticks < limit:
                 tick_costs.append(self.tick())
                 self.ended_early = nothing_left(self.ctx, int(self.bb.get(K.NEW_FACTS) or 0))
                 if self.ended_early:
                     self.log(self.ended_early)
+                elif getattr(self.human, "gone", False):  # a terminal's input ended: waiting would be for nothing
+                    self.stopped = (f"session {self.kb.current_session}: nobody is left to answer (the input ended); "
+                                    "the run stops here, with everything answered stored (--resume goes on)")
+                    self.log(self.stopped)
                 asked = self.ctx.counters.get("questions", 0)
                 if self.ticks % 200 == 0 or asked != last_asked:  # after every answer: a resume measures it
                     self._save_state()

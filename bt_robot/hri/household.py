@@ -46,6 +46,12 @@ class Household:
         return str(self.speaker.name)
 
     @property
+    def gone(self) -> bool:
+        """Whether nobody is left who could answer: every member's input has ended (a terminal
+        person's end of file); a simulated or web person is never gone."""
+        return all(bool(getattr(m, "gone", False)) for m in self.members)
+
+    @property
     def truth(self) -> Any:
         """A simulated speaker's household truth (None for a real person): a measurement only."""
         return getattr(self.speaker, "truth", None)

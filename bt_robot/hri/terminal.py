@@ -62,6 +62,12 @@ class TerminalHuman:
                 self._current = None
                 return text
 
+    @property
+    def gone(self) -> bool:
+        """Whether the input ended (Ctrl-D, a closed pipe) with no answer left to read: nothing this
+        person types can reach the robot any more."""
+        return self.eof and self._answers.empty()
+
     def close(self) -> None:
         """Stop asking (nothing is pending after this)."""
         self._closed.set()

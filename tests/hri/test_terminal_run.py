@@ -17,8 +17,11 @@ def test_a_terminal_run_goes_on_through_answers_it_cannot_read(tmp_path):
                         "--sessions", "1", "--no-render", "--max-ticks", "2500", "--run-dir", str(run)],
                        input=ANSWERS, capture_output=True, timeout=300, env={**os.environ, "PYTHONIOENCODING": "utf-8"})
     out, err = p.stdout.decode("utf-8", "replace"), p.stderr.decode("utf-8", "replace")
-    assert p.returncode == 3, err[-2000:]  # stopped at --max-ticks, as asked (and resumable), not by an answer
+    assert p.returncode == 3, err[-2000:]  # stopped before its sessions ended (resumable), not by an answer
     assert "Traceback" not in err and "error" not in err, err[-2000:]
+    # the pipe's end: nobody is left to answer, so the run stops there instead of waiting to --max-ticks
+    assert "nobody is left to answer (the input ended)" in out + err
+    assert int(re.search(r"done: (\d+) ticks", out).group(1)) < 2500
     qa = [json.loads(line) for line in (run / "qa.jsonl").read_text().splitlines()]
     outcomes = [q["outcome"] for q in qa]
     assert outcomes[:3] == ["rejected", "unparsed", "unparsed"]  # the empty line, asked again, then moved on
