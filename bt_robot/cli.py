@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import atexit
 import importlib
 import logging
+import os
 import pkgutil
 import sys
+import threading
 from collections.abc import Sequence
 from types import ModuleType
+from typing import NoReturn
 
 from bt_robot import __version__, commands
 from bt_robot.errors import UserError
@@ -133,5 +137,33 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
 
 
+def exit_now(code: int) -> NoReturn:
+    """Ends the process with exit code ``code``, skipping the interpreter's finalisation.
+
+    A command has closed what it wrote (its files, its KB) by the time it returns; what is left
+    at exit is freeing a heap of torch, SAPIEN and matplotlib objects one by one, about a second
+    of a run's process. So: the exit handlers (``atexit``: logging's flush, temporary
+    directories' clean-up, multiprocessing's) run, stdout and stderr are flushed, and the process
+    ends (``os._exit``). While another non-daemon thread is alive the ordinary exit is taken, which
+    waits for it."""
+    main_thread = threading.main_thread()
+    if any(t is not main_thread and t.is_alive() and not t.daemon for t in threading.enumerate()):
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):  # a closed pipe (| head), a closed stream: nothing more to say
+            pass
+    os._exit(code)
+
+
+def entry() -> NoReturn:
+    """The ``bt-robot`` console script and ``python -m bt_robot.cli``: :func:`main`, then
+    :func:`exit_now` with its exit code."""
+    exit_now(main())
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -71,3 +71,36 @@ def test_the_command_is_found_past_the_top_level_options():
     assert cli.command_in(["--log-level", "run", "check", "x"], ["run", "check"]) == "check"
     assert cli.command_in(["-v", "sparql", "RUN", "run"], ["run", "sparql"]) == "sparql"
     assert cli.command_in(["--help"], ["run"]) is None and cli.command_in(["nosuch"], ["run"]) is None
+
+
+_EXIT_PROBE = """
+import atexit, sys, threading, time
+from bt_robot.cli import exit_now
+atexit.register(lambda: open(sys.argv[1], "w").write("exit handlers ran"))
+sys.stdout.write("to stdout")  # held in stdout's buffer (a pipe, no newline): exit_now must flush it
+if sys.argv[2] == "thread":  # a non-daemon thread still at work: its output is waited for
+    threading.Thread(target=lambda: (time.sleep(0.5), print("thread done"))).start()
+exit_now(4)
+"""
+
+
+def test_the_fast_exit_runs_the_exit_handlers_flushes_the_output_and_waits_for_threads(tmp_path):
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}  # stdout buffered, as by default
+    for mode in ("plain", "thread"):
+        mark = tmp_path / f"atexit-{mode}"
+        out = subprocess.run([sys.executable, "-c", _EXIT_PROBE, str(mark), mode], capture_output=True, text=True,
+                             env=env)
+        assert out.returncode == 4, out.stderr
+        assert out.stdout.startswith("to stdout")
+        assert mark.read_text() == "exit handlers ran"
+        assert out.stdout.endswith("thread done\n") == (mode == "thread")
+
+
+def test_python_m_bt_robot_cli_exits_with_the_commands_code():
+    out = subprocess.run([sys.executable, "-m", "bt_robot.cli", "check", "/nonexistent-run"], capture_output=True,
+                         text=True)  # a UserError: main returns 2, and the one line is on stderr
+    assert out.returncode == 2 and out.stderr.startswith("bt-robot check: error: /nonexistent-run: not a run directory")
+    out = subprocess.run([sys.executable, "-m", "bt_robot.cli", "--version"], capture_output=True, text=True)
+    assert out.returncode == 0 and out.stdout.startswith("bt-robot ")
