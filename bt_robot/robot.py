@@ -388,8 +388,7 @@ class RobotRun:
         if thor_train is not None:
             self.log(f"session 0: training the embedding on {len(thor_train)} prior facts"
                      + (f" and {len(pooled)} pooled by the fleet" if pooled else ""))
-            res = self.learner.learn_session(list(thor_train) + pooled, valid=list(self.exam.valid),
-                                             filter_triples=filter_triples, progress=None)
+            res = self._learn_prior(list(thor_train) + pooled, list(self.exam.valid), filter_triples)
         home, general, taught = self.sessions.exam_now(rows)
         rec = {"session": 0, "prior": True, "train_facts": len(thor_train or []) + len(pooled),
                **({"fleet_facts": len(pooled)} if pooled else {}), **(curves(res) if res else {}),
@@ -403,6 +402,23 @@ class RobotRun:
         self.log(f"== session 0 (prior) {what} | home exam MRR {(rec['home_exam'] or {}).get('mrr', '-')} | "
                  f"THOR_U test MRR {(rec['thor_u_test'] or {}).get('mrr', '-')} "
                  f"Hits@10 {(rec['thor_u_test'] or {}).get('hits10', '-')}")
+
+    def _learn_prior(self, train: list, valid: list, filter_triples: list):
+        """Session 0's training, or the same training read back from the cache of an earlier run
+        that trained exactly the same (bt_robot.prior_cache); its SessionResult."""
+        from bt_robot import prior_cache
+
+        fresh = self.learner.session == 0 and not self.learner.history
+        digest = prior_cache.key(self.learner, train, valid, filter_triples) if fresh and prior_cache.enabled() else None
+        trained = prior_cache.load(digest) if digest else None
+        if trained is not None and trained.history:
+            prior_cache.adopt(self.learner, trained)
+            self.log(f"session 0: the same training as an earlier run's, read back from the prior cache ({str(digest)[:12]})")
+            return self.learner.history[-1]
+        res = self.learner.learn_session(train, valid=valid, filter_triples=filter_triples, progress=None)
+        if digest:
+            prior_cache.store(digest, self.learner)
+        return res
 
     def _restore_state(self) -> dict:
         """A resumed run's clock and battery from state.json; returns the file's contents ({}
