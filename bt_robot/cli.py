@@ -144,11 +144,14 @@ def exit_now(code: int) -> NoReturn:
     at exit is freeing a heap of torch, SAPIEN and matplotlib objects one by one, about a second
     of a run's process. So: the exit handlers (``atexit``: logging's flush, temporary
     directories' clean-up, multiprocessing's) run, stdout and stderr are flushed, and the process
-    ends (``os._exit``). While another non-daemon thread is alive the ordinary exit is taken, which
-    waits for it."""
+    ends (``os._exit``). The ordinary exit is taken while another non-daemon thread is alive (it
+    waits for the thread) and under a profiler or tracer (``python -m cProfile``, a debugger, which
+    write their results after the command returns)."""
     main_thread = threading.main_thread()
     if any(t is not main_thread and t.is_alive() and not t.daemon for t in threading.enumerate()):
         sys.exit(code)
+    if sys.getprofile() is not None or sys.gettrace() is not None:  # under cProfile, a debugger, coverage:
+        sys.exit(code)  # they write their results after the command returns
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:

@@ -104,3 +104,11 @@ def test_python_m_bt_robot_cli_exits_with_the_commands_code():
     assert out.returncode == 2 and out.stderr.startswith("bt-robot check: error: /nonexistent-run: not a run directory")
     out = subprocess.run([sys.executable, "-m", "bt_robot.cli", "--version"], capture_output=True, text=True)
     assert out.returncode == 0 and out.stdout.startswith("bt-robot ")
+
+
+def test_under_cprofile_the_profile_is_still_written(tmp_path):
+    prof = tmp_path / "check.prof"
+    out = subprocess.run([sys.executable, "-m", "cProfile", "-o", str(prof), "-m", "bt_robot.cli", "check",
+                          "/nonexistent-run"], capture_output=True, text=True)
+    assert "not a run directory" in out.stderr  # the command ran (cProfile itself exits 0 after a SystemExit)
+    assert prof.is_file() and prof.stat().st_size > 0
