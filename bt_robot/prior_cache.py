@@ -42,17 +42,9 @@ def enabled() -> bool:
 
 def cache_root() -> Path | None:
     """The writable folder entries are kept in, or None when there is none."""
-    env = os.environ.get("BT_ROBOT_CACHE")
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    for d in ([Path(env) / "prior"] if env else []) + [Path(base) / "bt-robot" / "prior",
-                                                       Path(tempfile.gettempdir()) / f"bt-robot-prior-{os.getuid()}"]:
-        try:
-            d.mkdir(parents=True, exist_ok=True)
-            if os.access(d, os.W_OK | os.X_OK):
-                return d
-        except OSError:
-            continue
-    return None
+    from bt_robot.caches import cache_folder
+
+    return cache_folder("prior")
 
 
 def _feed(h: Any, obj: Any) -> None:

@@ -306,8 +306,11 @@ class BaseWorld:
         pass
 
     def close(self) -> None:
-        """Mark the world closed (a subclass frees its simulator too)."""
+        """Mark the world closed (a subclass frees its simulator too); the paths it searched go
+        to the path cache (bt_robot.world.nav)."""
         self.closed = True
+        if getattr(self, "grid", None) is not None:
+            self.grid.save_paths()
 
     def __enter__(self) -> "BaseWorld":
         return self

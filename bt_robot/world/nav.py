@@ -7,9 +7,13 @@ straight line stays free, so the base never crosses a wall and goes through door
 
 from __future__ import annotations
 
+import hashlib
 import heapq
+import json
 import math
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -58,6 +62,8 @@ class NavGrid:
         self._paths: dict[tuple[tuple[int, int], tuple[int, int]], list[tuple[int, int]] | None] = {}
         self._move_table: list[tuple[tuple[int, float], ...]] | None = None  # _moves(), built at the first search
         self._step_mask: list[int] = []
+        self._cached: bool | None = None  # the path cache read (None: not yet)
+        self._searched = 0  # paths searched by this grid (not read from the cache)
         self.places = self._make_places() if make_places else {}
 
     # -- geometry ---------------------------------------------------------------------
@@ -206,8 +212,11 @@ class NavGrid:
         si = self.cell(*start)
         if not self.free(*goal):
             return None
+        if self._cached is None:
+            self._read_paths()
         if (si, gi) not in self._paths:  # the grid never changes: a path between two cells is searched once
             self._paths[(si, gi)] = self._search(si, gi)
+            self._searched += 1
         cells = self._paths[(si, gi)]
         if cells is None:
             return None
@@ -273,6 +282,78 @@ class NavGrid:
             cells.append(came[cells[-1]])
         cells.reverse()
         return [divmod(c, ny) for c in cells]
+
+    # -- the path cache ---------------------------------------------------------------
+    def _path_file(self) -> Path | None:
+        """This grid's file in the path cache (``bt_robot.caches``, kind ``nav``), named by a digest
+        of what a search depends on: the blocked cells, the steps and this module's code; None
+        when the cache is off (``BT_ROBOT_PATH_CACHE=0``) or has no folder."""
+        from bt_robot.caches import cache_folder
+
+        if os.environ.get("BT_ROBOT_PATH_CACHE", "1") == "0":
+            return None
+        folder = cache_folder("nav")
+        if folder is None:
+            return None
+        h = hashlib.sha256(Path(__file__).read_bytes())
+        h.update(repr((self.nx, self.ny, STEPS)).encode())
+        h.update(np.packbits(self.blocked).tobytes())
+        return folder / f"{h.hexdigest()}.json"
+
+    def _valid_path(self, s: int, g: int, cells: list[int]) -> bool:
+        """Whether ``cells`` (flat) go from ``s`` to ``g`` by steps the search may take."""
+        table, mask = self._moves(), self._step_mask
+        if not cells or cells[0] != s or cells[-1] != g:
+            return False
+        for a, b in zip(cells, cells[1:]):
+            if not (0 <= a < len(mask)) or all(a + d != b for d, _ in table[mask[a]]):
+                return False
+        return True
+
+    def _read_paths(self) -> None:
+        """The paths earlier runs searched in this same grid, into the grid's paths (an entry that
+        is not a path of this grid is left out, and searched again when asked for)."""
+        self._cached = False
+        path = self._path_file()
+        try:
+            rows = json.loads(path.read_text())["paths"] if path is not None and path.is_file() else []
+        except (OSError, ValueError, KeyError, TypeError):
+            return
+        ny = self.ny
+        for row in rows if isinstance(rows, list) else []:
+            try:
+                s, g, cells = int(row[0]), int(row[1]), row[2]
+                if cells is not None and not self._valid_path(s, g, [int(c) for c in cells]):
+                    continue
+            except (TypeError, ValueError, IndexError):
+                continue
+            key = (divmod(s, ny), divmod(g, ny))
+            self._paths.setdefault(key, None if cells is None else [divmod(int(c), ny) for c in cells])
+        self._cached = True
+
+    def save_paths(self) -> None:
+        """Writes the paths this grid knows (the cache's and those it searched) back to the path
+        cache, when it searched any: a temporary file renamed, merged with what another process
+        wrote meanwhile. A cache that cannot be written is skipped."""
+        if not self._searched:
+            return
+        path = self._path_file()
+        if path is None:
+            return
+        import tempfile
+
+        self._read_paths()  # what another run added since
+        ny = self.ny
+        rows = [[si[0] * ny + si[1], gi[0] * ny + gi[1], None if cells is None else [i * ny + j for i, j in cells]]
+                for (si, gi), cells in sorted(self._paths.items())]
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=".paths-", dir=path.parent)
+            with os.fdopen(fd, "w") as fh:
+                json.dump({"paths": rows}, fh, separators=(",", ":"))
+            os.replace(tmp, path)
+        except OSError:
+            pass
+        self._searched = 0
 
     def _shortcut(self, pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
         """The waypoints kept: from each kept one, the farthest later one the straight line

@@ -278,6 +278,8 @@ class SapienWorld(BaseWorld):
         if self.closed:
             return
         self.closed = True
+        if getattr(self, "grid", None) is not None:  # the paths it searched, to the path cache (world.nav)
+            self.grid.save_paths()
         self.camera = None
         self.robot = None
         self._obj_entities = []

@@ -112,3 +112,57 @@ def test_line_free_is_the_sampled_reference(grid):
         assert ok == reference_line_free(grid, a, b), (a, b)
         free_lines += ok
     assert 0 < free_lines < 400  # both answers were checked
+
+
+def _place_pairs(grid: NavGrid, n: int = 6):
+    places = list(grid.places.values())[:n]
+    return [(grid.cell(a.pose.x, a.pose.y), grid.cell(b.pose.x, b.pose.y)) for a in places for b in places if a is not b]
+
+
+def test_the_path_cache_gives_back_the_searched_paths_and_drops_what_is_not_a_path(tmp_path, monkeypatch):
+    monkeypatch.setenv("BT_ROBOT_CACHE", str(tmp_path))
+    monkeypatch.delenv("BT_ROBOT_PATH_CACHE", raising=False)
+    spec = load_scene(resolve_scene("small"))
+    first = NavGrid(spec, 0.3)
+    first._read_paths()
+    pairs = _place_pairs(first)
+    for si, gi in pairs:
+        first._paths[(si, gi)] = first._search(si, gi)
+        first._searched += 1
+    first.save_paths()
+    (saved,) = (tmp_path / "nav").glob("*.json")
+    second = NavGrid(spec, 0.3)
+    second._read_paths()
+    assert second._paths == first._paths and len(second._paths) == len(pairs)
+    assert NavGrid(spec, 0.25)._path_file() != second._path_file()  # another grid: another file
+    # a path that is not one (a cell skipped) is dropped, and searched again when asked
+    import json
+
+    data = json.loads(saved.read_text())
+    longest = max(range(len(data["paths"])), key=lambda k: len(data["paths"][k][2] or []))
+    cells = data["paths"][longest][2]
+    k = len(cells) // 2
+    data["paths"][longest][2] = cells[:k] + cells[k + 1:]  # its ends kept, a cell in the middle gone
+    saved.write_text(json.dumps(data))
+    third = NavGrid(spec, 0.3)
+    third._read_paths()
+    assert len(third._paths) == len(pairs) - 1
+    saved.write_text("{not json")
+    fourth = NavGrid(spec, 0.3)
+    fourth._read_paths()
+    assert fourth._paths == {}
+
+
+def test_a_seeded_plan_is_the_same_with_the_path_cache_cold_warm_or_off(tmp_path, monkeypatch):
+    monkeypatch.setenv("BT_ROBOT_CACHE", str(tmp_path))
+    spec = load_scene(resolve_scene("small"))
+    plans = {}
+    for mode in ("cold", "warm", "off"):
+        monkeypatch.setenv("BT_ROBOT_PATH_CACHE", "0" if mode == "off" else "1")
+        grid = NavGrid(spec, 0.3)
+        places = list(grid.places.values())
+        plans[mode] = [grid.plan((a.pose.x, a.pose.y), (b.pose.x, b.pose.y)) for a in places for b in places]
+        assert (grid._searched == 0) == (mode == "warm")  # warm: every path read back, none searched
+        grid.save_paths()
+    assert plans["cold"] == plans["warm"] == plans["off"]
+    assert len(list((tmp_path / "nav").glob("*.json"))) == 1
