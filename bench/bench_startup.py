@@ -12,7 +12,11 @@ to the peer, pair by pair, are printed as medians:
   mug?") and one the model answers ("where are mugs usually?"), on the warm-up's run (400 ticks);
 - ``bt-robot train`` on THOR_U for 1 epoch (``--epochs 1``).
 
-    .venv/bin/python bench/bench_startup.py [--repeat 3]
+The run's session 0 is read from the prior cache (bt_robot.prior_cache) once the warm-up has
+trained it, as in any later run of the same settings; ``BT_ROBOT_PRIOR_CACHE=0`` measures every
+run training it. ``--only TEXT`` measures the commands whose label holds TEXT.
+
+    .venv/bin/python bench/bench_startup.py [--repeat 3] [--only run]
 """
 
 from __future__ import annotations
@@ -47,8 +51,13 @@ def bt(*args: str) -> list[str]:
     return [sys.executable, "-m", "bt_robot.cli", *args]
 
 
+ONLY = ""
+
+
 def compare(label: str, make_cmd, repeat: int) -> None:
     """Runs ``make_cmd(i)`` and the peer in turn ``repeat`` times (after a warm-up) and prints medians."""
+    if ONLY not in label:
+        return
     timed(make_cmd(-1))
     timed(PEER)
     rows = []
@@ -70,7 +79,10 @@ def compare(label: str, make_cmd, repeat: int) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--only", default="", help="measure only the commands whose label holds this text")
     args = ap.parse_args()
+    global ONLY
+    ONLY = args.only
     os.environ.setdefault("PYTHONPATH", str(ROOT))
     thor = ROOT / "data" / "thor_u"
     with tempfile.TemporaryDirectory() as tmp:
@@ -78,10 +90,14 @@ def main() -> None:
         print(f"{args.repeat} runs of each, in turn with `{' '.join(PEER[:2])} 'import torch'`; medians")
         compare("bt-robot --help", lambda i: bt("--help"), args.repeat)
         # the warm-up run goes on to tick 400 (it has looked around by then): sparql and ask read it
-        compare("bt-robot run --no-render --max-ticks 1",
+        cache = "prior cache off" if os.environ.get("BT_ROBOT_PRIOR_CACHE") == "0" else "prior cache warm"
+        compare(f"bt-robot run --no-render --max-ticks 1 ({cache})",
                 lambda i: bt("run", "--no-render", "--max-ticks", "400" if i < 0 else "1", "--sessions", "1",
                              "--run-dir", str(runs / f"run{i + 1}")), args.repeat)
         run = str(runs / "run0")
+        if not (runs / "run0").exists() and any(ONLY in w for w in ("bt-robot sparql", "bt-robot ask")):
+            # the run's row was left out (--only): its warm-up run is made all the same
+            timed(bt("run", "--no-render", "--max-ticks", "400", "--sessions", "1", "--run-dir", run))
         compare("bt-robot sparql (count the triples)",
                 lambda i: bt("sparql", run, "SELECT (COUNT(*) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } }"), args.repeat)
         compare('bt-robot ask "where is the mug?" (experience)',
