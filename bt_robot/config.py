@@ -105,7 +105,7 @@ class RunConfig:
     battery_threshold: float = field(default=0.35, metadata=within(0, 1))  # "battery": dock and train below this level
     resume_battery: float = field(default=0.8, metadata=within(0, 1))  # leave the dock again above this level
     critical_battery: float = field(default=0.15, metadata=within(0, 1))  # any condition: go and recharge below this level
-    relation_rule: str = "least_known"  # which relation to ask about: a name in bt_robot.tree.rules.RELATION_RULES
+    relation_rule: str = "gain"  # which relation to ask about: a name in bt_robot.tree.rules.RELATION_RULES
     # the "gain" rule: the fewest new facts a question must be expected to bring to be asked (the
     # run's own tally; it falls to nothing over a round of exploration that asks nothing;
     # bt_robot.tree.worth). Also the least the open question after a no, and "Anything else?", must bring

@@ -196,7 +196,8 @@ def test_a_person_who_says_yes_to_everything_is_not_believed(tmp_path):
     # the default apartment (the small one can run out of questions: 15 to 21 said yes there, by
     # how the wall-clock answers fall between ticks), a tick budget the run always uses up
     cmd = [sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "default", "--sessions", "1",
-           "--human", "terminal", "--max-ticks", "4000", "--seed", "3", "--run-dir", str(run_dir)]
+           "--human", "terminal", "--max-ticks", "4000", "--seed", "3", "--run-dir", str(run_dir),
+           "--relation-rule", "least_known"]  # guesses to say yes to (gain's open questions get "Sorry, ...")
     done = subprocess.run(cmd, input="yes\n" * 6000, capture_output=True, text=True, timeout=600)
     assert done.returncode in (0, 3), done.stdout[-2000:] + done.stderr[-2000:]
     lines = [json.loads(line) for line in (run_dir / "beliefs.jsonl").read_text().splitlines()]

@@ -8,7 +8,7 @@ from bt_robot.report import compare_runs, load_runs, main_table, write_report
 def _run_dir(tmp_path, name, shares, prior="thor_u"):
     d = tmp_path / name
     d.mkdir()
-    (d / "config.toml").write_text(RunConfig(prior=prior, prior_share=1.0).to_toml())
+    (d / "config.toml").write_text(RunConfig(prior=prior, prior_share=1.0, relation_rule="least_known").to_toml())
     recs = [{"session": 0, "prior": True, "thor_u_test": {"mrr": 0.7, "hits10": 0.9}, "loss": [1.0, 0.5]}]
     for i, s in enumerate(shares, 1):
         recs.append({"session": i, "questions": 20, "confirmed": int(s * 10), "answered_yes_no": 10, "confirmed_share": s,

@@ -37,7 +37,7 @@ def test_yes_clicked_in_the_page_is_stored_by_the_tree(tmp_path, chromium):
     live = LiveState()
     # the page's path to the KB, with every answer a fact (the belief model would keep a first yes
     # to an embedding guess as a doubted answer; tests/tree/test_belief_tree.py tests that)
-    cfg = load_config(None, {"scene": "small", "sessions": 1, "human": "web", "answer_timeout": 120.0,
+    cfg = load_config(None, {"scene": "small", "sessions": 1, "human": "web", "relation_rule": "least_known", "answer_timeout": 120.0,
                              "facts_per_session": 50, "seed": 1, "belief": {"model": "trust"}})
     cfg.world = {"render": False}
     run = RobotRun(cfg, tmp_path / "run", live=live, log=lambda s: None).open()

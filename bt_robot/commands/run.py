@@ -29,7 +29,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     from bt_robot.tree.rules import RELATION_RULES
 
     p.add_argument("--relation-rule", choices=list(RELATION_RULES),
-                   help="which relation to ask about (default least_known; see docs/robot.md)")
+                   help="which relation to ask about (default gain; see docs/robot.md)")
     p.add_argument("--facts-per-session", type=integer(1, 1_000_000), help="'facts' condition: new facts per session (default 15)")
     from bt_robot.hri.kinds import HUMANS
 

@@ -14,7 +14,8 @@ ANSWERS = b"no\n\n\x1b[31m\x00\nqwzx vbnm\nno\n\xe2\x80\xaeoN\nSELECT * WHERE { 
 def test_a_terminal_run_goes_on_through_answers_it_cannot_read(tmp_path):
     run = tmp_path / "run"
     p = subprocess.run([sys.executable, "-m", "bt_robot.cli", "run", "--human", "terminal", "--scene", "small",
-                        "--sessions", "1", "--no-render", "--max-ticks", "2500", "--run-dir", str(run)],
+                        "--sessions", "1", "--no-render", "--max-ticks", "2500", "--relation-rule", "least_known",
+                        "--run-dir", str(run)],  # the guess first: its "no" and what follows are scripted
                        input=ANSWERS, capture_output=True, timeout=300, env={**os.environ, "PYTHONIOENCODING": "utf-8"})
     out, err = p.stdout.decode("utf-8", "replace"), p.stderr.decode("utf-8", "replace")
     assert p.returncode == 3, err[-2000:]  # stopped before its sessions ended (resumable), not by an answer

@@ -21,7 +21,9 @@ def make_robot(tmp_path):
     made = []
 
     def make(world, human, **cfg):
-        config = RunConfig(**{"answer_timeout": 10.0, "facts_per_session": 2, **cfg}).validate()
+        # the tree's tests script the guess-first dialogue: least_known, unless a test names its rule
+        config = RunConfig(**{"answer_timeout": 10.0, "facts_per_session": 2, "relation_rule": "least_known",
+                              **cfg}).validate()
         onto = default_ontology()
         kb = KnowledgeBase.open(":memory:", onto)
         kb.begin_session(1)

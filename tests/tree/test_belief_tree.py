@@ -60,7 +60,9 @@ def robot(tmp_path, monkeypatch):
     made = []
 
     def make(people, model="dawid_skene", live=None):
-        config = RunConfig(answer_timeout=10.0, facts_per_session=50, belief={"model": model}).validate()
+        # yes/no guesses are what a liar lies to: the guess-first rule
+        config = RunConfig(answer_timeout=10.0, facts_per_session=50, belief={"model": model},
+                           relation_rule="least_known").validate()
         onto = default_ontology()
         kb = KnowledgeBase.open(tmp_path / f"kb{len(made)}", onto)
         kb.begin_session(1)
