@@ -3,7 +3,9 @@
 VENV   := .venv
 STAMP  := $(VENV)/.bt-robot-installed
 PYTHON := $(VENV)/bin/python
-PYTEST_ARGS ?=
+# two workers, each test file on one of them (a file's module fixtures are built once): the
+# suite's processes wait on each other much of the time (6 min 26 s against 10 min 02 s serially)
+PYTEST_ARGS ?= -n 2 --dist loadfile
 # what `make lint` checks (run by .ci/run before the tests): ruff on the package and its tests,
 # mypy on the package
 LINT_PATHS := bt_robot tests
