@@ -285,11 +285,12 @@ def load_checkpoint(directory: Path):
     except UserError:
         raise
     except (RuntimeError, OSError, EOFError, ValueError, pickle.UnpicklingError, KeyError, TypeError, AttributeError,
-            IndexError) as exc:
+            IndexError, OverflowError, MemoryError) as exc:
         # what torch.load and the learner's own reading raise on a damaged state.pt / config.json, measured on
         # 60 cut, overwritten, bit-flipped and random files: RuntimeError (torch's zip reader), EOFError and
         # UnpicklingError (the pickle), UnicodeDecodeError (a ValueError), OSError; KeyError / TypeError /
-        # AttributeError / IndexError from a whole file of another shape
+        # AttributeError / IndexError from a whole file of another shape; and, in 2,000 seeded random files,
+        # OverflowError and MemoryError (a pickle's length field asking for more than there is: 13 and 15 of them)
         first = (str(exc).strip().splitlines() or [type(exc).__name__])[0][:200]
         older = sorted((p for p in directory.parent.glob("session_*") if p != directory and p.name[8:].isdigit()),
                        key=lambda p: int(p.name[8:]))

@@ -3,7 +3,6 @@ the file (integrity.load_checkpoint's narrowed handler catches what each of them
 
 from __future__ import annotations
 
-import os
 import random
 import sys
 from pathlib import Path
@@ -35,7 +34,7 @@ def _damage(kind: str, state: bytes) -> bytes:
     if kind == "cut":
         return state[: len(state) // 3]
     if kind == "random":
-        return os.urandom(4096)
+        return rng.randbytes(4096)
     if kind == "overwritten":
         b = bytearray(state)
         b[40:240] = bytes(rng.randrange(256) for _ in range(200))
@@ -58,3 +57,23 @@ def test_a_damaged_state_file_is_one_line_naming_it(tmp_path, checkpoint, kind):
         load_checkpoint(d)
     assert f"{d / 'state.pt'}: the model checkpoint is damaged" in str(err.value)
     assert "\n" not in str(err.value)
+
+
+def test_any_random_state_file_is_one_line_naming_it(tmp_path, checkpoint):
+    """200 seeded random files, half of them opening as a pickle does: among them are ones whose
+    length fields ask for more than there is (OverflowError, MemoryError in torch.load), which a
+    single random file met only now and then."""
+    from bt_robot.integrity import load_checkpoint
+
+    _, config = checkpoint
+    d = tmp_path / "model" / "session_0"
+    d.mkdir(parents=True)
+    (d / "config.json").write_bytes(config)
+    for seed in range(200):
+        rng = random.Random(seed)
+        blob = rng.randbytes(rng.choice([16, 64, 512, 4096]))
+        (d / "state.pt").write_bytes(b"\x80\x04" + blob if seed % 2 else blob)
+        with pytest.raises(UserError) as err:
+            load_checkpoint(d)
+        assert f"{d / 'state.pt'}: the model checkpoint is damaged" in str(err.value), seed
+        assert "\n" not in str(err.value)
