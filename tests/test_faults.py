@@ -20,10 +20,11 @@ def _bench():
 
 def test_three_kills_lose_double_and_merge_nothing(tmp_path):
     mod = _bench()
-    res = mod.bench(kills=3, seed=7, sessions=2, facts_per_session=4, run_dir=tmp_path / "run",
+    # three sessions: a run long enough for three kills, now that a resumed run starts in seconds
+    res = mod.bench(kills=3, seed=7, sessions=3, facts_per_session=4, run_dir=tmp_path / "run",
                     log_path=tmp_path / "output.log")
     assert res["kills"] == 3, res
-    assert res["final_rc"] == 0 and res["sessions_done"] == 2, res
+    assert res["final_rc"] == 0 and res["sessions_done"] == 3, res
     assert res["facts_printed"] > 0  # the measure had something to measure
     assert res["facts_lost"] == 0, res["lost"]
     assert res["facts_doubled"] == 0, res["check"]
