@@ -3,9 +3,10 @@
 VENV   := .venv
 STAMP  := $(VENV)/.bt-robot-installed
 PYTHON := $(VENV)/bin/python
-# two workers, each test file on one of them (a file's module fixtures are built once): the
-# suite's processes wait on each other much of the time (6 min 26 s against 10 min 02 s serially)
-PYTEST_ARGS ?= -n 2 --dist loadfile
+# serial: on two workers (`PYTEST_ARGS='-n 2 --dist loadfile'`, pytest-xdist is in the test
+# extras) the suite took 6 min 26 s against 10 min 02 s, but timing-bound tests (a worker killed
+# mid-query, kills aimed at phases) flaked under that load in 2 of 3 clean-clone runs
+PYTEST_ARGS ?=
 # what `make lint` checks (run by .ci/run before the tests): ruff on the package and its tests,
 # mypy on the package
 LINT_PATHS := bt_robot tests
