@@ -108,11 +108,16 @@ def looks_without_a_question(ctx: "RobotContext") -> int:
     return now[2] - mark[2]
 
 
+def places_a_round(ctx: "RobotContext") -> int:
+    """The looks of a whole round of exploration: one at each place but the dock (at least 1)."""
+    return max(1, sum(1 for p in ctx.world.places() if p != "dock"))
+
+
 def round_found_nothing(ctx: "RobotContext") -> bool:
     """Whether a whole round of exploration, a look at each place but the dock, went by with no
     question asked since the last question or training session."""
     n = looks_without_a_question(ctx)
-    return n > 0 and n >= max(1, sum(1 for p in ctx.world.places() if p != "dock"))
+    return n > 0 and n >= places_a_round(ctx)
 
 
 def nothing_left(ctx: "RobotContext", new_facts: int) -> str | None:

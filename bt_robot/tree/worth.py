@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from bt_robot.tree.dialogue import share
-from bt_robot.vocabulary import Group, QuestionKind
+from bt_robot.vocabulary import QuestionKind
 
 if TYPE_CHECKING:
     from bt_robot.tree.context import RobotContext
@@ -77,9 +77,9 @@ def threshold(ctx: RobotContext) -> float:
     """The least a question must be expected to bring to be asked: ``[run] ask_worth``, falling
     to nothing over a round of exploration that asks nothing (so a round always asks the best it
     finds before the run decides there is nothing left; bt_robot.tree.conditions)."""
-    from bt_robot.tree.conditions import looks_without_a_question
+    from bt_robot.tree.conditions import looks_without_a_question, places_a_round
 
-    places = max(1, sum(1 for p in ctx.world.places() if p != "dock"))
+    places = places_a_round(ctx)
     return float(ctx.config.ask_worth) * max(0.0, 1.0 - looks_without_a_question(ctx) / places)
 
 
@@ -100,7 +100,9 @@ def worth_asking(ctx: RobotContext, value: float) -> bool:
     when it brings at least as much as each one passed over in the last round (the best on offer
     is asked, not waited past for another round); after two rounds, whatever is on offer (the
     run is not made to explore for what is not there). Remembers a question passed over."""
-    places = max(1, sum(1 for p in ctx.world.places() if p != "dock"))
+    from bt_robot.tree.conditions import places_a_round
+
+    places = places_a_round(ctx)
     look = int(ctx.counters.get("looks", 0))
     passed = ctx.passed_over
     passed.recent = [(at, v) for at, v in passed.recent if at > look - places]
@@ -123,6 +125,3 @@ def ask_for(ctx: RobotContext, relation: str, known: bool, group: str) -> Ask:
     of ``group``, and what that should bring."""
     return best_ask(open_pays(ctx, relation, known), confirms(ctx, group), open_first=bool(ctx.config.ask_open_first))
 
-
-GUESS_GROUPS = (Group.EXPERIENCE, Group.EMBEDDING, Group.UNTRAINED)
-"""The groups of a guess phase A may ask first."""
