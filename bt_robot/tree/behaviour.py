@@ -2,14 +2,30 @@
 
 from __future__ import annotations
 
+import typing
+
 import py_trees
-from py_trees.common import Access
+from py_trees.common import Access, Status
+from typing_extensions import override
 
 from bt_robot.tree.context import RobotContext
 
+STATUSES = tuple(Status)
+"""py_trees' statuses, listed once (py_trees' ``tick`` lists them at every tick of every leaf)."""
+
+
+def debugging() -> bool:
+    """Whether py_trees' logger prints debug lines now (``py_trees.logging.level`` below INFO)."""
+    return py_trees.logging.level < py_trees.logging.Level.INFO
+
 
 class RobotBehaviour(py_trees.behaviour.Behaviour):
-    """A behaviour with the robot's context and a blackboard client in the tree's namespace."""
+    """A behaviour with the robot's context and a blackboard client in the tree's namespace.
+
+    Its :meth:`tick` and :meth:`stop` do what py_trees' do, in the same order, but format their
+    debug lines only when py_trees' logger prints them (py_trees formats them at every tick and
+    stop, its statuses through ``Enum.__format__``): the tree's statuses, calls and debug output
+    are the same, a tick costs less."""
 
     def __init__(self, name: str, ctx: RobotContext, reads: tuple[str, ...] = (), writes: tuple[str, ...] = ()):
         super().__init__(name)
@@ -19,3 +35,29 @@ class RobotBehaviour(py_trees.behaviour.Behaviour):
             self.bb.register_key(key=key, access=Access.READ)
         for key in writes:
             self.bb.register_key(key=key, access=Access.WRITE)
+
+    @override
+    def tick(self) -> typing.Iterator[py_trees.behaviour.Behaviour]:
+        """py_trees' ``Behaviour.tick``: initialise unless running, update, stop unless running, yield."""
+        if debugging():
+            self.logger.debug(f"{self.__class__.__name__}.tick()")
+        if self.status != Status.RUNNING:
+            self.initialise()
+        new_status = self.update()
+        if new_status not in STATUSES:
+            self.logger.error(f"A behaviour returned an invalid status, setting to INVALID [{new_status}][{self.name}]")
+            new_status = Status.INVALID
+        if new_status != Status.RUNNING:
+            self.stop(new_status)
+        self.status = new_status
+        yield self
+
+    @override
+    def stop(self, new_status: Status) -> None:
+        """py_trees' ``Behaviour.stop``: terminate, take ``new_status``, a fresh iterator."""
+        if debugging():
+            change = f"{self.status}->{new_status}" if self.status != new_status else f"{new_status}"
+            self.logger.debug(f"{self.__class__.__name__}.stop({change})")
+        self.terminate(new_status)
+        self.status = new_status
+        self.iterator = self.tick()

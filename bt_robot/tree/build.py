@@ -5,6 +5,7 @@ from __future__ import annotations
 import py_trees
 from py_trees.common import Access
 
+from bt_robot.tree import composites
 from bt_robot.tree import context as K
 from bt_robot.tree.answering import AnswerUserQuestion, UserQuestionPending
 from bt_robot.tree.conditions import TRAINING_CONDITIONS
@@ -34,20 +35,20 @@ def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
     learn_children: list[py_trees.behaviour.Behaviour] = [
         TrainingCondition(ctx), *cond.before(ctx), TrainSession(ctx), *cond.after(ctx),
     ]
-    return py_trees.composites.Selector("Life", memory=False, children=[
-        py_trees.composites.Sequence("AnswerUser", memory=True, children=[
+    return composites.Selector("Life", memory=False, children=[
+        composites.Sequence("AnswerUser", memory=True, children=[
             UserQuestionPending(ctx), AnswerUserQuestion(ctx),
         ]),
-        py_trees.composites.Sequence("Learn", memory=True, children=learn_children),
-        py_trees.composites.Sequence("Recharge", memory=True, children=[
+        composites.Sequence("Learn", memory=True, children=learn_children),
+        composites.Sequence("Recharge", memory=True, children=[
             BatteryLow(ctx, ctx.config.critical_battery, ctx.config.resume_battery),
             GoToDock(ctx, name="GoToDock (recharge)"), ChargeUntil(ctx, ctx.config.resume_battery, name="ChargeUntil (recharge)"),
         ]),
-        py_trees.composites.Selector("Explore", memory=False, children=[
-            py_trees.composites.Sequence("Interact", memory=True, children=[
+        composites.Selector("Explore", memory=False, children=[
+            composites.Sequence("Interact", memory=True, children=[
                 NextDetection(ctx), QueryKB(ctx), dialogue_subtree(ctx),
             ]),
-            py_trees.composites.Sequence("GoLook", memory=True, children=[
+            composites.Sequence("GoLook", memory=True, children=[
                 GoToNextPlace(ctx), LookAround(ctx),
             ]),
         ]),

@@ -19,8 +19,8 @@ from typing_extensions import override
 
 from bt_robot.hri.answers import NAMED, AnswerKind
 from bt_robot.language.typed import as_kept
+from bt_robot.tree import composites, phases
 from bt_robot.tree import context as K
-from bt_robot.tree import phases
 from bt_robot.tree.behaviour import RobotBehaviour
 from bt_robot.tree.context import Guess, RobotContext
 from bt_robot.vocabulary import BeliefStatus, Group, Outcome, QuestionKind, Source, Word
@@ -678,7 +678,7 @@ def dialogue_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
     an answer that affirms it, not stored again and not counted as new. Either way the robot
     says back what it stored. Each stored fact is one atomic write with its answer.
     """
-    seq, sel = py_trees.composites.Sequence, py_trees.composites.Selector
+    seq, sel = composites.Sequence, composites.Selector
     return sel("Dialogue", memory=True, children=[
         NothingToAsk(ctx),
         seq("Converse", memory=True, children=[
@@ -711,7 +711,7 @@ def more_subtree(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
                 |-- (sequence): AnythingElse -> MoreSure? | MoreCheckBack -> StoreMore
                 `-- StoreNoMore
     """
-    seq, sel = py_trees.composites.Sequence, py_trees.composites.Selector
+    seq, sel = composites.Sequence, composites.Selector
     once = seq("AnythingElse?", memory=True, children=[
         MorePays(ctx),
         sel("MoreAnswer", memory=True, children=[
