@@ -8,6 +8,7 @@ import py_trees
 from py_trees.common import Access, Status
 from typing_extensions import override
 
+from bt_robot.tree.board import attach_client
 from bt_robot.tree.context import RobotContext
 
 STATUSES = tuple(Status)
@@ -30,7 +31,7 @@ class RobotBehaviour(py_trees.behaviour.Behaviour):
     def __init__(self, name: str, ctx: RobotContext, reads: tuple[str, ...] = (), writes: tuple[str, ...] = ()):
         super().__init__(name)
         self.ctx = ctx
-        self.bb = self.attach_blackboard_client(name=name, namespace=ctx.namespace)
+        self.bb = attach_client(self, name, ctx.namespace)  # py_trees' client, its plain keys' names worked out once
         for key in reads:
             self.bb.register_key(key=key, access=Access.READ)
         for key in writes:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import py_trees
 from py_trees.common import Access
 
-from bt_robot.tree import composites
+from bt_robot.tree import board, composites
 from bt_robot.tree import context as K
 from bt_robot.tree.answering import AnswerUserQuestion, UserQuestionPending
 from bt_robot.tree.conditions import TRAINING_CONDITIONS
@@ -57,7 +57,7 @@ def build_root(ctx: RobotContext) -> py_trees.behaviour.Behaviour:
 
 def init_blackboard(ctx: RobotContext, session: int, sessions_done: int, new_facts: int) -> py_trees.blackboard.Client:
     """Registers every key in the tree's namespace and sets the starting values."""
-    bb = py_trees.blackboard.Client(name="Robot", namespace=ctx.namespace)
+    bb = board.Client(name="Robot", namespace=ctx.namespace)
     for key in K.KEYS:
         bb.register_key(key=key, access=Access.WRITE)
     bb.set(K.DETECTIONS, [])

@@ -110,7 +110,8 @@ def looks_without_a_question(ctx: "RobotContext") -> int:
 
 def places_a_round(ctx: "RobotContext") -> int:
     """The looks of a whole round of exploration: one at each place but the dock (at least 1)."""
-    return max(1, sum(1 for p in ctx.world.places() if p != "dock"))
+    places = list(ctx.world.places())
+    return max(1, len(places) - places.count("dock"))
 
 
 def round_found_nothing(ctx: "RobotContext") -> bool:
