@@ -39,7 +39,13 @@ class RobotBehaviour(py_trees.behaviour.Behaviour):
 
     @override
     def tick(self) -> typing.Iterator[py_trees.behaviour.Behaviour]:
-        """py_trees' ``Behaviour.tick``: initialise unless running, update, stop unless running, yield."""
+        """py_trees' ``Behaviour.tick``: :meth:`tick_now`, then yields itself."""
+        self.tick_now()
+        yield self
+
+    def tick_now(self) -> None:
+        """The tick itself, as py_trees' ``Behaviour.tick`` does it: initialise unless running,
+        update, stop unless running (bt_robot.tree.ticking ticks by this when nothing visits)."""
         if debugging():
             self.logger.debug(f"{self.__class__.__name__}.tick()")
         if self.status != Status.RUNNING:
@@ -51,7 +57,6 @@ class RobotBehaviour(py_trees.behaviour.Behaviour):
         if new_status != Status.RUNNING:
             self.stop(new_status)
         self.status = new_status
-        yield self
 
     @override
     def stop(self, new_status: Status) -> None:

@@ -1,5 +1,6 @@
-"""The robot's leaves and composites tick, stop and log as py_trees' own do, with debug lines
-formatted only when py_trees prints them (bt_robot.tree.behaviour, bt_robot.tree.composites)."""
+"""The robot's leaves and composites tick, stop and log as py_trees' own do (ticked by plain calls
+when nothing visits), with debug lines formatted only when py_trees prints them
+(bt_robot.tree.behaviour, bt_robot.tree.composites, bt_robot.tree.ticking)."""
 
 from __future__ import annotations
 
@@ -52,33 +53,37 @@ class RobotLeaf(_Scripted, RobotBehaviour):
         self.setup_script(script, log)
 
 
-def shape(seq, sel, leaf):
+def shape(seq, sel, leaf, decorators: bool = True):
     """A tree of the robot's tree's kinds: a selector without memory over guarded sequences with
-    memory, a nested selector without memory, a selector with memory, a sequence without."""
+    memory, a nested selector without memory, a selector with memory, py_trees' decorators over
+    a sequence of the robot's, a sequence without memory."""
     return sel("Life", memory=False, children=[
         seq("Answer", memory=True, children=[leaf("Pending?"), leaf("Answer")]),
         seq("Learn", memory=True, children=[leaf("Condition?"), leaf("Dock"), leaf("Train")]),
         sel("Explore", memory=False, children=[
             seq("Interact", memory=True, children=[
                 leaf("Next"), sel("Dialogue", memory=True, children=[leaf("Nothing?"), leaf("Ask")]),
+                *([py_trees.decorators.FailureIsSuccess("More", py_trees.decorators.Repeat(
+                    "MoreLoop", seq("Once", memory=True, children=[leaf("Pays?"), leaf("More")]), num_success=-1))]
+                  if decorators else []),
             ]),
             seq("GoLook", memory=False, children=[leaf("Go"), leaf("Look")]),
         ]),
     ])
 
 
-def twins(seed: int):
+def twins(seed: int, decorators: bool = True):
     """The same tree and scripts twice: py_trees' classes, and the robot's."""
     rng = random.Random(seed)
-    names = ["Pending?", "Answer", "Condition?", "Dock", "Train", "Next", "Nothing?", "Ask", "Go", "Look"]
+    names = ["Pending?", "Answer", "Condition?", "Dock", "Train", "Next", "Nothing?", "Ask", "Pays?", "More", "Go", "Look"]
     scripts = {}
     for n in names:  # each leaf ends now and then, either way
         scripts[n] = [rng.choice(CHOICES) for _ in range(rng.randint(1, 5))] + [Status.SUCCESS, Status.FAILURE]
         rng.shuffle(scripts[n])
     logs: tuple[list, list] = ([], [])
-    ours = shape(composites.Sequence, composites.Selector, lambda n: RobotLeaf(n, scripts[n], logs[1]))
+    ours = shape(composites.Sequence, composites.Selector, lambda n: RobotLeaf(n, scripts[n], logs[1]), decorators)
     theirs = shape(py_trees.composites.Sequence, py_trees.composites.Selector,
-                   lambda n: PyTreesLeaf(n, scripts[n], logs[0]))
+                   lambda n: PyTreesLeaf(n, scripts[n], logs[0]), decorators)
     return py_trees.trees.BehaviourTree(theirs), py_trees.trees.BehaviourTree(ours), logs
 
 
@@ -88,9 +93,9 @@ def state(tree) -> list:
                                           for n in tree.root.iterate()]
 
 
-@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("seed", range(16))
 def test_ticks_and_stops_as_py_trees_does(seed):
-    theirs, ours, (log_theirs, log_ours) = twins(seed)
+    theirs, ours, (log_theirs, log_ours) = twins(seed, decorators=seed % 2 == 0)
     statuses = set()
     for t in range(60):
         theirs.tick()
@@ -131,7 +136,7 @@ def test_debug_lines_are_py_trees_own_when_it_prints_them(capsys, monkeypatch):
 
 
 def test_no_status_is_formatted_for_an_unprinted_debug_line(monkeypatch):
-    theirs, ours, _ = twins(1)
+    theirs, ours, _ = twins(1, decorators=False)  # py_trees' decorators format theirs
     formatted = []
     plain = Status.__format__
     monkeypatch.setattr(Status, "__format__", lambda self, spec: formatted.append(self) or plain(self, spec))
