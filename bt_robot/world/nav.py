@@ -62,6 +62,9 @@ class NavGrid:
         self._paths: dict[tuple[tuple[int, int], tuple[int, int]], list[tuple[int, int]] | None] = {}
         self._move_table: list[tuple[tuple[int, float], ...]] | None = None  # _moves(), built at the first search
         self._step_mask: list[int] = []
+        self._mask_array: np.ndarray | None = None  # _step_mask as an array (_valid_path)
+        self._step_offsets = np.zeros(0, np.int64)
+        self._step_bits = np.zeros(0, np.int64)
         self._cached: bool | None = None  # the path cache read (None: not yet)
         self._searched = 0  # paths searched by this grid (not read from the cache)
         self.places = self._make_places() if make_places else {}
@@ -301,14 +304,33 @@ class NavGrid:
         return folder / f"{h.hexdigest()}.json"
 
     def _valid_path(self, s: int, g: int, cells: list[int]) -> bool:
-        """Whether ``cells`` (flat) go from ``s`` to ``g`` by steps the search may take."""
-        table, mask = self._moves(), self._step_mask
+        """Whether ``cells`` (flat) go from ``s`` to ``g`` by steps the search may take: each cell
+        but the last inside the grid, and the step from it one of those its mask allows (the
+        steps of a path checked together)."""
         if not cells or cells[0] != s or cells[-1] != g:
             return False
-        for a, b in zip(cells, cells[1:]):
-            if not (0 <= a < len(mask)) or all(a + d != b for d, _ in table[mask[a]]):
-                return False
-        return True
+        self._moves()
+        mask = self._step_mask_array()
+        try:
+            c = np.asarray(cells, dtype=np.int64)
+        except OverflowError:  # a number no cell has
+            return False
+        a = c[:-1]
+        if a.size == 0:
+            return True
+        if bool(((a < 0) | (a >= mask.size)).any()):
+            return False
+        allowed = (mask[a][:, None] >> self._step_bits) & 1  # per step of the path, per step of STEPS: allowed from a
+        taken = (c[1:] - a)[:, None] == self._step_offsets  # ... and the one taken
+        return bool((allowed.astype(bool) & taken).any(axis=1).all())
+
+    def _step_mask_array(self) -> np.ndarray:
+        """``self._step_mask`` as an array, with the flat offsets and bit numbers of :data:`STEPS`."""
+        if self._mask_array is None or self._mask_array.size != len(self._step_mask):
+            self._mask_array = np.asarray(self._step_mask, dtype=np.int64)
+            self._step_offsets = np.array([di * self.ny + dj for di, dj, _w in STEPS], dtype=np.int64)
+            self._step_bits = np.arange(len(STEPS), dtype=np.int64)
+        return self._mask_array
 
     def _read_paths(self) -> None:
         """The paths earlier runs searched in this same grid, into the grid's paths (an entry that
@@ -365,7 +387,7 @@ class NavGrid:
             out.append(pts[i])
         return out
 
-    def _farthest_reached(self, pts: list[tuple[float, float]], i: int, chunk: int = 32) -> int:
+    def _farthest_reached(self, pts: list[tuple[float, float]], i: int, chunk: int = 128) -> int:
         """The largest ``j > i + 1`` with ``line_free(pts[i], pts[j])``, else ``i + 1``; the lines
         are tried from the farthest back, ``chunk`` of them sampled together (each as
         :meth:`line_free` samples it)."""
