@@ -8,7 +8,9 @@ Prints measured figures only (no asserts):
   simulated human) for N sessions: questions per wall minute, simulated hours per wall minute,
   wall seconds per session, and the process's peak resident memory; then the same without
   rendering (the ray-cast world), with the ratio; and the tick loop's questions per CPU minute of
-  its own thread (a figure a loaded machine stretches less than the wall's).
+  its own thread (a figure a loaded machine stretches less than the wall's);
+- each run's looks: the first (with SAPIEN, where the CPU renderer builds its pipelines, a cost
+  paid once a process), the median of the others, and the loop's pace less that first look.
 
 Start-up against ``import torch``: bench/bench_startup.py.
 
@@ -63,10 +65,21 @@ def run_once(sessions: int, render: bool) -> dict:
     cfg.world = {"render": render}
     with tempfile.TemporaryDirectory() as d:
         run = RobotRun(cfg, Path(d) / "run", log=lambda s: None).open()
+        looks: list[float] = []
+        look = run.world.look
+
+        def timed_look():
+            t = time.perf_counter()
+            out = look()
+            looks.append(time.perf_counter() - t)
+            return out
+
+        run.world.look = timed_look  # each look's wall time (the first: the renderer builds its pipelines)
         try:
             t0, c0 = time.perf_counter(), time.thread_time()
             stats = run.run()
             wall = time.perf_counter() - t0
+            stats["looks"] = looks
             stats["loop_cpu"] = time.thread_time() - c0  # the tick loop's own thread: what a loaded machine does not stretch
             stats["peer_tick_ms"] = peer_tick_ms(run.tree.root)
             stats["questions"] = run.ctx.counters.get("questions", 0)
@@ -91,6 +104,10 @@ def main() -> None:
               f"{s['wall'] / args.sessions:.1f} s per session)")
         print(f"    tick loop's thread CPU {s['loop_cpu']:.1f} s: {60 * s['questions'] / max(s['loop_cpu'], 1e-9):.0f} questions per "
               f"CPU minute of the loop (rendering's own threads not counted)")
+        lk = sorted(s["looks"][1:]) or [0.0]
+        first = s["looks"][0] if s["looks"] else 0.0
+        print(f"    {len(s['looks'])} looks: the first {first:.2f} s, then median {1000 * lk[len(lk) // 2]:.1f} ms; the loop less its "
+              f"first look: {60 * s['questions'] / max(s['wall'] - first, 1e-9):.0f} questions per minute")
         print(f"    tree tick, its own cost: median {s['tick_ms_median']:.3f} ms, p99 {s['tick_ms_p99']:.3f} ms "
               f"({s['nodes']} nodes); peer (same shape, no-op leaves, every node reached each tick) {s['peer_tick_ms']:.3f} ms: "
               f"ratio {s['tick_ms_median'] / s['peer_tick_ms']:.1f}x")

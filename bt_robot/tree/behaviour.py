@@ -15,9 +15,9 @@ STATUSES = tuple(Status)
 """py_trees' statuses, listed once (py_trees' ``tick`` lists them at every tick of every leaf)."""
 
 
-def debugging() -> bool:
-    """Whether py_trees' logger prints debug lines now (``py_trees.logging.level`` below INFO)."""
-    return py_trees.logging.level < py_trees.logging.Level.INFO
+DEBUG_BELOW = py_trees.logging.Level.INFO
+"""py_trees' logger prints debug lines while ``py_trees.logging.level`` is below this (read at each
+line, inline: a call would cost more than the check)."""
 
 
 class RobotBehaviour(py_trees.behaviour.Behaviour):
@@ -46,7 +46,7 @@ class RobotBehaviour(py_trees.behaviour.Behaviour):
     def tick_now(self) -> None:
         """The tick itself, as py_trees' ``Behaviour.tick`` does it: initialise unless running,
         update, stop unless running (bt_robot.tree.ticking ticks by this when nothing visits)."""
-        if debugging():
+        if py_trees.logging.level < DEBUG_BELOW:  # py_trees prints debug lines
             self.logger.debug(f"{self.__class__.__name__}.tick()")
         if self.status != Status.RUNNING:
             self.initialise()
@@ -61,7 +61,7 @@ class RobotBehaviour(py_trees.behaviour.Behaviour):
     @override
     def stop(self, new_status: Status) -> None:
         """py_trees' ``Behaviour.stop``: terminate, take ``new_status``, a fresh iterator."""
-        if debugging():
+        if py_trees.logging.level < DEBUG_BELOW:  # py_trees prints debug lines
             change = f"{self.status}->{new_status}" if self.status != new_status else f"{new_status}"
             self.logger.debug(f"{self.__class__.__name__}.stop({change})")
         self.terminate(new_status)

@@ -19,7 +19,7 @@ import py_trees
 from py_trees.common import Status
 from typing_extensions import override
 
-from bt_robot.tree.behaviour import debugging
+from bt_robot.tree.behaviour import DEBUG_BELOW
 from bt_robot.tree.ticking import tick_node
 
 RUNNING, SUCCESS, FAILURE, INVALID = Status.RUNNING, Status.SUCCESS, Status.FAILURE, Status.INVALID
@@ -33,7 +33,7 @@ class Sequence(py_trees.composites.Sequence):
         with memory, from the running one) while they succeed; the first that does not gives
         the sequence its status (a failure stops it), and without memory the ones after it are
         stopped; all succeeding, the sequence succeeds."""
-        if debugging():
+        if py_trees.logging.level < DEBUG_BELOW:  # py_trees prints debug lines
             self.logger.debug(f"{self.__class__.__name__}.tick()")
         children = self.children
         index = 0
@@ -74,7 +74,7 @@ class Sequence(py_trees.composites.Sequence):
     @override
     def stop(self, new_status: Status = Status.INVALID) -> None:
         """py_trees' ``Sequence.stop``: the composite's stop, its debug line only when printed."""
-        if debugging():
+        if py_trees.logging.level < DEBUG_BELOW:  # py_trees prints debug lines
             self.logger.debug(f"{self.__class__.__name__}.stop()[{self.status}->{new_status}]")
         py_trees.composites.Composite.stop(self, new_status)
 
@@ -88,11 +88,11 @@ class Selector(py_trees.composites.Selector):
         succeeds; that one is remembered and gives the selector its status, and when it is not
         the one remembered before, those after it are stopped; all failing, the selector fails
         and remembers the last."""
-        if debugging():
+        if py_trees.logging.level < DEBUG_BELOW:  # py_trees prints debug lines
             self.logger.debug(f"{self.__class__.__name__}.tick()")
         children = self.children
         if self.status != RUNNING:
-            if debugging():
+            if py_trees.logging.level < DEBUG_BELOW:  # py_trees prints debug lines
                 self.logger.debug(f"{self.__class__.__name__}.tick() [!RUNNING->reset current_child]")
             self.current_child = children[0] if children else None
             self.initialise()
@@ -131,6 +131,6 @@ class Selector(py_trees.composites.Selector):
     @override
     def stop(self, new_status: Status = Status.INVALID) -> None:
         """py_trees' ``Selector.stop``: the composite's stop, its debug line only when printed."""
-        if debugging():
+        if py_trees.logging.level < DEBUG_BELOW:  # py_trees prints debug lines
             self.logger.debug(f"{self.__class__.__name__}.stop()[{self.status}->{new_status}]")
         py_trees.composites.Composite.stop(self, new_status)
