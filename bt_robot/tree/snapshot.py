@@ -25,7 +25,11 @@ def _board(bb) -> dict[str, str]:
     if bb is not None:
         for k in bb.remappings:
             short = k.lstrip("/").split("/")[-1]
-            board[short] = _value(getattr(bb, short, None))
+            try:
+                value = bb.get(short)  # the robot's client reads a plain key by its storage name (tree/board.py)
+            except AttributeError:  # no access: as getattr(bb, short, None) gave
+                value = None
+            board[short] = _value(value)
     return board
 
 
@@ -67,6 +71,7 @@ class TreeRecord:
                        ', "parent": %s, "depth": %s}' % (json.dumps(parent), json.dumps(depth)))
                       for _n, i, name, kind, parent, depth in self._rows]
         self._status_json: dict[str, str] = {}
+        self._nodes_json: dict[tuple, str] = {}  # the statuses of every node -> the nodes' JSON
 
     def snapshot(self, tick: int, tick_hz: float, tick_ms: float) -> TreeSnapshot:
         """What :func:`snapshot` gives for the tree now."""
@@ -76,18 +81,24 @@ class TreeRecord:
 
     def line(self, tick: int, tick_hz: float, tick_ms: float) -> str:
         """``to_json(snapshot(tree, bb, tick, tick_hz, tick_ms))`` for the tree now."""
-        sj = self._status_json
-        parts = []
-        for (n, *_), (head, tail) in zip(self._rows, self._json):
-            v = n.status.value
-            s = sj.get(v)
-            if s is None:
-                s = sj[v] = json.dumps(v)
-            parts.append(head + s + tail)
+        statuses = tuple(row[0].status for row in self._rows)
+        nodes = self._nodes_json.get(statuses)  # the nodes' JSON for this set of statuses, joined once
+        if nodes is None:
+            sj = self._status_json
+            parts = []
+            for status, (head, tail) in zip(statuses, self._json):
+                v = status.value
+                s = sj.get(v)
+                if s is None:
+                    s = sj[v] = json.dumps(v)
+                parts.append(head + s + tail)
+            nodes = ", ".join(parts)
+            if len(self._nodes_json) < 4096:  # a run's trees take a few hundred sets
+                self._nodes_json[statuses] = nodes
         tip = self.tree.tip()
         text = json.dumps({
             "tick": tick, "tick_hz": round(tick_hz, 2), "tip": tip.name if tip else None, "tick_ms": round(tick_ms, 4),
             "nodes": None, "blackboard": _board(self.bb),
         })
         # the first '"nodes": null' is the key's: one inside a string before it would be escaped (\")
-        return text.replace(self._NULL_NODES, '"nodes": [' + ", ".join(parts) + "]", 1)
+        return text.replace(self._NULL_NODES, '"nodes": [' + nodes + "]", 1)
