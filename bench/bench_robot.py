@@ -110,7 +110,7 @@ def main() -> None:
               f"first look: {60 * s['questions'] / max(s['wall'] - first, 1e-9):.0f} questions per minute")
         print(f"    tree tick, its own cost: median {s['tick_ms_median']:.3f} ms, p99 {s['tick_ms_p99']:.3f} ms "
               f"({s['nodes']} nodes); peer (same shape, no-op leaves, every node reached each tick) {s['peer_tick_ms']:.3f} ms: "
-              f"ratio {s['tick_ms_median'] / s['peer_tick_ms']:.1f}x")
+              f"ratio {s['tick_ms_median'] / s['peer_tick_ms']:.2f}x")
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak resident memory of this process (both runs): {peak_mb:.0f} MB")
     (r1, a), (r2, b) = rows
