@@ -20,8 +20,11 @@ class UserQuestionPending(RobotBehaviour):
 
     @override
     def update(self) -> Status:
+        questions = self.ctx.user_questions
+        if questions.empty():  # most ticks: nobody asked (no exception raised and caught for it)
+            return Status.FAILURE
         try:
-            item = self.ctx.user_questions.get_nowait()
+            item = questions.get_nowait()
         except queue.Empty:
             return Status.FAILURE
         self.bb.set(K.USER_QUESTION, item if isinstance(item, tuple) else (item, None))
