@@ -3,10 +3,11 @@
 VENV   := .venv
 STAMP  := $(VENV)/.bt-robot-installed
 PYTHON := $(VENV)/bin/python
-# serial: on two workers (`PYTEST_ARGS='-n 2 --dist loadfile'`, pytest-xdist is in the test
-# extras) the suite took 6 min 26 s against 10 min 02 s, but timing-bound tests (a worker killed
-# mid-query, kills aimed at phases) flaked under that load in 2 of 3 clean-clone runs
-PYTEST_ARGS ?=
+# two workers, one test file each at a time (module fixtures are shared within a file), the
+# longest files first (tests/conftest.py's LONGEST_FIRST; xdist's own reorder, by test count,
+# would start them last). The timing-bound tests wait for events, not fixed sleeps, so they hold
+# under that load. PYTEST_ARGS= (empty) runs the suite serially.
+PYTEST_ARGS ?= -n 2 --dist loadfile --no-loadscope-reorder
 # what `make lint` checks (run by .ci/run before the tests): ruff on the package and its tests,
 # mypy on the package
 LINT_PATHS := bt_robot tests

@@ -88,6 +88,10 @@ def _wal_size(kb: Path) -> int:
         return -1
 
 
+def _checkpoints(run_dir: Path) -> set[str]:
+    return {p.name for p in (run_dir / "model").glob("session_*")}
+
+
 def run_once(args: list[str], phase: str | None, state: dict, rng: random.Random, run_dir: Path, log,
              timeout: float = 120.0) -> dict:
     """Starts one process; kills it in ``phase`` (None: lets it finish). Returns what happened."""
@@ -101,6 +105,7 @@ def run_once(args: list[str], phase: str | None, state: dict, rng: random.Random
     landed = None
     kb = run_dir / "kb"
     fps = state["facts_per_session"]
+    checkpoints = _checkpoints(run_dir)
     while True:
         now = time.monotonic()
         try:
@@ -135,7 +140,10 @@ def run_once(args: list[str], phase: str | None, state: dict, rng: random.Random
                 wal = size
             elif size != wal and armed_at is None:
                 armed_at = now
-        if phase == "checkpointing" and armed_at is None and any((run_dir / "model").glob(".session_*.tmp")):
+        # a checkpoint being saved, or one saved since the last look (on a loaded machine the save
+        # can come and go between two looks): killed now, as close to it as this loop gets
+        if phase == "checkpointing" and armed_at is None and (any((run_dir / "model").glob(".session_*.tmp"))
+                                                              or _checkpoints(run_dir) != checkpoints):
             armed_at = now
         if phase is not None and armed_at is None and now - p.t0 > timeout:
             armed_at = now

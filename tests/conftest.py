@@ -56,3 +56,24 @@ def chromium():
     drv, close = new_chromium()
     yield drv
     close()
+
+
+# The files that take longest (`pytest --durations`, summed per file), longest first. On several
+# workers (`make test` runs `-n 2 --dist loadfile --no-loadscope-reorder`) each worker takes the
+# next file in collection order, so these go first: the long ones start at once, side by side, and
+# the many short files fill in behind them instead of a long one starting last.
+LONGEST_FIRST = (
+    "test_fleet_ray.py", "test_experiment_fleet.py", "viz/test_browser_injection.py", "test_fleet.py",
+    "tree/test_every_answer.py", "test_long_run.py", "test_exam.py", "test_check.py", "viz/test_browser_graph.py",
+    "kb/test_remote_writes.py", "test_faults.py", "test_web_human.py", "viz/test_browser.py", "tree/test_worth.py",
+    "test_damaged_resume.py", "test_run_ends_early.py", "kb/test_remote_answers.py", "kge/test_commands.py",
+    "test_properties.py", "kb/test_durability.py",
+)
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """Puts the files of :data:`LONGEST_FIRST` first, in its order (a stable sort: the tests of a
+    file, and the other files, keep their order)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    rank = {os.path.join(here, *name.split("/")): i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(str(item.path), len(rank)))

@@ -37,8 +37,9 @@ def records(path: Path) -> list[dict]:
 
 
 def fleet(d: Path, *extra: str) -> tuple[str, float]:
+    # small homes, few facts: the comparison is of the two engines' homes, which any size shows
     cmd = [sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--serve", "--sessions", "1", "--no-render",
-           "--seed", "5", "--run-dir", str(d), *extra]
+           "--seed", "5", "--objects", "12", "--facts-per-session", "5", "--run-dir", str(d), *extra]
     t = time.monotonic()
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1500)
     wall = time.monotonic() - t

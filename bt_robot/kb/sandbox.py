@@ -140,9 +140,15 @@ class QueryWorker:
             except BrokenPipeError:
                 self.stop()
                 raise WorkerDied("the SPARQL worker process had ended; the query was not run (try again)") from None
-            line = self._read_line(time.monotonic() + seconds + 1.0)
+            deadline = time.monotonic() + seconds + 1.0
+            line = self._read_line(deadline)
             if line is None:
                 died = proc.poll()
+                if died is None and time.monotonic() < deadline:  # its output ended before the limit: it is
+                    try:  # dying (a killed process's pipes close before it can be waited for)
+                        died = proc.wait(timeout=10)
+                    except subprocess.TimeoutExpired:
+                        pass
                 self.stop()
                 if died is None:  # still running: past its limit, now killed
                     raise QueryTimeout(f"the query did not finish within {seconds:g} s and was stopped; "

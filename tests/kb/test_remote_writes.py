@@ -196,7 +196,11 @@ def test_a_server_killed_mid_writes_loses_nothing_acknowledged_and_stores_nothin
         assert time.monotonic() < deadline, "the writers did not get going"
         time.sleep(0.02)
     server.kill()  # kill -9, mid-writes
-    time.sleep(1.5)
+    deadline = time.monotonic() + 120
+    while not any(j.exists() and j.stat().st_size for j in journals.values()):  # a write found it down
+        assert all(p.poll() is None for p in procs), "a writer stopped while the server was down"
+        assert time.monotonic() < deadline, "no writer journalled an answer while the server was down"
+        time.sleep(0.02)
     assert all(p.poll() is None for p in procs), "a writer stopped while the server was down"
     server.start()
     outs = [p.communicate(timeout=600)[0] for p in procs]

@@ -141,17 +141,44 @@ SLOW = ("SELECT (COUNT(*) AS ?n) WHERE { VALUES ?k { " + " ".join(map(str, range
         + " ".join(map(str, range(3000))) + " } }")
 
 
+def _cpu_ticks(pid: int) -> int:
+    """The user and system CPU time ``pid`` has used so far, in clock ticks (/proc/PID/stat)."""
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return int(fields[11]) + int(fields[12])
+
+
+class _Sent:
+    """A worker's stdin that tells when a request has been flushed to it (the query handed over)."""
+
+    def __init__(self, f) -> None:
+        self.f, self.event = f, threading.Event()
+
+    def write(self, data: bytes) -> int:
+        return self.f.write(data)
+
+    def flush(self) -> None:
+        self.f.flush()
+        self.event.set()
+
+    def close(self) -> None:
+        self.f.close()
+
+
 def test_a_crash_of_the_page_query_ends_only_its_worker(kb):
     page = PageQueries(kb, seconds=30)
     try:
         assert page("ASK { GRAPH ?g { ?s ?p ?o } }") == "yes"
-        first = page.worker._proc.pid
+        proc = page.worker._proc
+        first = proc.pid
+        proc.stdin = sent = _Sent(proc.stdin)
 
         def crash() -> None:  # the process running the query dies (as by a crash of the parser or engine, or
             # the kernel's OOM killer); an outside SIGSEGV may be caught by the engine's threads' handler
-            while not page.worker._lock.locked():  # the snapshot made (it may take seconds on a loaded
-                time.sleep(0.01)  # machine): the worker is being handed the query
-            time.sleep(0.5)  # the query sent and running
+            sent.event.wait(120)  # the query handed to this worker (after the snapshot, however long it took)
+            idle = _cpu_ticks(first)
+            deadline = time.monotonic() + 60
+            while _cpu_ticks(first) <= idle and time.monotonic() < deadline:
+                time.sleep(0.01)  # until the worker has read the query and works on it
             os.kill(first, signal.SIGKILL)
 
         threading.Thread(target=crash, daemon=True).start()
@@ -172,3 +199,23 @@ def test_a_crash_of_the_page_query_ends_only_its_worker(kb):
         assert not [p for p in os.listdir(kb.location) if p.startswith(".page-query")]  # snapshots removed
     finally:
         page.close()
+
+
+def test_a_worker_whose_output_ends_before_it_exits_is_reported_dead_not_overrun(tmp_path):
+    """A killed process's pipes close before it can be waited for; on a loaded machine that window
+    is long. A worker that closes its output, then dies a moment later, died: it did not overrun."""
+    import subprocess
+    import sys
+
+    from bt_robot.kb.sandbox import QueryWorker, WorkerDied
+
+    dying = ("import os, signal, sys, time; print('ready', flush=True); sys.stdin.readline(); "
+             "os.close(1); time.sleep(1.0); os.kill(os.getpid(), signal.SIGKILL)")
+    worker = QueryWorker()
+    worker._proc = subprocess.Popen([sys.executable, "-c", dying], stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    try:
+        assert worker._read_line(time.monotonic() + 60) == b"ready"
+        with pytest.raises(WorkerDied, match=r"ended the process that ran it \(signal SIGKILL\)"):
+            worker.run(tmp_path, "ASK { ?s ?p ?o }", seconds=30, max_rows=None)
+    finally:
+        worker.stop()

@@ -101,11 +101,18 @@ def test_page_draws_and_yes_reaches_the_tree(driver, page, tmp_path):
     qid = live.question.id
     _wait(lambda: view.stats.graph_pushes >= 2, what="the graph pushed")
     _dismiss_notifications(driver)
-    time.sleep(1.0)  # let the software renderer draw the settled scene
-
     shot = tmp_path / "view.png"
-    driver.save_screenshot(str(shot))
-    img = cv2.imread(str(shot))
+
+    def drawn():  # a screenshot once the software renderer has drawn the scene (slower on a loaded machine)
+        driver.save_screenshot(str(shot))
+        img = cv2.imread(str(shot))
+        if img is None or img.shape[0] <= 400:
+            return None
+        scene = img[150:-50, : img.shape[1] * 2 // 3]
+        many = len(np.unique((scene // 32).reshape(-1, 3), axis=0)) > 12
+        return [img] if float(img.std()) > 20 and float(scene.std()) > 10 and many else None
+
+    (img,) = _wait(drawn, timeout=60, what="the scene drawn")
     assert img is not None and img.shape[0] > 400
     # not blank: the page has contrast, and the 3D scene (left of the panel) is drawn, not one flat colour
     assert float(img.std()) > 20
