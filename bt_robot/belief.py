@@ -44,9 +44,14 @@ import numpy as np
 
 Triple = tuple[str, str, str]
 
-GROUPS = ("experience", "embedding", "untrained", "open", "open_first", "contradicted", "verify")
+GROUPS = ("experience", "embedding", "untrained", "open", "open_first", "contradicted", "unlikely", "verify")
 """Where a claim's triple came from, which sets its prior (see :class:`BeliefConfig`)."""
+NAMED = frozenset({"open", "open_first", "contradicted", "unlikely"})
+"""The groups of a tail a person named. Their claims all say "holds", so nothing in the answers
+tells their rate: ``estimate_rates`` leaves them at their prior's mean."""
 STATUSES = ("held", "doubted", "disbelieved", "retracted")
+RELIABILITY_FROM = ("all", "asked")
+"""Which answers measure a person (``BeliefConfig.reliability_from``)."""
 
 
 @dataclass(frozen=True)
@@ -90,9 +95,18 @@ class BeliefConfig:
     # each group's base rate of truth as a Beta prior (pseudo-counts of true, false triples): its
     # mean is the rate used; with estimate_rates, the EM's starting point and prior
     group_prior: dict[str, tuple[float, float]] = field(default_factory=lambda: {
-        "experience": (18.0, 2.0), "embedding": (4.0, 16.0), "untrained": (2.0, 18.0), "open": (8.0, 12.0),
-        "open_first": (16.0, 4.0), "contradicted": (4.0, 16.0), "verify": (10.0, 10.0)})
+        "experience": (18.0, 2.0), "embedding": (4.0, 16.0), "untrained": (2.0, 18.0), "open": (16.0, 4.0),
+        "open_first": (16.0, 4.0), "contradicted": (4.0, 16.0), "unlikely": (4.0, 16.0), "verify": (10.0, 10.0)})
+    # the EM estimates the rates of the guess groups (not NAMED's) too, the Beta prior above
     estimate_rates: bool = False
+    # a tail a person names is "unlikely" (its own group) when the embedding ranks it outside the
+    # top share of the relation's range (filtered: the known tails left out); 0: off
+    plausible_share: float = 0.2
+    # which answers measure a person's two coins: "all" (Dawid-Skene's), or "asked": all but a
+    # tail a person named (NAMED's groups) that no other answer spoke of. Such a lone named tail
+    # tells her reliability only through the named group's prior rate, which nothing in the
+    # answers tells (they all say "holds"), so where that rate is off, "all" blames her for it
+    reliability_from: str = "asked"
     iterations: int = 30
 
     def check(self) -> None:
@@ -104,6 +118,12 @@ class BeliefConfig:
                             f"({self.accept}) < 1")
         if self.max_claims < 1:
             raise UserError(f"[belief] max_claims must be >= 1, got {self.max_claims}")
+        if self.reliability_from not in RELIABILITY_FROM:
+            from bt_robot.errors import UnknownNameError
+
+            raise UnknownNameError("[belief] reliability_from", self.reliability_from, RELIABILITY_FROM)
+        if not 0.0 <= self.plausible_share < 1.0:
+            raise UserError(f"[belief] plausible_share must be in [0, 1), got {self.plausible_share}")
         if not 0.0 < self.hedge_weight <= 1.0:
             raise UserError(f"[belief] hedge_weight must be in (0, 1], got {self.hedge_weight}")
         for g in self.group_prior:
@@ -228,21 +248,26 @@ class BeliefModel:
         ra, rb = cfg.reliability_prior
         n_t, n_p = len(triples), len(people)
         rate = ga / (ga + gb)
+        fixed = np.array([g in NAMED for g in group_names])
         # start from the (weighted) majority vote, as Dawid-Skene does; gold triples are true
         votes = np.bincount(task, w * says, minlength=n_t) / np.maximum(np.bincount(task, w, minlength=n_t), 1e-9)
         mu = np.where(gold, 1.0, votes)
+        # the answers that measure the people: all, or all but the lone named tails
+        named = np.array([g in NAMED for g in group_names])[tgroup]
+        wc = w if cfg.reliability_from == "all" else \
+            w * (gold | (np.bincount(task, minlength=n_t) > 1) | ~named)[task]
         for _ in range(cfg.iterations):
             # M: each person's two coins (and each group's rate) with their Beta priors
             m = mu[task]
-            sens = (ra + np.bincount(who, w * m * says, minlength=n_p)) / \
-                (ra + rb + np.bincount(who, w * m, minlength=n_p))
-            spec = (ra + np.bincount(who, w * (1 - m) * (1 - says), minlength=n_p)) / \
-                (ra + rb + np.bincount(who, w * (1 - m), minlength=n_p))
+            sens = (ra + np.bincount(who, wc * m * says, minlength=n_p)) / \
+                (ra + rb + np.bincount(who, wc * m, minlength=n_p))
+            spec = (ra + np.bincount(who, wc * (1 - m) * (1 - says), minlength=n_p)) / \
+                (ra + rb + np.bincount(who, wc * (1 - m), minlength=n_p))
             if cfg.estimate_rates:
                 free = ~gold
                 rate = (ga + np.bincount(tgroup[free], mu[free], minlength=len(group_names))) / \
                     (ga + gb + np.bincount(tgroup[free], minlength=len(group_names)))
-                rate = np.clip(rate, 1e-3, 1 - 1e-3)
+                rate = np.where(fixed, ga / (ga + gb), np.clip(rate, 1e-3, 1 - 1e-3))
             # E: each triple's posterior from its group's rate and the claims' likelihoods
             ll_true = np.log(np.where(says == 1, sens[who], 1 - sens[who])) * w
             ll_false = np.log(np.where(says == 1, 1 - spec[who], spec[who])) * w
@@ -264,4 +289,4 @@ def hedge_weight(hedged: bool, config: BeliefConfig) -> float:
     return config.hedge_weight if hedged else 1.0
 
 
-__all__ = ["BeliefConfig", "BeliefModel", "Claim", "GROUPS", "Reliability", "STATUSES", "hedge_weight"]
+__all__ = ["BeliefConfig", "BeliefModel", "Claim", "GROUPS", "NAMED", "RELIABILITY_FROM", "Reliability", "STATUSES", "hedge_weight"]

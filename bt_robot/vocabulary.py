@@ -100,6 +100,7 @@ class Group(Word):
     OPEN = "open"  # a tail a person named
     OPEN_FIRST = "open_first"  # a tail a person named to an open question asked at once (no guess before it)
     CONTRADICTED = "contradicted"  # a named tail the robot's sightings contradict
+    UNLIKELY = "unlikely"  # a named tail the embedding ranks outside its top share of the relation's range
     VERIFY = "verify"  # a doubted answer asked again
 
 

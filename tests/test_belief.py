@@ -132,3 +132,55 @@ def test_agrees_with_crowd_kits_dawid_skene_on_the_same_answers():
     right = sum(ours[t[0]] == int(v) for t, v in truth.items())
     right_theirs = sum(int(theirs[t[0]]) == int(v) for t, v in truth.items())
     assert agree >= 0.9 and right >= right_theirs - 4
+
+
+def _names_right_but_unexpected(cfg: BeliefConfig) -> BeliefModel:
+    """One error-free person: 40 tails named once, each in a named group whose prior rate (0.2)
+    is far below the truth, 10 nos to guesses, and 5 named tails checked (asked again: yes)."""
+    model = BeliefModel(cfg)
+    for i in range(40):
+        model.add(Claim((f"h{i}.o", "ObjUsedTo", "pour.a"), "ana", True, "unlikely"), fit=False)
+    for i in range(10):
+        model.add(Claim((f"n{i}.o", "ObjUsedTo", "pour.a"), "ana", False, "embedding"), fit=False)
+    for i in range(5):
+        model.add(Claim((f"h{i}.o", "ObjUsedTo", "pour.a"), "ana", True, "verify"), fit=False)
+    model.fit()
+    return model
+
+
+def test_lone_named_tails_do_not_blame_a_person_for_a_prior_rate_that_is_off():
+    blamed = _names_right_but_unexpected(BeliefConfig(reliability_from="all")).reliability("ana")
+    asked = _names_right_but_unexpected(BeliefConfig()).reliability("ana")  # the default
+    # with every answer measuring her, her many named tails of a 0.2-rate group read as false
+    # ones she said hold; with the lone named tails left out, her nos and checks measure her
+    assert blamed.specificity < 0.6
+    assert asked.specificity > 0.85 and asked.sensitivity > 0.85
+    assert asked.answers == blamed.answers == 55
+
+
+def test_a_yes_sayer_is_found_out_when_lone_named_tails_measure_nobody():
+    model = BeliefModel(BeliefConfig(reliability_from="asked"))
+    for i in range(15):  # yeses to guesses are answers to what the robot asked: they measure him
+        model.add(Claim((f"x{i}.o", "ObjUsedTo", "pour.a"), "polite", True, "embedding"), fit=False)
+    model.fit()
+    assert model.reliability("polite").specificity < 0.6
+
+
+def test_estimated_rates_leave_the_named_groups_at_their_prior():
+    cfg = BeliefConfig(estimate_rates=True)
+    model = BeliefModel(cfg)
+    for i in range(30):
+        model.add(Claim((f"h{i}.o", "ObjUsedTo", "pour.a"), "ana", True, "open"), fit=False)
+        model.add(Claim((f"g{i}.o", "ObjUsedTo", "pour.a"), "ana", True, "embedding"), fit=False)
+    model.fit()
+    a, b = cfg.group_prior["open"]
+    assert model.base_rate("open") == pytest.approx(a / (a + b))  # every claim says "holds": no say
+    e_a, e_b = cfg.group_prior["embedding"]
+    assert model.base_rate("embedding") > e_a / (e_a + e_b)  # 30 yeses of 30 move it
+
+
+def test_the_new_settings_are_checked():
+    with pytest.raises(UserError, match="reliability_from"):
+        BeliefConfig(reliability_from="checked").check()
+    with pytest.raises(UserError, match="plausible_share"):
+        BeliefConfig(plausible_share=1.0).check()

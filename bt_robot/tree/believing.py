@@ -32,7 +32,7 @@ from bt_robot.vocabulary import BeliefStatus, Group, Source
 Triple = tuple[str, str, str]
 SPATIAL = ("ObjInRoom", "ObjOnLoc", "ObjInLoc")  # relations whose tails the robot's sightings show
 RECHECK_AFTER = 5  # questions between two answers about one doubted triple (one person: "later")
-NAMED_GROUPS = frozenset({Group.OPEN, Group.OPEN_FIRST})
+NAMED_GROUPS = frozenset({Group.OPEN, Group.OPEN_FIRST, Group.UNLIKELY})
 """Groups of a tail a person named (what the robot's sightings may contradict or support)."""
 
 

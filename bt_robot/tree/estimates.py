@@ -5,6 +5,7 @@ sighting itself gives, and the chance a person confirms a guess. The relation ru
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 from bt_robot.ontology import Relation
@@ -59,3 +60,28 @@ def expected_confirmation(ctx: RobotContext, head: str, relation: Relation, n_kn
     best = max(open_, key=lambda t: probs[t])
     p_answer = 1.0 if n_known else answered_rate(ctx, relation.name)
     return best, probs[best] * p_answer
+
+
+def named_rank(ctx: RobotContext, head: str, relation: Relation, tail: str, known: set[str]) -> tuple[int, int] | None:
+    """Where the embedding ranks a tail a person named among the relation's range: (rank, of how
+    many), filtered (the ``known`` tails left out, the named one kept); None when the embedding
+    does not know the tail or the head."""
+    cands = [c for c in candidates(ctx, relation) if c not in known or c == tail]
+    if tail not in cands or head not in set(ctx.learner.entities):
+        return None
+    probs = ctx.learner.tail_probabilities(head, relation.name, candidates=cands)
+    mine = probs[tail]
+    return 1 + sum(1 for c in cands if probs[c] > mine), len(cands)
+
+
+def unlikely(ctx: RobotContext, head: str, relation: Relation, tail: str, known: set[str], share: float) -> bool:
+    """Whether a named tail is ranked outside the top ``share`` of the range (at least the top
+    one): a random slip of the tongue mostly is, a true tail mostly is not. False when ``share``
+    is 0 (off) or the embedding cannot rank it."""
+    if share <= 0.0:
+        return False
+    ranked = named_rank(ctx, head, relation, tail, known)
+    if ranked is None:
+        return False
+    rank, n = ranked
+    return rank > max(1, math.ceil(share * n))

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from bt_robot.config import TailRule
 from bt_robot.ontology import Relation, indefinite
 from bt_robot.tree.context import Guess, RobotContext
-from bt_robot.tree.estimates import EXPERIENCE_RELATIONS, candidates, experience_tail
+from bt_robot.tree.estimates import EXPERIENCE_RELATIONS, candidates, experience_tail, unlikely
 from bt_robot.tree.resemble import like_for
 from bt_robot.tree.worth import worth_asking
 from bt_robot.vocabulary import CORRECTION_ID_PREFIX, Group, Outcome, QuestionKind, Source
@@ -257,13 +257,23 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     # a tail named to an open question asked at once has a group of its own (bt_robot.tree.worth)
     opened = Group.OPEN_FIRST if guess_ is not None and not follow_up and guess_.form is QuestionKind.OPEN \
         else Group.OPEN
+    share = ctx.beliefs.config.plausible_share if ctx.beliefs is not None else 0.0
+    if share and fact is not None and (asked_group is None or fact[2] != question.tail):
+        # a named tail the embedding ranks far down is its own group, doubted more: a slip of the
+        # tongue mostly names such a tail, a true answer mostly does not (bt_robot.tree.estimates)
+        held = set(ctx.kb.known_tails(fact[0], fact[1]))
+        if fact[2] not in held and unlikely(ctx, fact[0], ctx.ontology.relation(fact[1]), fact[2], held, share):
+            opened = Group.UNLIKELY
     named_group = opened if fact is not None and (asked_group is None or fact[2] != question.tail) else None
     if ctx.beliefs is not None and pairs:
         weight = ctx.beliefs.config.hedge_weight if hedged else 1.0
         claims = [Claim((question.head, question.relation, tail), person, holds,
                         (asked_group or Group.EMBEDDING) if tail == question.tail and asked_group else opened,
                         weight, question.id) for tail, holds in pairs]
-        judgement = ctx.beliefs.judge(claims, fact, lambda h, r: seen_tails(ctx, h, r))
+        # a place it was seen at that the robot already holds does not contradict another one
+        # named ("what else does the alarm clock go on, besides the side table?" where it saw one
+        # on the side table): only the sightings the KB does not yet hold speak against a name
+        judgement = ctx.beliefs.judge(claims, fact, lambda h, r: seen_tails(ctx, h, r) - ctx.kb.known_tails(h, r))
         if judgement.contradiction is not None and named_group is opened:
             named_group = Group.CONTRADICTED
         elif named_group is opened and fact is not None and fact[1] in EXPERIENCE_RELATIONS \

@@ -142,6 +142,24 @@ def test_a_named_place_the_robot_saw_otherwise_is_a_contradiction(robot):
     assert stored.new and ("mug.o", "ObjInRoom", "kitchen.r") in held(ctx)
 
 
+def test_a_place_it_was_seen_at_and_holds_does_not_contradict_another_one_named(robot):
+    ctx, tree = robot([KnownLiar("a", False)])
+    t = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
+    ctx.kb.record_observation(Observation("mug_1", "mug.o", "countertop_1", "countertop.l", "kitchen_1", "kitchen.r",
+                                          "on", t, (1.0, 1.0, 0.9)))
+    from bt_robot.hri import make_open
+
+    g = Guess("mug.o", "ObjInRoom", "livingroom.r", 0.1, "embedding", None, "mug_1")
+    stored = phases.store_answer(ctx, make_open("mug.o", "ObjInRoom", ctx.ontology), "in the kitchen", "corrected",
+                                 ("mug.o", "ObjInRoom", "kitchen.r"), t, g)
+    assert stored.new  # the room it saw: held
+    # "where else?": the kitchen it saw is held, so the bathroom named is another room, not a contradiction
+    q = make_open("mug.o", "ObjInRoom", ctx.ontology)
+    stored = phases.store_answer(ctx, q, "in the bathroom", "corrected", ("mug.o", "ObjInRoom", "bathroom.r"), t, g)
+    assert ctx.counters.get("contradictions", 0) == 0 and "kitchen" not in (stored.statement or "")
+    assert ctx.kb.answers()[-1].named_group in ("open", "unlikely")  # not "contradicted"
+
+
 def test_a_held_fact_is_retracted_when_others_deny_it_and_the_belief_survives_a_restart(robot, tmp_path):
     ctx, tree = robot([KnownLiar(n, False) for n in ("a", "b", "c", "d")])
     from bt_robot.hri import make_yes_no
