@@ -91,3 +91,12 @@ def test_a_run_directorys_records_and_questions_make_its_curve_and_what_they_bou
     md, got = asking_table({"x": [c, c]})
     assert math.isclose(got["x"]["facts_per_question"].mean, 0.5) and math.isclose(got["x"]["dont_know_share"].mean, 1 / 3)
     assert "| x | 2 | 6" in md
+
+
+def test_the_no_prior_setting_is_the_runs_default_rule():
+    from bt_robot.config import RunConfig
+    from bt_robot.experiments.curve import settings_for
+
+    (*_, last) = settings_for(["random"], no_prior=True)
+    rule = RunConfig().relation_rule
+    assert last.label == f"{rule}, no prior" and last.run == {"relation_rule": rule, "prior": "none"}

@@ -64,7 +64,10 @@ def settings_for(rules: Sequence[str], no_prior: bool) -> list[Setting]:
     """One setting a rule, and the default rule without prior knowledge if asked."""
     out = [Setting(r, {"relation_rule": r}) for r in rules]
     if no_prior:
-        out.append(Setting("least_known, no prior", {"relation_rule": "least_known", "prior": "none"}))
+        from bt_robot.config import RunConfig
+
+        rule = RunConfig().relation_rule  # the run's default rule, without prior knowledge
+        out.append(Setting(f"{rule}, no prior", {"relation_rule": rule, "prior": "none"}))
     return out
 
 
