@@ -12,6 +12,7 @@ from bt_robot.ontology import Relation
 from bt_robot.tree.context import RobotContext
 
 if TYPE_CHECKING:
+    from bt_robot.vocabulary import Group
     from bt_robot.world.api import Detection
 
 # Relations whose tail a sighting itself tells (the room, the furniture it is on / in).
@@ -29,6 +30,24 @@ def experience_tail(ctx: RobotContext, det: Detection, relation: str) -> str | N
     if (det.relation or "on") == how:
         return spec.location(det.location).cls
     return None
+
+
+def experience_first_tail(ctx: RobotContext, det: Detection | None, relation: str, tails: list[str]) -> str | None:
+    """The tail phase A guesses first from a sighting: the sighting's own, where the tail rule
+    takes it first and it is among the open ``tails``; else None."""
+    from bt_robot.config import TailRule
+
+    if det is None or TailRule(ctx.config.tail_rule) is not TailRule.EXPERIENCE_FIRST:
+        return None
+    seen = experience_tail(ctx, det, relation)
+    return seen if seen is not None and seen in tails else None
+
+
+def embedding_group(ctx: RobotContext) -> "Group":
+    """The group of the embedding's guess: ``untrained`` before its first session, else ``embedding``."""
+    from bt_robot.vocabulary import Group
+
+    return Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
 
 
 def candidates(ctx: RobotContext, relation: Relation) -> list[str]:

@@ -13,10 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from bt_robot.config import TailRule
 from bt_robot.ontology import Relation, indefinite
 from bt_robot.tree.context import Guess, RobotContext
-from bt_robot.tree.estimates import EXPERIENCE_RELATIONS, candidates, experience_tail, unlikely
+from bt_robot.tree.estimates import EXPERIENCE_RELATIONS, candidates, embedding_group, experience_first_tail, unlikely
 from bt_robot.tree.resemble import like_for
 from bt_robot.tree.worth import worth_asking
 from bt_robot.vocabulary import CORRECTION_ID_PREFIX, Group, Outcome, QuestionKind, Source
@@ -153,8 +152,8 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
         return None
     ctx.memory.asking(head, rel.name)
     findable = _count_supply(ctx, head, rel.name, known)
-    exp = experience_tail(ctx, det, rel.name) if TailRule(ctx.config.tail_rule) is TailRule.EXPERIENCE_FIRST else None
-    if exp is not None and exp in tails and not answer_held(ctx, head, rel.name, exp, known):
+    exp = experience_first_tail(ctx, det, rel.name, tails)
+    if exp is not None and not answer_held(ctx, head, rel.name, exp, known):
         ensure_entity(ctx, exp)
         return Guess(head, rel.name, exp, float(det.confidence), _asked_as(ask, Group.EXPERIENCE), det_id,
                      det.instance, findable, ask)
@@ -167,7 +166,7 @@ def guess(ctx: RobotContext, det: Detection, det_id: str) -> Guess | None:
     best = max(open_, key=probs.__getitem__)
     if answer_held(ctx, head, rel.name, best, known):  # open_tails leaves none such; kept as the rule's guard
         return None
-    source = Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
+    source = embedding_group(ctx)
     return Guess(head, rel.name, best, float(probs[best]), _asked_as(ask, source), det_id, det.instance, findable,
                  ask)
 

@@ -131,15 +131,12 @@ def uncertain(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -
 def guess_group(ctx: "RobotContext", det: Any, option: Option) -> str:
     """The group of the guess phase A would ask about ``option`` first: the sighting's own tail
     where the tail rule takes it and it is open, else the embedding's."""
-    from bt_robot.config import TailRule
-    from bt_robot.tree.estimates import experience_tail
+    from bt_robot.tree.estimates import embedding_group, experience_first_tail
     from bt_robot.vocabulary import Group
 
-    if det is not None and TailRule(ctx.config.tail_rule) is TailRule.EXPERIENCE_FIRST:
-        seen = experience_tail(ctx, det, option.relation.name)
-        if seen is not None and seen in option.tails:
-            return Group.EXPERIENCE
-    return Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
+    if experience_first_tail(ctx, det, option.relation.name, option.tails) is not None:
+        return Group.EXPERIENCE
+    return embedding_group(ctx)
 
 
 @relation_rule("gain")
