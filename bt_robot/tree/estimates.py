@@ -5,12 +5,14 @@ sighting itself gives, and the chance a person confirms a guess. The relation ru
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 from bt_robot.ontology import Relation
 from bt_robot.tree.context import RobotContext
 
 if TYPE_CHECKING:
+    from bt_robot.vocabulary import Group
     from bt_robot.world.api import Detection
 
 # Relations whose tail a sighting itself tells (the room, the furniture it is on / in).
@@ -28,6 +30,24 @@ def experience_tail(ctx: RobotContext, det: Detection, relation: str) -> str | N
     if (det.relation or "on") == how:
         return spec.location(det.location).cls
     return None
+
+
+def experience_first_tail(ctx: RobotContext, det: Detection | None, relation: str, tails: list[str]) -> str | None:
+    """The tail phase A guesses first from a sighting: the sighting's own, where the tail rule
+    takes it first and it is among the open ``tails``; else None."""
+    from bt_robot.config import TailRule
+
+    if det is None or TailRule(ctx.config.tail_rule) is not TailRule.EXPERIENCE_FIRST:
+        return None
+    seen = experience_tail(ctx, det, relation)
+    return seen if seen is not None and seen in tails else None
+
+
+def embedding_group(ctx: RobotContext) -> "Group":
+    """The group of the embedding's guess: ``untrained`` before its first session, else ``embedding``."""
+    from bt_robot.vocabulary import Group
+
+    return Group.EMBEDDING if ctx.learner.session > 0 else Group.UNTRAINED
 
 
 def candidates(ctx: RobotContext, relation: Relation) -> list[str]:
@@ -59,3 +79,28 @@ def expected_confirmation(ctx: RobotContext, head: str, relation: Relation, n_kn
     best = max(open_, key=lambda t: probs[t])
     p_answer = 1.0 if n_known else answered_rate(ctx, relation.name)
     return best, probs[best] * p_answer
+
+
+def named_rank(ctx: RobotContext, head: str, relation: Relation, tail: str, known: set[str]) -> tuple[int, int] | None:
+    """Where the embedding ranks a tail a person named among the relation's range: (rank, of how
+    many), filtered (the ``known`` tails left out, the named one kept); None when the embedding
+    does not know the tail or the head."""
+    cands = [c for c in candidates(ctx, relation) if c not in known or c == tail]
+    if tail not in cands or head not in set(ctx.learner.entities):
+        return None
+    probs = ctx.learner.tail_probabilities(head, relation.name, candidates=cands)
+    mine = probs[tail]
+    return 1 + sum(1 for c in cands if probs[c] > mine), len(cands)
+
+
+def unlikely(ctx: RobotContext, head: str, relation: Relation, tail: str, known: set[str], share: float) -> bool:
+    """Whether a named tail is ranked outside the top ``share`` of the range (at least the top
+    one): a random slip of the tongue mostly is, a true tail mostly is not. False when ``share``
+    is 0 (off) or the embedding cannot rank it."""
+    if share <= 0.0:
+        return False
+    ranked = named_rank(ctx, head, relation, tail, known)
+    if ranked is None:
+        return False
+    rank, n = ranked
+    return rank > max(1, math.ceil(share * n))
