@@ -197,7 +197,8 @@ def kb_figures(run_dir: Path) -> dict:
             "session": session}
 
 
-def bench(kills: int, seed: int, sessions: int, facts_per_session: int, run_dir: Path, log_path: Path) -> dict:
+def bench(kills: int, seed: int, sessions: int, facts_per_session: int, run_dir: Path, log_path: Path,
+          scene: str = "small") -> dict:
     rng = random.Random(seed)
     phases = []
     while len(phases) < kills:
@@ -206,7 +207,7 @@ def bench(kills: int, seed: int, sessions: int, facts_per_session: int, run_dir:
         phases += block
     phases = phases[:kills]
     state = {"stored": [], "per_session": {}, "answer_lines": 0, "facts_per_session": facts_per_session}
-    first = ["run", "--no-render", "--scene", "small", "--sessions", str(sessions), "--facts-per-session",
+    first = ["run", "--no-render", "--scene", scene, "--sessions", str(sessions), "--facts-per-session",
              str(facts_per_session), "--seed", str(seed), "--run-dir", str(run_dir)]
     resume = ["run", "--resume", str(run_dir), "--no-render"]
     events = []

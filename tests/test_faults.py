@@ -20,9 +20,10 @@ def _bench():
 
 def test_three_kills_lose_double_and_merge_nothing(tmp_path):
     mod = _bench()
-    # three sessions: a run long enough for three kills, now that a resumed run starts in seconds
-    res = mod.bench(kills=3, seed=7, sessions=3, facts_per_session=4, run_dir=tmp_path / "run",
-                    log_path=tmp_path / "output.log")
+    # the default apartment, three sessions: a run long enough for three kills (the small scene's
+    # three sessions took 1.4 s once a tick cost what changed, and the third kill often found the run done)
+    res = mod.bench(kills=3, seed=7, sessions=3, facts_per_session=6, run_dir=tmp_path / "run",
+                    log_path=tmp_path / "output.log", scene="default")
     assert res["kills"] == 3, res
     assert res["final_rc"] == 0 and res["sessions_done"] == 3, res
     assert res["facts_printed"] > 0  # the measure had something to measure

@@ -40,8 +40,11 @@ def killed_fleet(tmp_path_factory) -> tuple[Path, str]:
     server killed (kill -9) once while the founders run. (The server kill and the home that joins
     were two fleets; one run now carries both, and every assertion of each is made on it.)"""
     d = tmp_path_factory.mktemp("fleet") / "fleet"
+    # 40 facts a session: with gain and the belief model's third pass, a home's first 15 facts can all
+    # be places (held on one answer now), which are never shared, and the joined home would get nothing
     proc = subprocess.Popen([sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--join", "1", "--serve",
-                             "--sessions", "1", "--no-render", "--run-dir", str(d)], stdout=subprocess.PIPE,
+                             "--sessions", "1", "--no-render", "--facts-per-session", "40", "--run-dir", str(d)],
+                            stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     deadline = time.monotonic() + 600
     # mid-run: once both founding homes' robots have started (their KBs exist), kill -9 the server

@@ -37,9 +37,10 @@ def records(path: Path) -> list[dict]:
 
 
 def fleet(d: Path, *extra: str) -> tuple[str, float]:
-    # small homes, few facts: the comparison is of the two engines' homes, which any size shows
+    # small homes: the comparison is of the two engines' homes, which any size shows; 20 facts, so that
+    # some are general ones to share (the first 15 of a home can all be places)
     cmd = [sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--serve", "--sessions", "1", "--no-render",
-           "--seed", "5", "--objects", "12", "--facts-per-session", "5", "--run-dir", str(d), *extra]
+           "--seed", "5", "--objects", "12", "--facts-per-session", "20", "--run-dir", str(d), *extra]
     t = time.monotonic()
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1500)
     wall = time.monotonic() - t
