@@ -95,3 +95,12 @@ def test_the_parts_table_pairs_the_general_and_the_place_facts_apart():
     places_1 = data["founders"]["places"][1]  # the home without a place figure alone is left out of the pair
     assert places_1[0] == pytest.approx(((0.4 - 0.5) + 0.0) / 2)
     assert "| founders | 1 | general | 0.267 ± " in md and "| founders | 0 | places | 0.500 ± " in md
+
+
+def test_the_fleet_experiments_sizes_are_reported_only_where_they_are_not_the_defaults():
+    assert fleet.Design().as_json() == {"homes": 3, "join": 2, "sessions": 3, "objects": 30}  # fleet_exam.json as before
+    assert fleet.sizes(fleet.Design()) == ""  # the report's words as before
+    assert fleet.Design(objects=12).as_json()["objects"] == 12
+    assert fleet.Design(facts_per_session=6).as_json()["facts_per_session"] == 6
+    assert fleet.sizes(fleet.Design(objects=12, facts_per_session=6)) == " but 12 objects a home and 6 new facts a session"
+    assert fleet.sizes(fleet.Design(facts_per_session=15)) == " but 15 new facts a session"  # given: named

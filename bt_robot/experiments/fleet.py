@@ -34,6 +34,11 @@ class Design:
     join: int = 2
     sessions: int = 3
     objects: int = 30
+    facts_per_session: int | None = None  # each home's new facts a session; None: `bt-robot run`'s default
+
+    def as_json(self) -> dict:
+        """The sizes for fleet_exam.json (``facts_per_session`` only where it was given)."""
+        return {k: v for k, v in self.__dict__.items() if not (k == "facts_per_session" and v is None)}
 
 
 def fleet_seed(k: int) -> int:
@@ -55,8 +60,9 @@ def run_pair(k: int, design: Design, runs: Path, log=print) -> dict[str, Path]:
             import shutil
 
             shutil.rmtree(d)
+        extra = [] if design.facts_per_session is None else ["--facts-per-session", str(design.facts_per_session)]
         cfg = FleetConfig(homes=design.homes, join=design.join, sessions=design.sessions, run_dir=d, serve=True,
-                          no_render=True, seed=fleet_seed(k), objects=design.objects, pool=pool)
+                          no_render=True, seed=fleet_seed(k), objects=design.objects, pool=pool, run_args=extra)
         log(f"seed {k}: {label}: {design.homes} homes + {design.join} joining x {design.sessions} sessions in {d}")
         run_fleet(cfg, log=lambda m: None)
     return out
@@ -226,13 +232,26 @@ def general_reach(pairs: dict, seeds: list[int], names: list[str], got: list[tup
 
 def add_arguments(p) -> None:
     """The command's options."""
+    from bt_robot.commands._bounds import integer
+
     p.add_argument("--seed", type=int, default=100, help="first seed (default 100; seeds below 100 are never reported)")
     p.add_argument("--seeds", type=int, default=5, help="number of seeds (default 5)")
     p.add_argument("--homes", type=int, default=Design.homes, help="founding homes per fleet (default 3)")
     p.add_argument("--join", type=int, default=Design.join, help="homes that join each fleet later (default 2)")
     p.add_argument("--sessions", type=int, default=Design.sessions, help="sessions per home (default 3)")
+    p.add_argument("--objects", type=integer(1, 1000), default=Design.objects,
+                   help="objects per generated home (default 30; fewer make a quicker, smaller experiment)")
+    p.add_argument("--facts-per-session", type=integer(1, 10_000), default=None, metavar="N",
+                   help="each home's new facts per session (default: bt-robot run's, 15)")
     p.add_argument("--runs", type=Path, default=Path("runs/fleet_exam"), help="where the fleets go")
     p.add_argument("--out", type=Path, default=Path("runs/fleet_exam/results"), help="tables, JSON and plot")
+
+
+def sizes(design: Design) -> str:
+    """What the homes were given other than the defaults, as words for the report ('' on the defaults)."""
+    given = ([f"{design.objects} objects a home"] if design.objects != Design.objects else []) + \
+        ([f"{design.facts_per_session} new facts a session"] if design.facts_per_session is not None else [])
+    return f" but {' and '.join(given)}" if given else ""
 
 
 def run(args) -> int:
@@ -245,7 +264,7 @@ def run(args) -> int:
         raise UserError(f"--seeds {args.seeds}: an interval needs at least 2 seeds")
     if args.join < 1:
         raise UserError(f"--join {args.join}: the figure is about homes that join; give at least 1")
-    design = Design(args.homes, args.join, args.sessions)
+    design = Design(args.homes, args.join, args.sessions, args.objects, args.facts_per_session)
     seeds = list(range(args.seed, args.seed + args.seeds))
     pairs = {}
     for k in seeds:
@@ -254,12 +273,12 @@ def run(args) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     md = ["# A home alone and in a fleet: questions to reach a home exam MRR", "",
           f"Seeds {seeds[0]}-{seeds[-1]}; per seed {design.homes} founding homes and {design.join} that join after "
-          f"the founders' {design.sessions} sessions, each run {design.sessions} sessions on the defaults "
+          f"the founders' {design.sessions} sessions, each run {design.sessions} sessions on the defaults{sizes(design)} "
           "(`bt-robot run --no-render`), in a fleet with `oxigraph serve` and alone (`--no-pool`). Each home's "
           "exam is its own home exam, which no pooled fact enters. Means ± 95 % t intervals over homes; "
           "bootstrap intervals over homes.", "", "```",
           "bt-robot experiment fleet " + " ".join(sys.argv[3:]), "```", ""]
-    data: dict = {"seeds": seeds, "design": design.__dict__, "groups": {}}
+    data: dict = {"seeds": seeds, "design": design.as_json(), "groups": {}}
     for group, names in groups.items():
         curves = {"alone": [SeedCurve.from_run(pairs[k]["alone"] / h) for k in seeds for h in names],
                   "in the fleet": [SeedCurve.from_run(pairs[k]["fleet"] / h) for k in seeds for h in names]}
