@@ -37,9 +37,11 @@ def records(path: Path) -> list[dict]:
 
 
 def fleet(d: Path, *extra: str) -> tuple[str, float]:
-    # small homes, few facts: the comparison is of the two engines' homes, which any size shows
+    # small homes, few facts: the comparison is of the two engines' homes, which any size shows. Seed
+    # 920: its home 0 confirms general facts among its first 5 (seed 5's homes confirmed places only,
+    # which are never shared, so that something was shared could not be tested)
     cmd = [sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--serve", "--sessions", "1", "--no-render",
-           "--seed", "5", "--objects", "12", "--facts-per-session", "5", "--run-dir", str(d), *extra]
+           "--seed", "920", "--objects", "12", "--facts-per-session", "5", "--run-dir", str(d), *extra]
     t = time.monotonic()
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1500)
     wall = time.monotonic() - t
@@ -176,21 +178,44 @@ def test_a_home_actor_on_a_running_cluster_imports_the_fleets_bt_robot(tmp_path,
     assert log.read_text().splitlines()[-1] == bt_robot.__file__
 
 
-@needs_ray
-@pytest.mark.skipif(shutil.which("ss") is None, reason="ss (iproute2) lists the listening sockets")
-def test_ray_local_listens_on_the_loopback_only(tmp_path, monkeypatch):
+@pytest.fixture(scope="module")
+def ray_local(tmp_path_factory):
+    """One `--ray local` instance, read by the two tests below (each started its own): a runner of 2
+    homes made with a marker module on PYTHONPATH and no OMP_NUM_THREADS, in a directory of its own.
+    Each home's actor runs a probe twice (two sessions: an actor is made once and reused), home 0 a
+    command that exits 3; then, with the instance still up (Ray's GCS, raylet, agents and the
+    actors' workers), the sockets this process's tree listens on; then the runner is closed."""
     from bt_robot.fleet.runner import FleetConfig, RayRunner
 
-    monkeypatch.chdir(tmp_path)
-    runner = RayRunner(FleetConfig(homes=1, sessions=1, run_dir=tmp_path / "d", serve=True, ray="local"))
-    try:
-        # while a home's command runs: Ray's GCS, raylet, agents and the actor's worker are all up
-        log = tmp_path / "home_0.log"
-        code = "import time; time.sleep(3); print('done')"
-        assert runner(0, [sys.executable, "-c", code], log) == 0
-        found = listening(tree(os.getpid()))
-    finally:
-        runner.close()
+    if not HAVE_RAY:
+        pytest.skip("ray is not installed (pip install -e '.[ray]')")
+    tmp = tmp_path_factory.mktemp("ray_local")
+    marker = tmp / "on_path"
+    marker.mkdir()
+    (marker / "fleet_marker.py").write_text("WHERE = 'the fleet'\n")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("PYTHONPATH", os.pathsep.join([str(marker), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
+        mp.delenv("OMP_NUM_THREADS", raising=False)
+        mp.chdir(tmp)
+        runner = RayRunner(FleetConfig(homes=2, sessions=1, run_dir=tmp / "d", serve=True, ray="local"))
+        try:
+            engine = runner.engine
+            probe = ("import os, sys, fleet_marker, bt_robot; print(sys.executable, fleet_marker.WHERE, "
+                     "os.environ.get('OMP_NUM_THREADS'), os.getcwd(), bt_robot.__file__, sep='|')")
+            codes = [runner(i, [sys.executable, "-c", probe], Path(f"home_{i}.log")) for s in range(2) for i in range(2)]
+            codes.append(runner(0, [sys.executable, "-c", "raise SystemExit(3)"], Path("home_0.log")))
+            where = runner.where()
+            found = listening(tree(os.getpid())) if shutil.which("ss") else None
+        finally:
+            runner.close()
+    return {"dir": tmp, "engine": engine, "codes": codes, "where": where, "listening": found,
+            "initialized_after_close": ray.is_initialized()}
+
+
+@needs_ray
+@pytest.mark.skipif(shutil.which("ss") is None, reason="ss (iproute2) lists the listening sockets")
+def test_ray_local_listens_on_the_loopback_only(ray_local):
+    found = ray_local["listening"]
     names = {name for _, name in found}
     assert "gcs_server" in names and "raylet" in names, found
     assert not [f for f in found if not on_loopback(f[0])], found
@@ -198,29 +223,12 @@ def test_ray_local_listens_on_the_loopback_only(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 @needs_ray
-def test_a_home_actor_runs_its_commands_with_the_fleets_python_pythonpath_and_threads(tmp_path, monkeypatch):
-    from bt_robot.fleet.runner import FleetConfig, RayRunner
-
-    marker = tmp_path / "on_path"
-    marker.mkdir()
-    (marker / "fleet_marker.py").write_text("WHERE = 'the fleet'\n")
-    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(marker), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
-    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
-    monkeypatch.chdir(tmp_path)
-    runner = RayRunner(FleetConfig(homes=2, sessions=1, run_dir=tmp_path / "d", serve=True, ray="local"))
-    try:
-        assert runner.engine == "ray"
-        probe = ("import os, sys, fleet_marker, bt_robot; print(sys.executable, fleet_marker.WHERE, "
-                 "os.environ.get('OMP_NUM_THREADS'), os.getcwd(), bt_robot.__file__, sep='|')")
-        for s in range(2):  # two sessions: each home's actor is made once and reused
-            for i in range(2):
-                assert runner(i, [sys.executable, "-c", probe], Path(f"home_{i}.log")) == 0
-        assert runner(0, [sys.executable, "-c", "raise SystemExit(3)"], Path("home_0.log")) == 3
-        where = runner.where()
-    finally:
-        runner.close()
+def test_a_home_actor_runs_its_commands_with_the_fleets_python_pythonpath_and_threads(ray_local):
     import bt_robot
 
+    tmp_path, where = ray_local["dir"], ray_local["where"]
+    assert ray_local["engine"] == "ray"
+    assert ray_local["codes"] == [0, 0, 0, 0, 3]
     assert [w["home"] for w in where] == ["home_0", "home_1"]
     assert [w["commands"] for w in where] == [3, 2]
     assert len({w["pid"] for w in where}) == 2 and all(w["pid"] != os.getpid() for w in where)
@@ -232,7 +240,7 @@ def test_a_home_actor_runs_its_commands_with_the_fleets_python_pythonpath_and_th
             exe, mark, omp, cwd, pkg = ln.split("|")
             assert (exe, mark, omp, cwd) == (sys.executable, "the fleet", "None", str(tmp_path))
             assert pkg == bt_robot.__file__  # this checkout's bt_robot, as PYTHONPATH says
-    assert not ray.is_initialized()  # close stopped the instance --ray local started
+    assert not ray_local["initialized_after_close"]  # close stopped the instance --ray local started
 
 
 @pytest.mark.slow
