@@ -41,7 +41,7 @@ def killed_fleet(tmp_path_factory) -> tuple[Path, str]:
     were two fleets; one run now carries both, and every assertion of each is made on it.)"""
     d = tmp_path_factory.mktemp("fleet") / "fleet"
     proc = subprocess.Popen([sys.executable, "-m", "bt_robot.cli", "fleet", "--homes", "2", "--join", "1", "--serve",
-                             "--sessions", "1", "--no-render", "--run-dir", str(d)], stdout=subprocess.PIPE,
+                             "--sessions", "1", "--no-render", "--seed", "900", "--run-dir", str(d)], stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     deadline = time.monotonic() + 600
     # mid-run: once both founding homes' robots have started (their KBs exist), kill -9 the server
