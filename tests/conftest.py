@@ -63,9 +63,10 @@ def chromium():
 # next file in collection order, so these go first: the long ones start at once, side by side, and
 # the many short files fill in behind them instead of a long one starting last.
 LONGEST_FIRST = (
-    "test_fleet_ray.py", "test_experiment_fleet.py", "viz/test_browser_injection.py", "test_fleet.py",
-    "tree/test_every_answer.py", "test_long_run.py", "test_exam.py", "test_check.py", "viz/test_browser_graph.py",
-    "kb/test_remote_writes.py", "test_faults.py", "test_web_human.py", "viz/test_browser.py", "tree/test_worth.py",
+    "test_experiment_fleet.py", "test_fleet_ray.py", "tree/test_worth.py", "viz/test_browser.py",
+    "viz/test_browser_injection.py", "test_fleet.py", "test_exam.py", "test_long_run.py", "test_check.py",
+    "tree/test_every_answer.py", "test_faults.py", "viz/test_browser_graph.py", "test_web_human.py",
+    "kb/test_remote_writes.py",
     "test_damaged_resume.py", "test_run_ends_early.py", "kb/test_remote_answers.py", "kge/test_commands.py",
     "test_properties.py", "kb/test_durability.py",
 )
