@@ -24,3 +24,21 @@ def test_a_run_with_nothing_left_to_ask_ends_its_sessions_early(tmp_path):
     state = json.loads((run_dir / "state.json").read_text())
     assert state["ticks"] < 200000 / 4 and "ends after" in state["ended_early"]
     assert (run_dir / "report.md").exists()
+
+
+@pytest.mark.xfail(strict=True, reason="a known bug, found in session 9 and not yet mended: a run resumed at a "
+                   "session boundary of the small apartment (seed 7, 4 facts a session) ends its sessions "
+                   "early after 1 of 3, where the run that was never stopped completes all three")
+def test_a_run_resumed_between_sessions_completes_them_as_the_unstopped_run_does(tmp_path):
+    def run(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "bt_robot.cli", "run", *args], capture_output=True, text=True,
+                              timeout=600)
+
+    common = ["--no-render", "--scene", "small", "--facts-per-session", "4", "--seed", "7"]
+    whole = run(*common, "--sessions", "3", "--run-dir", str(tmp_path / "whole"))
+    assert whole.returncode == 0 and "the run ends after" not in whole.stdout, whole.stdout[-2000:]
+    first = run(*common, "--sessions", "1", "--run-dir", str(tmp_path / "resumed"))
+    assert first.returncode == 0, first.stdout[-2000:]
+    resumed = run("--resume", str(tmp_path / "resumed"), "--no-render", "--sessions", "3")
+    assert resumed.returncode == 0, resumed.stdout[-2000:]
+    assert "the run ends after" not in resumed.stdout, resumed.stdout[-1500:]
