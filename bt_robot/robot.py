@@ -494,7 +494,9 @@ class RobotRun:
         try:
             while not self.done and self.stopped is None and self.ticks < limit:
                 tick_costs.append(self.tick())
-                self.ended_early = nothing_left(self.ctx, int(self.bb.get(K.NEW_FACTS) or 0))
+                # not while the last look's detections wait to be asked about: the round ends with them
+                self.ended_early = None if self.bb.get(K.DETECTIONS) else \
+                    nothing_left(self.ctx, int(self.bb.get(K.NEW_FACTS) or 0))
                 if self.ended_early:
                     self.log(self.ended_early)
                 elif getattr(self.human, "gone", False):  # a terminal's input ended: waiting would be for nothing

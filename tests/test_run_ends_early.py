@@ -26,10 +26,11 @@ def test_a_run_with_nothing_left_to_ask_ends_its_sessions_early(tmp_path):
     assert (run_dir / "report.md").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="a known bug, found in session 9 and not yet mended: a run resumed at a "
-                   "session boundary of the small apartment (seed 7, 4 facts a session) ends its sessions "
-                   "early after 1 of 3, where the run that was never stopped completes all three")
+@pytest.mark.slow
 def test_a_run_resumed_between_sessions_completes_them_as_the_unstopped_run_does(tmp_path):
+    """Found in session 9 (test_faults' CI failure): the resumed run's session 2 made a look whose
+    detections were still to be asked about when its round of exploration ran out, and the run
+    ended its sessions early after 1 of 3; it does not end them while a look's detections wait."""
     def run(*args: str) -> subprocess.CompletedProcess:
         return subprocess.run([sys.executable, "-m", "bt_robot.cli", "run", *args], capture_output=True, text=True,
                               timeout=600)
