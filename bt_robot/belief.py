@@ -248,14 +248,13 @@ class BeliefModel:
         ra, rb = cfg.reliability_prior
         n_t, n_p = len(triples), len(people)
         rate = ga / (ga + gb)
-        fixed = np.array([g in NAMED for g in group_names])
+        fixed = np.array([g in NAMED for g in group_names])  # named groups: rates never estimated
         # start from the (weighted) majority vote, as Dawid-Skene does; gold triples are true
         votes = np.bincount(task, w * says, minlength=n_t) / np.maximum(np.bincount(task, w, minlength=n_t), 1e-9)
         mu = np.where(gold, 1.0, votes)
         # the answers that measure the people: all, or all but the lone named tails
-        named = np.array([g in NAMED for g in group_names])[tgroup]
         wc = w if cfg.reliability_from == "all" else \
-            w * (gold | (np.bincount(task, minlength=n_t) > 1) | ~named)[task]
+            w * (gold | (np.bincount(task, minlength=n_t) > 1) | ~fixed[tgroup])[task]
         for _ in range(cfg.iterations):
             # M: each person's two coins (and each group's rate) with their Beta priors
             m = mu[task]

@@ -243,8 +243,8 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     outcome = Outcome(outcome)
     # whether a correction names a tail the robot already held (read before the write)
     # (and whether a follow-up's named tail was held: a follow-up counts as new only when not)
-    known = (outcome is Outcome.CORRECTED or follow_up) and fact is not None \
-        and fact[2] in ctx.kb.known_tails(fact[0], fact[1])
+    held = ctx.kb.known_tails(fact[0], fact[1]) if fact is not None else set()  # read once, before the write
+    known = (outcome is Outcome.CORRECTED or follow_up) and fact is not None and fact[2] in held
     now = ctx.world.clock.now
     session = ctx.kb.current_session
     person = ctx.human.name
@@ -260,7 +260,6 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     if share and fact is not None and (asked_group is None or fact[2] != question.tail):
         # a named tail the embedding ranks far down is its own group, doubted more: a slip of the
         # tongue mostly names such a tail, a true answer mostly does not (bt_robot.tree.estimates)
-        held = set(ctx.kb.known_tails(fact[0], fact[1]))
         if fact[2] not in held and unlikely(ctx, fact[0], ctx.ontology.relation(fact[1]), fact[2], held, share):
             opened = Group.UNLIKELY
     named_group = opened if fact is not None and (asked_group is None or fact[2] != question.tail) else None
@@ -272,7 +271,8 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
         # a place it was seen at that the robot already holds does not contradict another one
         # named ("what else does the alarm clock go on, besides the side table?" where it saw one
         # on the side table): only the sightings the KB does not yet hold speak against a name
-        judgement = ctx.beliefs.judge(claims, fact, lambda h, r: seen_tails(ctx, h, r) - ctx.kb.known_tails(h, r))
+        judgement = ctx.beliefs.judge(claims, fact, lambda h, r: seen_tails(ctx, h, r) - (
+            held if fact is not None and (h, r) == fact[:2] else ctx.kb.known_tails(h, r)))
         if judgement.contradiction is not None and named_group is opened:
             named_group = Group.CONTRADICTED
         elif named_group is opened and fact is not None and fact[1] in EXPERIENCE_RELATIONS \
