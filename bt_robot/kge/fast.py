@@ -21,9 +21,10 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 import torch
 
-from bt_robot.kge.models.base import Model
+from bt_robot.kge.models.base import Model, Work
 from bt_robot.kge.objectives import Objective
 
 SoftTargets = tuple[torch.Tensor, torch.Tensor, torch.Tensor]  # merged distillation: see all_entities_ce
@@ -39,7 +40,8 @@ def covers(reciprocal: bool, dropout: float, obj: Objective, reg_weight: float) 
 
 def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
                     rq: torch.Tensor, target: torch.Tensor, model: Model, ls: float,
-                    w: float, soft: SoftTargets | None = None) -> tuple[torch.Tensor, Saved]:
+                    w: float, soft: SoftTargets | None = None,
+                    work: Work | None = None) -> tuple[torch.Tensor | float, Saved]:
     """Cross-entropy (label smoothing ``ls``) of queries ``(e, rq)`` scored against every entity,
     plus ``w / B`` times the N3 of the rows used (query entity, query relation and, for a single
     target, the target's row): the value and what :func:`all_entities_ce_grads` needs.
@@ -48,6 +50,11 @@ def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
     with ``has_fast_path`` (its :meth:`~bt_robot.kge.models.base.Model.fast_queries` gives the
     queries and N3), no dropout.  The same value as the reference (``training.batch_loss`` with
     ``fast=False``); no autograd graph is built.
+
+    ``work`` (a dict the caller keeps across batches, each batch's step done before the next
+    call): the model's and the gradients' buffers live there and are reused, and the value is a
+    float, its last few float32 operations done on two scalars (:func:`_value`) rather than by a
+    kernel each: the same IEEE operations, so the same bits.  Without ``work``, a 0-d tensor.
 
     ``soft`` (merged distillation): ``(extra, extra_sum, const)`` adds, per row, ``sum_k
     extra_k * (log extra_k / w_row - logp_k)`` / B, i.e. ``w_row * KL(p_teacher || softmax)``
@@ -60,25 +67,42 @@ def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
     with torch.no_grad():
         B, N = e.shape[0], ent.shape[0]
         hard = target.dim() == 1
-        q, n3v, part = model.fast_queries(ent, rel, rel_inv, e, rq, target if hard else None, w)
+        q, n3v, part = model.fast_queries(ent, rel, rel_inv, e, rq, target if hard else None, w, work)
         logp = torch.log_softmax(torch.mm(q, ent.t()), 1)
-        if hard:
-            picked = logp.gather(1, target.view(-1, 1)).sum()
-            ce = -picked / B if ls == 0 else -((1 - ls) * picked + ls / N * logp.sum()) / B
+        ce: torch.Tensor | float
+        if work is not None and not ls and soft is None and logp.dtype == torch.float32:
+            ce = _value(logp.gather(1, target.view(-1, 1)).sum() if hard else (target * logp).sum(), n3v, B, w)
         else:
-            if ls:
-                target = target * (1 - ls) + ls / N
-            ce = -(target * logp).sum() / B
-        if soft is not None:
-            ce = ce + (soft[2] - (soft[0] * logp).sum()) / B
-        if n3v is not None:
-            ce = ce + w * n3v / B
-    return ce, (ent, target, q, logp, model, ls, w, soft, part)
+            if hard:
+                picked = logp.gather(1, target.view(-1, 1)).sum()
+                ce = -picked / B if ls == 0 else -((1 - ls) * picked + ls / N * logp.sum()) / B
+            else:
+                if ls:
+                    target = target * (1 - ls) + ls / N
+                ce = -(target * logp).sum() / B
+            if soft is not None:
+                ce = ce + (soft[2] - (soft[0] * logp).sum()) / B
+            if n3v is not None:
+                ce = ce + w * n3v / B
+            if work is not None:
+                ce = ce.item()
+    return ce, (ent, target, q, logp, model, ls, w, soft, part, work)
+
+
+def _value(picked: torch.Tensor, n3v: torch.Tensor | None, B: int, w: float) -> float:
+    """``-picked / B + w * n3v / B`` in float32, as torch's 0-d float32 operations compute it
+    (numpy's float32 scalars round each operation the same way: IEEE single precision)."""
+    b = np.float32(B)
+    v = np.float32(-picked.item()) / b
+    if n3v is not None:
+        v = v + np.float32(w) * np.float32(n3v.item()) / b
+    return float(v)
 
 
 def all_entities_ce_grads(saved: Saved, grad: float | torch.Tensor = 1.0) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-    """(d ent, d rel, d rel_inv) of ``grad`` times :func:`all_entities_ce`'s value."""
-    ent, target, q, logp, model, ls, w, soft, part = saved
+    """(d ent, d rel, d rel_inv) of ``grad`` times :func:`all_entities_ce`'s value (with its
+    ``work``: the tensors are buffers there, overwritten by the next batch)."""
+    ent, target, q, logp, model, ls, w, soft, part, work = saved
     with torch.no_grad():
         B, N = logp.shape
         gb = grad / B
@@ -92,8 +116,16 @@ def all_entities_ce_grads(saved: Saved, grad: float | torch.Tensor = 1.0) -> tup
         else:
             ds.sub_(target)
         ds.mul_(gb)
-        dq = torch.mm(ds, ent)
-        d_ent = torch.mm(ds.t(), q)
+        dq_out = model.fast_dq_out(part)
+        dq = torch.mm(ds, ent) if dq_out is None else torch.mm(ds, ent, out=dq_out)
+        if work is None:
+            d_ent = torch.mm(ds.t(), q)
+        else:
+            key = ("d_ent", ent.shape, ent.dtype)
+            buf = work.get(key)
+            if buf is None:
+                buf = work[key] = torch.empty_like(ent)
+            d_ent = torch.mm(ds.t(), q, out=buf)
         d_rel, d_rel_inv = model.fast_query_grads(d_ent, dq, part, gb * (3.0 * w) if w > 0 else 0.0)
     return d_ent, d_rel, d_rel_inv
 
@@ -107,6 +139,7 @@ class AllEntitiesCE(torch.autograd.Function):
                 soft: SoftTargets | None = None) -> torch.Tensor:
         """The value; the tensors the gradient needs are kept on ``ctx``."""
         ce, saved = all_entities_ce(ent, rel, rel_inv, e, rq, target, model, ls, w, soft)
+        assert isinstance(ce, torch.Tensor)  # no work: a tensor
         ctx.saved = saved  # intermediate tensors of a no-grad computation (no input nor output among them)
         return ce
 

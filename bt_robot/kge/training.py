@@ -12,7 +12,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import torch
@@ -204,6 +204,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
     row_wise = cfg.sparse and penalty is None and objective(cfg).training.row_wise and optimiser.row_wise
     hand_rows = row_wise and sparse.by_hand(model, cfg)  # ... with its gradient by hand (kge/sparse.py)
     direct = optimiser.step_with if (penalty is None or hand is not None) and _fast_path(model, cfg) else None
+    work: dict[Any, Any] = {}  # the fast path's buffers, reused by every batch of this training
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
             res.stopped = "cancelled"
@@ -227,7 +228,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
             hi = min(lo + cfg.batch_size, n)
             soft = in_batch.soft(ep.teach[lo:hi]) if ep.teach is not None else None  # type: ignore[union-attr]
             if direct is not None:
-                loss, saved = fast.all_entities_ce(*_fast_inputs(model, ep, slice(lo, hi), cfg, obj), soft)
+                loss, saved = fast.all_entities_ce(*_fast_inputs(model, ep, slice(lo, hi), cfg, obj), soft, work)
                 grads = list(fast.all_entities_ce_grads(saved))
                 if hand is not None:
                     kl, d_grads = hand.value_and_grads(model)
@@ -236,7 +237,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
                             full[: part.shape[0]].add_(part)
                         loss = loss + kl
                 direct(grads)
-                total += loss.item() * (hi - lo)
+                total += float(loss) * (hi - lo)
                 continue
             if row_wise and hand_rows:
                 loss, grads_rows = sparse.rows_by_hand(model, ep, slice(lo, hi), cfg, g)

@@ -35,6 +35,7 @@ import torch
 from torch import nn
 
 Tables = dict[str, torch.Tensor]
+Work = dict[Any, Any]  # buffers a training keeps across its batches: see Model.fast_queries
 
 
 class Model(nn.Module):
@@ -92,13 +93,23 @@ class Model(nn.Module):
 
     # -- the fast path (models with ``has_fast_path``) ------------------------------------
     def fast_queries(self, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
-                     rq: torch.Tensor, tail: torch.Tensor | None, w: float) -> tuple[torch.Tensor, torch.Tensor | None, Any]:
+                     rq: torch.Tensor, tail: torch.Tensor | None, w: float,
+                     work: Work | None = None) -> tuple[torch.Tensor, torch.Tensor | None, Any]:
         """Without autograd: the tail queries ``q`` of ``(e, rq)`` (reciprocal: ``rq >= len(rel)``
         asks ``rel_inv``), the N3 of the rows the batch uses when ``w > 0`` (else None) — the
         query entities, the answers ``tail`` (single targets, or None) and the query relations,
         each counted once per query, as :meth:`penalty_rows` and :meth:`n3` measure them — and
-        what :meth:`fast_query_grads` needs."""
+        what :meth:`fast_query_grads` needs.
+
+        ``work``: a dict the caller keeps across batches whose step completes (gradients and
+        optimiser step) before the next call; a model may keep its buffers there and return
+        tensors in them, overwritten by the next call.  None: fresh tensors."""
         raise NotImplementedError(f"{type(self).__name__} has no fast path")
+
+    def fast_dq_out(self, saved: Any) -> torch.Tensor | None:
+        """A buffer of ``q``'s shape for the loss's gradient w.r.t. ``q`` to be written into
+        before :meth:`fast_query_grads` (None: the caller allocates it)."""
+        return None
 
     def fast_query_grads(self, d_ent: torch.Tensor, dq: torch.Tensor, saved: Any,
                          pen: float | torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

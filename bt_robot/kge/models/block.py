@@ -16,7 +16,7 @@ from typing import Any, ClassVar
 
 import torch
 
-from bt_robot.kge.models.base import Model
+from bt_robot.kge.models.base import Model, Work
 
 
 class BlockBilinear(Model):
@@ -72,38 +72,64 @@ class BlockBilinear(Model):
         return q
 
     def fast_queries(self, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
-                     rq: torch.Tensor, tail: torch.Tensor | None, w: float) -> tuple[torch.Tensor, torch.Tensor | None, Any]:
+                     rq: torch.Tensor, tail: torch.Tensor | None, w: float,
+                     work: Work | None = None) -> tuple[torch.Tensor, torch.Tensor | None, Any]:
         """See :meth:`Model.fast_queries`: the query rows gathered from ``cat([rel, rel_inv])``,
-        the block product, and N3 over ``cat([query entities, tails, query relations])``."""
-        rel_all = torch.cat([rel, rel_inv], 0)
-        ee, rr = ent.index_select(0, e), rel_all.index_select(0, rq)
-        q = self.tail_query_nograd(ee, rr)
-        n3v = x = coef = None
-        if w > 0:
-            x = torch.cat([ee, ent.index_select(0, tail), rr] if tail is not None else [ee, rr], 0)
-            n3v, coef = self.n3_parts(x)
-        return q, n3v, (e, rq, tail, ee, rr, x, coef, rel.shape[0], rel_inv.shape[0])
+        the block product, and N3 over ``cat([query entities, tails, query relations])``.
+
+        Every tensor is written into the buffers of a :class:`_Plan` (kept in ``work`` per batch
+        shape, so a training's batches reuse them and their views): the same kernels on the same
+        floats as the plain expressions, with no allocation and no view made per batch."""
+        B, R = e.shape[0], rel.shape[0]
+        key = ("block", B, R + rel_inv.shape[0], tail is not None, w > 0)
+        plan = work.get(key) if work is not None else None
+        if plan is None:
+            plan = _Plan(self, B, R, rel_inv.shape[0], tail is not None, w > 0, ent.dtype)
+            if work is not None:
+                work[key] = plan
+        torch.cat([rel, rel_inv], 0, out=plan.rel_all)
+        torch.index_select(ent, 0, e, out=plan.ee)
+        torch.index_select(plan.rel_all, 0, rq, out=plan.rr)
+        if plan.tl is not None:
+            torch.index_select(ent, 0, tail, out=plan.tl)  # type: ignore[arg-type]
+        plan.ee2.copy_(plan.ee)  # the partner rows of the gradients' block products: [rr; ee]
+        (hr, ha, hb), (rr, ra, rb), (qr, qa, qb) = plan.h_parts, plan.r_parts, plan.q_parts
+        if self.n_real:
+            torch.mul(hr, rr, out=qr)
+        if self.n_c:
+            torch.mul(ha, ra, out=qa).addcmul_(hb, rb, value=-1.0)
+            torch.mul(ha, rb, out=qb).addcmul_(hb, ra)
+        n3v = plan.n3() if w > 0 else None
+        return plan.q, n3v, (e, rq, tail, plan)
+
+    def fast_dq_out(self, saved: Any) -> torch.Tensor | None:
+        """See :meth:`Model.fast_dq_out`: the plan's query-gradient buffer (its views are made once)."""
+        return saved[3].dq
 
     def fast_query_grads(self, d_ent: torch.Tensor, dq: torch.Tensor, saved: Any,
                          pen: float | torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """See :meth:`Model.fast_query_grads`: the block product's transposes (:meth:`add_head_query_`)
-        and N3's ``3 x coef`` per row, added into the rows' gradients, then into the tables."""
-        e, rq, tail, ee, rr, x, coef, R, R_inv = saved
-        B = e.shape[0]
-        idx = e
-        if x is not None:
-            rows = coef.mul_(x).mul_(pen)  # the N3 gradient of each row of x (in coef's memory: read once)
-            if tail is not None:
-                idx = torch.cat([e, tail])
+        """See :meth:`Model.fast_query_grads`: N3's ``3 x coef`` per row, then the block
+        product's transposes (:meth:`add_head_query_`) of the query entity rows and of the
+        query relation rows in one set of kernels (the two stacked: ``head_query(dq, rr)`` and
+        ``head_query(dq, ee)``), added into the rows' gradients, then into the tables."""
+        e, rq, tail, plan = saved
+        rows = plan.rows
+        if plan.has_n3:
+            rows.mul_(plan.x).mul_(pen)  # the N3 gradient of each row of x (in coef's memory)
         else:
-            rows = ee.new_zeros(2 * B, ee.shape[1])
-        n_e = rows.shape[0] - B
-        self.add_head_query_(rows[:B], dq, rr)  # + d/d(query entity rows)
-        self.add_head_query_(rows[n_e:], dq, ee)  # + d/d(query relation rows)
-        d_ent.index_add_(0, idx, rows[:n_e])
-        d_rel = ee.new_zeros(R + R_inv, ee.shape[1])
-        d_rel.index_add_(0, rq, rows[n_e:])
-        return d_rel[:R], d_rel[R:]
+            rows.zero_()
+        out, partner = plan.out_parts, plan.partner_parts
+        t = plan.dq_parts if dq is plan.dq else self._parts(dq)
+        if self.n_real:
+            out[0].addcmul_(partner[0], t[0])
+        if self.n_c:
+            out[1].addcmul_(partner[1], t[1]).addcmul_(partner[2], t[2])
+            out[2].addcmul_(partner[1], t[2]).addcmul_(partner[2], t[1], value=-1.0)
+        d_ent.index_add_(0, torch.cat([e, tail]) if plan.has_n3 and tail is not None else e, rows[:plan.n_e])
+        d_rel = plan.d_rel
+        d_rel.zero_()
+        d_rel.index_add_(0, rq, rows[plan.n_e:])
+        return plan.d_rel_fwd, plan.d_rel_inv
 
     def head_query(self, t: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
         """p with ``score(h, r, t) = h . p`` for every h."""
@@ -153,3 +179,63 @@ class BlockBilinear(Model):
         for x in xs:
             total = total + self.n3_parts(x)[0]
         return total
+
+
+class _Plan:
+    """The buffers of :meth:`BlockBilinear.fast_queries` / ``fast_query_grads`` for one batch
+    shape, and their views, made once: ``X`` holds the gathered rows ``[ee; tails; rr; ee]``
+    (N3 reads ``x = [ee; tails; rr]``, the gradients' block products read ``[rr; ee]`` as
+    partners of the stacked ``[entity rows; relation rows]``)."""
+
+    def __init__(self, m: BlockBilinear, B: int, R: int, R_inv: int, tail: bool, n3: bool, dtype: torch.dtype) -> None:
+        D, a, c = m.dim, m.n_real, m.n_c
+        n_e = 2 * B if tail else B  # entity rows N3 measures: the query entities, then the tails
+        X = torch.empty(n_e + 2 * B, D, dtype=dtype)
+        self.has_n3 = n3
+        self.ee, self.rr, self.ee2 = X[:B], X[n_e:n_e + B], X[n_e + B:]
+        self.tl = X[B:n_e] if tail else None
+        self.x = X[:n_e + B]
+        self.h_parts, self.r_parts = m._parts(self.ee), m._parts(self.rr)
+        self.q = torch.empty(B, D, dtype=dtype)
+        self.q_parts = m._parts(self.q)
+        self.dq = torch.empty(B, D, dtype=dtype)
+        self.dq_parts = m._parts(self.dq)
+        self.rel_all = torch.empty(R + R_inv, D, dtype=dtype)
+        self.d_rel = torch.empty(R + R_inv, D, dtype=dtype)
+        self.d_rel_fwd, self.d_rel_inv = self.d_rel[:R], self.d_rel[R:]
+        nx = n_e + B
+        if n3:  # the gradient rows are written in the memory of N3's coef, [|x_r| | sm | sm]
+            self.rows = torch.empty(nx, D, dtype=dtype)
+            self.n_e = n_e
+            self.sq = torch.empty(nx, D, dtype=dtype)
+            self.x_r = m._parts(self.x)[0]
+            self.sq_parts, self.coef_parts = m._parts(self.sq), m._parts(self.rows)
+            self.t_r = torch.empty(nx, a, dtype=dtype)
+            self.m2 = torch.empty(nx, c, dtype=dtype)
+            self.t_c = torch.empty(nx, c, dtype=dtype)
+            stacked = self.rows.view(3, B, D)[0::2] if tail else self.rows.view(2, B, D)
+        else:
+            self.rows = torch.empty(2 * B, D, dtype=dtype)
+            self.n_e = B
+            stacked = self.rows.view(2, B, D)
+        self.out_parts = m._parts(stacked)
+        self.partner_parts = m._parts(X[n_e:].view(2, B, D))
+        self.a, self.c = a, c
+
+    def n3(self) -> torch.Tensor:
+        """:meth:`BlockBilinear.n3_parts` of ``x`` into the buffers: the value; coef in ``rows``."""
+        torch.mul(self.x, self.x, out=self.sq)
+        s_r, s_a, s_b = self.sq_parts
+        c_r, c_a, c_b = self.coef_parts
+        value = None
+        if self.a:
+            torch.abs(self.x_r, out=c_r)
+            value = torch.mul(s_r, c_r, out=self.t_r).sum()
+        if self.c:
+            torch.add(s_a, s_b, out=self.m2).add_(1e-12)
+            torch.sqrt(self.m2, out=c_a)
+            c_b.copy_(c_a)
+            cube = torch.mul(self.m2, c_a, out=self.t_c).sum()
+            value = cube if value is None else value + cube
+        assert value is not None  # dim >= 1
+        return value

@@ -21,7 +21,7 @@ from typing import Any, ClassVar
 import torch
 
 from bt_robot.kge.models import register
-from bt_robot.kge.models.base import Model
+from bt_robot.kge.models.base import Model, Work
 
 
 @register
@@ -59,8 +59,9 @@ class Rescal(Model):
 
     # -- the fast path ---------------------------------------------------------------------
     def fast_queries(self, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
-                     rq: torch.Tensor, tail: torch.Tensor | None, w: float) -> tuple[torch.Tensor, torch.Tensor | None, Any]:
-        """See :meth:`Model.fast_queries`: the queries sorted by relation, one ``H_r W_r`` per
+                     rq: torch.Tensor, tail: torch.Tensor | None, w: float,
+                     work: Work | None = None) -> tuple[torch.Tensor, torch.Tensor | None, Any]:
+        """See :meth:`Model.fast_queries` (``work`` unused): the queries sorted by relation, one ``H_r W_r`` per
         relation of the batch; N3 of a relation matrix counted once per query that uses it,
         computed on the table's own row while it is in cache (no gathered copy of the matrices)."""
         d, R = self.dim, rel.shape[0]
