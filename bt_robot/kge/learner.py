@@ -213,8 +213,10 @@ class ContinualLearner:
                 cur_valid = self._valid_seen
             v_ids = self._filter_ids(cur_valid)
             skipped = len(cur_valid) - v_ids.shape[0]
-            known = np.array(sorted(self._known.triples), dtype=np.int64).reshape(-1, 3)
-            filt = FilterIndex(np.concatenate([self._filter_ids(filter_triples), new, v_ids, known]))
+            filt = None  # without validation triples nothing is ranked: no filter to build
+            if v_ids.shape[0]:
+                known = np.array(sorted(self._known.triples), dtype=np.int64).reshape(-1, 3)
+                filt = FilterIndex(np.concatenate([self._filter_ids(filter_triples), new, v_ids, known]))
             nthreads = choose_threads(self.config, len(self.ent_vocab))
             if torch.get_num_threads() != nthreads:
                 with _THREAD_LOCK:
@@ -267,13 +269,15 @@ class ContinualLearner:
         names = self.ent_vocab.names
         k = self._known
         k.triples.update(map(tuple, ids.tolist()))
-        for r in np.unique(ids[:, 1]).tolist():
-            sel = ids[ids[:, 1] == r]
-            tails, heads = np.unique(sel[:, 2]).tolist(), np.unique(sel[:, 0]).tolist()
-            k.tails[r].update(tails)
-            k.heads[r].update(heads)
-            k.tail_kinds[r].update(kind_of(names[t]) for t in tails)
-            k.head_kinds[r].update(kind_of(names[h]) for h in heads)
+        ents_all = np.sort(ids[:, [0, 2]], axis=None)
+        kinds = {i: kind_of(names[i]) for i in ents_all[np.r_[True, ents_all[1:] != ents_all[:-1]]].tolist()}.__getitem__
+        for col, ents, ent_kinds in ((2, k.tails, k.tail_kinds), (0, k.heads, k.head_kinds)):
+            pairs = unique_rows(ids[:, [1, col]])  # (relation, entity), sorted: per relation ascending
+            cuts = (np.flatnonzero(pairs[1:, 0] != pairs[:-1, 0]) + 1).tolist()
+            rels, es = pairs[[0, *cuts], 0].tolist(), pairs[:, 1].tolist()
+            for r, lo, hi in zip(rels, [0, *cuts], [*cuts, len(es)]):
+                ents[r].update(es[lo:hi])
+                ent_kinds[r].update(map(kinds, es[lo:hi]))
 
     def forget(self, triples: Sequence[Triple]) -> int:
         """Retracted facts: no longer replayed or retrained by the continual strategy (what the

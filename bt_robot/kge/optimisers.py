@@ -120,6 +120,34 @@ class Adagrad(TableOptimiser):
         super().__init__(params, lr)
         for p in self.params:  # as torch.optim.Adagrad: state made at construction
             self.state[p] = {"step": _step_tensor(p), "sum": torch.zeros_like(p, memory_format=torch.preserve_format)}
+        self._pack_steps()
+
+    def _pack_steps(self) -> None:
+        """Make the tables' step counts (0-d, as torch keeps them) views of one tensor, so that a
+        step of every table counts with one kernel instead of ``_foreach_add_``'s one per table
+        (a float32 ``+ 1`` either way: the same counts)."""
+        steps = [self.state[p]["step"] for p in self.params]
+        self._steps: torch.Tensor | None = None
+        if steps and all(st.dim() == 0 and st.dtype == steps[0].dtype for st in steps):
+            self._steps = torch.stack(steps)
+            for i, p in enumerate(self.params):
+                self.state[p]["step"] = self._steps[i]
+        self._all_steps = [self.state[p]["step"] for p in self.params]
+
+    def load_state_dict(self, d: dict[str, Any]) -> None:
+        """Restore the state (see :meth:`TableOptimiser.load_state_dict`); the step counts packed again."""
+        super().load_state_dict(d)
+        self._pack_steps()
+
+    def _count(self, params: list[torch.Tensor]) -> list[torch.Tensor]:
+        """Add one to the step counts of ``params``; their count tensors, for the kernel."""
+        if self._steps is not None and len(params) == len(self.params) and all(
+                a is b for a, b in zip(params, self.params)):
+            self._steps.add_(1)
+            return self._all_steps
+        steps = [self.state[p]["step"] for p in params]
+        torch._foreach_add_(steps, 1)
+        return steps
 
     def step_rows(self, rows: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor]]) -> None:
         """One step that changes only the given rows: ``(table, row ids (unique), their
@@ -127,8 +155,7 @@ class Adagrad(TableOptimiser):
         dense step with a gradient that is zero elsewhere (whose rows a dense step leaves as
         they are: their sum gains 0, they move by 0)."""
         g = self.group
-        steps = [self.state[p]["step"] for p, _, _ in rows]
-        torch._foreach_add_(steps, 1)
+        steps = self._count([p for p, _, _ in rows])
         with torch.no_grad():
             for (p, ids, grad), step in zip(rows, steps):
                 if not ids.shape[0]:
@@ -143,8 +170,7 @@ class Adagrad(TableOptimiser):
 
     def _step(self, params: list[torch.Tensor], grads: list[torch.Tensor]) -> None:
         g = self.group
-        steps = [self.state[p]["step"] for p in params]
-        torch._foreach_add_(steps, 1)
+        steps = self._count(params)
         torch._fused_adagrad_(params, grads, [self.state[p]["sum"] for p in params], steps, lr=g["lr"],
                               lr_decay=g["lr_decay"], weight_decay=g["weight_decay"], eps=g["eps"],
                               maximize=g["maximize"], grad_scale=None, found_inf=None)

@@ -125,10 +125,10 @@ class BlockBilinear(Model):
         if self.n_c:
             out[1].addcmul_(partner[1], t[1]).addcmul_(partner[2], t[2])
             out[2].addcmul_(partner[1], t[2]).addcmul_(partner[2], t[1], value=-1.0)
-        d_ent.index_add_(0, torch.cat([e, tail]) if plan.has_n3 and tail is not None else e, rows[:plan.n_e])
+        d_ent.index_add_(0, torch.cat([e, tail]) if plan.has_n3 and tail is not None else e, plan.rows_ent)
         d_rel = plan.d_rel
         d_rel.zero_()
-        d_rel.index_add_(0, rq, rows[plan.n_e:])
+        d_rel.index_add_(0, rq, plan.rows_rel)
         return plan.d_rel_fwd, plan.d_rel_inv
 
     def head_query(self, t: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
@@ -218,6 +218,7 @@ class _Plan:
             self.rows = torch.empty(2 * B, D, dtype=dtype)
             self.n_e = B
             stacked = self.rows.view(2, B, D)
+        self.rows_ent, self.rows_rel = self.rows[:self.n_e], self.rows[self.n_e:]
         self.out_parts = m._parts(stacked)
         self.partner_parts = m._parts(X[n_e:].view(2, B, D))
         self.a, self.c = a, c
