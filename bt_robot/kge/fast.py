@@ -68,7 +68,7 @@ def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
         B, N = e.shape[0], ent.shape[0]
         hard = target.dim() == 1
         q, n3v, part = model.fast_queries(ent, rel, rel_inv, e, rq, target if hard else None, w, work)
-        logp = torch.log_softmax(torch.mm(q, ent.t()), 1)
+        logp = torch.log_softmax(torch.mm(q, _transposed(ent, work)), 1)
         ce: torch.Tensor | float
         if work is not None and not ls and soft is None and logp.dtype == torch.float32:
             ce = _value(logp.gather(1, target.view(-1, 1)).sum() if hard else (target * logp).sum(), n3v, B, w)
@@ -87,6 +87,17 @@ def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
             if work is not None:
                 ce = ce.item()
     return ce, (ent, target, q, logp, model, ls, w, soft, part, work)
+
+
+def _transposed(ent: torch.Tensor, work: Work | None) -> torch.Tensor:
+    """``ent.t()``, made once per table when the caller keeps ``work`` (the view follows the
+    table's in-place steps)."""
+    if work is None:
+        return ent.t()
+    hit = work.get("ent_t")
+    if hit is None or hit[0] is not ent:
+        hit = work["ent_t"] = (ent, ent.t())
+    return hit[1]
 
 
 def _value(picked: torch.Tensor, n3v: torch.Tensor | None, B: int, w: float) -> float:

@@ -102,6 +102,17 @@ def _fast_inputs(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGE
             penalty.fast_weight(cfg.reg_weight))
 
 
+def _fast_batches(model: Model, ep: Examples, bs: int, obj: Objective) -> tuple[
+        tuple[torch.Tensor, ...], tuple[torch.Tensor, ...], tuple[torch.Tensor, ...] | None]:
+    """An epoch's batches for the direct fast path: the query entities, query relations and
+    targets of each batch of ``bs`` as views (one split each rather than slices per batch);
+    targets None when they are built per batch (KvsAll without precomputed dense rows)."""
+    y = None
+    if not obj.training.kvsall or (ep.dense is not None and ep.dense.shape[1] == model.n_entities):
+        y = obj.training.fast_targets(model, ep, slice(None)).split(bs)
+    return ep.ent.split(bs), ep.rq.split(bs), y
+
+
 def batch_loss(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGEConfig,
                g: torch.Generator, soft: SoftTargets | None = None) -> torch.Tensor:
     """The loss of the queries ``idx`` (ids, or a slice of ``ex``), with its autograd graph.
@@ -205,6 +216,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
     hand_rows = row_wise and sparse.by_hand(model, cfg)  # ... with its gradient by hand (kge/sparse.py)
     direct = optimiser.step_with if (penalty is None or hand is not None) and _fast_path(model, cfg) else None
     work: dict[Any, Any] = {}  # the fast path's buffers, reused by every batch of this training
+    n3_weight = obj.penalty.fast_weight(cfg.reg_weight)
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
             res.stopped = "cancelled"
@@ -224,11 +236,17 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
         perm = torch.randperm(n, generator=g)
         ep = ex.permuted(perm if sel is None else sel[perm])  # batches are then slices (views) of ep
         total = 0.0
-        for lo in range(0, n, cfg.batch_size):
+        batches = _fast_batches(model, ep, cfg.batch_size, obj) if direct is not None else None
+        for i, lo in enumerate(range(0, n, cfg.batch_size)):
             hi = min(lo + cfg.batch_size, n)
             soft = in_batch.soft(ep.teach[lo:hi]) if ep.teach is not None else None  # type: ignore[union-attr]
             if direct is not None:
-                loss, saved = fast.all_entities_ce(*_fast_inputs(model, ep, slice(lo, hi), cfg, obj), soft, work)
+                assert batches is not None
+                e, rq, y = batches[0][i], batches[1][i], batches[2][i] if batches[2] is not None else None
+                if y is None:
+                    y = obj.training.fast_targets(model, ep, slice(lo, hi))
+                loss, saved = fast.all_entities_ce(model.ent, model.rel, model.rel_inv, e, rq, y, model,
+                                                   cfg.label_smoothing, n3_weight, soft, work)
                 grads = list(fast.all_entities_ce_grads(saved))
                 if hand is not None:
                     kl, d_grads = hand.value_and_grads(model)

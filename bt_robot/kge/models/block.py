@@ -7,7 +7,12 @@ A relation is a block-diagonal matrix of 1x1 real blocks and 2x2 blocks of the f
 ANALOGY half and half, ComplEx all complex, DistMult all real.
 
 Layout of an entity or relation row: ``[real (n_real) | complex re (n_c) | complex im (n_c)]``.
-These models have :mod:`bt_robot.kge.fast`'s hand-written gradient, for any split.
+These models have :mod:`bt_robot.kge.fast`'s hand-written gradient, for any split.  On a
+THOR_U-sized batch (128 queries, 200 floats, 209 entities) that step is bound by per-kernel
+overhead more than by arithmetic, so its tensors live in a :class:`_Plan` made once per batch
+shape: every buffer and every view of the block layout is made there, a batch only runs
+kernels into them (the same kernels on the same floats as the plain expressions:
+``bench/bench_kge_fingerprint.py`` finds every configuration bit for bit the same).
 """
 
 from __future__ import annotations
@@ -109,9 +114,12 @@ class BlockBilinear(Model):
     def fast_query_grads(self, d_ent: torch.Tensor, dq: torch.Tensor, saved: Any,
                          pen: float | torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """See :meth:`Model.fast_query_grads`: N3's ``3 x coef`` per row, then the block
-        product's transposes (:meth:`add_head_query_`) of the query entity rows and of the
-        query relation rows in one set of kernels (the two stacked: ``head_query(dq, rr)`` and
-        ``head_query(dq, ee)``), added into the rows' gradients, then into the tables."""
+        product's transposes added into the rows' gradients, then those into the tables.
+
+        ``tail_query(h, r)`` is linear in h and in r; its transposes are ``head_query(dq, r)``
+        (the query entities' gradient) and ``head_query(dq, h)`` (the query relations'), each
+        5 multiply-adds: the two are one set of 5 on the stacked ``[entity rows; relation
+        rows]`` with partners ``[rr; ee]`` and ``dq`` broadcast over the pair."""
         e, rq, tail, plan = saved
         rows = plan.rows
         if plan.has_n3:
@@ -136,21 +144,6 @@ class BlockBilinear(Model):
         tr, ta, tb = self._parts(t)
         rr, ra, rb = self._parts(r)
         return torch.cat([rr * tr, ra * ta + rb * tb, ra * tb - rb * ta], dim=-1)
-
-    def add_head_query_(self, out: torch.Tensor, t: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
-        """``out += head_query(t, r)`` in place, without autograd (5 fused multiply-adds).
-
-        ``tail_query(h, r)`` is linear in h and in r; its transposes are ``head_query(dq, r)``
-        and ``head_query(dq, h)``, so this also accumulates the gradients of a query vector."""
-        tr, ta, tb = self._parts(t)
-        rr, ra, rb = self._parts(r)
-        o_r, o_a, o_b = self._parts(out)
-        if self.n_real:
-            o_r.addcmul_(rr, tr)
-        if self.n_c:
-            o_a.addcmul_(ra, ta).addcmul_(rb, tb)
-            o_b.addcmul_(ra, tb).addcmul_(rb, ta, value=-1.0)
-        return out
 
     def n3_parts(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(N3 of the rows ``x``, ``coef``) with d N3 / dx = 3 x * coef: d|x|^3/dx = 3 x |x| (real
