@@ -102,3 +102,18 @@ def test_a_model_without_a_fast_path_trains_by_autograd(monkeypatch: pytest.Monk
     res = learner.learn_session(grid_graph("a"))
     assert res.loss[-1] < res.loss[0]
     assert learner.model.rel.grad is not None  # backward() ran (the fast path sets no .grad)
+
+
+@pytest.mark.parametrize("reciprocal", [True, False])
+def test_rescal_scores_without_a_graph_are_the_batched_forms(reciprocal: bool) -> None:
+    """Evaluation scores RESCAL by one matrix product per relation; the same scores (to float
+    rounding) as the batched ``h^T W_r`` / ``W_r t`` of every row; with a graph, the batched form."""
+    m = model_class("rescal")(30, 5, 8, reciprocal=reciprocal, generator=torch.Generator().manual_seed(0))
+    g = torch.Generator().manual_seed(1)
+    x, r = torch.randint(0, 30, (70,), generator=g), torch.randint(0, 5, (70,), generator=g)
+    with torch.no_grad():
+        for grouped, batched in ((m.score_tails, Model.score_tails), (m.score_heads, Model.score_heads)):
+            a, b = grouped(x, r), batched(m, x, r)
+            assert a.shape == (70, 30) and torch.allclose(a, b, rtol=1e-5, atol=1e-6)
+    m.score_heads(x, r).sum().backward()  # grad enabled: the autograd form, its gradient reaches the table
+    assert (m.rel_inv if reciprocal else m.rel).grad is not None
