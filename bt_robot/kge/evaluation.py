@@ -38,8 +38,9 @@ class RankSummary:
         if ranks.size == 0:
             nan = float("nan")
             return cls(nan, nan, nan, nan, nan, 0)
-        return cls(float(np.mean(1.0 / ranks)), float(np.mean(ranks)), float(np.mean(ranks <= 1)),
-                   float(np.mean(ranks <= 3)), float(np.mean(ranks <= 10)), int(ranks.size))
+        n = ranks.size  # each figure as np.mean computes it (a pairwise sum, then / n), without its overhead
+        return cls(float((1.0 / ranks).sum() / n), float(ranks.sum() / n), float(np.count_nonzero(ranks <= 1) / n),
+                   float(np.count_nonzero(ranks <= 3) / n), float(np.count_nonzero(ranks <= 10) / n), int(n))
 
 
 @dataclass
@@ -113,7 +114,10 @@ def _mask(scores: torch.Tensor, keys: Sequence[tuple[int, int]], index: Mapping[
             cols.extend(known)
     if rows:
         tgt = scores.gather(1, target.view(-1, 1)).clone()
-        scores[torch.tensor(rows), torch.tensor(cols)] = float("-inf")
+        # via numpy: torch.tensor of a long Python list is ~10x slower (most of an evaluation on THOR_U)
+        r_ids = torch.from_numpy(np.array(rows, dtype=np.int64))
+        c_ids = torch.from_numpy(np.array(cols, dtype=np.int64))
+        scores[r_ids, c_ids] = float("-inf")
         scores.scatter_(1, target.view(-1, 1), tgt)
 
 

@@ -54,3 +54,16 @@ def test_all_equal_scores_rank_as_random() -> None:
         m.ent.zero_()
     res = evaluate(m, np.array([[0, 0, 1]]), None, ["r"])
     assert res.ranks_tail.tolist() == [3.0]  # middle of 5, not 1
+
+
+def test_rank_summary_figures_are_numpy_means_bit_for_bit() -> None:
+    """RankSummary.of skips np.mean's overhead; its figures are np.mean's, bit for bit, as floats."""
+    from bt_robot.kge.evaluation import RankSummary
+
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        ranks = rng.integers(1, 300, int(rng.integers(1, 500))).astype(np.float64) + 0.5 * rng.integers(0, 2)
+        s = RankSummary.of(ranks)
+        want = [np.mean(1.0 / ranks), np.mean(ranks), np.mean(ranks <= 1), np.mean(ranks <= 3), np.mean(ranks <= 10)]
+        got = [s.mrr, s.mr, s.hits1, s.hits3, s.hits10]
+        assert got == [float(x) for x in want] and all(type(x) is float for x in got) and s.n == ranks.size

@@ -138,14 +138,15 @@ class Model(nn.Module):
     def score_tails(self, h: torch.Tensor, r: torch.Tensor, ent: torch.Tensor | None = None) -> torch.Tensor:
         """(B, n_entities) scores of (h, r, every entity)."""
         e = self.ent if ent is None else ent
-        return self.tail_query(e[h], self.rel[r]) @ e.T
+        return self.tail_query(e.index_select(0, h), self.rel.index_select(0, r)) @ e.T
 
     def score_heads(self, t: torch.Tensor, r: torch.Tensor, ent: torch.Tensor | None = None) -> torch.Tensor:
         """(B, n_entities) scores for (every entity, r, t): via r^-1 when reciprocal."""
         e = self.ent if ent is None else ent
+        rows = e.index_select(0, t)
         if self.reciprocal:
-            return self.tail_query(e[t], self.rel_inv[r]) @ e.T
-        return self.head_query(e[t], self.rel[r]) @ e.T
+            return self.tail_query(rows, self.rel_inv.index_select(0, r)) @ e.T
+        return self.head_query(rows, self.rel.index_select(0, r)) @ e.T
 
     def all_relations(self) -> torch.Tensor:
         """Forward rows then inverse rows: query index ``r + n_relations`` is ``r^-1``."""
