@@ -10,7 +10,6 @@ Optionally candidates are limited per relation (type-constrained evaluation).
 
 from __future__ import annotations
 
-from collections import defaultdict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -73,51 +72,51 @@ def fair_ranks(scores: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
 
 
 class FilterIndex:
-    """Known true triples indexed by (h, r) -> tails and (r, t) -> heads.
+    """Known true triples indexed by (h, r) -> tails and (r, t) -> heads, as sorted keys with
+    offsets into one array of answers per side (a batch's known answers are then found by one
+    ``searchsorted`` rather than a dict lookup per query).
 
     Built on first use (a training run without validation triples never ranks anything)."""
 
     def __init__(self, triples: np.ndarray) -> None:
         self._triples: np.ndarray | None = triples.reshape(-1, 3)
-        self._tails: dict[tuple[int, int], list[int]] = defaultdict(list)
-        self._heads: dict[tuple[int, int], list[int]] = defaultdict(list)
+        self._index: dict[Side, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._span = 1
 
     def _build(self) -> None:
         if self._triples is None:
             return
-        for h, r, t in unique_rows(self._triples).tolist():
-            self._tails[(h, r)].append(t)
-            self._heads[(r, t)].append(h)
+        trip = unique_rows(self._triples.astype(np.int64))  # sorted by (h, r, t)
+        self._span = int(trip.max()) + 1 if trip.size else 1
+        for side, (a, b, ans) in ((Side.TAIL, (0, 1, 2)), (Side.HEAD, (1, 2, 0))):
+            rows = trip if side is Side.TAIL else unique_rows(trip[:, [a, b, ans]])[:, [2, 0, 1]]
+            keys = rows[:, a] * self._span + rows[:, b]
+            cuts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+            self._index[side] = (keys[cuts], np.r_[cuts, keys.shape[0]], rows[:, ans])
         self._triples = None
 
-    @property
-    def tails(self) -> dict[tuple[int, int], list[int]]:
-        """(h, r) -> the known tails, ascending."""
+    def known(self, side: Side, first: np.ndarray, second: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(query row, known answer) pairs of the queries ``(first[i], second[i])``: (h, r) on the
+        tail side, (r, t) on the head side; each query's answers ascending."""
         self._build()
-        return self._tails
+        keys, offsets, answers = self._index.get(side, (np.zeros(0, dtype=np.int64),) * 3)
+        if not keys.shape[0]:
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        q = first.astype(np.int64) * self._span + second
+        pos = np.minimum(np.searchsorted(keys, q), keys.shape[0] - 1)
+        hit = (keys[pos] == q) & (second < self._span)  # an id past every known one has no answers
+        start = offsets[pos]
+        n = np.where(hit, offsets[pos + 1] - start, 0)
+        rows = np.repeat(np.arange(q.shape[0]), n)
+        within = np.arange(rows.shape[0]) - np.repeat(np.cumsum(n) - n, n)
+        return rows, answers[np.repeat(start, n) + within]
 
-    @property
-    def heads(self) -> dict[tuple[int, int], list[int]]:
-        """(r, t) -> the known heads, ascending."""
-        self._build()
-        return self._heads
 
-
-def _mask(scores: torch.Tensor, keys: Sequence[tuple[int, int]], index: Mapping[tuple[int, int], list[int]],
-          target: torch.Tensor) -> None:
-    rows: list[int] = []
-    cols: list[int] = []
-    for i, k in enumerate(keys):
-        known = index.get(k)
-        if known:
-            rows.extend([i] * len(known))
-            cols.extend(known)
-    if rows:
+def _mask(scores: torch.Tensor, rows: np.ndarray, cols: np.ndarray, target: torch.Tensor) -> None:
+    """Every known answer of each row to -inf except the row's target."""
+    if rows.shape[0]:
         tgt = scores.gather(1, target.view(-1, 1)).clone()
-        # via numpy: torch.tensor of a long Python list is ~10x slower (most of an evaluation on THOR_U)
-        r_ids = torch.from_numpy(np.array(rows, dtype=np.int64))
-        c_ids = torch.from_numpy(np.array(cols, dtype=np.int64))
-        scores[r_ids, c_ids] = float("-inf")
+        scores[torch.from_numpy(rows), torch.from_numpy(cols)] = float("-inf")
         scores.scatter_(1, target.view(-1, 1), tgt)
 
 
@@ -137,9 +136,9 @@ def rank_triples(model: Model, triples: np.ndarray, filt: FilterIndex | None,
         for side in Side:
             anchor, target = side.pick(h, t), side.pick(t, h)
             sc = side.pick(model.score_tails, model.score_heads)(anchor, r).clone()
-            keys = list(zip(h.tolist(), r.tolist())) if side is Side.TAIL else list(zip(r.tolist(), t.tolist()))
-            index = side.pick(filt.tails, filt.heads) if filt else {}
-            _mask(sc, keys, index, target)
+            if filt is not None:
+                hn, rn, tn = h.numpy(), r.numpy(), t.numpy()
+                _mask(sc, *filt.known(side, *((hn, rn) if side is Side.TAIL else (rn, tn))), target)
             allowed_by_rel = side.pick(candidates, head_candidates)
             if allowed_by_rel:
                 for i, rel in enumerate(r.tolist()):
@@ -155,15 +154,15 @@ def rank_triples(model: Model, triples: np.ndarray, filt: FilterIndex | None,
 
 def evaluate(model: Model, triples: np.ndarray, filt: FilterIndex | None, relation_names: Sequence[str],
              candidates: Mapping[int, torch.Tensor] | None = None,
-             head_candidates: Mapping[int, torch.Tensor] | None = None) -> Metrics:
-    """Metrics over both sides, each side and each relation."""
+             head_candidates: Mapping[int, torch.Tensor] | None = None, per_relation: bool = True) -> Metrics:
+    """Metrics over both sides, each side and (``per_relation``) each relation."""
     rh, rt = rank_triples(model, triples, filt, candidates, head_candidates)
     both = np.concatenate([rh, rt])
     m = Metrics(**vars(RankSummary.of(both)))
     m.head, m.tail = RankSummary.of(rh), RankSummary.of(rt)
     m.ranks_head, m.ranks_tail = rh, rt
     rel = triples[:, 1] if triples.size else np.zeros(0, dtype=np.int64)
-    for rid in sorted(set(rel.tolist())):
+    for rid in sorted(set(rel.tolist())) if per_relation else []:
         sel = rel == rid
         m.per_relation[relation_names[rid]] = RankSummary.of(np.concatenate([rh[sel], rt[sel]]))
     return m

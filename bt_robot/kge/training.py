@@ -289,7 +289,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
         if has_valid and epoch % cfg.eval_every == 0:
             model.eval()
             assert valid is not None
-            m = evaluate(model, valid, filt, names)
+            m = evaluate(model, valid, filt, names, per_relation=False)  # early stopping reads the totals
             res.valid_mrr.append(m.mrr)
             res.valid_hits10.append(m.hits10)
             msg += f"  valid MRR {m.mrr:.4f}  Hits@10 {m.hits10:.4f}"

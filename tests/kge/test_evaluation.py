@@ -39,6 +39,8 @@ def test_filtered_ranks_known() -> None:
     assert m_f.ranks_head.tolist() == [4.0]
     assert m_f.mrr == pytest.approx((1 / 1.5 + 1 / 4) / 2)
     assert m_f.per_relation["r"].n == 2
+    totals = evaluate(m, test, filt, ["r"], per_relation=False)  # what early stopping reads
+    assert totals.per_relation == {} and (totals.mrr, totals.hits10) == (m_f.mrr, m_f.hits10)
 
 
 def test_candidates_restrict() -> None:
@@ -67,3 +69,21 @@ def test_rank_summary_figures_are_numpy_means_bit_for_bit() -> None:
         want = [np.mean(1.0 / ranks), np.mean(ranks), np.mean(ranks <= 1), np.mean(ranks <= 3), np.mean(ranks <= 10)]
         got = [s.mrr, s.mr, s.hits1, s.hits3, s.hits10]
         assert got == [float(x) for x in want] and all(type(x) is float for x in got) and s.n == ranks.size
+
+
+def test_filter_index_finds_every_known_answer_of_each_query() -> None:
+    """FilterIndex.known: each query's known answers, ascending, on both sides; a query with an id
+    past every known one (or none known) gets none."""
+    from bt_robot.kge.triples import Side
+
+    rng = np.random.default_rng(3)
+    trip = np.stack([rng.integers(0, 9, 80), rng.integers(0, 3, 80), rng.integers(0, 9, 80)], 1)
+    filt = FilterIndex(trip)
+    known = {tuple(x) for x in trip.tolist()}
+    ents, rels = rng.integers(0, 12, 60), rng.integers(0, 5, 60)
+    for side, first, second in ((Side.TAIL, ents, rels), (Side.HEAD, rels, ents)):
+        rows, answers = filt.known(side, first, second)
+        got = list(zip(rows.tolist(), answers.tolist()))
+        want = [(i, x) for i in range(60) for x in range(9)
+                if ((int(first[i]), int(second[i]), x) if side is Side.TAIL else (x, int(first[i]), int(second[i]))) in known]
+        assert got == want and len(want) > 20
