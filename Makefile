@@ -20,7 +20,7 @@ help:
 	@echo "make lint   ruff on LINT_PATHS, mypy on TYPE_PATHS (the set-up installs both with the test extras)"
 	@echo "make bench  run the benchmarks (prints measured figures)"
 
-$(STAMP): pyproject.toml scripts/setup.sh scripts/setup-system.sh
+$(STAMP): pyproject.toml scripts/setup.sh scripts/setup-system.sh scripts/uv-excludes.txt
 	bash scripts/setup.sh
 	touch $(STAMP)
 
