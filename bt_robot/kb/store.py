@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 from collections.abc import Mapping, Sequence
@@ -185,6 +186,13 @@ class OxigraphBackend(Backend):
             self.lock.release()
 
 
+@functools.lru_cache(maxsize=512)
+def _prepare(text: str, namespaces: tuple):
+    from rdflib.plugins.sparql import prepareQuery
+
+    return prepareQuery(text, initNs=dict(namespaces))
+
+
 class MemoryBackend(Backend):
     """rdflib's in-memory store (tests, throwaway KBs): nothing is kept after the process ends."""
 
@@ -192,6 +200,19 @@ class MemoryBackend(Backend):
 
     def __init__(self) -> None:
         super().__init__(Dataset())
+
+    def select(self, text: str, bindings: Mapping) -> list[tuple]:
+        """Rows of a SELECT the KB itself runs, its text parsed once a process (rdflib's parser took
+        3/4 of a tree test's time, parsing the same few texts again and again)."""
+        return [tuple(row) for row in self.dataset.query(self._prepared(text), initBindings=dict(bindings))]
+
+    def ask(self, text: str, bindings: Mapping) -> bool:
+        """Whether an ASK the KB itself runs holds (its text parsed once a process)."""
+        return bool(self.dataset.query(self._prepared(text), initBindings=dict(bindings)).askAnswer)
+
+    def _prepared(self, text: str):
+        # what Graph.query does with a text, the same namespaces, kept for the next call
+        return _prepare(text, tuple(sorted(self.dataset.namespaces())))
 
     def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
         """Removes the (s, p-or-None, graph) patterns, then adds the quads (under the KB's lock)."""
