@@ -204,15 +204,16 @@ class MemoryBackend(Backend):
     def select(self, text: str, bindings: Mapping) -> list[tuple]:
         """Rows of a SELECT the KB itself runs, its text parsed once a process (rdflib's parser took
         3/4 of a tree test's time, parsing the same few texts again and again)."""
-        return [tuple(row) for row in self.dataset.query(self._prepared(text), initBindings=dict(bindings))]
+        return [tuple(row) for row in self._run(text, bindings)]
 
     def ask(self, text: str, bindings: Mapping) -> bool:
         """Whether an ASK the KB itself runs holds (its text parsed once a process)."""
-        return bool(self.dataset.query(self._prepared(text), initBindings=dict(bindings)).askAnswer)
+        return bool(self._run(text, bindings).askAnswer)
 
-    def _prepared(self, text: str):
-        # what Graph.query does with a text, the same namespaces, kept for the next call
-        return _prepare(text, tuple(sorted(self.dataset.namespaces())))
+    def _run(self, text: str, bindings: Mapping):
+        # what Graph.query does with a text (the same namespaces), the parsed query kept for the next call
+        prepared = _prepare(text, tuple(sorted(self.dataset.namespaces())))
+        return self.dataset.query(prepared, initBindings=dict(bindings))
 
     def write(self, deletes: Sequence[tuple], inserts: Sequence[tuple]) -> None:
         """Removes the (s, p-or-None, graph) patterns, then adds the quads (under the KB's lock)."""
