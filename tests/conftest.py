@@ -58,17 +58,17 @@ def chromium():
     close()
 
 
-# The files that take longest (`pytest --durations`, summed per file), longest first. On several
+# The files that take longest (`pytest --durations`, summed per file, from a whole `-n 2` run), longest first. On several
 # workers (`make test` runs `-n 2 --dist loadfile --no-loadscope-reorder`) each worker takes the
 # next file in collection order, so these go first: the long ones start at once, side by side, and
 # the many short files fill in behind them instead of a long one starting last.
 LONGEST_FIRST = (
-    "test_experiment_fleet.py", "test_fleet_ray.py", "tree/test_worth.py", "viz/test_browser.py",
-    "viz/test_browser_injection.py", "test_fleet.py", "test_exam.py", "test_long_run.py", "test_check.py",
-    "tree/test_every_answer.py", "test_faults.py", "viz/test_browser_graph.py", "test_web_human.py",
-    "kb/test_remote_writes.py",
-    "test_damaged_resume.py", "test_run_ends_early.py", "kb/test_remote_answers.py", "kge/test_commands.py",
-    "test_properties.py", "kb/test_durability.py",
+    "viz/test_browser.py", "test_fleet_ray.py", "test_experiment_fleet.py", "test_run_ends_early.py", "test_fleet.py",
+    "test_check.py", "test_exam.py", "test_damaged_resume.py", "viz/test_browser_injection.py", "test_long_run.py",
+    "kge/test_commands.py", "viz/test_browser_graph.py", "test_faults.py", "world/test_render_lazy.py",
+    "kb/test_remote_writes.py", "test_web_human.py", "kb/test_queries.py", "world/test_sim.py",
+    "kb/test_remote_answers.py", "test_reasoner.py", "kb/test_sparql_guard.py", "kb/test_sparql_safety.py",
+    "test_prior_cache.py", "test_properties.py", "test_report.py", "test_config_types.py",
 )
 
 
