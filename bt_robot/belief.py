@@ -52,6 +52,8 @@ tells their rate: ``estimate_rates`` leaves them at their prior's mean."""
 STATUSES = ("held", "doubted", "disbelieved", "retracted")
 RELIABILITY_FROM = ("all", "asked")
 """Which answers measure a person (``BeliefConfig.reliability_from``)."""
+HEDGES = ("weight", "learned")
+"""How a hedged answer counts (``BeliefConfig.hedges``)."""
 
 
 @dataclass(frozen=True)
@@ -62,8 +64,9 @@ class Claim:
     person: str
     holds: bool  # True: the person says the triple holds (a yes, or named its tail)
     group: str = "embedding"  # one of GROUPS: where the question's triple came from
-    weight: float = 1.0  # a hedged answer ("I think so") counts less
+    weight: float = 1.0  # a hedged answer ("I think so") counts less (``hedges = "weight"``)
     question_id: str | None = None
+    hedged: bool = False  # the answer was hedged ("I think so", "maybe")
 
 
 @dataclass(frozen=True)
@@ -89,7 +92,14 @@ class BeliefConfig:
     retract: float = 0.5  # retract a held one below it
     reject: float = 0.15  # disbelieve at or below it (not asked again)
     max_claims: int = 3  # answers asked about one triple at most
-    hedge_weight: float = 0.5  # the weight of a hedged answer
+    hedge_weight: float = 0.5  # the weight of a hedged answer (hedges = "weight")
+    # how a hedged answer counts: "weight" (its evidence times hedge_weight, for everyone), or
+    # "learned" (each person's hedged answers have two coins of their own, estimated from her
+    # hedged answers with her own coins, from all her answers, as their prior, hedge_prior
+    # pseudo-answers strong: a person whose hedges are as right as her plain answers is believed
+    # as much; one whose hedges are often wrong, less)
+    hedges: str = "learned"
+    hedge_prior: float = 16.0
     # Beta prior of each person's sensitivity and specificity: (agreeing, disagreeing) pseudo-answers
     reliability_prior: tuple[float, float] = (8.0, 1.0)
     # each group's base rate of truth as a Beta prior (pseudo-counts of true, false triples): its
@@ -124,6 +134,12 @@ class BeliefConfig:
             raise UnknownNameError("[belief] reliability_from", self.reliability_from, RELIABILITY_FROM)
         if not 0.0 <= self.plausible_share < 1.0:
             raise UserError(f"[belief] plausible_share must be in [0, 1), got {self.plausible_share}")
+        if self.hedges not in HEDGES:
+            from bt_robot.errors import UnknownNameError
+
+            raise UnknownNameError("[belief] hedges", self.hedges, HEDGES)
+        if self.hedge_prior <= 0.0:
+            raise UserError(f"[belief] hedge_prior must be > 0, got {self.hedge_prior}")
         if not 0.0 < self.hedge_weight <= 1.0:
             raise UserError(f"[belief] hedge_weight must be in (0, 1], got {self.hedge_weight}")
         for g in self.group_prior:
@@ -255,6 +271,10 @@ class BeliefModel:
         # the answers that measure the people: all, or all but the lone named tails
         wc = w if cfg.reliability_from == "all" else \
             w * (gold | (np.bincount(task, minlength=n_t) > 1) | ~fixed[tgroup])[task]
+        learned = cfg.hedges == "learned"
+        hedged = np.array([c.hedged for c in self.claims]) if learned else np.zeros(len(self.claims), dtype=bool)
+        hw = wc * hedged  # the answers that measure her hedged answers' coins (all measure her own)
+        k = cfg.hedge_prior
         for _ in range(cfg.iterations):
             # M: each person's two coins (and each group's rate) with their Beta priors
             m = mu[task]
@@ -262,14 +282,23 @@ class BeliefModel:
                 (ra + rb + np.bincount(who, wc * m, minlength=n_p))
             spec = (ra + np.bincount(who, wc * (1 - m) * (1 - says), minlength=n_p)) / \
                 (ra + rb + np.bincount(who, wc * (1 - m), minlength=n_p))
+            if learned:  # her hedged answers' coins, her own (from all her answers) as their prior
+                sens_h = (k * sens + np.bincount(who, hw * m * says, minlength=n_p)) / \
+                    (k + np.bincount(who, hw * m, minlength=n_p))
+                spec_h = (k * spec + np.bincount(who, hw * (1 - m) * (1 - says), minlength=n_p)) / \
+                    (k + np.bincount(who, hw * (1 - m), minlength=n_p))
+                c_sens = np.where(hedged, sens_h[who], sens[who])
+                c_spec = np.where(hedged, spec_h[who], spec[who])
+            else:
+                c_sens, c_spec = sens[who], spec[who]
             if cfg.estimate_rates:
                 free = ~gold
                 rate = (ga + np.bincount(tgroup[free], mu[free], minlength=len(group_names))) / \
                     (ga + gb + np.bincount(tgroup[free], minlength=len(group_names)))
                 rate = np.where(fixed, ga / (ga + gb), np.clip(rate, 1e-3, 1 - 1e-3))
             # E: each triple's posterior from its group's rate and the claims' likelihoods
-            ll_true = np.log(np.where(says == 1, sens[who], 1 - sens[who])) * w
-            ll_false = np.log(np.where(says == 1, 1 - spec[who], spec[who])) * w
+            ll_true = np.log(np.where(says == 1, c_sens, 1 - c_sens)) * w
+            ll_false = np.log(np.where(says == 1, 1 - c_spec, c_spec)) * w
             lo = np.log(rate[tgroup]) - np.log1p(-rate[tgroup])
             lo = lo + np.bincount(task, ll_true - ll_false, minlength=n_t)
             new_mu = np.where(gold, 1.0, 1.0 / (1.0 + np.exp(-np.clip(lo, -50, 50))))
@@ -284,8 +313,9 @@ class BeliefModel:
 
 
 def hedge_weight(hedged: bool, config: BeliefConfig) -> float:
-    """The weight of an answer: ``config.hedge_weight`` when hedged, else 1."""
-    return config.hedge_weight if hedged else 1.0
+    """The weight of an answer: ``config.hedge_weight`` when hedged and hedges count by weight,
+    else 1 (learned hedges count through their own coins)."""
+    return config.hedge_weight if hedged and config.hedges == "weight" else 1.0
 
 
-__all__ = ["BeliefConfig", "BeliefModel", "Claim", "GROUPS", "NAMED", "RELIABILITY_FROM", "Reliability", "STATUSES", "hedge_weight"]
+__all__ = ["BeliefConfig", "BeliefModel", "Claim", "GROUPS", "HEDGES", "NAMED", "RELIABILITY_FROM", "Reliability", "STATUSES", "hedge_weight"]

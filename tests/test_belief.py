@@ -184,3 +184,49 @@ def test_the_new_settings_are_checked():
         BeliefConfig(reliability_from="checked").check()
     with pytest.raises(UserError, match="plausible_share"):
         BeliefConfig(plausible_share=1.0).check()
+
+
+def test_learned_hedges_believe_a_person_whose_hedges_are_as_right_as_her_plain_answers():
+    from bt_robot.belief import hedge_weight
+
+    gold = [(f"g{i}.o", "HasMat", "glass.m") for i in range(12)]
+    model = BeliefModel()
+    model.set_gold(gold)
+    for i, t in enumerate(gold):  # right about what the robot knows, hedged or not
+        model.add(Claim(t, "ana", True, "open", hedged=i % 2 == 0), fit=False)
+    plain, hedged = ("mug.o", "ObjUsedTo", "pour.a"), ("cup.o", "ObjUsedTo", "pour.a")
+    model.add(Claim(plain, "ana", True, "open"), fit=False)
+    model.add(Claim(hedged, "ana", True, "open", hedged=True))
+    assert model.belief(hedged) == pytest.approx(model.belief(plain), abs=0.01)
+    assert model.status(hedged, held=False) == "held"
+    # the fixed weight instead: the same hedged answer is doubted
+    weighed = BeliefModel(BeliefConfig(hedges="weight"))
+    weighed.set_gold(gold)
+    for c in model.claims:
+        weighed.add(Claim(c.triple, c.person, c.holds, c.group, hedge_weight(c.hedged, weighed.config),
+                          hedged=c.hedged), fit=False)
+    weighed.fit()
+    assert weighed.belief(hedged) < model.belief(hedged) - 0.02
+    assert hedge_weight(True, BeliefConfig()) == 1.0 and hedge_weight(True, BeliefConfig(hedges="weight")) == 0.5
+
+
+def test_learned_hedges_weigh_less_for_a_person_whose_hedges_are_often_wrong():
+    gold = [(f"g{i}.o", "HasMat", "glass.m") for i in range(24)]
+    model = BeliefModel()
+    model.set_gold(gold)
+    for i, t in enumerate(gold):  # plain answers right; hedged ones wrong one time in two
+        hedged = i % 2 == 0
+        model.add(Claim(t, "bo", not (hedged and i % 4 == 0), "open", hedged=hedged), fit=False)
+    plain, hedged = ("mug.o", "ObjUsedTo", "pour.a"), ("cup.o", "ObjUsedTo", "pour.a")
+    model.add(Claim(plain, "bo", True, "embedding"), fit=False)
+    model.add(Claim(hedged, "bo", True, "embedding", hedged=True))
+    assert model.belief(hedged) < model.belief(plain) - 0.05
+
+
+def test_the_hedges_setting_is_checked():
+    from bt_robot.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="hedges"):
+        BeliefConfig(hedges="ignored").check()
+    with pytest.raises(UserError, match="hedge_prior"):
+        BeliefConfig(hedge_prior=0.0).check()

@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from bt_robot.belief import BeliefConfig, BeliefModel, Claim
+from bt_robot.belief import BeliefConfig, BeliefModel, Claim, hedge_weight
 from bt_robot.kb.records import HUMAN_SOURCES, BeliefRow
 from bt_robot.vocabulary import BeliefStatus, Group, Source
 
@@ -166,7 +166,8 @@ class Beliefs:
                 t = (qa.head, qa.relation, tail)
                 group = qa.group if tail == qa.tail else (qa.named_group or Group.OPEN)
                 self.model.add(Claim(t, qa.person or "?", holds, group or Group.EMBEDDING,
-                                     self.config.hedge_weight if qa.hedged else 1.0, qa.question_id), fit=False)
+                                     hedge_weight(bool(qa.hedged), self.config), qa.question_id, bool(qa.hedged)),
+                               fit=False)
                 self.asked += 1
                 self._last_claim[t] = self.asked
         self.model.fit()
@@ -208,10 +209,10 @@ class Beliefs:
             seen = seen_tails(positive[0], positive[1])
             if seen and positive[2] not in seen:
                 j.contradiction = ", ".join(sorted(seen))
-                claims = [Claim(c.triple, c.person, c.holds, Group.CONTRADICTED, c.weight, c.question_id)
+                claims = [Claim(c.triple, c.person, c.holds, Group.CONTRADICTED, c.weight, c.question_id, c.hedged)
                           if c.triple == positive and c.group in NAMED_GROUPS else c for c in claims]
             elif seen and positive[2] in seen:
-                claims = [Claim(c.triple, c.person, c.holds, Group.EXPERIENCE, c.weight, c.question_id)
+                claims = [Claim(c.triple, c.person, c.holds, Group.EXPERIENCE, c.weight, c.question_id, c.hedged)
                           if c.triple == positive and c.group in NAMED_GROUPS else c for c in claims]
         for c in claims:
             self.asked += 1

@@ -236,7 +236,7 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
     drink and to pour"): each a claim, each believed one a fact of its own with the answer's
     provenance, in the same write; the dialogue memory reads the answer by ``fact``, its first.
     """
-    from bt_robot.belief import Claim
+    from bt_robot.belief import Claim, hedge_weight
     from bt_robot.kb import QA, Fact
     from bt_robot.tree.dialogue import Answer
 
@@ -264,10 +264,10 @@ def store_answer(ctx: RobotContext, question, answer_text: str | None, outcome: 
             opened = Group.UNLIKELY
     named_group = opened if fact is not None and (asked_group is None or fact[2] != question.tail) else None
     if ctx.beliefs is not None and pairs:
-        weight = ctx.beliefs.config.hedge_weight if hedged else 1.0
+        weight = hedge_weight(hedged, ctx.beliefs.config)
         claims = [Claim((question.head, question.relation, tail), person, holds,
                         (asked_group or Group.EMBEDDING) if tail == question.tail and asked_group else opened,
-                        weight, question.id) for tail, holds in pairs]
+                        weight, question.id, hedged) for tail, holds in pairs]
         # a place it was seen at that the robot already holds does not contradict another one
         # named ("what else does the alarm clock go on, besides the side table?" where it saw one
         # on the side table): only the sightings the KB does not yet hold speak against a name
