@@ -149,3 +149,24 @@ def gain(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Opt
     asks = [dataclasses.replace(o, ask=ask_for(ctx, o.relation.name, bool(o.known), guess_group(ctx, det, o)))
             for o in options]
     return max(asks, key=lambda o: (o.ask.value if o.ask else 0.0, -_asked(ctx, head, o), ctx.rng.random()))
+
+
+@relation_rule("oracle")
+def oracle(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
+    """A bound, not a rule to use: asks only where the simulated person knows a tail the robot does not (it reads her truth)."""
+    import dataclasses
+
+    from bt_robot.tree.worth import Ask
+    from bt_robot.vocabulary import QuestionKind
+
+    truth = getattr(ctx.human, "truth", None)
+    if truth is None:  # only a simulated person has a truth: the gain rule, then
+        return gain(ctx, head, det, options)
+
+    def findable(o: Option) -> float:  # a tail she knows that the robot does not, nor has been told
+        told = ctx.beliefs.claimed if ctx.beliefs is not None else (lambda t: False)
+        left = {t for t in truth.tails(head, o.relation.name) - o.known if not told((head, o.relation.name, t))}
+        return 1.0 if left else 0.0
+
+    asks = [dataclasses.replace(o, ask=Ask(QuestionKind.OPEN, findable(o), findable(o), 0.0)) for o in options]
+    return max(asks, key=lambda o: (o.ask.value if o.ask else 0.0, -_asked(ctx, head, o), ctx.rng.random()))

@@ -8,7 +8,8 @@ from the KB's answers on resume), never the simulated person's truth:
 - ``pays``: the share of open questions about this relation that named a tail new to the robot,
   kept apart by whether a tail of (class, relation) was known when asked (where one is known, a
   relation with one tail a class, such as a material, has nothing left to teach; where none is,
-  a relation the household's people rarely speak of has nothing to teach either);
+  a relation the household's people rarely speak of has nothing to teach either; kept by how
+  many were known, none, one, two or more, it changed nothing on tuning seeds 1-6: docs/robot.md);
 - ``confirm``: the share of yes/no guesses of the guess's group (experience, embedding) that a
   person confirmed.
 
@@ -106,6 +107,8 @@ def worth_asking(ctx: RobotContext, value: float) -> bool:
     look = int(ctx.counters.get("looks", 0))
     passed = ctx.passed_over
     passed.recent = [(at, v) for at, v in passed.recent if at > look - places]
+    if value <= 0.0:  # nothing at all to expect (the oracle bound's questions without a new tail)
+        return False
     if value >= float(ctx.config.ask_worth):
         passed.since = None
         return True

@@ -65,3 +65,16 @@ def test_uncertain_asks_where_the_embedding_leaves_most_belief_spread_over_open_
     dists["HasMat"] = {"glass.m": 0.9, "metal.m": 0.05, "wood.m": 0.05}
     dists["ObjUsedTo"] = {"pour.a": 0.2, "drink.a": 0.4, "stow.a": 0.4}
     assert RELATION_RULES["uncertain"](ctx, "mug.o", None, opts).relation.name == "ObjUsedTo"
+
+
+def test_the_oracle_bound_asks_only_where_the_simulated_person_knows_a_new_tail(make_robot):
+    from bt_robot.hri.truth import HouseholdTruth
+
+    ctx, _, _ = make_robot(FakeWorld([]), ScriptedHuman([]))
+    opts = [Option(ctx.ontology.relation("HasMat"), {"glass.m"}, ["metal.m"]),
+            Option(ctx.ontology.relation("ObjUsedTo"), set(), ["pour.a"])]
+    ctx.human.truth = HouseholdTruth.from_triples([("mug.o", "HasMat", "glass.m"), ("mug.o", "ObjUsedTo", "drink.a")])
+    pick = RELATION_RULES["oracle"](ctx, "mug.o", None, opts)
+    assert pick.relation.name == "ObjUsedTo" and pick.ask is not None and pick.ask.value == 1.0
+    ctx.human.truth = HouseholdTruth.from_triples([("mug.o", "HasMat", "glass.m")])  # nothing new anywhere
+    assert all(RELATION_RULES["oracle"](ctx, "mug.o", None, [o]).ask.value == 0.0 for o in opts)
