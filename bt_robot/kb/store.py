@@ -397,7 +397,11 @@ def log_damage(path: Path) -> str | None:
     n, pos, open_fragment = len(data), 0, False
     while pos < n:
         left = WAL_BLOCK - pos % WAL_BLOCK
-        if left < 7:  # a block's trailer: zeros
+        # a block's trailer: zeros where a header would not fit (under 7 bytes), and zeros to
+        # the block's end where one of 7-10 bytes would (seen in a real run's WAL: 7 zero bytes
+        # before a block's end, then the next record in the next block; a recyclable record's
+        # header is 11 bytes, and no record header is all zeros)
+        if left < 7 or (left < 11 and not data[pos:pos + left].strip(b"\0")):
             pos += left
             continue
         if n - pos < 7:
