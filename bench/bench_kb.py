@@ -165,7 +165,7 @@ def main() -> None:
                           f"{rate:,.0f} triples/s", flush=True)
                     reps = args.reps if (store == "oxigraph" or size <= 100_000) else max(5, args.reps // 10)
                     used = {o.location for o in obs}  # a small KB has not seen every location: ask about seen ones
-                    lat = queries(kb, random.Random(1), instances, [l for l in locations if l[0] in used], reps)
+                    lat = queries(kb, random.Random(1), instances, [loc for loc in locations if loc[0] in used], reps)
                     for name, ms in lat.items():
                         print(f"[{size:>9,} triples] {store:8s} {name:28s} median {ms:9.3f} ms  ({reps} runs)", flush=True)
                     results[(store, size)] = {"rate": rate, "lat": lat, "reps": reps}
