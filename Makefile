@@ -8,9 +8,9 @@ PYTHON := $(VENV)/bin/python
 # would start them last). The timing-bound tests wait for events, not fixed sleeps, so they hold
 # under that load. PYTEST_ARGS= (empty) runs the suite serially.
 PYTEST_ARGS ?= -n 2 --dist loadfile --no-loadscope-reorder
-# what `make lint` checks (run by .ci/run before the tests): ruff on the package and its tests,
+# what `make lint` checks (run by .ci/run before the tests): ruff on the package, its tests and benchmarks,
 # mypy on the package
-LINT_PATHS := bt_robot tests
+LINT_PATHS := bt_robot tests bench
 TYPE_PATHS := bt_robot
 
 .PHONY: run test lint setup bench clean-venv help
