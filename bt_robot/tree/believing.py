@@ -22,7 +22,7 @@ answer, as before this module existed. Add one with::
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import ClassVar
 
 from bt_robot.belief import BeliefConfig, BeliefModel, Claim, hedge_weight
@@ -209,11 +209,11 @@ class Beliefs:
             seen = seen_tails(positive[0], positive[1])
             if seen and positive[2] not in seen:
                 j.contradiction = ", ".join(sorted(seen))
-                claims = [Claim(c.triple, c.person, c.holds, Group.CONTRADICTED, c.weight, c.question_id, c.hedged)
-                          if c.triple == positive and c.group in NAMED_GROUPS else c for c in claims]
+                claims = [replace(c, group=Group.CONTRADICTED) if c.triple == positive and c.group in NAMED_GROUPS
+                          else c for c in claims]
             elif seen and positive[2] in seen:
-                claims = [Claim(c.triple, c.person, c.holds, Group.EXPERIENCE, c.weight, c.question_id, c.hedged)
-                          if c.triple == positive and c.group in NAMED_GROUPS else c for c in claims]
+                claims = [replace(c, group=Group.EXPERIENCE) if c.triple == positive and c.group in NAMED_GROUPS
+                          else c for c in claims]
         for c in claims:
             self.asked += 1
             self._last_claim[c.triple] = self.asked

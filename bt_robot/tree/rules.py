@@ -163,10 +163,11 @@ def oracle(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> O
     if truth is None:  # only a simulated person has a truth: the gain rule, then
         return gain(ctx, head, det, options)
 
+    told = ctx.beliefs.claimed if ctx.beliefs is not None else (lambda t: False)
+
     def findable(o: Option) -> float:  # a tail she knows that the robot does not, nor has been told
-        told = ctx.beliefs.claimed if ctx.beliefs is not None else (lambda t: False)
-        left = {t for t in truth.tails(head, o.relation.name) - o.known if not told((head, o.relation.name, t))}
+        left = [t for t in truth.tails(head, o.relation.name) - o.known if not told((head, o.relation.name, t))]
         return 1.0 if left else 0.0
 
-    asks = [dataclasses.replace(o, ask=Ask(QuestionKind.OPEN, findable(o), findable(o), 0.0)) for o in options]
+    asks = [dataclasses.replace(o, ask=Ask(QuestionKind.OPEN, v, v, 0.0)) for o in options for v in (findable(o),)]
     return max(asks, key=lambda o: (o.ask.value if o.ask else 0.0, -_asked(ctx, head, o), ctx.rng.random()))
