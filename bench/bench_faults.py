@@ -5,7 +5,8 @@ Each kill is aimed at one phase (taken in turn from a shuffled list, so every ph
 share), at a random moment inside it:
 
 * ``startup``: a random time after the process started, before it prints its "run ..." line
-  (imports, KB open, prior, model load);
+  (imports, KB open, prior, model load): a random 5-95 % of the shortest start-up seen so far in
+  this benchmark (1.5 s before any was seen), so the kill lands in start-up however fast it is;
 * ``asking``: a random 0-40 ms after one of its question lines (the next question is being posed
   and answered: the simulated person takes 2-8 ticks);
 * ``writing``: the moment the KB's RocksDB write-ahead log grows (a write just went in, before the
@@ -18,15 +19,17 @@ After the last kill the run is resumed to its end and ``bt-robot check`` runs. F
 for the first three):
 
 * facts lost: facts the run's output said it stored (``stored=(h, r, t)``, printed only after the
-  KB's write returned) that the KB does not hold at the end; measured against the printed lines,
-  not against the KB;
+  KB's write returned) that the KB does not hold at the end, and that the belief model did not
+  retract (a retraction is written in the same atomic write as the answer that caused it, and the
+  belief graph keeps the triple's row with status ``retracted``); measured against the printed
+  lines, not against the KB's facts. Retracted facts are counted apart;
 * facts doubled: facts printed as newly stored more than once, plus fact records the check finds
   doubled;
 * answers merged: answer records the check finds holding two questions or answers;
 * answers re-asked: yes/no questions about the same (head, relation, guess) stored more than once
   (an answer whose write a kill cut off is not stored, so its question can come again).
 
-Usage: .venv/bin/python bench/bench_faults.py [--kills 20] [--seed 0] [--keep DIR]
+Usage: .venv/bin/python bench/bench_faults.py [--kills 20] [--seed 0] [--sessions 20] [--scene default] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -98,7 +101,8 @@ def run_once(args: list[str], phase: str | None, state: dict, rng: random.Random
     p = Process(args, log)
     started = False
     armed_at: float | None = None  # a kill time, once the phase's trigger was seen
-    startup_delay = rng.uniform(0.2, 9.0)
+    seen = state.setdefault("startup_seconds", [])
+    startup_delay = rng.uniform(0.05, 0.95) * (min(seen) if seen else 1.5)
     asking_after = rng.randint(1, 4)
     questions = 0
     wal = None
@@ -115,6 +119,8 @@ def run_once(args: list[str], phase: str | None, state: dict, rng: random.Random
                     p.proc.wait()
                     return {"phase": phase, "landed": "exited", "rc": p.proc.returncode, "seconds": now - p.t0}
                 if STARTED.match(line):
+                    if not started:
+                        seen.append(now - p.t0)
                     started = True
                 m = STORED.match(line)
                 if m:
@@ -190,10 +196,11 @@ def kb_figures(run_dir: Path) -> dict:
         warnings.simplefilter("ignore")
         with KnowledgeBase.open(run_dir / "kb", create=False, read_only=True) as kb:
             facts = set(kb.general_facts(sources=["human-confirmed", "human-corrected"]))
+            retracted = {row.triple for row in kb.beliefs() if row.status == "retracted"}
             answers = kb.answers()
             session = kb.current_session
     asks = Counter((a.head, a.relation, a.tail) for a in answers if a.kind == "yes_no")
-    return {"facts": facts, "answers": len(answers), "re_asked": sum(n - 1 for n in asks.values() if n > 1),
+    return {"facts": facts, "retracted": retracted, "answers": len(answers), "re_asked": sum(n - 1 for n in asks.values() if n > 1),
             "session": session}
 
 
@@ -235,14 +242,16 @@ def bench(kills: int, seed: int, sessions: int, facts_per_session: int, run_dir:
     c = check(run_dir)
     kbf = kb_figures(run_dir)
     printed = Counter(state["stored"])  # (head, relation, tail, source): one record per source by design
-    lost = sorted({f[:3] for f in printed} - kbf["facts"])
+    gone = {f[:3] for f in printed} - kbf["facts"]
+    retracted = sorted(gone & kbf["retracted"])
+    lost = sorted(gone - kbf["retracted"])
     doubled_log = sum(n - 1 for n in printed.values() if n > 1)
     return {
         "kills": len([e for e in events if e["rc"] == -9]),
         "landed": Counter(e["landed"] for e in events if e["rc"] == -9),
         "final_rc": final["rc"], "sessions_done": kbf["session"] - 1,
         "facts_printed": len({f[:3] for f in printed}), "facts_in_kb": len(kbf["facts"]),
-        "facts_lost": len(lost), "lost": lost,
+        "facts_lost": len(lost), "lost": lost, "facts_retracted": len(retracted), "retracted": retracted,
         "facts_doubled": doubled_log + c.get("doubled", 0),
         "answers_merged": c.get("merged"), "provenance_problems": c.get("provenance"),
         "sessions_problems": c.get("sessions"),
@@ -257,8 +266,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--kills", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--sessions", type=int, default=10)
+    ap.add_argument("--sessions", type=int, default=20)
     ap.add_argument("--facts-per-session", type=int, default=4)
+    # the small scene has about 30 facts to teach: its run ends its sessions early, before 20 kills
+    ap.add_argument("--scene", default="default", help="the scene (default: the apartment)")
     ap.add_argument("--keep", type=Path, help="keep the run directory here (default: a temporary one, removed)")
     ap.add_argument("--json", type=Path, help="also write the figures as JSON here")
     a = ap.parse_args(argv)
@@ -267,14 +278,15 @@ def main(argv: list[str] | None = None) -> int:
     if run_dir.exists():
         shutil.rmtree(run_dir)
     try:
-        res = bench(a.kills, a.seed, a.sessions, a.facts_per_session, run_dir, tmp / "output.log")
+        res = bench(a.kills, a.seed, a.sessions, a.facts_per_session, run_dir, tmp / "output.log", scene=a.scene)
     finally:
         if a.keep is None:
             shutil.rmtree(tmp, ignore_errors=True)
     print(f"\n{res['kills']} SIGKILLs ({', '.join(f'{k} {n}' for k, n in sorted(res['landed'].items()))}), "
           f"resumed after each; the run then finished with status {res['final_rc']} after session "
           f"{res['sessions_done']}; {res['wall_seconds']} s wall")
-    print(f"facts lost      {res['facts_lost']}  (of {res['facts_printed']} printed as stored; KB holds {res['facts_in_kb']})")
+    print(f"facts lost      {res['facts_lost']}  (of {res['facts_printed']} printed as stored; KB holds {res['facts_in_kb']}; "
+          f"{res['facts_retracted']} retracted by the belief model)")
     print(f"facts doubled   {res['facts_doubled']}")
     print(f"answers merged  {res['answers_merged']}  (provenance problems {res['provenance_problems']}, "
           f"sessions/checkpoint problems {res['sessions_problems']})")
