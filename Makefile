@@ -37,7 +37,7 @@ lint: $(STAMP)
 	$(PYTHON) -m mypy $(TYPE_PATHS)
 
 bench: $(STAMP)
-	$(PYTHON) -m pip install --quiet -e ".[bench]"
+	BT_ROBOT_EXTRAS=test,bench bash scripts/setup.sh   # the set-up's own path (uv), PyKEEN added
 	for b in bench/bench_*.py; do $(PYTHON) $$b || exit 1; done
 
 clean-venv:

@@ -6,7 +6,9 @@
 # machine's disk (pip's find-links, /opt/wheels here): uv downloads and unpacks in parallel, which
 # took the install from about 105 s (pip: torch, then the package, then the opencv swap) to about
 # 50 s on a cold cache (docs/robot.md, "Set-up and suite timing"). Elsewhere pip does it as before.
-# BT_ROBOT_INSTALLER=pip forces the pip path.
+# BT_ROBOT_INSTALLER=pip forces the pip path. BT_ROBOT_EXTRAS (default "test") names the package's
+# extras to install: `make bench` sets "test,bench" (PyKEEN for the comparisons), through this same
+# path, so that opencv-python is kept out there too.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
@@ -16,6 +18,7 @@ TORCH_VERSION=2.13.0
 # has --excludes (sapien's opencv-python is left out of the resolution, see below)
 UV_SPEC="uv==0.13.15"
 WHEELS=${BT_ROBOT_WHEELS:-${PIP_FIND_LINKS:-/opt/wheels}}
+EXTRAS=${BT_ROBOT_EXTRAS:-test}
 
 bash scripts/setup-system.sh
 
@@ -41,9 +44,9 @@ if [ "$installer" = uv ]; then
     # (and 76 MB less is downloaded). torch is pinned to the local CPU build in the same resolver
     # run: nothing can pull a CUDA build. uv does not byte-compile (pip does, all of site-packages:
     # about 80 CPU-seconds here); the import check below writes the .pyc files of what is imported.
-    echo "[setup] uv: torch==$TORCH_VERSION+cpu (from $WHEELS) and bt-robot with its test extras"
+    echo "[setup] uv: torch==$TORCH_VERSION+cpu (from $WHEELS) and bt-robot with its extras: $EXTRAS"
     "$VENV/bin/uv" pip install --quiet --python "$VENV/bin/python" --find-links "$WHEELS" \
-        --excludes scripts/uv-excludes.txt "torch==$TORCH_VERSION+cpu" -e ".[test]"
+        --excludes scripts/uv-excludes.txt "torch==$TORCH_VERSION+cpu" -e ".[$EXTRAS]"
     torch_got=$("$VENV/bin/python" -c "import importlib.metadata as m; print(m.version('torch'))")
     if [ "$torch_got" != "$TORCH_VERSION+cpu" ]; then
         echo "[setup] torch $torch_got was installed, not the CPU wheel $TORCH_VERSION+cpu: remove $VENV and run again with BT_ROBOT_INSTALLER=pip" >&2
@@ -52,8 +55,8 @@ if [ "$installer" = uv ]; then
 else
     echo "[setup] pip: torch==$TORCH_VERSION (CPU wheel) first, so nothing pulls a CUDA build"
     $PIP install --quiet "torch==$TORCH_VERSION"
-    echo "[setup] pip: bt-robot with its test extras"
-    $PIP install --quiet -e ".[test]"
+    echo "[setup] pip: bt-robot with its extras: $EXTRAS"
+    $PIP install --quiet -e ".[$EXTRAS]"
     # sapien depends on opencv-python, we use opencv-python-headless: both own cv2/.
     # Remove both, then install the headless wheel alone, so cv2 is always the same files.
     HEADLESS_SPEC=$($VENV/bin/python - <<'PY'
