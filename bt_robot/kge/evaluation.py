@@ -152,6 +152,61 @@ def rank_triples(model: Model, triples: np.ndarray, filt: FilterIndex | None,
     return out_h, out_t
 
 
+class ValidRanker:
+    """The totals early stopping reads (filtered MRR and Hits@10 over both sides) of one fixed set
+    of id triples, ranked again after every epoch of a training: what :func:`evaluate` with
+    ``per_relation=False`` computes, bit for bit, with the per-call work done once.
+
+    A training ranks the same triples against the same filter every epoch, so the query tensors
+    and each side's known answers (found by :meth:`FilterIndex.known`, minus the query's own
+    target: what :func:`rank_triples` sets to -inf and then restores) are made on the first call,
+    as flat indices into the scores, and an epoch runs the model's scores (``score_tails`` /
+    ``score_heads``, in :func:`rank_triples`' batches: the same products on the same rows), one
+    ``index_fill_`` per side and :func:`fair_ranks`.  Valid while the model's entity count and the
+    filter do not change (a training grows neither)."""
+
+    def __init__(self, triples: np.ndarray, filt: FilterIndex | None, batch_size: int = 512) -> None:
+        self.triples = triples.reshape(-1, 3)
+        self.filt = filt
+        self.batch_size = batch_size
+        self._plan: list[tuple[Side, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None, int]] = []
+        self._n_entities = -1
+
+    def _make(self, n_entities: int) -> None:
+        """Per batch and side (head first, as :func:`evaluate` concatenates the ranks): anchor, relation,
+        target and the flat positions of the known answers other than the target."""
+        self._plan, self._n_entities = [], n_entities
+        trip = torch.as_tensor(self.triples, dtype=torch.long)
+        for lo in range(0, trip.shape[0], self.batch_size):
+            b = trip[lo:lo + self.batch_size]
+            h, r, t = b[:, 0], b[:, 1], b[:, 2]
+            for side in (Side.HEAD, Side.TAIL):
+                anchor, target = side.pick(h, t), side.pick(t, h)
+                flat = None
+                if self.filt is not None:
+                    hn, rn, tn = h.numpy(), r.numpy(), t.numpy()
+                    rows, cols = self.filt.known(side, *((hn, rn) if side is Side.TAIL else (rn, tn)))
+                    other = cols != target.numpy()[rows]
+                    flat = torch.from_numpy(rows[other] * n_entities + cols[other])
+                self._plan.append((side, anchor, r, target.view(-1, 1), flat, lo))
+
+    @torch.no_grad()
+    def totals(self, model: Model) -> tuple[float, float]:
+        """(filtered MRR, Hits@10) over both sides, as :func:`evaluate`'s ``mrr`` and ``hits10``."""
+        n = self.triples.shape[0]
+        if self._n_entities != model.n_entities:
+            self._make(model.n_entities)
+        both = np.empty(2 * n)  # head ranks, then tail ranks
+        for side, anchor, r, target, flat, lo in self._plan:
+            sc = side.pick(model.score_tails, model.score_heads)(anchor, r).contiguous()  # a fresh product
+            if flat is not None and flat.shape[0]:
+                sc.view(-1).index_fill_(0, flat, float("-inf"))
+            at = lo if side is Side.HEAD else n + lo
+            both[at:at + anchor.shape[0]] = fair_ranks(sc, target).numpy()
+        s = RankSummary.of(both)
+        return s.mrr, s.hits10
+
+
 def evaluate(model: Model, triples: np.ndarray, filt: FilterIndex | None, relation_names: Sequence[str],
              candidates: Mapping[int, torch.Tensor] | None = None,
              head_candidates: Mapping[int, torch.Tensor] | None = None, per_relation: bool = True) -> Metrics:

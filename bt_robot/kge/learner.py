@@ -229,7 +229,7 @@ class ContinualLearner:
                 if warm:
                     cfg = dataclasses.replace(cfg, **warm)
             res = train(self.model, self.optimiser, data, cfg, self.gen, v_ids, filt,
-                        self.strategy.penalty_fn(), progress, should_stop, label, self.rel_vocab.names, replay)
+                        self.strategy.penalty_fn(), progress, should_stop, label, replay)
             self.strategy.after_session(self.model, new, self.gen, lambda: self._squared_grads(data))
             self._remember(new)
             self.session += 1

@@ -20,7 +20,7 @@ import torch.nn.functional as F
 
 from bt_robot.kge import fast, sparse
 from bt_robot.kge.config import KGEConfig
-from bt_robot.kge.evaluation import FilterIndex, evaluate
+from bt_robot.kge.evaluation import FilterIndex, ValidRanker
 from bt_robot.kge.examples import PRECOMPUTE_LIMIT, Examples, make_examples
 from bt_robot.kge.fast import SoftTargets
 from bt_robot.kge.models.base import Model
@@ -155,7 +155,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
           g: torch.Generator, valid: np.ndarray | None = None, filt: FilterIndex | None = None,
           penalty: Penalty | None = None, progress: Callable[[str], None] | None = None,
           should_stop: Callable[[], bool] | None = None, label: str = "",
-          relation_names: list[str] | None = None, replay: np.ndarray | None = None) -> TrainResult:
+          replay: np.ndarray | None = None) -> TrainResult:
     """Train until early stop (validation MRR not improving for ``patience`` checks; without
     validation triples, the training loss not improving by 1 %) or max epochs.
 
@@ -184,9 +184,22 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
     if in_batch is not None and covered and not merged:
         log.debug("%sthe penalty stays a separate term (nothing to merge into the batch, or too large)", label)
 
+    # the fast path (cfg.fast, a covered loss) without a penalty, or with a penalty whose
+    # gradient is written by hand too, needs no autograd graph: its gradients go straight to
+    # the optimiser's kernel (bit for bit what backward() + step() compute)
+    hand: HandPenalty | None = penalty if getattr(penalty, "hand_gradient", False) else None  # type: ignore[assignment]
+    direct = optimiser.step_with if (penalty is None or hand is not None) and _fast_path(model, cfg) else None
+    # the direct path's KvsAll with label smoothing: the precomputed dense targets are smoothed
+    # once (the same elementwise floats fast.all_entities_ce makes of each batch's rows), and
+    # their batches go to it with ls 0; targets built per batch are smoothed there
+    ls = cfg.label_smoothing
+    smooth = direct is not None and kvsall and ls > 0
+
     def examples(trip: np.ndarray) -> Examples:
         ex = make_examples(trip, model.n_relations, kvsall)
         ex.densify(model.n_entities, normalise=objective(cfg).loss.normalised_targets)
+        if smooth and ex.dense is not None and ex.dense.shape[1] == model.n_entities:
+            ex.dense = ex.dense * (1 - ls) + ls / model.n_entities
         if merged:
             ex.teach = in_batch.rows(ex.ent, ex.rq, model.n_relations)  # type: ignore[union-attr]
         return ex
@@ -201,20 +214,16 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
         assert replay is not None
         T, M = triples.shape[0], replay.shape[0]
         ar = torch.arange(T)
-    names = relation_names or [str(i) for i in range(model.n_relations)]
     best: list[torch.Tensor] | None = None
     bad = 0
     best_loss = float("inf")
     has_valid = valid is not None and valid.shape[0] > 0
-    # the fast path (cfg.fast, a covered loss) without a penalty, or with a penalty whose
-    # gradient is written by hand too, needs no autograd graph: its gradients go straight to
-    # the optimiser's kernel (bit for bit what backward() + step() compute)
-    hand: HandPenalty | None = penalty if getattr(penalty, "hand_gradient", False) else None  # type: ignore[assignment]
+    # the valid split's queries and filtered answers, found once for every epoch's ranking
+    ranker = ValidRanker(valid, filt) if valid is not None and has_valid else None
     # negative sampling with Adagrad and no continual penalty (which reads whole tables): a
     # batch steps only the rows it used (kge/sparse.py; the same result)
     row_wise = cfg.sparse and penalty is None and objective(cfg).training.row_wise and optimiser.row_wise
     hand_rows = row_wise and sparse.by_hand(model, cfg)  # ... with its gradient by hand (kge/sparse.py)
-    direct = optimiser.step_with if (penalty is None or hand is not None) and _fast_path(model, cfg) else None
     work: dict[Any, Any] = {}  # the fast path's buffers, reused by every batch of this training
     n3_weight = obj.penalty.fast_weight(cfg.reg_weight)
     for epoch in range(1, cfg.epochs + 1):
@@ -243,10 +252,11 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
             if direct is not None:
                 assert batches is not None
                 e, rq, y = batches[0][i], batches[1][i], batches[2][i] if batches[2] is not None else None
+                ls_b = 0.0 if smooth and y is not None else ls  # the dense rows come smoothed
                 if y is None:
                     y = obj.training.fast_targets(model, ep, slice(lo, hi))
                 loss, saved = fast.all_entities_ce(model.ent, model.rel, model.rel_inv, e, rq, y, model,
-                                                   cfg.label_smoothing, n3_weight, soft, work)
+                                                   ls_b, n3_weight, soft, work)
                 grads = list(fast.all_entities_ce_grads(saved))
                 if hand is not None:
                     kl, d_grads = hand.value_and_grads(model)
@@ -288,13 +298,13 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
             break
         if has_valid and epoch % cfg.eval_every == 0:
             model.eval()
-            assert valid is not None
-            m = evaluate(model, valid, filt, names, per_relation=False)  # early stopping reads the totals
-            res.valid_mrr.append(m.mrr)
-            res.valid_hits10.append(m.hits10)
-            msg += f"  valid MRR {m.mrr:.4f}  Hits@10 {m.hits10:.4f}"
-            if best is None or m.mrr > res.best_valid_mrr:
-                res.best_valid_mrr, res.best_epoch, bad = m.mrr, epoch, 0
+            assert ranker is not None
+            mrr, hits10 = ranker.totals(model)  # early stopping reads the totals
+            res.valid_mrr.append(mrr)
+            res.valid_hits10.append(hits10)
+            msg += f"  valid MRR {mrr:.4f}  Hits@10 {hits10:.4f}"
+            if best is None or mrr > res.best_valid_mrr:
+                res.best_valid_mrr, res.best_epoch, bad = mrr, epoch, 0
                 best = [p.detach().clone() for p in model.parameters()]
             else:
                 bad += 1

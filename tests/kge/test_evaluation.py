@@ -87,3 +87,51 @@ def test_filter_index_finds_every_known_answer_of_each_query() -> None:
         want = [(i, x) for i in range(60) for x in range(9)
                 if ((int(first[i]), int(second[i]), x) if side is Side.TAIL else (x, int(first[i]), int(second[i]))) in known]
         assert got == want and len(want) > 20
+
+
+@pytest.mark.parametrize("name", ["analogy", "complex", "distmult", "rescal"])
+@pytest.mark.parametrize("reciprocal", [True, False])
+def test_valid_ranker_gives_evaluate_totals_bit_for_bit(name: str, reciprocal: bool) -> None:
+    """ValidRanker (early stopping's ranking, its filter found once) gives evaluate()'s MRR and
+    Hits@10 exactly, epoch after epoch: with and without a filter, with repeated triples, ties
+    (entities with equal rows), answers the filter does not know, more triples than a batch."""
+    from bt_robot.kge.evaluation import ValidRanker
+    from bt_robot.kge.models import model_class
+
+    g = torch.Generator().manual_seed(5)
+    rng = np.random.default_rng(5)
+    m = model_class(name)(40, 4, 8, reciprocal, 0.5, g)
+    with torch.no_grad():
+        m.ent[7] = m.ent[3]  # a tie with entity 3 in every query
+        m.ent[11] = m.ent[3]
+    known = np.stack([rng.integers(0, 40, 300), rng.integers(0, 4, 300), rng.integers(0, 40, 300)], 1)
+    valid = np.concatenate([known[:400:3], known[:20], [[3, 1, 7], [39, 3, 0]]])  # repeats, a tie target
+    big = np.concatenate([known, known[:250]])  # 550 triples: two of evaluate()'s batches of 512
+    for triples, filt in ((valid, FilterIndex(np.concatenate([known, valid]))), (valid, FilterIndex(known[:50])),
+                          (valid, None), (big, FilterIndex(known))):
+        ranker = ValidRanker(triples, filt)
+        for step in range(3):  # the model changes between epochs; the ranker's plan stays valid
+            want = evaluate(m, triples, filt, ["a", "b", "c", "d"], per_relation=False)
+            assert ranker.totals(m) == (want.mrr, want.hits10)
+            with torch.no_grad():
+                m.ent.add_(0.05 * torch.randn(m.ent.shape, generator=g))
+                m.ent[7] = m.ent[3]
+    assert 0 < want.mrr < 1
+
+
+def test_valid_ranker_follows_a_grown_entity_table() -> None:
+    """A model with more entities than the ranker's plan was made for gets a new plan (its flat
+    filter positions depend on the row width): the totals stay evaluate()'s."""
+    from bt_robot.kge.evaluation import ValidRanker
+
+    g = torch.Generator().manual_seed(1)
+    m = Analogy(10, 2, 4, True, 0.5, g)
+    valid = np.array([[0, 0, 1], [1, 1, 2], [2, 0, 3]])
+    extra = [[h, r, x] for h, r, _ in valid.tolist() for x in range(4, 10)]  # many filtered answers per query
+    filt = FilterIndex(np.concatenate([valid, extra]))
+    ranker = ValidRanker(valid, filt)
+    first = evaluate(m, valid, filt, ["a", "b"])
+    assert ranker.totals(m) == (first.mrr, first.hits10)
+    m.grow(25, 2, g)
+    want = evaluate(m, valid, filt, ["a", "b"])
+    assert ranker.totals(m) == (want.mrr, want.hits10) and want.mrr != first.mrr

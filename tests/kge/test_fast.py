@@ -43,8 +43,10 @@ def _train_both_ways(monkeypatch: pytest.MonkeyPatch, sessions: int, **kw: objec
 @pytest.mark.parametrize("kw", [{}, {"training": "kvsall"}, {"label_smoothing": 0.1, "reg_weight": 0.05},
                                 {"regulariser": "none"}, {"model": "rescal"},
                                 {"model": "rescal", "training": "kvsall", "label_smoothing": 0.1},
-                                {"model": "complex", "training": "kvsall"}],
-                         ids=["1n", "kvsall", "smoothing", "no-n3", "rescal-1n", "rescal-kvsall", "complex-kvsall"])
+                                {"model": "complex", "training": "kvsall"},
+                                {"model": "complex", "training": "kvsall", "label_smoothing": 0.1}],
+                         ids=["1n", "kvsall", "smoothing", "no-n3", "rescal-1n", "rescal-kvsall", "complex-kvsall",
+                              "complex-kvsall-smoothing"])
 def test_one_session_the_same_both_ways(monkeypatch: pytest.MonkeyPatch, kw: dict) -> None:
     a, b = _train_both_ways(monkeypatch, 1, epochs=6, patience=50, **kw)
     assert a["hand"] > 0 and b["hand"] == 0  # each way took its own path

@@ -286,3 +286,42 @@ def test_default_replay_distill_distils_in_the_training_batch(monkeypatch: pytes
     assert calls == {"soft": 0, "draw": 0}
     learner.learn_session(grid_graph("b") + grid_graph("a")[:4])
     assert calls["soft"] > 0 and calls["draw"] == 0
+
+
+@pytest.mark.parametrize("model", ["analogy", "complex"])
+@pytest.mark.parametrize("strategy", ["finetune", "replay+distill"])
+def test_kvsall_smoothing_precomputed_equals_smoothing_per_batch(monkeypatch: pytest.MonkeyPatch, model: str,
+                                                                  strategy: str) -> None:
+    """KvsAll with label smoothing on the direct fast path smooths the precomputed dense targets
+    once; without them (no densify) each batch's targets are built and smoothed in the loss: the
+    same losses, validation MRRs and parameters, bit for bit (two sessions: distillation's soft
+    targets ride on the smoothed rows in the second)."""
+    from kge_testdata import grid_graph, tiny_config
+
+    from bt_robot.kge import ContinualLearner
+    from bt_robot.kge.examples import Examples
+
+    def run() -> tuple[list, list]:
+        learner = ContinualLearner(tiny_config(model=model, training="kvsall", label_smoothing=0.15, epochs=6,
+                                               patience=50, warm_patience=50, strategy=strategy))
+        trace = []
+        for i, part in enumerate(("a", "b")):
+            g = grid_graph(part, n=10)
+            res = learner.learn_session(g + (grid_graph("a", n=10)[:6] if i else []), g[:5])
+            trace += [res.loss, res.valid_mrr]
+        return trace, [p.detach().clone() for p in learner.model.parameters()]
+
+    dense_seen = {"n": 0}
+    real = Examples.densify
+
+    def counted(self: Examples, *a: object, **k: object) -> None:
+        real(self, *a, **k)  # type: ignore[arg-type]
+        dense_seen["n"] += self.dense is not None
+
+    monkeypatch.setattr(Examples, "densify", counted)
+    pre = run()
+    assert dense_seen["n"] > 0
+    monkeypatch.setattr(Examples, "densify", lambda self, *a, **k: None)
+    per_batch = run()
+    assert pre[0] == per_batch[0] and len(pre[0][0]) == 6
+    assert all(torch.equal(a, b) for a, b in zip(pre[1], per_batch[1]))
