@@ -18,6 +18,7 @@ import time
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import repeat
 from pathlib import Path
 
 import numpy as np
@@ -104,11 +105,17 @@ class ContinualLearner:
         return out
 
     def _filter_ids(self, triples: Sequence[Triple] | None) -> np.ndarray:
+        """The id rows of the triples whose three names are known (in order; the others left out)."""
         if not triples:
             return np.zeros((0, 3), dtype=np.int64)
-        e, r = self.ent_vocab.index, self.rel_vocab.index
-        keep = [(h, rr, t) for h, rr, t in triples if h in e and t in e and rr in r]
-        return self._ids(keep)
+        e, r = self.ent_vocab.index.get, self.rel_vocab.index.get
+        hs, rs, ts = zip(*triples)
+        n = len(hs)
+        out = np.empty((n, 3), dtype=np.int64)  # -1: a name not known (ids are >= 0)
+        out[:, 0] = np.fromiter(map(e, hs, repeat(-1)), np.int64, n)
+        out[:, 1] = np.fromiter(map(r, rs, repeat(-1)), np.int64, n)
+        out[:, 2] = np.fromiter(map(e, ts, repeat(-1)), np.int64, n)
+        return out[(out >= 0).all(1)]
 
     # -- growth ------------------------------------------------------------------------
     def add_entities(self, names: Iterable[str],

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import threading
 
+import numpy as np
 import pytest
 from kge_testdata import grid_graph, tiny_config
 
@@ -93,3 +94,17 @@ def test_package_exports_match_lazy_table() -> None:
 
     assert kge.__all__ == sorted(kge._WHERE)
     assert all(getattr(kge, name) is not None for name in kge.__all__)
+
+
+def test_filter_ids_keeps_the_triples_whose_names_are_known_in_order() -> None:
+    """The filter's id rows: a triple with an unknown head, relation or tail is left out, the rest
+    keep their order (and repeats); none at all gives an empty (0, 3) array."""
+    learner = ContinualLearner(tiny_config(epochs=1))
+    learner.learn_session([("a.o", "R", "b.o"), ("b.o", "S", "c.o")])
+    e, r = learner.ent_vocab.index, learner.rel_vocab.index
+    triples = [("c.o", "R", "a.o"), ("x.o", "R", "a.o"), ("a.o", "T", "b.o"), ("b.o", "S", "zz"),
+               ("a.o", "S", "c.o"), ("c.o", "R", "a.o")]
+    got = learner._filter_ids(triples)
+    want = [[e["c.o"], r["R"], e["a.o"]], [e["a.o"], r["S"], e["c.o"]], [e["c.o"], r["R"], e["a.o"]]]
+    assert got.dtype == np.int64 and got.tolist() == want
+    assert learner._filter_ids([("x.o", "R", "a.o")]).shape == (0, 3) and learner._filter_ids(None).shape == (0, 3)
