@@ -162,8 +162,8 @@ class ValidRanker:
     target: what :func:`rank_triples` sets to -inf and then restores) are made on the first call,
     as flat indices into the scores, and an epoch runs the model's scores (``score_tails`` /
     ``score_heads``, in :func:`rank_triples`' batches: the same products on the same rows), one
-    ``index_fill_`` per side and :func:`fair_ranks`.  Valid while the model's entity count and the
-    filter do not change (a training grows neither)."""
+    ``index_fill_`` per side and :func:`fair_ranks`' two counts.  Valid while the filter does not
+    change (a new plan is made when the model's entity count does; a training grows neither)."""
 
     def __init__(self, triples: np.ndarray, filt: FilterIndex | None, batch_size: int = 512) -> None:
         self.triples = triples.reshape(-1, 3)
@@ -202,7 +202,9 @@ class ValidRanker:
             if flat is not None and flat.shape[0]:
                 sc.view(-1).index_fill_(0, flat, float("-inf"))
             at = lo if side is Side.HEAD else n + lo
-            both[at:at + anchor.shape[0]] = fair_ranks(sc, target).numpy()
+            s = sc.gather(1, target)  # fair_ranks' ranks from its two counts, in numpy (exact: halves of integers)
+            greater, equal = (sc > s).sum(1).numpy(), (sc == s).sum(1).numpy()
+            both[at:at + anchor.shape[0]] = 1.0 + greater + (equal - 1.0) / 2.0
         s = RankSummary.of(both)
         return s.mrr, s.hits10
 
