@@ -12,7 +12,9 @@ tail), with PyKEEN's ``LpRegularizer(p=3)`` (its N3, normalised by its own conve
 PyKEEN has no ANALOGY: our ANALOGY is set against PyKEEN's ComplEx (its study is run once).
 
 Printed per model: the chosen setting, its valid MRR, test MRR and Hits@10, seconds to early
-stop (the chosen trial's training), and seconds per epoch at the same work: ``--epoch-runs``
+stop (the chosen trial's training: its run in the study and ``--stop-repeats`` more runs of its
+setting after the studies, ours and PyKEEN's in turn, the fastest kept; each run gives the same
+model, the same epochs), and seconds per epoch at the same work: ``--epoch-runs``
 epochs of each side at batch 128 without evaluation, one training call from a fresh model (its
 set-up counted in), after a 1-epoch warm-up call; the call is repeated ``--epoch-repeats``
 times, ours and PyKEEN's in turn, and each side's fastest call is kept (as ``timeit`` does: on a
@@ -212,6 +214,20 @@ def epoch_pair(ours: Callable[[], float], theirs: Callable[[], float], repeats: 
     return min(a), min(b)
 
 
+def stop_pair(ours: Callable[[], dict[str, Any]], theirs: Callable[[], dict[str, Any]], repeats: int,
+              first: tuple[dict[str, Any], dict[str, Any]]) -> tuple[list[float], list[float]]:
+    """Each side's seconds to early stop: the study's run (``first``) and ``repeats`` more fits of
+    its chosen setting, the sides in turn; every fit must stop after the study's epochs."""
+    a, b = [first[0]["to_stop"]], [first[1]["to_stop"]]
+    for _ in range(repeats):
+        for fit, out, ref in ((ours, a, first[0]), (theirs, b, first[1])):
+            r = fit()
+            if r["epochs"] != ref["epochs"]:
+                raise SystemExit(f"a repeated fit stopped after {r['epochs']} epochs, the study's after {ref['epochs']}")
+            out.append(r["to_stop"])
+    return a, b
+
+
 def epoch_only(models: list[str], threads: int, seed: int, runs: int, repeats: int) -> list[str]:
     """The per-epoch table alone: ours KvsAll against PyKEEN's LCWA, same work, per model."""
     lines = ["| model | ours KvsAll ms per epoch | PyKEEN LCWA ms per epoch | PyKEEN / ours |", "|---|---:|---:|---:|"]
@@ -234,6 +250,9 @@ def main() -> int:
     ap.add_argument("--sampler-seed", type=int, default=0)
     ap.add_argument("--epoch-runs", type=int, default=10)
     ap.add_argument("--epoch-repeats", type=int, default=3, help="timed calls per side; the fastest is kept")
+    ap.add_argument("--stop-repeats", type=int, default=5,
+                    help="fits of each side's chosen setting after the studies, timed to early stop, the sides "
+                         "in turn; the fastest of these and the study's run is reported (0: the study's run)")
     ap.add_argument("--epoch-only", action="store_true", help="no studies: the per-epoch table alone")
     ap.add_argument("--out", type=Path, help="write every trial and the table as JSON here")
     args = ap.parse_args()
@@ -266,21 +285,29 @@ def main() -> int:
         if pk_name not in pk_done:
             pk = PyKEEN(pk_name, args.seed)
             p = study(pk.fit, args.trials, args.sampler_seed, f"PyKEEN {pk_name}")
-            pk_done[pk_name] = {"study": p, "test": pk.test(p["best"]), "call": pk.epoch_call(args.epoch_runs)}
+            pk_done[pk_name] = {"study": p, "test": pk.test(p["best"]), "call": pk.epoch_call(args.epoch_runs),
+                                "fit": pk.fit}
         p, p_test = pk_done[pk_name]["study"], pk_done[pk_name]["test"]
+        pk_fit, o_params, p_params = pk_done[pk_name]["fit"], o["best"]["params"], p["best"]["params"]
+        o_stops, p_stops = stop_pair(lambda: ours.fit(o_params), lambda: pk_fit(p_params), args.stop_repeats,
+                                     (o["best"], p["best"]))
         o_epoch, p_epoch = epoch_pair(o_call, pk_done[pk_name]["call"], args.epoch_repeats)
-        for run, st, te, ep in ((f"ours {name} KvsAll", o, o_test, o_epoch), (f"PyKEEN {pk_name} LCWA", p, p_test, p_epoch)):
+        for run, st, te, ep, stops in ((f"ours {name} KvsAll", o, o_test, o_epoch, o_stops),
+                                       (f"PyKEEN {pk_name} LCWA", p, p_test, p_epoch, p_stops)):
             b = st["best"]
             chosen = ", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in b["params"].items())
             lines.append(f"| {name} | {run} | {chosen} | {b['valid_mrr']:.3f} | {te[0]:.3f} | {te[1]:.3f} | "
-                         f"{b['to_stop']:.2f} ({b['epochs']}) | {ep * 1000:.1f} ms |")
-        lines.append(f"| {name} | PyKEEN / ours | | | | | {p['best']['to_stop'] / o['best']['to_stop']:.1f}x | "
+                         f"{min(stops):.3f} ({b['epochs']}) | {ep * 1000:.1f} ms |")
+        lines.append(f"| {name} | PyKEEN / ours | | | | | {min(p_stops) / min(o_stops):.1f}x | "
                      f"{p_epoch / o_epoch:.1f}x |")
+        print(f"  {name}: seconds to early stop, the study's run then the repeats: ours "
+              f"{[round(x, 3) for x in o_stops]}, PyKEEN {[round(x, 3) for x in p_stops]}", flush=True)
         results["rows"][name] = {
             side: {"trials": st["trials"], "chosen": st["best"]["params"], "valid_mrr": st["best"]["valid_mrr"],
-                   "test_mrr": te[0], "test_hits10": te[1], "to_stop_s": st["best"]["to_stop"],
+                   "test_mrr": te[0], "test_hits10": te[1], "to_stop_s": min(stops), "to_stop_runs_s": stops,
                    "epochs": st["best"]["epochs"], "epoch_s_same_work": ep}
-            for side, st, te, ep in (("ours", o, o_test, o_epoch), (f"pykeen_{pk_name}", p, p_test, p_epoch))}
+            for side, st, te, ep, stops in (("ours", o, o_test, o_epoch, o_stops),
+                                            (f"pykeen_{pk_name}", p, p_test, p_epoch, p_stops))}
     print("\n| model | run | chosen on valid | valid MRR | test MRR | test Hits@10 | s to early stop (epochs) "
           "| ms per epoch, same work (batch 128) |")
     print("|---|---|---|---:|---:|---:|---:|---:|")
