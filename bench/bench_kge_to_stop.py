@@ -13,7 +13,7 @@ so the parts add up to a little more than the plain fit's time.
 Run from a checkout (it imports that checkout's ``bt_robot``); the set-up names the parts the
 checkout has (its per-epoch ranking is ``ValidRanker.totals`` or, before it, ``evaluate``):
 
-    .venv/bin/python bench/bench_kge_to_stop.py [--model complex] [--repeats 15] [--threads 1]
+    .venv/bin/python bench/bench_kge_to_stop.py [--model complex] [--repeats 15] [--threads 1] [--plain-only]
 """
 
 from __future__ import annotations
@@ -105,6 +105,8 @@ def main() -> int:
                     "trained (default: docs/results/kge/" + STUDIES["complex"] + " or the model's)")
     ap.add_argument("--repeats", type=int, default=15)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--plain-only", action="store_true", help="the plain fits' times alone (for runs of two "
+                    "checkouts in turn)")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     ours = Ours(args.model, args.threads, 0)
@@ -117,6 +119,8 @@ def main() -> int:
     print(f"{first['epochs']} epochs, valid MRR {first['valid_mrr']:.4f}")
     print(f"time to early stop (learn_session), {args.repeats} fits: min {ms[0]:.1f} ms, median "
           f"{statistics.median(ms):.1f} ms, max {ms[-1]:.1f} ms")
+    if args.plain_only:
+        return 0
     rows: dict[str, list[float]] = {}
     for _ in range(args.repeats):
         t = Timers()
