@@ -202,11 +202,11 @@ class ValidRanker:
             if flat is not None and flat.shape[0]:
                 sc.view(-1).index_fill_(0, flat, float("-inf"))
             at = lo if side is Side.HEAD else n + lo
-            s = sc.gather(1, target)  # fair_ranks' ranks from its two counts, in numpy (exact: halves of integers)
-            greater, equal = (sc > s).sum(1).numpy(), (sc == s).sum(1).numpy()
+            own = sc.gather(1, target)  # fair_ranks' ranks from its two counts, in numpy (exact: halves of integers)
+            greater, equal = (sc > own).sum(1).numpy(), (sc == own).sum(1).numpy()
             both[at:at + anchor.shape[0]] = 1.0 + greater + (equal - 1.0) / 2.0
-        s = RankSummary.of(both)
-        return s.mrr, s.hits10
+        summary = RankSummary.of(both)
+        return summary.mrr, summary.hits10
 
 
 def evaluate(model: Model, triples: np.ndarray, filt: FilterIndex | None, relation_names: Sequence[str],
