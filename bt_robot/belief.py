@@ -109,6 +109,15 @@ class BeliefConfig:
         "open_first": (16.0, 4.0), "contradicted": (4.0, 16.0), "unlikely": (4.0, 16.0), "verify": (10.0, 10.0)})
     # the EM estimates the rates of the guess groups (not NAMED's) too, the Beta prior above
     estimate_rates: bool = False
+    # named groups whose rate the EM estimates too, each from its triples that more than one
+    # answer spoke of (a lone named tail says only "holds", which tells its group's rate nothing),
+    # with its group_prior as the Beta prior: e.g. ("unlikely", "contradicted"), whose fixed low
+    # rate makes a person who is right about what the embedding found implausible look like a
+    # yes-sayer once she confirms it
+    estimate_named: tuple[str, ...] = ("unlikely", "contradicted")
+    # a retracted triple is held again once its belief is back at accept on a new answer about it
+    # (false: a retraction is for the rest of the run)
+    rehold: bool = True
     # a tail a person names is "unlikely" (its own group) when the embedding ranks it outside the
     # top share of the relation's range (filtered: the known tails left out); 0: off
     plausible_share: float = 0.2
@@ -147,6 +156,11 @@ class BeliefConfig:
                 from bt_robot.errors import UnknownNameError
 
                 raise UnknownNameError("belief group", g, GROUPS)
+        for g in self.estimate_named:
+            if g not in NAMED:
+                from bt_robot.errors import UnknownNameError
+
+                raise UnknownNameError("[belief] estimate_named group", g, sorted(NAMED))
 
 
 def _logit(p: float) -> float:
@@ -265,6 +279,8 @@ class BeliefModel:
         n_t, n_p = len(triples), len(people)
         rate = ga / (ga + gb)
         fixed = np.array([g in NAMED for g in group_names])  # named groups: rates never estimated
+        named_est = np.array([g in cfg.estimate_named for g in group_names])  # but these, from their spoken-of-again triples
+        again = np.bincount(task, minlength=n_t) > 1
         # start from the (weighted) majority vote, as Dawid-Skene does; gold triples are true
         votes = np.bincount(task, w * says, minlength=n_t) / np.maximum(np.bincount(task, w, minlength=n_t), 1e-9)
         mu = np.where(gold, 1.0, votes)
@@ -296,6 +312,11 @@ class BeliefModel:
                 rate = (ga + np.bincount(tgroup[free], mu[free], minlength=len(group_names))) / \
                     (ga + gb + np.bincount(tgroup[free], minlength=len(group_names)))
                 rate = np.where(fixed, ga / (ga + gb), np.clip(rate, 1e-3, 1 - 1e-3))
+            if named_est.any():
+                free = ~gold & again
+                est = (ga + np.bincount(tgroup[free], mu[free], minlength=len(group_names))) / \
+                    (ga + gb + np.bincount(tgroup[free], minlength=len(group_names)))
+                rate = np.where(named_est, np.clip(est, 1e-3, 1 - 1e-3), rate)
             # E: each triple's posterior from its group's rate and the claims' likelihoods
             ll_true = np.log(np.where(says == 1, c_sens, 1 - c_sens)) * w
             ll_false = np.log(np.where(says == 1, 1 - c_spec, c_spec)) * w

@@ -136,6 +136,8 @@ def _expected(tp: Any) -> str:
     origin = typing.get_origin(tp)
     if origin is tuple:
         args = typing.get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis:  # tuple[X, ...]: any length
+            return f"an array of {_expected(args[0])} values"
         return f"an array of {len(args)} {'numbers' if all(a is float for a in args) else 'values'}"
     if origin in (dict, list):
         return "a table" if origin is dict else "an array"
@@ -197,6 +199,10 @@ def _checked(value: Any, tp: Any, key: str, example: str) -> Any:
         raise bad()
     if origin is tuple:
         args = typing.get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis:  # tuple[X, ...]: any length
+            if not isinstance(value, (list, tuple)):
+                raise bad()
+            return tuple(_checked(v, args[0], f"{key}[{i}]", example) for i, v in enumerate(value))
         if not isinstance(value, (list, tuple)) or len(value) != len(args):
             raise bad()
         return tuple(_checked(v, a, f"{key}[{i}]", example) for i, (v, a) in enumerate(zip(value, args)))

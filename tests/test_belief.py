@@ -230,3 +230,56 @@ def test_the_hedges_setting_is_checked():
         BeliefConfig(hedges="ignored").check()
     with pytest.raises(UserError, match="hedge_prior"):
         BeliefConfig(hedge_prior=0.0).check()
+
+
+def _right_about_the_implausible(cfg: BeliefConfig) -> BeliefModel:
+    """An error-free person: right about what the robot knows (gold), a no to three false guesses,
+    and 20 tails the embedding found implausible (group "unlikely"), each named and then
+    confirmed when asked again: all true."""
+    gold = [(f"g{i}.o", "HasMat", "glass.m") for i in range(6)]
+    model = BeliefModel(cfg)
+    model.set_gold(gold)
+    for t in gold:
+        model.add(Claim(t, "ana", True, "open"), fit=False)
+    for i in range(3):
+        model.add(Claim((f"n{i}.o", "ObjUsedTo", "pour.a"), "ana", False, "embedding"), fit=False)
+    for i in range(20):
+        t = (f"u{i}.o", "ObjUsedTo", "pour.a")
+        model.add(Claim(t, "ana", True, "unlikely"), fit=False)
+        model.add(Claim(t, "ana", True, "verify"), fit=False)
+    model.fit()
+    return model
+
+
+def test_a_person_right_about_what_the_embedding_found_implausible_is_not_taken_for_a_yes_sayer():
+    """Found in session 11: with the unlikely group's rate fixed at its prior (0.2), confirming
+    such tails read as a yes-sayer's habit; her specificity fell (0.1-0.3 in the real runs), and
+    her held facts were retracted. Estimated from the tails asked again, the rate follows her."""
+    fixed = _right_about_the_implausible(BeliefConfig(estimate_named=()))
+    est = _right_about_the_implausible(BeliefConfig())  # the default: unlikely, contradicted estimated
+    assert fixed.reliability("ana").specificity < 0.6
+    assert est.reliability("ana").specificity > 0.8
+    assert est.base_rate("unlikely") > 0.5 and fixed.base_rate("unlikely") == pytest.approx(0.2)
+    tails = [(f"u{i}.o", "ObjUsedTo", "pour.a") for i in range(20)]
+    assert all(est.status(t, held=False) == "held" for t in tails)
+    assert not any(fixed.status(t, held=False) == "held" for t in tails)
+
+
+def test_a_yes_sayer_is_still_found_out_when_the_named_rates_are_estimated():
+    model = BeliefModel()  # the default
+    for i in range(15):
+        model.add(Claim((f"x{i}.o", "ObjUsedTo", "pour.a"), "polite", True, "embedding"), fit=False)
+    for i in range(10):  # and he confirms whatever he named
+        t = (f"u{i}.o", "ObjUsedTo", "pour.a")
+        model.add(Claim(t, "polite", True, "unlikely"), fit=False)
+        model.add(Claim(t, "polite", True, "verify"), fit=False)
+    model.fit()
+    assert model.reliability("polite").specificity < 0.6
+    assert not any(model.status((f"x{i}.o", "ObjUsedTo", "pour.a"), held=False) == "held" for i in range(15))
+
+
+def test_estimate_named_takes_named_groups_only():
+    from bt_robot.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="estimate_named"):
+        BeliefConfig(estimate_named=("embedding",)).check()

@@ -85,6 +85,10 @@ def test_belief_table_and_members_are_checked(tmp_path):
                    '[[members]]\nname = "bo"\nkind = "simulated"\n')
     c = load_config(cfg)
     assert c.belief_config().accept == 0.9 and [m["name"] for m in c.household_members()] == ["ana", "bo"]
+    cfg.write_text('[belief]\nestimate_named = ["unlikely", "contradicted", "open"]\n')  # an array of any length
+    assert load_config(cfg).belief_config().estimate_named == ("unlikely", "contradicted", "open")
+    cfg.write_text('[belief]\naccept = 0.9\n\n[[members]]\nname = "ana"\nerror_rate = 0.1\n\n'
+                   '[[members]]\nname = "bo"\nkind = "simulated"\n')
     assert load_config(None, {**tomllib.loads(c.to_toml())["run"], "belief": c.belief,
                               "members": c.members}).members == c.members  # to_toml keeps them
     again = tmp_path / "again.toml"
@@ -96,7 +100,10 @@ def test_belief_table_and_members_are_checked(tmp_path):
                         ('[belief]\nmodel = "trusting"\n', "did you mean 'trust'"),
                         ('[[members]]\nname = "ana"\nerror_rate = 2\n', "between 0 and 1"),
                         ('[[members]]\nname = "ana"\n\n[[members]]\nname = "ana"\n', "given twice"),
-                        ('[[members]]\nnam = "ana"\n', "did you mean 'name'")):
+                        ('[[members]]\nnam = "ana"\n', "did you mean 'name'"),
+                        ('[belief]\nestimate_named = "unlikely"\n', "estimate_named = 'unlikely' is a string; expected an array"),
+                        ('[belief]\nestimate_named = [1]\n', r"estimate_named\[0\] = 1 is an integer"),
+                        ('[belief]\nestimate_named = ["embedding"]\n', "estimate_named group")):
         cfg.write_text(text)
         with pytest.raises(UserError, match=match):
             load_config(cfg)

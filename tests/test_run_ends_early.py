@@ -14,7 +14,7 @@ import pytest
 @pytest.mark.slow
 def test_a_run_with_nothing_left_to_ask_ends_its_sessions_early(tmp_path):
     run_dir = tmp_path / "run"
-    cmd = [sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "small", "--sessions", "4",
+    cmd = [sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "small", "--sessions", "8",
            "--facts-per-session", "40", "--seed", "5", "--max-ticks", "200000", "--run-dir", str(run_dir)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]

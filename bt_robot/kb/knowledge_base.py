@@ -33,6 +33,7 @@ from bt_robot.kb.quads import (
     hours_between,
     observation_quads,
     qa_quads,
+    reinstatement,
     retraction,
 )
 from bt_robot.kb.queries import render_update, with_delete_data
@@ -277,13 +278,23 @@ class KnowledgeBase:
                 return f
         return None
 
-    def _produced(self, q: URIRef, g: URIRef, fact: Fact | None, quads: list[Quad]) -> bool:
+    def _produced(self, q: URIRef, g: URIRef, fact: Fact | None, quads: list[Quad], deletes: list[str]) -> bool:
         """Appends to ``quads`` the link from question ``q`` to the fact it gave
-        (:func:`~bt_robot.kb.quads.answer_fact_quads`). True when the fact is new."""
+        (:func:`~bt_robot.kb.quads.answer_fact_quads`), or, when the same source's record of it
+        was retracted, what holds that record again (:func:`~bt_robot.kb.quads.reinstatement`:
+        its DELETE DATA line to ``deletes``). True when the fact is new (or held again)."""
         if fact is None:
             return False
         check_fact(self.ontology, fact)
         held = self._held(fact)
+        if held is None:
+            rel = self.ontology.relation(fact.relation).name
+            kept = self._backend.retracted_graph(fact_iri(fact.head, rel, fact.tail, fact.source))
+            if kept is not None:
+                d, extra = reinstatement(fact.triple, rel, fact.source, kept, q, g)
+                deletes.append(d)
+                quads += extra
+                return True
         quads += answer_fact_quads(q, g, fact, held, self.ontology, self._session)
         return held is None
 
@@ -299,10 +310,10 @@ class KnowledgeBase:
         specificity, answers). Returns True when ``fact`` was new."""
         q, g, quads = self._qa_quads(qa)
         with self._lock:
-            new = self._produced(q, g, fact, quads)
-            for f in more:
-                self._produced(q, g, f, quads)
             deletes: list[str] = []
+            new = self._produced(q, g, fact, quads, deletes)
+            for f in more:
+                self._produced(q, g, f, quads, deletes)
             for triple in retract:
                 d, extra = self._retraction(triple, q)
                 deletes += d
@@ -357,7 +368,7 @@ class KnowledgeBase:
             deletes, extra = self._retraction(wrong, q)
             quads += extra
             retracted = len(deletes)
-            new = self._produced(q, g, fact, quads)
+            new = self._produced(q, g, fact, quads, deletes)
             text = with_delete_data(deletes, render_update((), quads))
             self._check_open()
             self._backend.update(text)

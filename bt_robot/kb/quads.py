@@ -238,6 +238,19 @@ def retraction(triple: Triple, rel: str, source: str, graph: URIRef, q: URIRef) 
     return delete, [(f, RDF.type, bt("RetractedFact"), graph), (f, bt("retractedBy"), q, graph)]
 
 
+def reinstatement(triple: Triple, rel: str, source: str, graph: URIRef, q: URIRef, g: URIRef) -> tuple[str, list[Quad]]:
+    """The DELETE DATA line and the quads that hold again a retracted fact record of ``triple``
+    from ``source``, kept in ``graph``: the inverse of :func:`retraction`. The record is typed
+    ``bt:Fact`` again with its plain triple, keeps its provenance (the question that first gave
+    it) and its ``bt:retractedBy``, and is ``bt:reinstatedBy`` question ``q`` (in ``q``'s graph
+    ``g``: ``q bt:reinstated f``), whose answer brought the robot's belief back."""
+    h, _, t = triple
+    f = fact_iri(h, rel, t, source)
+    delete = f"GRAPH {graph.n3()} {{ {f.n3()} {RDF.type.n3()} {bt('RetractedFact').n3()} . }}"
+    return delete, [(f, RDF.type, bt("Fact"), graph), (entity_iri(h), relation_iri(rel), entity_iri(t), graph),
+                    (f, bt("reinstatedBy"), q, graph), (q, bt("reinstated"), f, g)]
+
+
 # ---- beliefs -------------------------------------------------------------------------------
 def belief_quads(row: BeliefRow, ontology: Ontology, session: int) -> list[Quad]:
     """One triple's belief node (``inst:belief/<hash of the triple>``) in ``g:belief``, written

@@ -22,7 +22,7 @@ from rdflib import BNode, Dataset, Literal, URIRef
 
 from bt_robot.errors import UserError
 from bt_robot.kb.lock import DirectoryLock
-from bt_robot.kb.queries import FACT_EXISTS, render_update
+from bt_robot.kb.queries import FACT_EXISTS, RETRACTED_GRAPH, RETRACTED_GRAPH_OF, render_update
 from bt_robot.kb.terms import ALL_PREFIXES
 
 FORMAT_FILE = "FORMAT"
@@ -66,6 +66,11 @@ class Backend:
     def fact_exists(self, f: URIRef) -> bool:
         """Whether fact node ``f`` is stored (in any graph)."""
         return self.ask(FACT_EXISTS, {"f": f})
+
+    def retracted_graph(self, f: URIRef) -> URIRef | None:
+        """The graph where fact node ``f`` is kept retracted (``bt:RetractedFact``), or None."""
+        rows = self.select(RETRACTED_GRAPH, {"f": f})
+        return rows[0][0] if rows else None
 
     def add_fact_record(self, f: URIRef, quads: Sequence[tuple]) -> bool:
         """Stores fact node ``f``'s record ``quads`` unless ``f`` is already stored; True when
@@ -286,6 +291,19 @@ class RemoteBackend(Backend):
             if self.writer.journal is None:
                 raise UserError(f"SPARQL endpoint {self.query_url}: not reachable to ask whether {f} is stored") from None
             return False  # the guarded insert decides when the journal is replayed
+
+    def retracted_graph(self, f: URIRef) -> URIRef | None:
+        """The endpoint's graph where fact node ``f`` is kept retracted, or None (also when the
+        endpoint is down and a journal keeps writes: the fact is then written as a new record)."""
+        from bt_robot.kb.remote import EndpointDown
+
+        try:
+            rows = self.writer.http.select(RETRACTED_GRAPH_OF.format(f=f.n3()))
+        except EndpointDown:
+            if self.writer.journal is None:
+                raise UserError(f"SPARQL endpoint {self.query_url}: not reachable to ask whether {f} is retracted") from None
+            return None
+        return rows[0]["g"] if rows else None
 
     def add_fact_record(self, f: URIRef, quads: Sequence[tuple]) -> bool:
         """Stores fact ``f``'s record in one guarded update; True when this robot's claim on it

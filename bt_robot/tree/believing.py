@@ -100,7 +100,7 @@ class DawidSkene(BeliefPolicy):
             j.belief = model.belief(positive)
             if positive not in beliefs.held:
                 status = model.status(positive, False)
-                if status == BeliefStatus.HELD and positive not in beliefs.retracted:
+                if status == BeliefStatus.HELD and (positive not in beliefs.retracted or beliefs.config.rehold):
                     j.hold = positive
                 else:
                     j.doubted = positive
@@ -111,6 +111,7 @@ class DawidSkene(BeliefPolicy):
                 j.retract.append(t)
         if j.hold is not None and not model.is_gold(j.hold):
             beliefs.held.add(j.hold)
+            beliefs.retracted.discard(j.hold)  # held again (``rehold``)
         for t in j.retract:
             beliefs.held.discard(t)
             beliefs.retracted.add(t)
@@ -136,7 +137,7 @@ class Beliefs:
         self.policy = policy_named(model)
         self.model = BeliefModel(config or BeliefConfig())
         self.held: set[Triple] = set()  # person-given triples held true
-        self.retracted: set[Triple] = set()  # held once, retracted: never held again in the run
+        self.retracted: set[Triple] = set()  # held once, retracted (held again only with ``rehold``)
         self._written: dict[Triple, tuple[float, str]] = {}
         self._last_claim: dict[Triple, int] = {}  # triple -> question count at its last answer
         self.asked = 0  # answers judged so far

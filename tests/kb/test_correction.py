@@ -59,3 +59,53 @@ def test_a_fact_already_held_is_an_answer_that_affirms_it_not_a_new_fact(kb):
                              Fact("mug.o", "ObjOnLoc", "diningtable.l", "human-corrected", session=1, question_id="q3"))
     assert again is False and kb.general_facts(sessions=[1]) == [("mug.o", "ObjOnLoc", "diningtable.l")]
     assert kb.count_facts(session=1) == 1
+
+
+def _retract_then_hold_again(kb) -> None:
+    """A fact stored, retracted by a later answer's evidence, and held again by a third answer."""
+    fact = ("mug.o", "ObjInRoom", "bathroom.r")
+    kb.begin_session(1)
+
+    def ask(qid: str, answer: str, outcome: str, give: bool, retract=()):
+        qa = QA(qid, "Is the mug in the bathroom?", "yes_no", T0, answer, T0, "Anna", outcome, 1, *fact)
+        f = Fact(*fact, "human-confirmed", 1, T0, "Anna", qid) if give else None
+        return kb.record_answer(qa, f, retract=retract)
+
+    assert ask("q1", "yes", "confirmed", True)
+    assert not ask("q2", "no", "rejected", False, retract=[fact])
+    assert fact not in kb.general_facts()
+    assert ask("q3", "yes", "confirmed", True)  # held again: new to what the robot holds
+    assert fact in kb.general_facts() and kb.known_tails("mug.o", "ObjInRoom") == {"bathroom.r"}
+    assert not ask("q4", "yes", "confirmed", True)  # now it is known: an answer that affirms it
+
+
+def test_a_retracted_fact_held_again_is_its_own_record_typed_a_fact_again(kb):
+    from bt_robot.integrity import check_kb
+
+    _retract_then_hold_again(kb)
+    rows = kb.query("SELECT ?q1 ?q2 ?q3 WHERE { GRAPH ?g { ?f a bt:Fact ; bt:questionId ?q1 ; bt:retractedBy ?r ; "
+                    "bt:reinstatedBy ?b } GRAPH ?g2 { ?r bt:questionId ?q2 } GRAPH ?g3 { ?b bt:questionId ?q3 } }").rows
+    assert [tuple(str(v) for v in r) for r in rows] == [("q1", "q2", "q3")]
+    assert not kb.query("ASK { GRAPH ?g { ?f a bt:RetractedFact } }").boolean
+    res = check_kb(kb)  # one record, its provenance the first question: nothing doubled or merged
+    assert res.count("doubled") == 0 and res.count("provenance") == 0 and res.count("merged") == 0, res
+
+
+def test_a_retracted_fact_is_held_again_at_a_sparql_endpoint_too(tmp_path):
+    import pytest
+
+    from bt_robot.kb import KnowledgeBase
+    from bt_robot.kb.store import RemoteBackend
+    from bt_robot.ontology import default_ontology
+
+    from .oxigraph_server import OxigraphServer, oxigraph_cli
+
+    if oxigraph_cli() is None:
+        pytest.skip("the oxigraph CLI (pip install oxigraph) is missing")
+    srv = OxigraphServer(tmp_path / "oxigraph").start()
+    try:
+        with KnowledgeBase(RemoteBackend(srv.url, None), default_ontology(), srv.url) as kb:
+            _retract_then_hold_again(kb)
+            assert kb.count_facts() == 1
+    finally:
+        srv.stop()

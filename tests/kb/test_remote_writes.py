@@ -127,7 +127,7 @@ def test_two_racing_records_are_repaired_to_one(server):
         qa = QA(qid, "Is the mug in the kitchen?", "yes_no", T0, "yes", T0, person, "confirmed", 1,
                 "mug.o", "ObjInRoom", "kitchen.r")
         q, g, quads = kb_a._qa_quads(qa)
-        kb_a._produced(q, g, Fact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed", 1, T0, person, qid), quads)
+        kb_a._produced(q, g, Fact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed", 1, T0, person, qid), quads, [])
         text, records = render_guarded([], quads)
         # the guard stripped: what each writer's update does when both ran on the same snapshot
         texts.append(text.replace("FILTER(!BOUND(?stored))", ""))

@@ -245,3 +245,50 @@ def test_each_tail_of_a_list_answer_is_a_claim_the_belief_model_judges_and_a_res
         assert again.belief(tr) == pytest.approx(ctx.beliefs.belief(tr), abs=1e-9)
         assert (tr in again.held) == (tr in ctx.beliefs.held)
     assert q.text == "What is a mug used for, then?"
+
+
+@pytest.mark.parametrize("rehold", [True, False])
+def test_a_retracted_fact_whose_belief_comes_back_is_held_again_only_with_rehold(robot, rehold):
+    """Found in session 11: an error-free person's facts were retracted when a re-estimate of her
+    specificity fell, and she then named them again and again, each answer a question lost, since
+    a retraction was for the rest of the run. With ``rehold`` a new answer that brings the belief
+    back to ``accept`` holds the fact again, as a new record; the old one stays retracted."""
+    ctx, tree = robot([KnownLiar(n, False) for n in ("a", "b", "c", "d")])
+    ctx.beliefs.model.config.rehold = rehold
+    from bt_robot.hri import make_yes_no
+
+    t = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
+    fact = ("mug.o", "ObjInRoom", "bathroom.r")
+    q = make_yes_no(*fact, ctx.ontology)
+    ctx.human.choose(prefer=["a"])
+    phases.store_answer(ctx, q, "yes", "confirmed", fact, t, Guess(*fact, 0.9, "experience", None, "mug_1"))
+    for who in ("b", "c", "d"):
+        ctx.human.choose(prefer=[who])
+        phases.store_answer(ctx, make_yes_no(*fact, ctx.ontology), "no", "rejected", None, t,
+                            Guess(*fact, 0.5, "verify", None, "mug_1"))
+    assert fact in ctx.beliefs.retracted and fact not in held(ctx)
+    news = []
+    for who in ("a", "b", "c", "d", "a", "b", "c", "d"):  # they change their minds: eight yeses
+        ctx.human.choose(prefer=[who])
+        stored = phases.store_answer(ctx, make_yes_no(*fact, ctx.ontology), "yes", "confirmed", fact, t,
+                                     Guess(*fact, 0.5, "verify", None, "mug_1"))
+        news.append(stored.new)
+    assert ctx.beliefs.belief(fact) >= ctx.beliefs.config.accept
+    rows = {r.triple: r for r in ctx.kb.beliefs()}
+    if not rehold:
+        assert fact not in held(ctx) and rows[fact].status == "retracted"
+        return
+    assert fact in held(ctx) and fact in ctx.beliefs.held and fact not in ctx.beliefs.retracted
+    assert rows[fact].status == "held"
+    assert news.count(True) == 1 and news[-1] is False  # held again once, a fact the robot did not hold; then known
+    # the same record, typed a fact again, its first question kept, the one that brought it back named
+    assert not ctx.kb.query("ASK { GRAPH ?g { ?f a bt:RetractedFact } }").boolean
+    assert ctx.kb.query("ASK { GRAPH ?g { ?f a bt:Fact ; bt:head ent:mug.o ; bt:tail ent:bathroom.r ; "
+                        "bt:retractedBy ?r ; bt:reinstatedBy ?b } }").boolean
+    again = Beliefs(ctx.config.belief_config())
+    again.load(ctx.kb)  # a resumed run holds it too
+    assert fact in again.held and fact not in again.retracted
+    from bt_robot.integrity import check_kb
+
+    res = check_kb(ctx.kb)  # the old record and the new one: nothing doubled, each with its question
+    assert res.count("doubled") == 0 and res.count("provenance") == 0, res
