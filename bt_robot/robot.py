@@ -212,6 +212,8 @@ class RobotRun:
         self.live = live
         self.log = log or (lambda s: print(s, flush=True))
         self.record_every = record_every
+        self.rest_ticks = True  # a tree at rest at the dock ticked by its resting leaf (see tick())
+        self._resting: Any = None  # the tree at rest after the last whole tick (bt_robot.tree.resting.Resting)
         self.ticks = 0
         self._opened = False
         self._recorder: Recorder | None = None
@@ -233,6 +235,7 @@ class RobotRun:
         """Checks the configuration, then builds the KB, exams, embedding, world, household and
         tree (each part by its builder, bt_robot.builders); returns itself."""
         from bt_robot.hri import HouseholdTruth
+        from bt_robot.tree.resting import resting
         from bt_robot.tree.ticking import tick_tree
 
         c = self.config
@@ -300,6 +303,7 @@ class RobotRun:
         self.sessions.on_arrivals = self._arrived
         self.tree, self.bb = build_robot_tree(ctx, self.kb, HUMAN_SOURCES)
         self._tick_tree = tick_tree  # py_trees' tick less its visitor passes (there are no visitors)
+        self._find_resting = resting
         if self.live is not None:
             self._publish_static()
         self._write_scene_json()
@@ -465,11 +469,18 @@ class RobotRun:
 
         While a training session runs in the worker, simulated time stands still (the session is
         charged a fixed ``training_sim_seconds`` when it ends), so a run does not depend on how
-        fast the machine trains."""
+        fast the machine trains. A tree at rest at the dock (charging, sleeping) is ticked by its
+        resting leaf alone while the tick of the whole tree would change nothing else
+        (bt_robot.tree.resting; ``rest_ticks = False`` ticks the whole tree every time)."""
         if not self.ctx.trainer.busy:
             self.world.step(self.config.tick_seconds)
         t0 = time.perf_counter()
-        self._tick_tree(self.tree)
+        rest = self._resting
+        if rest is not None and rest.holds():  # at rest at the dock: the tick changes the resting leaf alone
+            rest.tick()
+        else:
+            self._tick_tree(self.tree)
+            self._resting = self._find_resting(self.tree) if self.rest_ticks else None
         cost = time.perf_counter() - t0
         self.ticks += 1
         recorder = self._recorder

@@ -30,6 +30,11 @@ class UserQuestionPending(RobotBehaviour):
         self.bb.set(K.USER_QUESTION, item if isinstance(item, tuple) else (item, None))
         return Status.SUCCESS
 
+    def fails_unchanged(self) -> bool:
+        """Whether :meth:`update` would now return FAILURE and change nothing: nobody asked
+        (bt_robot.tree.resting; asking changes nothing)."""
+        return self.ctx.user_questions.empty()
+
 
 class AnswerUserQuestion(RobotBehaviour):
     """Answers from experience (SPARQL) or general knowledge (the embedding) via the reasoner;

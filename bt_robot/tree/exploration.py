@@ -115,6 +115,11 @@ class ChargeUntil(RobotBehaviour):
         self.feedback_message = f"battery {self.ctx.world.battery.level:.0%}"
         return Status.RUNNING
 
+    def rests(self) -> bool:
+        """Whether :meth:`update` would now return RUNNING, changing nothing but its feedback line
+        (the activity it sets is "charging" already): bt_robot.tree.resting."""
+        return self.ctx.world.battery.level < self.level and self.bb.get(K.ACTIVITY) == "charging"
+
 
 class SleepUntilMorning(RobotBehaviour):
     """Rests (at the dock) while it is night."""
@@ -129,6 +134,11 @@ class SleepUntilMorning(RobotBehaviour):
             return Status.RUNNING
         self.bb.set(K.TRAINED_THIS_NIGHT, False)
         return Status.SUCCESS
+
+    def rests(self) -> bool:
+        """Whether :meth:`update` would now return RUNNING and change nothing (the activity it sets
+        is "sleeping" already): bt_robot.tree.resting."""
+        return self.ctx.world.clock.is_night() and self.bb.get(K.ACTIVITY) == "sleeping"
 
 
 class BatteryLow(RobotBehaviour):

@@ -88,14 +88,26 @@ class TrainingCondition(RobotBehaviour):
 
         self.kind = ctx.config.condition
         self.condition = TRAINING_CONDITIONS[self.kind]
+        self._seen: tuple[bool, int] | None = None  # (held, new facts) at the last update
 
     @override
     def update(self) -> Status:
         ctx = self.ctx
         new = self.bb.get(K.NEW_FACTS) or 0
         holds = ctx.trainer.started or self.condition.holds(ctx, new, bool(self.bb.get(K.TRAINED_THIS_NIGHT)))
+        self._seen = (holds, new)
         self.feedback_message = f"{self.kind}: {'holds' if holds else 'not yet'} ({new} new facts)"
         return Status.SUCCESS if holds else Status.FAILURE
+
+    def fails_unchanged(self) -> bool:
+        """Whether :meth:`update` would now return FAILURE and change nothing: the condition
+        does not hold and the new facts are as many as at the last update, whose feedback line it
+        would write again (bt_robot.tree.resting; asking changes nothing: the conditions only read)."""
+        ctx = self.ctx
+        new = self.bb.get(K.NEW_FACTS) or 0
+        if self._seen != (False, new) or ctx.trainer.started:
+            return False
+        return not self.condition.holds(ctx, new, bool(self.bb.get(K.TRAINED_THIS_NIGHT)))
 
 
 class TrainSession(RobotBehaviour):
