@@ -354,9 +354,32 @@ def _values_first(text: str, bindings: Mapping) -> str:
     return f"{text[:m.end()]} VALUES ({names}) {{ ({values}) }}{text[m.end():]}"
 
 
+_FROM_OX: dict = {}
+"""pyoxigraph term -> the rdflib term made of it. The KB's look-ups read few distinct terms many
+times (72,336 conversions of a few thousand terms in a seeded two-session run), and rdflib checks
+each IRI and parses each literal's value as it builds the term (about 2.5 us a term; 0.1 us read
+back). pyoxigraph's terms are equal as RDF terms are (a literal's lexical form, datatype and
+language; "1" and "01" differ), and rdflib's terms do not change once made, so the same one can
+be handed out again."""
+
+
 def from_ox(term):
     """pyoxigraph term -> rdflib term (None for the default graph / unbound)."""
-    if term is None or isinstance(term, ox.DefaultGraph):
+    if term is None:
+        return None
+    made = _FROM_OX.get(term)
+    if made is None:
+        made = _from_ox(term)
+        if made is not None:
+            if len(_FROM_OX) > 100_000:
+                _FROM_OX.clear()
+            _FROM_OX[term] = made
+    return made
+
+
+def _from_ox(term):
+    """:func:`from_ox` of a term not read before."""
+    if isinstance(term, ox.DefaultGraph):
         return None
     if isinstance(term, ox.NamedNode):
         return URIRef(term.value)
