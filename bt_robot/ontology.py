@@ -284,7 +284,7 @@ class Ontology:
     def entities_of_kind(self, kind: Kind | str) -> list[Entity]:
         """The known entities of ``kind`` (a Kind, or its suffix or name)."""
         k = kind if isinstance(kind, Kind) else self.kind(kind)
-        return [e for e in self.entities.values() if e.kind == k]
+        return [e for e in self.entities.values() if e.kind is k or e.kind == k]  # the same Kind, mostly: no field compare
 
     def add_entity(self, label_or_key: str, kind: Kind | str) -> Entity:
         """Adds (or returns) the entity for a new class, e.g. ('toothbrush', Object) -> toothbrush.o."""
