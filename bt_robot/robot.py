@@ -518,8 +518,8 @@ class RobotRun:
                 if self.ticks % 200 == 0 or asked != last_asked:  # after every answer: a resume measures it
                     self._save_state()
                     last_asked = asked
-                if self.ctx.trainer.busy:
-                    time.sleep(0.002)  # let the worker have the cores
+                if self.ctx.trainer.busy:  # let the worker have the cores, 2 ms at most: the tick after it ends comes at once
+                    self.ctx.trainer.wait(0.002)
                 if pace:
                     time.sleep(pace)
         finally:

@@ -111,6 +111,10 @@ class TreeTrainer(Protocol):
         """Whether a job was started and not yet collected."""
         ...
 
+    def wait(self, timeout: float) -> bool:
+        """Waits up to ``timeout`` seconds for the running job to finish; whether it has."""
+        ...
+
     def start(self, job: Job) -> None:
         """Runs ``job(should_stop)`` in the background."""
 

@@ -60,6 +60,11 @@ class TrainingWorker:
         self._thread = threading.Thread(target=run, name="bt-robot-training", daemon=True)
         self._thread.start()
 
+    def wait(self, timeout: float) -> bool:
+        """Waits up to ``timeout`` seconds for the running job to finish (at once when none runs);
+        whether it has."""
+        return self._thread is None or self._done.wait(timeout)
+
     def poll(self) -> tuple[bool, Any, str | None]:
         """(finished, result, error traceback). After a finished poll the worker is free again."""
         if self._thread is None or not self._done.is_set():

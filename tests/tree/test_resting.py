@@ -150,3 +150,17 @@ def test_a_run_with_resting_ticks_writes_what_a_run_of_whole_ticks_writes(tmp_pa
     slow, fast = out[False], out[True]
     assert slow.pop("rested") == 0 and fast.pop("rested") > 5000  # most of the run's ticks charge
     assert slow == fast
+
+
+def test_the_worker_s_wait_returns_when_its_job_ends_and_at_once_with_no_job():
+    import threading
+
+    from bt_robot.tree.training import TrainingWorker
+
+    worker, go = TrainingWorker(), threading.Event()
+    assert worker.wait(0.0)  # nothing running
+    worker.start(lambda should_stop: go.wait(10) and "trained")
+    assert not worker.wait(0.01) and worker.busy  # still training: the wait ran out
+    go.set()
+    assert worker.wait(10) and not worker.busy
+    assert worker.poll() == (True, "trained", None)
