@@ -76,8 +76,7 @@ class KnowledgeBase:
         self.location = location
         self._lock = threading.RLock()
         self._closed = False
-        for prefix, ns in ALL_PREFIXES.items():
-            backend.dataset.bind(prefix, ns, override=True, replace=True)
+        backend.bind_prefixes(ALL_PREFIXES)
         rows = list(self._select(Q.CURRENT_SESSION))
         try:
             self._session = int(rows[0][0].toPython()) if rows else 0

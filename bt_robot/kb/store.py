@@ -39,6 +39,11 @@ class Backend:
     def __init__(self, dataset: Dataset) -> None:
         self.dataset = dataset
 
+    def bind_prefixes(self, prefixes: Mapping[str, str]) -> None:
+        """Binds ``prefixes`` (prefix -> namespace) on the dataset, replacing any binding there."""
+        for prefix, ns in prefixes.items():
+            self.dataset.bind(prefix, ns, override=True, replace=True)
+
     def query(self, text: str, bindings: Mapping | None = None):
         """Through the rdflib Dataset (any SPARQL the user writes goes this way)."""
         return self.dataset.query(text, initBindings=dict(bindings or {}))
@@ -94,12 +99,17 @@ class Backend:
 class OxigraphBackend(Backend):
     """Oxigraph on disk. We open the pyoxigraph ``Store`` ourselves and hand it to oxrdflib's
     ``OxigraphStore(store=...)``, so writes can go straight to it: ``Store.update`` (one SPARQL
-    Update = one transaction) and ``Store.extend`` (one atomic batch of quads)."""
+    Update = one transaction) and ``Store.extend`` (one atomic batch of quads).
+
+    The rdflib ``Dataset`` over the store is made when first used (a user's SPARQL, an export,
+    the live page's queries): the KB's own reads and writes go to pyoxigraph, and oxrdflib
+    brings rdflib's SPARQL engine with it (its import is about 50 ms of a run's start-up).
+    Prefixes bound before then are bound on it when it is made."""
 
     kind = "oxigraph"
 
     def __init__(self, directory: Path, create: bool, read_only: bool = False) -> None:
-        from oxrdflib import OxigraphStore
+        import threading
 
         self.directory = Path(directory)
         self.read_only = read_only
@@ -122,7 +132,33 @@ class OxigraphBackend(Backend):
             raise
         self._terms: dict = {}
         self.store_directory = store
-        super().__init__(Dataset(store=OxigraphStore(store=self.ox)))
+        self._dataset: Dataset | None = None
+        self._prefixes: dict[str, str] = {}
+        self._making = threading.Lock()
+
+    @property
+    def dataset(self) -> Dataset:  # type: ignore[override]  # Backend's attribute, made here when first read
+        """The rdflib ``Dataset`` over the store (made at the first use, see the class)."""
+        made = self._dataset
+        if made is None:
+            with self._making:  # the live page's threads may be first
+                made = self._dataset
+                if made is None:
+                    from oxrdflib import OxigraphStore
+
+                    made = Dataset(store=OxigraphStore(store=self.ox))
+                    for prefix, ns in self._prefixes.items():
+                        made.bind(prefix, ns, override=True, replace=True)
+                    self._dataset = made
+        return made
+
+    def bind_prefixes(self, prefixes: Mapping[str, str]) -> None:
+        """Binds ``prefixes`` on the dataset, or, before it is made, when it is made."""
+        with self._making:
+            if self._dataset is None:
+                self._prefixes.update(prefixes)
+                return
+        super().bind_prefixes(prefixes)
 
     def snapshot(self, target: Path) -> Path:
         """A RocksDB checkpoint of the store at ``target`` (hard links), opened read-only by another process."""
@@ -180,7 +216,8 @@ class OxigraphBackend(Backend):
     def close(self) -> None:
         """Closes the store and releases the directory's lock."""
         try:
-            self.dataset.close()
+            if self._dataset is not None:
+                self._dataset.close()
             del self.ox  # drops the RocksDB handle (and its LOCK) now
         finally:
             self.lock.release()
