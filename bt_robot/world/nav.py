@@ -66,6 +66,7 @@ class NavGrid:
         self._step_offsets = np.zeros(0, np.int64)
         self._step_bits = np.zeros(0, np.int64)
         self._cached: bool | None = None  # the path cache read (None: not yet)
+        self._unread: dict[tuple[int, int], list] = {}  # (start, goal) cells, flat -> the cache's paths not yet checked
         self._searched = 0  # paths searched by this grid (not read from the cache)
         self.places = self._make_places() if make_places else {}
 
@@ -216,9 +217,9 @@ class NavGrid:
         if not self.free(*goal):
             return None
         if self._cached is None:
-            self._read_paths()
-        if (si, gi) not in self._paths:  # the grid never changes: a path between two cells is searched once
-            self._paths[(si, gi)] = self._search(si, gi)
+            self._index_paths()
+        if (si, gi) not in self._paths and not self._take_cached(si, gi):
+            self._paths[(si, gi)] = self._search(si, gi)  # the grid never changes: a path between two cells is searched once
             self._searched += 1
         cells = self._paths[(si, gi)]
         if cells is None:
@@ -332,26 +333,61 @@ class NavGrid:
             self._step_bits = np.arange(len(STEPS), dtype=np.int64)
         return self._mask_array
 
-    def _read_paths(self) -> None:
-        """The paths earlier runs searched in this same grid, into the grid's paths (an entry that
-        is not a path of this grid is left out, and searched again when asked for)."""
+    def _index_paths(self) -> None:
+        """The paths earlier runs searched in this same grid, as the path cache holds them, by
+        their (start, goal) cells: each is checked, and made the grid's, when it is first asked
+        for (:meth:`_take_cached`). A run asks for a few hundred of the cache's thousand or more,
+        and checking them all cost a run's start-up more than the rest of its first tick."""
         self._cached = False
         path = self._path_file()
         try:
             rows = json.loads(path.read_text())["paths"] if path is not None and path.is_file() else []
         except (OSError, ValueError, KeyError, TypeError):
             return
-        ny = self.ny
+        unread = self._unread
         for row in rows if isinstance(rows, list) else []:
             try:
-                s, g, cells = int(row[0]), int(row[1]), row[2]
-                if cells is not None and not self._valid_path(s, g, [int(c) for c in cells]):
+                key = (int(row[0]), int(row[1]))
+                cells = row[2]
+            except (TypeError, ValueError, IndexError):
+                continue
+            unread.setdefault(key, []).append(cells)
+        self._cached = True
+
+    def _take_cached(self, si: tuple[int, int], gi: tuple[int, int]) -> bool:
+        """The cache's first path from ``si`` to ``gi`` that is a path of this grid (or its word
+        that there is none), made the grid's; False when the cache holds none (an entry that is not
+        a path of this grid is left out, and the path searched again)."""
+        ny = self.ny
+        s, g = si[0] * ny + si[1], gi[0] * ny + gi[1]
+        for cells in self._unread.pop((s, g), ()):
+            try:
+                flat = None if cells is None else [int(c) for c in cells]
+                if flat is not None and not self._valid_path(s, g, flat):
                     continue
             except (TypeError, ValueError, IndexError):
                 continue
-            key = (divmod(s, ny), divmod(g, ny))
-            self._paths.setdefault(key, None if cells is None else [divmod(int(c), ny) for c in cells])
-        self._cached = True
+            self._paths[(si, gi)] = None if flat is None else [divmod(c, ny) for c in flat]
+            return True
+        return False
+
+    def _read_paths(self) -> None:
+        """The paths earlier runs searched in this same grid, into the grid's paths, every one
+        checked now (an entry that is not a path of this grid is left out, and searched again when
+        asked for); those the grid holds already are kept."""
+        self._take_all()
+        self._index_paths()
+        self._take_all()
+
+    def _take_all(self) -> None:
+        """Every path of the cache read but not yet asked for, checked and made the grid's."""
+        ny = self.ny
+        for s, g in list(self._unread):
+            si, gi = divmod(s, ny), divmod(g, ny)
+            if (si, gi) in self._paths:
+                self._unread.pop((s, g))
+            else:
+                self._take_cached(si, gi)
 
     def save_paths(self) -> None:
         """Writes the paths this grid knows (the cache's and those it searched) back to the path

@@ -166,3 +166,36 @@ def test_a_seeded_plan_is_the_same_with_the_path_cache_cold_warm_or_off(tmp_path
         grid.save_paths()
     assert plans["cold"] == plans["warm"] == plans["off"]
     assert len(list((tmp_path / "nav").glob("*.json"))) == 1
+
+
+def test_the_cache_s_paths_checked_when_asked_for_are_those_checked_all_at_once(tmp_path, monkeypatch):
+    """plan() checks a cached path when it is first asked for; a grid that read and checked the
+    whole cache first (_read_paths) plans the same, a damaged entry searched again by both."""
+    import json
+
+    monkeypatch.setenv("BT_ROBOT_CACHE", str(tmp_path))
+    monkeypatch.delenv("BT_ROBOT_PATH_CACHE", raising=False)
+    spec = load_scene(resolve_scene("small"))
+    first = NavGrid(spec, 0.3)
+    pairs = _place_pairs(first)
+    for si, gi in pairs:
+        first._paths[(si, gi)] = first._search(si, gi)
+        first._searched += 1
+    first.save_paths()
+    (saved,) = (tmp_path / "nav").glob("*.json")
+    data = json.loads(saved.read_text())
+    longest = max(range(len(data["paths"])), key=lambda k: len(data["paths"][k][2] or []))
+    cells = data["paths"][longest][2]
+    data["paths"][longest][2] = cells[:len(cells) // 2] + cells[len(cells) // 2 + 1:]  # not a path any more
+    saved.write_text(json.dumps(data))
+    places = list(first.places.values())[:6]
+    lazy, eager = NavGrid(spec, 0.3), NavGrid(spec, 0.3)
+    eager._read_paths()
+    for a in places:
+        for b in places:
+            if a is not b:
+                start, goal = (a.pose.x, a.pose.y), (b.pose.x, b.pose.y)
+                assert lazy.plan(start, goal) == eager.plan(start, goal)
+    assert lazy._paths == eager._paths == first._paths
+    assert lazy._searched == eager._searched == 1  # the damaged one, searched again
+    assert len(lazy._unread) == 0  # every cached path was asked for
