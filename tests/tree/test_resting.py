@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import py_trees
 import pytest
@@ -19,7 +20,7 @@ def _state(ctx, tree, bb) -> dict:
     """Everything a tick could change that the tree and its run show."""
     nodes = {n.name: (n.status.value, n.feedback_message, getattr(getattr(n, "current_child", None), "name", None))
              for n in tree.root.iterate()}
-    board = {k: repr(bb.get(k)) for k in K.KEYS}
+    board = {k: re.sub(r"id='q[^']*'", "id=", repr(bb.get(k))) for k in K.KEYS}  # question ids: one counter for both robots
     return {"nodes": nodes, "board": board, "count": tree.count, "tip": tree.tip().name if tree.tip() else None,
             "battery": ctx.world.battery.level, "clock": ctx.world.clock.elapsed, "asked": ctx.user_questions.qsize()}
 
@@ -34,9 +35,9 @@ def _charging_pair(make_robot):
     return pair
 
 
-def _tick(ctx, tree, rest_ticks: bool, state: dict) -> bool:
+def _tick(ctx, tree, rest_ticks: bool, state: dict, dt: float = 0.5) -> bool:
     """One tick as RobotRun.tick does it; True when the resting leaf alone was ticked."""
-    ctx.world.step(0.5)
+    ctx.world.step(dt)
     rest = state.get("rest")
     if rest_ticks and rest is not None and rest.holds():
         rest.tick()
@@ -164,3 +165,35 @@ def test_the_worker_s_wait_returns_when_its_job_ends_and_at_once_with_no_job():
     go.set()
     assert worker.wait(10) and not worker.busy
     assert worker.poll() == (True, "trained", None)
+
+
+def test_a_sleeping_tree_ticked_at_rest_equals_it_ticked_whole_until_morning(make_robot, monkeypatch):
+    import datetime as dt
+
+    from bt_robot.tree.training import TrainingWorker
+    from bt_robot.world import ClockConfig
+
+    from .fakes import mug_on_counter
+
+    start = TrainingWorker.start
+
+    def start_and_finish(self, job):  # training done within its tick: the two robots tick alike
+        start(self, job)
+        self._thread.join()
+
+    monkeypatch.setattr(TrainingWorker, "start", start_and_finish)
+    night = dt.datetime(2026, 1, 5, 21, 59, 50, tzinfo=dt.timezone.utc)  # night from 22:00 to 07:00
+    robots = [make_robot(FakeWorld([mug_on_counter()], clock=ClockConfig(start=night)), ScriptedHuman(["yes"] * 10),
+                         condition="night", training_sim_seconds=60.0) for _ in range(2)]
+    (ctx_a, tree_a, bb_a), (ctx_b, tree_b, bb_b) = robots
+    whole, fast = {}, {}
+    rested, slept = 0, False
+    for t in range(1500):
+        _tick(ctx_a, tree_a, False, whole, 30.0)
+        rested += _tick(ctx_b, tree_b, True, fast, 30.0)
+        assert _state(ctx_a, tree_a, bb_a) == _state(ctx_b, tree_b, bb_b), t
+        slept = slept or statuses(tree_a)["SleepUntilMorning"] == "RUNNING"
+        if slept and statuses(tree_a)["GoToNextPlace"] == "RUNNING":
+            break
+    assert slept and not ctx_b.world.clock.is_night() and bb_b.get(K.SESSIONS_DONE) == 1  # trained, slept, morning
+    assert rested > 900  # the night's ticks (9 h of 30 s ticks) at rest
