@@ -199,3 +199,27 @@ def test_the_cache_s_paths_checked_when_asked_for_are_those_checked_all_at_once(
     assert lazy._paths == eager._paths == first._paths
     assert lazy._searched == eager._searched == 1  # the damaged one, searched again
     assert len(lazy._unread) == 0  # every cached path was asked for
+
+
+def test_a_shortcut_read_back_from_an_earlier_plan_is_the_one_worked_out_afresh(monkeypatch):
+    """_shortcut keeps how far the line reaches from each waypoint past the start; plans that
+    share those points read it back, and give the waypoints a grid that works each one out gives."""
+    monkeypatch.setenv("BT_ROBOT_PATH_CACHE", "0")
+    spec = load_scene(resolve_scene("default"))
+    warm = NavGrid(spec, 0.1)
+    places = list(warm.places.values())[:8]
+    rng = random.Random(4)
+    starts = [(p.pose.x + rng.uniform(-0.02, 0.02), p.pose.y + rng.uniform(-0.02, 0.02)) for p in places for _ in range(2)]
+    calls = []
+    far = NavGrid._farthest_reached
+    monkeypatch.setattr(NavGrid, "_farthest_reached",
+                        lambda self, pts, i, chunk=128: (calls.append((self is warm, i)), far(self, pts, i, chunk))[1])
+    cold = NavGrid(spec, 0.1)
+    cold._cached = True
+    for start in starts:
+        for goal in places:
+            cold._paths, cold._reached = warm._paths, {}  # the same cells (searched once), the shortcut worked out afresh
+            assert warm.plan(start, (goal.pose.x, goal.pose.y)) == cold.plan(start, (goal.pose.x, goal.pose.y))
+    worked_out = sum(1 for w, i in calls if w and i > 0)
+    afresh = sum(1 for w, i in calls if not w and i > 0)
+    assert worked_out == len(warm._reached) and worked_out < afresh  # some read back (93 of 185 here)
