@@ -475,7 +475,7 @@ class RobotRun:
         if not self.ctx.trainer.busy:
             self.world.step(self.config.tick_seconds)
         t0 = time.perf_counter()
-        rest = self._resting
+        rest = self._resting if self.rest_ticks else None
         if rest is not None and rest.holds():  # at rest at the dock: the tick changes the resting leaf alone
             rest.tick()
         else:
