@@ -107,7 +107,9 @@ class TrainingCondition(RobotBehaviour):
     def fails_unchanged(self) -> bool:
         """Whether :meth:`update` would now return FAILURE and change nothing: the condition
         does not hold and the new facts are as many as at the last update, whose feedback line it
-        would write again (bt_robot.tree.resting; asking changes nothing: the conditions only read)."""
+        would write again (bt_robot.tree.resting). Asking changes nothing the tree reads: the
+        registered conditions read the context, and the one mark they keep (``round_found_nothing``'s,
+        the counters at the last question) is the same whichever of this and :meth:`update` sets it."""
         ctx = self.ctx
         new = self.bb.get(K.NEW_FACTS) or 0
         if self._seen != (False, new) or ctx.trainer.started:
