@@ -39,6 +39,11 @@ class Backend:
     def __init__(self, dataset: Dataset) -> None:
         self.dataset = dataset
 
+    def bind_prefixes(self, prefixes: Mapping[str, str]) -> None:
+        """Binds ``prefixes`` (prefix -> namespace) on the dataset, replacing any binding there."""
+        for prefix, ns in prefixes.items():
+            self.dataset.bind(prefix, ns, override=True, replace=True)
+
     def query(self, text: str, bindings: Mapping | None = None):
         """Through the rdflib Dataset (any SPARQL the user writes goes this way)."""
         return self.dataset.query(text, initBindings=dict(bindings or {}))
@@ -99,12 +104,17 @@ class Backend:
 class OxigraphBackend(Backend):
     """Oxigraph on disk. We open the pyoxigraph ``Store`` ourselves and hand it to oxrdflib's
     ``OxigraphStore(store=...)``, so writes can go straight to it: ``Store.update`` (one SPARQL
-    Update = one transaction) and ``Store.extend`` (one atomic batch of quads)."""
+    Update = one transaction) and ``Store.extend`` (one atomic batch of quads).
+
+    The rdflib ``Dataset`` over the store is made when first used (a user's SPARQL, an export,
+    the live page's queries): the KB's own reads and writes go to pyoxigraph, and oxrdflib
+    brings rdflib's SPARQL engine with it (its import is about 50 ms of a run's start-up).
+    Prefixes bound before then are bound on it when it is made."""
 
     kind = "oxigraph"
 
     def __init__(self, directory: Path, create: bool, read_only: bool = False) -> None:
-        from oxrdflib import OxigraphStore
+        import threading
 
         self.directory = Path(directory)
         self.read_only = read_only
@@ -127,7 +137,33 @@ class OxigraphBackend(Backend):
             raise
         self._terms: dict = {}
         self.store_directory = store
-        super().__init__(Dataset(store=OxigraphStore(store=self.ox)))
+        self._dataset: Dataset | None = None
+        self._prefixes: dict[str, str] = {}
+        self._making = threading.Lock()
+
+    @property
+    def dataset(self) -> Dataset:  # type: ignore[override]  # Backend's attribute, made here when first read
+        """The rdflib ``Dataset`` over the store (made at the first use, see the class)."""
+        made = self._dataset
+        if made is None:
+            with self._making:  # the live page's threads may be first
+                made = self._dataset
+                if made is None:
+                    from oxrdflib import OxigraphStore
+
+                    made = Dataset(store=OxigraphStore(store=self.ox))
+                    for prefix, ns in self._prefixes.items():
+                        made.bind(prefix, ns, override=True, replace=True)
+                    self._dataset = made
+        return made
+
+    def bind_prefixes(self, prefixes: Mapping[str, str]) -> None:
+        """Binds ``prefixes`` on the dataset, or, before it is made, when it is made."""
+        with self._making:
+            if self._dataset is None:
+                self._prefixes.update(prefixes)
+                return
+        super().bind_prefixes(prefixes)
 
     def snapshot(self, target: Path) -> Path:
         """A RocksDB checkpoint of the store at ``target`` (hard links), opened read-only by another process."""
@@ -185,7 +221,8 @@ class OxigraphBackend(Backend):
     def close(self) -> None:
         """Closes the store and releases the directory's lock."""
         try:
-            self.dataset.close()
+            if self._dataset is not None:
+                self._dataset.close()
             del self.ox  # drops the RocksDB handle (and its LOCK) now
         finally:
             self.lock.release()
@@ -372,9 +409,32 @@ def _values_first(text: str, bindings: Mapping) -> str:
     return f"{text[:m.end()]} VALUES ({names}) {{ ({values}) }}{text[m.end():]}"
 
 
+_FROM_OX: dict = {}
+"""pyoxigraph term -> the rdflib term made of it. The KB's look-ups read few distinct terms many
+times (72,336 conversions of a few thousand terms in a seeded two-session run), and rdflib checks
+each IRI and parses each literal's value as it builds the term (about 2.5 us a term; 0.1 us read
+back). pyoxigraph's terms are equal as RDF terms are (a literal's lexical form, datatype and
+language; "1" and "01" differ), and rdflib's terms do not change once made, so the same one can
+be handed out again."""
+
+
 def from_ox(term):
     """pyoxigraph term -> rdflib term (None for the default graph / unbound)."""
-    if term is None or isinstance(term, ox.DefaultGraph):
+    if term is None:
+        return None
+    made = _FROM_OX.get(term)
+    if made is None:
+        made = _from_ox(term)
+        if made is not None:
+            if len(_FROM_OX) > 100_000:
+                _FROM_OX.clear()
+            _FROM_OX[term] = made
+    return made
+
+
+def _from_ox(term):
+    """:func:`from_ox` of a term not read before."""
+    if isinstance(term, ox.DefaultGraph):
         return None
     if isinstance(term, ox.NamedNode):
         return URIRef(term.value)

@@ -60,6 +60,11 @@ class TrainingWorker:
         self._thread = threading.Thread(target=run, name="bt-robot-training", daemon=True)
         self._thread.start()
 
+    def wait(self, timeout: float) -> bool:
+        """Waits up to ``timeout`` seconds for the running job to finish (at once when none runs);
+        whether it has."""
+        return self._thread is None or self._done.wait(timeout)
+
     def poll(self) -> tuple[bool, Any, str | None]:
         """(finished, result, error traceback). After a finished poll the worker is free again."""
         if self._thread is None or not self._done.is_set():
@@ -88,14 +93,28 @@ class TrainingCondition(RobotBehaviour):
 
         self.kind = ctx.config.condition
         self.condition = TRAINING_CONDITIONS[self.kind]
+        self._seen: tuple[bool, int] | None = None  # (held, new facts) at the last update
 
     @override
     def update(self) -> Status:
         ctx = self.ctx
         new = self.bb.get(K.NEW_FACTS) or 0
         holds = ctx.trainer.started or self.condition.holds(ctx, new, bool(self.bb.get(K.TRAINED_THIS_NIGHT)))
+        self._seen = (holds, new)
         self.feedback_message = f"{self.kind}: {'holds' if holds else 'not yet'} ({new} new facts)"
         return Status.SUCCESS if holds else Status.FAILURE
+
+    def fails_unchanged(self) -> bool:
+        """Whether :meth:`update` would now return FAILURE and change nothing: the condition
+        does not hold and the new facts are as many as at the last update, whose feedback line it
+        would write again (bt_robot.tree.resting). Asking changes nothing the tree reads: the
+        registered conditions read the context, and the one mark they keep (``round_found_nothing``'s,
+        the counters at the last question) is the same whichever of this and :meth:`update` sets it."""
+        ctx = self.ctx
+        new = self.bb.get(K.NEW_FACTS) or 0
+        if self._seen != (False, new) or ctx.trainer.started:
+            return False
+        return not self.condition.holds(ctx, new, bool(self.bb.get(K.TRAINED_THIS_NIGHT)))
 
 
 class TrainSession(RobotBehaviour):
