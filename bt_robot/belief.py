@@ -88,7 +88,7 @@ class Reliability:
 class BeliefConfig:
     """The belief model's settings (``[belief]`` in a run's config)."""
 
-    accept: float = 0.95  # hold a triple at this belief
+    accept: float = 0.9  # hold a triple at this belief
     retract: float = 0.5  # retract a held one below it
     reject: float = 0.15  # disbelieve at or below it (not asked again)
     max_claims: int = 3  # answers asked about one triple at most
@@ -101,7 +101,7 @@ class BeliefConfig:
     hedges: str = "learned"
     hedge_prior: float = 16.0
     # Beta prior of each person's sensitivity and specificity: (agreeing, disagreeing) pseudo-answers
-    reliability_prior: tuple[float, float] = (8.0, 1.0)
+    reliability_prior: tuple[float, float] = (16.0, 1.0)
     # each group's base rate of truth as a Beta prior (pseudo-counts of true, false triples): its
     # mean is the rate used; with estimate_rates, the EM's starting point and prior
     group_prior: dict[str, tuple[float, float]] = field(default_factory=lambda: {

@@ -50,11 +50,11 @@ def test_three_people_outvote_one_liar():
 
 def test_a_person_who_says_yes_to_everything_is_not_believed():
     model = BeliefModel()
-    for i in range(15):
+    for i in range(20):  # the reliability prior (16:1) takes about 20 answers to find him out
         model.add(Claim((f"x{i}.o", "ObjUsedTo", "pour.a"), "polite", True, "embedding"), fit=False)
     model.fit()
     assert model.reliability("polite").specificity < 0.6
-    assert all(model.status((f"x{i}.o", "ObjUsedTo", "pour.a"), held=False) != "held" for i in range(15))
+    assert all(model.status((f"x{i}.o", "ObjUsedTo", "pour.a"), held=False) != "held" for i in range(20))
 
 
 def test_one_yes_from_a_reliable_person_holds_a_sighting_but_not_a_weak_guess():
@@ -78,7 +78,7 @@ def test_a_hedged_yes_weighs_less():
 
 def test_gold_triples_measure_the_person_and_stay_true():
     model = BeliefModel()
-    gold = [(f"g{i}.o", "HasMat", "glass.m") for i in range(20)]
+    gold = [(f"g{i}.o", "HasMat", "glass.m") for i in range(30)]
     model.set_gold(gold)
     for t in gold:  # a person who denies what the robot firmly knows
         model.add(Claim(t, "contrarian", False, "open"), fit=False)
@@ -160,7 +160,7 @@ def test_lone_named_tails_do_not_blame_a_person_for_a_prior_rate_that_is_off():
 
 def test_a_yes_sayer_is_found_out_when_lone_named_tails_measure_nobody():
     model = BeliefModel(BeliefConfig(reliability_from="asked"))
-    for i in range(15):  # yeses to guesses are answers to what the robot asked: they measure him
+    for i in range(20):  # yeses to guesses are answers to what the robot asked: they measure him
         model.add(Claim((f"x{i}.o", "ObjUsedTo", "pour.a"), "polite", True, "embedding"), fit=False)
     model.fit()
     assert model.reliability("polite").specificity < 0.6

@@ -107,7 +107,7 @@ def test_a_liar_in_the_household_teaches_no_falsehood(robot):
     assert held(ctx) <= TRUE  # ... and nothing false is held
     assert held(ctx)  # while what is true is learnt
     for t in said_yes_falsely:
-        assert rows[t].status in ("doubted", "disbelieved") and rows[t].belief < 0.95
+        assert rows[t].status in ("doubted", "disbelieved") and rows[t].belief < ctx.beliefs.config.accept
     people = {a.person for a in ctx.kb.answers()}
     assert people == {"liar", "honest"}  # who said what is recorded
     liar, honest = (ctx.beliefs.model.reliability(p) for p in ("liar", "honest"))
@@ -170,11 +170,13 @@ def test_a_held_fact_is_retracted_when_others_deny_it_and_the_belief_survives_a_
     ctx.human.choose(prefer=["a"])
     stored = phases.store_answer(ctx, make_yes_no(*fact, ctx.ontology), "yes", "confirmed", fact, t, g)
     assert stored.new and fact in held(ctx)
+    retracted_at = []
     for who in ("b", "c", "d"):
         ctx.human.choose(prefer=[who])
         v = Guess(*fact, 0.5, "verify", None, "mug_1")
         stored = phases.store_answer(ctx, make_yes_no(*fact, ctx.ontology), "no", "rejected", None, t, v)
-    assert fact in stored.retracted and fact not in held(ctx)
+        retracted_at += [who] if fact in stored.retracted else []
+    assert len(retracted_at) == 1 and fact not in held(ctx)  # retracted once, by one of the denials
     assert ctx.kb.query("ASK { GRAPH ?g { ?f a bt:RetractedFact ; bt:head ent:mug.o ; bt:tail ent:bathroom.r } }").boolean
     rows = {r.triple: r for r in ctx.kb.beliefs()}
     assert rows[fact].status == "retracted" and rows[fact].people == ("a", "b", "c", "d")
@@ -190,20 +192,20 @@ def test_the_live_graph_shows_doubted_answers_with_their_belief_and_who_said_the
     live = LiveState()
     ctx, tree = robot([KnownLiar("liar", True), KnownLiar("honest", False)], live=live)
     drawn_doubted: dict = {}  # triple -> who said it, for each fact the page drew as doubted after some answer
-    for n in range(1, 13):  # the page after every answer: a doubted answer may be settled by the next one
+    for n in range(1, 25):  # the page after every answer: a doubted answer may be settled by the next one
         run_questions(ctx, tree, n)
         rows = {r.triple: r for r in ctx.kb.beliefs()}
         for f in live.facts:
             if f.status == "doubted":  # drawn as doubted only while the robot doubts it, with its belief
                 t = (f.head, f.relation, f.tail)
                 assert rows[t].status == "doubted" and f.belief == pytest.approx(rows[t].belief, abs=0.01)
-                assert f.belief < 0.95 and f.person in ("liar", "honest")
+                assert f.belief < ctx.beliefs.config.accept and f.person in ("liar", "honest")
                 drawn_doubted[t] = f.person
     assert any(person == "liar" and t not in TRUE for t, person in drawn_doubted.items()), drawn_doubted  # a lie
     facts = {(f.head, f.relation, f.tail): f for f in live.facts}
     rows = {r.triple: r for r in ctx.kb.beliefs()}
     held = [f for f in facts.values() if f.status == "held" and f.source != "prior"]
-    assert held and all(f.belief is not None and f.belief >= 0.95 and f.person for f in held)
+    assert held and all(f.belief is not None and f.belief >= ctx.beliefs.config.accept and f.person for f in held)
     gone = [t for t, r in rows.items() if r.status in ("disbelieved", "retracted") and t in facts]
     assert all(facts[t].status == "retracted" for t in gone)  # no longer drawn
 
