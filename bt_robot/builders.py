@@ -56,15 +56,23 @@ def checked_settings(config: RunConfig) -> Settings:
     return Settings(scene_path, spec, wcfg, robot_kge_config(config))
 
 
+ROBOT_REPLAY_PER_EPOCH = 0
+"""A robot session replays its whole buffer every epoch (``[kge] replay_per_epoch`` 0), where the
+library's continual default samples 600 of it: a robot's buffer is the prior and what it was
+told, under 1,000 triples, and with a sample of 600 a run ended 0.025 below offline training on
+the same facts on tuning seeds 1-8; with the whole buffer 0.001 above (docs/robot.md)."""
+
+
 def robot_kge_config(config: RunConfig) -> KGEConfig:
     """The embedding settings of a robot run: its ``[kge]`` table, with the session's epochs
-    (``run.session_epochs``, the one place they are set, the prior session's too) and the run's
-    seed where the table does not say."""
+    (``run.session_epochs``, the one place they are set, the prior session's too), the run's
+    seed and :data:`ROBOT_REPLAY_PER_EPOCH` where the table does not say."""
     from bt_robot.kge import KGEConfig
 
     kcfg = dict(config.kge)
     kcfg.setdefault("epochs", config.session_epochs)
     kcfg.setdefault("seed", config.seed)
+    kcfg.setdefault("replay_per_epoch", ROBOT_REPLAY_PER_EPOCH)
     return KGEConfig.from_dict(kcfg)
 
 
