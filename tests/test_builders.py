@@ -80,3 +80,12 @@ def test_the_context_and_the_tree_are_built_on_the_parts(tmp_path, small):
     finally:
         world.close()
         kb.close()
+
+
+def test_a_robot_session_replays_its_whole_buffer_unless_the_kge_table_says_otherwise():
+    from bt_robot.kge import KGEConfig
+
+    assert KGEConfig().replay_per_epoch == 600  # the library's continual default: a sample
+    cfg = builders.robot_kge_config(RunConfig(session_epochs=12, seed=4))
+    assert (cfg.replay_per_epoch, cfg.epochs, cfg.seed) == (0, 12, 4)  # 0: the whole buffer, each epoch
+    assert builders.robot_kge_config(RunConfig(kge={"replay_per_epoch": 300})).replay_per_epoch == 300
