@@ -280,13 +280,17 @@ class BeliefModel:
         rate = ga / (ga + gb)
         fixed = np.array([g in NAMED for g in group_names])  # named groups: rates never estimated
         named_est = np.array([g in cfg.estimate_named for g in group_names])  # but these, from their spoken-of-again triples
-        again = np.bincount(task, minlength=n_t) > 1
+        again = np.bincount(task, minlength=n_t) > 1  # triples more than one answer spoke of
         # start from the (weighted) majority vote, as Dawid-Skene does; gold triples are true
         votes = np.bincount(task, w * says, minlength=n_t) / np.maximum(np.bincount(task, w, minlength=n_t), 1e-9)
         mu = np.where(gold, 1.0, votes)
         # the answers that measure the people: all, or all but the lone named tails
-        wc = w if cfg.reliability_from == "all" else \
-            w * (gold | (np.bincount(task, minlength=n_t) > 1) | ~fixed[tgroup])[task]
+        wc = w if cfg.reliability_from == "all" else w * (gold | again | ~fixed[tgroup])[task]
+
+        def rates_of(free: np.ndarray) -> np.ndarray:
+            """Each group's rate from the beliefs of its ``free`` triples, its Beta prior added."""
+            return np.clip((ga + np.bincount(tgroup[free], mu[free], minlength=len(group_names)))
+                           / (ga + gb + np.bincount(tgroup[free], minlength=len(group_names))), 1e-3, 1 - 1e-3)
         learned = cfg.hedges == "learned"
         hedged = np.array([c.hedged for c in self.claims]) if learned else np.zeros(len(self.claims), dtype=bool)
         hw = wc * hedged  # the answers that measure her hedged answers' coins (all measure her own)
@@ -308,15 +312,9 @@ class BeliefModel:
             else:
                 c_sens, c_spec = sens[who], spec[who]
             if cfg.estimate_rates:
-                free = ~gold
-                rate = (ga + np.bincount(tgroup[free], mu[free], minlength=len(group_names))) / \
-                    (ga + gb + np.bincount(tgroup[free], minlength=len(group_names)))
-                rate = np.where(fixed, ga / (ga + gb), np.clip(rate, 1e-3, 1 - 1e-3))
+                rate = np.where(fixed, ga / (ga + gb), rates_of(~gold))
             if named_est.any():
-                free = ~gold & again
-                est = (ga + np.bincount(tgroup[free], mu[free], minlength=len(group_names))) / \
-                    (ga + gb + np.bincount(tgroup[free], minlength=len(group_names)))
-                rate = np.where(named_est, np.clip(est, 1e-3, 1 - 1e-3), rate)
+                rate = np.where(named_est, rates_of(~gold & again), rate)
             # E: each triple's posterior from its group's rate and the claims' likelihoods
             ll_true = np.log(np.where(says == 1, c_sens, 1 - c_sens)) * w
             ll_false = np.log(np.where(says == 1, 1 - c_spec, c_spec)) * w

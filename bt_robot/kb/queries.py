@@ -151,8 +151,6 @@ FACT_EXISTS = HEADER + "ASK { GRAPH ?g { ?f a bt:Fact } }"
 
 # Where a retracted fact node is kept (a record re-typed bt:RetractedFact). Bind ?f.
 RETRACTED_GRAPH = HEADER + "SELECT ?g ?f WHERE { GRAPH ?g { ?f a bt:RetractedFact } }"
-# The same for an endpoint (no bindings there): format with f=<the node's IRI>.
-RETRACTED_GRAPH_OF = HEADER + "SELECT ?g WHERE {{ GRAPH ?g {{ {f} a bt:RetractedFact }} }}"
 
 # Fact counts per (session, source).
 FACT_COUNTS = HEADER + """

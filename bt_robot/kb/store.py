@@ -22,7 +22,7 @@ from rdflib import BNode, Dataset, Literal, URIRef
 
 from bt_robot.errors import UserError
 from bt_robot.kb.lock import DirectoryLock
-from bt_robot.kb.queries import FACT_EXISTS, RETRACTED_GRAPH, RETRACTED_GRAPH_OF, render_update
+from bt_robot.kb.queries import FACT_EXISTS, RETRACTED_GRAPH, render_update
 from bt_robot.kb.terms import ALL_PREFIXES
 
 FORMAT_FILE = "FORMAT"
@@ -335,7 +335,7 @@ class RemoteBackend(Backend):
         from bt_robot.kb.remote import EndpointDown
 
         try:
-            rows = self.writer.http.select(RETRACTED_GRAPH_OF.format(f=f.n3()))
+            rows = self.writer.http.select(_values_first(RETRACTED_GRAPH, {"f": f}))
         except EndpointDown:
             if self.writer.journal is None:
                 raise UserError(f"SPARQL endpoint {self.query_url}: not reachable to ask whether {f} is retracted") from None
