@@ -91,7 +91,7 @@ class FilterIndex:
         for side, (a, b, ans) in ((Side.TAIL, (0, 1, 2)), (Side.HEAD, (1, 2, 0))):
             rows = trip if side is Side.TAIL else unique_rows(trip[:, [a, b, ans]])[:, [2, 0, 1]]
             keys = rows[:, a] * self._span + rows[:, b]
-            cuts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+            cuts = np.flatnonzero(np.diff(keys, prepend=-1))  # each key's first row (keys are >= 0)
             self._index[side] = (keys[cuts], np.r_[cuts, keys.shape[0]], rows[:, ans])
         self._triples = None
 
@@ -99,7 +99,7 @@ class FilterIndex:
         """(query row, known answer) pairs of the queries ``(first[i], second[i])``: (h, r) on the
         tail side, (r, t) on the head side; each query's answers ascending."""
         self._build()
-        keys, offsets, answers = self._index.get(side, (np.zeros(0, dtype=np.int64),) * 3)
+        keys, offsets, answers = self._index[side]
         if not keys.shape[0]:
             return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
         q = first.astype(np.int64) * self._span + second
@@ -110,6 +110,10 @@ class FilterIndex:
         rows = np.repeat(np.arange(q.shape[0]), n)
         within = np.arange(rows.shape[0]) - np.repeat(np.cumsum(n) - n, n)
         return rows, answers[np.repeat(start, n) + within]
+
+    def known_of(self, side: Side, h: np.ndarray, r: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`known` of the triples ``(h[i], r[i], t[i])``' queries on ``side``: (h, r) or (r, t)."""
+        return self.known(side, *((h, r) if side is Side.TAIL else (r, t)))
 
 
 def _mask(scores: torch.Tensor, rows: np.ndarray, cols: np.ndarray, target: torch.Tensor) -> None:
@@ -137,8 +141,7 @@ def rank_triples(model: Model, triples: np.ndarray, filt: FilterIndex | None,
             anchor, target = side.pick(h, t), side.pick(t, h)
             sc = side.pick(model.score_tails, model.score_heads)(anchor, r).clone()
             if filt is not None:
-                hn, rn, tn = h.numpy(), r.numpy(), t.numpy()
-                _mask(sc, *filt.known(side, *((hn, rn) if side is Side.TAIL else (rn, tn))), target)
+                _mask(sc, *filt.known_of(side, h.numpy(), r.numpy(), t.numpy()), target)
             allowed_by_rel = side.pick(candidates, head_candidates)
             if allowed_by_rel:
                 for i, rel in enumerate(r.tolist()):
@@ -162,7 +165,7 @@ class ValidRanker:
     target: what :func:`rank_triples` sets to -inf and then restores) are made on the first call,
     as flat indices into the scores, and an epoch runs the model's scores (``score_tails`` /
     ``score_heads``, in :func:`rank_triples`' batches: the same products on the same rows), one
-    ``index_fill_`` per side and :func:`fair_ranks`' two counts.  Valid while the filter does not
+    ``index_fill_`` per side and :func:`fair_ranks`.  Valid while the filter does not
     change (a new plan is made when the model's entity count does; a training grows neither)."""
 
     def __init__(self, triples: np.ndarray, filt: FilterIndex | None, batch_size: int = 512) -> None:
@@ -184,8 +187,7 @@ class ValidRanker:
                 anchor, target = side.pick(h, t), side.pick(t, h)
                 flat = None
                 if self.filt is not None:
-                    hn, rn, tn = h.numpy(), r.numpy(), t.numpy()
-                    rows, cols = self.filt.known(side, *((hn, rn) if side is Side.TAIL else (rn, tn)))
+                    rows, cols = self.filt.known_of(side, h.numpy(), r.numpy(), t.numpy())
                     other = cols != target.numpy()[rows]
                     flat = torch.from_numpy(rows[other] * n_entities + cols[other])
                 self._plan.append((side, anchor, r, target.view(-1, 1), flat, lo))
@@ -202,9 +204,7 @@ class ValidRanker:
             if flat is not None and flat.shape[0]:
                 sc.view(-1).index_fill_(0, flat, float("-inf"))
             at = lo if side is Side.HEAD else n + lo
-            own = sc.gather(1, target)  # fair_ranks' ranks from its two counts, in numpy (exact: halves of integers)
-            greater, equal = (sc > own).sum(1).numpy(), (sc == own).sum(1).numpy()
-            both[at:at + anchor.shape[0]] = 1.0 + greater + (equal - 1.0) / 2.0
+            both[at:at + anchor.shape[0]] = fair_ranks(sc, target).numpy()
         summary = RankSummary.of(both)
         return summary.mrr, summary.hits10
 

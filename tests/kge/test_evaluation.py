@@ -135,3 +135,16 @@ def test_valid_ranker_follows_a_grown_entity_table() -> None:
     m.grow(25, 2, g)
     want = evaluate(m, valid, filt, ["a", "b"])
     assert ranker.totals(m) == (want.mrr, want.hits10) and want.mrr != first.mrr
+
+
+def test_an_empty_filter_index_knows_no_answer() -> None:
+    """FilterIndex of no triples: every query, on both sides, has no known answer (and ranks as unfiltered)."""
+    from bt_robot.kge.triples import Side
+
+    filt = FilterIndex(np.zeros((0, 3), dtype=np.int64))
+    for side in Side:
+        rows, answers = filt.known(side, np.array([0, 2]), np.array([1, 0]))
+        assert rows.shape == (0,) and answers.shape == (0,)
+    m = Analogy(5, 1, 4, True, 0.5, torch.Generator().manual_seed(0))
+    test = np.array([[0, 0, 1], [2, 0, 3]])
+    assert evaluate(m, test, filt, ["r"]).mrr == evaluate(m, test, None, ["r"]).mrr
