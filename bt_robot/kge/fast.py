@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from bt_robot.kge.models.base import Model, Work
+from bt_robot.kge.models.base import Model, Work, work_buffer
 from bt_robot.kge.objectives import Objective
 
 SoftTargets = tuple[torch.Tensor, torch.Tensor, torch.Tensor]  # merged distillation: see all_entities_ce
@@ -132,11 +132,7 @@ def all_entities_ce_grads(saved: Saved, grad: float | torch.Tensor = 1.0) -> tup
         if work is None:
             d_ent = torch.mm(ds.t(), q)
         else:
-            key = ("d_ent", ent.shape, ent.dtype)
-            buf = work.get(key)
-            if buf is None:
-                buf = work[key] = torch.empty_like(ent)
-            d_ent = torch.mm(ds.t(), q, out=buf)
+            d_ent = torch.mm(ds.t(), q, out=work_buffer(work, "d_ent", tuple(ent.shape), ent))
         d_rel, d_rel_inv = model.fast_query_grads(d_ent, dq, part, gb * (3.0 * w) if w > 0 else 0.0)
     return d_ent, d_rel, d_rel_inv
 

@@ -38,6 +38,17 @@ Tables = dict[str, torch.Tensor]
 Work = dict[Any, Any]  # buffers a training keeps across its batches: see Model.fast_queries
 
 
+def work_buffer(work: Work | None, key: str, shape: tuple[int, ...], like: torch.Tensor) -> torch.Tensor:
+    """A ``shape`` tensor of ``like``'s dtype kept in ``work`` under ``key`` (reused by the next
+    batch; made again if the shape or dtype changes), else (no ``work``) a fresh one."""
+    if work is None:
+        return like.new_empty(shape)
+    buf = work.get(key)
+    if buf is None or buf.shape != shape or buf.dtype != like.dtype:
+        buf = work[key] = like.new_empty(shape)
+    return buf
+
+
 class Model(nn.Module):
     """The protocol of a model, with what is common to every one (see the module docstring)."""
 

@@ -21,7 +21,7 @@ from typing import Any, ClassVar
 import torch
 
 from bt_robot.kge.models import register
-from bt_robot.kge.models.base import Model, Work
+from bt_robot.kge.models.base import Model, Work, work_buffer
 
 
 @register
@@ -112,7 +112,7 @@ class Rescal(Model):
         cubes: list[torch.Tensor] = []
         rels = uniq.tolist()
         # each relation's |W| W (its N3 value here, its N3 gradient in fast_query_grads), one row each
-        absw = _buffer(work, "rescal_absw", (R + rel_inv.shape[0], d * d), ent) if w > 0 else None
+        absw = work_buffer(work, "rescal_absw", (R + rel_inv.shape[0], d * d), ent) if w > 0 else None
         lo = 0
         for j, (r, n) in enumerate(zip(rels, counts.tolist())):
             W = (rel[r] if r < R else rel_inv[r - R]).view(d, d)
@@ -140,7 +140,7 @@ class Rescal(Model):
         d = self.dim
         dq_s = dq.index_select(0, order)
         dh_s = torch.empty_like(dq_s)
-        d_rel = _buffer(work, "rescal_d_rel", (R + R_inv, d * d), dq)
+        d_rel = work_buffer(work, "rescal_d_rel", (R + R_inv, d * d), dq)
         if len(groups) < R + R_inv:  # the rows no query used: a zero gradient
             unused = sorted(set(range(R + R_inv)) - {g[0] for g in groups})
             d_rel.index_fill_(0, torch.tensor(unused, dtype=torch.long), 0.0)
@@ -157,13 +157,3 @@ class Rescal(Model):
             idx = torch.cat([e, tail]) if tail is not None else e
             d_ent.index_add_(0, idx, torch.mul(xe, coef).mul_(pen))
         return d_rel[:R], d_rel[R:]
-
-
-def _buffer(work: Work | None, key: str, shape: tuple[int, int], like: torch.Tensor) -> torch.Tensor:
-    """A ``shape`` tensor kept in ``work`` under ``key`` (reused by the next batch), else a fresh one."""
-    if work is None:
-        return like.new_empty(shape)
-    buf = work.get(key)
-    if buf is None or buf.shape != shape or buf.dtype != like.dtype:
-        buf = work[key] = like.new_empty(shape)
-    return buf
