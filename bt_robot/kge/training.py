@@ -12,7 +12,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 import torch
@@ -23,7 +23,7 @@ from bt_robot.kge.config import KGEConfig
 from bt_robot.kge.evaluation import FilterIndex, ValidRanker
 from bt_robot.kge.examples import PRECOMPUTE_LIMIT, Examples, make_examples
 from bt_robot.kge.fast import SoftTargets
-from bt_robot.kge.models.base import Model
+from bt_robot.kge.models.base import Model, Work
 from bt_robot.kge.objectives import Objective, objective
 from bt_robot.kge.optimisers import TableOptimiser
 
@@ -197,7 +197,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
 
     def examples(trip: np.ndarray) -> Examples:
         ex = make_examples(trip, model.n_relations, kvsall)
-        ex.densify(model.n_entities, normalise=objective(cfg).loss.normalised_targets)
+        ex.densify(model.n_entities, normalise=obj.loss.normalised_targets)
         if smooth and ex.dense is not None and ex.dense.shape[1] == model.n_entities:
             ex.dense = ex.dense * (1 - ls) + ls / model.n_entities
         if merged:
@@ -222,9 +222,9 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
     ranker = ValidRanker(valid, filt) if valid is not None and has_valid else None
     # negative sampling with Adagrad and no continual penalty (which reads whole tables): a
     # batch steps only the rows it used (kge/sparse.py; the same result)
-    row_wise = cfg.sparse and penalty is None and objective(cfg).training.row_wise and optimiser.row_wise
+    row_wise = cfg.sparse and penalty is None and obj.training.row_wise and optimiser.row_wise
     hand_rows = row_wise and sparse.by_hand(model, cfg)  # ... with its gradient by hand (kge/sparse.py)
-    work: dict[Any, Any] = {}  # the fast path's buffers, reused by every batch of this training
+    work: Work = {}  # the fast path's buffers, reused by every batch of this training
     n3_weight = obj.penalty.fast_weight(cfg.reg_weight)
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():

@@ -199,7 +199,7 @@ class _Plan:
         nx = n_e + B
         if n3:  # the gradient rows are written in the memory of N3's coef, [|x_r| | sm | sm]
             self.rows = torch.empty(nx, D, dtype=dtype)
-            self.n_e = n_e
+            rows_e = n_e  # the gradient rows of entities: the query entities (and tails)
             self.sq = torch.empty(nx, D, dtype=dtype)
             self.x_r = m._parts(self.x)[0]
             self.sq_parts, self.coef_parts = m._parts(self.sq), m._parts(self.rows)
@@ -209,9 +209,9 @@ class _Plan:
             stacked = self.rows.view(3, B, D)[0::2] if tail else self.rows.view(2, B, D)
         else:
             self.rows = torch.empty(2 * B, D, dtype=dtype)
-            self.n_e = B
+            rows_e = B
             stacked = self.rows.view(2, B, D)
-        self.rows_ent, self.rows_rel = self.rows[:self.n_e], self.rows[self.n_e:]
+        self.rows_ent, self.rows_rel = self.rows[:rows_e], self.rows[rows_e:]
         self.out_parts = m._parts(stacked)
         self.partner_parts = m._parts(X[n_e:].view(2, B, D))
         self.a, self.c = a, c
