@@ -5,8 +5,8 @@ Printed: the seconds of ``learn_session`` (what ``bench_kge_tuned.py`` reports a
 over ``--repeats`` fits, min / median / max; then, from ``--repeats`` more fits with timers around the
 parts (medians per fit): set-up outside ``train()`` (vocabulary, ids, the filter's rows, after the
 training the known triples), ``train()``'s set-up before its first batch (examples, dense targets),
-the training batches, of which the matrix products (``torch.mm``, from torch's profiler in one more
-fit), the validation ranking after each epoch, and the rest of the epoch loop (shuffle, the best
+the training batches, of which the matrix products (``torch.mm``, from torch's profiler: the fastest
+of three more fits), the validation ranking after each epoch, and the rest of the epoch loop (shuffle, the best
 parameters' copy, the early-stop restore).  Each part's timer reads the clock around calls it wraps,
 so the parts add up to a little more than the plain fit's time.
 
