@@ -124,11 +124,14 @@ def _mask(scores: torch.Tensor, rows: np.ndarray, cols: np.ndarray, target: torc
         scores.scatter_(1, target.view(-1, 1), tgt)
 
 
+RANK_BATCH = 512  # triples scored per product: rank_triples and ValidRanker alike (the same rows, the same bits)
+
+
 @torch.no_grad()
 def rank_triples(model: Model, triples: np.ndarray, filt: FilterIndex | None,
                  candidates: Mapping[int, torch.Tensor] | None = None,
                  head_candidates: Mapping[int, torch.Tensor] | None = None,
-                 batch_size: int = 512) -> tuple[np.ndarray, np.ndarray]:
+                 batch_size: int = RANK_BATCH) -> tuple[np.ndarray, np.ndarray]:
     """Filtered fair (head ranks, tail ranks) of id triples; candidates are boolean entity masks per relation."""
     n = triples.shape[0]
     out_h = np.empty(n)
@@ -168,7 +171,7 @@ class ValidRanker:
     ``index_fill_`` per side and :func:`fair_ranks`.  Valid while the filter does not
     change (a new plan is made when the model's entity count does; a training grows neither)."""
 
-    def __init__(self, triples: np.ndarray, filt: FilterIndex | None, batch_size: int = 512) -> None:
+    def __init__(self, triples: np.ndarray, filt: FilterIndex | None, batch_size: int = RANK_BATCH) -> None:
         self.triples = triples.reshape(-1, 3)
         self.filt = filt
         self.batch_size = batch_size
