@@ -119,7 +119,9 @@ def _place_pairs(grid: NavGrid, n: int = 6):
     return [(grid.cell(a.pose.x, a.pose.y), grid.cell(b.pose.x, b.pose.y)) for a in places for b in places if a is not b]
 
 
-def test_the_path_cache_gives_back_the_searched_paths_and_drops_what_is_not_a_path(tmp_path, monkeypatch):
+def _saved_cache(tmp_path, monkeypatch):
+    """A path cache under ``tmp_path`` holding a small-scene grid's searched paths between six
+    places: (the scene, that grid, its (start, goal) cells, the cache's file)."""
     monkeypatch.setenv("BT_ROBOT_CACHE", str(tmp_path))
     monkeypatch.delenv("BT_ROBOT_PATH_CACHE", raising=False)
     spec = load_scene(resolve_scene("small"))
@@ -131,19 +133,29 @@ def test_the_path_cache_gives_back_the_searched_paths_and_drops_what_is_not_a_pa
         first._searched += 1
     first.save_paths()
     (saved,) = (tmp_path / "nav").glob("*.json")
-    second = NavGrid(spec, 0.3)
-    second._read_paths()
-    assert second._paths == first._paths and len(second._paths) == len(pairs)
-    assert NavGrid(spec, 0.25)._path_file() != second._path_file()  # another grid: another file
-    # a path that is not one (a cell skipped) is dropped, and searched again when asked
+    return spec, first, pairs, saved
+
+
+def _break_longest(saved) -> None:
+    """The cache's longest path made not a path: its ends kept, a cell in the middle gone."""
     import json
 
     data = json.loads(saved.read_text())
     longest = max(range(len(data["paths"])), key=lambda k: len(data["paths"][k][2] or []))
     cells = data["paths"][longest][2]
     k = len(cells) // 2
-    data["paths"][longest][2] = cells[:k] + cells[k + 1:]  # its ends kept, a cell in the middle gone
+    data["paths"][longest][2] = cells[:k] + cells[k + 1:]
     saved.write_text(json.dumps(data))
+
+
+def test_the_path_cache_gives_back_the_searched_paths_and_drops_what_is_not_a_path(tmp_path, monkeypatch):
+    spec, first, pairs, saved = _saved_cache(tmp_path, monkeypatch)
+    second = NavGrid(spec, 0.3)
+    second._read_paths()
+    assert second._paths == first._paths and len(second._paths) == len(pairs)
+    assert NavGrid(spec, 0.25)._path_file() != second._path_file()  # another grid: another file
+    # a path that is not one (a cell skipped) is dropped, and searched again when asked
+    _break_longest(saved)
     third = NavGrid(spec, 0.3)
     third._read_paths()
     assert len(third._paths) == len(pairs) - 1
@@ -171,23 +183,8 @@ def test_a_seeded_plan_is_the_same_with_the_path_cache_cold_warm_or_off(tmp_path
 def test_the_cache_s_paths_checked_when_asked_for_are_those_checked_all_at_once(tmp_path, monkeypatch):
     """plan() checks a cached path when it is first asked for; a grid that read and checked the
     whole cache first (_read_paths) plans the same, a damaged entry searched again by both."""
-    import json
-
-    monkeypatch.setenv("BT_ROBOT_CACHE", str(tmp_path))
-    monkeypatch.delenv("BT_ROBOT_PATH_CACHE", raising=False)
-    spec = load_scene(resolve_scene("small"))
-    first = NavGrid(spec, 0.3)
-    pairs = _place_pairs(first)
-    for si, gi in pairs:
-        first._paths[(si, gi)] = first._search(si, gi)
-        first._searched += 1
-    first.save_paths()
-    (saved,) = (tmp_path / "nav").glob("*.json")
-    data = json.loads(saved.read_text())
-    longest = max(range(len(data["paths"])), key=lambda k: len(data["paths"][k][2] or []))
-    cells = data["paths"][longest][2]
-    data["paths"][longest][2] = cells[:len(cells) // 2] + cells[len(cells) // 2 + 1:]  # not a path any more
-    saved.write_text(json.dumps(data))
+    spec, first, _, saved = _saved_cache(tmp_path, monkeypatch)
+    _break_longest(saved)
     places = list(first.places.values())[:6]
     lazy, eager = NavGrid(spec, 0.3), NavGrid(spec, 0.3)
     eager._read_paths()
