@@ -95,11 +95,15 @@ class TrainingCondition(RobotBehaviour):
         self.condition = TRAINING_CONDITIONS[self.kind]
         self._seen: tuple[bool, int] | None = None  # (held, new facts) at the last update
 
+    def _holds(self, new: int) -> bool:
+        """Whether training is under way or its condition holds with ``new`` new facts."""
+        ctx = self.ctx
+        return ctx.trainer.started or self.condition.holds(ctx, new, bool(self.bb.get(K.TRAINED_THIS_NIGHT)))
+
     @override
     def update(self) -> Status:
-        ctx = self.ctx
         new = self.bb.get(K.NEW_FACTS) or 0
-        holds = ctx.trainer.started or self.condition.holds(ctx, new, bool(self.bb.get(K.TRAINED_THIS_NIGHT)))
+        holds = self._holds(new)
         self._seen = (holds, new)
         self.feedback_message = f"{self.kind}: {'holds' if holds else 'not yet'} ({new} new facts)"
         return Status.SUCCESS if holds else Status.FAILURE
@@ -110,11 +114,8 @@ class TrainingCondition(RobotBehaviour):
         would write again (bt_robot.tree.resting). Asking changes nothing the tree reads: the
         registered conditions read the context, and the one mark they keep (``round_found_nothing``'s,
         the counters at the last question) is the same whichever of this and :meth:`update` sets it."""
-        ctx = self.ctx
         new = self.bb.get(K.NEW_FACTS) or 0
-        if self._seen != (False, new) or ctx.trainer.started:
-            return False
-        return not self.condition.holds(ctx, new, bool(self.bb.get(K.TRAINED_THIS_NIGHT)))
+        return self._seen == (False, new) and not self._holds(new)
 
 
 class TrainSession(RobotBehaviour):
