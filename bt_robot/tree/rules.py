@@ -148,6 +148,11 @@ def gain(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Opt
 
     asks = [dataclasses.replace(o, ask=ask_for(ctx, o.relation.name, bool(o.known), guess_group(ctx, det, o)))
             for o in options]
+    return _most_worth(ctx, head, asks)
+
+
+def _most_worth(ctx: "RobotContext", head: str, asks: list[Option]) -> Option:
+    """The option whose ``ask`` is worth most, then the one asked least, then one at random."""
     return max(asks, key=lambda o: (o.ask.value if o.ask else 0.0, -_asked(ctx, head, o), ctx.rng.random()))
 
 
@@ -165,9 +170,9 @@ def oracle(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> O
 
     told = ctx.beliefs.claimed if ctx.beliefs is not None else (lambda t: False)
 
-    def findable(o: Option) -> float:  # a tail she knows that the robot does not, nor has been told
+    def findable(o: Option) -> Option:  # worth 1 where she knows a tail the robot does not, nor has been told
         left = [t for t in truth.tails(head, o.relation.name) - o.known if not told((head, o.relation.name, t))]
-        return 1.0 if left else 0.0
+        v = 1.0 if left else 0.0
+        return dataclasses.replace(o, ask=Ask(QuestionKind.OPEN, v, v, 0.0))
 
-    asks = [dataclasses.replace(o, ask=Ask(QuestionKind.OPEN, v, v, 0.0)) for o in options for v in (findable(o),)]
-    return max(asks, key=lambda o: (o.ask.value if o.ask else 0.0, -_asked(ctx, head, o), ctx.rng.random()))
+    return _most_worth(ctx, head, [findable(o) for o in options])
