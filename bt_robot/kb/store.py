@@ -31,6 +31,12 @@ STORE_DIR = "oxigraph"
 MEMORY = ":memory:"
 
 
+def bind_all(dataset: Dataset, prefixes: Mapping[str, str]) -> None:
+    """Binds ``prefixes`` (prefix -> namespace) on rdflib ``dataset``, replacing any binding there."""
+    for prefix, ns in prefixes.items():
+        dataset.bind(prefix, ns, override=True, replace=True)
+
+
 class Backend:
     """A dataset plus how to write to it atomically."""
 
@@ -41,8 +47,7 @@ class Backend:
 
     def bind_prefixes(self, prefixes: Mapping[str, str]) -> None:
         """Binds ``prefixes`` (prefix -> namespace) on the dataset, replacing any binding there."""
-        for prefix, ns in prefixes.items():
-            self.dataset.bind(prefix, ns, override=True, replace=True)
+        bind_all(self.dataset, prefixes)
 
     def query(self, text: str, bindings: Mapping | None = None):
         """Through the rdflib Dataset (any SPARQL the user writes goes this way)."""
@@ -152,8 +157,7 @@ class OxigraphBackend(Backend):
                     from oxrdflib import OxigraphStore
 
                     made = Dataset(store=OxigraphStore(store=self.ox))
-                    for prefix, ns in self._prefixes.items():
-                        made.bind(prefix, ns, override=True, replace=True)
+                    bind_all(made, self._prefixes)
                     self._dataset = made
         return made
 
