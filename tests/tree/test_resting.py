@@ -100,6 +100,19 @@ def test_rest_ends_when_the_battery_is_full_a_question_waits_or_py_trees_prints_
     assert not rest.holds()
 
 
+def _train_within_tick(monkeypatch) -> None:
+    """TrainingWorker.start patched to join its thread: training ends within the tick that starts it."""
+    from bt_robot.tree.training import TrainingWorker
+
+    start = TrainingWorker.start
+
+    def start_and_finish(self, job):
+        start(self, job)
+        self._thread.join()
+
+    monkeypatch.setattr(TrainingWorker, "start", start_and_finish)
+
+
 def _norm(line: str) -> dict:
     """A tree.jsonl / robot.jsonl line less its timing fields and its nodes' random ids."""
     d = json.loads(line)
@@ -116,15 +129,8 @@ def test_a_run_with_resting_ticks_writes_what_a_run_of_whole_ticks_writes(tmp_pa
     from bt_robot.config import load_config
     from bt_robot.robot import RobotRun
     from bt_robot.tree import resting as resting_module
-    from bt_robot.tree.training import TrainingWorker
 
-    start = TrainingWorker.start
-
-    def start_and_finish(self, job):  # training done within the tick that starts it: the runs' ticks comparable
-        start(self, job)
-        self._thread.join()
-
-    monkeypatch.setattr(TrainingWorker, "start", start_and_finish)
+    _train_within_tick(monkeypatch)  # the runs' ticks comparable
     rested = []
     tick = resting_module.Resting.tick
     monkeypatch.setattr(resting_module.Resting, "tick", lambda self: (rested.append(1), tick(self))[1])
@@ -170,18 +176,11 @@ def test_the_worker_s_wait_returns_when_its_job_ends_and_at_once_with_no_job():
 def test_a_sleeping_tree_ticked_at_rest_equals_it_ticked_whole_until_morning(make_robot, monkeypatch):
     import datetime as dt
 
-    from bt_robot.tree.training import TrainingWorker
     from bt_robot.world import ClockConfig
 
     from .fakes import mug_on_counter
 
-    start = TrainingWorker.start
-
-    def start_and_finish(self, job):  # training done within its tick: the two robots tick alike
-        start(self, job)
-        self._thread.join()
-
-    monkeypatch.setattr(TrainingWorker, "start", start_and_finish)
+    _train_within_tick(monkeypatch)  # the two robots tick alike
     night = dt.datetime(2026, 1, 5, 21, 59, 50, tzinfo=dt.timezone.utc)  # night from 22:00 to 07:00
     robots = [make_robot(FakeWorld([mug_on_counter()], clock=ClockConfig(start=night)), ScriptedHuman(["yes"] * 10),
                          condition="night", training_sim_seconds=60.0) for _ in range(2)]
