@@ -61,6 +61,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from bt_robot.kge import ContinualLearner
     from bt_robot.ontology import Ontology
     from bt_robot.tree import RobotContext
+    from bt_robot.tree.resting import Resting
     from bt_robot.tree.snapshot import TreeRecord
 
 class Recorder:
@@ -213,7 +214,7 @@ class RobotRun:
         self.log = log or (lambda s: print(s, flush=True))
         self.record_every = record_every
         self.rest_ticks = True  # a tree at rest at the dock ticked by its resting leaf (see tick())
-        self._resting: Any = None  # the tree at rest after the last whole tick (bt_robot.tree.resting.Resting)
+        self._resting: Resting | None = None  # the tree at rest after the last whole tick (bt_robot.tree.resting)
         self.ticks = 0
         self._opened = False
         self._recorder: Recorder | None = None
