@@ -423,20 +423,20 @@ class NavGrid:
         the grid, which never changes), and it is read back (``_reached``: 916 of these look-ups in
         a seeded two-session run, 530 of them different)."""
         out = [pts[0]]
-        i = 0
+        if len(pts) < 2:
+            return out
+        i = self._farthest_reached(pts, 0)  # from the start itself, off the cells' centres: worked out
+        out.append(pts[i])
         reached = self._reached
         while i < len(pts) - 1:
-            if i == 0:
-                i = self._farthest_reached(pts, 0)
-            else:
-                key = tuple(pts[i:])
-                step = reached.get(key)
-                if step is None:
-                    step = self._farthest_reached(pts, i) - i
-                    if len(reached) > 20_000:
-                        reached.clear()
-                    reached[key] = step
-                i += step
+            key = tuple(pts[i:])
+            step = reached.get(key)
+            if step is None:
+                step = self._farthest_reached(pts, i) - i
+                if len(reached) > 20_000:
+                    reached.clear()
+                reached[key] = step
+            i += step
             out.append(pts[i])
         return out
 
