@@ -3,8 +3,9 @@
 A seeded two-session run of the default apartment without rendering is driven until the robot
 charges at the dock with its battery below 0.2; then ``--repeat`` stretches of ``--ticks`` ticks
 are timed by the thread's CPU clock. Prints measured figures only (min, median, max microseconds
-a tick), no asserts. Most of a run's ticks are such ticks (76,374 of 85,527 in
-``run --no-render --seed 0 --sessions 2``); compare commits by running this on each in turn.
+a tick), no asserts. Most of a run's ticks are such ticks (76,374 of 85,529 in
+``run --no-render --seed 0 --sessions 2`` on main at 9b1a11f: docs/results/speed/s11/counts.txt);
+compare commits by running this on each in turn.
 
     .venv/bin/python bench/bench_charge_tick.py [--ticks 1500] [--repeat 5]
 """

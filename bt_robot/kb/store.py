@@ -415,11 +415,11 @@ def _values_first(text: str, bindings: Mapping) -> str:
 
 _FROM_OX: dict = {}
 """pyoxigraph term -> the rdflib term made of it. The KB's look-ups read few distinct terms many
-times (72,336 conversions of a few thousand terms in a seeded two-session run), and rdflib checks
-each IRI and parses each literal's value as it builds the term (about 2.5 us a term; 0.1 us read
-back). pyoxigraph's terms are equal as RDF terms are (a literal's lexical form, datatype and
-language; "1" and "01" differ), and rdflib's terms do not change once made, so the same one can
-be handed out again."""
+times (72,336 conversions of a few thousand terms in a seeded two-session run on main at
+9b1a11f), and rdflib checks each IRI and parses each literal's value as it builds the term (2.85 us
+a term; 0.09 us read back; both in docs/results/speed/s11/counts.txt). pyoxigraph's terms are
+equal as RDF terms are (a literal's lexical form, datatype and language; "1" and "01" differ),
+and rdflib's terms do not change once made, so the same one can be handed out again."""
 
 
 def from_ox(term):

@@ -1,13 +1,13 @@
 """A tick of a tree at rest (charging or sleeping at the dock) that changes nothing but the resting leaf's.
 
-Most of a run's ticks are spent charging at the dock (76,374 of 85,527 in a seeded two-session
-run). At such a tick the tree does the same every time: the root selector ticks each branch
-before the running one, each of which fails at its first leaf (no question typed, the training
-condition does not hold) and is left as it was; then the running branch, a sequence with
-memory, resumes at its running leaf (``ChargeUntil``, ``SleepUntilMorning``), which stays
-RUNNING. Every node's status, every composite's current child and the blackboard are after the
-tick what they were before it; only the resting leaf's ``update`` does anything (its feedback
-line, the activity it sets again).
+Most of a run's ticks are spent charging at the dock (76,374 of 85,529 in a seeded two-session
+run on main at 9b1a11f: docs/results/speed/s11/counts.txt). At such a tick the tree does the
+same every time: the root selector ticks each branch before the running one, each of which
+fails at its first leaf (no question typed, the training condition does not hold) and is left as
+it was; then the running branch, a sequence with memory, resumes at its running leaf
+(``ChargeUntil``, ``SleepUntilMorning``), which stays RUNNING. Every node's status, every
+composite's current child and the blackboard are after the tick what they were before it; only
+the resting leaf's ``update`` does anything (its feedback line, the activity it sets again).
 
 :func:`resting` looks, after a tick of the whole tree, for that shape, and gives a
 :class:`Resting` that knows which leaves the next tick would reach. :meth:`Resting.holds` asks

@@ -421,7 +421,8 @@ class NavGrid:
         Past the start, the points are cell centres and the goal: where a later plan's points from
         a kept one on are the same, so is the farthest one reached (a function of those points and
         the grid, which never changes), and it is read back (``_reached``: 916 of these look-ups in
-        a seeded two-session run, 530 of them different)."""
+        a seeded two-session run on main at 9b1a11f, 530 of them different:
+        docs/results/speed/s11/parts.txt)."""
         out = [pts[0]]
         if len(pts) < 2:
             return out
