@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 TIMING = {"tick_hz", "tick_ms", "train_seconds"}
 FILES = ("facts.jsonl", "qa.jsonl", "beliefs.jsonl", "robot.jsonl", "tree.jsonl", "sessions.jsonl")
@@ -42,14 +43,14 @@ def compare(a: str, b: str) -> bool:
     """Prints how run dirs ``a`` and ``b`` compare, file by file; whether they are the same."""
     ok = True
     for f in FILES:
-        rows = [[_norm(json.loads(line), {}) for line in open(f"{d}/{f}")] for d in (a, b)]
+        rows = [[_norm(json.loads(line), {}) for line in Path(d, f).read_text().splitlines()] for d in (a, b)]
         if rows[0] == rows[1]:
             print(f"same {f} ({len(rows[0])} lines, less timing)")
             continue
         ok = False
         first = next((i for i, (x, y) in enumerate(zip(*rows)) if x != y), min(map(len, rows)))
         print(f"DIFF {f}: {len(rows[0])} and {len(rows[1])} lines, the first difference at line {first + 1}")
-    same = json.load(open(f"{a}/state.json")) == json.load(open(f"{b}/state.json"))
+    same = json.loads(Path(a, "state.json").read_text()) == json.loads(Path(b, "state.json").read_text())
     print("same state.json" if same else "DIFF state.json")
     ok = ok and same
     print("OK" if ok else "DIFFERENT")
