@@ -31,6 +31,12 @@ STORE_DIR = "oxigraph"
 MEMORY = ":memory:"
 
 
+def bind_all(dataset: Dataset, prefixes: Mapping[str, str]) -> None:
+    """Binds ``prefixes`` (prefix -> namespace) on rdflib ``dataset``, replacing any binding there."""
+    for prefix, ns in prefixes.items():
+        dataset.bind(prefix, ns, override=True, replace=True)
+
+
 class Backend:
     """A dataset plus how to write to it atomically."""
 
@@ -41,8 +47,7 @@ class Backend:
 
     def bind_prefixes(self, prefixes: Mapping[str, str]) -> None:
         """Binds ``prefixes`` (prefix -> namespace) on the dataset, replacing any binding there."""
-        for prefix, ns in prefixes.items():
-            self.dataset.bind(prefix, ns, override=True, replace=True)
+        bind_all(self.dataset, prefixes)
 
     def query(self, text: str, bindings: Mapping | None = None):
         """Through the rdflib Dataset (any SPARQL the user writes goes this way)."""
@@ -152,8 +157,7 @@ class OxigraphBackend(Backend):
                     from oxrdflib import OxigraphStore
 
                     made = Dataset(store=OxigraphStore(store=self.ox))
-                    for prefix, ns in self._prefixes.items():
-                        made.bind(prefix, ns, override=True, replace=True)
+                    bind_all(made, self._prefixes)
                     self._dataset = made
         return made
 
@@ -411,11 +415,11 @@ def _values_first(text: str, bindings: Mapping) -> str:
 
 _FROM_OX: dict = {}
 """pyoxigraph term -> the rdflib term made of it. The KB's look-ups read few distinct terms many
-times (72,336 conversions of a few thousand terms in a seeded two-session run), and rdflib checks
-each IRI and parses each literal's value as it builds the term (about 2.5 us a term; 0.1 us read
-back). pyoxigraph's terms are equal as RDF terms are (a literal's lexical form, datatype and
-language; "1" and "01" differ), and rdflib's terms do not change once made, so the same one can
-be handed out again."""
+times (72,336 conversions of a few thousand terms in a seeded two-session run on main at
+9b1a11f), and rdflib checks each IRI and parses each literal's value as it builds the term (2.85 us
+a term; 0.09 us read back; both in docs/results/speed/s11/counts.txt). pyoxigraph's terms are
+equal as RDF terms are (a literal's lexical form, datatype and language; "1" and "01" differ),
+and rdflib's terms do not change once made, so the same one can be handed out again."""
 
 
 def from_ox(term):

@@ -421,22 +421,23 @@ class NavGrid:
         Past the start, the points are cell centres and the goal: where a later plan's points from
         a kept one on are the same, so is the farthest one reached (a function of those points and
         the grid, which never changes), and it is read back (``_reached``: 916 of these look-ups in
-        a seeded two-session run, 530 of them different)."""
+        a seeded two-session run on main at 9b1a11f, 530 of them different:
+        docs/results/speed/s11/parts.txt)."""
         out = [pts[0]]
-        i = 0
+        if len(pts) < 2:
+            return out
+        i = self._farthest_reached(pts, 0)  # from the start itself, off the cells' centres: worked out
+        out.append(pts[i])
         reached = self._reached
         while i < len(pts) - 1:
-            if i == 0:
-                i = self._farthest_reached(pts, 0)
-            else:
-                key = tuple(pts[i:])
-                step = reached.get(key)
-                if step is None:
-                    step = self._farthest_reached(pts, i) - i
-                    if len(reached) > 20_000:
-                        reached.clear()
-                    reached[key] = step
-                i += step
+            key = tuple(pts[i:])
+            step = reached.get(key)
+            if step is None:
+                step = self._farthest_reached(pts, i) - i
+                if len(reached) > 20_000:
+                    reached.clear()
+                reached[key] = step
+            i += step
             out.append(pts[i])
         return out
 
