@@ -26,7 +26,11 @@ def sparql_form(text: str) -> str:
         body = stripped
     m = re.match(r"\s*([A-Za-z]+)", body)
     if not m:
-        raise UserError("empty SPARQL text: expected SELECT, ASK, CONSTRUCT, DESCRIBE or an update")
+        start = body.strip()
+        if not start:
+            raise UserError("empty SPARQL text: expected SELECT, ASK, CONSTRUCT, DESCRIBE or an update")
+        raise UserError(f"the SPARQL text starts with {start[:30]!r}, not a query form: expected SELECT, ASK, "
+                        "CONSTRUCT, DESCRIBE or an update")
     return m.group(1).upper()
 
 

@@ -87,6 +87,16 @@ def test_service_and_load_are_refused_without_the_flag(run_dir, capsys):
     assert triples(run_dir) == before
 
 
+def test_text_that_starts_with_no_keyword_is_named_not_called_empty():
+    from bt_robot.errors import UserError
+    from bt_robot.kb.sparql import sparql_form
+
+    with pytest.raises(UserError, match=r"starts with '<script>alert\(1\)</script>', not a query form"):
+        sparql_form("<script>alert(1)</script>")
+    with pytest.raises(UserError, match="empty SPARQL text"):
+        sparql_form("  # only a comment\n")
+
+
 def test_a_typo_is_not_called_an_update(run_dir, capsys):
     assert cli.main(["sparql", str(run_dir), "SELEC ?s WHERE { ?s ?p ?o }"]) == 2
     err = capsys.readouterr().err
