@@ -100,3 +100,36 @@ def test_the_no_prior_setting_is_the_runs_default_rule():
     (*_, last) = settings_for(["random"], no_prior=True)
     rule = RunConfig().relation_rule
     assert last.label == f"{rule}, no prior" and last.run == {"relation_rule": rule, "prior": "none"}
+
+
+def test_a_continued_run_is_read_for_the_crossing_only_and_the_reference_never():
+    ref = [_curve([0, 50, 100], [0.2, 0.4, 0.6]) for _ in range(3)]
+    short = [_curve([0, 20, 40], [0.2, 0.5, 0.55]) for _ in range(3)]  # stops below the target
+    cont = [_curve([0, 20, 40, 60], [0.2, 0.5, 0.55, 0.65]) for _ in range(3)]  # its first points are its own
+    md, found = reach_table({"ref": ref, "x": short}, "ref")
+    assert math.isinf(found["x"]["ratio"].mean) and "0 of 3" in md
+    md, found = reach_table({"ref": ref, "x": short}, "ref", longer={"x": cont, "ref": [_curve([0, 1], [0.2, 0.9])] * 3})
+    assert np.allclose(found["x"]["per_seed_questions"], 40 + 20 * 0.05 / 0.1)  # crossed in the continued sessions
+    assert found["reference_questions"] == [100.0] * 3  # the reference's own curve, never a continued one
+    assert "| x | 3 | 0.550 (40) | 3 of 3 |" in md  # the final columns stay the run's own
+
+
+def test_a_run_continued_past_its_end_keeps_its_first_sessions_question_for_question(tmp_path):
+    import subprocess
+    import sys
+
+    from bt_robot.experiments.curve import run_longer
+
+    d = tmp_path / "gain" / "seed5"
+    d.parent.mkdir()
+    subprocess.run([sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--scene", "small", "--seed", "5",
+                    "--sessions", "1", "--run-dir", str(d)], check=True, capture_output=True)
+    got = run_longer({"random": [d], "gain": [d]}, "random", 1, jobs=1, log=lambda s: None)
+    assert list(got) == ["gain"] and got["gain"] == [tmp_path / "gain" / "seed5+1"]
+    cont = got["gain"][0]
+    own, more = SeedCurve.from_run(d), SeedCurve.from_run(cont)
+    assert len(own.questions) == 2 and len(more.questions) == 3  # session 0, 1 and the continued 2
+    assert np.array_equal(more.questions[:2], own.questions) and more.questions[2] >= own.questions[1]
+    rows = (d / "qa.jsonl").read_text().splitlines()
+    assert (cont / "qa.jsonl").read_text().splitlines()[:len(rows)] == rows
+    assert run_longer({"gain": [d]}, "random", 1, jobs=1, log=lambda s: None) == got  # done: not run again

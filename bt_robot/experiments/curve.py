@@ -128,6 +128,55 @@ def run_grid(settings: Sequence[Setting], seeds: Sequence[int], runs: Path, jobs
     return out
 
 
+def run_longer(dirs: dict[str, list[Path]], reference: str, extra: int, jobs: int,
+               log: Callable[[str], None] = print) -> dict[str, list[Path]]:
+    """Each run of the settings other than ``reference``, continued ``extra`` sessions past its end
+    for the questions to a target only: copied to ``seed<k>+<extra>`` beside it and resumed with
+    ``--sessions`` that many more (so its first sessions are the run's own, question for question;
+    a run that ended its sessions early is continued as it is). A setting better per question
+    than the reference ends its sessions with fewer questions, and below the target on a seed
+    where it would cross it a few questions later: without this, such a seed reads "not reached"
+    because the run stopped, not because the setting failed."""
+    import shutil
+
+    from bt_robot.config import load_config
+
+    todo: list[tuple[Path, Path, int]] = []
+    for label, ds in dirs.items():
+        if label == reference:
+            continue
+        for d in ds:
+            sessions = load_config(d / "config.toml").sessions + extra
+            todo.append((d, d.with_name(f"{d.name}+{extra}"), sessions))
+    log(f"{len(todo)} runs continued {extra} sessions, {jobs} at a time")
+
+    def one(job: tuple[Path, Path, int]) -> Path:
+        src, dst, sessions = job
+        if _complete(dst, sessions):
+            return dst
+        if not (dst / "kb").exists():
+            shutil.rmtree(dst, ignore_errors=True)
+            shutil.copytree(src, dst)
+        t0 = time.perf_counter()
+        with dst.with_suffix(".log").open("a") as out:
+            proc = subprocess.run([sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--resume", str(dst),
+                                   "--sessions", str(sessions)], stdout=out, stderr=subprocess.STDOUT)
+        if proc.returncode not in (0, 3) or not _complete(dst, sessions):
+            raise RuntimeError(f"{dst}: the continued run failed (exit {proc.returncode}); see {dst.with_suffix('.log')}")
+        log(f"{dst}: continued to {sessions} sessions in {time.perf_counter() - t0:.0f} s")
+        return dst
+
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        done = list(pool.map(one, todo))
+    out: dict[str, list[Path]] = {}
+    k = 0
+    for label, ds in dirs.items():
+        if label != reference:
+            out[label] = done[k:k + len(ds)]
+            k += len(ds)
+    return out
+
+
 # ---- measuring ----------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class SeedCurve:
@@ -237,7 +286,8 @@ def _fmt(v: float, nd: int) -> str:
     return "not reached" if math.isinf(v) or math.isnan(v) else f"{v:.{nd}f}"
 
 
-def reach_table(curves: dict[str, list[SeedCurve]], reference: str, metric: str = "home exam MRR") -> tuple[str, dict]:
+def reach_table(curves: dict[str, list[SeedCurve]], reference: str, metric: str = "home exam MRR",
+                longer: dict[str, list[SeedCurve]] | None = None) -> tuple[str, dict]:
     """Questions each setting needs to reach, on each seed, the reference's final ``metric`` on
     that seed (every seed has its own exam), from each seed's own curve
     (:meth:`SeedCurve.questions_to`: interpolated between session ends, never extrapolated, inf
@@ -246,7 +296,9 @@ def reach_table(curves: dict[str, list[SeedCurve]], reference: str, metric: str 
     seed that does not reach the target counts as infinitely many questions, so the median says
     "not reached" only when half the seeds miss it), with a paired bootstrap percentile interval
     (:func:`bt_robot.stats.paired_bootstrap`: the seeds resampled together for both settings).
-    The reference is not compared with itself."""
+    The reference is not compared with itself. ``longer``: for a setting it names, the curves of
+    its runs continued past their end (:func:`run_longer`), whose crossing is read instead; the
+    final columns stay the runs' own."""
     from bt_robot.stats import paired_bootstrap
 
     ref = curves[reference]
@@ -264,7 +316,10 @@ def reach_table(curves: dict[str, list[SeedCurve]], reference: str, metric: str 
             continue
         if len(cs) != len(ref):
             raise ValueError(f"{label}: {len(cs)} seeds, {reference}: {len(ref)}; they pair by seed")
-        q = np.array([c.questions_to(metric, t) for c, t in zip(cs, targets)])
+        cross = (longer or {}).get(label, cs)
+        if len(cross) != len(cs):
+            raise ValueError(f"{label}: {len(cross)} continued runs for {len(cs)} seeds")
+        q = np.array([c.questions_to(metric, t) for c, t in zip(cross, targets)])
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(q_ref > 0, q / np.where(q_ref > 0, q_ref, 1.0), np.where(q == 0, 1.0, math.inf))
         q_iv = paired_bootstrap([list(q)], lambda a: float(np.median(a)), seed=1)
@@ -393,6 +448,9 @@ def add_arguments(p) -> None:
     p.add_argument("--out", type=Path, default=Path("runs/curve/results"), help="tables and plot (default runs/curve/results)")
     p.add_argument("--held-out", action="store_true",
                    help="say in the results that these seeds were never used to choose settings (say it only if true)")
+    p.add_argument("--longer", type=int, default=0, metavar="K",
+                   help="for the questions to the target only, continue each run of the other settings K sessions "
+                        "past its end (copies resumed; the other tables are the runs' own; default 0)")
     p.add_argument("--no-bounds", action="store_true",
                    help="leave out the floor and ceiling (the ceiling trains one embedding offline per run)")
 
@@ -408,6 +466,8 @@ def run(args) -> int:
             raise UserError(f"--rules: {r!r} is not a relation rule; known: {', '.join(RELATION_RULES)}")
     if args.seeds < 2:
         raise UserError(f"--seeds {args.seeds}: an interval needs at least 2 seeds")
+    if args.longer < 0:
+        raise UserError(f"--longer {args.longer}: the sessions to continue must be 0 or more")
     settings = settings_for(rules, args.no_prior)
     if args.reference not in {s.label for s in settings}:
         raise UserError(f"--reference {args.reference!r} is not among the settings run: "
@@ -416,7 +476,16 @@ def run(args) -> int:
     dirs = run_grid(settings, seeds, args.runs, args.jobs)
     curves = {label: [SeedCurve.from_run(d) for d in ds] for label, ds in dirs.items()}
     results = measure(curves)
-    reach_md, reach = reach_table(curves, args.reference)
+    longer = None
+    if args.longer:
+        longer = {label: [SeedCurve.from_run(d) for d in ds]
+                  for label, ds in run_longer(dirs, args.reference, args.longer, args.jobs).items()}
+    reach_md, reach = reach_table(curves, args.reference, longer=longer)
+    if longer:
+        reach_md = (f"The other settings' crossings are read from their runs continued {args.longer} sessions past "
+                    f"their end (`--longer {args.longer}`: each run copied and resumed, so its first sessions are "
+                    "the run's own); `random`'s target and every other table are the runs' own.\n\n".replace(
+                        "`random`", f"`{args.reference}`") + reach_md)
     asking_md, asking = asking_table(curves)
     bounds_md, per_seed = "", None
     bounds_data: dict = {}
@@ -453,6 +522,7 @@ def run(args) -> int:
     (args.out / "curve.json").write_text(json.dumps({
         "seeds": seeds, "reference": args.reference, "target": reach["target"], "targets": reach["targets"],
         "reference_questions_to_target": reach["reference_questions"], "held_out": bool(args.held_out),
+        "longer": args.longer,
         "settings": {r.label: {"runs": r.runs, "per_session": [
             {k: (v if isinstance(v, int) else iv(v)) for k, v in row.items()} for row in r.per_session],
             **({"questions_to_target": iv(reach[r.label]["questions"]), "ratio_to_reference": iv(reach[r.label]["ratio"]),
