@@ -99,7 +99,10 @@ def key(learner: ContinualLearner, train: Sequence[Triple], valid: Sequence[Trip
               "model": dict(learner.model.named_parameters()), "optimiser": learner.optimiser.state_dict(),
               "strategy": learner.strategy.state_dict(), "rng": learner.gen.get_state(),
               "train": [tuple(t) for t in train], "valid": [tuple(t) for t in valid],
-              "filter": [tuple(t) for t in filter_triples]})
+              "filter": [tuple(t) for t in filter_triples],
+              **({"members": [{"model": dict(o.model.named_parameters()), "rng": o.gen.get_state(),
+                               "optimiser": o.optimiser.state_dict(), "strategy": o.strategy.state_dict()}
+                              for o in learner.others]} if learner.others else {})})
     return h.hexdigest()
 
 

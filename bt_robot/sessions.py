@@ -129,9 +129,10 @@ class SessionManager:
         beliefs = self.belief_summary()  # on the tick thread, which alone changes the beliefs
         self._counters_at_end = dict(ctx.counters)  # the next session's start, once this one is recorded
         valid = self.prior_valid if ctx.config.validation.on_prior else None
-        ctx.learner.config.epochs = ctx.config.session_epochs  # without validation: a fixed number
-        if valid is None:
-            ctx.learner.config.valid_scope = "session"  # no early stopping on earlier sessions' validation either
+        for member in [ctx.learner, *getattr(ctx.learner, "others", [])]:  # an ensemble's members alike
+            member.config.epochs = ctx.config.session_epochs  # without validation: a fixed number
+            if valid is None:
+                member.config.valid_scope = "session"  # no early stopping on earlier sessions' validation either
 
         def job(should_stop):
             t0 = time.perf_counter()

@@ -103,6 +103,9 @@ class KGEConfig:
     reference; the same results to float rounding, tests/kge/test_fast.py).
     ``sparse``: negative sampling with Adagrad steps only the rows a batch used
     (:mod:`bt_robot.kge.sparse`; the same results bit for bit); False: every row every batch.
+    ``ensemble``: members trained independently, each from its own seed
+    (:func:`bt_robot.kge.learner.member_config`) on the same sessions; ranking and predictions
+    use the mean of their scores (:class:`bt_robot.kge.learner.MeanScores`); 1: one model.
     """
 
     model: str = "analogy"
@@ -139,6 +142,7 @@ class KGEConfig:
     threads: int = 0
     fast: bool = True
     sparse: bool = True
+    ensemble: int = 1
 
     def __post_init__(self) -> None:
         self.validate()
@@ -163,7 +167,7 @@ class KGEConfig:
                 raise bad(name, getattr(self, name), f"an integer >= 0 (0: {what})")
         if not 0.0 <= self.session_lr_reset <= 1.0:
             raise bad("session_lr_reset", self.session_lr_reset, "a number in [0, 1]")
-        for name in ("dim", "batch_size", "epochs", "patience", "eval_every", "distill_every", "neg_samples"):
+        for name in ("dim", "batch_size", "epochs", "patience", "eval_every", "distill_every", "neg_samples", "ensemble"):
             if getattr(self, name) < 1:
                 raise bad(name, getattr(self, name), "an integer >= 1")
         zero_means = {"replay_per_epoch": " (0: the whole buffer)", "threads": " (0: by graph size)"}

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import torch
@@ -116,6 +117,17 @@ class FilterIndex:
         return self.known(side, *((h, r) if side is Side.TAIL else (r, t)))
 
 
+class Scorer(Protocol):
+    """What ranking reads of a model: its scores of every tail / head (a :class:`Model`, or an
+    ensemble's mean of several: :class:`bt_robot.kge.learner.MeanScores`)."""
+
+    def score_tails(self, h: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
+        """Scores of every entity as the tail of each (h, r): (batch, entities)."""
+
+    def score_heads(self, t: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
+        """Scores of every entity as the head of each (?, r, t): (batch, entities)."""
+
+
 def _mask(scores: torch.Tensor, rows: np.ndarray, cols: np.ndarray, target: torch.Tensor) -> None:
     """Every known answer of each row to -inf except the row's target."""
     if rows.shape[0]:
@@ -128,7 +140,7 @@ RANK_BATCH = 512  # triples scored per product: rank_triples and ValidRanker ali
 
 
 @torch.no_grad()
-def rank_triples(model: Model, triples: np.ndarray, filt: FilterIndex | None,
+def rank_triples(model: Model | Scorer, triples: np.ndarray, filt: FilterIndex | None,
                  candidates: Mapping[int, torch.Tensor] | None = None,
                  head_candidates: Mapping[int, torch.Tensor] | None = None,
                  batch_size: int = RANK_BATCH) -> tuple[np.ndarray, np.ndarray]:
@@ -212,7 +224,7 @@ class ValidRanker:
         return summary.mrr, summary.hits10
 
 
-def evaluate(model: Model, triples: np.ndarray, filt: FilterIndex | None, relation_names: Sequence[str],
+def evaluate(model: Model | Scorer, triples: np.ndarray, filt: FilterIndex | None, relation_names: Sequence[str],
              candidates: Mapping[int, torch.Tensor] | None = None,
              head_candidates: Mapping[int, torch.Tensor] | None = None, per_relation: bool = True) -> Metrics:
     """Metrics over both sides, each side and (``per_relation``) each relation."""

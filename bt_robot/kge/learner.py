@@ -64,6 +64,36 @@ def choose_threads(cfg: KGEConfig, n_entities: int) -> int:
     return 1 if n_entities * cfg.dim < SMALL_GRAPH else LARGE_THREADS
 
 
+MEMBERS_DIR = "members"
+"""Where a saved ensemble keeps its other members (``<dir>/members/1``, ...; the first is ``<dir>`` itself)."""
+
+ENSEMBLE_SEED_STEP = 1000
+"""Member ``i`` of an ensemble trains from seed ``seed + i * ENSEMBLE_SEED_STEP``."""
+
+
+def member_config(config: KGEConfig, i: int) -> KGEConfig:
+    """The settings of an ensemble's member ``i`` (1, 2, ...): the same, from its own seed, alone."""
+    return dataclasses.replace(config, seed=config.seed + i * ENSEMBLE_SEED_STEP, ensemble=1)
+
+
+class MeanScores:
+    """An ensemble's scores: the mean of its members' (each a :class:`Model` over the same
+    entities and relations, in the same order). Ranking by the mean score is ranking by the mean
+    of the members' log-softmax over the entities (each member's log-normaliser is one constant
+    per query), so a softmax of it over candidates is the members' normalised geometric mean."""
+
+    def __init__(self, members: Sequence[Model]) -> None:
+        self.members = list(members)
+
+    def score_tails(self, h: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
+        """The members' mean score of every entity as the tail of each (h, r)."""
+        return torch.stack([m.score_tails(h, r) for m in self.members]).mean(0)
+
+    def score_heads(self, t: torch.Tensor, r: torch.Tensor) -> torch.Tensor:
+        """The members' mean score of every entity as the head of each (?, r, t)."""
+        return torch.stack([m.score_heads(t, r) for m in self.members]).mean(0)
+
+
 class ContinualLearner:
     """ANALOGY embeddings learnt in sessions, with growing vocabularies and a continual strategy.
 
@@ -84,6 +114,10 @@ class ContinualLearner:
         self.history: list[SessionResult] = []
         self._valid_seen: list[Triple] = []
         self._lock = threading.RLock()
+        # an ensemble's other members: learners of the same settings from their own seeds, fed
+        # the same names and sessions; predictions and evaluation average the members' scores
+        self.others: list[ContinualLearner] = [ContinualLearner(member_config(self.config, i))
+                                               for i in range(1, self.config.ensemble)]
 
     # -- names -----------------------------------------------------------------------
     @property
@@ -133,6 +167,8 @@ class ContinualLearner:
             self._grow()
             fresh = set(new)
             self.model.init_entities_like({self.ent_vocab.index[n]: r for n, r in rows.items() if n in fresh})
+            for other in self.others:
+                other.add_entities(names, like)
             return new
 
     def _like_rows(self, names: set[str], like: Mapping[str, Sequence[tuple[str, float]]]) -> dict[str, list[tuple[int, float]]]:
@@ -157,8 +193,11 @@ class ContinualLearner:
     def add_relations(self, names: Iterable[str]) -> list[str]:
         """Give each new relation its rows; earlier rows and optimiser state are kept."""
         with self._lock:
+            names = list(names)
             new = self.rel_vocab.add(names)
             self._grow()
+            for other in self.others:
+                other.add_relations(names)
             return new
 
     def _grow(self) -> None:
@@ -240,6 +279,8 @@ class ContinualLearner:
             self.strategy.after_session(self.model, new, self.gen, lambda: self._squared_grads(data))
             self._remember(new)
             self.session += 1
+            for other in self.others:  # the other members: the same session, each from its own seed
+                other.learn_session(train_triples, valid, filter_triples, None, should_stop)
             out = SessionResult(self.session, res.epochs_run, res.best_epoch, res.loss, res.valid_mrr,
                                 res.valid_hits10, time.perf_counter() - t0, len(self.ent_vocab) - n_e0,
                                 len(self.rel_vocab) - n_r0, int(data.shape[0]) + (0 if replay is None else int(replay.shape[0])),
@@ -252,6 +293,12 @@ class ContinualLearner:
             if progress:
                 progress(summary)
             return out
+
+    def scorer(self) -> Model | MeanScores:
+        """What ranks and predicts: the model, or an ensemble's mean of its members' scores."""
+        if not self.others:
+            return self.model
+        return MeanScores([self.model] + [o.model for o in self.others])
 
     def _squared_grads(self, triples: np.ndarray) -> dict[str, torch.Tensor]:
         """Diagonal empirical Fisher: mean squared gradient of the loss over batches of ``triples``."""
@@ -293,6 +340,8 @@ class ContinualLearner:
         known = [(h, rel, t) for h, rel, t in triples if h in e and t in e and rel in r]
         if not known:
             return 0
+        for other in self.others:
+            other.forget(known)
         return self.strategy.forget(self._ids(known))
 
     # -- evaluation --------------------------------------------------------------------
@@ -312,7 +361,7 @@ class ContinualLearner:
             check_known(triples, self.ent_vocab, self.rel_vocab, "evaluation split")
             ids = self._ids(triples)
             filt = FilterIndex(np.concatenate([self._filter_ids(filter_triples), ids]))
-            return evaluate(self.model, ids, filt, self.rel_vocab.names, self._masks(candidates_by_relation),
+            return evaluate(self.scorer(), ids, filt, self.rel_vocab.names, self._masks(candidates_by_relation),
                             self._masks(head_candidates_by_relation))
 
     def _masks(self, by_rel: Mapping[str, Iterable[str]] | None) -> dict[int, torch.Tensor] | None:
@@ -369,7 +418,8 @@ class ContinualLearner:
         """The model's scores of candidate ids ``cid`` for ``(a, r, ?)`` (the tail side) or ``(?, r, a)``."""
         with torch.no_grad():
             ta, tr = torch.tensor([a]), torch.tensor([r])
-            row = side.pick(self.model.score_tails, self.model.score_heads)(ta, tr)[0]
+            scorer = self.scorer()
+            row = side.pick(scorer.score_tails, scorer.score_heads)(ta, tr)[0]
             return row[torch.tensor(cid, dtype=torch.long)]
 
     def _probabilities(self, anchor: str, relation: str, side: Side, candidates: Iterable[str] | None) -> dict[str, float]:
@@ -415,6 +465,8 @@ class ContinualLearner:
             }
             torch.save(state, d / "state.pt")
             (d / "config.json").write_text(json.dumps(self.config.as_dict(), indent=2) + "\n")
+            for i, other in enumerate(self.others, 1):
+                other.save(d / MEMBERS_DIR / str(i))
         return d
 
     @classmethod
@@ -442,4 +494,10 @@ class ContinualLearner:
         self._remember(np.array(state["known"], dtype=np.int64).reshape(-1, 3))
         self.history = [SessionResult(**h) for h in state["history"]]
         self._valid_seen = [(h, r, t) for h, r, t in state.get("valid_seen", [])]
+        self.others = []
+        for i in range(1, cfg.ensemble):
+            if not (d / MEMBERS_DIR / str(i) / "state.pt").is_file():
+                raise UserError(f"{d}: an ensemble of {cfg.ensemble} members, but member {i} "
+                                f"({d / MEMBERS_DIR / str(i)}) is missing")
+            self.others.append(ContinualLearner.load(d / MEMBERS_DIR / str(i)))
         return self
