@@ -63,16 +63,23 @@ told, under 1,000 triples, and with a sample of 600 a run ended 0.025 below offl
 the same facts on tuning seeds 1-8; with the whole buffer 0.001 above (docs/robot.md)."""
 
 
+ROBOT_ENSEMBLE = 3
+"""A robot's embedding is an ensemble of three (``[kge] ensemble`` 3), where the library's default
+is one model: on tuning seeds 1-8 three members lifted the home exam by 0.035 before any question
+and by 0.022 ± 0.012 after six sessions (paired), at about twice a run's seconds (docs/robot.md)."""
+
+
 def robot_kge_config(config: RunConfig) -> KGEConfig:
     """The embedding settings of a robot run: its ``[kge]`` table, with the session's epochs
     (``run.session_epochs``, the one place they are set, the prior session's too), the run's
-    seed and :data:`ROBOT_REPLAY_PER_EPOCH` where the table does not say."""
+    seed, :data:`ROBOT_REPLAY_PER_EPOCH` and :data:`ROBOT_ENSEMBLE` where the table does not say."""
     from bt_robot.kge import KGEConfig
 
     kcfg = dict(config.kge)
     kcfg.setdefault("epochs", config.session_epochs)
     kcfg.setdefault("seed", config.seed)
     kcfg.setdefault("replay_per_epoch", ROBOT_REPLAY_PER_EPOCH)
+    kcfg.setdefault("ensemble", ROBOT_ENSEMBLE)
     return KGEConfig.from_dict(kcfg)
 
 

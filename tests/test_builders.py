@@ -89,3 +89,11 @@ def test_a_robot_session_replays_its_whole_buffer_unless_the_kge_table_says_othe
     cfg = builders.robot_kge_config(RunConfig(session_epochs=12, seed=4))
     assert (cfg.replay_per_epoch, cfg.epochs, cfg.seed) == (0, 12, 4)  # 0: the whole buffer, each epoch
     assert builders.robot_kge_config(RunConfig(kge={"replay_per_epoch": 300})).replay_per_epoch == 300
+
+
+def test_a_robot_embedding_is_an_ensemble_of_three_unless_the_kge_table_says_otherwise():
+    from bt_robot.kge import KGEConfig
+
+    assert KGEConfig().ensemble == 1  # the library's default: one model
+    assert builders.robot_kge_config(RunConfig()).ensemble == builders.ROBOT_ENSEMBLE == 3
+    assert builders.robot_kge_config(RunConfig(kge={"ensemble": 1})).ensemble == 1
