@@ -35,6 +35,7 @@ from pathlib import Path
 from bt_robot.errors import UserError
 from bt_robot.kb.terms import INSTANCE_NS
 from bt_robot.kb.terms import PROV as _PROV
+from bt_robot.kge.config import MEMBERS_DIR
 from bt_robot.ontology import BT_NS as _BT
 
 _RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
@@ -195,6 +196,14 @@ def _read_sessions(run_dir: Path, res: CheckResult) -> list[int]:
     return sorted(set(seen))
 
 
+def _ensemble_size(checkpoint: Path) -> int:
+    """The members of the ensemble a checkpoint's config.json names (1 when it names none or cannot be read)."""
+    try:
+        return max(1, int(json.loads((checkpoint / "config.json").read_text()).get("ensemble", 1)))
+    except (OSError, ValueError, TypeError, AttributeError):
+        return 1
+
+
 def _check_models(run_dir: Path, sessions: list[int], res: CheckResult) -> None:
     model = run_dir / "model"
     saved = sorted(int(p.name.split("_", 1)[1]) for p in model.glob("session_*")
@@ -204,6 +213,12 @@ def _check_models(run_dir: Path, sessions: list[int], res: CheckResult) -> None:
         missing = [name for name in ("state.pt", "config.json") if not (d / name).is_file()]
         if missing:
             res.add("sessions", f"{d}: checkpoint without {', '.join(missing)}")
+        members = _ensemble_size(d)
+        for i in range(1, members):  # an ensemble's other members (bt_robot.kge.learner.MEMBERS_DIR)
+            m = d / MEMBERS_DIR / str(i)
+            lacks = [name for name in ("state.pt", "config.json") if not (m / name).is_file()]
+            if lacks:
+                res.add("sessions", f"{m}: member {i} of the checkpoint's ensemble of {members} without {', '.join(lacks)}")
         if n not in sessions:
             msg = f"{d}: checkpoint of session {n}, which sessions.jsonl does not record (resume the run to record it)"
             res.add("sessions", msg)

@@ -130,3 +130,24 @@ def test_a_session_whose_record_a_kill_cut_off_is_measured_again_at_the_resume(t
     assert records[1]["thor_u_test"]["mrr"] > 0.3  # measured on the session's model
     check = subprocess.run(_cli("check", str(run_dir)), capture_output=True, text=True, timeout=300)
     assert check.returncode == 0, check.stdout
+
+
+@pytest.mark.slow
+def test_a_checkpoint_missing_a_member_of_its_ensemble_is_found_and_a_resume_refuses_it(tmp_path):
+    """The robot's embedding is an ensemble (builders.ROBOT_ENSEMBLE): each checkpoint holds its
+    other members under members/<i>/; one gone is named by `check`, and a resume says which."""
+    import shutil
+
+    run_dir = tmp_path / "R"
+    out = subprocess.run(_cli("run", "--no-render", "--scene", "small", "--sessions", "1", "--facts-per-session", "3",
+                              "--seed", "2", "--run-dir", str(run_dir)), capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    ck = run_dir / "model" / "session_1"
+    assert (ck / "members" / "1" / "state.pt").is_file() and (ck / "members" / "2" / "state.pt").is_file()
+    assert subprocess.run(_cli("check", str(run_dir)), capture_output=True, text=True, timeout=300).returncode == 0
+    shutil.rmtree(ck / "members" / "2")
+    broken = subprocess.run(_cli("check", str(run_dir)), capture_output=True, text=True, timeout=300)
+    assert broken.returncode == 1 and "members/2: member 2 of the checkpoint's ensemble of 3 without state.pt" in broken.stdout
+    again = subprocess.run(_cli("run", "--resume", str(run_dir), "--no-render", "--sessions", "2"), capture_output=True,
+                           text=True, timeout=600)
+    assert again.returncode == 2 and "members/2" in again.stderr, again.stderr[-2000:]

@@ -19,7 +19,7 @@ DESCRIPTION = (
 )
 
 _CONFIG_OPTIONS = ("model", "dim", "lr", "optimiser", "training", "loss", "label_smoothing", "neg_samples", "regulariser",
-                   "reg_weight", "dropout", "batch_size", "epochs", "patience", "init_scale", "threads")
+                   "reg_weight", "dropout", "batch_size", "epochs", "patience", "init_scale", "threads", "ensemble")
 
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:

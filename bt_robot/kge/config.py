@@ -48,6 +48,10 @@ DISTILL_OVER = tuple(DistillOver)
 DISTILL_MODES = tuple(DistillMode)
 
 
+MEMBERS_DIR = "members"
+"""Where a saved ensemble keeps its other members (``<dir>/members/1``, ...; the first is ``<dir>`` itself)."""
+
+
 @dataclass
 class KGEConfig:
     """Model, training and continual-learning settings (defaults: see docs/kge.md).

@@ -25,7 +25,7 @@ import numpy as np
 import torch
 
 from bt_robot.errors import UserError
-from bt_robot.kge.config import KGEConfig, ValidScope
+from bt_robot.kge.config import MEMBERS_DIR, KGEConfig, ValidScope
 from bt_robot.kge.evaluation import FilterIndex, Metrics, evaluate
 from bt_robot.kge.models import model_class
 from bt_robot.kge.models.base import Model
@@ -63,9 +63,6 @@ def choose_threads(cfg: KGEConfig, n_entities: int) -> int:
         return cfg.threads
     return 1 if n_entities * cfg.dim < SMALL_GRAPH else LARGE_THREADS
 
-
-MEMBERS_DIR = "members"
-"""Where a saved ensemble keeps its other members (``<dir>/members/1``, ...; the first is ``<dir>`` itself)."""
 
 ENSEMBLE_SEED_STEP = 1000
 """Member ``i`` of an ensemble trains from seed ``seed + i * ENSEMBLE_SEED_STEP``."""

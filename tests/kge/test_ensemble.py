@@ -13,7 +13,8 @@ from kge_testdata import grid_graph, tiny_config
 
 from bt_robot.errors import UserError
 from bt_robot.kge import ContinualLearner, KGEConfig
-from bt_robot.kge.learner import ENSEMBLE_SEED_STEP, MEMBERS_DIR
+from bt_robot.kge.config import MEMBERS_DIR
+from bt_robot.kge.learner import ENSEMBLE_SEED_STEP
 
 
 def _trained(k: int, seed: int = 0) -> ContinualLearner:
