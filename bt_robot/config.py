@@ -113,6 +113,9 @@ class RunConfig:
     # the "gain" rule: may ask the open question at once ("Where is the mug?") where that should
     # bring more than the guess first (its named tail is the belief model's group "open_first")
     ask_open_first: bool = True
+    # the "informative" rule: how much what an answer should teach the embedding weighs beside the
+    # new facts a question should bring (the power of its entropy share; 0: the gain rule's choice)
+    teach_weight: float = field(default=1.0, metadata=within(0, 10))
     # which tail to guess: "experience_first" (what the sighting shows, for the spatial relations,
     # else the embedding's best open tail) | "embedding" (always the embedding's, as in the method's paper)
     tail_rule: str = "experience_first"

@@ -151,6 +151,28 @@ def gain(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Opt
     return _most_worth(ctx, head, asks)
 
 
+@relation_rule("informative")
+def informative(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
+    """The gain rule's questions, the one chosen by its new facts per question times how much its answer should teach the embedding (its entropy on the open tails, over that of a uniform belief, to the power ``[run] teach_weight``)."""
+    import dataclasses
+    import math
+
+    from bt_robot.tree.estimates import candidates
+    from bt_robot.tree.worth import ask_for
+
+    weight = float(ctx.config.teach_weight)
+
+    def teaches(o: Option) -> float:
+        probs = ctx.learner.tail_probabilities(head, o.relation.name, candidates=candidates(ctx, o.relation))
+        if not probs:
+            return 1.0
+        return (open_entropy(probs, o.tails) / math.log(max(2, len(probs)))) ** weight
+
+    asks = [dataclasses.replace(o, ask=ask_for(ctx, o.relation.name, bool(o.known), guess_group(ctx, det, o)))
+            for o in options]
+    return max(asks, key=lambda o: ((o.ask.value if o.ask else 0.0) * teaches(o), -_asked(ctx, head, o), ctx.rng.random()))
+
+
 def _most_worth(ctx: "RobotContext", head: str, asks: list[Option]) -> Option:
     """The option whose ``ask`` is worth most, then the one asked least, then one at random."""
     return max(asks, key=lambda o: (o.ask.value if o.ask else 0.0, -_asked(ctx, head, o), ctx.rng.random()))
