@@ -500,9 +500,11 @@ class RobotRun:
         recorder.attach(self.tree)
         self._recorder = recorder
         last_asked = self.ctx.counters.get("questions", 0)
+        from bt_robot.startup import start_up_over
         from bt_robot.tree import context as K
         from bt_robot.tree.conditions import nothing_left
 
+        start_up_over()  # the collector back on, what start-up made frozen (bt_robot.startup)
         try:
             while not self.done and self.stopped is None and self.ticks < limit:
                 tick_costs.append(self.tick())

@@ -190,7 +190,16 @@ def _check_run_dir(run_dir: Path, resume: bool) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``bt-robot run`` (a new run, or ``--resume`` one); the exit code."""
+    """Run ``bt-robot run`` (a new run, or ``--resume`` one); the exit code. The garbage collector
+    is held off through the run's start-up, to its first tick, and put back as it was when the
+    command returns (bt_robot.startup)."""
+    from bt_robot.startup import collector_held
+
+    with collector_held():
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from bt_robot.config import load_config
     from bt_robot.hri.kinds import HUMANS
     from bt_robot.robot import run_robot
