@@ -47,6 +47,19 @@ MAX_EXTENT = 50.0  # metres: every coordinate within +-MAX_EXTENT (so a room sid
 MAX_SIZE = 10.0  # metres: the largest piece of furniture or object, and a door's width
 
 
+def _compose(text: str) -> yaml.Node | None:
+    """The YAML node tree of ``text``: with libyaml's parser when PyYAML has it (the same nodes,
+    tags and lines, about ten times faster), else PyYAML's own. A text libyaml refuses is parsed
+    again by PyYAML's, so an error reads the same either way."""
+    fast = getattr(yaml, "CSafeLoader", None)
+    if fast is not None:
+        try:
+            return yaml.compose(text, Loader=fast)
+        except yaml.YAMLError:
+            pass
+    return yaml.compose(text, Loader=yaml.SafeLoader)
+
+
 class _Doc:
     """Plain data of a YAML file plus the line of every key path."""
 
@@ -57,7 +70,7 @@ class _Doc:
         if len(text) > MAX_SCENE_BYTES:
             raise SceneError(path, None, f"{len(text):,} characters; a scene file may have at most {MAX_SCENE_BYTES:,}")
         try:
-            node = yaml.compose(text, Loader=yaml.SafeLoader)
+            node = _compose(text)
         except RecursionError:
             raise SceneError(path, None, "nests mappings or lists too deeply to read; write it flatter") from None
         except yaml.YAMLError as exc:
