@@ -324,7 +324,41 @@ def entity_key(label_or_key: str, kind: Kind) -> str:
     return f"{stem}.{kind.suffix}"
 
 
+_XSD_STRING = "http://www.w3.org/2001/XMLSchema#string"
+
+
+def _oxigraph_triples(path: Path) -> list[tuple] | None:
+    """The triples of a Turtle file read by Oxigraph's parser (a third of the time of rdflib's,
+    which a run's start-up also spares the import of), as rdflib terms, in the file's order (the
+    order rdflib's parser adds them in, so the graph and the ontology read from it are the same,
+    dicts' order included: tests/test_ontology.py); None when Oxigraph refuses the file or
+    there is no Oxigraph: rdflib's parser then reads it, and says what is wrong."""
+    try:
+        import pyoxigraph as ox
+        from rdflib import BNode, Literal, URIRef
+
+        def term(t):
+            if isinstance(t, ox.NamedNode):
+                return URIRef(t.value)
+            if isinstance(t, ox.BlankNode):
+                return BNode(t.value)
+            if t.language:
+                return Literal(t.value, lang=t.language)
+            datatype = t.datatype.value
+            return Literal(t.value) if datatype == _XSD_STRING else Literal(t.value, datatype=URIRef(datatype))
+
+        return [(term(t.subject), term(t.predicate), term(t.object))
+                for t in ox.parse(path=str(path), format=ox.RdfFormat.TURTLE)]
+    except Exception:  # noqa: BLE001 - any refusal (syntax, encoding, a relative IRI, no pyoxigraph): rdflib reads it
+        return None
+
+
 def _parse_turtle(graph, path: Path) -> None:
+    triples = _oxigraph_triples(path)
+    if triples is not None:
+        for triple in triples:
+            graph.add(triple)
+        return
     try:
         graph.parse(path, format="turtle")
     except OSError as exc:

@@ -71,3 +71,28 @@ def test_a_plural_label_takes_a_plural_verb_and_no_article():
     # singular heads are as before
     assert o.relation("ObjInRoom").yes_no_question("mug", "kitchen") == "Is the mug in the kitchen?"
     assert o.relation("ObjCanBe").yes_no_question("glass", "wash") == "Can you wash a glass?"
+
+
+def test_oxigraph_and_rdflib_read_the_same_ontology_in_the_same_order(monkeypatch):
+    import bt_robot.ontology as O
+
+    fast = O.Ontology.load(O.ONTOLOGY_DIR)
+    assert O._oxigraph_triples(O.ONTOLOGY_DIR / O.ONTOLOGY_FILES[0])  # Oxigraph read it (no fallback)
+    monkeypatch.setattr(O, "_oxigraph_triples", lambda path: None)  # rdflib's parser alone
+    slow = O.Ontology.load(O.ONTOLOGY_DIR)
+    for part in ("kinds", "relations", "entities"):  # the dicts' order too: callers iterate them
+        assert list(getattr(fast, part).items()) == list(getattr(slow, part).items())
+    assert len(fast.entities) > 50
+
+
+def test_a_file_oxigraph_refuses_is_read_by_rdflib(tmp_path):
+    import bt_robot.ontology as O
+
+    # a relative IRI: Oxigraph's parser wants a base, rdflib's takes the file's own
+    (tmp_path / "vocabulary.ttl").write_text(
+        "@prefix bt: <https://w3id.org/bt-robot/ns#> .\n@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+        "bt:Object a bt:Kind ; bt:suffix \"o\" ; rdfs:seeAlso <notes.txt> .\n")
+    (tmp_path / "entities.ttl").write_text("")
+    assert O._oxigraph_triples(tmp_path / "vocabulary.ttl") is None
+    onto = O.Ontology.load(tmp_path)
+    assert onto.kind("o").name == "Object"
