@@ -2,17 +2,20 @@
 
 Start-up (``bt-robot run``: the imports of torch and the run's own modules, the KB, the exams,
 the embedding read from the prior cache) makes about 190,000 objects the collector tracks, most
-of them kept to the end. The collector's full passes (generation 2) walk every one of them: measured
-on ``run --no-render --max-ticks 1``, four or five such passes took 0.25-0.35 s of start-up,
-against 0.09 s of collections in ``import torch`` alone (docs/results/speed/s12/). So the run
-command turns the collector off (:func:`collector_held`) and the run turns it back on before its
-first tick (:func:`start_up_over`), after :func:`gc.freeze`: what start-up made is moved to the
-permanent generation, which later passes skip (they walk only what the run makes after it).
-Reference counting frees everything without a cycle all along; what start-up left in cycles
-(about 18,000 objects, measured) is kept while the run lasts instead of being collected, and so
-is a frozen object that the run later drops while it is in a cycle. Neither changes what a run
-computes (the seeded runs' files are byte-identical). When the command returns, the collector
-is put back as it was (on, nothing frozen): a caller in the same process is left as before.
+of them kept to the end. The collector's full passes (generation 2) walk every one of them:
+measured on ``run --no-render --max-ticks 1``, its four full passes took 0.14-0.22 s, and all its
+passes 0.20-0.30 s, against 0.07 s in ``import torch`` alone (docs/results/speed/s12/gc.txt).
+So the run command turns the collector off (:func:`collector_held`) and the run turns it back
+on before its first tick (:func:`start_up_over`), after :func:`gc.freeze`: what start-up made is
+moved to the permanent generation, which later passes skip (they walk only what the run makes
+after it; the seeded 2-session run's whole process takes 0.86x the CPU it took before, its peak
+memory 3.5 MiB more: docs/results/speed/s12/). Reference counting frees everything without a
+cycle all along; what start-up left in cycles (18,838 objects, which a full collection at the
+first tick would take 0.1 s to find: s12/frozen.txt) is kept while the run lasts instead of
+being collected, and so is a frozen object that the run later drops while it is in a cycle.
+Neither changes what a run computes (the seeded runs' files are byte-identical). When the
+command returns, the collector is put back as it was (on, nothing frozen): a caller in the same
+process is left as before.
 
 :func:`start_up_over` also logs, at debug level (``--log-level debug``), the seconds from the
 process's start (as the operating system counts it, to its clock tick) to the first tick.
