@@ -328,11 +328,12 @@ _XSD_STRING = "http://www.w3.org/2001/XMLSchema#string"
 
 
 def _oxigraph_triples(path: Path) -> list[tuple] | None:
-    """The triples of a Turtle file read by Oxigraph's parser (a third of the time of rdflib's,
-    which a run's start-up also spares the import of), as rdflib terms, in the file's order (the
-    order rdflib's parser adds them in, so the graph and the ontology read from it are the same,
-    dicts' order included: tests/test_ontology.py); None when Oxigraph refuses the file or
-    there is no Oxigraph: rdflib's parser then reads it, and says what is wrong."""
+    """The triples of a Turtle file read by Oxigraph's parser, as rdflib terms, in the file's
+    order: the order rdflib's parser adds them in, so the graph and the ontology read from it are
+    the same, dicts' order included (tests/test_ontology.py); the ontology in half the time, and a
+    run's start-up spared rdflib's parser's import (docs/results/speed/s12/ontology.txt). None
+    when Oxigraph refuses the file or there is none: rdflib's parser then reads it, and says what
+    is wrong."""
     try:
         import pyoxigraph as ox
         from rdflib import BNode, Literal, URIRef

@@ -21,7 +21,7 @@ def save_figure(fig, path: Path | str, dpi: int = 110) -> Path:
 
     fig.tight_layout()
     # tight_layout leaves a placeholder layout engine on the figure, and savefig draws a figure
-    # that has one twice (once to lay it out); laid out already, it is drawn once (the same pixels)
+    # that has one twice (once to lay it out); laid out already, it is drawn once (the same PNG bytes: tests/test_plotting.py)
     fig.set_layout_engine(None)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

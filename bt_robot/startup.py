@@ -8,8 +8,8 @@ passes 0.20-0.30 s, against 0.07 s in ``import torch`` alone (docs/results/speed
 So the run command turns the collector off (:func:`collector_held`) and the run turns it back
 on before its first tick (:func:`start_up_over`), after :func:`gc.freeze`: what start-up made is
 moved to the permanent generation, which later passes skip (they walk only what the run makes
-after it; the seeded 2-session run's whole process takes 0.86x the CPU it took before, its peak
-memory 3.5 MiB more: docs/results/speed/s12/). Reference counting frees everything without a
+after it; the seeded 2-session run's whole process takes 0.89-0.90x the CPU it took before, its
+peak memory 3.5 MiB more: docs/results/speed/startup_whole_s12.txt). Reference counting frees everything without a
 cycle all along; what start-up left in cycles (18,838 objects, which a full collection at the
 first tick would take 0.1 s to find: s12/frozen.txt) is kept while the run lasts instead of
 being collected, and so is a frozen object that the run later drops while it is in a cycle.
