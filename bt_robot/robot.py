@@ -421,6 +421,9 @@ class RobotRun:
             prior_cache.adopt(self.learner, trained)
             self.log(f"session 0: the same training as an earlier run's, read back from the prior cache ({str(digest)[:12]})")
             return self.learner.history[-1]
+        from bt_robot.startup import resume_collector
+
+        resume_collector()  # a training makes garbage, and may last: the collector back on (bt_robot.startup)
         res = self.learner.learn_session(train, valid=valid, filter_triples=filter_triples, progress=None)
         if digest:
             prior_cache.store(digest, self.learner)

@@ -6,7 +6,8 @@ of them kept to the end. The collector's full passes (generation 2) walk every o
 measured on ``run --no-render --max-ticks 1``, its four full passes took 0.14-0.22 s, and all its
 passes 0.20-0.30 s, against 0.07 s in ``import torch`` alone (docs/results/speed/s12/gc.txt).
 So the run command turns the collector off (:func:`collector_held`) and the run turns it back
-on before its first tick (:func:`start_up_over`), after :func:`gc.freeze`: what start-up made is
+on before its first tick (:func:`start_up_over`), or before it trains session 0 when the prior
+cache has no entry for it (training makes garbage, and may last), after :func:`gc.freeze`: what start-up made is
 moved to the permanent generation, which later passes skip (they walk only what the run makes
 after it; the seeded 2-session run's whole process takes 0.89-0.90x the CPU it took before, its
 peak memory 3.5 MiB more: docs/results/speed/startup_whole_s12.txt). Reference counting frees everything without a
@@ -49,16 +50,23 @@ def holding() -> bool:
     return _held
 
 
-def start_up_over() -> None:
-    """Ends the start-up: the collector, when :func:`hold_collector` turned it off, is turned on
-    again with what exists now frozen (:func:`gc.freeze`); the time since the process started is
-    logged at debug level."""
+def resume_collector() -> None:
+    """The collector, when :func:`hold_collector` turned it off, turned on again with what exists
+    now frozen (:func:`gc.freeze`); nothing otherwise. Called before the first tick, and before
+    work that makes garbage and may last, such as training session 0 when the prior cache has
+    no entry for it."""
     global _held, _froze
     if _held:
         _held = False
         _froze = gc.get_freeze_count() == 0  # someone else's freeze is theirs to undo
         gc.freeze()
         gc.enable()
+
+
+def start_up_over() -> None:
+    """Ends the start-up: :func:`resume_collector`, and the time since the process started logged
+    at debug level."""
+    resume_collector()
     if log.isEnabledFor(logging.DEBUG):
         since = process_age()
         log.debug("first tick: %s after the process started",

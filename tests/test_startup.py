@@ -86,3 +86,22 @@ def test_a_run_logs_its_first_tick_at_debug_level_and_leaves_the_collector_on(
     m = re.fullmatch(r"first tick: (\d+\.\d{3}) s after the process started", line)
     assert m is not None and float(m.group(1)) > 0
     assert gc.isenabled() and gc.get_freeze_count() == 0  # the command put it back
+
+
+def test_the_collector_is_back_on_before_session_0_is_trained(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from bt_robot.kge import ContinualLearner
+
+    seen = []
+    real = ContinualLearner.learn_session
+
+    def learn_session(self, *a, **k):
+        seen.append((gc.isenabled(), startup.holding()))
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(ContinualLearner, "learn_session", learn_session)
+    monkeypatch.setenv("BT_ROBOT_PRIOR_CACHE", "0")  # session 0 is trained, not read back
+    rc = main(["run", "--no-render", "--scene", "small", "--sessions", "1", "--max-ticks", "1", "--seed", "1",
+               "--run-dir", str(tmp_path / "run")])
+    assert rc == 3
+    assert seen and seen[0] == (True, False)  # on, and no longer held, while it trains
+    assert gc.isenabled() and gc.get_freeze_count() == 0
