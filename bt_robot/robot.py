@@ -421,6 +421,9 @@ class RobotRun:
             prior_cache.adopt(self.learner, trained)
             self.log(f"session 0: the same training as an earlier run's, read back from the prior cache ({str(digest)[:12]})")
             return self.learner.history[-1]
+        from bt_robot.startup import resume_collector
+
+        resume_collector()  # a training makes garbage, and may last: the collector back on (bt_robot.startup)
         res = self.learner.learn_session(train, valid=valid, filter_triples=filter_triples, progress=None)
         if digest:
             prior_cache.store(digest, self.learner)
@@ -500,9 +503,11 @@ class RobotRun:
         recorder.attach(self.tree)
         self._recorder = recorder
         last_asked = self.ctx.counters.get("questions", 0)
+        from bt_robot.startup import start_up_over
         from bt_robot.tree import context as K
         from bt_robot.tree.conditions import nothing_left
 
+        start_up_over()  # the collector back on, what start-up made frozen (bt_robot.startup)
         try:
             while not self.done and self.stopped is None and self.ticks < limit:
                 tick_costs.append(self.tick())
