@@ -40,10 +40,28 @@ class Ask:
     confirm: float  # the chance the guess is confirmed
 
 
+def pooled_share(table: dict, key, same=lambda k: True) -> float:
+    """A tally's share shrunk towards the share of every tally of ``table`` whose key is ``same``
+    (``(paid + 2 q) / (asked + 2)``, q the pooled share): before any question, a half, as
+    :func:`~bt_robot.tree.dialogue.share`; then a relation seldom asked reads as the others have
+    paid, not as a coin."""
+    asked, paid = table.get(key, (0, 0))
+    pool = [0, 0]
+    for k, (a, p) in table.items():
+        if same(k):
+            pool[0] += a
+            pool[1] += p
+    return (paid + 2.0 * share(pool)) / (asked + 2.0)
+
+
 def open_pays(ctx: RobotContext, relation: str, known: bool) -> float:
     """The run's share of open questions about ``relation`` (with a tail ``known`` or none) that
-    named a new tail."""
-    return share(ctx.memory.worth.opened.get((relation, known)))
+    named a new tail (``[run] worth_pooled``: shrunk towards the share of every relation's, with a
+    tail known or none alike: :func:`pooled_share`)."""
+    opened = ctx.memory.worth.opened
+    if ctx.config.worth_pooled:
+        return pooled_share(opened, (relation, known), lambda k: k[1] == known)
+    return share(opened.get((relation, known)))
 
 
 def confirms(ctx: RobotContext, group: str) -> float:
@@ -52,8 +70,12 @@ def confirms(ctx: RobotContext, group: str) -> float:
 
 
 def follow_up_pays(ctx: RobotContext, relation: str) -> float:
-    """The run's share of "Anything else?" about ``relation`` that named a new tail."""
-    return share(ctx.memory.worth.followed.get(relation))
+    """The run's share of "Anything else?" about ``relation`` that named a new tail
+    (``[run] worth_pooled``: shrunk towards every relation's: :func:`pooled_share`)."""
+    followed = ctx.memory.worth.followed
+    if ctx.config.worth_pooled:
+        return pooled_share(followed, relation)
+    return share(followed.get(relation))
 
 
 def after_no(pays: float, confirm: float) -> float:
