@@ -78,3 +78,23 @@ def test_the_oracle_bound_asks_only_where_the_simulated_person_knows_a_new_tail(
     assert pick.relation.name == "ObjUsedTo" and pick.ask is not None and pick.ask.value == 1.0
     ctx.human.truth = HouseholdTruth.from_triples([("mug.o", "HasMat", "glass.m")])  # nothing new anywhere
     assert all(RELATION_RULES["oracle"](ctx, "mug.o", None, [o]).ask.value == 0.0 for o in opts)
+
+
+def test_informative_weighs_the_gain_rules_worth_by_what_the_answer_should_teach(make_robot, monkeypatch):
+    ctx, _, _ = make_robot(FakeWorld([]), ScriptedHuman([]), relation_rule="informative")
+    opts = [Option(ctx.ontology.relation("HasMat"), {"glass.m"}, ["metal.m", "wood.m"]),
+            Option(ctx.ontology.relation("ObjUsedTo"), {"pour.a"}, ["drink.a", "stow.a"])]
+    worth = ctx.memory.worth
+    worth.opened[("HasMat", True)] = [10, 5]  # the same new facts a question: the entropy decides
+    worth.opened[("ObjUsedTo", True)] = [10, 5]
+    dists = {"HasMat": {"glass.m": 0.2, "metal.m": 0.4, "wood.m": 0.4},  # entropy share 0.67
+             "ObjUsedTo": {"pour.a": 0.6, "drink.a": 0.2, "stow.a": 0.2}}  # 0.59
+    monkeypatch.setattr(ctx.learner, "tail_probabilities", lambda h, r, candidates=None: dists[r])
+    pick = RELATION_RULES["informative"](ctx, "mug.o", None, opts)
+    assert pick.relation.name == "HasMat" and pick.ask is not None
+    assert pick.ask.value == pytest.approx(RELATION_RULES["gain"](ctx, "mug.o", None, opts[:1]).ask.value)  # asked as gain would
+    worth.opened[("ObjUsedTo", True)] = [10, 10]  # far more new facts there: it outweighs the entropy
+    assert RELATION_RULES["informative"](ctx, "mug.o", None, opts).relation.name == "ObjUsedTo"
+    ctx.config.teach_weight = 0.0  # the entropy weighs nothing: the gain rule's choice
+    worth.opened[("ObjUsedTo", True)] = [10, 6]
+    assert RELATION_RULES["informative"](ctx, "mug.o", None, opts).relation.name == "ObjUsedTo"

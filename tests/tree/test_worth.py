@@ -110,3 +110,23 @@ def test_the_open_question_asked_at_once_has_no_then_and_stores_what_it_names(ma
     qa = ctx.kb.answers()[0]
     assert qa.kind == "open" and qa.outcome == "corrected"  # no guess was asked, so none is confirmed
     assert "bedroom.r" in ctx.kb.known_tails("mug.o", "ObjInRoom")
+
+
+def test_a_pooled_tally_reads_a_relation_seldom_asked_as_the_others_have_paid(make_robot):
+    from bt_robot.tree.worth import follow_up_pays, open_pays, pooled_share
+
+    assert pooled_share({}, "x") == 0.5  # before any question: a half, as the plain share
+    table = {"a": [10, 1], "b": [10, 1], "c": [0, 0]}
+    assert pooled_share(table, "c") == pytest.approx(2 * (2 + 1) / (20 + 2) / 2)  # the pool's 3/22, nothing of its own
+    assert pooled_share(table, "a") == pytest.approx((1 + 2 * 3 / 22) / 12)
+    ctx, _, _ = make_robot(FakeWorld([]), ScriptedHuman([]), relation_rule="gain")
+    worth = ctx.memory.worth
+    worth.opened[("HasMat", True)] = [12, 1]
+    worth.opened[("ObjCanBe", True)] = [12, 1]
+    worth.opened[("ObjUsedTo", False)] = [12, 11]  # with no tail known: another pool
+    worth.followed["HasMat"] = [8, 0]
+    assert open_pays(ctx, "ObjInLoc", True) == 0.5 and follow_up_pays(ctx, "ObjInLoc") == 0.5  # off: a half
+    ctx.config.worth_pooled = True
+    assert open_pays(ctx, "ObjInLoc", True) == pytest.approx(3 / 26)
+    assert open_pays(ctx, "ObjInLoc", False) == pytest.approx(12 / 14)
+    assert follow_up_pays(ctx, "ObjInLoc") == pytest.approx(1 / 10)
