@@ -114,8 +114,9 @@ class RunConfig:
     # bring more than the guess first (its named tail is the belief model's group "open_first")
     ask_open_first: bool = True
     # the "gain" rule: each relation's tally of what its open questions and its "Anything else?"
-    # bought read shrunk towards all relations' (bt_robot.tree.worth.pooled_share); false: towards a half
-    worth_pooled: bool = False
+    # bought read shrunk towards all relations' (bt_robot.tree.worth.pooled_share); false: towards
+    # a half. Tuning seeds 1-8: 0.483 new facts a question against 0.448 (docs/robot.md)
+    worth_pooled: bool = True
     # the "informative" rule: how much what an answer should teach the embedding weighs beside the
     # new facts a question should bring (the power of its entropy share; 0: the gain rule's choice)
     teach_weight: float = field(default=1.0, metadata=within(0, 10))

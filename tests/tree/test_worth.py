@@ -75,20 +75,23 @@ def test_a_question_not_worth_asking_is_passed_over_until_a_round_finds_nothing_
     assert worth_asking(ctx, 0.01)  # two rounds without a question worth it: what is left is asked
 
 
-@pytest.mark.parametrize("open_first", [False, True])
-def test_the_tallies_a_run_keeps_are_the_ones_a_resume_rebuilds(make_robot, open_first):
+@pytest.mark.parametrize(("open_first", "pooled"), [(False, False), (True, False), (False, True), (True, True)])
+def test_the_tallies_a_run_keeps_are_the_ones_a_resume_rebuilds(make_robot, open_first, pooled):
     from bt_robot.tree.dialogue import DialogueMemory
 
     ctx, tree, _ = make_robot(FakeWorld([mug_on_counter()] * 8),
                               ScriptedHuman(["yes", "no", "the bedroom", "no", "I don't know", "no", "glass"] * 3),
-                              relation_rule="gain", facts_per_session=50, ask_open_first=open_first)
+                              relation_rule="gain", facts_per_session=50, ask_open_first=open_first,
+                              worth_pooled=pooled)
     def settled() -> bool:  # a dozen questions, the last one answered (a resume cannot know one under way)
         answers = ctx.kb.answers()
         return len(ctx.human.asked) >= 12 and bool(answers) and answers[-1].question_id == ctx.human.asked[-1].id
 
     tick_until(ctx, tree, settled, limit=8000)
     worth = ctx.memory.worth
-    if open_first:  # the tallies start even: the open question at once brings more than a guess
+    if pooled:  # the tallies read through the pool: both kinds asked, whichever form brought more
+        assert sum(t[0] for t in worth.opened.values()) >= 2 and sum(t[0] for t in worth.guessed.values()) >= 1
+    elif open_first:  # the tallies start even: the open question at once brings more than a guess
         assert sum(t[0] for t in worth.opened.values()) >= 6 and not worth.guessed
     else:
         assert sum(t[0] for t in worth.guessed.values()) >= 4  # yes/no answers counted by group
@@ -125,8 +128,9 @@ def test_a_pooled_tally_reads_a_relation_seldom_asked_as_the_others_have_paid(ma
     worth.opened[("ObjCanBe", True)] = [12, 1]
     worth.opened[("ObjUsedTo", False)] = [12, 11]  # with no tail known: another pool
     worth.followed["HasMat"] = [8, 0]
-    assert open_pays(ctx, "ObjInLoc", True) == 0.5 and follow_up_pays(ctx, "ObjInLoc") == 0.5  # off: a half
-    ctx.config.worth_pooled = True
+    assert ctx.config.worth_pooled  # the default
     assert open_pays(ctx, "ObjInLoc", True) == pytest.approx(3 / 26)
     assert open_pays(ctx, "ObjInLoc", False) == pytest.approx(12 / 14)
     assert follow_up_pays(ctx, "ObjInLoc") == pytest.approx(1 / 10)
+    ctx.config.worth_pooled = False
+    assert open_pays(ctx, "ObjInLoc", True) == 0.5 and follow_up_pays(ctx, "ObjInLoc") == 0.5  # off: a half
