@@ -42,7 +42,7 @@ def test_two_short_sessions_store_facts_with_provenance_and_write_a_report(tmp_p
     assert all(0.0 <= r["thor_u_test"]["mrr"] <= 1.0 for r in records)
     assert records[0]["thor_u_test"]["mrr"] > 0.4  # the prior was learnt (about 0.53 on the general exam)
     report = (run_dir / "report.md").read_text()
-    assert re.search(r"\| 2 \| \d+ \| \d+ / \d+ \| [0-9.]+ \|", report), report
+    assert re.search(r"\| 2 \| \d+ \| \d+ / \d+ \| ([0-9.]+|–) \|", report), report  # –: no yes/no guess that session
     assert (run_dir / "plots" / "sessions.png").stat().st_size > 5000
     qa = [json.loads(line) for line in (run_dir / "qa.jsonl").read_text().splitlines()]
     assert qa and all(q["question"] for q in qa)
