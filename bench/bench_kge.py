@@ -9,7 +9,11 @@ only our figures print.  PyKEEN's ComplEx is trained like ours: init std ~0.1 (`
 its default std-1 ``normal_`` init does not learn THOR_U), softmax cross-entropy, Adagrad lr 0.1,
 batch 128, inverse triples, early stop on validation MRR checked every epoch with patience 5.
 
-    .venv/bin/python bench/bench_kge.py [--dim 200] [--large-batches 20] [--skip-pykeen]
+``--bf16`` adds, on the large graph, the same batches with ``matmul_precision="bfloat16"``
+(the fast path's three matrix products from bfloat16 operands; docs/kge.md, "Mixed precision")
+and the mean loss of the timed batches of both; ``--large-only`` skips THOR_U.
+
+    .venv/bin/python bench/bench_kge.py [--dim 200] [--large-batches 20] [--skip-pykeen] [--bf16] [--large-only]
 """
 
 from __future__ import annotations
@@ -142,12 +146,13 @@ def large_data(cfg: KGEConfig) -> tuple[np.ndarray, Examples]:
 
 
 def large_epoch(cfg: KGEConfig, batches: int, threads: int, data: tuple[np.ndarray, Examples],
-                direct: bool = True) -> tuple[float, int, int]:
+                direct: bool = True, losses: list[float] | None = None) -> tuple[float, int, int]:
     """(seconds per batch, batches per epoch, n triples) on ``data`` (:func:`large_data`), each
-    call from the same fresh model and optimiser.
+    call from the same fresh model and optimiser (``losses``: each batch's loss appended).
 
     ``direct``: the path ``train()`` takes without a penalty (kge/fast.py: hand-written gradient
-    straight into the fused Adagrad kernel, no autograd graph); else the reference, the plain
+    straight into the fused Adagrad kernel, no autograd graph, its buffers kept across batches
+    as ``train()`` keeps them; ``cfg.matmul_precision`` applies); else the reference, the plain
     autograd path (``KGEConfig.fast=False``: ``batch_loss`` + ``backward()`` + ``step()`` of the
     same fused optimiser)."""
     from bt_robot.kge import fast
@@ -164,17 +169,23 @@ def large_epoch(cfg: KGEConfig, batches: int, threads: int, data: tuple[np.ndarr
     bs = 1000
     perm = torch.randperm(len(ex), generator=g)
     lcfg = dataclasses.replace(cfg, batch_size=bs, fast=direct)
+    work: dict = {}
+    low = fast.MATMUL_DTYPES[cfg.matmul_precision]
     t0 = time.perf_counter()
     for b in range(batches):
         idx = perm[b * bs:(b + 1) * bs]
         if step is not None:
-            _, saved = fast.all_entities_ce(*_fast_inputs(model, ex, idx, lcfg))
+            value, saved = fast.all_entities_ce(*_fast_inputs(model, ex, idx, lcfg), None, work, low)
             step(list(fast.all_entities_ce_grads(saved)))
+            if losses is not None:
+                losses.append(float(value))
             continue
         loss = batch_loss(model, ex, idx, lcfg, g)
         opt.zero_grad()
         loss.backward()
         opt.step()
+        if losses is not None:
+            losses.append(loss.item())
     return (time.perf_counter() - t0) / batches, (len(ex) + bs - 1) // bs, trip.shape[0]
 
 
@@ -184,7 +195,12 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--large-batches", type=int, default=20, help="batches of 1000 timed on the large graph")
     ap.add_argument("--skip-pykeen", action="store_true")
+    ap.add_argument("--bf16", action="store_true", help="also time the large graph with matmul_precision=bfloat16")
+    ap.add_argument("--large-only", action="store_true", help="only the large synthetic graph (no THOR_U)")
     args = ap.parse_args()
+    if args.large_only:
+        large(args)
+        return 0
     tr, va, te, al = (load_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test", "all"))
     names = sorted({x for h, _, t in al for x in (h, t)})
     base = KGEConfig(dim=args.dim, seed=args.seed)
@@ -241,15 +257,32 @@ def main() -> int:
             print(f"| test MRR | {ours['mrr']:.4f} | {p['mrr']:.4f} | |")
             print(f"| test Hits@10 | {ours['hits10']:.4f} | {p['hits10']:.4f} | |")
     if args.large_batches > 0:
-        print(f"\nsynthetic FB15k-237-sized graph (14,541 entities, 237 relations), dim {args.dim}, batches of 1000:")
-        data = large_data(base)
-        for th in (1, 2):
-            spb, nb, nt = large_epoch(base, args.large_batches, th, data)
-            ag, _, _ = large_epoch(base, args.large_batches, th, data, direct=False)
-            print(f"  {th} thread(s): {spb:.3f} s/batch x {nb} batches ({nt:,} triples, both directions) "
-                  f"= {spb * nb:.0f} s per epoch (timed {args.large_batches} batches; the path training takes); "
-                  f"autograd reference (fast=False): {ag:.3f} s/batch; fast / reference {spb / ag:.2f}x")
+        large(args)
     return 0
+
+
+def large(args: argparse.Namespace) -> None:
+    """The large synthetic graph's part: seconds per batch of the fast path and its autograd
+    reference, 1 and 2 threads (and, with ``--bf16``, the fast path from bfloat16 operands)."""
+    base = KGEConfig(dim=args.dim, seed=args.seed)
+    print(f"\nsynthetic FB15k-237-sized graph (14,541 entities, 237 relations), dim {args.dim}, batches of 1000, "
+          f"torch {torch.__version__}:")
+    data = large_data(base)
+    for th in (1, 2):
+        l32: list[float] = []
+        spb, nb, nt = large_epoch(base, args.large_batches, th, data, losses=l32)
+        ag, _, _ = large_epoch(base, args.large_batches, th, data, direct=False)
+        print(f"  {th} thread(s): {spb:.3f} s/batch x {nb} batches ({nt:,} triples, both directions) "
+              f"= {spb * nb:.0f} s per epoch (timed {args.large_batches} batches; the path training takes); "
+              f"autograd reference (fast=False): {ag:.3f} s/batch; fast / reference {spb / ag:.2f}x", flush=True)
+        if args.bf16:
+            l16: list[float] = []
+            bf, _, _ = large_epoch(dataclasses.replace(base, matmul_precision="bfloat16"), args.large_batches, th,
+                                   data, losses=l16)
+            print(f"  {th} thread(s), matmul_precision=bfloat16: {bf:.3f} s/batch = {bf * nb:.0f} s per epoch; "
+                  f"float32 / bfloat16 {spb / bf:.2f}x; mean loss of the {len(l16)} timed batches "
+                  f"{np.mean(l32):.5f} (float32) vs {np.mean(l16):.5f} (bfloat16), last batch "
+                  f"{l32[-1]:.5f} vs {l16[-1]:.5f}", flush=True)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,8 @@ DESCRIPTION = (
 )
 
 _CONFIG_OPTIONS = ("model", "dim", "lr", "optimiser", "training", "loss", "label_smoothing", "neg_samples", "regulariser",
-                   "reg_weight", "dropout", "batch_size", "epochs", "patience", "init_scale", "threads")
+                   "reg_weight", "dropout", "batch_size", "epochs", "patience", "init_scale", "threads",
+                   "matmul_precision")
 
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:
@@ -28,7 +29,7 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
 
     g = parser.add_argument_group("model and training (defaults: KGEConfig)")
     defaults = KGEConfig()
-    for name in _CONFIG_OPTIONS[1:]:  # model: below, with its choices
+    for name in _CONFIG_OPTIONS[1:-1]:  # model and matmul_precision: below, with their choices
         value = getattr(defaults, name)
         g.add_argument("--" + name.replace("_", "-"), dest=name, type=type(value), default=None,
                        help=f"default {value}")
@@ -37,6 +38,11 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--model", dest="model", choices=MODEL_NAMES, default=None,
                    help=f"the score function (bt_robot/kge/models/; default {defaults.model})")
     g.add_argument("--no-reciprocal", action="store_true", help="no inverse relations (score heads directly)")
+    from bt_robot.kge.config import MATMUL_PRECISIONS
+
+    g.add_argument("--matmul-precision", dest="matmul_precision", choices=MATMUL_PRECISIONS, default=None,
+                   help="operands of the 1-N / KvsAll fast path's matrix products "
+                        f"(default {defaults.matmul_precision}; docs/kge.md, \"Mixed precision\")")
 
 
 def config_from_args(args: argparse.Namespace, **extra: object) -> KGEConfig:

@@ -12,6 +12,7 @@ OPTIMISERS = ("adagrad", "adam")  # bt_robot/kge/optimisers.py's registry (it im
 TRAININGS = tuple(objectives.TRAININGS)
 LOSSES = tuple(objectives.LOSSES)
 REGULARISERS = tuple(objectives.PENALTIES)
+MATMUL_PRECISIONS = ("float32", "bfloat16")  # bt_robot/kge/fast.py's MATMUL_DTYPES (it imports torch; a test checks the two)
 
 
 class ValidScope(StrEnum):
@@ -103,6 +104,13 @@ class KGEConfig:
     reference; the same results to float rounding, tests/kge/test_fast.py).
     ``sparse``: negative sampling with Adagrad steps only the rows a batch used
     (:mod:`bt_robot.kge.sparse`; the same results bit for bit); False: every row every batch.
+    ``matmul_precision``: the operands of the fast path's three (batch x entities x dim) matrix
+    products (1-N and KvsAll with the hand-written gradient): ``"float32"`` (the default) or
+    ``"bfloat16"`` (rounded once per batch, float32 accumulation; parameters, optimiser state,
+    softmax and loss stay float32; evaluation is float32 either way): several times faster on a
+    CPU with AVX512-BF16 on a large graph, at the same MRR in docs/kge.md's measurements
+    ("Mixed precision").  The autograd path (``fast=False``, or a configuration the fast path
+    does not cover) is float32 whatever this says.
     """
 
     model: str = "analogy"
@@ -139,6 +147,7 @@ class KGEConfig:
     threads: int = 0
     fast: bool = True
     sparse: bool = True
+    matmul_precision: str = "float32"
 
     def __post_init__(self) -> None:
         self.validate()
@@ -151,7 +160,7 @@ class KGEConfig:
         for name, allowed in (("optimiser", OPTIMISERS), ("training", TRAININGS), ("loss", LOSSES),
                               ("valid_scope", VALID_SCOPES), ("regulariser", REGULARISERS),
                               ("distill_queries", DISTILL_QUERIES), ("distill_over", DISTILL_OVER),
-                              ("distill_mode", DISTILL_MODES)):
+                              ("distill_mode", DISTILL_MODES), ("matmul_precision", MATMUL_PRECISIONS)):
             if getattr(self, name) not in allowed:
                 raise bad(name, getattr(self, name), " or ".join(allowed))
         if DistillMode(self.distill_mode) is DistillMode.MERGED and DistillOver(self.distill_over) is not DistillOver.ALL:

@@ -15,6 +15,16 @@ optimiser's fused kernel (:meth:`bt_robot.kge.optimisers.TableOptimiser.step_wit
 
 ``KGEConfig.fast`` is the one switch; ``tests/kge/test_fast.py`` trains both ways and compares
 losses, parameters and filtered MRR.
+
+``KGEConfig.matmul_precision`` (:data:`MATMUL_DTYPES`): ``"float32"`` (the default) computes
+the three (batch x entities x dim) matrix products in float32; ``"bfloat16"`` gives them
+bfloat16 operands (the entity table and the queries rounded to bfloat16 once per batch, the
+scores' gradient once per batch), with float32 accumulation inside the kernel and bfloat16
+results turned back into float32 at once (torch 2.13 has no CPU ``mm`` with a float32 result
+from bfloat16 operands).  Everything else stays float32: the queries and N3 (the model's own
+products), the log-softmax and its gradient, the loss, the parameters and the optimiser's
+state.  On a CPU with AVX512-BF16 these products run about 4-8x faster; evaluation (ranking)
+is not touched (``tests/kge/test_precision.py``; docs/kge.md, "Mixed precision").
 """
 
 from __future__ import annotations
@@ -26,6 +36,10 @@ import torch
 
 from bt_robot.kge.models.base import Model, Work, work_buffer
 from bt_robot.kge.objectives import Objective
+
+MATMUL_DTYPES: dict[str, torch.dtype | None] = {"float32": None, "bfloat16": torch.bfloat16}
+"""``KGEConfig.matmul_precision`` -> the operands' dtype of the fast path's three products
+(None: float32, today's floats exactly); its keys are ``config.MATMUL_PRECISIONS``."""
 
 SoftTargets = tuple[torch.Tensor, torch.Tensor, torch.Tensor]  # merged distillation: see all_entities_ce
 Saved = tuple[Any, ...]  # what all_entities_ce hands to all_entities_ce_grads
@@ -41,7 +55,7 @@ def covers(reciprocal: bool, dropout: float, obj: Objective, reg_weight: float) 
 def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
                     rq: torch.Tensor, target: torch.Tensor, model: Model, ls: float,
                     w: float, soft: SoftTargets | None = None,
-                    work: Work | None = None) -> tuple[torch.Tensor | float, Saved]:
+                    work: Work | None = None, low: torch.dtype | None = None) -> tuple[torch.Tensor | float, Saved]:
     """Cross-entropy (label smoothing ``ls``) of queries ``(e, rq)`` scored against every entity,
     plus ``w / B`` times the N3 of the rows used (query entity, query relation and, for a single
     target, the target's row): the value and what :func:`all_entities_ce_grads` needs.
@@ -63,12 +77,20 @@ def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
     Its gradient w.r.t. the scores is ``w_row (softmax - p_teacher)``, so the row is trained on
     the soft target ``(y + w p_teacher) / (1 + w)`` scaled by ``1 + w`` (learning without
     forgetting's form): no extra forward or backward pass.
+
+    ``low`` (:data:`MATMUL_DTYPES`): the dtype of the score product's operands and of the
+    gradient's two (bfloat16); None: float32.  The log-softmax reads the low-precision scores
+    and writes float32.
     """
     with torch.no_grad():
         B, N = e.shape[0], ent.shape[0]
         hard = target.dim() == 1
         q, n3v, part = model.fast_queries(ent, rel, rel_inv, e, rq, target if hard else None, w, work)
-        logp = torch.log_softmax(torch.mm(q, _transposed(ent, work)), 1)
+        if low is None:
+            logp = torch.log_softmax(torch.mm(q, _transposed(ent, work)), 1)
+            q_low = ent_low = None
+        else:
+            logp, q_low, ent_low = _low_log_softmax(q, ent, low, work)
         ce: torch.Tensor | float
         if work is not None and not ls and soft is None and logp.dtype == torch.float32:
             ce = _value(logp.gather(1, target.view(-1, 1)).sum() if hard else (target * logp).sum(), n3v, B, w)
@@ -86,7 +108,34 @@ def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
                 ce = ce + w * n3v / B
             if work is not None:
                 ce = ce.item()
-    return ce, (ent, target, q, logp, model, ls, w, soft, part, work)
+    return ce, (ent, target, q, logp, model, ls, w, soft, part, work, q_low, ent_low)
+
+
+def _rounded(x: torch.Tensor, low: torch.dtype, work: Work | None, key: str) -> torch.Tensor:
+    """``x`` rounded to ``low`` (round to nearest even, as ``Tensor.to``), in a buffer of ``work``
+    reused by the next batch (none: a fresh tensor)."""
+    if work is None:
+        return x.to(low)
+    return work_buffer(work, key, tuple(x.shape), x, low).copy_(x)
+
+
+def _low_log_softmax(q: torch.Tensor, ent: torch.Tensor, low: torch.dtype,
+                     work: Work | None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """``(log_softmax(q @ ent.T) in float32, q and ent rounded to low)``: the product of the
+    rounded operands (float32 accumulation, a ``low`` result), widened to float32, then the
+    float32 log-softmax.  With ``work`` every (B, N) tensor is a buffer kept there: on a large
+    graph a fresh one costs about as much as the kernel that fills it (the allocator hands
+    tens of MB back to the system and takes them again, page by page), and torch's CPU
+    log-softmax from ``low`` input to float32 output is several times slower than widening
+    first (torch 2.13; docs/kge.md, "Mixed precision")."""
+    ent_low = _rounded(ent, low, work, "low_ent")
+    q_low = _rounded(q, low, work, "low_q")
+    shape = (q.shape[0], ent.shape[0])
+    if work is None:
+        return torch.log_softmax(torch.mm(q_low, ent_low.t()).to(q.dtype), 1), q_low, ent_low
+    scores = torch.mm(q_low, ent_low.t(), out=work_buffer(work, "low_scores", shape, q, low))
+    wide = work_buffer(work, "low_wide", shape, q).copy_(scores)
+    return torch.log_softmax(wide, 1, out=work_buffer(work, "low_logp", shape, q)), q_low, ent_low
 
 
 def _transposed(ent: torch.Tensor, work: Work | None) -> torch.Tensor:
@@ -113,7 +162,7 @@ def _value(picked: torch.Tensor, n3v: torch.Tensor | None, B: int, w: float) -> 
 def all_entities_ce_grads(saved: Saved, grad: float | torch.Tensor = 1.0) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """(d ent, d rel, d rel_inv) of ``grad`` times :func:`all_entities_ce`'s value (with its
     ``work``: the tensors are buffers there, overwritten by the next batch)."""
-    ent, target, q, logp, model, ls, w, soft, part, work = saved
+    ent, target, q, logp, model, ls, w, soft, part, work, q_low, ent_low = saved
     with torch.no_grad():
         B, N = logp.shape
         gb = grad / B
@@ -126,15 +175,23 @@ def all_entities_ce_grads(saved: Saved, grad: float | torch.Tensor = 1.0) -> tup
             ds.scatter_add_(1, target.view(-1, 1), ds.new_full((B, 1), ls - 1.0))
         else:
             ds.sub_(target)
-        ds.mul_(gb)
         dq_out = model.fast_dq_out(part)
-        dq = torch.mm(ds, ent) if dq_out is None else torch.mm(ds, ent, out=dq_out)
-        if work is None:
-            d_ent = torch.mm(ds.t(), q)
-        else:
-            d_ent = torch.mm(ds.t(), q, out=work_buffer(work, "d_ent", tuple(ent.shape), ent))
+        d_ent_out = None if work is None else work_buffer(work, "d_ent", tuple(ent.shape), ent)
+        ds.mul_(gb)
+        if ent_low is None:
+            dq = torch.mm(ds, ent) if dq_out is None else torch.mm(ds, ent, out=dq_out)
+            d_ent = torch.mm(ds.t(), q) if d_ent_out is None else torch.mm(ds.t(), q, out=d_ent_out)
+        else:  # low operands, float32 results (mm's low result, widened)
+            ds_low = _rounded(ds, ent_low.dtype, work, "low_ds")
+            dq = _widened(torch.mm(ds_low, ent_low), dq_out)
+            d_ent = _widened(torch.mm(ds_low.t(), q_low), d_ent_out)
         d_rel, d_rel_inv = model.fast_query_grads(d_ent, dq, part, gb * (3.0 * w) if w > 0 else 0.0)
     return d_ent, d_rel, d_rel_inv
+
+
+def _widened(x: torch.Tensor, out: torch.Tensor | None) -> torch.Tensor:
+    """``x`` as float32: into ``out`` when given, else a new tensor."""
+    return x.float() if out is None else out.copy_(x)
 
 
 class AllEntitiesCE(torch.autograd.Function):
@@ -143,9 +200,9 @@ class AllEntitiesCE(torch.autograd.Function):
     @staticmethod
     def forward(ctx: Any, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
                 e: torch.Tensor, rq: torch.Tensor, target: torch.Tensor, model: Model, ls: float, w: float,
-                soft: SoftTargets | None = None) -> torch.Tensor:
+                soft: SoftTargets | None = None, low: torch.dtype | None = None) -> torch.Tensor:
         """The value; the tensors the gradient needs are kept on ``ctx``."""
-        ce, saved = all_entities_ce(ent, rel, rel_inv, e, rq, target, model, ls, w, soft)
+        ce, saved = all_entities_ce(ent, rel, rel_inv, e, rq, target, model, ls, w, soft, low=low)
         assert isinstance(ce, torch.Tensor)  # no work: a tensor
         ctx.saved = saved  # intermediate tensors of a no-grad computation (no input nor output among them)
         return ce
@@ -154,4 +211,4 @@ class AllEntitiesCE(torch.autograd.Function):
     def backward(ctx: Any, grad: torch.Tensor) -> tuple[torch.Tensor | None, ...]:
         """The hand-written gradient w.r.t. ``ent``, ``rel``, ``rel_inv`` (None for the rest)."""
         saved, ctx.saved = ctx.saved, None
-        return (*all_entities_ce_grads(saved, grad),) + (None,) * 7
+        return (*all_entities_ce_grads(saved, grad),) + (None,) * 8

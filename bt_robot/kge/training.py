@@ -123,7 +123,7 @@ def batch_loss(model: Model, ex: Examples, idx: torch.Tensor | slice, cfg: KGECo
     merged distillation (covered configurations only), see
     :func:`bt_robot.kge.fast.all_entities_ce`."""
     if _fast_path(model, cfg):
-        return fast.AllEntitiesCE.apply(*_fast_inputs(model, ex, idx, cfg), soft)
+        return fast.AllEntitiesCE.apply(*_fast_inputs(model, ex, idx, cfg), soft, fast.MATMUL_DTYPES[cfg.matmul_precision])
     training, loss_fn, penalty = objective(cfg)
     B = int(ex.ent[idx].shape[0])
     q, ee, rr = query_vectors(model, ex.ent[idx], ex.rq[idx], cfg.dropout, g)
@@ -226,6 +226,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
     hand_rows = row_wise and sparse.by_hand(model, cfg)  # ... with its gradient by hand (kge/sparse.py)
     work: Work = {}  # the fast path's buffers, reused by every batch of this training
     n3_weight = obj.penalty.fast_weight(cfg.reg_weight)
+    low = fast.MATMUL_DTYPES[cfg.matmul_precision]  # the fast path's products' operands (None: float32)
     for epoch in range(1, cfg.epochs + 1):
         if should_stop is not None and should_stop():
             res.stopped = "cancelled"
@@ -256,7 +257,7 @@ def train(model: Model, optimiser: TableOptimiser, triples: np.ndarray, cfg: KGE
                 if y is None:
                     y = obj.training.fast_targets(model, ep, slice(lo, hi))
                 loss, saved = fast.all_entities_ce(model.ent, model.rel, model.rel_inv, e, rq, y, model,
-                                                   ls_b, n3_weight, soft, work)
+                                                   ls_b, n3_weight, soft, work, low)
                 grads = list(fast.all_entities_ce_grads(saved))
                 if hand is not None:
                     kl, d_grads = hand.value_and_grads(model)

@@ -38,14 +38,16 @@ Tables = dict[str, torch.Tensor]
 Work = dict[Any, Any]  # buffers a training keeps across its batches: see Model.fast_queries
 
 
-def work_buffer(work: Work | None, key: str, shape: tuple[int, ...], like: torch.Tensor) -> torch.Tensor:
-    """A ``shape`` tensor of ``like``'s dtype kept in ``work`` under ``key`` (reused by the next
-    batch; made again if the shape or dtype changes), else (no ``work``) a fresh one."""
+def work_buffer(work: Work | None, key: str, shape: tuple[int, ...], like: torch.Tensor,
+                dtype: torch.dtype | None = None) -> torch.Tensor:
+    """A ``shape`` tensor of ``dtype`` (default: ``like``'s) kept in ``work`` under ``key`` (reused
+    by the next batch; made again if the shape or dtype changes), else (no ``work``) a fresh one."""
+    dtype = like.dtype if dtype is None else dtype
     if work is None:
-        return like.new_empty(shape)
+        return like.new_empty(shape, dtype=dtype)
     buf = work.get(key)
-    if buf is None or buf.shape != shape or buf.dtype != like.dtype:
-        buf = work[key] = like.new_empty(shape)
+    if buf is None or buf.shape != shape or buf.dtype != dtype:
+        buf = work[key] = like.new_empty(shape, dtype=dtype)
     return buf
 
 
