@@ -225,6 +225,13 @@ def main() -> int:
     kv = ours_full(dataclasses.replace(cfg, training="kvsall"), tr, va, te, al, names)
     print(f"  ours KvsAll: {ours['epoch_kvsall'] * 1000:.1f} ms/epoch, early stop after {kv['epochs']} epochs in "
           f"{kv['to_stop']:.2f} s, test MRR {kv['mrr']:.4f} Hits@10 {kv['hits10']:.4f}")
+    if args.bf16:
+        c16 = dataclasses.replace(cfg, training="kvsall", matmul_precision="bfloat16")
+        ours["epoch_kvsall_bf16"] = ours_epoch_seconds(c16, tr, names)
+        kv16 = ours_full(c16, tr, va, te, al, names)
+        print(f"  ours KvsAll, matmul_precision=bfloat16: {ours['epoch_kvsall_bf16'] * 1000:.1f} ms/epoch "
+              f"(float32 / bfloat16 {ours['epoch_kvsall'] / ours['epoch_kvsall_bf16']:.2f}x), early stop after "
+              f"{kv16['epochs']} epochs in {kv16['to_stop']:.2f} s, test MRR {kv16['mrr']:.4f} Hits@10 {kv16['hits10']:.4f}")
     print(f"  ours: {ours['epoch'] * 1000:.1f} ms/epoch, early stop after {ours['epochs']} epochs in "
           f"{ours['to_stop']:.2f} s, eval {ours['eval'] * 1000:.1f} ms, test MRR {ours['mrr']:.4f} Hits@10 {ours['hits10']:.4f}")
     if not args.skip_pykeen:
@@ -251,6 +258,8 @@ def main() -> int:
                     ("s/epoch, ours KvsAll (= LCWA work) vs PyKEEN without gc.collect", ours["epoch_kvsall"],
                      p["epoch_no_gc"]),
                     ("s to early stop", ours["to_stop"], p["to_stop"]),
+                    *([("s/epoch, ours KvsAll bfloat16 products vs PyKEEN without gc.collect",
+                        ours["epoch_kvsall_bf16"], p["epoch_no_gc"])] if args.bf16 else []),
                     ("s evaluation (test, filtered)", ours["eval"], p["eval"])]
             for name, a, b in rows:
                 print(f"| {name} | {a:.4f} | {b:.4f} | {b / a:.1f}x |")

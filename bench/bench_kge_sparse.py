@@ -14,7 +14,10 @@ Before the timed runs each side trains one epoch over 256 triples (first-call co
 figures); ``--repeats K`` times every row K times, the rows in turn, and keeps each row's
 fastest (on a shared machine the other jobs only ever add time).
 
-    .venv/bin/python bench/bench_kge_sparse.py [--fraction 0.1] [--repeats 2] [--threads 1] [--skip-pykeen]
+``--bf16`` adds a row: 1-N with ``matmul_precision="bfloat16"`` (the fast path's three matrix
+products from bfloat16 operands; docs/kge.md, "Mixed precision").
+
+    .venv/bin/python bench/bench_kge_sparse.py [--fraction 0.1] [--repeats 2] [--threads 1] [--skip-pykeen] [--bf16]
 """
 
 from __future__ import annotations
@@ -77,6 +80,8 @@ def main() -> int:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--skip-pykeen", action="store_true")
     ap.add_argument("--repeats", type=int, default=1, help="timed runs per row, in turn; the fastest is kept")
+    ap.add_argument("--bf16", action="store_true", help="add 1-N with matmul_precision=bfloat16")
+    ap.add_argument("--skip-negative", action="store_true", help="no negative-sampling rows")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     every = synthetic_graph(*LARGE)
@@ -91,6 +96,11 @@ def main() -> int:
         (f"ours {args.model}, negative sampling, dense step (sparse=False)",
          lambda t: ours_epoch(dataclasses.replace(base, sparse=False), t)),
         (f"ours {args.model}, 1-N (default training)", lambda t: ours_epoch(dataclasses.replace(base, training="1n"), t))]
+    if args.bf16:
+        runs.append((f"ours {args.model}, 1-N, matmul_precision=bfloat16",
+                     lambda t: ours_epoch(dataclasses.replace(base, training="1n", matmul_precision="bfloat16"), t)))
+    if args.skip_negative:
+        runs = [r for r in runs if "negative sampling" not in r[0]]
     if not args.skip_pykeen:
         try:
             from importlib.metadata import version
@@ -102,8 +112,8 @@ def main() -> int:
             runs.append((f"PyKEEN {version('pykeen')} ComplEx sLCWA (half the scored pairs per triple)",
                          lambda t: pykeen_epoch(t, 200, 32, 0)))
     ours_epoch(base, part[:256])  # warm-up, each side
-    if len(runs) > 3:
-        runs[3][1](part[:256])
+    if runs[-1][0].startswith("PyKEEN"):
+        runs[-1][1](part[:256])
     best: dict[str, float] = {}
     for _ in range(max(args.repeats, 1)):
         for label, run in runs:
@@ -112,7 +122,7 @@ def main() -> int:
             print(f"  {label}: {s:.1f} s per epoch", flush=True)
     rows = [(label, best[label]) for label, _ in runs]
     ref = rows[0][1]
-    print("\n| run | s per epoch | / row-wise negative sampling |\n|---|---:|---:|")
+    print(f"\n| run | s per epoch | / {rows[0][0]} |\n|---|---:|---:|")
     for label, s in rows:
         print(f"| {label} | {s:.1f} | {s / ref:.2f}x |")
     return 0
