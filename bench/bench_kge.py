@@ -206,6 +206,10 @@ def main() -> int:
     base = KGEConfig(dim=args.dim, seed=args.seed)
     print(f"THOR_U: {len(names)} entities, {len(tr)} train triples; ANALOGY dim {args.dim} "
           f"(= ComplEx {args.dim // 2} complex), torch {torch.__version__}, {torch.get_num_threads()} threads available")
+    # the first training at a thread count pays first-call costs in its 1-epoch run, which the
+    # difference then subtracts (seen as 0.8, -1.0 and -257 ms/epoch): one untimed call at each first
+    for th in (1, 2):
+        ours_epoch_seconds(dataclasses.replace(base, threads=th), tr, names, epochs=1)
     per_thread = {}
     for th in (1, 2):
         per_thread[th] = ours_epoch_seconds(dataclasses.replace(base, threads=th), tr, names)
