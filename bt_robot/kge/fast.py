@@ -87,7 +87,7 @@ def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
         hard = target.dim() == 1
         q, n3v, part = model.fast_queries(ent, rel, rel_inv, e, rq, target if hard else None, w, work)
         if low is None:
-            logp = torch.log_softmax(torch.mm(q, _transposed(ent, work)), 1)
+            logp = _log_softmax(q, ent, work)
             q_low = ent_low = None
         else:
             logp, q_low, ent_low = _low_log_softmax(q, ent, low, work)
@@ -109,6 +109,20 @@ def all_entities_ce(ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor,
             if work is not None:
                 ce = ce.item()
     return ce, (ent, target, q, logp, model, ls, w, soft, part, work, q_low, ent_low)
+
+
+def _log_softmax(q: torch.Tensor, ent: torch.Tensor, work: Work | None) -> torch.Tensor:
+    """``log_softmax(q @ ent.T, 1)`` in float32; with ``work``, the scores and the result in
+    buffers kept there (the same kernels, called with ``out=``: the same floats).  On a large
+    graph a fresh (B, N) tensor costs about as much as the kernel that fills it: the allocator
+    hands tens of MB back to the system and takes them again, page by page, every batch (a
+    float32 log-softmax at B = 1,000, N = 14,541: 39 ms into a fresh tensor, 11 ms into a kept
+    one, docs/results/kge/precision_matmul.txt)."""
+    if work is None:
+        return torch.log_softmax(torch.mm(q, ent.t()), 1)
+    shape = (q.shape[0], ent.shape[0])
+    scores = torch.mm(q, _transposed(ent, work), out=work_buffer(work, "scores", shape, q))
+    return torch.log_softmax(scores, 1, out=work_buffer(work, "logp", shape, q))
 
 
 def _rounded(x: torch.Tensor, low: torch.dtype, work: Work | None, key: str) -> torch.Tensor:
