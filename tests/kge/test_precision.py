@@ -34,6 +34,17 @@ def test_a_bad_precision_is_refused_by_name(make) -> None:  # type: ignore[no-un
         make()
 
 
+def test_a_runs_kge_table_is_checked_before_the_run(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    from bt_robot.cli import main
+
+    cfg = tmp_path / "run.toml"
+    cfg.write_text('[kge]\nmatmul_precision = "fp16"\n')
+    assert main(["run", "--no-render", "--config", str(cfg), "--run-dir", str(tmp_path / "run")]) == 2
+    err = capsys.readouterr().err
+    assert "matmul_precision='fp16' is not valid; expected float32 or bfloat16" in err and "Traceback" not in err
+    assert not (tmp_path / "run").exists()
+
+
 def test_the_train_command_takes_the_choices() -> None:
     from bt_robot.commands.train import add_config_arguments, config_from_args
 
