@@ -23,7 +23,7 @@ scores' gradient once per batch), with float32 accumulation inside the kernel an
 results turned back into float32 at once (torch 2.13 has no CPU ``mm`` with a float32 result
 from bfloat16 operands).  Everything else stays float32: the queries and N3 (the model's own
 products), the log-softmax and its gradient, the loss, the parameters and the optimiser's
-state.  On this project's CPU (AVX512-BF16, no AMX) the three products ran 2.5-5.8x faster at
+state.  On this project's CPU (AVX512-BF16, no AMX) the three products ran 2.5-7.9x faster at
 FB15k-237 size and a whole 1-N batch 1.8-3.6x; evaluation (ranking) is not touched
 (``tests/kge/test_precision.py``; docs/kge.md, "Mixed precision").
 """
