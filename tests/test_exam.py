@@ -205,6 +205,13 @@ def test_a_person_who_says_yes_to_everything_is_not_believed(tmp_path):
     (person,) = [r for r in lines if "person" in r]
     said_yes = [r for r in rows if r["support"] > 0]
     assert len(said_yes) >= 20
-    held = [r for r in said_yes if r["status"] == "held"]
-    assert len(held) <= len(said_yes) // 5  # before: every one of them a fact
-    assert person["specificity"] < 0.3  # found out: says yes to what is false
+    from bt_robot.world import load_scene
+
+    truth = {t for split in ("train", "valid", "test") for t in load_tsv(THOR_U_DIR / f"{split}.tsv")}
+    truth |= set(load_scene(SCENES_DIR / "default.yaml").class_facts())
+    held = [(r["head"], r["relation"], r["tail"]) for r in said_yes if r["status"] == "held"]
+    false_said = [r for r in said_yes if (r["head"], r["relation"], r["tail"]) not in truth]
+    assert len(false_said) >= len(said_yes) // 2  # most of what she said yes to is false ...
+    assert not [t for t in held if t not in truth]  # ... and none of it is held (before: every one a fact)
+    assert len(held) <= len(said_yes) // 3  # what is held, the robot's own evidence holds (its sightings)
+    assert person["specificity"] < 0.4  # found out: says yes to what is false (a truthful person's is about 0.9)
