@@ -88,8 +88,8 @@ def study(fit: Callable[[dict[str, Any]], dict[str, Any]], trials: int, sampler_
 class Ours:
     """bt-robot's learner on THOR_U, KvsAll."""
 
-    def __init__(self, model: str, threads: int, seed: int) -> None:
-        self.model, self.threads, self.seed = model, threads, seed
+    def __init__(self, model: str, threads: int, seed: int, precision: str = "float32") -> None:
+        self.model, self.threads, self.seed, self.precision = model, threads, seed, precision
         self.splits = {s: load_tsv(THOR_U_DIR / f"{s}.tsv") for s in ("train", "valid", "test")}
         self.names = sorted({x for h, _, t in load_tsv(THOR_U_DIR / "all.tsv") for x in (h, t)})
         self.filt = self.splits["train"] + self.splits["valid"] + self.splits["test"]
@@ -97,7 +97,7 @@ class Ours:
     def config(self, params: dict[str, Any], **over: Any) -> KGEConfig:
         """The config of one trial."""
         return KGEConfig(model=self.model, dim=200, threads=self.threads, seed=self.seed, strategy="finetune",
-                         training="kvsall", **{**params, **over})
+                         training="kvsall", matmul_precision=self.precision, **{**params, **over})
 
     def fit(self, params: dict[str, Any]) -> dict[str, Any]:
         """Train to early stop on valid; valid MRR, epochs, seconds, the learner."""
@@ -228,12 +228,12 @@ def stop_pair(ours: Callable[[], dict[str, Any]], theirs: Callable[[], dict[str,
     return a, b
 
 
-def epoch_only(models: list[str], threads: int, seed: int, runs: int, repeats: int) -> list[str]:
+def epoch_only(models: list[str], threads: int, seed: int, runs: int, repeats: int, precision: str = "float32") -> list[str]:
     """The per-epoch table alone: ours KvsAll against PyKEEN's LCWA, same work, per model."""
     lines = ["| model | ours KvsAll ms per epoch | PyKEEN LCWA ms per epoch | PyKEEN / ours |", "|---|---:|---:|---:|"]
     for name in models:
         pk_name = PYKEEN_MODEL[name]
-        o, p = epoch_pair(Ours(name, threads, seed).epoch_call(runs), PyKEEN(pk_name, seed).epoch_call(runs), repeats)
+        o, p = epoch_pair(Ours(name, threads, seed, precision).epoch_call(runs), PyKEEN(pk_name, seed).epoch_call(runs), repeats)
         against = f"{pk_name} " if pk_name != name else ""
         lines.append(f"| {name} | {o * 1000:.1f} | {against}{p * 1000:.1f} | {p / o:.1f}x |")
         print(lines[-1], flush=True)
@@ -255,6 +255,8 @@ def main() -> int:
                          "in turn; the fastest of these and the study's run is reported (0: the study's run)")
     ap.add_argument("--epoch-only", action="store_true", help="no studies: the per-epoch table alone")
     ap.add_argument("--out", type=Path, help="write every trial and the table as JSON here")
+    ap.add_argument("--matmul-precision", default="float32", choices=("float32", "bfloat16"),
+                    help="ours' [kge] matmul_precision (docs/kge.md, \"Mixed precision\"); PyKEEN's side is float32")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     models = [m for m in args.models.split(",") if m]
@@ -264,20 +266,21 @@ def main() -> int:
     if args.epoch_only:
         print(f"THOR_U, {args.threads} threads, per epoch at the same work (batch 128, {args.epoch_runs} epochs a call, "
               f"fastest of {args.epoch_repeats} calls a side), torch {torch.__version__}", flush=True)
-        lines = epoch_only(models, args.threads, args.seed, args.epoch_runs, args.epoch_repeats)
+        lines = epoch_only(models, args.threads, args.seed, args.epoch_runs, args.epoch_repeats, args.matmul_precision)
         print("\n" + "\n".join(lines))
         if args.out:
             args.out.write_text(json.dumps({"threads": args.threads, "table": lines}, indent=1) + "\n")
         return 0
     print(f"THOR_U, {args.threads} threads, {args.trials} Optuna trials a side (TPE seed {args.sampler_seed}), "
-          f"trial seed {args.seed}, 200 floats per entity, torch {torch.__version__}", flush=True)
+          f"trial seed {args.seed}, 200 floats per entity, ours' matmul precision {args.matmul_precision}, "
+          f"torch {torch.__version__}", flush=True)
     results: dict[str, Any] = {"threads": args.threads, "trials": args.trials, "seed": args.seed,
                                "sampler_seed": args.sampler_seed, "space": {k: list(v[1]) for k, v in SPACE.items()},
                                "rows": {}}
     pk_done: dict[str, dict[str, Any]] = {}
     lines = []
     for name in models:
-        ours = Ours(name, args.threads, args.seed)
+        ours = Ours(name, args.threads, args.seed, args.matmul_precision)
         o = study(ours.fit, args.trials, args.sampler_seed, f"ours {name}")
         o_test = ours.test(o["best"])
         o_call = ours.epoch_call(args.epoch_runs)
