@@ -21,6 +21,7 @@ DESCRIPTION = (
 _CONFIG_OPTIONS = ("model", "dim", "lr", "optimiser", "training", "loss", "label_smoothing", "neg_samples", "regulariser",
                    "reg_weight", "dropout", "batch_size", "epochs", "patience", "init_scale", "threads",
                    "ensemble", "matmul_precision")
+_CHOICE_OPTIONS = ("model", "matmul_precision")  # options with a list of choices, added by hand
 
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,7 +30,9 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
 
     g = parser.add_argument_group("model and training (defaults: KGEConfig)")
     defaults = KGEConfig()
-    for name in _CONFIG_OPTIONS[1:-1]:  # model and matmul_precision: below, with their choices
+    for name in _CONFIG_OPTIONS:
+        if name in _CHOICE_OPTIONS:  # below, with their choices
+            continue
         value = getattr(defaults, name)
         g.add_argument("--" + name.replace("_", "-"), dest=name, type=type(value), default=None,
                        help=f"default {value}")

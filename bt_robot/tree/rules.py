@@ -142,23 +142,25 @@ def guess_group(ctx: "RobotContext", det: Any, option: Option) -> str:
 @relation_rule("gain")
 def gain(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
     """The question expected to bring the most new facts per question, in its best form (the guess first, or the open question at once): the run's own tally of what each kind of question bought."""
+    return _most_worth(ctx, head, _gain_asks(ctx, det, options))
+
+
+def _gain_asks(ctx: "RobotContext", det: Any, options: list[Option]) -> list[Option]:
+    """Each option with how the gain rule would ask it and what that should bring (``ask``)."""
     import dataclasses
 
     from bt_robot.tree.worth import ask_for
 
-    asks = [dataclasses.replace(o, ask=ask_for(ctx, o.relation.name, bool(o.known), guess_group(ctx, det, o)))
+    return [dataclasses.replace(o, ask=ask_for(ctx, o.relation.name, bool(o.known), guess_group(ctx, det, o)))
             for o in options]
-    return _most_worth(ctx, head, asks)
 
 
 @relation_rule("informative")
 def informative(ctx: "RobotContext", head: str, det: Any, options: list[Option]) -> Option:
     """The gain rule's questions, the one chosen by its new facts per question times how much its answer should teach the embedding (its entropy on the open tails, over that of a uniform belief, to the power ``[run] teach_weight``)."""
-    import dataclasses
     import math
 
     from bt_robot.tree.estimates import candidates
-    from bt_robot.tree.worth import ask_for
 
     weight = float(ctx.config.teach_weight)
 
@@ -168,9 +170,8 @@ def informative(ctx: "RobotContext", head: str, det: Any, options: list[Option])
             return 1.0
         return (open_entropy(probs, o.tails) / math.log(max(2, len(probs)))) ** weight
 
-    asks = [dataclasses.replace(o, ask=ask_for(ctx, o.relation.name, bool(o.known), guess_group(ctx, det, o)))
-            for o in options]
-    return max(asks, key=lambda o: ((o.ask.value if o.ask else 0.0) * teaches(o), -_asked(ctx, head, o), ctx.rng.random()))
+    return max(_gain_asks(ctx, det, options),
+               key=lambda o: ((o.ask.value if o.ask else 0.0) * teaches(o), -_asked(ctx, head, o), ctx.rng.random()))
 
 
 def _most_worth(ctx: "RobotContext", head: str, asks: list[Option]) -> Option:

@@ -56,8 +56,8 @@ def pooled_share(table: dict, key, same=lambda k: True) -> float:
 
 def open_pays(ctx: RobotContext, relation: str, known: bool) -> float:
     """The run's share of open questions about ``relation`` (with a tail ``known`` or none) that
-    named a new tail (``[run] worth_pooled``: shrunk towards the share of every relation's, with a
-    tail known or none alike: :func:`pooled_share`)."""
+    named a new tail (``[run] worth_pooled``: shrunk towards the pooled share of every relation's
+    open questions asked with a tail known, or with none, as this one: :func:`pooled_share`)."""
     opened = ctx.memory.worth.opened
     if ctx.config.worth_pooled:
         return pooled_share(opened, (relation, known), lambda k: k[1] == known)
