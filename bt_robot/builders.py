@@ -168,7 +168,7 @@ def build_context(config: RunConfig, ontology: Ontology, world: World, kb: Knowl
     """The tree's services (bt_robot.tree.context.RobotContext), with the belief model loaded from
     the KB (the prior, and a resumed run's answers) and a training worker."""
     from bt_robot.hri.kinds import HUMANS
-    from bt_robot.tree import RobotContext, TrainingWorker
+    from bt_robot.tree import RobotContext, TrainingWorker, worth_prior
     from bt_robot.tree.believing import Beliefs
 
     beliefs = Beliefs(config.belief_config(), config.belief_model)
@@ -177,7 +177,7 @@ def build_context(config: RunConfig, ontology: Ontology, world: World, kb: Knowl
                         trainer=TrainingWorker(), live=live, log=log, rng=random.Random(config.seed),
                         wall_clock_human=any(HUMANS[m.get("kind", "simulated")].wall_clock
                                              for m in config.household_members()),
-                        beliefs=beliefs)
+                        beliefs=beliefs, worth_prior=worth_prior.load(config.worth_prior, config.worth_prior_weight))
 
 
 def build_robot_tree(ctx: RobotContext, kb: KnowledgeBase, human_sources: Iterable[str]

@@ -117,6 +117,13 @@ class RunConfig:
     # bought read shrunk towards all relations' (bt_robot.tree.worth.pooled_share); false: towards
     # a half. Tuning seeds 1-8: 0.483 new facts a question against 0.448 (docs/robot.md)
     worth_pooled: bool = True
+    # the "gain" rule: its tallies start from what the same questions bought in other homes
+    # (bt_robot.tree.worth_prior): "homes" (data/worth_prior/homes.json, from seeds no report
+    # uses) | "none" (they start empty) | a path to a table `bt-robot experiment worth-prior` wrote
+    worth_prior: str = "homes"
+    # ... each of its shares read as this many questions asked before the run's own (0: none).
+    # Tuning seeds 1-8: 0.525 new facts a question against 0.483 without it (docs/robot.md)
+    worth_prior_weight: float = field(default=25.0, metadata=within(0, 10_000))
     # the "informative" rule: how much what an answer should teach the embedding weighs beside the
     # new facts a question should bring (the power of its entropy share; 0: the gain rule's choice)
     teach_weight: float = field(default=1.0, metadata=within(0, 10))

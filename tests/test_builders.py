@@ -74,6 +74,13 @@ def test_the_context_and_the_tree_are_built_on_the_parts(tmp_path, small):
         learner = builders.build_learner(small.kge, ONT, None, print)
         ctx = builders.build_context(cfg, ONT, world, kb, learner, builders.build_household(cfg, HouseholdTruth(), ONT))
         assert ctx.beliefs is not None and ctx.kb is kb and ctx.wall_clock_human is False
+        assert ctx.worth_prior is not None and ctx.worth_prior.source.endswith("homes.json")  # the default table
+        assert ctx.worth_prior.weight == cfg.worth_prior_weight == 25
+        off = dataclasses.replace(cfg, worth_prior="none")
+        assert builders.build_context(off, ONT, world, kb, learner, ctx.human).worth_prior is None
+        with pytest.raises(UserError, match="worth_prior"):
+            builders.build_context(dataclasses.replace(cfg, worth_prior=str(tmp_path / "no.json")), ONT, world, kb,
+                                   learner, ctx.human)
         kb.begin_session(1)
         tree, bb = builders.build_robot_tree(ctx, kb, ("human-confirmed", "human-corrected"))
         assert tree.root.name and bb.get("session") == 1 and bb.get("new_facts") == 0

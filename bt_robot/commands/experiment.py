@@ -151,6 +151,10 @@ SUBCOMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Cal
                "without the prior",
                lambda p: __import__("bt_robot.experiments.supply", fromlist=["x"]).add_arguments(p),
                lambda a: __import__("bt_robot.experiments.supply", fromlist=["x"]).run(a)),
+    "worth-prior": ("what questions bought in other homes: runs homes on seeds no report uses and writes the table "
+                    "the gain rule's tallies start from ([run] worth_prior)",
+                    lambda p: __import__("bt_robot.experiments.worth_prior", fromlist=["x"]).add_arguments(p),
+                    lambda a: __import__("bt_robot.experiments.worth_prior", fromlist=["x"]).run(a)),
 }
 
 

@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from bt_robot.tree.believing import Beliefs
     from bt_robot.tree.services import TreeHuman, TreeKB, TreeLearner, TreeLive, TreeSessions, TreeTrainer
     from bt_robot.tree.worth import Ask
+    from bt_robot.tree.worth_prior import WorthPrior
     from bt_robot.world.api import World
 
 # Blackboard keys (relative to the tree's namespace).
@@ -124,6 +125,8 @@ class RobotContext:
     passed_over: PassedOver = field(default_factory=PassedOver)
     beliefs: Beliefs | None = None  # what the robot believes of each answer (None: every answer is a fact, tests' default)
     memory: DialogueMemory = field(default_factory=DialogueMemory)  # what the dialogue remembers
+    # what questions bought in other homes, read before the run's own tallies (None: their own alone)
+    worth_prior: "WorthPrior | None" = None
 
     def __post_init__(self) -> None:
         if self.memory.members == 1:  # a household: who else can be asked after an "I don't know"

@@ -54,11 +54,18 @@ def pooled_share(table: dict, key, same=lambda k: True) -> float:
     return (paid + 2.0 * share(pool)) / (asked + 2.0)
 
 
+def _with_prior(ctx: RobotContext, name: str, table: dict) -> dict:
+    """The run's tally ``name`` with what other homes' questions bought read before it
+    (``[run] worth_prior``, :class:`bt_robot.tree.worth_prior.WorthPrior`), or as it is."""
+    prior = ctx.worth_prior
+    return table if prior is None else prior.tallies(name, table)
+
+
 def open_pays(ctx: RobotContext, relation: str, known: bool) -> float:
     """The run's share of open questions about ``relation`` (with a tail ``known`` or none) that
     named a new tail (``[run] worth_pooled``: shrunk towards the pooled share of every relation's
     open questions asked with a tail known, or with none, as this one: :func:`pooled_share`)."""
-    opened = ctx.memory.worth.opened
+    opened = _with_prior(ctx, "opened", ctx.memory.worth.opened)
     if ctx.config.worth_pooled:
         return pooled_share(opened, (relation, known), lambda k: k[1] == known)
     return share(opened.get((relation, known)))
@@ -66,13 +73,13 @@ def open_pays(ctx: RobotContext, relation: str, known: bool) -> float:
 
 def confirms(ctx: RobotContext, group: str) -> float:
     """The run's share of yes/no guesses of ``group`` a person confirmed."""
-    return share(ctx.memory.worth.guessed.get(group))
+    return share(_with_prior(ctx, "guessed", ctx.memory.worth.guessed).get(group))
 
 
 def follow_up_pays(ctx: RobotContext, relation: str) -> float:
     """The run's share of "Anything else?" about ``relation`` that named a new tail
     (``[run] worth_pooled``: shrunk towards every relation's: :func:`pooled_share`)."""
-    followed = ctx.memory.worth.followed
+    followed = _with_prior(ctx, "followed", ctx.memory.worth.followed)
     if ctx.config.worth_pooled:
         return pooled_share(followed, relation)
     return share(followed.get(relation))
