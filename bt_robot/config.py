@@ -235,6 +235,11 @@ class RunConfig:
                     raise UserError(f"{where}: members[{i}] ({name}): {k} = {m[k]!r} must be a number between 0 and 1")
         if not isinstance(self.human_closed_world, bool):
             raise UserError(f"{where}: run.human_closed_world must be true or false, got {self.human_closed_world!r}")
+        if not isinstance(self.worth_prior, str) or (
+                self.worth_prior not in ("homes", "none") and not Path(self.worth_prior).expanduser().is_file()):
+            raise UserError(f"{where}: run.worth_prior = {self.worth_prior!r} is neither \"homes\", \"none\" nor a "
+                            "file (a table bt-robot experiment worth-prior wrote)"
+                            + did_you_mean(str(self.worth_prior), ("homes", "none")))
         self.human_delay = tuple(float(x) for x in self.human_delay)  # type: ignore[assignment]
         return self
 

@@ -13,6 +13,11 @@ from the KB's answers on resume), never the simulated person's truth:
 - ``confirm``: the share of yes/no guesses of the guess's group (experience, embedding) that a
   person confirmed.
 
+Each tally is read after what the same questions bought in other homes (``[run] worth_prior``,
+:mod:`bt_robot.tree.worth_prior`: a share read as ``worth_prior_weight`` questions asked before
+the run's own), so the first questions are chosen by those homes and the run's own answers
+outweigh them as they come.
+
 Asking the guess first costs one question, and a second (the open question) after a no; that
 second question names a new tail with the chance ``(pays - confirm) / (1 - confirm)``. Asking the open question at once costs one question and
 names a new tail with the chance ``pays``. The form with more new facts per question is asked.

@@ -93,3 +93,13 @@ def test_a_table_sums_the_runs_tallies_key_by_key_and_reads_back():
     assert data["followed"] == {"ObjCanBe": [1, 1]} and data["guessed"] == {"experience": [5, 3]}
     back = worth_prior.parse(json.loads(json.dumps(data)), "x", 1.0)
     assert back.opened == {("HasMat", True): 0.6, ("HasMat", False): 0.0} and back.guessed == {"experience": 0.6}
+
+
+def test_the_config_refuses_a_table_that_is_not_there_before_a_run_is_made(tmp_path):
+    from bt_robot.config import RunConfig
+
+    with pytest.raises(UserError, match=r"run.worth_prior = 'home' is neither .*did you mean 'homes'"):
+        RunConfig(worth_prior="home").validate()
+    (tmp_path / "t.json").write_text(json.dumps(_table()))
+    assert RunConfig(worth_prior=str(tmp_path / "t.json")).validate().worth_prior.endswith("t.json")
+    assert RunConfig().validate().worth_prior == "homes" and RunConfig(worth_prior="none").validate()
