@@ -7,7 +7,7 @@ from datetime import timedelta
 import pytest
 
 from bt_robot.errors import UnknownNameError, UserError
-from bt_robot.kb import Fact
+from bt_robot.kb import QA, Fact
 
 from .conftest import T0, obs
 
@@ -119,6 +119,25 @@ def test_answers_with_the_fact_they_produced(filled):
     assert got[0].fact is not None and got[0].fact.triple == ("apple.o", "ObjInRoom", "kitchen.r")
     assert got[1].outcome == "rejected" and got[1].fact is None and got[1].tail == "bathroom.r"
     assert filled.answers(session=2) == []
+
+
+def test_answers_link_the_facts_a_read_of_every_fact_finds(filled):
+    """answers() reads each linked fact by its node: the same facts as the read of every fact,
+    keyed by node, that it did before, for a produced fact and one an answer affirms (prior)."""
+    from bt_robot.kb.terms import fact_iri
+
+    filled.record_answer(QA("q9", "Is the mug in the kitchen?", "yes_no", T0 + timedelta(minutes=40), "yes",
+                            T0 + timedelta(minutes=41), "Ben", "confirmed", head="mug.o", relation="ObjInRoom",
+                            tail="kitchen.r"),
+                         Fact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed", time=T0, person="Ben", question_id="q9"))
+    every = {str(fact_iri(f.head, f.relation, f.tail, f.source)): f for f in filled._facts()}
+    got = filled.answers()
+    linked = [q for q in got if q.fact is not None]
+    assert {q.question_id for q in linked} == {"q2", "q9"}
+    assert next(q for q in linked if q.question_id == "q9").fact.source == "prior"  # affirmed, not stored again
+    for q in linked:
+        assert q.fact == every[str(fact_iri(q.fact.head, q.fact.relation, q.fact.tail, q.fact.source))]
+    assert [q.fact for q in filled.answers(session=1)] == [q.fact for q in got if q.session == 1]
 
 
 def test_add_fact_twice_is_stored_once(filled):
