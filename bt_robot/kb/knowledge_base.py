@@ -77,6 +77,11 @@ class KnowledgeBase:
         self.location = location
         self._lock = threading.RLock()
         self._closed = False
+        # every fact row, read once until the next write (a store on disk or in memory, which only
+        # this KB writes: its directory is locked; an endpoint's other writers are not seen)
+        self._generation = 0  # writes begun so far
+        self._rows_cache: tuple[int, list[tuple[str, str, str, str, int]]] | None = None
+        self._cache_rows = backend.kind in ("oxigraph", "memory")
         backend.bind_prefixes(ALL_PREFIXES)
         rows = list(self._select(Q.CURRENT_SESSION))
         try:
@@ -167,6 +172,7 @@ class KnowledgeBase:
     def _write(self, deletes: list, inserts: list) -> None:
         with self._lock:
             self._check_open()
+            self._generation += 1  # the fact rows read so far may change
             self._backend.write(deletes, inserts)
 
     def insert_quads(self, quads: Iterable[Quad]) -> int:
@@ -176,6 +182,7 @@ class KnowledgeBase:
         if quads:
             with self._lock:
                 self._check_open()
+                self._generation += 1  # the fact rows read so far may change
                 self._backend.bulk_insert(quads)
         return len(quads)
 
@@ -234,6 +241,7 @@ class KnowledgeBase:
             if inst not in latest or latest[inst][0] <= obs.time:
                 latest[inst] = (obs.time, current)
         with self._lock:
+            self._generation += 1  # the fact rows read so far may change
             self._backend.bulk_insert(history_all)
             now = {inst: to_datetime(t) for t, inst in self._select(Q.CURRENT_TIME)}
             deletes: list[tuple] = []
@@ -262,6 +270,7 @@ class KnowledgeBase:
         f, quads = self._fact_quads(fact)
         with self._lock:
             self._check_open()
+            self._generation += 1  # the fact rows read so far may change
             return self._backend.add_fact_record(f, quads)  # the remote one: one guarded update
 
     def _qa_quads(self, qa: QA) -> tuple[URIRef, URIRef, list[Quad]]:
@@ -324,6 +333,7 @@ class KnowledgeBase:
                 return new
             text = with_delete_data(deletes, render_update(patterns, quads))
             self._check_open()
+            self._generation += 1  # the fact rows read so far may change
             self._backend.update(text)
         return new
 
@@ -370,6 +380,7 @@ class KnowledgeBase:
             new = self._produced(q, g, fact, quads, deletes)
             text = with_delete_data(deletes, render_update((), quads))
             self._check_open()
+            self._generation += 1  # the fact rows read so far may change
             self._backend.update(text)
         return retracted, new
 
@@ -393,11 +404,23 @@ class KnowledgeBase:
                 added += 1
             if quads:
                 self._check_open()
+                self._generation += 1  # the fact rows read so far may change
                 self._backend.bulk_insert(quads)
         return added
 
     # ---- general reads -----------------------------------------------------------------------
     def _fact_rows(self, **bindings: object) -> list[tuple[str, str, str, str, int]]:
+        """The fact rows (bound: those matching); every row, unbound, is read once until the next
+        write on a store only this KB writes (four readers at a run's start-up, no write between)."""
+        if bindings or not self._cache_rows:
+            return self._read_fact_rows(**bindings)
+        with self._lock:
+            cached = self._rows_cache
+            if cached is None or cached[0] != self._generation:
+                cached = self._rows_cache = (self._generation, self._read_fact_rows())
+            return list(cached[1])
+
+    def _read_fact_rows(self, **bindings: object) -> list[tuple[str, str, str, str, int]]:
         return [(key_of(h), key_of(r), key_of(t), str(src), int(s.toPython()))
                 for h, r, t, src, s in self._select(Q.FACT_TRIPLES, **bindings)]
 
@@ -637,6 +660,7 @@ class KnowledgeBase:
                 if self.kind != "oxigraph":
                     parse_or_raise(sparql, update=True)
                 try:
+                    self._generation += 1  # the fact rows read so far may change
                     self._backend.update(sparql)
                 except SyntaxError as exc:
                     raise UserError(oxigraph_syntax("update", sparql, exc)) from None

@@ -228,3 +228,54 @@ def test_instance_classes_vote_by_confidence(filled):
     assert filled.instance_classes()["apple_1"] == "apple.o"  # ... the fused class what most sightings say
     filled.record_observation(obs("apple_1", "mug.o", "countertop_1", "countertop.l", 50, confidence=0.6))
     assert filled.instance_classes()["apple_1"] == "mug.o"  # 1.2 against 0.9
+
+
+def test_fact_rows_read_once_until_a_write_and_again_after_each_kind(filled):
+    """Every fact row is read once until the next write: a second reader reads no store, and
+    after each kind of write (one fact, many, an answer, a correction, an update, quads) the
+    rows are those a fresh read gives."""
+    from rdflib import URIRef
+
+    from bt_robot.kb import queries as Q
+
+    reads = []
+    select = filled._select
+
+    def counting(text, **bindings):
+        if text == Q.FACT_TRIPLES and not bindings:
+            reads.append(1)
+        return select(text, **bindings)
+
+    filled._select = counting
+    first = filled.fact_rows()
+    assert filled.fact_rows() == first and filled.general_facts() == sorted({r[:3] for r in first})
+    assert len(reads) == 1
+
+    def fresh():  # read past the cache, not counted
+        filled._select = select
+        try:
+            return sorted(filled._read_fact_rows())
+        finally:
+            filled._select = counting
+
+    writes = [
+        lambda: filled.add_fact(Fact("cup.o", "ObjOnLoc", "countertop.l", "human-confirmed", time=T0, person="Anna")),
+        lambda: filled.add_facts([Fact("plate.o", "ObjInRoom", "kitchen.r", "human-confirmed", time=T0, person="Anna")]),
+        lambda: filled.record_answer(
+            QA("q7", "Is the fork in the kitchen?", "yes_no", T0 + timedelta(minutes=50), "yes",
+               T0 + timedelta(minutes=51), "Anna", "confirmed", head="fork.o", relation="ObjInRoom", tail="kitchen.r"),
+            Fact("fork.o", "ObjInRoom", "kitchen.r", "human-confirmed", time=T0, person="Anna", question_id="q7")),
+        lambda: filled.correct_fact(
+            QA("q8", "Where is the fork?", "open", T0 + timedelta(minutes=52), "the dining room",
+               T0 + timedelta(minutes=53), "Anna", "corrected", head="fork.o", relation="ObjInRoom", tail="kitchen.r"),
+            ("fork.o", "ObjInRoom", "kitchen.r")),
+        lambda: filled.query("DELETE WHERE { GRAPH ?g { ?f bt:source \"predicted\" } }", write=True),
+        lambda: filled.insert_quads([(URIRef("https://example.org/x"), URIRef("https://example.org/p"),
+                                      URIRef("https://example.org/y"), URIRef("https://example.org/g"))]),
+    ]
+    for write in writes:
+        before = filled.fact_rows()
+        write()
+        assert filled.fact_rows() == fresh()
+    assert filled.fact_rows() != first and before != first  # the writes changed the rows
+    assert len(reads) == 1 + len(writes)
