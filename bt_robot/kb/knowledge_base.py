@@ -473,6 +473,18 @@ class KnowledgeBase:
         return {t for _, _, t, src, _ in self._fact_rows(h=entity_iri(head), r=relation_iri(rel.name))
                 if src in srcs}
 
+    def known_tails_of(self, head: str, relations: Iterable[str]) -> dict[str, set[str]]:
+        """:meth:`known_tails` of ``(head, r, ?)`` for each relation ``r`` of ``relations`` (all
+        sources), from one look-up of every triple with ``head`` as subject (a class asked about
+        reads its tails of every relation its kind has: one index look-up instead of one each)."""
+        wanted = {relation_iri(self.ontology.relation(r).name): r for r in relations}
+        out: dict[str, set[str]] = {r: set() for r in wanted.values()}
+        for _, r, t in self._select(Q.TAILS, h=entity_iri(head)):
+            name = wanted.get(r)
+            if name is not None:
+                out[name].add(key_of(t))
+        return out
+
     def _counts(self) -> list[tuple[int, str, int]]:
         return [(int(s.toPython()), str(src), int(n.toPython())) for s, src, n in self._select(Q.FACT_COUNTS)]
 

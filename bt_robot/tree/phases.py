@@ -104,10 +104,12 @@ def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) 
 
     kind = ctx.ontology.kind_of(head)
     options: list[Option] = []
-    for r in ctx.ontology.relations_with_domain(kind):
+    relations = ctx.ontology.relations_with_domain(kind)
+    knowns = ctx.kb.known_tails_of(head, [r.name for r in relations if not closed(ctx, head, r.name)])  # one read
+    for r in relations:
         if closed(ctx, head, r.name):
             continue
-        known = ctx.kb.known_tails(head, r.name)
+        known = knowns[r.name]
         tails = open_tails(ctx, head, r, known)
         if tails:
             options.append(Option(r, known, tails))

@@ -279,3 +279,15 @@ def test_fact_rows_read_once_until_a_write_and_again_after_each_kind(filled):
         assert filled.fact_rows() == fresh()
     assert filled.fact_rows() != first and before != first  # the writes changed the rows
     assert len(reads) == 1 + len(writes)
+
+
+def test_known_tails_of_every_relation_are_known_tails_one_by_one(filled):
+    """One look-up for a head's tails of several relations: each relation's set is known_tails'."""
+    filled.add_fact(Fact("mug.o", "ObjInRoom", "living_room.r", "human-confirmed", time=T0, person="Anna"))
+    relations = sorted(filled.ontology.relations)
+    for head in ("mug.o", "apple.o", "book.o", "cup.o", "fork.o"):
+        got = filled.known_tails_of(head, relations)
+        assert got == {r: filled.known_tails(head, r) for r in relations}
+    assert filled.known_tails_of("mug.o", ["ObjInRoom"]) == {"ObjInRoom": {"kitchen.r", "living_room.r"}}
+    with pytest.raises(UnknownNameError):
+        filled.known_tails_of("mug.o", ["ObjInRom"])
