@@ -44,6 +44,10 @@ class TreeKB(Protocol):
         """Tails stored for ``(head, relation, ?)``."""
         ...
 
+    def known_tails_of(self, head: str, relations: Iterable[str]) -> dict[str, set[str]]:
+        """:meth:`known_tails` of ``(head, r, ?)`` for each of ``relations``, read at once."""
+        ...
+
     def instances(self) -> list[Sighting]:
         """The current state of every instance seen."""
         ...
