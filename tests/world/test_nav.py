@@ -143,3 +143,30 @@ def test_bad_world_config_is_a_user_error(spec):
         make_world(spec, WorldConfig(render=False, noise=NoiseConfig(miss_rate=1.5)))
     with pytest.raises(UnknownNameError, match="robot model"):
         make_world(spec, WorldConfig(render=False, robot="stretch"))
+
+
+def test_blocked_cells_from_each_box_window_are_the_whole_grid_test(spec):
+    """The grid blocks each obstacle's cells from a window around it: the same cells as the test
+    over the whole grid, for the scene's obstacles and for rotated boxes, thin ones and boxes
+    partly or wholly off the grid."""
+    import random
+
+    import numpy as np
+
+    from bt_robot.world.layout import Box
+    from bt_robot.world.nav import NavGrid
+
+    grid = NavGrid(spec, 0.3, make_places=False)
+    rng = random.Random(7)
+    boxes = list(grid.obstacles)
+    x0, x1 = grid.x0, grid.x0 + grid.nx * grid.res
+    y0, y1 = grid.y0, grid.y0 + grid.ny * grid.res
+    for _ in range(300):
+        boxes.append(Box("b", "location", (rng.uniform(x0 - 2, x1 + 2), rng.uniform(y0 - 2, y1 + 2), 0.5),
+                         (rng.choice([0.001, 0.02, rng.uniform(0.05, 2.0)]), rng.uniform(0.001, 1.5), 0.5),
+                         rng.uniform(-math.pi, math.pi), (0.5, 0.5, 0.5)))
+    for margin in (0.0, 0.05, 0.3, 0.77):
+        for b in boxes:
+            got = np.zeros_like(grid.blocked)
+            grid._block_near(got, b, margin)
+            assert np.array_equal(got, grid._near_box(b, margin)), (b, margin)
