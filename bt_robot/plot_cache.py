@@ -3,9 +3,9 @@ the same figures.
 
 A plot is a function of what it is drawn from: the per-session records (every field but
 ``train_seconds``, a duration the plots do not show), the code that draws (bt_robot/report.py,
-bt_robot/plotting.py and this file), and the library, its settings and fonts (matplotlib's and
-numpy's versions, Python's, the machine, the ``MPL*`` environment, every ``matplotlibrc`` that
-matplotlib could read, its font list). Matplotlib's Agg output is the same bytes for the same of
+bt_robot/plotting.py and this file), and the library, its settings and fonts (matplotlib's,
+numpy's and Pillow's version files, Python's version, the machine, the ``MPL*`` environment,
+every ``matplotlibrc`` that matplotlib could read, its font list). Matplotlib's Agg output is the same bytes for the same of
 all of that (tests/test_plotting.py, tests/test_plot_cache.py), so a run whose plots were drawn
 before (a seeded run again, a 1-tick run from the same prior) writes the bytes drawn then instead
 of importing matplotlib (about 0.3 s of CPU) and drawing two figures (about 0.2 s): its PNGs are
@@ -57,10 +57,8 @@ def _read(path: Path) -> bytes | None:
 
 def _matplotlib_settings() -> dict[str, Any]:
     """What of matplotlib's set-up a figure's pixels may depend on, read without importing it:
-    its and numpy's versions, every matplotlibrc it could read (matplotlib.matplotlib_fname's
+    its, numpy's and Pillow's version files, every matplotlibrc it could read (matplotlib.matplotlib_fname's
     places), the MPL* environment, its font list (in its config folder's cache)."""
-    from importlib import metadata
-
     env = {k: v for k, v in os.environ.items() if k.startswith("MPL") or k == "MATPLOTLIBRC"}
     home = Path.home()
     config = Path(os.environ["MPLCONFIGDIR"]) if os.environ.get("MPLCONFIGDIR") else \
@@ -73,11 +71,25 @@ def _matplotlib_settings() -> dict[str, Any]:
     rcs = {str(p): hashlib.sha256(b).hexdigest() for p in rc_places if p.is_file() and (b := _read(p)) is not None}
     fonts = {str(p): hashlib.sha256(b).hexdigest()
              for p in sorted(cache.glob("fontlist-*.json")) if (b := _read(p)) is not None} if cache.is_dir() else {}
-    try:
-        versions = {name: metadata.version(name) for name in ("matplotlib", "numpy", "pillow")}
-    except metadata.PackageNotFoundError:
-        versions = {}
-    return {"versions": versions, "env": env, "rc": rcs, "fonts": fonts}
+    return {"versions": _versions(), "env": env, "rc": rcs, "fonts": fonts}
+
+
+def _versions() -> dict[str, str]:
+    """The digests of matplotlib's, numpy's and Pillow's version files, found without importing
+    them (importlib.metadata's own import is 20-30 ms); {} when one is not found."""
+    from importlib.util import find_spec
+
+    out = {}
+    for name, file in (("matplotlib", "_version.py"), ("numpy", "version.py"), ("PIL", "_version.py")):
+        try:
+            spec = find_spec(name)
+        except (ImportError, ValueError):
+            return {}
+        data = _read(Path(spec.origin).parent / file) if spec is not None and spec.origin else None
+        if data is None:
+            return {}
+        out[name] = hashlib.sha256(data).hexdigest()
+    return out
 
 
 def key(records: Sequence[dict[str, Any]]) -> str | None:
