@@ -85,3 +85,30 @@ def test_a_run_from_the_kept_prior_says_and_stores_what_one_that_wrote_it_does(
         [line.replace(str(tmp_path / "cold"), "RUN") for line in logs[0]]
     prior_cold = [q for q in quads[0] if "graph/prior" in q]
     assert prior_cold and prior_cold == [q for q in quads[1] if "graph/prior" in q]
+
+
+def test_a_copy_cut_short_leaves_no_kb_and_a_stale_copy_is_cleared(cache: Path, tmp_path: Path,
+                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """A copy that fails half way makes no KB (the run writes the triples); the half copy a killed
+    run left beside the KB is removed by the next copy."""
+    import shutil
+
+    digest, src = _kept(tmp_path)
+    real, calls = shutil.copyfile, []
+
+    def failing(a, b, *args, **kwargs):
+        calls.append(a)
+        if len(calls) == 3:
+            raise OSError("disk full")
+        return real(a, b, *args, **kwargs)
+
+    monkeypatch.setattr(shutil, "copyfile", failing)
+    run = tmp_path / "run"
+    run.mkdir()
+    assert not prior_kb_cache.put(run / "kb", digest)
+    assert sorted(p.name for p in run.iterdir()) == []  # neither a KB nor a half copy
+    monkeypatch.setattr(shutil, "copyfile", real)
+    (run / ".kb-prior.tmp").mkdir()
+    (run / ".kb-prior.tmp" / "000001.sst").write_bytes(b"half")
+    assert prior_kb_cache.put(run / "kb", digest)
+    assert sorted(p.name for p in run.iterdir()) == ["kb"] and _quads(run / "kb") == _quads(src)
