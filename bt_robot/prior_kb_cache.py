@@ -1,19 +1,18 @@
-"""A new run's knowledge base holding just its prior graph, kept for the next new run whose prior
-graph is the same.
+"""A new run's prior graph, kept as the quads it wrote, for the next new run whose prior graph is
+the same.
 
 A new run's KB starts empty and takes the prior triples in one write (KnowledgeBase.add_prior:
-5,502 quads for the default prior, about 0.14 s of building quads and of Oxigraph's
-transaction). What that write stores depends only on the triples, the code that makes their
-quads (bt_robot/kb, bt_robot/ontology.py and the ontology's files) and pyoxigraph's version. The
-first such run keeps a copy of its store as it is right after the write (an Oxigraph backup);
-later new runs with the same prior copy those files in as their store instead of writing the
-triples: the KB holds the same quads either way, and nothing else was in it yet.
+5,502 quads for the default prior, built as rdflib terms, turned into pyoxigraph's, inserted).
+What that write stores depends only on the triples, the code that makes their quads (bt_robot/kb,
+bt_robot/ontology.py and the ontology's files) and pyoxigraph's version. The first such run keeps
+its store's quads right after the write, as N-Quads; later new runs with the same prior load
+that text in one transaction (pyoxigraph's parser, no Python terms): the KB holds the same quads
+either way, nothing else was in it yet, and a run killed meanwhile has the whole prior or none,
+as with add_prior.
 
 Kept in ``$BT_ROBOT_CACHE/prior_kb`` (else ``$XDG_CACHE_HOME/bt-robot/prior_kb``, ~/.cache); set
 ``BT_ROBOT_PRIOR_KB_CACHE=0`` to write the triples every time. An entry is written whole or not at
-all (a temporary folder renamed) and its files' digests are checked before they are copied in;
-the copy is made beside the run's KB and renamed into it, so a run killed meanwhile has a KB
-with the whole prior or none.
+all (a temporary folder renamed) and its text's digest is checked before it is loaded.
 """
 
 from __future__ import annotations
@@ -25,9 +24,14 @@ import shutil
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-VERSION = 1  # of the entry's layout and of the key's recipe
-STORE = "oxigraph"  # the store's folder in a KB directory (bt_robot.kb.store.STORE_DIR)
+if TYPE_CHECKING:  # pragma: no cover
+    from bt_robot.kb import KnowledgeBase
+    from bt_robot.ontology import Ontology
+
+VERSION = 2  # of the entry's layout and of the key's recipe
+QUADS = "prior.nq"
 Triple = tuple[str, str, str]
 _HERE = Path(__file__).resolve().parent
 
@@ -44,7 +48,7 @@ def cache_root() -> Path | None:
     return cache_folder("prior_kb")
 
 
-def key(triples: Sequence[Triple], ontology, source: str = "prior") -> str:
+def key(triples: Sequence[Triple], ontology: Ontology, source: str = "prior") -> str:
     """The digest of everything ``add_prior(triples, source)`` stores in a new KB of ``ontology``."""
     import pyoxigraph
 
@@ -61,70 +65,51 @@ def key(triples: Sequence[Triple], ontology, source: str = "prior") -> str:
     return h.hexdigest()
 
 
-def _files(entry: Path, digest: str) -> dict[str, str] | None:
-    """The store files of ``entry`` (name -> sha256) when it is the whole entry of ``digest``
-    and every file matches its digest, else None."""
+def _quads(entry: Path, digest: str) -> bytes | None:
+    """The N-Quads text of ``entry`` when it is the whole entry of ``digest`` (its record names it
+    and the text's digest), else None."""
     try:
         meta = json.loads((entry / "entry.json").read_text())
         if meta.get("key") != digest:
             return None
-        files = dict(meta["files"])
-        for name, sha in files.items():
-            if hashlib.sha256((entry / STORE / name).read_bytes()).hexdigest() != sha:
-                return None
-        return files
+        data = (entry / QUADS).read_bytes()
+        return data if hashlib.sha256(data).hexdigest() == meta["sha256"] else None
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return None
 
 
-def put(kb_dir: Path, digest: str) -> bool:
-    """Makes the store of the new KB at ``kb_dir`` (which must not exist yet) a copy of the entry
-    kept under ``digest``; True when it did (the KB then opens holding the prior graph), False
-    when there is no whole entry (nothing is made)."""
+def load(kb: KnowledgeBase, digest: str | None) -> bool:
+    """Loads into the new, empty ``kb`` the quads kept under ``digest``; True when it did, False
+    when there is no whole entry (nothing is written)."""
     root = cache_root()
-    if root is None or not enabled() or kb_dir.exists():
+    if digest is None or root is None or not enabled():
         return False
-    entry = root / digest
-    files = _files(entry, digest)
-    if files is None:
+    data = _quads(root / digest, digest)
+    if data is None:
         return False
-    tmp = kb_dir.parent / f".{kb_dir.name}-prior.tmp"
-    try:
-        if tmp.exists():  # left by a run killed while copying
-            shutil.rmtree(tmp)
-        tmp.mkdir(parents=True)
-        for name in files:
-            shutil.copyfile(entry / STORE / name, tmp / name)
-        kb_dir.mkdir(parents=True)
-        os.replace(tmp, kb_dir / STORE)
-    except OSError:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if kb_dir.exists() and not any(kb_dir.iterdir()):
-            kb_dir.rmdir()
-        return False
+    kb.load_nquads(data)
     return True
 
 
-def store(kb, digest: str) -> None:
-    """Keeps a copy of ``kb``'s store (a new KB that has just taken the prior graph, nothing else)
-    under ``digest``; an entry already there is left, and a cache that cannot be written is skipped."""
+def store(kb: KnowledgeBase, digest: str | None) -> None:
+    """Keeps the quads of ``kb`` (a new KB that has just taken the prior graph, nothing else) under
+    ``digest``; an entry already there is left, and a cache that cannot be written is skipped."""
     root = cache_root()
-    if root is None or not enabled() or _files(root / digest, digest) is not None:
+    if digest is None or root is None or not enabled() or _quads(root / digest, digest) is not None:
+        return
+    data = kb.dump_nquads()
+    if data is None:  # not a store on disk, or a blank node (which a text loaded again would rename)
         return
     try:
         tmp = Path(tempfile.mkdtemp(prefix=".tmp-", dir=root))
     except OSError:
         return
     try:
-        kb.snapshot(tmp / STORE)
-        if any(not p.is_file() for p in (tmp / STORE).iterdir()):  # a layout this copy does not know: not kept
-            raise OSError("a folder in the store's backup")
-        files = {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted((tmp / STORE).iterdir())
-                 if p.is_file()}
-        (tmp / "entry.json").write_text(json.dumps({"key": digest, "files": files}) + "\n")
+        (tmp / QUADS).write_bytes(data)
+        (tmp / "entry.json").write_text(json.dumps({"key": digest, "sha256": hashlib.sha256(data).hexdigest()}) + "\n")
         final = root / digest
         if final.exists():  # a damaged entry: replaced
             shutil.rmtree(final, ignore_errors=True)
         os.replace(tmp, final)
-    except Exception:  # noqa: BLE001 - a cache only spares work: whatever stops the copy, the run goes on
+    except OSError:
         shutil.rmtree(tmp, ignore_errors=True)

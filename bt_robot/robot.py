@@ -252,27 +252,25 @@ class RobotRun:
         if not self.resume:
             (d / "config.toml").write_text(c.to_toml())
         self.ontology = default_ontology()
+        self.kb = open_kb(d, self.ontology)
+        self._opened = True
+        self._count_start()  # before any question: this start's question ids
         thor = household_graph()
         # what the run is examined on, for anyone to check: drawn and written, or a resume's read back
         self.exam, thor_train = build_exams(self.spec, c, thor, d / "exam", self.resume)
         self.log(self.exam.summary())
-        # a new run's KB made with the prior graph that an earlier new run wrote (bt_robot.prior_kb_cache)
-        from bt_robot import prior_kb_cache
-
-        kept_prior = prior_kb_cache.key(thor_train, self.ontology) if (
-            prior.general and prior_kb_cache.enabled() and not (d / "kb").exists()) else None
-        copied = kept_prior is not None and prior_kb_cache.put(d / "kb", kept_prior)
-        self.kb = open_kb(d, self.ontology)
-        self._opened = True
-        self._count_start()  # before any question: this start's question ids
         known_true = sorted(set(thor["train"]) | self.spec.class_facts())  # beside the exams: filtered ranking
-        if copied or prior.general and self.kb.count_facts(source="prior") == 0:
+        if prior.general and self.kb.count_facts(source="prior") == 0:
             share = f" ({c.prior_share:.0%} of the split)" if c.prior_share < 1 else ""
             self.log(f"prior knowledge: {len(thor_train)} THOR_U training triples{share} into the prior graph")
-            if not copied:
+            # a new run's KB: the quads an earlier new run's prior graph wrote, read back (bt_robot.prior_kb_cache)
+            from bt_robot import prior_kb_cache
+
+            kept = prior_kb_cache.key(thor_train, self.ontology) if (
+                not self.resume and self.kb.kind == "oxigraph" and prior_kb_cache.enabled()) else None
+            if not prior_kb_cache.load(self.kb, kept):
                 self.kb.add_prior(thor_train)
-                if kept_prior is not None:  # a new KB that holds the prior alone: kept for the next new run
-                    prior_kb_cache.store(self.kb, kept_prior)
+                prior_kb_cache.store(self.kb, kept)  # the new KB holds the prior alone: kept for the next new run
 
         self.learner = build_learner(settings.kge, self.ontology, latest_checkpoint(d), self.log)
         self.world = build_world(self.spec, settings.world)

@@ -1,6 +1,6 @@
-"""bt_robot.prior_kb_cache: a new run's KB made from a kept copy of an earlier new run's store holds
-the same quads as one that took the prior triples; another prior, a damaged entry or the cache
-turned off take the triples."""
+"""bt_robot.prior_kb_cache: a new run's KB that loads the quads an earlier new run's prior graph
+wrote holds the same quads as one that took the prior triples; another prior, a damaged entry or
+the cache turned off take the triples."""
 
 from __future__ import annotations
 
@@ -39,33 +39,34 @@ def _kept(tmp_path: Path, prior=PRIOR) -> tuple[str, Path]:
     return digest, src
 
 
-def test_a_copied_store_holds_the_quads_add_prior_writes(cache: Path, tmp_path: Path) -> None:
+def test_loaded_quads_are_those_add_prior_writes(cache: Path, tmp_path: Path) -> None:
     digest, src = _kept(tmp_path)
     assert (cache / digest / "entry.json").is_file()
     new = tmp_path / "second" / "kb"
-    assert prior_kb_cache.put(new, digest)
-    assert _quads(new) == _quads(src) and len(_quads(new)) == 7 * len(PRIOR)
     with KnowledgeBase.open(new, default_ontology()) as kb:
+        before = kb.fact_rows()
+        assert before == [] and prior_kb_cache.load(kb, digest)
         assert kb.count_facts(source="prior") == len(PRIOR) and kb.current_session == 0
-        assert (new / "FORMAT").is_file()  # written by the open, as for any new KB
-    assert not (tmp_path / "second" / ".kb-prior.tmp").exists()
-    assert not prior_kb_cache.put(new, digest)  # never over a KB that is there
+        assert sorted(r[:3] for r in kb.fact_rows()) == sorted(PRIOR)  # the rows read before are not kept
+    assert _quads(new) == _quads(src) and len(_quads(new)) == 7 * len(PRIOR)
 
 
-def test_another_prior_a_damaged_entry_or_the_cache_off_are_not_copied(cache: Path, tmp_path: Path,
+def test_another_prior_a_damaged_entry_or_the_cache_off_are_not_loaded(cache: Path, tmp_path: Path,
                                                                        monkeypatch: pytest.MonkeyPatch) -> None:
     digest, _ = _kept(tmp_path)
     other = prior_kb_cache.key(PRIOR[:2], default_ontology())
-    assert other != digest and not prior_kb_cache.put(tmp_path / "a" / "kb", other)
-    monkeypatch.setenv("BT_ROBOT_PRIOR_KB_CACHE", "0")
-    assert not prior_kb_cache.put(tmp_path / "b" / "kb", digest)
-    monkeypatch.delenv("BT_ROBOT_PRIOR_KB_CACHE")
-    victim = sorted((cache / digest / "oxigraph").iterdir())[0]
-    victim.write_bytes(victim.read_bytes() + b"x")
-    assert not prior_kb_cache.put(tmp_path / "c" / "kb", digest)
-    assert not (tmp_path / "c").exists()
+    with KnowledgeBase.open(tmp_path / "a" / "kb", default_ontology()) as kb:
+        assert other != digest and not prior_kb_cache.load(kb, other)
+        monkeypatch.setenv("BT_ROBOT_PRIOR_KB_CACHE", "0")
+        assert not prior_kb_cache.load(kb, digest)
+        monkeypatch.delenv("BT_ROBOT_PRIOR_KB_CACHE")
+        text = cache / digest / prior_kb_cache.QUADS
+        text.write_bytes(text.read_bytes().replace(b"kitchen", b"kitchem"))
+        assert not prior_kb_cache.load(kb, digest)
+        assert kb.count_facts() == 0  # nothing was written
     _kept(tmp_path / "again")  # a damaged entry is replaced by the next store
-    assert prior_kb_cache.put(tmp_path / "d" / "kb", digest)
+    with KnowledgeBase.open(tmp_path / "b" / "kb", default_ontology()) as kb:
+        assert prior_kb_cache.load(kb, digest)
 
 
 def test_a_run_from_the_kept_prior_says_and_stores_what_one_that_wrote_it_does(
@@ -73,7 +74,7 @@ def test_a_run_from_the_kept_prior_says_and_stores_what_one_that_wrote_it_does(
     args = ["run", "--no-render", "--scene", "small", "--sessions", "1", "--max-ticks", "1", "--seed", "3"]
     logs, quads = [], []
     for name in ("cold", "warm"):
-        if name == "warm":  # the prior graph copied in, not written
+        if name == "warm":  # the prior graph loaded, not written
             monkeypatch.setattr(KnowledgeBase, "add_prior", lambda *a, **k: pytest.fail("the prior written again"))
         assert main(args + ["--run-dir", str(tmp_path / name)]) == 3
         logs.append([line for line in capsys.readouterr().out.splitlines()
@@ -85,30 +86,3 @@ def test_a_run_from_the_kept_prior_says_and_stores_what_one_that_wrote_it_does(
         [line.replace(str(tmp_path / "cold"), "RUN") for line in logs[0]]
     prior_cold = [q for q in quads[0] if "graph/prior" in q]
     assert prior_cold and prior_cold == [q for q in quads[1] if "graph/prior" in q]
-
-
-def test_a_copy_cut_short_leaves_no_kb_and_a_stale_copy_is_cleared(cache: Path, tmp_path: Path,
-                                                                   monkeypatch: pytest.MonkeyPatch) -> None:
-    """A copy that fails half way makes no KB (the run writes the triples); the half copy a killed
-    run left beside the KB is removed by the next copy."""
-    import shutil
-
-    digest, src = _kept(tmp_path)
-    real, calls = shutil.copyfile, []
-
-    def failing(a, b, *args, **kwargs):
-        calls.append(a)
-        if len(calls) == 3:
-            raise OSError("disk full")
-        return real(a, b, *args, **kwargs)
-
-    monkeypatch.setattr(shutil, "copyfile", failing)
-    run = tmp_path / "run"
-    run.mkdir()
-    assert not prior_kb_cache.put(run / "kb", digest)
-    assert sorted(p.name for p in run.iterdir()) == []  # neither a KB nor a half copy
-    monkeypatch.setattr(shutil, "copyfile", real)
-    (run / ".kb-prior.tmp").mkdir()
-    (run / ".kb-prior.tmp" / "000001.sst").write_bytes(b"half")
-    assert prior_kb_cache.put(run / "kb", digest)
-    assert sorted(p.name for p in run.iterdir()) == ["kb"] and _quads(run / "kb") == _quads(src)

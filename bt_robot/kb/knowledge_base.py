@@ -186,6 +186,27 @@ class KnowledgeBase:
                 self._backend.bulk_insert(quads)
         return len(quads)
 
+    def load_nquads(self, data: bytes) -> None:
+        """Adds the quads of an N-Quads text as they are, unchecked, in one write (a store on disk)."""
+        from bt_robot.kb.store import OxigraphBackend
+
+        if not isinstance(self._backend, OxigraphBackend):
+            raise UserError(f"knowledge base {self.location}: N-Quads are loaded into a store on disk only")
+        with self._lock:
+            self._check_open()
+            self._generation += 1  # the fact rows read so far may change
+            self._backend.load_nquads(data)
+
+    def dump_nquads(self) -> bytes | None:
+        """Every quad of the KB as N-Quads; None for a KB not on disk or holding a blank node."""
+        from bt_robot.kb.store import OxigraphBackend
+
+        if not isinstance(self._backend, OxigraphBackend):
+            return None
+        with self._lock:
+            self._check_open()
+            return None if self._backend.has_blank_nodes() else self._backend.dump_nquads()
+
     # ---- sessions ----------------------------------------------------------------------------
     @property
     def current_session(self) -> int:

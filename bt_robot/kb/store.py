@@ -205,6 +205,20 @@ class OxigraphBackend(Backend):
         t = self._term
         self.ox.extend([ox.Quad(t(s), t(p), t(o), t(g)) for s, p, o, g in quads])
 
+    def load_nquads(self, data: bytes) -> None:
+        """Inserts the quads of an N-Quads text in one transaction (pyoxigraph's ``load``)."""
+        if self.read_only:
+            raise UserError(f"knowledge base {self.directory} is open read-only; nothing was written")
+        self.ox.load(data, ox.RdfFormat.N_QUADS)
+
+    def dump_nquads(self) -> bytes:
+        """Every quad of the store as N-Quads."""
+        return cast(bytes, self.ox.dump(format=ox.RdfFormat.N_QUADS))
+
+    def has_blank_nodes(self) -> bool:
+        """Whether a quad of the store has a blank node (which an N-Quads text would not name again)."""
+        return any(isinstance(q.subject, ox.BlankNode) or isinstance(q.object, ox.BlankNode) for q in self.ox)
+
     def _term(self, term):
         """rdflib term -> pyoxigraph term (IRIs cached: few distinct, many repeats)."""
         if isinstance(term, URIRef):
