@@ -538,8 +538,9 @@ class KnowledgeBase:
         """Answered questions (of one session, or all), oldest first, with the fact each produced."""
         rows = self._select(Q.ANSWERS, session=Literal(int(session)) if session is not None else None)
         # the facts the answers link, each read by its node (an index look-up) rather than every
-        # fact of the KB read to find them (40 of 800 records; 5-9 ms instead of 47-51 ms in the
-        # seeded run); keyed, as a read of every fact would key them, by the node named by their fields
+        # fact of the KB read to find them (15-31 of 816 records in the seeded run: 11 ms against
+        # 95-121, docs/results/speed/s13/small_parts.txt); keyed, as a read of every fact keyed
+        # them, by the node their fields name
         facts = {}
         for node in dict.fromkeys(row[13] for row in rows if row[13] is not None):
             for f in self._facts(f=node):

@@ -85,9 +85,10 @@ class NavGrid:
     def _block_near(self, blocked: np.ndarray, b: Box, margin: float) -> None:
         """``blocked |= self._near_box(b, margin)``, the same cells, computed on the window of
         cells around the box alone (a box's cells within ``margin`` lie inside its axis-aligned
-        bounds grown by ``margin``; one more cell each side): 5 ms instead of 74 for the default
-        scene's 69 obstacles on its 208 x 168 grid (each element the same arithmetic as the whole
-        grid's, on the same coordinates)."""
+        bounds grown by ``margin``; one more cell each side): 2.5 ms instead of 124 ms for the
+        default scene's 69 obstacles on its 208 x 168 grid at load 5
+        (docs/results/speed/s13/small_parts.txt), each element the same arithmetic as the whole
+        grid's, on the same coordinates."""
         c, s = abs(math.cos(b.yaw)), abs(math.sin(b.yaw))
         rx = c * b.half[0] + s * b.half[1] + margin
         ry = s * b.half[0] + c * b.half[1] + margin
