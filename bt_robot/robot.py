@@ -263,7 +263,14 @@ class RobotRun:
         if prior.general and self.kb.count_facts(source="prior") == 0:
             share = f" ({c.prior_share:.0%} of the split)" if c.prior_share < 1 else ""
             self.log(f"prior knowledge: {len(thor_train)} THOR_U training triples{share} into the prior graph")
-            self.kb.add_prior(thor_train)
+            # a new run's KB: the quads an earlier new run's prior graph wrote, read back (bt_robot.prior_kb_cache)
+            from bt_robot import prior_kb_cache
+
+            kept = prior_kb_cache.key(thor_train, self.ontology) if (
+                not self.resume and self.kb.kind == "oxigraph" and prior_kb_cache.enabled()) else None
+            if not prior_kb_cache.load(self.kb, kept):
+                self.kb.add_prior(thor_train)
+                prior_kb_cache.store(self.kb, kept)  # the new KB holds the prior alone: kept for the next new run
 
         self.learner = build_learner(settings.kge, self.ontology, latest_checkpoint(d), self.log)
         self.world = build_world(self.spec, settings.world)

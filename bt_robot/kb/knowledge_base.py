@@ -77,6 +77,11 @@ class KnowledgeBase:
         self.location = location
         self._lock = threading.RLock()
         self._closed = False
+        # every fact row, read once until the next write (a store on disk or in memory, which only
+        # this KB writes: its directory is locked; an endpoint's other writers are not seen)
+        self._generation = 0  # writes begun so far
+        self._rows_cache: tuple[int, list[tuple[str, str, str, str, int]]] | None = None
+        self._cache_rows = backend.kind in ("oxigraph", "memory")
         backend.bind_prefixes(ALL_PREFIXES)
         rows = list(self._select(Q.CURRENT_SESSION))
         try:
@@ -167,6 +172,7 @@ class KnowledgeBase:
     def _write(self, deletes: list, inserts: list) -> None:
         with self._lock:
             self._check_open()
+            self._generation += 1  # the fact rows read so far may change
             self._backend.write(deletes, inserts)
 
     def insert_quads(self, quads: Iterable[Quad]) -> int:
@@ -176,8 +182,30 @@ class KnowledgeBase:
         if quads:
             with self._lock:
                 self._check_open()
+                self._generation += 1  # the fact rows read so far may change
                 self._backend.bulk_insert(quads)
         return len(quads)
+
+    def load_nquads(self, data: bytes) -> None:
+        """Adds the quads of an N-Quads text as they are, unchecked, in one write (a store on disk)."""
+        from bt_robot.kb.store import OxigraphBackend
+
+        if not isinstance(self._backend, OxigraphBackend):
+            raise UserError(f"knowledge base {self.location}: N-Quads are loaded into a store on disk only")
+        with self._lock:
+            self._check_open()
+            self._generation += 1  # the fact rows read so far may change
+            self._backend.load_nquads(data)
+
+    def dump_nquads(self) -> bytes | None:
+        """Every quad of the KB as N-Quads; None for a KB not on disk or holding a blank node."""
+        from bt_robot.kb.store import OxigraphBackend
+
+        if not isinstance(self._backend, OxigraphBackend):
+            return None
+        with self._lock:
+            self._check_open()
+            return None if self._backend.has_blank_nodes() else self._backend.dump_nquads()
 
     # ---- sessions ----------------------------------------------------------------------------
     @property
@@ -234,6 +262,7 @@ class KnowledgeBase:
             if inst not in latest or latest[inst][0] <= obs.time:
                 latest[inst] = (obs.time, current)
         with self._lock:
+            self._generation += 1  # the fact rows read so far may change
             self._backend.bulk_insert(history_all)
             now = {inst: to_datetime(t) for t, inst in self._select(Q.CURRENT_TIME)}
             deletes: list[tuple] = []
@@ -262,6 +291,7 @@ class KnowledgeBase:
         f, quads = self._fact_quads(fact)
         with self._lock:
             self._check_open()
+            self._generation += 1  # the fact rows read so far may change
             return self._backend.add_fact_record(f, quads)  # the remote one: one guarded update
 
     def _qa_quads(self, qa: QA) -> tuple[URIRef, URIRef, list[Quad]]:
@@ -324,6 +354,7 @@ class KnowledgeBase:
                 return new
             text = with_delete_data(deletes, render_update(patterns, quads))
             self._check_open()
+            self._generation += 1  # the fact rows read so far may change
             self._backend.update(text)
         return new
 
@@ -370,6 +401,7 @@ class KnowledgeBase:
             new = self._produced(q, g, fact, quads, deletes)
             text = with_delete_data(deletes, render_update((), quads))
             self._check_open()
+            self._generation += 1  # the fact rows read so far may change
             self._backend.update(text)
         return retracted, new
 
@@ -393,11 +425,23 @@ class KnowledgeBase:
                 added += 1
             if quads:
                 self._check_open()
+                self._generation += 1  # the fact rows read so far may change
                 self._backend.bulk_insert(quads)
         return added
 
     # ---- general reads -----------------------------------------------------------------------
     def _fact_rows(self, **bindings: object) -> list[tuple[str, str, str, str, int]]:
+        """The fact rows (bound: those matching); every row, unbound, is read once until the next
+        write on a store only this KB writes (four readers at a run's start-up, no write between)."""
+        if bindings or not self._cache_rows:
+            return self._read_fact_rows(**bindings)
+        with self._lock:
+            cached = self._rows_cache
+            if cached is None or cached[0] != self._generation:
+                cached = self._rows_cache = (self._generation, self._read_fact_rows())
+            return list(cached[1])
+
+    def _read_fact_rows(self, **bindings: object) -> list[tuple[str, str, str, str, int]]:
         return [(key_of(h), key_of(r), key_of(t), str(src), int(s.toPython()))
                 for h, r, t, src, s in self._select(Q.FACT_TRIPLES, **bindings)]
 
@@ -450,6 +494,18 @@ class KnowledgeBase:
         return {t for _, _, t, src, _ in self._fact_rows(h=entity_iri(head), r=relation_iri(rel.name))
                 if src in srcs}
 
+    def known_tails_of(self, head: str, relations: Iterable[str]) -> dict[str, set[str]]:
+        """:meth:`known_tails` of ``(head, r, ?)`` for each relation ``r`` of ``relations`` (all
+        sources), from one look-up of every triple with ``head`` as subject (a class asked about
+        reads its tails of every relation its kind has: one index look-up instead of one each)."""
+        wanted = {relation_iri(self.ontology.relation(r).name): r for r in relations}
+        out: dict[str, set[str]] = {r: set() for r in wanted.values()}
+        for _, r, t in self._select(Q.TAILS, h=entity_iri(head)):
+            name = wanted.get(r)
+            if name is not None:
+                out[name].add(key_of(t))
+        return out
+
     def _counts(self) -> list[tuple[int, str, int]]:
         return [(int(s.toPython()), str(src), int(n.toPython())) for s, src, n in self._select(Q.FACT_COUNTS)]
 
@@ -481,9 +537,14 @@ class KnowledgeBase:
     def answers(self, session: int | None = None) -> list[QA]:
         """Answered questions (of one session, or all), oldest first, with the fact each produced."""
         rows = self._select(Q.ANSWERS, session=Literal(int(session)) if session is not None else None)
+        # the facts the answers link, each read by its node (an index look-up) rather than every
+        # fact of the KB read to find them (15-31 of 816 records in the seeded run: 11 ms against
+        # 95-121, docs/results/speed/s13/small_parts.txt); keyed, as a read of every fact keyed
+        # them, by the node their fields name
         facts = {}
-        if any(row[13] is not None for row in rows):
-            facts = {str(fact_iri(f.head, f.relation, f.tail, f.source)): f for f in self._facts()}
+        for node in dict.fromkeys(row[13] for row in rows if row[13] is not None):
+            for f in self._facts(f=node):
+                facts[str(fact_iri(f.head, f.relation, f.tail, f.source))] = f
         claims: dict[str, list[tuple[str, bool]]] = {}
         extra: dict[str, tuple[bool, str | None, str | None]] = {}
         for qid, tl, holds, hedged, group, named in self._select(Q.CLAIMS):
@@ -633,6 +694,7 @@ class KnowledgeBase:
                 if self.kind != "oxigraph":
                     parse_or_raise(sparql, update=True)
                 try:
+                    self._generation += 1  # the fact rows read so far may change
                     self._backend.update(sparql)
                 except SyntaxError as exc:
                     raise UserError(oxigraph_syntax("update", sparql, exc)) from None

@@ -7,7 +7,7 @@ from datetime import timedelta
 import pytest
 
 from bt_robot.errors import UnknownNameError, UserError
-from bt_robot.kb import Fact
+from bt_robot.kb import QA, Fact
 
 from .conftest import T0, obs
 
@@ -121,6 +121,25 @@ def test_answers_with_the_fact_they_produced(filled):
     assert filled.answers(session=2) == []
 
 
+def test_answers_link_the_facts_a_read_of_every_fact_finds(filled):
+    """answers() reads each linked fact by its node: the same facts as the read of every fact,
+    keyed by node, that it did before, for a produced fact and one an answer affirms (prior)."""
+    from bt_robot.kb.terms import fact_iri
+
+    filled.record_answer(QA("q9", "Is the mug in the kitchen?", "yes_no", T0 + timedelta(minutes=40), "yes",
+                            T0 + timedelta(minutes=41), "Ben", "confirmed", head="mug.o", relation="ObjInRoom",
+                            tail="kitchen.r"),
+                         Fact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed", time=T0, person="Ben", question_id="q9"))
+    every = {str(fact_iri(f.head, f.relation, f.tail, f.source)): f for f in filled._facts()}
+    got = filled.answers()
+    linked = [q for q in got if q.fact is not None]
+    assert {q.question_id for q in linked} == {"q2", "q9"}
+    assert next(q for q in linked if q.question_id == "q9").fact.source == "prior"  # affirmed, not stored again
+    for q in linked:
+        assert q.fact == every[str(fact_iri(q.fact.head, q.fact.relation, q.fact.tail, q.fact.source))]
+    assert [q.fact for q in filled.answers(session=1)] == [q.fact for q in got if q.session == 1]
+
+
 def test_add_fact_twice_is_stored_once(filled):
     before = filled.count_facts()
     assert filled.add_fact(Fact("mug.o", "ObjInRoom", "kitchen.r", "prior")) is False
@@ -209,3 +228,66 @@ def test_instance_classes_vote_by_confidence(filled):
     assert filled.instance_classes()["apple_1"] == "apple.o"  # ... the fused class what most sightings say
     filled.record_observation(obs("apple_1", "mug.o", "countertop_1", "countertop.l", 50, confidence=0.6))
     assert filled.instance_classes()["apple_1"] == "mug.o"  # 1.2 against 0.9
+
+
+def test_fact_rows_read_once_until_a_write_and_again_after_each_kind(filled):
+    """Every fact row is read once until the next write: a second reader reads no store, and
+    after each kind of write (one fact, many, an answer, a correction, an update, quads) the
+    rows are those a fresh read gives."""
+    from rdflib import URIRef
+
+    from bt_robot.kb import queries as Q
+
+    reads = []
+    select = filled._select
+
+    def counting(text, **bindings):
+        if text == Q.FACT_TRIPLES and not bindings:
+            reads.append(1)
+        return select(text, **bindings)
+
+    filled._select = counting
+    first = filled.fact_rows()
+    assert filled.fact_rows() == first and filled.general_facts() == sorted({r[:3] for r in first})
+    assert len(reads) == 1
+
+    def fresh():  # read past the cache, not counted
+        filled._select = select
+        try:
+            return sorted(filled._read_fact_rows())
+        finally:
+            filled._select = counting
+
+    writes = [
+        lambda: filled.add_fact(Fact("cup.o", "ObjOnLoc", "countertop.l", "human-confirmed", time=T0, person="Anna")),
+        lambda: filled.add_facts([Fact("plate.o", "ObjInRoom", "kitchen.r", "human-confirmed", time=T0, person="Anna")]),
+        lambda: filled.record_answer(
+            QA("q7", "Is the fork in the kitchen?", "yes_no", T0 + timedelta(minutes=50), "yes",
+               T0 + timedelta(minutes=51), "Anna", "confirmed", head="fork.o", relation="ObjInRoom", tail="kitchen.r"),
+            Fact("fork.o", "ObjInRoom", "kitchen.r", "human-confirmed", time=T0, person="Anna", question_id="q7")),
+        lambda: filled.correct_fact(
+            QA("q8", "Where is the fork?", "open", T0 + timedelta(minutes=52), "the dining room",
+               T0 + timedelta(minutes=53), "Anna", "corrected", head="fork.o", relation="ObjInRoom", tail="kitchen.r"),
+            ("fork.o", "ObjInRoom", "kitchen.r")),
+        lambda: filled.query("DELETE WHERE { GRAPH ?g { ?f bt:source \"predicted\" } }", write=True),
+        lambda: filled.insert_quads([(URIRef("https://example.org/x"), URIRef("https://example.org/p"),
+                                      URIRef("https://example.org/y"), URIRef("https://example.org/g"))]),
+    ]
+    for write in writes:
+        before = filled.fact_rows()
+        write()
+        assert filled.fact_rows() == fresh()
+    assert filled.fact_rows() != first and before != first  # the writes changed the rows
+    assert len(reads) == 1 + len(writes)
+
+
+def test_known_tails_of_every_relation_are_known_tails_one_by_one(filled):
+    """One look-up for a head's tails of several relations: each relation's set is known_tails'."""
+    filled.add_fact(Fact("mug.o", "ObjInRoom", "living_room.r", "human-confirmed", time=T0, person="Anna"))
+    relations = sorted(filled.ontology.relations)
+    for head in ("mug.o", "apple.o", "book.o", "cup.o", "fork.o"):
+        got = filled.known_tails_of(head, relations)
+        assert got == {r: filled.known_tails(head, r) for r in relations}
+    assert filled.known_tails_of("mug.o", ["ObjInRoom"]) == {"ObjInRoom": {"kitchen.r", "living_room.r"}}
+    with pytest.raises(UnknownNameError):
+        filled.known_tails_of("mug.o", ["ObjInRom"])
