@@ -59,28 +59,14 @@ def main_table(records: list[dict]) -> str:
 
 def plot(run_dir: Path, records: list[dict]) -> list[Path]:
     """The report's plots (shares confirmed and exam scores per session; loss and validation MRR per epoch)
-    into ``run_dir/plots``; their paths. Plots drawn before from the same figures are written from
-    bt_robot.plot_cache (the same bytes), without matplotlib."""
-    from bt_robot import plot_cache
-
-    plots = run_dir / "plots"
-    plots.mkdir(exist_ok=True)
-    digest = plot_cache.key(records) if plot_cache.enabled() else None
-    kept = plot_cache.load(digest, plots)
-    if kept is not None:
-        return kept
-    out = _draw(plots, records)
-    plot_cache.store(digest, out)
-    return out
-
-
-def _draw(plots: Path, records: list[dict]) -> list[Path]:
-    """Draws :func:`plot`'s figures into the folder ``plots``; their paths."""
+    into ``run_dir/plots``; their paths."""
     from bt_robot.plotting import pyplot
 
     plt = pyplot()
 
     out = []
+    plots = run_dir / "plots"
+    plots.mkdir(exist_ok=True)
     robot = [r for r in records if not r.get("prior")]
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     s = [r["session"] for r in robot]
