@@ -65,8 +65,27 @@ class Metrics(RankSummary):
 
 
 def fair_ranks(scores: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-    """Ranks (1 = best) of ``target`` per row of ``scores``; ties count half."""
+    """Ranks (1 = best) of ``target`` per row of ``scores``; ties count half: ``1 + greater +
+    (equal - 1) / 2`` with ``greater`` / ``equal`` the row's scores above / equal to the target's.
+
+    Computed as ``(sum_k sign(score_k - s) + N + 1) / 2`` (N scores a row, s the target's): each
+    score adds 2 to ``sum_k (sign + 1)`` when above s, 1 when equal (the target too) and 0 when
+    below, so that sum is ``2 greater + equal`` and the rank the same number.  Three kernels
+    and a check rather than two comparisons and two counts of booleans (3x faster on a 384 x 209 table).
+    It is the same float64: the sign of a difference of two floats is the sign of their order
+    (a difference is 0 only between equal floats, with subnormals; ``-inf`` below everything),
+    each sum is a sum of small integers (exact in float32 up to 2^24 scores a row, in any
+    order) and the rest is exact in float64.  A difference without a sign (a NaN score, or
+    ``inf - inf``: the differences' sum is NaN; torch's sign of NaN is 0, a tie) falls back on
+    the comparisons, which count a NaN as neither above nor equal.  Float32 and float64 only
+    (a bfloat16 sum of the signs would round).  Assumes subnormals are kept (torch's default:
+    ``torch.set_flush_denormal(True)`` would make a difference of two close tiny floats 0)."""
     s = scores.gather(1, target.view(-1, 1))
+    n = scores.shape[1]
+    if n < 1 << 24 and scores.dtype in (torch.float32, torch.float64):
+        diff = torch.sub(scores, s)
+        if not bool(diff.sum().isnan()):  # no NaN among the differences (a NaN's sign would be 0: a tie)
+            return (diff.sign_().sum(1).to(torch.float64) + (n + 1)) / 2.0
     greater = (scores > s).sum(1).to(torch.float64)
     equal = (scores == s).sum(1).to(torch.float64) - 1.0
     return 1.0 + greater + equal / 2.0
@@ -175,51 +194,63 @@ class ValidRanker:
     of id triples, ranked again after every epoch of a training: what :func:`evaluate` with
     ``per_relation=False`` computes, bit for bit, with the per-call work done once.
 
-    A training ranks the same triples against the same filter every epoch, so the query tensors
-    and each side's known answers (found by :meth:`FilterIndex.known`, minus the query's own
-    target: what :func:`rank_triples` sets to -inf and then restores) are made on the first call,
-    as flat indices into the scores, and an epoch runs the model's scores (``score_tails`` /
-    ``score_heads``, in :func:`rank_triples`' batches: the same products on the same rows), one
-    ``index_fill_`` per side and :func:`fair_ranks`.  Valid while the filter does not
-    change (a new plan is made when the model's entity count does; a training grows neither)."""
+    A training ranks the same triples against the same filter every epoch, so per batch of
+    :func:`rank_triples` the query tensors, the targets and each side's known answers (found by
+    :meth:`FilterIndex.known`, minus the query's own target: what :func:`rank_triples` sets to
+    -inf and then restores) as flat indices into one score table kept for every epoch (the
+    batch's head rows, then its tail rows) are made on the first call.  An epoch writes the
+    model's scores of a batch into that table (:meth:`~bt_robot.kge.models.base.Model.rank_queries`
+    times the entity table: the same products of the same rows as :func:`rank_triples`, so the
+    same floats as ``score_heads`` / ``score_tails``), then runs one ``index_fill_`` and one
+    :func:`fair_ranks` over both sides (each row is ranked alone: the same ranks).  Valid while
+    the filter does not change (a new plan is made when the model's entity count does; a
+    training grows neither)."""
 
     def __init__(self, triples: np.ndarray, filt: FilterIndex | None, batch_size: int = RANK_BATCH) -> None:
         self.triples = triples.reshape(-1, 3)
         self.filt = filt
         self.batch_size = batch_size
-        self._plan: list[tuple[Side, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None, int]] = []
+        # per batch: its first triple, its size, (anchor, r) of the head side then the tail side,
+        # the targets of its 2 x size rows and the flat positions to fill in the table
+        self._plan: list[tuple[int, int, tuple[tuple[torch.Tensor, torch.Tensor], ...], torch.Tensor,
+                               torch.Tensor | None]] = []
+        self._scores = torch.zeros(0, 0)
         self._n_entities = -1
 
-    def _make(self, n_entities: int) -> None:
-        """Per batch and side (head first, as :func:`evaluate` concatenates the ranks): anchor, relation,
-        target and the flat positions of the known answers other than the target."""
+    def _make(self, n_entities: int, dtype: torch.dtype) -> None:
+        """The plan of every batch (see the class docstring) and the score table."""
         self._plan, self._n_entities = [], n_entities
         trip = torch.as_tensor(self.triples, dtype=torch.long)
         for lo in range(0, trip.shape[0], self.batch_size):
             b = trip[lo:lo + self.batch_size]
             h, r, t = b[:, 0], b[:, 1], b[:, 2]
-            for side in (Side.HEAD, Side.TAIL):
-                anchor, target = side.pick(h, t), side.pick(t, h)
-                flat = None
+            flats = []
+            for at, side in ((0, Side.HEAD), (b.shape[0], Side.TAIL)):
                 if self.filt is not None:
                     rows, cols = self.filt.known_of(side, h.numpy(), r.numpy(), t.numpy())
-                    other = cols != target.numpy()[rows]
-                    flat = torch.from_numpy(rows[other] * n_entities + cols[other])
-                self._plan.append((side, anchor, r, target.view(-1, 1), flat, lo))
+                    other = cols != side.pick(t, h).numpy()[rows]
+                    flats.append((rows[other] + at) * n_entities + cols[other])
+            flat = np.concatenate(flats) if flats else np.zeros(0, dtype=np.int64)
+            self._plan.append((lo, b.shape[0], ((t, r), (h, r)), torch.cat([h, t]).view(-1, 1),
+                               torch.from_numpy(flat) if flat.shape[0] else None))
+        self._scores = torch.empty(2 * min(self.batch_size, trip.shape[0]), n_entities, dtype=dtype)
 
     @torch.no_grad()
     def totals(self, model: Model) -> tuple[float, float]:
         """(filtered MRR, Hits@10) over both sides, as :func:`evaluate`'s ``mrr`` and ``hits10``."""
         n = self.triples.shape[0]
-        if self._n_entities != model.n_entities:
-            self._make(model.n_entities)
+        if self._n_entities != model.n_entities or self._scores.dtype != model.ent.dtype:
+            self._make(model.n_entities, model.ent.dtype)
         both = np.empty(2 * n)  # head ranks, then tail ranks
-        for side, anchor, r, target, flat, lo in self._plan:
-            sc = side.pick(model.score_tails, model.score_heads)(anchor, r).contiguous()  # a fresh product
-            if flat is not None and flat.shape[0]:
-                sc.view(-1).index_fill_(0, flat, float("-inf"))
-            at = lo if side is Side.HEAD else n + lo
-            both[at:at + anchor.shape[0]] = fair_ranks(sc, target).numpy()
+        ent_t = model.ent.t()
+        for lo, m, ((t, r), (h, _)), target, flat in self._plan:
+            scores = self._scores[:2 * m]
+            torch.mm(model.rank_queries(t, r, True), ent_t, out=scores[:m])
+            torch.mm(model.rank_queries(h, r, False), ent_t, out=scores[m:])
+            if flat is not None:
+                scores.view(-1).index_fill_(0, flat, float("-inf"))
+            ranks = fair_ranks(scores, target).numpy()
+            both[lo:lo + m], both[n + lo:n + lo + m] = ranks[:m], ranks[m:]
         summary = RankSummary.of(both)
         return summary.mrr, summary.hits10
 

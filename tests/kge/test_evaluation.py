@@ -16,6 +16,34 @@ def test_fair_ranks_ties_count_half() -> None:
     assert ranks.tolist() == [2.5, 2.5, 2.0]
 
 
+def _ranks_by_comparisons(scores: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """The fair ranks as two comparisons and two counts (the form fair_ranks' signs replaced)."""
+    s = scores.gather(1, target.view(-1, 1))
+    return 1.0 + (scores > s).sum(1).to(torch.float64) + ((scores == s).sum(1).to(torch.float64) - 1.0) / 2.0
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64, torch.bfloat16])
+def test_fair_ranks_from_signs_equal_the_comparisons_bit_for_bit(dtype: torch.dtype) -> None:
+    """fair_ranks' sum of signs gives the ranks of the comparisons exactly: ties (many, coarse
+    scores), -inf (filtered), +inf, subnormal gaps, a NaN (the fallback), rows of one score."""
+    g = torch.Generator().manual_seed(3)
+    for rows, n in ((384, 209), (7, 1), (5, 3000), (64, 2)):
+        scores = (torch.randn(rows, n, generator=g) * 4).round().to(dtype)  # many ties
+        target = torch.randint(0, n, (rows,), generator=g)
+        if n > 2:
+            scores[0, 1] = float("-inf")
+            scores[1, :] = 0.0
+            scores[2, 2] = float("inf")
+            tiny = torch.finfo(dtype).tiny
+            scores[3, :3] = torch.tensor([tiny / 4, tiny / 2, tiny / 4], dtype=dtype)  # subnormals
+            target[3] = 0
+        want = _ranks_by_comparisons(scores, target)
+        got = fair_ranks(scores, target)
+        assert got.dtype == torch.float64 and torch.equal(got, want)
+        scores[-1, 0] = float("nan")  # a NaN anywhere: the comparisons (NaN is neither above nor equal)
+        assert torch.equal(fair_ranks(scores, target), _ranks_by_comparisons(scores, target))
+
+
 def _model() -> Analogy:
     # dim 1: one real float, so score(h, r, t) = e_h * r * e_t
     m = Analogy(5, 1, 1, reciprocal=False)

@@ -78,6 +78,25 @@ def test_scores_of_both_sides_agree_with_the_triple_score(name: str) -> None:
                                                        rel=1e-5)
 
 
+@pytest.mark.parametrize("name", COVERED)
+@pytest.mark.parametrize("reciprocal", [True, False])
+def test_rank_queries_give_the_scores_of_both_sides_bit_for_bit(name: str, reciprocal: bool) -> None:
+    """rank_queries @ ent.T (what ValidRanker writes into its table) is score_tails / score_heads
+    exactly, at THOR_U's size and at odd sizes, on tables of widely spread magnitudes."""
+    g = torch.Generator().manual_seed(2)
+    for dim in ((8, 20) if name == "rescal" else (200, 7, 2, 1)):
+        m = model_class(name)(60, 5, dim, reciprocal=reciprocal, generator=g)
+        with torch.no_grad():
+            m.ent.mul_(torch.exp(2 * torch.randn(m.ent.shape, generator=g)))
+            m.rel.mul_(3.0)
+        for b in (1, 5, 192):
+            a, r = torch.randint(0, 60, (b,), generator=g), torch.randint(0, 5, (b,), generator=g)
+            with torch.no_grad():
+                for heads in (False, True):
+                    want = (m.score_heads if heads else m.score_tails)(a, r)
+                    assert torch.equal(m.rank_queries(a, r, heads) @ m.ent.T, want), (dim, b, heads)
+
+
 def test_each_score_is_its_papers() -> None:
     g = torch.Generator().manual_seed(2)
     h, r, t = (torch.randn(3, 8, generator=g) for _ in range(3))

@@ -161,6 +161,19 @@ class Model(nn.Module):
             return self.tail_query(rows, self.rel_inv.index_select(0, r)) @ e.T
         return self.head_query(rows, self.rel.index_select(0, r)) @ e.T
 
+    def rank_queries(self, anchor: torch.Tensor, r: torch.Tensor, heads: bool) -> torch.Tensor:
+        """Without autograd, the queries ``q`` whose product ``q @ ent.T`` is :meth:`score_heads`
+        (``heads``) or :meth:`score_tails` of ``(anchor, r)``, bit for bit: what ranking writes
+        into a buffer of its own (:class:`bt_robot.kge.evaluation.ValidRanker`).  A model
+        whose scores are not such a product of its own queries writes its own form."""
+        with torch.no_grad():
+            rows = self.ent.index_select(0, anchor)
+            if not heads:
+                return self.tail_query(rows, self.rel.index_select(0, r))
+            if self.reciprocal:
+                return self.tail_query(rows, self.rel_inv.index_select(0, r))
+            return self.head_query(rows, self.rel.index_select(0, r))
+
     def all_relations(self) -> torch.Tensor:
         """Forward rows then inverse rows: query index ``r + n_relations`` is ``r^-1``."""
         return torch.cat([self.rel, self.rel_inv], 0) if self.reciprocal else self.rel

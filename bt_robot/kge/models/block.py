@@ -76,6 +76,29 @@ class BlockBilinear(Model):
             torch.mul(ha, rb, out=qb).addcmul_(hb, ra)
         return q
 
+    def rank_queries(self, anchor: torch.Tensor, r: torch.Tensor, heads: bool) -> torch.Tensor:
+        """See :meth:`Model.rank_queries`: :meth:`tail_query`'s floats (reciprocal, or the tail
+        side) from 4-7 products and sums of the parts rather than its gathers of whole rows:
+        ``h_re * r_re`` (``+ h_re * (r_re * 0)`` there: an exact zero), ``ha * ra - hb * rb``
+        (``ha * ra + hb * (rb * -1)`` there: the same, as negation is exact) and ``hb * ra + ha *
+        rb`` (addition commutes), each product and sum rounded once as there (no fused
+        multiply-add, which rounds once for both and gives other floats)."""
+        if heads and not self.reciprocal:
+            return super().rank_queries(anchor, r, heads)
+        with torch.no_grad():
+            h = self.ent.index_select(0, anchor)
+            rows = (self.rel_inv if heads else self.rel).index_select(0, r)
+            hr, ha, hb = self._parts(h)
+            rr, ra, rb = self._parts(rows)
+            q = torch.empty_like(h)
+            qr, qa, qb = self._parts(q)
+            if self.n_real:
+                torch.mul(hr, rr, out=qr)
+            if self.n_c:
+                torch.mul(ha, ra, out=qa).sub_(hb * rb)
+                torch.mul(hb, ra, out=qb).add_(ha * rb)
+            return q
+
     def fast_queries(self, ent: torch.Tensor, rel: torch.Tensor, rel_inv: torch.Tensor, e: torch.Tensor,
                      rq: torch.Tensor, tail: torch.Tensor | None, w: float,
                      work: Work | None = None) -> tuple[torch.Tensor, torch.Tensor | None, Any]:

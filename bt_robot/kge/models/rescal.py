@@ -91,6 +91,15 @@ class Rescal(Model):
             q = self._grouped(rows, r, self.rel_inv, False) if self.reciprocal else self._grouped(rows, r, self.rel, True)
             return q @ e.T
 
+    def rank_queries(self, anchor: torch.Tensor, r: torch.Tensor, heads: bool) -> torch.Tensor:
+        """See :meth:`Model.rank_queries`: the queries of :meth:`score_tails` / :meth:`score_heads`
+        without autograd (one product per relation)."""
+        with torch.no_grad():
+            rows = self.ent.index_select(0, anchor)
+            if not heads:
+                return self._grouped(rows, r, self.rel, False)
+            return self._grouped(rows, r, self.rel_inv, False) if self.reciprocal else self._grouped(rows, r, self.rel, True)
+
     def penalty_rows(self, ee: torch.Tensor, rr: torch.Tensor, tail: torch.Tensor | None) -> list[torch.Tensor]:
         """Entity rows together, relation matrices apart (their rows are wider)."""
         return [torch.cat([ee] + ([tail] if tail is not None else []), 0), rr]
