@@ -189,6 +189,14 @@ def rank_triples(model: Model | Scorer, triples: np.ndarray, filt: FilterIndex |
     return out_h, out_t
 
 
+UNIQUE_MIN_ROWS = 4
+""":class:`ValidRanker` scores a side's distinct queries once when there are at least this many:
+MKL's rows of a product ``A @ B`` do not depend on how many rows ``A`` has from 4 rows up (its
+1-3 row products take another path and round otherwise), measured on this project's CPU and
+torch 2.13's MKL 2024.2 for B of 50-1,000 columns and 64-400 inner floats, A of 1-512 rows at
+any offset; ``tests/kge/test_evaluation.py`` checks the totals against :func:`evaluate`."""
+
+
 class ValidRanker:
     """The totals early stopping reads (filtered MRR and Hits@10 over both sides) of one fixed set
     of id triples, ranked again after every epoch of a training: what :func:`evaluate` with
@@ -202,25 +210,39 @@ class ValidRanker:
     model's scores of a batch into that table (:meth:`~bt_robot.kge.models.base.Model.rank_queries`
     times the entity table: the same products of the same rows as :func:`rank_triples`, so the
     same floats as ``score_heads`` / ``score_tails``), then runs one ``index_fill_`` and one
-    :func:`fair_ranks` over both sides (each row is ranked alone: the same ranks).  Valid while
-    the filter does not change (a new plan is made when the model's entity count does; a
-    training grows neither)."""
+    :func:`fair_ranks` over both sides (each row is ranked alone: the same ranks).  A side whose
+    batch asks some query twice (THOR_U's valid split: 149 distinct (h, r) and 102 distinct
+    (r, t) among 192 triples) has its distinct queries scored once and their rows copied to
+    each triple (:data:`UNIQUE_MIN_ROWS`).  Valid while the filter does not change (a new plan
+    is made when the model's entity count does; a training grows neither)."""
 
     def __init__(self, triples: np.ndarray, filt: FilterIndex | None, batch_size: int = RANK_BATCH) -> None:
         self.triples = triples.reshape(-1, 3)
         self.filt = filt
         self.batch_size = batch_size
-        # per batch: its first triple, its size, (anchor, r) of the head side then the tail side,
-        # the targets of its 2 x size rows and the flat positions to fill in the table
-        self._plan: list[tuple[int, int, tuple[tuple[torch.Tensor, torch.Tensor], ...], torch.Tensor,
-                               torch.Tensor | None]] = []
+        # per batch: its first triple, its size, per side (heads first) its queries (anchor, r,
+        # and None or each triple's row among the distinct ones), the targets of its 2 x size
+        # rows and the flat positions to fill in the table
+        self._plan: list[tuple[int, int, tuple[tuple[torch.Tensor, torch.Tensor, torch.Tensor | None], ...],
+                               torch.Tensor, torch.Tensor | None]] = []
         self._scores = torch.zeros(0, 0)
+        self._distinct = torch.zeros(0, 0)  # the distinct queries' scores of one side
         self._n_entities = -1
 
+    @staticmethod
+    def _queries(anchor: torch.Tensor, r: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+        """(anchor, r, None), or the distinct (anchor, r) pairs and each triple's row among them."""
+        pairs, inverse = np.unique(np.stack([anchor.numpy(), r.numpy()], 1), axis=0, return_inverse=True)
+        if pairs.shape[0] == anchor.shape[0] or pairs.shape[0] < UNIQUE_MIN_ROWS:
+            return anchor, r, None
+        return (torch.from_numpy(np.ascontiguousarray(pairs[:, 0])), torch.from_numpy(np.ascontiguousarray(pairs[:, 1])),
+                torch.from_numpy(inverse.reshape(-1)))
+
     def _make(self, n_entities: int, dtype: torch.dtype) -> None:
-        """The plan of every batch (see the class docstring) and the score table."""
+        """The plan of every batch (see the class docstring) and the score tables."""
         self._plan, self._n_entities = [], n_entities
         trip = torch.as_tensor(self.triples, dtype=torch.long)
+        most = 0
         for lo in range(0, trip.shape[0], self.batch_size):
             b = trip[lo:lo + self.batch_size]
             h, r, t = b[:, 0], b[:, 1], b[:, 2]
@@ -231,9 +253,12 @@ class ValidRanker:
                     other = cols != side.pick(t, h).numpy()[rows]
                     flats.append((rows[other] + at) * n_entities + cols[other])
             flat = np.concatenate(flats) if flats else np.zeros(0, dtype=np.int64)
-            self._plan.append((lo, b.shape[0], ((t, r), (h, r)), torch.cat([h, t]).view(-1, 1),
+            sides = (self._queries(t, r), self._queries(h, r))
+            most = max([most] + [q[0].shape[0] for q in sides if q[2] is not None])
+            self._plan.append((lo, b.shape[0], sides, torch.cat([h, t]).view(-1, 1),
                                torch.from_numpy(flat) if flat.shape[0] else None))
         self._scores = torch.empty(2 * min(self.batch_size, trip.shape[0]), n_entities, dtype=dtype)
+        self._distinct = torch.empty(most, n_entities, dtype=dtype)
 
     @torch.no_grad()
     def totals(self, model: Model) -> tuple[float, float]:
@@ -243,10 +268,15 @@ class ValidRanker:
             self._make(model.n_entities, model.ent.dtype)
         both = np.empty(2 * n)  # head ranks, then tail ranks
         ent_t = model.ent.t()
-        for lo, m, ((t, r), (h, _)), target, flat in self._plan:
+        for lo, m, sides, target, flat in self._plan:
             scores = self._scores[:2 * m]
-            torch.mm(model.rank_queries(t, r, True), ent_t, out=scores[:m])
-            torch.mm(model.rank_queries(h, r, False), ent_t, out=scores[m:])
+            for heads, (anchor, r, inverse), rows in zip((True, False), sides, (scores[:m], scores[m:])):
+                q = model.rank_queries(anchor, r, heads)
+                if inverse is None:
+                    torch.mm(q, ent_t, out=rows)
+                else:
+                    distinct = torch.mm(q, ent_t, out=self._distinct[:anchor.shape[0]])
+                    torch.index_select(distinct, 0, inverse, out=rows)
             if flat is not None:
                 scores.view(-1).index_fill_(0, flat, float("-inf"))
             ranks = fair_ranks(scores, target).numpy()

@@ -147,6 +147,31 @@ def test_valid_ranker_gives_evaluate_totals_bit_for_bit(name: str, reciprocal: b
     assert 0 < want.mrr < 1
 
 
+@pytest.mark.parametrize("name", ["analogy", "complex"])
+def test_valid_ranker_at_thor_u_size_with_repeated_queries(name: str) -> None:
+    """At THOR_U's size (209 entities, 200 floats, 192 triples whose (h, r) and (r, t) queries
+    repeat: each side's distinct queries are scored once) the totals are evaluate()'s exactly."""
+    from bt_robot.kge.evaluation import ValidRanker
+    from bt_robot.kge.models import model_class
+
+    g = torch.Generator().manual_seed(8)
+    rng = np.random.default_rng(8)
+    m = model_class(name)(209, 15, 200, True, 0.3, g)
+    known = np.stack([rng.integers(0, 209, 1600), rng.integers(0, 15, 1600), rng.integers(0, 209, 1600)], 1)
+    hr = known[rng.integers(0, 1600, 192)]  # queries drawn from few pairs: repeats on both sides
+    valid = np.stack([hr[:, 0] % 40, hr[:, 1] % 4, hr[:, 2]], 1)
+    valid[::3, 2] = valid[::3, 2] % 30
+    filt = FilterIndex(np.concatenate([known, valid]))
+    ranker = ValidRanker(valid, filt)
+    for _ in range(3):
+        want = evaluate(m, valid, filt, [str(i) for i in range(15)], per_relation=False)
+        assert ranker.totals(m) == (want.mrr, want.hits10)
+        with torch.no_grad():
+            m.ent.add_(0.05 * torch.randn(m.ent.shape, generator=g))
+    plan = ranker._plan[0][2]
+    assert all(side[2] is not None and side[0].shape[0] < 192 for side in plan)  # both sides deduplicated
+
+
 def test_valid_ranker_follows_a_grown_entity_table() -> None:
     """A model with more entities than the ranker's plan was made for gets a new plan (its flat
     filter positions depend on the row width): the totals stay evaluate()'s."""
