@@ -228,6 +228,7 @@ class _Plan:
             self.sq_parts, self.coef_parts = m._parts(self.sq), m._parts(self.rows)
             self.t_r = torch.empty(nx, a, dtype=dtype)
             self.m2 = torch.empty(nx, c, dtype=dtype)
+            self.sm = torch.empty(nx, c, dtype=dtype)  # sqrt(m2): contiguous (see n3)
             self.t_c = torch.empty(nx, c, dtype=dtype)
             stacked = self.rows.view(3, B, D)[0::2] if tail else self.rows.view(2, B, D)
         else:
@@ -250,9 +251,12 @@ class _Plan:
             value = torch.mul(s_r, c_r, out=self.t_r).sum()
         if self.c:
             torch.add(s_a, s_b, out=self.m2).add_(1e-12)
-            torch.sqrt(self.m2, out=c_a)
-            c_b.copy_(c_a)
-            cube = torch.mul(self.m2, c_a, out=self.t_c).sum()
+            # into a contiguous buffer, then copied to both halves of coef: torch's sqrt writing
+            # a column slice ran 1.6x slower (THOR_U, ComplEx at batch 128: 19 against 12 us)
+            sm = torch.sqrt(self.m2, out=self.sm)
+            c_a.copy_(sm)
+            c_b.copy_(sm)
+            cube = torch.mul(self.m2, sm, out=self.t_c).sum()
             value = cube if value is None else value + cube
         assert value is not None  # dim >= 1
         return value
