@@ -104,3 +104,22 @@ def test_without_private_kernels_training_falls_back_to_torch_optim_and_says_so_
     assert steps_none > 0 and said_none == 1 and "torch.optim" in caplog.records[-1].getMessage()
     assert kind_none is optimisers.TorchFallback
     assert torch.equal(ent_k, ent_none)
+
+
+@pytest.mark.parametrize("name", ["analogy", "complex", "distmult"])
+def test_the_n3_plan_is_n3_parts_bit_for_bit(name: str) -> None:
+    """The fast path's N3 written into its plan's buffers (sqrt into its own buffer, copied to
+    both halves of coef) gives n3_parts' value and coef exactly, with and without tails."""
+    from bt_robot.kge.models import model_class
+
+    g = torch.Generator().manual_seed(4)
+    for dim, B in ((200, 64), (200, 128), (7, 5)):
+        m = model_class(name)(209, 15, dim, generator=g)
+        e, rq = torch.randint(0, 209, (B,), generator=g), torch.randint(0, 30, (B,), generator=g)
+        for tail in (None, torch.randint(0, 209, (B,), generator=g)):
+            with torch.no_grad():
+                _, value, part = m.fast_queries(m.ent, m.rel, m.rel_inv, e, rq, tail, 0.05, {})
+                plan = part[3]
+                want, coef = m.n3_parts(plan.x.clone())
+                assert value is not None and torch.equal(value, want)
+                assert torch.equal(plan.rows, coef)
