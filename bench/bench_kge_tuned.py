@@ -14,7 +14,9 @@ PyKEEN has no ANALOGY: our ANALOGY is set against PyKEEN's ComplEx (its study is
 Printed per model: the chosen setting, its valid MRR, test MRR and Hits@10, seconds to early
 stop (the chosen trial's training: its run in the study and ``--stop-repeats`` more runs of its
 setting after the studies, ours and PyKEEN's in turn, the fastest kept; each run gives the same
-model, the same epochs), and seconds per epoch at the same work: ``--epoch-runs``
+model, the same epochs) and the same fits' CPU seconds (the process's ``time.process_time``, every
+thread's: on a shared machine the other jobs add to wall time by taking the core, not to this; they
+still slow the core's work by sharing it and its caches), and seconds per epoch at the same work: ``--epoch-runs``
 epochs of each side at batch 128 without evaluation, one training call from a fresh model (its
 set-up counted in), after a 1-epoch warm-up call; the call is repeated ``--epoch-repeats``
 times, ours and PyKEEN's in turn, and each side's fastest call is kept (as ``timeit`` does: on a
@@ -103,11 +105,11 @@ class Ours:
         """Train to early stop on valid; valid MRR, epochs, seconds, the learner."""
         learner = ContinualLearner(self.config(params))
         learner.add_entities(self.names)
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         res = learner.learn_session(self.splits["train"], self.splits["valid"], self.filt)
-        to_stop = time.perf_counter() - t0
+        to_stop, cpu = time.perf_counter() - t0, time.process_time() - c0
         m = learner.evaluate(self.splits["valid"], self.filt)
-        return {"valid_mrr": m.mrr, "epochs": res.epochs_run, "to_stop": to_stop, "model": learner}
+        return {"valid_mrr": m.mrr, "epochs": res.epochs_run, "to_stop": to_stop, "cpu_to_stop": cpu, "model": learner}
 
     def test(self, best: dict[str, Any]) -> tuple[float, float]:
         """Test MRR and Hits@10 of the chosen trial's model (the one read of test)."""
@@ -168,15 +170,15 @@ class PyKEEN:
         stopper = EarlyStopper(model=model, evaluator=evaluator, training_triples_factory=self.tr,
                                evaluation_triples_factory=self.va, frequency=1, patience=5, relative_delta=0.0,
                                metric="inverse_harmonic_mean_rank", evaluation_batch_size=256)
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         losses = loop.train(triples_factory=self.tr, num_epochs=200, batch_size=params["batch_size"],
                             label_smoothing=params["label_smoothing"], use_tqdm=False, stopper=stopper)
-        to_stop = time.perf_counter() - t0
+        to_stop, cpu = time.perf_counter() - t0, time.process_time() - c0
         res = evaluator.evaluate(model, self.va.mapped_triples,
                                  additional_filter_triples=[self.tr.mapped_triples, self.te.mapped_triples],
                                  batch_size=256, use_tqdm=False)
         return {"valid_mrr": float(res.get_metric("both.realistic.inverse_harmonic_mean_rank")),
-                "epochs": len(losses or []), "to_stop": to_stop, "model": model}
+                "epochs": len(losses or []), "to_stop": to_stop, "cpu_to_stop": cpu, "model": model}
 
     def test(self, best: dict[str, Any]) -> tuple[float, float]:
         """Test MRR and Hits@10 of the chosen trial's model."""
@@ -215,16 +217,21 @@ def epoch_pair(ours: Callable[[], float], theirs: Callable[[], float], repeats: 
 
 
 def stop_pair(ours: Callable[[], dict[str, Any]], theirs: Callable[[], dict[str, Any]], repeats: int,
-              first: tuple[dict[str, Any], dict[str, Any]]) -> tuple[list[float], list[float]]:
+              first: tuple[dict[str, Any], dict[str, Any]], key: str = "to_stop") -> tuple[list[float], list[float]]:
     """Each side's seconds to early stop: the study's run (``first``) and ``repeats`` more fits of
-    its chosen setting, the sides in turn; every fit must stop after the study's epochs."""
-    a, b = [first[0]["to_stop"]], [first[1]["to_stop"]]
+    its chosen setting, the sides in turn; every fit must stop after the study's epochs.  Also
+    each fit's CPU seconds (the process's, ``time.process_time``: what a shared machine's other
+    jobs do not add to, as they do to wall time by taking the core) in ``first[i]["cpu_runs"]``."""
+    a, b = [first[0][key]], [first[1][key]]
+    for side in first:
+        side["cpu_runs"] = [side["cpu_to_stop"]]
     for _ in range(repeats):
         for fit, out, ref in ((ours, a, first[0]), (theirs, b, first[1])):
             r = fit()
             if r["epochs"] != ref["epochs"]:
                 raise SystemExit(f"a repeated fit stopped after {r['epochs']} epochs, the study's after {ref['epochs']}")
-            out.append(r["to_stop"])
+            out.append(r[key])
+            ref["cpu_runs"].append(r["cpu_to_stop"])
     return a, b
 
 
@@ -278,7 +285,8 @@ def main() -> int:
                                "sampler_seed": args.sampler_seed, "space": {k: list(v[1]) for k, v in SPACE.items()},
                                "rows": {}}
     pk_done: dict[str, dict[str, Any]] = {}
-    lines = []
+    lines: list[str] = []
+    cpu_lines: list[str] = []
     for name in models:
         ours = Ours(name, args.threads, args.seed, args.matmul_precision)
         o = study(ours.fit, args.trials, args.sampler_seed, f"ours {name}")
@@ -305,9 +313,15 @@ def main() -> int:
                      f"{p_epoch / o_epoch:.1f}x |")
         print(f"  {name}: seconds to early stop, the study's run then the repeats: ours "
               f"{[round(x, 3) for x in o_stops]}, PyKEEN {[round(x, 3) for x in p_stops]}", flush=True)
+        o_cpu, p_cpu = o["best"]["cpu_runs"], p["best"]["cpu_runs"]
+        print(f"  {name}: CPU seconds to early stop (the process's), the same fits: ours "
+              f"{[round(x, 3) for x in o_cpu]}, PyKEEN {[round(x, 3) for x in p_cpu]}; fastest against fastest "
+              f"{min(p_cpu) / min(o_cpu):.1f}x", flush=True)
+        cpu_lines.append(f"| {name} | {min(o_cpu):.3f} | {min(p_cpu):.3f} | {min(p_cpu) / min(o_cpu):.1f}x |")
         results["rows"][name] = {
             side: {"trials": st["trials"], "chosen": st["best"]["params"], "valid_mrr": st["best"]["valid_mrr"],
                    "test_mrr": te[0], "test_hits10": te[1], "to_stop_s": min(stops), "to_stop_runs_s": stops,
+                   "cpu_to_stop_runs_s": list(st["best"]["cpu_runs"]),
                    "epochs": st["best"]["epochs"], "epoch_s_same_work": ep}
             for side, st, te, ep, stops in (("ours", o, o_test, o_epoch, o_stops),
                                             (f"pykeen_{pk_name}", p, p_test, p_epoch, p_stops))}
@@ -315,6 +329,8 @@ def main() -> int:
           "| ms per epoch, same work (batch 128) |")
     print("|---|---|---|---:|---:|---:|---:|---:|")
     print("\n".join(lines))
+    print("\n| model | ours CPU s to early stop | PyKEEN CPU s to early stop | PyKEEN / ours |\n|---|---:|---:|---:|")
+    print("\n".join(cpu_lines))
     if args.out:
         args.out.write_text(json.dumps(results, indent=1) + "\n")
     return 0
