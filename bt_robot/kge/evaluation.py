@@ -213,7 +213,8 @@ class ValidRanker:
     :func:`fair_ranks` over both sides (each row is ranked alone: the same ranks).  A side whose
     batch asks some query twice (THOR_U's valid split: 149 distinct (h, r) and 102 distinct
     (r, t) among 192 triples) has its distinct queries scored once and their rows copied to
-    each triple (:data:`UNIQUE_MIN_ROWS`).  Valid while the filter does not change (a new plan
+    each triple (:data:`UNIQUE_MIN_ROWS`; models whose queries are made row by row,
+    :attr:`~bt_robot.kge.models.base.Model.rank_rows_alone`).  Valid while the filter does not change (a new plan
     is made when the model's entity count does; a training grows neither)."""
 
     def __init__(self, triples: np.ndarray, filt: FilterIndex | None, batch_size: int = RANK_BATCH) -> None:
@@ -228,19 +229,24 @@ class ValidRanker:
         self._scores = torch.zeros(0, 0)
         self._distinct = torch.zeros(0, 0)  # the distinct queries' scores of one side
         self._n_entities = -1
+        self._dtype: torch.dtype | None = None
 
     @staticmethod
-    def _queries(anchor: torch.Tensor, r: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
-        """(anchor, r, None), or the distinct (anchor, r) pairs and each triple's row among them."""
+    def _queries(anchor: torch.Tensor, r: torch.Tensor,
+                 distinct: bool) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+        """(anchor, r, None), or (``distinct``) the distinct (anchor, r) pairs and each triple's row among them."""
+        if not distinct:
+            return anchor, r, None
         pairs, inverse = np.unique(np.stack([anchor.numpy(), r.numpy()], 1), axis=0, return_inverse=True)
         if pairs.shape[0] == anchor.shape[0] or pairs.shape[0] < UNIQUE_MIN_ROWS:
             return anchor, r, None
         return (torch.from_numpy(np.ascontiguousarray(pairs[:, 0])), torch.from_numpy(np.ascontiguousarray(pairs[:, 1])),
                 torch.from_numpy(inverse.reshape(-1)))
 
-    def _make(self, n_entities: int, dtype: torch.dtype) -> None:
-        """The plan of every batch (see the class docstring) and the score tables."""
-        self._plan, self._n_entities = [], n_entities
+    def _make(self, n_entities: int, dtype: torch.dtype, distinct: bool) -> None:
+        """The plan of every batch (see the class docstring) and the score tables; ``distinct``:
+        a side's distinct queries scored once (the model's queries are made row by row)."""
+        self._plan, self._n_entities, self._dtype = [], n_entities, dtype
         trip = torch.as_tensor(self.triples, dtype=torch.long)
         most = 0
         for lo in range(0, trip.shape[0], self.batch_size):
@@ -253,7 +259,7 @@ class ValidRanker:
                     other = cols != side.pick(t, h).numpy()[rows]
                     flats.append((rows[other] + at) * n_entities + cols[other])
             flat = np.concatenate(flats) if flats else np.zeros(0, dtype=np.int64)
-            sides = (self._queries(t, r), self._queries(h, r))
+            sides = (self._queries(t, r, distinct), self._queries(h, r, distinct))
             most = max([most] + [q[0].shape[0] for q in sides if q[2] is not None])
             self._plan.append((lo, b.shape[0], sides, torch.cat([h, t]).view(-1, 1),
                                torch.from_numpy(flat) if flat.shape[0] else None))
@@ -264,8 +270,8 @@ class ValidRanker:
     def totals(self, model: Model) -> tuple[float, float]:
         """(filtered MRR, Hits@10) over both sides, as :func:`evaluate`'s ``mrr`` and ``hits10``."""
         n = self.triples.shape[0]
-        if self._n_entities != model.n_entities or self._scores.dtype != model.ent.dtype:
-            self._make(model.n_entities, model.ent.dtype)
+        if self._n_entities != model.n_entities or self._dtype != model.ent.dtype:
+            self._make(model.n_entities, model.ent.dtype, model.rank_rows_alone)
         both = np.empty(2 * n)  # head ranks, then tail ranks
         ent_t = model.ent.t()
         for lo, m, sides, target, flat in self._plan:

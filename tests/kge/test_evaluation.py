@@ -147,16 +147,17 @@ def test_valid_ranker_gives_evaluate_totals_bit_for_bit(name: str, reciprocal: b
     assert 0 < want.mrr < 1
 
 
-@pytest.mark.parametrize("name", ["analogy", "complex"])
+@pytest.mark.parametrize("name", ["analogy", "complex", "distmult", "rescal"])
 def test_valid_ranker_at_thor_u_size_with_repeated_queries(name: str) -> None:
     """At THOR_U's size (209 entities, 200 floats, 192 triples whose (h, r) and (r, t) queries
-    repeat: each side's distinct queries are scored once) the totals are evaluate()'s exactly."""
+    repeat: each side's distinct queries are scored once, but RESCAL's, whose grouped products
+    depend on the row count) the totals are evaluate()'s exactly."""
     from bt_robot.kge.evaluation import ValidRanker
     from bt_robot.kge.models import model_class
 
     g = torch.Generator().manual_seed(8)
     rng = np.random.default_rng(8)
-    m = model_class(name)(209, 15, 200, True, 0.3, g)
+    m = model_class(name)(209, 15, 16 if name == "rescal" else 200, True, 0.3, g)
     known = np.stack([rng.integers(0, 209, 1600), rng.integers(0, 15, 1600), rng.integers(0, 209, 1600)], 1)
     hr = known[rng.integers(0, 1600, 192)]  # queries drawn from few pairs: repeats on both sides
     valid = np.stack([hr[:, 0] % 40, hr[:, 1] % 4, hr[:, 2]], 1)
@@ -169,7 +170,10 @@ def test_valid_ranker_at_thor_u_size_with_repeated_queries(name: str) -> None:
         with torch.no_grad():
             m.ent.add_(0.05 * torch.randn(m.ent.shape, generator=g))
     plan = ranker._plan[0][2]
-    assert all(side[2] is not None and side[0].shape[0] < 192 for side in plan)  # both sides deduplicated
+    if m.rank_rows_alone:
+        assert all(side[2] is not None and side[0].shape[0] < 192 for side in plan)  # both sides deduplicated
+    else:
+        assert all(side[2] is None for side in plan)
 
 
 def test_valid_ranker_follows_a_grown_entity_table() -> None:

@@ -57,6 +57,10 @@ class Model(nn.Module):
     name: ClassVar[str] = ""  # the registry's name, ``KGEConfig.model``
     summary: ClassVar[str] = ""  # one line for docs and ``--help``
     has_fast_path: ClassVar[bool] = False
+    # whether each row of rank_queries is computed alone (elementwise over the batch's rows), so
+    # that ranking may score a batch's distinct queries only (evaluation.ValidRanker); RESCAL's
+    # grouped per-relation products depend on how many rows each relation has
+    rank_rows_alone: ClassVar[bool] = True
 
     def __init__(self, n_entities: int, n_relations: int, dim: int, reciprocal: bool = True,
                  init_scale: float = 0.1, generator: torch.Generator | None = None) -> None:

@@ -31,6 +31,7 @@ class Rescal(Model):
     name = "rescal"
     summary = "RESCAL (Nickel et al. 2011): a full dim x dim matrix per relation, h^T W_r t"
     has_fast_path: ClassVar[bool] = True
+    rank_rows_alone: ClassVar[bool] = False  # one product per relation: its floats depend on the relation's row count
 
     @property
     def rel_width(self) -> int:
