@@ -16,6 +16,34 @@ def test_fair_ranks_ties_count_half() -> None:
     assert ranks.tolist() == [2.5, 2.5, 2.0]
 
 
+def _ranks_by_comparisons(scores: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """The fair ranks as two comparisons and two counts (the form fair_ranks' signs replaced)."""
+    s = scores.gather(1, target.view(-1, 1))
+    return 1.0 + (scores > s).sum(1).to(torch.float64) + ((scores == s).sum(1).to(torch.float64) - 1.0) / 2.0
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64, torch.bfloat16])
+def test_fair_ranks_from_signs_equal_the_comparisons_bit_for_bit(dtype: torch.dtype) -> None:
+    """fair_ranks' sum of signs gives the ranks of the comparisons exactly: ties (many, coarse
+    scores), -inf (filtered), +inf, subnormal gaps, a NaN (the fallback), rows of one score."""
+    g = torch.Generator().manual_seed(3)
+    for rows, n in ((384, 209), (7, 1), (5, 3000), (64, 2)):
+        scores = (torch.randn(rows, n, generator=g) * 4).round().to(dtype)  # many ties
+        target = torch.randint(0, n, (rows,), generator=g)
+        if n > 2:
+            scores[0, 1] = float("-inf")
+            scores[1, :] = 0.0
+            scores[2, 2] = float("inf")
+            tiny = torch.finfo(dtype).tiny
+            scores[3, :3] = torch.tensor([tiny / 4, tiny / 2, tiny / 4], dtype=dtype)  # subnormals
+            target[3] = 0
+        want = _ranks_by_comparisons(scores, target)
+        got = fair_ranks(scores, target)
+        assert got.dtype == torch.float64 and torch.equal(got, want)
+        scores[-1, 0] = float("nan")  # a NaN anywhere: the comparisons (NaN is neither above nor equal)
+        assert torch.equal(fair_ranks(scores, target), _ranks_by_comparisons(scores, target))
+
+
 def _model() -> Analogy:
     # dim 1: one real float, so score(h, r, t) = e_h * r * e_t
     m = Analogy(5, 1, 1, reciprocal=False)
@@ -117,6 +145,35 @@ def test_valid_ranker_gives_evaluate_totals_bit_for_bit(name: str, reciprocal: b
                 m.ent.add_(0.05 * torch.randn(m.ent.shape, generator=g))
                 m.ent[7] = m.ent[3]
     assert 0 < want.mrr < 1
+
+
+@pytest.mark.parametrize("name", ["analogy", "complex", "distmult", "rescal"])
+def test_valid_ranker_at_thor_u_size_with_repeated_queries(name: str) -> None:
+    """At THOR_U's size (209 entities, 200 floats, 192 triples whose (h, r) and (r, t) queries
+    repeat: each side's distinct queries are scored once, but RESCAL's, whose grouped products
+    depend on the row count) the totals are evaluate()'s exactly."""
+    from bt_robot.kge.evaluation import ValidRanker
+    from bt_robot.kge.models import model_class
+
+    g = torch.Generator().manual_seed(8)
+    rng = np.random.default_rng(8)
+    m = model_class(name)(209, 15, 16 if name == "rescal" else 200, True, 0.3, g)
+    known = np.stack([rng.integers(0, 209, 1600), rng.integers(0, 15, 1600), rng.integers(0, 209, 1600)], 1)
+    hr = known[rng.integers(0, 1600, 192)]  # queries drawn from few pairs: repeats on both sides
+    valid = np.stack([hr[:, 0] % 40, hr[:, 1] % 4, hr[:, 2]], 1)
+    valid[::3, 2] = valid[::3, 2] % 30
+    filt = FilterIndex(np.concatenate([known, valid]))
+    ranker = ValidRanker(valid, filt)
+    for _ in range(3):
+        want = evaluate(m, valid, filt, [str(i) for i in range(15)], per_relation=False)
+        assert ranker.totals(m) == (want.mrr, want.hits10)
+        with torch.no_grad():
+            m.ent.add_(0.05 * torch.randn(m.ent.shape, generator=g))
+    plan = ranker._plan[0][2]
+    if m.rank_rows_alone:
+        assert all(side[2] is not None and side[0].shape[0] < 192 for side in plan)  # both sides deduplicated
+    else:
+        assert all(side[2] is None for side in plan)
 
 
 def test_valid_ranker_follows_a_grown_entity_table() -> None:

@@ -57,6 +57,10 @@ class Model(nn.Module):
     name: ClassVar[str] = ""  # the registry's name, ``KGEConfig.model``
     summary: ClassVar[str] = ""  # one line for docs and ``--help``
     has_fast_path: ClassVar[bool] = False
+    # whether each row of rank_queries is computed alone (elementwise over the batch's rows), so
+    # that ranking may score a batch's distinct queries only (evaluation.ValidRanker); RESCAL's
+    # grouped per-relation products depend on how many rows each relation has
+    rank_rows_alone: ClassVar[bool] = True
 
     def __init__(self, n_entities: int, n_relations: int, dim: int, reciprocal: bool = True,
                  init_scale: float = 0.1, generator: torch.Generator | None = None) -> None:
@@ -160,6 +164,19 @@ class Model(nn.Module):
         if self.reciprocal:
             return self.tail_query(rows, self.rel_inv.index_select(0, r)) @ e.T
         return self.head_query(rows, self.rel.index_select(0, r)) @ e.T
+
+    def rank_queries(self, anchor: torch.Tensor, r: torch.Tensor, heads: bool) -> torch.Tensor:
+        """Without autograd, the queries ``q`` whose product ``q @ ent.T`` is :meth:`score_heads`
+        (``heads``) or :meth:`score_tails` of ``(anchor, r)``, bit for bit: what ranking writes
+        into a buffer of its own (:class:`bt_robot.kge.evaluation.ValidRanker`).  A model
+        whose scores are not such a product of its own queries writes its own form."""
+        with torch.no_grad():
+            rows = self.ent.index_select(0, anchor)
+            if not heads:
+                return self.tail_query(rows, self.rel.index_select(0, r))
+            if self.reciprocal:
+                return self.tail_query(rows, self.rel_inv.index_select(0, r))
+            return self.head_query(rows, self.rel.index_select(0, r))
 
     def all_relations(self) -> torch.Tensor:
         """Forward rows then inverse rows: query index ``r + n_relations`` is ``r^-1``."""
