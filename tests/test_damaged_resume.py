@@ -23,7 +23,7 @@ def _cli(*args, timeout=600):
 def made(tmp_path_factory):
     """A short run on the small scene: the prior trained (session 0), some answers, then stopped."""
     run_dir = tmp_path_factory.mktemp("damaged") / "R"
-    out = _cli("run", "--no-render", "--scene", "small", "--sessions", "1", "--seed", "3", "--max-ticks", "400",
+    out = _cli("run", "--no-render", "--scene", "small", "--sessions", "1", "--seed", "3", "--max-ticks", "250",
                "--run-dir", str(run_dir))
     assert out.returncode in (0, 3), out.stderr[-2000:]
     return run_dir
