@@ -21,8 +21,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import shutil
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -112,10 +110,12 @@ def _file_digest(path: Path) -> str:
 
 def _whole(entry: Path, digest: str) -> bool:
     """Whether ``entry`` is the whole entry of ``digest`` (its record names it, its state file's digest matches)."""
+    from bt_robot.caches import entry_record
+
+    meta = entry_record(entry, digest)
     try:
-        meta = json.loads((entry / "entry.json").read_text())
-        return meta.get("key") == digest and meta.get("state_sha256") == _file_digest(entry / "state.pt")
-    except (OSError, ValueError, AttributeError):
+        return meta is not None and meta.get("state_sha256") == _file_digest(entry / "state.pt")
+    except OSError:
         return False
 
 
@@ -135,21 +135,17 @@ def load(digest: str) -> ContinualLearner | None:
 def store(digest: str, learner: ContinualLearner) -> None:
     """Keeps ``learner`` (just trained under ``digest``) for the next run; an entry already there
     (another process of a fleet was first) is left, and a cache that cannot be written is skipped."""
+    from bt_robot.caches import write_entry
+
     root = cache_root()
     if root is None or not enabled() or _whole(root / digest, digest):
         return
-    tmp = Path(tempfile.mkdtemp(prefix=f".{digest[:16]}-", dir=root))
-    try:
+
+    def fill(tmp: Path) -> dict[str, str]:
         learner.save(tmp)
-        (tmp / "entry.json").write_text(json.dumps({"key": digest, "state_sha256": _file_digest(tmp / "state.pt")}))
-        final = root / digest
-        if final.exists():  # a damaged entry (load refused it): replaced
-            shutil.rmtree(final, ignore_errors=True)
-        os.rename(tmp, final)
-    except OSError:
-        pass
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        return {"state_sha256": _file_digest(tmp / "state.pt")}
+
+    write_entry(root, digest, fill)  # a damaged entry (load refused it) is replaced
 
 
 def adopt(learner: ContinualLearner, trained: ContinualLearner) -> None:

@@ -20,8 +20,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import shutil
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -68,14 +66,16 @@ def key(triples: Sequence[Triple], ontology: Ontology, source: str = "prior") ->
 def _quads(entry: Path, digest: str) -> bytes | None:
     """The N-Quads text of ``entry`` when it is the whole entry of ``digest`` (its record names it
     and the text's digest), else None."""
-    try:
-        meta = json.loads((entry / "entry.json").read_text())
-        if meta.get("key") != digest:
-            return None
-        data = (entry / QUADS).read_bytes()
-        return data if hashlib.sha256(data).hexdigest() == meta["sha256"] else None
-    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+    from bt_robot.caches import entry_record
+
+    meta = entry_record(entry, digest)
+    if meta is None:
         return None
+    try:
+        data = (entry / QUADS).read_bytes()
+    except OSError:
+        return None
+    return data if hashlib.sha256(data).hexdigest() == meta.get("sha256") else None
 
 
 def load(kb: KnowledgeBase, digest: str | None) -> bool:
@@ -100,16 +100,10 @@ def store(kb: KnowledgeBase, digest: str | None) -> None:
     data = kb.dump_nquads()
     if data is None:  # not a store on disk, or a blank node (which a text loaded again would rename)
         return
-    try:
-        tmp = Path(tempfile.mkdtemp(prefix=".tmp-", dir=root))
-    except OSError:
-        return
-    try:
+    from bt_robot.caches import write_entry
+
+    def fill(tmp: Path) -> dict[str, str]:
         (tmp / QUADS).write_bytes(data)
-        (tmp / "entry.json").write_text(json.dumps({"key": digest, "sha256": hashlib.sha256(data).hexdigest()}) + "\n")
-        final = root / digest
-        if final.exists():  # a damaged entry: replaced
-            shutil.rmtree(final, ignore_errors=True)
-        os.replace(tmp, final)
-    except OSError:
-        shutil.rmtree(tmp, ignore_errors=True)
+        return {"sha256": hashlib.sha256(data).hexdigest()}
+
+    write_entry(root, digest, fill)  # a damaged entry is replaced
