@@ -98,7 +98,8 @@ class ContinualLearner:
     lists), ``session`` (number of sessions learnt), ``strategy``.
     """
 
-    def __init__(self, config: KGEConfig | None = None) -> None:
+    def __init__(self, config: KGEConfig | None = None, *, members: bool = True) -> None:
+        """``members`` False: an ensemble's other members are not made (:meth:`load` reads them)."""
         self.config = config or KGEConfig()
         self.gen = torch.Generator().manual_seed(self.config.seed)
         self.ent_vocab = Vocabulary("entity")
@@ -114,7 +115,7 @@ class ContinualLearner:
         # an ensemble's other members: learners of the same settings from their own seeds, fed
         # the same names and sessions; predictions and evaluation average the members' scores
         self.others: list[ContinualLearner] = [ContinualLearner(member_config(self.config, i))
-                                               for i in range(1, self.config.ensemble)]
+                                               for i in range(1, self.config.ensemble if members else 1)]
 
     # -- names -----------------------------------------------------------------------
     @property
@@ -477,7 +478,7 @@ class ContinualLearner:
         except json.JSONDecodeError as exc:
             raise UserError(f"{d / 'config.json'}:{exc.lineno}: not valid JSON ({exc.msg})") from None
         state = torch.load(d / "state.pt", weights_only=False)
-        self = cls(cfg)
+        self = cls(cfg, members=False)  # the members are read below
         self.ent_vocab = Vocabulary("entity", list(state["entities"]))
         self.rel_vocab = Vocabulary("relation", list(state["relations"]))
         m = state["model"]
@@ -491,7 +492,6 @@ class ContinualLearner:
         self._remember(np.array(state["known"], dtype=np.int64).reshape(-1, 3))
         self.history = [SessionResult(**h) for h in state["history"]]
         self._valid_seen = [(h, r, t) for h, r, t in state.get("valid_seen", [])]
-        self.others = []
         for i in range(1, cfg.ensemble):
             if not (d / MEMBERS_DIR / str(i) / "state.pt").is_file():
                 raise UserError(f"{d}: an ensemble of {cfg.ensemble} members, but member {i} "
