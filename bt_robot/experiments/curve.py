@@ -106,13 +106,21 @@ def run_one(setting: Setting, seed: int, runs: Path, log: Callable[[str], None])
         cfg = d.parent / f"seed{seed}.toml"
         cfg.write_text(setting.config_toml(seed))
         cmd += ["--config", str(cfg), "--run-dir", str(d)]
-    t0 = time.perf_counter()
-    with (d.parent / f"seed{seed}.log").open("a") as out:
-        proc = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT)
-    if proc.returncode not in (0, 3) or not _complete(d, sessions):  # 3: stopped at max_ticks
-        raise RuntimeError(f"{setting.label}, seed {seed}: the run failed (exit {proc.returncode}); see {d.parent}/seed{seed}.log")
-    log(f"{setting.label}, seed {seed}: done in {time.perf_counter() - t0:.0f} s")
+    seconds = _run_to_end(cmd, d, sessions, d.parent / f"seed{seed}.log", f"{setting.label}, seed {seed}: the run")
+    log(f"{setting.label}, seed {seed}: done in {seconds:.0f} s")
     return d
+
+
+def _run_to_end(cmd: list[str], d: Path, sessions: int, log_path: Path, what: str) -> float:
+    """Runs ``cmd`` (a ``bt-robot run`` of the run directory ``d``), its output appended to
+    ``log_path``; its seconds. A RuntimeError naming ``what`` and the log when it fails or leaves
+    ``d`` short of ``sessions`` (exit 3, stopped at ``max_ticks``, is an end)."""
+    t0 = time.perf_counter()
+    with log_path.open("a") as out:
+        proc = subprocess.run(cmd, stdout=out, stderr=subprocess.STDOUT)
+    if proc.returncode not in (0, 3) or not _complete(d, sessions):
+        raise RuntimeError(f"{what} failed (exit {proc.returncode}); see {log_path}")
+    return time.perf_counter() - t0
 
 
 def run_grid(settings: Sequence[Setting], seeds: Sequence[int], runs: Path, jobs: int,
@@ -157,13 +165,10 @@ def run_longer(dirs: dict[str, list[Path]], reference: str, extra: int, jobs: in
         if not (dst / "kb").exists():
             shutil.rmtree(dst, ignore_errors=True)
             shutil.copytree(src, dst)
-        t0 = time.perf_counter()
-        with dst.with_suffix(".log").open("a") as out:
-            proc = subprocess.run([sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--resume", str(dst),
-                                   "--sessions", str(sessions)], stdout=out, stderr=subprocess.STDOUT)
-        if proc.returncode not in (0, 3) or not _complete(dst, sessions):
-            raise RuntimeError(f"{dst}: the continued run failed (exit {proc.returncode}); see {dst.with_suffix('.log')}")
-        log(f"{dst}: continued to {sessions} sessions in {time.perf_counter() - t0:.0f} s")
+        seconds = _run_to_end([sys.executable, "-m", "bt_robot.cli", "run", "--no-render", "--resume", str(dst),
+                               "--sessions", str(sessions)], dst, sessions, dst.with_suffix(".log"),
+                              f"{dst}: the continued run")
+        log(f"{dst}: continued to {sessions} sessions in {seconds:.0f} s")
         return dst
 
     with ThreadPoolExecutor(max_workers=jobs) as pool:
@@ -484,8 +489,8 @@ def run(args) -> int:
     if longer:
         reach_md = (f"The other settings' crossings are read from their runs continued {args.longer} sessions past "
                     f"their end (`--longer {args.longer}`: each run copied and resumed, so its first sessions are "
-                    "the run's own); `random`'s target and every other table are the runs' own.\n\n".replace(
-                        "`random`", f"`{args.reference}`") + reach_md)
+                    f"the run's own); `{args.reference}`'s target and every other table are the runs' own.\n\n"
+                    + reach_md)
     asking_md, asking = asking_table(curves)
     bounds_md, per_seed = "", None
     bounds_data: dict = {}
