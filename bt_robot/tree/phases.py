@@ -104,11 +104,9 @@ def choose_relation(ctx: RobotContext, head: str, det: Detection | None = None) 
 
     kind = ctx.ontology.kind_of(head)
     options: list[Option] = []
-    relations = ctx.ontology.relations_with_domain(kind)
-    knowns = ctx.kb.known_tails_of(head, [r.name for r in relations if not closed(ctx, head, r.name)])  # one read
+    relations = [r for r in ctx.ontology.relations_with_domain(kind) if not closed(ctx, head, r.name)]
+    knowns = ctx.kb.known_tails_of(head, [r.name for r in relations])  # one read
     for r in relations:
-        if closed(ctx, head, r.name):
-            continue
         known = knowns[r.name]
         tails = open_tails(ctx, head, r, known)
         if tails:

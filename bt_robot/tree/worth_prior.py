@@ -69,11 +69,11 @@ def _tally(value: Any, where: str) -> tuple[int, int]:
     return value[0], value[1]
 
 
-def _shares(items: Iterable[tuple[Any, Any]], where: str) -> dict[Any, float]:
+def _shares(items: Iterable[tuple[Any, str, Any]], where: str) -> dict[Any, float]:
+    """Each (key, its name in the file, its tally) as key -> share paid (a tally never asked left out)."""
     out: dict[Any, float] = {}
-    for key, value in items:
-        asked, paid = _tally(value, f"{where}.{key[0] if isinstance(key, tuple) else key}"
-                                    + (f".{'known' if key[1] else 'none'}" if isinstance(key, tuple) else ""))
+    for key, name, value in items:
+        asked, paid = _tally(value, f"{where}.{name}")
         if asked:
             out[key] = paid / asked
     return out
@@ -85,15 +85,15 @@ def parse(data: Any, source: str, weight: float) -> WorthPrior:
     if not isinstance(data, dict) or any(not isinstance(data.get(t), dict) for t in TABLES):
         raise UserError(f"{source}: a worth prior is a JSON object with the objects {', '.join(TABLES)} "
                         "(bt-robot experiment worth-prior writes one)")
-    opened: list[tuple[tuple[str, bool], Any]] = []
+    opened: list[tuple[tuple[str, bool], str, Any]] = []
     for relation, by_known in data["opened"].items():
         if not isinstance(by_known, dict) or set(by_known) - {"known", "none"}:
             raise UserError(f"{source}: opened.{relation}: expected an object with \"known\" and/or \"none\", "
                             f"got {by_known!r}")
-        opened += [((relation, k == "known"), v) for k, v in by_known.items()]
+        opened += [((relation, k == "known"), f"{relation}.{k}", v) for k, v in by_known.items()]
     return WorthPrior(opened=_shares(opened, f"{source}: opened"),
-                      followed=_shares(data["followed"].items(), f"{source}: followed"),
-                      guessed=_shares(data["guessed"].items(), f"{source}: guessed"),
+                      followed=_shares(((k, k, v) for k, v in data["followed"].items()), f"{source}: followed"),
+                      guessed=_shares(((k, k, v) for k, v in data["guessed"].items()), f"{source}: guessed"),
                       weight=float(weight), source=source)
 
 
