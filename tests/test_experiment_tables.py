@@ -51,6 +51,29 @@ def test_the_mistakes_table_takes_each_seeds_ratio_to_the_error_free_run_of_that
     assert "| 1.750 ± " in row and "| 5.0 ± " in row and row.count("|") == 11
 
 
+def test_the_mistakes_floor_and_ceiling_are_each_seeds_and_the_share_of_the_way_is_per_seed(tmp_path, monkeypatch):
+    import types
+
+    from bt_robot import exam
+    from bt_robot.experiments import bounds
+
+    dirs = {REFERENCE: [tmp_path / "ref0", tmp_path / "ref1"], "belief": [tmp_path / "b0", tmp_path / "b1"]}
+    seed_of = {d: i for ds in dirs.values() for i, d in enumerate(ds)}
+    per_seed = [{"floor": 0.5, "ceiling": 0.7}, {"floor": 0.4, "ceiling": 0.8}]
+    monkeypatch.setattr(bounds, "bounds", lambda d: per_seed[seed_of[d]])
+    monkeypatch.setattr(exam, "read_exam", lambda folder: types.SimpleNamespace(digest=seed_of[folder.parent]))
+    run = lambda mrr: RunScore(new=1, false=0, questions=1, home_mrr=mrr, doubted=0, retracted=0)  # noqa: E731
+    scores = {REFERENCE: [run(0.6), run(0.6)], "belief": [run(0.55), run(0.7)]}
+    md, figures = mistakes.bounds_table(dirs, scores)
+    assert figures["floor"]["mean"] == pytest.approx(0.45) and figures["ceiling"]["mean"] == pytest.approx(0.75)
+    assert figures["belief"]["share_of_way"][0] == pytest.approx((0.25 + 0.75) / 2)  # per seed, not of the means
+    assert figures[REFERENCE]["share_of_way"][0] == pytest.approx((0.5 + 0.5) / 2)
+    assert "| belief | 0.450 ± " in md and "| 0.50 ± " in md
+    monkeypatch.setattr(exam, "read_exam", lambda folder: types.SimpleNamespace(digest=folder.parent.name))
+    with pytest.raises(ValueError, match="another exam"):
+        mistakes.bounds_table(dirs, scores)
+
+
 def _records(path, mrrs, questions, pooled=None):
     _jsonl(path / "sessions.jsonl", [{"session": s, "home_exam": {"mrr": m}, "questions": q,
                                       **({"fleet_facts": pooled[s]} if pooled else {})}

@@ -100,6 +100,36 @@ def settings_for(error_rates: Sequence[float], households: Sequence[int], sessio
     return out
 
 
+def bounds_table(dirs: dict[str, list[Path]], scores: dict[str, list[RunScore]]) -> tuple[str, dict]:
+    """Each seed's floor (the prior alone) and ceiling (every teachable home fact, offline) of its
+    home exam (:func:`bt_robot.experiments.bounds.bounds` of the reference's run of that seed;
+    every setting's run of a seed has that seed's exam: checked by its digest), beside each
+    setting's final home exam MRR and the share of the way from floor to ceiling it went, per seed."""
+    from bt_robot.exam import read_exam
+    from bt_robot.experiments.bounds import bounds
+    from bt_robot.stats import mean_ci
+
+    ref = dirs[REFERENCE]
+    for label, ds in dirs.items():
+        for d, r in zip(ds, ref):
+            if read_exam(d / "exam").digest != read_exam(r / "exam").digest:
+                raise ValueError(f"{d}: another exam than {r}'s; the floor and ceiling are the seed's")
+    per_seed = [bounds(d) for d in ref]
+    floor = [b["floor"] if b["floor"] is not None else float("nan") for b in per_seed]
+    ceiling = [b["ceiling"] if b["ceiling"] is not None else float("nan") for b in per_seed]
+    f_ci, c_ci = mean_ci(floor), mean_ci(ceiling)
+    lines = ["| setting | floor: the prior alone | final home exam MRR | ceiling: every teachable home fact, offline "
+             "| share of the way from floor to ceiling |", "|" + "---|" * 5]
+    figures: dict[str, dict] = {"floor": {"mean": f_ci.mean, "per_seed": floor},
+                                "ceiling": {"mean": c_ci.mean, "per_seed": ceiling}}
+    for label, runs in scores.items():
+        final = [r.home_mrr if r.home_mrr is not None else float("nan") for r in runs]
+        way = mean_ci([(x - lo) / (hi - lo) if hi > lo else float("nan") for x, lo, hi in zip(final, floor, ceiling)])
+        figures[label] = {"share_of_way": [way.mean, way.low, way.high]}
+        lines.append(f"| {label} | {f_ci.fmt(3)} | {mean_ci(final).fmt(3)} | {c_ci.fmt(3)} | {way.fmt(2)} |")
+    return "\n".join(lines), figures
+
+
 def table(scores: dict[str, list[RunScore]]) -> tuple[str, dict]:
     """The measured table (markdown) and its figures (for JSON and the plot)."""
     from bt_robot.stats import mean_ci
@@ -162,10 +192,12 @@ def add_arguments(p) -> None:
     p.add_argument("--relation-rule", default=None, help="every run's relation rule (default: the run's default)")
     p.add_argument("--held-out", action="store_true",
                    help="say in the results that these seeds were never used to choose settings (say it only if true)")
+    p.add_argument("--no-bounds", action="store_true",
+                   help="leave out each seed's floor and ceiling (the ceiling trains one embedding offline a seed)")
 
 
 def run(args) -> int:
-    """Runs the grid, then writes the table, JSON and plot."""
+    """Runs the grid, then writes the tables, JSON and plot."""
     from bt_robot.errors import UserError
 
     try:
@@ -188,6 +220,7 @@ def run(args) -> int:
     truth = household_truth()
     scores = {label: [score_run(d, truth) for d in ds] for label, ds in dirs.items()}
     md_table, figures = table(scores)
+    bounds_md, bounds_figures = ("", {}) if args.no_bounds else bounds_table(dirs, scores)
     args.out.mkdir(parents=True, exist_ok=True)
     png = plot(figures, args.out / "mistakes.png", f"seeds {seeds[0]}-{seeds[-1]}, {args.sessions} sessions; "
                                                      "mean and 95 % interval over seeds")
@@ -199,10 +232,18 @@ def run(args) -> int:
           "seeds. False: not in the household truth (THOR_U's three splits and the scene). Ratios are per seed, "
           f"against the {REFERENCE!r} run of the same seed.", "", "```", cmd.strip(), "```", "",
           md_table, "", f"![mistakes]({png.name})", ""]
+    if bounds_md:
+        md += ["## Floor and ceiling", "",
+               "Floor: each seed's session 0 (the prior alone). Ceiling: offline training on the prior and every "
+               "teachable home fact, one session with the run's settings, the same exam and evaluator "
+               "(bt_robot.experiments.bounds; each seed's from its error-free trusting run, whose exam every "
+               "setting of the seed shares). The share of the way: (final - floor) / (ceiling - floor), per seed.",
+               "", bounds_md, ""]
     (args.out / "mistakes.md").write_text("\n".join(md))
     (args.out / "mistakes.json").write_text(json.dumps(
         {"seeds": seeds, "sessions": args.sessions,
          "settings": {k: {m: [v.mean, v.low, v.high] for m, v in f.items()} for k, f in figures.items()},
+         "bounds": bounds_figures,
          "runs": {k: [s.__dict__ for s in v] for k, v in scores.items()}}, indent=1, default=float) + "\n")
     print("\n".join(md))
     print(f"written to {args.out}")
