@@ -23,7 +23,12 @@ times, ours and PyKEEN's in turn, and each side's fastest call is kept (as ``tim
 shared machine the other jobs only ever add time).  ``--epoch-only`` skips the studies and
 prints the per-epoch table alone.
 
-    .venv/bin/python bench/bench_kge_tuned.py [--models analogy,complex] [--trials 8] [--threads 2] [--out FILE]
+``--choose`` is how each side's setting is chosen, on validation only, the same rule on both
+sides (:data:`RULES`): ``best`` (the default) the highest valid MRR; ``1se`` the one-standard-error
+rule, the trial that trains the fewest batches to early stop among those within one standard
+error of the highest valid MRR.  Each trial's valid MRR is printed with its standard error.
+
+    .venv/bin/python bench/bench_kge_tuned.py [--models analogy,complex] [--trials 8] [--threads 2] [--choose 1se] [--out FILE]
     .venv/bin/python bench/bench_kge_tuned.py --epoch-only --models analogy,complex,distmult,rescal --threads 1
 """
 
@@ -31,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 import types
@@ -38,6 +44,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -61,29 +68,77 @@ def suggest(trial: Any) -> dict[str, Any]:
     return out
 
 
+RULES = ("best", "1se")
+"""How a study's setting is chosen, on validation only (``--choose``): ``best``, the trial of the
+highest valid MRR (the first of equal ones); ``1se``, the one-standard-error rule (Hastie,
+Tibshirani and Friedman, *The Elements of Statistical Learning*, 2nd ed., section 7.10): among
+the trials whose valid MRR is at least the best trial's minus one standard error of it (the
+standard deviation of that trial's valid reciprocal ranks, both sides, over the square root of
+their count), the one that trains the fewest batches to early stop (:func:`batches`; then the
+higher valid MRR, then the earlier trial)."""
+
+
+def batches(epochs: int, batch_size: int, n_queries: int) -> int:
+    """Training batches to early stop: ``epochs`` of ``ceil(n_queries / batch_size)`` (KvsAll and
+    LCWA both train one example per distinct (entity, query relation) pair of the train split)."""
+    return epochs * math.ceil(n_queries / batch_size)
+
+
+def n_train_queries(train: list[tuple[str, str, str]]) -> int:
+    """The distinct (h, r) and (t, r^-1) queries of ``train``: KvsAll's examples, PyKEEN's LCWA instances."""
+    return len({(h, r) for h, r, _ in train}) + len({(t, r) for _, r, t in train})
+
+
+def rr_se(ranks: np.ndarray) -> float:
+    """The standard error of the MRR of ``ranks``: the reciprocal ranks' standard deviation
+    (ddof 1) over the square root of their count."""
+    rr = 1.0 / np.asarray(ranks, dtype=np.float64)
+    return float(rr.std(ddof=1) / math.sqrt(rr.size))
+
+
+def choose(fits: list[dict[str, Any]], rule: str, n_queries: int) -> dict[str, Any]:
+    """The chosen fit of a study by ``rule`` (:data:`RULES`), from each fit's valid MRR, its
+    standard error, epochs and batch size: validation only; the chosen one gets ``floor`` (the
+    rule's least valid MRR) and ``best_number`` (the trial of the highest valid MRR)."""
+    best = fits[0]
+    for f in fits[1:]:
+        if f["valid_mrr"] > best["valid_mrr"]:
+            best = f
+    if rule == "best":
+        return {**best, "floor": best["valid_mrr"], "best_number": best["number"]}
+    floor = best["valid_mrr"] - best["valid_se"]
+    within = [f for f in fits if f["valid_mrr"] >= floor]
+    pick = min(within, key=lambda f: (batches(f["epochs"], f["params"]["batch_size"], n_queries),
+                                      -f["valid_mrr"], f["number"]))
+    return {**pick, "floor": floor, "best_number": best["number"]}
+
+
 def study(fit: Callable[[dict[str, Any]], dict[str, Any]], trials: int, sampler_seed: int,
-          tag: str) -> dict[str, Any]:
-    """Run ``trials`` fits proposed by a seeded TPE sampler; the best by valid MRR, its model kept."""
+          tag: str, rule: str = "best", n_queries: int = 0) -> dict[str, Any]:
+    """Run ``trials`` fits proposed by a seeded TPE sampler (each scored by its valid MRR, every
+    fit's model kept); the setting chosen by ``rule`` (:func:`choose`)."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     rows: list[dict[str, Any]] = []
-    best: dict[str, Any] = {}
+    fits: list[dict[str, Any]] = []
 
     def objective(trial: Any) -> float:
         params = suggest(trial)
         r = fit(params)
         rows.append({"number": trial.number, "params": params, "valid_mrr": r["valid_mrr"],
-                     "epochs": r["epochs"], "seconds": round(r["to_stop"], 3)})
-        print(f"  {tag} trial {trial.number}: valid MRR {r['valid_mrr']:.4f} ({r['epochs']} epochs, "
-              f"{r['to_stop']:.1f} s) {params}", flush=True)
-        if not best or r["valid_mrr"] > best["valid_mrr"]:
-            best.clear()
-            best.update(r, params=params, number=trial.number)
+                     "valid_se": r["valid_se"], "epochs": r["epochs"], "seconds": round(r["to_stop"], 3),
+                     "batches": batches(r["epochs"], params["batch_size"], n_queries) if n_queries else None})
+        print(f"  {tag} trial {trial.number}: valid MRR {r['valid_mrr']:.4f} ± {r['valid_se']:.4f} ({r['epochs']} "
+              f"epochs, {r['to_stop']:.1f} s) {params}", flush=True)
+        fits.append({**r, "params": params, "number": trial.number})
         return float(r["valid_mrr"])
 
     s = optuna.create_study(direction="maximize", sampler=optuna.samplers.TPESampler(seed=sampler_seed))
     s.optimize(objective, n_trials=trials)
+    best = choose(fits, rule, n_queries)
+    print(f"  {tag}: chosen by rule {rule!r}: trial {best['number']} (the highest valid MRR: trial "
+          f"{best['best_number']}; the rule's least valid MRR {best['floor']:.4f})", flush=True)
     return {"trials": rows, "best": best}
 
 
@@ -109,7 +164,9 @@ class Ours:
         res = learner.learn_session(self.splits["train"], self.splits["valid"], self.filt)
         to_stop, cpu = time.perf_counter() - t0, time.process_time() - c0
         m = learner.evaluate(self.splits["valid"], self.filt)
-        return {"valid_mrr": m.mrr, "epochs": res.epochs_run, "to_stop": to_stop, "cpu_to_stop": cpu, "model": learner}
+        assert m.ranks_head is not None and m.ranks_tail is not None
+        return {"valid_mrr": m.mrr, "valid_se": rr_se(np.concatenate([m.ranks_head, m.ranks_tail])),
+                "epochs": res.epochs_run, "to_stop": to_stop, "cpu_to_stop": cpu, "model": learner}
 
     def test(self, best: dict[str, Any]) -> tuple[float, float]:
         """Test MRR and Hits@10 of the chosen trial's model (the one read of test)."""
@@ -174,11 +231,15 @@ class PyKEEN:
         losses = loop.train(triples_factory=self.tr, num_epochs=200, batch_size=params["batch_size"],
                             label_smoothing=params["label_smoothing"], use_tqdm=False, stopper=stopper)
         to_stop, cpu = time.perf_counter() - t0, time.process_time() - c0
+        evaluator.clear_on_finalize = False  # this evaluation's ranks kept, for the standard error (each of
+        # the stopper's evaluations cleared its own)
         res = evaluator.evaluate(model, self.va.mapped_triples,
                                  additional_filter_triples=[self.tr.mapped_triples, self.te.mapped_triples],
                                  batch_size=256, use_tqdm=False)
+        ranks = np.concatenate([np.concatenate(evaluator.ranks[side, "realistic"]) for side in ("head", "tail")])
         return {"valid_mrr": float(res.get_metric("both.realistic.inverse_harmonic_mean_rank")),
-                "epochs": len(losses or []), "to_stop": to_stop, "cpu_to_stop": cpu, "model": model}
+                "valid_se": rr_se(ranks), "epochs": len(losses or []), "to_stop": to_stop, "cpu_to_stop": cpu,
+                "model": model}
 
     def test(self, best: dict[str, Any]) -> tuple[float, float]:
         """Test MRR and Hits@10 of the chosen trial's model."""
@@ -262,6 +323,9 @@ def main() -> int:
                          "in turn; the fastest of these and the study's run is reported (0: the study's run)")
     ap.add_argument("--epoch-only", action="store_true", help="no studies: the per-epoch table alone")
     ap.add_argument("--out", type=Path, help="write every trial and the table as JSON here")
+    ap.add_argument("--choose", default="best", choices=RULES,
+                    help="how each side's setting is chosen on validation: best (the highest valid MRR) or 1se "
+                         "(within one standard error of it, the fewest training batches to early stop)")
     ap.add_argument("--matmul-precision", default="float32", choices=("float32", "bfloat16"),
                     help="ours' [kge] matmul_precision (docs/kge.md, \"Mixed precision\"); PyKEEN's side is float32")
     args = ap.parse_args()
@@ -280,22 +344,23 @@ def main() -> int:
         return 0
     print(f"THOR_U, {args.threads} threads, {args.trials} Optuna trials a side (TPE seed {args.sampler_seed}), "
           f"trial seed {args.seed}, 200 floats per entity, ours' matmul precision {args.matmul_precision}, "
-          f"torch {torch.__version__}", flush=True)
+          f"setting chosen by rule {args.choose!r}, torch {torch.__version__}", flush=True)
     results: dict[str, Any] = {"threads": args.threads, "trials": args.trials, "seed": args.seed,
                                "sampler_seed": args.sampler_seed, "space": {k: list(v[1]) for k, v in SPACE.items()},
-                               "rows": {}}
+                               "choose": args.choose, "rows": {}}
     pk_done: dict[str, dict[str, Any]] = {}
     lines: list[str] = []
     cpu_lines: list[str] = []
     for name in models:
         ours = Ours(name, args.threads, args.seed, args.matmul_precision)
-        o = study(ours.fit, args.trials, args.sampler_seed, f"ours {name}")
+        n_queries = n_train_queries(ours.splits["train"])
+        o = study(ours.fit, args.trials, args.sampler_seed, f"ours {name}", args.choose, n_queries)
         o_test = ours.test(o["best"])
         o_call = ours.epoch_call(args.epoch_runs)
         pk_name = PYKEEN_MODEL[name]
         if pk_name not in pk_done:
             pk = PyKEEN(pk_name, args.seed)
-            p = study(pk.fit, args.trials, args.sampler_seed, f"PyKEEN {pk_name}")
+            p = study(pk.fit, args.trials, args.sampler_seed, f"PyKEEN {pk_name}", args.choose, n_queries)
             pk_done[pk_name] = {"study": p, "test": pk.test(p["best"]), "call": pk.epoch_call(args.epoch_runs),
                                 "fit": pk.fit}
         p, p_test = pk_done[pk_name]["study"], pk_done[pk_name]["test"]
@@ -307,6 +372,7 @@ def main() -> int:
                                        (f"PyKEEN {pk_name} LCWA", p, p_test, p_epoch, p_stops)):
             b = st["best"]
             chosen = ", ".join(f"{k} {v:.3g}" if isinstance(v, float) else f"{k} {v}" for k, v in b["params"].items())
+            chosen += f" (trial {b['number']})"
             lines.append(f"| {name} | {run} | {chosen} | {b['valid_mrr']:.3f} | {te[0]:.3f} | {te[1]:.3f} | "
                          f"{min(stops):.3f} ({b['epochs']}) | {ep * 1000:.1f} ms |")
         lines.append(f"| {name} | PyKEEN / ours | | | | | {min(p_stops) / min(o_stops):.1f}x | "
@@ -319,7 +385,9 @@ def main() -> int:
               f"{min(p_cpu) / min(o_cpu):.1f}x", flush=True)
         cpu_lines.append(f"| {name} | {min(o_cpu):.3f} | {min(p_cpu):.3f} | {min(p_cpu) / min(o_cpu):.1f}x |")
         results["rows"][name] = {
-            side: {"trials": st["trials"], "chosen": st["best"]["params"], "valid_mrr": st["best"]["valid_mrr"],
+            side: {"trials": st["trials"], "chosen": st["best"]["params"], "chosen_trial": st["best"]["number"],
+                   "best_valid_trial": st["best"]["best_number"], "rule_floor": st["best"]["floor"],
+                   "valid_se": st["best"]["valid_se"], "valid_mrr": st["best"]["valid_mrr"],
                    "test_mrr": te[0], "test_hits10": te[1], "to_stop_s": min(stops), "to_stop_runs_s": stops,
                    "cpu_to_stop_runs_s": list(st["best"]["cpu_runs"]),
                    "epochs": st["best"]["epochs"], "epoch_s_same_work": ep}
