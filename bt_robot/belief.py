@@ -54,6 +54,8 @@ RELIABILITY_FROM = ("all", "asked")
 """Which answers measure a person (``BeliefConfig.reliability_from``)."""
 HEDGES = ("weight", "learned")
 """How a hedged answer counts (``BeliefConfig.hedges``)."""
+SIGHTED = ("ObjInRoom", "ObjOnLoc", "ObjInLoc")
+"""The relations whose tails the robot's own sightings show (``BeliefConfig.contradicts``)."""
 
 
 @dataclass(frozen=True)
@@ -126,6 +128,14 @@ class BeliefConfig:
     # tells her reliability only through the named group's prior rate, which nothing in the
     # answers tells (they all say "holds"), so where that rate is off, "all" blames her for it
     reliability_from: str = "asked"
+    # the relations (of SIGHTED) whose named tail a sighting elsewhere contradicts ("the apple is in
+    # the bathroom", both apples seen in the kitchen): the claim goes to the "contradicted" group.
+    # A tail is a class's, not one object's: a mug seen on the counter may well go on the shelf too,
+    # so for the places on or in furniture a sighting elsewhere is no evidence against a name
+    # (tuning seeds 1-8, one wrong answer in ten: 36 of the 38 such names the plausibility check
+    # passed were true; docs/belief.md). A sighting *at* the named place supports it, for every
+    # relation of SIGHTED, whatever this says
+    contradicts: tuple[str, ...] = ("ObjInRoom",)
     iterations: int = 30
 
     def check(self) -> None:
@@ -156,6 +166,11 @@ class BeliefConfig:
                 from bt_robot.errors import UnknownNameError
 
                 raise UnknownNameError("belief group", g, GROUPS)
+        for r in self.contradicts:
+            if r not in SIGHTED:
+                from bt_robot.errors import UnknownNameError
+
+                raise UnknownNameError("[belief] contradicts relation", r, SIGHTED)
         for g in self.estimate_named:
             if g not in NAMED:
                 from bt_robot.errors import UnknownNameError
@@ -337,4 +352,4 @@ def hedge_weight(hedged: bool, config: BeliefConfig) -> float:
     return config.hedge_weight if hedged and config.hedges == "weight" else 1.0
 
 
-__all__ = ["BeliefConfig", "BeliefModel", "Claim", "GROUPS", "HEDGES", "NAMED", "RELIABILITY_FROM", "Reliability", "STATUSES", "hedge_weight"]
+__all__ = ["BeliefConfig", "BeliefModel", "Claim", "GROUPS", "HEDGES", "NAMED", "RELIABILITY_FROM", "Reliability", "SIGHTED", "STATUSES", "hedge_weight"]

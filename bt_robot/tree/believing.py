@@ -25,12 +25,12 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 from typing import ClassVar
 
-from bt_robot.belief import BeliefConfig, BeliefModel, Claim, hedge_weight
+from bt_robot.belief import SIGHTED, BeliefConfig, BeliefModel, Claim, hedge_weight
 from bt_robot.kb.records import HUMAN_SOURCES, BeliefRow
 from bt_robot.vocabulary import BeliefStatus, Group, Source
 
 Triple = tuple[str, str, str]
-SPATIAL = ("ObjInRoom", "ObjOnLoc", "ObjInLoc")  # relations whose tails the robot's sightings show
+SPATIAL = SIGHTED  # relations whose tails the robot's sightings show
 RECHECK_AFTER = 5  # questions between two answers about one doubted triple (one person: "later")
 NAMED_GROUPS = frozenset({Group.OPEN, Group.OPEN_FIRST, Group.UNLIKELY})
 """Groups of a tail a person named (what the robot's sightings may contradict or support)."""
@@ -203,12 +203,13 @@ class Beliefs:
               seen_tails: Callable[[str, str], set[str]] | None = None) -> Judgement:
         """Adds an answer's claims, refits, and says what to store. ``positive``: the triple the
         answer would make a fact of (None: none). ``seen_tails(head, relation)``: the tails the
-        robot's own sightings show, for the spatial relations (a contradiction check)."""
+        robot's own sightings show, for the spatial relations: a named tail among them is supported,
+        one elsewhere contradicted where ``[belief] contradicts`` names the relation."""
         claims = list(claims)
         j = Judgement()
         if positive is not None and seen_tails is not None and positive[1] in SPATIAL:
             seen = seen_tails(positive[0], positive[1])
-            if seen and positive[2] not in seen:
+            if seen and positive[2] not in seen and positive[1] in self.config.contradicts:
                 j.contradiction = ", ".join(sorted(seen))
                 claims = [replace(c, group=Group.CONTRADICTED) if c.triple == positive and c.group in NAMED_GROUPS
                           else c for c in claims]

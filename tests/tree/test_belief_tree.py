@@ -59,9 +59,9 @@ def robot(tmp_path, monkeypatch):
     monkeypatch.setattr(believing, "RECHECK_AFTER", 0)  # ask again at once (a test's patience)
     made = []
 
-    def make(people, model="dawid_skene", live=None):
+    def make(people, model="dawid_skene", live=None, belief=None):
         # yes/no guesses are what a liar lies to: the guess-first rule
-        config = RunConfig(answer_timeout=10.0, facts_per_session=50, belief={"model": model},
+        config = RunConfig(answer_timeout=10.0, facts_per_session=50, belief={"model": model, **(belief or {})},
                            relation_rule="least_known").validate()
         onto = default_ontology()
         kb = KnowledgeBase.open(tmp_path / f"kb{len(made)}", onto)
@@ -140,6 +140,41 @@ def test_a_named_place_the_robot_saw_otherwise_is_a_contradiction(robot):
     q2 = make_open("mug.o", "ObjInRoom", ctx.ontology)
     stored = phases.store_answer(ctx, q2, "in the kitchen", "corrected", ("mug.o", "ObjInRoom", "kitchen.r"), t, g)
     assert stored.new and ("mug.o", "ObjInRoom", "kitchen.r") in held(ctx)
+
+
+@pytest.mark.parametrize("contradicts", [None, ["ObjInRoom", "ObjOnLoc"]])
+def test_a_sighting_on_other_furniture_contradicts_a_named_place_only_where_the_setting_says(robot, contradicts):
+    # a class goes on several pieces of furniture: by default a mug seen on the counter is no
+    # evidence against "it goes on the shelf" ([belief] contradicts names ObjInRoom alone)
+    ctx, tree = robot([KnownLiar("a", False)], belief=None if contradicts is None else {"contradicts": contradicts})
+    t = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
+    ctx.kb.record_observation(Observation("mug_1", "mug.o", "countertop_1", "countertop.l", "kitchen_1", "kitchen.r",
+                                          "on", t, (1.0, 1.0, 0.9)))
+    from bt_robot.hri import make_open
+
+    g = Guess("mug.o", "ObjOnLoc", "diningtable.l", 0.1, "embedding", None, "mug_1")
+    stored = phases.store_answer(ctx, make_open("mug.o", "ObjOnLoc", ctx.ontology), "on the shelf", "corrected",
+                                 ("mug.o", "ObjOnLoc", "shelf.l"), t, g)
+    (qa,) = ctx.kb.answers()
+    if contradicts is None:
+        assert ctx.counters.get("contradictions", 0) == 0 and "countertop" not in (stored.statement or "")
+        assert qa.named_group in ("open", "unlikely")
+    else:
+        assert ctx.counters["contradictions"] == 1 and "countertop" in stored.statement and stored.doubted
+        assert qa.named_group == "contradicted"
+    # the place it saw the mug on is supported either way: held at once
+    stored = phases.store_answer(ctx, make_open("mug.o", "ObjOnLoc", ctx.ontology), "on the counter", "corrected",
+                                 ("mug.o", "ObjOnLoc", "countertop.l"), t, g)
+    assert stored.new and ("mug.o", "ObjOnLoc", "countertop.l") in held(ctx)
+    assert ctx.kb.answers()[-1].named_group == "experience"
+
+
+def test_contradicts_names_relations_the_robot_sees():
+    from bt_robot.belief import BeliefConfig
+    from bt_robot.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="contradicts"):
+        BeliefConfig(contradicts=("ObjUsedTo",)).check()
 
 
 def test_a_place_it_was_seen_at_and_holds_does_not_contradict_another_one_named(robot):
