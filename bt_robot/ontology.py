@@ -79,13 +79,24 @@ class Relation:
         text = _fill(self.open_template, head, "")
         return text.replace(", then?", "?") if first else text
 
+    @property
+    def names_done_to_it(self) -> bool:
+        """Whether the question that says the known tails names each as done to the head: its
+        template says "{tail} it" ("Besides {tail} it, what else can you do with a {head}?"),
+        and each action takes the pronoun after its verb ("washing it and picking it up", not
+        "washing and picking up it")."""
+        return "{tail} it" in self.open_else_template
+
     def open_else_question(self, head: str, known: str) -> str:
         """'Besides pouring, what else is a mug used for?' (``known``: the known tails as named
-        in a list, :func:`bt_robot.hri.questions.name_known`); the plain open question when the
-        relation has no such template."""
+        in a list, :func:`bt_robot.hri.questions.name_known`, each with its pronoun where
+        :attr:`names_done_to_it`); the plain open question when the relation has no such
+        template."""
         if not self.open_else_template:
             return self.open_question(head)
-        return _fill(self.open_else_template, head, known)
+        template = self.open_else_template.replace("{tail} it", "{tail}") if self.names_done_to_it \
+            else self.open_else_template
+        return _fill(template, head, known)
 
     def statement(self, head: str, tail: str) -> str:
         """'OK: the mug is in the kitchen.'"""

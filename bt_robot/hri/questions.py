@@ -96,9 +96,11 @@ def name_known(relation: str, tails: list[str] | tuple[str, ...], ontology: Onto
     """The known tails of ``relation`` as an open question names them, in a list: "the kitchen
     and the bedroom" (rooms, furniture), "a knife" (objects), "pouring" (actions), "glass"
     (materials, states), '"close"' (an action or state named as a word, as the inverse relations'
-    questions do)."""
+    questions do); where the question's template says "{tail} it", each action with the object
+    after its verb: "washing it and picking it up"."""
     rel = ontology.relation(relation)
     quoted = '"{head}"' in rel.yes_no_template
+    pronoun = "it" if rel.names_done_to_it else None  # "Besides washing it and picking it up, ..."
     names = []
     for t in tails:
         label = ontology.label(t)
@@ -109,7 +111,7 @@ def name_known(relation: str, tails: list[str] | tuple[str, ...], ontology: Onto
         elif rel.range.name == "Object":
             names.append(indefinite(label))
         elif rel.range.name == "Action":
-            names.append(gerund(label))
+            names.append(gerund(label, pronoun))
         else:
             names.append(label)
     return join_and(names)

@@ -43,12 +43,15 @@ def join_and(items: list[str]) -> str:
     return ", ".join(items[:-1]) + " and " + items[-1]
 
 
-def gerund(label: str) -> str:
+def gerund(label: str, obj: str | None = None) -> str:
     """The -ing form of an action's label, its first word inflected: 'pour' -> 'pouring', 'slice'
     -> 'slicing', 'put' -> 'putting', 'scrub' -> 'scrubbing', 'open' -> 'opening', 'pick up' ->
     'picking up'. A short word of one vowel group ending consonant-vowel-consonant doubles its last
-    consonant (not w, x or y); a silent final e goes (not in 'ee', 'oe', 'ye')."""
+    consonant (not w, x or y); a silent final e goes (not in 'ee', 'oe', 'ye'). ``obj``: an object
+    pronoun after the verb, before a particle: 'pick up', 'it' -> 'picking it up'."""
     first, _, rest = label.partition(" ")
+    if obj:
+        rest = f"{obj} {rest}".strip()
     w = first.lower()
     if w.endswith("ie"):
         w = w[:-2] + "y"

@@ -23,6 +23,20 @@ def test_gerund(label, ing):
     assert gerund(label) == ing
 
 
+@pytest.mark.parametrize("label,ing", [("pick up", "picking it up"), ("wash", "washing it"), ("put away", "putting it away")])
+def test_gerund_with_an_object_goes_between_the_verb_and_its_particle(label, ing):
+    assert gerund(label, "it") == ing
+
+
+def test_actions_done_to_the_head_each_take_the_pronoun():
+    # "Besides picking up it" was the old text; each action now takes "it" after its verb
+    q = make_open("alarmclock.o", "ObjCanBe", ONT, known=("pickup.a",))
+    assert q.text == "Besides picking it up, what else can you do with an alarm clock?"
+    q = make_open("towel.o", "ObjCanBe", ONT, known=("pickup.a", "wash.a"))
+    assert q.text == "Besides picking it up and washing it, what else can you do with a towel?"
+    assert ONT.relation("ObjCanBe").names_done_to_it and not ONT.relation("ObjUsedTo").names_done_to_it
+
+
 def test_the_open_question_says_the_known_tails_as_its_relation_names_them():
     assert make_open("mug.o", "ObjUsedTo", ONT, known=("pour.a",)).text \
         == "Besides pouring, what else is a mug used for?"
