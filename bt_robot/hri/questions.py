@@ -92,12 +92,12 @@ def make_yes_no(head: str, relation: str, tail: str, ontology: Ontology, *, sess
     return Question(id or new_id(session), QuestionKind.YES_NO, text, head, rel.name, tail, session, detection_id)
 
 
-def name_known(relation: str, tails: list[str] | tuple[str, ...], ontology: Ontology) -> str:
-    """The known tails of ``relation`` as an open question names them, in a list: "the kitchen
-    and the bedroom" (rooms, furniture), "a knife" (objects), "pouring" (actions), "glass"
+def known_names(relation: str, tails: list[str] | tuple[str, ...], ontology: Ontology) -> list[str]:
+    """The known tails of ``relation`` as an open question names them, each: "the kitchen",
+    "the bedroom" (rooms, furniture), "a knife" (objects), "pouring" (actions), "glass"
     (materials, states), '"close"' (an action or state named as a word, as the inverse relations'
     questions do); where the question's template says "{tail} it", each action with the object
-    after its verb: "washing it and picking it up"."""
+    after its verb: "washing it", "picking it up"."""
     rel = ontology.relation(relation)
     quoted = '"{head}"' in rel.yes_no_template
     pronoun = "it" if rel.names_done_to_it else None  # "Besides washing it and picking it up, ..."
@@ -114,20 +114,29 @@ def name_known(relation: str, tails: list[str] | tuple[str, ...], ontology: Onto
             names.append(gerund(label, pronoun))
         else:
             names.append(label)
-    return join_and(names)
+    return names
+
+
+def name_known(relation: str, tails: list[str] | tuple[str, ...], ontology: Ontology) -> str:
+    """The known tails of ``relation`` as an open question names them, in a list: "the kitchen
+    and the bedroom" (:func:`known_names` joined)."""
+    return join_and(known_names(relation, tails, ontology))
 
 
 def make_open(head: str, relation: str, ontology: Ontology, *, session: int = 0,
               detection_id: str | None = None, id: str | None = None, known: tuple[str, ...] = (),
-              first: bool = False) -> Question:
+              first: bool = False, more: int = 0) -> Question:
     """'Where is the mug, then? Which room?' for (mug.o, ObjInRoom); with ``known`` tails (the
     robot's, sorted by label) it says them and asks for another: 'Where else is the mug, besides
-    the kitchen? Which room?'. ``first``: no guess was asked before it ('Where is the mug? Which
-    room?')."""
+    the kitchen? Which room?'; ``more``: how many other tails it knows and does not name ('...,
+    besides the kitchen, the hall and 3 more?'). ``first``: no guess was asked before it ('Where
+    is the mug? Which room?')."""
     rel = ontology.relation(relation)
     known = tuple(sorted(known, key=ontology.label))
     if known and rel.open_else_template:
-        text = rel.open_else_question(ontology.label(head), name_known(relation, known, ontology))
+        names = known_names(relation, known, ontology)
+        said = f"{', '.join(names)} and {more} more" if more else join_and(names)
+        text = rel.open_else_question(ontology.label(head), said)
     else:
         text, known = rel.open_question(ontology.label(head), first=first), ()
     return Question(id or new_id(session), QuestionKind.OPEN, text, head, rel.name, None, session, detection_id,

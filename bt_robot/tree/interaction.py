@@ -319,9 +319,9 @@ class AskHuman(_Asking):
         if g.form is QuestionKind.OPEN:  # the open question at once (the gain rule: bt_robot.tree.worth)
             from bt_robot.hri import make_open
 
+            said, more = phases.said_known(self.ctx, g.head, g.relation)
             q = make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
-                          detection_id=g.detection_id, known=tuple(self.ctx.kb.known_tails(g.head, g.relation)),
-                          first=True)
+                          detection_id=g.detection_id, known=said, first=True, more=more)
         else:
             q = make_yes_no(g.head, g.relation, g.tail, self.ctx.ontology, session=self.bb.get(K.SESSION),
                             detection_id=g.detection_id)
@@ -508,8 +508,9 @@ class AskOpen(_FollowUp):
         from bt_robot.hri import make_open
 
         g = conv.guess
+        said, more = phases.said_known(self.ctx, g.head, g.relation)
         return make_open(g.head, g.relation, self.ctx.ontology, session=self.bb.get(K.SESSION),
-                         detection_id=g.detection_id, known=tuple(self.ctx.kb.known_tails(g.head, g.relation)))
+                         detection_id=g.detection_id, known=said, more=more)
 
     @override
     def _settles(self, conv: Conversation) -> bool:
@@ -615,6 +616,11 @@ class AskMore(_FollowUp):
 
     @override
     def initialise(self) -> None:
+        conv = self.conv
+        # what this conversation has said, the person's names too: all an "Anything else?" leaves
+        # out once the question named only some of what the robot knows ([run] besides_at_most)
+        self._said = set(conv.question.known if conv.question is not None else ()) | \
+            {t for t in (conv.tail, *conv.more) if t is not None}
         self._update_conv(follow_up=True, stored_new=False, timed_out=False, hedged=False, tail=None, more=(),
                           outcome=None,
                           verdict=Verdict.UNANSWERED)
@@ -626,7 +632,10 @@ class AskMore(_FollowUp):
         from bt_robot.tree.dialogue import FOLLOW_UP_ID_PREFIX
 
         g = conv.guess
-        return make_anything_else(g.head, g.relation, tuple(self.ctx.kb.known_tails(g.head, g.relation)),
+        known = self.ctx.kb.known_tails(g.head, g.relation)
+        if self.ctx.config.besides_at_most and len(known) > int(self.ctx.config.besides_at_most):
+            known &= self._said
+        return make_anything_else(g.head, g.relation, tuple(known),
                                   session=self.bb.get(K.SESSION), detection_id=g.detection_id,
                                   prefix=FOLLOW_UP_ID_PREFIX)
 

@@ -208,6 +208,28 @@ def answer_claims(question, outcome: Outcome, fact: tuple[str, str, str] | None)
     return out
 
 
+def said_known(ctx: RobotContext, head: str, relation: str) -> tuple[tuple[str, ...], int]:
+    """The known tails of (head, relation) an open question names, and how many more it knows
+    and does not name: every one, unless there are more than ``[run] besides_at_most``; then
+    that many, this home's first (what its people said of it), then the embedding's likeliest
+    (the ones a person is likeliest to name), ties by key. A person is told only those named."""
+    known = ctx.kb.known_tails(head, relation)
+    cap = int(ctx.config.besides_at_most)
+    if not cap or len(known) <= cap:
+        return tuple(known), 0
+    from bt_robot.kb.records import HUMAN_SOURCES
+
+    home = ctx.kb.known_tails(head, relation, sources=HUMAN_SOURCES) & known
+    rest = sorted(known - home)
+    score: dict[str, float] = {}
+    if rest and head in set(ctx.learner.entities):
+        cands = [t for t in rest if t in set(ctx.learner.entities)]
+        if cands:
+            score = dict(ctx.learner.tail_probabilities(head, relation, candidates=cands))
+    order = sorted(home) + sorted(rest, key=lambda t: (-score.get(t, -1.0), t))
+    return tuple(order[:cap]), len(known) - cap
+
+
 def seen_tails(ctx: RobotContext, head: str, relation: str) -> set[str]:
     """The tails of a spatial relation that the robot's own sightings of ``head``'s instances
     show now (rooms for ObjInRoom, furniture for ObjOnLoc / ObjInLoc)."""
