@@ -115,3 +115,66 @@ def test_an_answer_listing_several_tails_stores_each_with_its_provenance_and_a_r
     assert {t for t, holds in qa.claims if holds} == {"bedroom.r", "bathroom.r"}
     assert {"bedroom.r", "bathroom.r"} <= set(more.known)  # "Anything else?" leaves both out
     assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)
+
+
+def test_an_open_question_names_at_most_besides_at_most_tails_this_homes_first(make_robot):
+    ctx, tree, _ = make_robot(FakeWorld([mug_on_counter()] * 6), ScriptedHuman(["no", "I don't know"] * 6),
+                              besides_at_most=3)
+    onto = ctx.ontology
+    places = sorted(e.key for e in onto.entities_of_kind(onto.relation("ObjOnLoc").range))[:6]
+    ctx.kb.add_facts(Fact("mug.o", "ObjOnLoc", t, "prior", session=0) for t in places[:5])
+    ctx.kb.add_fact(Fact("mug.o", "ObjOnLoc", places[5], "human-corrected", session=1, person="ana"))
+    said, more = phases.said_known(ctx, "mug.o", "ObjOnLoc")
+    assert len(said) == 3 and more == 3
+    assert said[0] == places[5]  # what this home's people said comes first
+    probs = ctx.learner.tail_probabilities("mug.o", "ObjOnLoc", candidates=places[:5])
+    best = sorted(places[:5], key=lambda t: (-probs[t], t))[:2]
+    assert set(said[1:]) == set(best)  # then the embedding's likeliest
+    from bt_robot.hri import make_open
+
+    q = make_open("mug.o", "ObjOnLoc", onto, known=said, more=more)
+    assert set(q.known) == set(said)  # the person is told only these
+    assert q.text.endswith("and 3 more?"), q.text
+    # few tails: every one, as with no cap
+    ctx.config.besides_at_most = 10
+    assert phases.said_known(ctx, "mug.o", "ObjOnLoc") == (tuple(ctx.kb.known_tails("mug.o", "ObjOnLoc")), 0)
+
+
+
+def test_the_simulated_person_may_name_a_tail_the_robot_knows_but_did_not_say():
+    from bt_robot.hri import HouseholdTruth, SimulatedHuman, make_open
+    from bt_robot.ontology import default_ontology
+
+    onto = default_ontology()
+    scene = [("mug_2", "mug.o", "countertop_1", "countertop.l", "on", "kitchen_1", "kitchen.r"),
+             ("mug_3", "mug.o", "shelf_1", "shelf.l", "on", "living_room_1", "living_room.r")]
+    truth = HouseholdTruth.from_scene_facts(scene)
+    named = set()
+    for seed in range(40):
+        p = SimulatedHuman(truth, onto, seed=seed)
+        # the robot knows both places and says only the countertop (and 1 more)
+        a = p.answer_for(make_open("mug.o", "ObjOnLoc", onto, known=("countertop.l",), more=1))
+        named.add(a.entity)
+    assert "shelf.l" in named and "countertop.l" not in named
+
+
+def test_a_run_with_besides_at_most_names_no_more_than_that_in_any_question(tmp_path):
+    # the real run (simulated person, seed 0, one session): every question's list of known
+    # tails is at most 3 long, and where the robot knew more it says how many more
+    import json
+    import re
+
+    from bt_robot.cli import main
+
+    cfg = tmp_path / "cap.toml"
+    cfg.write_text("[run]\nbesides_at_most = 3\n")
+    assert main(["run", "--no-render", "--seed", "0", "--sessions", "1", "--config", str(cfg),
+                 "--run-dir", str(tmp_path / "run")]) == 0
+    texts = [json.loads(line)["question"] for line in (tmp_path / "run" / "qa.jsonl").read_text().splitlines()]
+    capped = [t for t in texts if re.search(r" and \d+ more\b", t)]
+    assert capped  # seed 0's first question knew 23 things a towel is used on
+    for t in texts:
+        listed = re.search(r"[Bb]esides (.*?)(?:,? what| it,|\?)", t)
+        if listed:
+            names = re.sub(r" and \d+ more$", "", listed.group(1))
+            assert len(re.split(r", | and ", names)) <= 3, t
