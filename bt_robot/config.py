@@ -124,11 +124,13 @@ class RunConfig:
     # ... each of its shares read as this many questions asked before the run's own (0: none).
     # Tuning seeds 1-8: 0.525 new facts a question against 0.483 without it (docs/robot.md)
     worth_prior_weight: float = field(default=25.0, metadata=within(0, 10_000))
-    # an open question names at most this many of the tails the robot knows ("Besides blinds, a
-    # book, a bowl and 20 more, what else can a towel be used on?"; 0: every one): this home's
-    # first (what its people said), then the embedding's likeliest. The person leaves out only
-    # the tails said (bt_robot.tree.phases.said_known)
-    besides_at_most: int = field(default=0, metadata=within(0))
+    # an open question names at most this many of the tails the robot knows ("Besides a cabinet,
+    # a dresser, a fridge and 20 more, what else can a towel be used on?"; 0: every one): this
+    # home's first (what its people said), then the embedding's likeliest. The person leaves out
+    # only the tails said (bt_robot.tree.phases.said_known). Tuning seeds 1-8, against naming every
+    # one: 4 lost 0.067 new facts a question; 6 0.018 ± 0.025 and 10 0.008 ± 0.034, while the
+    # final home exam rose 0.013 ± 0.012 and 0.011 ± 0.010 (docs/robot.md)
+    besides_at_most: int = field(default=6, metadata=within(0))
     # the "informative" rule: how much what an answer should teach the embedding weighs beside the
     # new facts a question should bring (the power of its entropy share; 0: the gain rule's choice)
     teach_weight: float = field(default=1.0, metadata=within(0, 10))
