@@ -16,7 +16,7 @@ from bt_robot.robot import run_robot
 
 pytestmark = [pytest.mark.slow, pytest.mark.sim]
 
-SMALL = {"scene": "small", "sessions": 2, "facts_per_session": 4, "seed": 3}
+SMALL = {"scene": "small", "sessions": 2, "facts_per_session": 5, "seed": 3}  # 5: time to see the late vase
 STORED = re.compile(r"stored=\(([^,]+), ([^,]+), ([^)]+)\)")
 
 
@@ -30,7 +30,7 @@ def test_two_short_sessions_store_facts_with_provenance_and_write_a_report(tmp_p
         seen = kb.history("vase_1")
         assert seen and min(s.session for s in seen) == 2  # seen, and not before it came
         human = kb.general_facts(sources=["human-confirmed", "human-corrected"])
-        assert kb.count_facts(source="human-confirmed") + kb.count_facts(source="human-corrected") >= 2 * 4
+        assert kb.count_facts(source="human-confirmed") + kb.count_facts(source="human-corrected") >= 2 * 5
         fact = kb.facts_about(human[0][0])
         prov = [f for f in fact if f.source.startswith("human")][0]
         assert prov.person == "simulated" and prov.session in (1, 2) and prov.time is not None
