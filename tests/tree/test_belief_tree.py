@@ -121,11 +121,17 @@ def test_the_same_liar_is_believed_when_the_robot_trusts_every_answer(robot):
     assert held(ctx) - TRUE  # the control: without belief, the liar's falsehoods are facts
 
 
-def test_a_named_place_the_robot_saw_otherwise_is_a_contradiction(robot):
-    ctx, tree = robot([KnownLiar("a", False)])
+def _mug_seen_on_the_counter(ctx) -> datetime:
+    """Records a sighting of mug_1 on the kitchen counter; its time."""
     t = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
     ctx.kb.record_observation(Observation("mug_1", "mug.o", "countertop_1", "countertop.l", "kitchen_1", "kitchen.r",
                                           "on", t, (1.0, 1.0, 0.9)))
+    return t
+
+
+def test_a_named_place_the_robot_saw_otherwise_is_a_contradiction(robot):
+    ctx, tree = robot([KnownLiar("a", False)])
+    t = _mug_seen_on_the_counter(ctx)
     from bt_robot.hri import make_open
 
     q = make_open("mug.o", "ObjInRoom", ctx.ontology)
@@ -147,9 +153,7 @@ def test_a_sighting_on_other_furniture_contradicts_a_named_place_only_where_the_
     # a class goes on several pieces of furniture: by default a mug seen on the counter is no
     # evidence against "it goes on the shelf" ([belief] contradicts names ObjInRoom alone)
     ctx, tree = robot([KnownLiar("a", False)], belief=None if contradicts is None else {"contradicts": contradicts})
-    t = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
-    ctx.kb.record_observation(Observation("mug_1", "mug.o", "countertop_1", "countertop.l", "kitchen_1", "kitchen.r",
-                                          "on", t, (1.0, 1.0, 0.9)))
+    t = _mug_seen_on_the_counter(ctx)
     from bt_robot.hri import make_open
 
     g = Guess("mug.o", "ObjOnLoc", "diningtable.l", 0.1, "embedding", None, "mug_1")
@@ -179,9 +183,7 @@ def test_contradicts_names_relations_the_robot_sees():
 
 def test_a_place_it_was_seen_at_and_holds_does_not_contradict_another_one_named(robot):
     ctx, tree = robot([KnownLiar("a", False)])
-    t = datetime(2026, 1, 5, 8, tzinfo=timezone.utc)
-    ctx.kb.record_observation(Observation("mug_1", "mug.o", "countertop_1", "countertop.l", "kitchen_1", "kitchen.r",
-                                          "on", t, (1.0, 1.0, 0.9)))
+    t = _mug_seen_on_the_counter(ctx)
     from bt_robot.hri import make_open
 
     g = Guess("mug.o", "ObjInRoom", "livingroom.r", 0.1, "embedding", None, "mug_1")
