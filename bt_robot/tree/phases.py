@@ -222,8 +222,9 @@ def said_known(ctx: RobotContext, head: str, relation: str) -> tuple[tuple[str, 
     home = ctx.kb.known_tails(head, relation, sources=HUMAN_SOURCES) & known
     rest = sorted(known - home)
     score: dict[str, float] = {}
-    if rest and head in set(ctx.learner.entities):
-        cands = [t for t in rest if t in set(ctx.learner.entities)]
+    entities = set(ctx.learner.entities)
+    if rest and head in entities:
+        cands = [t for t in rest if t in entities]
         if cands:
             score = dict(ctx.learner.tail_probabilities(head, relation, candidates=cands))
     order = sorted(home) + sorted(rest, key=lambda t: (-score.get(t, -1.0), t))
