@@ -29,6 +29,7 @@ from __future__ import annotations
 import json
 import pickle
 from collections import defaultdict
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -40,13 +41,16 @@ from bt_robot.ontology import BT_NS as _BT
 
 _RDF_TYPE = "http://www.w3.org/1999/02/22-rdf-syntax-ns#type"
 
-# property -> (least, most) distinct values
-QUESTION_CARDINALITY = {
+# property -> (least, most) distinct values (most None: any number)
+QUESTION_CARDINALITY: dict[str, tuple[int, int | None]] = {
     _RDF_TYPE: (1, 1),
     _BT + "questionId": (1, 1), _BT + "text": (1, 1), _BT + "questionKind": (1, 1), _BT + "askedAt": (1, 1),
     _BT + "outcome": (1, 1), _BT + "session": (1, 1),
     _BT + "answerText": (0, 1), _BT + "answeredAt": (0, 1), _PROV + "wasAttributedTo": (0, 1),
-    _BT + "aboutHead": (0, 1), _BT + "aboutRelation": (0, 1), _BT + "aboutTail": (0, 1), _BT + "produced": (0, 1),
+    _BT + "aboutHead": (0, 1), _BT + "aboutRelation": (0, 1), _BT + "aboutTail": (0, 1),
+    # an answer that lists several tails ("the bedroom and the bathroom") produces a fact of each
+    # one believed: no most (two questions merged into one node still show two ids, texts, times)
+    _BT + "produced": (0, None),
 }
 FACT_CARDINALITY = {
     _BT + "head": (1, 1), _BT + "relation": (1, 1), _BT + "tail": (1, 1), _BT + "source": (1, 1),
@@ -112,7 +116,8 @@ def _short(iri: str) -> str:
     return iri.rsplit("#", 1)[-1] if iri == _RDF_TYPE else iri
 
 
-def _cardinality(res: CheckResult, kind: str, what: str, rows, graphs, expected: dict) -> int:
+def _cardinality(res: CheckResult, kind: str, what: str, rows, graphs,
+                 expected: Mapping[str, tuple[int, int | None]]) -> int:
     counts: dict[str, dict[str, int]] = defaultdict(dict)
     for node, prop, n in rows:
         counts[str(node)][str(prop)] = int(n.toPython())
@@ -123,7 +128,7 @@ def _cardinality(res: CheckResult, kind: str, what: str, rows, graphs, expected:
         bad = []
         for prop, (least, most) in expected.items():
             n = props.get(prop, 0)
-            if not least <= n <= most:
+            if n < least or (most is not None and n > most):
                 bad.append(f"{n} {_short(prop)}")
         if bad:
             res.add(kind, f"{what} {_short(node)} has {', '.join(bad)} (expected one of each, at most one answer)")

@@ -115,6 +115,10 @@ def test_an_answer_listing_several_tails_stores_each_with_its_provenance_and_a_r
     assert {t for t, holds in qa.claims if holds} == {"bedroom.r", "bathroom.r"}
     assert {"bedroom.r", "bathroom.r"} <= set(more.known)  # "Anything else?" leaves both out
     assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)
+    from bt_robot.integrity import check_kb
+
+    res = check_kb(ctx.kb)  # one answer that produced two facts is whole (bt-robot check, a resume)
+    assert res.ok, res.problems
 
 
 def test_an_open_question_names_at_most_besides_at_most_tails_this_homes_first(make_robot):
