@@ -3,9 +3,9 @@
 What it verifies, each a count of what is wrong (0 when the run is whole):
 
 * **merged answers**: every question node has one id, one text, one kind, one time asked, one
-  outcome, one session and at most one answer, one time answered, one person and one fact
-  produced, and lives in one graph (two questions given the same id merge into one node with
-  two of each);
+  outcome, one session and at most one answer, one time answered and one person, and lives in
+  one graph (two questions given the same id merge into one node with two of each; an answer
+  that lists several tails produces a fact of each one believed);
 * **provenance**: every person-given fact names one question, that question exists, gave
   a "confirmed" or "corrected" answer, and links to the fact (``bt:produced``);
 * **doubled facts**: every fact node has one head, relation, tail, source and session, at most
