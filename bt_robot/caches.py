@@ -1,6 +1,11 @@
 """Where the run's caches live: ``$BT_ROBOT_CACHE/<kind>``, else ``$XDG_CACHE_HOME/bt-robot/<kind>``
 (~/.cache), else a folder in the temporary directory. A cache only spares work: an entry is
-written whole (a temporary file or folder renamed) and a missing or unreadable one is made again."""
+written whole (a temporary file or folder renamed) and a missing or unreadable one is made again.
+
+The entry caches (the prior's training, the prior graph) keep at most ``$BT_ROBOT_CACHE_MB``
+megabytes each (default :data:`DEFAULT_MB`): after an entry is written, the least recently used
+ones go until the rest fit (an entry's record is touched whenever it is read). A run reading an
+entry that another process has just removed finds none, and makes it again."""
 
 from __future__ import annotations
 
@@ -11,6 +16,9 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+DEFAULT_MB = 1024
+"""The megabytes each entry cache keeps at most, unless ``$BT_ROBOT_CACHE_MB`` says otherwise."""
 
 
 def cache_folder(kind: str) -> Path | None:
@@ -35,7 +43,13 @@ def entry_record(entry: Path, digest: str) -> dict[str, Any] | None:
         meta = json.loads((entry / "entry.json").read_text())
     except (OSError, ValueError):
         return None
-    return meta if isinstance(meta, dict) and meta.get("key") == digest else None
+    if not isinstance(meta, dict) or meta.get("key") != digest:
+        return None
+    try:
+        os.utime(entry / "entry.json")  # used now: the last to go when the cache is trimmed
+    except OSError:
+        pass
+    return meta
 
 
 def write_entry(root: Path, digest: str, fill: Callable[[Path], dict[str, Any]]) -> None:
@@ -58,3 +72,58 @@ def write_entry(root: Path, digest: str, fill: Callable[[Path], dict[str, Any]])
         pass
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+    trim(root, limit_bytes(), keep=digest)
+
+
+def limit_bytes() -> int:
+    """``$BT_ROBOT_CACHE_MB`` (else :data:`DEFAULT_MB`) in bytes; a value that is not a whole
+    number of megabytes is an error naming the variable."""
+    raw = os.environ.get("BT_ROBOT_CACHE_MB", "").strip()
+    if not raw:
+        return DEFAULT_MB << 20
+    if not raw.isdigit():
+        from bt_robot.errors import UserError
+
+        raise UserError(f"BT_ROBOT_CACHE_MB={raw!r}: expected a whole number of megabytes")
+    return int(raw) << 20
+
+
+def _size(entry: Path) -> int:
+    total = 0
+    for dirpath, _, files in os.walk(entry):
+        for f in files:
+            try:
+                total += os.lstat(os.path.join(dirpath, f)).st_size
+            except OSError:
+                pass
+    return total
+
+
+def trim(root: Path, limit: int, keep: str | None = None) -> list[str]:
+    """Removes the least recently used entries of ``root`` (by the time their record was last
+    read or written) until the rest take at most ``limit`` bytes; never ``keep`` (the entry just
+    written), nor a folder that is not an entry (a temporary one being filled). The digests removed."""
+    entries = []
+    try:
+        children = list(root.iterdir())
+    except OSError:
+        return []
+    for d in children:
+        if d.name.startswith(".") or not (d / "entry.json").is_file():
+            continue
+        try:
+            used = (d / "entry.json").stat().st_mtime
+        except OSError:
+            continue
+        entries.append((used, d.name, _size(d)))
+    total = sum(n for _, _, n in entries)
+    removed = []
+    for _, name, n in sorted(entries):
+        if total <= limit:
+            break
+        if name == keep:
+            continue
+        shutil.rmtree(root / name, ignore_errors=True)
+        total -= n
+        removed.append(name)
+    return removed

@@ -247,6 +247,9 @@ class RunConfig:
             raise UserError(f"{where}: run.worth_prior = {self.worth_prior!r} is neither \"homes\", \"none\" nor a "
                             "file (a table bt-robot experiment worth-prior wrote)"
                             + did_you_mean(str(self.worth_prior), ("homes", "none")))
+        from bt_robot.caches import limit_bytes
+
+        limit_bytes()  # a bad $BT_ROBOT_CACHE_MB is refused before the run starts, not at its first cache write
         self.human_delay = tuple(float(x) for x in self.human_delay)  # type: ignore[assignment]
         return self
 
