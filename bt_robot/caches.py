@@ -3,8 +3,9 @@
 written whole (a temporary file or folder renamed) and a missing or unreadable one is made again.
 
 The entry caches (the prior's training, the prior graph) keep at most ``$BT_ROBOT_CACHE_MB``
-megabytes each (default :data:`DEFAULT_MB`): after an entry is written, the least recently used
-ones go until the rest fit (an entry's record is touched whenever it is read). A run reading an
+megabytes each (default :data:`DEFAULT_MB`): after an entry is written, once they may pass it,
+the least recently used ones go until the rest take four fifths of it (an entry's record is
+touched whenever it is read). A run reading an
 entry that another process has just removed finds none, and makes it again."""
 
 from __future__ import annotations
@@ -72,7 +73,22 @@ def write_entry(root: Path, digest: str, fill: Callable[[Path], dict[str, Any]])
         pass
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    trim(root, limit_bytes(), keep=digest)
+    _keep_within(root, limit_bytes(), digest)
+
+
+def _keep_within(root: Path, limit: int, written: str) -> None:
+    """After ``written`` was written: when the cache's entries, counted (a look at the folder, no
+    reading) at the size of this one, may pass ``limit``, :func:`trim` them to four fifths of it,
+    so the next writes need only count again. An entry cache's entries are of one size or near
+    it; a cache of a few large entries and many small ones may pass its limit by their ratio."""
+    size = _size(root / written)
+    try:
+        with os.scandir(root) as it:
+            count = sum(1 for e in it if not e.name.startswith("."))
+    except OSError:
+        return
+    if count * size > limit:
+        trim(root, limit * 4 // 5, keep=written)
 
 
 def limit_bytes() -> int:
