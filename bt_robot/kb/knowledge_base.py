@@ -164,6 +164,12 @@ class KnowledgeBase:
         if self._closed:
             raise UserError(f"knowledge base {self.location} is closed")
 
+    def _begin_write(self) -> None:
+        """Before every write to the store (under the lock): the KB is open, and the fact rows
+        read so far may change (:meth:`_fact_rows` reads them again)."""
+        self._check_open()
+        self._generation += 1
+
     def _select(self, text: str, **bindings: object) -> list:
         with self._lock:
             self._check_open()
@@ -171,8 +177,7 @@ class KnowledgeBase:
 
     def _write(self, deletes: list, inserts: list) -> None:
         with self._lock:
-            self._check_open()
-            self._generation += 1  # the fact rows read so far may change
+            self._begin_write()
             self._backend.write(deletes, inserts)
 
     def insert_quads(self, quads: Iterable[Quad]) -> int:
@@ -181,8 +186,7 @@ class KnowledgeBase:
         quads = list(quads)
         if quads:
             with self._lock:
-                self._check_open()
-                self._generation += 1  # the fact rows read so far may change
+                self._begin_write()
                 self._backend.bulk_insert(quads)
         return len(quads)
 
@@ -193,8 +197,7 @@ class KnowledgeBase:
         if not isinstance(self._backend, OxigraphBackend):
             raise UserError(f"knowledge base {self.location}: N-Quads are loaded into a store on disk only")
         with self._lock:
-            self._check_open()
-            self._generation += 1  # the fact rows read so far may change
+            self._begin_write()
             self._backend.load_nquads(data)
 
     def dump_nquads(self) -> bytes | None:
@@ -262,7 +265,7 @@ class KnowledgeBase:
             if inst not in latest or latest[inst][0] <= obs.time:
                 latest[inst] = (obs.time, current)
         with self._lock:
-            self._generation += 1  # the fact rows read so far may change
+            self._begin_write()
             self._backend.bulk_insert(history_all)
             now = {inst: to_datetime(t) for t, inst in self._select(Q.CURRENT_TIME)}
             deletes: list[tuple] = []
@@ -290,8 +293,7 @@ class KnowledgeBase:
         False when the same fact from the same source is already stored (nothing is written)."""
         f, quads = self._fact_quads(fact)
         with self._lock:
-            self._check_open()
-            self._generation += 1  # the fact rows read so far may change
+            self._begin_write()
             return self._backend.add_fact_record(f, quads)  # the remote one: one guarded update
 
     def _qa_quads(self, qa: QA) -> tuple[URIRef, URIRef, list[Quad]]:
@@ -353,8 +355,7 @@ class KnowledgeBase:
                 self._write([], quads)
                 return new
             text = with_delete_data(deletes, render_update(patterns, quads))
-            self._check_open()
-            self._generation += 1  # the fact rows read so far may change
+            self._begin_write()
             self._backend.update(text)
         return new
 
@@ -400,8 +401,7 @@ class KnowledgeBase:
             retracted = len(deletes)
             new = self._produced(q, g, fact, quads, deletes)
             text = with_delete_data(deletes, render_update((), quads))
-            self._check_open()
-            self._generation += 1  # the fact rows read so far may change
+            self._begin_write()
             self._backend.update(text)
         return retracted, new
 
@@ -424,8 +424,7 @@ class KnowledgeBase:
                 quads += self._fact_quads(fact)[1]
                 added += 1
             if quads:
-                self._check_open()
-                self._generation += 1  # the fact rows read so far may change
+                self._begin_write()
                 self._backend.bulk_insert(quads)
         return added
 
@@ -694,7 +693,7 @@ class KnowledgeBase:
                 if self.kind != "oxigraph":
                     parse_or_raise(sparql, update=True)
                 try:
-                    self._generation += 1  # the fact rows read so far may change
+                    self._begin_write()
                     self._backend.update(sparql)
                 except SyntaxError as exc:
                     raise UserError(oxigraph_syntax("update", sparql, exc)) from None
