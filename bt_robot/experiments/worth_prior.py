@@ -12,6 +12,11 @@ The table the defaults read, ``data/worth_prior/homes.json``, was made by::
     bt-robot experiment worth-prior --seed 201 --seeds 16 --runs /tmp/worth-prior --out data/worth_prior/homes.json
 
 Seeds 201-216 are used by no report: tuning uses 1-8 and the reported curves 100-109.
+
+It was made at commit f10c152, on the seventh pass's defaults. The eighth pass's defaults
+(``[run] besides_at_most = 6``, ``[belief] contradicts = ["ObjInRoom"]``) ask other questions, so
+this command on today's code writes another table; the shipped one is kept as it is, since every
+figure reported since was measured with it (docs/robot.md, the eighth pass).
 """
 
 from __future__ import annotations
