@@ -42,6 +42,7 @@ class Outcome(Word):
     UNKNOWN = "unknown"  # "I don't know"
     TIMEOUT = "timeout"  # no answer came
     UNPARSED = "unparsed"  # an answer the robot could not read (said so; nothing stored)
+    UNSURE = "unsure"  # it named a tail the robot matched only loosely: its check-back is the next record
 
     @property
     def source(self) -> Source:
@@ -55,7 +56,8 @@ OUTCOMES = tuple(o.value for o in Outcome)
 
 class QuestionKind(Word):
     """The kind of a question: asked (yes_no, open, check_back) and recorded (yes_no, open,
-    correction: a check-back is recorded as its open question's)."""
+    correction: a check-back is recorded as its open question's, after the answer it checks,
+    which is recorded as unsure)."""
 
     YES_NO = "yes_no"  # "Is the mug in the kitchen?"
     OPEN = "open"  # "Where is the mug, then?"

@@ -19,10 +19,13 @@ The memory::
                   yes/no guesses confirmed by the guess's group, of open questions that named a new
                   tail by relation and by whether a tail was known, of follow-ups by relation
 
-What a replay cannot know, because the KB's answers do not say it (the cases are rare; see
-docs/robot.md, "Phase C"): the guess of a dialogue whose yes/no answer named a tail only loosely
-(its check-back is recorded, the yes/no answer is not), and whether an answer with no claims was
-to a doubted answer asked again (the KB keeps a question's group with its claims only).
+An answer that named a tail only loosely is recorded as unsure, with no claim, and its
+check-back's answer is the next record: the dialogue's open answer (for a yes/no guess, the
+guess's). Neither the live memory nor a replay counts the unsure record as an answer.
+
+What a replay cannot know, because the KB's answers do not say it (the case is rare; see
+docs/robot.md, "Phase C"): whether an answer with no claims was to a doubted answer asked again
+(the KB keeps a question's group with its claims only).
 """
 
 from __future__ import annotations
@@ -198,6 +201,7 @@ class DialogueMemory:
     worth: Worth = field(default_factory=Worth)
     _pending: Triple | None = None  # the guess whose open question is being answered
     _unread: tuple[QuestionKind, Triple | None] | None = None  # the last answer, when it was not read
+    _checking: bool = False  # the last answer named a tail loosely: the next one is its check-back's
 
     def asking(self, head: str, relation: str) -> None:
         """The robot chose to ask about (head, relation)."""
@@ -222,7 +226,12 @@ class DialogueMemory:
             unread = (a.kind, a.guess)
             self._unread = None if self._unread == unread else unread
             return
-        self._unread = None
+        if a.outcome is Outcome.UNSURE:  # a name heard loosely: the check-back's answer is the next record
+            self._checking = True
+            if a.kind is QuestionKind.YES_NO and a.guess is not None:
+                self._pending = a.guess  # the check-back's answer belongs to this guess
+            return
+        self._unread, self._checking = None, False
         self.worth.record(a)
         if a.follow_up:
             self.follow_ups += 1
@@ -283,7 +292,8 @@ class DialogueMemory:
             a = Answer.from_record(qa, given, last_fact)
             if a.head is not None and a.relation is not None and (a.head, a.relation) in pairs:
                 a = dataclasses.replace(a, had_known=True)
-            again = memory._unread is not None and memory._unread == (a.kind, a.guess)  # the question asked again
+            # the question asked again, or a check-back: not a dialogue's first answer
+            again = (memory._unread is not None and memory._unread == (a.kind, a.guess)) or memory._checking
             if a.kind is not QuestionKind.CORRECTION and not a.verify and not a.follow_up and a.head and a.relation \
                     and not again and (
                     a.kind is QuestionKind.YES_NO or memory._pending is None

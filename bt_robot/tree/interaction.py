@@ -542,6 +542,18 @@ class CheckBack(_FollowUp):
         super().__init__(name, ctx)
 
     @override
+    def initialise(self) -> None:
+        # the answer checked is recorded first, as unsure (no claim: what it named is not known
+        # yet), so that each question the person was asked is one record; the check-back's answer
+        # is the dialogue's open answer, recorded next (StoreTail, StoreUnanswered)
+        conv = self.conv
+        assert conv.question is not None
+        phases.store_answer(self.ctx, conv.question, conv.text, Outcome.UNSURE, None, conv.asked_at,
+                            None if conv.follow_up else conv.guess, hedged=conv.hedged, follow_up=conv.follow_up)
+        self.ctx.count("checked_back")
+        super().initialise()
+
+    @override
     def _make(self, conv: Conversation) -> Question:
         from bt_robot.hri import make_check_back
 

@@ -148,6 +148,39 @@ def test_a_new_entity_confirmed_on_a_check_back_is_added_and_stored(make_robot):
     assert stored[2] in ctx.ontology.entities and stored[2] in ctx.learner.entities
 
 
+def test_each_question_a_check_back_follows_is_one_record_and_a_resume_rebuilds_its_memory(make_robot):
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    # the yes/no guess answered by an unknown name (heard loosely), its check-back, "Anything else?"
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["zorblax", "yes", "nothing else"]))
+    tick_until(ctx, tree, lambda: len(ctx.kb.answers()) >= 3)
+    asked = ctx.human.asked[:3]
+    answers = ctx.kb.answers()[:3]
+    assert [q.kind for q in asked] == ["yes_no", "check_back", "open"]
+    assert [a.question_id for a in answers] == [q.id for q in asked]  # one record a question, in order
+    assert [(a.kind, a.outcome) for a in answers] == [("yes_no", "unsure"), ("open", "corrected"), ("open", "unknown")]
+    assert answers[0].claims == () and answers[0].answer == "zorblax" and answers[0].fact is None
+    assert answers[1].fact is not None and answers[1].fact.tail.startswith("zorblax.")
+    guess = (asked[0].head, asked[0].relation, asked[0].tail)
+    assert guess in ctx.memory.rejected and ctx.counters["checked_back"] == 1
+    replayed = DialogueMemory.from_kb(ctx.kb)
+    assert memory_state(replayed) == memory_state(ctx.memory)  # the guess rejected on resume too
+    assert replayed.asked == {(guess[0], guess[1]): 1}  # the check-back is no new asking
+
+
+def test_a_check_back_after_the_open_question_is_its_own_record(make_robot):
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    # no to the guess, an unknown name to "Where is it, then?", yes to "Did you mean ...?"
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman(["no", "zorblax", "yes", "nothing else"]))
+    tick_until(ctx, tree, lambda: len(ctx.kb.answers()) >= 4)
+    assert [q.kind for q in ctx.human.asked[:4]] == ["yes_no", "open", "check_back", "open"]
+    answers = ctx.kb.answers()[:4]
+    assert [a.question_id for a in answers] == [q.id for q in ctx.human.asked[:4]]
+    assert [a.outcome for a in answers] == ["rejected", "unsure", "corrected", "unknown"]
+    assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)
+
+
 def test_snapshot_lists_nodes_root_first_with_depth_from_the_root(make_robot):
     from bt_robot.tree.snapshot import snapshot
 

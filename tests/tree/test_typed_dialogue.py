@@ -24,7 +24,7 @@ WRONG = ("mug.o", "ObjInRoom", "kitchen.r")
 
 def test_the_stored_vocabulary_is_what_it_was():
     # the enums' values are the strings runs have always stored (byte-identical runs), plus the new ones
-    assert OUTCOMES == ("confirmed", "corrected", "rejected", "unknown", "timeout", "unparsed")
+    assert OUTCOMES == ("confirmed", "corrected", "rejected", "unknown", "timeout", "unparsed", "unsure")
     assert QUESTION_KINDS == ("yes_no", "open", "correction")
     assert QuestionKind.CHECK_BACK.recorded is QuestionKind.OPEN
 
