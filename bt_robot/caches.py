@@ -20,6 +20,20 @@ from typing import Any
 
 DEFAULT_MB = 1024
 """The megabytes each entry cache keeps at most, unless ``$BT_ROBOT_CACHE_MB`` says otherwise."""
+SWITCHES = {"prior": "BT_ROBOT_PRIOR_CACHE", "prior_kb": "BT_ROBOT_PRIOR_KB_CACHE", "nav": "BT_ROBOT_PATH_CACHE"}
+"""Each cache's kind and the variable whose value ``0`` turns it off: the prior's training
+(bt_robot.prior_cache), the prior graph (bt_robot.prior_kb_cache), the searched paths
+(bt_robot.world.nav). A new cache is one more entry here."""
+
+
+def enabled(kind: str) -> bool:
+    """Whether the cache ``kind`` (one of :data:`SWITCHES`) is used: its variable is not ``0``."""
+    return os.environ.get(SWITCHES[kind], "1") != "0"
+
+
+def folder(kind: str) -> Path | None:
+    """The cache ``kind``'s writable folder, or None when it is turned off or has none."""
+    return cache_folder(kind) if enabled(kind) else None
 
 
 def cache_folder(kind: str) -> Path | None:

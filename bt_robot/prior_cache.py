@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -34,15 +33,17 @@ KGE_SOURCES = Path(__file__).resolve().parent / "kge"
 
 
 def enabled() -> bool:
-    """Whether the cache is used (``BT_ROBOT_PRIOR_CACHE=0`` turns it off)."""
-    return os.environ.get("BT_ROBOT_PRIOR_CACHE", "1") != "0"
+    """Whether the cache is used (``BT_ROBOT_PRIOR_CACHE=0`` turns it off: :data:`bt_robot.caches.SWITCHES`)."""
+    from bt_robot.caches import enabled as on
+
+    return on("prior")
 
 
 def cache_root() -> Path | None:
-    """The writable folder entries are kept in, or None when there is none."""
-    from bt_robot.caches import cache_folder
+    """The writable folder entries are kept in, or None when the cache is off or has none."""
+    from bt_robot.caches import folder
 
-    return cache_folder("prior")
+    return folder("prior")
 
 
 def _feed(h: Any, obj: Any) -> None:
@@ -124,7 +125,7 @@ def load(digest: str) -> ContinualLearner | None:
     from bt_robot.kge import ContinualLearner
 
     root = cache_root()
-    if root is None or not enabled() or not _whole(root / digest, digest):
+    if root is None or not _whole(root / digest, digest):
         return None
     try:
         return ContinualLearner.load(root / digest)
@@ -138,7 +139,7 @@ def store(digest: str, learner: ContinualLearner) -> None:
     from bt_robot.caches import write_entry
 
     root = cache_root()
-    if root is None or not enabled() or _whole(root / digest, digest):
+    if root is None or _whole(root / digest, digest):
         return
 
     def fill(tmp: Path) -> dict[str, str]:

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -35,15 +34,17 @@ _HERE = Path(__file__).resolve().parent
 
 
 def enabled() -> bool:
-    """Whether the cache is used (``BT_ROBOT_PRIOR_KB_CACHE=0`` turns it off)."""
-    return os.environ.get("BT_ROBOT_PRIOR_KB_CACHE", "1") != "0"
+    """Whether the cache is used (``BT_ROBOT_PRIOR_KB_CACHE=0`` turns it off: :data:`bt_robot.caches.SWITCHES`)."""
+    from bt_robot.caches import enabled as on
+
+    return on("prior_kb")
 
 
 def cache_root() -> Path | None:
-    """The writable folder entries are kept in, or None when there is none."""
-    from bt_robot.caches import cache_folder
+    """The writable folder entries are kept in, or None when the cache is off or has none."""
+    from bt_robot.caches import folder
 
-    return cache_folder("prior_kb")
+    return folder("prior_kb")
 
 
 def key(triples: Sequence[Triple], ontology: Ontology, source: str = "prior") -> str:
@@ -82,7 +83,7 @@ def load(kb: KnowledgeBase, digest: str | None) -> bool:
     """Loads into the new, empty ``kb`` the quads kept under ``digest``; True when it did, False
     when there is no whole entry (nothing is written)."""
     root = cache_root()
-    if digest is None or root is None or not enabled():
+    if digest is None or root is None:
         return False
     data = _quads(root / digest, digest)
     if data is None:
@@ -95,7 +96,7 @@ def store(kb: KnowledgeBase, digest: str | None) -> None:
     """Keeps the quads of ``kb`` (a new KB that has just taken the prior graph, nothing else) under
     ``digest``; an entry already there is left, and a cache that cannot be written is skipped."""
     root = cache_root()
-    if digest is None or root is None or not enabled() or _quads(root / digest, digest) is not None:
+    if digest is None or root is None or _quads(root / digest, digest) is not None:
         return
     data = kb.dump_nquads()
     if data is None:  # not a store on disk, or a blank node (which a text loaded again would rename)

@@ -50,3 +50,27 @@ def test_a_bad_limit_is_refused_naming_the_variable(monkeypatch):
         RunConfig().validate()
     monkeypatch.delenv("BT_ROBOT_CACHE_MB")
     assert caches.limit_bytes() == caches.DEFAULT_MB << 20
+
+
+def test_each_cache_is_turned_off_by_its_one_switch(tmp_path, monkeypatch):
+    import re
+    from pathlib import Path
+
+    import bt_robot
+    from bt_robot import caches, prior_cache, prior_kb_cache
+
+    monkeypatch.setenv("BT_ROBOT_CACHE", str(tmp_path))
+    for var in caches.SWITCHES.values():
+        monkeypatch.delenv(var, raising=False)
+    for kind, var in caches.SWITCHES.items():
+        assert caches.enabled(kind) and caches.folder(kind) == tmp_path / kind
+        monkeypatch.setenv(var, "0")
+        assert not caches.enabled(kind) and caches.folder(kind) is None
+        assert all(caches.folder(k) is not None for k in caches.SWITCHES if k != kind)  # the others stay on
+        monkeypatch.delenv(var)
+    monkeypatch.setenv("BT_ROBOT_PRIOR_CACHE", "0")
+    assert not prior_cache.enabled() and prior_cache.cache_root() is None and prior_kb_cache.cache_root() is not None
+    # every cache the package opens is one of the switches' kinds
+    src = "".join(p.read_text() for p in Path(bt_robot.__file__).parent.rglob("*.py"))
+    opened = set(re.findall(r'cache_folder\("(\w+)"\)|[^_]folder\("(\w+)"\)', src))
+    assert {k for pair in opened for k in pair if k} == set(caches.SWITCHES)

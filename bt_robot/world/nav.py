@@ -313,10 +313,8 @@ class NavGrid:
         """This grid's file in the path cache (``bt_robot.caches``, kind ``nav``), named by a digest
         of what a search depends on: the blocked cells, the steps and this module's code; None
         when the cache is off (``BT_ROBOT_PATH_CACHE=0``) or has no folder."""
-        from bt_robot.caches import cache_folder
+        from bt_robot.caches import folder as cache_folder
 
-        if os.environ.get("BT_ROBOT_PATH_CACHE", "1") == "0":
-            return None
         folder = cache_folder("nav")
         if folder is None:
             return None
