@@ -134,9 +134,20 @@ def is_plural(label: str) -> bool:
     return len(last) > 2 and last.endswith("s") and not last.endswith(("ss", "us", "is"))
 
 
+MASS_NOUNS = frozenset({"bread", "lettuce", "toilet paper"})
+"""Labels of the THOR_U classes that are counted by amount, not one by one: no "a" before them
+("What can you do with bread?"); a verb agrees as with one thing ("Is bread used to ...?")."""
+
+
+def is_mass(label: str) -> bool:
+    """Whether a label is a mass noun (:data:`MASS_NOUNS`): "bread", not "a bread"."""
+    return label.strip().lower() in MASS_NOUNS
+
+
 def indefinite(label: str) -> str:
-    """The label with its indefinite article: "an apple", "a mug"; a plural one bare: "glasses"."""
-    return label if is_plural(label) else f"{_article(label)} {label}"
+    """The label with its indefinite article: "an apple", "a mug"; a plural one bare: "glasses";
+    a mass noun bare: "bread"."""
+    return label if is_plural(label) or is_mass(label) else f"{_article(label)} {label}"
 
 
 # A plural head takes a plural verb and no "a": "Do the glasses go ...?", "Are boots made of ...?".
@@ -156,6 +167,8 @@ def _fill(template: str, head: str, tail: str) -> str:
         for pattern, repl in _PLURAL_HEAD:
             template = pattern.sub(repl, template)
     for slot, value in (("{head}", head), ("{tail}", tail)):
+        if is_mass(value):  # "with a {head}" -> "with bread"
+            template = re.sub(r"\b[Aa] " + re.escape(slot), slot, template)
         article = _article(value)
         template = re.sub(r"\b([Aa]) " + re.escape(slot), lambda m: ("An" if m.group(1) == "A" else "an") + " " + slot
                           if article == "an" else m.group(0), template)

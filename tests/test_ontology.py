@@ -96,3 +96,16 @@ def test_a_file_oxigraph_refuses_is_read_by_rdflib(tmp_path):
     assert O._oxigraph_triples(tmp_path / "vocabulary.ttl") is None
     onto = O.Ontology.load(tmp_path)
     assert onto.kind("o").name == "Object"
+
+
+def test_a_mass_noun_takes_no_article_and_a_singular_verb():
+    from bt_robot.ontology import indefinite, is_mass
+
+    onto = default_ontology()
+    assert is_mass("bread") and is_mass("toilet paper") and not is_mass("mug") and not is_mass("paper towel roll")
+    assert indefinite("bread") == "bread" and indefinite("lettuce") == "lettuce" and indefinite("apple") == "an apple"
+    use = onto.relation("ObjUsedTo")
+    assert use.open_question("bread") == "What is bread used for, then?"
+    assert use.yes_no_question("lettuce", "slice") == "Is lettuce used to slice?"
+    assert use.yes_no_question("mug", "drink") == "Is a mug used to drink?"  # a count noun keeps its article
+    assert onto.relation("ObjInRoom").yes_no_question("bread", "kitchen") == "Is the bread in the kitchen?"
