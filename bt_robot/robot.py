@@ -70,7 +70,9 @@ class Recorder:
 
     Every tick's tree snapshot and robot state are published to ``live`` (when there is one);
     one line is appended to tree.jsonl and robot.jsonl at each change of tip and every ``every``
-    ticks (the view replays them, see :mod:`bt_robot.viz.run_dir`). ``robot_state`` gives the
+    ticks (the view replays them, see :mod:`bt_robot.viz.run_dir`), each holding what changed
+    since the line before (:mod:`bt_robot.run_log`; tree.jsonl's first line from a recorder gives
+    the tree's shape, its nodes, once). ``robot_state`` gives the
     robot's state at the end of a tick. :meth:`attach` it to the tree, :meth:`detach` and
     :meth:`close` it at the end."""
 
@@ -88,6 +90,9 @@ class Recorder:
         self._t_prev = time.perf_counter()
         self._t0 = self._t_prev
         self._shape: TreeRecord | None = None
+        from bt_robot.run_log import RobotLines
+
+        self._robot_lines = RobotLines()  # the first line whole: a resume appends a new recorder's
 
     def attach(self, tree: py_trees.trees.BehaviourTree) -> None:
         """Onto ``tree``: the pre-tick handler that times the tick, and this post-tick handler."""
@@ -129,7 +134,7 @@ class Recorder:
             self.live.publish_robot(state)
         if record:
             self.tree_log.write(self._shape.line(tick, self.hz, self.last_cost * 1000) + "\n")
-            self.robot_log.write(json.dumps(vars(state)) + "\n")  # its fields are plain values: asdict's copy is not needed
+            self.robot_log.write(self._robot_lines.line(vars(state)) + "\n")  # plain values: asdict's copy is not needed
 
     def close(self) -> None:
         """Closes the two logs."""

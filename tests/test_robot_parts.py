@@ -2,8 +2,9 @@ import json
 
 import py_trees
 
-from bt_robot.live import LiveState, RobotState
+from bt_robot.live import LiveState, RobotState, TreeNode
 from bt_robot.robot import Recorder
+from bt_robot.viz.run_dir import load_recording
 
 
 def _tree():
@@ -28,10 +29,18 @@ def test_the_recorder_is_a_post_tick_handler_recording_tip_changes_and_every_nth
     tree.tick()  # detached: not recorded, not published
     rec.close()
     lines = [json.loads(line) for line in (tmp_path / "tree.jsonl").read_text().splitlines()]
+    assert [n["name"] for n in lines[0]["shape"]] == ["Life", "Flip", "Wait"]  # the tree's shape, once
     # ticks 1-3 tip Wait (Flip fails), then Flip succeeds: tip changes at 1 and 4, then every 4th
-    assert [(d["tick"], d["tip"]) for d in lines] == [(1, "Wait"), (4, "Flip"), (8, "Flip")]
+    assert [(d["tick"], d["tip"], d["status"]) for d in lines[1:]] == [(1, "Wait", "RFR"), (4, "Flip", "SSI"),
+                                                                         (8, "Flip", "SSI")]
     robot = (tmp_path / "robot.jsonl").read_text().splitlines()
     assert len(robot) == 3 and json.loads(robot[0])["activity"] == "exploring"
+    assert json.loads(robot[1]) == {"delta": True, "sim_time": _state().sim_time}  # the state did not change
+    got = load_recording(tmp_path)
+    assert [(s.tick, s.tip) for s in got.tree_snapshots] == [(1, "Wait"), (4, "Flip"), (8, "Flip")]
+    assert got.tree_snapshots[0].nodes[1] == TreeNode(
+        lines[0]["shape"][1]["id"], "Flip", "StatusQueue", "FAILURE", lines[0]["shape"][0]["id"], 1)
+    assert got.robot_path == [_state()] * 3
     assert live.tree.tick == 9 and live.robot == _state()  # every tick is published
     assert tree.pre_tick_handlers == [] and tree.post_tick_handlers == []
     assert rec.last_cost > 0 and rec.hz > 0

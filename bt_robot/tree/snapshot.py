@@ -7,6 +7,7 @@ import json
 import py_trees
 
 from bt_robot.live import TreeNode, TreeSnapshot
+from bt_robot.run_log import FULL_EVERY, SnapshotLines, shape_line, status_text
 
 
 def _value(v: object, limit: int = 120) -> str:
@@ -45,7 +46,8 @@ def snapshot(tree: py_trees.trees.BehaviourTree, bb, tick: int, tick_hz: float, 
 
 
 def to_json(s: TreeSnapshot) -> str:
-    """One snapshot as a line of JSON (tree.jsonl)."""
+    """One snapshot as a whole line of JSON: tree.jsonl's format 1, as written before session 15
+    (still read; :class:`TreeRecord` writes format 2)."""
     return json.dumps({
         "tick": s.tick, "tick_hz": round(s.tick_hz, 2), "tip": s.tip, "tick_ms": round(s.tick_ms, 4),
         "nodes": [n.__dict__ for n in s.nodes], "blackboard": s.blackboard,
@@ -53,25 +55,24 @@ def to_json(s: TreeSnapshot) -> str:
 
 
 class TreeRecord:
-    """:func:`snapshot` and :func:`to_json` of one tree, its shape read once.
+    """:func:`snapshot` of one tree, its shape read once, and its tree.jsonl lines (format 2,
+    :mod:`bt_robot.run_log`).
 
     A tree's nodes, their ids, names, kinds, parents and depths do not change while it runs (no
-    behaviour of the robot's tree adds or removes children), so they are walked and written out
-    once; each snapshot then reads only the statuses, the tip and the blackboard. :meth:`line` is
-    byte for byte ``to_json(snapshot(...))``, without building the snapshot."""
+    behaviour of the robot's tree adds or removes children), so they are walked once and written
+    once, in the shape line that :meth:`line` gives before its first snapshot line; each snapshot
+    then reads only the statuses, the tip and the blackboard, and its line holds the statuses as
+    one letter a node and the board's entries that changed since the line before.
+    :mod:`bt_robot.viz.run_dir` reads the lines back into the snapshots ``to_json(snapshot(...))``
+    gives (tick_hz rounded to 0.01, tick_ms to 0.0001, as there)."""
 
-    _NULL_NODES = '"nodes": null'
-
-    def __init__(self, tree: py_trees.trees.BehaviourTree, bb) -> None:
+    def __init__(self, tree: py_trees.trees.BehaviourTree, bb, full_every: int = FULL_EVERY) -> None:
         self.tree, self.bb = tree, bb
         self._rows = [(n, str(n.id), n.name, type(n).__name__, str(p.id) if p is not None else None, d)
                       for n, p, d in _preorder(tree.root)]
-        # each node's JSON object, split around its status, as json.dumps writes the TreeNode's __dict__
-        self._json = [('{"id": %s, "name": %s, "kind": %s, "status": ' % (json.dumps(i), json.dumps(name), json.dumps(kind)),
-                       ', "parent": %s, "depth": %s}' % (json.dumps(parent), json.dumps(depth)))
-                      for _n, i, name, kind, parent, depth in self._rows]
-        self._status_json: dict[str, str] = {}
-        self._nodes_json: dict[tuple, str] = {}  # the statuses of every node -> the nodes' JSON
+        self._shape: str | None = shape_line([row[1:] for row in self._rows])  # written with the first line
+        self._lines = SnapshotLines(full_every)
+        self._status: dict[tuple, str | list[str]] = {}  # the statuses of every node -> their letters
 
     def snapshot(self, tick: int, tick_hz: float, tick_ms: float) -> TreeSnapshot:
         """What :func:`snapshot` gives for the tree now."""
@@ -80,25 +81,17 @@ class TreeRecord:
         return TreeSnapshot(tick, tick_hz, tip.name if tip else None, nodes, _board(self.bb), tick_ms)
 
     def line(self, tick: int, tick_hz: float, tick_ms: float) -> str:
-        """``to_json(snapshot(tree, bb, tick, tick_hz, tick_ms))`` for the tree now."""
+        """The tree now as a tree.jsonl snapshot line, after the tree's shape line the first time
+        (two lines then, joined by a newline)."""
         statuses = tuple(row[0].status for row in self._rows)
-        nodes = self._nodes_json.get(statuses)  # the nodes' JSON for this set of statuses, joined once
-        if nodes is None:
-            sj = self._status_json
-            parts = []
-            for status, (head, tail) in zip(statuses, self._json):
-                v = status.value
-                s = sj.get(v)
-                if s is None:
-                    s = sj[v] = json.dumps(v)
-                parts.append(head + s + tail)
-            nodes = ", ".join(parts)
-            if len(self._nodes_json) < 4096:  # a run's trees take a few hundred sets
-                self._nodes_json[statuses] = nodes
+        status = self._status.get(statuses)
+        if status is None:
+            status = status_text(s.value for s in statuses)
+            if len(self._status) < 4096:  # a run's trees take a few hundred sets
+                self._status[statuses] = status
         tip = self.tree.tip()
-        text = json.dumps({
-            "tick": tick, "tick_hz": round(tick_hz, 2), "tip": tip.name if tip else None, "tick_ms": round(tick_ms, 4),
-            "nodes": None, "blackboard": _board(self.bb),
-        })
-        # the first '"nodes": null' is the key's: one inside a string before it would be escaped (\")
-        return text.replace(self._NULL_NODES, '"nodes": [' + nodes + "]", 1)
+        text = self._lines.line(tick, round(tick_hz, 2), tip.name if tip else None, round(tick_ms, 4), status,
+                                _board(self.bb))
+        if self._shape is not None:
+            text, self._shape = self._shape + "\n" + text, None
+        return text

@@ -15,6 +15,7 @@ from typing import Any
 
 from bt_robot.errors import DataFileError, UserError
 from bt_robot.live import ChatLine, GraphFact, LiveState, RobotState, SceneBox, TreeNode, TreeSnapshot
+from bt_robot.run_log import STATUS_NAME, VERSION, TreeLogWriter
 
 RUN_FILES = {
     "scene.json": "the apartment's boxes",
@@ -91,6 +92,7 @@ def _jsonl(path: Path) -> list[tuple[int, Any]]:
 
 
 def _tree(data: Any, path: Path, line: int) -> TreeSnapshot:
+    """A format-1 line: one whole snapshot."""
     if not isinstance(data, dict):
         raise DataFileError(path, line, "expected a JSON object with tick, tick_hz, tip, nodes, blackboard")
     nodes = tuple(_make(TreeNode, n, path, line) for n in data.get("nodes", []))
@@ -105,6 +107,88 @@ def _tree(data: Any, path: Path, line: int) -> TreeSnapshot:
         )
     except (TypeError, ValueError) as exc:
         raise DataFileError(path, line, f"bad tree snapshot: {exc}") from None
+
+
+def _shape(data: dict, path: Path, line: int) -> list[tuple[str, str, str, str | None, int]]:
+    """A format-2 shape line's nodes (id, name, kind, parent, depth), in pre-order."""
+    version = data.get("version")
+    if version != VERSION:
+        raise DataFileError(path, line, f"a tree shape line of format {version!r}: this bt-robot reads formats 1 and "
+                                        f"{VERSION} (a newer bt-robot wrote it?)")
+    nodes = data["shape"]
+    if not isinstance(nodes, list):
+        raise DataFileError(path, line, "a tree shape line's 'shape' must be a list of nodes")
+    out = []
+    for n in nodes:
+        node = _make(TreeNode, {**n, "status": ""} if isinstance(n, dict) else n, path, line)
+        out.append((node.id, node.name, node.kind, node.parent, node.depth))
+    return out
+
+
+def _board(value: Any, path: Path, line: int, what: str) -> dict[str, str]:
+    if not isinstance(value, dict):
+        raise DataFileError(path, line, f"a tree snapshot's {what!r} must be a JSON object")
+    return {str(k): str(v) for k, v in value.items()}
+
+
+def _trees(rows: list[tuple[int, Any]], path: Path) -> list[TreeSnapshot]:
+    """tree.jsonl's snapshots, from lines of format 1 (a whole snapshot each) and 2 (a shape line,
+    then per snapshot its statuses and the board's changes; :mod:`bt_robot.run_log`)."""
+    out: list[TreeSnapshot] = []
+    shape: list[tuple[str, str, str, str | None, int]] | None = None
+    nodes_of: dict[str, tuple[TreeNode, ...]] = {}  # a status string -> the shape's nodes with those statuses
+    board: dict[str, str] | None = None
+    for no, d in rows:
+        if isinstance(d, dict) and "shape" in d:
+            shape, nodes_of, board = _shape(d, path, no), {}, None
+            continue
+        if not (isinstance(d, dict) and "status" in d):
+            out.append(_tree(d, path, no))
+            continue
+        if shape is None:
+            raise DataFileError(path, no, "a tree snapshot line (format 2) before any shape line: the file lacks "
+                                          "the tree's nodes (its start is lost?)")
+        status = d["status"]
+        nodes = nodes_of.get(status) if isinstance(status, str) else None
+        if nodes is None:
+            names = [STATUS_NAME.get(c) for c in status] if isinstance(status, str) else status
+            if not isinstance(names, list) or len(names) != len(shape) or not all(isinstance(s, str) for s in names):
+                raise DataFileError(path, no, f"a tree snapshot's 'status' must give one of "
+                                              f"{''.join(STATUS_NAME)} (or a status name) for each of the "
+                                              f"{len(shape)} nodes of the shape line above it")
+            nodes = tuple(TreeNode(i, name, kind, s, parent, depth)
+                          for (i, name, kind, parent, depth), s in zip(shape, names))
+            if isinstance(status, str):
+                nodes_of[status] = nodes
+        if "board" in d:
+            board = _board(d["board"], path, no, "board")
+        elif board is None:
+            raise DataFileError(path, no, "a tree snapshot line gives the blackboard's changes, but no line since "
+                                          "the shape line gave the whole board")
+        else:
+            board = {**board, **_board(d.get("changed") or {}, path, no, "changed")}
+        try:
+            out.append(TreeSnapshot(int(d["tick"]), float(d.get("tick_hz", 0.0)), d.get("tip"), nodes, board,
+                                    float(d.get("tick_ms", 0.0))))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise DataFileError(path, no, f"bad tree snapshot: {exc!r}") from None
+    return out
+
+
+def _robot_path(rows: list[tuple[int, Any]], path: Path) -> list[RobotState]:
+    """robot.jsonl's states: whole lines, and ``"delta"`` lines that give what changed since the
+    line before (:mod:`bt_robot.run_log`)."""
+    out: list[RobotState] = []
+    last: dict | None = None
+    for no, d in rows:
+        if isinstance(d, dict) and d.get("delta") is True:
+            if last is None:
+                raise DataFileError(path, no, "a robot state's changes (\"delta\") before any whole state: the "
+                                              "line they change is not in the file")
+            d = {**last, **d}
+        out.append(_make(RobotState, d, path, no))
+        last = d
+    return out
 
 
 def _qa_chat(row: dict, path: Path, line: int) -> list[tuple[str, str]]:
@@ -169,13 +253,13 @@ def load_recording(run_dir: str | Path) -> Recording:
 
     path = run_dir / "tree.jsonl"
     if path.is_file():
-        rec.tree_snapshots = [_tree(d, path, no) for no, d in _jsonl(path)]
+        rec.tree_snapshots = _trees(_jsonl(path), path)
         if rec.tree_snapshots:
             live.publish_tree(rec.tree_snapshots[-1])
 
     path = run_dir / "robot.jsonl"
     if path.is_file():
-        rec.robot_path = [_make(RobotState, d, path, no) for no, d in _jsonl(path)]
+        rec.robot_path = _robot_path(_jsonl(path), path)
         if rec.robot_path:
             live.publish_robot(rec.robot_path[-1])
 
@@ -233,9 +317,9 @@ def write_run(run_dir: str | Path, live: LiveState, tree_history: list[TreeSnaps
             fh.write(json.dumps(s) + "\n")
     trees = list(tree_history) or ([live.tree] if live.tree else [])
     with (run_dir / "tree.jsonl").open("w", encoding="utf-8") as fh:
+        writer = TreeLogWriter()  # format 2, as a run writes it
         for t in trees:
-            d = dataclasses.asdict(t)
-            fh.write(json.dumps(d) + "\n")
+            fh.writelines(line + "\n" for line in writer.lines(t))
     robots = list(robot_path) or ([live.robot] if live.robot else [])
     with (run_dir / "robot.jsonl").open("w", encoding="utf-8") as fh:
         for r in robots:

@@ -118,7 +118,7 @@ def _norm(line: str) -> dict:
     d = json.loads(line)
     d.pop("tick_hz", None)
     d.pop("tick_ms", None)
-    for node in d.get("nodes") or []:
+    for node in d.get("nodes") or d.get("shape") or []:  # format 1's nodes, format 2's shape line
         node.pop("id")
         node.pop("parent")
     return d

@@ -115,3 +115,103 @@ def test_a_run_s_beliefs_are_drawn_with_its_facts(tmp_path):
     (run_dir / "beliefs.jsonl").write_text('{"head": "mug.o"}\n')
     with pytest.raises(DataFileError, match="beliefs.jsonl"):
         load_run(run_dir)
+
+
+def _format_1(tree) -> str:
+    """A tree.jsonl line as bt-robot wrote it before session 15: the whole snapshot."""
+    import dataclasses
+
+    return json.dumps(dataclasses.asdict(tree))
+
+
+def test_a_run_dir_of_whole_lines_and_one_of_changes_give_the_same_snapshots_and_states(tmp_path):
+    import dataclasses
+
+    run_dir, live = _fake_run(tmp_path, steps=40)
+    compact = load_recording(run_dir)
+    lines = (run_dir / "tree.jsonl").read_text().splitlines()
+    assert "shape" in json.loads(lines[0]) and len(lines) == 41  # the shape once, then a line a snapshot
+    assert sum(1 for line in lines if '"board"' in line) == 1 and any('"changed"' in line for line in lines)
+    (run_dir / "tree.jsonl").write_text("".join(_format_1(t) + "\n" for t in compact.tree_snapshots))
+    (run_dir / "robot.jsonl").write_text("".join(json.dumps(dataclasses.asdict(r)) + "\n" for r in compact.robot_path))
+    whole = load_recording(run_dir)
+    assert whole.tree_snapshots == compact.tree_snapshots and whole.robot_path == compact.robot_path
+    assert compact.tree_snapshots[-1] == live.tree and len({s.tick for s in compact.tree_snapshots}) == 40
+
+
+def test_a_file_begun_in_format_1_and_resumed_in_format_2_with_another_tree(tmp_path):
+    from bt_robot.live import TreeNode, TreeSnapshot
+    from bt_robot.run_log import TreeLogWriter
+
+    def tree(tick, ids, statuses, board):
+        nodes = (TreeNode(ids[0], "Root", "Selector", statuses[0], None, 0),
+                 TreeNode(ids[1], "Leaf", "Running", statuses[1], ids[0], 1))
+        return TreeSnapshot(tick, 10.0 + tick, "Leaf", nodes, board, 0.5)
+
+    run, fail, ok = ("RUNNING", "RUNNING"), ("FAILURE", "RUNNING"), ("SUCCESS", "SUCCESS")
+    old = [tree(1, "ab", run, {"k": "1"}), tree(2, "ab", ok, {"k": "2"})]  # an older bt-robot's lines
+    new = [tree(3, "cd", run, {"k": "2"}), tree(4, "cd", fail, {"k": "3", "j": "x"}),  # a key comes
+           tree(5, "cd", fail, {"k": "3", "j": "x"}), tree(6, "cd", run, {"k": "4", "j": "x"}),
+           tree(7, "cd", ("odd", "RUNNING"), {"j": "x"})]  # a status py_trees has not; a key gone
+    resumed = [tree(8, "ef", run, {"j": "x"})]  # a resume: a new tree, new ids
+    first, second = TreeLogWriter(full_every=3), TreeLogWriter(full_every=3)
+    lines = [_format_1(t) for t in old] + [x for t in new for x in first.lines(t)] + second.lines(resumed[0])
+    rows = [json.loads(x) for x in lines]
+    assert [sorted(set(d) & {"shape", "nodes", "board", "changed"}) for d in rows] == [
+        ["nodes"], ["nodes"], ["shape"], ["board"], ["changed"], [], ["board"], ["board"], ["shape"], ["board"]]
+    assert rows[7]["status"] == ["odd", "RUNNING"] and rows[4]["status"] == "FR"
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "tree.jsonl").write_text("\n".join(lines) + "\n")
+    assert load_recording(run_dir).tree_snapshots == old + new + resumed
+
+
+@pytest.mark.parametrize("lines, what", [
+    (['{"tick": 1, "status": "R", "board": {}}'], r"tree.jsonl:1: a tree snapshot line \(format 2\) before any shape"),
+    (['{"version": 3, "shape": []}'], r"tree.jsonl:1: a tree shape line of format 3"),
+    (['{"version": 2, "shape": [{"id": "a", "name": "A"}]}'], r"tree.jsonl:1: TreeNode lacks depth, kind, parent"),
+    (['{"version": 2, "shape": [{"id": "a", "name": "A", "kind": "K", "parent": null, "depth": 0}]}',
+      '{"tick": 1, "status": "X", "board": {}}'], r"tree.jsonl:2: a tree snapshot's 'status' must give one of IRSF"),
+    (['{"version": 2, "shape": [{"id": "a", "name": "A", "kind": "K", "parent": null, "depth": 0}]}',
+      '{"tick": 1, "status": "RR", "board": {}}'], r"tree.jsonl:2: .* for each of the 1 nodes"),
+    (['{"version": 2, "shape": [{"id": "a", "name": "A", "kind": "K", "parent": null, "depth": 0}]}',
+      '{"tick": 1, "status": "R", "changed": {"k": "v"}}'], r"tree.jsonl:2: .* no line since the shape line gave the whole"),
+    (['{"version": 2, "shape": [{"id": "a", "name": "A", "kind": "K", "parent": null, "depth": 0}]}',
+      '{"tick": 1, "status": "R", "board": {}}', '{"tick": 2, "status": "R", "changed": [1]}'],
+     r"tree.jsonl:3: a tree snapshot's 'changed' must be a JSON object"),
+    (['{"version": 2, "shape": [{"id": "a", "name": "A", "kind": "K", "parent": null, "depth": 0}]}',
+      '{"tick": "x", "status": "R", "board": {}}'], r"tree.jsonl:2: bad tree snapshot"),
+    (['{"version": 2, "shape": [{"id": "a", "name": "A", "kind": "K", "parent": null, "depth": 0}]}',
+      '{"tick": 1, "status": "R", "board": {}}', '{"tick": 2, "status": "R", "cha'], r"tree.jsonl:3: not valid JSON"),
+])
+def test_a_damaged_compact_tree_line_names_its_file_line_and_fault(tmp_path, lines, what):
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "tree.jsonl").write_text("\n".join(lines))  # the last without its newline, as a killed run leaves it
+    with pytest.raises(DataFileError, match=what):
+        load_recording(run_dir)
+
+
+def test_robot_lines_give_the_changes_and_read_back_as_the_states(tmp_path):
+    from dataclasses import asdict, replace
+
+    from bt_robot.live import RobotState
+    from bt_robot.run_log import RobotLines
+
+    s = RobotState(1.0, 2.0, 0.0, 0.5, False, "2026-01-05T08:00:00+00:00", False, 1, "exploring")
+    states = [s, replace(s, battery=0.4, sim_time="2026-01-05T08:00:01+00:00"), replace(s, battery=0.4, yaw=-0.0),
+              replace(s, battery=0.4, yaw=-0.0, charging=True), replace(s, session=2), replace(s, session=2)]
+    writer = RobotLines(full_every=5)
+    lines = [writer.line(vars(x)) for x in states]
+    assert [json.loads(x) for x in lines[1:4]] == [
+        {"delta": True, "battery": 0.4, "sim_time": "2026-01-05T08:00:01+00:00"},
+        {"delta": True, "yaw": -0.0, "sim_time": s.sim_time}, {"delta": True, "charging": True, "sim_time": s.sim_time}]
+    assert "delta" not in lines[0] and "delta" not in lines[5]  # whole: the first and the fifth after it
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "robot.jsonl").write_text("".join(x + "\n" for x in lines))
+    got = load_recording(run_dir).robot_path
+    assert got == states and [json.dumps(asdict(x)) for x in got] == [json.dumps(asdict(x)) for x in states]
+    (run_dir / "robot.jsonl").write_text("".join(x + "\n" for x in lines[1:]))
+    with pytest.raises(DataFileError, match=r"robot.jsonl:1: a robot state's changes .* before any whole state"):
+        load_recording(run_dir)
