@@ -5,9 +5,11 @@
                                                      --sessions 2) whose training ends within the
                                                      tick that starts it
 
-facts.jsonl, qa.jsonl and beliefs.jsonl are compared as they are (timing-free); tree.jsonl less
-``tick_hz``, ``tick_ms`` and the nodes' random ids (numbered by first appearance), robot.jsonl as it
-is, sessions.jsonl less ``train_seconds``, and state.json. In an ordinary run the ticks while the
+facts.jsonl, qa.jsonl and beliefs.jsonl are compared as they are (timing-free); tree.jsonl and
+robot.jsonl as the view reads them (bt_robot.viz.run_dir: so a file of whole lines, format 1, and
+one of changes, format 2, compare by what they hold), the snapshots less ``tick_hz``, ``tick_ms``
+and the nodes' random ids (numbered by first appearance); sessions.jsonl less ``train_seconds``,
+and state.json. In an ordinary run the ticks while the
 worker trains depend on how fast it trains, so tree.jsonl, robot.jsonl and state.json's ``ticks``
 differ between two runs of the same code after the first training; ``--make`` joins the worker's
 thread in ``TrainingWorker.start`` so that they do not. Prints one line a file, then OK or
@@ -39,13 +41,30 @@ def _norm(obj, ids: dict):
     return obj
 
 
+READ = ("tree.jsonl", "robot.jsonl")  # compared as read back, not line by line
+
+
+def _rows(d: str, f: str) -> list:
+    if f not in READ:
+        return [_norm(json.loads(line), {}) for line in Path(d, f).read_text().splitlines()]
+    import dataclasses
+
+    from bt_robot.viz.run_dir import _jsonl, _robot_path, _trees
+
+    path = Path(d, f)
+    if f == "robot.jsonl":
+        return [dataclasses.asdict(r) for r in _robot_path(_jsonl(path), path)]
+    ids: dict = {}
+    return [_norm(json.loads(json.dumps(dataclasses.asdict(s))), ids) for s in _trees(_jsonl(path), path)]
+
+
 def compare(a: str, b: str) -> bool:
     """Prints how run dirs ``a`` and ``b`` compare, file by file; whether they are the same."""
     ok = True
     for f in FILES:
-        rows = [[_norm(json.loads(line), {}) for line in Path(d, f).read_text().splitlines()] for d in (a, b)]
+        rows = [_rows(d, f) for d in (a, b)]
         if rows[0] == rows[1]:
-            print(f"same {f} ({len(rows[0])} lines, less timing)")
+            print(f"same {f} ({len(rows[0])} {'records' if f in READ else 'lines'}, less timing)")
             continue
         ok = False
         first = next((i for i, (x, y) in enumerate(zip(*rows)) if x != y), min(map(len, rows)))
