@@ -18,7 +18,8 @@ it runs, and most of the blackboard does not change between two recorded ticks, 
   ``changed`` the entries that differ from the line before (left out when none do). The first
   snapshot line after a shape line, and every :data:`FULL_EVERY`-th after it, holds the whole
   ``board``: a reader that starts late (at the file's end, or a person with ``tail``) needs the
-  shape line and the lines from the last whole board on, not every line, for about 1 % more bytes.
+  shape line and the lines from the last whole board on, not every line, for about 2 % more bytes
+  (docs/results/speed/s15/record/line_sizes.txt).
 
 Format 1, one whole :class:`~bt_robot.live.TreeSnapshot` a line (``"nodes"`` and ``"blackboard"``,
 as bt-robot wrote before session 15), is still read; a file may hold both (a run made by an
@@ -47,6 +48,7 @@ STATUS_CODE = {"INVALID": "I", "RUNNING": "R", "SUCCESS": "S", "FAILURE": "F"}  
 STATUS_NAME = {code: name for name, code in STATUS_CODE.items()}
 FULL_EVERY = 100  # a snapshot line holds the whole board at least this often
 _COMPACT = (",", ":")
+_encode = json.JSONEncoder(separators=_COMPACT).encode  # made once: json.dumps makes an encoder a call for these separators
 
 Shape = Sequence[tuple[str, str, str, "str | None", int]]  # (id, name, kind, parent, depth) a node, in pre-order
 
@@ -89,7 +91,7 @@ class SnapshotLines:
                 out["changed"] = changed
             self._since_full += 1
         self._board = board
-        return json.dumps(out, separators=_COMPACT)
+        return _encode(out)
 
 
 class TreeLogWriter:
@@ -133,11 +135,11 @@ class RobotLines:
         self._last = fields
         if last is None or self._since_full + 1 >= self.full_every or last.keys() != fields.keys():
             self._since_full = 0
-            return json.dumps(fields, separators=_COMPACT)
+            return _encode(fields)
         self._since_full += 1
         out: dict = {"delta": True}
         out.update((k, v) for k, v in fields.items() if k == self.ALWAYS or not _same(v, last[k]))
-        return json.dumps(out, separators=_COMPACT)
+        return _encode(out)
 
 
 __all__ = ["FULL_EVERY", "STATUS_CODE", "STATUS_NAME", "RobotLines", "SnapshotLines", "TreeLogWriter", "VERSION",
