@@ -3,6 +3,8 @@
 Layout written by the robot: ``scene.json``, ``facts.jsonl``, ``qa.jsonl``,
 ``sessions.jsonl``, ``tree.jsonl``, ``robot.jsonl``. Missing files are reported, not fatal;
 a malformed line raises :class:`~bt_robot.errors.DataFileError` with its file and line.
+tree.jsonl and robot.jsonl are read in either format: 1, a whole snapshot or state a line, and
+2, what changed since the line before (:mod:`bt_robot.run_log`, which :func:`write_run` writes).
 """
 
 from __future__ import annotations
