@@ -68,3 +68,25 @@ def test_page_handlers_register_on_the_live_state_and_ask_through_the_tree_queue
     assert live.ask_handler("Where is the mug?") == "you asked 'Where is the mug?'"
     assert page.ask("unheard", timeout=0.01) == "(the robot did not answer in time)"
     assert PageHandlers(kb=None).ask("hello") == "Asking the robot is not available in this view."
+
+
+def test_a_resumed_run_s_recorder_appends_its_own_tree_s_shape_and_whole_first_lines(tmp_path):
+    first, second, third = _tree(), _tree(), _tree()  # a resume builds a new tree: new ids
+    for trees in ([first], [second, third]):  # the run, then its resume, whose recorder meets a third tree
+        rec = Recorder(tmp_path, None, _state, every=2)
+        for tree in trees:
+            rec.attach(tree)
+            for _ in range(4):
+                tree.tick()
+            rec.detach(tree)
+        rec.close()
+    lines = [json.loads(line) for line in (tmp_path / "tree.jsonl").read_text().splitlines()]
+    shapes = [i for i, d in enumerate(lines) if "shape" in d]
+    assert len(shapes) == 3 and shapes[0] == 0 and all("board" in lines[i + 1] for i in shapes)
+    robot = [json.loads(line) for line in (tmp_path / "robot.jsonl").read_text().splitlines()]
+    assert [("delta" in d) for d in robot].count(False) == 2  # whole at each recorder's start
+    got = load_recording(tmp_path)
+    roots = [str(t.root.id) for t in (first, second, third)]  # each snapshot's nodes are its own tree's
+    assert [s.nodes[0].id for s in got.tree_snapshots] == [roots[0]] * 3 + [roots[1]] * 3 + [roots[2]] * 3
+    assert all(s.nodes[2].parent == s.nodes[0].id for s in got.tree_snapshots)
+    assert [s.tick for s in got.tree_snapshots] == [1, 2, 4] * 3 and got.robot_path == [_state()] * 9
