@@ -81,14 +81,20 @@ def _text(path: Path) -> str:
                                         "delete it (the view shows the rest) or restore it") from None
 
 
-def _jsonl(path: Path) -> list[tuple[int, Any]]:
+def _jsonl(path: Path, appended: bool = False) -> list[tuple[int, Any]]:
+    """The JSON lines of ``path`` with their numbers. ``appended``: a log the run appends to as it
+    goes (tree.jsonl, robot.jsonl), whose last line a kill may have cut short: that line, when it
+    has no newline and does not parse, is left out; any other bad line is an error."""
     out = []
-    for no, text in enumerate(_text(path).split("\n"), start=1):
+    lines = _text(path).split("\n")
+    for no, text in enumerate(lines, start=1):
         if not text.strip():
             continue
         try:
             out.append((no, json.loads(text)))
         except json.JSONDecodeError as exc:
+            if appended and no == len(lines):  # no newline after it: the write a kill cut short
+                break
             raise DataFileError(path, no, f"not valid JSON ({exc.msg} at column {exc.colno})") from None
     return out
 
@@ -255,13 +261,13 @@ def load_recording(run_dir: str | Path) -> Recording:
 
     path = run_dir / "tree.jsonl"
     if path.is_file():
-        rec.tree_snapshots = _trees(_jsonl(path), path)
+        rec.tree_snapshots = _trees(_jsonl(path, appended=True), path)
         if rec.tree_snapshots:
             live.publish_tree(rec.tree_snapshots[-1])
 
     path = run_dir / "robot.jsonl"
     if path.is_file():
-        rec.robot_path = _robot_path(_jsonl(path), path)
+        rec.robot_path = _robot_path(_jsonl(path, appended=True), path)
         if rec.robot_path:
             live.publish_robot(rec.robot_path[-1])
 

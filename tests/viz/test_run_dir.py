@@ -182,7 +182,7 @@ def test_a_file_begun_in_format_1_and_resumed_in_format_2_with_another_tree(tmp_
     (['{"version": 2, "shape": [{"id": "a", "name": "A", "kind": "K", "parent": null, "depth": 0}]}',
       '{"tick": "x", "status": "R", "board": {}}'], r"tree.jsonl:2: bad tree snapshot"),
     (['{"version": 2, "shape": [{"id": "a", "name": "A", "kind": "K", "parent": null, "depth": 0}]}',
-      '{"tick": 1, "status": "R", "board": {}}', '{"tick": 2, "status": "R", "cha'], r"tree.jsonl:3: not valid JSON"),
+      '{"tick": 1, "status": "R", "cha', '{"tick": 2, "status": "R", "board": {}}'], r"tree.jsonl:2: not valid JSON"),
 ])
 def test_a_damaged_compact_tree_line_names_its_file_line_and_fault(tmp_path, lines, what):
     run_dir = tmp_path / "run"
@@ -190,6 +190,24 @@ def test_a_damaged_compact_tree_line_names_its_file_line_and_fault(tmp_path, lin
     (run_dir / "tree.jsonl").write_text("\n".join(lines))  # the last without its newline, as a killed run leaves it
     with pytest.raises(DataFileError, match=what):
         load_recording(run_dir)
+
+
+def test_a_killed_runs_cut_last_line_is_left_out_and_a_resume_cuts_it_off(tmp_path):
+    from bt_robot.robot import _append_to
+
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    shape = '{"version": 2, "shape": [{"id": "a", "name": "A", "kind": "K", "parent": null, "depth": 0}]}'
+    lines = [shape, '{"tick": 1, "tip": "A", "status": "R", "board": {}}', '{"tick": 2, "status": "R", "cha']
+    (run_dir / "tree.jsonl").write_text("\n".join(lines))  # no newline after the last: a kill cut its write
+    assert [s.tick for s in load_recording(run_dir).tree_snapshots] == [1]
+    with _append_to(run_dir / "tree.jsonl") as fh:  # a resumed run appends after the whole lines only
+        fh.write('{"tick": 3, "tip": "A", "status": "S"}\n')
+    assert (run_dir / "tree.jsonl").read_text() == "\n".join(lines[:2]) + '\n{"tick": 3, "tip": "A", "status": "S"}\n'
+    assert [(s.tick, s.nodes[0].status) for s in load_recording(run_dir).tree_snapshots] == [(1, "RUNNING"), (3, "SUCCESS")]
+    (run_dir / "one.jsonl").write_text('{"tick": 1, "st')  # a first line cut short: nothing kept
+    _append_to(run_dir / "one.jsonl").close()
+    assert (run_dir / "one.jsonl").read_text() == ""
 
 
 def test_robot_lines_give_the_changes_and_read_back_as_the_states(tmp_path):
