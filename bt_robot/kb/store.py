@@ -237,10 +237,18 @@ class OxigraphBackend(Backend):
         raise TypeError(f"not an RDF term: {term!r}")
 
     def close(self) -> None:
-        """Closes the store and releases the directory's lock."""
+        """Closes the store and releases the directory's lock. A store opened to write is flushed
+        first: RocksDB writes what its write-ahead log holds into table files, so the next open
+        (a resume, ``bt-robot check``, a read-only look, which cannot flush) need not replay the
+        whole log: 1.5 s for a 6-session run's 34 MB log, against 0.1 s."""
         try:
             if self._dataset is not None:
                 self._dataset.close()
+            if not self.read_only:
+                try:
+                    self.ox.flush()
+                except OSError:  # the disk full, say: every write is in the log already, replayed at the next open
+                    pass
             del self.ox  # drops the RocksDB handle (and its LOCK) now
         finally:
             self.lock.release()

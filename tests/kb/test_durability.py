@@ -83,3 +83,22 @@ def test_confirmed_writes_survive_sigkill(tmp_path):
         present = check(directory, confirmed, present)
         start = max(present | confirmed | {start}) + 1
     assert len(confirmed) > 20  # the writer did get to write between kills
+
+
+def test_a_closed_store_keeps_its_writes_in_table_files_not_only_in_its_log(tmp_path):
+    # a closed KB is flushed, so a later read-only open (which cannot flush) need not replay the log
+    from bt_robot.kb import Fact
+    from bt_robot.ontology import default_ontology
+
+    kb = KnowledgeBase.open(tmp_path / "kb", default_ontology())
+    kb.begin_session(1)
+    objects = sorted(e.key for e in default_ontology().entities.values() if e.key.endswith(".o"))
+    for i, head in enumerate(objects * 3):
+        kb.add_fact(Fact(head, "ObjInRoom", ["kitchen.r", "bedroom.r", "bathroom.r"][i // len(objects)],
+                         "human-confirmed", session=1))
+    kb.close()
+    store = tmp_path / "kb" / "oxigraph"
+    tables = sum(p.stat().st_size for p in store.glob("*.sst"))
+    assert tables > 20_000, sorted((p.name, p.stat().st_size) for p in store.iterdir())
+    with KnowledgeBase.open(tmp_path / "kb", default_ontology(), read_only=True) as again:
+        assert len([t for t in again.general_facts() if t[1] == "ObjInRoom" and t[0] in objects]) >= len(objects)
