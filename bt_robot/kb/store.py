@@ -106,6 +106,22 @@ class Backend:
         self.dataset.close()
 
 
+FLUSH_LOG_BYTES = 8 << 20
+"""A store's write-ahead log past this many bytes is flushed at close (a 1-tick run leaves 3.7 MB,
+a 2-session run 6.8 MB, a 6-session run 20 MB)."""
+
+
+def _log_bytes(store: Path) -> int:
+    """The bytes of the store's write-ahead log files (RocksDB's ``*.log``)."""
+    total = 0
+    for p in store.glob("*.log"):
+        try:
+            total += p.stat().st_size
+        except OSError:
+            continue
+    return total
+
+
 class OxigraphBackend(Backend):
     """Oxigraph on disk. We open the pyoxigraph ``Store`` ourselves and hand it to oxrdflib's
     ``OxigraphStore(store=...)``, so writes can go straight to it: ``Store.update`` (one SPARQL
@@ -237,14 +253,16 @@ class OxigraphBackend(Backend):
         raise TypeError(f"not an RDF term: {term!r}")
 
     def close(self) -> None:
-        """Closes the store and releases the directory's lock. A store opened to write is flushed
-        first: RocksDB writes what its write-ahead log holds into table files, so the next open
-        (a resume, ``bt-robot check``, a read-only look, which cannot flush) need not replay the
-        whole log: 1.5 s for a 6-session run's 34 MB log, against 0.1 s."""
+        """Closes the store and releases the directory's lock. A store opened to write whose
+        write-ahead log has grown past :data:`FLUSH_LOG_BYTES` is flushed first: RocksDB writes
+        what the log holds into table files, so the next open (``bt-robot check``, ``view``, a
+        read-only look, which cannot flush) need not replay it (1.1 s for a 6-session run's 20 MB
+        log, against 0.05 s). A smaller log is left to be replayed: its flush (about 0.1 s for a
+        run's prior graph) would cost more than it saves."""
         try:
             if self._dataset is not None:
                 self._dataset.close()
-            if not self.read_only:
+            if not self.read_only and _log_bytes(self.store_directory) > FLUSH_LOG_BYTES:
                 try:
                     self.ox.flush()
                 except OSError:  # the disk full, say: every write is in the log already, replayed at the next open

@@ -85,11 +85,13 @@ def test_confirmed_writes_survive_sigkill(tmp_path):
     assert len(confirmed) > 20  # the writer did get to write between kills
 
 
-def test_a_closed_store_keeps_its_writes_in_table_files_not_only_in_its_log(tmp_path):
-    # a closed KB is flushed, so a later read-only open (which cannot flush) need not replay the log
+def test_a_closed_store_keeps_its_writes_in_table_files_not_only_in_its_log(tmp_path, monkeypatch):
+    # a closed KB whose log has grown is flushed, so a later read-only open (which cannot flush) need not replay it
     from bt_robot.kb import Fact
+    from bt_robot.kb import store as backends
     from bt_robot.ontology import default_ontology
 
+    monkeypatch.setattr(backends, "FLUSH_LOG_BYTES", 10_000)  # this test's small log counts as a long run's
     kb = KnowledgeBase.open(tmp_path / "kb", default_ontology())
     kb.begin_session(1)
     objects = sorted(e.key for e in default_ontology().entities.values() if e.key.endswith(".o"))
@@ -102,3 +104,19 @@ def test_a_closed_store_keeps_its_writes_in_table_files_not_only_in_its_log(tmp_
     assert tables > 20_000, sorted((p.name, p.stat().st_size) for p in store.iterdir())
     with KnowledgeBase.open(tmp_path / "kb", default_ontology(), read_only=True) as again:
         assert len([t for t in again.general_facts() if t[1] == "ObjInRoom" and t[0] in objects]) >= len(objects)
+
+
+def test_a_short_runs_small_log_is_left_to_be_replayed(tmp_path):
+    from bt_robot.kb import Fact
+    from bt_robot.kb import store as backends
+    from bt_robot.ontology import default_ontology
+
+    kb = KnowledgeBase.open(tmp_path / "kb", default_ontology())
+    kb.begin_session(1)
+    kb.add_fact(Fact("mug.o", "ObjInRoom", "kitchen.r", "human-confirmed", session=1))
+    kb.close()
+    store = tmp_path / "kb" / "oxigraph"
+    assert backends._log_bytes(store) < backends.FLUSH_LOG_BYTES
+    assert sum(p.stat().st_size for p in store.glob("*.sst")) < 5_000  # no flush: the few writes are in the log only
+    with KnowledgeBase.open(tmp_path / "kb", default_ontology(), read_only=True) as again:
+        assert ("mug.o", "ObjInRoom", "kitchen.r") in set(again.general_facts())
