@@ -262,7 +262,7 @@ class OxigraphBackend(Backend):
         try:
             if self._dataset is not None:
                 self._dataset.close()
-            if not self.read_only and _log_bytes(self.store_directory) > FLUSH_LOG_BYTES:
+            if not self.read_only and _log_bytes(self.directory / STORE_DIR) > FLUSH_LOG_BYTES:
                 try:
                     self.ox.flush()
                 except OSError:  # the disk full, say: every write is in the log already, replayed at the next open
