@@ -48,3 +48,12 @@ def test_experiment_fleet_compares_each_home_alone_and_in_the_fleet_on_its_own_e
     assert "## New homes (2 homes)" in md and "general facts" in md and "places" in md
     assert "on the defaults but 12 objects a home and 6 new facts a session" in md
     assert (out / "fleet_new_homes.png").stat().st_size > 10_000
+    # floor and ceiling: the ceiling is the home's own (every teachable fact, offline), the same alone and in the fleet
+    for group in ("founders", "new homes"):
+        b = data["groups"][group]["bounds"]
+        assert b["alone"]["ceiling"] == b["in the fleet"]["ceiling"] and 0 < b["alone"]["ceiling"] < 1
+    founders = data["groups"]["founders"]["bounds"]  # a founder's session 0 has no pool yet: the same floor
+    assert founders["alone"]["floor"] == founders["in the fleet"]["floor"]
+    g = data["groups"]["new homes"]["ceiling_general"]
+    assert g["homes"] == 2 and 0 <= g["homes_reaching_alone_final"] <= 2 and g["teachable_general"] > 0
+    assert "### New homes: floor and ceiling" in md and "every teachable *general* fact" in md

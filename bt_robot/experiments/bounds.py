@@ -13,6 +13,8 @@ training on every teachable home fact gives, with the run's own evaluator and ex
   (its ``facts.jsonl``'s new facts): does the robot learn what it was told as well as offline?
 
 Each is written to ``RUN_DIR/bounds.json`` (with the exam's digest) and read from there again.
+:func:`general_ceiling` (``RUN_DIR/bounds_general.json``) is the ceiling on the general facts
+alone: what a fleet's pool could give a home at most.
 """
 
 from __future__ import annotations
@@ -44,25 +46,34 @@ def _offline(run_dir: Path, cfg, exam, prior: list[Triple], extra: list[Triple],
     return m["mrr"] if m else None
 
 
-def bounds(run_dir: Path) -> dict[str, float | None]:
-    """``floor``, ``ceiling`` and ``offline_same_facts`` home exam MRR of one run (cached in
-    ``RUN_DIR/bounds.json``), and ``teachable``: how many teachable home facts the ceiling had."""
+def _cached(run_dir: Path, name: str, compute) -> dict[str, float | None]:
+    """``compute()``'s figures, kept in ``RUN_DIR/name`` with the exam's digest and read from there
+    again while the exam is the same."""
+    from bt_robot import atomic
+    from bt_robot.exam import read_exam
+
+    digest = read_exam(run_dir / "exam").digest
+    cache = run_dir / name
+    if cache.is_file():
+        got = json.loads(cache.read_text())
+        if got.get("digest") == digest:
+            return {k: v for k, v in got.items() if k != "digest"}
+    out = compute()
+    atomic.write_json(cache, {**out, "digest": digest})
+    return out
+
+
+def _inputs(run_dir: Path):
+    """(config, exam, prior, teachable home facts, household truth) of one run."""
     from bt_robot.config import load_config
     from bt_robot.exam import home_facts, read_exam
     from bt_robot.kge.triples import load_tsv
     from bt_robot.paths import THOR_U_DIR
-    from bt_robot.report import read_records
     from bt_robot.robot import prior_subset
     from bt_robot.world import load_scene
     from bt_robot.world.scene import resolve_scene
 
-    run_dir = Path(run_dir)
     exam = read_exam(run_dir / "exam")
-    cache = run_dir / "bounds.json"
-    if cache.is_file():
-        got = json.loads(cache.read_text())
-        if got.get("digest") == exam.digest:
-            return {k: v for k, v in got.items() if k != "digest"}
     cfg = load_config(run_dir / "config.toml")
     spec = load_scene(resolve_scene(cfg.scene))
     train = load_tsv(THOR_U_DIR / "train.tsv")
@@ -70,6 +81,38 @@ def bounds(run_dir: Path) -> dict[str, float | None]:
     scene = spec.class_facts()
     known_true = set(train) | scene
     teachable = sorted(home_facts({o.cls for o in spec.objects}, set(train) | scene) - set(prior) - exam.withheld)
+    return cfg, exam, prior, teachable, known_true
+
+
+def general_ceiling(run_dir: Path) -> dict[str, float | None]:
+    """``ceiling_general``: the home exam MRR of offline training on the prior and every teachable
+    *general* home fact (what a fleet's pool could give the home at most: places are never pooled,
+    bt_robot.fleet.shared.is_general), and ``teachable_general``, how many; cached in
+    ``RUN_DIR/bounds_general.json``."""
+    from bt_robot.fleet.shared import is_general
+
+    run_dir = Path(run_dir)
+
+    def compute() -> dict[str, float | None]:
+        cfg, exam, prior, teachable, known_true = _inputs(run_dir)
+        general = [t for t in teachable if is_general(t[1])]
+        return {"ceiling_general": _offline(run_dir, cfg, exam, prior, general, known_true),
+                "teachable_general": float(len(general))}
+
+    return _cached(run_dir, "bounds_general.json", compute)
+
+
+def bounds(run_dir: Path) -> dict[str, float | None]:
+    """``floor``, ``ceiling`` and ``offline_same_facts`` home exam MRR of one run (cached in
+    ``RUN_DIR/bounds.json``), and ``teachable``: how many teachable home facts the ceiling had."""
+    run_dir = Path(run_dir)
+    return _cached(run_dir, "bounds.json", lambda: _bounds(run_dir))
+
+
+def _bounds(run_dir: Path) -> dict[str, float | None]:
+    from bt_robot.report import read_records
+
+    cfg, exam, prior, teachable, known_true = _inputs(run_dir)
     taught = []
     facts = run_dir / "facts.jsonl"
     if facts.is_file():
@@ -77,10 +120,6 @@ def bounds(run_dir: Path) -> dict[str, float | None]:
                   if f.get("new")]
     recs = read_records(run_dir)
     floor = (recs[0].get("home_exam") or {}).get("mrr") if recs else None
-    out = {"floor": floor, "ceiling": _offline(run_dir, cfg, exam, prior, teachable, known_true),
-           "offline_same_facts": _offline(run_dir, cfg, exam, prior, taught, known_true),
-           "teachable": float(len(teachable)), "taught": float(len(taught))}
-    from bt_robot import atomic
-
-    atomic.write_json(cache, {**out, "digest": exam.digest})
-    return out
+    return {"floor": floor, "ceiling": _offline(run_dir, cfg, exam, prior, teachable, known_true),
+            "offline_same_facts": _offline(run_dir, cfg, exam, prior, taught, known_true),
+            "teachable": float(len(teachable)), "taught": float(len(taught))}

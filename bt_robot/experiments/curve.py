@@ -376,14 +376,15 @@ def session_table(results: Sequence[CurveResult], unit: str = "seeds") -> str:
 
 
 def bounds_table(curves: dict[str, list[SeedCurve]], bounds: dict[str, list[dict]],
-                 metric: str = "home exam MRR") -> tuple[str, dict]:
+                 metric: str = "home exam MRR", unit: str = "seeds", floor: str = "the prior alone") -> tuple[str, dict]:
     """Per setting: the floor (the prior alone), its final figure, the ceiling (offline training on
     every teachable home fact) and offline training on the facts the run was taught
     (:mod:`bt_robot.experiments.bounds`), each a mean ± 95 % t interval over seeds, and the paired
-    difference final − offline on the same facts."""
+    difference final − offline on the same facts. ``unit``: what a row's runs are (seeds, homes);
+    ``floor``: what the floor is."""
     from bt_robot.stats import mean_ci
 
-    rows = [f"| setting | seeds | floor: the prior alone | final {metric} | ceiling: every teachable home fact, offline "
+    rows = [f"| setting | {unit} | floor: {floor} | final {metric} | ceiling: every teachable home fact, offline "
             "| offline on the facts it was taught | final − offline on the same facts (paired) |",
             "|---|---|---|---|---|---|---|"]
     out: dict = {}

@@ -243,6 +243,8 @@ def add_arguments(p) -> None:
                    help="objects per generated home (default 30; fewer make a quicker, smaller experiment)")
     p.add_argument("--facts-per-session", type=integer(1, 10_000), default=None, metavar="N",
                    help="each home's new facts per session (default: bt-robot run's, 15)")
+    p.add_argument("--no-bounds", action="store_true",
+                   help="leave out the floor and ceiling (they train three embeddings offline per home)")
     p.add_argument("--runs", type=Path, default=Path("runs/fleet_exam"), help="where the fleets go")
     p.add_argument("--out", type=Path, default=Path("runs/fleet_exam/results"), help="tables, JSON and plot")
 
@@ -252,6 +254,44 @@ def sizes(design: Design) -> str:
     given = ([f"{design.objects} objects a home"] if design.objects != Design.objects else []) + \
         ([f"{design.facts_per_session} new facts a session"] if design.facts_per_session is not None else [])
     return f" but {' and '.join(given)}" if given else ""
+
+
+def bounds_section(pairs: dict, seeds: list[int], names: list[str], curves: dict, data: dict,
+                   general: bool) -> list[str]:
+    """The group's floor and ceiling (:mod:`bt_robot.experiments.bounds`, one row a setting), and
+    with ``general`` the ceiling on general facts alone, the most a pool could give a home: how
+    many homes it brings to their alone run's final with no question asked. Fills ``data``."""
+    from bt_robot.experiments.bounds import bounds, general_ceiling
+    from bt_robot.experiments.curve import bounds_table
+    from bt_robot.report import read_records
+    from bt_robot.stats import mean_ci
+
+    dirs = {"alone": [pairs[k]["alone"] / h for k in seeds for h in names],
+            "in the fleet": [pairs[k]["fleet"] / h for k in seeds for h in names]}
+    table, per = bounds_table(curves, {label: [bounds(d) for d in ds] for label, ds in dirs.items()}, unit="homes",
+                              floor="session 0")
+    data["bounds"] = {label: {k: v.mean for k, v in row.items()} for label, row in per.items()}
+    out = [f"### {'New homes' if general else 'Founders'}: floor and ceiling", "",
+           "Floor: the home's session 0 (in the fleet: the prior and the pool taken in). Ceiling: offline "
+           "training on the prior and every teachable home fact. Offline on the same facts: the prior and the "
+           "facts the home was taught (bt_robot.experiments.bounds). Mean ± 95 % t interval over homes.", "",
+           table, ""]
+    if general:
+        finals = [float(c.values["home exam MRR"][-1]) for c in curves["alone"]]
+        got = [general_ceiling(d) for d in dirs["alone"]]
+        ceil = [float(g["ceiling_general"]) if g["ceiling_general"] is not None else float("nan") for g in got]
+        reach = sum(1 for c, f in zip(ceil, finals) if c >= f)
+        n_general = mean_ci([float(g["teachable_general"] or 0) for g in got])
+        pooled = mean_ci([float((read_records(d) or [{}])[0].get("fleet_facts") or 0) for d in dirs["in the fleet"]])
+        data["ceiling_general"] = {"mrr": mean_ci(ceil).mean, "teachable_general": n_general.mean,
+                                   "homes_reaching_alone_final": reach, "homes": len(ceil)}
+        out += ["The most a pool could give: offline training on the prior and every teachable *general* fact of "
+                f"the home ({n_general.fmt(1)} facts; places are never pooled): home exam MRR {mean_ci(ceil).fmt(3)}, "
+                f"against the alone run's final {mean_ci(finals).fmt(3)}. It reaches that final on {reach} of "
+                f"{len(ceil)} homes with no question asked" + ("; on the others the home must be asked about its "
+                                                                 "places" if reach < len(ceil) else "")
+                + f" (the pool these homes took in at their first session: {pooled.fmt(1)} facts).", ""]
+    return out
 
 
 def run(args) -> int:
@@ -292,6 +332,8 @@ def run(args) -> int:
         figures = reach_json(reach)
         data["groups"][group] = {"homes": len(curves["alone"]), "target": reach["target"],
                                  "questions_to_target": figures["questions"], "ratio_to_alone": figures["ratio"]}
+        if not args.no_bounds:
+            md += bounds_section(pairs, seeds, names, curves, data["groups"][group], group == "new homes")
     md += ["## Paired: the same home in the fleet minus alone", "", paired_table(pairs, seeds, groups, design), ""]
     got = {group: parts_of(pairs, seeds, names) for group, names in groups.items()}
     parts_md, parts = parts_table(got)
