@@ -10,6 +10,7 @@ from __future__ import annotations
 import gc
 import logging
 import math
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -35,8 +36,15 @@ NO_DEVICE_HELP = (
 )
 
 
-# Render systems of closed worlds, emptied and kept: the first frame of a fresh one costs
-# seconds of shader set-up on a CPU renderer, a reused one renders its first frame at once.
+# The head camera's shader pack (bt_robot/world/shaders/head): one raster pass whose Segmentation and
+# Position (xyz) pictures equal, bit for bit, those of SAPIEN's default pack. The default pack's
+# lighting samples a BRDF look-up table that SAPIEN computes, with a compute shader, at the first
+# picture of a process: some 3.5 s of both cores on the CPU renderer (Mesa lavapipe), which this
+# pack does not pay. Its Color is lit by the scene's ambient and directional lights (no specular,
+# no shadows, no image-based light).
+HEAD_SHADER_DIR = Path(__file__).with_name("shaders") / "head"
+
+# Render systems of closed worlds, emptied and kept for the next world.
 _FREE_RENDER_SYSTEMS: list[sapien.render.RenderSystem] = []
 
 
@@ -63,6 +71,22 @@ def release_sapien_scene(scene: sapien.Scene) -> None:
     rs = scene.render_system
     if rs is not None and len(_FREE_RENDER_SYSTEMS) < 2:
         _FREE_RENDER_SYSTEMS.append(rs)
+
+
+def add_camera(scene: sapien.Scene, name: str, width: int, height: int, fovy: float, near: float, far: float,
+               shader_dir: Path | str = "") -> sapien.render.RenderCameraComponent:
+    """A camera on an entity of its own, as ``scene.add_camera`` makes it, rendered with the shader
+    pack in ``shader_dir`` ("": SAPIEN's, sapien.render.get_camera_shader_dir())."""
+    import sapien
+
+    mount = sapien.Entity()
+    camera = sapien.render.RenderCameraComponent(width, height, str(shader_dir))
+    camera.set_fovy(fovy, compute_x=True)
+    camera.near, camera.far = near, far
+    mount.add_component(camera)
+    scene.add_entity(mount)
+    mount.name = camera.name = name
+    return camera
 
 
 def warn_settle_drift(drift: dict[str, float], limit: float = 0.05) -> dict[str, float]:
@@ -98,7 +122,7 @@ class SapienWorld(BaseWorld):
         if self.model.name != "none":
             self._load_robot()
         k = self.intrinsics
-        self.camera = self.scene.add_camera("head_camera", k.width, k.height, k.fovy, 0.05, 25.0)
+        self.camera = add_camera(self.scene, "head_camera", k.width, k.height, k.fovy, 0.05, 25.0, HEAD_SHADER_DIR)
         # entity id -> 1-based index in spec.objects
         self._seg_lut = np.zeros(max([e.per_scene_id for e in self._obj_entities] + [0]) + 2, np.int32)
         for i, e in enumerate(self._obj_entities):
@@ -260,7 +284,8 @@ class SapienWorld(BaseWorld):
 
     def render_view(self, position: tuple[float, float, float], yaw: float, pitch: float,
                     width: int = 640, height: int = 480, fovy_deg: float = 60.0) -> np.ndarray:
-        """An RGB image from an extra camera (snapshots)."""
+        """An RGB image from an extra camera (snapshots), with SAPIEN's default shader pack (its
+        first picture in a process computes that pack's BRDF table: seconds on a CPU renderer)."""
         from bt_robot.world.camera import CameraPose
 
         sapien = self._sapien
