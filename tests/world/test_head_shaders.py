@@ -40,8 +40,8 @@ def test_head_pack_segmentation_and_position_equal_sapien_default_pack():
             seen |= set(np.unique(seg[..., 1]).tolist())
             colour, peer_colour = w.last_frame(), (np.clip(peer.get_picture("Color")[..., :3], 0, 1) * 255).astype(np.uint8)
             assert colour is not None and colour.std() > 5  # a lit picture, not a blank one
-            # lit alike (no specular, no shadows): within a few levels of 255 on average
-            assert np.abs(colour.astype(int) - peer_colour.astype(int)).mean() < 8, place
+            # lit alike: the default pack's specular and image light add little to these rough, matt boxes
+            assert np.abs(colour.astype(int) - peer_colour.astype(int)).mean() < 1, place
         assert len(places) >= 10 and len(seen) > 20  # many objects and surfaces were compared
     finally:
         w.close()
