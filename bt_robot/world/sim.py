@@ -36,12 +36,12 @@ NO_DEVICE_HELP = (
 )
 
 
-# The head camera's shader pack (bt_robot/world/shaders/head): one raster pass whose Segmentation and
-# Position (xyz) pictures equal, bit for bit, those of SAPIEN's default pack. The default pack's
-# lighting samples a BRDF look-up table that SAPIEN computes, with a compute shader, at the first
-# picture of a process: some 3.5 s of both cores on the CPU renderer (Mesa lavapipe), which this
-# pack does not pay. Its Color is lit by the scene's ambient and directional lights (no specular,
-# no shadows, no image-based light).
+# The cameras' shader pack (bt_robot/world/shaders/head): a raster pass whose Segmentation and
+# Position (xyz) pictures equal, bit for bit, those of SAPIEN's default pack, and a composite pass
+# that makes Color. The default pack's lighting samples a BRDF look-up table that SAPIEN computes,
+# with a compute shader, at the first picture of a process: some 3.5 s of both cores on the CPU
+# renderer (Mesa lavapipe), which this pack does not pay. Its Color is lit by the scene's ambient
+# and directional lights (no specular, no shadows, no image-based light).
 HEAD_SHADER_DIR = Path(__file__).with_name("shaders") / "head"
 
 # Render systems of closed worlds, emptied and kept for the next world.
@@ -284,12 +284,11 @@ class SapienWorld(BaseWorld):
 
     def render_view(self, position: tuple[float, float, float], yaw: float, pitch: float,
                     width: int = 640, height: int = 480, fovy_deg: float = 60.0) -> np.ndarray:
-        """An RGB image from an extra camera (snapshots), with SAPIEN's default shader pack (its
-        first picture in a process computes that pack's BRDF table: seconds on a CPU renderer)."""
+        """An RGB image from an extra camera (snapshots), with the head camera's shader pack."""
         from bt_robot.world.camera import CameraPose
 
         sapien = self._sapien
-        cam = self.scene.add_camera("extra", width, height, math.radians(fovy_deg), 0.05, 50.0)
+        cam = add_camera(self.scene, "extra", width, height, math.radians(fovy_deg), 0.05, 50.0, HEAD_SHADER_DIR)
         cp = CameraPose(position, yaw, pitch)
         cam.entity.set_pose(sapien.Pose(list(position), list(cp.quaternion())))
         self.scene.update_render()

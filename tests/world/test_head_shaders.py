@@ -1,12 +1,16 @@
-"""The head camera's shader pack (bt_robot/world/shaders/head) gives the detector's pictures,
-Segmentation and Position, bit for bit as SAPIEN's default pack does, and a lit colour image."""
+"""The cameras' shader pack (bt_robot/world/shaders/head) gives the detector's pictures,
+Segmentation and Position, bit for bit as SAPIEN's default pack does, and a colour image within a
+level of 255 of the default pack's on average."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
 
 from bt_robot.world import DEFAULT_SCENE, NoiseConfig, WorldConfig, load_scene, make_world
+from bt_robot.world.camera import CameraPose
 from bt_robot.world.sim import HEAD_SHADER_DIR, add_camera
 
 
@@ -47,10 +51,50 @@ def test_head_pack_segmentation_and_position_equal_sapien_default_pack():
         w.close()
 
 
-def test_head_pack_is_a_one_pass_pack_in_the_package():
-    # one raster pass: no deferred lighting, composite or shadow stages to build at the first look
+@pytest.mark.sim
+@pytest.mark.slow
+def test_outside_view_matches_sapien_default_pack_background_included():
+    # the snapshot's view from behind and above the robot (bt_robot/world/draw.py) sees past the
+    # walls' tops: the pixels where nothing is drawn get the default pack's background colour
+    spec = load_scene(DEFAULT_SCENE)
+    w = make_world(spec, WorldConfig(noise=NoiseConfig.none()))
+    try:
+        w.start_navigation(spec.locations[0].name)
+        while w.navigating:
+            w.step(0.25)
+        p = w.robot_pose()
+        position = (p.x - 1.6 * math.cos(p.yaw), p.y - 1.6 * math.sin(p.yaw), 2.0)
+        view = w.render_view(position, p.yaw, 0.45, width=480, height=360)
+        pose = w._sapien.Pose(list(position), list(CameraPose(position, p.yaw, 0.45).quaternion()))
+        pictures = {}
+        for name, pack in (("default", ""), ("head", HEAD_SHADER_DIR)):
+            cam = add_camera(w.scene, name, 480, 360, math.radians(60.0), 0.05, 50.0, pack)
+            cam.entity.set_pose(pose)
+            w.scene.update_render()
+            cam.take_picture()
+            pictures[name] = ((np.clip(cam.get_picture("Color")[..., :3], 0, 1) * 255).astype(np.uint8),
+                              cam.get_picture("Segmentation")[..., 1])
+            w.scene.remove_camera(cam)
+        assert np.array_equal(view, pictures["head"][0])  # render_view is the head pack's picture
+        (default, seg), (head, head_seg) = pictures["default"], pictures["head"]
+        assert np.array_equal(seg, head_seg)
+        background = seg == 0
+        assert background.sum() > 50 and (~background).sum() > 0.9 * seg.size
+        assert np.abs(default[background].astype(int) - head[background].astype(int)).max() <= 1
+        assert np.abs(default.astype(int) - head.astype(int)).mean() < 1
+    finally:
+        w.close()
+
+
+def test_head_pack_in_the_package_has_no_lighting_tables():
+    # a raster pass and a composite pass: no deferred, shadow, line or point stage, and no BRDF
+    # table or environment map that SAPIEN would compute at the first picture
     names = sorted(p.name for p in HEAD_SHADER_DIR.iterdir())
-    assert names == ["gbuffer.frag", "gbuffer.vert"]
-    frag = (HEAD_SHADER_DIR / "gbuffer.frag").read_text()
-    for target in ("outColor", "outPosition", "outSegmentation"):
-        assert f"out vec4 {target};" in frag or f"out uvec4 {target};" in frag
+    assert names == ["composite.vert", "composite0.frag", "gbuffer.frag", "gbuffer.vert"]
+    gbuffer = (HEAD_SHADER_DIR / "gbuffer.frag").read_text()
+    for target in ("vec4 outLighting;", "vec4 outPosition;", "uvec4 outSegmentation;"):
+        assert f"out {target}" in gbuffer
+    assert "out vec4 outColor;" in (HEAD_SHADER_DIR / "composite0.frag").read_text()
+    for f in HEAD_SHADER_DIR.iterdir():
+        text = f.read_text()
+        assert "samplerBRDFLUT" not in text and "samplerEnvironment" not in text, f.name

@@ -1,8 +1,9 @@
 #version 450
-// bt-robot's head-camera shader pack for SAPIEN 3 (one raster pass): the fragment stage.
+// bt-robot's head-camera shader pack for SAPIEN 3: the raster pass's fragment stage.
 // Segmentation and Position's xyz (camera space) as the default pack gives them (Position's w is
-// 1 here, the default's depth); Color lit by the scene's ambient and directional lights (Lambert: albedo / pi), no specular, no
-// shadows, no image lighting; gamma 2.2 as SAPIEN's default composite.
+// 1 here, the default's depth); Lighting, the colour in linear light: the scene's ambient and
+// directional lights on the albedo (Lambert: albedo / pi), no specular, no shadows, no image
+// lighting. composite0.frag turns it into Color.
 
 layout (constant_id = 0) const int NUM_DIRECTIONAL_LIGHTS = 0;
 
@@ -62,7 +63,7 @@ layout(location = 1) in vec2 inUV;
 layout(location = 2) in flat uvec4 inSegmentation;
 layout(location = 3) in vec3 inWorldNormal;
 
-layout(location = 0) out vec4 outColor;
+layout(location = 0) out vec4 outLighting;
 layout(location = 1) out vec4 outPosition;
 layout(location = 2) out uvec4 outSegmentation;
 
@@ -86,6 +87,5 @@ void main() {
     vec3 toLight = -normalize(sceneBuffer.directionalLights[i].direction.xyz);
     light += sceneBuffer.directionalLights[i].emission.rgb * max(dot(n, toLight), 0.0) / 3.141592653589793;
   }
-  vec3 color = albedo.rgb * light + materialBuffer.emission.rgb;
-  outColor = vec4(clamp(pow(color, vec3(1 / 2.2)), vec3(0), vec3(1)), albedo.a);
+  outLighting = vec4(albedo.rgb * light + materialBuffer.emission.rgb, 1.0);
 }

@@ -15,12 +15,13 @@ $PY -c 'import json,sys; d=json.load(open(sys.argv[1])); print("first take_pictu
 perf report -i $T/perf.data --sort comm,dso --stdio --no-children -g none 2>/dev/null | grep "%" | head -8
 perf script -i $T/perf.data 2>/dev/null | awk '/^[^ \t]/{h=$1" tid "$2; first=1; next} first==1{if($0 ~ /perf-[0-9]+\.map/) print h; first=0}' | sort | uniq -c | sort -rn | head -4 | sed 's/^/   samples whose top frame is JIT-compiled code: /'
 echo "## probe: the head pack plus 'uniform sampler2D samplerBRDFLUT' (set 3, binding 1) read once"
-mkdir -p $T/probe && cp $BRANCH/bt_robot/world/shaders/head/gbuffer.vert $T/probe/
+mkdir -p $T/probe && cp $BRANCH/bt_robot/world/shaders/head/*.vert $BRANCH/bt_robot/world/shaders/head/composite0.frag $T/probe/
 $PY - "$BRANCH/bt_robot/world/shaders/head/gbuffer.frag" "$T/probe/gbuffer.frag" <<'PYEOF'
 import sys
 s = open(sys.argv[1]).read()
 s = s.replace("} sceneBuffer;\n", "} sceneBuffer;\nlayout(set = 3, binding = 1) uniform sampler2D samplerBRDFLUT;\n", 1)
-s = s.replace("  outColor = vec4(clamp", "  color += 0.001 * texture(samplerBRDFLUT, vec2(0.5, 0.5)).xxx;\n  outColor = vec4(clamp")
+assert "  outLighting = vec4(" in s
+s = s.replace("  outLighting = vec4(", "  light += 0.001 * texture(samplerBRDFLUT, vec2(0.5, 0.5)).xxx;\n  outLighting = vec4(")
 open(sys.argv[2], "w").write(s)
 PYEOF
 for pack in "$BRANCH/bt_robot/world/shaders/head" "$T/probe"; do

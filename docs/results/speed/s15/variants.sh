@@ -10,7 +10,7 @@ T=$(mktemp -d /tmp/render15/variants.XXXX)
 LINE='  outPosition = vec4(inPositionRaw.xyz, 1.0);'
 grep -qF "$LINE" $HEAD/gbuffer.frag || { echo "the head pack's Position line is not '$LINE'"; exit 1; }
 mk() {  # mk NAME NEW_LINE
-  mkdir -p $T/$1 && cp $HEAD/gbuffer.vert $T/$1/ && sed "s|^$LINE\$|$2|" $HEAD/gbuffer.frag > $T/$1/gbuffer.frag
+  mkdir -p $T/$1 && cp $HEAD/*.vert $HEAD/composite0.frag $T/$1/ && sed "s|^$LINE\$|$2|" $HEAD/gbuffer.frag > $T/$1/gbuffer.frag
 }
 mk w_camera '  outPosition = inPositionRaw;'
 mk w_depth '  outPosition = vec4(inPositionRaw.xyz, gl_FragCoord.z);'
