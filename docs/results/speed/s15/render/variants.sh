@@ -2,7 +2,7 @@
 # Why the head pack writes Position as it does: compare_packs.py (main's head camera, SAPIEN's default
 # pack) against variants of the head pack's Position line, and against SAPIEN's own `trivial` pack.
 HERE=$(cd "$(dirname "$0")" && pwd)
-BRANCH=$(cd "$HERE/../../../.." && pwd)
+BRANCH=$(cd "$HERE/../../../../.." && pwd)
 BASE=${BASE:-/tmp/render15/base}  # a detached worktree of main at 7c4a85e
 PY=/work/main/.venv/bin/python
 HEAD=$BRANCH/bt_robot/world/shaders/head

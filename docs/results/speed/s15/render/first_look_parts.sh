@@ -3,7 +3,7 @@
 # it, a probe pack that only adds the BRDF table's sampler to the head pack, the GIL during it, and
 # the head pack's pictures against the default pack's at N random poses.
 HERE=$(cd "$(dirname "$0")" && pwd)
-BRANCH=$(cd "$HERE/../../../.." && pwd)
+BRANCH=$(cd "$HERE/../../../../.." && pwd)
 BASE=${BASE:-/tmp/render15/base}  # a detached worktree of main at 7c4a85e
 PY=/work/main/.venv/bin/python
 T=$(mktemp -d /tmp/render15/parts.XXXX)

@@ -12,6 +12,6 @@ rm -rf /tmp/render15/mesacache
 for i in 1 2 3; do run "MESA_SHADER_CACHE_DIR=/tmp/render15/mesacache (new, then reused) #$i" "MESA_SHADER_CACHE_DIR=/tmp/render15/mesacache"; echo "   its size: $(du -sk /tmp/render15/mesacache | cut -f1) kB"; done
 rm -rf /tmp/render15/mesacache2
 for i in 1 2; do run "MESA_DISK_CACHE_SINGLE_FILE=1 MESA_SHADER_CACHE_DIR=/tmp/render15/mesacache2 #$i" "MESA_DISK_CACHE_SINGLE_FILE=1 MESA_SHADER_CACHE_DIR=/tmp/render15/mesacache2"; echo "   its size: $(du -sk /tmp/render15/mesacache2 | cut -f1) kB"; done
-for i in 1 2; do run "head pack (bt_robot/world/shaders/head) #$i" "SHADER=$HERE/../../../../bt_robot/world/shaders/head"; done
+for i in 1 2; do run "head pack (bt_robot/world/shaders/head) #$i" "SHADER=$HERE/../../../../../bt_robot/world/shaders/head"; done
 for i in 1 2; do run "SAPIEN trivial pack #$i" "SHADER=/work/main/.venv/lib/python3.11/site-packages/sapien/vulkan_shader/trivial"; done
 echo "# uptime after: $(uptime)"

@@ -1,7 +1,7 @@
 #!/bin/bash
 # The seeded runs: rendered, main against this branch (cmp); no rendering, this branch against /work/baseline/run
 HERE=$(cd "$(dirname "$0")" && pwd)
-BRANCH=$(cd "$HERE/../../../.." && pwd)
+BRANCH=$(cd "$HERE/../../../../.." && pwd)
 BASE=${BASE:-/tmp/render15/base}  # a detached worktree of main at 7c4a85e
 PY=/work/main/.venv/bin/python
 T=$(mktemp -d /tmp/render15/ident.XXXX)

@@ -1,7 +1,7 @@
 #!/bin/bash
 # first_look.py in fresh processes, main (head camera on SAPIEN's default pack) and this branch in turn, 3 rounds
 HERE=$(cd "$(dirname "$0")" && pwd)
-BRANCH=$(cd "$HERE/../../../.." && pwd)
+BRANCH=$(cd "$HERE/../../../../.." && pwd)
 BASE=${BASE:-/tmp/render15/base}  # a detached worktree of main at 7c4a85e
 PY=/work/main/.venv/bin/python
 for r in 1 2 3; do

@@ -3,7 +3,7 @@
 # the raster pass alone, Color straight from it): two cameras in one world, at every location of the
 # default scene, 3 rounds, the two cameras' order alternating (look_cost.py)
 HERE=$(cd "$(dirname "$0")" && pwd)
-BRANCH=$(cd "$HERE/../../../.." && pwd)
+BRANCH=$(cd "$HERE/../../../../.." && pwd)
 PY=/work/main/.venv/bin/python
 T=$(mktemp -d /tmp/render15/lookcost.XXXX)
 mkdir -p $T/raster_only
