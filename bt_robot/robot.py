@@ -546,6 +546,7 @@ class RobotRun:
         from bt_robot.tree.conditions import nothing_left
 
         start_up_over()  # the collector back on, what start-up made frozen (bt_robot.startup)
+        wait_for_person = getattr(self.human, "wait", None)
         try:
             while not self.done and self.stopped is None and self.ticks < limit:
                 tick_costs.append(self.tick())
@@ -564,6 +565,8 @@ class RobotRun:
                     last_asked = asked
                 if self.ctx.trainer.busy:  # let the worker have the cores, 2 ms at most: the tick after it ends comes at once
                     self.ctx.trainer.wait(0.002)
+                elif wait_for_person is not None:  # a terminal person's answer is read by another thread:
+                    wait_for_person(0.002)  # let it run, 2 ms at most, the tick after it comes at once
                 if pace:
                     time.sleep(pace)
         finally:

@@ -81,6 +81,13 @@ class Household:
         """The current speaker's answer, once given."""
         return self.speaker.poll(now)
 
+    def wait(self, timeout: float) -> None:
+        """The current speaker's :meth:`~bt_robot.hri.terminal.TerminalHuman.wait`, where it has
+        one (a person whose answers come from another thread); else returns at once."""
+        wait = getattr(self.speaker, "wait", None)
+        if wait is not None:
+            wait(timeout)
+
     def close(self) -> None:
         """Closes every member."""
         for m in self.members:

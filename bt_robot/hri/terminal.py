@@ -33,6 +33,7 @@ class TerminalHuman:
         self._current: str | None = None
         self._thread: threading.Thread | None = None
         self._closed = threading.Event()
+        self._arrived = threading.Event()  # set when the reader has put an answer in the queue
         self.eof = False
         reconfigure = getattr(input, "reconfigure", None)  # a text stream over bytes (sys.stdin)
         if reconfigure is not None:
@@ -62,6 +63,14 @@ class TerminalHuman:
                 self._current = None
                 return text
 
+    def wait(self, timeout: float) -> None:
+        """Blocks the caller at most ``timeout`` seconds while a question waits for its answer and
+        none has been read yet, so the tick thread lets the reader run instead of spinning (the
+        loop's ticks per answer no longer depend on how soon the reader thread gets the GIL)."""
+        if self._current is not None and not self.eof and self._answers.empty():
+            self._arrived.wait(timeout)
+        self._arrived.clear()
+
     @property
     def gone(self) -> bool:
         """Whether the input ended (Ctrl-D, a closed pipe) with no answer left to read: nothing this
@@ -87,6 +96,7 @@ class TerminalHuman:
             qid = self._current  # the line answers the question on screen when it was typed
             if qid is not None:
                 self._answers.put((qid, line))
+                self._arrived.set()
 
     def _line(self) -> str | None:
         """The next line (at most :data:`MAX_LINE` characters of it), None at end of input."""

@@ -223,3 +223,27 @@ def test_household_graph_file_skips_blank_and_comment_lines_and_names_a_bad_line
     assert err.value.line == 2 and "bad.tsv" in str(err.value)
     with pytest.raises(UserError, match="household graph file missing"):
         HouseholdTruth.from_tsv(tmp_path / "none.tsv")
+
+
+def test_a_terminal_persons_wait_returns_when_the_answer_is_read_not_before():
+    import os
+    import threading
+
+    from bt_robot.hri import make_yes_no
+
+    r, w = os.pipe()
+    human = TerminalHuman(input=os.fdopen(r, "r"), output=io.StringIO())
+    t0 = time.monotonic()
+    human.wait(5.0)  # no question yet: nothing to wait for
+    assert time.monotonic() - t0 < 4.0
+    q = make_yes_no("mug.o", "ObjInRoom", "kitchen.r", default_ontology(), id="q1")
+    human.ask(q, 0.0)
+    writer = threading.Timer(0.2, lambda: os.write(w, b"yes\n"))
+    writer.start()
+    t0 = time.monotonic()
+    human.wait(5.0)  # blocks until the reader thread has the line, then returns at once
+    waited = time.monotonic() - t0
+    assert 0.1 < waited < 4.0 and human.poll(0.0) == "yes"
+    writer.join()
+    os.close(w)
+    human.close()
