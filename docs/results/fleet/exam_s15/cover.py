@@ -1,4 +1,9 @@
-"""cover.py: for each home that joined a fleet of docs/results/fleet/exam_s15 (runs under /tmp/fleet15/fl), the pool it read (pooled.jsonl), how much of it is among its teachable general facts, among its exam (left out at intake, bt_robot.fleet.pool.take_pooled), about its classes; means ± 95 % t over the 20 homes."""
+"""cover.py RUNS HOME [HOME ...]: for each home that joined a fleet of `experiment fleet --runs RUNS` (seeds
+100-109; HOME: the joining homes' names, home_3 home_4 with 3 founders, home_6 home_7 with 6), the pool it read
+(pooled.jsonl), how much of it is among its teachable general facts, among its exam (left out at intake,
+bt_robot.fleet.pool.take_pooled), about its classes; means ± 95 % t over the homes.
+
+exam_s15/cover.txt: `cover.py /tmp/fleet15/fl home_3 home_4`; exam_6founders/cover.txt: `cover.py /tmp/fleet15/fl6 home_6 home_7`."""
 import json, sys
 from pathlib import Path
 from bt_robot.experiments.bounds import _inputs
@@ -6,8 +11,8 @@ from bt_robot.fleet.shared import is_general
 from bt_robot.stats import mean_ci
 rows = []
 for k in range(100, 110):
-    for h in ("home_3", "home_4"):
-        d = Path(f"/tmp/fleet15/fl/seed{k}/fleet/{h}")
+    for h in sys.argv[2:]:
+        d = Path(sys.argv[1]) / f"seed{k}" / "fleet" / h
         cfg, exam, prior, teachable, known_true = _inputs(d)
         tg = {t for t in teachable if is_general(t[1])}
         recs = [json.loads(l) for l in (d / "sessions.jsonl").read_text().splitlines()]
