@@ -201,7 +201,7 @@ class DialogueMemory:
     worth: Worth = field(default_factory=Worth)
     _pending: Triple | None = None  # the guess whose open question is being answered
     _unread: tuple[QuestionKind, Triple | None] | None = None  # the last answer, when it was not read
-    _checking: bool = False  # the last answer named a tail loosely: the next one is its check-back's
+    _checking: Pair | None = None  # (class, relation) of the last answer when it named a tail loosely: its check-back's comes next
 
     def asking(self, head: str, relation: str) -> None:
         """The robot chose to ask about (head, relation)."""
@@ -227,11 +227,11 @@ class DialogueMemory:
             self._unread = None if self._unread == unread else unread
             return
         if a.outcome is Outcome.UNSURE:  # a name heard loosely: the check-back's answer is the next record
-            self._checking = True
+            self._checking = (a.head, a.relation) if a.head and a.relation else None
             if a.kind is QuestionKind.YES_NO and a.guess is not None:
                 self._pending = a.guess  # the check-back's answer belongs to this guess
             return
-        self._unread, self._checking = None, False
+        self._unread, self._checking = None, None
         self.worth.record(a)
         if a.follow_up:
             self.follow_ups += 1
@@ -293,7 +293,10 @@ class DialogueMemory:
             if a.head is not None and a.relation is not None and (a.head, a.relation) in pairs:
                 a = dataclasses.replace(a, had_known=True)
             # the question asked again, or a check-back: not a dialogue's first answer
-            again = (memory._unread is not None and memory._unread == (a.kind, a.guess)) or memory._checking
+            # (a check-back's answer is about the answer checked's pair: a run killed before it came
+            # goes on with another dialogue, whose first answer is a new asking)
+            again = (memory._unread is not None and memory._unread == (a.kind, a.guess)) \
+                or (memory._checking is not None and memory._checking == (a.head, a.relation))
             if a.kind is not QuestionKind.CORRECTION and not a.verify and not a.follow_up and a.head and a.relation \
                     and not again and (
                     a.kind is QuestionKind.YES_NO or memory._pending is None

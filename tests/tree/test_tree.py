@@ -181,6 +181,23 @@ def test_a_check_back_after_the_open_question_is_its_own_record(make_robot):
     assert memory_state(DialogueMemory.from_kb(ctx.kb)) == memory_state(ctx.memory)
 
 
+def test_a_run_killed_before_its_check_back_was_answered_replays_the_next_dialogue_as_a_new_asking():
+    import datetime as dt
+
+    from bt_robot.kb import QA
+    from bt_robot.tree.dialogue import DialogueMemory
+
+    t = dt.datetime(2026, 1, 5, tzinfo=dt.timezone.utc)
+    rows = [QA("q1-p-1", "Is the mug in the kitchen?", "yes_no", t, "no, the garag", t, "Anna", "unsure", session=1,
+               head="mug.o", relation="ObjInRoom", tail="kitchen.r", group="embedding"),
+            # killed here; the resumed run asks about another class
+            QA("q1-p-2", "Is the apple in the kitchen?", "yes_no", t, "yes", t, "Anna", "confirmed", session=1,
+               head="apple.o", relation="ObjInRoom", tail="kitchen.r", claims=(("kitchen.r", True),), group="embedding")]
+    memory = DialogueMemory.replay(rows)
+    assert memory.asked == {("mug.o", "ObjInRoom"): 1, ("apple.o", "ObjInRoom"): 1}
+    assert memory.worth.guessed == {"embedding": [1, 1]}  # the unsure answer is no judged guess
+
+
 def test_snapshot_lists_nodes_root_first_with_depth_from_the_root(make_robot):
     from bt_robot.tree.snapshot import snapshot
 
