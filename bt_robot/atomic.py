@@ -1,7 +1,9 @@
 """Files that are whole or not there: write a temporary file beside the target, flush it to disk,
 rename it over the target, and flush the directory, so a kill (or a power cut, as far as the
 file system keeps its promises) at any moment leaves the old file or the new one, never half of
-one. Every file of a run directory that is replaced rather than appended is written here.
+one. Every file of a run directory that is replaced rather than appended is written here; a log
+that is appended to line by line is opened with :func:`open_append`, which cuts off the line a
+kill left half written.
 """
 
 from __future__ import annotations
@@ -82,3 +84,28 @@ def replace_dir(tmp: Path, final: Path) -> None:
 
 
 __all__ = ["replace_dir", "write_json", "write_jsonl", "write_lines", "write_text"]
+
+
+def open_append(path: Path | str):
+    """``path`` opened to append lines of text, its last line cut off first when a kill left it
+    without its newline (the next line appended would be glued onto it, and neither would read)."""
+    path = Path(path)
+    try:
+        with path.open("rb+") as fh:
+            end = pos = fh.seek(0, os.SEEK_END)
+            while pos > 0:
+                step = min(65536, pos)
+                fh.seek(pos - step)
+                chunk = fh.read(step)
+                if pos == end and chunk.endswith(b"\n"):
+                    break  # whole lines only
+                nl = chunk.rfind(b"\n")
+                if nl >= 0:
+                    fh.truncate(pos - step + nl + 1)
+                    break
+                pos -= step
+            else:
+                fh.truncate(0)  # one line, cut short
+    except FileNotFoundError:
+        pass
+    return path.open("a")

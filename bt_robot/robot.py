@@ -64,32 +64,6 @@ if TYPE_CHECKING:  # pragma: no cover
     from bt_robot.tree.resting import Resting
     from bt_robot.tree.snapshot import TreeRecord
 
-def _append_to(path: Path):
-    """``path`` opened to append lines, its last line cut off first when a kill left it without its
-    newline (a resumed run's first line would be glued onto it)."""
-    import os
-
-    try:
-        with path.open("rb+") as fh:
-            end = pos = fh.seek(0, os.SEEK_END)
-            while pos > 0:
-                step = min(65536, pos)
-                fh.seek(pos - step)
-                chunk = fh.read(step)
-                if pos == end and chunk.endswith(b"\n"):
-                    break  # whole lines only
-                nl = chunk.rfind(b"\n")
-                if nl >= 0:
-                    fh.truncate(pos - step + nl + 1)
-                    break
-                pos -= step
-            else:
-                fh.truncate(0)  # one line, cut short
-    except FileNotFoundError:
-        pass
-    return path.open("a")
-
-
 class Recorder:
     """What each tick did, recorded: a py_trees post-tick handler (with a pre-tick one that times
     the tick).
@@ -108,8 +82,10 @@ class Recorder:
         self.robot_state = robot_state
         self.live = live
         self.every = every
-        self.tree_log = _append_to(run_dir / "tree.jsonl")
-        self.robot_log = _append_to(run_dir / "robot.jsonl")
+        from bt_robot.atomic import open_append
+
+        self.tree_log = open_append(run_dir / "tree.jsonl")
+        self.robot_log = open_append(run_dir / "robot.jsonl")
         self.last_tip: str | None = None
         self.last_cost = 0.0  # seconds: the last tick of the tree, its handlers left out
         self.hz = 0.0  # ticks per wall second, smoothed

@@ -264,7 +264,9 @@ class SessionManager:
         if self.records_path.exists() and record["session"] in {r["session"] for r in self.records()}:
             self.ctx.log(f"session {record['session']} trained again (its checkpoint was gone); its record is kept")
             return
-        with self.records_path.open("a") as f:
+        from bt_robot.atomic import open_append
+
+        with open_append(self.records_path) as f:  # a record a kill cut short is cut off, not glued onto
             f.write(json.dumps(record) + "\n")
             f.flush()
             os.fsync(f.fileno())

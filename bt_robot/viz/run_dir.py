@@ -83,7 +83,7 @@ def _text(path: Path) -> str:
 
 def _jsonl(path: Path, appended: bool = False) -> list[tuple[int, Any]]:
     """The JSON lines of ``path`` with their numbers. ``appended``: a log the run appends to as it
-    goes (tree.jsonl, robot.jsonl), whose last line a kill may have cut short: that line, when it
+    goes (tree.jsonl, robot.jsonl, sessions.jsonl), whose last line a kill may have cut short: that line, when it
     has no newline and does not parse, is left out; any other bad line is an error."""
     out = []
     lines = _text(path).split("\n")
@@ -253,7 +253,7 @@ def load_recording(run_dir: str | Path) -> Recording:
     path = run_dir / "sessions.jsonl"
     if path.is_file():
         sessions = []
-        for no, d in _jsonl(path):
+        for no, d in _jsonl(path, appended=True):
             if not isinstance(d, dict):
                 raise DataFileError(path, no, "expected a JSON object per session")
             sessions.append(d)

@@ -483,3 +483,14 @@ def test_the_dialogue_is_a_subtree_whose_steps_show_where_the_conversation_stand
     assert conv.follow_up and conv.outcome is None and conv.question.text == "Anything else?"
     tick_until(ctx, tree, lambda: bb.get(K.OUTCOME) == "timeout")  # the script has no more answers
     assert statuses(tree)["StoreNoMore"] == "SUCCESS" and bb.get(K.CONVERSATION).outcome == "timeout"
+
+
+def test_a_session_record_a_kill_cut_short_is_cut_off_before_the_next_one_is_appended(make_robot):
+    from bt_robot.report import read_records
+
+    ctx, tree, bb = make_robot(FakeWorld([mug_on_counter()]), ScriptedHuman([]))
+    path = ctx.sessions.records_path
+    path.write_text('{"session": 0, "prior": true}\n{"session": 1, "questi')  # killed while writing session 1's
+    ctx.sessions.append({"session": 1, "questions": 3})
+    assert path.read_text() == '{"session": 0, "prior": true}\n{"session": 1, "questions": 3}\n'
+    assert [r["session"] for r in read_records(path.parent)] == [0, 1]

@@ -193,7 +193,7 @@ def test_a_damaged_compact_tree_line_names_its_file_line_and_fault(tmp_path, lin
 
 
 def test_a_killed_runs_cut_last_line_is_left_out_and_a_resume_cuts_it_off(tmp_path):
-    from bt_robot.robot import _append_to
+    from bt_robot.atomic import open_append
 
     run_dir = tmp_path / "run"
     run_dir.mkdir()
@@ -201,12 +201,12 @@ def test_a_killed_runs_cut_last_line_is_left_out_and_a_resume_cuts_it_off(tmp_pa
     lines = [shape, '{"tick": 1, "tip": "A", "status": "R", "board": {}}', '{"tick": 2, "status": "R", "cha']
     (run_dir / "tree.jsonl").write_text("\n".join(lines))  # no newline after the last: a kill cut its write
     assert [s.tick for s in load_recording(run_dir).tree_snapshots] == [1]
-    with _append_to(run_dir / "tree.jsonl") as fh:  # a resumed run appends after the whole lines only
+    with open_append(run_dir / "tree.jsonl") as fh:  # a resumed run appends after the whole lines only
         fh.write('{"tick": 3, "tip": "A", "status": "S"}\n')
     assert (run_dir / "tree.jsonl").read_text() == "\n".join(lines[:2]) + '\n{"tick": 3, "tip": "A", "status": "S"}\n'
     assert [(s.tick, s.nodes[0].status) for s in load_recording(run_dir).tree_snapshots] == [(1, "RUNNING"), (3, "SUCCESS")]
     (run_dir / "one.jsonl").write_text('{"tick": 1, "st')  # a first line cut short: nothing kept
-    _append_to(run_dir / "one.jsonl").close()
+    open_append(run_dir / "one.jsonl").close()
     assert (run_dir / "one.jsonl").read_text() == ""
 
 
