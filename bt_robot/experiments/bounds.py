@@ -47,33 +47,33 @@ def _offline(run_dir: Path, cfg, exam, prior: list[Triple], extra: list[Triple],
 
 
 def _cached(run_dir: Path, name: str, compute) -> dict[str, float | None]:
-    """``compute()``'s figures, kept in ``RUN_DIR/name`` with the exam's digest and read from there
-    again while the exam is the same."""
+    """``compute(exam)``'s figures (``exam``: the run's, read once), kept in ``RUN_DIR/name`` with the
+    exam's digest and read from there again while the exam is the same."""
     from bt_robot import atomic
     from bt_robot.exam import read_exam
 
-    digest = read_exam(run_dir / "exam").digest
+    exam = read_exam(run_dir / "exam")
+    digest = exam.digest
     cache = run_dir / name
     if cache.is_file():
         got = json.loads(cache.read_text())
         if got.get("digest") == digest:
             return {k: v for k, v in got.items() if k != "digest"}
-    out = compute()
+    out = compute(exam)
     atomic.write_json(cache, {**out, "digest": digest})
     return out
 
 
-def _inputs(run_dir: Path):
-    """(config, exam, prior, teachable home facts, household truth) of one run."""
+def _inputs(run_dir: Path, exam):
+    """(config, prior, teachable home facts, household truth) of one run whose exam is ``exam``."""
     from bt_robot.config import load_config
-    from bt_robot.exam import home_facts, read_exam
+    from bt_robot.exam import home_facts
     from bt_robot.kge.triples import load_tsv
     from bt_robot.paths import THOR_U_DIR
     from bt_robot.robot import prior_subset
     from bt_robot.world import load_scene
     from bt_robot.world.scene import resolve_scene
 
-    exam = read_exam(run_dir / "exam")
     cfg = load_config(run_dir / "config.toml")
     spec = load_scene(resolve_scene(cfg.scene))
     train = load_tsv(THOR_U_DIR / "train.tsv")
@@ -81,7 +81,7 @@ def _inputs(run_dir: Path):
     scene = spec.class_facts()
     known_true = set(train) | scene
     teachable = sorted(home_facts({o.cls for o in spec.objects}, set(train) | scene) - set(prior) - exam.withheld)
-    return cfg, exam, prior, teachable, known_true
+    return cfg, prior, teachable, known_true
 
 
 def general_ceiling(run_dir: Path) -> dict[str, float | None]:
@@ -93,8 +93,8 @@ def general_ceiling(run_dir: Path) -> dict[str, float | None]:
 
     run_dir = Path(run_dir)
 
-    def compute() -> dict[str, float | None]:
-        cfg, exam, prior, teachable, known_true = _inputs(run_dir)
+    def compute(exam) -> dict[str, float | None]:
+        cfg, prior, teachable, known_true = _inputs(run_dir, exam)
         general = [t for t in teachable if is_general(t[1])]
         return {"ceiling_general": _offline(run_dir, cfg, exam, prior, general, known_true),
                 "teachable_general": float(len(general))}
@@ -106,13 +106,13 @@ def bounds(run_dir: Path) -> dict[str, float | None]:
     """``floor``, ``ceiling`` and ``offline_same_facts`` home exam MRR of one run (cached in
     ``RUN_DIR/bounds.json``), and ``teachable``: how many teachable home facts the ceiling had."""
     run_dir = Path(run_dir)
-    return _cached(run_dir, "bounds.json", lambda: _bounds(run_dir))
+    return _cached(run_dir, "bounds.json", lambda exam: _bounds(run_dir, exam))
 
 
-def _bounds(run_dir: Path) -> dict[str, float | None]:
+def _bounds(run_dir: Path, exam) -> dict[str, float | None]:
     from bt_robot.report import read_records
 
-    cfg, exam, prior, teachable, known_true = _inputs(run_dir)
+    cfg, prior, teachable, known_true = _inputs(run_dir, exam)
     taught = []
     facts = run_dir / "facts.jsonl"
     if facts.is_file():

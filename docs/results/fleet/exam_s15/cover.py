@@ -6,6 +6,7 @@ bt_robot.fleet.pool.take_pooled), about its classes; means ± 95 % t over the ho
 exam_s15/cover.txt: `cover.py /tmp/fleet15/fl home_3 home_4`; exam_6founders/cover.txt: `cover.py /tmp/fleet15/fl6 home_6 home_7`."""
 import json, sys
 from pathlib import Path
+from bt_robot.exam import read_exam
 from bt_robot.experiments.bounds import _inputs
 from bt_robot.fleet.shared import is_general
 from bt_robot.stats import mean_ci
@@ -13,7 +14,8 @@ rows = []
 for k in range(100, 110):
     for h in sys.argv[2:]:
         d = Path(sys.argv[1]) / f"seed{k}" / "fleet" / h
-        cfg, exam, prior, teachable, known_true = _inputs(d)
+        exam = read_exam(d / "exam")
+        cfg, prior, teachable, known_true = _inputs(d, exam)
         tg = {t for t in teachable if is_general(t[1])}
         recs = [json.loads(l) for l in (d / "sessions.jsonl").read_text().splitlines()]
         pooled = [json.loads(l) for l in (d / "pooled.jsonl").read_text().splitlines()] if (d / "pooled.jsonl").exists() else []
