@@ -4,6 +4,18 @@ from pathlib import Path
 
 import pytest
 
+
+@pytest.fixture
+def default_world():
+    """The default apartment in SAPIEN, noise off (tests marked ``sim``); closed after the test."""
+    from bt_robot.world import DEFAULT_SCENE, NoiseConfig, WorldConfig, load_scene, make_world
+
+    w = make_world(load_scene(DEFAULT_SCENE), WorldConfig(noise=NoiseConfig.none()))
+    try:
+        yield w
+    finally:
+        w.close()
+
 WALLED = """
 name: walled
 rooms:

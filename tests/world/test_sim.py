@@ -11,34 +11,31 @@ from bt_robot.world import DEFAULT_SCENE, NoiseConfig, Pose2D, WorldConfig, gene
 
 @pytest.mark.sim
 @pytest.mark.slow
-def test_default_scene_with_tiago_pro_renders_and_detects_the_mug():
-    spec = load_scene(DEFAULT_SCENE)
-    w = make_world(spec, WorldConfig(noise=NoiseConfig.none()))
-    try:
-        assert w.robot is not None and "head_1_joint" in w._joint_index
-        assert max(w.settle_drift.values()) < 0.02  # objects rest where the file says
-        w.start_navigation("diningtable_1")
-        while w.navigating:
-            w.step(0.5)
-        dets = {d.instance: d for d in w.look()}
-        frame = w.last_frame()
-        assert frame is not None and frame.shape == (240, 320, 3) and frame.dtype == np.uint8
-        assert frame.std() > 5  # not a blank image
-        assert "mug_2" in dets, sorted(dets)
-        d = dets["mug_2"]
-        truth = next(b for b in w.object_boxes if b.name == "mug_2")
-        assert d.label == "mug.o" and d.location == "diningtable_1" and d.relation == "on" and d.room == "kitchen_1"
-        assert np.allclose(d.position, truth.center, atol=0.06)
-        # nothing from another room: walls hide them
-        assert all(spec.room_of_object(i) == "kitchen_1" for i in dets), sorted(dets)
-        # stepping physics (not needed by the world, but allowed) leaves the robot as posed
-        q0 = w.robot.get_qpos().copy()
-        for _ in range(300):
-            w.scene.step()
-        assert np.allclose(w.robot.get_qpos(), q0, atol=1e-3)
-        assert np.allclose(w.robot.get_root_pose().p[:2], [w.robot_pose().x, w.robot_pose().y], atol=1e-4)
-    finally:
-        w.close()
+def test_default_scene_with_tiago_pro_renders_and_detects_the_mug(default_world):
+    w = default_world
+    spec = w.spec
+    assert w.robot is not None and "head_1_joint" in w._joint_index
+    assert max(w.settle_drift.values()) < 0.02  # objects rest where the file says
+    w.start_navigation("diningtable_1")
+    while w.navigating:
+        w.step(0.5)
+    dets = {d.instance: d for d in w.look()}
+    frame = w.last_frame()
+    assert frame is not None and frame.shape == (240, 320, 3) and frame.dtype == np.uint8
+    assert frame.std() > 5  # not a blank image
+    assert "mug_2" in dets, sorted(dets)
+    d = dets["mug_2"]
+    truth = next(b for b in w.object_boxes if b.name == "mug_2")
+    assert d.label == "mug.o" and d.location == "diningtable_1" and d.relation == "on" and d.room == "kitchen_1"
+    assert np.allclose(d.position, truth.center, atol=0.06)
+    # nothing from another room: walls hide them
+    assert all(spec.room_of_object(i) == "kitchen_1" for i in dets), sorted(dets)
+    # stepping physics (not needed by the world, but allowed) leaves the robot as posed
+    q0 = w.robot.get_qpos().copy()
+    for _ in range(300):
+        w.scene.step()
+    assert np.allclose(w.robot.get_qpos(), q0, atol=1e-3)
+    assert np.allclose(w.robot.get_root_pose().p[:2], [w.robot_pose().x, w.robot_pose().y], atol=1e-4)
 
 
 @pytest.mark.sim
