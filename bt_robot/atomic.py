@@ -12,7 +12,7 @@ import json
 import os
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 
 def _fsync_dir(directory: Path) -> None:
@@ -83,10 +83,7 @@ def replace_dir(tmp: Path, final: Path) -> None:
     _fsync_dir(final.parent)
 
 
-__all__ = ["replace_dir", "write_json", "write_jsonl", "write_lines", "write_text"]
-
-
-def open_append(path: Path | str):
+def open_append(path: Path | str) -> TextIO:
     """``path`` opened to append lines of text, its last line cut off first when a kill left it
     without its newline (the next line appended would be glued onto it, and neither would read)."""
     path = Path(path)
@@ -109,3 +106,6 @@ def open_append(path: Path | str):
     except FileNotFoundError:
         pass
     return path.open("a")
+
+
+__all__ = ["open_append", "replace_dir", "write_json", "write_jsonl", "write_lines", "write_text"]

@@ -46,6 +46,7 @@ from bt_robot.config import RunConfig, load_config
 from bt_robot.errors import UserError
 from bt_robot.live import LiveState, RobotState, graph_facts, scene_boxes
 from bt_robot.ontology import default_ontology
+from bt_robot.run_log import RobotLines
 from bt_robot.sessions import HUMAN_SOURCES, SessionManager, curves, evaluate_known, latest_checkpoint
 from bt_robot.world.config import world_config
 
@@ -82,18 +83,14 @@ class Recorder:
         self.robot_state = robot_state
         self.live = live
         self.every = every
-        from bt_robot.atomic import open_append
-
-        self.tree_log = open_append(run_dir / "tree.jsonl")
-        self.robot_log = open_append(run_dir / "robot.jsonl")
+        self.tree_log = atomic.open_append(run_dir / "tree.jsonl")
+        self.robot_log = atomic.open_append(run_dir / "robot.jsonl")
         self.last_tip: str | None = None
         self.last_cost = 0.0  # seconds: the last tick of the tree, its handlers left out
         self.hz = 0.0  # ticks per wall second, smoothed
         self._t_prev = time.perf_counter()
         self._t0 = self._t_prev
         self._shape: TreeRecord | None = None
-        from bt_robot.run_log import RobotLines
-
         self._robot_lines = RobotLines()  # the first line whole: a resume appends a new recorder's
 
     def attach(self, tree: py_trees.trees.BehaviourTree) -> None:

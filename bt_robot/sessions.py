@@ -27,6 +27,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from bt_robot import atomic
 from bt_robot.kb.records import HUMAN_SOURCES
 from bt_robot.vocabulary import OUTCOMES, Outcome, QuestionKind
 
@@ -264,9 +265,7 @@ class SessionManager:
         if self.records_path.exists() and record["session"] in {r["session"] for r in self.records()}:
             self.ctx.log(f"session {record['session']} trained again (its checkpoint was gone); its record is kept")
             return
-        from bt_robot.atomic import open_append
-
-        with open_append(self.records_path) as f:  # a record a kill cut short is cut off, not glued onto
+        with atomic.open_append(self.records_path) as f:  # a record a kill cut short is cut off, not glued onto
             f.write(json.dumps(record) + "\n")
             f.flush()
             os.fsync(f.fileno())

@@ -17,7 +17,7 @@ from typing import Any
 
 from bt_robot.errors import DataFileError, UserError
 from bt_robot.live import ChatLine, GraphFact, LiveState, RobotState, SceneBox, TreeNode, TreeSnapshot
-from bt_robot.run_log import STATUS_NAME, VERSION, TreeLogWriter
+from bt_robot.run_log import STATUS_NAME, VERSION, RobotLines, TreeLogWriter
 
 RUN_FILES = {
     "scene.json": "the apartment's boxes",
@@ -330,8 +330,8 @@ def write_run(run_dir: str | Path, live: LiveState, tree_history: list[TreeSnaps
             fh.writelines(line + "\n" for line in writer.lines(t))
     robots = list(robot_path) or ([live.robot] if live.robot else [])
     with (run_dir / "robot.jsonl").open("w", encoding="utf-8") as fh:
-        for r in robots:
-            fh.write(json.dumps(dataclasses.asdict(r)) + "\n")
+        lines = RobotLines()  # as a run writes it: whole states now and then, the changes between
+        fh.writelines(lines.line(vars(r)) + "\n" for r in robots)
     with (run_dir / "qa.jsonl").open("w", encoding="utf-8") as fh:
         for row in qa:
             fh.write(json.dumps(row) + "\n")

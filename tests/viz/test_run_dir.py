@@ -132,6 +132,8 @@ def test_a_run_dir_of_whole_lines_and_one_of_changes_give_the_same_snapshots_and
     lines = (run_dir / "tree.jsonl").read_text().splitlines()
     assert "shape" in json.loads(lines[0]) and len(lines) == 41  # the shape once, then a line a snapshot
     assert sum(1 for line in lines if '"board"' in line) == 1 and any('"changed"' in line for line in lines)
+    robot_lines = (run_dir / "robot.jsonl").read_text().splitlines()
+    assert '"delta"' not in robot_lines[0] and any('"delta"' in line for line in robot_lines[1:])  # as a run writes it
     (run_dir / "tree.jsonl").write_text("".join(_format_1(t) + "\n" for t in compact.tree_snapshots))
     (run_dir / "robot.jsonl").write_text("".join(json.dumps(dataclasses.asdict(r)) + "\n" for r in compact.robot_path))
     whole = load_recording(run_dir)
